@@ -1,0 +1,85 @@
+# All libraries come from Debian packages. A missing one stops configuration naming the package to install
+# (scripts/deps.sh installs them all).
+find_package(PkgConfig)
+
+macro(harness_missing what debian_package)
+  message(FATAL_ERROR "${what} not found. On Debian 12 install it with: apt-get install ${debian_package}  "
+                      "(or run scripts/deps.sh, which installs every dependency)")
+endmacro()
+
+if(NOT PkgConfig_FOUND)
+  harness_missing("pkg-config" "pkg-config")
+endif()
+
+find_package(Eigen3 3.3 CONFIG QUIET)
+if(NOT Eigen3_FOUND)
+  harness_missing("Eigen 3" "libeigen3-dev")
+endif()
+
+find_package(Qhull CONFIG QUIET) # Debian's config version is 8.0.2 (= 2020.2): ask for no version
+if(NOT Qhull_FOUND OR NOT TARGET Qhull::qhullcpp)
+  harness_missing("Qhull (Qhull::qhullcpp)" "libqhull-dev")
+endif()
+
+pkg_check_modules(MODBUS QUIET IMPORTED_TARGET libmodbus)
+if(NOT MODBUS_FOUND)
+  harness_missing("libmodbus" "libmodbus-dev")
+endif()
+
+pkg_check_modules(HIDAPI QUIET IMPORTED_TARGET hidapi-hidraw)
+if(NOT HIDAPI_FOUND)
+  harness_missing("hidapi (hidapi-hidraw)" "libhidapi-dev")
+endif()
+
+# Debian's GeographicLib 2.1.2 ships no CMake config package; its pkg-config file works.
+pkg_check_modules(GEOGRAPHICLIB QUIET IMPORTED_TARGET geographiclib)
+if(NOT GEOGRAPHICLIB_FOUND)
+  harness_missing("GeographicLib" "libgeographiclib-dev")
+endif()
+
+find_package(CLI11 CONFIG QUIET)
+if(NOT CLI11_FOUND)
+  harness_missing("CLI11" "libcli11-dev")
+endif()
+
+find_package(tomlplusplus CONFIG QUIET)
+if(NOT tomlplusplus_FOUND)
+  harness_missing("toml++" "libtomlplusplus-dev")
+endif()
+
+find_package(nlohmann_json 3 CONFIG QUIET)
+if(NOT nlohmann_json_FOUND)
+  harness_missing("nlohmann-json" "nlohmann-json3-dev")
+endif()
+
+find_package(FastFloat CONFIG QUIET)
+if(NOT FastFloat_FOUND)
+  harness_missing("fast_float" "libfast-float-dev")
+endif()
+
+find_package(SQLite3 QUIET)
+if(NOT SQLite3_FOUND)
+  harness_missing("SQLite 3" "libsqlite3-dev")
+endif()
+
+find_package(fmt CONFIG QUIET)
+if(NOT fmt_FOUND)
+  harness_missing("fmt" "libfmt-dev")
+endif()
+
+find_package(Threads REQUIRED)
+
+if(HARNESS_BUILD_TESTS)
+  find_package(Catch2 2 CONFIG QUIET)
+  if(NOT Catch2_FOUND)
+    harness_missing("Catch2 v2" "catch2")
+  endif()
+  include(Catch)
+endif()
+
+if(HARNESS_BUILD_BENCH)
+  find_package(benchmark CONFIG QUIET)
+  if(NOT benchmark_FOUND)
+    message(STATUS "Google Benchmark not found (apt-get install libbenchmark-dev): bench/ is skipped")
+  endif()
+endif()

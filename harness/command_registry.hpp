@@ -1,0 +1,27 @@
+#pragma once
+// Each subcommand lives in its own file and adds itself to the CLI through a CommandRegistry. After parsing,
+// main() runs the action of the subcommand that was chosen and maps exceptions to exit codes.
+#include <functional>
+#include <utility>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+namespace hh::cli {
+
+// Returns the process exit code (harness/exit_codes.hpp).
+using Action = std::function<int()>;
+
+class CommandRegistry {
+ public:
+  void add(CLI::App* command, Action action) { commands_.emplace_back(command, std::move(action)); }
+  // The action of the most deeply nested subcommand that was parsed, or nullptr.
+  [[nodiscard]] const Action* chosen() const;
+
+ private:
+  std::vector<std::pair<CLI::App*, Action>> commands_;
+};
+
+// One function per subcommand family; each defined in its own <name>_command.cpp.
+
+}  // namespace hh::cli

@@ -1,0 +1,57 @@
+// harness: the Helmholtz-cage validation harness command line.
+#include <cstdio>
+#include <exception>
+
+#include <CLI/CLI.hpp>
+#include <fmt/core.h>
+
+#include "common/errors.hpp"
+#include "harness/command_registry.hpp"
+#include "harness/exit_codes.hpp"
+#include "harness/version.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"Helmholtz-cage validation harness: command known fields, read magnetometers, calibrate, score."};
+  app.set_version_flag("--version", std::string(hh::version_string()));
+  app.require_subcommand(1);
+  app.footer(
+      "Exit codes: 0 ok; 1 other failure; 2 bad input (the message names file, line, key or value); "
+      "3 data do not determine a calibration; 4 hardware or bus failure (coils de-energised); "
+      "5 campaign finished but a check failed; 128+N stopped by signal N after the safe stop.");
+
+  hh::cli::CommandRegistry registry;
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);  // prints the message and a hint to --help
+    return hh::exit_code::bad_input;
+  }
+
+  const hh::cli::Action* action = registry.chosen();
+  if (!action) {
+    fmt::print(stderr, "harness: no command given (see harness --help)\n");
+    return hh::exit_code::bad_input;
+  }
+  try {
+    return (*action)();
+  } catch (const hh::InputError& e) {
+    fmt::print(stderr, "harness: {}\n", e.what());
+    return hh::exit_code::bad_input;
+  } catch (const hh::HardwareError& e) {
+    fmt::print(stderr, "harness: hardware failure: {}\n", e.what());
+    return hh::exit_code::hardware;
+  } catch (const hh::StopRequested& e) {
+    fmt::print(stderr, "harness: {}\n", e.what());
+    return hh::exit_code::signal_base + e.signal;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "harness: error: {}\n", e.what());
+    return hh::exit_code::failure;
+  }
+}

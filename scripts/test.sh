@@ -1,0 +1,10 @@
+#!/usr/bin/env bash
+# The README's test command: install what is missing, configure, build, run every test.
+#   scripts/test.sh [BUILD_DIR]      (default: build)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build_dir=${1:-build}
+scripts/deps.sh
+cmake -S . -B "$build_dir"
+cmake --build "$build_dir" -j2
+ctest --test-dir "$build_dir" -j2 --output-on-failure --timeout 600

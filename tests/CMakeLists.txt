@@ -1,0 +1,24 @@
+# One Catch2 main, compiled once; each tests/<library>/ folder builds one test program and registers its
+# cases with catch_discover_tests.
+add_library(hh_test_main OBJECT catch_main.cpp)
+target_link_libraries(hh_test_main PUBLIC Catch2::Catch2)
+
+# A test program for one folder: harness_add_test(test_calib SOURCES ... LIBS ...)
+function(harness_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES} $<TARGET_OBJECTS:hh_test_main>)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE Catch2::Catch2 ${ARG_LIBS})
+  # CLI tests run the real binary; its path is compiled in.
+  target_compile_definitions(${name} PRIVATE HARNESS_BIN_PATH="$<TARGET_FILE:harness>"
+                                             HARNESS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(${name} harness)
+  harness_warnings(${name})
+  catch_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+endfunction()
+
+foreach(folder common calib scenarios cage sensors reports runner harness)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/CMakeLists.txt)
+    add_subdirectory(${folder})
+  endif()
+endforeach()
