@@ -1,0 +1,493 @@
+#include "cage/cage.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "common/errors.hpp"
+#include "common/stop_signal.hpp"
+
+namespace hh::cage {
+namespace {
+
+int sign_of(double v) { return v > 0 ? 1 : v < 0 ? -1 : 0; }
+
+std::string vec_text(const Eigen::Vector3d& v, int digits = 3) {
+  return fmt::format("[{:.{}f}, {:.{}f}, {:.{}f}]", v.x(), digits, v.y(), digits, v.z(), digits);
+}
+
+}  // namespace
+
+Cage::Cage(CageConfig config, Clock& clock, EventSink sink)
+    : config_(std::move(config)),
+      clock_(clock),
+      sink_(std::move(sink)),
+      pool_(config_.bus, clock, [this](const CageEvent& e) {
+        if (sink_) sink_(e);
+      }) {
+  for (const auto& board : config_.relay_boards)
+    boards_.push_back(std::make_unique<ModbusRelayBoard>(board, pool_.bus(board.endpoint)));
+  for (std::size_t i = 0; i < 3; ++i) {
+    Axis& a = axes_[i];
+    a.config = &config_.axes[i];
+    a.supply = std::make_unique<ModbusSupply>(*a.config, pool_.bus(a.config->endpoint), clock_);
+    if (a.config->relays) {
+      const auto board = std::find_if(boards_.begin(), boards_.end(), [&](const auto& b) {
+        return b->label() == "relay board " + a.config->relays->board;
+      });
+      a.relays = std::make_unique<PolarityRelays>(**board, *a.config->relays, a.config->name);
+    } else {
+      a.sign = 1;
+    }
+  }
+  // Identify before anything is written: a device that is not what the configuration says is left untouched.
+  for (std::size_t i = 0; i < 3; ++i) identities_[i] = axes_[i].supply->identify();
+  for (auto& a : axes_) {
+    a.output_on = true;  // unknown until read: assume the worst
+    a.relays_maybe_closed = a.relays != nullptr;
+  }
+  try {
+    adopt_present_state();
+    for (auto& a : axes_) {
+      // The supply's own protection a little above our limits: it trips if our software ever fails.
+      const double ovp = std::min(a.config->max_voltage_V * 1.1 + 0.5, a.config->profile.max_voltage_V * 1.02);
+      const double ocp = std::min(a.config->max_current_A * 1.1 + 0.05, a.config->profile.max_current_A * 1.02);
+      a.supply->set_protection_limits(ovp, ocp);
+      a.supply->set_point(compliance_voltage(*a.config, config_.limits, 0), 0);
+      a.voltage_V = compliance_voltage(*a.config, config_.limits, 0);
+      a.current_A = 0;
+      a.last_write_s = clock_.now_s();
+    }
+  } catch (...) {
+    safe_stop_noexcept("start-up failed");
+    throw;
+  }
+}
+
+Cage::~Cage() {
+  if (may_be_energised()) safe_stop_noexcept("cage closed");
+}
+
+void Cage::emit(EventKind kind, std::string source, std::string message) {
+  if (sink_) sink_(CageEvent{clock_.now_s(), kind, std::move(source), std::move(message)});
+}
+
+bool Cage::may_be_energised() const {
+  return std::any_of(axes_.begin(), axes_.end(),
+                     [](const Axis& a) { return a.output_on || a.current_A != 0 || a.relays_maybe_closed; });
+}
+
+BusStats Cage::bus_stats() const {
+  BusStats total;
+  for (const auto& bus : pool_.buses()) {
+    const BusStats s = bus->stats();
+    total.transactions += s.transactions;
+    total.failures += s.failures;
+    total.retries += s.retries;
+    total.reconnects += s.reconnects;
+  }
+  return total;
+}
+
+double Cage::step_interval_s() const {
+  double dt = 0.05;
+  for (const auto& a : axes_) dt = std::max(dt, a.config->min_query_interval_s);
+  return dt;
+}
+
+void Cage::adopt_present_state() {
+  for (auto& a : axes_) {
+    const SupplyReadback r = a.supply->read();
+    int sign = 1;
+    if (a.relays) {
+      const PolarityState p = a.relays->read();
+      sign = p == PolarityState::negative ? -1 : p == PolarityState::positive ? 1 : 0;
+      a.sign = sign;
+      a.relays_maybe_closed = p != PolarityState::open;
+      if (p == PolarityState::shorted || p == PolarityState::partial)
+        emit(EventKind::warning, a.config->name, fmt::format("relays found {} at start", to_string(p)));
+    }
+    a.output_on = r.output_on;
+    a.current_A = r.output_on ? (sign == 0 ? 1 : sign) * std::abs(r.current_set_A) : 0;
+    if (a.config->profile.signed_current && r.output_on) a.current_A = r.current_set_A;
+    a.voltage_V = r.voltage_set_V;
+    if (r.output_on)
+      emit(EventKind::warning, a.config->name,
+           fmt::format("{} found with its output on ({:.3f} A set, {:.3f} A out) at start: ramping it down",
+                       a.supply->label(), r.current_set_A, r.current_out_A));
+    if (r.protection != Protection::none)
+      emit(EventKind::warning, a.config->name,
+           fmt::format("{} shows protection {} at start", a.supply->label(), to_string(r.protection)));
+  }
+  safe_stop("taking the cage to a known state at start");
+}
+
+CurrentPlan Cage::check_field(const Eigen::Vector3d& commanded_field_uT) const {
+  return plan_field(config_, commanded_field_uT);
+}
+
+FieldResult Cage::apply_field(const Eigen::Vector3d& commanded_field_uT) {
+  try {
+    return apply(plan_field(config_, commanded_field_uT));
+  } catch (...) {
+    safe_stop_noexcept("set point refused or failed");
+    throw;
+  }
+}
+
+FieldResult Cage::apply_currents(const Eigen::Vector3d& currents_A) {
+  try {
+    return apply(plan_currents(config_, currents_A));
+  } catch (...) {
+    safe_stop_noexcept("set point refused or failed");
+    throw;
+  }
+}
+
+FieldResult Cage::apply(const CurrentPlan& plan) {
+  stop_signal::throw_if_requested();
+  FieldResult result;
+  result.started_s = clock_.now_s();
+  result.commanded_field_uT = plan.commanded_field_uT;
+  result.predicted_field_uT = plan.predicted_field_uT;
+  result.currents_A = plan.quantised_currents_A;
+  const std::uint64_t retries_before = bus_stats().retries;
+
+  const Eigen::Vector3d target = plan.quantised_currents_A;
+  Eigen::Vector3d first_leg = target;
+  std::array<int, 3> new_sign{};
+  for (std::size_t i = 0; i < 3; ++i) {
+    const Axis& a = axes_[i];
+    if (!a.relays) continue;
+    const int want = sign_of(target(static_cast<int>(i)));
+    if (want != 0 && want != a.sign) {
+      new_sign[i] = want;
+      first_leg(static_cast<int>(i)) = 0;  // down to zero on the old polarity first
+    }
+  }
+  ramp_to(first_leg);
+  for (std::size_t i = 0; i < 3; ++i)
+    if (new_sign[i] != 0) {
+      switch_polarity(axes_[i], new_sign[i]);
+      ++result.polarity_switches;
+    }
+  ramp_to(target);
+  result.commanded_s = clock_.now_s();
+  settle(plan, result);
+  result.bus_retries = bus_stats().retries - retries_before;
+  return result;
+}
+
+void Cage::write_current(Axis& a, double current_A) {
+  const double v = compliance_voltage(*a.config, config_.limits, current_A);
+  a.supply->set_point(v, a.config->profile.signed_current ? current_A : std::abs(current_A));
+  a.current_A = current_A;
+  a.voltage_V = v;
+  a.last_write_s = clock_.now_s();
+}
+
+void Cage::ramp_to(const Eigen::Vector3d& target_A) {
+  const double slew = config_.limits.max_slew_A_per_s;
+  const double dt = step_interval_s();
+  for (auto& a : axes_) {
+    if (target_A(a.config->index) == 0 || a.output_on) continue;
+    write_current(a, 0);  // output on at zero current, then ramp
+    a.supply->set_output(true);
+    a.output_on = true;
+  }
+  for (;;) {
+    stop_signal::throw_if_requested();
+    bool moved = false;
+    for (auto& a : axes_) {
+      const double goal = target_A(a.config->index);
+      const double diff = goal - a.current_A;
+      if (diff == 0) continue;
+      const double step = std::min(std::abs(diff), slew * dt);
+      double next = std::abs(diff) <= slew * dt
+                        ? goal
+                        : quantise_current(a.config->profile, a.current_A + sign_of(diff) * step);
+      if (next == a.current_A) next = goal;
+      // Never faster than the slew limit: wait until this step is allowed since the last write to this axis.
+      const double earliest = a.last_write_s + std::abs(next - a.current_A) / slew;
+      if (clock_.now_s() < earliest) clock_.sleep_s(earliest - clock_.now_s());
+      write_current(a, next);
+      moved = true;
+    }
+    if (!moved) break;
+  }
+}
+
+void Cage::switch_polarity(Axis& a, int sign) {
+  const int old_sign = a.sign;
+  if (a.output_on) {
+    a.supply->set_output(false);
+    a.output_on = false;
+  }
+  clock_.sleep_s(a.config->decay_wait_s());
+  // Verify that the coil has let go before a relay moves: switching an inductor under current arcs.
+  const double deadline = clock_.now_s() + config_.limits.settle_timeout_s;
+  for (;;) {
+    stop_signal::throw_if_requested();
+    const SupplyReadback r = a.supply->read();
+    if (r.protection != Protection::none)
+      throw HardwareError(fmt::format("{} tripped ({}) during the polarity switch of axis {}", a.supply->label(),
+                                      to_string(r.protection), a.config->name));
+    if (std::abs(r.current_out_A) <= config_.limits.settle_tolerance_A) break;
+    if (clock_.now_s() > deadline)
+      throw HardwareError(
+          fmt::format("axis {}: the current did not decay before the polarity switch ({:.4f} A read "
+                      "back {:.1f} s after output off)",
+                      a.config->name, r.current_out_A, config_.limits.settle_timeout_s));
+    clock_.sleep_s(step_interval_s());
+  }
+  a.relays_maybe_closed = true;
+  a.sign = 0;
+  a.relays->close_pair(sign);  // opens all four, reads them back, then closes the new pair and reads it back
+  a.sign = sign;
+  emit(EventKind::info, a.config->name,
+       fmt::format("polarity {} -> {}",
+                   old_sign > 0   ? "+"
+                   : old_sign < 0 ? "-"
+                                  : "open",
+                   sign > 0 ? "+" : "-"));
+}
+
+double Cage::signed_readback(const Axis& a, const SupplyReadback& r) const {
+  if (a.config->profile.signed_current) return r.current_out_A;
+  return (a.sign == 0 ? 1 : a.sign) * r.current_out_A;
+}
+
+void Cage::check_readback(const Axis& a, const SupplyReadback& r) const {
+  if (r.protection != Protection::none)
+    throw HardwareError(fmt::format("{} tripped: {} (protection register {}); output {}", a.supply->label(),
+                                    to_string(r.protection), r.protection_raw, r.output_on ? "on" : "off"));
+  if (a.output_on && !r.output_on)
+    throw HardwareError(fmt::format(
+        "{} switched its output off by itself (front panel, or a protection without flag)", a.supply->label()));
+  if (r.current_set_raw != a.supply->current_set_raw_written() ||
+      r.voltage_set_raw != a.supply->voltage_set_raw_written())
+    throw HardwareError(
+        fmt::format("{}: set points read back as {} / {} counts (V / I) but {} / {} were written "
+                    "(changed at the front panel, or a write was lost)",
+                    a.supply->label(), r.voltage_set_raw, r.current_set_raw, a.supply->voltage_set_raw_written(),
+                    a.supply->current_set_raw_written()));
+}
+
+void Cage::settle(const CurrentPlan& plan, FieldResult& result) {
+  const auto& limits = config_.limits;
+  const double poll = step_interval_s();
+  for (int attempt = 0;; ++attempt) {
+    const double start = clock_.now_s();
+    std::array<std::optional<double>, 3> within_since;
+    std::array<SupplyReadback, 3> last{};
+    for (;;) {
+      stop_signal::throw_if_requested();
+      const double round_start = clock_.now_s();
+      for (std::size_t i = 0; i < 3; ++i) {
+        Axis& a = axes_[i];
+        last[i] = a.supply->read();
+        check_readback(a, last[i]);
+        const double err = std::abs(signed_readback(a, last[i]) - a.current_A);
+        if (err <= limits.settle_tolerance_A) {
+          if (!within_since[i]) within_since[i] = last[i].time_s;
+        } else {
+          within_since[i].reset();
+        }
+      }
+      const bool all =
+          std::all_of(within_since.begin(), within_since.end(), [](const auto& t) { return t.has_value(); });
+      if (all) {
+        const double since = std::max({*within_since[0], *within_since[1], *within_since[2]});
+        if (clock_.now_s() - since >= limits.settle_hold_s) {
+          result.settled_s = clock_.now_s();
+          result.settle_time_s = since - result.commanded_s;
+          for (std::size_t i = 0; i < 3; ++i) {
+            const Axis& a = axes_[i];
+            AxisOutcome& o = result.axes[i];
+            o.axis = a.config->name;
+            o.current_commanded_A = a.current_A;
+            o.voltage_commanded_V = a.voltage_V;
+            o.current_readback_A = signed_readback(a, last[i]);
+            o.polarity_sign = a.sign;
+            o.readback = last[i];
+            result.readback_currents_A(static_cast<int>(i)) = o.current_readback_A;
+          }
+          return;
+        }
+      }
+      if (clock_.now_s() - start > limits.settle_timeout_s) break;
+      const double elapsed = clock_.now_s() - round_start;
+      if (elapsed < poll) clock_.sleep_s(poll - elapsed);
+    }
+    // Timed out: say exactly which axis is off and what the supply reports.
+    std::vector<std::string> why;
+    for (std::size_t i = 0; i < 3; ++i) {
+      if (within_since[i]) continue;
+      const Axis& a = axes_[i];
+      const SupplyReadback& r = last[i];
+      std::string hint;
+      if (r.regulation == Regulation::cv && a.current_A != 0)
+        hint = fmt::format(" — in CV at {:.2f} V: coil resistance above the configured {} Ω, or an open circuit?",
+                           r.voltage_set_V, a.config->coil_resistance_ohm);
+      why.push_back(fmt::format("axis {} reads back {:+.4f} A for {:+.4f} A set{}", a.config->name,
+                                signed_readback(a, r), a.current_A, hint));
+    }
+    const std::string message =
+        fmt::format("set point {} µT did not settle within {} s (tolerance {} A, hold {} s): {}",
+                    vec_text(plan.commanded_field_uT), limits.settle_timeout_s, limits.settle_tolerance_A,
+                    limits.settle_hold_s, fmt::join(why, "; "));
+    emit(EventKind::timeout, "cage", message);
+    if (limits.on_settle_timeout == OnSettleTimeout::abort || attempt >= limits.settle_retries)
+      throw HardwareError(message);
+    ++result.settle_retries;
+    emit(EventKind::retry, "cage",
+         fmt::format("re-writing the set points (settle retry {}/{})", attempt + 1, limits.settle_retries));
+    for (auto& a : axes_) write_current(a, a.current_A);
+  }
+}
+
+void Cage::hold(double duration_s, double poll_interval_s) {
+  try {
+    const double end = clock_.now_s() + duration_s;
+    double next_poll = clock_.now_s();
+    while (clock_.now_s() < end) {
+      stop_signal::throw_if_requested();
+      if (clock_.now_s() >= next_poll) {
+        for (auto& a : axes_) check_readback(a, a.supply->read());
+        next_poll = clock_.now_s() + poll_interval_s;
+      }
+      // Short sleeps so that SIGINT is seen promptly in real time.
+      clock_.sleep_s(std::min({0.05, end - clock_.now_s(), std::max(next_poll - clock_.now_s(), 0.0)}));
+    }
+  } catch (...) {
+    safe_stop_noexcept("hold interrupted");
+    throw;
+  }
+}
+
+std::array<SupplyReadback, 3> Cage::read_back() {
+  try {
+    std::array<SupplyReadback, 3> out;
+    for (std::size_t i = 0; i < 3; ++i) out[i] = axes_[i].supply->read();
+    return out;
+  } catch (...) {
+    safe_stop_noexcept("read-back failed");
+    throw;
+  }
+}
+
+void Cage::de_energise() { safe_stop("de-energise requested"); }
+
+void Cage::safe_stop(const std::string& reason) {
+  std::array<std::string, 3> axis_failure;  // empty: fine
+  std::vector<std::string> relay_failures;
+  // A unit that stays silent must not hold up the others: one attempt per transaction on its bus once it failed.
+  std::vector<std::pair<std::shared_ptr<ModbusBus>, int>> saved;
+  for (const auto& bus : pool_.buses()) saved.emplace_back(bus, bus->retries());
+  auto give_up_on = [&](std::size_t i, const std::exception& e) {
+    axis_failure[i] = e.what();
+    pool_.bus(axes_[i].config->endpoint)->set_retries(0);
+  };
+
+  // 1. Ramp every axis to zero within the slew limit, all axes together.
+  const double slew = config_.limits.max_slew_A_per_s;
+  const double dt = step_interval_s();
+  for (;;) {
+    bool moved = false;
+    for (std::size_t i = 0; i < 3; ++i) {
+      Axis& a = axes_[i];
+      if (!axis_failure[i].empty() || a.current_A == 0) continue;
+      const double next = std::abs(a.current_A) <= slew * dt
+                              ? 0.0
+                              : quantise_current(a.config->profile, a.current_A - sign_of(a.current_A) * slew * dt);
+      const double earliest = a.last_write_s + std::abs(next - a.current_A) / slew;
+      if (clock_.now_s() < earliest) clock_.sleep_s(earliest - clock_.now_s());
+      try {
+        write_current(a, next);
+        moved = true;
+      } catch (const std::exception& e) {
+        give_up_on(i, e);
+      }
+    }
+    if (!moved) break;
+  }
+  // 2. Outputs off (also for an axis whose ramp failed: it may still accept this).
+  double decay = 0;
+  std::array<bool, 3> off{};
+  for (std::size_t i = 0; i < 3; ++i) {
+    Axis& a = axes_[i];
+    decay = std::max(decay, a.config->decay_wait_s());
+    if (!a.output_on && a.current_A == 0) {
+      off[i] = true;
+      continue;
+    }
+    try {
+      a.supply->set_output(false);
+      a.output_on = false;
+      a.current_A = 0;
+      off[i] = true;
+    } catch (const std::exception& e) {
+      if (axis_failure[i].empty()) give_up_on(i, e);
+    }
+  }
+  // 3. Relays open once the coils let go. Also for an axis whose supply is lost: breaking its current at the
+  // relays (they may arc) is better than leaving the coil energised.
+  const bool any_relays =
+      std::any_of(axes_.begin(), axes_.end(), [](const Axis& a) { return a.relays_maybe_closed; });
+  if (any_relays) clock_.sleep_s(decay);
+  for (std::size_t i = 0; i < 3; ++i) {
+    Axis& a = axes_[i];
+    if (!a.relays || !a.relays_maybe_closed) continue;
+    try {
+      a.relays->open_all();
+      a.relays_maybe_closed = false;
+      a.sign = 0;
+    } catch (const std::exception& e) {
+      relay_failures.push_back(fmt::format("axis {} relays: {}", a.config->name, e.what()));
+    }
+  }
+  for (auto& [bus, retries] : saved) bus->set_retries(retries);
+
+  std::vector<std::string> failures;
+  for (std::size_t i = 0; i < 3; ++i) {
+    if (axis_failure[i].empty()) continue;
+    const Axis& a = axes_[i];
+    if (off[i])
+      failures.push_back(
+          fmt::format("axis {}: {} (its output-off command was then accepted)", a.config->name, axis_failure[i]));
+    else if (a.relays && !a.relays_maybe_closed)
+      failures.push_back(
+          fmt::format("axis {}: {} — {} could not be switched off; its relays are open, so the coil "
+                      "carries no current, but switch the supply off by hand",
+                      a.config->name, axis_failure[i], a.supply->label()));
+    else
+      failures.push_back(
+          fmt::format("axis {}: {} — COULD NOT SWITCH IT OFF: the coil of axis {} may still carry "
+                      "current; switch {} off by hand",
+                      a.config->name, axis_failure[i], a.config->name, a.supply->label()));
+  }
+  failures.insert(failures.end(), relay_failures.begin(), relay_failures.end());
+  if (failures.empty()) {
+    emit(EventKind::info, "cage", fmt::format("safe stop ({}): outputs off, relays open", reason));
+    return;
+  }
+  const std::string message = fmt::format("safe stop ({}) incomplete: {}", reason, fmt::join(failures, "; "));
+  emit(EventKind::fault, "cage", message);
+  throw HardwareError(message);
+}
+
+void Cage::safe_stop_noexcept(const std::string& reason) noexcept {
+  try {
+    safe_stop(reason);
+  } catch (const std::exception& e) {
+    // Nobody may be listening (a destructor during unwinding): say it on stderr too.
+    std::fprintf(stderr, "harness: %s\n", e.what());
+  } catch (...) {
+    std::fprintf(stderr, "harness: safe stop failed with an unknown error\n");
+  }
+}
+
+}  // namespace hh::cage

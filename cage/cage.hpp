@@ -1,0 +1,122 @@
+#pragma once
+// The safety owner: the one object that may let the coils carry current (shared/DESIGN.md, "Safety").
+//
+// A Cage connects to the supplies and relay boards of a configuration, checks their models, takes them to a
+// known de-energised state, and from then on is the only path to energise them. Every set point is checked
+// against the configuration's limits before anything is written; polarity changes only at zero current
+// (ramp down, output off, L/R decay, open all relays and read them back, close the new pair); currents ramp
+// within the slew limit; a set point counts as reached once every read-back current has stayed within
+// tolerance for the hold time. Every way out — de_energise(), the destructor, any exception from a method
+// (bus failure, trip, settle timeout, hh::StopRequested from SIGINT/SIGTERM) — ramps to zero within the slew
+// limit, switches the outputs off and opens the relays before the exception leaves.
+//
+// All waiting goes through the Clock, so a campaign in hh::VirtualClock time runs the same code instantly.
+// Not thread-safe: one thread owns a Cage.
+#include <array>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "cage/cage_config.hpp"
+#include "cage/cage_event.hpp"
+#include "cage/current_plan.hpp"
+#include "cage/modbus_bus.hpp"
+#include "cage/modbus_supply.hpp"
+#include "cage/relay_board.hpp"
+#include "common/clock.hpp"
+
+namespace hh::cage {
+
+struct AxisOutcome {
+  std::string axis;                // "x"
+  double current_commanded_A = 0;  // signed, as written (quantised)
+  double voltage_commanded_V = 0;  // the compliance written
+  double current_readback_A = 0;   // signed by the polarity in force
+  int polarity_sign = 0;           // +1 / -1 (relay pair closed, or the supply's own sign), 0 open
+  SupplyReadback readback;         // the last read of the settled supply
+};
+
+struct FieldResult {
+  Eigen::Vector3d commanded_field_uT = Eigen::Vector3d::Zero();
+  Eigen::Vector3d predicted_field_uT = Eigen::Vector3d::Zero();  // C·I_set + ambient: score against this
+  Eigen::Vector3d currents_A = Eigen::Vector3d::Zero();          // commanded, signed, quantised
+  Eigen::Vector3d readback_currents_A = Eigen::Vector3d::Zero();
+  std::array<AxisOutcome, 3> axes;
+  double started_s = 0;      // Clock time apply_* was called
+  double commanded_s = 0;    // the last set-point write
+  double settled_s = 0;      // the hold ended: the set point is usable from here
+  double settle_time_s = 0;  // from the last write until every axis stayed within tolerance
+  int settle_retries = 0;
+  int polarity_switches = 0;
+  std::uint64_t bus_retries = 0;  // Modbus retries during this set point
+};
+
+class Cage {
+ public:
+  // Connects, identifies every supply (a model that does not match its profile is refused with
+  // hh::InputError), ramps down anything found energised, programs each supply's OVP/OCP a little above the
+  // configured limits as a hardware backstop, and leaves everything off with the relays open.
+  Cage(CageConfig config, Clock& clock, EventSink sink = {});
+  ~Cage();
+  Cage(const Cage&) = delete;
+  Cage& operator=(const Cage&) = delete;
+
+  // No hardware involved: the currents a field needs, checked against every limit (hh::InputError).
+  [[nodiscard]] CurrentPlan check_field(const Eigen::Vector3d& commanded_field_uT) const;
+
+  FieldResult apply_field(const Eigen::Vector3d& commanded_field_uT);
+  FieldResult apply_currents(const Eigen::Vector3d& currents_A);
+
+  // Keeps the present set point for duration_s (Clock time; infinity: until SIGINT/SIGTERM), reading the
+  // supplies every poll_interval_s to catch trips and a lost bus. Returns normally after duration_s.
+  void hold(double duration_s, double poll_interval_s = 1.0);
+  // Reads every supply (no change of state).
+  [[nodiscard]] std::array<SupplyReadback, 3> read_back();
+
+  // Ramp to zero, outputs off, relays open. Throws hh::HardwareError naming what could not be switched off.
+  void de_energise();
+  [[nodiscard]] bool may_be_energised() const;
+
+  [[nodiscard]] const CageConfig& config() const { return config_; }
+  [[nodiscard]] const std::array<SupplyIdentity, 3>& identities() const { return identities_; }
+  [[nodiscard]] BusStats bus_stats() const;
+
+ private:
+  struct Axis {
+    const AxisConfig* config = nullptr;
+    std::unique_ptr<ModbusSupply> supply;
+    std::unique_ptr<PolarityRelays> relays;
+    int sign = 0;          // polarity in force: +1/-1; 0 = relays open
+    double current_A = 0;  // signed set point last written
+    double voltage_V = 0;
+    double last_write_s = -1e300;
+    bool output_on = false;
+    bool relays_maybe_closed = false;
+  };
+
+  FieldResult apply(const CurrentPlan& plan);
+  void ramp_to(const Eigen::Vector3d& target_A);
+  void write_current(Axis& axis, double current_A);
+  void switch_polarity(Axis& axis, int sign);
+  void settle(const CurrentPlan& plan, FieldResult& result);
+  void check_readback(const Axis& axis, const SupplyReadback& r) const;
+  [[nodiscard]] double signed_readback(const Axis& axis, const SupplyReadback& r) const;
+  void adopt_present_state();
+  void safe_stop(const std::string& reason);  // throws HardwareError listing the failures
+  void safe_stop_noexcept(const std::string& reason) noexcept;
+  void emit(EventKind kind, std::string source, std::string message);
+  [[nodiscard]] double step_interval_s() const;
+
+  CageConfig config_;
+  Clock& clock_;
+  EventSink sink_;
+  ModbusBusPool pool_;
+  std::vector<std::unique_ptr<ModbusRelayBoard>> boards_;
+  std::array<Axis, 3> axes_;
+  std::array<SupplyIdentity, 3> identities_;
+};
+
+}  // namespace hh::cage

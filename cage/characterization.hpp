@@ -1,0 +1,70 @@
+#pragma once
+// Characterisation: drive a design of current combinations (zero, each axis ±, each pair of axes ±±), read a
+// reference magnetometer in the cage frame, and fit the coil model B = C·I + B_ambient by linear least squares
+// (12 parameters, 3 equations per design point) with residuals and parameter uncertainties. The fitted model
+// replaces the [coil] table of the cage configuration.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "cage/cage.hpp"
+#include "cage/cage_config.hpp"
+
+namespace hh::cage {
+
+// A magnetometer that measures the field in the cage frame (µT): the simulator's ideal reference until the
+// sensor drivers provide real ones (they plug in here, with their mounting rotation and calibration applied).
+class FieldReference {
+ public:
+  virtual ~FieldReference() = default;
+  [[nodiscard]] virtual std::string name() const = 0;
+  // Takes one sample now (waiting for its conversion through the Clock where it has one).
+  [[nodiscard]] virtual Eigen::Vector3d sample_uT() = 0;
+};
+
+struct CharacterizationOptions {
+  double current_fraction = 0.5;  // design amplitude per axis, as a fraction of its max current...
+  double field_fraction = 0.6;    // ...kept so that a pair of axes stays within this fraction of max_field_uT
+  int samples_per_point = 20;
+  int zero_repeats = 3;  // zero-current points at the start, middle and end (ambient drift)
+};
+
+struct CharacterizationPoint {
+  Eigen::Vector3d currents_A = Eigen::Vector3d::Zero();  // as commanded (quantised): the model maps set currents
+  Eigen::Vector3d mean_field_uT = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sigma_mean_uT = Eigen::Vector3d::Zero();  // standard error of the mean, per axis
+  int samples = 0;
+};
+
+struct CoilModelFit {
+  Eigen::Matrix3d matrix_uT_per_A = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d matrix_sigma_uT_per_A = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d ambient_uT = Eigen::Vector3d::Zero();
+  Eigen::Vector3d ambient_sigma_uT = Eigen::Vector3d::Zero();
+  Eigen::Vector3d residual_rms_uT = Eigen::Vector3d::Zero();  // per field component
+  std::vector<Eigen::Vector3d> residuals_uT;                  // per point
+  int points = 0;
+};
+
+// The design for a configuration: currents within every limit (axes with polarity "none" use two positive levels).
+[[nodiscard]] std::vector<Eigen::Vector3d> characterization_design(const CageConfig& config,
+                                                                   const CharacterizationOptions& options);
+// Least squares; throws hh::InputError when the points do not determine the 12 parameters.
+[[nodiscard]] CoilModelFit fit_coil_model(const std::vector<CharacterizationPoint>& points);
+
+using CharacterizationProgress =
+    std::function<void(std::size_t done, std::size_t total, const CharacterizationPoint&)>;
+// Drives the design through the cage (the safety owner) and samples the reference at each settled point;
+// de-energises at the end.
+[[nodiscard]] std::vector<CharacterizationPoint> run_characterization(Cage& cage, FieldReference& reference,
+                                                                      const CharacterizationOptions& options,
+                                                                      const CharacterizationProgress& progress = {});
+
+// The configuration text with its [coil] table (and [coil.ambient_model], if any) replaced by the fitted model.
+// `comment` goes on the lines after the table header. The result is parsed again before it is returned.
+[[nodiscard]] std::string updated_cage_config_text(const std::string& original_text, const std::string& file_name,
+                                                   const CoilModelFit& fit, const std::string& comment);
+
+}  // namespace hh::cage

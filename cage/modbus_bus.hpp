@@ -1,0 +1,97 @@
+#pragma once
+// One Modbus bus (a serial line or a TCP connection to a gateway) shared by the units on it, driven through
+// libmodbus. Every transaction has an explicit response timeout, bounded retries with doubling backoff on a
+// timeout or a corrupted frame, a reconnect after a dropped link or a vanished serial port, and respects the
+// unit's query rate. An exception reply is not retried (except "busy"): it is thrown with the register and
+// the code. Every failure is thrown as hh::HardwareError; every retry and reconnect is reported as an event.
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "cage/cage_config.hpp"
+#include "cage/cage_event.hpp"
+#include "cage/modbus_endpoint.hpp"
+#include "common/clock.hpp"
+
+struct _modbus;
+
+namespace hh::cage {
+
+struct BusStats {
+  std::uint64_t transactions = 0;  // requests sent
+  std::uint64_t failures = 0;      // requests without a valid reply
+  std::uint64_t retries = 0;
+  std::uint64_t reconnects = 0;
+};
+
+class ModbusBus {
+ public:
+  // `endpoint` names the bus; its unit is ignored (each call names its unit).
+  ModbusBus(const ModbusEndpoint& endpoint, BusSettings settings, Clock& clock, EventSink sink = {});
+  ~ModbusBus();
+  ModbusBus(const ModbusBus&) = delete;
+  ModbusBus& operator=(const ModbusBus&) = delete;
+
+  // function 3 (holding) or 4 (input registers). `who` names the device in messages ("supply x").
+  [[nodiscard]] std::vector<std::uint16_t> read_registers(int unit, int function, int address, int count,
+                                                          std::string_view who);
+  void write_register(int unit, int address, std::uint16_t value, std::string_view who);  // FC 0x06
+  void write_registers(int unit, int address, const std::vector<std::uint16_t>& values,
+                       std::string_view who);                                                          // FC 0x10
+  [[nodiscard]] std::vector<bool> read_coils(int unit, int address, int count, std::string_view who);  // FC 0x01
+  void write_coil(int unit, int address, bool on, std::string_view who);                               // FC 0x05
+
+  // The unit answers at most one query per interval (Clock time).
+  void set_min_query_interval(int unit, double interval_s);
+  // Attempts per transaction (1 + retries) from now on; the safe stop lowers it for a unit that stays silent.
+  void set_retries(int retries);
+  [[nodiscard]] int retries() const;
+
+  [[nodiscard]] const std::string& name() const { return name_; }
+  [[nodiscard]] BusStats stats() const;
+
+ private:
+  template <class Op>
+  void transact(int unit, std::string_view who, const std::string& what, Op&& op);
+  bool ensure_connected(std::string& error);
+  void close_link();
+  void pace(int unit);
+  void emit(EventKind kind, std::string message);
+
+  ModbusEndpoint endpoint_;
+  std::string name_;
+  BusSettings settings_;
+  Clock& clock_;
+  EventSink sink_;
+  mutable std::mutex mutex_;
+  _modbus* ctx_ = nullptr;
+  bool connected_ = false;
+  bool was_connected_ = false;
+  std::map<int, double> min_interval_s_;
+  std::map<int, double> last_query_s_;
+  BusStats stats_;
+};
+
+// The buses of one cage, shared by endpoint: three supplies and a relay board behind one gateway are one bus.
+class ModbusBusPool {
+ public:
+  ModbusBusPool(BusSettings settings, Clock& clock, EventSink sink = {})
+      : settings_(settings), clock_(clock), sink_(std::move(sink)) {}
+  [[nodiscard]] std::shared_ptr<ModbusBus> bus(const ModbusEndpoint& endpoint);
+  [[nodiscard]] std::vector<std::shared_ptr<ModbusBus>> buses() const;
+
+ private:
+  BusSettings settings_;
+  Clock& clock_;
+  EventSink sink_;
+  std::map<std::string, std::shared_ptr<ModbusBus>> buses_;
+};
+
+// "illegal data address" for exception code 2, etc.
+[[nodiscard]] std::string_view modbus_exception_name(int code);
+
+}  // namespace hh::cage

@@ -1,0 +1,232 @@
+#include "cage/sim/cage_physics.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include <fmt/format.h>
+
+#include "common/errors.hpp"
+
+namespace hh::cage::sim {
+namespace {
+constexpr double hot_switch_threshold_A = 0.01;
+constexpr std::size_t max_segments = 256;
+constexpr std::size_t max_events = 200000;
+}  // namespace
+
+Eigen::Vector3d SimTruth::ambient_uT(double t_s) const {
+  Eigen::Vector3d b = ambient_base_uT;
+  const double w = 2 * std::numbers::pi / ambient_drift_period_s;
+  for (int k = 0; k < 3; ++k)
+    b(k) += ambient_drift_amplitude_uT * std::sin(w * (t_s - start_s) + ambient_drift_phase_rad(k));
+  return b;
+}
+
+CagePhysics::CagePhysics(const CageConfig& cage, const SimParameters& params, double start_s) {
+  std::mt19937_64 rng(params.seed);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::uniform_real_distribution<double> phase(0.0, 2 * std::numbers::pi);
+  truth_.seed = params.seed;
+  truth_.start_s = start_s;
+  if (params.true_coil_matrix_uT_per_A) {
+    truth_.coil_matrix_uT_per_A = *params.true_coil_matrix_uT_per_A;
+  } else {
+    const double scale = cage.coil_matrix_uT_per_A.diagonal().cwiseAbs().mean() * params.coil_matrix_error_relative;
+    truth_.coil_matrix_uT_per_A = cage.coil_matrix_uT_per_A;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) truth_.coil_matrix_uT_per_A(r, c) += scale * gauss(rng);
+  }
+  Eigen::Vector3d lab;
+  if (params.lab_field_uT)
+    lab = *params.lab_field_uT;
+  else if (cage.given_ambient_uT)
+    lab = *cage.given_ambient_uT;
+  else
+    throw InputError(
+        fmt::format("{}: the cage's ambient is \"model\", which needs the Earth-field model library; give "
+                    "the simulated lab field as lab_field_uT = [x, y, z] in the [cage] section of the "
+                    "simulation config",
+                    cage.where_ambient));
+  truth_.ambient_offset_uT = params.ambient_offset_uT;
+  truth_.ambient_base_uT = lab + params.ambient_offset_uT;
+  truth_.ambient_drift_amplitude_uT = params.ambient_drift_amplitude_uT;
+  truth_.ambient_drift_period_s = params.ambient_drift_period_s;
+  for (int k = 0; k < 3; ++k) truth_.ambient_drift_phase_rad(k) = phase(rng);
+  for (std::size_t i = 0; i < 3; ++i) {
+    const AxisConfig& ac = cage.axes[i];
+    SupplyTruth& s = truth_.supplies[i];
+    s.gain = 1 + params.supply_gain_error_relative * gauss(rng);
+    s.offset_A = params.supply_offset_error_A * gauss(rng);
+    s.resistance_ohm = ac.coil_resistance_ohm * (1 + params.coil_resistance_error_relative * gauss(rng));
+    s.inductance_H = ac.coil_inductance_H.value_or(params.coil_inductance_H);
+    AxisState& a = axes_[i];
+    a.polarity = ac.polarity;
+    a.relays = ac.relays;
+    a.bipolar = ac.profile.signed_current;
+    a.circuit = ac.polarity == PolarityMethod::relay ? Circuit::open : Circuit::positive;
+    a.history.push_back({start_s, 0, 0, s.tau_s()});
+  }
+  int max_relay = -1;
+  for (const auto& a : axes_)
+    if (a.relays)
+      for (const int r : {a.relays->positive[0], a.relays->positive[1], a.relays->negative[0], a.relays->negative[1]})
+        max_relay = std::max(max_relay, r);
+  relays_.assign(static_cast<std::size_t>(max_relay + 1), false);
+}
+
+double CagePhysics::current_at(const AxisState& a, double t_s) const {
+  const Segment* seg = &a.history.front();
+  for (auto it = a.history.rbegin(); it != a.history.rend(); ++it)
+    if (it->t0 <= t_s) {
+      seg = &*it;
+      break;
+    }
+  if (t_s <= seg->t0) return seg->i0;
+  return seg->target + (seg->i0 - seg->target) * std::exp(-(t_s - seg->t0) / seg->tau);
+}
+
+void CagePhysics::log(SimEvent e) {
+  if (events_.size() < max_events) events_.push_back(std::move(e));
+}
+
+void CagePhysics::recompute(int axis, double t_s) {
+  AxisState& a = axes_[static_cast<std::size_t>(axis)];
+  const SupplyTruth& s = truth_.supplies[static_cast<std::size_t>(axis)];
+  const double i_now = current_at(a, t_s);
+  double tau = s.tau_s();
+  double target = 0;
+  auto trip = [&](Protection why) {
+    a.protection = why;
+    a.output = false;
+    ++stats_.trips;
+    log({t_s, axis, "trip", a.i_set, a.v_set, false, i_now, a.circuit});
+  };
+  if (a.output && a.protection == Protection::none) {
+    if (a.circuit == Circuit::shorted) {
+      trip(Protection::ocp);  // shoot-through: the supply runs into its current limit into a short and trips
+    } else if (a.circuit == Circuit::positive || a.circuit == Circuit::negative) {
+      const double by_current = std::max(0.0, std::abs(a.i_set) * s.gain + s.offset_A);
+      const double by_voltage = a.v_set / s.resistance_ohm;
+      const double magnitude = std::min(by_current, by_voltage);
+      double sign = a.circuit == Circuit::positive ? 1.0 : -1.0;
+      if (a.bipolar && a.i_set < 0) sign = -sign;
+      if (magnitude > a.ocp_A)
+        trip(Protection::ocp);
+      else if (magnitude * s.resistance_ohm > a.ovp_V)
+        trip(Protection::ovp);
+      else
+        target = sign * magnitude;
+    }
+  }
+  if (a.circuit == Circuit::open) tau /= 50;  // an interrupted inductor current dies in an arc, fast
+  a.history.push_back({t_s, i_now, target, tau});
+  while (a.history.size() > max_segments) a.history.pop_front();
+}
+
+void CagePhysics::set_supply(int axis, double t_s, double voltage_set_V, double current_set_A, bool output) {
+  std::lock_guard lock(mutex_);
+  AxisState& a = axes_[static_cast<std::size_t>(axis)];
+  const bool changed_point = a.v_set != voltage_set_V || a.i_set != current_set_A;
+  const bool changed_output = a.output != output;
+  if (output && !a.output) a.protection = Protection::none;  // switching on again clears a trip
+  a.v_set = voltage_set_V;
+  a.i_set = current_set_A;
+  a.output = output;
+  recompute(axis, t_s);
+  if (changed_point || changed_output)
+    log({t_s, axis, changed_output ? "output" : "set_point", a.i_set, a.v_set, a.output, current_at(a, t_s),
+         a.circuit});
+}
+
+void CagePhysics::set_protection_limits(int axis, double t_s, double ovp_V, double ocp_A) {
+  std::lock_guard lock(mutex_);
+  AxisState& a = axes_[static_cast<std::size_t>(axis)];
+  a.ovp_V = ovp_V;
+  a.ocp_A = ocp_A;
+  recompute(axis, t_s);
+}
+
+void CagePhysics::trip(int axis, double t_s, Protection why) {
+  std::lock_guard lock(mutex_);
+  AxisState& a = axes_[static_cast<std::size_t>(axis)];
+  a.protection = why;
+  a.output = false;
+  ++stats_.trips;
+  log({t_s, axis, "trip", a.i_set, a.v_set, false, current_at(a, t_s), a.circuit});
+  recompute(axis, t_s);
+}
+
+void CagePhysics::set_relays(double t_s, const std::vector<bool>& closed) {
+  std::lock_guard lock(mutex_);
+  auto at = [&](int r) { return r < static_cast<int>(closed.size()) && closed[static_cast<std::size_t>(r)]; };
+  for (std::size_t i = 0; i < 3; ++i) {
+    AxisState& a = axes_[i];
+    if (!a.relays) continue;
+    const bool pos = at(a.relays->positive[0]) && at(a.relays->positive[1]);
+    const bool neg = at(a.relays->negative[0]) && at(a.relays->negative[1]);
+    const Circuit c = pos && neg ? Circuit::shorted
+                      : pos      ? Circuit::positive
+                      : neg      ? Circuit::negative
+                                 : Circuit::open;
+    if (c == a.circuit) continue;
+    const double i_now = current_at(a, t_s);
+    if (std::abs(i_now) > hot_switch_threshold_A) {
+      ++stats_.hot_switches;
+      log({t_s, static_cast<int>(i), "hot_switch", a.i_set, a.v_set, a.output, i_now, c});
+    }
+    if (c == Circuit::shorted) {
+      ++stats_.both_pairs_closed;
+      log({t_s, static_cast<int>(i), "short", a.i_set, a.v_set, a.output, i_now, c});
+    }
+    a.circuit = c;
+    recompute(static_cast<int>(i), t_s);
+    log({t_s, static_cast<int>(i), "relays", a.i_set, a.v_set, a.output, i_now, c});
+  }
+  relays_ = closed;
+}
+
+SupplyMeasurement CagePhysics::measure(int axis, double t_s) const {
+  std::lock_guard lock(mutex_);
+  const AxisState& a = axes_[static_cast<std::size_t>(axis)];
+  const SupplyTruth& s = truth_.supplies[static_cast<std::size_t>(axis)];
+  SupplyMeasurement m;
+  m.output = a.output;
+  m.protection = a.protection;
+  if (!a.output || a.protection != Protection::none) return m;
+  if (a.circuit == Circuit::open) {
+    m.voltage_out_V = a.v_set;  // no load: the supply sits at its voltage set point
+    return m;
+  }
+  const double i = current_at(a, t_s);
+  m.current_out_A = a.bipolar ? i : std::abs(i);
+  m.voltage_out_V = std::min(std::abs(i) * s.resistance_ohm, a.v_set);
+  m.cc = std::abs(a.i_set) * s.gain * s.resistance_ohm < a.v_set;
+  return m;
+}
+
+Eigen::Vector3d CagePhysics::coil_currents_A(double t_s) const {
+  std::lock_guard lock(mutex_);
+  return {current_at(axes_[0], t_s), current_at(axes_[1], t_s), current_at(axes_[2], t_s)};
+}
+
+Eigen::Vector3d CagePhysics::true_field_uT(double t_s) const {
+  const Eigen::Vector3d i = coil_currents_A(t_s);
+  return truth_.coil_matrix_uT_per_A * i + truth_.ambient_uT(t_s);
+}
+
+PhysicsStats CagePhysics::stats() const {
+  std::lock_guard lock(mutex_);
+  return stats_;
+}
+
+std::vector<SimEvent> CagePhysics::events() const {
+  std::lock_guard lock(mutex_);
+  return events_;
+}
+
+Circuit CagePhysics::circuit(int axis) const {
+  std::lock_guard lock(mutex_);
+  return axes_[static_cast<std::size_t>(axis)].circuit;
+}
+
+}  // namespace hh::cage::sim

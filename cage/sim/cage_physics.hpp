@@ -1,0 +1,121 @@
+#pragma once
+// The physics of the simulated cage, evaluated against the shared Clock: each coil is a first-order L/R load
+// behind a CC/CV supply (set point × true gain + offset, limited by V_set/R), switched by polarity relays;
+// the field is the TRUE coil matrix times the coil currents plus the true ambient (configured + offset + slow
+// drift). Relays switched under current, both pairs closed (a short: the supply trips OCP) and supply trips are
+// counted and logged, so tests can prove the driver never does them. Thread-safe: the Modbus server thread
+// changes the state while the sensor simulator and the campaign's truth record read the field.
+#include <array>
+#include <deque>
+#include <mutex>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "cage/cage_config.hpp"
+#include "cage/power_supply.hpp"
+#include "cage/sim/sim_parameters.hpp"
+
+namespace hh::cage::sim {
+
+struct SupplyTruth {
+  double gain = 1;  // true output current = set × gain + offset
+  double offset_A = 0;
+  double resistance_ohm = 0;  // true coil resistance
+  double inductance_H = 0;
+  [[nodiscard]] double tau_s() const { return inductance_H / resistance_ohm; }
+};
+
+struct SimTruth {
+  std::uint64_t seed = 0;
+  Eigen::Matrix3d coil_matrix_uT_per_A = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d ambient_base_uT = Eigen::Vector3d::Zero();  // configured (or lab) ambient + offset
+  Eigen::Vector3d ambient_offset_uT = Eigen::Vector3d::Zero();
+  double ambient_drift_amplitude_uT = 0;
+  double ambient_drift_period_s = 1;
+  Eigen::Vector3d ambient_drift_phase_rad = Eigen::Vector3d::Zero();
+  double start_s = 0;  // Clock time the drift is measured from
+  std::array<SupplyTruth, 3> supplies;
+  // The true ambient at a time (µT, cage frame).
+  [[nodiscard]] Eigen::Vector3d ambient_uT(double t_s) const;
+};
+
+enum class Circuit { positive, negative, open, shorted };
+
+// One line of the simulator's log: set-point writes, outputs, relays, trips.
+struct SimEvent {
+  double time_s = 0;
+  int axis = -1;     // 0..2, or -1 for the relay board
+  std::string what;  // "set_point", "output", "relays", "trip", "hot_switch", "short"
+  double current_set_A = 0;
+  double voltage_set_V = 0;
+  bool output = false;
+  double coil_current_A = 0;  // at that instant
+  Circuit circuit = Circuit::open;
+};
+
+struct PhysicsStats {
+  int hot_switches = 0;       // a relay changed the circuit of a coil carrying > 10 mA
+  int both_pairs_closed = 0;  // an H-bridge had both pairs closed
+  int trips = 0;
+};
+
+// The state a supply's measuring circuits see (true values, no noise).
+struct SupplyMeasurement {
+  double voltage_out_V = 0;
+  double current_out_A = 0;  // through the supply: >= 0 unless the supply is bipolar
+  bool cc = false;
+  bool output = false;
+  Protection protection = Protection::none;
+};
+
+class CagePhysics {
+ public:
+  CagePhysics(const CageConfig& cage, const SimParameters& params, double start_s);
+
+  // A supply's state after a register write (current signed only for a bipolar supply).
+  void set_supply(int axis, double t_s, double voltage_set_V, double current_set_A, bool output);
+  void set_protection_limits(int axis, double t_s, double ovp_V, double ocp_A);
+  void trip(int axis, double t_s, Protection why);
+  // Relay states of the board (index = relay number).
+  void set_relays(double t_s, const std::vector<bool>& closed);
+
+  [[nodiscard]] SupplyMeasurement measure(int axis, double t_s) const;
+  [[nodiscard]] Eigen::Vector3d coil_currents_A(double t_s) const;
+  [[nodiscard]] Eigen::Vector3d true_field_uT(double t_s) const;
+  [[nodiscard]] const SimTruth& truth() const { return truth_; }
+  [[nodiscard]] PhysicsStats stats() const;
+  [[nodiscard]] std::vector<SimEvent> events() const;
+  [[nodiscard]] Circuit circuit(int axis) const;
+
+ private:
+  struct Segment {
+    double t0 = 0, i0 = 0, target = 0, tau = 1;
+  };
+  struct AxisState {
+    PolarityMethod polarity = PolarityMethod::none;
+    std::optional<RelayPairs> relays;
+    bool bipolar = false;
+    double v_set = 0, i_set = 0;
+    bool output = false;
+    Protection protection = Protection::none;
+    double ovp_V = 1e9, ocp_A = 1e9;
+    Circuit circuit = Circuit::positive;
+    std::deque<Segment> history;  // newest last
+  };
+  [[nodiscard]] double current_at(const AxisState& a, double t_s) const;
+  void recompute(int axis, double t_s);
+  void log(SimEvent e);
+
+  mutable std::mutex mutex_;
+  SimTruth truth_;
+  std::array<AxisState, 3> axes_;
+  std::vector<bool> relays_;
+  PhysicsStats stats_;
+  std::vector<SimEvent> events_;
+};
+
+}  // namespace hh::cage::sim

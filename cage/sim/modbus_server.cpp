@@ -1,0 +1,282 @@
+#include "cage/sim/modbus_server.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <modbus/modbus.h>
+#include <netdb.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <termios.h>
+#include <unistd.h>
+
+namespace hh::cage::sim {
+namespace {
+
+constexpr int max_adu = 260;
+
+[[noreturn]] void fail(const std::string& what) {
+  throw std::runtime_error(fmt::format("simulated cage: {}: {}", what, std::strerror(errno)));
+}
+
+void set_nonblocking(int fd) { fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) | O_NONBLOCK); }
+
+void close_fd(int& fd) {
+  if (fd >= 0) ::close(fd);
+  fd = -1;
+}
+
+}  // namespace
+
+int Request::address() const { return (bytes[header_length + 1] << 8) | bytes[header_length + 2]; }
+
+int Request::count() const {
+  switch (function()) {
+    case 1:
+    case 2:
+    case 3:
+    case 4:
+    case 15:
+    case 16:
+      return (bytes[header_length + 3] << 8) | bytes[header_length + 4];
+    case 5:
+    case 6:
+      return 1;
+    default:
+      return 0;
+  }
+}
+
+ModbusSimServer::ModbusSimServer(ServerOptions options, RequestHandler handler)
+    : options_(std::move(options)), handler_(std::move(handler)) {
+  if (pipe2(wake_, O_CLOEXEC | O_NONBLOCK) != 0) fail("pipe");
+  if (socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, capture_) != 0) fail("socketpair");
+  set_nonblocking(capture_[1]);
+  if (options_.tcp) {
+    addrinfo hints{};
+    hints.ai_family = AF_INET;
+    hints.ai_socktype = SOCK_STREAM;
+    hints.ai_flags = AI_PASSIVE;
+    addrinfo* found = nullptr;
+    const std::string port = std::to_string(options_.tcp_port);
+    if (getaddrinfo(options_.tcp_host.c_str(), port.c_str(), &hints, &found) != 0 || !found)
+      throw std::runtime_error(fmt::format("simulated cage: cannot resolve '{}'", options_.tcp_host));
+    listen_fd_ = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    const int yes = 1;
+    setsockopt(listen_fd_, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+    const int rc = bind(listen_fd_, found->ai_addr, found->ai_addrlen);
+    freeaddrinfo(found);
+    if (rc != 0) fail(fmt::format("cannot listen on {}:{}", options_.tcp_host, options_.tcp_port));
+    if (listen(listen_fd_, 16) != 0) fail("listen");
+    sockaddr_in bound{};
+    socklen_t len = sizeof bound;
+    getsockname(listen_fd_, reinterpret_cast<sockaddr*>(&bound), &len);
+    tcp_port_ = ntohs(bound.sin_port);
+    tcp_ctx_ = modbus_new_tcp("127.0.0.1", tcp_port_);  // context only: the socket is ours
+  }
+  if (options_.rtu) {
+    if (socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, rtu_pair_) != 0) fail("socketpair");
+    open_pty();
+    rtu_ctx_ = modbus_new_rtu("/dev/null", 115200, 'N', 8, 1);  // never connected: it reads the socket pair
+  }
+  server_thread_ = std::thread([this] { serve(); });
+  if (options_.rtu) forward_thread_ = std::thread([this] { forward_rtu(); });
+}
+
+ModbusSimServer::~ModbusSimServer() {
+  stop_ = true;
+  const char byte = 1;
+  [[maybe_unused]] const auto n = write(wake_[1], &byte, 1);
+  if (server_thread_.joinable()) server_thread_.join();
+  if (forward_thread_.joinable()) forward_thread_.join();
+  for (int& fd : clients_) close_fd(fd);
+  close_fd(listen_fd_);
+  close_pty();
+  if (!options_.rtu_link.empty()) ::unlink(options_.rtu_link.c_str());
+  for (int* fds : {wake_, capture_, rtu_pair_}) {
+    close_fd(fds[0]);
+    close_fd(fds[1]);
+  }
+  if (tcp_ctx_) modbus_free(tcp_ctx_);
+  if (rtu_ctx_) modbus_free(rtu_ctx_);
+}
+
+std::string ModbusSimServer::rtu_device() const {
+  std::lock_guard lock(pty_mutex_);
+  return pty_path_;
+}
+
+void ModbusSimServer::open_pty() {
+  const int master = posix_openpt(O_RDWR | O_NOCTTY | O_CLOEXEC);
+  if (master < 0 || grantpt(master) != 0 || unlockpt(master) != 0) fail("posix_openpt");
+  char name[128] = {};
+  if (ptsname_r(master, name, sizeof name) != 0) fail("ptsname");
+  const int slave = open(name, O_RDWR | O_NOCTTY | O_CLOEXEC);
+  if (slave < 0) fail(fmt::format("open {}", name));
+  termios tio{};
+  tcgetattr(slave, &tio);
+  cfmakeraw(&tio);
+  tcsetattr(slave, TCSANOW, &tio);
+  set_nonblocking(master);
+  pty_slave_keep_ = slave;
+  pty_path_ = name;
+  pty_master_ = master;
+  if (!options_.rtu_link.empty()) {
+    const std::string tmp = options_.rtu_link + ".new";
+    ::unlink(tmp.c_str());
+    if (symlink(name, tmp.c_str()) != 0 || rename(tmp.c_str(), options_.rtu_link.c_str()) != 0)
+      fail(fmt::format("symlink {}", options_.rtu_link));
+  }
+}
+
+void ModbusSimServer::close_pty() {
+  int master = pty_master_.exchange(-1);
+  close_fd(master);
+  close_fd(pty_slave_keep_);
+}
+
+bool ModbusSimServer::wait_or_stop(double seconds) {
+  pollfd p{wake_[0], POLLIN, 0};
+  poll(&p, 1, static_cast<int>(std::lround(seconds * 1000)));
+  return stop_;
+}
+
+void ModbusSimServer::forward_rtu() {
+  std::uint8_t buf[512];
+  while (!stop_) {
+    pollfd p[2] = {{pty_master_.load(), POLLIN, 0}, {wake_[0], POLLIN, 0}};
+    poll(p, 2, 50);  // a bounded wait: the pty may be replaced under us
+    if (stop_) break;
+    ssize_t n = 0;
+    {
+      std::lock_guard lock(pty_mutex_);
+      const int master = pty_master_.load();
+      if (master < 0) continue;
+      n = read(master, buf, sizeof buf);
+    }
+    if (n > 0) {
+      ssize_t off = 0;
+      while (off < n) {
+        const ssize_t w = write(rtu_pair_[0], buf + off, static_cast<std::size_t>(n - off));
+        if (w <= 0) break;
+        off += w;
+      }
+    }
+  }
+}
+
+void ModbusSimServer::process(modbus_t* ctx, const std::uint8_t* req, int length, bool rtu, int client_fd) {
+  ++requests_;
+  modbus_set_socket(ctx, capture_[0]);
+  const Request request{req, length, modbus_get_header_length(ctx), rtu};
+  const ReplyPlan plan = handler_(ctx, request);
+  std::vector<std::uint8_t> reply;
+  std::uint8_t buf[max_adu];
+  for (;;) {
+    const ssize_t n = read(capture_[1], buf, sizeof buf);
+    if (n <= 0) break;
+    reply.insert(reply.end(), buf, buf + n);
+  }
+  if (plan.disconnect) {
+    if (!rtu) {
+      auto it = std::find(clients_.begin(), clients_.end(), client_fd);
+      if (it != clients_.end()) {
+        ::close(*it);
+        *it = -1;
+      }
+    } else {
+      std::lock_guard lock(pty_mutex_);
+      close_pty();
+      open_pty();
+    }
+    return;
+  }
+  if (!plan.send || reply.empty()) return;
+  if (plan.corrupt) {
+    if (rtu)
+      reply.back() ^= 0xFF;  // the CRC's high byte
+    else if (reply.size() >= 4)
+      reply[2] ^= 0xFF;  // MBAP protocol id must be 0
+  }
+  if (plan.delay_s > 0 && wait_or_stop(plan.delay_s)) return;
+  if (rtu) {
+    std::lock_guard lock(pty_mutex_);
+    const int master = pty_master_.load();
+    if (master >= 0) [[maybe_unused]]
+      const auto n = write(master, reply.data(), reply.size());
+  } else {
+    [[maybe_unused]] const auto n = send(client_fd, reply.data(), reply.size(), MSG_NOSIGNAL);
+  }
+}
+
+void ModbusSimServer::serve() {
+  std::uint8_t req[max_adu];
+  while (!stop_) {
+    std::vector<pollfd> fds;
+    fds.push_back({wake_[0], POLLIN, 0});
+    if (listen_fd_ >= 0) fds.push_back({listen_fd_, POLLIN, 0});
+    if (rtu_pair_[1] >= 0) fds.push_back({rtu_pair_[1], POLLIN, 0});
+    const std::size_t first_client = fds.size();
+    for (const int fd : clients_) fds.push_back({fd, POLLIN, 0});
+    if (poll(fds.data(), fds.size(), -1) < 0) {
+      if (errno == EINTR) continue;
+      break;
+    }
+    if (stop_) break;
+    for (std::size_t k = 1; k < first_client; ++k) {
+      if (!(fds[k].revents & POLLIN)) continue;
+      if (fds[k].fd == listen_fd_) {
+        const int fd = accept4(listen_fd_, nullptr, nullptr, SOCK_CLOEXEC);
+        if (fd >= 0) {
+          const int yes = 1;
+          setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &yes, sizeof yes);
+          clients_.push_back(fd);
+        }
+      } else {
+        // RTU: peek the slave address; libmodbus drops frames for other slaves and would then also swallow the
+        // next frame as that slave's reply.
+        std::uint8_t slave = 0;
+        if (recv(rtu_pair_[1], &slave, 1, MSG_PEEK | MSG_DONTWAIT) != 1) continue;
+        if (!options_.rtu_units.contains(slave)) {
+          // Not ours (or broadcast): on a real bus, silence. Discard the frame: bytes until the line is quiet.
+          for (;;) {
+            pollfd p{rtu_pair_[1], POLLIN, 0};
+            if (poll(&p, 1, 5) <= 0) break;
+            std::uint8_t junk[max_adu];
+            if (read(rtu_pair_[1], junk, sizeof junk) <= 0) break;
+          }
+          continue;
+        }
+        modbus_set_slave(rtu_ctx_, slave);
+        modbus_set_socket(rtu_ctx_, rtu_pair_[1]);
+        const int rc = modbus_receive(rtu_ctx_, req);
+        if (rc > 0) process(rtu_ctx_, req, rc, true, -1);
+      }
+    }
+    for (std::size_t k = first_client; k < fds.size(); ++k) {
+      if (!(fds[k].revents & (POLLIN | POLLHUP | POLLERR))) continue;
+      const int fd = fds[k].fd;
+      if (std::find(clients_.begin(), clients_.end(), fd) == clients_.end()) continue;
+      modbus_set_socket(tcp_ctx_, fd);
+      const int rc = modbus_receive(tcp_ctx_, req);
+      if (rc > 0) {
+        process(tcp_ctx_, req, rc, false, fd);
+      } else {
+        auto it = std::find(clients_.begin(), clients_.end(), fd);
+        ::close(*it);
+        *it = -1;
+      }
+    }
+    clients_.erase(std::remove(clients_.begin(), clients_.end(), -1), clients_.end());
+  }
+}
+
+}  // namespace hh::cage::sim

@@ -1,0 +1,43 @@
+#include "cage/sim/sim_parameters.hpp"
+
+namespace hh::cage::sim {
+namespace {
+Eigen::Vector3d vec(const TomlSection& s, std::string_view key) {
+  const auto v = s.vec3(key);
+  return {v[0], v[1], v[2]};
+}
+}  // namespace
+
+SimParameters SimParameters::from_section(const TomlSection& s) {
+  SimParameters p;
+  p.seed = static_cast<std::uint64_t>(s.has("seed") ? s.integer_in("seed", 0, INT64_MAX) : 1);
+  if (s.has("coil_matrix_error_relative"))
+    p.coil_matrix_error_relative = s.number_in("coil_matrix_error_relative", 0, 0.5);
+  if (s.has("true_coil_matrix_uT_per_A")) {
+    const auto rows = s.vec3_list("true_coil_matrix_uT_per_A");
+    if (rows.size() != 3) s.fail("true_coil_matrix_uT_per_A", "must be 3 rows of 3 numbers");
+    Eigen::Matrix3d m;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) m(r, c) = rows[static_cast<std::size_t>(r)][static_cast<std::size_t>(c)];
+    p.true_coil_matrix_uT_per_A = m;
+    if (s.has("coil_matrix_error_relative"))
+      s.fail("coil_matrix_error_relative", "give either it or true_coil_matrix_uT_per_A, not both");
+  }
+  if (s.has("ambient_offset_uT")) p.ambient_offset_uT = vec(s, "ambient_offset_uT");
+  if (s.has("lab_field_uT")) p.lab_field_uT = vec(s, "lab_field_uT");
+  if (s.has("ambient_drift_amplitude_uT"))
+    p.ambient_drift_amplitude_uT = s.number_in("ambient_drift_amplitude_uT", 0, 100);
+  if (s.has("ambient_drift_period_s")) p.ambient_drift_period_s = s.positive_number("ambient_drift_period_s");
+  if (s.has("supply_gain_error_relative"))
+    p.supply_gain_error_relative = s.number_in("supply_gain_error_relative", 0, 0.1);
+  if (s.has("supply_offset_error_A")) p.supply_offset_error_A = s.number_in("supply_offset_error_A", 0, 1);
+  if (s.has("coil_resistance_error_relative"))
+    p.coil_resistance_error_relative = s.number_in("coil_resistance_error_relative", 0, 0.5);
+  if (s.has("coil_inductance_H")) p.coil_inductance_H = s.positive_number("coil_inductance_H");
+  if (s.has("readback_noise_counts")) p.readback_noise_counts = s.number_in("readback_noise_counts", 0, 1000);
+  if (s.has("reference_noise_uT")) p.reference_noise_uT = s.number_in("reference_noise_uT", 0, 100);
+  s.reject_unknown();
+  return p;
+}
+
+}  // namespace hh::cage::sim

@@ -1,0 +1,105 @@
+#pragma once
+// The simulated cage: the supplies and the relay board of a cage configuration as real Modbus servers
+// (cage/sim/modbus_server.hpp) over the physics of cage/sim/cage_physics.hpp, with fault injection. Serves,
+// on a background thread, the units a TCP-to-RS-485 gateway would: X, Y, Z supplies = unit ids 1, 2, 3 and
+// the relay board = unit id 10, on loopback TCP (an ephemeral port by default) and/or a pty pair (RTU).
+//
+// In-process use (tests, `harness run --sim`, `harness characterize --reference sim`): build it from the
+// cage config and the shared Clock, then drive a Cage built from client_config(), which points the
+// configuration's connections here. true_field_uT() gives the sensor simulator the field at any instant.
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "cage/cage_config.hpp"
+#include "cage/sim/cage_physics.hpp"
+#include "cage/sim/faults.hpp"
+#include "cage/sim/modbus_server.hpp"
+#include "cage/sim/sim_parameters.hpp"
+#include "cage/sim/unit_models.hpp"
+#include "common/clock.hpp"
+
+namespace hh::cage::sim {
+
+inline constexpr int unit_x = 1;
+inline constexpr int unit_y = 2;
+inline constexpr int unit_z = 3;
+inline constexpr int unit_relay_board = 10;
+
+struct ServeOptions {
+  bool tcp = true;
+  std::string tcp_host = "127.0.0.1";
+  int tcp_port = 0;  // 0: ephemeral
+  bool rtu = false;
+  // RTU: a stable path (symlink) to the pty, re-pointed when a drop_connection fault makes the port vanish and
+  // come back. Empty: a link in a private temporary directory.
+  std::filesystem::path rtu_link;
+};
+
+struct UnitStats {
+  std::uint64_t requests = 0;
+  std::map<std::string, std::uint64_t> faults;  // fault kind -> requests it affected
+};
+
+struct SimStats {
+  std::map<int, UnitStats> units;  // by unit id
+  PhysicsStats physics;
+};
+
+class SimulatedCage {
+ public:
+  // Throws hh::InputError when the configuration cannot be simulated (more than one relay board; an ambient
+  // from the model without lab_field_uT in the parameters).
+  SimulatedCage(const CageConfig& cage, const SimParameters& params, Clock& clock, ServeOptions serve = {},
+                std::vector<FaultSpec> faults = {});
+  ~SimulatedCage();
+  SimulatedCage(const SimulatedCage&) = delete;
+  SimulatedCage& operator=(const SimulatedCage&) = delete;
+
+  [[nodiscard]] int tcp_port() const { return server_->tcp_port(); }
+  [[nodiscard]] std::string rtu_device() const { return server_->rtu_device(); }
+  [[nodiscard]] std::string rtu_link() const { return server_->rtu_link(); }
+  // A copy of `cage` whose connections point at this simulator (TCP, or RTU when rtu is true).
+  [[nodiscard]] CageConfig client_config(const CageConfig& cage, bool rtu = false) const;
+
+  // The true field in the cage (µT, cage frame) at Clock time t_s. Thread-safe.
+  [[nodiscard]] Eigen::Vector3d true_field_uT(double t_s) const { return physics_.true_field_uT(t_s); }
+  [[nodiscard]] Eigen::Vector3d true_coil_currents_A(double t_s) const { return physics_.coil_currents_A(t_s); }
+  [[nodiscard]] const SimTruth& truth() const { return physics_.truth(); }
+  [[nodiscard]] const SimParameters& parameters() const { return params_; }
+  [[nodiscard]] SimStats stats() const;
+  [[nodiscard]] std::vector<SimEvent> events() const { return physics_.events(); }
+  [[nodiscard]] Circuit circuit(int axis) const { return physics_.circuit(axis); }
+  [[nodiscard]] SupplyMeasurement supply_state(int axis) const { return physics_.measure(axis, clock_.now_s()); }
+
+  // Adds a fault while serving (thread-safe).
+  void add_fault(const FaultSpec& fault);
+
+ private:
+  struct ActiveFault {
+    FaultSpec spec;
+    int unit = 0;
+    std::uint64_t used = 0;
+    bool done = false;
+  };
+  ReplyPlan handle(modbus_t* ctx, const Request& request);
+  static int unit_of(const std::string& target);
+
+  SimParameters params_;
+  Clock& clock_;
+  CagePhysics physics_;
+  std::map<int, std::unique_ptr<UnitModel>> units_;
+  mutable std::mutex mutex_;  // faults_ and stats_
+  std::vector<ActiveFault> faults_;
+  SimStats stats_;
+  std::filesystem::path temp_dir_;
+  std::unique_ptr<ModbusSimServer> server_;
+};
+
+}  // namespace hh::cage::sim

@@ -1,0 +1,9 @@
+harness_add_test(test_cage
+  SOURCES
+    cage_config_test.cpp
+    current_plan_test.cpp
+    cage_sim_test.cpp
+    fault_test.cpp
+    characterization_test.cpp
+    cli_test.cpp
+  LIBS hh_cage hh_cage_sim fmt::fmt Threads::Threads)

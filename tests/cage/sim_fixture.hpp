@@ -1,0 +1,65 @@
+#pragma once
+// Shared set-up for the cage tests: the example configuration (cage/examples/sim.toml) served by an in-process
+// simulated cage on an ephemeral loopback port, in virtual time.
+#include <string>
+#include <vector>
+
+#include "cage/cage.hpp"
+#include "cage/cage_config.hpp"
+#include "cage/sim/simulated_cage.hpp"
+#include "common/clock.hpp"
+#include "common/toml_config.hpp"
+
+namespace hh::cage::test {
+
+inline std::string example_path(const std::string& name) {
+  return std::string(HARNESS_SOURCE_DIR) + "/cage/examples/" + name;
+}
+
+inline CageConfig example_config() { return load_cage_config(example_path("sim.toml")); }
+
+// Parses a cage configuration from text (messages name `name`).
+inline CageConfig config_from(const std::string& text, const std::string& name = "test.toml") {
+  return parse_cage_config(TomlDocument::parse(text, name));
+}
+
+struct EventLog {
+  std::vector<CageEvent> events;
+  EventSink sink() {
+    return [this](const CageEvent& e) { events.push_back(e); };
+  }
+  [[nodiscard]] int count(EventKind kind) const {
+    int n = 0;
+    for (const auto& e : events) n += e.kind == kind ? 1 : 0;
+    return n;
+  }
+  [[nodiscard]] bool mentions(const std::string& text) const {
+    for (const auto& e : events)
+      if (e.message.find(text) != std::string::npos) return true;
+    return false;
+  }
+};
+
+// Exact simulation (no truth deviations), so the maths can be checked to the register step.
+inline sim::SimParameters exact_parameters() {
+  sim::SimParameters p;
+  p.coil_matrix_error_relative = 0;
+  p.ambient_offset_uT.setZero();
+  p.ambient_drift_amplitude_uT = 0;
+  p.supply_gain_error_relative = 0;
+  p.coil_resistance_error_relative = 0;
+  p.readback_noise_counts = 0;
+  return p;
+}
+
+// Coils at zero: every supply off and every relay open.
+inline bool all_off(const sim::SimulatedCage& sim) {
+  for (int axis = 0; axis < 3; ++axis) {
+    const auto s = sim.supply_state(axis);
+    if (s.output || s.current_out_A != 0) return false;
+    if (sim.circuit(axis) != sim::Circuit::open) return false;
+  }
+  return true;
+}
+
+}  // namespace hh::cage::test
