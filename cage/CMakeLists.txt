@@ -6,6 +6,7 @@ add_library(hh_cage STATIC
   cage_event.cpp
   characterization.cpp
   current_plan.cpp
+  force_off.cpp
   modbus_bus.cpp
   modbus_endpoint.cpp
   modbus_supply.cpp

@@ -14,12 +14,18 @@ configure_file(version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
 
 add_executable(harness
   main.cpp
+  cage_cli.cpp
+  cage_command.cpp
+  characterize_command.cpp
   command_registry.cpp
+  sim_command.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
 )
 target_include_directories(harness PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(harness PRIVATE
   hh_common
+  hh_cage
+  hh_cage_sim
   CLI11::CLI11
   nlohmann_json::nlohmann_json
   fmt::fmt

@@ -23,5 +23,8 @@ class CommandRegistry {
 };
 
 // One function per subcommand family; each defined in its own <name>_command.cpp.
+void add_cage_command(CLI::App& app, CommandRegistry& registry);
+void add_characterize_command(CLI::App& app, CommandRegistry& registry);
+void add_sim_command(CLI::App& app, CommandRegistry& registry);
 
 }  // namespace hh::cli

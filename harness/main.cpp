@@ -20,6 +20,9 @@ int main(int argc, char** argv) {
       "5 campaign finished but a check failed; 128+N stopped by signal N after the safe stop.");
 
   hh::cli::CommandRegistry registry;
+  hh::cli::add_cage_command(app, registry);
+  hh::cli::add_characterize_command(app, registry);
+  hh::cli::add_sim_command(app, registry);
 
   try {
     app.parse(argc, argv);

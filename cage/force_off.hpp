@@ -1,0 +1,24 @@
+#pragma once
+// The operator's "everything off" after a crash (`harness cage off`): device by device and best effort, so one
+// missing supply does not keep the others on. Each reachable supply is ramped down within the slew limit from
+// whatever it is set to, its output switched off, then every polarity relay opened. No model check (that
+// could refuse to switch off a supply), no Cage: this is the path for when the owner is gone.
+#include <string>
+#include <vector>
+
+#include "cage/cage_config.hpp"
+#include "cage/cage_event.hpp"
+#include "common/clock.hpp"
+
+namespace hh::cage {
+
+struct ForceOffItem {
+  std::string device;  // "supply x", "relay board bridge"
+  bool ok = false;
+  std::string detail;  // what was found and done, or the error
+};
+
+// Never throws for a device failure (each is reported in its item); throws only for a configuration problem.
+[[nodiscard]] std::vector<ForceOffItem> force_off(const CageConfig& config, Clock& clock, EventSink sink = {});
+
+}  // namespace hh::cage

@@ -1,0 +1,21 @@
+#pragma once
+// Pieces the cage-related subcommands (cage, characterize, sim) share: printing cage events, reading
+// vectors from the command line, the one-line form of a supply read-back.
+#include <string>
+#include <string_view>
+
+#include <Eigen/Core>
+
+#include "cage/cage_event.hpp"
+#include "cage/power_supply.hpp"
+
+namespace hh::cli {
+
+// Prints every cage event to stderr: "harness: [retry] tcp:127.0.0.1:1502: supply x ...".
+[[nodiscard]] cage::EventSink stderr_event_sink();
+// "10,-20,30.5" -> (10, -20, 30.5); throws hh::InputError naming `option`.
+[[nodiscard]] Eigen::Vector3d parse_vector3(std::string_view text, std::string_view option);
+// "on  12.00 V 1.234 A set, 3.95 V 1.233 A out, CC, protection none"
+[[nodiscard]] std::string describe_readback(const cage::SupplyReadback& r);
+
+}  // namespace hh::cli

@@ -1,0 +1,214 @@
+// harness cage status|set|off: look at, energise, and force off the cage's supplies.
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "cage/cage.hpp"
+#include "cage/force_off.hpp"
+#include "cage/modbus_supply.hpp"
+#include "cage/relay_board.hpp"
+#include "common/clock.hpp"
+#include "common/errors.hpp"
+#include "common/stop_signal.hpp"
+#include "harness/cage_cli.hpp"
+#include "harness/command_registry.hpp"
+#include "harness/exit_codes.hpp"
+
+namespace hh::cli {
+namespace {
+
+struct StatusOptions {
+  std::string cage_file;
+  bool json = false;
+};
+
+struct SetOptions {
+  std::string cage_file;
+  std::string field;
+  std::optional<double> hold_s;
+};
+
+int run_status(const StatusOptions& o) {
+  const cage::CageConfig config = cage::load_cage_config(o.cage_file);
+  SteadyClock clock;
+  cage::ModbusBusPool pool(config.bus, clock, o.json ? cage::EventSink{} : stderr_event_sink());
+  nlohmann::json out;
+  out["cage"] = config.name;
+  out["file"] = config.file;
+  out["supplies"] = nlohmann::json::array();
+  std::optional<std::string> input_error;
+  std::optional<std::string> hardware_error;
+  if (!o.json) fmt::print("cage '{}' ({})\n", config.name, config.file);
+  for (const auto& axis : config.axes) {
+    nlohmann::json s;
+    s["axis"] = axis.name;
+    s["connection"] = axis.endpoint.text();
+    s["profile"] = axis.profile.name;
+    s["polarity_method"] = std::string(cage::to_string(axis.polarity));
+    cage::ModbusSupply supply(axis, pool.bus(axis.endpoint), clock);
+    try {
+      const cage::SupplyIdentity id = supply.identify();
+      s["model"] = id.model;
+      if (id.model_code >= 0) s["model_code"] = id.model_code;
+      if (!id.detail.empty()) s["detail"] = id.detail;
+      const cage::SupplyReadback r = supply.read();
+      s["output_on"] = r.output_on;
+      s["voltage_set_V"] = r.voltage_set_V;
+      s["current_set_A"] = r.current_set_A;
+      s["voltage_out_V"] = r.voltage_out_V;
+      s["current_out_A"] = r.current_out_A;
+      s["regulation"] = std::string(cage::to_string(r.regulation));
+      s["regulation_inferred"] = r.regulation_inferred;
+      s["protection"] = std::string(cage::to_string(r.protection));
+      if (!o.json)
+        fmt::print("  {}  {:<28} {:<26} {}\n", axis.name, axis.endpoint.text(), id.model, describe_readback(r));
+    } catch (const InputError& e) {
+      s["error"] = e.what();
+      if (!input_error) input_error = e.what();
+      if (!o.json) fmt::print("  {}  {:<28} ERROR: {}\n", axis.name, axis.endpoint.text(), e.what());
+    } catch (const HardwareError& e) {
+      s["error"] = e.what();
+      if (!hardware_error) hardware_error = e.what();
+      if (!o.json) fmt::print("  {}  {:<28} ERROR: {}\n", axis.name, axis.endpoint.text(), e.what());
+    }
+    out["supplies"].push_back(s);
+  }
+  out["relay_boards"] = nlohmann::json::array();
+  for (const auto& board_config : config.relay_boards) {
+    nlohmann::json b;
+    b["name"] = board_config.name;
+    b["connection"] = board_config.endpoint.text();
+    try {
+      cage::ModbusRelayBoard board(board_config, pool.bus(board_config.endpoint));
+      const auto states = board.read(0, board_config.relay_count);
+      nlohmann::json closed = nlohmann::json::array();
+      for (std::size_t r = 0; r < states.size(); ++r)
+        if (states[r]) closed.push_back(r);
+      b["closed_relays"] = closed;
+      nlohmann::json polarity;
+      std::string text;
+      for (const auto& axis : config.axes) {
+        if (!axis.relays || axis.relays->board != board_config.name) continue;
+        cage::PolarityRelays relays(board, *axis.relays, axis.name);
+        const std::string state(cage::to_string(relays.read()));
+        polarity[axis.name] = state;
+        text += fmt::format("{}{} {}", text.empty() ? "" : ", ", axis.name, state);
+      }
+      b["polarity"] = polarity;
+      if (!o.json)
+        fmt::print("  relay board {} ({}): closed relays [{}]; polarity: {}\n", board_config.name,
+                   board_config.endpoint.text(), fmt::join(closed, ", "), text);
+    } catch (const HardwareError& e) {
+      b["error"] = e.what();
+      if (!hardware_error) hardware_error = e.what();
+      if (!o.json)
+        fmt::print("  relay board {} ({}): ERROR: {}\n", board_config.name, board_config.endpoint.text(), e.what());
+    }
+    out["relay_boards"].push_back(b);
+  }
+  if (o.json) fmt::print("{}\n", out.dump(2));
+  std::fflush(stdout);
+  if (input_error) throw InputError(*input_error);
+  if (hardware_error) throw HardwareError(*hardware_error);
+  return exit_code::ok;
+}
+
+void print_result(const cage::FieldResult& r) {
+  fmt::print("set point [{:.3f}, {:.3f}, {:.3f}] µT (|B| = {:.3f} µT): settled {:.3f} s after the last write{}\n",
+             r.commanded_field_uT.x(), r.commanded_field_uT.y(), r.commanded_field_uT.z(),
+             r.commanded_field_uT.norm(), r.settle_time_s,
+             r.settle_retries ? fmt::format(" ({} settle retries)", r.settle_retries) : "");
+  fmt::print("predicted field for the currents set: [{:.3f}, {:.3f}, {:.3f}] µT\n", r.predicted_field_uT.x(),
+             r.predicted_field_uT.y(), r.predicted_field_uT.z());
+  for (const auto& a : r.axes)
+    fmt::print("  {}  current {:+.4f} A, polarity {}, read back {:+.4f} A; supply {}\n", a.axis,
+               a.current_commanded_A,
+               a.polarity_sign > 0   ? "+"
+               : a.polarity_sign < 0 ? "-"
+                                     : "open",
+               a.current_readback_A, describe_readback(a.readback));
+  std::fflush(stdout);
+}
+
+int run_set(const SetOptions& o) {
+  const Eigen::Vector3d field = parse_vector3(o.field, "--field");
+  if (o.hold_s && !(*o.hold_s >= 0)) throw InputError(fmt::format("--hold {}: must be >= 0 seconds", *o.hold_s));
+  const cage::CageConfig config = cage::load_cage_config(o.cage_file);
+  (void)cage::plan_field(config, field);  // refuse an impossible set point before connecting
+  stop_signal::install();
+  SteadyClock clock;
+  cage::Cage cage(config, clock, stderr_event_sink());
+  print_result(cage.apply_field(field));
+  if (o.hold_s)
+    fmt::print("holding for {} s (Ctrl-C de-energises now)\n", *o.hold_s);
+  else
+    fmt::print("holding until SIGINT/SIGTERM (Ctrl-C de-energises)\n");
+  std::fflush(stdout);
+  cage.hold(o.hold_s.value_or(std::numeric_limits<double>::infinity()));
+  cage.de_energise();
+  fmt::print("de-energised: outputs off, relays open\n");
+  return exit_code::ok;
+}
+
+int run_off(const std::string& cage_file) {
+  const cage::CageConfig config = cage::load_cage_config(cage_file);
+  SteadyClock clock;
+  const auto items = cage::force_off(config, clock, stderr_event_sink());
+  bool all_ok = true;
+  for (const auto& item : items) {
+    fmt::print("  {:<20} {}  {}\n", item.device, item.ok ? "OFF   " : "FAILED", item.detail);
+    all_ok = all_ok && item.ok;
+  }
+  std::fflush(stdout);
+  if (!all_ok)
+    throw HardwareError("not every device could be switched off (see above): check those supplies by hand");
+  fmt::print("every supply output off, every polarity relay open\n");
+  return exit_code::ok;
+}
+
+}  // namespace
+
+void add_cage_command(CLI::App& app, CommandRegistry& registry) {
+  CLI::App* cage = app.add_subcommand("cage", "Look at, energise, or force off the cage's coil supplies (Modbus).");
+  cage->require_subcommand(1);
+
+  auto status = std::make_shared<StatusOptions>();
+  CLI::App* s = cage->add_subcommand(
+      "status",
+      "Print model, set and read-back V/I, output and protection state of every supply, and the relays. "
+      "Changes nothing.");
+  s->add_option("--cage", status->cage_file, "Cage configuration (TOML), e.g. cage/examples/sim.toml")->required();
+  s->add_flag("--json", status->json, "Print one JSON document instead of the table");
+  registry.add(s, [status] { return run_status(*status); });
+
+  auto set = std::make_shared<SetOptions>();
+  CLI::App* e = cage->add_subcommand(
+      "set",
+      "Energise: solve the currents for a field (µT, cage frame), check every limit, set polarity and "
+      "currents, wait until settled, print currents and read-backs, hold, then de-energise. Ctrl-C or SIGTERM "
+      "at any moment de-energises (exit 128+N).");
+  e->add_option("--cage", set->cage_file, "Cage configuration (TOML)")->required();
+  e->add_option("--field", set->field,
+                "Total field X,Y,Z in µT, cage frame (the coils also cancel the configured ambient). For a "
+                "negative first component write --field=-10,0,5")
+      ->required();
+  e->add_option("--hold", set->hold_s,
+                "Seconds to hold the field before de-energising (default: until SIGINT/SIGTERM)");
+  registry.add(e, [set] { return run_set(*set); });
+
+  auto off_file = std::make_shared<std::string>();
+  CLI::App* f = cage->add_subcommand(
+      "off",
+      "Force every supply output off (ramping down within the slew limit) and every polarity relay open, "
+      "device by device: for an operator after a crash. Exit 4 if any device could not be reached.");
+  f->add_option("--cage", *off_file, "Cage configuration (TOML)")->required();
+  registry.add(f, [off_file] { return run_off(*off_file); });
+}
+
+}  // namespace hh::cli
