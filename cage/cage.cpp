@@ -49,7 +49,7 @@ Cage::Cage(CageConfig config, Clock& clock, EventSink sink)
     a.output_on = true;  // unknown until read: assume the worst
     a.relays_maybe_closed = a.relays != nullptr;
   }
-  try {
+  guarded("start-up failed", [&] {
     adopt_present_state();
     for (auto& a : axes_) {
       // The supply's own protection a little above our limits: it trips if our software ever fails.
@@ -61,18 +61,29 @@ Cage::Cage(CageConfig config, Clock& clock, EventSink sink)
       a.current_A = 0;
       a.last_write_s = clock_.now_s();
     }
-  } catch (...) {
-    safe_stop_noexcept("start-up failed");
-    throw;
-  }
+  });
 }
 
 Cage::~Cage() {
-  if (may_be_energised()) safe_stop_noexcept("cage closed");
+  if (!may_be_energised()) return;
+  // Nobody may be listening (a destructor during unwinding): a failure is said on stderr too.
+  const std::string failure = safe_stop_noexcept("cage closed");
+  if (!failure.empty()) std::fprintf(stderr, "harness: %s\n", failure.c_str());
 }
 
 void Cage::emit(EventKind kind, std::string source, std::string message) {
   if (sink_) sink_(CageEvent{clock_.now_s(), kind, std::move(source), std::move(message)});
+}
+
+template <class F>
+auto Cage::guarded(const std::string& reason, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const std::exception& e) {
+    const std::string stop_failure = safe_stop_noexcept(reason);
+    if (!stop_failure.empty()) throw HardwareError(fmt::format("{}; then {}", e.what(), stop_failure));
+    throw;
+  }
 }
 
 bool Cage::may_be_energised() const {
@@ -130,21 +141,11 @@ CurrentPlan Cage::check_field(const Eigen::Vector3d& commanded_field_uT) const {
 }
 
 FieldResult Cage::apply_field(const Eigen::Vector3d& commanded_field_uT) {
-  try {
-    return apply(plan_field(config_, commanded_field_uT));
-  } catch (...) {
-    safe_stop_noexcept("set point refused or failed");
-    throw;
-  }
+  return guarded("set point refused or failed", [&] { return apply(plan_field(config_, commanded_field_uT)); });
 }
 
 FieldResult Cage::apply_currents(const Eigen::Vector3d& currents_A) {
-  try {
-    return apply(plan_currents(config_, currents_A));
-  } catch (...) {
-    safe_stop_noexcept("set point refused or failed");
-    throw;
-  }
+  return guarded("set point refused or failed", [&] { return apply(plan_currents(config_, currents_A)); });
 }
 
 FieldResult Cage::apply(const CurrentPlan& plan) {
@@ -257,7 +258,7 @@ void Cage::switch_polarity(Axis& a, int sign) {
 
 double Cage::signed_readback(const Axis& a, const SupplyReadback& r) const {
   if (a.config->profile.signed_current) return r.current_out_A;
-  return (a.sign == 0 ? 1 : a.sign) * r.current_out_A;
+  return (a.sign == 0 ? 1 : a.sign) * r.current_out_A + 0.0;  // + 0.0: no "-0.0000 A" in messages
 }
 
 void Cage::check_readback(const Axis& a, const SupplyReadback& r) const {
@@ -330,8 +331,10 @@ void Cage::settle(const CurrentPlan& plan, FieldResult& result) {
       const SupplyReadback& r = last[i];
       std::string hint;
       if (r.regulation == Regulation::cv && a.current_A != 0)
-        hint = fmt::format(" — in CV at {:.2f} V: coil resistance above the configured {} Ω, or an open circuit?",
-                           r.voltage_set_V, a.config->coil_resistance_ohm);
+        hint = fmt::format(
+            " — reads CV at {:.2f} V: coil resistance above the configured {} Ω, an open circuit, or a "
+            "frozen read-back?",
+            r.voltage_set_V, a.config->coil_resistance_ohm);
       why.push_back(fmt::format("axis {} reads back {:+.4f} A for {:+.4f} A set{}", a.config->name,
                                 signed_readback(a, r), a.current_A, hint));
     }
@@ -350,7 +353,7 @@ void Cage::settle(const CurrentPlan& plan, FieldResult& result) {
 }
 
 void Cage::hold(double duration_s, double poll_interval_s) {
-  try {
+  guarded("hold interrupted", [&] {
     const double end = clock_.now_s() + duration_s;
     double next_poll = clock_.now_s();
     while (clock_.now_s() < end) {
@@ -362,21 +365,15 @@ void Cage::hold(double duration_s, double poll_interval_s) {
       // Short sleeps so that SIGINT is seen promptly in real time.
       clock_.sleep_s(std::min({0.05, end - clock_.now_s(), std::max(next_poll - clock_.now_s(), 0.0)}));
     }
-  } catch (...) {
-    safe_stop_noexcept("hold interrupted");
-    throw;
-  }
+  });
 }
 
 std::array<SupplyReadback, 3> Cage::read_back() {
-  try {
+  return guarded("read-back failed", [&] {
     std::array<SupplyReadback, 3> out;
     for (std::size_t i = 0; i < 3; ++i) out[i] = axes_[i].supply->read();
     return out;
-  } catch (...) {
-    safe_stop_noexcept("read-back failed");
-    throw;
-  }
+  });
 }
 
 void Cage::de_energise() { safe_stop("de-energise requested"); }
@@ -384,12 +381,10 @@ void Cage::de_energise() { safe_stop("de-energise requested"); }
 void Cage::safe_stop(const std::string& reason) {
   std::array<std::string, 3> axis_failure;  // empty: fine
   std::vector<std::string> relay_failures;
-  // A unit that stays silent must not hold up the others: one attempt per transaction on its bus once it failed.
-  std::vector<std::pair<std::shared_ptr<ModbusBus>, int>> saved;
-  for (const auto& bus : pool_.buses()) saved.emplace_back(bus, bus->retries());
+  // A unit that stays silent must not hold up the others: one attempt per transaction for it once it failed.
   auto give_up_on = [&](std::size_t i, const std::exception& e) {
     axis_failure[i] = e.what();
-    pool_.bus(axes_[i].config->endpoint)->set_retries(0);
+    pool_.bus(axes_[i].config->endpoint)->set_unit_retries(axes_[i].config->endpoint.unit, 0);
   };
 
   // 1. Ramp every axis to zero within the slew limit, all axes together.
@@ -449,7 +444,7 @@ void Cage::safe_stop(const std::string& reason) {
       relay_failures.push_back(fmt::format("axis {} relays: {}", a.config->name, e.what()));
     }
   }
-  for (auto& [bus, retries] : saved) bus->set_retries(retries);
+  for (const auto& a : axes_) pool_.bus(a.config->endpoint)->set_unit_retries(a.config->endpoint.unit, -1);
 
   std::vector<std::string> failures;
   for (std::size_t i = 0; i < 3; ++i) {
@@ -479,14 +474,14 @@ void Cage::safe_stop(const std::string& reason) {
   throw HardwareError(message);
 }
 
-void Cage::safe_stop_noexcept(const std::string& reason) noexcept {
+std::string Cage::safe_stop_noexcept(const std::string& reason) noexcept {
   try {
     safe_stop(reason);
+    return {};
   } catch (const std::exception& e) {
-    // Nobody may be listening (a destructor during unwinding): say it on stderr too.
-    std::fprintf(stderr, "harness: %s\n", e.what());
+    return e.what();
   } catch (...) {
-    std::fprintf(stderr, "harness: safe stop failed with an unknown error\n");
+    return "safe stop failed with an unknown error";
   }
 }
 

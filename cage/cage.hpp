@@ -106,7 +106,12 @@ class Cage {
   [[nodiscard]] double signed_readback(const Axis& axis, const SupplyReadback& r) const;
   void adopt_present_state();
   void safe_stop(const std::string& reason);  // throws HardwareError listing the failures
-  void safe_stop_noexcept(const std::string& reason) noexcept;
+  // Runs the safe stop; returns its failure message ("" when everything is off). Never throws.
+  std::string safe_stop_noexcept(const std::string& reason) noexcept;
+  // Runs f(); on any exception runs the safe stop first, then rethrows — or, when the safe stop failed too,
+  // throws a HardwareError that says both (the coils' state must reach the caller, not only stderr).
+  template <class F>
+  auto guarded(const std::string& reason, F&& f) -> decltype(f());
   void emit(EventKind kind, std::string source, std::string message);
   [[nodiscard]] double step_interval_s() const;
 

@@ -54,7 +54,7 @@ SupplyProfile generic_profile(const TomlSection& g) {
   if (g.has("id_register")) {
     p.id_register = register_at(g, "id_register");
     p.id_min = static_cast<int>(g.integer_in("id_min", 0, 65535));
-    p.id_max = static_cast<int>(g.integer_in("id_max", p.id_min, 65535));
+    p.id_max = g.has("id_max") ? static_cast<int>(g.integer_in("id_max", p.id_min, 65535)) : p.id_min;
   }
   p.voltage_set = register_at(g, "voltage_set_register");
   p.current_set = register_at(g, "current_set_register");

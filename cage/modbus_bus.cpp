@@ -137,7 +137,8 @@ void ModbusBus::transact(int unit, std::string_view who, const std::string& what
   std::lock_guard lock(mutex_);
   const std::string where = endpoint_.with_unit(unit).text();
   std::string last_error;
-  const int attempts = 1 + settings_.retries;
+  const auto override = unit_retries_.find(unit);
+  const int attempts = 1 + (override != unit_retries_.end() ? override->second : settings_.retries);
   for (int attempt = 0; attempt < attempts; ++attempt) {
     if (attempt > 0) {
       ++stats_.retries;
@@ -222,14 +223,12 @@ void ModbusBus::set_min_query_interval(int unit, double interval_s) {
   min_interval_s_[unit] = interval_s;
 }
 
-void ModbusBus::set_retries(int retries) {
+void ModbusBus::set_unit_retries(int unit, int retries) {
   std::lock_guard lock(mutex_);
-  settings_.retries = retries;
-}
-
-int ModbusBus::retries() const {
-  std::lock_guard lock(mutex_);
-  return settings_.retries;
+  if (retries < 0)
+    unit_retries_.erase(unit);
+  else
+    unit_retries_[unit] = retries;
 }
 
 BusStats ModbusBus::stats() const {

@@ -47,9 +47,9 @@ class ModbusBus {
 
   // The unit answers at most one query per interval (Clock time).
   void set_min_query_interval(int unit, double interval_s);
-  // Attempts per transaction (1 + retries) from now on; the safe stop lowers it for a unit that stays silent.
-  void set_retries(int retries);
-  [[nodiscard]] int retries() const;
+  // Retries for one unit from now on (the safe stop sets 0 for a unit that stays silent, so it cannot hold up the
+  // others); a negative value restores the bus's setting.
+  void set_unit_retries(int unit, int retries);
 
   [[nodiscard]] const std::string& name() const { return name_; }
   [[nodiscard]] BusStats stats() const;
@@ -73,6 +73,7 @@ class ModbusBus {
   bool was_connected_ = false;
   std::map<int, double> min_interval_s_;
   std::map<int, double> last_query_s_;
+  std::map<int, int> unit_retries_;
   BusStats stats_;
 };
 

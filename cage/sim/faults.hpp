@@ -13,7 +13,7 @@ namespace hh::cage::sim {
 enum class FaultKind {
   no_reply,         // the request is lost: no reply, not executed (count = 0: silent for good)
   late_reply,       // executed; the reply leaves delay_s late
-  bad_crc,          // executed; the reply is corrupted (RTU: its CRC; TCP, which has no CRC: its MBAP header)
+  bad_crc,          // executed; the reply is corrupted (RTU: its CRC; TCP, which has no CRC: its MBAP transaction id)
   exception,        // not executed; exception reply with `code`
   drop_connection,  // TCP: the connection is closed; RTU: the serial port vanishes and comes back (USB re-plug)
   trip,             // the supply trips (`protection` = "ocp" or "ovp"): output off, protection flag set

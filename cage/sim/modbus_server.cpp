@@ -201,10 +201,12 @@ void ModbusSimServer::process(modbus_t* ctx, const std::uint8_t* req, int length
   }
   if (!plan.send || reply.empty()) return;
   if (plan.corrupt) {
+    // RTU: the CRC's high byte. TCP has no CRC: the MBAP transaction id (libmodbus 3.1.6 checks it strictly;
+    // its protocol-id check only fires when both bytes are non-zero).
     if (rtu)
-      reply.back() ^= 0xFF;  // the CRC's high byte
-    else if (reply.size() >= 4)
-      reply[2] ^= 0xFF;  // MBAP protocol id must be 0
+      reply.back() ^= 0xFF;
+    else if (reply.size() >= 2)
+      reply[1] ^= 0xFF;
   }
   if (plan.delay_s > 0 && wait_or_stop(plan.delay_s)) return;
   if (rtu) {

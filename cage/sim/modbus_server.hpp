@@ -22,7 +22,7 @@ namespace hh::cage::sim {
 struct ReplyPlan {
   bool send = true;         // false: swallow the reply (or there is none)
   double delay_s = 0;       // real time
-  bool corrupt = false;     // RTU: flip the CRC; TCP: break the MBAP protocol id
+  bool corrupt = false;     // RTU: flip the CRC; TCP: break the MBAP transaction id
   bool disconnect = false;  // TCP: close this connection; RTU: the serial port vanishes and comes back
 };
 

@@ -1,12 +1,42 @@
 // The driver against the simulated cage over real Modbus traffic (loopback TCP and a pty pair), in virtual time.
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <csignal>
+#include <thread>
 
 #include <catch2/catch.hpp>
 
+#include "cage/modbus_bus.hpp"
+#include "common/errors.hpp"
+#include "common/stop_signal.hpp"
 #include "tests/cage/sim_fixture.hpp"
 
 using namespace hh::cage;
+using Catch::Matchers::Contains;
 using hh::VirtualClock;
+
+namespace {
+
+// Set-point writes of one axis never step faster than the slew limit: |ΔI| <= max_slew × Δt since the last step.
+void check_slew(const std::vector<sim::SimEvent>& events, int axis, double max_slew) {
+  const sim::SimEvent* last = nullptr;
+  int steps = 0;
+  for (const auto& e : events) {
+    if (e.axis != axis || (e.what != "set_point" && e.what != "output")) continue;
+    if (last && e.current_set_A != last->current_set_A) {
+      INFO("axis " << axis << " at t = " << e.time_s << ": " << last->current_set_A << " A -> " << e.current_set_A
+                   << " A");
+      CHECK(std::abs(e.current_set_A - last->current_set_A) <=
+            max_slew * (e.time_s - last->time_s) * (1 + 1e-9) + 1e-12);
+      ++steps;
+    }
+    last = &e;
+  }
+  CHECK(steps > 0);
+}
+
+}  // namespace
 
 TEST_CASE("apply_field over loopback TCP reaches the commanded field and de-energises", "[cage][sim][tcp]") {
   VirtualClock clock(1000.0);
@@ -16,18 +46,271 @@ TEST_CASE("apply_field over loopback TCP reaches the commanded field and de-ener
   {
     Cage cage(sim.client_config(config), clock, log.sink());
     CHECK(cage.identities()[0].model == "Riden RD6006 (id 60062)");
+    CHECK(cage.identities()[0].detail == "serial 00123456, firmware 1.40");
     const Eigen::Vector3d b(20.0, -35.0, 42.0);
     const FieldResult r = cage.apply_field(b);
     const Eigen::Vector3d truth = sim.true_field_uT(clock.now_s());
-    // The true field matches the model's prediction for the quantised currents exactly (the exact simulation)...
+    // The true field is the model's prediction for the quantised currents (exact simulation)...
     CHECK((truth - r.predicted_field_uT).norm() < 1e-6);
-    // ...and the commanded field within the RD6006's 1 mA step (≈ 0.05 µT per axis).
-    CHECK((truth - b).cwiseAbs().maxCoeff() < 0.05 * 0.55);
+    // ...within the RD6006's 1 mA step of the command (≈ 0.05 µT per axis, half a step at most).
+    CHECK((truth - b).cwiseAbs().maxCoeff() < 0.5 * 0.001 * 50.3 * 1.05);
     for (int k = 0; k < 3; ++k) CHECK(std::abs(r.readback_currents_A(k) - r.currents_A(k)) <= 0.004);
-    CHECK(r.settle_time_s > 0);
+    CHECK(r.axes[0].readback.regulation == Regulation::cc);
+    CHECK(r.polarity_switches == 3);  // from open: every axis closes a pair
+    CHECK(r.axes[1].polarity_sign == -1);
     CHECK(r.settled_s - r.commanded_s >= config.limits.settle_hold_s);
-    CHECK(sim.stats().physics.hot_switches == 0);
+    // The first read can come no sooner than the Riden's query interval after the last write.
+    CHECK(r.settle_time_s >= 0.12 - 1e-9);
+    CHECK(r.settle_time_s < 0.5);
+    CHECK(cage.may_be_energised());
   }
   CHECK(test::all_off(sim));
+  CHECK(sim.stats().physics.hot_switches == 0);
   CHECK(sim.stats().physics.both_pairs_closed == 0);
+  CHECK(log.mentions("safe stop (cage closed): outputs off, relays open"));
+}
+
+TEST_CASE("RTU over a pty pair, with Riden RD6006, RD6012 and Hanmatek HM310P profiles", "[cage][sim][rtu]") {
+  VirtualClock clock;
+  CageConfig config = test::example_config();
+  config.axes[1].profile = *builtin_profile("riden-rd6012");
+  config.axes[2].profile = *builtin_profile("hm310p");
+  config.axes[2].min_query_interval_s = 0.03;
+  config.limits.settle_tolerance_A = 0.02;  // the RD6012 reads back in 10 mA steps
+  sim::ServeOptions serve;
+  serve.tcp = false;
+  serve.rtu = true;
+  sim::SimulatedCage sim(config, test::exact_parameters(), clock, serve);
+  CHECK(sim.rtu_device().starts_with("/dev/pts/"));
+  {
+    Cage cage(sim.client_config(config, true), clock);
+    CHECK(cage.identities()[1].model == "Riden RD6012 (id 60122)");
+    CHECK(cage.identities()[2].model == "Hanmatek HM310P (model 3010)");
+    const FieldResult r = cage.apply_field(Eigen::Vector3d(-30, 25, 60));
+    CHECK((sim.true_field_uT(clock.now_s()) - r.predicted_field_uT).norm() < 1e-6);
+    CHECK(r.currents_A(1) == Approx(std::round(r.currents_A(1) * 100) / 100));  // 10 mA steps on the RD6012
+    // The HM310P has no CV/CC register: CC is inferred (current at its set point, voltage below).
+    CHECK(r.axes[2].readback.regulation == Regulation::cc);
+    CHECK(r.axes[2].readback.regulation_inferred);
+    CHECK_FALSE(r.axes[0].readback.regulation_inferred);
+    const FieldResult s = cage.apply_field(Eigen::Vector3d(30, -25, -40));
+    CHECK((sim.true_field_uT(clock.now_s()) - s.predicted_field_uT).norm() < 1e-6);
+    CHECK(s.polarity_switches == 3);
+  }
+  CHECK(test::all_off(sim));
+  CHECK(sim.stats().physics.hot_switches == 0);
+}
+
+TEST_CASE("polarity changes only at zero current: ramp down, output off, decay, open all, close the new pair",
+          "[cage][sim][polarity]") {
+  VirtualClock clock;
+  const CageConfig config = test::example_config();
+  sim::SimulatedCage sim(config, test::exact_parameters(), clock);
+  const Eigen::Vector3d ambient = config.ambient_uT();
+  {
+    Cage cage(sim.client_config(config), clock);
+    cage.apply_field(ambient + Eigen::Vector3d(60, 0, 0));  // x positive (≈ +1.26 A)
+    const double before = clock.now_s();
+    cage.apply_field(ambient + Eigen::Vector3d(-60, 0, 0));  // x negative
+    // Walk the simulator's log of axis x from the reversal on.
+    std::vector<sim::SimEvent> x;
+    for (const auto& e : sim.events())
+      if (e.axis == 0 && e.time_s >= before) x.push_back(e);
+    std::vector<std::string> relay_states;
+    bool output_off_seen = false;
+    double current_before_ramp = 0;
+    for (const auto& e : x) {
+      if (e.what == "set_point" && relay_states.empty()) current_before_ramp = e.current_set_A;
+      if (e.what == "output" && !e.output) output_off_seen = true;
+      if (e.what == "relays") {
+        CHECK(output_off_seen);                    // output off before any relay moves
+        CHECK(std::abs(e.coil_current_A) < 1e-4);  // the coil has let go (decay waited, read back)
+        relay_states.push_back(e.circuit == sim::Circuit::open       ? "open"
+                               : e.circuit == sim::Circuit::negative ? "negative"
+                               : e.circuit == sim::Circuit::positive ? "positive"
+                                                                     : "short");
+      }
+    }
+    CHECK(current_before_ramp == 0);  // the ramp reached zero before the switch
+    CHECK(relay_states == std::vector<std::string>{"open", "negative"});
+    CHECK(sim.circuit(0) == sim::Circuit::negative);
+    CHECK(sim.true_coil_currents_A(clock.now_s())(0) < -1.2);
+    check_slew(sim.events(), 0, config.limits.max_slew_A_per_s);
+  }
+  CHECK(sim.stats().physics.hot_switches == 0);
+  CHECK(sim.stats().physics.both_pairs_closed == 0);
+  CHECK(test::all_off(sim));
+}
+
+TEST_CASE("currents ramp within the slew limit, up, down and in the safe stop", "[cage][sim][slew]") {
+  VirtualClock clock;
+  CageConfig config = test::example_config();
+  config.limits.max_slew_A_per_s = 1.5;
+  // No query pacing: the slew limit alone must space the steps (the Riden's pacing would hide a fault here).
+  for (auto& axis : config.axes) axis.min_query_interval_s = 0;
+  sim::SimulatedCage sim(config, test::exact_parameters(), clock);
+  {
+    Cage cage(sim.client_config(config), clock);
+    const double t0 = clock.now_s();
+    cage.apply_field(Eigen::Vector3d(120, 60, -20));  // x ≈ 2.15 A: at 1.5 A/s the ramp takes ≥ 1.43 s
+    CHECK(clock.now_s() - t0 >= 2.15 / 1.5);
+    cage.apply_field(Eigen::Vector3d(20, 60, -20));
+  }
+  for (int axis = 0; axis < 3; ++axis) check_slew(sim.events(), axis, 1.5);
+  CHECK(test::all_off(sim));
+}
+
+TEST_CASE("an exception after energising (an infeasible set point) de-energises before it leaves", "[cage][sim]") {
+  VirtualClock clock;
+  const CageConfig config = test::example_config();
+  sim::SimulatedCage sim(config, test::exact_parameters(), clock);
+  Cage cage(sim.client_config(config), clock);
+  cage.apply_field(Eigen::Vector3d(30, 30, 30));
+  CHECK_FALSE(test::all_off(sim));
+  CHECK_THROWS_AS(cage.apply_field(Eigen::Vector3d(200, 0, 0)), hh::InputError);
+  CHECK(test::all_off(sim));
+  CHECK_FALSE(cage.may_be_energised());
+  // ...and the cage can be used again.
+  cage.apply_field(Eigen::Vector3d(10, 0, 0));
+  CHECK_FALSE(test::all_off(sim));
+  cage.de_energise();
+  CHECK(test::all_off(sim));
+}
+
+TEST_CASE("a cage found energised at start (after a crash) is ramped down within the slew limit", "[cage][sim]") {
+  VirtualClock clock;
+  const CageConfig config = test::example_config();
+  sim::SimulatedCage sim(config, test::exact_parameters(), clock);
+  {
+    // What a crashed program left behind: x at 2.5 A on its positive pair.
+    ModbusBus bus(sim.client_config(config).axes[0].endpoint, config.bus, clock);
+    bus.write_coil(sim::unit_relay_board, 0, true, "test");
+    bus.write_coil(sim::unit_relay_board, 1, true, "test");
+    bus.write_registers(sim::unit_x, 8, {1000, 2500}, "test");  // 10.00 V, 2.500 A
+    bus.write_register(sim::unit_x, 18, 1, "test");
+  }
+  clock.advance_s(1);
+  CHECK(sim.true_coil_currents_A(clock.now_s())(0) == Approx(2.5));
+  test::EventLog log;
+  Cage cage(sim.client_config(config), clock, log.sink());
+  CHECK(log.mentions("supply x found with its output on (2.500 A set, 2.500 A out) at start: ramping it down"));
+  CHECK(test::all_off(sim));
+  check_slew(sim.events(), 0, config.limits.max_slew_A_per_s);
+  CHECK(sim.stats().physics.hot_switches == 0);
+}
+
+TEST_CASE("a supply that is not the configured model is refused before anything is written", "[cage][sim]") {
+  VirtualClock clock;
+  const CageConfig config = test::example_config();
+  sim::SimulatedCage sim(config, test::exact_parameters(), clock);  // serves three RD6006
+  CageConfig wrong = sim.client_config(config);
+  wrong.axes[1].profile = *builtin_profile("riden-rd6018");
+  CHECK_THROWS_WITH(Cage(wrong, clock),
+                    Contains(wrong.axes[1].where_profile) && Contains("profile riden-rd6018 expects model code "
+                                                                      "60180..60189, but supply y at unit 2 "
+                                                                      "reports Riden RD6006 (id 60062)"));
+  CHECK_THROWS_AS(Cage(wrong, clock), hh::InputError);
+  for (const auto& e : sim.events()) CHECK(e.what != "set_point");
+}
+
+TEST_CASE("SIGINT during a hold: StopRequested after the safe stop", "[cage][sim][signal]") {
+  VirtualClock clock;
+  const CageConfig config = test::example_config();
+  sim::SimulatedCage sim(config, test::exact_parameters(), clock);
+  hh::stop_signal::reset();
+  Cage cage(sim.client_config(config), clock);
+  cage.apply_field(Eigen::Vector3d(10, 40, -30));
+  std::thread operator_([] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    hh::stop_signal::request(SIGINT);
+  });
+  int signal = 0;
+  try {
+    cage.hold(std::numeric_limits<double>::infinity());
+  } catch (const hh::StopRequested& e) {
+    signal = e.signal;
+  }
+  operator_.join();
+  CHECK(signal == SIGINT);
+  CHECK(test::all_off(sim));
+  // A stop requested before a set point: nothing is energised.
+  CHECK_THROWS_AS(cage.apply_field(Eigen::Vector3d(10, 0, 0)), hh::StopRequested);
+  CHECK(test::all_off(sim));
+  hh::stop_signal::reset();
+}
+
+TEST_CASE("a bipolar generic supply drives negative current without relays", "[cage][sim][generic]") {
+  VirtualClock clock;
+  CageConfig config = test::example_config();
+  SupplyProfile p;
+  p.name = "generic";
+  p.model_name = "bipolar amplifier";
+  p.id_register = 0;
+  p.id_min = p.id_max = 4242;
+  p.voltage_set = 100;
+  p.current_set = 101;
+  p.output_enable = 102;
+  p.voltage_out = 300;
+  p.current_out = 301;
+  p.measurement_function = 4;
+  p.write_multiple = false;
+  p.signed_current = true;
+  p.max_voltage_V = 20;
+  p.max_current_A = 5;
+  p.min_query_interval_s = 0.05;
+  config.axes[2].profile = p;
+  config.axes[2].polarity = PolarityMethod::bipolar;
+  config.axes[2].relays.reset();
+  config.axes[2].min_query_interval_s = 0.05;
+  sim::SimulatedCage sim(config, test::exact_parameters(), clock);
+  {
+    Cage cage(sim.client_config(config), clock);
+    const FieldResult r = cage.apply_field(Eigen::Vector3d(0, 0, -80));
+    CHECK(r.currents_A(2) < -1.2);
+    CHECK(r.readback_currents_A(2) == Approx(r.currents_A(2)).margin(0.004));
+    CHECK((sim.true_field_uT(clock.now_s()) - r.predicted_field_uT).norm() < 1e-6);
+    const FieldResult s = cage.apply_field(Eigen::Vector3d(0, 0, 50));
+    CHECK(s.currents_A(2) > 1.0);
+    CHECK(s.polarity_switches == 0);                  // z passed through zero on its own; x and y kept their pairs
+    CHECK(sim.circuit(2) == sim::Circuit::positive);  // no relays: always connected
+  }
+  CHECK_FALSE(sim.supply_state(2).output);
+  CHECK(sim.true_coil_currents_A(clock.now_s() + 1).cwiseAbs().maxCoeff() < 1e-9);
+}
+
+TEST_CASE(
+    "the true field is readable from another thread while the cage works; the truth differs from the "
+    "configuration by the simulation parameters",
+    "[cage][sim][truth]") {
+  VirtualClock clock(50);
+  const CageConfig config = test::example_config();
+  sim::SimParameters params;  // the default simulation
+  sim::SimulatedCage sim(config, params, clock);
+  const sim::SimTruth& truth = sim.truth();
+  CHECK(truth.ambient_base_uT.isApprox(config.ambient_uT() + Eigen::Vector3d(0.35, -0.25, 0.15)));
+  const double scale = config.coil_matrix_uT_per_A.diagonal().mean() * 0.003;
+  const double deviation = (truth.coil_matrix_uT_per_A - config.coil_matrix_uT_per_A).cwiseAbs().maxCoeff();
+  CHECK(deviation > 0);
+  CHECK(deviation < 5 * scale);
+  // Drift: amplitude 5 nT, period 1800 s, measured from the simulator's start.
+  CHECK((truth.ambient_uT(50) - truth.ambient_base_uT).cwiseAbs().maxCoeff() <= 0.005);
+  CHECK((truth.ambient_uT(50 + 1800) - truth.ambient_uT(50)).norm() < 1e-12);
+
+  std::atomic<bool> done{false};
+  std::atomic<int> samples{0};
+  std::thread sensor([&] {
+    while (!done) {
+      const Eigen::Vector3d b = sim.true_field_uT(clock.now_s());
+      if (!b.allFinite()) break;
+      ++samples;
+    }
+  });
+  {
+    Cage cage(sim.client_config(config), clock);
+    for (int i = 0; i < 5; ++i) cage.apply_field(Eigen::Vector3d(10.0 * i, -5.0 * i, 20));
+  }
+  done = true;
+  sensor.join();
+  CHECK(samples > 0);
+  CHECK(test::all_off(sim));
 }

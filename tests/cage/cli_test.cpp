@@ -1,31 +1,262 @@
+// The real `harness` binary: cage status|set|off against a `harness sim` process, SIGINT during a hold, exit
+// codes, characterize, and Debian's mbpoll talking to the simulator like to the real devices.
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include <Eigen/LU>
 #include <catch2/catch.hpp>
-#include <chrono>
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
+#include <unistd.h>
+
+#include "cage/cage_config.hpp"
+#include "tests/cage/process.hpp"
 #include "tests/cage/sim_fixture.hpp"
-using namespace hh::cage;
-TEST_CASE("dbg") {
-  hh::VirtualClock clock(1000.0);
-  CageConfig config = test::example_config();
-  config.axes[2].profile = *builtin_profile("hm310p");
-  config.axes[2].min_query_interval_s = 0.03;
-  sim::ServeOptions so; so.tcp = false; so.rtu = true;
-  sim::SimulatedCage sim(config, test::exact_parameters(), clock, so);
-  fmt::print("rtu {} -> {}\n", sim.rtu_link(), sim.rtu_device());
-  test::EventLog log;
-  auto t0 = std::chrono::steady_clock::now();
-  {
-    Cage cage(sim.client_config(config, true), clock, log.sink());
-    fmt::print("{} / {}\n", cage.identities()[0].model, cage.identities()[2].model);
-    for (int i = 0; i < 10; ++i) {
-      double a = i * 0.7;
-      Eigen::Vector3d b(50*std::cos(a), 50*std::sin(a), 30*std::cos(1.3*a));
-      auto r = cage.apply_field(b);
-      fmt::print("settle {:.3f} s, sw {}, virt {:.2f}, err {:.4f} z {} {}\n", r.settle_time_s, r.polarity_switches, clock.now_s(), (sim.true_field_uT(clock.now_s()) - r.predicted_field_uT).norm(), r.axes[2].readback.current_out_A, to_string(r.axes[2].readback.regulation));
-    }
-    fmt::print("transactions {}\n", cage.bus_stats().transactions);
+
+using hh::cage::test::Process;
+using hh::cage::test::ProcessResult;
+using hh::cage::test::run;
+
+namespace {
+
+const std::string harness = HARNESS_BIN_PATH;
+
+std::string read_file(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+struct TempDir {
+  std::filesystem::path path;
+  TempDir() {
+    char pattern[] = "/tmp/hh-cage-cli-XXXXXX";
+    path = mkdtemp(pattern);
   }
-  auto t1 = std::chrono::steady_clock::now();
-  fmt::print("wall {:.3f} s\n", std::chrono::duration<double>(t1-t0).count());
-  for (auto& e : log.events) if (e.kind != EventKind::info || e.message.find("safe") != std::string::npos) fmt::print("{:.3f} {} {} {}\n", e.time_s, to_string(e.kind), e.source, e.message);
-  CHECK(test::all_off(sim));
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+};
+
+// `harness sim` on an ephemeral port, and sim.toml rewritten to point at it.
+struct SimProcess {
+  TempDir dir;
+  std::unique_ptr<Process> process;
+  int port = 0;
+  std::filesystem::path cage_file;
+  std::string rtu_link;
+
+  explicit SimProcess(std::vector<std::string> extra = {}) {
+    std::vector<std::string> args = {harness, "sim", "--listen", "127.0.0.1:0"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    process = std::make_unique<Process>(args);
+    REQUIRE(process->wait_for_output("serving until"));
+    std::smatch m;
+    const std::string out = process->out();
+    REQUIRE(std::regex_search(out, m, std::regex("Modbus TCP on 127\\.0\\.0\\.1:([0-9]+)")));
+    port = std::stoi(m[1]);
+    if (std::regex_search(out, m, std::regex("stable link ([^;]+);"))) rtu_link = m[1];
+    std::string text = read_file(hh::cage::test::example_path("sim.toml"));
+    text = std::regex_replace(text, std::regex("127\\.0\\.0\\.1:1502"), "127.0.0.1:" + std::to_string(port));
+    cage_file = dir.path / "cage.toml";
+    std::ofstream(cage_file) << text;
+  }
+  ProcessResult stop() {
+    process->signal(SIGTERM);
+    return process->finish();
+  }
+};
+
+nlohmann::json status_json(const std::filesystem::path& cage_file) {
+  const ProcessResult r = run({harness, "cage", "status", "--cage", cage_file.string(), "--json"});
+  REQUIRE(r.exit_code == 0);
+  return nlohmann::json::parse(r.out);
+}
+
+bool everything_off(const nlohmann::json& status) {
+  for (const auto& s : status["supplies"])
+    if (s["output_on"].get<bool>() || s["current_out_A"].get<double>() != 0) return false;
+  for (const auto& b : status["relay_boards"])
+    if (!b["closed_relays"].empty()) return false;
+  return true;
+}
+
+}  // namespace
+
+TEST_CASE("cage status, set with a hold, and off against a harness sim process", "[cage][cli]") {
+  SimProcess sim;
+  const auto before = status_json(sim.cage_file);
+  CHECK(before["supplies"][0]["model"] == "Riden RD6006 (id 60062)");
+  CHECK(before["relay_boards"][0]["polarity"]["x"] == "open");
+  CHECK(everything_off(before));
+
+  const ProcessResult set =
+      run({harness, "cage", "set", "--cage", sim.cage_file.string(), "--field=-20,30,40", "--hold", "0.3"});
+  INFO(set.out << set.err);
+  CHECK(set.exit_code == 0);
+  CHECK(set.out.find("set point [-20.000, 30.000, 40.000] µT") != std::string::npos);
+  CHECK(set.out.find("polarity -") != std::string::npos);  // x needs negative current here
+  CHECK(set.out.find("de-energised: outputs off, relays open") != std::string::npos);
+  CHECK(everything_off(status_json(sim.cage_file)));
+
+  const ProcessResult off = run({harness, "cage", "off", "--cage", sim.cage_file.string()});
+  CHECK(off.exit_code == 0);
+  CHECK(off.out.find("relays 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11 open (read back)") != std::string::npos);
+  CHECK(sim.stop().exit_code == 128 + SIGTERM);
+}
+
+TEST_CASE("SIGINT during a hold de-energises and exits 130", "[cage][cli][signal]") {
+  SimProcess sim;
+  Process set({harness, "cage", "set", "--cage", sim.cage_file.string(), "--field", "10,20,30"});
+  REQUIRE(set.wait_for_output("holding until SIGINT/SIGTERM"));
+  const auto during = status_json(sim.cage_file);
+  CHECK(during["supplies"][2]["output_on"] == true);
+  CHECK(during["relay_boards"][0]["polarity"]["z"] == "positive");
+  set.signal(SIGINT);
+  const ProcessResult r = set.finish();
+  INFO(r.out << r.err);
+  CHECK(r.exit_code == 130);
+  CHECK(r.err.find("safe stop (hold interrupted): outputs off, relays open") != std::string::npos);
+  CHECK(everything_off(status_json(sim.cage_file)));
+  sim.stop();
+}
+
+TEST_CASE("a bus that goes away during a hold: safe stop attempted, exit 4", "[cage][cli]") {
+  SimProcess sim;
+  Process set({harness, "cage", "set", "--cage", sim.cage_file.string(), "--field", "10,20,30"});
+  REQUIRE(set.wait_for_output("holding until"));
+  sim.stop();  // the whole gateway disappears
+  const ProcessResult r = set.finish();
+  INFO(r.out << r.err);
+  CHECK(r.exit_code == 4);
+  CHECK(r.err.find("hardware failure") != std::string::npos);
+  CHECK(r.err.find("may still carry current") != std::string::npos);  // and it says so plainly
+}
+
+TEST_CASE("exit 2 for bad configuration and usage, with file:line and key", "[cage][cli]") {
+  TempDir dir;
+  const std::string good = read_file(hh::cage::test::example_path("sim.toml"));
+  const auto file = dir.path / "bad.toml";
+  std::ofstream(file) << std::regex_replace(good, std::regex("coil_resistance_ohm = 3.2"),
+                                            "coil_resistance_ohm = -3.2");
+  const auto line =
+      1 + std::count(good.begin(), good.begin() + static_cast<long>(good.find("coil_resistance_ohm = 3.2")), '\n');
+  const ProcessResult r = run({harness, "cage", "status", "--cage", file.string()});
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find(fmt::format("{}:{}: key 'axes.y.coil_resistance_ohm': must be > 0", file.string(), line)) !=
+        std::string::npos);
+
+  // Refused before connecting (nothing listens on this file's port): z would need 3.23 A.
+  const auto low = dir.path / "low.toml";
+  std::ofstream(low) << std::regex_replace(good, std::regex("max_current_A = 4.0"), "max_current_A = 2.0");
+  const ProcessResult field = run({harness, "cage", "set", "--cage", low.string(), "--field", "0,0,149"});
+  CHECK(field.exit_code == 2);
+  const hh::cage::CageConfig config = hh::cage::test::example_config();
+  const Eigen::Vector3d needed =
+      config.coil_matrix_uT_per_A.inverse() * (Eigen::Vector3d(0, 0, 149) - *config.given_ambient_uT);
+  CHECK(field.err.find(fmt::format("axis z needs {:+.4f} A, beyond max_current_A = 2 A ({}:", needed.z(),
+                                   low.string())) != std::string::npos);
+
+  CHECK(run({harness, "cage", "set", "--cage", file.string()}).exit_code == 2);  // --field missing
+  CHECK(run({harness, "sim", "--listen", "0.0.0.0:0"}).exit_code == 2);          // not loopback, no --bind-any
+  const ProcessResult fault = run({harness, "sim", "--listen", "127.0.0.1:0", "--fault", "kind=no_reply,target=w"});
+  CHECK(fault.exit_code == 2);
+  CHECK(fault.err.find("key 'target'") != std::string::npos);
+  const ProcessResult ref =
+      run({harness, "characterize", "--cage", hh::cage::test::example_path("sim.toml"), "--reference", "rm3100"});
+  CHECK(ref.exit_code == 2);
+  CHECK(ref.err.find("provides only 'sim'") != std::string::npos);
+}
+
+TEST_CASE("a supply that stays silent: exit 4 after the safe stop", "[cage][cli][fault]") {
+  SimProcess sim({"--fault", "kind=no_reply,target=y,after_requests=6,count=0"});
+  std::string text = read_file(sim.cage_file);
+  text = std::regex_replace(text, std::regex("response_timeout_s = 0.25"), "response_timeout_s = 0.05");
+  std::ofstream(sim.cage_file) << text;
+  const ProcessResult r =
+      run({harness, "cage", "set", "--cage", sim.cage_file.string(), "--field", "10,20,30", "--hold", "1"});
+  INFO(r.out << r.err);
+  CHECK(r.exit_code == 4);
+  CHECK(r.err.find("supply y") != std::string::npos);
+  CHECK(r.err.find("no valid reply") != std::string::npos);
+  sim.stop();
+}
+
+TEST_CASE("characterize against the simulator writes a configuration that loads", "[cage][cli][characterize]") {
+  TempDir dir;
+  const auto out = dir.path / "characterized.toml";
+  const ProcessResult r = run({harness, "characterize", "--cage", hh::cage::test::example_path("sim.toml"),
+                               "--reference", "sim", "--out", out.string(), "--samples", "10"});
+  INFO(r.out << r.err);
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.out.find("21 points") != std::string::npos);
+  const hh::cage::CageConfig c = hh::cage::load_cage_config(out);
+  CHECK(c.coil_matrix_sigma_uT_per_A.has_value());
+  CHECK(c.axes[0].endpoint.text() == "tcp:127.0.0.1:1502?unit=1");  // the rest of the file is untouched
+  // The default simulation offsets the ambient by (0.35, -0.25, 0.15) µT: the fit finds it.
+  CHECK(std::abs(c.given_ambient_uT->x() - (17.9 + 0.35)) < 0.01);
+  CHECK(std::abs(c.given_ambient_uT->y() - (-2.5 - 0.25)) < 0.01);
+  CHECK(std::abs(c.given_ambient_uT->z() - (-13.7 + 0.15)) < 0.01);
+}
+
+TEST_CASE("mbpoll reads and writes the simulated devices like the real ones", "[cage][cli][mbpoll]") {
+  if (std::system("command -v mbpoll > /dev/null 2>&1") != 0) {
+    WARN("mbpoll not installed (scripts/deps.sh installs it): skipped");
+    return;
+  }
+  SimProcess sim({"--rtu"});
+  const std::string port = std::to_string(sim.port);
+  // Riden register 0: the model code, 60062 for an RD6006 (mbpoll prints [0]: 60062 (-5474)).
+  const ProcessResult id =
+      run({"/usr/bin/mbpoll", "-m", "tcp", "-p", port, "-a", "1", "-0", "-r", "0", "-c", "4", "-1", "127.0.0.1"});
+  INFO(id.out << id.err);
+  REQUIRE(id.exit_code == 0);
+  CHECK(id.out.find("[0]: \t60062") != std::string::npos);
+  CHECK(id.out.find("[3]: \t140") != std::string::npos);  // firmware 1.40
+  // Write I_SET (register 9) = 1234 (1.234 A) on unit 2 and read it back.
+  CHECK(run({"/usr/bin/mbpoll", "-m", "tcp", "-p", port, "-a", "2", "-0", "-r", "9", "-1", "127.0.0.1", "1234"})
+            .exit_code == 0);
+  const ProcessResult back =
+      run({"/usr/bin/mbpoll", "-m", "tcp", "-p", port, "-a", "2", "-0", "-r", "8", "-c", "2", "-1", "127.0.0.1"});
+  CHECK(back.out.find("[9]: \t1234") != std::string::npos);
+  // The relay board: coils (FC 0x01) on unit 10, all open.
+  const ProcessResult relays = run({"/usr/bin/mbpoll", "-m", "tcp", "-p", port, "-a", "10", "-0", "-t", "0", "-r",
+                                    "0", "-c", "4", "-1", "127.0.0.1"});
+  CHECK(relays.exit_code == 0);
+  CHECK(relays.out.find("[3]: \t0") != std::string::npos);
+  // A unit the gateway cannot reach: exception 0x0B (gateway target device failed to respond).
+  const ProcessResult missing =
+      run({"/usr/bin/mbpoll", "-m", "tcp", "-p", port, "-a", "7", "-0", "-r", "0", "-1", "127.0.0.1"});
+  CHECK(missing.err.find("Target device failed to respond") != std::string::npos);
+  // The same bus as Modbus RTU on the pty.
+  REQUIRE(!sim.rtu_link.empty());
+  const ProcessResult rtu = run({"/usr/bin/mbpoll", "-m", "rtu", "-b", "115200", "-P", "none", "-a", "3", "-0", "-r",
+                                 "0", "-c", "1", "-1", sim.rtu_link});
+  INFO(rtu.out << rtu.err);
+  CHECK(rtu.exit_code == 0);
+  CHECK(rtu.out.find("[0]: \t60062") != std::string::npos);
+  sim.stop();
+}
+
+TEST_CASE("every cage command documents its options in --help", "[cage][cli]") {
+  for (const auto& [command, options] : std::vector<std::pair<std::vector<std::string>, std::vector<std::string>>>{
+           {{"cage", "status"}, {"--cage", "--json"}},
+           {{"cage", "set"}, {"--cage", "--field", "--hold"}},
+           {{"cage", "off"}, {"--cage"}},
+           {{"characterize"}, {"--cage", "--reference", "--out", "--samples", "--sim-config", "--seed"}},
+           {{"sim"},
+            {"--cage", "--listen", "--rtu", "--rtu-link", "--bind-any", "--faults", "--fault", "--sim-config"}}}) {
+    std::vector<std::string> args = {harness};
+    args.insert(args.end(), command.begin(), command.end());
+    args.push_back("--help");
+    const ProcessResult r = run(args);
+    CHECK(r.exit_code == 0);
+    for (const auto& option : options) CHECK(r.out.find(option) != std::string::npos);
+  }
 }
