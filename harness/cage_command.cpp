@@ -195,8 +195,7 @@ void add_cage_command(CLI::App& app, CommandRegistry& registry) {
       "at any moment de-energises (exit 128+N).");
   e->add_option("--cage", set->cage_file, "Cage configuration (TOML)")->required();
   e->add_option("--field", set->field,
-                "Total field X,Y,Z in µT, cage frame (the coils also cancel the configured ambient). For a "
-                "negative first component write --field=-10,0,5")
+                "Total field X,Y,Z in µT, cage frame, e.g. -20,30,40 (the coils also cancel the configured ambient)")
       ->required();
   e->add_option("--hold", set->hold_s,
                 "Seconds to hold the field before de-energising (default: until SIGINT/SIGTERM)");

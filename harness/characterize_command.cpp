@@ -52,7 +52,7 @@ cage::sim::SimParameters sim_parameters(const CharacterizeOptions& o) {
 }
 
 void print_fit(const cage::CoilModelFit& fit, const cage::CageConfig& config, const std::string& reference,
-               const cage::sim::SimulatedCage* sim) {
+               const cage::sim::SimulatedCage* sim, double now_s) {
   fmt::print("characterised cage '{}' against '{}': {} points, residual RMS [{:.4f}, {:.4f}, {:.4f}] µT\n",
              config.name, reference, fit.points, fit.residual_rms_uT.x(), fit.residual_rms_uT.y(),
              fit.residual_rms_uT.z());
@@ -73,11 +73,16 @@ void print_fit(const cage::CoilModelFit& fit, const cage::CageConfig& config, co
                config.given_ambient_uT->z());
   fmt::print("\n");
   if (sim) {
+    // What the fit can recover: the coil matrix as seen through each supply's gain error, and the ambient now.
     const auto& t = sim->truth();
-    const double matrix_err = (fit.matrix_uT_per_A - t.coil_matrix_uT_per_A).cwiseAbs().maxCoeff();
-    const double ambient_err = (fit.ambient_uT - t.ambient_base_uT).cwiseAbs().maxCoeff();
-    fmt::print("simulator truth: largest matrix error {:.4f} µT/A, largest ambient error {:.4f} µT\n", matrix_err,
-               ambient_err);
+    Eigen::Matrix3d seen = t.coil_matrix_uT_per_A;
+    for (int j = 0; j < 3; ++j) seen.col(j) *= t.supplies[static_cast<std::size_t>(j)].gain;
+    const double matrix_err = (fit.matrix_uT_per_A - seen).cwiseAbs().maxCoeff();
+    const double ambient_err = (fit.ambient_uT - t.ambient_uT(now_s)).cwiseAbs().maxCoeff();
+    fmt::print(
+        "simulator truth (matrix × supply gains; ambient now): largest matrix error {:.4f} µT/A, largest "
+        "ambient error {:.4f} µT\n",
+        matrix_err, ambient_err);
   }
 }
 
@@ -115,7 +120,7 @@ int run_characterize(const CharacterizeOptions& o) {
         });
   }
   const cage::CoilModelFit fit = cage::fit_coil_model(points);
-  print_fit(fit, config, reference.name(), &sim);
+  print_fit(fit, config, reference.name(), &sim, clock.now_s());
   const std::string comment = fmt::format(
       "Characterised {} with `harness characterize` against '{}': {} points x {} samples,\n"
       "residual RMS [{:.4f}, {:.4f}, {:.4f}] µT. Uncertainties are 1 sigma.",
