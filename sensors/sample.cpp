@@ -1,0 +1,57 @@
+#include "sensors/sample.hpp"
+
+#include <fmt/format.h>
+
+namespace hh::sensors {
+
+std::string_view sensor_name(SensorKind kind) { return kind == SensorKind::rm3100 ? "rm3100" : "mmc5983"; }
+std::string_view chip_name(SensorKind kind) { return kind == SensorKind::rm3100 ? "RM3100" : "MMC5983MA"; }
+
+std::optional<SensorKind> parse_sensor_kind(std::string_view name) {
+  if (name == "rm3100") return SensorKind::rm3100;
+  if (name == "mmc5983") return SensorKind::mmc5983;
+  return std::nullopt;
+}
+
+SensorKind kind_of(const SensorSettings& settings) {
+  return std::holds_alternative<Rm3100Settings>(settings) ? SensorKind::rm3100 : SensorKind::mmc5983;
+}
+
+std::string describe(const SensorSettings& settings) {
+  if (const auto* r = std::get_if<Rm3100Settings>(&settings)) {
+    const auto& cc = r->cycle_count;
+    const std::string counts =
+        cc[0] == cc[1] && cc[1] == cc[2] ? fmt::format("{}", cc[0]) : fmt::format("{}/{}/{}", cc[0], cc[1], cc[2]);
+    return r->continuous ? fmt::format("cycle count {}, continuous (TMRC 0x{:02X})", counts, r->tmrc)
+                         : fmt::format("cycle count {}, single", counts);
+  }
+  const auto& m = std::get<Mmc5983Settings>(settings);
+  std::string mode = m.set_reset ? "SET/RESET pairs" : "one-shot";
+  if (m.continuous_frequency_hz) mode = fmt::format("continuous {} Hz", m.continuous_frequency_hz);
+  return fmt::format("bandwidth {} Hz, {}", m.bandwidth_hz, mode);
+}
+
+std::uint32_t SampleFlags::bits() const {
+  return (saturated ? 1u : 0u) | (stale ? 2u : 0u) | (frozen ? 4u : 0u);
+}
+
+std::string SampleFlags::to_string() const {
+  std::string out;
+  auto add = [&](bool on, const char* name) {
+    if (!on) return;
+    if (!out.empty()) out += ',';
+    out += name;
+  };
+  add(saturated, "saturated");
+  add(stale, "stale");
+  add(frozen, "frozen");
+  return out;
+}
+
+std::uint32_t RepeatCounter::update(const std::array<std::int32_t, 3>& raw) {
+  run_ = (run_ > 0 && raw == last_) ? run_ + 1 : 1;
+  last_ = raw;
+  return run_;
+}
+
+}  // namespace hh::sensors

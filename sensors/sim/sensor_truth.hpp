@@ -1,0 +1,38 @@
+#pragma once
+// What the simulator really did to a sensor, recorded apart from the measurements so the harness itself can
+// be scored: the driver's µT reading follows reading = K·B_cage + b_uT plus noise and quantisation.
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "sensors/sample.hpp"
+
+namespace hh::sensors::sim {
+
+struct SensorTruth {
+  SensorKind sensor = SensorKind::rm3100;
+  std::uint8_t address = 0;
+  std::uint64_t seed = 0;
+  Eigen::Matrix3d sensor_from_cage = Eigen::Matrix3d::Identity();  // mounting rotation R
+  Eigen::Matrix3d soft_iron = Eigen::Matrix3d::Identity();         // S
+  Eigen::Vector3d hard_iron_uT = Eigen::Vector3d::Zero();          // h
+  Eigen::Matrix3d K = Eigen::Matrix3d::Identity();                 // S·R
+  Eigen::Vector3d b_uT = Eigen::Vector3d::Zero();                  // h
+  Eigen::Vector3d noise_uT_rms = Eigen::Vector3d::Zero();          // per axis, at the settings in force
+  Eigen::Vector3d lsb_uT = Eigen::Vector3d::Zero();                // quantisation step per axis
+  double saturation_uT = 0;
+  // MMC5983MA: the bridge offset at the current temperature. It cancels in SET/RESET pairs; single
+  // readings carry it on top of b_uT.
+  std::optional<Eigen::Vector3d> bridge_offset_uT;
+  std::optional<Eigen::Vector3d> offset_tempco_uT_per_C;
+  std::optional<double> temperature_C;
+  std::string fault = "none";
+  double fault_from_s = 0;
+};
+
+void to_json(nlohmann::json& j, const SensorTruth& t);
+
+}  // namespace hh::sensors::sim

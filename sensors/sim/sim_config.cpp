@@ -1,0 +1,129 @@
+#include "sensors/sim/sim_config.hpp"
+
+#include <fmt/format.h>
+
+namespace hh::sensors::sim {
+namespace {
+
+Eigen::Vector3d vec3(const TomlSection& s, std::string_view key) {
+  const auto v = s.vec3(key);
+  return {v[0], v[1], v[2]};
+}
+
+Eigen::Matrix3d matrix3(const TomlSection& s, std::string_view key) {
+  const auto rows = s.vec3_list(key);
+  if (rows.size() != 3) s.fail(key, fmt::format("must be 3 rows [[..], [..], [..]], got {}", rows.size()));
+  Eigen::Matrix3d m;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) m(r, c) = rows[static_cast<std::size_t>(r)][static_cast<std::size_t>(c)];
+  return m;
+}
+
+void parse_mounting(const TomlSection& s, MountingParams& m) {
+  if (s.has("mounting_rpy_deg")) {
+    const auto rpy = s.vec3("mounting_rpy_deg");
+    for (double a : rpy)
+      if (std::abs(a) > 180.0) s.fail("mounting_rpy_deg", "angles must be within ±180 degrees");
+    m.sensor_from_cage = sensor_from_cage_rpy_deg(rpy);
+  }
+  if (s.has("soft_iron")) {
+    m.soft_iron = matrix3(s, "soft_iron");
+    const double det = m.soft_iron.determinant();
+    if (!(det > 0.1)) s.fail("soft_iron", fmt::format("must be a near-identity matrix with determinant > 0.1, got {}", det));
+  }
+  if (s.has("hard_iron_uT")) m.hard_iron_uT = vec3(s, "hard_iron_uT");
+}
+
+FaultPlan parse_fault_keys(const TomlSection& s, bool bist_allowed) {
+  FaultPlan plan;
+  if (s.has("fault")) {
+    std::vector<std::string> choices{"none", "nack", "bus_stuck", "drdy_never", "frozen", "saturation"};
+    if (bist_allowed) choices.emplace_back("bist_fail");
+    plan.fault = *parse_fault(s.choice("fault", choices));
+  }
+  plan.from_s = s.number_or("fault_after_s", 0.0);
+  if (plan.from_s < 0) s.fail("fault_after_s", "must be >= 0");
+  return plan;
+}
+
+std::uint64_t parse_seed(const TomlSection& s, std::uint64_t fallback) {
+  return static_cast<std::uint64_t>(s.has("seed") ? s.integer_in("seed", 0, std::int64_t{1} << 62)
+                                                  : static_cast<std::int64_t>(fallback));
+}
+
+}  // namespace
+
+void parse_mcp2221_section(const TomlSection& s, SimMcp2221Params& out) {
+  if (s.has("report_round_trip_s")) out.report_round_trip_s = s.number_in("report_round_trip_s", 0.0, 1.0);
+  if (s.has("serial_number")) out.serial_number = s.string("serial_number");
+  const std::string fault = s.has("fault") ? s.choice("fault", {"none", "unplugged"}) : "none";
+  const double after = s.number_or("fault_after_s", 0.0);
+  if (after < 0) s.fail("fault_after_s", "must be >= 0");
+  out.unplug_at_s = fault == "unplugged" ? after : -1.0;
+  s.reject_unknown();
+}
+
+std::optional<Rm3100ModelParams> parse_rm3100_section(const TomlSection& s) {
+  Rm3100ModelParams p = default_rm3100_params();
+  const bool present = s.boolean_or("present", true);
+  if (s.has("address")) p.address = static_cast<std::uint8_t>(s.integer_in("address", 0x20, 0x23));
+  p.seed = parse_seed(s, p.seed);
+  parse_mounting(s, p.mounting);
+  if (s.has("noise_nT_at_cc200")) p.noise_nT_at_cc200 = s.number_in("noise_nT_at_cc200", 0.0, 10000.0);
+  if (s.has("saturation_uT")) p.saturation_uT = s.number_in("saturation_uT", 1.0, 100000.0);
+  p.fault = parse_fault_keys(s, true);
+  s.reject_unknown();
+  if (!present) return std::nullopt;
+  return p;
+}
+
+std::optional<Mmc5983ModelParams> parse_mmc5983_section(const TomlSection& s) {
+  Mmc5983ModelParams p = default_mmc5983_params();
+  const bool present = s.boolean_or("present", true);
+  p.seed = parse_seed(s, p.seed);
+  parse_mounting(s, p.mounting);
+  if (s.has("noise_nT_at_100Hz")) p.noise_nT_at_100Hz = s.number_in("noise_nT_at_100Hz", 0.0, 10000.0);
+  if (s.has("bridge_offset_counts")) {
+    p.bridge_offset_counts = vec3(s, "bridge_offset_counts");
+    if (p.bridge_offset_counts.cwiseAbs().maxCoeff() > 65536)
+      s.fail("bridge_offset_counts", "must be within ±65536 counts (±400 uT)");
+  }
+  if (s.has("offset_tempco_counts_per_C")) p.offset_tempco_counts_per_C = vec3(s, "offset_tempco_counts_per_C");
+  if (s.has("temperature_C")) p.temperature_C = s.number_in("temperature_C", -75.0, 125.0);
+  if (s.has("temperature_drift_C_per_h")) p.temperature_drift_C_per_h = s.number("temperature_drift_C_per_h");
+  p.fault = parse_fault_keys(s, false);
+  s.reject_unknown();
+  if (!present) return std::nullopt;
+  return p;
+}
+
+void parse_field_section(const TomlSection& s, FieldConfig& out) {
+  if (s.has("mode")) out.mode = s.choice("mode", {"fixed", "rotating"}) == "fixed" ? FieldConfig::Mode::fixed
+                                                                                 : FieldConfig::Mode::rotating;
+  if (s.has("fixed_uT")) out.fixed_uT = vec3(s, "fixed_uT");
+  if (s.has("magnitude_uT")) out.magnitude_uT = s.number_in("magnitude_uT", 0.0, 10000.0);
+  if (s.has("period_s")) out.period_s = s.positive_number("period_s");
+  if (s.has("turns")) out.turns = s.number_in("turns", 0.0, 1e6);
+  s.reject_unknown();
+}
+
+SensorSimConfig parse_sensor_sim_config(const TomlSection& root) {
+  SensorSimConfig c;
+  if (const auto s = root.optional_section("mcp2221")) parse_mcp2221_section(*s, c.mcp2221);
+  if (const auto s = root.optional_section("rm3100")) c.rm3100 = parse_rm3100_section(*s);
+  if (const auto s = root.optional_section("mmc5983")) c.mmc5983 = parse_mmc5983_section(*s);
+  if (const auto s = root.optional_section("field")) parse_field_section(*s, c.field);
+  return c;
+}
+
+void apply_seed(SensorSimConfig& config, std::uint64_t seed) {
+  if (config.rm3100) config.rm3100->seed = 2 * seed + 1;
+  if (config.mmc5983) config.mmc5983->seed = 2 * seed + 2;
+}
+
+FieldSource make_field_source(const FieldConfig& config) {
+  if (config.mode == FieldConfig::Mode::fixed) return fixed_field(config.fixed_uT);
+  return rotating_field(config.magnitude_uT, config.period_s, config.turns);
+}
+
+}  // namespace hh::sensors::sim
