@@ -15,11 +15,14 @@ configure_file(version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
 add_executable(harness
   main.cpp
   command_registry.cpp
+  sensors_command.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
 )
 target_include_directories(harness PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(harness PRIVATE
   hh_common
+  hh_sensors
+  hh_sensors_sim
   CLI11::CLI11
   nlohmann_json::nlohmann_json
   fmt::fmt

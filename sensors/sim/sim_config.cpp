@@ -1,5 +1,6 @@
 #include "sensors/sim/sim_config.hpp"
 
+#include <Eigen/LU>
 #include <fmt/format.h>
 
 namespace hh::sensors::sim {

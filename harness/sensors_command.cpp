@@ -1,0 +1,356 @@
+// `harness sensors list|read|selftest`: the magnetometers through an MCP2221A, Linux i2c-dev, or the
+// simulated bridge (--sim), with the same drivers in every case.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <fmt/ostream.h>
+#include <nlohmann/json.hpp>
+
+#include "common/clock.hpp"
+#include "common/errors.hpp"
+#include "common/stop_signal.hpp"
+#include "common/toml_config.hpp"
+#include "harness/command_registry.hpp"
+#include "harness/exit_codes.hpp"
+#include "sensors/hidapi_device.hpp"
+#include "sensors/i2c_dev_bus.hpp"
+#include "sensors/mcp2221_bridge.hpp"
+#include "sensors/mmc5983_driver.hpp"
+#include "sensors/rm3100_driver.hpp"
+#include "sensors/sim/sim_bench.hpp"
+#include "sensors/sim/sim_config.hpp"
+
+namespace hh::cli {
+namespace {
+
+namespace s = hh::sensors;
+
+struct TransportOptions {
+  std::string sensor;
+  std::string bridge;
+  std::string i2c_dev;
+  std::string address;
+  int i2c_speed_khz = 400;
+  bool sim = false;
+  std::string sim_config;
+  std::string sim_truth;
+  bool realtime = false;
+};
+
+struct ReadOptions {
+  TransportOptions transport;
+  int samples = 100;
+  double rate_hz = 0;
+  int cycle_count = 0;
+  int bandwidth_hz = 0;
+  bool set_reset = false;
+  std::string csv;
+};
+
+// The clock, the bus and (in --sim) the simulated bench behind one driver.
+struct Rig {
+  std::unique_ptr<Clock> clock;
+  std::unique_ptr<s::sim::SimBench> bench;
+  std::unique_ptr<s::I2cBus> owned_bus;
+  s::I2cBus* bus = nullptr;
+};
+
+s::SensorKind sensor_kind(const std::string& name) {
+  const auto kind = s::parse_sensor_kind(name);
+  if (!kind) throw InputError(fmt::format("--sensor '{}': choose rm3100 or mmc5983", name));
+  return *kind;
+}
+
+std::optional<std::uint8_t> parse_address(const std::string& text) {
+  if (text.empty()) return std::nullopt;
+  std::size_t used = 0;
+  long value = -1;
+  try {
+    value = std::stol(text, &used, 0);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size() || value < 0x08 || value > 0x77)
+    throw InputError(fmt::format("--address '{}': give a 7-bit I2C address such as 0x20", text));
+  return static_cast<std::uint8_t>(value);
+}
+
+Rig make_rig(const TransportOptions& o) {
+  Rig rig;
+  if (o.i2c_speed_khz != 100 && o.i2c_speed_khz != 400)
+    throw InputError(fmt::format("--i2c-speed-khz {}: choose 100 or 400", o.i2c_speed_khz));
+  s::Mcp2221Options bridge_options;
+  bridge_options.i2c_speed_hz = o.i2c_speed_khz * 1000;
+  if (o.sim) {
+    s::sim::SensorSimConfig config;
+    if (!o.sim_config.empty()) {
+      const TomlDocument doc = TomlDocument::load(o.sim_config);
+      const TomlSection root = doc.root();
+      config = s::sim::parse_sensor_sim_config(root);
+      // The campaign's simulation file may also carry the cage's section; anything else is a typo.
+      for (const auto& key : root.keys())
+        if (key != "rm3100" && key != "mmc5983" && key != "mcp2221" && key != "field" && key != "cage")
+          throw InputError(fmt::format("{}: unknown key '{}' (sections: [rm3100], [mmc5983], [mcp2221], [field])",
+                                       root.where(key), key));
+    }
+    if (o.realtime)
+      rig.clock = std::make_unique<SteadyClock>();
+    else
+      rig.clock = std::make_unique<VirtualClock>();
+    rig.bench = std::make_unique<s::sim::SimBench>(config, *rig.clock, s::sim::make_field_source(config.field),
+                                                   bridge_options);
+    rig.bus = &rig.bench->bus();
+    return rig;
+  }
+  rig.clock = std::make_unique<SteadyClock>();
+  if (!o.i2c_dev.empty()) {
+    rig.owned_bus = std::make_unique<s::I2cDevBus>(o.i2c_dev);
+  } else {
+    const auto info = s::choose_mcp2221_bridge(s::list_mcp2221_bridges(),
+                                               o.bridge.empty() ? std::nullopt : std::optional(o.bridge));
+    rig.owned_bus = std::make_unique<s::Mcp2221Bridge>(s::open_hidapi_device(info), *rig.clock, bridge_options);
+  }
+  rig.bus = rig.owned_bus.get();
+  return rig;
+}
+
+std::unique_ptr<s::Magnetometer> make_driver(Rig& rig, s::SensorKind kind, const ReadOptions& o) {
+  const auto address = parse_address(o.transport.address);
+  if (kind == s::SensorKind::rm3100) {
+    s::Rm3100Settings settings;
+    if (address) settings.address = *address;
+    if (o.cycle_count) {
+      const auto cc = static_cast<std::uint16_t>(std::clamp(o.cycle_count, 0, 65535));
+      settings.cycle_count = {cc, cc, cc};
+    }
+    return std::make_unique<s::Rm3100Driver>(*rig.bus, *rig.clock, settings);
+  }
+  s::Mmc5983Settings settings;
+  if (address) settings.address = *address;
+  if (o.bandwidth_hz) settings.bandwidth_hz = o.bandwidth_hz;
+  settings.set_reset = o.set_reset;
+  return std::make_unique<s::Mmc5983Driver>(*rig.bus, *rig.clock, settings);
+}
+
+void write_truth(const Rig& rig, const TransportOptions& o) {
+  if (o.sim_truth.empty()) return;
+  nlohmann::json truth = nlohmann::json::array();
+  for (const auto& t : rig.bench->truth()) truth.push_back(t);
+  std::ofstream out(o.sim_truth);
+  out << truth.dump(2) << '\n';
+  if (!out) throw InputError(fmt::format("{}: cannot write the simulation truth", o.sim_truth));
+}
+
+std::string transport_line(const TransportOptions& o) {
+  if (o.sim) return o.sim_config.empty() ? "simulated bench (default simulation)" : "simulated bench (" + o.sim_config + ")";
+  if (!o.i2c_dev.empty()) return o.i2c_dev;
+  return "MCP2221A";
+}
+
+std::string gain_text(const s::SensorSettings& settings) {
+  if (const auto* r = std::get_if<s::Rm3100Settings>(&settings)) {
+    const double g = s::rm3100::gain_counts_per_uT(r->cycle_count[0]);
+    return fmt::format("x,y,z = raw / {:g} counts/uT (gain at cycle count {})", g, r->cycle_count[0]);
+  }
+  const auto& m = std::get<s::Mmc5983Settings>(settings);
+  return m.set_reset ? "raw = M_set - M_reset (18-bit codes); x,y,z = raw / 327.68 (bridge offset removed)"
+                     : "raw = 18-bit code; x,y,z = (raw - 131072) / 163.84 (bridge offset included)";
+}
+
+std::string row(const s::Sample& sample, double t0) {
+  return fmt::format("{:.6f},{:.4f},{:.4f},{:.4f},{},{},{}", sample.t_s - t0, sample.field_uT.x(), sample.field_uT.y(),
+                     sample.field_uT.z(), sample.raw_counts[0], sample.raw_counts[1], sample.raw_counts[2]);
+}
+
+int run_read(const ReadOptions& o) {
+  stop_signal::install();
+  const s::SensorKind kind = sensor_kind(o.transport.sensor);
+  if (kind == s::SensorKind::rm3100 && (o.bandwidth_hz || o.set_reset))
+    throw InputError("--bandwidth and --set-reset are MMC5983MA settings (--sensor mmc5983)");
+  if (kind == s::SensorKind::mmc5983 && o.cycle_count)
+    throw InputError("--cycle-count is an RM3100 setting (--sensor rm3100)");
+  if (o.samples < 1) throw InputError(fmt::format("--samples {}: must be at least 1", o.samples));
+  if (o.rate_hz < 0 || !std::isfinite(o.rate_hz)) throw InputError(fmt::format("--rate {}: must be > 0", o.rate_hz));
+  if (!o.transport.sim_truth.empty() && !o.transport.sim) throw InputError("--sim-truth needs --sim");
+
+  Rig rig = make_rig(o.transport);
+  auto driver = make_driver(rig, kind, o);
+  if (o.rate_hz > driver->max_rate_hz())
+    throw InputError(fmt::format("--rate {:g} Hz exceeds the {}'s maximum of {:.1f} Hz at {}", o.rate_hz,
+                                 s::chip_name(kind), driver->max_rate_hz(), s::describe(driver->settings())));
+  driver->initialise();
+  write_truth(rig, o.transport);
+
+  std::ofstream file;
+  if (!o.csv.empty()) {
+    file.open(o.csv);
+    if (!file) throw InputError(fmt::format("--csv {}: cannot write", o.csv));
+  }
+  std::ostream& out = o.csv.empty() ? std::cout : file;
+  fmt::print(out, "# harness sensors read: {}\n", driver->description());
+  fmt::print(out, "# settings: {}; {}\n", s::describe(driver->settings()), gain_text(driver->settings()));
+  fmt::print(out, "# source: {}; t_s in s from the start of the read; x,y,z in uT in the sensor frame\n",
+             transport_line(o.transport));
+  fmt::print(out, "t_s,x,y,z,raw_x,raw_y,raw_z\n");
+
+  const double t0 = rig.clock->now_s();
+  std::vector<s::Sample> held;  // the current run of bit-identical samples: frozen if it grows too long
+  int good = 0, saturated = 0, frozen = 0;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero(), sum2 = Eigen::Vector3d::Zero();
+  double first_t = 0, last_t = 0;
+  auto emit_good = [&](const s::Sample& sample) {
+    out << row(sample, t0) << '\n';
+    ++good;
+    sum += sample.field_uT;
+    sum2 += sample.field_uT.cwiseProduct(sample.field_uT);
+  };
+  auto emit_flagged = [&](const s::Sample& sample, const std::string& why) {
+    out << "# " << why << ": " << row(sample, t0) << '\n';
+    if (why.find("saturated") != std::string::npos) ++saturated;
+    if (why.find("frozen") != std::string::npos) ++frozen;
+  };
+  auto flush_held = [&] {
+    for (const auto& h : held) emit_good(h);
+    held.clear();
+  };
+  for (int i = 0; i < o.samples; ++i) {
+    if (o.rate_hz > 0) rig.clock->sleep_s(t0 + i / o.rate_hz - rig.clock->now_s());
+    const s::Sample sample = driver->read();
+    if (i == 0) first_t = sample.t_s;
+    last_t = sample.t_s;
+    if (sample.identical_run <= 1 || sample.flags.saturated) flush_held();
+    if (sample.flags.frozen) {
+      for (const auto& h : held) emit_flagged(h, "frozen");
+      held.clear();
+      emit_flagged(sample, sample.flags.to_string());
+    } else if (!sample.flags.good()) {
+      emit_flagged(sample, sample.flags.to_string());
+    } else {
+      held.push_back(sample);
+    }
+    out.flush();
+  }
+  flush_held();
+  out.flush();
+
+  std::ostream& info = o.csv.empty() ? std::cerr : std::cout;
+  const double span = last_t - first_t;
+  fmt::print(info, "{}: {} samples in {:.3f} s{}; chip maximum {:.1f} Hz at {}\n", s::sensor_name(kind), o.samples,
+             span, o.samples > 1 && span > 0 ? fmt::format(" ({:.1f} Hz)", (o.samples - 1) / span) : "",
+             driver->max_rate_hz(), s::describe(driver->settings()));
+  if (good > 0) {
+    const Eigen::Vector3d mean = sum / good;
+    const Eigen::Vector3d var = (sum2 / good - mean.cwiseProduct(mean)).cwiseMax(0.0);
+    fmt::print(info, "mean {:.4f} {:.4f} {:.4f} uT (|B| {:.4f} uT); std {:.1f} {:.1f} {:.1f} nT over {} good samples\n",
+               mean.x(), mean.y(), mean.z(), mean.norm(), 1e3 * std::sqrt(var.x()), 1e3 * std::sqrt(var.y()),
+               1e3 * std::sqrt(var.z()), good);
+  }
+  if (!o.csv.empty()) fmt::print(info, "wrote {}\n", o.csv);
+  if (o.rate_hz > 0 && o.samples > 1 && span > 0 && (o.samples - 1) / span < 0.98 * o.rate_hz)
+    fmt::print(stderr, "harness: warning: asked for {:g} Hz, the bus sustained {:.1f} Hz\n", o.rate_hz,
+               (o.samples - 1) / span);
+  if (saturated || frozen)
+    throw HardwareError(fmt::format(
+        "{} of {} samples flagged ({} saturated: an axis beyond ±{:g} uT; {} frozen: output repeating bit for bit) "
+        "and written as '#' comment lines, not data",
+        saturated + frozen, o.samples, saturated, kind == s::SensorKind::rm3100 ? s::rm3100::full_scale_uT
+                                                                                : s::mmc5983::full_scale_uT,
+        frozen));
+  return exit_code::ok;
+}
+
+int run_selftest(const ReadOptions& o) {
+  const s::SensorKind kind = sensor_kind(o.transport.sensor);
+  Rig rig = make_rig(o.transport);
+  auto driver = make_driver(rig, kind, o);
+  fmt::print("{}\n", driver->description());
+  const s::SelfTestResult result = driver->self_test();
+  for (const auto& line : result.lines) fmt::print("  {}\n", line);
+  if (!result.passed) throw HardwareError(fmt::format("{} self-test FAILED", s::chip_name(kind)));
+  fmt::print("{} self-test passed\n", s::chip_name(kind));
+  return exit_code::ok;
+}
+
+int run_list() {
+  const auto bridges = s::list_mcp2221_bridges();
+  fmt::print("MCP2221A bridges (USB {:04x}:{:04x}):\n", s::mcp2221_vendor_id, s::mcp2221_product_id);
+  if (bridges.empty()) fmt::print("  (none attached)\n");
+  for (const auto& b : bridges)
+    fmt::print("  serial {}  path {}{}\n", b.serial_number.empty() ? "(none)" : b.serial_number, b.path,
+               b.product.empty() ? "" : "  (" + b.product + ")");
+  const auto buses = s::list_i2c_dev_buses();
+  fmt::print("i2c-dev buses:\n");
+  if (buses.empty()) fmt::print("  (none: load the i2c-dev module if the board has I2C)\n");
+  for (const auto& b : buses) fmt::print("  {}{}\n", b.path, b.name.empty() ? "" : "  " + b.name);
+  return exit_code::ok;
+}
+
+void add_transport_options(CLI::App* cmd, TransportOptions& o) {
+  cmd->add_option("--sensor", o.sensor, "Which magnetometer: rm3100 or mmc5983")->required();
+  auto* bridge = cmd->add_option("--bridge", o.bridge,
+                                 "MCP2221A to use, by USB serial number or HID path (needed when several are attached)");
+  auto* i2c_dev = cmd->add_option("--i2c-dev", o.i2c_dev, "Use Linux i2c-dev instead of an MCP2221A, e.g. /dev/i2c-1");
+  cmd->add_option("--address", o.address, "7-bit I2C address (default 0x20 for the RM3100, 0x30 for the MMC5983MA)");
+  cmd->add_option("--i2c-speed-khz", o.i2c_speed_khz, "MCP2221A I2C clock, 100 or 400 kHz (default 400)");
+  auto* sim = cmd->add_flag("--sim", o.sim,
+                            "Read the simulated bench instead of hardware: a simulated MCP2221A with both chips, in "
+                            "virtual time");
+  auto* sim_config = cmd->add_option("--sim-config", o.sim_config,
+                                     "Simulation config (TOML) with [rm3100], [mmc5983], [mcp2221], [field] sections")
+                         ->check(CLI::ExistingFile);
+  auto* sim_truth = cmd->add_option("--sim-truth", o.sim_truth,
+                                    "Write the simulator's true sensor parameters (JSON) to this file");
+  auto* realtime = cmd->add_flag("--realtime", o.realtime, "With --sim: run in wall-clock time, not virtual time");
+  sim_config->needs(sim);
+  sim_truth->needs(sim);
+  realtime->needs(sim);
+  bridge->excludes(i2c_dev)->excludes(sim);
+  i2c_dev->excludes(sim);
+}
+
+}  // namespace
+
+void add_sensors_command(CLI::App& app, CommandRegistry& registry) {
+  auto* sensors = app.add_subcommand("sensors", "Magnetometers: list bridges, read samples, run self-tests");
+  sensors->require_subcommand(1);
+
+  auto* list = sensors->add_subcommand("list", "List attached MCP2221A bridges (serial number, HID path) and i2c-dev buses");
+  registry.add(list, [] { return run_list(); });
+
+  auto read_options = std::make_shared<ReadOptions>();
+  auto* read = sensors->add_subcommand(
+      "read",
+      "Read samples as CSV: t_s,x,y,z,raw_x,raw_y,raw_z (x,y,z in uT). Saturated or frozen samples are written "
+      "as '#' comment lines and make the command exit 4");
+  add_transport_options(read, read_options->transport);
+  read->add_option("--samples", read_options->samples, "Number of samples (default 100)");
+  read->add_option("--rate", read_options->rate_hz, "Samples per second (default: as fast as the chip and bus allow)");
+  read->add_option("--cycle-count", read_options->cycle_count, "RM3100 cycle count, 30-400 (default 200)");
+  read->add_option("--bandwidth", read_options->bandwidth_hz, "MMC5983MA bandwidth, 100, 200, 400 or 800 Hz (default 100)");
+  read->add_flag("--set-reset", read_options->set_reset,
+                 "MMC5983MA: each sample a SET/RESET pair, removing the bridge offset (raw = M_set - M_reset)");
+  read->add_option("--csv", read_options->csv, "Write the CSV to this file (default: standard output)");
+  read->footer(
+      "Exit codes: 0 ok; 2 bad option or config; 4 no bridge, wrong chip ID, NACK, bus stuck, data never ready, "
+      "or samples flagged saturated/frozen.");
+  registry.add(read, [read_options] { return run_read(*read_options); });
+
+  auto selftest_options = std::make_shared<ReadOptions>();
+  auto* selftest = sensors->add_subcommand(
+      "selftest",
+      "Identity check and the chip's self-test: RM3100 REVID and BIST; MMC5983MA product ID, OTP, SET/RESET "
+      "offset and temperature");
+  add_transport_options(selftest, selftest_options->transport);
+  selftest->footer("Exit codes: 0 passed; 2 bad option or config; 4 a check failed or the bus failed.");
+  registry.add(selftest, [selftest_options] { return run_selftest(*selftest_options); });
+}
+
+}  // namespace hh::cli
