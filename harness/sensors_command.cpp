@@ -150,7 +150,8 @@ void write_truth(const Rig& rig, const TransportOptions& o) {
 }
 
 std::string transport_line(const TransportOptions& o) {
-  if (o.sim) return o.sim_config.empty() ? "simulated bench (default simulation)" : "simulated bench (" + o.sim_config + ")";
+  if (o.sim)
+    return o.sim_config.empty() ? "simulated bench (default simulation)" : "simulated bench (" + o.sim_config + ")";
   if (!o.i2c_dev.empty()) return o.i2c_dev;
   return "MCP2221A";
 }
@@ -166,8 +167,9 @@ std::string gain_text(const s::SensorSettings& settings) {
 }
 
 std::string row(const s::Sample& sample, double t0) {
-  return fmt::format("{:.6f},{:.4f},{:.4f},{:.4f},{},{},{}", sample.t_s - t0, sample.field_uT.x(), sample.field_uT.y(),
-                     sample.field_uT.z(), sample.raw_counts[0], sample.raw_counts[1], sample.raw_counts[2]);
+  return fmt::format("{:.6f},{:.4f},{:.4f},{:.4f},{},{},{}", sample.t_s - t0, sample.field_uT.x(),
+                     sample.field_uT.y(), sample.field_uT.z(), sample.raw_counts[0], sample.raw_counts[1],
+                     sample.raw_counts[2]);
 }
 
 int run_read(const ReadOptions& o) {
@@ -249,7 +251,8 @@ int run_read(const ReadOptions& o) {
   if (good > 0) {
     const Eigen::Vector3d mean = sum / good;
     const Eigen::Vector3d var = (sum2 / good - mean.cwiseProduct(mean)).cwiseMax(0.0);
-    fmt::print(info, "mean {:.4f} {:.4f} {:.4f} uT (|B| {:.4f} uT); std {:.1f} {:.1f} {:.1f} nT over {} good samples\n",
+    fmt::print(info,
+               "mean {:.4f} {:.4f} {:.4f} uT (|B| {:.4f} uT); std {:.1f} {:.1f} {:.1f} nT over {} good samples\n",
                mean.x(), mean.y(), mean.z(), mean.norm(), 1e3 * std::sqrt(var.x()), 1e3 * std::sqrt(var.y()),
                1e3 * std::sqrt(var.z()), good);
   }
@@ -261,9 +264,8 @@ int run_read(const ReadOptions& o) {
     throw HardwareError(fmt::format(
         "{} of {} samples flagged ({} saturated: an axis beyond ±{:g} uT; {} frozen: output repeating bit for bit) "
         "and written as '#' comment lines, not data",
-        saturated + frozen, o.samples, saturated, kind == s::SensorKind::rm3100 ? s::rm3100::full_scale_uT
-                                                                                : s::mmc5983::full_scale_uT,
-        frozen));
+        saturated + frozen, o.samples, saturated,
+        kind == s::SensorKind::rm3100 ? s::rm3100::full_scale_uT : s::mmc5983::full_scale_uT, frozen));
   return exit_code::ok;
 }
 
@@ -295,9 +297,10 @@ int run_list() {
 
 void add_transport_options(CLI::App* cmd, TransportOptions& o) {
   cmd->add_option("--sensor", o.sensor, "Which magnetometer: rm3100 or mmc5983")->required();
-  auto* bridge = cmd->add_option("--bridge", o.bridge,
-                                 "MCP2221A to use, by USB serial number or HID path (needed when several are attached)");
-  auto* i2c_dev = cmd->add_option("--i2c-dev", o.i2c_dev, "Use Linux i2c-dev instead of an MCP2221A, e.g. /dev/i2c-1");
+  auto* bridge = cmd->add_option(
+      "--bridge", o.bridge, "MCP2221A to use, by USB serial number or HID path (needed when several are attached)");
+  auto* i2c_dev =
+      cmd->add_option("--i2c-dev", o.i2c_dev, "Use Linux i2c-dev instead of an MCP2221A, e.g. /dev/i2c-1");
   cmd->add_option("--address", o.address, "7-bit I2C address (default 0x20 for the RM3100, 0x30 for the MMC5983MA)");
   cmd->add_option("--i2c-speed-khz", o.i2c_speed_khz, "MCP2221A I2C clock, 100 or 400 kHz (default 400)");
   auto* sim = cmd->add_flag("--sim", o.sim,
@@ -306,8 +309,8 @@ void add_transport_options(CLI::App* cmd, TransportOptions& o) {
   auto* sim_config = cmd->add_option("--sim-config", o.sim_config,
                                      "Simulation config (TOML) with [rm3100], [mmc5983], [mcp2221], [field] sections")
                          ->check(CLI::ExistingFile);
-  auto* sim_truth = cmd->add_option("--sim-truth", o.sim_truth,
-                                    "Write the simulator's true sensor parameters (JSON) to this file");
+  auto* sim_truth =
+      cmd->add_option("--sim-truth", o.sim_truth, "Write the simulator's true sensor parameters (JSON) to this file");
   auto* realtime = cmd->add_flag("--realtime", o.realtime, "With --sim: run in wall-clock time, not virtual time");
   sim_config->needs(sim);
   sim_truth->needs(sim);
@@ -322,7 +325,8 @@ void add_sensors_command(CLI::App& app, CommandRegistry& registry) {
   auto* sensors = app.add_subcommand("sensors", "Magnetometers: list bridges, read samples, run self-tests");
   sensors->require_subcommand(1);
 
-  auto* list = sensors->add_subcommand("list", "List attached MCP2221A bridges (serial number, HID path) and i2c-dev buses");
+  auto* list =
+      sensors->add_subcommand("list", "List attached MCP2221A bridges (serial number, HID path) and i2c-dev buses");
   registry.add(list, [] { return run_list(); });
 
   auto read_options = std::make_shared<ReadOptions>();
@@ -332,9 +336,11 @@ void add_sensors_command(CLI::App& app, CommandRegistry& registry) {
       "as '#' comment lines and make the command exit 4");
   add_transport_options(read, read_options->transport);
   read->add_option("--samples", read_options->samples, "Number of samples (default 100)");
-  read->add_option("--rate", read_options->rate_hz, "Samples per second (default: as fast as the chip and bus allow)");
+  read->add_option("--rate", read_options->rate_hz,
+                   "Samples per second (default: as fast as the chip and bus allow)");
   read->add_option("--cycle-count", read_options->cycle_count, "RM3100 cycle count, 30-400 (default 200)");
-  read->add_option("--bandwidth", read_options->bandwidth_hz, "MMC5983MA bandwidth, 100, 200, 400 or 800 Hz (default 100)");
+  read->add_option("--bandwidth", read_options->bandwidth_hz,
+                   "MMC5983MA bandwidth, 100, 200, 400 or 800 Hz (default 100)");
   read->add_flag("--set-reset", read_options->set_reset,
                  "MMC5983MA: each sample a SET/RESET pair, removing the bridge offset (raw = M_set - M_reset)");
   read->add_option("--csv", read_options->csv, "Write the CSV to this file (default: standard output)");

@@ -61,16 +61,16 @@ class HidapiDevice final : public HidDevice {
     const auto buffer = hidapi_output_buffer(report);
     const int written = hid_write(handle_, buffer.data(), buffer.size());
     if (written < 0)
-      throw HardwareError(fmt::format("MCP2221A {}: USB write failed: {} (unplugged?)", description(),
-                                      to_utf8(hid_error(handle_))));
+      throw HardwareError(
+          fmt::format("MCP2221A {}: USB write failed: {} (unplugged?)", description(), to_utf8(hid_error(handle_))));
   }
 
   bool read_report(HidReport& report, double timeout_s) override {
     const int timeout_ms = std::max(1, static_cast<int>(timeout_s * 1000.0 + 0.5));
     const int n = hid_read_timeout(handle_, report.data(), report.size(), timeout_ms);
     if (n < 0)
-      throw HardwareError(fmt::format("MCP2221A {}: USB read failed: {} (unplugged?)", description(),
-                                      to_utf8(hid_error(handle_))));
+      throw HardwareError(
+          fmt::format("MCP2221A {}: USB read failed: {} (unplugged?)", description(), to_utf8(hid_error(handle_))));
     if (n == 0) return false;
     std::fill(report.begin() + n, report.end(), std::uint8_t{0});
     return true;
@@ -108,8 +108,7 @@ std::vector<HidDeviceInfo> list_mcp2221_bridges() {
 HidDeviceInfo choose_mcp2221_bridge(const std::vector<HidDeviceInfo>& bridges,
                                     const std::optional<std::string>& selector) {
   if (bridges.empty())
-    throw HardwareError(
-        "no MCP2221A bridge attached (USB 04d8:00dd); check the cable, or `harness sensors list`");
+    throw HardwareError("no MCP2221A bridge attached (USB 04d8:00dd); check the cable, or `harness sensors list`");
   if (selector) {
     for (const auto& b : bridges)
       if (b.serial_number == *selector || b.path == *selector) return b;

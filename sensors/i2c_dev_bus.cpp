@@ -10,11 +10,10 @@
 #include <stdexcept>
 
 #include <fcntl.h>
+#include <fmt/format.h>
 #include <linux/i2c-dev.h>
 #include <sys/ioctl.h>
 #include <unistd.h>
-
-#include <fmt/format.h>
 
 namespace hh::sensors {
 namespace {
@@ -39,9 +38,9 @@ I2cDevBus::I2cDevBus(std::string path, std::unique_ptr<I2cDevIo> io) : path_(std
   if (fd_ < 0) {
     const int e = errno;
     throw HardwareError(fmt::format("cannot open {}: {}{}", path_, std::strerror(e),
-                                    e == EACCES    ? " (add yourself to the i2c group)"
-                                    : e == ENOENT  ? " (is the i2c-dev module loaded? `harness sensors list`)"
-                                                   : ""));
+                                    e == EACCES   ? " (add yourself to the i2c group)"
+                                    : e == ENOENT ? " (is the i2c-dev module loaded? `harness sensors list`)"
+                                                  : ""));
   }
   set_timeout_s(timeout_s_);
 }

@@ -20,7 +20,7 @@ class I2cDevIo {
   virtual int open(const std::string& path) = 0;
   virtual int close(int fd) = 0;
   virtual int transfer(int fd, std::span<i2c_msg> messages) = 0;  // ioctl(fd, I2C_RDWR, ...)
-  virtual int set_timeout_10ms(int fd, int ticks) = 0;             // ioctl(fd, I2C_TIMEOUT, ticks)
+  virtual int set_timeout_10ms(int fd, int ticks) = 0;            // ioctl(fd, I2C_TIMEOUT, ticks)
 };
 
 // The real system calls.

@@ -201,8 +201,7 @@ void Mcp2221Bridge::receive(std::uint8_t command, std::uint8_t address, std::spa
     if (clock_.now_s() > deadline_s)
       fail(I2cError::Kind::timeout, address,
            fmt::format("{}: I2C read from {} gave {} of {} bytes within {:.0f} ms (engine {})", description(),
-                       format_address(address), collected, out.size(), timeout_s_ * 1e3,
-                       m::engine_state_name(s)));
+                       format_address(address), collected, out.size(), timeout_s_ * 1e3, m::engine_state_name(s)));
     clock_.sleep_s(options_.poll_interval_s);
   }
   if (collected != out.size())
@@ -223,8 +222,7 @@ void Mcp2221Bridge::read(std::uint8_t address, std::span<std::uint8_t> data) {
   receive(m::cmd_i2c_read, address, data, deadline());
 }
 
-void Mcp2221Bridge::write_read(std::uint8_t address, std::span<const std::uint8_t> tx,
-                               std::span<std::uint8_t> rx) {
+void Mcp2221Bridge::write_read(std::uint8_t address, std::span<const std::uint8_t> tx, std::span<std::uint8_t> rx) {
   ensure_usable();
   const double until = deadline();
   // No status poll between the halves (as Linux does): a NACK of the write shows in the read's replies.

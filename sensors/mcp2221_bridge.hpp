@@ -41,8 +41,7 @@ class Mcp2221Bridge final : public I2cBus {
 
  private:
   [[nodiscard]] HidReport exchange(const HidReport& request);
-  void send_write(std::uint8_t command, std::uint8_t address, std::span<const std::uint8_t> data,
-                  double deadline_s);
+  void send_write(std::uint8_t command, std::uint8_t address, std::span<const std::uint8_t> data, double deadline_s);
   void wait_engine(std::uint8_t address, std::uint8_t wanted_state, double deadline_s);
   void receive(std::uint8_t command, std::uint8_t address, std::span<std::uint8_t> out, double deadline_s);
   [[noreturn]] void fail_state(std::uint8_t address, std::uint8_t state, const char* during);

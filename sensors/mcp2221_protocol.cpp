@@ -98,35 +98,92 @@ DataChunk decode_get_i2c_data(const HidReport& reply) {
 std::string engine_state_name(std::uint8_t state) {
   const char* name = nullptr;
   switch (state) {
-    case state_idle: name = "idle"; break;
-    case 0x10: name = "sending START"; break;
-    case 0x11: name = "START acknowledged"; break;
-    case state_start_timeout: name = "START timeout"; break;
-    case 0x15: name = "sending repeated START"; break;
-    case 0x16: name = "repeated START acknowledged"; break;
-    case state_repeated_start_timeout: name = "repeated START timeout"; break;
-    case 0x20: name = "sending address"; break;
-    case state_address_wait_send: name = "address waiting to send"; break;
-    case 0x22: name = "address acknowledged"; break;
-    case state_address_timeout: name = "address timeout"; break;
-    case state_address_nack_stop_pending: name = "address NACK, STOP pending"; break;
-    case state_address_nack: name = "address NACK"; break;
-    case state_write_data: name = "sending data"; break;
-    case state_write_data_wait_send: name = "data waiting to send"; break;
-    case state_write_data_ack: name = "data acknowledged"; break;
-    case state_write_data_wait_ack: name = "waiting for data ACK"; break;
-    case state_write_data_timeout: name = "data write timeout"; break;
-    case state_write_end_no_stop: name = "write done, bus held (no STOP)"; break;
-    case state_read_data: name = "reading"; break;
-    case state_read_data_rcen: name = "reading (RCEN)"; break;
-    case state_read_data_timeout: name = "read timeout"; break;
-    case state_read_data_ack: name = "read acknowledged"; break;
-    case state_read_buffer_more: name = "read chunk ready, more to come"; break;
-    case state_read_buffer_last: name = "read chunk ready, complete"; break;
-    case state_stop: name = "sending STOP"; break;
-    case state_stop_wait: name = "waiting to send STOP"; break;
-    case state_stop_timeout: name = "STOP timeout"; break;
-    default: break;
+    case state_idle:
+      name = "idle";
+      break;
+    case 0x10:
+      name = "sending START";
+      break;
+    case 0x11:
+      name = "START acknowledged";
+      break;
+    case state_start_timeout:
+      name = "START timeout";
+      break;
+    case 0x15:
+      name = "sending repeated START";
+      break;
+    case 0x16:
+      name = "repeated START acknowledged";
+      break;
+    case state_repeated_start_timeout:
+      name = "repeated START timeout";
+      break;
+    case 0x20:
+      name = "sending address";
+      break;
+    case state_address_wait_send:
+      name = "address waiting to send";
+      break;
+    case 0x22:
+      name = "address acknowledged";
+      break;
+    case state_address_timeout:
+      name = "address timeout";
+      break;
+    case state_address_nack_stop_pending:
+      name = "address NACK, STOP pending";
+      break;
+    case state_address_nack:
+      name = "address NACK";
+      break;
+    case state_write_data:
+      name = "sending data";
+      break;
+    case state_write_data_wait_send:
+      name = "data waiting to send";
+      break;
+    case state_write_data_ack:
+      name = "data acknowledged";
+      break;
+    case state_write_data_wait_ack:
+      name = "waiting for data ACK";
+      break;
+    case state_write_data_timeout:
+      name = "data write timeout";
+      break;
+    case state_write_end_no_stop:
+      name = "write done, bus held (no STOP)";
+      break;
+    case state_read_data:
+      name = "reading";
+      break;
+    case state_read_data_rcen:
+      name = "reading (RCEN)";
+      break;
+    case state_read_data_timeout:
+      name = "read timeout";
+      break;
+    case state_read_data_ack:
+      name = "read acknowledged";
+      break;
+    case state_read_buffer_more:
+      name = "read chunk ready, more to come";
+      break;
+    case state_read_buffer_last:
+      name = "read chunk ready, complete";
+      break;
+    case state_stop:
+      name = "sending STOP";
+      break;
+    case state_stop_wait:
+      name = "waiting to send STOP";
+      break;
+    case state_stop_timeout:
+      name = "STOP timeout";
+      break;
+    default:
+      break;
   }
   return name ? fmt::format("0x{:02X} ({})", state, name) : fmt::format("0x{:02X}", state);
 }

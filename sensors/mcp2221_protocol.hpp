@@ -33,9 +33,9 @@ inline constexpr std::uint8_t speed_rejected = 0x21;
 
 // Reply byte 1.
 inline constexpr std::uint8_t result_ok = 0x00;
-inline constexpr std::uint8_t result_busy = 0x01;             // I2C commands: engine busy, command ignored
-inline constexpr std::uint8_t result_get_data_error = 0x41;   // Get I2C Data: nothing to give / read failed
-inline constexpr std::uint8_t get_data_count_error = 127;     // Get I2C Data byte 3 when the read failed
+inline constexpr std::uint8_t result_busy = 0x01;            // I2C commands: engine busy, command ignored
+inline constexpr std::uint8_t result_get_data_error = 0x41;  // Get I2C Data: nothing to give / read failed
+inline constexpr std::uint8_t get_data_count_error = 127;    // Get I2C Data byte 3 when the read failed
 
 // I2C engine states (byte 2 of I2C replies, byte 8 of the status reply). Names after EasyMCP2221.
 inline constexpr std::uint8_t state_idle = 0x00;
@@ -82,22 +82,22 @@ inline constexpr double i2c_reference_clock_hz = 12.0e6;
 
 // Status/Set Parameters reply (datasheet Table 3-2).
 struct Status {
-  std::uint8_t cancel_result = 0;       // byte 2
-  std::uint8_t speed_result = 0;        // byte 3
-  std::uint8_t requested_divider = 0;   // byte 4
-  std::uint8_t engine_state = 0;        // byte 8
-  std::uint16_t requested_length = 0;   // bytes 9–10
-  std::uint16_t transferred_length = 0; // bytes 11–12
-  std::uint8_t buffer_counter = 0;      // byte 13
-  std::uint8_t divider = 0;             // byte 14: speed in force
-  std::uint8_t i2c_timeout = 0;         // byte 15
-  std::uint16_t address = 0;            // bytes 16–17: address byte in use
-  bool nack = false;                    // byte 20 bit 6: last address/data byte was not acknowledged
-  bool scl_high = true;                 // byte 22
-  bool sda_high = true;                 // byte 23
-  std::uint8_t read_pending = 0;        // byte 25
-  std::string hardware_revision;        // bytes 46–47, ASCII
-  std::string firmware_revision;        // bytes 48–49, ASCII
+  std::uint8_t cancel_result = 0;        // byte 2
+  std::uint8_t speed_result = 0;         // byte 3
+  std::uint8_t requested_divider = 0;    // byte 4
+  std::uint8_t engine_state = 0;         // byte 8
+  std::uint16_t requested_length = 0;    // bytes 9–10
+  std::uint16_t transferred_length = 0;  // bytes 11–12
+  std::uint8_t buffer_counter = 0;       // byte 13
+  std::uint8_t divider = 0;              // byte 14: speed in force
+  std::uint8_t i2c_timeout = 0;          // byte 15
+  std::uint16_t address = 0;             // bytes 16–17: address byte in use
+  bool nack = false;                     // byte 20 bit 6: last address/data byte was not acknowledged
+  bool scl_high = true;                  // byte 22
+  bool sda_high = true;                  // byte 23
+  std::uint8_t read_pending = 0;         // byte 25
+  std::string hardware_revision;         // bytes 46–47, ASCII
+  std::string firmware_revision;         // bytes 48–49, ASCII
 };
 [[nodiscard]] Status decode_status(const HidReport& reply);
 

@@ -17,24 +17,24 @@ Mmc5983Driver::Mmc5983Driver(I2cBus& bus, Clock& clock, Mmc5983Settings settings
 
 void Mmc5983Driver::validate(const Mmc5983Settings& s) {
   if (s.address != 0x30)
-    throw InputError(fmt::format("MMC5983MA address {}: the part's address is fixed at 0x30",
-                                 format_address(s.address)));
+    throw InputError(
+        fmt::format("MMC5983MA address {}: the part's address is fixed at 0x30", format_address(s.address)));
   const auto bw = m::bandwidth_bits(s.bandwidth_hz);
   if (!bw)
     throw InputError(fmt::format("MMC5983MA bandwidth {} Hz is not one of 100, 200, 400, 800", s.bandwidth_hz));
   if (s.continuous_frequency_hz != 0) {
     if (!m::cm_freq_bits(s.continuous_frequency_hz))
-      throw InputError(fmt::format("MMC5983MA continuous frequency {} Hz is not one of 1, 10, 20, 50, 100, "
-                                   "200, 1000",
-                                   s.continuous_frequency_hz));
-    if (s.set_reset)
-      throw InputError("MMC5983MA SET/RESET pairs need one-shot mode (continuous frequency 0)");
+      throw InputError(
+          fmt::format("MMC5983MA continuous frequency {} Hz is not one of 1, 10, 20, 50, 100, "
+                      "200, 1000",
+                      s.continuous_frequency_hz));
+    if (s.set_reset) throw InputError("MMC5983MA SET/RESET pairs need one-shot mode (continuous frequency 0)");
     const double period = 1.0 / s.continuous_frequency_hz;
     if (m::measurement_time_s(*bw) > period)
-      throw InputError(fmt::format("MMC5983MA continuous {} Hz needs a bandwidth whose measurement fits in "
-                                   "{:.1f} ms; {} Hz takes {:.1f} ms",
-                                   s.continuous_frequency_hz, period * 1e3, s.bandwidth_hz,
-                                   m::measurement_time_s(*bw) * 1e3));
+      throw InputError(
+          fmt::format("MMC5983MA continuous {} Hz needs a bandwidth whose measurement fits in "
+                      "{:.1f} ms; {} Hz takes {:.1f} ms",
+                      s.continuous_frequency_hz, period * 1e3, s.bandwidth_hz, m::measurement_time_s(*bw) * 1e3));
     if ((s.continuous_frequency_hz == 200 && s.bandwidth_hz < 200) ||
         (s.continuous_frequency_hz == 1000 && s.bandwidth_hz < 800))
       throw InputError(fmt::format("MMC5983MA continuous {} Hz needs bandwidth {} Hz", s.continuous_frequency_hz,
@@ -72,9 +72,10 @@ void Mmc5983Driver::initialise() {
   shadow_ = {};
   const std::uint8_t status = read_register(bus_, settings_.address, m::reg_status);
   if (!(status & m::status_otp_read_done))
-    throw HardwareError(fmt::format("{}: OTP_Rd_Done not set after reset (status 0x{:02X}): the chip did not "
-                                    "load its trim",
-                                    description(), status));
+    throw HardwareError(
+        fmt::format("{}: OTP_Rd_Done not set after reset (status 0x{:02X}): the chip did not "
+                    "load its trim",
+                    description(), status));
   shadow_[1] = bw_bits_;
   write_register(bus_, settings_.address, m::reg_control1, shadow_[1]);
   // A SET pulse fixes the sensing polarity (field adds to the null code) for one-shot and continuous modes.
@@ -113,10 +114,10 @@ void Mmc5983Driver::start_measurement() {
 }
 
 void Mmc5983Driver::not_ready_error(double now_s) const {
-  throw HardwareError(fmt::format(
-      "{}: data not ready {:.1f} ms after the measurement started (a measurement takes {:.1f} ms at {}): "
-      "Meas_M_Done never set",
-      description(), (now_s - sample_start_s_) * 1e3, measurement_time_s() * 1e3, describe(settings_)));
+  throw HardwareError(
+      fmt::format("{}: data not ready {:.1f} ms after the measurement started (a measurement takes {:.1f} ms at {}): "
+                  "Meas_M_Done never set",
+                  description(), (now_s - sample_start_s_) * 1e3, measurement_time_s() * 1e3, describe(settings_)));
 }
 
 bool Mmc5983Driver::conversion_done() {
@@ -146,8 +147,10 @@ bool at_rail(const std::array<std::int32_t, 3>& raw) {
 bool Mmc5983Driver::data_ready() {
   const double now = clock_.now_s();
   switch (phase_) {
-    case Phase::idle: throw std::logic_error("Mmc5983Driver::data_ready() before start_measurement()");
-    case Phase::done: return true;
+    case Phase::idle:
+      throw std::logic_error("Mmc5983Driver::data_ready() before start_measurement()");
+    case Phase::done:
+      return true;
     case Phase::set_pulse:
     case Phase::reset_pulse:
       if (now < next_poll_s_) return false;
@@ -222,8 +225,7 @@ Sample Mmc5983Driver::read_result() {
 }
 
 double Mmc5983Driver::read_temperature_C() {
-  if (settings_.continuous_frequency_hz)
-    throw std::logic_error("MMC5983MA temperature read in continuous mode");
+  if (settings_.continuous_frequency_hz) throw std::logic_error("MMC5983MA temperature read in continuous mode");
   const double start = clock_.now_s();
   write_control0(m::ctrl0_tm_t);
   clock_.sleep_s(m::temperature_measurement_time_s);
@@ -260,13 +262,11 @@ SelfTestResult Mmc5983Driver::self_test() {
   const Eigen::Vector3d offset = *pair.bridge_offset_uT;
   const bool offset_ok = offset.cwiseAbs().maxCoeff() <= 50.0 && !pair.flags.saturated;
   result.passed = result.passed && offset_ok;
-  result.lines.push_back(fmt::format("SET/RESET bridge offset {:.3f} {:.3f} {:.3f} uT (limit ±50){}: {}",
-                                     offset.x(), offset.y(), offset.z(),
-                                     pair.flags.saturated ? ", a reading at the rail" : "",
+  result.lines.push_back(fmt::format("SET/RESET bridge offset {:.3f} {:.3f} {:.3f} uT (limit ±50){}: {}", offset.x(),
+                                     offset.y(), offset.z(), pair.flags.saturated ? ", a reading at the rail" : "",
                                      offset_ok ? "ok" : "FAILED"));
   result.lines.push_back(fmt::format("field with offset removed: {:.3f} {:.3f} {:.3f} uT, |B| {:.3f} uT",
-                                     pair.field_uT.x(), pair.field_uT.y(), pair.field_uT.z(),
-                                     pair.field_uT.norm()));
+                                     pair.field_uT.x(), pair.field_uT.y(), pair.field_uT.z(), pair.field_uT.norm()));
   const double t = read_temperature_C();
   const bool t_ok = t >= -40.0 && t <= 105.0;
   result.passed = result.passed && t_ok;

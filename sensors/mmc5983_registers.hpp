@@ -7,8 +7,8 @@
 
 namespace hh::sensors::mmc5983 {
 
-inline constexpr std::uint8_t reg_xout0 = 0x00;     // X[17:10]; 0x01 X[9:2]; Y at 0x02/0x03, Z at 0x04/0x05
-inline constexpr std::uint8_t reg_xyzout2 = 0x06;   // bits7:6 X[1:0], 5:4 Y[1:0], 3:2 Z[1:0]
+inline constexpr std::uint8_t reg_xout0 = 0x00;    // X[17:10]; 0x01 X[9:2]; Y at 0x02/0x03, Z at 0x04/0x05
+inline constexpr std::uint8_t reg_xyzout2 = 0x06;  // bits7:6 X[1:0], 5:4 Y[1:0], 3:2 Z[1:0]
 inline constexpr std::uint8_t reg_tout = 0x07;
 inline constexpr std::uint8_t reg_status = 0x08;
 inline constexpr std::uint8_t reg_control0 = 0x09;
@@ -21,8 +21,8 @@ inline constexpr std::uint8_t product_id_expected = 0x30;
 inline constexpr std::uint8_t status_meas_m_done = 0x01;  // write 1 to clear
 inline constexpr std::uint8_t status_meas_t_done = 0x02;
 inline constexpr std::uint8_t status_otp_read_done = 0x10;
-inline constexpr std::uint8_t ctrl0_tm_m = 0x01;   // start a field measurement (self-clearing)
-inline constexpr std::uint8_t ctrl0_tm_t = 0x02;   // start a temperature measurement
+inline constexpr std::uint8_t ctrl0_tm_m = 0x01;  // start a field measurement (self-clearing)
+inline constexpr std::uint8_t ctrl0_tm_t = 0x02;  // start a temperature measurement
 inline constexpr std::uint8_t ctrl0_int_meas_done_en = 0x04;
 inline constexpr std::uint8_t ctrl0_set = 0x08;    // SET pulse (self-clearing)
 inline constexpr std::uint8_t ctrl0_reset = 0x10;  // RESET pulse (self-clearing)
@@ -39,10 +39,10 @@ inline constexpr std::uint8_t ctrl2_en_prd_set = 0x80;
 inline constexpr std::uint8_t ctrl3_st_enp = 0x02;
 inline constexpr std::uint8_t ctrl3_st_enm = 0x04;
 
-inline constexpr std::int32_t null_code = 131072;   // 2^17: zero field
-inline constexpr std::int32_t max_code = 262143;    // 2^18 − 1
-inline constexpr double counts_per_uT = 163.84;     // 16384 counts/G
-inline constexpr double full_scale_uT = 800.0;      // ±8 G
+inline constexpr std::int32_t null_code = 131072;  // 2^17: zero field
+inline constexpr std::int32_t max_code = 262143;   // 2^18 − 1
+inline constexpr double counts_per_uT = 163.84;    // 16384 counts/G
+inline constexpr double full_scale_uT = 800.0;     // ±8 G
 inline constexpr double software_reset_time_s = 10e-3;
 inline constexpr double set_reset_settle_s = 0.5e-3;  // after a SET or RESET pulse (Linux waits 500 µs)
 // Not in the sources at hand: the temperature conversion is taken to be as short as the fastest field one.

@@ -17,14 +17,15 @@ Rm3100Driver::Rm3100Driver(I2cBus& bus, Clock& clock, Rm3100Settings settings, D
 
 void Rm3100Driver::validate(const Rm3100Settings& s) {
   if (s.address < 0x20 || s.address > 0x23)
-    throw InputError(fmt::format("RM3100 address {} is not one of 0x20–0x23 (set by pins SA0/SA1)",
-                                 format_address(s.address)));
+    throw InputError(
+        fmt::format("RM3100 address {} is not one of 0x20–0x23 (set by pins SA0/SA1)", format_address(s.address)));
   for (int axis = 0; axis < 3; ++axis) {
     const auto cc = s.cycle_count[static_cast<std::size_t>(axis)];
     if (cc < r::min_cycle_count || cc > r::max_cycle_count)
-      throw InputError(fmt::format("RM3100 cycle count {} ({} axis) outside {}–{}: the gain is only "
-                                   "characterised there (PNI), and below 30 quantisation dominates",
-                                   cc, "XYZ"[axis], r::min_cycle_count, r::max_cycle_count));
+      throw InputError(
+          fmt::format("RM3100 cycle count {} ({} axis) outside {}–{}: the gain is only "
+                      "characterised there (PNI), and below 30 quantisation dominates",
+                      cc, "XYZ"[axis], r::min_cycle_count, r::max_cycle_count));
   }
   if (s.tmrc < r::tmrc_fastest || s.tmrc > r::tmrc_slowest)
     throw InputError(fmt::format("RM3100 TMRC 0x{:02X} outside 0x92–0x9F", s.tmrc));
@@ -42,8 +43,7 @@ double Rm3100Driver::conversion_time_s() const {
 
 double Rm3100Driver::measurement_time_s() const {
   // In CMM the chip converts at the TMRC rate, but never faster than its cycle counts allow.
-  return settings_.continuous ? std::max(conversion_time_s(), r::tmrc_period_s(settings_.tmrc))
-                              : conversion_time_s();
+  return settings_.continuous ? std::max(conversion_time_s(), r::tmrc_period_s(settings_.tmrc)) : conversion_time_s();
 }
 
 double Rm3100Driver::max_rate_hz() const { return 1.0 / measurement_time_s(); }
@@ -51,9 +51,10 @@ double Rm3100Driver::max_rate_hz() const { return 1.0 / measurement_time_s(); }
 void Rm3100Driver::initialise() {
   const std::uint8_t revid = read_register(bus_, settings_.address, r::reg_revid);
   if (revid != r::revid_expected)
-    throw HardwareError(fmt::format("{}: REVID reads 0x{:02X}, expected 0x{:02X}: not an RM3100, or the wrong "
-                                    "address",
-                                    description(), revid, r::revid_expected));
+    throw HardwareError(
+        fmt::format("{}: REVID reads 0x{:02X}, expected 0x{:02X}: not an RM3100, or the wrong "
+                    "address",
+                    description(), revid, r::revid_expected));
   // Leave any continuous mode or self-test a previous program left running.
   write_register(bus_, settings_.address, r::reg_cmm, 0x00);
   write_register(bus_, settings_.address, r::reg_bist, 0x00);
@@ -75,8 +76,8 @@ void Rm3100Driver::initialise() {
     write_register(bus_, settings_.address, r::reg_tmrc, settings_.tmrc);
     const std::uint8_t tmrc = read_register(bus_, settings_.address, r::reg_tmrc);
     if (tmrc != settings_.tmrc)
-      throw HardwareError(fmt::format("{}: TMRC reads 0x{:02X} after writing 0x{:02X}", description(), tmrc,
-                                      settings_.tmrc));
+      throw HardwareError(
+          fmt::format("{}: TMRC reads 0x{:02X} after writing 0x{:02X}", description(), tmrc, settings_.tmrc));
     write_register(bus_, settings_.address, r::reg_cmm, r::cmm_xyz | r::cmm_drdm_all_axes | r::cmm_start);
     start_s_ = clock_.now_s();
   }
@@ -97,10 +98,10 @@ void Rm3100Driver::start_measurement() {
 }
 
 void Rm3100Driver::not_ready_error(double now_s) const {
-  throw HardwareError(fmt::format(
-      "{}: data not ready {:.1f} ms after the measurement started (a measurement takes {:.1f} ms at {}): "
-      "DRDY never set",
-      description(), (now_s - start_s_) * 1e3, measurement_time_s() * 1e3, describe(settings_)));
+  throw HardwareError(
+      fmt::format("{}: data not ready {:.1f} ms after the measurement started (a measurement takes {:.1f} ms at {}): "
+                  "DRDY never set",
+                  description(), (now_s - start_s_) * 1e3, measurement_time_s() * 1e3, describe(settings_)));
 }
 
 bool Rm3100Driver::data_ready() {
@@ -129,8 +130,8 @@ Sample Rm3100Driver::read_result() {
   s.flags.stale = !ready_;
   // Single: the middle of the conversion after the POLL. CMM: the conversion that ended before DRDY was seen.
   const double conversion = conversion_time_s();
-  s.t_s = settings_.continuous ? (ready_ ? ready_s_ : clock_.now_s()) - 0.5 * conversion
-                               : start_s_ + 0.5 * conversion;
+  s.t_s =
+      settings_.continuous ? (ready_ ? ready_s_ : clock_.now_s()) - 0.5 * conversion : start_s_ + 0.5 * conversion;
   for (std::size_t axis = 0; axis < 3; ++axis) {
     const std::int32_t counts = r::decode_24bit(bytes[3 * axis], bytes[3 * axis + 1], bytes[3 * axis + 2]);
     const std::uint16_t cc = settings_.cycle_count[axis];
@@ -150,8 +151,8 @@ SelfTestResult Rm3100Driver::self_test() {
   result.passed = true;
   const std::uint8_t revid = read_register(bus_, settings_.address, r::reg_revid);
   const bool id_ok = revid == r::revid_expected;
-  result.lines.push_back(fmt::format("REVID 0x{:02X} (expected 0x{:02X}): {}", revid, r::revid_expected,
-                                     id_ok ? "ok" : "FAILED"));
+  result.lines.push_back(
+      fmt::format("REVID 0x{:02X} (expected 0x{:02X}): {}", revid, r::revid_expected, id_ok ? "ok" : "FAILED"));
   if (!id_ok) {
     result.passed = false;
     return result;
@@ -166,8 +167,7 @@ SelfTestResult Rm3100Driver::self_test() {
     clock_.sleep_s(1e-3);
     if (read_register(bus_, settings_.address, r::reg_status) & r::status_drdy) break;
     if (clock_.now_s() > deadline)
-      throw HardwareError(fmt::format("{}: self-test did not finish within 100 ms: DRDY never set",
-                                      description()));
+      throw HardwareError(fmt::format("{}: self-test did not finish within 100 ms: DRDY never set", description()));
   }
   const std::uint8_t bist = read_register(bus_, settings_.address, r::reg_bist);
   write_register(bus_, settings_.address, r::reg_bist, 0x00);

@@ -5,13 +5,13 @@
 
 namespace hh::sensors::rm3100 {
 
-inline constexpr std::uint8_t reg_poll = 0x00;    // bit4 PMX, bit5 PMY, bit6 PMZ: one measurement
-inline constexpr std::uint8_t reg_cmm = 0x01;     // bit0 START, bits3:2 DRDM, bits4..6 CMX/CMY/CMZ
-inline constexpr std::uint8_t reg_ccx = 0x04;     // 16-bit big-endian cycle counts: 0x04 X, 0x06 Y, 0x08 Z
+inline constexpr std::uint8_t reg_poll = 0x00;  // bit4 PMX, bit5 PMY, bit6 PMZ: one measurement
+inline constexpr std::uint8_t reg_cmm = 0x01;   // bit0 START, bits3:2 DRDM, bits4..6 CMX/CMY/CMZ
+inline constexpr std::uint8_t reg_ccx = 0x04;   // 16-bit big-endian cycle counts: 0x04 X, 0x06 Y, 0x08 Z
 inline constexpr std::uint8_t reg_ccy = 0x06;
 inline constexpr std::uint8_t reg_ccz = 0x08;
-inline constexpr std::uint8_t reg_tmrc = 0x0B;    // continuous-mode rate
-inline constexpr std::uint8_t reg_mx = 0x24;      // 24-bit two's complement, MSB first: X 0x24, Y 0x27, Z 0x2A
+inline constexpr std::uint8_t reg_tmrc = 0x0B;  // continuous-mode rate
+inline constexpr std::uint8_t reg_mx = 0x24;    // 24-bit two's complement, MSB first: X 0x24, Y 0x27, Z 0x2A
 inline constexpr std::uint8_t reg_my = 0x27;
 inline constexpr std::uint8_t reg_mz = 0x2A;
 inline constexpr std::uint8_t reg_bist = 0x33;
@@ -34,8 +34,8 @@ inline constexpr std::uint8_t bist_timeout_mask = 0x0C;  // LR oscillator timeou
 inline constexpr std::uint8_t bist_periods_mask = 0x03;  // LR periods counted: 01 1, 10 2, 11 4
 inline constexpr std::uint8_t bist_run = 0x8F;           // STE, 120 µs, 4 periods (as ArduPilot runs it)
 inline constexpr std::uint8_t hshake_default = 0x1B;
-inline constexpr std::uint8_t hshake_drc0 = 0x01;  // DRDY cleared by any register write
-inline constexpr std::uint8_t hshake_drc1 = 0x02;  // DRDY cleared by reading the result registers
+inline constexpr std::uint8_t hshake_drc0 = 0x01;   // DRDY cleared by any register write
+inline constexpr std::uint8_t hshake_drc1 = 0x02;   // DRDY cleared by reading the result registers
 inline constexpr std::uint8_t hshake_nack0 = 0x10;  // write to an undefined register
 inline constexpr std::uint8_t hshake_nack1 = 0x20;  // POLL during CMM or CMM during POLL
 inline constexpr std::uint8_t hshake_nack2 = 0x40;  // results read while DRDY low

@@ -31,9 +31,7 @@ std::string describe(const SensorSettings& settings) {
   return fmt::format("bandwidth {} Hz, {}", m.bandwidth_hz, mode);
 }
 
-std::uint32_t SampleFlags::bits() const {
-  return (saturated ? 1u : 0u) | (stale ? 2u : 0u) | (frozen ? 4u : 0u);
-}
+std::uint32_t SampleFlags::bits() const { return (saturated ? 1u : 0u) | (stale ? 2u : 0u) | (frozen ? 4u : 0u); }
 
 std::string SampleFlags::to_string() const {
   std::string out;

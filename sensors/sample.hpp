@@ -27,10 +27,10 @@ struct Rm3100Settings {
 };
 
 struct Mmc5983Settings {
-  std::uint8_t address = 0x30;       // fixed in the part
-  int bandwidth_hz = 100;            // 100, 200, 400 or 800: measurement time 8, 4, 2, 0.5 ms
-  bool set_reset = false;            // each sample a SET/RESET pair: field = (M_set − M_reset)/2, offset removed
-  int continuous_frequency_hz = 0;   // 0: one-shot; else 1, 10, 20, 50, 100, 200 or 1000 Hz
+  std::uint8_t address = 0x30;      // fixed in the part
+  int bandwidth_hz = 100;           // 100, 200, 400 or 800: measurement time 8, 4, 2, 0.5 ms
+  bool set_reset = false;           // each sample a SET/RESET pair: field = (M_set − M_reset)/2, offset removed
+  int continuous_frequency_hz = 0;  // 0: one-shot; else 1, 10, 20, 50, 100, 200 or 1000 Hz
 };
 
 using SensorSettings = std::variant<Rm3100Settings, Mmc5983Settings>;
@@ -43,7 +43,7 @@ struct SampleFlags {
   bool stale = false;      // read before new data was ready: the registers held an earlier result
   bool frozen = false;     // the output repeated bit for bit for too many conversions: the chip is stuck
   [[nodiscard]] bool good() const { return !saturated && !stale && !frozen; }
-  [[nodiscard]] std::uint32_t bits() const;  // saturated 1, stale 2, frozen 4
+  [[nodiscard]] std::uint32_t bits() const;     // saturated 1, stale 2, frozen 4
   [[nodiscard]] std::string to_string() const;  // "saturated,frozen"; "" when good
 };
 

@@ -22,9 +22,7 @@ enum class ChipFault {
 struct FaultPlan {
   ChipFault fault = ChipFault::none;
   double from_s = 0.0;  // Clock time from which it is active
-  [[nodiscard]] bool active(ChipFault which, double now_s) const {
-    return fault == which && now_s >= from_s;
-  }
+  [[nodiscard]] bool active(ChipFault which, double now_s) const { return fault == which && now_s >= from_s; }
 };
 
 }  // namespace hh::sensors::sim

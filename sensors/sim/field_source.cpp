@@ -12,7 +12,7 @@ FieldSource fixed_field(const Eigen::Vector3d& field_uT) {
 FieldSource rotating_field(double magnitude_uT, double period_s, double turns) {
   return [=](double t_s) {
     const double phase = t_s / period_s;
-    const double u = phase - std::floor(phase);           // 0..1 within the period
+    const double u = phase - std::floor(phase);                    // 0..1 within the period
     const double z = 1.0 - 2.0 * (1.0 - std::abs(2.0 * u - 1.0));  // +1 → −1 → +1
     const double rho = std::sqrt(std::max(0.0, 1.0 - z * z));
     const double azimuth = 2.0 * std::numbers::pi * turns * phase;

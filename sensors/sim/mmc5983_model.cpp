@@ -10,7 +10,7 @@ Mmc5983ModelParams default_mmc5983_params() {
   Mmc5983ModelParams p;
   p.mounting.sensor_from_cage = sensor_from_cage_rpy_deg({-1.1, 0.4, -0.7});
   p.mounting.soft_iron << 0.987, -0.003, 0.005,  //
-      -0.003, 1.013, 0.002,                       //
+      -0.003, 1.013, 0.002,                      //
       0.005, 0.002, 1.004;
   p.mounting.hard_iron_uT = Eigen::Vector3d(-2.6, 1.9, -0.8);
   // A few µT of bridge offset and about 1 count/°C of drift: assumed, not datasheet figures.
@@ -20,7 +20,9 @@ Mmc5983ModelParams default_mmc5983_params() {
 }
 
 Mmc5983Model::Mmc5983Model(const Clock& clock, FieldSource field, Mmc5983ModelParams params)
-    : RegisterChip(0x30, clock), params_(std::move(params)), physics_(params_.mounting, std::move(field), params_.seed) {
+    : RegisterChip(0x30, clock),
+      params_(std::move(params)),
+      physics_(params_.mounting, std::move(field), params_.seed) {
   set_fault(params_.fault.fault, params_.fault.from_s);
   status_ = m::status_otp_read_done;
   for (int a = 0; a < 3; ++a) {  // power-on output: the null code
@@ -64,7 +66,8 @@ void Mmc5983Model::latch_field(double start_s) {
     std::uint8_t low_bits = data_[6];
     for (int a = 0; a < 3; ++a) {
       if (inhibit[a]) continue;
-      const double code = std::round(m::null_code + offset[a] + polarity_ * m::counts_per_uT * (b[a] + physics_.noise(sigma)));
+      const double code =
+          std::round(m::null_code + offset[a] + polarity_ * m::counts_per_uT * (b[a] + physics_.noise(sigma)));
       const auto v = static_cast<std::uint32_t>(std::clamp(code, 0.0, static_cast<double>(m::max_code)));
       data_[static_cast<std::size_t>(2 * a)] = static_cast<std::uint8_t>(v >> 10);
       data_[static_cast<std::size_t>(2 * a + 1)] = static_cast<std::uint8_t>((v >> 2) & 0xFF);

@@ -51,7 +51,9 @@ class Mmc5983Model final : public RegisterChip {
   void software_reset(double now_s);
   void latch_field(double start_s);
   void latch_temperature(double t_s);
-  [[nodiscard]] double field_time_s() const { return mmc5983::measurement_time_s(control1_ & mmc5983::ctrl1_bw_mask); }
+  [[nodiscard]] double field_time_s() const {
+    return mmc5983::measurement_time_s(control1_ & mmc5983::ctrl1_bw_mask);
+  }
 
   Mmc5983ModelParams params_;
   SensorPhysics physics_;

@@ -19,9 +19,7 @@ class RegisterChip : public I2cTarget {
   bool acknowledge_address() override;
   void receive(std::span<const std::uint8_t> data) override;
   void transmit(std::span<std::uint8_t> out) override;
-  [[nodiscard]] bool holds_sda_low() const override {
-    return fault_.active(ChipFault::bus_stuck, clock_.now_s());
-  }
+  [[nodiscard]] bool holds_sda_low() const override { return fault_.active(ChipFault::bus_stuck, clock_.now_s()); }
 
   void set_fault(ChipFault fault, double from_s) { fault_ = {fault, from_s}; }
   [[nodiscard]] const FaultPlan& fault() const { return fault_; }

@@ -27,7 +27,7 @@ Rm3100ModelParams default_rm3100_params() {
   Rm3100ModelParams p;
   p.mounting.sensor_from_cage = sensor_from_cage_rpy_deg({0.6, -0.9, 1.3});
   p.mounting.soft_iron << 1.012, 0.004, -0.002,  //
-      0.004, 0.991, 0.003,                        //
+      0.004, 0.991, 0.003,                       //
       -0.002, 0.003, 1.006;
   p.mounting.hard_iron_uT = Eigen::Vector3d(3.2, -1.7, 2.4);
   return p;
@@ -187,8 +187,8 @@ void Rm3100Model::write_register(std::uint8_t reg, std::uint8_t value) {
         cmm_axes_ = value & r::cmm_xyz;
         cmm_start_s_ = now;
         cmm_done_ = 0;
-        cmm_period_s_ = std::max(conversion_time_s(cmm_axes_), r::tmrc_period_s(std::clamp(
-                                                                      regs_[r::reg_tmrc], r::tmrc_fastest, r::tmrc_slowest)));
+        cmm_period_s_ = std::max(conversion_time_s(cmm_axes_),
+                                 r::tmrc_period_s(std::clamp(regs_[r::reg_tmrc], r::tmrc_fastest, r::tmrc_slowest)));
       } else {
         cmm_active_ = false;
       }

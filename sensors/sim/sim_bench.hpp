@@ -16,7 +16,7 @@ class SimBench {
 
   [[nodiscard]] Mcp2221Bridge& bus() { return *bridge_; }
   [[nodiscard]] SimMcp2221& device() { return *device_; }
-  [[nodiscard]] Rm3100Model* rm3100() { return rm3100_; }    // nullptr if not present
+  [[nodiscard]] Rm3100Model* rm3100() { return rm3100_; }     // nullptr if not present
   [[nodiscard]] Mmc5983Model* mmc5983() { return mmc5983_; }  // nullptr if not present
   // The true parameters of every chip on the bus, for ground-truth scoring.
   [[nodiscard]] std::vector<SensorTruth> truth() const;

@@ -30,7 +30,8 @@ void parse_mounting(const TomlSection& s, MountingParams& m) {
   if (s.has("soft_iron")) {
     m.soft_iron = matrix3(s, "soft_iron");
     const double det = m.soft_iron.determinant();
-    if (!(det > 0.1)) s.fail("soft_iron", fmt::format("must be a near-identity matrix with determinant > 0.1, got {}", det));
+    if (!(det > 0.1))
+      s.fail("soft_iron", fmt::format("must be a near-identity matrix with determinant > 0.1, got {}", det));
   }
   if (s.has("hard_iron_uT")) m.hard_iron_uT = vec3(s, "hard_iron_uT");
 }
@@ -99,8 +100,9 @@ std::optional<Mmc5983ModelParams> parse_mmc5983_section(const TomlSection& s) {
 }
 
 void parse_field_section(const TomlSection& s, FieldConfig& out) {
-  if (s.has("mode")) out.mode = s.choice("mode", {"fixed", "rotating"}) == "fixed" ? FieldConfig::Mode::fixed
-                                                                                 : FieldConfig::Mode::rotating;
+  if (s.has("mode"))
+    out.mode =
+        s.choice("mode", {"fixed", "rotating"}) == "fixed" ? FieldConfig::Mode::fixed : FieldConfig::Mode::rotating;
   if (s.has("fixed_uT")) out.fixed_uT = vec3(s, "fixed_uT");
   if (s.has("magnitude_uT")) out.magnitude_uT = s.number_in("magnitude_uT", 0.0, 10000.0);
   if (s.has("period_s")) out.period_s = s.positive_number("period_s");

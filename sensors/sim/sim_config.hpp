@@ -33,7 +33,7 @@ struct FieldConfig {
 
 struct SensorSimConfig {
   SimMcp2221Params mcp2221;
-  std::optional<Rm3100ModelParams> rm3100 = default_rm3100_params();   // nullopt: not on the bus
+  std::optional<Rm3100ModelParams> rm3100 = default_rm3100_params();  // nullopt: not on the bus
   std::optional<Mmc5983ModelParams> mmc5983 = default_mmc5983_params();
   FieldConfig field;
 };

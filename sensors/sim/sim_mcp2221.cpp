@@ -36,8 +36,7 @@ std::string SimMcp2221::description() const { return fmt::format("SN {} (simulat
 
 void SimMcp2221::write_report(const HidReport& report) {
   clock_.sleep_s(0.5 * params_.report_round_trip_s);
-  if (unplugged())
-    throw HardwareError(fmt::format("MCP2221A {}: USB write failed: device unplugged", description()));
+  if (unplugged()) throw HardwareError(fmt::format("MCP2221A {}: USB write failed: device unplugged", description()));
   ++reports_;
   if (report[0] == m::cmd_reset_chip && report[1] == 0xAB && report[2] == 0xCD && report[3] == 0xEF) {
     reset_engine();  // no reply: the real chip re-enumerates
@@ -50,8 +49,7 @@ void SimMcp2221::write_report(const HidReport& report) {
 }
 
 bool SimMcp2221::read_report(HidReport& report, double timeout_s) {
-  if (unplugged())
-    throw HardwareError(fmt::format("MCP2221A {}: USB read failed: device unplugged", description()));
+  if (unplugged()) throw HardwareError(fmt::format("MCP2221A {}: USB read failed: device unplugged", description()));
   if (replies_.empty()) {
     clock_.sleep_s(timeout_s);
     return false;
@@ -86,13 +84,17 @@ void SimMcp2221::reset_engine() {
 
 HidReport SimMcp2221::handle(const HidReport& request) {
   switch (request[0]) {
-    case m::cmd_status_set_parameters: return status_reply(request);
+    case m::cmd_status_set_parameters:
+      return status_reply(request);
     case m::cmd_i2c_write:
     case m::cmd_i2c_write_repeated_start:
-    case m::cmd_i2c_write_no_stop: return write_reply(request);
+    case m::cmd_i2c_write_no_stop:
+      return write_reply(request);
     case m::cmd_i2c_read:
-    case m::cmd_i2c_read_repeated_start: return read_reply(request);
-    case m::cmd_get_i2c_data: return get_data_reply();
+    case m::cmd_i2c_read_repeated_start:
+      return read_reply(request);
+    case m::cmd_get_i2c_data:
+      return get_data_reply();
     default: {
       HidReport r{};
       r[0] = request[0];
@@ -159,8 +161,8 @@ HidReport SimMcp2221::write_reply(const HidReport& request) {
     return r;
   };
   if (busy()) return refuse(visible_state());  // the previous chunk is still going out: send it again
-  const bool continuing = write_open_ && command == write_command_ && address_byte_ == request[3] &&
-                          total == requested_length_;
+  const bool continuing =
+      write_open_ && command == write_command_ && address_byte_ == request[3] && total == requested_length_;
   if (!continuing) {
     if (write_open_ || read_pending_) return refuse(state_ == m::state_idle ? m::state_write_data : state_);
     const bool after_no_stop = state_ == m::state_write_end_no_stop;
@@ -198,7 +200,8 @@ HidReport SimMcp2221::write_reply(const HidReport& request) {
     state_ = m::state_write_data;
   }
   const std::size_t chunk = std::min<std::size_t>(m::max_chunk_bytes, total - write_buffer_.size());
-  write_buffer_.insert(write_buffer_.end(), request.begin() + 4, request.begin() + 4 + static_cast<std::ptrdiff_t>(chunk));
+  write_buffer_.insert(write_buffer_.end(), request.begin() + 4,
+                       request.begin() + 4 + static_cast<std::ptrdiff_t>(chunk));
   transferred_length_ = static_cast<std::uint16_t>(write_buffer_.size());
   busy_until_s_ = std::max(busy_until_s_, clock_.now_s()) + static_cast<double>(chunk) * byte_time_s();
   if (write_buffer_.size() >= total) {

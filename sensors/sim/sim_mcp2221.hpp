@@ -67,7 +67,7 @@ class SimMcp2221 final : public HidDevice {
   bool used_ = false;           // a transfer has been started since power-on
   bool nack_ = false;
   double busy_until_s_ = 0;
-  bool reading_ = false;        // the bytes in flight belong to a read (state shown while busy)
+  bool reading_ = false;  // the bytes in flight belong to a read (state shown while busy)
   std::uint16_t address_byte_ = 0;
   std::uint16_t requested_length_ = 0;
   std::uint16_t transferred_length_ = 0;

@@ -1,0 +1,146 @@
+#pragma once
+// Helpers shared by the sensor tests: a plain RAM target, a HID wrapper that records or breaks the report
+// stream, a bench with noise-free identity physics, and running the CLI.
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "common/clock.hpp"
+#include "sensors/hid_device.hpp"
+#include "sensors/sim/i2c_target.hpp"
+#include "sensors/sim/sim_bench.hpp"
+
+namespace hh::test {
+
+// 256 bytes of memory with an auto-incrementing pointer, like an EEPROM page: for transport tests.
+class RamTarget final : public sensors::sim::I2cTarget {
+ public:
+  explicit RamTarget(std::uint8_t address) : address_(address) {}
+  [[nodiscard]] std::uint8_t address() const override { return address_; }
+  bool acknowledge_address() override { return ack; }
+  void receive(std::span<const std::uint8_t> data) override {
+    if (data.empty()) return;
+    pointer_ = data[0];
+    for (std::size_t i = 1; i < data.size(); ++i) memory[pointer_++] = data[i];
+    ++writes;
+  }
+  void transmit(std::span<std::uint8_t> out) override {
+    for (auto& b : out) b = memory[pointer_++];
+  }
+  [[nodiscard]] bool holds_sda_low() const override { return sda_low; }
+
+  std::array<std::uint8_t, 256> memory{};
+  bool ack = true;
+  bool sda_low = false;
+  int writes = 0;
+
+ private:
+  std::uint8_t address_;
+  std::uint8_t pointer_ = 0;
+};
+
+// Passes reports to an inner device, recording them; can drop or corrupt one reply.
+class RecordingHid final : public sensors::HidDevice {
+ public:
+  explicit RecordingHid(sensors::HidDevice& inner) : inner_(inner) {}
+  void write_report(const sensors::HidReport& report) override {
+    sent.push_back(report);
+    inner_.write_report(report);
+  }
+  bool read_report(sensors::HidReport& report, double timeout_s) override {
+    if (!inner_.read_report(report, timeout_s)) return false;
+    if (drop_next_reply) {
+      drop_next_reply = false;
+      return false;
+    }
+    if (corrupt_next_echo) {
+      corrupt_next_echo = false;
+      report[0] ^= 0xFF;
+    }
+    received.push_back(report);
+    return true;
+  }
+  [[nodiscard]] std::string description() const override { return inner_.description(); }
+
+  std::vector<sensors::HidReport> sent;
+  std::vector<sensors::HidReport> received;
+  bool drop_next_reply = false;
+  bool corrupt_next_echo = false;
+
+ private:
+  sensors::HidDevice& inner_;
+};
+
+// Forwards to a device owned elsewhere (so a test can keep the SimMcp2221 and still hand the bridge a
+// unique_ptr).
+class HidRef final : public sensors::HidDevice {
+ public:
+  explicit HidRef(sensors::HidDevice& inner) : inner_(inner) {}
+  void write_report(const sensors::HidReport& r) override { inner_.write_report(r); }
+  bool read_report(sensors::HidReport& r, double t) override { return inner_.read_report(r, t); }
+  [[nodiscard]] std::string description() const override { return inner_.description(); }
+
+ private:
+  sensors::HidDevice& inner_;
+};
+
+// A bench with perfect chips (identity mounting, no hard iron, no noise, no bridge offset) in a fixed field:
+// the outputs are exact functions of the field, for decode tests.
+inline sensors::sim::SensorSimConfig ideal_config(double round_trip_s = 0.0) {
+  sensors::sim::SensorSimConfig c;
+  c.mcp2221.report_round_trip_s = round_trip_s;
+  c.rm3100->mounting = {};
+  c.rm3100->noise_nT_at_cc200 = 0;
+  c.mmc5983->mounting = {};
+  c.mmc5983->noise_nT_at_100Hz = 0;
+  c.mmc5983->bridge_offset_counts.setZero();
+  c.mmc5983->offset_tempco_counts_per_C.setZero();
+  return c;
+}
+
+struct CliResult {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+inline std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Runs `harness ARGS` with stdout and stderr captured.
+inline CliResult run_harness(const std::string& args) {
+  static int counter = 0;
+  const auto dir = std::filesystem::temp_directory_path() / ("hh_sensors_cli_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const auto out = dir / ("out" + std::to_string(counter) + ".txt");
+  const auto err = dir / ("err" + std::to_string(counter) + ".txt");
+  ++counter;
+  const std::string cmd = std::string(HARNESS_BIN_PATH) + " " + args + " >" + out.string() + " 2>" + err.string();
+  const int status = std::system(cmd.c_str());
+  CliResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = slurp(out);
+  r.err = slurp(err);
+  return r;
+}
+
+inline std::filesystem::path temp_file(const std::string& name, const std::string& text = "") {
+  const auto dir = std::filesystem::temp_directory_path() / ("hh_sensors_test_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const auto p = dir / name;
+  if (!text.empty()) std::ofstream(p) << text;
+  return p;
+}
+
+}  // namespace hh::test
