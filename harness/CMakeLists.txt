@@ -16,10 +16,15 @@ add_executable(harness
   main.cpp
   command_registry.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
+  calibrate_command.cpp
+  calibration_output.cpp
+  samples_csv.cpp
 )
 target_include_directories(harness PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(harness PRIVATE
   hh_common
+  hh_calib
+  FastFloat::fast_float
   CLI11::CLI11
   nlohmann_json::nlohmann_json
   fmt::fmt

@@ -23,5 +23,6 @@ class CommandRegistry {
 };
 
 // One function per subcommand family; each defined in its own <name>_command.cpp.
+void add_calibrate_command(CLI::App& app, CommandRegistry& registry);
 
 }  // namespace hh::cli

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
       "5 campaign finished but a check failed; 128+N stopped by signal N after the safe stop.");
 
   hh::cli::CommandRegistry registry;
+  hh::cli::add_calibrate_command(app, registry);
 
   try {
     app.parse(argc, argv);

@@ -1,13 +1,16 @@
-# One Catch2 main, compiled once; each tests/<library>/ folder builds one test program and registers its
-# cases with catch_discover_tests.
-add_library(hh_test_main OBJECT catch_main.cpp)
+# One Catch2 main and the process helpers for CLI tests (run_process.hpp), compiled once; each
+# tests/<library>/ folder builds one test program and registers its cases with catch_discover_tests.
+add_library(hh_test_main OBJECT catch_main.cpp run_process.cpp)
 target_link_libraries(hh_test_main PUBLIC Catch2::Catch2)
+# run_harness() starts the real binary.
+target_compile_definitions(hh_test_main PRIVATE HARNESS_BIN_PATH="$<TARGET_FILE:harness>")
+harness_warnings(hh_test_main)
 
 # A test program for one folder: harness_add_test(test_calib SOURCES ... LIBS ...)
 function(harness_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES} $<TARGET_OBJECTS:hh_test_main>)
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests)
   target_link_libraries(${name} PRIVATE Catch2::Catch2 ${ARG_LIBS})
   # CLI tests run the real binary; its path is compiled in.
   target_compile_definitions(${name} PRIVATE HARNESS_BIN_PATH="$<TARGET_FILE:harness>"

@@ -1,0 +1,285 @@
+#include "calib/calibrate.hpp"
+
+#include <cmath>
+#include <future>
+#include <stdexcept>
+
+#include <Eigen/Eigenvalues>
+
+#include "calib/algebraic_fit.hpp"
+#include "calib/chi_square.hpp"
+#include "calib/coverage.hpp"
+#include "calib/data_checks.hpp"
+#include "calib/errors.hpp"
+#include "calib/geometric_fit.hpp"
+#include "calib/numeric_format.hpp"
+#include "calib/robust_scale.hpp"
+#include "calib/uncertainty.hpp"
+
+namespace hh::calib {
+
+const char* to_string(Model model) {
+  switch (model) {
+    case Model::diagonal: return "diagonal";
+    case Model::full: return "full";
+    case Model::automatic: return "auto";
+  }
+  return "?";
+}
+
+std::optional<Model> parse_model(const std::string& name) {
+  if (name == "diagonal") return Model::diagonal;
+  if (name == "full") return Model::full;
+  if (name == "auto") return Model::automatic;
+  return std::nullopt;
+}
+
+namespace {
+
+// A fit in its gauge: H0 is the value held during the fit (the given magnitude, or the algebraic start's).
+struct Fit {
+  Shape shape = Shape::symmetric;
+  bool seed = false;  // the seed's algebraic diagonal fit, unrefined
+  std::optional<AxisAlignedFit> seed_fit;
+  Eigen::Matrix3d Kc;
+  Eigen::Vector3d bc;
+  double H0 = 0;
+  double rss = 0;
+  int iterations = 0;
+};
+
+// One candidate model fitted to `raw`: the seed's diagonal, the refined axis-aligned ellipsoid, or the full one.
+enum class Candidate { seed_diagonal, refined_diagonal, full };
+
+Fit fit_candidate(const Samples& raw, Candidate candidate, const std::optional<double>& magnitude) {
+  Fit fit;
+  SphereMap start;
+  if (candidate == Candidate::full) {
+    start = sphere_map_of(fit_general_ellipsoid(raw));
+  } else {
+    fit.seed_fit = fit_axis_aligned_ellipsoid(raw);
+    start = sphere_map_of(*fit.seed_fit);
+  }
+  if (magnitude) {
+    // The same ellipsoid mapped onto a sphere of the given radius.
+    const double k = *magnitude / start.H0;
+    start = {k * start.Kc, k * start.bc, *magnitude};
+  }
+  fit.shape = candidate == Candidate::full ? Shape::symmetric : Shape::diagonal;
+  if (candidate == Candidate::seed_diagonal) {
+    fit.seed = true;
+    fit.Kc = start.Kc;
+    fit.bc = start.bc;
+    fit.H0 = start.H0;
+    fit.rss = residuals(raw, fit.Kc, fit.bc, fit.H0).squaredNorm();
+    return fit;
+  }
+  const GeometricFit g = refine_geometric(raw, fit.shape, start.Kc, start.bc, start.H0);
+  if (!g.Kc.allFinite() || !g.bc.allFinite() || !std::isfinite(g.rss))
+    throw CalibrationRefused("the geometric refinement diverged: the samples do not determine an ellipsoid");
+  fit.Kc = g.Kc;
+  fit.bc = g.bc;
+  fit.H0 = g.H0;
+  fit.rss = g.rss;
+  fit.iterations = g.iterations;
+  return fit;
+}
+
+double bic(double rss, double n, int parameters) { return n * std::log(rss / n) + parameters * std::log(n); }
+
+struct Selected {
+  Fit fit;
+  Model fitted_model;
+  std::optional<std::string> reason;
+};
+
+// The model asked for; for auto, the axis-aligned and the full ellipsoid both refined on the geometric
+// residual and compared by the Bayesian information criterion BIC = N ln(RSS/N) + p ln N.
+Selected fit_model(const Samples& raw, Model model, const std::optional<double>& magnitude) {
+  if (model == Model::diagonal) return {fit_candidate(raw, Candidate::seed_diagonal, magnitude), Model::diagonal, {}};
+  if (model == Model::full) return {fit_candidate(raw, Candidate::full, magnitude), Model::full, {}};
+  const Fit diag = fit_candidate(raw, Candidate::refined_diagonal, magnitude);
+  const Fit full = fit_candidate(raw, Candidate::full, magnitude);
+  const double n = static_cast<double>(raw.cols());
+  const double bic_diag = bic(diag.rss, n, 6), bic_full = bic(full.rss, n, 9);
+  const bool choose_full = bic_full < bic_diag;
+  std::string reason = std::string(choose_full ? "full" : "diagonal") + ": BIC " +
+                       fmt_g(choose_full ? bic_full : bic_diag, 8) + " vs " +
+                       fmt_g(choose_full ? bic_diag : bic_full, 8) + " (ΔBIC " + fmt_g(std::abs(bic_full - bic_diag), 4) +
+                       "; both refined on the geometric residual, RSS " + fmt_g(diag.rss, 4) + " µT² with 6 " +
+                       "parameters vs " + fmt_g(full.rss, 4) + " µT² with 9, N = " + std::to_string(raw.cols()) +
+                       "): " +
+                       (choose_full ? "the cross terms (soft iron or misalignment) are significant"
+                                    : "the cross terms do not reduce the residual enough to be significant");
+  return {choose_full ? full : diag, choose_full ? Model::full : Model::diagonal, reason};
+}
+
+// Copy of the columns flagged in `keep`.
+Samples select(const Samples& raw, const std::vector<std::uint8_t>& keep, std::size_t count) {
+  Samples out(3, static_cast<Eigen::Index>(count));
+  Eigen::Index j = 0;
+  for (Eigen::Index i = 0; i < raw.cols(); ++i)
+    if (keep[static_cast<std::size_t>(i)]) out.col(j++) = raw.col(i);
+  return out;
+}
+
+struct Screened {
+  Selected selected;
+  std::vector<std::uint8_t> inlier;
+  std::vector<std::size_t> outliers;
+  Samples used;
+};
+
+// Iterated trimming: fit the inliers, flag every sample beyond kOutlierSigmas robust sigmas of the fit,
+// refit, until the flagged set no longer changes.
+Screened robust_fit(const Samples& raw, Model model, const std::optional<double>& magnitude, int parameters) {
+  const auto n = static_cast<std::size_t>(raw.cols());
+  std::vector<std::uint8_t> inlier(n, 1);
+  Samples used = raw;
+  Selected selected = fit_model(raw, model, magnitude);
+  for (int round = 0; round < 20; ++round) {
+    const Eigen::VectorXd r = residuals(raw, selected.fit.Kc, selected.fit.bc, selected.fit.H0);
+    const double sigma = std::max(mad_sigma(r), 1e-9 * selected.fit.H0);
+    std::vector<std::uint8_t> next(n);
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      next[i] = std::abs(r[static_cast<Eigen::Index>(i)]) <= kOutlierSigmas * sigma;
+      kept += next[i];
+    }
+    if (next == inlier) break;
+    if (kept <= static_cast<std::size_t>(parameters) || kept < n / 2)
+      throw CalibrationRefused("robust fit: only " + std::to_string(kept) + " of " + std::to_string(n) +
+                               " samples are consistent with one ellipsoid");
+    inlier = std::move(next);
+    used = select(raw, inlier, kept);
+    check_samples(used, parameters);
+    selected = fit_model(used, model, magnitude);
+  }
+  Screened out{std::move(selected), std::move(inlier), {}, std::move(used)};
+  for (std::size_t i = 0; i < n; ++i)
+    if (!out.inlier[i]) out.outliers.push_back(i);
+  return out;
+}
+
+void check_options(const CalibrationOptions& o) {
+  if (o.field_magnitude_uT && !(*o.field_magnitude_uT > 0 && std::isfinite(*o.field_magnitude_uT)))
+    throw std::invalid_argument("field magnitude must be a positive number of µT");
+  if (o.noise_sigma_uT && !(*o.noise_sigma_uT > 0 && std::isfinite(*o.noise_sigma_uT)))
+    throw std::invalid_argument("noise sigma must be a positive number of µT");
+  if (o.min_coverage && !(*o.min_coverage >= 0 && std::isfinite(*o.min_coverage)))
+    throw std::invalid_argument("minimum coverage must be a non-negative number");
+}
+
+void add_warnings(CalibrationResult& r, const CalibrationOptions& o, const Eigen::VectorXd& res) {
+  if (!o.robust) {
+    const double sigma = mad_sigma(res);
+    const Eigen::Index gross = (res.array().abs() > 6 * std::max(sigma, 1e-12)).count();
+    if (gross > 0)
+      r.warnings.push_back(std::to_string(gross) + " samples have residuals beyond 6 robust sigmas (" +
+                           fmt_g(6 * sigma, 3) + " µT): gross outliers move this fit; consider --robust");
+  }
+  if (o.noise_sigma_uT && r.chi2_p && *r.chi2_p < 1e-3)
+    r.warnings.push_back("residual RMS " + fmt_g(r.residual_rms_uT, 4) + " µT is not explained by the stated noise " +
+                         fmt_g(*o.noise_sigma_uT, 4) + " µT (chi-square p = " + fmt_g(*r.chi2_p, 3) +
+                         "): the model is inadequate or the noise is larger than stated");
+  if (r.coverage && *r.coverage < 0.5)
+    r.warnings.push_back("coverage " + fmt_g(*r.coverage, 3) + " is low: the samples leave much of the sphere empty");
+  const double spread = r.semi_axes_uT.maxCoeff() / r.semi_axes_uT.minCoeff();
+  if (spread > 2.0)
+    r.warnings.push_back("the ellipsoid's semi-axes differ by a factor " + fmt_g(spread, 3) +
+                         ": check the sensor's settings and the data's units");
+}
+
+}  // namespace
+
+CalibrationResult calibrate(const Samples& raw, const CalibrationOptions& options) {
+  check_options(options);
+  const int parameters = options.model == Model::diagonal ? 6 : 9;
+  check_samples(raw, parameters);
+  const bool known = options.field_magnitude_uT.has_value();
+
+  // Without screening the hull is of all samples: compute it on the raw samples, in parallel with the fit.
+  std::future<double> raw_hull;
+  if (options.compute_coverage && !options.robust)
+    raw_hull = std::async(std::launch::async, [&raw] { return hull_volume(raw); });
+
+  Screened s;
+  if (options.robust) {
+    s = robust_fit(raw, options.model, options.field_magnitude_uT, parameters);
+  } else {
+    s.selected = fit_model(raw, options.model, options.field_magnitude_uT);
+  }
+  const Samples& used = options.robust ? s.used : raw;
+  if (options.robust && options.compute_coverage)
+    raw_hull = std::async(std::launch::async, [&used] { return hull_volume(used); });
+  const Fit& fit = s.selected.fit;
+
+  CalibrationResult r;
+  r.model = options.model;
+  r.fitted_model = s.selected.fitted_model;
+  r.selection = s.selected.reason;
+  r.known_magnitude = known;
+  r.iterations = fit.iterations;
+  r.n_samples = static_cast<std::size_t>(raw.cols());
+  r.n_used = static_cast<std::size_t>(used.cols());
+  r.outliers = s.outliers;
+
+  // The seed's output already follows H0 = mean semi-axis; a refined free fit is brought to it.
+  if (known || fit.seed) {
+    r.Kc = fit.Kc;
+    r.bc = fit.bc;
+    r.H0 = fit.H0;
+  } else {
+    const Scaled n = normalise_scale(fit.Kc, fit.bc, fit.H0);
+    r.Kc = n.Kc;
+    r.bc = n.bc;
+    r.H0 = n.H0;
+  }
+
+  const Eigen::VectorXd res = residuals(used, r.Kc, r.bc, r.H0);
+  r.residual_rms_uT = std::sqrt(res.squaredNorm() / static_cast<double>(res.size()));
+  r.residual_max_uT = res.cwiseAbs().maxCoeff();
+
+  const ParameterSigmas sig =
+      fit.seed ? seed_sigmas(*fit.seed_fit, raw_noise_variance(used, r.Kc, r.bc, r.H0, parameters),
+                             options.field_magnitude_uT)
+               : geometric_sigmas(used, fit.shape, fit.Kc, fit.bc, fit.H0, known);
+  r.sigma_Kc = sig.sigma_Kc;
+  r.sigma_bc = sig.sigma_bc;
+  r.sigma_H0 = sig.sigma_H0;
+
+  r.predicted_noise_uT = options.noise_sigma_uT.value_or(r.residual_rms_uT);
+  if (r.predicted_noise_uT > 0) {
+    const PredictedSigmas p = predicted_sigmas(used, fit.shape, r.Kc, r.bc, known, r.predicted_noise_uT);
+    r.predicted_sigma_offset_nT = p.offset_nT;
+    r.predicted_sigma_scale_ppm = p.scale_ppm;
+  }
+
+  if (options.noise_sigma_uT) {
+    const double n = static_cast<double>(used.cols());
+    const double chi2 = n * r.residual_rms_uT * r.residual_rms_uT / (*options.noise_sigma_uT * *options.noise_sigma_uT);
+    r.chi2_p = chi_square_upper_tail(chi2, n - parameters);
+  }
+
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(r.Kc, Eigen::EigenvaluesOnly);
+  r.semi_axes_uT = (r.H0 * eig.eigenvalues().cwiseInverse()).reverse();
+  r.centre_uT = -r.Kc.inverse() * r.bc;
+
+  if (raw_hull.valid()) {
+    r.coverage = coverage_factor(raw_hull.get(), r.Kc, r.H0);
+    if (options.min_coverage && *r.coverage < *options.min_coverage)
+      throw CalibrationRefused("coverage " + fmt_g(*r.coverage, 4) + " is below the required minimum " +
+                               fmt_g(*options.min_coverage, 4) + " (--min-coverage)");
+  }
+
+  add_warnings(r, options, res);
+
+  const bool finite = r.Kc.allFinite() && r.bc.allFinite() && std::isfinite(r.H0) && r.sigma_Kc.allFinite() &&
+                      r.sigma_bc.allFinite() && std::isfinite(r.residual_rms_uT) &&
+                      r.predicted_sigma_offset_nT.allFinite() && r.predicted_sigma_scale_ppm.allFinite() &&
+                      (!r.coverage || std::isfinite(*r.coverage)) && (!r.chi2_p || std::isfinite(*r.chi2_p));
+  if (!finite) throw CalibrationRefused("the fit produced non-finite values: the samples do not determine it");
+  return r;
+}
+
+}  // namespace hh::calib

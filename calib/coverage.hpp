@@ -1,0 +1,21 @@
+#pragma once
+// The seed's coverage factor: convex-hull volume of the calibrated samples over the volume of the sphere of
+// radius H0, from the exact hull of all samples (Qhull).
+#include <Eigen/Core>
+
+#include "calib/types.hpp"
+
+namespace hh::calib {
+
+// Volume of the convex hull of the points (Qhull). Throws CalibrationRefused for degenerate (flat) input.
+[[nodiscard]] double hull_volume(const Samples& points);
+
+// An affine map h = Kc·raw + bc maps the hull of the raw samples onto the hull of the calibrated ones and
+// scales every volume by |det Kc|, so the hull can be computed on the raw samples (and in parallel with the
+// fit): coverage = |det Kc| · V(raw hull) / (4/3 π H0³).
+[[nodiscard]] double coverage_factor(double raw_hull_volume, const Eigen::Matrix3d& Kc, double H0);
+
+// Qhull options used for the hull (chosen by measurement, see bench/calib and the README).
+inline constexpr const char* kQhullOptions = "Qt";
+
+}  // namespace hh::calib

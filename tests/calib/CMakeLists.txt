@@ -1,0 +1,18 @@
+harness_add_test(test_calib
+  SOURCES
+    synthetic.cpp
+    algebraic_fit_test.cpp
+    calibrate_test.cpp
+    degenerate_data_test.cpp
+    coverage_test.cpp
+    uncertainty_test.cpp
+    chi_square_test.cpp
+    vector_fit_test.cpp
+    calibrate_cli_test.cpp
+  LIBS hh_calib hh_common Qhull::qhullcpp)
+set_source_files_properties(coverage_test.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17")
+
+# The independent implementations: the seed's equations in numpy, the coverage with scipy's ConvexHull.
+add_test(NAME calib_matches_numpy_and_scipy
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/independent_check.py $<TARGET_FILE:harness>
+         WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
