@@ -9,6 +9,7 @@
 
 #include "calib/errors.hpp"
 #include "calib/numeric_format.hpp"
+#include "calib/outer_product.hpp"
 
 namespace hh::calib {
 namespace {
@@ -40,11 +41,11 @@ Eigen::Matrix<double, P + 1, P + 1> normal_equations(const Samples& raw, const F
     for (Eigen::Index i = start; i < end; ++i) {
       const Eigen::Vector3d u = (raw.col(i) - frame.mean) * inv_scale;
       const Eigen::Matrix<double, P + 1, 1> v = row(u);
-      partial.template selfadjointView<Eigen::Upper>().rankUpdate(v);
+      add_outer_upper<P + 1>(partial, v);
     }
     total += partial;
   }
-  return total.template selfadjointView<Eigen::Upper>();
+  return symmetric_from_upper<P + 1>(total);
 }
 
 template <int P>
@@ -100,9 +101,9 @@ AxisAlignedFit fit_axis_aligned_ellipsoid(const Samples& raw) {
   for (Eigen::Index i = 0; i < raw.cols(); ++i) {
     const Eigen::Vector3d u = (raw.col(i) - f.mean) / f.scale;
     const Eigen::Vector3d grad(2 * u.x() + F, 2 * A * u.y() + G, 2 * B * u.z() + H);
-    middle.selfadjointView<Eigen::Upper>().rankUpdate(seed_row(u).head<6>(), grad.squaredNorm() / (f.scale * f.scale));
+    add_outer_upper<6>(middle, seed_row(u).head<6>(), grad.squaredNorm() / (f.scale * f.scale));
   }
-  middle = middle.selfadjointView<Eigen::Upper>();
+  middle = symmetric_from_upper<6>(middle);
   const Eigen::Matrix<double, 6, 6> inv = aug.topLeftCorner<6, 6>().inverse();
   const Eigen::Matrix<double, 6, 6> cov_p = inv * middle * inv;
   Eigen::Matrix<double, 6, 6> J;

@@ -195,13 +195,15 @@ void add_warnings(CalibrationResult& r, const CalibrationOptions& o, const Eigen
 CalibrationResult calibrate(const Samples& raw, const CalibrationOptions& options) {
   check_options(options);
   const int parameters = options.model == Model::diagonal ? 6 : 9;
-  check_samples(raw, parameters);
   const bool known = options.field_magnitude_uT.has_value();
+  check_finite(raw);
 
-  // Without screening the hull is of all samples: compute it on the raw samples, in parallel with the fit.
+  // Without screening the hull is of all samples: compute it on the raw samples, in parallel with everything
+  // else (it is the longest single step at large N).
   std::future<double> raw_hull;
-  if (options.compute_coverage && !options.robust)
+  if (options.compute_coverage && !options.robust && raw.cols() > parameters)
     raw_hull = std::async(std::launch::async, [&raw] { return hull_volume(raw); });
+  check_count_and_shape(raw, parameters);
 
   Screened s;
   if (options.robust) {

@@ -29,9 +29,18 @@ double ratio_of(const Eigen::Vector3d& variances) {
 double thickness_ratio(const Samples& raw) { return ratio_of(principal_axes(raw).eigenvalues()); }
 
 void check_samples(const Samples& raw, int parameters) {
+  check_finite(raw);
+  check_count_and_shape(raw, parameters);
+}
+
+void check_finite(const Samples& raw) {
+  if (raw.allFinite()) return;
   for (Eigen::Index i = 0; i < raw.cols(); ++i)
     if (!raw.col(i).allFinite())
       throw CalibrationRefused("sample " + std::to_string(i) + " (0-based) has a non-finite value");
+}
+
+void check_count_and_shape(const Samples& raw, int parameters) {
   if (raw.cols() <= parameters)
     throw CalibrationRefused("the model has " + std::to_string(parameters) + " parameters and needs more than " +
                              std::to_string(parameters) + " samples; got " + std::to_string(raw.cols()));

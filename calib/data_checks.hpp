@@ -8,6 +8,9 @@ namespace hh::calib {
 // `parameters` to fit, or when the samples lie (to within 2 % of their extent) on a plane — the signature
 // of a rotation about one axis only, which leaves the offset and scale along the plane normal undetermined.
 void check_samples(const Samples& raw, int parameters);
+// The two halves of check_samples: every value finite; then count and planarity.
+void check_finite(const Samples& raw);
+void check_count_and_shape(const Samples& raw, int parameters);
 
 // Smallest over largest standard deviation of the samples about their mean (principal axes).
 [[nodiscard]] double thickness_ratio(const Samples& raw);

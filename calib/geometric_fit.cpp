@@ -5,6 +5,8 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
+#include "calib/outer_product.hpp"
+
 namespace hh::calib {
 
 Params pack(Shape shape, const Eigen::Matrix3d& Kc, const Eigen::Vector3d& bc) {
@@ -33,7 +35,7 @@ namespace {
 
 // Jacobian row of r = |Kc x + bc| − H0 with respect to the parameters, n = h/|h|.
 template <int P>
-Eigen::Matrix<double, P, 1> jacobian_row(const Eigen::Vector3d& n, const Eigen::Vector3d& x) {
+inline Eigen::Matrix<double, P, 1> jacobian_row(const Eigen::Vector3d& n, const Eigen::Vector3d& x) {
   Eigen::Matrix<double, P, 1> j;
   if constexpr (P == 6) {
     j << n.x() * x.x(), n.y() * x.y(), n.z() * x.z(), n.x(), n.y(), n.z();
@@ -56,14 +58,18 @@ NoiseWeights accumulate_weights(const Samples& raw, const Eigen::Matrix3d& Kc, c
     if (!(rho > 0)) continue;
     const Eigen::Vector3d n = h / rho;
     const double w = (Kc.transpose() * n).squaredNorm();
-    m.template selfadjointView<Eigen::Upper>().rankUpdate(jacobian_row<P>(n, x), w);
+    add_outer_upper<P>(m, jacobian_row<P>(n, x), w);
     sum_w += w;
   }
   NoiseWeights out;
-  out.JtWJ.template topLeftCorner<P, P>() = m.template selfadjointView<Eigen::Upper>();
+  out.JtWJ.template topLeftCorner<P, P>() = symmetric_from_upper<P>(m);
   out.sum_w = sum_w;
   return out;
 }
+
+// Jacobian rows are gathered into blocks of kBlock columns and multiplied as one matrix product: a rank-256
+// update of JᵀJ runs at matrix-multiply speed, where 256 rank-1 updates would not (see bench_calib).
+constexpr Eigen::Index kBlock = 256;
 
 template <int P>
 NormalEquations accumulate(const Samples& raw, const Eigen::Matrix3d& Kc, const Eigen::Vector3d& bc, double H0) {
@@ -72,29 +78,25 @@ NormalEquations accumulate(const Samples& raw, const Eigen::Matrix3d& Kc, const 
   Mat jtj = Mat::Zero();
   Vec jtr = Vec::Zero();
   double rss = 0;
-  constexpr Eigen::Index block = 4096;  // partial sums keep rounding independent of N
-  for (Eigen::Index start = 0; start < raw.cols(); start += block) {
-    const Eigen::Index end = std::min<Eigen::Index>(raw.cols(), start + block);
-    Mat jtj_b = Mat::Zero();
-    Vec jtr_b = Vec::Zero();
-    double rss_b = 0;
-    for (Eigen::Index i = start; i < end; ++i) {
-      const Eigen::Vector3d x = raw.col(i);
+  Eigen::Matrix<double, P, kBlock> J;
+  Eigen::Matrix<double, kBlock, 1> r;
+  for (Eigen::Index start = 0; start < raw.cols(); start += kBlock) {
+    const Eigen::Index m = std::min<Eigen::Index>(kBlock, raw.cols() - start);
+    for (Eigen::Index k = 0; k < m; ++k) {
+      const Eigen::Vector3d x = raw.col(start + k);
       const Eigen::Vector3d h = Kc * x + bc;
       const double rho = h.norm();
-      const double r = rho - H0;
       const Eigen::Vector3d n = rho > 0 ? Eigen::Vector3d(h / rho) : Eigen::Vector3d::Zero();
-      const Vec j = jacobian_row<P>(n, x);
-      jtj_b.template selfadjointView<Eigen::Upper>().rankUpdate(j);
-      jtr_b += r * j;
-      rss_b += r * r;
+      J.col(k) = jacobian_row<P>(n, x);
+      r[k] = rho - H0;
     }
-    jtj += jtj_b;
-    jtr += jtr_b;
-    rss += rss_b;
+    // Per-block partial sums also keep the rounding of the totals independent of N.
+    jtj.noalias() += J.leftCols(m) * J.leftCols(m).transpose();
+    jtr.noalias() += J.leftCols(m) * r.head(m);
+    rss += r.head(m).squaredNorm();
   }
   NormalEquations out;
-  out.JtJ.template topLeftCorner<P, P>() = jtj.template selfadjointView<Eigen::Upper>();
+  out.JtJ.template topLeftCorner<P, P>() = jtj;
   out.Jtr.template head<P>() = jtr;
   out.rss = rss;
   return out;
@@ -123,12 +125,20 @@ GeometricFit refine_geometric(const Samples& raw, Shape shape, const Eigen::Matr
   int iterations = 0;
   bool converged = false;
   while (iterations < max_iterations && !converged) {
-    ++iterations;
     const Eigen::MatrixXd a = ne.JtJ.topLeftCorner(P, P);
     const Eigen::VectorXd g = ne.Jtr.head(P);
+    // The Gauss–Newton decrement gᵀ(JᵀJ)⁻¹g is the most the RSS can still fall: once it is at rounding
+    // level the fit is done, and no pass over the data is spent on steps that cannot succeed.
+    const Eigen::VectorXd gn = a.ldlt().solve(g);
+    const double decrement = g.dot(gn);
+    if (!(decrement > 1e-12 * ne.rss)) {
+      converged = std::isfinite(decrement);
+      break;
+    }
+    ++iterations;
     bool accepted = false;
     // Marquardt's damping scaled by the diagonal: steps stay sensible whatever the units of a parameter.
-    for (int attempt = 0; attempt < 30 && !accepted; ++attempt) {
+    for (int attempt = 0; attempt < 12 && !accepted; ++attempt) {
       Eigen::MatrixXd damped = a;
       damped.diagonal() *= 1.0 + lambda;
       const Eigen::VectorXd step = damped.ldlt().solve(-g);
@@ -143,18 +153,18 @@ GeometricFit refine_geometric(const Samples& raw, Shape shape, const Eigen::Matr
       unpack(shape, trial, Kc_t, bc_t);
       NormalEquations ne_t = normal_equations(raw, shape, Kc_t, bc_t, H0);
       if (std::isfinite(ne_t.rss) && ne_t.rss <= ne.rss) {
-        const double gain = ne.rss - ne_t.rss;
-        const double step_rel = step.norm() / std::max(1e-300, p.head(P).norm());
         p = trial;
         ne = std::move(ne_t);
         lambda = std::max(lambda / 10, 1e-12);
         accepted = true;
-        converged = gain <= 1e-13 * ne.rss || step_rel < 1e-13;
       } else {
         lambda *= 10;
       }
     }
-    if (!accepted) converged = true;  // no downhill step left: at the minimum to rounding
+    if (!accepted) {
+      converged = true;  // no downhill step at any damping: at the minimum to rounding
+      break;
+    }
   }
   GeometricFit fit;
   unpack(shape, p, fit.Kc, fit.bc);

@@ -8,6 +8,7 @@
 #include "calib/algebraic_fit.hpp"
 #include "calib/errors.hpp"
 #include "calib/numeric_format.hpp"
+#include "calib/outer_product.hpp"
 
 namespace hh::calib {
 namespace {
@@ -125,8 +126,9 @@ PredictedSigmas predicted_sigmas(const Samples& used_raw, Shape shape, const Eig
   // Full parameter vector φ = (o[3], s[3], e[3] if symmetric, H0 if free).
   const bool symmetric = shape == Shape::symmetric;
   const int n_phi = 6 + (symmetric ? 3 : 0) + (known_magnitude ? 0 : 1);
-  Eigen::MatrixXd info = Eigen::MatrixXd::Zero(n_phi, n_phi);
-  Eigen::VectorXd j(n_phi);
+  // Fixed 10x10 storage (the largest case), the unused tail of j left at zero.
+  Eigen::Matrix<double, 10, 10> info10 = Eigen::Matrix<double, 10, 10>::Zero();
+  Eigen::Matrix<double, 10, 1> j = Eigen::Matrix<double, 10, 1>::Zero();
   for (Eigen::Index i = 0; i < used_raw.cols(); ++i) {
     const Eigen::Vector3d h = Kc * used_raw.col(i) + bc;
     const Eigen::Vector3d u = h.normalized();
@@ -139,9 +141,9 @@ PredictedSigmas predicted_sigmas(const Samples& used_raw, Shape shape, const Eig
       j[k++] = u.y() * h.z() + u.z() * h.y();
     }
     if (!known_magnitude) j[k] = -1.0;
-    info.selfadjointView<Eigen::Upper>().rankUpdate(j);
+    add_outer_upper<10>(info10, j);
   }
-  info = info.selfadjointView<Eigen::Upper>();
+  const Eigen::MatrixXd info = symmetric_from_upper<10>(info10).topLeftCorner(n_phi, n_phi);
 
   // φ = T ψ. With a free magnitude the scales live in the plane Σ sᵢ = 0 (orthonormal basis of two vectors).
   const int n_psi = known_magnitude ? n_phi : n_phi - 1;

@@ -12,6 +12,7 @@
 
 #include "calib/errors.hpp"
 #include "calib/numeric_format.hpp"
+#include "calib/outer_product.hpp"
 
 namespace hh::calib {
 
@@ -59,10 +60,10 @@ VectorCalibration fit_vector(const Samples& raw, const Samples& commanded) {
   for (Eigen::Index i = 0; i < n; ++i) {
     Eigen::Vector4d x;
     x << commanded.col(i) - B_mean, 1.0;
-    xtx.selfadjointView<Eigen::Upper>().rankUpdate(x);
+    add_outer_upper<4>(xtx, x);
     xty += x * raw.col(i).transpose();
   }
-  xtx = xtx.selfadjointView<Eigen::Upper>();
+  xtx = symmetric_from_upper<4>(xtx);
   const Eigen::LDLT<Eigen::Matrix4d> ldlt(xtx);
   const Eigen::Matrix3d spread = xtx.topLeftCorner<3, 3>() / static_cast<double>(n);
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> spread_eig(spread, Eigen::EigenvaluesOnly);

@@ -43,6 +43,15 @@ std::string read_all(const std::string& path) {
   std::FILE* f = path == "-" ? stdin : std::fopen(path.c_str(), "rb");
   if (!f) throw InputError(fmt::format("{}: cannot open: {}", path, std::strerror(errno)));
   std::string data;
+  // A regular file is read in one piece; a pipe in chunks.
+  if (f != stdin && std::fseek(f, 0, SEEK_END) == 0) {
+    const long size = std::ftell(f);
+    std::rewind(f);
+    if (size > 0) {
+      data.resize(static_cast<std::size_t>(size));
+      data.resize(std::fread(data.data(), 1, data.size(), f));
+    }
+  }
   char buffer[1 << 16];
   std::size_t got;
   while ((got = std::fread(buffer, 1, sizeof buffer, f)) > 0) data.append(buffer, got);
@@ -97,47 +106,75 @@ SampleTable read_samples_csv(const std::string& path, const std::vector<std::str
     index.push_back(static_cast<std::size_t>(std::find(names.begin(), names.end(), wanted) - names.begin()));
   }
   const std::size_t needed = *std::max_element(index.begin(), index.end()) + 1;
+  // wanted[f]: which output column field f fills, or -1.
+  std::vector<int> wanted(needed, -1);
+  for (std::size_t c = 0; c < index.size(); ++c) wanted[index[c]] = static_cast<int>(c);
 
+  // One forward pass over the bytes: numbers are parsed in place, and a line is split only as far as its
+  // last needed field.
   std::vector<double> values;
   values.reserve(3 * (text.size() / 24 + 1));
-  std::vector<std::string_view> fields(needed);
-  const std::size_t n_columns = columns.size();
-  std::vector<double> row(n_columns);
-  while (next_line(line)) {
-    if (skipped(line)) continue;
-    // Split only as far as the last needed column.
-    std::size_t start = 0, got = 0;
-    while (got < needed) {
-      const std::size_t comma = line.find(',', start);
-      fields[got++] = line.substr(start, comma == std::string_view::npos ? comma : comma - start);
-      if (comma == std::string_view::npos) break;
-      start = comma + 1;
+  const char* p = text.data() + pos;
+  const char* const end = text.data() + text.size();
+  auto is_blank = [](char c) { return c == ' ' || c == '\t'; };
+  auto field_text = [&](const char* from) {  // for messages only
+    const char* to = from;
+    while (to < end && *to != ',' && *to != '\n' && *to != '\r') ++to;
+    return std::string(trim(std::string_view(from, static_cast<std::size_t>(to - from))));
+  };
+  double row[3] = {0, 0, 0};
+  while (p < end) {
+    ++line_no;
+    const char* q = p;
+    while (q < end && is_blank(*q)) ++q;
+    if (q == end || *q == '\n' || *q == '\r' || *q == '#') {  // blank or comment line
+      const void* nl = std::memchr(q, '\n', static_cast<std::size_t>(end - q));
+      p = nl ? static_cast<const char*>(nl) + 1 : end;
+      continue;
     }
-    if (got < needed)
-      throw InputError(fmt::format("{}:{}: expected at least {} fields, got {}", table.source, line_no, needed, got));
-    for (std::size_t c = 0; c < n_columns; ++c) {
-      const std::string_view field = trim(fields[index[c]]);
-      // from_chars semantics reject a leading '+', which spreadsheets write.
-      const std::string_view number = !field.empty() && field.front() == '+' ? field.substr(1) : field;
-      double v = 0;
-      const auto result = fast_float::from_chars(number.data(), number.data() + number.size(), v);
-      if (number.empty() || result.ec == std::errc::invalid_argument || result.ptr != number.data() + number.size())
-        throw InputError(fmt::format("{}:{}: column '{}': '{}' is not a number", table.source, line_no,
-                                     columns[c], field));
-      const bool spelled_non_finite = number.find_first_of("nNiI") != std::string_view::npos;
-      if (result.ec == std::errc::result_out_of_range || (!std::isfinite(v) && !spelled_non_finite))
-        throw InputError(fmt::format("{}:{}: column '{}': '{}' is out of range", table.source, line_no, columns[c],
-                                     field));
-      if (!std::isfinite(v))
-        throw calib::CalibrationRefused(fmt::format("{}:{}: column '{}': non-finite value '{}'", table.source,
-                                                    line_no, columns[c], field));
-      row[c] = v;
+    for (std::size_t f = 0; f < needed; ++f) {
+      const char* field_start = q;
+      if (wanted[f] >= 0) {
+        while (q < end && is_blank(*q)) ++q;
+        const char* number = q < end && *q == '+' ? q + 1 : q;  // from_chars semantics reject '+'
+        double v = 0;
+        const auto result = fast_float::from_chars(number, end, v);
+        q = result.ptr;
+        while (q < end && (is_blank(*q) || *q == '\r')) ++q;
+        const bool at_separator = q == end || *q == ',' || *q == '\n';
+        const std::string_view column = columns[static_cast<std::size_t>(wanted[f])];
+        if (result.ec == std::errc::invalid_argument || !at_separator) {
+          if (field_text(field_start).empty() && (q == end || *q != ','))
+            throw InputError(fmt::format("{}:{}: expected at least {} fields, got {}", table.source, line_no, needed, f));
+          throw InputError(fmt::format("{}:{}: column '{}': '{}' is not a number", table.source, line_no, column,
+                                       field_text(field_start)));
+        }
+        const std::string_view parsed(number, static_cast<std::size_t>(result.ptr - number));
+        if (result.ec == std::errc::result_out_of_range ||
+            (!std::isfinite(v) && parsed.find_first_of("nNiI") == std::string_view::npos))
+          throw InputError(fmt::format("{}:{}: column '{}': '{}' is out of range", table.source, line_no, column,
+                                       field_text(field_start)));
+        if (!std::isfinite(v))
+          throw calib::CalibrationRefused(fmt::format("{}:{}: column '{}': non-finite value '{}'", table.source,
+                                                      line_no, column, field_text(field_start)));
+        row[wanted[f]] = v;
+      } else {
+        while (q < end && *q != ',' && *q != '\n') ++q;
+      }
+      if (f + 1 < needed) {
+        if (q == end || *q != ',')
+          throw InputError(fmt::format("{}:{}: expected at least {} fields, got {}", table.source, line_no, needed,
+                                       f + 1));
+        ++q;
+      }
     }
-    values.insert(values.end(), row.begin(), row.end());
+    values.insert(values.end(), row, row + 3);
     table.lines.push_back(line_no);
+    const void* nl = std::memchr(q, '\n', static_cast<std::size_t>(end - q));
+    p = nl ? static_cast<const char*>(nl) + 1 : end;
   }
   const auto n = static_cast<Eigen::Index>(table.lines.size());
-  table.raw = Eigen::Map<const calib::Samples>(values.data(), static_cast<Eigen::Index>(n_columns), n);
+  table.raw = Eigen::Map<const calib::Samples>(values.data(), 3, n);
   return table;
 }
 
