@@ -17,10 +17,15 @@ add_executable(harness
   command_registry.cpp
   sensors_command.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
+  calibrate_command.cpp
+  calibration_output.cpp
+  samples_csv.cpp
 )
 target_include_directories(harness PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(harness PRIVATE
   hh_common
+  hh_calib
+  FastFloat::fast_float
   hh_sensors
   hh_sensors_sim
   CLI11::CLI11
