@@ -6,6 +6,7 @@
 
 #include <catch2/catch.hpp>
 
+#include "run_process.hpp"
 #include "sensors/i2c_dev_bus.hpp"
 #include "sensors/rm3100_driver.hpp"
 #include "sensors/sim/rm3100_model.hpp"
@@ -143,8 +144,8 @@ TEST_CASE("i2c-dev: a bus that cannot be opened names the path and the reason", 
 }
 
 TEST_CASE("i2c-dev: buses are listed in numeric order with their adapter names", "[i2c-dev]") {
-  const auto root = test::temp_file("i2cdev_list");
-  std::filesystem::remove_all(root);
+  const test::TempDir tmp;
+  const std::filesystem::path root = tmp.path();
   std::filesystem::create_directories(root / "dev");
   for (const char* name : {"i2c-10", "i2c-2", "i2c-x", "tty0", "i2c-"}) std::ofstream(root / "dev" / name) << "";
   std::filesystem::create_directories(root / "sys" / "i2c-2");

@@ -1,14 +1,8 @@
 #pragma once
 // Helpers shared by the sensor tests: a plain RAM target, a HID wrapper that records or breaks the report
-// stream, a bench with noise-free identity physics, and running the CLI.
+// stream, and a bench with noise-free identity physics.
 #include <array>
-#include <cstdio>
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
-#include <functional>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -103,44 +97,6 @@ inline sensors::sim::SensorSimConfig ideal_config(double round_trip_s = 0.0) {
   c.mmc5983->bridge_offset_counts.setZero();
   c.mmc5983->offset_tempco_counts_per_C.setZero();
   return c;
-}
-
-struct CliResult {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-inline std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-// Runs `harness ARGS` with stdout and stderr captured.
-inline CliResult run_harness(const std::string& args) {
-  static int counter = 0;
-  const auto dir = std::filesystem::temp_directory_path() / ("hh_sensors_cli_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  const auto out = dir / ("out" + std::to_string(counter) + ".txt");
-  const auto err = dir / ("err" + std::to_string(counter) + ".txt");
-  ++counter;
-  const std::string cmd = std::string(HARNESS_BIN_PATH) + " " + args + " >" + out.string() + " 2>" + err.string();
-  const int status = std::system(cmd.c_str());
-  CliResult r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
-}
-
-inline std::filesystem::path temp_file(const std::string& name, const std::string& text = "") {
-  const auto dir = std::filesystem::temp_directory_path() / ("hh_sensors_test_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  const auto p = dir / name;
-  if (!text.empty()) std::ofstream(p) << text;
-  return p;
 }
 
 }  // namespace hh::test
