@@ -1,0 +1,6 @@
+# bench_sensors: samples per second through the simulated MCP2221A for each chip and setting, against the
+# chip's own maximum rate at those settings.
+add_executable(bench_sensors sensors_bench.cpp)
+target_include_directories(bench_sensors PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(bench_sensors PRIVATE hh_sensors hh_sensors_sim hh_common benchmark::benchmark fmt::fmt)
+harness_warnings(bench_sensors)
