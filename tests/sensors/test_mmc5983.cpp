@@ -4,9 +4,11 @@
 #include <cmath>
 
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include "sensors/mmc5983_driver.hpp"
 #include "sensors/rm3100_driver.hpp"
+#include "sensors/sample_json.hpp"
 #include "sensors/sim/sim_bench.hpp"
 #include "test_support.hpp"
 
@@ -351,4 +353,34 @@ TEST_CASE("Both chips interleaved on one bridge with the split-phase calls", "[r
   CHECK(mmc_samples.size() >= static_cast<std::size_t>(0.5 * mmc.max_rate_hz() * 0.7));
   for (const auto& s : rm_samples) CHECK(s.field_uT.isApprox(Eigen::Vector3d(12.0, -30.0, 45.0), 1e-3));
   for (const auto& s : mmc_samples) CHECK(s.field_uT.isApprox(Eigen::Vector3d(12.0, -30.0, 45.0), 1e-4));
+}
+
+TEST_CASE("Samples serialise with counts, µT, time, flags and the settings in force", "[sample][json]") {
+  Bench b({30, -12.5, 0.7});
+  Mmc5983Driver driver(b.bench.bus(), b.clock, with_bw(200, true));
+  driver.initialise();
+  const Sample s = driver.read();
+  const nlohmann::json j = s;
+  CHECK(j["sensor"] == "mmc5983");
+  CHECK(j["t_s"].get<double>() == s.t_s);
+  CHECK(j["field_uT"][0].get<double>() == s.field_uT.x());
+  CHECK(j["raw_counts"][0].get<std::int32_t>() == s.raw_counts[0]);
+  CHECK(j["raw_set_counts"][1].get<std::int32_t>() == (*s.raw_set_counts)[1]);
+  CHECK(j["flags"] == nlohmann::json({{"saturated", false}, {"stale", false}, {"frozen", false}}));
+  CHECK(j["settings"] == nlohmann::json({{"sensor", "mmc5983"},
+                                         {"address", 0x30},
+                                         {"bandwidth_hz", 200},
+                                         {"set_reset", true},
+                                         {"continuous_frequency_hz", 0}}));
+  SampleFlags f;
+  f.saturated = true;
+  f.frozen = true;
+  CHECK(f.to_string() == "saturated,frozen");
+  CHECK(f.bits() == 5);
+  CHECK(describe(SensorSettings{Rm3100Settings{}}) == "cycle count 200, single");
+  Rm3100Settings mixed;
+  mixed.cycle_count = {100, 200, 400};
+  const nlohmann::json r = SensorSettings{mixed};
+  CHECK(r["cycle_count"] == nlohmann::json({100, 200, 400}));
+  CHECK(r["mode"] == "single");
 }
