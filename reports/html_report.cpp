@@ -1,0 +1,293 @@
+#include "reports/html_report.hpp"
+
+#include <cmath>
+#include <map>
+
+#include <fmt/format.h>
+
+#include "reports/svg_plot.hpp"
+
+namespace hh::reports {
+namespace {
+
+const char* kStyle = R"css(
+body{font-family:system-ui,-apple-system,"Segoe UI",sans-serif;margin:2em auto;max-width:1150px;color:#222;line-height:1.35}
+h1{font-size:1.6em;margin-bottom:.2em} h2{border-bottom:2px solid #3568a8;padding-bottom:.15em;margin-top:1.6em}
+h3{margin-top:1.2em} table{border-collapse:collapse;margin:.5em 0;font-size:.9em}
+td,th{border:1px solid #ccc;padding:.25em .5em;text-align:right;vertical-align:top} th{background:#eef2f8}
+td.l,th.l{text-align:left} .pass{color:#116b2f;font-weight:bold} .fail{color:#a11;font-weight:bold}
+.muted{color:#666} .plots{display:flex;flex-wrap:wrap;gap:.6em} .mono{font-family:ui-monospace,monospace;font-size:.85em}
+pre{background:#f6f6f6;padding:.6em;overflow-x:auto;font-size:.8em}
+@media print{body{margin:0;max-width:none} h2{page-break-before:auto} .plots{page-break-inside:avoid}}
+)css";
+
+std::string num(double v, int precision = 4) {
+  if (!std::isfinite(v)) return "—";
+  return fmt::format("{:.{}f}", v, precision);
+}
+
+std::string verdict_class(const std::string& v) { return v == "pass" ? "pass" : v == "fail" ? "fail" : "muted"; }
+
+std::string matrix_cell(const Eigen::Matrix3d& m, const Eigen::Matrix3d& s) {
+  std::string out = "<span class=\"mono\">";
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) out += fmt::format("{:>9.6f}<span class=\"muted\">±{:.1e}</span> ", m(r, c), s(r, c));
+    out += "<br>";
+  }
+  return out + "</span>";
+}
+
+std::string vector_cell(const Eigen::Vector3d& v, const Eigen::Vector3d& s) {
+  std::string out = "<span class=\"mono\">";
+  for (int i = 0; i < 3; ++i) out += fmt::format("{:>8.4f}<span class=\"muted\">±{:.1e}</span><br>", v[i], s[i]);
+  return out + "</span>";
+}
+
+std::string provenance(const RunAnalysis& run) {
+  std::string s = "<section id=\"provenance\"><h2>Provenance</h2><table>";
+  const std::pair<const char*, const char*> rows[] = {
+      {"scenario_name", "Scenario"},     {"scenario_path", "Scenario file"},   {"scenario_sha256", "Scenario SHA-256"},
+      {"cage_path", "Cage file"},        {"cage_sha256", "Cage SHA-256"},      {"mode", "Mode"},
+      {"seed", "Seed"},                  {"sim_config_sha256", "Simulation config SHA-256"},
+      {"software_version", "Software"},  {"git_revision", "Git revision"},     {"magnetic_model", "Magnetic model"},
+      {"magnetic_model_epoch", "Model epoch"}, {"started_utc", "Started (UTC)"}, {"ended_utc", "Ended (UTC)"},
+      {"status", "Status"},              {"setpoints_planned", "Set points planned"}};
+  for (const auto& [key, label] : rows) {
+    const auto it = run.meta.find(key);
+    s += fmt::format("<tr><th class=\"l\">{}</th><td class=\"l mono\">{}</td></tr>", label,
+                     it == run.meta.end() ? "—" : escape(it->second));
+  }
+  s += fmt::format("<tr><th class=\"l\">Set points committed</th><td class=\"l\">{}</td></tr></table>",
+                   run.setpoints.size());
+  if (const auto it = run.meta.find("scenario_text"); it != run.meta.end())
+    s += "<details><summary>Scenario file as run</summary><pre>" + escape(it->second) + "</pre></details>";
+  if (const auto it = run.meta.find("cage_text"); it != run.meta.end())
+    s += "<details><summary>Cage configuration as run</summary><pre>" + escape(it->second) + "</pre></details>";
+  return s + "</section>";
+}
+
+std::string summary(const RunAnalysis& run) {
+  std::string s = fmt::format("<section id=\"summary\"><h2>Summary</h2><p>Run verdict: <span class=\"{}\">{}</span></p>",
+                              verdict_class(run.verdict), escape(run.verdict));
+  s += "<table><tr><th class=\"l\">Sensor</th><th>Fit samples</th><th>Hold-out samples</th><th>Flagged</th>"
+       "<th>Vector RMS (µT)</th><th>|B| RMS (µT)</th><th>Angle RMS (°)</th><th class=\"l\">Verdict</th></tr>";
+  for (const auto& a : run.sensors) {
+    const ModelCalibration* v = a.model("vector");
+    const bool ok = v && v->ok && v->scores.vector_uT.n;
+    s += fmt::format("<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>"
+                     "<td class=\"l {}\">{}</td></tr>",
+                     escape(a.name), a.n_fit, a.n_holdout, a.n_flagged, ok ? num(v->scores.vector_uT.rms) : "—",
+                     ok ? num(v->scores.magnitude_uT.rms) : "—", ok ? num(v->scores.angle_deg.rms) : "—",
+                     verdict_class(a.verdict), escape(a.verdict));
+  }
+  s += "</table>";
+  if (run.sensors_compared_uT)
+    s += fmt::format("<p>The two sensors compared on the hold-out set points (vector calibrations, dwell means): "
+                     "|h₁ − h₂| RMS {} µT, p95 {} µT, max {} µT over {} set points.</p>",
+                     num(run.sensors_compared_uT->rms), num(run.sensors_compared_uT->p95),
+                     num(run.sensors_compared_uT->max), run.sensors_compared_uT->n);
+  if (!run.warnings.empty()) {
+    s += "<h3>Warnings</h3><ul>";
+    for (const auto& w : run.warnings) s += "<li>" + escape(w) + "</li>";
+    s += "</ul>";
+  }
+  return s + "</section>";
+}
+
+std::string model_tables(const SensorAnalysis& a) {
+  std::string s =
+      "<h3>Calibrations (fitted on the sphere-sweep fit points)</h3><p class=\"muted\">h = Kc·raw + bc. "
+      "diagonal is the seed's method (Hu et al. 2019); full adds cross terms; known_magnitude holds H0 at the "
+      "commanded |B|; vector fits raw = K·B_cmd + b against the commanded vectors. ± are 1σ.</p>"
+      "<table><tr><th class=\"l\">Model</th><th class=\"l\">Kc</th><th class=\"l\">bc (µT)</th><th>H0 (µT)</th>"
+      "<th>Coverage</th><th>Fit residual RMS (µT)</th><th class=\"l\">Notes</th></tr>";
+  for (const auto& m : a.models) {
+    if (!m.ok) {
+      s += fmt::format("<tr><td class=\"l\">{}</td><td class=\"l\" colspan=\"6\">refused: {}</td></tr>", escape(m.name),
+                       escape(m.refusal));
+      continue;
+    }
+    std::string notes;
+    if (m.vector)
+      notes = fmt::format("mounting rotation {}° (±{}°)", num(m.vector->rotation_angle_deg, 3),
+                          num(m.vector->sigma_rotation_vector_deg.norm(), 3));
+    else
+      notes = fmt::format("predicted σ offsets ({}, {}, {}) nT, scales ({}, {}, {}) ppm", num(m.predicted_sigma_offset_nT.x(), 1),
+                          num(m.predicted_sigma_offset_nT.y(), 1), num(m.predicted_sigma_offset_nT.z(), 1),
+                          num(m.predicted_sigma_scale_ppm.x(), 0), num(m.predicted_sigma_scale_ppm.y(), 0),
+                          num(m.predicted_sigma_scale_ppm.z(), 0));
+    s += fmt::format("<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td>"
+                     "<td>{}</td><td class=\"l\">{}</td></tr>",
+                     escape(m.name), matrix_cell(m.Kc, m.sigma_Kc), vector_cell(m.bc, m.sigma_bc), num(m.H0),
+                     num(m.coverage), num(m.residual_rms_uT, 5), escape(notes));
+  }
+  s += "</table>";
+
+  s += "<h3>Scores on the hold-out set points (never used in a fit)</h3><table><tr><th class=\"l\">Model</th>"
+       "<th>|B| RMS</th><th>|B| p95</th><th>|B| max</th><th>vector RMS</th><th>vector p95</th><th>vector max</th>"
+       "<th>angle RMS (°)</th><th>angle p95</th><th>angle max</th></tr>";
+  for (const auto& m : a.models) {
+    if (!m.ok || !m.scores.magnitude_uT.n) continue;
+    const auto& c = m.scores;
+    s += fmt::format("<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>"
+                     "<td>{}</td><td>{}</td><td>{}</td></tr>",
+                     escape(m.name), num(c.magnitude_uT.rms), num(c.magnitude_uT.p95), num(c.magnitude_uT.max),
+                     num(c.vector_uT.rms), num(c.vector_uT.p95), num(c.vector_uT.max), num(c.angle_deg.rms, 3),
+                     num(c.angle_deg.p95, 3), num(c.angle_deg.max, 3));
+  }
+  s += "</table><p class=\"muted\">µT unless stated. Scalar models are aligned to the cage frame by the rotation "
+       "that best maps their fit-point output onto the commanded fields; vector is scored directly. diagonal and "
+       "full know the shape but not the absolute scale, which shows in their |B| errors.</p>";
+
+  if (a.sim_noise_uT) {
+    s += fmt::format("<h3>Against the simulator's truth</h3><p>Simulated per-axis noise {} µT.</p><table><tr>"
+                     "<th class=\"l\">Model</th><th>scale error (ppm)</th><th>offset error (nT)</th>"
+                     "<th>rotation error (°)</th><th>hold-out |B| RMS / noise</th><th>vector RMS / noise</th></tr>",
+                     num(*a.sim_noise_uT, 5));
+    for (const auto& m : a.models) {
+      if (!m.ok || !m.truth_scale_error_ppm) continue;
+      s += fmt::format("<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>", escape(m.name),
+                       num(*m.truth_scale_error_ppm, 0), num(m.truth_offset_error_nT.value_or(NAN), 1),
+                       m.truth_rotation_error_deg ? num(*m.truth_rotation_error_deg, 4) : "—",
+                       num(m.scores.magnitude_uT.rms / *a.sim_noise_uT, 3), num(m.scores.vector_uT.rms / *a.sim_noise_uT, 3));
+    }
+    s += "</table><p class=\"muted\">Scale error: max |σᵢ(Kc·K_true) − 1| for models with absolute scale, else the "
+         "spread of σᵢ. Offset error: |estimated hard-iron centre − true|.</p>";
+  }
+
+  if (!a.checks.empty()) {
+    s += "<h3>Checks</h3><table><tr><th class=\"l\">Check</th><th class=\"l\">Model</th><th>Value</th><th>Threshold</th>"
+         "<th class=\"l\">Result</th></tr>";
+    for (const auto& c : a.checks)
+      s += fmt::format("<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td><td>{} {}</td><td class=\"l {}\">{}</td></tr>",
+                       escape(c.name), escape(c.model), num(c.value, 5), c.lower_is_better ? "≤" : "≥", num(c.threshold, 5),
+                       c.pass ? "pass" : "fail", c.pass ? "pass" : "fail");
+    s += "</table>";
+  }
+  s += fmt::format("<p>Verdict for {}: <span class=\"{}\">{}</span></p>", escape(a.name), verdict_class(a.verdict),
+                   escape(a.verdict));
+  return s;
+}
+
+std::string plots(const SensorAnalysis& a, const store::RunStore& store) {
+  std::string s = "<h3>Plots</h3><div class=\"plots\">";
+  const ModelCalibration* full = a.model("full");
+  const ModelCalibration* vec = a.model("vector");
+  const ModelCalibration* cal = vec && vec->ok ? vec : (full && full->ok ? full : nullptr);
+  // Raw and calibrated samples in the three projections; at most ~1500 points each so the file stays small.
+  const auto samples = store.samples(a.name);
+  const std::size_t stride = std::max<std::size_t>(1, samples.size() / 1500);
+  const char* names[3] = {"x", "y", "z"};
+  const int pairs[3][2] = {{0, 1}, {0, 2}, {1, 2}};
+  for (const auto& pr : pairs) {
+    Series raw{"raw", "#b44", {}, false}, calibrated{"calibrated", "#3568a8", {}, false};
+    for (std::size_t i = 0; i < samples.size(); i += stride) {
+      if (samples[i].flags) continue;
+      const Eigen::Vector3d r(samples[i].field_uT[0], samples[i].field_uT[1], samples[i].field_uT[2]);
+      raw.points.emplace_back(r[pr[0]], r[pr[1]]);
+      if (cal) {
+        const Eigen::Vector3d h = cal->Kc * r + cal->bc;
+        calibrated.points.emplace_back(h[pr[0]], h[pr[1]]);
+      }
+    }
+    std::vector<Circle> circles;
+    if (cal) circles.push_back({0, 0, cal->H0, "#222"});
+    s += svg_plot({raw, calibrated}, circles,
+                  {fmt::format("{}: {}{} projection", a.name, names[pr[0]], names[pr[1]]),
+                   fmt::format("{} (µT)", names[pr[0]]), fmt::format("{} (µT)", names[pr[1]]), 330, 330, true});
+  }
+  if (!a.magnitude_residuals_uT.empty())
+    s += svg_histogram(a.magnitude_residuals_uT, 40, {"|B| residual on hold-out samples", "|h| − |B_cmd| (µT)", "samples", 360, 300, false});
+  if (!a.residual_per_setpoint.empty()) {
+    Series r{"", "#3568a8", {}, true};
+    for (const auto& [i, e] : a.residual_per_setpoint) r.points.emplace_back(i, e);
+    s += svg_plot({r}, {}, {"Residual per hold-out set point (vector)", "set point", "|h − B_cmd| (µT)", 420, 300, false});
+  }
+  if (!a.orbit.empty()) {
+    const char* colours[3] = {"#b44", "#2a7d2a", "#3568a8"};
+    std::vector<Series> series;
+    for (int k = 0; k < 3; ++k) {
+      Series c{fmt::format("{} commanded", names[k]), colours[k], {}, true};
+      Series m{fmt::format("{} measured", names[k]), colours[k], {}, false};
+      for (const auto& [t, cmd, meas] : a.orbit) {
+        c.points.emplace_back(t, cmd[k]);
+        m.points.emplace_back(t, meas[k]);
+      }
+      series.push_back(c);
+      series.push_back(m);
+    }
+    s += svg_plot(series, {}, {"Orbit replay: commanded (lines) vs measured (dots)", "orbit time (s)", "field (µT)", 720, 320, false});
+  }
+  if (a.ambient_track.size() >= 2) {
+    const char* colours[3] = {"#b44", "#2a7d2a", "#3568a8"};
+    std::vector<Series> series;
+    const Eigen::Vector3d first = a.ambient_track.front().second;
+    for (int k = 0; k < 3; ++k) {
+      Series d{fmt::format("Δ{}", names[k]), colours[k], {}, true};
+      for (const auto& [t, h] : a.ambient_track) d.points.emplace_back(t, h[k] - first[k]);
+      series.push_back(d);
+    }
+    s += svg_plot(series, {}, {"Drift at the ambient checks (coils off)", "run time (s)", "field − first check (µT)", 420, 300, false});
+  }
+  return s + "</div>";
+}
+
+std::string events(const RunAnalysis& run) {
+  std::string s = "<section id=\"events\"><h2>Events</h2>";
+  std::size_t shown = 0, hidden = 0;
+  std::string rows;
+  for (const auto& e : run.events) {
+    if (e.severity == "info" && e.source == "cage") {  // routine set-point traffic: counted, not listed
+      ++hidden;
+      continue;
+    }
+    if (++shown > 300) continue;
+    rows += fmt::format("<tr><td class=\"l mono\">{}</td><td>{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td></tr>",
+                        escape(e.utc), e.setpoint ? std::to_string(*e.setpoint) : "—", escape(e.severity),
+                        escape(e.source), escape(e.message));
+  }
+  if (shown == 0) {
+    s += "<p>No events.</p>";
+  } else {
+    s += "<table><tr><th class=\"l\">UTC</th><th>Set point</th><th class=\"l\">Severity</th><th class=\"l\">Source</th>"
+         "<th class=\"l\">Message</th></tr>" + rows + "</table>";
+    if (shown > 300) s += fmt::format("<p class=\"muted\">{} more events in run.sqlite.</p>", shown - 300);
+  }
+  if (hidden) s += fmt::format("<p class=\"muted\">{} routine cage events not listed.</p>", hidden);
+  return s + "</section>";
+}
+
+}  // namespace
+
+std::string html_report(const RunAnalysis& run, const store::RunStore& store) {
+  const auto name = run.meta.count("scenario_name") ? run.meta.at("scenario_name") : std::string("run");
+  std::string s = "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>Validation report: " + escape(name) +
+                  "</title><style>" + kStyle + "</style></head><body>";
+  s += "<h1>Magnetometer validation report: " + escape(name) + "</h1>";
+  s += fmt::format("<p class=\"muted\">Helmholtz-cage validation harness. Run directory {}. Verdict "
+                   "<span class=\"{}\">{}</span>.</p>",
+                   escape(store.dir().string()), verdict_class(run.verdict), escape(run.verdict));
+  s += provenance(run);
+  s += summary(run);
+  for (const auto& a : run.sensors) {
+    s += "<section id=\"sensor-" + escape(a.name) + "\"><h2>Sensor " + escape(a.name) + "</h2>";
+    s += fmt::format("<p>{} samples ({} flagged and excluded); {} fit samples, {} hold-out samples.</p>", a.n_samples,
+                     a.n_flagged, a.n_fit, a.n_holdout);
+    s += model_tables(a);
+    if (a.drift_max_uT)
+      s += fmt::format("<p>Drift at {} ambient checks: max {} µT from the first{}.</p>", a.ambient_track.size(),
+                       num(*a.drift_max_uT),
+                       a.drift_rate_uT_per_h ? fmt::format(", rate ({}, {}, {}) µT/h", num(a.drift_rate_uT_per_h->x()),
+                                                           num(a.drift_rate_uT_per_h->y()), num(a.drift_rate_uT_per_h->z()))
+                                             : std::string());
+    if (a.orbit_error_uT)
+      s += fmt::format("<p>Orbit replay over {} set points: |measured − commanded| RMS {} µT, max {} µT.</p>",
+                       a.orbit.size(), num(a.orbit_error_uT->rms), num(a.orbit_error_uT->max));
+    s += plots(a, store);
+    s += "</section>";
+  }
+  s += events(run);
+  return s + "</body></html>\n";
+}
+
+}  // namespace hh::reports

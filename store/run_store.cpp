@@ -1,0 +1,277 @@
+#include "store/run_store.hpp"
+
+#include <fmt/format.h>
+
+#include "common/errors.hpp"
+#include "store/sqlite_handle.hpp"
+
+namespace hh::store {
+namespace {
+
+constexpr const char* kSchema = R"sql(
+CREATE TABLE run_meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE sim_truth (key TEXT PRIMARY KEY, json TEXT NOT NULL);
+CREATE TABLE setpoints (
+  setpoint INTEGER PRIMARY KEY, step_index INTEGER NOT NULL, step_kind TEXT NOT NULL, role TEXT NOT NULL,
+  commanded_x_uT REAL NOT NULL, commanded_y_uT REAL NOT NULL, commanded_z_uT REAL NOT NULL,
+  coils_off INTEGER NOT NULL, orbit_t_s REAL,
+  current_x_A REAL NOT NULL, current_y_A REAL NOT NULL, current_z_A REAL NOT NULL,
+  settle_s REAL NOT NULL, t_start_s REAL NOT NULL, t_end_s REAL NOT NULL, utc TEXT NOT NULL);
+CREATE TABLE samples (
+  setpoint INTEGER NOT NULL REFERENCES setpoints(setpoint), sensor TEXT NOT NULL, t_s REAL NOT NULL,
+  raw_x INTEGER NOT NULL, raw_y INTEGER NOT NULL, raw_z INTEGER NOT NULL,
+  x_uT REAL NOT NULL, y_uT REAL NOT NULL, z_uT REAL NOT NULL, temperature_C REAL, flags INTEGER NOT NULL);
+CREATE INDEX samples_by_sensor ON samples (sensor, setpoint, t_s);
+CREATE TABLE readbacks (
+  setpoint INTEGER NOT NULL REFERENCES setpoints(setpoint), axis TEXT NOT NULL, t_s REAL NOT NULL,
+  set_current_A REAL NOT NULL, set_voltage_V REAL NOT NULL, voltage_V REAL NOT NULL, current_A REAL NOT NULL,
+  mode TEXT NOT NULL, protection TEXT NOT NULL, output_on INTEGER NOT NULL);
+CREATE TABLE events (
+  id INTEGER PRIMARY KEY AUTOINCREMENT, t_s REAL NOT NULL, utc TEXT NOT NULL, setpoint INTEGER,
+  severity TEXT NOT NULL, source TEXT NOT NULL, message TEXT NOT NULL);
+CREATE TABLE true_fields (
+  setpoint INTEGER PRIMARY KEY REFERENCES setpoints(setpoint),
+  true_x_uT REAL NOT NULL, true_y_uT REAL NOT NULL, true_z_uT REAL NOT NULL);
+)sql";
+
+std::filesystem::path store_file(const std::filesystem::path& dir) { return dir / "run.sqlite"; }
+
+void insert_event(Database& db, const EventRecord& e) {
+  Statement s(db.handle(),
+              "INSERT INTO events (t_s, utc, setpoint, severity, source, message) VALUES (?,?,?,?,?,?)");
+  s.bind(1, e.t_s).bind(2, e.utc).bind(3, e.setpoint).bind(4, e.severity).bind(5, e.source).bind(6, e.message).run();
+}
+
+}  // namespace
+
+RunStore::RunStore(std::filesystem::path dir, std::unique_ptr<Database> db) : dir_(std::move(dir)), db_(std::move(db)) {}
+RunStore::RunStore(RunStore&&) noexcept = default;
+RunStore& RunStore::operator=(RunStore&&) noexcept = default;
+RunStore::~RunStore() = default;
+
+RunStore RunStore::create(const std::filesystem::path& dir, bool durable) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw InputError(fmt::format("{}: cannot create the run directory: {}", dir.string(), ec.message()));
+  if (std::filesystem::exists(store_file(dir)))
+    throw InputError(fmt::format("{}: already holds a run (run.sqlite); use --resume or another --out", dir.string()));
+  auto db = std::make_unique<Database>(store_file(dir).string(), true);
+  db->exec("PRAGMA journal_mode=WAL");
+  db->exec(durable ? "PRAGMA synchronous=FULL" : "PRAGMA synchronous=NORMAL");
+  db->exec("PRAGMA foreign_keys=ON");
+  {
+    Transaction t(*db);
+    db->exec(kSchema);
+    Statement(db->handle(), "INSERT INTO run_meta VALUES ('schema_version', ?)").bind(1, std::to_string(kSchemaVersion)).run();
+    t.commit();
+  }
+  return RunStore(dir, std::move(db));
+}
+
+RunStore RunStore::open(const std::filesystem::path& dir) {
+  if (!std::filesystem::exists(store_file(dir)))
+    throw InputError(fmt::format("{}: not a run directory (no run.sqlite)", dir.string()));
+  auto db = std::make_unique<Database>(store_file(dir).string(), false);
+  db->exec("PRAGMA foreign_keys=ON");
+  RunStore store(dir, std::move(db));
+  std::optional<std::string> version;
+  try {
+    version = store.meta("schema_version");
+  } catch (const std::runtime_error&) {
+  }
+  if (version != std::to_string(kSchemaVersion))
+    throw InputError(fmt::format("{}: run.sqlite is not a harness run store of schema {} (found {})", dir.string(),
+                                 kSchemaVersion, version.value_or("none")));
+  return store;
+}
+
+void RunStore::set_meta(std::string_view key, std::string_view value) {
+  Statement(db_->handle(), "INSERT INTO run_meta (key, value) VALUES (?, ?) ON CONFLICT(key) DO UPDATE SET value = excluded.value")
+      .bind(1, key)
+      .bind(2, value)
+      .run();
+}
+
+std::optional<std::string> RunStore::meta(std::string_view key) const {
+  Statement s(db_->handle(), "SELECT value FROM run_meta WHERE key = ?");
+  s.bind(1, key);
+  if (!s.step()) return std::nullopt;
+  return s.column_text(0);
+}
+
+std::map<std::string, std::string> RunStore::all_meta() const {
+  std::map<std::string, std::string> out;
+  Statement s(db_->handle(), "SELECT key, value FROM run_meta");
+  while (s.step()) out.emplace(s.column_text(0), s.column_text(1));
+  return out;
+}
+
+void RunStore::set_truth(std::string_view key, std::string_view json) {
+  Statement(db_->handle(), "INSERT INTO sim_truth (key, json) VALUES (?, ?) ON CONFLICT(key) DO UPDATE SET json = excluded.json")
+      .bind(1, key)
+      .bind(2, json)
+      .run();
+}
+
+std::map<std::string, std::string> RunStore::truth() const {
+  std::map<std::string, std::string> out;
+  Statement s(db_->handle(), "SELECT key, json FROM sim_truth");
+  while (s.step()) out.emplace(s.column_text(0), s.column_text(1));
+  return out;
+}
+
+void RunStore::commit_setpoint(const SetpointRecord& p, const std::vector<SampleRecord>& samples,
+                               const std::vector<ReadbackRecord>& readbacks, const std::vector<EventRecord>& events,
+                               const std::optional<Vec3>& true_field_uT) {
+  Transaction t(*db_);
+  Statement(db_->handle(), "INSERT INTO setpoints VALUES (?,?,?,?, ?,?,?, ?,?, ?,?,?, ?,?,?,?)")
+      .bind(1, p.index)
+      .bind(2, p.step_index)
+      .bind(3, p.step_kind)
+      .bind(4, p.role)
+      .bind(5, p.commanded_uT[0])
+      .bind(6, p.commanded_uT[1])
+      .bind(7, p.commanded_uT[2])
+      .bind(8, p.coils_off ? 1 : 0)
+      .bind(9, p.orbit_t_s)
+      .bind(10, p.current_A[0])
+      .bind(11, p.current_A[1])
+      .bind(12, p.current_A[2])
+      .bind(13, p.settle_s)
+      .bind(14, p.t_start_s)
+      .bind(15, p.t_end_s)
+      .bind(16, p.utc)
+      .run();
+  Statement sample(db_->handle(), "INSERT INTO samples VALUES (?,?,?, ?,?,?, ?,?,?, ?,?)");
+  for (const auto& s : samples) {
+    sample.bind(1, p.index).bind(2, s.sensor).bind(3, s.t_s);
+    for (int k = 0; k < 3; ++k) sample.bind(4 + k, s.raw_counts[static_cast<std::size_t>(k)]);
+    for (int k = 0; k < 3; ++k) sample.bind(7 + k, s.field_uT[static_cast<std::size_t>(k)]);
+    sample.bind(10, s.temperature_C).bind(11, static_cast<std::int64_t>(s.flags)).run();
+  }
+  Statement readback(db_->handle(), "INSERT INTO readbacks VALUES (?,?,?, ?,?,?,?, ?,?,?)");
+  for (const auto& r : readbacks)
+    readback.bind(1, p.index)
+        .bind(2, r.axis)
+        .bind(3, r.t_s)
+        .bind(4, r.set_current_A)
+        .bind(5, r.set_voltage_V)
+        .bind(6, r.voltage_V)
+        .bind(7, r.current_A)
+        .bind(8, r.mode)
+        .bind(9, r.protection)
+        .bind(10, r.output_on ? 1 : 0)
+        .run();
+  for (auto e : events) {
+    e.setpoint = p.index;
+    insert_event(*db_, e);
+  }
+  if (true_field_uT)
+    Statement(db_->handle(), "INSERT INTO true_fields VALUES (?,?,?,?)")
+        .bind(1, p.index)
+        .bind(2, (*true_field_uT)[0])
+        .bind(3, (*true_field_uT)[1])
+        .bind(4, (*true_field_uT)[2])
+        .run();
+  t.commit();
+}
+
+void RunStore::add_event(const EventRecord& event) { insert_event(*db_, event); }
+
+int RunStore::committed_setpoints() const {
+  Statement s(db_->handle(), "SELECT COUNT(*) FROM setpoints");
+  s.step();
+  return static_cast<int>(s.column_int(0));
+}
+
+std::vector<SetpointRecord> RunStore::setpoints() const {
+  std::vector<SetpointRecord> out;
+  Statement s(db_->handle(), "SELECT * FROM setpoints ORDER BY setpoint");
+  while (s.step()) {
+    SetpointRecord p;
+    p.index = static_cast<int>(s.column_int(0));
+    p.step_index = static_cast<int>(s.column_int(1));
+    p.step_kind = s.column_text(2);
+    p.role = s.column_text(3);
+    p.commanded_uT = {s.column_double(4), s.column_double(5), s.column_double(6)};
+    p.coils_off = s.column_int(7) != 0;
+    if (!s.column_is_null(8)) p.orbit_t_s = s.column_double(8);
+    p.current_A = {s.column_double(9), s.column_double(10), s.column_double(11)};
+    p.settle_s = s.column_double(12);
+    p.t_start_s = s.column_double(13);
+    p.t_end_s = s.column_double(14);
+    p.utc = s.column_text(15);
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+std::vector<SampleRecord> RunStore::samples(std::string_view sensor) const {
+  std::vector<SampleRecord> out;
+  Statement s(db_->handle(), "SELECT * FROM samples WHERE sensor = ? ORDER BY setpoint, t_s");
+  s.bind(1, sensor);
+  while (s.step()) {
+    SampleRecord r;
+    r.setpoint = static_cast<int>(s.column_int(0));
+    r.sensor = s.column_text(1);
+    r.t_s = s.column_double(2);
+    r.raw_counts = {s.column_int(3), s.column_int(4), s.column_int(5)};
+    r.field_uT = {s.column_double(6), s.column_double(7), s.column_double(8)};
+    if (!s.column_is_null(9)) r.temperature_C = s.column_double(9);
+    r.flags = static_cast<std::uint32_t>(s.column_int(10));
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+std::vector<std::string> RunStore::sensors() const {
+  std::vector<std::string> out;
+  Statement s(db_->handle(), "SELECT DISTINCT sensor FROM samples ORDER BY sensor");
+  while (s.step()) out.push_back(s.column_text(0));
+  return out;
+}
+
+std::vector<ReadbackRecord> RunStore::readbacks() const {
+  std::vector<ReadbackRecord> out;
+  Statement s(db_->handle(), "SELECT * FROM readbacks ORDER BY setpoint, axis");
+  while (s.step()) {
+    ReadbackRecord r;
+    r.setpoint = static_cast<int>(s.column_int(0));
+    r.axis = s.column_text(1);
+    r.t_s = s.column_double(2);
+    r.set_current_A = s.column_double(3);
+    r.set_voltage_V = s.column_double(4);
+    r.voltage_V = s.column_double(5);
+    r.current_A = s.column_double(6);
+    r.mode = s.column_text(7);
+    r.protection = s.column_text(8);
+    r.output_on = s.column_int(9) != 0;
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+std::vector<EventRecord> RunStore::events() const {
+  std::vector<EventRecord> out;
+  Statement s(db_->handle(), "SELECT t_s, utc, setpoint, severity, source, message FROM events ORDER BY id");
+  while (s.step()) {
+    EventRecord e;
+    e.t_s = s.column_double(0);
+    e.utc = s.column_text(1);
+    if (!s.column_is_null(2)) e.setpoint = static_cast<int>(s.column_int(2));
+    e.severity = s.column_text(3);
+    e.source = s.column_text(4);
+    e.message = s.column_text(5);
+    out.push_back(std::move(e));
+  }
+  return out;
+}
+
+std::map<int, Vec3> RunStore::true_fields() const {
+  std::map<int, Vec3> out;
+  Statement s(db_->handle(), "SELECT * FROM true_fields ORDER BY setpoint");
+  while (s.step()) out.emplace(static_cast<int>(s.column_int(0)), Vec3{s.column_double(1), s.column_double(2), s.column_double(3)});
+  return out;
+}
+
+}  // namespace hh::store

@@ -1,0 +1,67 @@
+#pragma once
+// DIR/run.sqlite: everything a run measured, written as it goes (WAL; one transaction per set point), so a
+// killed run keeps every committed set point and can be resumed and re-analysed. Schema in the README.
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "store/records.hpp"
+
+namespace hh::store {
+
+class Database;
+
+inline constexpr int kSchemaVersion = 1;
+
+class RunStore {
+ public:
+  // Creates DIR (if needed) and DIR/run.sqlite; refuses (hh::InputError) when a run.sqlite is already there.
+  // `durable`: fsync every commit (synchronous=FULL) — for lab runs, so that a power cut loses nothing
+  // committed; simulated runs use synchronous=NORMAL, durable against a killed process.
+  static RunStore create(const std::filesystem::path& dir, bool durable);
+  // Opens an existing run; hh::InputError when DIR holds no run store of this schema.
+  static RunStore open(const std::filesystem::path& dir);
+
+  RunStore(RunStore&&) noexcept;
+  RunStore& operator=(RunStore&&) noexcept;
+  ~RunStore();
+
+  [[nodiscard]] const std::filesystem::path& dir() const { return dir_; }
+
+  // Run metadata (key/value text), each write committed at once.
+  void set_meta(std::string_view key, std::string_view value);
+  [[nodiscard]] std::optional<std::string> meta(std::string_view key) const;
+  [[nodiscard]] std::map<std::string, std::string> all_meta() const;
+
+  // The simulator's ground truth (JSON text per key), kept apart from the measurements.
+  void set_truth(std::string_view key, std::string_view json);
+  [[nodiscard]] std::map<std::string, std::string> truth() const;
+
+  // One set point with everything measured for it, in one transaction.
+  void commit_setpoint(const SetpointRecord& setpoint, const std::vector<SampleRecord>& samples,
+                       const std::vector<ReadbackRecord>& readbacks, const std::vector<EventRecord>& events,
+                       const std::optional<Vec3>& true_field_uT = std::nullopt);
+  // An event outside a set point (start, stop, interruption), committed at once.
+  void add_event(const EventRecord& event);
+
+  // Number of committed set points = index of the next one.
+  [[nodiscard]] int committed_setpoints() const;
+  [[nodiscard]] std::vector<SetpointRecord> setpoints() const;
+  [[nodiscard]] std::vector<SampleRecord> samples(std::string_view sensor) const;  // by set point, then time
+  [[nodiscard]] std::vector<std::string> sensors() const;
+  [[nodiscard]] std::vector<ReadbackRecord> readbacks() const;
+  [[nodiscard]] std::vector<EventRecord> events() const;
+  // Mean true field during each set point's dwell (simulated runs), by set point index.
+  [[nodiscard]] std::map<int, Vec3> true_fields() const;
+
+ private:
+  RunStore(std::filesystem::path dir, std::unique_ptr<Database> db);
+  std::filesystem::path dir_;
+  std::unique_ptr<Database> db_;
+};
+
+}  // namespace hh::store

@@ -1,0 +1,122 @@
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "common/errors.hpp"
+#include "run_process.hpp"
+#include "store/run_store.hpp"
+
+using namespace hh::store;
+using hh::test::TempDir;
+
+namespace {
+SetpointRecord setpoint(int i) {
+  SetpointRecord p;
+  p.index = i;
+  p.step_index = 1;
+  p.step_kind = "sphere_sweep";
+  p.role = i % 5 == 0 ? "holdout" : "fit";
+  p.commanded_uT = {10.0 * i, -2.5, 3.25};
+  p.current_A = {0.1, -0.2, 0.3};
+  p.orbit_t_s = i == 2 ? std::optional<double>(12.5) : std::nullopt;
+  p.settle_s = 0.05;
+  p.t_start_s = i;
+  p.t_end_s = i + 0.5;
+  p.utc = "2026-12-14T00:00:00.000Z";
+  return p;
+}
+std::vector<SampleRecord> samples(int i) {
+  std::vector<SampleRecord> out;
+  for (int k = 0; k < 3; ++k) {
+    SampleRecord s;
+    s.setpoint = i;
+    s.sensor = k == 2 ? "mmc5983" : "rm3100";
+    s.t_s = i + 0.1 * k;
+    s.raw_counts = {-8388608, 8388607, 131072 + k};
+    s.field_uT = {1.5, -2.25, 1e-9};
+    s.temperature_C = k == 2 ? std::optional<double>(24.5) : std::nullopt;
+    s.flags = k == 1 ? kSaturated : 0u;
+    out.push_back(s);
+  }
+  return out;
+}
+}  // namespace
+
+TEST_CASE("a run store round-trips metadata, set points, samples, read-backs, events and truth", "[store]") {
+  TempDir dir;
+  {
+    RunStore s = RunStore::create(dir.path(), false);
+    s.set_meta("scenario_name", "smoke");
+    s.set_meta("status", "running");
+    s.set_meta("status", "complete");
+    s.set_truth("sensor.rm3100", R"({"K": [[1,0,0],[0,1,0],[0,0,1]]})");
+    for (int i = 0; i < 4; ++i) {
+      ReadbackRecord r{i, "x", i + 0.05, 0.1, 1.2, 1.19, 0.0999, "CC", "none", true};
+      EventRecord e{i + 0.2, "2026-12-14T00:00:01.000Z", std::nullopt, "warning", "cage", "retry after timeout"};
+      s.commit_setpoint(setpoint(i), samples(i), {r}, {e}, Vec3{1, 2, 3});
+    }
+    s.add_event({9, "2026-12-14T00:00:09.000Z", std::nullopt, "info", "runner", "done"});
+  }
+  const RunStore s = RunStore::open(dir.path());
+  CHECK(s.meta("status") == "complete");
+  CHECK(s.meta("missing") == std::nullopt);
+  CHECK(s.committed_setpoints() == 4);
+  const auto sp = s.setpoints();
+  REQUIRE(sp.size() == 4);
+  CHECK(sp[3].commanded_uT == Vec3{30.0, -2.5, 3.25});
+  CHECK(sp[2].orbit_t_s == 12.5);
+  CHECK(!sp[1].orbit_t_s);
+  CHECK(sp[0].role == "holdout");
+  const auto rm = s.samples("rm3100");
+  REQUIRE(rm.size() == 8);
+  CHECK(rm[0].raw_counts[0] == -8388608);
+  CHECK(rm[1].flags == kSaturated);
+  CHECK(rm[0].field_uT[2] == 1e-9);
+  CHECK(s.samples("mmc5983")[0].temperature_C == 24.5);
+  CHECK(s.sensors() == std::vector<std::string>{"mmc5983", "rm3100"});
+  CHECK(s.readbacks().size() == 4);
+  const auto ev = s.events();
+  REQUIRE(ev.size() == 5);
+  CHECK(ev[0].setpoint == 0);
+  CHECK(!ev[4].setpoint);
+  CHECK(s.true_fields().at(3) == Vec3{1, 2, 3});
+  CHECK(s.truth().count("sensor.rm3100") == 1);
+}
+
+TEST_CASE("a set point is committed whole or not at all", "[store]") {
+  TempDir dir;
+  RunStore s = RunStore::create(dir.path(), false);
+  s.commit_setpoint(setpoint(0), samples(0), {}, {});
+  // The same index again violates the primary key: nothing of the second attempt may remain.
+  CHECK_THROWS(s.commit_setpoint(setpoint(0), samples(0), {}, {}));
+  CHECK(s.committed_setpoints() == 1);
+  CHECK(s.samples("rm3100").size() == 2);
+}
+
+TEST_CASE("committed set points survive a SIGKILL of the writer", "[store]") {
+  TempDir dir;
+  const pid_t child = fork();
+  if (child == 0) {
+    RunStore s = RunStore::create(dir.path(), false);
+    for (int i = 0; i < 3; ++i) s.commit_setpoint(setpoint(i), samples(i), {}, {});
+    kill(getpid(), SIGKILL);
+    _exit(0);
+  }
+  int status = 0;
+  waitpid(child, &status, 0);
+  REQUIRE(WIFSIGNALED(status));
+  const RunStore s = RunStore::open(dir.path());
+  CHECK(s.committed_setpoints() == 3);
+  CHECK(s.samples("rm3100").size() == 6);
+}
+
+TEST_CASE("opening something that is not a run store is refused with the directory named", "[store]") {
+  TempDir dir;
+  CHECK_THROWS_AS(RunStore::open(dir.path()), hh::InputError);
+  RunStore::create(dir.path() + "/run", false);
+  CHECK_THROWS_WITH(RunStore::create(dir.path() + "/run", false), Catch::Matchers::Contains("already holds a run"));
+  std::filesystem::create_directory(dir.path() + "/other");
+  dir.write("other/run.sqlite", "");
+  CHECK_THROWS_WITH(RunStore::open(dir.path() + "/other"), Catch::Matchers::Contains("not a harness run store"));
+}
