@@ -15,11 +15,15 @@ configure_file(version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
 add_executable(harness
   main.cpp
   command_registry.cpp
+  field_command.cpp
+  magnetic_model_options.cpp
+  orbit_command.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
 )
 target_include_directories(harness PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(harness PRIVATE
   hh_common
+  hh_scenarios
   CLI11::CLI11
   nlohmann_json::nlohmann_json
   fmt::fmt

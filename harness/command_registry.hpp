@@ -23,5 +23,7 @@ class CommandRegistry {
 };
 
 // One function per subcommand family; each defined in its own <name>_command.cpp.
+void add_field_command(CLI::App& app, CommandRegistry& registry);
+void add_orbit_command(CLI::App& app, CommandRegistry& registry);
 
 }  // namespace hh::cli

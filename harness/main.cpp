@@ -20,6 +20,8 @@ int main(int argc, char** argv) {
       "5 campaign finished but a check failed; 128+N stopped by signal N after the safe stop.");
 
   hh::cli::CommandRegistry registry;
+  hh::cli::add_field_command(app, registry);
+  hh::cli::add_orbit_command(app, registry);
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,23 @@
+# hh_scenarios: what a campaign commands. Earth field from GeographicLib magnetic models (bundled WMM2025),
+# time parsing, and the orbit field generator (Kepler + J2 drift, GMST, attitude modes) with its TOML form.
+add_library(hh_scenarios STATIC
+  magnetic_field_model.cpp
+  model_time.cpp
+  orbit.cpp
+  orbit_toml.cpp)
+target_include_directories(hh_scenarios PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(hh_scenarios PUBLIC hh_common Eigen3::Eigen PRIVATE PkgConfig::GEOGRAPHICLIB fmt::fmt)
+harness_warnings(hh_scenarios)
+
+# The bundled models: the source tree's data/magnetic for programs of this build tree, the installed copy
+# otherwise (found next to the program first, so `cmake --install --prefix P` works without reconfiguring).
+file(RELATIVE_PATH magnetic_from_bindir ${CMAKE_INSTALL_FULL_BINDIR} ${HARNESS_INSTALL_DATA_DIR}/magnetic)
+target_compile_definitions(hh_scenarios PRIVATE
+  HH_SOURCE_MAGNETIC_DIR="${HARNESS_SOURCE_DATA_DIR}/magnetic"
+  HH_BUILD_DIR="${PROJECT_BINARY_DIR}"
+  HH_INSTALL_MAGNETIC_DIR="${HARNESS_INSTALL_DATA_DIR}/magnetic"
+  HH_INSTALL_MAGNETIC_FROM_BINDIR="${magnetic_from_bindir}")
+# A destination relative to the prefix, so that `cmake --install --prefix P` puts the data under P as well.
+file(RELATIVE_PATH data_dir_in_prefix ${CMAKE_INSTALL_PREFIX} ${HARNESS_INSTALL_DATA_DIR})
+install(FILES ${HARNESS_SOURCE_DATA_DIR}/magnetic/wmm2025.wmm ${HARNESS_SOURCE_DATA_DIR}/magnetic/wmm2025.wmm.cof
+        DESTINATION ${data_dir_in_prefix}/magnetic)

@@ -1,0 +1,88 @@
+// The committed data/magnetic/wmm2025.wmm(.cof) must be exactly what tools/wmm_convert makes from the
+// committed data/wmm-2025.json, so the figures in the repository are reproducible from their named source.
+#include <cmath>
+#include <filesystem>
+#include <string>
+
+#include <catch2/catch.hpp>
+
+#include "scenarios/magnetic_field_model.hpp"
+#include "tests/scenarios/process_helpers.hpp"
+
+using Catch::Matchers::Contains;
+using hh::test::read_text;
+using hh::test::run_command;
+using hh::test::TempDir;
+using hh::test::write_text;
+namespace fs = std::filesystem;
+
+namespace {
+const fs::path source = HARNESS_SOURCE_DIR;
+
+hh::test::ProcessResult convert(const fs::path& json, const fs::path& out_dir, const std::string& name = "wmm2025") {
+  return run_command(std::string("'") + WMM_CONVERT_BIN_PATH + "' --json '" + json.string() + "' --name " + name +
+                     " --out-dir '" + out_dir.string() + "'");
+}
+
+// The JSON with its first occurrence of `from` replaced by `to`.
+std::string edited_json(const std::string& from, const std::string& to) {
+  std::string text = read_text(source / "data" / "wmm-2025.json");
+  const auto at = text.find(from);
+  REQUIRE(at != std::string::npos);
+  return text.replace(at, from.size(), to);
+}
+}  // namespace
+
+TEST_CASE("wmm_convert reproduces the committed model files byte for byte", "[convert]") {
+  TempDir out;
+  const auto r = convert(source / "data" / "wmm-2025.json", out.path());
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const std::string cof = read_text(out / "wmm2025.wmm.cof");
+  CHECK(cof == read_text(source / "data" / "magnetic" / "wmm2025.wmm.cof"));
+  CHECK(read_text(out / "wmm2025.wmm") == read_text(source / "data" / "magnetic" / "wmm2025.wmm"));
+  // 8-byte ID + 2 sets of (2 int32 + (91 + 78) doubles) for degree and order 12.
+  CHECK(cof.size() == 2728);
+  CHECK(cof.substr(0, 8) == "WMM2025A");
+}
+
+TEST_CASE("a changed coefficient changes the output, and GeographicLib reads it", "[convert]") {
+  TempDir in, out;
+  // g(1,0) is the first non-zero main-field value; change it by 0.1 nT.
+  write_text(in / "wmm-2025.json", edited_json("-29351.8", "-29351.9"));
+  const auto r = convert(in / "wmm-2025.json", out.path(), "edited");
+  REQUIRE(r.exit_code == 0);
+  CHECK(read_text(out / "edited.wmm.cof") != read_text(source / "data" / "magnetic" / "wmm2025.wmm.cof"));
+  const auto edited = hh::scenarios::MagneticFieldModel::open("edited", out.path());
+  const auto bundled = hh::scenarios::MagneticFieldModel::open("wmm2025");
+  // At the epoch on the equator the axial dipole term adds -g10·(a/r)³ to the north component.
+  const double north_change =
+      edited.field_ned_nT(0, 0, 0, 2025.0).north_nT - bundled.field_ned_nT(0, 0, 0, 2025.0).north_nT;
+  CHECK(north_change == Approx(0.1 * std::pow(6371200.0 / 6378137.0, 3)).epsilon(1e-6));
+}
+
+TEST_CASE("wmm_convert refuses malformed input with exit 2 and a message", "[convert]") {
+  TempDir in, out;
+  auto check_refused = [&](const std::string& json, const std::string& message) {
+    write_text(in / "bad.json", json);
+    const auto r = convert(in / "bad.json", out.path());
+    INFO(r.err);
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.err, Contains(message));
+    CHECK_FALSE(fs::exists(out / "wmm2025.wmm.cof"));
+  };
+  check_refused("{ \"main_field_coeff_g\": [", "not valid JSON");
+  check_refused(edited_json("\"n_max\": 12", "\"n_max\": \"twelve\""), "'n_max' must be an integer");
+  // The degree-0 term must be zero.
+  check_refused(edited_json("\"main_field_coeff_g\": [\n    0,", "\"main_field_coeff_g\": [\n    5,"),
+                "'main_field_coeff_g'[0] (degree 0) must be 0");
+  // h(1,0) at k = 1 must be zero: a shifted index layout shows up here.
+  check_refused(edited_json("\"main_field_coeff_h\": [\n    0,\n    0,", "\"main_field_coeff_h\": [\n    0,\n    7,"),
+                "for n = 1, m = 0 must be 0");
+  check_refused(edited_json("\"secular_var_coeff_g\"", "\"renamed\""), "'secular_var_coeff_g' must be an array");
+
+  const auto missing_dir = convert(source / "data" / "wmm-2025.json", out / "nowhere");
+  CHECK(missing_dir.exit_code == 2);
+  CHECK_THAT(missing_dir.err, Contains("not a directory"));
+  CHECK(run_command(std::string("'") + WMM_CONVERT_BIN_PATH + "' --json x.json").exit_code == 2);
+}
