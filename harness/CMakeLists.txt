@@ -19,11 +19,16 @@ add_executable(harness
   magnetic_model_options.cpp
   orbit_command.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
+  calibrate_command.cpp
+  calibration_output.cpp
+  samples_csv.cpp
 )
 target_include_directories(harness PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(harness PRIVATE
   hh_common
+  hh_calib
   hh_scenarios
+  FastFloat::fast_float
   CLI11::CLI11
   nlohmann_json::nlohmann_json
   fmt::fmt

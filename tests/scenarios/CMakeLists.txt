@@ -1,6 +1,5 @@
 harness_add_test(test_scenarios
   SOURCES
-    process_helpers.cpp
     test_model_time.cpp
     test_magnetic_field_model.cpp
     test_orbit.cpp

@@ -7,21 +7,34 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "tests/scenarios/process_helpers.hpp"
+#include "run_process.hpp"
+#include "tests/scenarios/file_text.hpp"
 
 using Catch::Matchers::Contains;
 using Catch::Matchers::StartsWith;
 using hh::test::read_text;
-using hh::test::run_command;
-using hh::test::run_harness;
+using hh::test::run_process;
 using hh::test::TempDir;
 namespace fs = std::filesystem;
 
 namespace {
-// The user's environment must not redirect the default model lookup during these tests.
-hh::test::ProcessResult harness(const std::string& args) { return run_harness(args); }
-std::string env_harness(const std::string& env) {
-  return "env -u GEOGRAPHICLIB_MAGNETIC_PATH " + env + " '" HARNESS_BIN_PATH "' ";
+std::vector<std::string> words(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string w; in >> w;) out.push_back(w);
+  return out;
+}
+
+// harness with space-separated arguments (none of them contains a space).
+hh::test::ProcessResult harness(const std::string& args) { return hh::test::run_harness(words(args)); }
+
+// harness with GEOGRAPHICLIB_MAGNETIC_PATH removed from the environment, or set to `magnetic_path`.
+hh::test::ProcessResult harness_env(const std::string& magnetic_path, std::vector<std::string> args) {
+  std::vector<std::string> argv{"/usr/bin/env", "-u", "GEOGRAPHICLIB_MAGNETIC_PATH"};
+  if (!magnetic_path.empty()) argv.push_back("GEOGRAPHICLIB_MAGNETIC_PATH=" + magnetic_path);
+  argv.push_back(HARNESS_BIN_PATH);
+  argv.insert(argv.end(), args.begin(), args.end());
+  return run_process(argv);
 }
 
 std::vector<std::string> lines_of(const std::string& text) {
@@ -106,33 +119,37 @@ TEST_CASE("allow-extrapolation evaluates outside the validity, with a warning", 
 }
 
 TEST_CASE("other models are found with --model-dir and GEOGRAPHICLIB_MAGNETIC_PATH", "[cli][field]") {
-  TempDir dir;
+  TempDir tmp;
+  const fs::path dir = tmp.path();
   const fs::path models = fs::path(HARNESS_SOURCE_DIR) / "data" / "magnetic";
   fs::copy_file(models / "wmm2025.wmm", dir / "othermodel.wmm");
   fs::copy_file(models / "wmm2025.wmm.cof", dir / "othermodel.wmm.cof");
-  const std::string query = "field --lat 10 --lon 20 --time 2026.5 --json --model othermodel";
+  const auto query = words("field --lat 10 --lon 20 --time 2026.5 --json --model othermodel");
 
-  const auto with_dir = run_command(env_harness("") + query + " --model-dir '" + dir.path().string() + "'");
+  auto with_dir_args = query;
+  with_dir_args.insert(with_dir_args.end(), {"--model-dir", dir.string()});
+  const auto with_dir = harness_env("", with_dir_args);
   REQUIRE(with_dir.exit_code == 0);
   CHECK(nlohmann::json::parse(with_dir.out)["model"] == "othermodel");
 
-  const auto with_env = run_command(env_harness("GEOGRAPHICLIB_MAGNETIC_PATH='" + dir.path().string() + "'") + query);
+  const auto with_env = harness_env(dir.string(), query);
   INFO(with_env.err);
   REQUIRE(with_env.exit_code == 0);
   CHECK(nlohmann::json::parse(with_env.out)["total_nT"] == nlohmann::json::parse(with_dir.out)["total_nT"]);
 
-  const auto without = run_command(env_harness("") + query);
+  const auto without = harness_env("", query);
   CHECK(without.exit_code == 2);
   CHECK_THAT(without.err, Contains("unknown magnetic model 'othermodel'"));
 }
 
 TEST_CASE("harness orbit --csv writes '# ' header lines and the documented columns", "[cli][orbit]") {
-  TempDir dir;
-  const auto csv = dir / "orbit.csv";
-  const auto r = harness(
+  TempDir tmp;
+  const fs::path csv = fs::path(tmp.path()) / "orbit.csv";
+  auto args = words(
       "orbit --altitude-km 500 --inclination-deg 97.4 --epoch 2025-08-01T00:00:00Z "
-      "--duration-s 5700 --step-s 10 --playback-step-s 1 --attitude nadir --csv '" +
-      csv.string() + "'");
+      "--duration-s 5700 --step-s 10 --playback-step-s 1 --attitude nadir --csv");
+  args.push_back(csv.string());
+  const auto r = hh::test::run_harness(args);
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   CHECK_THAT(r.out, Contains("|B| "));
@@ -241,16 +258,18 @@ TEST_CASE("the help of field and orbit documents every option", "[cli]") {
 }
 
 TEST_CASE("after cmake --install the harness finds its bundled model", "[cli][install]") {
-  TempDir prefix;
-  const auto install = run_command("'" HARNESS_CMAKE_COMMAND "' --install '" HARNESS_BUILD_DIR "' --prefix '" +
-                                   prefix.path().string() + "'");
+  TempDir tmp;
+  const fs::path prefix = tmp.path();
+  const auto install =
+      run_process({HARNESS_CMAKE_COMMAND, "--install", HARNESS_BUILD_DIR, "--prefix", prefix.string()});
   INFO(install.out << install.err);
   REQUIRE(install.exit_code == 0);
   const fs::path installed_models = prefix / "share" / "helmholtz-harness" / "magnetic";
   CHECK(fs::exists(installed_models / "wmm2025.wmm"));
   CHECK(fs::exists(installed_models / "wmm2025.wmm.cof"));
-  const auto r = run_command("env -u GEOGRAPHICLIB_MAGNETIC_PATH '" + (prefix / "bin" / "harness").string() +
-                             "' field --lat -34.92 --lon -57.95 --time 2025-08-01");
+  const auto r =
+      run_process({"/usr/bin/env", "-u", "GEOGRAPHICLIB_MAGNETIC_PATH", (prefix / "bin" / "harness").string(),
+                   "field", "--lat", "-34.92", "--lon", "-57.95", "--time", "2025-08-01"});
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   CHECK_THAT(r.out, Contains(installed_models.string()));

@@ -5,9 +5,9 @@
 #include <catch2/catch.hpp>
 
 #include "common/errors.hpp"
+#include "run_process.hpp"
 #include "scenarios/magnetic_field_model.hpp"
 #include "scenarios/model_time.hpp"
-#include "tests/scenarios/process_helpers.hpp"
 
 using namespace hh::scenarios;
 using Catch::Matchers::Contains;
@@ -186,11 +186,12 @@ TEST_CASE("the bundled model states WMM2025's validity and the range is enforced
 }
 
 TEST_CASE("models are opened by name from a directory, the environment or the bundled default", "[field][models]") {
-  hh::test::TempDir dir;
-  copy_model(dir.path(), "labcopy");
+  hh::test::TempDir tmp;
+  const fs::path dir = tmp.path();
+  copy_model(dir, "labcopy");
 
-  const MagneticFieldModel from_dir = MagneticFieldModel::open("labcopy", dir.path());
-  CHECK(from_dir.directory() == dir.path());
+  const MagneticFieldModel from_dir = MagneticFieldModel::open("labcopy", dir);
+  CHECK(from_dir.directory() == dir);
   CHECK(from_dir.field_ned_nT(0, 0, 0, 2026).total_nT ==
         MagneticFieldModel::open().field_ned_nT(0, 0, 0, 2026).total_nT);
 
@@ -199,30 +200,31 @@ TEST_CASE("models are opened by name from a directory, the environment or the bu
                                                              Contains("models found: ") && Contains("wmm2025"));
   {
     // ... but found through GEOGRAPHICLIB_MAGNETIC_PATH, which is searched first.
-    ScopedEnv env("GEOGRAPHICLIB_MAGNETIC_PATH", dir.path().string());
-    CHECK(magnetic_search_path().front() == dir.path());
-    CHECK(MagneticFieldModel::open("labcopy").directory() == dir.path());
+    ScopedEnv env("GEOGRAPHICLIB_MAGNETIC_PATH", dir.string());
+    CHECK(magnetic_search_path().front() == dir);
+    CHECK(MagneticFieldModel::open("labcopy").directory() == dir);
     CHECK(MagneticFieldModel::open("wmm2025").directory() == bundled_magnetic_dir());
   }
   // A test program of the build tree uses the source tree's data.
   CHECK(fs::equivalent(bundled_magnetic_dir(), source_models));
 
-  const auto listing = list_magnetic_models({dir.path(), source_models, dir / "missing"});
+  const auto listing = list_magnetic_models({dir, source_models, dir / "missing"});
   REQUIRE(listing.size() == 2);
   CHECK(listing[0].name == "labcopy");
   CHECK(listing[1].name == "wmm2025");
 }
 
 TEST_CASE("bad model names, directories and files are input errors", "[field][models]") {
-  hh::test::TempDir dir;
+  hh::test::TempDir tmp;
+  const fs::path dir = tmp.path();
   CHECK_THROWS_WITH(MagneticFieldModel::open("../wmm2025"), Contains("'../wmm2025'"));
   CHECK_THROWS_WITH(MagneticFieldModel::open(""), Contains("name ''"));
   CHECK_THROWS_WITH(MagneticFieldModel::open("wmm2025", dir / "nowhere"), Contains("does not exist"));
-  CHECK_THROWS_WITH(MagneticFieldModel::open("wmm2025", dir.path()), Contains("models there: none"));
+  CHECK_THROWS_WITH(MagneticFieldModel::open("wmm2025", dir), Contains("models there: none"));
 
   // A truncated coefficient file is reported, not read as garbage.
-  copy_model(dir.path(), "broken");
+  copy_model(dir, "broken");
   fs::resize_file(dir / "broken.wmm.cof", 2000);
-  CHECK_THROWS_AS(MagneticFieldModel::open("broken", dir.path()), hh::InputError);
-  CHECK_THROWS_WITH(MagneticFieldModel::open("broken", dir.path()), Contains("broken"));
+  CHECK_THROWS_AS(MagneticFieldModel::open("broken", dir), hh::InputError);
+  CHECK_THROWS_WITH(MagneticFieldModel::open("broken", dir), Contains("broken"));
 }

@@ -6,22 +6,21 @@
 
 #include <catch2/catch.hpp>
 
+#include "run_process.hpp"
 #include "scenarios/magnetic_field_model.hpp"
-#include "tests/scenarios/process_helpers.hpp"
+#include "tests/scenarios/file_text.hpp"
 
 using Catch::Matchers::Contains;
 using hh::test::read_text;
-using hh::test::run_command;
+using hh::test::run_process;
 using hh::test::TempDir;
-using hh::test::write_text;
 namespace fs = std::filesystem;
 
 namespace {
 const fs::path source = HARNESS_SOURCE_DIR;
 
 hh::test::ProcessResult convert(const fs::path& json, const fs::path& out_dir, const std::string& name = "wmm2025") {
-  return run_command(std::string("'") + WMM_CONVERT_BIN_PATH + "' --json '" + json.string() + "' --name " + name +
-                     " --out-dir '" + out_dir.string() + "'");
+  return run_process({WMM_CONVERT_BIN_PATH, "--json", json.string(), "--name", name, "--out-dir", out_dir.string()});
 }
 
 // The JSON with its first occurrence of `from` replaced by `to`.
@@ -34,8 +33,9 @@ std::string edited_json(const std::string& from, const std::string& to) {
 }  // namespace
 
 TEST_CASE("wmm_convert reproduces the committed model files byte for byte", "[convert]") {
-  TempDir out;
-  const auto r = convert(source / "data" / "wmm-2025.json", out.path());
+  TempDir tmp;
+  const fs::path out = tmp.path();
+  const auto r = convert(source / "data" / "wmm-2025.json", out);
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   const std::string cof = read_text(out / "wmm2025.wmm.cof");
@@ -47,13 +47,13 @@ TEST_CASE("wmm_convert reproduces the committed model files byte for byte", "[co
 }
 
 TEST_CASE("a changed coefficient changes the output, and GeographicLib reads it", "[convert]") {
-  TempDir in, out;
+  TempDir tmp;
+  const fs::path out = tmp.path();
   // g(1,0) is the first non-zero main-field value; change it by 0.1 nT.
-  write_text(in / "wmm-2025.json", edited_json("-29351.8", "-29351.9"));
-  const auto r = convert(in / "wmm-2025.json", out.path(), "edited");
+  const auto r = convert(tmp.write("wmm-2025.json", edited_json("-29351.8", "-29351.9")), out, "edited");
   REQUIRE(r.exit_code == 0);
   CHECK(read_text(out / "edited.wmm.cof") != read_text(source / "data" / "magnetic" / "wmm2025.wmm.cof"));
-  const auto edited = hh::scenarios::MagneticFieldModel::open("edited", out.path());
+  const auto edited = hh::scenarios::MagneticFieldModel::open("edited", out);
   const auto bundled = hh::scenarios::MagneticFieldModel::open("wmm2025");
   // At the epoch on the equator the axial dipole term adds -g10·(a/r)³ to the north component.
   const double north_change =
@@ -62,10 +62,11 @@ TEST_CASE("a changed coefficient changes the output, and GeographicLib reads it"
 }
 
 TEST_CASE("wmm_convert refuses malformed input with exit 2 and a message", "[convert]") {
-  TempDir in, out;
+  TempDir tmp;
+  const fs::path out = fs::path(tmp.path()) / "out";
+  fs::create_directory(out);
   auto check_refused = [&](const std::string& json, const std::string& message) {
-    write_text(in / "bad.json", json);
-    const auto r = convert(in / "bad.json", out.path());
+    const auto r = convert(tmp.write("bad.json", json), out);
     INFO(r.err);
     CHECK(r.exit_code == 2);
     CHECK_THAT(r.err, Contains(message));
@@ -84,5 +85,5 @@ TEST_CASE("wmm_convert refuses malformed input with exit 2 and a message", "[con
   const auto missing_dir = convert(source / "data" / "wmm-2025.json", out / "nowhere");
   CHECK(missing_dir.exit_code == 2);
   CHECK_THAT(missing_dir.err, Contains("not a directory"));
-  CHECK(run_command(std::string("'") + WMM_CONVERT_BIN_PATH + "' --json x.json").exit_code == 2);
+  CHECK(run_process({WMM_CONVERT_BIN_PATH, "--json", "x.json"}).exit_code == 2);
 }
