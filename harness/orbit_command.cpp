@@ -93,7 +93,7 @@ void write_csv(const std::string& path, const Run& r, const scenarios::MagneticF
   out << csv_columns << '\n';
   for (const auto& s : r.samples) {
     const auto& b = s.field_body_uT;
-    out << fmt::format("{},{},{:.6f},{:.6f},{:.3f},{:.5f},{:.5f},{:.5f},{:.5f}\n", s.t_s, utc_iso8601(s.utc),
+    out << fmt::format("{:.12g},{},{:.6f},{:.6f},{:.3f},{:.5f},{:.5f},{:.5f},{:.5f}\n", s.t_s, utc_iso8601(s.utc),
                        s.lat_deg, s.lon_deg, s.height_m, b.x(), b.y(), b.z(), b.norm());
   }
   out.close();
@@ -168,7 +168,7 @@ void print_summary(const Run& r, const scenarios::MagneticFieldModel& m, bool wi
              "height_m", "bx_uT", "by_uT", "bz_uT", "b_uT");
   for (const auto& s : r.samples) {
     const auto& b = s.field_body_uT;
-    fmt::print("{:>10} {:>24} {:>11.5f} {:>11.5f} {:>12.1f} {:>10.4f} {:>10.4f} {:>10.4f} {:>10.4f}\n", s.t_s,
+    fmt::print("{:>10.12g} {:>24} {:>11.5f} {:>11.5f} {:>12.1f} {:>10.4f} {:>10.4f} {:>10.4f} {:>10.4f}\n", s.t_s,
                utc_iso8601(s.utc), s.lat_deg, s.lon_deg, s.height_m, b.x(), b.y(), b.z(), b.norm());
   }
 }
