@@ -15,6 +15,9 @@ configure_file(version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
 add_executable(harness
   main.cpp
   command_registry.cpp
+  field_command.cpp
+  magnetic_model_options.cpp
+  orbit_command.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
   calibrate_command.cpp
   calibration_output.cpp
@@ -24,6 +27,7 @@ target_include_directories(harness PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(harness PRIVATE
   hh_common
   hh_calib
+  hh_scenarios
   FastFloat::fast_float
   CLI11::CLI11
   nlohmann_json::nlohmann_json
