@@ -1,12 +1,15 @@
 # hh_scenarios: what a campaign commands. Earth field from GeographicLib magnetic models (bundled WMM2025),
-# time parsing, and the orbit field generator (Kepler + J2 drift, GMST, attitude modes) with its TOML form.
+# time parsing, the orbit field generator (Kepler + J2 drift, GMST, attitude modes) with its TOML form, and
+# scenario files expanded into set points (sphere sweeps, magnitude steps, orbit replays, ambient checks).
 add_library(hh_scenarios STATIC
   magnetic_field_model.cpp
   model_time.cpp
   orbit.cpp
-  orbit_toml.cpp)
+  orbit_toml.cpp
+  scenario_file.cpp
+  sphere_sweep.cpp)
 target_include_directories(hh_scenarios PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(hh_scenarios PUBLIC hh_common Eigen3::Eigen PRIVATE PkgConfig::GEOGRAPHICLIB fmt::fmt)
+target_link_libraries(hh_scenarios PUBLIC hh_common Eigen3::Eigen PRIVATE PkgConfig::GEOGRAPHICLIB fmt::fmt nlohmann_json::nlohmann_json)
 harness_warnings(hh_scenarios)
 
 # The bundled models: the source tree's data/magnetic for programs of this build tree, the installed copy

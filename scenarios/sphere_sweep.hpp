@@ -1,0 +1,21 @@
+#pragma once
+// Directions for a sphere sweep: the Fibonacci lattice (near-uniform for any n), the hold-out subset spread
+// evenly over it, and a visiting order that keeps the slew between consecutive set points small.
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace hh::scenarios {
+
+// n unit vectors; point i at z = 1 − (2i + 1)/n, longitude i·π(3 − √5).
+[[nodiscard]] std::vector<Eigen::Vector3d> fibonacci_lattice(int n);
+
+// Which of n lattice points are held out: fraction f of them, every (1/f)-th along the lattice's spiral, so the
+// hold-out set is itself spread over the whole sphere. Exactly round(f·n) points.
+[[nodiscard]] std::vector<bool> holdout_mask(int n, double fraction);
+
+// A visiting order: greedy nearest neighbour from the point nearest +z. Consecutive directions are close,
+// so the coil currents change little between set points (small slew, short settling).
+[[nodiscard]] std::vector<int> low_slew_order(const std::vector<Eigen::Vector3d>& directions);
+
+}  // namespace hh::scenarios

@@ -1,0 +1,175 @@
+// Scenario files: parsing with file:line refusals, and the expansion into set points.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <set>
+
+#include "common/errors.hpp"
+#include "scenarios/scenario.hpp"
+#include "scenarios/sphere_sweep.hpp"
+
+using namespace hh::scenarios;
+using Catch::Matchers::Contains;
+
+namespace {
+const std::string kHead = R"(
+[campaign]
+name = "t"
+sample_rate_Hz = 20
+[campaign.defaults]
+settle_s = 0.1
+dwell_s = 0.5
+[campaign.sensors.rm3100]
+cycle_count = 200
+[campaign.sensors.mmc5983]
+bandwidth_Hz = 200
+)";
+Scenario parse(const std::string& steps) { return parse_scenario(kHead + steps, "t.toml"); }
+}  // namespace
+
+TEST_CASE("Fibonacci lattice: unit vectors, balanced, and an even hold-out subset", "[scenarios][sweep]") {
+  const auto d = fibonacci_lattice(500);
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d second = Eigen::Matrix3d::Zero();
+  for (const auto& v : d) {
+    CHECK(v.norm() == Approx(1.0).epsilon(1e-14));
+    sum += v;
+    second += v * v.transpose() / 500.0;
+  }
+  CHECK(sum.norm() / 500 < 2e-3);                                   // centred
+  CHECK((second - Eigen::Matrix3d::Identity() / 3).cwiseAbs().maxCoeff() < 2e-3);  // isotropic
+  const auto mask = holdout_mask(500, 0.2);
+  CHECK(std::count(mask.begin(), mask.end(), true) == 100);
+  Eigen::Vector3d held = Eigen::Vector3d::Zero();
+  for (int i = 0; i < 500; ++i)
+    if (mask[static_cast<std::size_t>(i)]) held += d[static_cast<std::size_t>(i)];
+  CHECK(held.norm() / 100 < 0.02);  // the hold-out points are spread over the sphere too
+}
+
+TEST_CASE("the low-slew order visits every direction once with mostly short hops", "[scenarios][sweep]") {
+  const auto d = fibonacci_lattice(500);
+  const auto order = low_slew_order(d);
+  CHECK(std::set<int>(order.begin(), order.end()).size() == 500);
+  double lattice_order = 0, ours = 0;
+  for (std::size_t i = 1; i < 500; ++i) {
+    lattice_order += (d[i] - d[i - 1]).norm();
+    ours += (d[static_cast<std::size_t>(order[i])] - d[static_cast<std::size_t>(order[i - 1])]).norm();
+  }
+  // The lattice's own order jumps by the golden angle in longitude; the tour is several times shorter.
+  CHECK(ours < lattice_order / 3);
+}
+
+TEST_CASE("every step kind expands to its set points", "[scenarios]") {
+  const Scenario s = parse(R"(
+[[step]]
+kind = "null"
+[[step]]
+kind = "setpoints"
+fields_uT = [[10, 0, 0], [0, -20, 5]]
+[[step]]
+kind = "sphere_sweep"
+directions = 50
+magnitude_uT = 45
+holdout = 0.2
+samples = 4
+[[step]]
+kind = "magnitude_steps"
+direction = [1, 1, 0]
+magnitudes_uT = [10, 30]
+[[step]]
+kind = "axis_sweeps"
+magnitude_uT = 40
+)");
+  CHECK(s.name == "t");
+  CHECK(s.sensors.size() == 2);
+  CHECK(s.sensors[0].name == "rm3100");
+  CHECK(s.sensors[1].bandwidth_Hz == 200);
+  REQUIRE(s.setpoints.size() == 1 + 2 + 50 + 2 + 6);
+  CHECK(s.setpoints[0].field_uT.norm() == 0);
+  CHECK(s.setpoints[0].samples == 10);  // dwell 0.5 s at 20 Hz
+  CHECK(s.setpoints[2].field_uT == Eigen::Vector3d(0, -20, 5));
+  int fit = 0, holdout = 0;
+  for (const auto& p : s.setpoints)
+    if (p.step_kind == "sphere_sweep") {
+      CHECK(p.field_uT.norm() == Approx(45));
+      CHECK(p.samples == 4);
+      (p.role == "fit" ? fit : holdout)++;
+    }
+  CHECK(fit == 40);
+  CHECK(holdout == 10);
+  CHECK(s.setpoints[54].field_uT.isApprox(Eigen::Vector3d(30 / std::sqrt(2.0), 30 / std::sqrt(2.0), 0)));
+  CHECK(s.setpoints.back().field_uT == Eigen::Vector3d(0, 0, -40));
+  CHECK_THAT(s.setpoints[3].origin, Contains("t.toml:") && Contains("step 3, sphere_sweep"));
+}
+
+TEST_CASE("ambient checks bracket the campaign and recur every N set points", "[scenarios]") {
+  const Scenario s = parse(R"(
+[[step]]
+kind = "ambient_check"
+every = 4
+[[step]]
+kind = "setpoints"
+fields_uT = [[1,0,0],[2,0,0],[3,0,0],[4,0,0],[5,0,0],[6,0,0],[7,0,0],[8,0,0],[9,0,0]]
+)");
+  std::string pattern;
+  for (const auto& p : s.setpoints) pattern += p.coils_off ? 'A' : 's';
+  CHECK(pattern == "AssssAssssAsA");
+}
+
+TEST_CASE("an orbit replay becomes one set point per orbit step, held for the playback step", "[scenarios]") {
+  const Scenario s = parse(R"(
+[[step]]
+kind = "orbit_replay"
+duration_s = 600
+step_s = 60
+playback_step_s = 0.5
+[step.orbit]
+altitude_km = 500
+inclination_deg = 97.4
+epoch = "2025-08-01T00:00:00Z"
+attitude = "nadir"
+)");
+  REQUIRE(s.setpoints.size() == 11);
+  CHECK(s.setpoints[3].orbit_t_s == 180.0);
+  CHECK(s.setpoints[3].dwell_s == 0.5);
+  CHECK(s.setpoints[3].role == "orbit");
+  for (const auto& p : s.setpoints) CHECK((p.field_uT.norm() > 15 && p.field_uT.norm() < 55));
+  REQUIRE(s.model_epoch);
+  CHECK(*s.model_epoch == 2025.0);
+}
+
+TEST_CASE("a sweep at the model's magnitude uses the field at the lab", "[scenarios]") {
+  const Scenario s = parse(R"(
+[[step]]
+kind = "sphere_sweep"
+directions = 20
+magnitude = "model"
+lat_deg = -34.92
+lon_deg = -57.95
+date = "2025-08-01"
+)");
+  // La Plata, 2025-08-01: total 22611.5 nT (NOAA's WMM2025, geomag-and-qhull-facts.md).
+  CHECK(s.setpoints[0].field_uT.norm() == Approx(22.6115).margin(1e-4));
+}
+
+TEST_CASE("bad scenarios are refused naming file, line and key", "[scenarios]") {
+  struct Case {
+    std::string text, message;
+  };
+  const std::vector<Case> cases = {
+      {kHead + "[[step]]\nkind = \"null\"\ncolour = 3\n", "t.toml:14: unknown key 'step[0].colour'"},
+      {kHead + "[[step]]\nkind = \"twirl\"\n", "t.toml:13: key 'step[0].kind': 'twirl' is not one of"},
+      {kHead + "[[step]]\nkind = \"sphere_sweep\"\ndirections = \"many\"\nmagnitude_uT = 3\n", "t.toml:14: key 'step[0].directions': must be an integer"},
+      {kHead + "[[step]]\nkind = \"sphere_sweep\"\ndirections = 30\n", "key 'step[0].magnitude_uT': is required"},
+      {kHead + "[[step]]\nkind = \"null\"\nsamples = 100\n", "100 samples at 20 Hz take 5 s, longer than the dwell"},
+      {kHead + "[campaign.sensors.hmc5883]\n[[step]]\nkind = \"null\"\n", "key 'campaign.sensors.hmc5883': is not a sensor"},
+      {kHead + "[campaign.thresholds.rm3100]\nvector_rms = 1\n[[step]]\nkind = \"null\"\n", "'campaign.thresholds.rm3100.vector_rms': is not a threshold"},
+      {kHead, "key 'step': is required"},
+      {kHead + "[[step]]\nkind = \"orbit_replay\"\nduration_s = 60\nstep_s = 10\n[step.orbit]\naltitude_km = 500\ninclination_deg = 97\neccentricity = 1.2\nepoch = 2025.5\n",
+       "eccentricity"},
+  };
+  for (const auto& c : cases) {
+    INFO(c.message);
+    CHECK_THROWS_WITH(parse_scenario(c.text, "t.toml"), Contains(c.message));
+    CHECK_THROWS_AS(parse_scenario(c.text, "t.toml"), hh::InputError);
+  }
+}
