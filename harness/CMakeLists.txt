@@ -15,6 +15,9 @@ configure_file(version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
 add_executable(harness
   main.cpp
   command_registry.cpp
+  field_command.cpp
+  magnetic_model_options.cpp
+  orbit_command.cpp
   sensors_command.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
   calibrate_command.cpp
@@ -25,6 +28,7 @@ target_include_directories(harness PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(harness PRIVATE
   hh_common
   hh_calib
+  hh_scenarios
   FastFloat::fast_float
   hh_sensors
   hh_sensors_sim

@@ -21,6 +21,8 @@ int main(int argc, char** argv) {
 
   hh::cli::CommandRegistry registry;
   hh::cli::add_calibrate_command(app, registry);
+  hh::cli::add_field_command(app, registry);
+  hh::cli::add_orbit_command(app, registry);
   hh::cli::add_sensors_command(app, registry);
 
   try {
