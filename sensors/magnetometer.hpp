@@ -61,6 +61,8 @@ class Magnetometer {
 
  protected:
   Magnetometer(I2cBus& bus, Clock& clock, DriverOptions options) : bus_(bus), clock_(clock), options_(options) {}
+  // "data never ready": `elapsed_s` since the measurement started, `flag` the chip's data-ready bit.
+  [[noreturn]] void throw_not_ready(double elapsed_s, const char* flag) const;
   I2cBus& bus_;
   Clock& clock_;
   DriverOptions options_;

@@ -130,6 +130,19 @@ void Mcp2221Bridge::fail_state(std::uint8_t address, std::uint8_t state, const c
                    format_address(address), m::engine_state_name(state)));
 }
 
+void Mcp2221Bridge::submit(const HidReport& request, std::uint8_t address, const char* what, double deadline_s) {
+  for (;;) {
+    const HidReport reply = exchange(request);
+    if (reply[1] == m::result_ok) return;
+    if (!is_in_flight_state(reply[2])) fail_state(address, reply[2], what);
+    if (clock_.now_s() > deadline_s)
+      fail(I2cError::Kind::timeout, address,
+           fmt::format("{}: I2C {} at {} not accepted within {:.0f} ms (engine {})", description(), what,
+                       format_address(address), timeout_s_ * 1e3, m::engine_state_name(reply[2])));
+    clock_.sleep_s(options_.poll_interval_s);
+  }
+}
+
 void Mcp2221Bridge::send_write(std::uint8_t command, std::uint8_t address, std::span<const std::uint8_t> data,
                                double deadline_s) {
   if (data.empty()) throw std::invalid_argument("I2C write of zero bytes");
@@ -137,17 +150,8 @@ void Mcp2221Bridge::send_write(std::uint8_t command, std::uint8_t address, std::
   const auto total = static_cast<std::uint16_t>(data.size());
   for (std::size_t offset = 0; offset < data.size(); offset += m::max_chunk_bytes) {
     const auto chunk = data.subspan(offset, std::min(m::max_chunk_bytes, data.size() - offset));
-    for (;;) {
-      const HidReport reply = exchange(m::encode_i2c_write(command, address, total, chunk));
-      if (reply[1] == m::result_ok) break;
-      // Busy: the previous chunk is still going out; the chip ignored this one, so send it again.
-      if (!is_in_flight_state(reply[2])) fail_state(address, reply[2], "write");
-      if (clock_.now_s() > deadline_s)
-        fail(I2cError::Kind::timeout, address,
-             fmt::format("{}: I2C write to {} not accepted within {:.0f} ms (engine {})", description(),
-                         format_address(address), timeout_s_ * 1e3, m::engine_state_name(reply[2])));
-      clock_.sleep_s(options_.poll_interval_s);
-    }
+    // Busy means the previous chunk is still going out and this one was ignored: it is sent again.
+    submit(m::encode_i2c_write(command, address, total, chunk), address, "write", deadline_s);
   }
 }
 
@@ -171,16 +175,7 @@ void Mcp2221Bridge::receive(std::uint8_t command, std::uint8_t address, std::spa
   if (out.empty()) throw std::invalid_argument("I2C read of zero bytes");
   if (out.size() > m::max_transfer_bytes) throw std::invalid_argument("I2C read longer than 65535 bytes");
   const auto length = static_cast<std::uint16_t>(out.size());
-  for (;;) {
-    const HidReport reply = exchange(m::encode_i2c_read(command, address, length));
-    if (reply[1] == m::result_ok) break;
-    if (!is_in_flight_state(reply[2])) fail_state(address, reply[2], "read");
-    if (clock_.now_s() > deadline_s)
-      fail(I2cError::Kind::timeout, address,
-           fmt::format("{}: I2C read from {} not accepted within {:.0f} ms (engine {})", description(),
-                       format_address(address), timeout_s_ * 1e3, m::engine_state_name(reply[2])));
-    clock_.sleep_s(options_.poll_interval_s);
-  }
+  submit(m::encode_i2c_read(command, address, length), address, "read", deadline_s);
   // The chip reads into its buffer; collect it 60 bytes at a time.
   std::size_t collected = 0;
   for (;;) {

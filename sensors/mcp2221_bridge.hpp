@@ -41,6 +41,8 @@ class Mcp2221Bridge final : public I2cBus {
 
  private:
   [[nodiscard]] HidReport exchange(const HidReport& request);
+  // Sends a write chunk or a read request until the engine takes it (it ignores commands while busy).
+  void submit(const HidReport& request, std::uint8_t address, const char* what, double deadline_s);
   void send_write(std::uint8_t command, std::uint8_t address, std::span<const std::uint8_t> data, double deadline_s);
   void wait_engine(std::uint8_t address, std::uint8_t wanted_state, double deadline_s);
   void receive(std::uint8_t command, std::uint8_t address, std::span<std::uint8_t> out, double deadline_s);

@@ -17,6 +17,18 @@ std::uint8_t speed_divider(int scl_hz) {
 
 double speed_hz(std::uint8_t divider) { return i2c_reference_clock_hz / (divider + 2.0); }
 
+namespace {
+// Bytes 0–3 of every I2C command: code, length (LE), address byte.
+HidReport i2c_header(std::uint8_t command, std::uint16_t length, std::uint8_t address_byte) {
+  HidReport r{};
+  r[0] = command;
+  r[1] = static_cast<std::uint8_t>(length & 0xFF);
+  r[2] = static_cast<std::uint8_t>(length >> 8);
+  r[3] = address_byte;
+  return r;
+}
+}  // namespace
+
 HidReport encode_status(bool cancel_transfer, std::optional<std::uint8_t> divider) {
   HidReport r{};
   r[0] = cmd_status_set_parameters;
@@ -31,22 +43,13 @@ HidReport encode_status(bool cancel_transfer, std::optional<std::uint8_t> divide
 HidReport encode_i2c_write(std::uint8_t command, std::uint8_t address, std::uint16_t total_length,
                            std::span<const std::uint8_t> chunk) {
   if (chunk.size() > max_chunk_bytes) throw std::invalid_argument("MCP2221A write chunk longer than 60 bytes");
-  HidReport r{};
-  r[0] = command;
-  r[1] = static_cast<std::uint8_t>(total_length & 0xFF);
-  r[2] = static_cast<std::uint8_t>(total_length >> 8);
-  r[3] = static_cast<std::uint8_t>(address << 1);
+  HidReport r = i2c_header(command, total_length, static_cast<std::uint8_t>(address << 1));
   std::copy(chunk.begin(), chunk.end(), r.begin() + 4);
   return r;
 }
 
 HidReport encode_i2c_read(std::uint8_t command, std::uint8_t address, std::uint16_t length) {
-  HidReport r{};
-  r[0] = command;
-  r[1] = static_cast<std::uint8_t>(length & 0xFF);
-  r[2] = static_cast<std::uint8_t>(length >> 8);
-  r[3] = static_cast<std::uint8_t>((address << 1) | 1);
-  return r;
+  return i2c_header(command, length, static_cast<std::uint8_t>((address << 1) | 1));
 }
 
 HidReport encode_get_i2c_data() {

@@ -113,18 +113,11 @@ void Mmc5983Driver::start_measurement() {
   }
 }
 
-void Mmc5983Driver::not_ready_error(double now_s) const {
-  throw HardwareError(
-      fmt::format("{}: data not ready {:.1f} ms after the measurement started (a measurement takes {:.1f} ms at {}): "
-                  "Meas_M_Done never set",
-                  description(), (now_s - sample_start_s_) * 1e3, measurement_time_s() * 1e3, describe(settings_)));
-}
-
 bool Mmc5983Driver::conversion_done() {
   const std::uint8_t status = read_register(bus_, settings_.address, m::reg_status);
   if (status & m::status_meas_m_done) return true;
   const double after = clock_.now_s();
-  if (after > deadline_s_) not_ready_error(after);
+  if (after > deadline_s_) throw_not_ready(after - sample_start_s_, "Meas_M_Done");
   next_poll_s_ = after + std::max(0.1 * conversion_time_s(), 2e-4);
   return false;
 }

@@ -41,7 +41,6 @@ class Mmc5983Driver final : public Magnetometer {
   // Polls Meas_M_Done once; true when done. Throws when overdue.
   bool conversion_done();
   std::array<std::uint8_t, 7> read_data_registers();
-  [[noreturn]] void not_ready_error(double now_s) const;
 
   Mmc5983Settings settings_;
   std::uint8_t bw_bits_ = 0;

@@ -97,13 +97,6 @@ void Rm3100Driver::start_measurement() {
   deadline_s_ = now + 4 * measurement_time_s() + options_.data_ready_margin_s;
 }
 
-void Rm3100Driver::not_ready_error(double now_s) const {
-  throw HardwareError(
-      fmt::format("{}: data not ready {:.1f} ms after the measurement started (a measurement takes {:.1f} ms at {}): "
-                  "DRDY never set",
-                  description(), (now_s - start_s_) * 1e3, measurement_time_s() * 1e3, describe(settings_)));
-}
-
 bool Rm3100Driver::data_ready() {
   if (!measuring_) throw std::logic_error("Rm3100Driver::data_ready() before start_measurement()");
   if (ready_) return true;
@@ -116,7 +109,7 @@ bool Rm3100Driver::data_ready() {
     ready_s_ = after;
     return true;
   }
-  if (after > deadline_s_) not_ready_error(after);
+  if (after > deadline_s_) throw_not_ready(after - start_s_, "DRDY");
   next_poll_s_ = after + std::max(0.1 * conversion_time_s(), 2e-4);
   return false;
 }

@@ -29,7 +29,6 @@ class Rm3100Driver final : public Magnetometer {
   [[nodiscard]] double conversion_time_s() const;
 
  private:
-  [[noreturn]] void not_ready_error(double now_s) const;
   Rm3100Settings settings_;
   bool measuring_ = false;
   bool ready_ = false;

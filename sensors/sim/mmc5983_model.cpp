@@ -162,15 +162,7 @@ void Mmc5983Model::write_register(std::uint8_t reg, std::uint8_t value) {
 }
 
 SensorTruth Mmc5983Model::truth() const {
-  SensorTruth t;
-  t.sensor = SensorKind::mmc5983;
-  t.address = 0x30;
-  t.seed = params_.seed;
-  t.sensor_from_cage = params_.mounting.sensor_from_cage;
-  t.soft_iron = params_.mounting.soft_iron;
-  t.hard_iron_uT = params_.mounting.hard_iron_uT;
-  t.K = physics_.K();
-  t.b_uT = params_.mounting.hard_iron_uT;
+  SensorTruth t = physics_.truth(SensorKind::mmc5983, 0x30, params_.seed, fault());
   t.noise_uT_rms = Eigen::Vector3d::Constant(noise_uT_rms());
   t.lsb_uT = Eigen::Vector3d::Constant(1.0 / m::counts_per_uT);
   t.saturation_uT = m::full_scale_uT;
@@ -178,8 +170,6 @@ SensorTruth Mmc5983Model::truth() const {
   t.temperature_C = temperature_at_C(now);
   t.bridge_offset_uT = bridge_offset_counts_at(now) / m::counts_per_uT;
   t.offset_tempco_uT_per_C = params_.offset_tempco_counts_per_C / m::counts_per_uT;
-  t.fault = std::string(fault_name(fault().fault));
-  t.fault_from_s = fault().from_s;
   return t;
 }
 

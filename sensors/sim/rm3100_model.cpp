@@ -210,20 +210,10 @@ void Rm3100Model::write_register(std::uint8_t reg, std::uint8_t value) {
 }
 
 SensorTruth Rm3100Model::truth() const {
-  SensorTruth t;
-  t.sensor = SensorKind::rm3100;
-  t.address = params_.address;
-  t.seed = params_.seed;
-  t.sensor_from_cage = params_.mounting.sensor_from_cage;
-  t.soft_iron = params_.mounting.soft_iron;
-  t.hard_iron_uT = params_.mounting.hard_iron_uT;
-  t.K = physics_.K();
-  t.b_uT = params_.mounting.hard_iron_uT;
+  SensorTruth t = physics_.truth(SensorKind::rm3100, params_.address, params_.seed, fault());
   t.noise_uT_rms = noise_uT_rms();
   for (int axis = 0; axis < 3; ++axis) t.lsb_uT[axis] = 1.0 / r::gain_counts_per_uT(cycle_count(axis));
   t.saturation_uT = params_.saturation_uT;
-  t.fault = std::string(fault_name(fault().fault));
-  t.fault_from_s = fault().from_s;
   return t;
 }
 

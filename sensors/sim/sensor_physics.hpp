@@ -8,7 +8,9 @@
 
 #include <Eigen/Core>
 
+#include "sensors/sim/faults.hpp"
 #include "sensors/sim/field_source.hpp"
+#include "sensors/sim/sensor_truth.hpp"
 
 namespace hh::sensors::sim {
 
@@ -31,6 +33,9 @@ class SensorPhysics {
   [[nodiscard]] const MountingParams& mounting() const { return mounting_; }
   // The reading model in the cage frame: reading = K·B_cage + b with K = S·R, b = h.
   [[nodiscard]] Eigen::Matrix3d K() const { return mounting_.soft_iron * mounting_.sensor_from_cage; }
+  // The truth record's mounting part (R, S, h, K, b) and the chip's identity and fault.
+  [[nodiscard]] SensorTruth truth(SensorKind sensor, std::uint8_t address, std::uint64_t seed,
+                                  const FaultPlan& fault) const;
 
  private:
   MountingParams mounting_;

@@ -149,6 +149,29 @@ HidReport SimMcp2221::status_reply(const HidReport& request) {
   return r;
 }
 
+I2cTarget* SimMcp2221::start_transfer(const HidReport& request, std::uint16_t length, bool reading) {
+  used_ = true;
+  nack_ = false;
+  address_byte_ = request[3];
+  requested_length_ = length;
+  transferred_length_ = 0;
+  reading_ = reading;
+  if (!sda_high()) {  // SDA held low: no START can be made
+    const bool repeated =
+        request[0] == m::cmd_i2c_read_repeated_start || request[0] == m::cmd_i2c_write_repeated_start;
+    state_ = repeated ? m::state_repeated_start_timeout : m::state_start_timeout;
+    return nullptr;
+  }
+  I2cTarget* target = find(static_cast<std::uint8_t>(request[3] >> 1));  // accepts addr<<1 and addr<<1 | 1
+  busy_until_s_ = clock_.now_s() + byte_time_s();                        // the address byte
+  if (!target || !target->acknowledge_address()) {
+    state_ = m::state_address_nack;
+    nack_ = true;
+    return nullptr;
+  }
+  return target;
+}
+
 HidReport SimMcp2221::write_reply(const HidReport& request) {
   HidReport r{};
   r[0] = request[0];
@@ -173,25 +196,9 @@ HidReport SimMcp2221::write_reply(const HidReport& request) {
       r[2] = state_;
       return r;
     }
-    used_ = true;
-    nack_ = false;
-    address_byte_ = request[3];
-    requested_length_ = total;
-    transferred_length_ = 0;
-    reading_ = false;
-    if (!sda_high()) {
-      state_ = m::state_start_timeout;  // SDA held low: no START can be made
-      r[1] = m::result_ok;
-      r[2] = state_;
-      return r;
-    }
-    I2cTarget* target = find(address);
-    busy_until_s_ = clock_.now_s() + byte_time_s();  // the address byte
-    if (!target || !target->acknowledge_address()) {
-      state_ = m::state_address_nack;
-      nack_ = true;
-      r[1] = m::result_ok;  // the command is taken; the NACK shows in the status
-      r[2] = m::state_write_data;
+    if (!start_transfer(request, total, false)) {
+      r[1] = m::result_ok;  // the command is taken; the failure shows in the status
+      r[2] = state_ == m::state_address_nack ? m::state_write_data : state_;
       return r;
     }
     write_open_ = true;
@@ -219,7 +226,6 @@ HidReport SimMcp2221::read_reply(const HidReport& request) {
   r[0] = request[0];
   const std::uint8_t command = request[0];
   const auto length = static_cast<std::uint16_t>(request[1] | (request[2] << 8));
-  const auto address = static_cast<std::uint8_t>(request[3] >> 1);  // accepts addr<<1 and addr<<1 | 1
   auto refuse = [&](std::uint8_t shown) {
     r[1] = m::result_busy;
     r[2] = shown;
@@ -231,25 +237,10 @@ HidReport SimMcp2221::read_reply(const HidReport& request) {
   if (after_no_stop && command != m::cmd_i2c_read_repeated_start) return refuse(state_);
   if (state_ != m::state_idle && !after_no_stop) return refuse(state_);
   if (length == 0) return refuse(state_);  // reads of zero bytes are invalid
-  used_ = true;
-  nack_ = false;
-  address_byte_ = request[3];
-  requested_length_ = length;
-  transferred_length_ = 0;
-  reading_ = true;
-  if (!sda_high()) {
-    state_ = command == m::cmd_i2c_read_repeated_start ? m::state_repeated_start_timeout : m::state_start_timeout;
-    r[1] = m::result_ok;
-    r[2] = state_;
-    return r;
-  }
-  I2cTarget* target = find(address);
-  busy_until_s_ = clock_.now_s() + byte_time_s();
-  if (!target || !target->acknowledge_address()) {
-    state_ = m::state_address_nack;
-    nack_ = true;
+  I2cTarget* target = start_transfer(request, length, true);
+  if (!target) {
     r[1] = m::result_ok;  // taken; the failure shows when the data are asked for
-    r[2] = m::state_read_data;
+    r[2] = state_ == m::state_address_nack ? m::state_read_data : state_;
     return r;
   }
   read_buffer_.assign(length, 0);

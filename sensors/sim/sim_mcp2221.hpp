@@ -49,6 +49,9 @@ class SimMcp2221 final : public HidDevice {
   [[nodiscard]] HidReport write_reply(const HidReport& request);
   [[nodiscard]] HidReport read_reply(const HidReport& request);
   [[nodiscard]] HidReport get_data_reply();
+  // The address phase of a new transfer: the target if it acknowledged, else nullptr with the engine in
+  // START timeout (SDA held low) or address NACK.
+  I2cTarget* start_transfer(const HidReport& request, std::uint16_t length, bool reading);
   [[nodiscard]] bool busy() const;
   [[nodiscard]] std::uint8_t visible_state() const;
   [[nodiscard]] double byte_time_s() const;

@@ -18,12 +18,9 @@ namespace m = hh::sensors::mmc5983;
 
 namespace {
 
-struct Bench {
+struct Bench : test::FieldBench {
   explicit Bench(Eigen::Vector3d field_uT = {30, -12.5, 0.7}, sim::SensorSimConfig config = test::ideal_config())
-      : field(field_uT), bench(config, clock, [this](double) { return field; }) {}
-  VirtualClock clock;
-  Eigen::Vector3d field;
-  sim::SimBench bench;
+      : FieldBench(field_uT, std::move(config)) {}
 };
 
 Mmc5983Settings with_bw(int bw, bool set_reset = false) {

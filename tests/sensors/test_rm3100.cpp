@@ -15,12 +15,9 @@ namespace r = hh::sensors::rm3100;
 
 namespace {
 
-struct Bench {
+struct Bench : test::FieldBench {
   explicit Bench(Eigen::Vector3d field_uT = {10, -20, 30}, sim::SensorSimConfig config = test::ideal_config())
-      : field(field_uT), bench(config, clock, [this](double) { return field; }) {}
-  VirtualClock clock;
-  Eigen::Vector3d field;
-  sim::SimBench bench;
+      : FieldBench(field_uT, std::move(config)) {}
 };
 
 Rm3100Settings cc(std::uint16_t c) {
