@@ -266,14 +266,7 @@ TEST_CASE("MMC5983MA noise by bandwidth", "[mmc5983][physics]") {
     Mmc5983Driver driver(b.bench.bus(), b.clock, with_bw(bw));
     driver.initialise();
     const int n = 2000;
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero(), sum2 = Eigen::Vector3d::Zero();
-    for (int i = 0; i < n; ++i) {
-      const Eigen::Vector3d v = driver.read().field_uT;
-      sum += v;
-      sum2 += v.cwiseProduct(v);
-    }
-    const Eigen::Vector3d mean = sum / n;
-    const Eigen::Vector3d sd = (sum2 / n - mean.cwiseProduct(mean)).cwiseSqrt();
+    const auto [mean, sd] = test::field_stats(driver, n);
     const double sigma = 0.040 * std::sqrt(bw / 100.0);
     const double lsb = 1 / 163.84;
     const double expected = std::sqrt(sigma * sigma + lsb * lsb / 12);

@@ -322,14 +322,7 @@ TEST_CASE("RM3100 physics: mounting, soft and hard iron, noise at the datasheet 
     Rm3100Driver driver(b.bench.bus(), b.clock, cc(c));
     driver.initialise();
     const int n = 2000;
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero(), sum2 = Eigen::Vector3d::Zero();
-    for (int i = 0; i < n; ++i) {
-      const Eigen::Vector3d v = driver.read().field_uT;
-      sum += v;
-      sum2 += v.cwiseProduct(v);
-    }
-    const Eigen::Vector3d mean = sum / n;
-    const Eigen::Vector3d sd = (sum2 / n - mean.cwiseProduct(mean)).cwiseSqrt();
+    const auto [mean, sd] = test::field_stats(driver, n);
     // Noise 15 nT·sqrt(200/CC) plus quantisation LSB²/12.
     const double sigma = 0.015 * std::sqrt(200.0 / c);
     const double lsb = 1.0 / r::gain_counts_per_uT(c);

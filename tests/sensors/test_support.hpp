@@ -8,6 +8,7 @@
 
 #include "common/clock.hpp"
 #include "sensors/hid_device.hpp"
+#include "sensors/magnetometer.hpp"
 #include "sensors/sim/i2c_target.hpp"
 #include "sensors/sim/sim_bench.hpp"
 
@@ -107,5 +108,21 @@ struct FieldBench {
   Eigen::Vector3d field;
   sensors::sim::SimBench bench;
 };
+
+// Mean and standard deviation per axis of n blocking reads.
+struct FieldStats {
+  Eigen::Vector3d mean;
+  Eigen::Vector3d sd;
+};
+inline FieldStats field_stats(sensors::Magnetometer& driver, int n) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero(), sum2 = Eigen::Vector3d::Zero();
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d v = driver.read().field_uT;
+    sum += v;
+    sum2 += v.cwiseProduct(v);
+  }
+  const Eigen::Vector3d mean = sum / n;
+  return {mean, (sum2 / n - mean.cwiseProduct(mean)).cwiseMax(0.0).cwiseSqrt()};
+}
 
 }  // namespace hh::test
