@@ -8,7 +8,7 @@
 #include "common/errors.hpp"
 #include "harness/command_registry.hpp"
 #include "harness/exit_codes.hpp"
-#include "harness/version.hpp"
+#include "common/version.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"Helmholtz-cage validation harness: command known fields, read magnetometers, calibrate, score."};

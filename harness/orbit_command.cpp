@@ -16,7 +16,7 @@
 #include "harness/command_registry.hpp"
 #include "harness/exit_codes.hpp"
 #include "harness/magnetic_model_options.hpp"
-#include "harness/version.hpp"
+#include "common/version.hpp"
 #include "scenarios/orbit.hpp"
 
 namespace hh::cli {

@@ -1,0 +1,42 @@
+#pragma once
+// The campaign runner: per set point, command the cage → settle → sample every sensor for the dwell
+// (interleaved on their one bus) → commit to the run store. Everything is checked before anything is
+// energised; SIGINT/SIGTERM stops safely (cage de-energised, run marked interrupted, all committed set
+// points kept); `resume` continues after the last committed set point.
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+namespace hh::runner {
+
+struct RunRequest {
+  std::filesystem::path scenario_file;           // a new run...
+  std::optional<std::filesystem::path> resume;   // ...or continue this run directory
+  bool sim = false;
+  std::optional<std::filesystem::path> sim_config;
+  std::optional<std::filesystem::path> cage_file;  // overrides the scenario's [campaign] cage
+  std::optional<std::filesystem::path> out_dir;    // default runs/<UTC>-<scenario name>/
+  std::uint64_t seed = 1;
+  bool realtime = false;
+  bool progress = true;
+};
+
+struct RunOutcome {
+  std::filesystem::path dir;
+  std::string status;  // complete, interrupted, failed
+  int setpoints_done = 0;
+  int setpoints_planned = 0;
+  int signal = 0;             // interrupted: the signal
+  std::string failure;        // failed: why (the hardware error)
+  double wall_s = 0;          // this session's wall-clock time
+  double requested_s = 0;     // this session's Σ(settle + dwell) asked for by the scenario
+};
+
+// Throws hh::InputError (nothing energised, no run directory created) for a bad scenario, cage or
+// simulation config, a set point outside the cage's limits (naming the step's file:line, the axis and the
+// current), a sensor the rig does not have, or a run that cannot be resumed. Hardware failures and signals
+// during the run do not throw: they end the run with status failed / interrupted.
+[[nodiscard]] RunOutcome run_campaign(const RunRequest& request);
+
+}  // namespace hh::runner

@@ -1,0 +1,30 @@
+#pragma once
+// Campaign progress on standard error: a bar redrawn in place on a terminal (set point i/n, elapsed, ETA),
+// plain lines (every 10 % or 10 s) otherwise, so logs stay readable.
+#include <chrono>
+#include <cstdio>
+#include <string>
+
+namespace hh::runner {
+
+class Progress {
+ public:
+  // `out` nullptr: silent.
+  Progress(int total, int done, std::FILE* out = stderr);
+  // `done` set points are committed.
+  void update(int done);
+  // Ends the bar line.
+  void finish(const std::string& message);
+
+ private:
+  std::FILE* out_;
+  bool tty_;
+  int total_, first_;
+  std::chrono::steady_clock::time_point start_, last_line_;
+  int last_decile_ = -1;
+};
+
+// "1:05:09" / "4:07" / "12 s"
+[[nodiscard]] std::string format_duration(double seconds);
+
+}  // namespace hh::runner
