@@ -1,6 +1,7 @@
 # hh_reports: analysis and scoring of a run (calib), results.json and the self-contained report.html.
 add_library(hh_reports STATIC
   analysis.cpp
+  csv_export.cpp
   html_report.cpp
   results_json.cpp
   svg_plot.cpp

@@ -225,8 +225,12 @@ Scenario parse_scenario(const std::string& text, const std::filesystem::path& fi
       } catch (const InputError& e) {
         s.fail("orbit", e.what());
       }
+      // Each orbit point lasts exactly the playback step: settle, then dwell for the rest of it, so the time
+      // compression is step_s / playback_step_s.
       Timing ot = t;
-      ot.dwell_s = sampling.playback_step_s;
+      ot.dwell_s = sampling.playback_step_s - t.settle_s;
+      if (!(ot.dwell_s > 0))
+        s.fail("settle_s", fmt::format("{} s leaves no dwell within playback_step_s = {} s", t.settle_s, sampling.playback_step_s));
       if (!s.has("samples") && !defaults.samples) ot.samples = std::max(1, static_cast<int>(std::floor(ot.dwell_s * sc.sample_rate_Hz + 1e-9)));
       for (const auto& p : orbit) {
         PlannedSetpoint sp = planned(index, kind, "orbit", p.field_body_uT, ot, origin);

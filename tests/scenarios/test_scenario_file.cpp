@@ -130,7 +130,7 @@ attitude = "nadir"
 )");
   REQUIRE(s.setpoints.size() == 11);
   CHECK(s.setpoints[3].orbit_t_s == 180.0);
-  CHECK(s.setpoints[3].dwell_s == 0.5);
+  CHECK(s.setpoints[3].dwell_s == Approx(0.4));  // the playback step less the settle time (0.1 s)
   CHECK(s.setpoints[3].role == "orbit");
   for (const auto& p : s.setpoints) CHECK((p.field_uT.norm() > 15 && p.field_uT.norm() < 55));
   REQUIRE(s.model_epoch);
