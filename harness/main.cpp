@@ -8,7 +8,7 @@
 #include "common/errors.hpp"
 #include "harness/command_registry.hpp"
 #include "harness/exit_codes.hpp"
-#include "harness/version.hpp"
+#include "common/version.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"Helmholtz-cage validation harness: command known fields, read magnetometers, calibrate, score."};
@@ -20,6 +20,10 @@ int main(int argc, char** argv) {
       "5 campaign finished but a check failed; 128+N stopped by signal N after the safe stop.");
 
   hh::cli::CommandRegistry registry;
+  hh::cli::add_calibrate_command(app, registry);
+  hh::cli::add_field_command(app, registry);
+  hh::cli::add_orbit_command(app, registry);
+  hh::cli::add_sensors_command(app, registry);
   hh::cli::add_cage_command(app, registry);
   hh::cli::add_characterize_command(app, registry);
   hh::cli::add_sim_command(app, registry);

@@ -1,6 +1,7 @@
 // The real `harness` binary: cage status|set|off against a `harness sim` process, SIGINT during a hold, exit
 // codes, characterize, and Debian's mbpoll talking to the simulator like to the real devices.
 #include <algorithm>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -14,12 +15,16 @@
 #include <unistd.h>
 
 #include "cage/cage_config.hpp"
-#include "tests/cage/process.hpp"
+#include "run_process.hpp"
 #include "tests/cage/sim_fixture.hpp"
 
-using hh::cage::test::Process;
-using hh::cage::test::ProcessResult;
-using hh::cage::test::run;
+using hh::test::BackgroundProcess;
+using hh::test::ProcessResult;
+using hh::test::TempDir;
+
+namespace {
+ProcessResult run(const std::vector<std::string>& argv) { return hh::test::run_process(argv); }
+}  // namespace
 
 namespace {
 
@@ -32,30 +37,18 @@ std::string read_file(const std::filesystem::path& p) {
   return s.str();
 }
 
-struct TempDir {
-  std::filesystem::path path;
-  TempDir() {
-    char pattern[] = "/tmp/hh-cage-cli-XXXXXX";
-    path = mkdtemp(pattern);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path, ec);
-  }
-};
-
 // `harness sim` on an ephemeral port, and sim.toml rewritten to point at it.
 struct SimProcess {
   TempDir dir;
-  std::unique_ptr<Process> process;
+  std::unique_ptr<BackgroundProcess> process;
   int port = 0;
-  std::filesystem::path cage_file;
+  std::filesystem::path cage_file;  // sim.toml pointing at this simulator
   std::string rtu_link;
 
   explicit SimProcess(std::vector<std::string> extra = {}) {
     std::vector<std::string> args = {harness, "sim", "--listen", "127.0.0.1:0"};
     args.insert(args.end(), extra.begin(), extra.end());
-    process = std::make_unique<Process>(args);
+    process = std::make_unique<BackgroundProcess>(args);
     REQUIRE(process->wait_for_output("serving until"));
     std::smatch m;
     const std::string out = process->out();
@@ -64,8 +57,7 @@ struct SimProcess {
     if (std::regex_search(out, m, std::regex("stable link ([^;]+);"))) rtu_link = m[1];
     std::string text = read_file(hh::cage::test::example_path("sim.toml"));
     text = std::regex_replace(text, std::regex("127\\.0\\.0\\.1:1502"), "127.0.0.1:" + std::to_string(port));
-    cage_file = dir.path / "cage.toml";
-    std::ofstream(cage_file) << text;
+    cage_file = dir.write("cage.toml", text);
   }
   ProcessResult stop() {
     process->signal(SIGTERM);
@@ -113,7 +105,7 @@ TEST_CASE("cage status, set with a hold, and off against a harness sim process",
 
 TEST_CASE("SIGINT during a hold de-energises and exits 130", "[cage][cli][signal]") {
   SimProcess sim;
-  Process set({harness, "cage", "set", "--cage", sim.cage_file.string(), "--field", "10,20,30"});
+  BackgroundProcess set({harness, "cage", "set", "--cage", sim.cage_file.string(), "--field", "10,20,30"});
   REQUIRE(set.wait_for_output("holding until SIGINT/SIGTERM"));
   const auto during = status_json(sim.cage_file);
   CHECK(during["supplies"][2]["output_on"] == true);
@@ -129,7 +121,7 @@ TEST_CASE("SIGINT during a hold de-energises and exits 130", "[cage][cli][signal
 
 TEST_CASE("a bus that goes away during a hold: safe stop attempted, exit 4", "[cage][cli]") {
   SimProcess sim;
-  Process set({harness, "cage", "set", "--cage", sim.cage_file.string(), "--field", "10,20,30"});
+  BackgroundProcess set({harness, "cage", "set", "--cage", sim.cage_file.string(), "--field", "10,20,30"});
   REQUIRE(set.wait_for_output("holding until"));
   sim.stop();  // the whole gateway disappears
   const ProcessResult r = set.finish();
@@ -142,19 +134,18 @@ TEST_CASE("a bus that goes away during a hold: safe stop attempted, exit 4", "[c
 TEST_CASE("exit 2 for bad configuration and usage, with file:line and key", "[cage][cli]") {
   TempDir dir;
   const std::string good = read_file(hh::cage::test::example_path("sim.toml"));
-  const auto file = dir.path / "bad.toml";
-  std::ofstream(file) << std::regex_replace(good, std::regex("coil_resistance_ohm = 3.2"),
-                                            "coil_resistance_ohm = -3.2");
+  const std::string file = dir.write(
+      "bad.toml", std::regex_replace(good, std::regex("coil_resistance_ohm = 3.2"), "coil_resistance_ohm = -3.2"));
   const auto line =
       1 + std::count(good.begin(), good.begin() + static_cast<long>(good.find("coil_resistance_ohm = 3.2")), '\n');
-  const ProcessResult r = run({harness, "cage", "status", "--cage", file.string()});
+  const ProcessResult r = run({harness, "cage", "status", "--cage", file});
   CHECK(r.exit_code == 2);
-  CHECK(r.err.find(fmt::format("{}:{}: key 'axes.y.coil_resistance_ohm': must be > 0", file.string(), line)) !=
+  CHECK(r.err.find(fmt::format("{}:{}: key 'axes.y.coil_resistance_ohm': must be > 0", file, line)) !=
         std::string::npos);
 
   // Refused before connecting (nothing listens on this file's port): z would need 3.23 A.
-  const auto low = dir.path / "low.toml";
-  std::ofstream(low) << std::regex_replace(good, std::regex("max_current_A = 4.0"), "max_current_A = 2.0");
+  const std::filesystem::path low =
+      dir.write("low.toml", std::regex_replace(good, std::regex("max_current_A = 4.0"), "max_current_A = 2.0"));
   const ProcessResult field = run({harness, "cage", "set", "--cage", low.string(), "--field", "0,0,149"});
   CHECK(field.exit_code == 2);
   const hh::cage::CageConfig config = hh::cage::test::example_config();
@@ -163,8 +154,8 @@ TEST_CASE("exit 2 for bad configuration and usage, with file:line and key", "[ca
   CHECK(field.err.find(fmt::format("axis z needs {:+.4f} A, beyond max_current_A = 2 A ({}:", needed.z(),
                                    low.string())) != std::string::npos);
 
-  CHECK(run({harness, "cage", "set", "--cage", file.string()}).exit_code == 2);  // --field missing
-  CHECK(run({harness, "sim", "--listen", "0.0.0.0:0"}).exit_code == 2);          // not loopback, no --bind-any
+  CHECK(run({harness, "cage", "set", "--cage", file}).exit_code == 2);   // --field missing
+  CHECK(run({harness, "sim", "--listen", "0.0.0.0:0"}).exit_code == 2);  // not loopback, no --bind-any
   const ProcessResult fault = run({harness, "sim", "--listen", "127.0.0.1:0", "--fault", "kind=no_reply,target=w"});
   CHECK(fault.exit_code == 2);
   CHECK(fault.err.find("key 'target'") != std::string::npos);
@@ -190,7 +181,7 @@ TEST_CASE("a supply that stays silent: exit 4 after the safe stop", "[cage][cli]
 
 TEST_CASE("characterize against the simulator writes a configuration that loads", "[cage][cli][characterize]") {
   TempDir dir;
-  const auto out = dir.path / "characterized.toml";
+  const std::filesystem::path out = std::filesystem::path(dir.path()) / "characterized.toml";
   const ProcessResult r = run({harness, "characterize", "--cage", hh::cage::test::example_path("sim.toml"),
                                "--reference", "sim", "--out", out.string(), "--samples", "10"});
   INFO(r.out << r.err);

@@ -1,0 +1,61 @@
+#pragma once
+// For CLI tests: run a program, feed its standard input, collect stdout, stderr and the exit code.
+#include <string>
+#include <vector>
+
+namespace hh::test {
+
+struct ProcessResult {
+  int exit_code = -1;  // the exit status, or 128 + signal when killed by a signal
+  std::string out;
+  std::string err;
+};
+
+// Runs argv[0] with the arguments (no shell). `input` is written to its standard input.
+[[nodiscard]] ProcessResult run_process(const std::vector<std::string>& argv, const std::string& input = "");
+
+// Runs build/bin/harness with the arguments.
+[[nodiscard]] ProcessResult run_harness(const std::vector<std::string>& args, const std::string& input = "");
+
+// A program left running while the test talks to it (a simulator, a held set point): its output is read as it
+// comes, it can be signalled, and finish() collects the exit code (128 + N after signal N). The destructor
+// kills it if it is still running.
+class BackgroundProcess {
+ public:
+  explicit BackgroundProcess(const std::vector<std::string>& argv);
+  ~BackgroundProcess();
+  BackgroundProcess(const BackgroundProcess&) = delete;
+  BackgroundProcess& operator=(const BackgroundProcess&) = delete;
+
+  // Reads stdout until it contains `text` (true) or timeout_s passes (false).
+  bool wait_for_output(const std::string& text, double timeout_s = 10);
+  void signal(int signal_number);
+  // Waits for the exit (SIGKILL after timeout_s) and returns everything it printed.
+  ProcessResult finish(double timeout_s = 30);
+  [[nodiscard]] const std::string& out() const { return result_.out; }
+
+ private:
+  bool pump(double timeout_s);  // false when nothing arrived
+  int pid_ = -1;
+  int out_fd_ = -1;
+  int err_fd_ = -1;
+  bool reaped_ = false;
+  ProcessResult result_;
+};
+
+// A fresh empty directory under the system temp dir, removed by the destructor.
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  [[nodiscard]] const std::string& path() const { return path_; }
+  // Writes `content` to path()/name and returns the full path.
+  std::string write(const std::string& name, const std::string& content) const;
+
+ private:
+  std::string path_;
+};
+
+}  // namespace hh::test
