@@ -5,6 +5,7 @@
 #include <set>
 #include <stdexcept>
 
+#include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <Eigen/SVD>
 #include <fmt/format.h>
@@ -260,11 +261,30 @@ double AxisConfig::decay_wait_s() const {
 
 Eigen::Vector3d CageConfig::ambient_uT() const {
   if (given_ambient_uT) return *given_ambient_uT;
+  if (model_ambient_uT) return *model_ambient_uT;
   throw InputError(fmt::format(
-      "{}: key 'coil.ambient': \"model\" needs the Earth-field model library (the geomagnetic-model issue), which "
-      "this build does not have yet; give the measured field as ambient_uT = [x, y, z] (µT, cage frame), or run "
-      "`harness characterize` to measure it",
+      "{}: key 'coil.ambient': \"model\" needs the Earth-field model, which this caller did not evaluate "
+      "(hh::cage::resolve_model_ambient); give the measured field as ambient_uT = [x, y, z] (µT, cage frame), or "
+      "run `harness characterize` to measure it",
       where_ambient));
+}
+
+Eigen::Vector3d cage_from_ned(const AmbientModelSpec& spec, const Eigen::Vector3d& ned_uT) {
+  const double az = spec.cage_x_azimuth_deg * std::acos(-1.0) / 180.0;
+  const Eigen::Vector3d x(std::cos(az), std::sin(az), 0.0);
+  const Eigen::Vector3d z(0.0, 0.0, spec.cage_z_up ? -1.0 : 1.0);
+  const Eigen::Vector3d y = z.cross(x);
+  return {x.dot(ned_uT), y.dot(ned_uT), z.dot(ned_uT)};
+}
+
+void resolve_model_ambient(CageConfig& config, const NedFieldSource& source) {
+  if (!config.ambient_model || config.model_ambient_uT) return;
+  const AmbientModelSpec& spec = *config.ambient_model;
+  try {
+    config.model_ambient_uT = cage_from_ned(spec, source(spec));
+  } catch (const std::exception& e) {
+    throw InputError(fmt::format("{}: key 'coil.ambient_model': {}", spec.where, e.what()));
+  }
 }
 
 const RelayBoardConfig& CageConfig::relay_board(std::string_view board) const {

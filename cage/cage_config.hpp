@@ -5,6 +5,7 @@
 // keys, wrong types and impossible values are refused with file:line and the key (hh::InputError).
 #include <array>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -104,17 +105,28 @@ struct CageConfig {
   std::optional<Eigen::Vector3d> given_ambient_uT;
   std::optional<Eigen::Vector3d> ambient_sigma_uT;
   std::optional<AmbientModelSpec> ambient_model;
+  std::optional<Eigen::Vector3d> model_ambient_uT;  // set by resolve_model_ambient()
   std::string where_ambient;
   CageLimits limits;
   BusSettings bus;
 
-  // The ambient field in the cage frame (µT). Throws InputError when it must come from the Earth-field model,
-  // which this build cannot evaluate yet.
+  // The ambient field in the cage frame (µT): given, or the model's once resolve_model_ambient() ran. Throws
+  // InputError for a model ambient that nobody evaluated.
   [[nodiscard]] Eigen::Vector3d ambient_uT() const;
   [[nodiscard]] const RelayBoardConfig& relay_board(std::string_view name) const;
 };
 
 [[nodiscard]] CageConfig load_cage_config(const std::filesystem::path& file);
 [[nodiscard]] CageConfig parse_cage_config(const TomlDocument& document);
+
+// `ambient = "model"`. The Earth-field model lives in another library (scenarios), so the layer above supplies
+// it: the model's field at the spec's place and date as (north, east, down) in µT.
+using NedFieldSource = std::function<Eigen::Vector3d(const AmbientModelSpec&)>;
+// The NED field in the cage frame: +X at cage_x_azimuth_deg clockwise from true north in the horizontal plane,
+// +Z down (or up), +Y completing a right-handed frame (east when Z is down and X north).
+[[nodiscard]] Eigen::Vector3d cage_from_ned(const AmbientModelSpec& spec, const Eigen::Vector3d& ned_uT);
+// Evaluates a model ambient into config.model_ambient_uT (nothing to do for a given ambient). A failure of the
+// model (unknown model, date outside its validity) is rethrown as InputError naming where the ambient is set.
+void resolve_model_ambient(CageConfig& config, const NedFieldSource& source);
 
 }  // namespace hh::cage

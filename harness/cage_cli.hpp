@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 
+#include "cage/cage_config.hpp"
 #include "cage/cage_event.hpp"
 #include "cage/power_supply.hpp"
 
@@ -13,6 +14,12 @@ namespace hh::cli {
 
 // Prints every cage event to stderr: "harness: [retry] tcp:127.0.0.1:1502: supply x ...".
 [[nodiscard]] cage::EventSink stderr_event_sink();
+// The Earth-field model (scenarios::MagneticFieldModel, searched on its usual path) as the source of an
+// `ambient = "model"`: the field at the spec's place and date, (north, east, down) in µT.
+[[nodiscard]] cage::NedFieldSource earth_field_source();
+// A cage configuration with a model ambient evaluated (commands that energise or simulate need the ambient;
+// status and off do not, and load the file as it is).
+[[nodiscard]] cage::CageConfig load_cage_with_ambient(const std::string& file);
 // "10,-20,30.5" -> (10, -20, 30.5); throws hh::InputError naming `option`.
 [[nodiscard]] Eigen::Vector3d parse_vector3(std::string_view text, std::string_view option);
 // "on  12.00 V 1.234 A set, 3.95 V 1.233 A out, CC, protection none"

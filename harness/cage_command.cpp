@@ -139,7 +139,7 @@ void print_result(const cage::FieldResult& r) {
 int run_set(const SetOptions& o) {
   const Eigen::Vector3d field = parse_vector3(o.field, "--field");
   if (o.hold_s && !(*o.hold_s >= 0)) throw InputError(fmt::format("--hold {}: must be >= 0 seconds", *o.hold_s));
-  const cage::CageConfig config = cage::load_cage_config(o.cage_file);
+  const cage::CageConfig config = load_cage_with_ambient(o.cage_file);
   (void)cage::plan_field(config, field);  // refuse an impossible set point before connecting
   stop_signal::install();
   SteadyClock clock;

@@ -71,6 +71,9 @@ void print_fit(const cage::CoilModelFit& fit, const cage::CageConfig& config, co
   if (config.given_ambient_uT)
     fmt::print("   was [{:.4f}, {:.4f}, {:.4f}]", config.given_ambient_uT->x(), config.given_ambient_uT->y(),
                config.given_ambient_uT->z());
+  else if (config.model_ambient_uT)
+    fmt::print("   model {} gives [{:.4f}, {:.4f}, {:.4f}]", config.ambient_model->model,
+               config.model_ambient_uT->x(), config.model_ambient_uT->y(), config.model_ambient_uT->z());
   fmt::print("\n");
   if (sim) {
     // What the fit can recover: the coil matrix as seen through each supply's gain error, and the ambient now.
@@ -87,7 +90,7 @@ void print_fit(const cage::CoilModelFit& fit, const cage::CageConfig& config, co
 }
 
 int run_characterize(const CharacterizeOptions& o) {
-  const cage::CageConfig config = cage::load_cage_config(o.cage_file);
+  const cage::CageConfig config = load_cage_with_ambient(o.cage_file);
   if (o.reference != "sim")
     throw InputError(fmt::format(
         "--reference '{}': this build provides only 'sim' (the simulator's ideal reference: the true field plus "

@@ -15,6 +15,7 @@
 #include "common/errors.hpp"
 #include "common/stop_signal.hpp"
 #include "common/toml_config.hpp"
+#include "harness/cage_cli.hpp"
 #include "harness/command_registry.hpp"
 #include "harness/exit_codes.hpp"
 
@@ -36,7 +37,7 @@ bool is_loopback(const std::string& host) { return host == "localhost" || host.s
 
 int run_sim(const SimOptions& o) {
   const cage::CageConfig config =
-      o.cage_file.empty() ? cage::sim::default_cage_config() : cage::load_cage_config(o.cage_file);
+      o.cage_file.empty() ? cage::sim::default_cage_config() : load_cage_with_ambient(o.cage_file);
   cage::sim::SimParameters params;
   if (!o.sim_config.empty()) {
     const TomlDocument doc = TomlDocument::load(o.sim_config);

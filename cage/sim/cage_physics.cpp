@@ -41,11 +41,13 @@ CagePhysics::CagePhysics(const CageConfig& cage, const SimParameters& params, do
     lab = *params.lab_field_uT;
   else if (cage.given_ambient_uT)
     lab = *cage.given_ambient_uT;
+  else if (cage.model_ambient_uT)
+    lab = *cage.model_ambient_uT;
   else
     throw InputError(
-        fmt::format("{}: the cage's ambient is \"model\", which needs the Earth-field model library; give "
-                    "the simulated lab field as lab_field_uT = [x, y, z] in the [cage] section of the "
-                    "simulation config",
+        fmt::format("{}: the cage's ambient is \"model\" and nobody evaluated it "
+                    "(hh::cage::resolve_model_ambient); or give the simulated lab field as "
+                    "lab_field_uT = [x, y, z] in the [cage] section of the simulation config",
                     cage.where_ambient));
   truth_.ambient_offset_uT = params.ambient_offset_uT;
   truth_.ambient_base_uT = lab + params.ambient_offset_uT;

@@ -1,6 +1,7 @@
 // The cage configuration: both examples load; every wrong key, type and impossible value is refused with
 // file:line and the key.
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -145,8 +146,26 @@ TEST_CASE("ambient = \"model\" parses, and is refused clearly until the Earth-fi
   CHECK(c.ambient_model->cage_x_azimuth_deg == 12.5);
   CHECK(c.ambient_model->cage_z_up);
   const std::string where = fmt::format("cage.toml:{}: key 'coil.ambient'", line_of(text, "ambient = \"model\""));
-  CHECK_THROWS_WITH(c.ambient_uT(), Contains(where) && Contains("needs the Earth-field model library"));
-  CHECK_THROWS_WITH(plan_field(c, Eigen::Vector3d(10, 0, 0)), Contains("needs the Earth-field model library"));
+  CHECK_THROWS_WITH(c.ambient_uT(), Contains(where) && Contains("needs the Earth-field model"));
+  CHECK_THROWS_WITH(plan_field(c, Eigen::Vector3d(10, 0, 0)), Contains("needs the Earth-field model"));
+
+  // Evaluated by a field source (the harness passes the Earth-field model): rotated into the cage frame.
+  CageConfig resolved = c;
+  resolve_model_ambient(resolved, [](const AmbientModelSpec& spec) {
+    CHECK(spec.date == "2026-06-01");
+    return Eigen::Vector3d(17.0, -3.0, -14.0);  // north, east, down
+  });
+  // Cage +X 12.5° east of north, +Z up: +Y points 12.5° east of west.
+  const double a = 12.5 * std::acos(-1.0) / 180;
+  const Eigen::Vector3d expected(17 * std::cos(a) - 3 * std::sin(a), 17 * std::sin(a) + 3 * std::cos(a), 14.0);
+  CHECK((resolved.ambient_uT() - expected).norm() < 1e-12);
+  CHECK_NOTHROW(plan_field(resolved, Eigen::Vector3d(10, 0, 0)));
+  CageConfig failing = c;
+  CHECK_THROWS_WITH(resolve_model_ambient(failing,
+                                          [](const AmbientModelSpec&) -> Eigen::Vector3d {
+                                            throw hh::InputError("time 2031.0 is after the model's validity");
+                                          }),
+                    Contains("key 'coil.ambient_model': time 2031.0 is after the model's validity"));
   CHECK_THAT(refusal(edited("ambient_uT = [17.9, -2.5, -13.7]",
                             "ambient = \"model\"\n[coil.ambient_model]\nlatitude_deg = "
                             "-95\nlongitude_deg = 0\nheight_m = 0\ndate = \"2026-06-01\"")),
@@ -189,6 +208,17 @@ max_voltage_V = 20
 max_current_A = 5
 
 )" + text.substr(end);
+}
+
+TEST_CASE("NED to the cage frame", "[cage][config]") {
+  AmbientModelSpec spec;  // X north, Z down: the cage frame is NED itself
+  const Eigen::Vector3d ned(17.9, -2.5, -13.7);
+  CHECK((cage_from_ned(spec, ned) - ned).norm() < 1e-12);
+  spec.cage_x_azimuth_deg = 90;  // X east, Y south, Z down
+  CHECK((cage_from_ned(spec, ned) - Eigen::Vector3d(-2.5, -17.9, -13.7)).norm() < 1e-12);
+  spec.cage_x_azimuth_deg = 0;
+  spec.cage_z_up = true;  // X north, Y west, Z up
+  CHECK((cage_from_ned(spec, ned) - Eigen::Vector3d(17.9, 2.5, 13.7)).norm() < 1e-12);
 }
 
 TEST_CASE("a generic profile is read from the file; status reads are grouped by function", "[cage][config]") {

@@ -196,6 +196,36 @@ TEST_CASE("characterize against the simulator writes a configuration that loads"
   CHECK(std::abs(c.given_ambient_uT->z() - (-13.7 + 0.15)) < 0.01);
 }
 
+TEST_CASE("ambient = \"model\" is evaluated with the bundled WMM2025 and simulated as the lab field",
+          "[cage][cli][characterize]") {
+  TempDir dir;
+  std::string text = read_file(hh::cage::test::example_path("sim.toml"));
+  text = std::regex_replace(text, std::regex("ambient_uT = \\[17.9, -2.5, -13.7\\]"),
+                            "ambient = \"model\"\n\n[coil.ambient_model]\nlatitude_deg = -34.9067\nlongitude_deg = "
+                            "-57.9456\nheight_m = 20\ndate = \"2026-06-01\"");
+  const std::string cage_file = dir.write("model.toml", text);
+  const ProcessResult field = run({harness, "field", "--lat", "-34.9067", "--lon", "-57.9456", "--height", "20",
+                                   "--time", "2026-06-01", "--json"});
+  REQUIRE(field.exit_code == 0);
+  const auto ned = nlohmann::json::parse(field.out);
+  const ProcessResult r = run({harness, "characterize", "--cage", cage_file, "--reference", "sim", "--samples", "5"});
+  INFO(r.out << r.err);
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.out.find("model wmm2025 gives [") != std::string::npos);
+  // X north, Z down (the defaults): the ambient is the model's (north, east, down), plus the simulated offset.
+  std::smatch m;
+  REQUIRE(std::regex_search(
+      r.out, m, std::regex("ambient \\(µT\\): \\[([-0-9.]+) ±[0-9.]+, ([-0-9.]+) ±[0-9.]+, ([-0-9.]+) ±")));
+  CHECK(std::stod(m[1]) == Approx(ned["north_nT"].get<double>() / 1000 + 0.35).margin(0.01));
+  CHECK(std::stod(m[2]) == Approx(ned["east_nT"].get<double>() / 1000 - 0.25).margin(0.01));
+  CHECK(std::stod(m[3]) == Approx(ned["down_nT"].get<double>() / 1000 + 0.15).margin(0.01));
+  // A date outside WMM2025's validity is refused before anything is energised, naming the key.
+  const std::string late = dir.write("late.toml", std::regex_replace(text, std::regex("2026-06-01"), "2031-01-01"));
+  const ProcessResult refused = run({harness, "cage", "set", "--cage", late, "--field", "0,0,0"});
+  CHECK(refused.exit_code == 2);
+  CHECK(refused.err.find("key 'coil.ambient_model'") != std::string::npos);
+}
+
 TEST_CASE("mbpoll reads and writes the simulated devices like the real ones", "[cage][cli][mbpoll]") {
   if (std::system("command -v mbpoll > /dev/null 2>&1") != 0) {
     WARN("mbpoll not installed (scripts/deps.sh installs it): skipped");
