@@ -19,15 +19,7 @@ namespace {
 
 CageConfig example() { return load_cage_config(std::string(HARNESS_SOURCE_DIR) + "/cage/examples/sim.toml"); }
 
-sim::SimParameters exact() {
-  sim::SimParameters p;
-  p.coil_matrix_error_relative = 0;
-  p.ambient_offset_uT.setZero();
-  p.ambient_drift_amplitude_uT = 0;
-  p.supply_gain_error_relative = 0;
-  p.coil_resistance_error_relative = 0;
-  return p;
-}
+sim::SimParameters exact() { return sim::SimParameters::exact(); }
 
 void reads(benchmark::State& state, bool rtu, bool block) {
   hh::SteadyClock clock;

@@ -8,6 +8,17 @@ Eigen::Vector3d vec(const TomlSection& s, std::string_view key) {
 }
 }  // namespace
 
+SimParameters SimParameters::exact() {
+  SimParameters p;
+  p.coil_matrix_error_relative = 0;
+  p.ambient_offset_uT.setZero();
+  p.ambient_drift_amplitude_uT = 0;
+  p.supply_gain_error_relative = 0;
+  p.coil_resistance_error_relative = 0;
+  p.readback_noise_counts = 0;
+  return p;
+}
+
 SimParameters SimParameters::from_section(const TomlSection& s) {
   SimParameters p;
   p.seed = static_cast<std::uint64_t>(s.has("seed") ? s.integer_in("seed", 0, INT64_MAX) : 1);

@@ -30,6 +30,9 @@ struct SimParameters {
   double readback_noise_counts = 0.5;            // σ of the supplies' V/I read-back noise, in register counts
   double reference_noise_uT = 0.005;             // σ of the ideal reference magnetometer, per axis
 
+  // The simulated cage exactly as configured: no matrix, ambient, supply or coil deviations, no drift, no
+  // read-back noise (for checking the maths to the register step).
+  [[nodiscard]] static SimParameters exact();
   // Reads a [cage] section; unknown keys are refused.
   [[nodiscard]] static SimParameters from_section(const TomlSection& section);
 };

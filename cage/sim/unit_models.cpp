@@ -192,12 +192,15 @@ void SupplyModel::after(int function, int address, int count, double t_s) {
     holding(profile_.current_set) = std::min(holding(profile_.current_set), i_max);
     current = holding(profile_.current_set) / profile_.current_scale;
   }
-  holding(profile_.output_enable) = holding(profile_.output_enable) ? 1 : 0;
   if (protection_changed)
     physics_.set_protection_limits(axis_, t_s, holding(*profile_.ovp) / profile_.voltage_scale,
                                    holding(*profile_.ocp) / profile_.current_scale);
-  physics_.set_supply(axis_, t_s, holding(profile_.voltage_set) / profile_.voltage_scale, current,
-                      holding(profile_.output_enable) != 0);
+  // The output follows its register only when this request wrote it: a write of other registers must not
+  // switch back on a supply that has just tripped.
+  const bool output_written = address <= profile_.output_enable && profile_.output_enable < address + count;
+  const bool output = output_written ? holding(profile_.output_enable) != 0 : physics_.measure(axis_, t_s).output;
+  holding(profile_.output_enable) = output ? 1 : 0;
+  physics_.set_supply(axis_, t_s, holding(profile_.voltage_set) / profile_.voltage_scale, current, output);
 }
 
 RelayBoardModel::RelayBoardModel(int relay_count, CagePhysics& physics)

@@ -314,3 +314,69 @@ TEST_CASE(
   CHECK(samples > 0);
   CHECK(test::all_off(sim));
 }
+
+TEST_CASE("simulated supplies: OCP trips, CV at the compliance limit, a short when both pairs close",
+          "[cage][sim][physics]") {
+  VirtualClock clock;
+  const CageConfig config = test::example_config();
+  sim::SimulatedCage sim(config, test::exact_parameters(), clock);
+  ModbusBus bus(sim.client_config(config).axes[0].endpoint, config.bus, clock);
+  auto read_x = [&] { return bus.read_registers(sim::unit_x, 3, 8, 11, "test"); };  // 8 V_SET ... 18 output
+  // x on its positive pair, 10 V compliance, 1 A: CC (1 A × 3.3 Ω < 10 V).
+  bus.write_coil(sim::unit_relay_board, 0, true, "test");
+  bus.write_coil(sim::unit_relay_board, 1, true, "test");
+  bus.write_registers(sim::unit_x, 8, {1000, 1000}, "test");
+  bus.write_register(sim::unit_x, 18, 1, "test");
+  clock.advance_s(0.5);
+  auto r = read_x();
+  CHECK(r[3] == 1000);  // I_OUT 1.000 A
+  CHECK(r[2] == 330);   // V_OUT 3.30 V
+  CHECK(r[9] == 1);     // CC
+  // Compliance 2 V: the coil takes 2 / 3.3 = 0.606 A, and the supply is in CV.
+  bus.write_registers(sim::unit_x, 8, {200, 1000}, "test");
+  clock.advance_s(0.5);
+  r = read_x();
+  CHECK(r[3] == 606);
+  CHECK(r[2] == 200);
+  CHECK(r[9] == 0);
+  // The supply's own OCP (M0, register 83) below the set current: it trips, output off, register 16 = 2.
+  bus.write_registers(sim::unit_x, 8, {1000, 1000}, "test");
+  bus.write_register(sim::unit_x, 83, 800, "test");
+  clock.advance_s(0.5);
+  r = read_x();
+  CHECK(r[8] == 2);   // protection: OCP
+  CHECK(r[10] == 0);  // output off
+  CHECK(r[3] == 0);
+  // Switching on again clears the trip (with OCP back up); then both pairs closed short the supply: it trips.
+  bus.write_register(sim::unit_x, 83, 6200, "test");
+  bus.write_register(sim::unit_x, 18, 1, "test");
+  clock.advance_s(0.5);
+  CHECK(read_x()[8] == 0);
+  bus.write_coil(sim::unit_relay_board, 2, true, "test");
+  bus.write_coil(sim::unit_relay_board, 3, true, "test");
+  CHECK(read_x()[8] == 2);
+  CHECK(sim.stats().physics.both_pairs_closed == 1);
+  CHECK(sim.stats().physics.trips == 2);
+  CHECK(sim.stats().physics.hot_switches == 1);  // the shorting relay closed on a live coil, and the log says so
+}
+
+TEST_CASE("a coil whose resistance is above the configured value settles in CV: timeout, and with \"abort\" no retry",
+          "[cage][sim][limits]") {
+  VirtualClock clock;
+  CageConfig config = test::example_config();
+  config.limits.on_settle_timeout = OnSettleTimeout::abort;
+  config.limits.settle_retries = 0;
+  sim::SimParameters params = test::exact_parameters();
+  sim::SimulatedCage sim(config, params, clock);
+  CageConfig client = sim.client_config(config);
+  client.axes[1].coil_resistance_ohm = 1.0;  // the cage believes 1 Ω: its compliance is too low for the real 3.2 Ω
+  client.limits.compliance_margin_V = 0.5;
+  test::EventLog log;
+  Cage cage(client, clock, log.sink());
+  CHECK_THROWS_WITH(cage.apply_field(config.ambient_uT() + Eigen::Vector3d(0, 60, 0)),
+                    Contains("axis y reads back") && Contains("reads CV at") &&
+                        Contains("coil resistance above the configured 1 Ω"));
+  CHECK(log.count(EventKind::timeout) == 1);
+  CHECK_FALSE(log.mentions("settle retry"));
+  CHECK(test::all_off(sim));
+}

@@ -40,17 +40,7 @@ struct EventLog {
   }
 };
 
-// Exact simulation (no truth deviations), so the maths can be checked to the register step.
-inline sim::SimParameters exact_parameters() {
-  sim::SimParameters p;
-  p.coil_matrix_error_relative = 0;
-  p.ambient_offset_uT.setZero();
-  p.ambient_drift_amplitude_uT = 0;
-  p.supply_gain_error_relative = 0;
-  p.coil_resistance_error_relative = 0;
-  p.readback_noise_counts = 0;
-  return p;
-}
+inline sim::SimParameters exact_parameters() { return sim::SimParameters::exact(); }
 
 // Coils at zero: every supply off and every relay open.
 inline bool all_off(const sim::SimulatedCage& sim) {
