@@ -13,10 +13,14 @@ add_executable(harness
   calibrate_command.cpp
   calibration_output.cpp
   samples_csv.cpp
+  run_command.cpp
 )
 target_include_directories(harness PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(harness PRIVATE
   hh_common
+  hh_runner
+  hh_reports
+  hh_store
   hh_cage
   hh_cage_sim
   hh_calib

@@ -8,8 +8,7 @@
 #include <fmt/format.h>
 
 #include "common/errors.hpp"
-#include "scenarios/magnetic_field_model.hpp"
-#include "scenarios/model_time.hpp"
+#include "runner/model_ambient.hpp"
 
 namespace hh::cli {
 
@@ -20,19 +19,7 @@ cage::EventSink stderr_event_sink() {
   };
 }
 
-cage::NedFieldSource earth_field_source() {
-  return [](const cage::AmbientModelSpec& spec) -> Eigen::Vector3d {
-    const auto model = scenarios::MagneticFieldModel::open(spec.model);
-    const double year = scenarios::parse_time(spec.date).decimal_year;
-    return model.field_ned_nT(spec.latitude_deg, spec.longitude_deg, spec.height_m, year).ned_uT();
-  };
-}
-
-cage::CageConfig load_cage_with_ambient(const std::string& file) {
-  cage::CageConfig config = cage::load_cage_config(file);
-  cage::resolve_model_ambient(config, earth_field_source());
-  return config;
-}
+cage::CageConfig load_cage_with_ambient(const std::string& file) { return runner::load_cage_with_ambient(file); }
 
 Eigen::Vector3d parse_vector3(std::string_view text, std::string_view option) {
   std::vector<double> values;

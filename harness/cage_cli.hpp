@@ -14,9 +14,6 @@ namespace hh::cli {
 
 // Prints every cage event to stderr: "harness: [retry] tcp:127.0.0.1:1502: supply x ...".
 [[nodiscard]] cage::EventSink stderr_event_sink();
-// The Earth-field model (scenarios::MagneticFieldModel, searched on its usual path) as the source of an
-// `ambient = "model"`: the field at the spec's place and date, (north, east, down) in µT.
-[[nodiscard]] cage::NedFieldSource earth_field_source();
 // A cage configuration with a model ambient evaluated (commands that energise or simulate need the ambient;
 // status and off do not, and load the file as it is).
 [[nodiscard]] cage::CageConfig load_cage_with_ambient(const std::string& file);

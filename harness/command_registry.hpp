@@ -30,5 +30,7 @@ void add_sensors_command(CLI::App& app, CommandRegistry& registry);
 void add_cage_command(CLI::App& app, CommandRegistry& registry);
 void add_characterize_command(CLI::App& app, CommandRegistry& registry);
 void add_sim_command(CLI::App& app, CommandRegistry& registry);
+// run, report and export.
+void add_run_commands(CLI::App& app, CommandRegistry& registry);
 
 }  // namespace hh::cli

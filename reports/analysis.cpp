@@ -133,16 +133,32 @@ ModelCalibration from_vector(const calib::Samples& fit_raw, const calib::Samples
   return m;
 }
 
-void compare_with_truth(ModelCalibration& m, const Eigen::Matrix3d& K_true, const Eigen::Vector3d& b_true,
-                        const std::optional<Eigen::Matrix3d>& R_true) {
-  if (!m.ok) return;
-  const Eigen::Vector3d s = Eigen::JacobiSVD<Eigen::Matrix3d>(m.Kc * K_true).singularValues();
+// The sensor's reading model against the true field, and the same seen through the configured cage.
+struct SensorTruth {
+  Eigen::Matrix3d K_chip, K;
+  Eigen::Vector3d b_chip, b;
+  std::optional<Eigen::Matrix3d> R;
+};
+
+double scale_error_ppm(const ModelCalibration& m, const Eigen::Matrix3d& K) {
+  const Eigen::Vector3d s = Eigen::JacobiSVD<Eigen::Matrix3d>(m.Kc * K).singularValues();
   const bool absolute = m.name == "known_magnitude" || m.name == "vector";
-  m.truth_scale_error_ppm =
-      1e6 * (absolute ? (s.array() - 1.0).abs().maxCoeff() : (s.maxCoeff() - s.minCoeff()) / s.mean());
-  m.truth_offset_error_nT = 1e3 * (-m.Kc.inverse() * m.bc - b_true).norm();
-  if (m.vector && R_true)
-    m.truth_rotation_error_deg = Eigen::AngleAxisd(m.vector->rotation.transpose() * *R_true).angle() * kRadToDeg;
+  return 1e6 * (absolute ? (s.array() - 1.0).abs().maxCoeff() : (s.maxCoeff() - s.minCoeff()) / s.mean());
+}
+
+void compare_with_truth(ModelCalibration& m, const SensorTruth& t) {
+  if (!m.ok) return;
+  const Eigen::Vector3d centre = -m.Kc.inverse() * m.bc;
+  m.truth_scale_error_ppm = scale_error_ppm(m, t.K);
+  m.truth_offset_error_nT = 1e3 * (centre - t.b).norm();
+  m.chip_scale_error_ppm = scale_error_ppm(m, t.K_chip);
+  m.chip_offset_error_nT = 1e3 * (centre - t.b_chip).norm();
+  if (m.vector && t.R) {
+    // The rotation of the effective K (the cage's tiny non-orthogonality included).
+    Eigen::Matrix3d R, S;
+    calib::polar_decompose(t.K, R, S);
+    m.truth_rotation_error_deg = Eigen::AngleAxisd(m.vector->rotation.transpose() * R).angle() * kRadToDeg;
+  }
 }
 
 Eigen::Vector3d mean_of(const std::vector<Eigen::Vector3d>& v) {
@@ -210,6 +226,26 @@ RunAnalysis analyse(const store::RunStore& store) {
       run.meta.count("thresholds") ? nlohmann::json::parse(run.meta.at("thresholds")) : nlohmann::json::object();
 
   std::map<std::string, std::map<int, Eigen::Vector3d>> holdout_means;  // for the sensor comparison
+  // The simulated cage against its configuration: B_true = M·B_commanded + offset, with
+  // M = C_true·diag(gain)·C_configured⁻¹ and offset = ambient_true − M·ambient_configured (drift left out).
+  struct CageTruth {
+    Eigen::Matrix3d M;
+    Eigen::Vector3d offset_uT;
+    double scale_error_ppm;
+  };
+  std::optional<CageTruth> cage_truth;
+  if (const auto it = truth.find("cage"); it != truth.end()) {
+    const auto j = nlohmann::json::parse(it->second);
+    if (j.contains("configured_coil_matrix_uT_per_A")) {
+      const Eigen::Matrix3d C_true = matrix_from_json(j.at("coil_matrix_uT_per_A"));
+      const Eigen::Matrix3d C_cfg = matrix_from_json(j.at("configured_coil_matrix_uT_per_A"));
+      const Eigen::Vector3d gain = vector_from_json(j.at("supply_gain"));
+      const Eigen::Matrix3d M = C_true * gain.asDiagonal() * C_cfg.inverse();
+      const Eigen::Vector3d offset = vector_from_json(j.at("ambient_base_uT")) - M * vector_from_json(j.at("configured_ambient_uT"));
+      const Eigen::Vector3d sv = Eigen::JacobiSVD<Eigen::Matrix3d>(M).singularValues();
+      cage_truth = CageTruth{M, offset, 1e6 * (sv.array() - 1.0).abs().maxCoeff()};
+    }
+  }
   for (const std::string& name : store.sensors()) {
     SensorAnalysis a;
     a.name = name;
@@ -234,7 +270,9 @@ RunAnalysis analyse(const store::RunStore& store) {
       }
       const Eigen::ArrayXd mags = d.fit_cmd.colwise().norm().transpose().array();
       known.field_magnitude_uT = mags.mean();
-      if ((mags - mags.mean()).abs().maxCoeff() > 1e-6 * mags.mean())
+      // The commanded fields are the ones the set currents make, so supply resolution spreads them slightly;
+      // only a real spread (several sweep magnitudes) is worth a warning.
+      if ((mags - mags.mean()).abs().maxCoeff() > 1e-2 * mags.mean())
         run.warnings.push_back(name + ": the fit points have different commanded magnitudes; known_magnitude uses "
                                       "their mean");
       a.models.push_back(from_scalar("diagonal", d.fit_raw, d.fit_cmd, diag));
@@ -245,20 +283,27 @@ RunAnalysis analyse(const store::RunStore& store) {
       run.warnings.push_back(name + ": no sphere-sweep fit points: no calibration");
     }
 
-    std::optional<Eigen::Matrix3d> K_true, R_true;
-    std::optional<Eigen::Vector3d> b_true;
+    std::optional<SensorTruth> sensor_truth;
     if (const auto it = truth.find("sensor." + name); it != truth.end()) {
       const auto j = nlohmann::json::parse(it->second);
-      K_true = matrix_from_json(j.at("K"));
-      b_true = vector_from_json(j.at("b_uT"));
-      if (j.contains("rotation")) R_true = matrix_from_json(j.at("rotation"));
+      SensorTruth t;
+      t.K_chip = t.K = matrix_from_json(j.at("K"));
+      t.b_chip = t.b = vector_from_json(j.at("b_uT"));
+      if (j.contains("rotation")) t.R = matrix_from_json(j.at("rotation"));
       if (j.contains("noise_uT")) a.sim_noise_uT = j.at("noise_uT").get<double>();
+      if (cage_truth) {
+        t.K = t.K_chip * cage_truth->M;
+        t.b = t.K_chip * cage_truth->offset_uT + t.b_chip;
+        a.cage_scale_error_ppm = cage_truth->scale_error_ppm;
+        a.cage_offset_error_nT = 1e3 * cage_truth->offset_uT.norm();
+      }
+      sensor_truth = t;
     }
     for (auto& m : a.models) {
       if (!m.ok) continue;
       if (hull) m.coverage = calib::coverage_factor(*hull, m.Kc, m.H0);
       if (a.n_holdout > 0) m.scores = score(m, d.hold_raw, d.hold_cmd);
-      if (K_true) compare_with_truth(m, *K_true, *b_true, R_true);
+      if (sensor_truth) compare_with_truth(m, *sensor_truth);
     }
 
     if (const ModelCalibration* v = a.model("vector"); v && v->ok) {

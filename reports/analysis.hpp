@@ -45,10 +45,15 @@ struct ModelCalibration {
   Eigen::Matrix3d alignment = Eigen::Matrix3d::Identity();  // R applied before vector scoring
   std::optional<calib::VectorCalibration> vector;           // the vector model's extra outputs
   ModelScores scores;                                        // on the hold-out points
-  // Simulation only: errors against the truth.
+  // Simulation only: errors against the truth. K_true, b_true are the sensor as the commanded fields see it:
+  // the chip's K·B + b with B the true field the configured cage makes for a commanded one (the coil-matrix,
+  // supply-gain and ambient errors of the simulated cage folded in), i.e. what a calibration against the
+  // commanded fields can at best recover. The chip alone is in chip_*.
   std::optional<double> truth_scale_error_ppm;    // max |σᵢ(Kc·K_true) − 1| (known magnitude, vector) or spread
   std::optional<double> truth_offset_error_nT;    // |centre − b_true|
   std::optional<double> truth_rotation_error_deg; // vector model: angle between R_est and R_true
+  std::optional<double> chip_scale_error_ppm;
+  std::optional<double> chip_offset_error_nT;
 };
 
 struct Check {
@@ -65,6 +70,9 @@ struct SensorAnalysis {
   std::size_t n_samples = 0, n_flagged = 0, n_fit = 0, n_holdout = 0;
   std::vector<ModelCalibration> models;
   std::optional<double> sim_noise_uT;  // the simulated per-axis noise (truth)
+  // Simulation only: how far the configured cage is from the simulated one, as the sensor sees it.
+  std::optional<double> cage_scale_error_ppm;  // max |σᵢ(M) − 1|, M = C_true·diag(gain)·C_configured⁻¹
+  std::optional<double> cage_offset_error_nT;  // |ambient_true − M·ambient_configured|
   // Drift seen by the ambient checks (coils off): calibrated (vector) field minus the first check.
   std::vector<std::pair<double, Eigen::Vector3d>> ambient_track;  // (t_s, field µT)
   std::optional<double> drift_max_uT;

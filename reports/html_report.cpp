@@ -140,19 +140,28 @@ std::string model_tables(const SensorAnalysis& a) {
        "full know the shape but not the absolute scale, which shows in their |B| errors.</p>";
 
   if (a.sim_noise_uT) {
-    s += fmt::format("<h3>Against the simulator's truth</h3><p>Simulated per-axis noise {} µT.</p><table><tr>"
-                     "<th class=\"l\">Model</th><th>scale error (ppm)</th><th>offset error (nT)</th>"
-                     "<th>rotation error (°)</th><th>hold-out |B| RMS / noise</th><th>vector RMS / noise</th></tr>",
-                     num(*a.sim_noise_uT, 5));
+    s += fmt::format("<h3>Against the simulator's truth</h3><p>Simulated per-sample noise {} µT per axis (chip noise "
+                     "and quantisation).{}</p><table><tr><th class=\"l\">Model</th><th>scale error (ppm)</th>"
+                     "<th>offset error (nT)</th><th>rotation error (°)</th><th>chip alone: scale (ppm)</th>"
+                     "<th>chip alone: offset (nT)</th><th>hold-out |B| RMS / noise</th><th>vector RMS / noise</th></tr>",
+                     num(*a.sim_noise_uT, 5),
+                     a.cage_scale_error_ppm
+                         ? fmt::format(" The configured cage differs from the simulated one by {} ppm in scale and {} nT "
+                                       "in ambient: a calibration against commanded fields inherits that (harness "
+                                       "characterize measures it).",
+                                       num(*a.cage_scale_error_ppm, 0), num(a.cage_offset_error_nT.value_or(NAN), 1))
+                         : std::string());
     for (const auto& m : a.models) {
       if (!m.ok || !m.truth_scale_error_ppm) continue;
-      s += fmt::format("<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>", escape(m.name),
-                       num(*m.truth_scale_error_ppm, 0), num(m.truth_offset_error_nT.value_or(NAN), 1),
+      s += fmt::format("<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+                       escape(m.name), num(*m.truth_scale_error_ppm, 0), num(m.truth_offset_error_nT.value_or(NAN), 1),
                        m.truth_rotation_error_deg ? num(*m.truth_rotation_error_deg, 4) : "—",
+                       num(m.chip_scale_error_ppm.value_or(NAN), 0), num(m.chip_offset_error_nT.value_or(NAN), 1),
                        num(m.scores.magnitude_uT.rms / *a.sim_noise_uT, 3), num(m.scores.vector_uT.rms / *a.sim_noise_uT, 3));
     }
-    s += "</table><p class=\"muted\">Scale error: max |σᵢ(Kc·K_true) − 1| for models with absolute scale, else the "
-         "spread of σᵢ. Offset error: |estimated hard-iron centre − true|.</p>";
+    s += "</table><p class=\"muted\">Against the sensor as the commanded fields see it (chip and configured cage). "
+         "Scale error: max |σᵢ(Kc·K_true) − 1| for models with absolute scale, else the spread of σᵢ. Offset error: "
+         "|estimated hard-iron centre − true|. The vector RMS of isotropic noise is √3 × the per-axis noise.</p>";
   }
 
   if (!a.checks.empty()) {

@@ -90,9 +90,13 @@ nlohmann::json results_json(const RunAnalysis& run) {
         t["scale_error_ppm"] = *m.truth_scale_error_ppm;
         t["offset_error_nT"] = optional_json(m.truth_offset_error_nT);
         t["rotation_error_deg"] = optional_json(m.truth_rotation_error_deg);
+        t["chip_scale_error_ppm"] = optional_json(m.chip_scale_error_ppm);
+        t["chip_offset_error_nT"] = optional_json(m.chip_offset_error_nT);
       }
     }
     o["sim_noise_uT"] = optional_json(s.sim_noise_uT);
+    o["sim_cage_scale_error_ppm"] = optional_json(s.cage_scale_error_ppm);
+    o["sim_cage_offset_error_nT"] = optional_json(s.cage_offset_error_nT);
     o["drift"] = {{"max_uT", optional_json(s.drift_max_uT)},
                   {"rate_uT_per_h", s.drift_rate_uT_per_h ? j3(*s.drift_rate_uT_per_h) : nlohmann::json(nullptr)},
                   {"ambient_checks", s.ambient_track.size()}};

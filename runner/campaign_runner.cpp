@@ -16,6 +16,7 @@
 #include "common/stop_signal.hpp"
 #include "common/time_format.hpp"
 #include "common/toml_config.hpp"
+#include "runner/model_ambient.hpp"
 #include "runner/progress.hpp"
 #include "runner/rig.hpp"
 #include "runner/sha256.hpp"
@@ -76,6 +77,7 @@ Plan plan_new(const RunRequest& r) {
     plan.cage_path = cage_file->string();
     plan.cage_text = read_file(*cage_file, "cage configuration");
     plan.cage = cage::parse_cage_config(TomlDocument::parse(plan.cage_text, plan.cage_path));
+    resolve_ambient(plan.cage);
   } else if (r.sim) {
     plan.cage_path = std::string(cage::sim::default_cage_name);
     plan.cage_text = std::string(cage::sim::default_cage_toml());
@@ -105,6 +107,7 @@ Plan plan_resume(const store::RunStore& store) {
   plan.cage_path = get("cage_path");
   plan.cage_text = get("cage_text");
   plan.cage = cage::parse_cage_config(TomlDocument::parse(plan.cage_text, plan.cage_path));
+  resolve_ambient(plan.cage);
   plan.sim = get("mode") == "sim";
   plan.realtime = meta.count("realtime") && meta.at("realtime") == "true";
   plan.seed = std::stoull(get("seed"));

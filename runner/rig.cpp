@@ -111,14 +111,22 @@ std::map<std::string, nlohmann::json> Rig::truth() const {
                  {"ambient_base_uT", vector_json(t.ambient_base_uT)},
                  {"ambient_offset_uT", vector_json(t.ambient_offset_uT)},
                  {"ambient_drift_amplitude_uT", t.ambient_drift_amplitude_uT},
-                 {"ambient_drift_period_s", t.ambient_drift_period_s}};
+                 {"ambient_drift_period_s", t.ambient_drift_period_s},
+                 {"supply_gain", {t.supplies[0].gain, t.supplies[1].gain, t.supplies[2].gain}},
+                 // What the harness believes: the scoring compares the sensor as seen through this.
+                 {"configured_coil_matrix_uT_per_A", matrix_json(cage_->config().coil_matrix_uT_per_A)},
+                 {"configured_ambient_uT", vector_json(cage_->config().ambient_uT())}};
   for (const auto& s : sim_bench_->truth()) {
     nlohmann::json j = s;
     // The per-sample noise a calibrated reading carries: the chip's noise and its quantisation (LSB²/12),
     // averaged over the axes. Scores are judged against this.
     double sum = 0;
     for (int k = 0; k < 3; ++k) sum += s.noise_uT_rms[k] * s.noise_uT_rms[k] + s.lsb_uT[k] * s.lsb_uT[k] / 12;
-    j["noise_uT"] = std::sqrt(sum / 3);
+    // A SET/RESET sample is the half-difference of two independent readings: √2 less noise.
+    const auto it = sensors_.find(std::string(sensors::sensor_name(s.sensor)));
+    const bool pairs = it != sensors_.end() && std::holds_alternative<sensors::Mmc5983Settings>(it->second->settings()) &&
+                       std::get<sensors::Mmc5983Settings>(it->second->settings()).set_reset;
+    j["noise_uT"] = std::sqrt(sum / 3 / (pairs ? 2.0 : 1.0));
     j["rotation"] = matrix_json(s.sensor_from_cage);
     out["sensor." + std::string(sensors::sensor_name(s.sensor))] = j;
   }

@@ -7,7 +7,7 @@ packages=(
   g++ cmake make pkg-config ccache git
   libeigen3-dev libmodbus-dev libhidapi-dev libqhull-dev catch2 libgeographiclib-dev
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfast-float-dev libsqlite3-dev libfmt-dev
-  libbenchmark-dev
+  libbenchmark-dev libssl-dev
   python3 python3-numpy python3-scipy mbpoll
 )
 

@@ -1,0 +1,18 @@
+# hh_runner: the campaign runner (scenario → cage → sensors → run store), the rig that builds the real or
+# simulated hardware, progress display and the simulation config.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBCRYPTO QUIET IMPORTED_TARGET libcrypto)
+if(NOT LIBCRYPTO_FOUND)
+  harness_missing("OpenSSL libcrypto (SHA-256 of run inputs)" "libssl-dev")
+endif()
+add_library(hh_runner STATIC
+  campaign_runner.cpp
+  campaign_sim_config.cpp
+  model_ambient.cpp
+  progress.cpp
+  rig.cpp
+  sha256.cpp)
+target_include_directories(hh_runner PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(hh_runner PUBLIC hh_scenarios hh_cage hh_cage_sim hh_sensors hh_sensors_sim hh_store hh_common
+                                PRIVATE nlohmann_json::nlohmann_json fmt::fmt PkgConfig::LIBCRYPTO Threads::Threads)
+harness_warnings(hh_runner)
