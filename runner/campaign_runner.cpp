@@ -60,8 +60,7 @@ void check_feasible(const Plan& plan) {
     try {
       (void)cage::plan_field(plan.cage, p.field_uT);
     } catch (const InputError& e) {
-      throw InputError(fmt::format("{}: set point {} ({:.3f}, {:.3f}, {:.3f}) µT is outside the cage's limits: {}",
-                                   p.origin, i, p.field_uT.x(), p.field_uT.y(), p.field_uT.z(), e.what()));
+      throw InputError(fmt::format("{}: set point {} is outside the cage's limits: {}", p.origin, i, e.what()));
     }
   }
 }
@@ -318,6 +317,7 @@ RunOutcome run_campaign(const RunRequest& request) {
       outcome.requested_s += p.settle_s + p.dwell_s;
       done = i + 1;
       progress.update(done);
+      if (request.observer.after_setpoint) request.observer.after_setpoint(done, *rig);
     }
     rig->cage().de_energise();
     outcome.status = "complete";
@@ -355,6 +355,7 @@ RunOutcome run_campaign(const RunRequest& request) {
     store->add_event({t, now_utc(), std::nullopt, "error", "runner", "final de-energise failed: " + stop_problem});
   store->set_meta("status", outcome.status);
   store->set_meta("ended_utc", now_utc());
+  if (request.observer.before_teardown) request.observer.before_teardown(*rig);
   outcome.setpoints_done = done;
   outcome.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   progress.finish(fmt::format("{}: {} of {} set points ({})", outcome.status, done, setpoints.size(),

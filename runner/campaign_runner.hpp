@@ -5,10 +5,20 @@
 // points kept); `resume` continues after the last committed set point.
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 
 namespace hh::runner {
+
+class Rig;
+
+// For tests and tools that watch a run in-process: called after each committed set point, and once after
+// the final de-energise, before the rig is torn down.
+struct RunObserver {
+  std::function<void(int committed, Rig& rig)> after_setpoint;
+  std::function<void(Rig& rig)> before_teardown;
+};
 
 struct RunRequest {
   std::filesystem::path scenario_file;           // a new run...
@@ -20,6 +30,7 @@ struct RunRequest {
   std::uint64_t seed = 1;
   bool realtime = false;
   bool progress = true;
+  RunObserver observer;
 };
 
 struct RunOutcome {

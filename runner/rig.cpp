@@ -102,6 +102,17 @@ Eigen::Vector3d Rig::true_field_uT(double t_s) const {
   return sim_cage_ ? sim_cage_->true_field_uT(t_s) : Eigen::Vector3d::Constant(std::nan(""));
 }
 
+Eigen::Vector3d Rig::simulated_coil_currents_A() const {
+  return sim_cage_ ? sim_cage_->true_coil_currents_A(clock_->now_s()) : Eigen::Vector3d::Constant(std::nan(""));
+}
+
+bool Rig::simulated_output_on() const {
+  if (!sim_cage_) return false;
+  for (int axis = 0; axis < 3; ++axis)
+    if (sim_cage_->supply_state(axis).output) return true;
+  return false;
+}
+
 std::map<std::string, nlohmann::json> Rig::truth() const {
   std::map<std::string, nlohmann::json> out;
   if (!sim_cage_) return out;

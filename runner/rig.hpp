@@ -56,6 +56,9 @@ class Rig {
   // "cage", "sensor.<name>").
   [[nodiscard]] Eigen::Vector3d true_field_uT(double t_s) const;
   [[nodiscard]] std::map<std::string, nlohmann::json> truth() const;
+  // Simulation only: the coil currents flowing now (A) and whether any supply output is on.
+  [[nodiscard]] Eigen::Vector3d simulated_coil_currents_A() const;
+  [[nodiscard]] bool simulated_output_on() const;
 
  private:
   Rig() = default;
