@@ -6,10 +6,12 @@
 
 #include <Eigen/Geometry>
 #include <Eigen/LU>
+#include <Eigen/QR>
 #include <Eigen/SVD>
 #include <nlohmann/json.hpp>
 
 #include "calib/calibrate.hpp"
+#include "calib/chi_square.hpp"
 #include "calib/coverage.hpp"
 #include "calib/errors.hpp"
 
@@ -36,11 +38,122 @@ struct SensorData {
   calib::Samples fit_raw, fit_cmd, hold_raw, hold_cmd;
   std::vector<int> hold_setpoint;
   std::map<int, std::vector<Eigen::Vector3d>> raw_by_setpoint;  // every unflagged sample
+  std::map<int, Eigen::Vector3d> ambient_raw;                    // ambient checks: mean raw reading
   std::size_t n = 0, flagged = 0;
+  std::optional<double> drift_p;  // chi-square p of "the ambient checks agree within their noise"
+  int drift_degree = 0;            // degree of the drift model removed from the samples (0: none)
+  double drift_correction_max_uT = 0;
 };
+
+// Whether the ambient checks differ by more than their own noise: the check means against their grand mean,
+// each with variance σ²/n (σ² pooled from the samples within the checks), as χ² with 3(K − 1) degrees of
+// freedom. A small p says the ambient (or the sensor's offset) drifted during the run.
+std::optional<double> drift_significance(const std::map<int, std::vector<Eigen::Vector3d>>& ambient) {
+  if (ambient.size() < 2) return std::nullopt;
+  double within = 0, within_dof = 0;
+  Eigen::Vector3d grand = Eigen::Vector3d::Zero();
+  std::vector<std::pair<Eigen::Vector3d, double>> means;
+  double total = 0;
+  for (const auto& [index, raws] : ambient) {
+    if (raws.size() < 2) return std::nullopt;
+    Eigen::Vector3d m = Eigen::Vector3d::Zero();
+    for (const auto& r : raws) m += r / static_cast<double>(raws.size());
+    for (const auto& r : raws) within += (r - m).squaredNorm();
+    within_dof += 3.0 * static_cast<double>(raws.size() - 1);
+    means.emplace_back(m, static_cast<double>(raws.size()));
+    grand += m * static_cast<double>(raws.size());
+    total += static_cast<double>(raws.size());
+  }
+  grand /= total;
+  const double sigma2 = within / within_dof;
+  if (!(sigma2 > 0)) return std::nullopt;
+  double chi2 = 0;
+  for (const auto& [m, n] : means) chi2 += (m - grand).squaredNorm() * n / sigma2;
+  return calib::chi_square_upper_tail(chi2, 3.0 * static_cast<double>(means.size() - 1));
+}
+
+
+
+// The ambient drift as the sensor saw it at the ambient checks (coils off), as a smooth function of time: a
+// least-squares polynomial of degree ≤ 2 per axis through the check means, held constant outside the checks.
+// A smooth model averages the checks' own noise (σ/√n each) instead of passing it on, as interpolating
+// check to check would. Its mean over the fit samples is removed, so the fitted offset keeps the ambient of
+// the fit window.
+class DriftModel {
+ public:
+  DriftModel(const std::map<int, Eigen::Vector3d>& ambient_raw, const std::map<int, store::SetpointRecord>& sp) {
+    std::vector<std::pair<double, Eigen::Vector3d>> checks;
+    for (const auto& [index, raw] : ambient_raw) {
+      const auto& p = sp.at(index);
+      checks.emplace_back(0.5 * (p.t_start_s + p.t_end_s), raw);
+    }
+    if (checks.size() < 3) return;
+    std::sort(checks.begin(), checks.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    t_lo_ = checks.front().first;
+    t_hi_ = checks.back().first;
+    if (!(t_hi_ > t_lo_)) return;
+    degree_ = checks.size() >= 4 ? 2 : 1;
+    Eigen::MatrixXd A(static_cast<Eigen::Index>(checks.size()), degree_ + 1);
+    Eigen::MatrixXd y(static_cast<Eigen::Index>(checks.size()), 3);
+    for (std::size_t k = 0; k < checks.size(); ++k) {
+      const double tau = scaled(checks[k].first);
+      for (int d = 0; d <= degree_; ++d) A(static_cast<Eigen::Index>(k), d) = std::pow(tau, d);
+      y.row(static_cast<Eigen::Index>(k)) = checks[k].second.transpose();
+    }
+    coefficients_ = A.colPivHouseholderQr().solve(y);
+  }
+  [[nodiscard]] bool active() const { return degree_ > 0; }
+  [[nodiscard]] int degree() const { return degree_; }
+  [[nodiscard]] Eigen::Vector3d at(double t) const {
+    if (!active()) return Eigen::Vector3d::Zero();
+    const double tau = scaled(std::clamp(t, t_lo_, t_hi_));
+    Eigen::RowVectorXd basis(degree_ + 1);
+    for (int d = 0; d <= degree_; ++d) basis[d] = std::pow(tau, d);
+    return (basis * coefficients_).transpose() - reference_;
+  }
+  void set_reference(const Eigen::Vector3d& r) { reference_ += r; }
+
+ private:
+  [[nodiscard]] double scaled(double t) const { return (2 * t - t_lo_ - t_hi_) / (t_hi_ - t_lo_); }
+  int degree_ = 0;
+  double t_lo_ = 0, t_hi_ = 0;
+  Eigen::MatrixXd coefficients_;
+  Eigen::Vector3d reference_ = Eigen::Vector3d::Zero();
+};
+
+inline constexpr double kDriftSignificance = 1e-3;
 
 SensorData gather(const std::vector<store::SampleRecord>& samples, const std::map<int, store::SetpointRecord>& sp) {
   SensorData d;
+  // The ambient checks: mean reading per check, and whether they agree within their noise.
+  std::map<int, std::vector<Eigen::Vector3d>> ambient;
+  for (const auto& s : samples) {
+    const auto p = sp.find(s.setpoint);
+    if (s.flags == 0 && p != sp.end() && p->second.role == "ambient") ambient[s.setpoint].push_back(vec(s.field_uT));
+  }
+  for (const auto& [index, raws] : ambient) {
+    Eigen::Vector3d m = Eigen::Vector3d::Zero();
+    for (const auto& r : raws) m += r / static_cast<double>(raws.size());
+    d.ambient_raw[index] = m;
+  }
+  d.drift_p = drift_significance(ambient);
+  // Corrected only when the checks show a drift beyond their noise: otherwise a correction adds noise.
+  const bool drifted = d.drift_p && *d.drift_p < kDriftSignificance;
+  DriftModel drift(drifted ? d.ambient_raw : std::map<int, Eigen::Vector3d>{}, sp);
+  if (drift.active()) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    std::size_t count = 0;
+    for (const auto& s : samples) {
+      const auto p = sp.find(s.setpoint);
+      if (s.flags == 0 && p != sp.end() && p->second.role == "fit") {
+        sum += drift.at(s.t_s);
+        ++count;
+      }
+    }
+    if (count) drift.set_reference(sum / static_cast<double>(count));
+    d.drift_degree = drift.degree();
+  }
+
   std::vector<Eigen::Vector3d> fr, fc, hr, hc;
   for (const auto& s : samples) {
     ++d.n;
@@ -50,7 +163,13 @@ SensorData gather(const std::vector<store::SampleRecord>& samples, const std::ma
     }
     const auto it = sp.find(s.setpoint);
     if (it == sp.end()) continue;
-    const Eigen::Vector3d raw = vec(s.field_uT), cmd = vec(it->second.commanded_uT);
+    Eigen::Vector3d raw = vec(s.field_uT);
+    const Eigen::Vector3d cmd = vec(it->second.commanded_uT);
+    if (it->second.role != "ambient" && drift.active()) {
+      const Eigen::Vector3d c = drift.at(s.t_s);
+      d.drift_correction_max_uT = std::max(d.drift_correction_max_uT, c.norm());
+      raw -= c;
+    }
     d.raw_by_setpoint[s.setpoint].push_back(raw);
     if (it->second.role == "fit") {
       fr.push_back(raw);
@@ -241,7 +360,18 @@ RunAnalysis analyse(const store::RunStore& store) {
       const Eigen::Matrix3d C_cfg = matrix_from_json(j.at("configured_coil_matrix_uT_per_A"));
       const Eigen::Vector3d gain = vector_from_json(j.at("supply_gain"));
       const Eigen::Matrix3d M = C_true * gain.asDiagonal() * C_cfg.inverse();
-      const Eigen::Vector3d offset = vector_from_json(j.at("ambient_base_uT")) - M * vector_from_json(j.at("configured_ambient_uT"));
+      // The ambient the fit window really had: B_true − M·B_commanded averaged over the fit set points (the
+      // simulator records the true field of every dwell); the base ambient when there is no such record.
+      Eigen::Vector3d offset = vector_from_json(j.at("ambient_base_uT")) - M * vector_from_json(j.at("configured_ambient_uT"));
+      const auto true_fields = store.true_fields();
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      int count = 0;
+      for (const auto& p : run.setpoints)
+        if (const auto tf = true_fields.find(p.index); p.role == "fit" && tf != true_fields.end()) {
+          sum += vec(tf->second) - M * vec(p.commanded_uT);
+          ++count;
+        }
+      if (count) offset = sum / count;
       const Eigen::Vector3d sv = Eigen::JacobiSVD<Eigen::Matrix3d>(M).singularValues();
       cage_truth = CageTruth{M, offset, 1e6 * (sv.array() - 1.0).abs().maxCoeff()};
     }
@@ -254,6 +384,9 @@ RunAnalysis analyse(const store::RunStore& store) {
     a.n_flagged = d.flagged;
     a.n_fit = static_cast<std::size_t>(d.fit_raw.cols());
     a.n_holdout = static_cast<std::size_t>(d.hold_raw.cols());
+    a.drift_p = d.drift_p;
+    a.drift_correction_degree = d.drift_degree;
+    a.drift_correction_max_uT = d.drift_correction_max_uT;
     if (d.flagged > 0)
       run.warnings.push_back(name + ": " + std::to_string(d.flagged) + " flagged samples (saturated, stale or late) "
                                                                        "excluded from every fit and score");
@@ -298,6 +431,8 @@ RunAnalysis analyse(const store::RunStore& store) {
         a.cage_offset_error_nT = 1e3 * cage_truth->offset_uT.norm();
       }
       sensor_truth = t;
+      a.truth_K = t.K;
+      a.truth_b_uT = t.b;
     }
     for (auto& m : a.models) {
       if (!m.ok) continue;
@@ -309,10 +444,10 @@ RunAnalysis analyse(const store::RunStore& store) {
     if (const ModelCalibration* v = a.model("vector"); v && v->ok) {
       // Ambient checks (coils off): drift of the calibrated field; orbit replay; per-set-point residuals.
       std::vector<std::pair<double, Eigen::Vector3d>> ambient;
+      for (const auto& [index, raw] : d.ambient_raw) ambient.emplace_back(by_index.at(index).t_start_s, v->Kc * raw + v->bc);
       for (const auto& [index, raws] : d.raw_by_setpoint) {
         const auto& p = by_index.at(index);
         const Eigen::Vector3d h = v->Kc * mean_of(raws) + v->bc;
-        if (p.role == "ambient") ambient.emplace_back(p.t_start_s, h);
         if (p.step_kind == "orbit_replay") a.orbit.emplace_back(p.orbit_t_s.value_or(p.t_start_s), vec(p.commanded_uT), h);
         if (p.role == "holdout") {
           a.residual_per_setpoint.emplace_back(index, (h - vec(p.commanded_uT)).norm());

@@ -73,9 +73,17 @@ struct SensorAnalysis {
   // Simulation only: how far the configured cage is from the simulated one, as the sensor sees it.
   std::optional<double> cage_scale_error_ppm;  // max |σᵢ(M) − 1|, M = C_true·diag(gain)·C_configured⁻¹
   std::optional<double> cage_offset_error_nT;  // |ambient_true − M·ambient_configured|
+  // Simulation only: the sensor as the commanded fields see it (reading = K·B_commanded + b).
+  std::optional<Eigen::Matrix3d> truth_K;
+  std::optional<Eigen::Vector3d> truth_b_uT;
   // Drift seen by the ambient checks (coils off): calibrated (vector) field minus the first check.
   std::vector<std::pair<double, Eigen::Vector3d>> ambient_track;  // (t_s, field µT)
   std::optional<double> drift_max_uT;
+  std::optional<double> drift_p;  // χ² p that the ambient checks agree within their noise
+  // When p < 1e-3 the drift (a polynomial in time of this degree through the checks) was removed from every
+  // sample before fitting and scoring; 0: no correction.
+  int drift_correction_degree = 0;
+  double drift_correction_max_uT = 0;
   std::optional<Eigen::Vector3d> drift_rate_uT_per_h;
   // Orbit replay: per set point, commanded and measured (vector-calibrated, dwell mean).
   std::vector<std::tuple<double, Eigen::Vector3d, Eigen::Vector3d>> orbit;  // (orbit t_s, commanded, measured)

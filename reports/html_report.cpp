@@ -283,6 +283,14 @@ std::string html_report(const RunAnalysis& run, const store::RunStore& store) {
     s += fmt::format("<p>{} samples ({} flagged and excluded); {} fit samples, {} hold-out samples.</p>", a.n_samples,
                      a.n_flagged, a.n_fit, a.n_holdout);
     s += model_tables(a);
+    if (a.drift_p && a.drift_correction_degree > 0)
+      s += fmt::format("<p>The ambient checks differ by more than their own noise (χ² p = {:.2g}): the drift, a "
+                       "degree-{} polynomial in time through the {} checks, was removed from every sample before "
+                       "fitting and scoring (largest correction {} µT).</p>",
+                       *a.drift_p, a.drift_correction_degree, a.ambient_track.size(), num(a.drift_correction_max_uT));
+    else if (a.drift_p)
+      s += fmt::format("<p>The ambient checks agree within their noise (χ² p = {:.2g}): no drift correction.</p>",
+                       *a.drift_p);
     if (a.drift_max_uT)
       s += fmt::format("<p>Drift at {} ambient checks: max {} µT from the first{}.</p>", a.ambient_track.size(),
                        num(*a.drift_max_uT),

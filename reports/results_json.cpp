@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include <Eigen/LU>
+
 namespace hh::reports {
 namespace {
 
@@ -95,11 +97,21 @@ nlohmann::json results_json(const RunAnalysis& run) {
       }
     }
     o["sim_noise_uT"] = optional_json(s.sim_noise_uT);
+    if (s.truth_K) {
+      // The ideal calibration of this run: Kc = K⁻¹, bc = −K⁻¹·b of the sensor seen through the cage.
+      const Eigen::Matrix3d Kc = s.truth_K->inverse();
+      o["sim_truth"] = {{"K", j33(*s.truth_K)}, {"b_uT", j3(*s.truth_b_uT)}, {"Kc", j33(Kc)}, {"bc", j3(-Kc * *s.truth_b_uT)}};
+    } else {
+      o["sim_truth"] = nullptr;
+    }
     o["sim_cage_scale_error_ppm"] = optional_json(s.cage_scale_error_ppm);
     o["sim_cage_offset_error_nT"] = optional_json(s.cage_offset_error_nT);
     o["drift"] = {{"max_uT", optional_json(s.drift_max_uT)},
                   {"rate_uT_per_h", s.drift_rate_uT_per_h ? j3(*s.drift_rate_uT_per_h) : nlohmann::json(nullptr)},
-                  {"ambient_checks", s.ambient_track.size()}};
+                  {"ambient_checks", s.ambient_track.size()},
+                  {"checks_agree_p", optional_json(s.drift_p)},
+                  {"correction_degree", s.drift_correction_degree},
+                  {"correction_max_uT", s.drift_correction_max_uT}};
     if (s.orbit_error_uT) {
       o["orbit"] = nlohmann::json::object();
       put_stats(o["orbit"], "vector", "uT", *s.orbit_error_uT);

@@ -27,29 +27,45 @@ std::vector<bool> holdout_mask(int n, double fraction) {
   return mask;
 }
 
-std::vector<int> low_slew_order(const std::vector<Eigen::Vector3d>& d) {
-  const auto n = d.size();
+namespace {
+
+// Greedy nearest neighbour over the points in `subset`, from `start` (an index into d).
+std::vector<int> greedy_tour(const std::vector<Eigen::Vector3d>& d, std::vector<int> subset, int start) {
   std::vector<int> order;
-  if (n == 0) return order;
-  std::vector<bool> used(n, false);
-  std::size_t current = 0;
-  for (std::size_t i = 1; i < n; ++i)
-    if (d[i].z() > d[current].z()) current = i;
-  for (std::size_t step = 0; step < n; ++step) {
-    used[current] = true;
-    order.push_back(static_cast<int>(current));
+  std::vector<bool> used(subset.size(), false);
+  Eigen::Vector3d here = d[static_cast<std::size_t>(start)];
+  for (std::size_t step = 0; step < subset.size(); ++step) {
     double best = std::numeric_limits<double>::infinity();
-    std::size_t next = current;
-    for (std::size_t j = 0; j < n; ++j) {
+    std::size_t next = 0;
+    for (std::size_t j = 0; j < subset.size(); ++j) {
       if (used[j]) continue;
-      const double dist = (d[j] - d[current]).squaredNorm();
+      const double dist = (d[static_cast<std::size_t>(subset[j])] - here).squaredNorm();
       if (dist < best) {
         best = dist;
         next = j;
       }
     }
-    current = next;
+    used[next] = true;
+    order.push_back(subset[next]);
+    here = d[static_cast<std::size_t>(subset[next])];
   }
+  return order;
+}
+
+}  // namespace
+
+std::vector<int> low_slew_order(const std::vector<Eigen::Vector3d>& d) {
+  const int n = static_cast<int>(d.size());
+  if (n == 0) return {};
+  // Two interleaved halves of the lattice (even and odd indices, each itself spread over the sphere): down
+  // from the north pole through one, back up through the other. A slow linear drift of the ambient then
+  // meets every direction once early and once late and cancels out of the fitted scales and offsets,
+  // where a single pole-to-pole pass would tie it to the z axis.
+  std::vector<int> even, odd;
+  for (int i = 0; i < n; ++i) (i % 2 ? odd : even).push_back(i);
+  std::vector<int> order = greedy_tour(d, even, 0);
+  const std::vector<int> back = greedy_tour(d, odd, order.back());
+  order.insert(order.end(), back.begin(), back.end());
   return order;
 }
 

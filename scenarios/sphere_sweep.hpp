@@ -14,8 +14,10 @@ namespace hh::scenarios {
 // hold-out set is itself spread over the whole sphere. Exactly round(f·n) points.
 [[nodiscard]] std::vector<bool> holdout_mask(int n, double fraction);
 
-// A visiting order: greedy nearest neighbour from the point nearest +z. Consecutive directions are close,
-// so the coil currents change little between set points (small slew, short settling).
+// A visiting order: greedy nearest neighbour from +z down through the even lattice points, then back up through
+// the odd ones. Consecutive directions are close, so the coil currents change little between set points
+// (small slew, short settling), and each region of the sphere is visited once early and once late, so a slow
+// drift of the ambient does not line up with one axis.
 [[nodiscard]] std::vector<int> low_slew_order(const std::vector<Eigen::Vector3d>& directions);
 
 }  // namespace hh::scenarios
