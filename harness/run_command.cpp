@@ -57,8 +57,9 @@ int run(const RunArgs& a) {
   r.progress = !a.quiet;
   const runner::RunOutcome o = runner::run_campaign(r);
   const reports::WrittenReports w = reports::write_reports(o.dir);
-  fmt::print("run {}: {} of {} set points in {:.2f} s ({})\n", o.status, o.setpoints_done, o.setpoints_planned, o.wall_s,
-             o.dir.string());
+  fmt::print("run {}: {} of {} set points in {:.2f} s ({:.2f} s of campaign time for {:.1f} s of settle + dwell asked "
+             "for) ({})\n",
+             o.status, o.setpoints_done, o.setpoints_planned, o.wall_s, o.campaign_s, o.requested_s, o.dir.string());
   print_report(w);
   if (o.status == "interrupted") {
     fmt::print(stderr, "harness run: interrupted by signal {}; the cage is de-energised; resume with: harness run --resume {}\n",

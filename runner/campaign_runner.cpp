@@ -265,6 +265,8 @@ RunOutcome run_campaign(const RunRequest& request) {
   stop_signal::install();
   Progress progress(static_cast<int>(setpoints.size()), first, request.progress ? stderr : nullptr);
   int done = first;
+  const double campaign_start_s = rig->clock().now_s();
+  double campaign_end_s = campaign_start_s;
   try {
     for (int i = first; i < static_cast<int>(setpoints.size()); ++i) {
       stop_signal::throw_if_requested();
@@ -314,6 +316,7 @@ RunOutcome run_campaign(const RunRequest& request) {
         events.swap(pending_events);
       }
       store->commit_setpoint(rec, samples, readbacks, events, truth);
+      campaign_end_s = rec.t_end_s;
       outcome.requested_s += p.settle_s + p.dwell_s;
       done = i + 1;
       progress.update(done);
@@ -357,6 +360,7 @@ RunOutcome run_campaign(const RunRequest& request) {
   store->set_meta("ended_utc", now_utc());
   if (request.observer.before_teardown) request.observer.before_teardown(*rig);
   outcome.setpoints_done = done;
+  outcome.campaign_s = campaign_end_s - campaign_start_s;
   outcome.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   progress.finish(fmt::format("{}: {} of {} set points ({})", outcome.status, done, setpoints.size(),
                               outcome.dir.string()));

@@ -40,7 +40,8 @@ struct RunOutcome {
   int setpoints_planned = 0;
   int signal = 0;             // interrupted: the signal
   std::string failure;        // failed: why (the hardware error)
-  double wall_s = 0;          // this session's wall-clock time
+  double wall_s = 0;          // this session's wall-clock time, start-up and safe stop included
+  double campaign_s = 0;      // Clock time from the first set point's command to the end of the last dwell
   double requested_s = 0;     // this session's Σ(settle + dwell) asked for by the scenario
 };
 

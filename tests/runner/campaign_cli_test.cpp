@@ -79,7 +79,7 @@ TEST_CASE("the smoke scenario in --sim: results.json agrees with the simulator's
   const auto r = run_harness({"run", source("scenarios/smoke.toml"), "--sim", "--out", run, "--quiet"});
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
-  CHECK_THAT(r.out, Contains("run complete: 42 of 42 set points") && Contains("report: " + run + "/report.html"));
+  CHECK_THAT(r.out, Contains("run complete: 42 of 42 set points in ") && Contains("report: " + run + "/report.html"));
   const auto j = nlohmann::json::parse(read(run + "/results.json"));
   CHECK(j["run"]["status"] == "complete");
   CHECK(j["run"]["scenario_sha256"].get<std::string>().size() == 64);
