@@ -7,7 +7,8 @@
 
 namespace hh::calib {
 
-// Volume of the convex hull of the points (Qhull). Throws CalibrationRefused for degenerate (flat) input.
+// Volume of the exact convex hull of all the points (Qhull). Throws CalibrationRefused for degenerate (flat)
+// input.
 [[nodiscard]] double hull_volume(const Samples& points);
 
 // An affine map h = Kc·raw + bc maps the hull of the raw samples onto the hull of the calibrated ones and
@@ -17,5 +18,8 @@ namespace hh::calib {
 
 // Qhull options used for the hull (chosen by measurement, see bench/calib and the README).
 inline constexpr const char* kQhullOptions = "Qt";
+// From this many points the hull is built as two halves on two threads, then their vertices together
+// (measured: 0.38 vs 0.51 s at 3e5 points, 1.3 vs 2.4 s at 1e6; slower than one hull at 1e5).
+inline constexpr Eigen::Index kSplitHullAbove = 200000;
 
 }  // namespace hh::calib

@@ -11,9 +11,8 @@
 namespace hh::cli {
 
 struct SampleTable {
-  calib::Samples raw;               // 3 x N, µT, in file order
-  std::vector<std::size_t> lines;   // 1-based file line of each data row
-  std::string source;               // file name, or "stdin"
+  calib::Samples raw;  // 3 x N, µT, in file order
+  std::string source;  // file name, or "stdin"
 };
 
 // Reads the named columns (default x, y, z). Throws hh::InputError "FILE:LINE: ..." (exit 2) for a missing

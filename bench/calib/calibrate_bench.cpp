@@ -60,7 +60,9 @@ void read_csv_bench(benchmark::State& state) {
   std::remove(file.c_str());
 }
 
-// The bare hull (the library's options) of the points in $HARNESS_BENCH_CSV: the floor for whole_process.py.
+// The bare hull of the points in $HARNESS_BENCH_CSV, one Qhull run (the library's options) in a fresh process,
+// as one `harness calibrate` does it: the floor for whole_process.py. (A warm, repeated hull is faster: on
+// this VM much of a first run is page faults of Qhull's fresh memory.)
 void BM_HullOfFile(benchmark::State& state) {
   const char* file = std::getenv("HARNESS_BENCH_CSV");
   if (!file) {
@@ -68,7 +70,11 @@ void BM_HullOfFile(benchmark::State& state) {
     return;
   }
   const Samples raw = hh::cli::read_samples_csv(file).raw;
-  for (auto _ : state) benchmark::DoNotOptimize(hull_volume(raw));
+  for (auto _ : state) {
+    orgQhull::Qhull qhull;
+    qhull.runQhull("", 3, static_cast<int>(raw.cols()), raw.data(), kQhullOptions);
+    benchmark::DoNotOptimize(qhull.volume());
+  }
 }
 
 void sizes(benchmark::internal::Benchmark* b) {
@@ -86,7 +92,7 @@ BENCHMARK_CAPTURE(hull_bench, default, "")->Apply(sizes);
 BENCHMARK_CAPTURE(hull_bench, Qt, "Qt")->Apply(sizes);
 BENCHMARK_CAPTURE(hull_bench, FA, "FA")->Apply(sizes);
 BENCHMARK_CAPTURE(hull_bench, Qx, "Qx")->Apply(sizes);
-BENCHMARK(BM_HullOfFile)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK(BM_HullOfFile)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 BENCHMARK(read_csv_bench)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 BENCHMARK_MAIN();

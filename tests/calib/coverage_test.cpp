@@ -1,6 +1,8 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
+#include <libqhullcpp/Qhull.h>
+
 #include "calib/calibrate.hpp"
 #include "calib/coverage.hpp"
 #include "synthetic.hpp"
@@ -61,4 +63,11 @@ TEST_CASE("the hull ratio mostly counts samples: 100 on a full sphere score belo
   // z offset, along the gap, is the least determined of its axes.
   CHECK(capped.predicted_sigma_offset_nT.x() < sparse.predicted_sigma_offset_nT.x());
   CHECK(capped.predicted_sigma_offset_nT.z() > 1.2 * capped.predicted_sigma_offset_nT.x());
+}
+
+TEST_CASE("the two-halves hull of a large sample set is the hull of all of it", "[calib][coverage]") {
+  const Samples raw = make_raw(uniform_directions(static_cast<int>(kSplitHullAbove) + 50000, 12), cross_coupled_truth(), 13);
+  orgQhull::Qhull direct;
+  direct.runQhull("", 3, static_cast<int>(raw.cols()), raw.data(), kQhullOptions);
+  CHECK(hull_volume(raw) == Approx(direct.volume()).epsilon(1e-12));
 }
