@@ -18,6 +18,7 @@ td,th{border:1px solid #ccc;padding:.25em .5em;text-align:right;vertical-align:t
 td.l,th.l{text-align:left} .pass{color:#116b2f;font-weight:bold} .fail{color:#a11;font-weight:bold}
 .muted{color:#666} .plots{display:flex;flex-wrap:wrap;gap:.6em} .mono{font-family:ui-monospace,monospace;font-size:.85em}
 pre{background:#f6f6f6;padding:.6em;overflow-x:auto;font-size:.8em}
+table.m{margin:0;font-family:ui-monospace,monospace;font-size:.85em} table.m td{border:none;padding:0 .4em;white-space:nowrap}
 @media print{body{margin:0;max-width:none} h2{page-break-before:auto} .plots{page-break-inside:avoid}}
 )css";
 
@@ -28,19 +29,21 @@ std::string num(double v, int precision = 4) {
 
 std::string verdict_class(const std::string& v) { return v == "pass" ? "pass" : v == "fail" ? "fail" : "muted"; }
 
+// A matrix or vector with its 1σ, as a small borderless table so that the columns line up.
 std::string matrix_cell(const Eigen::Matrix3d& m, const Eigen::Matrix3d& s) {
-  std::string out = "<span class=\"mono\">";
+  std::string out = "<table class=\"m\">";
   for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) out += fmt::format("{:>9.6f}<span class=\"muted\">±{:.1e}</span> ", m(r, c), s(r, c));
-    out += "<br>";
+    out += "<tr>";
+    for (int c = 0; c < 3; ++c) out += fmt::format("<td>{:.6f}<span class=\"muted\"> ±{:.1e}</span></td>", m(r, c), s(r, c));
+    out += "</tr>";
   }
-  return out + "</span>";
+  return out + "</table>";
 }
 
 std::string vector_cell(const Eigen::Vector3d& v, const Eigen::Vector3d& s) {
-  std::string out = "<span class=\"mono\">";
-  for (int i = 0; i < 3; ++i) out += fmt::format("{:>8.4f}<span class=\"muted\">±{:.1e}</span><br>", v[i], s[i]);
-  return out + "</span>";
+  std::string out = "<table class=\"m\">";
+  for (int i = 0; i < 3; ++i) out += fmt::format("<tr><td>{:.4f}<span class=\"muted\"> ±{:.1e}</span></td></tr>", v[i], s[i]);
+  return out + "</table>";
 }
 
 std::string provenance(const RunAnalysis& run) {
@@ -143,7 +146,7 @@ std::string model_tables(const SensorAnalysis& a) {
     s += fmt::format("<h3>Against the simulator's truth</h3><p>Simulated per-sample noise {} µT per axis (chip noise "
                      "and quantisation).{}</p><table><tr><th class=\"l\">Model</th><th>scale error (ppm)</th>"
                      "<th>offset error (nT)</th><th>rotation error (°)</th><th>chip alone: scale (ppm)</th>"
-                     "<th>chip alone: offset (nT)</th><th>hold-out |B| RMS / noise</th><th>vector RMS / noise</th></tr>",
+                     "<th>chip alone: offset (nT)</th><th>hold-out |B| RMS / noise</th><th>vector RMS / (√3·noise)</th></tr>",
                      num(*a.sim_noise_uT, 5),
                      a.cage_scale_error_ppm
                          ? fmt::format(" The configured cage differs from the simulated one by {} ppm in scale and {} nT "
@@ -157,11 +160,13 @@ std::string model_tables(const SensorAnalysis& a) {
                        escape(m.name), num(*m.truth_scale_error_ppm, 0), num(m.truth_offset_error_nT.value_or(NAN), 1),
                        m.truth_rotation_error_deg ? num(*m.truth_rotation_error_deg, 4) : "—",
                        num(m.chip_scale_error_ppm.value_or(NAN), 0), num(m.chip_offset_error_nT.value_or(NAN), 1),
-                       num(m.scores.magnitude_uT.rms / *a.sim_noise_uT, 3), num(m.scores.vector_uT.rms / *a.sim_noise_uT, 3));
+                       num(m.scores.magnitude_uT.rms / *a.sim_noise_uT, 3),
+                       num(m.scores.vector_uT.rms / (std::sqrt(3.0) * *a.sim_noise_uT), 3));
     }
     s += "</table><p class=\"muted\">Against the sensor as the commanded fields see it (chip and configured cage). "
          "Scale error: max |σᵢ(Kc·K_true) − 1| for models with absolute scale, else the spread of σᵢ. Offset error: "
-         "|estimated hard-iron centre − true|. The vector RMS of isotropic noise is √3 × the per-axis noise.</p>";
+         "|estimated hard-iron centre − true|. Isotropic noise of σ per axis gives a |B| error of σ RMS and a vector "
+         "error of √3·σ RMS: both ratios are 1 when a calibration leaves nothing but the noise.</p>";
   }
 
   if (!a.checks.empty()) {
@@ -183,8 +188,13 @@ std::string plots(const SensorAnalysis& a, const store::RunStore& store) {
   const ModelCalibration* full = a.model("full");
   const ModelCalibration* vec = a.model("vector");
   const ModelCalibration* cal = vec && vec->ok ? vec : (full && full->ok ? full : nullptr);
-  // Raw and calibrated samples in the three projections; at most ~1500 points each so the file stays small.
-  const auto samples = store.samples(a.name);
+  // Raw and calibrated sphere-sweep samples (fit and hold-out) in the three projections, with the circle of
+  // radius H0; at most ~1500 points each so the file stays small.
+  std::map<int, std::string> role;
+  for (const auto& p : store.setpoints()) role[p.index] = p.role;
+  std::vector<store::SampleRecord> samples;
+  for (auto& x : store.samples(a.name))
+    if (role[x.setpoint] == "fit" || role[x.setpoint] == "holdout") samples.push_back(std::move(x));
   const std::size_t stride = std::max<std::size_t>(1, samples.size() / 1500);
   const char* names[3] = {"x", "y", "z"};
   const int pairs[3][2] = {{0, 1}, {0, 2}, {1, 2}};
