@@ -7,6 +7,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 
+#include "calib/central_difference.hpp"
 #include "calib/errors.hpp"
 #include "calib/numeric_format.hpp"
 #include "calib/outer_product.hpp"
@@ -106,14 +107,7 @@ AxisAlignedFit fit_axis_aligned_ellipsoid(const Samples& raw) {
   middle = symmetric_from_upper<6>(middle);
   const Eigen::Matrix<double, 6, 6> inv = aug.topLeftCorner<6, 6>().inverse();
   const Eigen::Matrix<double, 6, 6> cov_p = inv * middle * inv;
-  Eigen::Matrix<double, 6, 6> J;
-  for (int k = 0; k < 6; ++k) {
-    const double h = 1e-7 * std::max(std::abs(p[k]), 1e-3);
-    SeedParams plus = p, minus = p;
-    plus[k] += h;
-    minus[k] -= h;
-    J.col(k) = (centre_and_radii(plus, f) - centre_and_radii(minus, f)) / (2 * h);
-  }
+  const Eigen::MatrixXd J = central_jacobian([&f](const SeedParams& q) { return centre_and_radii(q, f); }, p, 1e-7, 1e-3);
   return {cr.head<3>(), cr.tail<3>(), J * cov_p * J.transpose()};
 }
 

@@ -6,6 +6,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "calib/algebraic_fit.hpp"
+#include "calib/central_difference.hpp"
 #include "calib/errors.hpp"
 #include "calib/numeric_format.hpp"
 #include "calib/outer_product.hpp"
@@ -43,14 +44,7 @@ Output output_of(const Eigen::Matrix3d& Kc, const Eigen::Vector3d& bc, double H0
 template <int P, typename Fn>
 ParameterSigmas propagate(const Eigen::Matrix<double, P, 1>& p0, const Eigen::MatrixXd& cov_p, Fn reported,
                           bool known_magnitude) {
-  Eigen::Matrix<double, 13, Eigen::Dynamic> G(13, cov_p.rows());
-  for (Eigen::Index k = 0; k < cov_p.rows(); ++k) {
-    const double h = 1e-6 * std::max(std::abs(p0[k]), 1e-3);
-    Eigen::Matrix<double, P, 1> plus = p0, minus = p0;
-    plus[k] += h;
-    minus[k] -= h;
-    G.col(k) = (reported(plus) - reported(minus)) / (2 * h);
-  }
+  const Eigen::MatrixXd G = central_jacobian(reported, p0, 1e-6, 1e-3);
   const Eigen::VectorXd sigma = (G * cov_p * G.transpose()).diagonal().cwiseMax(0.0).cwiseSqrt();
   ParameterSigmas out;
   for (int r = 0; r < 3; ++r)

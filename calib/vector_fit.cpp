@@ -10,6 +10,7 @@
 #include <Eigen/LU>
 #include <Eigen/SVD>
 
+#include "calib/central_difference.hpp"
 #include "calib/errors.hpp"
 #include "calib/numeric_format.hpp"
 #include "calib/outer_product.hpp"
@@ -130,15 +131,8 @@ VectorCalibration fit_vector(const Samples& raw, const Samples& commanded) {
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) theta[3 * r + c] = v.K(r, c);
   theta.tail<3>() = v.b;
-  Eigen::Matrix<double, 15, 12> G;
-  for (int k = 0; k < 12; ++k) {
-    const double h = 1e-7 * std::max(std::abs(theta[k]), 1e-2);
-    auto plus = theta, minus = theta;
-    plus[k] += h;
-    minus[k] -= h;
-    G.col(k) = (outputs(plus) - outputs(minus)) / (2 * h);
-  }
-  const Eigen::Matrix<double, 15, 1> so = (G * cov * G.transpose()).diagonal().cwiseMax(0.0).cwiseSqrt();
+  const Eigen::MatrixXd G = central_jacobian(outputs, theta, 1e-7, 1e-2);
+  const Eigen::VectorXd so = (G * cov * G.transpose()).diagonal().cwiseMax(0.0).cwiseSqrt();
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) v.sigma_Kc(r, c) = so[3 * r + c];
   v.sigma_bc = so.segment<3>(9);

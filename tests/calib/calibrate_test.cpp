@@ -26,12 +26,6 @@ double expected_residual_sigma(const Samples& raw, const CalibrationResult& r, d
 
 double spread(const Eigen::Vector3d& s) { return (s.maxCoeff() - s.minCoeff()) / s.mean(); }
 
-CalibrationOptions with_model(Model m) {
-  CalibrationOptions o;
-  o.model = m;
-  return o;
-}
-
 }  // namespace
 
 TEST_CASE("diagonal on the seed slide's data recovers K and b to the noise", "[calib][diagonal]") {

@@ -10,25 +10,17 @@ using namespace hh::calib;
 using namespace hh::calib::test;
 using Catch::Matchers::Contains;
 
-namespace {
-CalibrationOptions model(Model m) {
-  CalibrationOptions o;
-  o.model = m;
-  return o;
-}
-}  // namespace
-
 TEST_CASE("rotation about one axis only is refused as planar", "[calib][degenerate]") {
   const Samples raw = make_raw(rotation_about_z(500, 30.0), cross_coupled_truth(), 1);
   for (Model m : {Model::diagonal, Model::full, Model::automatic})
-    CHECK_THROWS_WITH(calibrate(raw, model(m)), Contains("planar"));
+    CHECK_THROWS_WITH(calibrate(raw, with_model(m)), Contains("planar"));
 }
 
 TEST_CASE("fewer samples than parameters are refused", "[calib][degenerate]") {
   const Samples raw = make_raw(uniform_directions(9, 2), cross_coupled_truth(), 3);
-  CHECK_THROWS_WITH(calibrate(raw, model(Model::full)), Contains("9 parameters") && Contains("got 9"));
-  CHECK_THROWS_WITH(calibrate(raw.leftCols(6), model(Model::diagonal)), Contains("6 parameters"));
-  CHECK_NOTHROW(calibrate(raw.leftCols(7), model(Model::diagonal)));
+  CHECK_THROWS_WITH(calibrate(raw, with_model(Model::full)), Contains("9 parameters") && Contains("got 9"));
+  CHECK_THROWS_WITH(calibrate(raw.leftCols(6), with_model(Model::diagonal)), Contains("6 parameters"));
+  CHECK_NOTHROW(calibrate(raw.leftCols(7), with_model(Model::diagonal)));
 }
 
 TEST_CASE("a quadric that is not an ellipsoid is refused", "[calib][degenerate]") {
@@ -38,16 +30,16 @@ TEST_CASE("a quadric that is not an ellipsoid is refused", "[calib][degenerate]"
     const double s = -1.0 + 2.0 * (i % 20) / 19.0, a = 2 * 3.141592653589793 * (i / 20) / 20.0 + 0.1 * i;
     raw.col(i) << 30 * std::cosh(s) * std::cos(a), 30 * std::cosh(s) * std::sin(a), 30 * std::sinh(s);
   }
-  CHECK_THROWS_WITH(calibrate(raw, model(Model::full)), Contains("not an ellipsoid"));
-  CHECK_THROWS_WITH(calibrate(raw, model(Model::diagonal)), Contains("not an ellipsoid"));
+  CHECK_THROWS_WITH(calibrate(raw, with_model(Model::full)), Contains("not an ellipsoid"));
+  CHECK_THROWS_WITH(calibrate(raw, with_model(Model::diagonal)), Contains("not an ellipsoid"));
 }
 
 TEST_CASE("non-finite values are refused with the sample's index", "[calib][degenerate]") {
   Samples raw = make_raw(uniform_directions(100, 4), cross_coupled_truth(), 5);
   raw(1, 17) = std::numeric_limits<double>::quiet_NaN();
-  CHECK_THROWS_WITH(calibrate(raw, model(Model::full)), Contains("sample 17") && Contains("non-finite"));
+  CHECK_THROWS_WITH(calibrate(raw, with_model(Model::full)), Contains("sample 17") && Contains("non-finite"));
   raw(1, 17) = std::numeric_limits<double>::infinity();
-  CHECK_THROWS_AS(calibrate(raw, model(Model::diagonal)), CalibrationRefused);
+  CHECK_THROWS_AS(calibrate(raw, with_model(Model::diagonal)), CalibrationRefused);
 }
 
 TEST_CASE("coverage below --min-coverage is refused, naming the coverage", "[calib][degenerate]") {

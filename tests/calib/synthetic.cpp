@@ -120,6 +120,12 @@ Truth cross_coupled_truth() {
 double offset_sigma_theory(double sigma, int n) { return sigma * std::sqrt(3.0 / n); }
 double scale_sigma_theory(double sigma, double H, int n) { return sigma / H * std::sqrt(6.0 / n); }
 
+CalibrationOptions with_model(Model model) {
+  CalibrationOptions o;
+  o.model = model;
+  return o;
+}
+
 Eigen::Vector3d singular_values(const Eigen::Matrix3d& m) { return Eigen::JacobiSVD<Eigen::Matrix3d>(m).singularValues(); }
 
 }  // namespace hh::calib::test

@@ -48,6 +48,9 @@ std::vector<std::size_t> add_spikes(Samples& raw, double fraction, double lo_uT,
 [[nodiscard]] double offset_sigma_theory(double sigma, int n);
 [[nodiscard]] double scale_sigma_theory(double sigma, double H, int n);
 
+// Default options with the given model.
+[[nodiscard]] CalibrationOptions with_model(Model model);
+
 // Singular values of a 3x3 matrix, descending.
 [[nodiscard]] Eigen::Vector3d singular_values(const Eigen::Matrix3d& m);
 
