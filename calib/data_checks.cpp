@@ -13,9 +13,19 @@ namespace {
 
 // Principal axes of the sample scatter, variances ascending.
 Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> principal_axes(const Samples& raw) {
-  const Eigen::Vector3d mean = raw.rowwise().mean();
-  const Samples centred = raw.colwise() - mean;
-  const Eigen::Matrix3d cov = centred * centred.transpose() / static_cast<double>(raw.cols());
+  // One pass, no copy of the samples: moments about the first sample (which keeps the subtraction below
+  // well conditioned), then the covariance about the mean.
+  const Eigen::Vector3d origin = raw.col(0);
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d second = Eigen::Matrix3d::Zero();
+  for (Eigen::Index i = 0; i < raw.cols(); ++i) {
+    const Eigen::Vector3d d = raw.col(i) - origin;
+    sum += d;
+    second.noalias() += d * d.transpose();
+  }
+  const double n = static_cast<double>(raw.cols());
+  const Eigen::Vector3d mean = sum / n;
+  const Eigen::Matrix3d cov = second / n - mean * mean.transpose();
   return Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov);
 }
 

@@ -246,21 +246,25 @@ SampleTable read_samples_csv(const std::string& path, const std::vector<std::str
   // Rows go straight into the sample matrix, sized by the line breaks (an upper bound on the rows).
   const char* data_begin = text.data() + pos;
   const char* data_end = text.data() + text.size();
-  const auto lines_in = [](const char* a, const char* b) { return static_cast<std::size_t>(std::count(a, b, '\n')); };
+  // Lines in [a, b): its line breaks, plus an unterminated last line. Exact, so that a file without comment
+  // or blank lines fills the matrix with no copy.
+  const auto lines_in = [](const char* a, const char* b) {
+    return static_cast<std::size_t>(std::count(a, b, '\n')) + (b > a && b[-1] != '\n' ? 1 : 0);
+  };
   const char* mid = data_end;
   if (data_end - data_begin > (1 << 22)) {
     const void* nl = std::memchr(data_begin + (data_end - data_begin) / 2, '\n',
                                  static_cast<std::size_t>(data_end - (data_begin + (data_end - data_begin) / 2)));
     mid = nl ? static_cast<const char*>(nl) + 1 : data_end;
   }
-  const std::size_t first_capacity = lines_in(data_begin, mid) + 1;
-  const std::size_t second_capacity = mid < data_end ? lines_in(mid, data_end) + 1 : 0;
+  const std::size_t first_capacity = lines_in(data_begin, mid);
+  const std::size_t second_capacity = lines_in(mid, data_end);
   table.raw.resize(3, static_cast<Eigen::Index>(first_capacity + second_capacity));
   double* out = table.raw.data();
   Rows first, second;
   if (mid < data_end) {
     auto later = std::async(std::launch::async, [&] {
-      return parse_rows(format, mid, data_end, line_no + first_capacity - 1, out + 3 * first_capacity);
+      return parse_rows(format, mid, data_end, line_no + first_capacity, out + 3 * first_capacity);
     });
     first = parse_rows(format, data_begin, mid, line_no, out);
     second = later.get();
@@ -272,7 +276,8 @@ SampleTable read_samples_csv(const std::string& path, const std::vector<std::str
   // Close the gap comment and blank lines left in the first half, then trim.
   if (second.count && first.count < first_capacity)
     std::memmove(out + 3 * first.count, out + 3 * first_capacity, 3 * second.count * sizeof(double));
-  table.raw.conservativeResize(3, static_cast<Eigen::Index>(first.count + second.count));
+  if (first.count + second.count < first_capacity + second_capacity)
+    table.raw.conservativeResize(3, static_cast<Eigen::Index>(first.count + second.count));
   return table;
 }
 

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Whole-process timing of `harness calibrate --model full --json` against the numpy/scipy script
 (numpy_scipy_calibrate.py) and the bare Qhull hull (bench_calib's hull of the same file), run side by side
-and interleaved, 5 repetitions each; prints medians, ratios and peak memory (/usr/bin/time -v).
+and interleaved, 11 repetitions each; prints medians, ratios and peak memory (/usr/bin/time -v).
 
 Usage: bench/calib/whole_process.py BUILD_DIR [N ...]     (default N: 100000 1000000)
 """
@@ -14,7 +14,7 @@ import tempfile
 
 import numpy as np
 
-REPS = 5
+REPS = 11
 
 
 def make_csv(path, n):
