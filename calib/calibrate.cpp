@@ -170,7 +170,8 @@ void check_options(const CalibrationOptions& o) {
     throw std::invalid_argument("minimum coverage must be a non-negative number");
 }
 
-void add_warnings(CalibrationResult& r, const CalibrationOptions& o, const Eigen::VectorXd& res) {
+// Everything a warning needs but the coverage is known before the hull is: computed while it runs.
+void add_fit_warnings(CalibrationResult& r, const CalibrationOptions& o, const Eigen::VectorXd& res) {
   if (!o.robust) {
     const double sigma = mad_sigma(res);
     const Eigen::Index gross = (res.array().abs() > 6 * std::max(sigma, 1e-12)).count();
@@ -182,8 +183,6 @@ void add_warnings(CalibrationResult& r, const CalibrationOptions& o, const Eigen
     r.warnings.push_back("residual RMS " + fmt_g(r.residual_rms_uT, 4) + " µT is not explained by the stated noise " +
                          fmt_g(*o.noise_sigma_uT, 4) + " µT (chi-square p = " + fmt_g(*r.chi2_p, 3) +
                          "): the model is inadequate or the noise is larger than stated");
-  if (r.coverage && *r.coverage < 0.5)
-    r.warnings.push_back("coverage " + fmt_g(*r.coverage, 3) + " is low: the samples leave much of the sphere empty");
   const double spread = r.semi_axes_uT.maxCoeff() / r.semi_axes_uT.minCoeff();
   if (spread > 2.0)
     r.warnings.push_back("the ellipsoid's semi-axes differ by a factor " + fmt_g(spread, 3) +
@@ -267,14 +266,16 @@ CalibrationResult calibrate(const Samples& raw, const CalibrationOptions& option
   r.semi_axes_uT = (r.H0 * eig.eigenvalues().cwiseInverse()).reverse();
   r.centre_uT = -r.Kc.inverse() * r.bc;
 
+  add_fit_warnings(r, options, res);
+
   if (raw_hull.valid()) {
     r.coverage = coverage_factor(raw_hull.get(), r.Kc, r.H0);
     if (options.min_coverage && *r.coverage < *options.min_coverage)
       throw CalibrationRefused("coverage " + fmt_g(*r.coverage, 4) + " is below the required minimum " +
                                fmt_g(*options.min_coverage, 4) + " (--min-coverage)");
+    if (*r.coverage < 0.5)
+      r.warnings.push_back("coverage " + fmt_g(*r.coverage, 3) + " is low: the samples leave much of the sphere empty");
   }
-
-  add_warnings(r, options, res);
 
   const bool finite = r.Kc.allFinite() && r.bc.allFinite() && std::isfinite(r.H0) && r.sigma_Kc.allFinite() &&
                       r.sigma_bc.allFinite() && std::isfinite(r.residual_rms_uT) &&

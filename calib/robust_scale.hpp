@@ -6,6 +6,8 @@ namespace hh::calib {
 
 // Median of the values (copied; the input is untouched).
 [[nodiscard]] double median(const Eigen::VectorXd& values);
+// The same, reordering `values`.
+[[nodiscard]] double median_in_place(Eigen::VectorXd& values);
 
 // 1.4826 · median(|r − median(r)|): the standard deviation for Gaussian residuals, unmoved by a few gross
 // outliers.
