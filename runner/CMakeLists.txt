@@ -8,6 +8,7 @@ endif()
 add_library(hh_runner STATIC
   campaign_runner.cpp
   campaign_sim_config.cpp
+  magnetometer_reference.cpp
   model_ambient.cpp
   progress.cpp
   rig.cpp

@@ -52,6 +52,8 @@ class Rig {
   // The campaign's sensors, initialised with the scenario's settings, in the scenario's order.
   [[nodiscard]] const std::map<std::string, std::unique_ptr<sensors::Magnetometer>>& sensors() const { return sensors_; }
   [[nodiscard]] bool is_simulated() const { return sim_cage_ != nullptr; }
+  // The simulated cage (its truth, for comparisons), or nullptr in the lab.
+  [[nodiscard]] const cage::sim::SimulatedCage* simulated_cage() const { return sim_cage_.get(); }
   // Simulation only: the true field in the cage at Clock time t (µT), and the truth record (JSON per key:
   // "cage", "sensor.<name>").
   [[nodiscard]] Eigen::Vector3d true_field_uT(double t_s) const;
