@@ -272,6 +272,9 @@ void compare_with_truth(ModelCalibration& m, const SensorTruth& t) {
   m.truth_offset_error_nT = 1e3 * (centre - t.b).norm();
   m.chip_scale_error_ppm = scale_error_ppm(m, t.K_chip);
   m.chip_offset_error_nT = 1e3 * (centre - t.b_chip).norm();
+  const Eigen::Matrix3d Kc_true = t.K.inverse();
+  m.Kc_error = m.alignment * m.Kc - Kc_true;
+  m.bc_error_uT = m.alignment * m.bc + Kc_true * t.b;
   if (m.vector && t.R) {
     // The rotation of the effective K (the cage's tiny non-orthogonality included).
     Eigen::Matrix3d R, S;

@@ -54,6 +54,10 @@ struct ModelCalibration {
   std::optional<double> truth_rotation_error_deg; // vector model: angle between R_est and R_true
   std::optional<double> chip_scale_error_ppm;
   std::optional<double> chip_offset_error_nT;
+  // Every parameter against the ideal calibration Kc_true = K_true⁻¹, bc_true = −K_true⁻¹·b_true, the scalar
+  // models after their alignment rotation (R·Kc, R·bc), which is how they are scored.
+  std::optional<Eigen::Matrix3d> Kc_error;
+  std::optional<Eigen::Vector3d> bc_error_uT;
 };
 
 struct Check {

@@ -94,6 +94,8 @@ nlohmann::json results_json(const RunAnalysis& run) {
         t["rotation_error_deg"] = optional_json(m.truth_rotation_error_deg);
         t["chip_scale_error_ppm"] = optional_json(m.chip_scale_error_ppm);
         t["chip_offset_error_nT"] = optional_json(m.chip_offset_error_nT);
+        if (m.Kc_error) t["Kc_error"] = j33(*m.Kc_error);
+        if (m.bc_error_uT) t["bc_error_uT"] = j3(*m.bc_error_uT);
       }
     }
     o["sim_noise_uT"] = optional_json(s.sim_noise_uT);
