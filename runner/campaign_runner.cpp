@@ -3,7 +3,6 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
-#include <mutex>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -118,7 +117,7 @@ Plan plan_resume(const store::RunStore& store) {
   return plan;
 }
 
-void write_metadata(store::RunStore& store, const Plan& plan, const RunRequest& r) {
+void write_metadata(store::RunStore& store, const Plan& plan) {
   const auto& sc = plan.scenario;
   store.set_meta("scenario_name", sc.name);
   store.set_meta("scenario_description", sc.description);
@@ -144,7 +143,6 @@ void write_metadata(store::RunStore& store, const Plan& plan, const RunRequest& 
   store.set_meta("thresholds", scenarios::thresholds_json(sc));
   store.set_meta("started_utc", now_utc());
   store.set_meta("status", "running");
-  (void)r;
 }
 
 std::string severity_of(cage::EventKind k) {
@@ -217,11 +215,11 @@ RunOutcome run_campaign(const RunRequest& request) {
   check_feasible(plan);
   const auto& setpoints = plan.scenario.setpoints;
 
+  // The cage reports its events on the runner's thread (a Cage has one owner); they are committed with the set
+  // point they happened in.
   std::vector<store::EventRecord> pending_events;
-  std::mutex events_mutex;
   Clock* clock_for_events = nullptr;
   auto sink = [&](const cage::CageEvent& e) {
-    std::lock_guard lock(events_mutex);
     pending_events.push_back({e.time_s, now_utc(), std::nullopt, severity_of(e.kind), "cage:" + e.source, e.message});
   };
 
@@ -245,7 +243,7 @@ RunOutcome run_campaign(const RunRequest& request) {
     const std::filesystem::path dir = request.out_dir.value_or(
         std::filesystem::path("runs") / (utc_compact(std::chrono::system_clock::now()) + "-" + plan.scenario.name));
     store.emplace(store::RunStore::create(dir, !plan.sim));
-    write_metadata(*store, plan, request);
+    write_metadata(*store, plan);
     for (const auto& [name, m] : rig->sensors()) {
       store->set_meta("sensor." + name + ".description", m->description());
       store->set_meta("sensor." + name + ".settings", nlohmann::json(m->settings()).dump());
@@ -311,10 +309,7 @@ RunOutcome run_campaign(const RunRequest& request) {
         truth = v3(mean);
       }
       std::vector<store::EventRecord> events;
-      {
-        std::lock_guard lock(events_mutex);
-        events.swap(pending_events);
-      }
+      events.swap(pending_events);
       store->commit_setpoint(rec, samples, readbacks, events, truth);
       campaign_end_s = rec.t_end_s;
       outcome.requested_s += p.settle_s + p.dwell_s;
@@ -342,11 +337,8 @@ RunOutcome run_campaign(const RunRequest& request) {
   } catch (const std::exception& e) {
     stop_problem = e.what();
   }
-  {
-    std::lock_guard lock(events_mutex);
-    for (auto& e : pending_events) store->add_event(e);
-    pending_events.clear();
-  }
+  for (auto& e : pending_events) store->add_event(e);
+  pending_events.clear();
   const double t = clock_for_events->now_s();
   if (outcome.status == "interrupted")
     store->add_event({t, now_utc(), std::nullopt, "warning", "runner",
