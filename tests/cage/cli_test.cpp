@@ -162,7 +162,7 @@ TEST_CASE("exit 2 for bad configuration and usage, with file:line and key", "[ca
   const ProcessResult ref =
       run({harness, "characterize", "--cage", hh::cage::test::example_path("sim.toml"), "--reference", "rm3100"});
   CHECK(ref.exit_code == 2);
-  CHECK(ref.err.find("provides only 'sim'") != std::string::npos);
+  CHECK(ref.err.find("needs its calibration in the cage frame") != std::string::npos);
 }
 
 TEST_CASE("a supply that stays silent: exit 4 after the safe stop", "[cage][cli][fault]") {
