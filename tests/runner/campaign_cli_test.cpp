@@ -55,6 +55,15 @@ magnitude_uT = 50
 )";
 }
 
+// The long campaign running in the background, with its run directory.
+struct LongRun {
+  explicit LongRun(const TempDir& dir)
+      : run(dir.path() + "/run"),
+        process({HARNESS_BIN_PATH, "run", dir.write("long.toml", long_scenario()), "--sim", "--out", run, "--quiet"}) {}
+  std::string run;
+  BackgroundProcess process;
+};
+
 int committed(const std::string& dir) {
   try {
     return store::RunStore::open(dir).committed_setpoints();
@@ -153,13 +162,12 @@ TEST_CASE("harness export writes CSV tables that load as plain columns", "[runne
 
 TEST_CASE("a run killed with SIGKILL resumes: no sample lost or duplicated", "[runner][cli]") {
   TempDir dir;
-  const std::string scenario = dir.write("long.toml", long_scenario());
   const std::string run = dir.path() + "/run";
   {
-    BackgroundProcess p({HARNESS_BIN_PATH, "run", scenario, "--sim", "--out", run, "--quiet"});
+    LongRun p(dir);
     REQUIRE(wait_committed(run, 200, 60));
-    p.signal(SIGKILL);
-    CHECK(p.finish().exit_code == 128 + SIGKILL);
+    p.process.signal(SIGKILL);
+    CHECK(p.process.finish().exit_code == 128 + SIGKILL);
   }
   const int before = committed(run);
   REQUIRE(before < 3000);
@@ -187,12 +195,11 @@ TEST_CASE("a run killed with SIGKILL resumes: no sample lost or duplicated", "[r
 
 TEST_CASE("SIGINT to harness run: exit 130, run kept as interrupted, coils de-energised, resumable", "[runner][cli]") {
   TempDir dir;
-  const std::string scenario = dir.write("long.toml", long_scenario());
-  const std::string run = dir.path() + "/run";
-  BackgroundProcess p({HARNESS_BIN_PATH, "run", scenario, "--sim", "--out", run, "--quiet"});
+  LongRun p(dir);
+  const std::string& run = p.run;
   REQUIRE(wait_committed(run, 100, 60));
-  p.signal(SIGINT);
-  const auto r = p.finish();
+  p.process.signal(SIGINT);
+  const auto r = p.process.finish();
   CHECK(r.exit_code == 130);
   CHECK_THAT(r.err, Contains("interrupted by signal 2") && Contains("the cage is de-energised") &&
                         Contains("harness run --resume " + run));
