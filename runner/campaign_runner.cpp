@@ -218,7 +218,6 @@ RunOutcome run_campaign(const RunRequest& request) {
   // The cage reports its events on the runner's thread (a Cage has one owner); they are committed with the set
   // point they happened in.
   std::vector<store::EventRecord> pending_events;
-  Clock* clock_for_events = nullptr;
   auto sink = [&](const cage::CageEvent& e) {
     pending_events.push_back({e.time_s, now_utc(), std::nullopt, severity_of(e.kind), "cage:" + e.source, e.message});
   };
@@ -236,7 +235,6 @@ RunOutcome run_campaign(const RunRequest& request) {
   } else {
     rig = Rig::lab(plan.cage, plan.scenario, sink);
   }
-  clock_for_events = &rig->clock();
 
   RunOutcome outcome;
   if (!store) {
@@ -339,7 +337,7 @@ RunOutcome run_campaign(const RunRequest& request) {
   }
   for (auto& e : pending_events) store->add_event(e);
   pending_events.clear();
-  const double t = clock_for_events->now_s();
+  const double t = rig->clock().now_s();
   if (outcome.status == "interrupted")
     store->add_event({t, now_utc(), std::nullopt, "warning", "runner",
                       fmt::format("interrupted by signal {} after {} of {} set points; cage de-energised", outcome.signal,

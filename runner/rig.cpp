@@ -48,8 +48,8 @@ std::unique_ptr<Rig> Rig::simulated(const cage::CageConfig& cage_config, const s
 
   sensors::sim::SensorSimConfig sensors = options.config.sensors;
   sensors::sim::apply_seed(sensors, options.seed);
-  // Only the chips the scenario reads are on the simulated bus... unless the config says otherwise: a sensor
-  // the scenario names but the simulation leaves out is refused below, as it would be in the lab.
+  // The chips sense the simulated cage's true field. Both are on the bus unless the simulation config leaves
+  // one out; a sensor the scenario reads but the bus lacks is refused below, as it would be in the lab.
   const cage::sim::SimulatedCage* sim = rig->sim_cage_.get();
   rig->sim_bench_ = std::make_unique<sensors::sim::SimBench>(
       sensors, *rig->clock_, [sim](double t_s) { return sim->true_field_uT(t_s); });
