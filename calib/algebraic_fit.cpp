@@ -107,7 +107,8 @@ AxisAlignedFit fit_axis_aligned_ellipsoid(const Samples& raw) {
   middle = symmetric_from_upper<6>(middle);
   const Eigen::Matrix<double, 6, 6> inv = aug.topLeftCorner<6, 6>().inverse();
   const Eigen::Matrix<double, 6, 6> cov_p = inv * middle * inv;
-  const Eigen::MatrixXd J = central_jacobian([&f](const SeedParams& q) { return centre_and_radii(q, f); }, p, 1e-7, 1e-3);
+  const Eigen::MatrixXd J =
+      central_jacobian([&f](const SeedParams& q) { return centre_and_radii(q, f); }, p, 1e-7, 1e-3);
   return {cr.head<3>(), cr.tail<3>(), J * cov_p * J.transpose()};
 }
 

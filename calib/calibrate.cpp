@@ -20,9 +20,12 @@ namespace hh::calib {
 
 const char* to_string(Model model) {
   switch (model) {
-    case Model::diagonal: return "diagonal";
-    case Model::full: return "full";
-    case Model::automatic: return "auto";
+    case Model::diagonal:
+      return "diagonal";
+    case Model::full:
+      return "full";
+    case Model::automatic:
+      return "auto";
   }
   return "?";
 }
@@ -103,14 +106,13 @@ Selected fit_model(const Samples& raw, Model model, const std::optional<double>&
   const double n = static_cast<double>(raw.cols());
   const double bic_diag = bic(diag.rss, n, 6), bic_full = bic(full.rss, n, 9);
   const bool choose_full = bic_full < bic_diag;
-  std::string reason = std::string(choose_full ? "full" : "diagonal") + ": BIC " +
-                       fmt_g(choose_full ? bic_full : bic_diag, 8) + " vs " +
-                       fmt_g(choose_full ? bic_diag : bic_full, 8) + " (ΔBIC " + fmt_g(std::abs(bic_full - bic_diag), 4) +
-                       "; both refined on the geometric residual, RSS " + fmt_g(diag.rss, 4) + " µT² with 6 " +
-                       "parameters vs " + fmt_g(full.rss, 4) + " µT² with 9, N = " + std::to_string(raw.cols()) +
-                       "): " +
-                       (choose_full ? "the cross terms (soft iron or misalignment) are significant"
-                                    : "the cross terms do not reduce the residual enough to be significant");
+  std::string reason =
+      std::string(choose_full ? "full" : "diagonal") + ": BIC " + fmt_g(choose_full ? bic_full : bic_diag, 8) +
+      " vs " + fmt_g(choose_full ? bic_diag : bic_full, 8) + " (ΔBIC " + fmt_g(std::abs(bic_full - bic_diag), 4) +
+      "; both refined on the geometric residual, RSS " + fmt_g(diag.rss, 4) + " µT² with 6 " + "parameters vs " +
+      fmt_g(full.rss, 4) + " µT² with 9, N = " + std::to_string(raw.cols()) + "): " +
+      (choose_full ? "the cross terms (soft iron or misalignment) are significant"
+                   : "the cross terms do not reduce the residual enough to be significant");
   return {choose_full ? full : diag, choose_full ? Model::full : Model::diagonal, reason};
 }
 
@@ -241,10 +243,10 @@ CalibrationResult calibrate(const Samples& raw, const CalibrationOptions& option
   r.residual_rms_uT = std::sqrt(res.squaredNorm() / static_cast<double>(res.size()));
   r.residual_max_uT = res.cwiseAbs().maxCoeff();
 
-  const ParameterSigmas sig =
-      fit.seed ? seed_sigmas(*fit.seed_fit, raw_noise_variance(used, r.Kc, r.bc, r.H0, parameters),
-                             options.field_magnitude_uT)
-               : geometric_sigmas(used, fit.shape, fit.Kc, fit.bc, fit.H0, known);
+  const ParameterSigmas sig = fit.seed
+                                  ? seed_sigmas(*fit.seed_fit, raw_noise_variance(used, r.Kc, r.bc, r.H0, parameters),
+                                                options.field_magnitude_uT)
+                                  : geometric_sigmas(used, fit.shape, fit.Kc, fit.bc, fit.H0, known);
   r.sigma_Kc = sig.sigma_Kc;
   r.sigma_bc = sig.sigma_bc;
   r.sigma_H0 = sig.sigma_H0;
@@ -258,7 +260,8 @@ CalibrationResult calibrate(const Samples& raw, const CalibrationOptions& option
 
   if (options.noise_sigma_uT) {
     const double n = static_cast<double>(used.cols());
-    const double chi2 = n * r.residual_rms_uT * r.residual_rms_uT / (*options.noise_sigma_uT * *options.noise_sigma_uT);
+    const double chi2 =
+        n * r.residual_rms_uT * r.residual_rms_uT / (*options.noise_sigma_uT * *options.noise_sigma_uT);
     r.chi2_p = chi_square_upper_tail(chi2, n - parameters);
   }
 
@@ -274,7 +277,8 @@ CalibrationResult calibrate(const Samples& raw, const CalibrationOptions& option
       throw CalibrationRefused("coverage " + fmt_g(*r.coverage, 4) + " is below the required minimum " +
                                fmt_g(*options.min_coverage, 4) + " (--min-coverage)");
     if (*r.coverage < 0.5)
-      r.warnings.push_back("coverage " + fmt_g(*r.coverage, 3) + " is low: the samples leave much of the sphere empty");
+      r.warnings.push_back("coverage " + fmt_g(*r.coverage, 3) +
+                           " is low: the samples leave much of the sphere empty");
   }
 
   const bool finite = r.Kc.allFinite() && r.bc.allFinite() && std::isfinite(r.H0) && r.sigma_Kc.allFinite() &&

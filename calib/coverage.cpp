@@ -6,10 +6,10 @@
 #include <Eigen/LU>
 #include <libqhullcpp/Qhull.h>
 #include <libqhullcpp/QhullError.h>
-#include <libqhullcpp/QhullVertex.h>
-#include <libqhullcpp/QhullVertexSet.h>
 #include <libqhullcpp/QhullLinkedList.h>
 #include <libqhullcpp/QhullPoint.h>
+#include <libqhullcpp/QhullVertex.h>
+#include <libqhullcpp/QhullVertexSet.h>
 
 #include "calib/errors.hpp"
 

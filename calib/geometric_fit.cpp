@@ -113,8 +113,8 @@ NoiseWeights noise_weights(const Samples& raw, Shape shape, const Eigen::Matrix3
   return shape == Shape::diagonal ? accumulate_weights<6>(raw, Kc, bc) : accumulate_weights<9>(raw, Kc, bc);
 }
 
-GeometricFit refine_geometric(const Samples& raw, Shape shape, const Eigen::Matrix3d& Kc0,
-                              const Eigen::Vector3d& bc0, double H0, int max_iterations) {
+GeometricFit refine_geometric(const Samples& raw, Shape shape, const Eigen::Matrix3d& Kc0, const Eigen::Vector3d& bc0,
+                              double H0, int max_iterations) {
   const int P = parameter_count(shape);
   Params p = pack(shape, Kc0, bc0);
   Eigen::Matrix3d Kc;

@@ -14,9 +14,9 @@ namespace hh::calib {
 using Samples = Eigen::Matrix3Xd;
 
 enum class Model {
-  diagonal,  // the seed (Hu et al. 2019): axis-aligned ellipsoid, plain algebraic least squares, no refinement
-  full,      // ellipsoid with cross terms, refined on the geometric residual
-  automatic, // diagonal or full, chosen by BIC on refined geometric residuals
+  diagonal,   // the seed (Hu et al. 2019): axis-aligned ellipsoid, plain algebraic least squares, no refinement
+  full,       // ellipsoid with cross terms, refined on the geometric residual
+  automatic,  // diagonal or full, chosen by BIC on refined geometric residuals
 };
 
 [[nodiscard]] const char* to_string(Model model);
@@ -39,30 +39,30 @@ struct CalibrationOptions {
 };
 
 struct CalibrationResult {
-  Model model = Model::full;           // as requested
-  Model fitted_model = Model::full;    // what Kc is: diagonal or full (auto's choice)
-  bool known_magnitude = false;        // H0 was fixed to options.field_magnitude_uT
+  Model model = Model::full;         // as requested
+  Model fitted_model = Model::full;  // what Kc is: diagonal or full (auto's choice)
+  bool known_magnitude = false;      // H0 was fixed to options.field_magnitude_uT
   Eigen::Matrix3d Kc = Eigen::Matrix3d::Identity();
   Eigen::Vector3d bc = Eigen::Vector3d::Zero();  // µT
-  double H0 = 0;                                  // µT
+  double H0 = 0;                                 // µT
   std::size_t n_samples = 0;
   std::size_t n_used = 0;
-  std::vector<std::size_t> outliers;  // 0-based sample indices excluded by the robust fit
-  std::optional<double> coverage;     // hull volume of calibrated samples / (4/3 pi H0^3)
-  double residual_rms_uT = 0;         // of |Kc raw + bc| - H0 over used samples
-  double residual_max_uT = 0;         // max |.| of the same
+  std::vector<std::size_t> outliers;                   // 0-based sample indices excluded by the robust fit
+  std::optional<double> coverage;                      // hull volume of calibrated samples / (4/3 pi H0^3)
+  double residual_rms_uT = 0;                          // of |Kc raw + bc| - H0 over used samples
+  double residual_max_uT = 0;                          // max |.| of the same
   Eigen::Matrix3d sigma_Kc = Eigen::Matrix3d::Zero();  // 1 sigma per entry (0 where the model fixes it)
   Eigen::Vector3d sigma_bc = Eigen::Vector3d::Zero();  // µT
-  double sigma_H0 = 0;                                  // µT (0 when H0 is given)
+  double sigma_H0 = 0;                                 // µT (0 when H0 is given)
   Eigen::Vector3d predicted_sigma_offset_nT = Eigen::Vector3d::Zero();
   Eigen::Vector3d predicted_sigma_scale_ppm = Eigen::Vector3d::Zero();
-  double predicted_noise_uT = 0;       // the noise the predicted sigmas assume
-  std::optional<double> chi2_p;        // P(chi2 >= observed) with --noise-sigma, else empty
+  double predicted_noise_uT = 0;         // the noise the predicted sigmas assume
+  std::optional<double> chi2_p;          // P(chi2 >= observed) with --noise-sigma, else empty
   std::optional<std::string> selection;  // auto's reason, else empty
   std::vector<std::string> warnings;
   // Derived, for reports: the ellipsoid in raw space.
-  Eigen::Vector3d centre_uT = Eigen::Vector3d::Zero();      // hard-iron offset: raw at h = 0
-  Eigen::Vector3d semi_axes_uT = Eigen::Vector3d::Zero();   // sorted ascending
+  Eigen::Vector3d centre_uT = Eigen::Vector3d::Zero();     // hard-iron offset: raw at h = 0
+  Eigen::Vector3d semi_axes_uT = Eigen::Vector3d::Zero();  // sorted ascending
   int iterations = 0;                                      // Levenberg-Marquardt iterations (0 for the seed)
 };
 

@@ -39,7 +39,6 @@ Output output_of(const Eigen::Matrix3d& Kc, const Eigen::Vector3d& bc, double H0
   return o;
 }
 
-
 // Carries a parameter covariance to the reported (Kc, bc, H0) by central differences of `reported`.
 template <int P, typename Fn>
 ParameterSigmas propagate(const Eigen::Matrix<double, P, 1>& p0, const Eigen::MatrixXd& cov_p, Fn reported,
@@ -89,20 +88,21 @@ ParameterSigmas geometric_sigmas(const Samples& used_raw, Shape shape, const Eig
     return output_of(s.Kc, s.bc, s.H0);
   };
   Params p0 = pack(shape, Kc, bc);
-  ParameterSigmas out =
-      P == 6 ? propagate<6>(Eigen::Matrix<double, 6, 1>(p0.head<6>()), cov_p,
-                            [&](const Eigen::Matrix<double, 6, 1>& q) {
-                              Params full = Params::Zero();
-                              full.head<6>() = q;
-                              return reported(full);
-                            },
-                            known_magnitude)
-             : propagate<9>(p0, cov_p, reported, known_magnitude);
+  ParameterSigmas out = P == 6 ? propagate<6>(
+                                     Eigen::Matrix<double, 6, 1>(p0.head<6>()), cov_p,
+                                     [&](const Eigen::Matrix<double, 6, 1>& q) {
+                                       Params full = Params::Zero();
+                                       full.head<6>() = q;
+                                       return reported(full);
+                                     },
+                                     known_magnitude)
+                               : propagate<9>(p0, cov_p, reported, known_magnitude);
   out.condition = condition;
   return out;
 }
 
-ParameterSigmas seed_sigmas(const AxisAlignedFit& fit, double noise_variance, const std::optional<double>& magnitude) {
+ParameterSigmas seed_sigmas(const AxisAlignedFit& fit, double noise_variance,
+                            const std::optional<double>& magnitude) {
   using CR = Eigen::Matrix<double, 6, 1>;
   CR p0;
   p0 << fit.centre, fit.radii;
@@ -147,7 +147,7 @@ PredictedSigmas predicted_sigmas(const Samples& used_raw, Shape shape, const Eig
   } else {
     T.block<3, 3>(0, 0).setIdentity();
     T.block<3, 2>(3, 3) << 1 / std::sqrt(2.0), 1 / std::sqrt(6.0),  //
-        -1 / std::sqrt(2.0), 1 / std::sqrt(6.0),                     //
+        -1 / std::sqrt(2.0), 1 / std::sqrt(6.0),                    //
         0, -2 / std::sqrt(6.0);
     for (int k = 6; k < n_phi; ++k) T(k, k - 1) = 1.0;
   }

@@ -104,7 +104,8 @@ VectorCalibration fit_vector(const Samples& raw, const Samples& commanded) {
   v.sigma_b = sd.tail<3>();
 
   const Eigen::FullPivLU<Eigen::Matrix3d> lu(v.K);
-  if (!lu.isInvertible()) throw CalibrationRefused("the fitted K is singular: the sensor does not respond on an axis");
+  if (!lu.isInvertible())
+    throw CalibrationRefused("the fitted K is singular: the sensor does not respond on an axis");
   v.Kc = lu.inverse();
   v.bc = -v.Kc * v.b;
   polar_decompose(v.K, v.rotation, v.scale);

@@ -9,21 +9,21 @@
 namespace hh::calib {
 
 struct VectorCalibration {
-  Eigen::Matrix3d K;   // raw = K·B + b
-  Eigen::Vector3d b;   // µT
-  Eigen::Matrix3d Kc;  // calibrated h = Kc·raw + bc
-  Eigen::Vector3d bc;  // µT
-  Eigen::Matrix3d rotation;          // R of K = R·S (det +1): sensor frame from cage frame
-  Eigen::Vector3d rotation_vector;   // axis · angle, rad
+  Eigen::Matrix3d K;                // raw = K·B + b
+  Eigen::Vector3d b;                // µT
+  Eigen::Matrix3d Kc;               // calibrated h = Kc·raw + bc
+  Eigen::Vector3d bc;               // µT
+  Eigen::Matrix3d rotation;         // R of K = R·S (det +1): sensor frame from cage frame
+  Eigen::Vector3d rotation_vector;  // axis · angle, rad
   double rotation_angle_deg = 0;
-  Eigen::Matrix3d scale;             // S of K = R·S
+  Eigen::Matrix3d scale;  // S of K = R·S
   Eigen::Matrix3d sigma_K;
   Eigen::Vector3d sigma_b;
   Eigen::Matrix3d sigma_Kc;
   Eigen::Vector3d sigma_bc;
   Eigen::Vector3d sigma_rotation_vector_deg;
-  Eigen::Vector3d residual_rms_uT;   // per raw axis
-  double vector_residual_rms_uT = 0; // RMS of |Kc·raw + bc − B|
+  Eigen::Vector3d residual_rms_uT;    // per raw axis
+  double vector_residual_rms_uT = 0;  // RMS of |Kc·raw + bc − B|
   std::size_t n_samples = 0;
 };
 

@@ -14,16 +14,26 @@ namespace {
 
 std::string_view type_name(const toml::node& node) {
   switch (node.type()) {
-    case toml::node_type::string: return "string";
-    case toml::node_type::integer: return "integer";
-    case toml::node_type::floating_point: return "floating-point";
-    case toml::node_type::boolean: return "boolean";
-    case toml::node_type::array: return "array";
-    case toml::node_type::table: return "table";
-    case toml::node_type::date: return "date";
-    case toml::node_type::time: return "time";
-    case toml::node_type::date_time: return "date-time";
-    default: return "none";
+    case toml::node_type::string:
+      return "string";
+    case toml::node_type::integer:
+      return "integer";
+    case toml::node_type::floating_point:
+      return "floating-point";
+    case toml::node_type::boolean:
+      return "boolean";
+    case toml::node_type::array:
+      return "array";
+    case toml::node_type::table:
+      return "table";
+    case toml::node_type::date:
+      return "date";
+    case toml::node_type::time:
+      return "time";
+    case toml::node_type::date_time:
+      return "date-time";
+    default:
+      return "none";
   }
 }
 
@@ -51,8 +61,8 @@ TomlDocument TomlDocument::parse(std::string_view text, std::string file_name) {
     auto table = std::make_shared<const toml::table>(toml::parse(*owned_text, *file));
     return TomlDocument(std::move(table), std::move(file), std::move(owned_text));
   } catch (const toml::parse_error& e) {
-    throw InputError(fmt::format("{}:{}:{}: {}", *file, e.source().begin.line, e.source().begin.column,
-                                 e.description()));
+    throw InputError(
+        fmt::format("{}:{}:{}: {}", *file, e.source().begin.line, e.source().begin.column, e.description()));
   }
 }
 
@@ -201,9 +211,7 @@ bool TomlSection::boolean(std::string_view key) const {
   return value->get();
 }
 
-bool TomlSection::boolean_or(std::string_view key, bool fallback) const {
-  return has(key) ? boolean(key) : fallback;
-}
+bool TomlSection::boolean_or(std::string_view key, bool fallback) const { return has(key) ? boolean(key) : fallback; }
 
 std::vector<double> TomlSection::numbers(std::string_view key) const {
   const toml::node& node = require(key);
@@ -233,8 +241,7 @@ std::vector<std::array<double, 3>> TomlSection::vec3_list(std::string_view key) 
   std::vector<std::array<double, 3>> out;
   for (std::size_t i = 0; i < array->size(); ++i) {
     const auto* row = array->get(i)->as_array();
-    if (!row || row->size() != 3)
-      fail(key, fmt::format("element {} must be an array of 3 numbers [x, y, z]", i + 1));
+    if (!row || row->size() != 3) fail(key, fmt::format("element {} must be an array of 3 numbers [x, y, z]", i + 1));
     std::array<double, 3> v{};
     for (std::size_t j = 0; j < 3; ++j) {
       const auto value = as_number(*row->get(j));

@@ -90,8 +90,8 @@ class TomlSection {
   [[nodiscard]] const std::string& path() const { return path_; }
 
  private:
-  const toml::node* find(std::string_view key) const;        // marks the key read
-  const toml::node& require(std::string_view key) const;     // marks read; fails when absent
+  const toml::node* find(std::string_view key) const;     // marks the key read
+  const toml::node& require(std::string_view key) const;  // marks read; fails when absent
   std::string where_node(const toml::node& node) const;
 
   const toml::table* table_;

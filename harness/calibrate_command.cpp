@@ -80,8 +80,9 @@ void add_calibrate_command(CLI::App& app, CommandRegistry& registry) {
                   "sets the noise of the predicted sigmas")
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--json", args->json, "print exactly one JSON object (keys in the README) instead of a summary");
-  cmd->footer("Exit codes: 0 ok; 2 file missing, unreadable or malformed (file and line named); 3 the data do "
-              "not determine a calibration (reason given); 1 anything else.");
+  cmd->footer(
+      "Exit codes: 0 ok; 2 file missing, unreadable or malformed (file and line named); 3 the data do "
+      "not determine a calibration (reason given); 1 anything else.");
   registry.add(cmd, [args] { return run_calibrate(*args); });
 }
 

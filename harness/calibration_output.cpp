@@ -44,9 +44,8 @@ nlohmann::json calibration_json(const calib::CalibrationResult& r) {
 std::string calibration_summary(const calib::CalibrationResult& r, const std::string& source) {
   std::string out;
   auto line = [&out](const std::string& s) { out += s + "\n"; };
-  const char* how = r.fitted_model == calib::Model::diagonal && r.iterations == 0
-                        ? "seed equations, unrefined"
-                        : "refined on |Kc·raw + bc| − H0";
+  const char* how = r.fitted_model == calib::Model::diagonal && r.iterations == 0 ? "seed equations, unrefined"
+                                                                                  : "refined on |Kc·raw + bc| − H0";
   line(fmt::format("Calibration of {} — model {}{} ({}; {} of {} samples used)", source, calib::to_string(r.model),
                    r.model == calib::Model::automatic ? fmt::format(" → {}", calib::to_string(r.fitted_model)) : "",
                    how, r.n_used, r.n_samples));
@@ -68,11 +67,13 @@ std::string calibration_summary(const calib::CalibrationResult& r, const std::st
     line(fmt::format("  σKc [ {:>10.2e} {:>10.2e} {:>10.2e} ]   σbc [ {:>9.2e} ] µT", r.sigma_Kc(i, 0),
                      r.sigma_Kc(i, 1), r.sigma_Kc(i, 2), r.sigma_bc[i]));
   line("");
-  line(fmt::format("  residual |Kc·raw + bc| − H0: RMS {:.5f} µT, max {:.5f} µT", r.residual_rms_uT, r.residual_max_uT));
-  line(fmt::format("  predicted σ at {:.4f} µT noise: offsets ({:.2f}, {:.2f}, {:.2f}) nT; scales ({:.1f}, {:.1f}, {:.1f}) ppm{}",
-                   r.predicted_noise_uT, r.predicted_sigma_offset_nT.x(), r.predicted_sigma_offset_nT.y(),
-                   r.predicted_sigma_offset_nT.z(), r.predicted_sigma_scale_ppm.x(), r.predicted_sigma_scale_ppm.y(),
-                   r.predicted_sigma_scale_ppm.z(), r.known_magnitude ? "" : " (relative to their mean)"));
+  line(fmt::format("  residual |Kc·raw + bc| − H0: RMS {:.5f} µT, max {:.5f} µT", r.residual_rms_uT,
+                   r.residual_max_uT));
+  line(fmt::format(
+      "  predicted σ at {:.4f} µT noise: offsets ({:.2f}, {:.2f}, {:.2f}) nT; scales ({:.1f}, {:.1f}, {:.1f}) ppm{}",
+      r.predicted_noise_uT, r.predicted_sigma_offset_nT.x(), r.predicted_sigma_offset_nT.y(),
+      r.predicted_sigma_offset_nT.z(), r.predicted_sigma_scale_ppm.x(), r.predicted_sigma_scale_ppm.y(),
+      r.predicted_sigma_scale_ppm.z(), r.known_magnitude ? "" : " (relative to their mean)"));
   if (r.chi2_p) line(fmt::format("  adequacy: chi-square p = {:.4g}", *r.chi2_p));
   if (!r.outliers.empty()) line(fmt::format("  outliers excluded: {}", r.outliers.size()));
   if (r.selection) line(fmt::format("  selection: {}", *r.selection));

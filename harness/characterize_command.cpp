@@ -1,12 +1,12 @@
 // harness characterize: measure the coil matrix and the ambient field with a reference magnetometer.
 #include <cstdio>
-#include <Eigen/LU>
 #include <filesystem>
 #include <fstream>
 #include <memory>
 #include <optional>
 #include <string>
 
+#include <Eigen/LU>
 #include <fmt/format.h>
 
 #include "cage/characterization.hpp"
@@ -99,19 +99,17 @@ void print_fit(const cage::CoilModelFit& fit, const cage::CageConfig& config, co
 }
 
 void progress_line(std::size_t done, std::size_t total, const cage::CharacterizationPoint& pt) {
-  fmt::print(stderr, "harness: characterize {}/{}: I = [{:+.3f}, {:+.3f}, {:+.3f}] A -> B = [{:.3f}, {:.3f}, {:.3f}] µT\n",
+  fmt::print(stderr,
+             "harness: characterize {}/{}: I = [{:+.3f}, {:+.3f}, {:+.3f}] A -> B = [{:.3f}, {:.3f}, {:.3f}] µT\n",
              done, total, pt.currents_A.x(), pt.currents_A.y(), pt.currents_A.z(), pt.mean_field_uT.x(),
              pt.mean_field_uT.y(), pt.mean_field_uT.z());
 }
 
 // A magnetometer reference: the same rig as a campaign's (the cage's supplies and the sensor on its bus, real
 // or simulated), the sensor's readings mapped into the cage frame by an independent calibration.
-std::vector<cage::CharacterizationPoint> characterize_with_sensor(const CharacterizeOptions& o,
-                                                                  const cage::CageConfig& config,
-                                                                  const cage::CharacterizationOptions& options,
-                                                                  std::string& reference_name,
-                                                                  std::optional<cage::sim::SimTruth>& truth,
-                                                                  double& now_s) {
+std::vector<cage::CharacterizationPoint> characterize_with_sensor(
+    const CharacterizeOptions& o, const cage::CageConfig& config, const cage::CharacterizationOptions& options,
+    std::string& reference_name, std::optional<cage::sim::SimTruth>& truth, double& now_s) {
   scenarios::Scenario scenario;
   scenario.name = "characterize";
   scenario.file = o.cage_file;
@@ -124,8 +122,8 @@ std::vector<cage::CharacterizationPoint> characterize_with_sensor(const Characte
   std::unique_ptr<runner::Rig> rig;
   if (o.sim) {
     runner::SimOptions sim;
-    sim.config = runner::load_campaign_sim_config(o.sim_config.empty() ? std::nullopt
-                                                                        : std::optional<std::filesystem::path>(o.sim_config));
+    sim.config = runner::load_campaign_sim_config(
+        o.sim_config.empty() ? std::nullopt : std::optional<std::filesystem::path>(o.sim_config));
     if (o.seed) sim.seed = *o.seed;
     rig = runner::Rig::simulated(config, scenario, sim, stderr_event_sink());
   } else {
@@ -161,12 +159,14 @@ int run_characterize(const CharacterizeOptions& o) {
   if (o.reference != "sim" && !sensor)
     throw InputError(fmt::format("--reference '{}': choose sim, rm3100 or mmc5983", o.reference));
   if (sensor && o.reference_calibration.empty())
-    throw InputError(fmt::format("--reference {}: a magnetometer reference needs its calibration in the cage frame, "
-                                 "made independently of this cage (--reference-calibration FILE, or truth with --sim)",
-                                 o.reference));
+    throw InputError(
+        fmt::format("--reference {}: a magnetometer reference needs its calibration in the cage frame, "
+                    "made independently of this cage (--reference-calibration FILE, or truth with --sim)",
+                    o.reference));
   if (!sensor && (o.sim || !o.reference_calibration.empty() || !o.bridge.empty() || !o.i2c_dev.empty()))
-    throw InputError("--reference sim is always simulated and takes no --sim, --reference-calibration, --bridge or "
-                     "--i2c-dev");
+    throw InputError(
+        "--reference sim is always simulated and takes no --sim, --reference-calibration, --bridge or "
+        "--i2c-dev");
   if (o.samples < 2) throw InputError(fmt::format("--samples {}: at least 2", o.samples));
   if (!(o.current_fraction > 0 && o.current_fraction <= 1))
     throw InputError(fmt::format("--current-fraction {}: must be in (0, 1]", o.current_fraction));

@@ -6,9 +6,9 @@
 #include <fmt/core.h>
 
 #include "common/errors.hpp"
+#include "common/version.hpp"
 #include "harness/command_registry.hpp"
 #include "harness/exit_codes.hpp"
-#include "common/version.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"Helmholtz-cage validation harness: command known fields, read magnetometers, calibrate, score."};

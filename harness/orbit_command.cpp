@@ -13,10 +13,10 @@
 
 #include "common/errors.hpp"
 #include "common/time_format.hpp"
+#include "common/version.hpp"
 #include "harness/command_registry.hpp"
 #include "harness/exit_codes.hpp"
 #include "harness/magnetic_model_options.hpp"
-#include "common/version.hpp"
 #include "scenarios/orbit.hpp"
 
 namespace hh::cli {

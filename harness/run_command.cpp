@@ -30,7 +30,9 @@ struct RunArgs {
 };
 
 // The exit code for a finished report: 5 when a check failed.
-int verdict_code(const reports::RunAnalysis& a) { return a.verdict == "fail" ? exit_code::verdict_failed : exit_code::ok; }
+int verdict_code(const reports::RunAnalysis& a) {
+  return a.verdict == "fail" ? exit_code::verdict_failed : exit_code::ok;
+}
 
 void print_report(const reports::WrittenReports& w) {
   fmt::print("verdict: {}\n", w.analysis.verdict);
@@ -57,17 +59,21 @@ int run(const RunArgs& a) {
   r.progress = !a.quiet;
   const runner::RunOutcome o = runner::run_campaign(r);
   const reports::WrittenReports w = reports::write_reports(o.dir);
-  fmt::print("run {}: {} of {} set points in {:.2f} s ({:.2f} s of campaign time for {:.1f} s of settle + dwell asked "
-             "for) ({})\n",
-             o.status, o.setpoints_done, o.setpoints_planned, o.wall_s, o.campaign_s, o.requested_s, o.dir.string());
+  fmt::print(
+      "run {}: {} of {} set points in {:.2f} s ({:.2f} s of campaign time for {:.1f} s of settle + dwell asked "
+      "for) ({})\n",
+      o.status, o.setpoints_done, o.setpoints_planned, o.wall_s, o.campaign_s, o.requested_s, o.dir.string());
   print_report(w);
   if (o.status == "interrupted") {
-    fmt::print(stderr, "harness run: interrupted by signal {}; the cage is de-energised; resume with: harness run --resume {}\n",
-               o.signal, o.dir.string());
+    fmt::print(
+        stderr,
+        "harness run: interrupted by signal {}; the cage is de-energised; resume with: harness run --resume {}\n",
+        o.signal, o.dir.string());
     return exit_code::signal_base + o.signal;
   }
   if (o.status == "failed") {
-    fmt::print(stderr, "harness run: hardware failure: {}; the cage is de-energised; resume with: harness run --resume {}\n",
+    fmt::print(stderr,
+               "harness run: hardware failure: {}; the cage is de-energised; resume with: harness run --resume {}\n",
                o.failure, o.dir.string());
     return exit_code::hardware;
   }
@@ -78,15 +84,17 @@ int run(const RunArgs& a) {
 
 void add_run_commands(CLI::App& app, CommandRegistry& registry) {
   auto a = std::make_shared<RunArgs>();
-  CLI::App* run_cmd = app.add_subcommand(
-      "run", "Run a campaign scenario: command the cage, sample the magnetometers, record everything in "
-             "DIR/run.sqlite, then write DIR/results.json and DIR/report.html.");
+  CLI::App* run_cmd =
+      app.add_subcommand("run",
+                         "Run a campaign scenario: command the cage, sample the magnetometers, record everything in "
+                         "DIR/run.sqlite, then write DIR/results.json and DIR/report.html.");
   run_cmd->add_option("SCENARIO", a->scenario, "scenario file (TOML; see scenarios/ and the README)");
   run_cmd->add_flag("--sim", a->sim,
                     "run against the simulated cage and sensors (real Modbus and MCP2221A protocol, in-process), in "
                     "virtual time unless --realtime");
-  run_cmd->add_option("--sim-config", a->sim_config,
-                      "FILE: simulation parameters ([cage], [rm3100], [mmc5983], [mcp2221]); defaults otherwise")
+  run_cmd
+      ->add_option("--sim-config", a->sim_config,
+                   "FILE: simulation parameters ([cage], [rm3100], [mmc5983], [mcp2221]); defaults otherwise")
       ->needs("--sim");
   run_cmd->add_option("--cage", a->cage, "FILE: cage configuration; overrides the scenario's [campaign] cage");
   run_cmd->add_option("--out", a->out, "DIR: run directory (default runs/<UTC timestamp>-<scenario name>/)");
@@ -95,16 +103,19 @@ void add_run_commands(CLI::App& app, CommandRegistry& registry) {
   run_cmd->add_option("--resume", a->resume,
                       "DIR: continue an interrupted or failed run after its last committed set point");
   run_cmd->add_flag("--quiet", a->quiet, "no progress display");
-  run_cmd->footer("Exit codes: 0 complete (verdict pass or no thresholds); 2 bad scenario, cage or simulation config "
-                  "(nothing energised); 4 hardware failure (cage de-energised, run kept: --resume); 5 complete but a "
-                  "check failed; 128+N interrupted by signal N (cage de-energised, run kept: --resume).");
+  run_cmd->footer(
+      "Exit codes: 0 complete (verdict pass or no thresholds); 2 bad scenario, cage or simulation config "
+      "(nothing energised); 4 hardware failure (cage de-energised, run kept: --resume); 5 complete but a "
+      "check failed; 128+N interrupted by signal N (cage de-energised, run kept: --resume).");
   registry.add(run_cmd, [a] { return run(*a); });
 
   auto report_dir = std::make_shared<std::string>();
-  CLI::App* report_cmd = app.add_subcommand("report", "Regenerate DIR/results.json and DIR/report.html from DIR/run.sqlite.");
+  CLI::App* report_cmd =
+      app.add_subcommand("report", "Regenerate DIR/results.json and DIR/report.html from DIR/run.sqlite.");
   report_cmd->add_option("DIR", *report_dir, "run directory")->required();
-  report_cmd->footer("Exit codes: 0 written (verdict pass, no thresholds or incomplete); 2 not a run directory; "
-                     "5 written, a check failed.");
+  report_cmd->footer(
+      "Exit codes: 0 written (verdict pass, no thresholds or incomplete); 2 not a run directory; "
+      "5 written, a check failed.");
   registry.add(report_cmd, [report_dir] {
     const reports::WrittenReports w = reports::write_reports(*report_dir);
     print_report(w);
@@ -114,8 +125,9 @@ void add_run_commands(CLI::App& app, CommandRegistry& registry) {
   auto export_dir = std::make_shared<std::string>();
   auto csv_dir = std::make_shared<std::string>();
   CLI::App* export_cmd = app.add_subcommand(
-      "export", "Write a run's tables as CSV files for pandas or MATLAB (setpoints, samples, readbacks, events, "
-                "metadata; true_fields and truth for simulated runs).");
+      "export",
+      "Write a run's tables as CSV files for pandas or MATLAB (setpoints, samples, readbacks, events, "
+      "metadata; true_fields and truth for simulated runs).");
   export_cmd->add_option("DIR", *export_dir, "run directory")->required();
   export_cmd->add_option("--csv", *csv_dir, "OUTDIR: where the CSV files go (created)")->required();
   registry.add(export_cmd, [export_dir, csv_dir] {

@@ -2,10 +2,6 @@
 
 #include <algorithm>
 #include <cctype>
-#include <fcntl.h>
-#include <sys/mman.h>
-#include <sys/stat.h>
-#include <unistd.h>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -16,7 +12,11 @@
 #include <string_view>
 
 #include <fast_float/fast_float.h>
+#include <fcntl.h>
 #include <fmt/format.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "calib/errors.hpp"
 #include "common/errors.hpp"
@@ -118,7 +118,8 @@ Rows parse_rows(const RowFormat& format, const char* p, const char* const end, s
         const std::string_view column = columns[static_cast<std::size_t>(wanted[f])];
         if (result.ec == std::errc::invalid_argument || !at_separator) {
           if (field_text(field_start).empty() && (q == end || *q != ','))
-            throw InputError(fmt::format("{}:{}: expected at least {} fields, got {}", table.source, line_no, needed, f));
+            throw InputError(
+                fmt::format("{}:{}: expected at least {} fields, got {}", table.source, line_no, needed, f));
           throw InputError(fmt::format("{}:{}: column '{}': '{}' is not a number", table.source, line_no, column,
                                        field_text(field_start)));
         }
@@ -136,8 +137,8 @@ Rows parse_rows(const RowFormat& format, const char* p, const char* const end, s
       }
       if (f + 1 < needed) {
         if (q == end || *q != ',')
-          throw InputError(fmt::format("{}:{}: expected at least {} fields, got {}", table.source, line_no, needed,
-                                       f + 1));
+          throw InputError(
+              fmt::format("{}:{}: expected at least {} fields, got {}", table.source, line_no, needed, f + 1));
         ++q;
       }
     }

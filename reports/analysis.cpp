@@ -25,7 +25,8 @@ Eigen::Vector3d vec(const store::Vec3& v) { return {v[0], v[1], v[2]}; }
 Eigen::Matrix3d matrix_from_json(const nlohmann::json& j) {
   Eigen::Matrix3d m;
   for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) m(r, c) = j.at(static_cast<std::size_t>(r)).at(static_cast<std::size_t>(c)).get<double>();
+    for (int c = 0; c < 3; ++c)
+      m(r, c) = j.at(static_cast<std::size_t>(r)).at(static_cast<std::size_t>(c)).get<double>();
   return m;
 }
 
@@ -38,10 +39,10 @@ struct SensorData {
   calib::Samples fit_raw, fit_cmd, hold_raw, hold_cmd;
   std::vector<int> hold_setpoint;
   std::map<int, std::vector<Eigen::Vector3d>> raw_by_setpoint;  // every unflagged sample
-  std::map<int, Eigen::Vector3d> ambient_raw;                    // ambient checks: mean raw reading
+  std::map<int, Eigen::Vector3d> ambient_raw;                   // ambient checks: mean raw reading
   std::size_t n = 0, flagged = 0;
   std::optional<double> drift_p;  // chi-square p of "the ambient checks agree within their noise"
-  int drift_degree = 0;            // degree of the drift model removed from the samples (0: none)
+  int drift_degree = 0;           // degree of the drift model removed from the samples (0: none)
   double drift_correction_max_uT = 0;
 };
 
@@ -71,8 +72,6 @@ std::optional<double> drift_significance(const std::map<int, std::vector<Eigen::
   for (const auto& [m, n] : means) chi2 += (m - grand).squaredNorm() * n / sigma2;
   return calib::chi_square_upper_tail(chi2, 3.0 * static_cast<double>(means.size() - 1));
 }
-
-
 
 // The ambient drift as the sensor saw it at the ambient checks (coils off), as a smooth function of time: a
 // least-squares polynomial of degree ≤ 2 per axis through the check means, held constant outside the checks.
@@ -332,7 +331,8 @@ ErrorStats error_stats(std::vector<double> values) {
   for (double& v : values) v = std::abs(v);
   std::sort(values.begin(), values.end());
   s.max = values.back();
-  s.p95 = values[std::min(values.size() - 1, static_cast<std::size_t>(std::ceil(0.95 * static_cast<double>(s.n))) - 1)];
+  s.p95 =
+      values[std::min(values.size() - 1, static_cast<std::size_t>(std::ceil(0.95 * static_cast<double>(s.n))) - 1)];
   return s;
 }
 
@@ -365,7 +365,8 @@ RunAnalysis analyse(const store::RunStore& store) {
       const Eigen::Matrix3d M = C_true * gain.asDiagonal() * C_cfg.inverse();
       // The ambient the fit window really had: B_true − M·B_commanded averaged over the fit set points (the
       // simulator records the true field of every dwell); the base ambient when there is no such record.
-      Eigen::Vector3d offset = vector_from_json(j.at("ambient_base_uT")) - M * vector_from_json(j.at("configured_ambient_uT"));
+      Eigen::Vector3d offset =
+          vector_from_json(j.at("ambient_base_uT")) - M * vector_from_json(j.at("configured_ambient_uT"));
       const auto true_fields = store.true_fields();
       Eigen::Vector3d sum = Eigen::Vector3d::Zero();
       int count = 0;
@@ -391,8 +392,9 @@ RunAnalysis analyse(const store::RunStore& store) {
     a.drift_correction_degree = d.drift_degree;
     a.drift_correction_max_uT = d.drift_correction_max_uT;
     if (d.flagged > 0)
-      run.warnings.push_back(name + ": " + std::to_string(d.flagged) + " flagged samples (saturated, stale or late) "
-                                                                       "excluded from every fit and score");
+      run.warnings.push_back(name + ": " + std::to_string(d.flagged) +
+                             " flagged samples (saturated, stale or late) "
+                             "excluded from every fit and score");
 
     calib::CalibrationOptions diag, full, known;
     diag.model = calib::Model::diagonal;
@@ -409,8 +411,9 @@ RunAnalysis analyse(const store::RunStore& store) {
       // The commanded fields are the ones the set currents make, so supply resolution spreads them slightly;
       // only a real spread (several sweep magnitudes) is worth a warning.
       if ((mags - mags.mean()).abs().maxCoeff() > 1e-2 * mags.mean())
-        run.warnings.push_back(name + ": the fit points have different commanded magnitudes; known_magnitude uses "
-                                      "their mean");
+        run.warnings.push_back(name +
+                               ": the fit points have different commanded magnitudes; known_magnitude uses "
+                               "their mean");
       a.models.push_back(from_scalar("diagonal", d.fit_raw, d.fit_cmd, diag));
       a.models.push_back(from_scalar("full", d.fit_raw, d.fit_cmd, full));
       a.models.push_back(from_scalar("known_magnitude", d.fit_raw, d.fit_cmd, known));
@@ -447,11 +450,13 @@ RunAnalysis analyse(const store::RunStore& store) {
     if (const ModelCalibration* v = a.model("vector"); v && v->ok) {
       // Ambient checks (coils off): drift of the calibrated field; orbit replay; per-set-point residuals.
       std::vector<std::pair<double, Eigen::Vector3d>> ambient;
-      for (const auto& [index, raw] : d.ambient_raw) ambient.emplace_back(by_index.at(index).t_start_s, v->Kc * raw + v->bc);
+      for (const auto& [index, raw] : d.ambient_raw)
+        ambient.emplace_back(by_index.at(index).t_start_s, v->Kc * raw + v->bc);
       for (const auto& [index, raws] : d.raw_by_setpoint) {
         const auto& p = by_index.at(index);
         const Eigen::Vector3d h = v->Kc * mean_of(raws) + v->bc;
-        if (p.step_kind == "orbit_replay") a.orbit.emplace_back(p.orbit_t_s.value_or(p.t_start_s), vec(p.commanded_uT), h);
+        if (p.step_kind == "orbit_replay")
+          a.orbit.emplace_back(p.orbit_t_s.value_or(p.t_start_s), vec(p.commanded_uT), h);
         if (p.role == "holdout") {
           a.residual_per_setpoint.emplace_back(index, (h - vec(p.commanded_uT)).norm());
           holdout_means[name][index] = h;
@@ -486,17 +491,18 @@ RunAnalysis analyse(const store::RunStore& store) {
       }
     }
 
-    const std::string verdict_model = thresholds.contains(name) ? thresholds.at(name).value("model", std::string("vector"))
-                                                                 : std::string("vector");
+    const std::string verdict_model =
+        thresholds.contains(name) ? thresholds.at(name).value("model", std::string("vector")) : std::string("vector");
     if (const ModelCalibration* m = a.model(verdict_model); m && m->ok && a.n_holdout > 0) {
       const calib::Samples h = apply(*m, d.hold_raw);
-      for (Eigen::Index i = 0; i < h.cols(); ++i) a.magnitude_residuals_uT.push_back(h.col(i).norm() - d.hold_cmd.col(i).norm());
+      for (Eigen::Index i = 0; i < h.cols(); ++i)
+        a.magnitude_residuals_uT.push_back(h.col(i).norm() - d.hold_cmd.col(i).norm());
     }
     if (thresholds.contains(name)) add_checks(a, thresholds.at(name));
-    a.verdict = a.checks.empty() ? "no thresholds"
-                                 : (std::all_of(a.checks.begin(), a.checks.end(), [](const Check& c) { return c.pass; })
-                                        ? "pass"
-                                        : "fail");
+    a.verdict = a.checks.empty()
+                    ? "no thresholds"
+                    : (std::all_of(a.checks.begin(), a.checks.end(), [](const Check& c) { return c.pass; }) ? "pass"
+                                                                                                            : "fail");
     run.sensors.push_back(std::move(a));
   }
 
@@ -510,9 +516,11 @@ RunAnalysis analyse(const store::RunStore& store) {
   }
 
   const std::string status = run.meta.count("status") ? run.meta.at("status") : "unknown";
-  const bool any_fail = std::any_of(run.sensors.begin(), run.sensors.end(), [](const SensorAnalysis& s) { return s.verdict == "fail"; });
-  const bool all_pass = !run.sensors.empty() &&
-                        std::all_of(run.sensors.begin(), run.sensors.end(), [](const SensorAnalysis& s) { return s.verdict == "pass"; });
+  const bool any_fail = std::any_of(run.sensors.begin(), run.sensors.end(),
+                                    [](const SensorAnalysis& s) { return s.verdict == "fail"; });
+  const bool all_pass =
+      !run.sensors.empty() && std::all_of(run.sensors.begin(), run.sensors.end(),
+                                          [](const SensorAnalysis& s) { return s.verdict == "pass"; });
   run.verdict = status != "complete" ? "incomplete" : any_fail ? "fail" : all_pass ? "pass" : "no thresholds";
   return run;
 }

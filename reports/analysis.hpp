@@ -44,14 +44,14 @@ struct ModelCalibration {
   Eigen::Vector3d predicted_sigma_scale_ppm = Eigen::Vector3d::Zero();
   Eigen::Matrix3d alignment = Eigen::Matrix3d::Identity();  // R applied before vector scoring
   std::optional<calib::VectorCalibration> vector;           // the vector model's extra outputs
-  ModelScores scores;                                        // on the hold-out points
+  ModelScores scores;                                       // on the hold-out points
   // Simulation only: errors against the truth. K_true, b_true are the sensor as the commanded fields see it:
   // the chip's K·B + b with B the true field the configured cage makes for a commanded one (the coil-matrix,
   // supply-gain and ambient errors of the simulated cage folded in), i.e. what a calibration against the
   // commanded fields can at best recover. The chip alone is in chip_*.
-  std::optional<double> truth_scale_error_ppm;    // max |σᵢ(Kc·K_true) − 1| (known magnitude, vector) or spread
-  std::optional<double> truth_offset_error_nT;    // |centre − b_true|
-  std::optional<double> truth_rotation_error_deg; // vector model: angle between R_est and R_true
+  std::optional<double> truth_scale_error_ppm;  // max |σᵢ(Kc·K_true) − 1| (known magnitude, vector) or spread
+  std::optional<double> truth_offset_error_nT;  // |centre − b_true|
+  std::optional<double> truth_rotation_error_deg;  // vector model: angle between R_est and R_true
   std::optional<double> chip_scale_error_ppm;
   std::optional<double> chip_offset_error_nT;
   // Every parameter against the ideal calibration Kc_true = K_true⁻¹, bc_true = −K_true⁻¹·b_true, the scalar
@@ -61,8 +61,8 @@ struct ModelCalibration {
 };
 
 struct Check {
-  std::string name;       // e.g. vector_rms_uT
-  std::string model;      // the calibration it judges
+  std::string name;   // e.g. vector_rms_uT
+  std::string model;  // the calibration it judges
   double value = 0;
   double threshold = 0;
   bool lower_is_better = true;

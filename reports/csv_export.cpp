@@ -53,23 +53,25 @@ std::vector<std::filesystem::path> export_csv(const store::RunStore& store, cons
               "current_x_A,current_y_A,current_z_A,settle_s,t_start_s,t_end_s,utc");
     for (const auto& p : setpoints) {
       by_index[p.index] = &p;
-      f.out() << fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", p.index, p.step_index, p.step_kind, p.role,
-                             g(p.commanded_uT[0]), g(p.commanded_uT[1]), g(p.commanded_uT[2]), p.coils_off ? 1 : 0,
-                             p.orbit_t_s ? g(*p.orbit_t_s) : "", g(p.current_A[0]), g(p.current_A[1]), g(p.current_A[2]),
-                             g(p.settle_s), g(p.t_start_s), g(p.t_end_s), p.utc);
+      f.out() << fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", p.index, p.step_index, p.step_kind,
+                             p.role, g(p.commanded_uT[0]), g(p.commanded_uT[1]), g(p.commanded_uT[2]),
+                             p.coils_off ? 1 : 0, p.orbit_t_s ? g(*p.orbit_t_s) : "", g(p.current_A[0]),
+                             g(p.current_A[1]), g(p.current_A[2]), g(p.settle_s), g(p.t_start_s), g(p.t_end_s),
+                             p.utc);
     }
     written.push_back(f.path());
   }
   {
     CsvFile f(out_dir / "samples.csv",
-              "setpoint,sensor,t_s,raw_x,raw_y,raw_z,x_uT,y_uT,z_uT,flags,role,commanded_x_uT,commanded_y_uT,commanded_z_uT");
+              "setpoint,sensor,t_s,raw_x,raw_y,raw_z,x_uT,y_uT,z_uT,flags,role,commanded_x_uT,commanded_y_uT,"
+              "commanded_z_uT");
     for (const auto& sensor : store.sensors())
       for (const auto& s : store.samples(sensor)) {
         const auto* p = by_index.count(s.setpoint) ? by_index.at(s.setpoint) : nullptr;
-        f.out() << fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", s.setpoint, s.sensor, g(s.t_s), s.raw_counts[0],
-                               s.raw_counts[1], s.raw_counts[2], g(s.field_uT[0]), g(s.field_uT[1]), g(s.field_uT[2]),
-                               s.flags, p ? p->role : "", p ? g(p->commanded_uT[0]) : "", p ? g(p->commanded_uT[1]) : "",
-                               p ? g(p->commanded_uT[2]) : "");
+        f.out() << fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", s.setpoint, s.sensor, g(s.t_s),
+                               s.raw_counts[0], s.raw_counts[1], s.raw_counts[2], g(s.field_uT[0]), g(s.field_uT[1]),
+                               g(s.field_uT[2]), s.flags, p ? p->role : "", p ? g(p->commanded_uT[0]) : "",
+                               p ? g(p->commanded_uT[1]) : "", p ? g(p->commanded_uT[2]) : "");
       }
     written.push_back(f.path());
   }
@@ -78,7 +80,8 @@ std::vector<std::filesystem::path> export_csv(const store::RunStore& store, cons
               "setpoint,axis,t_s,set_current_A,set_voltage_V,voltage_V,current_A,mode,protection,output_on");
     for (const auto& r : store.readbacks())
       f.out() << fmt::format("{},{},{},{},{},{},{},{},{},{}\n", r.setpoint, r.axis, g(r.t_s), g(r.set_current_A),
-                             g(r.set_voltage_V), g(r.voltage_V), g(r.current_A), r.mode, r.protection, r.output_on ? 1 : 0);
+                             g(r.set_voltage_V), g(r.voltage_V), g(r.current_A), r.mode, r.protection,
+                             r.output_on ? 1 : 0);
     written.push_back(f.path());
   }
   {

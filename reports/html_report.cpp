@@ -34,7 +34,8 @@ std::string matrix_cell(const Eigen::Matrix3d& m, const Eigen::Matrix3d& s) {
   std::string out = "<table class=\"m\">";
   for (int r = 0; r < 3; ++r) {
     out += "<tr>";
-    for (int c = 0; c < 3; ++c) out += fmt::format("<td>{:.6f}<span class=\"muted\"> ±{:.1e}</span></td>", m(r, c), s(r, c));
+    for (int c = 0; c < 3; ++c)
+      out += fmt::format("<td>{:.6f}<span class=\"muted\"> ±{:.1e}</span></td>", m(r, c), s(r, c));
     out += "</tr>";
   }
   return out + "</table>";
@@ -42,19 +43,29 @@ std::string matrix_cell(const Eigen::Matrix3d& m, const Eigen::Matrix3d& s) {
 
 std::string vector_cell(const Eigen::Vector3d& v, const Eigen::Vector3d& s) {
   std::string out = "<table class=\"m\">";
-  for (int i = 0; i < 3; ++i) out += fmt::format("<tr><td>{:.4f}<span class=\"muted\"> ±{:.1e}</span></td></tr>", v[i], s[i]);
+  for (int i = 0; i < 3; ++i)
+    out += fmt::format("<tr><td>{:.4f}<span class=\"muted\"> ±{:.1e}</span></td></tr>", v[i], s[i]);
   return out + "</table>";
 }
 
 std::string provenance(const RunAnalysis& run) {
   std::string s = "<section id=\"provenance\"><h2>Provenance</h2><table>";
-  const std::pair<const char*, const char*> rows[] = {
-      {"scenario_name", "Scenario"},     {"scenario_path", "Scenario file"},   {"scenario_sha256", "Scenario SHA-256"},
-      {"cage_path", "Cage file"},        {"cage_sha256", "Cage SHA-256"},      {"mode", "Mode"},
-      {"seed", "Seed"},                  {"sim_config_sha256", "Simulation config SHA-256"},
-      {"software_version", "Software"},  {"git_revision", "Git revision"},     {"magnetic_model", "Magnetic model"},
-      {"magnetic_model_epoch", "Model epoch"}, {"started_utc", "Started (UTC)"}, {"ended_utc", "Ended (UTC)"},
-      {"status", "Status"},              {"setpoints_planned", "Set points planned"}};
+  const std::pair<const char*, const char*> rows[] = {{"scenario_name", "Scenario"},
+                                                      {"scenario_path", "Scenario file"},
+                                                      {"scenario_sha256", "Scenario SHA-256"},
+                                                      {"cage_path", "Cage file"},
+                                                      {"cage_sha256", "Cage SHA-256"},
+                                                      {"mode", "Mode"},
+                                                      {"seed", "Seed"},
+                                                      {"sim_config_sha256", "Simulation config SHA-256"},
+                                                      {"software_version", "Software"},
+                                                      {"git_revision", "Git revision"},
+                                                      {"magnetic_model", "Magnetic model"},
+                                                      {"magnetic_model_epoch", "Model epoch"},
+                                                      {"started_utc", "Started (UTC)"},
+                                                      {"ended_utc", "Ended (UTC)"},
+                                                      {"status", "Status"},
+                                                      {"setpoints_planned", "Set points planned"}};
   for (const auto& [key, label] : rows) {
     const auto it = run.meta.find(key);
     s += fmt::format("<tr><th class=\"l\">{}</th><td class=\"l mono\">{}</td></tr>", label,
@@ -70,25 +81,28 @@ std::string provenance(const RunAnalysis& run) {
 }
 
 std::string summary(const RunAnalysis& run) {
-  std::string s = fmt::format("<section id=\"summary\"><h2>Summary</h2><p>Run verdict: <span class=\"{}\">{}</span></p>",
-                              verdict_class(run.verdict), escape(run.verdict));
+  std::string s =
+      fmt::format("<section id=\"summary\"><h2>Summary</h2><p>Run verdict: <span class=\"{}\">{}</span></p>",
+                  verdict_class(run.verdict), escape(run.verdict));
   s += "<table><tr><th class=\"l\">Sensor</th><th>Fit samples</th><th>Hold-out samples</th><th>Flagged</th>"
        "<th>Vector RMS (µT)</th><th>|B| RMS (µT)</th><th>Angle RMS (°)</th><th class=\"l\">Verdict</th></tr>";
   for (const auto& a : run.sensors) {
     const ModelCalibration* v = a.model("vector");
     const bool ok = v && v->ok && v->scores.vector_uT.n;
-    s += fmt::format("<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>"
-                     "<td class=\"l {}\">{}</td></tr>",
-                     escape(a.name), a.n_fit, a.n_holdout, a.n_flagged, ok ? num(v->scores.vector_uT.rms) : "—",
-                     ok ? num(v->scores.magnitude_uT.rms) : "—", ok ? num(v->scores.angle_deg.rms) : "—",
-                     verdict_class(a.verdict), escape(a.verdict));
+    s += fmt::format(
+        "<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>"
+        "<td class=\"l {}\">{}</td></tr>",
+        escape(a.name), a.n_fit, a.n_holdout, a.n_flagged, ok ? num(v->scores.vector_uT.rms) : "—",
+        ok ? num(v->scores.magnitude_uT.rms) : "—", ok ? num(v->scores.angle_deg.rms) : "—", verdict_class(a.verdict),
+        escape(a.verdict));
   }
   s += "</table>";
   if (run.sensors_compared_uT)
-    s += fmt::format("<p>The two sensors compared on the hold-out set points (vector calibrations, dwell means): "
-                     "|h₁ − h₂| RMS {} µT, p95 {} µT, max {} µT over {} set points.</p>",
-                     num(run.sensors_compared_uT->rms), num(run.sensors_compared_uT->p95),
-                     num(run.sensors_compared_uT->max), run.sensors_compared_uT->n);
+    s += fmt::format(
+        "<p>The two sensors compared on the hold-out set points (vector calibrations, dwell means): "
+        "|h₁ − h₂| RMS {} µT, p95 {} µT, max {} µT over {} set points.</p>",
+        num(run.sensors_compared_uT->rms), num(run.sensors_compared_uT->p95), num(run.sensors_compared_uT->max),
+        run.sensors_compared_uT->n);
   if (!run.warnings.empty()) {
     s += "<h3>Warnings</h3><ul>";
     for (const auto& w : run.warnings) s += "<li>" + escape(w) + "</li>";
@@ -106,8 +120,8 @@ std::string model_tables(const SensorAnalysis& a) {
       "<th>Coverage</th><th>Fit residual RMS (µT)</th><th class=\"l\">Notes</th></tr>";
   for (const auto& m : a.models) {
     if (!m.ok) {
-      s += fmt::format("<tr><td class=\"l\">{}</td><td class=\"l\" colspan=\"6\">refused: {}</td></tr>", escape(m.name),
-                       escape(m.refusal));
+      s += fmt::format("<tr><td class=\"l\">{}</td><td class=\"l\" colspan=\"6\">refused: {}</td></tr>",
+                       escape(m.name), escape(m.refusal));
       continue;
     }
     std::string notes;
@@ -115,14 +129,15 @@ std::string model_tables(const SensorAnalysis& a) {
       notes = fmt::format("mounting rotation {}° (±{}°)", num(m.vector->rotation_angle_deg, 3),
                           num(m.vector->sigma_rotation_vector_deg.norm(), 3));
     else
-      notes = fmt::format("predicted σ offsets ({}, {}, {}) nT, scales ({}, {}, {}) ppm", num(m.predicted_sigma_offset_nT.x(), 1),
-                          num(m.predicted_sigma_offset_nT.y(), 1), num(m.predicted_sigma_offset_nT.z(), 1),
-                          num(m.predicted_sigma_scale_ppm.x(), 0), num(m.predicted_sigma_scale_ppm.y(), 0),
-                          num(m.predicted_sigma_scale_ppm.z(), 0));
-    s += fmt::format("<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td>"
-                     "<td>{}</td><td class=\"l\">{}</td></tr>",
-                     escape(m.name), matrix_cell(m.Kc, m.sigma_Kc), vector_cell(m.bc, m.sigma_bc), num(m.H0),
-                     num(m.coverage), num(m.residual_rms_uT, 5), escape(notes));
+      notes = fmt::format("predicted σ offsets ({}, {}, {}) nT, scales ({}, {}, {}) ppm",
+                          num(m.predicted_sigma_offset_nT.x(), 1), num(m.predicted_sigma_offset_nT.y(), 1),
+                          num(m.predicted_sigma_offset_nT.z(), 1), num(m.predicted_sigma_scale_ppm.x(), 0),
+                          num(m.predicted_sigma_scale_ppm.y(), 0), num(m.predicted_sigma_scale_ppm.z(), 0));
+    s += fmt::format(
+        "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td>"
+        "<td>{}</td><td class=\"l\">{}</td></tr>",
+        escape(m.name), matrix_cell(m.Kc, m.sigma_Kc), vector_cell(m.bc, m.sigma_bc), num(m.H0), num(m.coverage),
+        num(m.residual_rms_uT, 5), escape(notes));
   }
   s += "</table>";
 
@@ -132,36 +147,40 @@ std::string model_tables(const SensorAnalysis& a) {
   for (const auto& m : a.models) {
     if (!m.ok || !m.scores.magnitude_uT.n) continue;
     const auto& c = m.scores;
-    s += fmt::format("<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>"
-                     "<td>{}</td><td>{}</td><td>{}</td></tr>",
-                     escape(m.name), num(c.magnitude_uT.rms), num(c.magnitude_uT.p95), num(c.magnitude_uT.max),
-                     num(c.vector_uT.rms), num(c.vector_uT.p95), num(c.vector_uT.max), num(c.angle_deg.rms, 3),
-                     num(c.angle_deg.p95, 3), num(c.angle_deg.max, 3));
+    s += fmt::format(
+        "<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>"
+        "<td>{}</td><td>{}</td><td>{}</td></tr>",
+        escape(m.name), num(c.magnitude_uT.rms), num(c.magnitude_uT.p95), num(c.magnitude_uT.max),
+        num(c.vector_uT.rms), num(c.vector_uT.p95), num(c.vector_uT.max), num(c.angle_deg.rms, 3),
+        num(c.angle_deg.p95, 3), num(c.angle_deg.max, 3));
   }
   s += "</table><p class=\"muted\">µT unless stated. Scalar models are aligned to the cage frame by the rotation "
        "that best maps their fit-point output onto the commanded fields; vector is scored directly. diagonal and "
        "full know the shape but not the absolute scale, which shows in their |B| errors.</p>";
 
   if (a.sim_noise_uT) {
-    s += fmt::format("<h3>Against the simulator's truth</h3><p>Simulated per-sample noise {} µT per axis (chip noise "
-                     "and quantisation).{}</p><table><tr><th class=\"l\">Model</th><th>scale error (ppm)</th>"
-                     "<th>offset error (nT)</th><th>rotation error (°)</th><th>chip alone: scale (ppm)</th>"
-                     "<th>chip alone: offset (nT)</th><th>hold-out |B| RMS / noise</th><th>vector RMS / (√3·noise)</th></tr>",
-                     num(*a.sim_noise_uT, 5),
-                     a.cage_scale_error_ppm
-                         ? fmt::format(" The configured cage differs from the simulated one by {} ppm in scale and {} nT "
-                                       "in ambient: a calibration against commanded fields inherits that (harness "
-                                       "characterize measures it).",
-                                       num(*a.cage_scale_error_ppm, 0), num(a.cage_offset_error_nT.value_or(NAN), 1))
-                         : std::string());
+    s += fmt::format(
+        "<h3>Against the simulator's truth</h3><p>Simulated per-sample noise {} µT per axis (chip noise "
+        "and quantisation).{}</p><table><tr><th class=\"l\">Model</th><th>scale error (ppm)</th>"
+        "<th>offset error (nT)</th><th>rotation error (°)</th><th>chip alone: scale (ppm)</th>"
+        "<th>chip alone: offset (nT)</th><th>hold-out |B| RMS / noise</th><th>vector RMS / (√3·noise)</th></tr>",
+        num(*a.sim_noise_uT, 5),
+        a.cage_scale_error_ppm
+            ? fmt::format(" The configured cage differs from the simulated one by {} ppm in scale and {} nT "
+                          "in ambient: a calibration against commanded fields inherits that (harness "
+                          "characterize measures it).",
+                          num(*a.cage_scale_error_ppm, 0), num(a.cage_offset_error_nT.value_or(NAN), 1))
+            : std::string());
     for (const auto& m : a.models) {
       if (!m.ok || !m.truth_scale_error_ppm) continue;
-      s += fmt::format("<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-                       escape(m.name), num(*m.truth_scale_error_ppm, 0), num(m.truth_offset_error_nT.value_or(NAN), 1),
-                       m.truth_rotation_error_deg ? num(*m.truth_rotation_error_deg, 4) : "—",
-                       num(m.chip_scale_error_ppm.value_or(NAN), 0), num(m.chip_offset_error_nT.value_or(NAN), 1),
-                       num(m.scores.magnitude_uT.rms / *a.sim_noise_uT, 3),
-                       num(m.scores.vector_uT.rms / (std::sqrt(3.0) * *a.sim_noise_uT), 3));
+      s += fmt::format(
+          "<tr><td "
+          "class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+          escape(m.name), num(*m.truth_scale_error_ppm, 0), num(m.truth_offset_error_nT.value_or(NAN), 1),
+          m.truth_rotation_error_deg ? num(*m.truth_rotation_error_deg, 4) : "—",
+          num(m.chip_scale_error_ppm.value_or(NAN), 0), num(m.chip_offset_error_nT.value_or(NAN), 1),
+          num(m.scores.magnitude_uT.rms / *a.sim_noise_uT, 3),
+          num(m.scores.vector_uT.rms / (std::sqrt(3.0) * *a.sim_noise_uT), 3));
     }
     s += "</table><p class=\"muted\">Against the sensor as the commanded fields see it (chip and configured cage). "
          "Scale error: max |σᵢ(Kc·K_true) − 1| for models with absolute scale, else the spread of σᵢ. Offset error: "
@@ -170,12 +189,15 @@ std::string model_tables(const SensorAnalysis& a) {
   }
 
   if (!a.checks.empty()) {
-    s += "<h3>Checks</h3><table><tr><th class=\"l\">Check</th><th class=\"l\">Model</th><th>Value</th><th>Threshold</th>"
+    s += "<h3>Checks</h3><table><tr><th class=\"l\">Check</th><th "
+         "class=\"l\">Model</th><th>Value</th><th>Threshold</th>"
          "<th class=\"l\">Result</th></tr>";
     for (const auto& c : a.checks)
-      s += fmt::format("<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td><td>{} {}</td><td class=\"l {}\">{}</td></tr>",
-                       escape(c.name), escape(c.model), num(c.value, 5), c.lower_is_better ? "≤" : "≥", num(c.threshold, 5),
-                       c.pass ? "pass" : "fail", c.pass ? "pass" : "fail");
+      s += fmt::format(
+          "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td><td>{} {}</td><td class=\"l "
+          "{}\">{}</td></tr>",
+          escape(c.name), escape(c.model), num(c.value, 5), c.lower_is_better ? "≤" : "≥", num(c.threshold, 5),
+          c.pass ? "pass" : "fail", c.pass ? "pass" : "fail");
     s += "</table>";
   }
   s += fmt::format("<p>Verdict for {}: <span class=\"{}\">{}</span></p>", escape(a.name), verdict_class(a.verdict),
@@ -216,11 +238,13 @@ std::string plots(const SensorAnalysis& a, const store::RunStore& store) {
                    fmt::format("{} (µT)", names[pr[0]]), fmt::format("{} (µT)", names[pr[1]]), 330, 330, true});
   }
   if (!a.magnitude_residuals_uT.empty())
-    s += svg_histogram(a.magnitude_residuals_uT, 40, {"|B| residual on hold-out samples", "|h| − |B_cmd| (µT)", "samples", 360, 300, false});
+    s += svg_histogram(a.magnitude_residuals_uT, 40,
+                       {"|B| residual on hold-out samples", "|h| − |B_cmd| (µT)", "samples", 360, 300, false});
   if (!a.residual_per_setpoint.empty()) {
     Series r{"", "#3568a8", {}, true};
     for (const auto& [i, e] : a.residual_per_setpoint) r.points.emplace_back(i, e);
-    s += svg_plot({r}, {}, {"Residual per hold-out set point (vector)", "set point", "|h − B_cmd| (µT)", 420, 300, false});
+    s += svg_plot({r}, {},
+                  {"Residual per hold-out set point (vector)", "set point", "|h − B_cmd| (µT)", 420, 300, false});
   }
   if (!a.orbit.empty()) {
     const char* colours[3] = {"#b44", "#2a7d2a", "#3568a8"};
@@ -235,7 +259,9 @@ std::string plots(const SensorAnalysis& a, const store::RunStore& store) {
       series.push_back(c);
       series.push_back(m);
     }
-    s += svg_plot(series, {}, {"Orbit replay: commanded (lines) vs measured (dots)", "orbit time (s)", "field (µT)", 720, 320, false});
+    s += svg_plot(
+        series, {},
+        {"Orbit replay: commanded (lines) vs measured (dots)", "orbit time (s)", "field (µT)", 720, 320, false});
   }
   if (a.ambient_track.size() >= 2) {
     const char* colours[3] = {"#b44", "#2a7d2a", "#3568a8"};
@@ -246,7 +272,9 @@ std::string plots(const SensorAnalysis& a, const store::RunStore& store) {
       for (const auto& [t, h] : a.ambient_track) d.points.emplace_back(t, h[k] - first[k]);
       series.push_back(d);
     }
-    s += svg_plot(series, {}, {"Drift at the ambient checks (coils off)", "run time (s)", "field − first check (µT)", 420, 300, false});
+    s += svg_plot(
+        series, {},
+        {"Drift at the ambient checks (coils off)", "run time (s)", "field − first check (µT)", 420, 300, false});
   }
   return s + "</div>";
 }
@@ -261,15 +289,19 @@ std::string events(const RunAnalysis& run) {
       continue;
     }
     if (++shown > 300) continue;
-    rows += fmt::format("<tr><td class=\"l mono\">{}</td><td>{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td></tr>",
-                        escape(e.utc), e.setpoint ? std::to_string(*e.setpoint) : "—", escape(e.severity),
-                        escape(e.source), escape(e.message));
+    rows += fmt::format(
+        "<tr><td class=\"l mono\">{}</td><td>{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td><td "
+        "class=\"l\">{}</td></tr>",
+        escape(e.utc), e.setpoint ? std::to_string(*e.setpoint) : "—", escape(e.severity), escape(e.source),
+        escape(e.message));
   }
   if (shown == 0) {
     s += "<p>No events.</p>";
   } else {
-    s += "<table><tr><th class=\"l\">UTC</th><th>Set point</th><th class=\"l\">Severity</th><th class=\"l\">Source</th>"
-         "<th class=\"l\">Message</th></tr>" + rows + "</table>";
+    s += "<table><tr><th class=\"l\">UTC</th><th>Set point</th><th class=\"l\">Severity</th><th "
+         "class=\"l\">Source</th>"
+         "<th class=\"l\">Message</th></tr>" +
+         rows + "</table>";
     if (shown > 300) s += fmt::format("<p class=\"muted\">{} more events in run.sqlite.</p>", shown - 300);
   }
   if (hidden) s += fmt::format("<p class=\"muted\">{} routine cage events not listed.</p>", hidden);
@@ -280,12 +312,14 @@ std::string events(const RunAnalysis& run) {
 
 std::string html_report(const RunAnalysis& run, const store::RunStore& store) {
   const auto name = run.meta.count("scenario_name") ? run.meta.at("scenario_name") : std::string("run");
-  std::string s = "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>Validation report: " + escape(name) +
-                  "</title><style>" + kStyle + "</style></head><body>";
+  std::string s =
+      "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>Validation report: " + escape(name) +
+      "</title><style>" + kStyle + "</style></head><body>";
   s += "<h1>Magnetometer validation report: " + escape(name) + "</h1>";
-  s += fmt::format("<p class=\"muted\">Helmholtz-cage validation harness. Run directory {}. Verdict "
-                   "<span class=\"{}\">{}</span>.</p>",
-                   escape(store.dir().string()), verdict_class(run.verdict), escape(run.verdict));
+  s += fmt::format(
+      "<p class=\"muted\">Helmholtz-cage validation harness. Run directory {}. Verdict "
+      "<span class=\"{}\">{}</span>.</p>",
+      escape(store.dir().string()), verdict_class(run.verdict), escape(run.verdict));
   s += provenance(run);
   s += summary(run);
   for (const auto& a : run.sensors) {
@@ -294,19 +328,21 @@ std::string html_report(const RunAnalysis& run, const store::RunStore& store) {
                      a.n_flagged, a.n_fit, a.n_holdout);
     s += model_tables(a);
     if (a.drift_p && a.drift_correction_degree > 0)
-      s += fmt::format("<p>The ambient checks differ by more than their own noise (χ² p = {:.2g}): the drift, a "
-                       "degree-{} polynomial in time through the {} checks, was removed from every sample before "
-                       "fitting and scoring (largest correction {} µT).</p>",
-                       *a.drift_p, a.drift_correction_degree, a.ambient_track.size(), num(a.drift_correction_max_uT));
+      s += fmt::format(
+          "<p>The ambient checks differ by more than their own noise (χ² p = {:.2g}): the drift, a "
+          "degree-{} polynomial in time through the {} checks, was removed from every sample before "
+          "fitting and scoring (largest correction {} µT).</p>",
+          *a.drift_p, a.drift_correction_degree, a.ambient_track.size(), num(a.drift_correction_max_uT));
     else if (a.drift_p)
       s += fmt::format("<p>The ambient checks agree within their noise (χ² p = {:.2g}): no drift correction.</p>",
                        *a.drift_p);
     if (a.drift_max_uT)
       s += fmt::format("<p>Drift at {} ambient checks: max {} µT from the first{}.</p>", a.ambient_track.size(),
                        num(*a.drift_max_uT),
-                       a.drift_rate_uT_per_h ? fmt::format(", rate ({}, {}, {}) µT/h", num(a.drift_rate_uT_per_h->x()),
-                                                           num(a.drift_rate_uT_per_h->y()), num(a.drift_rate_uT_per_h->z()))
-                                             : std::string());
+                       a.drift_rate_uT_per_h
+                           ? fmt::format(", rate ({}, {}, {}) µT/h", num(a.drift_rate_uT_per_h->x()),
+                                         num(a.drift_rate_uT_per_h->y()), num(a.drift_rate_uT_per_h->z()))
+                           : std::string());
     if (a.orbit_error_uT)
       s += fmt::format("<p>Orbit replay over {} set points: |measured − commanded| RMS {} µT, max {} µT.</p>",
                        a.orbit.size(), num(a.orbit_error_uT->rms), num(a.orbit_error_uT->max));

@@ -43,8 +43,9 @@ nlohmann::json results_json(const RunAnalysis& run) {
     r[key] = meta_value(run, key);
   r["scenario"] = meta_value(run, "scenario_name");
   r["setpoints_committed"] = run.setpoints.size();
-  r["setpoints_planned"] = run.meta.count("setpoints_planned") ? nlohmann::json(std::stoi(run.meta.at("setpoints_planned")))
-                                                               : nlohmann::json(nullptr);
+  r["setpoints_planned"] = run.meta.count("setpoints_planned")
+                               ? nlohmann::json(std::stoi(run.meta.at("setpoints_planned")))
+                               : nlohmann::json(nullptr);
   r["verdict"] = run.verdict;
 
   nlohmann::json& sensors = j["sensors"];
@@ -102,7 +103,8 @@ nlohmann::json results_json(const RunAnalysis& run) {
     if (s.truth_K) {
       // The ideal calibration of this run: Kc = K⁻¹, bc = −K⁻¹·b of the sensor seen through the cage.
       const Eigen::Matrix3d Kc = s.truth_K->inverse();
-      o["sim_truth"] = {{"K", j33(*s.truth_K)}, {"b_uT", j3(*s.truth_b_uT)}, {"Kc", j33(Kc)}, {"bc", j3(-Kc * *s.truth_b_uT)}};
+      o["sim_truth"] = {
+          {"K", j33(*s.truth_K)}, {"b_uT", j3(*s.truth_b_uT)}, {"Kc", j33(Kc)}, {"bc", j3(-Kc * *s.truth_b_uT)}};
     } else {
       o["sim_truth"] = nullptr;
     }

@@ -44,21 +44,25 @@ struct Frame {
 
 std::string axes(const Frame& f, const PlotOptions& o) {
   std::string s;
-  s += fmt::format(R"svg(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}" fill="none" stroke="#999"/>)svg", f.left,
-                   f.top, f.w - f.left - f.right, f.h - f.top - f.bottom);
+  s += fmt::format(R"svg(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}" fill="none" stroke="#999"/>)svg",
+                   f.left, f.top, f.w - f.left - f.right, f.h - f.top - f.bottom);
   const double xs = tick_step(f.x1 - f.x0, 5), ys = tick_step(f.y1 - f.y0, 5);
   for (double x = std::ceil(f.x0 / xs) * xs; x <= f.x1; x += xs)
-    s += fmt::format(R"svg(<line x1="{0:.1f}" x2="{0:.1f}" y1="{1:.1f}" y2="{2:.1f}" stroke="#ddd"/><text x="{0:.1f}" y="{3:.1f}" font-size="10" text-anchor="middle">{4:g}</text>)svg",
-                     f.sx(x), f.top, f.h - f.bottom, f.h - f.bottom + 13, std::abs(x) < xs * 1e-9 ? 0.0 : x);
+    s += fmt::format(
+        R"svg(<line x1="{0:.1f}" x2="{0:.1f}" y1="{1:.1f}" y2="{2:.1f}" stroke="#ddd"/><text x="{0:.1f}" y="{3:.1f}" font-size="10" text-anchor="middle">{4:g}</text>)svg",
+        f.sx(x), f.top, f.h - f.bottom, f.h - f.bottom + 13, std::abs(x) < xs * 1e-9 ? 0.0 : x);
   for (double y = std::ceil(f.y0 / ys) * ys; y <= f.y1; y += ys)
-    s += fmt::format(R"svg(<line x1="{0:.1f}" x2="{1:.1f}" y1="{2:.1f}" y2="{2:.1f}" stroke="#ddd"/><text x="{3:.1f}" y="{4:.1f}" font-size="10" text-anchor="end">{5:g}</text>)svg",
-                     f.left, f.w - f.right, f.sy(y), f.left - 4, f.sy(y) + 3, std::abs(y) < ys * 1e-9 ? 0.0 : y);
-  s += fmt::format(R"svg(<text x="{:.1f}" y="15" font-size="12" text-anchor="middle" font-weight="bold">{}</text>)svg",
-                   f.w / 2.0, escape(o.title));
+    s += fmt::format(
+        R"svg(<line x1="{0:.1f}" x2="{1:.1f}" y1="{2:.1f}" y2="{2:.1f}" stroke="#ddd"/><text x="{3:.1f}" y="{4:.1f}" font-size="10" text-anchor="end">{5:g}</text>)svg",
+        f.left, f.w - f.right, f.sy(y), f.left - 4, f.sy(y) + 3, std::abs(y) < ys * 1e-9 ? 0.0 : y);
+  s +=
+      fmt::format(R"svg(<text x="{:.1f}" y="15" font-size="12" text-anchor="middle" font-weight="bold">{}</text>)svg",
+                  f.w / 2.0, escape(o.title));
   s += fmt::format(R"svg(<text x="{:.1f}" y="{:.1f}" font-size="11" text-anchor="middle">{}</text>)svg",
                    (f.left + f.w - f.right) / 2, f.h - 6.0, escape(o.x_label));
-  s += fmt::format(R"svg(<text x="12" y="{0:.1f}" font-size="11" text-anchor="middle" transform="rotate(-90 12 {0:.1f})">{1}</text>)svg",
-                   (f.top + f.h - f.bottom) / 2, escape(o.y_label));
+  s += fmt::format(
+      R"svg(<text x="12" y="{0:.1f}" font-size="11" text-anchor="middle" transform="rotate(-90 12 {0:.1f})">{1}</text>)svg",
+      (f.top + f.h - f.bottom) / 2, escape(o.y_label));
   return s;
 }
 
@@ -69,12 +73,23 @@ std::string escape(const std::string& text) {
   out.reserve(text.size());
   for (char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&#39;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -95,36 +110,42 @@ std::string svg_plot(const std::vector<Series>& series, const std::vector<Circle
     const double cx = (f.x0 + f.x1) / 2, cy = (f.y0 + f.y1) / 2;
     f.x0 = cx - scale * pw / 2, f.x1 = cx + scale * pw / 2, f.y0 = cy - scale * ph / 2, f.y1 = cy + scale * ph / 2;
   }
-  std::string s = fmt::format(R"svg(<svg xmlns="http://www.w3.org/2000/svg" width="{0}" height="{1}" viewBox="0 0 {0} {1}" role="img">)svg",
-                              o.width, o.height);
+  std::string s = fmt::format(
+      R"svg(<svg xmlns="http://www.w3.org/2000/svg" width="{0}" height="{1}" viewBox="0 0 {0} {1}" role="img">)svg",
+      o.width, o.height);
   s += axes(f, o);
   for (const auto& c : circles) {
     const double rx = std::abs(f.sx(c.cx + c.r) - f.sx(c.cx)), ry = std::abs(f.sy(c.cy + c.r) - f.sy(c.cy));
-    s += fmt::format(R"svg(<ellipse cx="{:.1f}" cy="{:.1f}" rx="{:.1f}" ry="{:.1f}" fill="none" stroke="{}" stroke-width="1.5"/>)svg",
-                     f.sx(c.cx), f.sy(c.cy), rx, ry, escape(c.colour));
+    s += fmt::format(
+        R"svg(<ellipse cx="{:.1f}" cy="{:.1f}" rx="{:.1f}" ry="{:.1f}" fill="none" stroke="{}" stroke-width="1.5"/>)svg",
+        f.sx(c.cx), f.sy(c.cy), rx, ry, escape(c.colour));
   }
   double legend_y = f.top + 12;
   for (const auto& sr : series) {
     if (sr.line && sr.points.size() > 1) {
       std::string d;
-      for (const auto& [x, y] : sr.points) d += fmt::format("{}{:.1f},{:.1f}", d.empty() ? "M" : " L", f.sx(x), f.sy(y));
+      for (const auto& [x, y] : sr.points)
+        d += fmt::format("{}{:.1f},{:.1f}", d.empty() ? "M" : " L", f.sx(x), f.sy(y));
       s += fmt::format(R"svg(<path d="{}" fill="none" stroke="{}" stroke-width="1.2"/>)svg", d, escape(sr.colour));
     } else {
       s += fmt::format(R"svg(<g fill="{}" fill-opacity="0.55">)svg", escape(sr.colour));
       for (const auto& [x, y] : sr.points)
-        if (std::isfinite(x) && std::isfinite(y)) s += fmt::format(R"svg(<circle cx="{:.1f}" cy="{:.1f}" r="1.4"/>)svg", f.sx(x), f.sy(y));
+        if (std::isfinite(x) && std::isfinite(y))
+          s += fmt::format(R"svg(<circle cx="{:.1f}" cy="{:.1f}" r="1.4"/>)svg", f.sx(x), f.sy(y));
       s += "</g>";
     }
     if (!sr.label.empty()) {
-      s += fmt::format(R"svg(<rect x="{:.1f}" y="{:.1f}" width="9" height="9" fill="{}"/><text x="{:.1f}" y="{:.1f}" font-size="10">{}</text>)svg",
-                       f.w - f.right - 110, legend_y - 8, escape(sr.colour), f.w - f.right - 97, legend_y, escape(sr.label));
+      s += fmt::format(
+          R"svg(<rect x="{:.1f}" y="{:.1f}" width="9" height="9" fill="{}"/><text x="{:.1f}" y="{:.1f}" font-size="10">{}</text>)svg",
+          f.w - f.right - 110, legend_y - 8, escape(sr.colour), f.w - f.right - 97, legend_y, escape(sr.label));
       legend_y += 13;
     }
   }
   return s + "</svg>";
 }
 
-std::string svg_histogram(const std::vector<double>& values, int bins, const PlotOptions& o, const std::string& colour) {
+std::string svg_histogram(const std::vector<double>& values, int bins, const PlotOptions& o,
+                          const std::string& colour) {
   Range r;
   for (double v : values) r.add(v);
   if (!(r.hi > r.lo)) r.pad();
@@ -136,16 +157,17 @@ std::string svg_histogram(const std::vector<double>& values, int bins, const Plo
   }
   const int peak = std::max(1, *std::max_element(counts.begin(), counts.end()));
   Frame f{.x0 = r.lo, .x1 = r.hi, .y0 = 0, .y1 = peak * 1.05, .w = o.width, .h = o.height};
-  std::string s = fmt::format(R"svg(<svg xmlns="http://www.w3.org/2000/svg" width="{0}" height="{1}" viewBox="0 0 {0} {1}" role="img">)svg",
-                              o.width, o.height);
+  std::string s = fmt::format(
+      R"svg(<svg xmlns="http://www.w3.org/2000/svg" width="{0}" height="{1}" viewBox="0 0 {0} {1}" role="img">)svg",
+      o.width, o.height);
   s += axes(f, o);
   const double bw = (r.hi - r.lo) / bins;
   s += fmt::format(R"svg(<g fill="{}">)svg", escape(colour));
   for (int b = 0; b < bins; ++b) {
     const double x0 = f.sx(r.lo + b * bw), x1 = f.sx(r.lo + (b + 1) * bw);
     const double y = f.sy(counts[static_cast<std::size_t>(b)]);
-    s += fmt::format(R"svg(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}"/>)svg", x0, y, std::max(0.5, x1 - x0 - 0.5),
-                     f.sy(0) - y);
+    s += fmt::format(R"svg(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}"/>)svg", x0, y,
+                     std::max(0.5, x1 - x0 - 0.5), f.sy(0) - y);
   }
   return s + "</g></svg>";
 }

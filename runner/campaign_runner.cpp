@@ -15,6 +15,7 @@
 #include "common/stop_signal.hpp"
 #include "common/time_format.hpp"
 #include "common/toml_config.hpp"
+#include "common/version.hpp"
 #include "runner/model_ambient.hpp"
 #include "runner/progress.hpp"
 #include "runner/rig.hpp"
@@ -22,8 +23,6 @@
 #include "scenarios/scenario.hpp"
 #include "sensors/sample_json.hpp"
 #include "store/run_store.hpp"
-
-#include "common/version.hpp"
 
 namespace hh::runner {
 namespace {
@@ -84,8 +83,10 @@ Plan plan_new(const RunRequest& r) {
     throw InputError(fmt::format("{}: a lab run needs a cage configuration: give --cage FILE or [campaign] cage",
                                  r.scenario_file.string()));
   }
-  if (r.sim) plan.sim_config = load_campaign_sim_config(r.sim_config);
-  else if (r.sim_config) throw InputError("--sim-config needs --sim");
+  if (r.sim)
+    plan.sim_config = load_campaign_sim_config(r.sim_config);
+  else if (r.sim_config)
+    throw InputError("--sim-config needs --sim");
   return plan;
 }
 
@@ -93,7 +94,8 @@ Plan plan_resume(const store::RunStore& store) {
   const auto meta = store.all_meta();
   auto get = [&](const char* key) {
     const auto it = meta.find(key);
-    if (it == meta.end()) throw InputError(fmt::format("{}: run metadata lacks '{}': cannot resume", store.dir().string(), key));
+    if (it == meta.end())
+      throw InputError(fmt::format("{}: run metadata lacks '{}': cannot resume", store.dir().string(), key));
     return it->second;
   };
   const std::string status = get("status");
@@ -109,8 +111,9 @@ Plan plan_resume(const store::RunStore& store) {
   plan.sim = get("mode") == "sim";
   plan.realtime = meta.count("realtime") && meta.at("realtime") == "true";
   plan.seed = std::stoull(get("seed"));
-  if (plan.sim) plan.sim_config = parse_campaign_sim_config(meta.count("sim_config_text") ? meta.at("sim_config_text") : "",
-                                                            meta.count("sim_config_path") ? meta.at("sim_config_path") : "");
+  if (plan.sim)
+    plan.sim_config = parse_campaign_sim_config(meta.count("sim_config_text") ? meta.at("sim_config_text") : "",
+                                                meta.count("sim_config_path") ? meta.at("sim_config_path") : "");
   if (static_cast<int>(plan.scenario.setpoints.size()) != std::stoi(get("setpoints_planned")))
     throw InputError(fmt::format("{}: the stored scenario now expands to {} set points, not {}: cannot resume",
                                  store.dir().string(), plan.scenario.setpoints.size(), get("setpoints_planned")));
@@ -147,9 +150,12 @@ void write_metadata(store::RunStore& store, const Plan& plan) {
 
 std::string severity_of(cage::EventKind k) {
   switch (k) {
-    case cage::EventKind::info: return "info";
-    case cage::EventKind::fault: return "error";
-    default: return "warning";
+    case cage::EventKind::info:
+      return "info";
+    case cage::EventKind::fault:
+      return "error";
+    default:
+      return "warning";
   }
 }
 
@@ -176,7 +182,8 @@ std::vector<store::SampleRecord> sample_dwell(Rig& rig, int setpoint, int n, dou
           r.setpoint = setpoint;
           r.sensor = std::string(sensors::sensor_name(s.sensor));
           r.t_s = s.t_s;
-          for (int a = 0; a < 3; ++a) r.raw_counts[static_cast<std::size_t>(a)] = s.raw_counts[static_cast<std::size_t>(a)];
+          for (int a = 0; a < 3; ++a)
+            r.raw_counts[static_cast<std::size_t>(a)] = s.raw_counts[static_cast<std::size_t>(a)];
           r.field_uT = v3(s.field_uT);
           r.flags = s.flags.bits();
           out.push_back(r);
@@ -340,8 +347,8 @@ RunOutcome run_campaign(const RunRequest& request) {
   const double t = rig->clock().now_s();
   if (outcome.status == "interrupted")
     store->add_event({t, now_utc(), std::nullopt, "warning", "runner",
-                      fmt::format("interrupted by signal {} after {} of {} set points; cage de-energised", outcome.signal,
-                                  done, setpoints.size())});
+                      fmt::format("interrupted by signal {} after {} of {} set points; cage de-energised",
+                                  outcome.signal, done, setpoints.size())});
   if (outcome.status == "failed")
     store->add_event({t, now_utc(), std::nullopt, "error", "runner", "run failed: " + outcome.failure});
   if (!stop_problem.empty())
@@ -352,8 +359,8 @@ RunOutcome run_campaign(const RunRequest& request) {
   outcome.setpoints_done = done;
   outcome.campaign_s = campaign_end_s - campaign_start_s;
   outcome.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  progress.finish(fmt::format("{}: {} of {} set points ({})", outcome.status, done, setpoints.size(),
-                              outcome.dir.string()));
+  progress.finish(
+      fmt::format("{}: {} of {} set points ({})", outcome.status, done, setpoints.size(), outcome.dir.string()));
   return outcome;
 }
 

@@ -21,8 +21,8 @@ struct RunObserver {
 };
 
 struct RunRequest {
-  std::filesystem::path scenario_file;           // a new run...
-  std::optional<std::filesystem::path> resume;   // ...or continue this run directory
+  std::filesystem::path scenario_file;          // a new run...
+  std::optional<std::filesystem::path> resume;  // ...or continue this run directory
   bool sim = false;
   std::optional<std::filesystem::path> sim_config;
   std::optional<std::filesystem::path> cage_file;  // overrides the scenario's [campaign] cage
@@ -38,11 +38,11 @@ struct RunOutcome {
   std::string status;  // complete, interrupted, failed
   int setpoints_done = 0;
   int setpoints_planned = 0;
-  int signal = 0;             // interrupted: the signal
-  std::string failure;        // failed: why (the hardware error)
-  double wall_s = 0;          // this session's wall-clock time, start-up and safe stop included
-  double campaign_s = 0;      // Clock time from the first set point's command to the end of the last dwell
-  double requested_s = 0;     // this session's Σ(settle + dwell) asked for by the scenario
+  int signal = 0;          // interrupted: the signal
+  std::string failure;     // failed: why (the hardware error)
+  double wall_s = 0;       // this session's wall-clock time, start-up and safe stop included
+  double campaign_s = 0;   // Clock time from the first set point's command to the end of the last dwell
+  double requested_s = 0;  // this session's Σ(settle + dwell) asked for by the scenario
 };
 
 // Throws hh::InputError (nothing energised, no run directory created) for a bad scenario, cage or

@@ -12,7 +12,8 @@ CampaignSimConfig parse_campaign_sim_config(const std::string& text, const std::
   const TomlDocument doc = TomlDocument::parse(text, file);
   const TomlSection root = doc.root();
   if (root.has("field"))
-    root.fail("field", "a campaign's field comes from the simulated cage; [field] is for `harness sensors read --sim`");
+    root.fail("field",
+              "a campaign's field comes from the simulated cage; [field] is for `harness sensors read --sim`");
   if (const auto cage = root.optional_section("cage")) c.cage = cage::sim::SimParameters::from_section(*cage);
   c.sensors = sensors::sim::parse_sensor_sim_config(root);
   root.reject_unknown();

@@ -3,7 +3,6 @@
 #include <fstream>
 
 #include <Eigen/LU>
-
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
@@ -49,8 +48,10 @@ ReferenceCalibration load_reference_calibration(const std::filesystem::path& fil
   if (!j.contains("Kc")) {
     const auto p = nlohmann::json::json_pointer("/sensors/" + sensor + "/calibration/vector");
     if (!j.contains(p))
-      throw InputError(fmt::format("{}: neither \"Kc\"/\"bc\" nor a vector calibration of {} (sensors.{}.calibration."
-                                   "vector)", file.string(), sensor, sensor));
+      throw InputError(
+          fmt::format("{}: neither \"Kc\"/\"bc\" nor a vector calibration of {} (sensors.{}.calibration."
+                      "vector)",
+                      file.string(), sensor, sensor));
     node = &j.at(p);
     c.source = fmt::format("{} (sensors.{}.calibration.vector)", file.string(), sensor);
   }
@@ -71,8 +72,10 @@ Eigen::Vector3d MagnetometerReference::sample_uT() {
     const sensors::Sample s = sensor_.read();
     if (s.flags.good()) return calibration_.Kc * s.field_uT + calibration_.bc;
   }
-  throw HardwareError(fmt::format("{}: five samples in a row were flagged (saturated, stale or frozen): not a "
-                                  "usable reference", sensor_.description()));
+  throw HardwareError(
+      fmt::format("{}: five samples in a row were flagged (saturated, stale or frozen): not a "
+                  "usable reference",
+                  sensor_.description()));
 }
 
 }  // namespace hh::runner

@@ -1,10 +1,9 @@
 #include "runner/progress.hpp"
 
-#include <unistd.h>
-
 #include <cmath>
 
 #include <fmt/format.h>
+#include <unistd.h>
 
 namespace hh::runner {
 
@@ -17,8 +16,12 @@ std::string format_duration(double s) {
 }
 
 Progress::Progress(int total, int done, std::FILE* out)
-    : out_(out), tty_(out && isatty(fileno(out)) != 0), total_(total), first_(done),
-      start_(std::chrono::steady_clock::now()), last_line_(start_) {}
+    : out_(out),
+      tty_(out && isatty(fileno(out)) != 0),
+      total_(total),
+      first_(done),
+      start_(std::chrono::steady_clock::now()),
+      last_line_(start_) {}
 
 void Progress::update(int done) {
   if (!out_) return;
@@ -30,7 +33,8 @@ void Progress::update(int done) {
   if (tty_) {
     constexpr int width = 30;
     const int filled = static_cast<int>(fraction * width);
-    fmt::print(out_, "\r[{}{}] set point {}/{}  elapsed {}  ETA {}   ", std::string(static_cast<std::size_t>(filled), '#'),
+    fmt::print(out_, "\r[{}{}] set point {}/{}  elapsed {}  ETA {}   ",
+               std::string(static_cast<std::size_t>(filled), '#'),
                std::string(static_cast<std::size_t>(width - filled), '.'), done, total_, format_duration(elapsed),
                format_duration(eta));
     std::fflush(out_);

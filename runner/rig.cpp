@@ -11,8 +11,8 @@
 #include "sensors/mcp2221_bridge.hpp"
 #include "sensors/mmc5983_driver.hpp"
 #include "sensors/rm3100_driver.hpp"
-#include "sensors/sim/sim_bench.hpp"
 #include "sensors/sim/sensor_truth.hpp"
+#include "sensors/sim/sim_bench.hpp"
 
 namespace hh::runner {
 namespace {
@@ -44,15 +44,16 @@ std::unique_ptr<Rig> Rig::simulated(const cage::CageConfig& cage_config, const s
   cage::sim::SimParameters params = options.config.cage;
   params.seed = options.seed;
   rig->sim_cage_ = std::make_unique<cage::sim::SimulatedCage>(cage_config, params, *rig->clock_);
-  rig->cage_ = std::make_unique<cage::Cage>(rig->sim_cage_->client_config(cage_config), *rig->clock_, std::move(sink));
+  rig->cage_ =
+      std::make_unique<cage::Cage>(rig->sim_cage_->client_config(cage_config), *rig->clock_, std::move(sink));
 
   sensors::sim::SensorSimConfig sensors = options.config.sensors;
   sensors::sim::apply_seed(sensors, options.seed);
   // The chips sense the simulated cage's true field. Both are on the bus unless the simulation config leaves
   // one out; a sensor the scenario reads but the bus lacks is refused below, as it would be in the lab.
   const cage::sim::SimulatedCage* sim = rig->sim_cage_.get();
-  rig->sim_bench_ = std::make_unique<sensors::sim::SimBench>(
-      sensors, *rig->clock_, [sim](double t_s) { return sim->true_field_uT(t_s); });
+  rig->sim_bench_ = std::make_unique<sensors::sim::SimBench>(sensors, *rig->clock_,
+                                                             [sim](double t_s) { return sim->true_field_uT(t_s); });
   rig->add_sensors(rig->sim_bench_->bus(), scenario);
   return rig;
 }
@@ -77,8 +78,10 @@ void Rig::add_sensors(sensors::I2cBus& bus, const scenarios::Scenario& scenario)
     std::unique_ptr<sensors::Magnetometer> driver;
     if (plan.name == "rm3100") {
       if (sim_bench_ && !sim_bench_->rm3100())
-        throw InputError(fmt::format("{}: the scenario reads the rm3100 but the simulation config leaves it off the bus "
-                                     "([rm3100] present = false)", scenario.file.string()));
+        throw InputError(
+            fmt::format("{}: the scenario reads the rm3100 but the simulation config leaves it off the bus "
+                        "([rm3100] present = false)",
+                        scenario.file.string()));
       sensors::Rm3100Settings s;
       s.address = static_cast<std::uint8_t>(plan.address);
       s.cycle_count = {static_cast<std::uint16_t>(plan.cycle_count), static_cast<std::uint16_t>(plan.cycle_count),
@@ -86,8 +89,10 @@ void Rig::add_sensors(sensors::I2cBus& bus, const scenarios::Scenario& scenario)
       driver = std::make_unique<sensors::Rm3100Driver>(bus, *clock_, s);
     } else {
       if (sim_bench_ && !sim_bench_->mmc5983())
-        throw InputError(fmt::format("{}: the scenario reads the mmc5983 but the simulation config leaves it off the "
-                                     "bus ([mmc5983] present = false)", scenario.file.string()));
+        throw InputError(
+            fmt::format("{}: the scenario reads the mmc5983 but the simulation config leaves it off the "
+                        "bus ([mmc5983] present = false)",
+                        scenario.file.string()));
       sensors::Mmc5983Settings s;
       s.bandwidth_hz = plan.bandwidth_Hz;
       s.set_reset = plan.set_reset;
@@ -135,7 +140,8 @@ std::map<std::string, nlohmann::json> Rig::truth() const {
     for (int k = 0; k < 3; ++k) sum += s.noise_uT_rms[k] * s.noise_uT_rms[k] + s.lsb_uT[k] * s.lsb_uT[k] / 12;
     // A SET/RESET sample is the half-difference of two independent readings: √2 less noise.
     const auto it = sensors_.find(std::string(sensors::sensor_name(s.sensor)));
-    const bool pairs = it != sensors_.end() && std::holds_alternative<sensors::Mmc5983Settings>(it->second->settings()) &&
+    const bool pairs = it != sensors_.end() &&
+                       std::holds_alternative<sensors::Mmc5983Settings>(it->second->settings()) &&
                        std::get<sensors::Mmc5983Settings>(it->second->settings()).set_reset;
     j["noise_uT"] = std::sqrt(sum / 3 / (pairs ? 2.0 : 1.0));
     j["rotation"] = matrix_json(s.sensor_from_cage);

@@ -33,8 +33,8 @@ namespace hh::runner {
 struct SimOptions {
   CampaignSimConfig config;
   std::uint64_t seed = 1;
-  bool realtime = false;      // wall-clock pacing instead of virtual time
-  double start_time_s = 0;    // virtual time to start from (a resumed run continues its own timeline)
+  bool realtime = false;    // wall-clock pacing instead of virtual time
+  double start_time_s = 0;  // virtual time to start from (a resumed run continues its own timeline)
 };
 
 class Rig {
@@ -50,7 +50,9 @@ class Rig {
   [[nodiscard]] Clock& clock() { return *clock_; }
   [[nodiscard]] cage::Cage& cage() { return *cage_; }
   // The campaign's sensors, initialised with the scenario's settings, in the scenario's order.
-  [[nodiscard]] const std::map<std::string, std::unique_ptr<sensors::Magnetometer>>& sensors() const { return sensors_; }
+  [[nodiscard]] const std::map<std::string, std::unique_ptr<sensors::Magnetometer>>& sensors() const {
+    return sensors_;
+  }
   [[nodiscard]] bool is_simulated() const { return sim_cage_ != nullptr; }
   // The simulated cage (its truth, for comparisons), or nullptr in the lab.
   [[nodiscard]] const cage::sim::SimulatedCage* simulated_cage() const { return sim_cage_.get(); }

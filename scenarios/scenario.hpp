@@ -22,38 +22,38 @@ struct SensorPlan {
 
 // Pass/fail thresholds for one sensor; each optional.
 struct Thresholds {
-  std::string model = "vector";     // the calibration the checks judge
+  std::string model = "vector";          // the calibration the checks judge
   std::map<std::string, double> limits;  // magnitude_rms_uT, vector_rms_uT, angle_rms_deg, coverage_min, ...
 };
 
 // One commanded state of the cage.
 struct PlannedSetpoint {
   int step_index = 0;
-  std::string step_kind;   // null, setpoints, sphere_sweep, magnitude_steps, axis_sweeps, orbit_replay, ambient_check
-  std::string role;        // fit, holdout, check, ambient, orbit
+  std::string step_kind;  // null, setpoints, sphere_sweep, magnitude_steps, axis_sweeps, orbit_replay, ambient_check
+  std::string role;       // fit, holdout, check, ambient, orbit
   Eigen::Vector3d field_uT = Eigen::Vector3d::Zero();  // cage frame
-  bool coils_off = false;  // ambient check: outputs off
+  bool coils_off = false;                              // ambient check: outputs off
   std::optional<double> orbit_t_s;
   double settle_s = 0;
   double dwell_s = 0;
-  int samples = 0;         // per sensor
-  std::string origin;      // "FILE:LINE (step N, kind)": named in every refusal about this set point
+  int samples = 0;     // per sensor
+  std::string origin;  // "FILE:LINE (step N, kind)": named in every refusal about this set point
 };
 
 struct Scenario {
   std::string name, description;
   std::filesystem::path file;
-  std::string text;                               // the file as read, for the run record
+  std::string text;                                // the file as read, for the run record
   std::optional<std::filesystem::path> cage_file;  // resolved against the scenario's directory
   double sample_rate_Hz = 0;
   std::vector<SensorPlan> sensors;
-  std::map<std::string, Thresholds> thresholds;   // by sensor name
+  std::map<std::string, Thresholds> thresholds;  // by sensor name
   std::string magnetic_model = "wmm2025";
   std::optional<std::filesystem::path> magnetic_model_dir;
-  std::optional<double> model_epoch;              // epoch of the model used, when one was used
+  std::optional<double> model_epoch;  // epoch of the model used, when one was used
   std::vector<PlannedSetpoint> setpoints;
-  std::string bus;                                // lab: "mcp2221" (default) or "i2c-dev:/dev/i2c-N"
-  std::string bridge_serial;                      // lab: the MCP2221A's serial number (empty: the only one)
+  std::string bus;            // lab: "mcp2221" (default) or "i2c-dev:/dev/i2c-N"
+  std::string bridge_serial;  // lab: the MCP2221A's serial number (empty: the only one)
 };
 
 // Parses and expands a scenario file. Every error is hh::InputError naming FILE:LINE and the key
@@ -61,7 +61,8 @@ struct Scenario {
 [[nodiscard]] Scenario load_scenario(const std::filesystem::path& file);
 [[nodiscard]] Scenario parse_scenario(const std::string& text, const std::filesystem::path& file);
 
-// The thresholds as the run store keeps them (JSON text), e.g. {"rm3100": {"model": "vector", "vector_rms_uT": 0.05}}.
+// The thresholds as the run store keeps them (JSON text), e.g. {"rm3100": {"model": "vector", "vector_rms_uT":
+// 0.05}}.
 [[nodiscard]] std::string thresholds_json(const Scenario& scenario);
 
 }  // namespace hh::scenarios

@@ -16,7 +16,7 @@
 namespace hh::scenarios {
 namespace {
 
-const std::vector<std::string> kStepKinds = {"null",       "setpoints",    "sphere_sweep", "magnitude_steps",
+const std::vector<std::string> kStepKinds = {"null",        "setpoints",    "sphere_sweep", "magnitude_steps",
                                              "axis_sweeps", "orbit_replay", "ambient_check"};
 const std::vector<std::string> kThresholdKeys = {"magnitude_rms_uT", "magnitude_p95_uT", "vector_rms_uT",
                                                  "vector_p95_uT",    "angle_rms_deg",    "coverage_min",
@@ -75,7 +75,8 @@ SensorPlan parse_sensor(const TomlSection& s, const std::string& name) {
     p.address = static_cast<int>(s.integer_or("address", 0x20));
     if (p.address < 0x20 || p.address > 0x23) s.fail("address", "the RM3100 answers at 0x20 to 0x23 (32 to 35)");
     p.cycle_count = static_cast<int>(s.integer_or("cycle_count", 200));
-    if (p.cycle_count < 1 || p.cycle_count > 65535) s.fail("cycle_count", "must be in [1, 65535] (PNI recommends 30 to 400)");
+    if (p.cycle_count < 1 || p.cycle_count > 65535)
+      s.fail("cycle_count", "must be in [1, 65535] (PNI recommends 30 to 400)");
   } else {
     p.address = static_cast<int>(s.integer_or("address", 0x30));
     if (p.address != 0x30) s.fail("address", "the MMC5983MA answers only at 0x30 (48)");
@@ -90,7 +91,8 @@ SensorPlan parse_sensor(const TomlSection& s, const std::string& name) {
 
 class ModelCache {
  public:
-  ModelCache(std::string name, std::optional<std::filesystem::path> dir) : name_(std::move(name)), dir_(std::move(dir)) {}
+  ModelCache(std::string name, std::optional<std::filesystem::path> dir)
+      : name_(std::move(name)), dir_(std::move(dir)) {}
   const MagneticFieldModel& get() {
     if (!model_) model_ = MagneticFieldModel::open(name_, dir_);
     return *model_;
@@ -161,10 +163,12 @@ Scenario parse_scenario(const std::string& text, const std::filesystem::path& fi
       sensors.fail(name, "is not a sensor this harness reads (rm3100, mmc5983)");
     sc.sensors.push_back(parse_sensor(sensors.section(name), name));
   }
-  if (sc.sensors.empty()) c.fail("sensors", "names no sensor ([campaign.sensors.rm3100] and/or [campaign.sensors.mmc5983])");
+  if (sc.sensors.empty())
+    c.fail("sensors", "names no sensor ([campaign.sensors.rm3100] and/or [campaign.sensors.mmc5983])");
   if (const auto t = c.optional_section("thresholds")) {
     for (const auto& name : t->keys()) {
-      const bool configured = std::any_of(sc.sensors.begin(), sc.sensors.end(), [&](const SensorPlan& s) { return s.name == name; });
+      const bool configured =
+          std::any_of(sc.sensors.begin(), sc.sensors.end(), [&](const SensorPlan& s) { return s.name == name; });
       if (!configured) t->fail(name, "has thresholds but is not in [campaign.sensors]");
       const TomlSection s = t->section(name);
       Thresholds th;
@@ -193,7 +197,9 @@ Scenario parse_scenario(const std::string& text, const std::filesystem::path& fi
     const std::string kind = s.choice("kind", kStepKinds);
     const std::string origin = fmt::format("{} (step {}, {})", s.where("kind"), i + 1, kind);
     const Timing t = timing_of(s, defaults, sc.sample_rate_Hz);
-    auto add = [&](const std::string& role, const Eigen::Vector3d& B) { sc.setpoints.push_back(planned(index, kind, role, B, t, origin)); };
+    auto add = [&](const std::string& role, const Eigen::Vector3d& B) {
+      sc.setpoints.push_back(planned(index, kind, role, B, t, origin));
+    };
     if (kind == "null") {
       add("check", Eigen::Vector3d::Zero());
     } else if (kind == "setpoints") {
@@ -204,14 +210,16 @@ Scenario parse_scenario(const std::string& text, const std::filesystem::path& fi
       const double holdout = s.has("holdout") ? s.number_in("holdout", 0.0, 0.9) : default_holdout;
       const auto dirs = fibonacci_lattice(n);
       const auto held = holdout_mask(n, holdout);
-      for (int k : low_slew_order(dirs)) add(held[static_cast<std::size_t>(k)] ? "holdout" : "fit", magnitude * dirs[static_cast<std::size_t>(k)]);
+      for (int k : low_slew_order(dirs))
+        add(held[static_cast<std::size_t>(k)] ? "holdout" : "fit", magnitude * dirs[static_cast<std::size_t>(k)]);
     } else if (kind == "magnitude_steps") {
       const Eigen::Vector3d d = vec(s.vec3("direction"));
       if (!(d.norm() > 0)) s.fail("direction", "must not be the zero vector");
       for (double m : s.numbers("magnitudes_uT")) add("check", m * d.normalized());
     } else if (kind == "axis_sweeps") {
-      const std::vector<double> magnitudes = s.has("magnitudes_uT") ? s.numbers("magnitudes_uT")
-                                                                    : std::vector<double>{s.positive_number("magnitude_uT")};
+      const std::vector<double> magnitudes = s.has("magnitudes_uT")
+                                                 ? s.numbers("magnitudes_uT")
+                                                 : std::vector<double>{s.positive_number("magnitude_uT")};
       for (double m : magnitudes)
         for (int axis = 0; axis < 3; ++axis)
           for (double sign : {1.0, -1.0}) add("check", sign * m * Eigen::Vector3d::Unit(axis));
@@ -221,7 +229,8 @@ Scenario parse_scenario(const std::string& text, const std::filesystem::path& fi
       const ModelTime start = s.has("start") ? parse_time_key(s, "start") : spec.elements.epoch;
       std::vector<OrbitFieldSample> orbit;
       try {
-        orbit = generate_orbit_field(spec.elements, spec.attitude, models.get(), start, sampling.duration_s, sampling.step_s);
+        orbit = generate_orbit_field(spec.elements, spec.attitude, models.get(), start, sampling.duration_s,
+                                     sampling.step_s);
       } catch (const InputError& e) {
         s.fail("orbit", e.what());
       }
@@ -230,8 +239,10 @@ Scenario parse_scenario(const std::string& text, const std::filesystem::path& fi
       Timing ot = t;
       ot.dwell_s = sampling.playback_step_s - t.settle_s;
       if (!(ot.dwell_s > 0))
-        s.fail("settle_s", fmt::format("{} s leaves no dwell within playback_step_s = {} s", t.settle_s, sampling.playback_step_s));
-      if (!s.has("samples") && !defaults.samples) ot.samples = std::max(1, static_cast<int>(std::floor(ot.dwell_s * sc.sample_rate_Hz + 1e-9)));
+        s.fail("settle_s", fmt::format("{} s leaves no dwell within playback_step_s = {} s", t.settle_s,
+                                       sampling.playback_step_s));
+      if (!s.has("samples") && !defaults.samples)
+        ot.samples = std::max(1, static_cast<int>(std::floor(ot.dwell_s * sc.sample_rate_Hz + 1e-9)));
       for (const auto& p : orbit) {
         PlannedSetpoint sp = planned(index, kind, "orbit", p.field_body_uT, ot, origin);
         sp.orbit_t_s = p.t_s;
@@ -256,7 +267,8 @@ Scenario parse_scenario(const std::string& text, const std::filesystem::path& fi
 
   if (ambient_every) {
     // Coils off before the first set point, after every N, and after the last: the drift is bracketed.
-    PlannedSetpoint off = planned(ambient_step, "ambient_check", "ambient", Eigen::Vector3d::Zero(), *ambient_timing, ambient_origin);
+    PlannedSetpoint off =
+        planned(ambient_step, "ambient_check", "ambient", Eigen::Vector3d::Zero(), *ambient_timing, ambient_origin);
     off.coils_off = true;
     std::vector<PlannedSetpoint> with;
     with.push_back(off);

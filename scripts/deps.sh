@@ -8,7 +8,7 @@ packages=(
   libeigen3-dev libmodbus-dev libhidapi-dev libqhull-dev catch2 libgeographiclib-dev
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfast-float-dev libsqlite3-dev libfmt-dev
   libbenchmark-dev libssl-dev
-  python3 python3-numpy python3-scipy mbpoll
+  python3 python3-numpy python3-scipy mbpoll clang-format
 )
 
 missing=()

@@ -37,14 +37,14 @@ CREATE TABLE true_fields (
 std::filesystem::path store_file(const std::filesystem::path& dir) { return dir / "run.sqlite"; }
 
 void insert_event(Database& db, const EventRecord& e) {
-  Statement s(db.handle(),
-              "INSERT INTO events (t_s, utc, setpoint, severity, source, message) VALUES (?,?,?,?,?,?)");
+  Statement s(db.handle(), "INSERT INTO events (t_s, utc, setpoint, severity, source, message) VALUES (?,?,?,?,?,?)");
   s.bind(1, e.t_s).bind(2, e.utc).bind(3, e.setpoint).bind(4, e.severity).bind(5, e.source).bind(6, e.message).run();
 }
 
 }  // namespace
 
-RunStore::RunStore(std::filesystem::path dir, std::unique_ptr<Database> db) : dir_(std::move(dir)), db_(std::move(db)) {}
+RunStore::RunStore(std::filesystem::path dir, std::unique_ptr<Database> db)
+    : dir_(std::move(dir)), db_(std::move(db)) {}
 RunStore::RunStore(RunStore&&) noexcept = default;
 RunStore& RunStore::operator=(RunStore&&) noexcept = default;
 RunStore::~RunStore() = default;
@@ -54,7 +54,8 @@ RunStore RunStore::create(const std::filesystem::path& dir, bool durable) {
   std::filesystem::create_directories(dir, ec);
   if (ec) throw InputError(fmt::format("{}: cannot create the run directory: {}", dir.string(), ec.message()));
   if (std::filesystem::exists(store_file(dir)))
-    throw InputError(fmt::format("{}: already holds a run (run.sqlite); use --resume or another --out", dir.string()));
+    throw InputError(
+        fmt::format("{}: already holds a run (run.sqlite); use --resume or another --out", dir.string()));
   auto db = std::make_unique<Database>(store_file(dir).string(), true);
   db->exec("PRAGMA journal_mode=WAL");
   db->exec(durable ? "PRAGMA synchronous=FULL" : "PRAGMA synchronous=NORMAL");
@@ -62,7 +63,9 @@ RunStore RunStore::create(const std::filesystem::path& dir, bool durable) {
   {
     Transaction t(*db);
     db->exec(kSchema);
-    Statement(db->handle(), "INSERT INTO run_meta VALUES ('schema_version', ?)").bind(1, std::to_string(kSchemaVersion)).run();
+    Statement(db->handle(), "INSERT INTO run_meta VALUES ('schema_version', ?)")
+        .bind(1, std::to_string(kSchemaVersion))
+        .run();
     t.commit();
   }
   return RunStore(dir, std::move(db));
@@ -86,7 +89,8 @@ RunStore RunStore::open(const std::filesystem::path& dir) {
 }
 
 void RunStore::set_meta(std::string_view key, std::string_view value) {
-  Statement(db_->handle(), "INSERT INTO run_meta (key, value) VALUES (?, ?) ON CONFLICT(key) DO UPDATE SET value = excluded.value")
+  Statement(db_->handle(),
+            "INSERT INTO run_meta (key, value) VALUES (?, ?) ON CONFLICT(key) DO UPDATE SET value = excluded.value")
       .bind(1, key)
       .bind(2, value)
       .run();
@@ -107,7 +111,8 @@ std::map<std::string, std::string> RunStore::all_meta() const {
 }
 
 void RunStore::set_truth(std::string_view key, std::string_view json) {
-  Statement(db_->handle(), "INSERT INTO sim_truth (key, json) VALUES (?, ?) ON CONFLICT(key) DO UPDATE SET json = excluded.json")
+  Statement(db_->handle(),
+            "INSERT INTO sim_truth (key, json) VALUES (?, ?) ON CONFLICT(key) DO UPDATE SET json = excluded.json")
       .bind(1, key)
       .bind(2, json)
       .run();
@@ -270,7 +275,8 @@ std::vector<EventRecord> RunStore::events() const {
 std::map<int, Vec3> RunStore::true_fields() const {
   std::map<int, Vec3> out;
   Statement s(db_->handle(), "SELECT * FROM true_fields ORDER BY setpoint");
-  while (s.step()) out.emplace(static_cast<int>(s.column_int(0)), Vec3{s.column_double(1), s.column_double(2), s.column_double(3)});
+  while (s.step())
+    out.emplace(static_cast<int>(s.column_int(0)), Vec3{s.column_double(1), s.column_double(2), s.column_double(3)});
   return out;
 }
 

@@ -1,10 +1,9 @@
 #include "store/sqlite_handle.hpp"
 
-#include <sqlite3.h>
-
 #include <stdexcept>
 
 #include <fmt/format.h>
+#include <sqlite3.h>
 
 namespace hh::store {
 namespace {

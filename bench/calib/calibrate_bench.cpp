@@ -4,13 +4,14 @@
 //   BM_Hull/<options>/<N>     the bare Qhull hull of the raw points, per candidate option string
 //   BM_ReadCsv/<N>            harness's CSV reader on an N-row file in /tmp
 //   BM_HullOfFile             the library's hull of $HARNESS_BENCH_CSV (used by whole_process.py)
-#include <benchmark/benchmark.h>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
-#include <libqhullcpp/Qhull.h>
 #include <map>
 #include <string>
+
+#include <benchmark/benchmark.h>
+#include <libqhullcpp/Qhull.h>
 
 #include "calib/calibrate.hpp"
 #include "calib/coverage.hpp"
@@ -53,7 +54,8 @@ void read_csv_bench(benchmark::State& state) {
   {
     std::FILE* f = std::fopen(file.c_str(), "w");
     std::fprintf(f, "x,y,z\n");
-    for (Eigen::Index i = 0; i < raw.cols(); ++i) std::fprintf(f, "%.6f,%.6f,%.6f\n", raw(0, i), raw(1, i), raw(2, i));
+    for (Eigen::Index i = 0; i < raw.cols(); ++i)
+      std::fprintf(f, "%.6f,%.6f,%.6f\n", raw(0, i), raw(1, i), raw(2, i));
     std::fclose(f);
   }
   for (auto _ : state) benchmark::DoNotOptimize(hh::cli::read_samples_csv(file));
@@ -86,7 +88,7 @@ void sizes(benchmark::internal::Benchmark* b) {
 
 BENCHMARK_CAPTURE(calibrate_bench, diagonal, Model::diagonal, true)->Apply(sizes);
 BENCHMARK_CAPTURE(calibrate_bench, full, Model::full, true)->Apply(sizes);
-BENCHMARK_CAPTURE(calibrate_bench, auto, Model::automatic, true)->Apply(sizes);
+BENCHMARK_CAPTURE(calibrate_bench, auto, Model::automatic, true) -> Apply(sizes);
 BENCHMARK_CAPTURE(calibrate_bench, fit_only_full, Model::full, false)->Apply(sizes);
 BENCHMARK_CAPTURE(hull_bench, default, "")->Apply(sizes);
 BENCHMARK_CAPTURE(hull_bench, Qt, "Qt")->Apply(sizes);

@@ -1,8 +1,8 @@
-#include <catch2/catch.hpp>
+#include "calib/algebraic_fit.hpp"
 
 #include <Eigen/LU>
+#include <catch2/catch.hpp>
 
-#include "calib/algebraic_fit.hpp"
 #include "calib/calibrate.hpp"
 #include "synthetic.hpp"
 
@@ -43,7 +43,8 @@ TEST_CASE("general ellipsoid: exact data with cross terms gives Kc = H0·shape^(
   const SphereMap m = sphere_map_of(fit_general_ellipsoid(raw));
   CHECK((m.Kc - m.Kc.transpose()).norm() < 1e-14);
   // Every calibrated sample lies on the sphere of radius H0, and H0 is the mean semi-axis.
-  for (Eigen::Index i = 0; i < raw.cols(); ++i) CHECK((m.Kc * raw.col(i) + m.bc).norm() == Approx(m.H0).epsilon(1e-10));
+  for (Eigen::Index i = 0; i < raw.cols(); ++i)
+    CHECK((m.Kc * raw.col(i) + m.bc).norm() == Approx(m.H0).epsilon(1e-10));
   const Eigen::Vector3d s = singular_values(t.K);
   CHECK(m.H0 == Approx(t.H * s.mean()).epsilon(1e-10));
   CHECK((-m.Kc.inverse() * m.bc - t.b).norm() < 1e-9);

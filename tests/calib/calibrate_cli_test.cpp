@@ -7,14 +7,15 @@
 #include "synthetic.hpp"
 
 using namespace hh::calib::test;
+using Catch::Matchers::Contains;
 using hh::test::run_harness;
 using hh::test::TempDir;
-using Catch::Matchers::Contains;
 
 namespace {
 std::string csv_of(const hh::calib::Samples& raw, const std::string& header = "x,y,z") {
   std::string s = header + "\n";
-  for (Eigen::Index i = 0; i < raw.cols(); ++i) s += fmt::format("{:.9f},{:.9f},{:.9f}\n", raw(0, i), raw(1, i), raw(2, i));
+  for (Eigen::Index i = 0; i < raw.cols(); ++i)
+    s += fmt::format("{:.9f},{:.9f},{:.9f}\n", raw(0, i), raw(1, i), raw(2, i));
   return s;
 }
 }  // namespace
@@ -105,7 +106,8 @@ TEST_CASE("malformed CSVs exit 2 naming the file and line; undetermined data exi
 }
 
 TEST_CASE("calibrate refuses planar data and low coverage with exit 3", "[calib][cli]") {
-  const auto planar = run_harness({"calibrate", "-"}, csv_of(make_raw(rotation_about_z(400, 20), cross_coupled_truth(), 11)));
+  const auto planar =
+      run_harness({"calibrate", "-"}, csv_of(make_raw(rotation_about_z(400, 20), cross_coupled_truth(), 11)));
   CHECK(planar.exit_code == 3);
   CHECK_THAT(planar.err, Contains("planar"));
   const auto cap = run_harness({"calibrate", "-", "--min-coverage", "0.95"},

@@ -1,11 +1,12 @@
 // Statistical behaviour of the models against synthetic truth. Tolerances come from σ and N: offsets
 // σ·√(3/N), scales (σ/H)·√(6/N) for isotropic directions (synthetic.hpp), with 6 of those sigmas as the bound.
+#include "calib/calibrate.hpp"
+
 #include <algorithm>
 #include <set>
 
 #include <catch2/catch.hpp>
 
-#include "calib/calibrate.hpp"
 #include "synthetic.hpp"
 
 using namespace hh::calib;
@@ -80,7 +81,8 @@ TEST_CASE("known magnitude recovers the absolute scale", "[calib][known-magnitud
   CHECK(free.H0 == Approx(1.05 * t.H).epsilon(2e-3));
 }
 
-TEST_CASE("auto picks diagonal for axis-aligned data and full for cross-coupled data, and says why", "[calib][auto]") {
+TEST_CASE("auto picks diagonal for axis-aligned data and full for cross-coupled data, and says why",
+          "[calib][auto]") {
   const int n = 3000;
   const Samples aligned = make_raw(uniform_directions(n, 41), seed_slide_truth(), 42);
   const CalibrationResult a = calibrate(aligned, with_model(Model::automatic));
@@ -135,8 +137,7 @@ TEST_CASE("without --robust, spikes give a worse fit, a warning, and never NaN",
   CHECK(r.outliers.empty());
 }
 
-TEST_CASE("a spherical cap left empty still calibrates, with larger predicted sigma along the gap",
-          "[calib][cap]") {
+TEST_CASE("a spherical cap left empty still calibrates, with larger predicted sigma along the gap", "[calib][cap]") {
   const Truth t = cross_coupled_truth();
   const int n = 3000;
   const Samples raw = make_raw(directions_missing_cap(n, 60.0, 71), t, 72);

@@ -1,10 +1,11 @@
-#include <catch2/catch.hpp>
+#include "calib/coverage.hpp"
+
 #include <cmath>
 
+#include <catch2/catch.hpp>
 #include <libqhullcpp/Qhull.h>
 
 #include "calib/calibrate.hpp"
-#include "calib/coverage.hpp"
 #include "synthetic.hpp"
 
 using namespace hh::calib;
@@ -66,7 +67,8 @@ TEST_CASE("the hull ratio mostly counts samples: 100 on a full sphere score belo
 }
 
 TEST_CASE("the two-halves hull of a large sample set is the hull of all of it", "[calib][coverage]") {
-  const Samples raw = make_raw(uniform_directions(static_cast<int>(kSplitHullAbove) + 50000, 12), cross_coupled_truth(), 13);
+  const Samples raw =
+      make_raw(uniform_directions(static_cast<int>(kSplitHullAbove) + 50000, 12), cross_coupled_truth(), 13);
   orgQhull::Qhull direct;
   direct.runQhull("", 3, static_cast<int>(raw.cols()), raw.data(), kQhullOptions);
   CHECK(hull_volume(raw) == Approx(direct.volume()).epsilon(1e-12));

@@ -1,6 +1,7 @@
-#include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
+
+#include <catch2/catch.hpp>
 
 #include "calib/calibrate.hpp"
 #include "calib/errors.hpp"

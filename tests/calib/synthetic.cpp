@@ -43,7 +43,8 @@ Samples random_walk_directions(int n, double step_deg, std::uint64_t seed) {
   Samples d(3, n);
   for (int i = 0; i < n; ++i) {
     const Eigen::Vector3d w(g(rng), g(rng), g(rng));
-    q = (q * Eigen::Quaterniond(Eigen::AngleAxisd(w.norm(), w.norm() > 0 ? w.normalized() : Eigen::Vector3d::UnitX())))
+    q = (q *
+         Eigen::Quaterniond(Eigen::AngleAxisd(w.norm(), w.norm() > 0 ? w.normalized() : Eigen::Vector3d::UnitX())))
             .normalized();
     d.col(i) = (q.conjugate() * field).normalized();
   }
@@ -126,6 +127,8 @@ CalibrationOptions with_model(Model model) {
   return o;
 }
 
-Eigen::Vector3d singular_values(const Eigen::Matrix3d& m) { return Eigen::JacobiSVD<Eigen::Matrix3d>(m).singularValues(); }
+Eigen::Vector3d singular_values(const Eigen::Matrix3d& m) {
+  return Eigen::JacobiSVD<Eigen::Matrix3d>(m).singularValues();
+}
 
 }  // namespace hh::calib::test

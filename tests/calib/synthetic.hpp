@@ -24,8 +24,8 @@ namespace hh::calib::test {
 struct Truth {
   Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
   Eigen::Vector3d b = Eigen::Vector3d::Zero();
-  double H = 50.0;       // µT
-  double sigma = 0.05;   // µT per axis
+  double H = 50.0;      // µT
+  double sigma = 0.05;  // µT per axis
 };
 
 // raw = K·(H·d) + b + N(0, σ²) per axis.

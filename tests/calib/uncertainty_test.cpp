@@ -1,6 +1,7 @@
 // Reported uncertainties against theory (exact for isotropic directions) and against Monte-Carlo scatter.
-#include <catch2/catch.hpp>
 #include <cmath>
+
+#include <catch2/catch.hpp>
 
 #include "calib/calibrate.hpp"
 #include "synthetic.hpp"

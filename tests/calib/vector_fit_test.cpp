@@ -1,9 +1,10 @@
-#include <catch2/catch.hpp>
+#include "calib/vector_fit.hpp"
+
 #include <cmath>
 
 #include <Eigen/LU>
+#include <catch2/catch.hpp>
 
-#include "calib/vector_fit.hpp"
 #include "synthetic.hpp"
 
 using namespace hh::calib;
@@ -21,7 +22,7 @@ Samples commanded_fields(int n) {
 Eigen::Matrix3d mounted_K() {
   Eigen::Matrix3d soft;
   soft << 1.03, 0.01, 0.0,  //
-      0.01, 0.98, -0.005,     //
+      0.01, 0.98, -0.005,   //
       0.0, -0.005, 1.01;
   return soft * rotation(Eigen::Vector3d(1, -2, 0.5), 5.0);
 }

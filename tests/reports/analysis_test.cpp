@@ -1,14 +1,15 @@
 // The analysis on a run store filled with data of known truth: a sphere sweep with hold-out points, ambient
 // checks and an orbit replay, measured by a sensor with known K and b.
-#include <catch2/catch.hpp>
+#include "reports/analysis.hpp"
+
 #include <cmath>
 #include <fstream>
 #include <random>
 
 #include <Eigen/Geometry>
+#include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "reports/analysis.hpp"
 #include "reports/results_json.hpp"
 #include "reports/write_reports.hpp"
 #include "run_process.hpp"
@@ -38,16 +39,19 @@ void fill(store::RunStore& s, const Truth& t, const std::string& thresholds) {
   s.set_meta("scenario_name", "unit <test>");
   s.set_meta("status", "complete");
   s.set_meta("thresholds", thresholds);
-  nlohmann::json truth = {{"K", {{t.K(0, 0), t.K(0, 1), t.K(0, 2)}, {t.K(1, 0), t.K(1, 1), t.K(1, 2)}, {t.K(2, 0), t.K(2, 1), t.K(2, 2)}}},
-                          {"b_uT", {t.b.x(), t.b.y(), t.b.z()}},
-                          {"noise_uT", t.sigma}};
+  nlohmann::json truth = {
+      {"K",
+       {{t.K(0, 0), t.K(0, 1), t.K(0, 2)}, {t.K(1, 0), t.K(1, 1), t.K(1, 2)}, {t.K(2, 0), t.K(2, 1), t.K(2, 2)}}},
+      {"b_uT", {t.b.x(), t.b.y(), t.b.z()}},
+      {"noise_uT", t.sigma}};
   s.set_truth("sensor.rm3100", truth.dump());
   std::mt19937_64 rng(5);
   std::normal_distribution<double> g(0, t.sigma);
   const calib::Samples d = calib::test::fibonacci_directions(300);
   const Eigen::Vector3d ambient(20, 3, -40);
   int index = 0;
-  auto add = [&](const Eigen::Vector3d& B, const std::string& kind, const std::string& role, std::optional<double> orbit_t) {
+  auto add = [&](const Eigen::Vector3d& B, const std::string& kind, const std::string& role,
+                 std::optional<double> orbit_t) {
     store::SetpointRecord p;
     p.index = index;
     p.step_kind = kind;
@@ -85,7 +89,9 @@ TEST_CASE("analysis recovers the truth and scores the hold-out points at the noi
   const Truth t = sensor_truth();
   {
     store::RunStore s = store::RunStore::create(dir.path(), false);
-    fill(s, t, R"({"rm3100": {"model": "vector", "vector_rms_uT": 0.05, "angle_rms_deg": 0.05, "magnitude_rms_uT": 0.03}})");
+    fill(
+        s, t,
+        R"({"rm3100": {"model": "vector", "vector_rms_uT": 0.05, "angle_rms_deg": 0.05, "magnitude_rms_uT": 0.03}})");
   }
   const store::RunStore s = store::RunStore::open(dir.path());
   const reports::RunAnalysis run = reports::analyse(s);

@@ -1,6 +1,6 @@
-#include <catch2/catch.hpp>
-
 #include "reports/svg_plot.hpp"
+
+#include <catch2/catch.hpp>
 
 using namespace hh::reports;
 
@@ -10,7 +10,8 @@ TEST_CASE("escape makes scenario text safe inside HTML and SVG", "[reports]") {
 }
 
 TEST_CASE("plots are standalone SVG elements with escaped labels", "[reports]") {
-  const std::string s = svg_plot({{"a<b", "#123", {{0, 0}, {1, 2}}, true}}, {{0, 0, 1, "#000"}}, {"t&", "x", "y", 200, 150, true});
+  const std::string s =
+      svg_plot({{"a<b", "#123", {{0, 0}, {1, 2}}, true}}, {{0, 0, 1, "#000"}}, {"t&", "x", "y", 200, 150, true});
   CHECK(s.rfind("<svg xmlns=\"http://www.w3.org/2000/svg\"", 0) == 0);
   CHECK(s.find("</svg>") == s.size() - 6);
   CHECK(s.find("a&lt;b") != std::string::npos);

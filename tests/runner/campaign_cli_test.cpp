@@ -1,22 +1,22 @@
 // `harness run|report|export` as a user runs them, against the simulator.
-#include <catch2/catch.hpp>
 #include <csignal>
 #include <fstream>
 #include <sstream>
 #include <thread>
 
 #include <Eigen/LU>
+#include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
 #include "run_process.hpp"
 #include "store/run_store.hpp"
 
 using namespace hh;
+using Catch::Matchers::Contains;
 using hh::test::BackgroundProcess;
 using hh::test::run_harness;
 using hh::test::run_process;
 using hh::test::TempDir;
-using Catch::Matchers::Contains;
 
 namespace {
 
@@ -59,7 +59,8 @@ magnitude_uT = 50
 struct LongRun {
   explicit LongRun(const TempDir& dir)
       : run(dir.path() + "/run"),
-        process({HARNESS_BIN_PATH, "run", dir.write("long.toml", long_scenario()), "--sim", "--out", run, "--quiet"}) {}
+        process(
+            {HARNESS_BIN_PATH, "run", dir.write("long.toml", long_scenario()), "--sim", "--out", run, "--quiet"}) {}
   std::string run;
   BackgroundProcess process;
 };
@@ -116,9 +117,11 @@ TEST_CASE("the smoke scenario in --sim: results.json agrees with the simulator's
     CHECK(t["scale_error_ppm"].get<double>() < 6e6 * sigma_k + 250);
     // Hold-out scores at the simulated noise: the |B| error is the radial noise, the vector error √3 of it.
     CHECK(o["scores"]["vector"]["magnitude_rms_uT"].get<double>() / noise == Approx(1.0).margin(0.25));
-    CHECK(o["scores"]["vector"]["vector_rms_uT"].get<double>() / (std::sqrt(3.0) * noise) == Approx(1.0).margin(0.25));
+    CHECK(o["scores"]["vector"]["vector_rms_uT"].get<double>() / (std::sqrt(3.0) * noise) ==
+          Approx(1.0).margin(0.25));
     // The seed's method, which cannot see the mounting rotation or the cross terms, falls far short.
-    CHECK(o["scores"]["diagonal"]["vector_rms_uT"].get<double>() > 3 * o["scores"]["vector"]["vector_rms_uT"].get<double>());
+    CHECK(o["scores"]["diagonal"]["vector_rms_uT"].get<double>() >
+          3 * o["scores"]["vector"]["vector_rms_uT"].get<double>());
     // The estimated mounting rotation is the simulated one (as seen through the cage) to its uncertainty, and
     // the chip's own to within the cage's small non-orthogonality.
     double sigma_r = 0;
@@ -129,8 +132,8 @@ TEST_CASE("the smoke scenario in --sim: results.json agrees with the simulator's
     CHECK((R.transpose() * R_true - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 5e-3);
   }
   // report.html: well-formed, every section, nothing from the network.
-  const auto html = run_process({"/usr/bin/python3", source("tests/runner/check_report_html.py"), run + "/report.html",
-                                 "rm3100", "mmc5983"});
+  const auto html = run_process(
+      {"/usr/bin/python3", source("tests/runner/check_report_html.py"), run + "/report.html", "rm3100", "mmc5983"});
   INFO(html.out);
   CHECK(html.exit_code == 0);
   // harness report regenerates the same results from run.sqlite.
@@ -149,12 +152,13 @@ TEST_CASE("harness export writes CSV tables that load as plain columns", "[runne
   const auto r = run_harness({"export", run, "--csv", dir.path() + "/csv"});
   REQUIRE(r.exit_code == 0);
   // numpy reads them as the user would (names from the header row).
-  const auto py = run_process({"/usr/bin/python3", "-c",
-                               "import numpy as np, sys\n"
-                               "s = np.genfromtxt(sys.argv[1] + '/samples.csv', delimiter=',', names=True, dtype=None, encoding='utf-8')\n"
-                               "p = np.genfromtxt(sys.argv[1] + '/setpoints.csv', delimiter=',', names=True, dtype=None, encoding='utf-8')\n"
-                               "print(len(s), len(p), s['x_uT'].dtype, sorted(set(s['sensor'])))\n",
-                               dir.path() + "/csv"});
+  const auto py = run_process(
+      {"/usr/bin/python3", "-c",
+       "import numpy as np, sys\n"
+       "s = np.genfromtxt(sys.argv[1] + '/samples.csv', delimiter=',', names=True, dtype=None, encoding='utf-8')\n"
+       "p = np.genfromtxt(sys.argv[1] + '/setpoints.csv', delimiter=',', names=True, dtype=None, encoding='utf-8')\n"
+       "print(len(s), len(p), s['x_uT'].dtype, sorted(set(s['sensor'])))\n",
+       dir.path() + "/csv"});
   INFO(py.err);
   CHECK(py.out == "420 42 float64 ['mmc5983', 'rm3100']\n");
   CHECK_THAT(read(dir.path() + "/csv/metadata.csv"), Contains("scenario_sha256,"));
@@ -193,7 +197,8 @@ TEST_CASE("a run killed with SIGKILL resumes: no sample lost or duplicated", "[r
   CHECK(run_harness({"run", "--resume", run}).exit_code == 2);  // complete: nothing to resume
 }
 
-TEST_CASE("SIGINT to harness run: exit 130, run kept as interrupted, coils de-energised, resumable", "[runner][cli]") {
+TEST_CASE("SIGINT to harness run: exit 130, run kept as interrupted, coils de-energised, resumable",
+          "[runner][cli]") {
   TempDir dir;
   LongRun p(dir);
   const std::string& run = p.run;
@@ -218,7 +223,8 @@ TEST_CASE("SIGINT to harness run: exit 130, run kept as interrupted, coils de-en
 
 TEST_CASE("a malformed scenario is refused with its line; nothing is created", "[runner][cli]") {
   TempDir dir;
-  const std::string bad = dir.write("bad.toml", "[campaign]\nname = \"x\"\n[campaign.sensors.rm3100]\n[[step]]\nkind = \"null\"\ndwel_s = 1\n");
+  const std::string bad = dir.write(
+      "bad.toml", "[campaign]\nname = \"x\"\n[campaign.sensors.rm3100]\n[[step]]\nkind = \"null\"\ndwel_s = 1\n");
   const auto r = run_harness({"run", bad, "--sim", "--out", dir.path() + "/run"});
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.err, Contains("bad.toml:6: unknown key 'step[0].dwel_s'"));

@@ -1,7 +1,8 @@
 // The campaign runner in-process against the simulated cage and sensors: safe stop on SIGINT, refusals
 // before anything is energised.
-#include <catch2/catch.hpp>
 #include <csignal>
+
+#include <catch2/catch.hpp>
 
 #include "common/errors.hpp"
 #include "common/stop_signal.hpp"
@@ -11,8 +12,8 @@
 #include "store/run_store.hpp"
 
 using namespace hh;
-using hh::test::TempDir;
 using Catch::Matchers::Contains;
+using hh::test::TempDir;
 
 namespace {
 // Set points that need current on every axis, both polarities, so that an interruption finds the coils
@@ -68,14 +69,17 @@ TEST_CASE("SIGINT mid-campaign: the coils end at zero with outputs off, the run 
   CHECK_THAT(events.back().message, Contains("interrupted by signal 2 after 7 of 40 set points; cage de-energised"));
 }
 
-TEST_CASE("a set point beyond the cage's limits is refused before anything exists, naming step and axis", "[runner]") {
+TEST_CASE("a set point beyond the cage's limits is refused before anything exists, naming step and axis",
+          "[runner]") {
   TempDir dir;
   runner::RunRequest r;
-  r.scenario_file = dir.write("s.toml", scenario("[[step]]\nkind = \"setpoints\"\nfields_uT = [[10, 0, 0], [0, 400, 0]]\n"));
+  r.scenario_file =
+      dir.write("s.toml", scenario("[[step]]\nkind = \"setpoints\"\nfields_uT = [[10, 0, 0], [0, 400, 0]]\n"));
   r.sim = true;
   r.out_dir = dir.path() + "/run";
   r.progress = false;
-  CHECK_THROWS_WITH(runner::run_campaign(r), Contains("s.toml:12 (step 1, setpoints): set point 1 is outside the cage's limits: set point [0.000, 400.000, 0.000] µT") &&
+  CHECK_THROWS_WITH(runner::run_campaign(r), Contains("s.toml:12 (step 1, setpoints): set point 1 is outside the "
+                                                      "cage's limits: set point [0.000, 400.000, 0.000] µT") &&
                                                  Contains("max_field_uT"));
   CHECK_FALSE(std::filesystem::exists(dir.path() + "/run"));
 }

@@ -1,7 +1,8 @@
 // Scenario files: parsing with file:line refusals, and the expansion into set points.
-#include <catch2/catch.hpp>
 #include <cmath>
 #include <set>
+
+#include <catch2/catch.hpp>
 
 #include "common/errors.hpp"
 #include "scenarios/scenario.hpp"
@@ -35,7 +36,7 @@ TEST_CASE("Fibonacci lattice: unit vectors, balanced, and an even hold-out subse
     sum += v;
     second += v * v.transpose() / 500.0;
   }
-  CHECK(sum.norm() / 500 < 2e-3);                                   // centred
+  CHECK(sum.norm() / 500 < 2e-3);                                                  // centred
   CHECK((second - Eigen::Matrix3d::Identity() / 3).cwiseAbs().maxCoeff() < 2e-3);  // isotropic
   const auto mask = holdout_mask(500, 0.2);
   CHECK(std::count(mask.begin(), mask.end(), true) == 100);
@@ -158,13 +159,17 @@ TEST_CASE("bad scenarios are refused naming file, line and key", "[scenarios]") 
   const std::vector<Case> cases = {
       {kHead + "[[step]]\nkind = \"null\"\ncolour = 3\n", "t.toml:14: unknown key 'step[0].colour'"},
       {kHead + "[[step]]\nkind = \"twirl\"\n", "t.toml:13: key 'step[0].kind': 'twirl' is not one of"},
-      {kHead + "[[step]]\nkind = \"sphere_sweep\"\ndirections = \"many\"\nmagnitude_uT = 3\n", "t.toml:14: key 'step[0].directions': must be an integer"},
+      {kHead + "[[step]]\nkind = \"sphere_sweep\"\ndirections = \"many\"\nmagnitude_uT = 3\n",
+       "t.toml:14: key 'step[0].directions': must be an integer"},
       {kHead + "[[step]]\nkind = \"sphere_sweep\"\ndirections = 30\n", "key 'step[0].magnitude_uT': is required"},
       {kHead + "[[step]]\nkind = \"null\"\nsamples = 100\n", "100 samples at 20 Hz take 5 s, longer than the dwell"},
-      {kHead + "[campaign.sensors.hmc5883]\n[[step]]\nkind = \"null\"\n", "key 'campaign.sensors.hmc5883': is not a sensor"},
-      {kHead + "[campaign.thresholds.rm3100]\nvector_rms = 1\n[[step]]\nkind = \"null\"\n", "'campaign.thresholds.rm3100.vector_rms': is not a threshold"},
+      {kHead + "[campaign.sensors.hmc5883]\n[[step]]\nkind = \"null\"\n",
+       "key 'campaign.sensors.hmc5883': is not a sensor"},
+      {kHead + "[campaign.thresholds.rm3100]\nvector_rms = 1\n[[step]]\nkind = \"null\"\n",
+       "'campaign.thresholds.rm3100.vector_rms': is not a threshold"},
       {kHead, "key 'step': is required"},
-      {kHead + "[[step]]\nkind = \"orbit_replay\"\nduration_s = 60\nstep_s = 10\n[step.orbit]\naltitude_km = 500\ninclination_deg = 97\neccentricity = 1.2\nepoch = 2025.5\n",
+      {kHead + "[[step]]\nkind = \"orbit_replay\"\nduration_s = 60\nstep_s = 10\n[step.orbit]\naltitude_km = "
+               "500\ninclination_deg = 97\neccentricity = 1.2\nepoch = 2025.5\n",
        "eccentricity"},
   };
   for (const auto& c : cases) {

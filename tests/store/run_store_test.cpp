@@ -1,11 +1,13 @@
-#include <catch2/catch.hpp>
+#include "store/run_store.hpp"
+
 #include <filesystem>
+
+#include <catch2/catch.hpp>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include "common/errors.hpp"
 #include "run_process.hpp"
-#include "store/run_store.hpp"
 
 using namespace hh::store;
 using hh::test::TempDir;
