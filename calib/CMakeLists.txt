@@ -7,6 +7,7 @@ add_library(hh_calib STATIC
   coverage.cpp
   data_checks.cpp
   geometric_fit.cpp
+  known_magnitudes.cpp
   numeric_format.cpp
   robust_scale.cpp
   uncertainty.cpp
