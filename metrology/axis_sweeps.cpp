@@ -17,7 +17,7 @@ constexpr const char* kAxis[] = {"x", "y", "z"};
 Eigen::Vector3d slope(const Samples& y, const Eigen::VectorXd& s) {
   const Eigen::VectorXd sc = s.array() - s.mean();
   const double sxx = sc.squaredNorm();
-  return (y.rowwise() - y.rowwise().mean().transpose()) * sc / sxx;
+  return (y.colwise() - y.rowwise().mean()) * sc / sxx;
 }
 
 double angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return std::atan2(a.cross(b).norm(), a.dot(b)); }

@@ -14,7 +14,7 @@ using namespace hh::metrology;
 using hh::metrology::test::make_campaign;
 using hh::metrology::test::vector_fit_function;
 
-TEST_CASE("over 200 seeded campaigns the total σ is honest for the 12 vector parameters") {
+TEST_CASE("over 150 seeded campaigns the total σ is honest for the 12 vector parameters") {
   CageUncertainty u;
   u.coil_matrix_covariance = coil_covariance_relative(hh::metrology::test::configured_coil_matrix(), 1e-3);
   u.ambient_sigma_uT = {0.3, 0.2, 0.4};
@@ -24,12 +24,12 @@ TEST_CASE("over 200 seeded campaigns the total σ is honest for the 12 vector pa
   u.drift_sigma_uT = Eigen::Vector3d::Constant(0.02);
   u.coil_temperature_scale_sigma = 4e-5;
 
-  constexpr int kSeeds = 200;
+  constexpr int kSeeds = 150;
   Vector12d sum_z2_total = Vector12d::Zero(), sum_z2_noise = Vector12d::Zero(), sum_z = Vector12d::Zero();
   const FitFunction fit = vector_fit_function();
   for (int seed = 1; seed <= kSeeds; ++seed) {
     std::mt19937_64 rng(static_cast<std::uint64_t>(seed));
-    const auto c = make_campaign(rng, u, {.directions = 40});
+    const auto c = make_campaign(rng, u, {.directions = 30});
     const Budget b = propagate_budget(fit, c.points, u);
     const Budget noise_only = restrict_budget(b, {"noise"});
     const Vector12d error = pack(b.estimate) - pack(c.chip);

@@ -10,8 +10,10 @@ TEST_CASE("a scale error growing with the field gives its slope; a straight tran
   // measured = M·(1 + 100e-6 + 20e-6·M/10 µT): scale error 100 ppm + 20 ppm per 10 µT; a quadratic transfer.
   std::vector<MagnitudeStep> steps;
   for (double M : {10.0, 20.0, 40.0, 60.0, 80.0})
-    for (int repeat = 0; repeat < 3; ++repeat)
-      steps.push_back({M * (1 + 1e-7 * repeat), M * (1 + 100e-6 + 2e-6 * M), 0.002});
+    for (int repeat = 0; repeat < 3; ++repeat) {
+      const double commanded = M * (1 + 1e-7 * repeat);  // within the grouping tolerance of M
+      steps.push_back({commanded, commanded * (1 + 100e-6 + 2e-6 * M), 0.002});
+    }
   const Linearity l = linearity(steps);
   REQUIRE(l.magnitudes_uT.size() == 5);
   CHECK(l.magnitudes_uT[0] == Approx(10.0));
@@ -32,7 +34,7 @@ TEST_CASE("magnitude steps from per-axis values, and bad steps refused") {
   Samples cmd(3, 2), cal(3, 2), sig(3, 2);
   cmd << 10, 0, 0, 20, 0, 0;
   cal << 10.001, 0, 0, 20.004, 0, 0;
-  sig << 0.002, 0.1, 0.1, 0.1, 0.003, 0.1;
+  sig << 0.002, 0.1, 0.1, 0.003, 0.1, 0.1;  // column 0 along x, column 1 along y
   const auto steps = magnitude_steps(cmd, cal, sig);
   CHECK(steps[0].measured_uT == Approx(10.001));
   CHECK(steps[0].sigma_uT == Approx(0.002));

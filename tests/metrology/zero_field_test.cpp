@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include <Eigen/LU>
 #include <catch2/catch.hpp>
 
 using namespace hh::metrology;
