@@ -4,6 +4,7 @@
 
 #include <catch2/catch.hpp>
 
+#include "calib/calibrate.hpp"
 #include "synthetic_campaign.hpp"
 
 using namespace hh::metrology;
@@ -164,4 +165,30 @@ TEST_CASE("bad budget inputs are refused with the value named") {
   CHECK_THROWS_WITH(propagate_budget(vector_fit_function(), c.points, neg), Catch::Contains("semi-definite"));
   CHECK_THROWS_AS(coil_covariance_relative(c.points.coil_uT_per_A, -1), std::invalid_argument);
   CHECK(coil_covariance_per_element(Eigen::Matrix3d::Constant(0.1))(4, 4) == Approx(0.01));
+}
+
+TEST_CASE("a scalar fit against a reference does not inherit the cage's coil error; against |B_cmd| it does") {
+  std::mt19937_64 rng(17);
+  const auto c = make_campaign(rng, no_uncertainty(), {.directions = 30});
+  const FitFunction scalar = [](const Samples& raw, const Samples&, const Eigen::VectorXd& m) {
+    hh::calib::CalibrationOptions o;
+    o.model = hh::calib::Model::full;
+    o.compute_coverage = false;
+    const hh::calib::CalibrationResult r = hh::calib::calibrate(raw, m, o);
+    return FitParams{r.Kc, r.bc};
+  };
+  CageUncertainty u;
+  u.coil_matrix_covariance = coil_covariance_relative(c.points.coil_uT_per_A, 1e-3);
+  u.reference_sigma_uT = 0.005;
+  const Budget cage = propagate_budget(scalar, c.points, u);
+  CampaignPoints with_reference = c.points;
+  with_reference.reference_magnitude_uT = commanded_magnitudes(c.points);
+  const Budget traced = propagate_budget(scalar, with_reference, u);
+  // Through |B_cmd| a 1e-3 coil error is a scale error of the order of 1e-3.
+  CHECK(cage.line("cage_coil_matrix").figures.scale_ppm.minCoeff() > 300);
+  CHECK(cage.line("reference").covariance.isZero());
+  // Against the reference the commanded directions are unused: the coil line vanishes, the reference's
+  // own σ takes its place.
+  CHECK(traced.line("cage_coil_matrix").figures.scale_ppm.maxCoeff() < 1e-3);
+  CHECK(traced.line("reference").figures.scale_ppm.minCoeff() > 1);
 }
