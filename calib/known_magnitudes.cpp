@@ -165,6 +165,8 @@ CalibrationResult calibrate(const Samples& raw, const Eigen::VectorXd& magnitude
                            " µT is not explained by the stated noise " + fmt_g(*options.noise_sigma_uT, 4) +
                            " µT (chi-square p = " + fmt_g(*r.chi2_p, 3) + ")");
   }
+  if (r.coverage && *r.coverage < 0.5)
+    r.warnings.push_back("coverage " + fmt_g(*r.coverage, 3) + " is low: the samples leave much of the sphere empty");
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(r.Kc, Eigen::EigenvaluesOnly);
   r.semi_axes_uT = (r.H0 * eig.eigenvalues().cwiseInverse()).reverse();
   r.centre_uT = -r.Kc.inverse() * r.bc;

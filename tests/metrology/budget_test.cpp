@@ -32,13 +32,12 @@ TEST_CASE("budget lines are the named sources in order, then the total") {
   CHECK(b.total_covariance.isApprox(b.line("noise").covariance));
 }
 
-TEST_CASE("noise: the linearised covariance of the vector fit is σ²(XᵀX)⁻¹ per axis") {
+TEST_CASE("noise: the linearised covariance matches the scatter of repeated fits under fresh noise") {
   std::mt19937_64 rng(5);
   const auto c = make_campaign(rng, no_uncertainty());
   const Budget b = propagate_budget(vector_fit_function(), c.points, no_uncertainty());
-  // raw = K·B + b is fitted per raw axis with design [B 1]: Cov(K row, b) = σ²(XᵀX)⁻¹. Then Kc = K⁻¹: check
-  // bc = −K⁻¹b's σ against the closed form through the Jacobian of (K, b) ↦ bc at small σ, via a direct
-  // repeat of the fit under fresh noise (200 draws), within the draws' sampling error.
+  // 300 refits with fresh noise of the stated 10 nT on every raw value: each parameter's scatter within the
+  // sampling error of 300 draws (about 4 %).
   const auto fit = vector_fit_function();
   const Samples B = commanded_fields(c.points);
   std::normal_distribution<double> z;
