@@ -6,7 +6,12 @@ add_library(hh_scenarios STATIC
   model_time.cpp
   orbit.cpp
   orbit_toml.cpp
+  scenario_campaign.cpp
   scenario_file.cpp
+  step_ambient_check.cpp
+  step_fixed_fields.cpp
+  step_orbit_replay.cpp
+  step_sphere_sweep.cpp
   sphere_sweep.cpp)
 target_include_directories(hh_scenarios PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hh_scenarios PUBLIC hh_common Eigen3::Eigen PRIVATE PkgConfig::GEOGRAPHICLIB fmt::fmt nlohmann_json::nlohmann_json)

@@ -1,0 +1,94 @@
+// The [campaign] table of a scenario file.
+#include <algorithm>
+
+#include <fmt/format.h>
+
+#include "scenarios/scenario_steps.hpp"
+
+namespace hh::scenarios {
+namespace {
+
+const std::vector<std::string> kThresholdKeys = {"magnitude_rms_uT", "magnitude_p95_uT", "vector_rms_uT",
+                                                 "vector_p95_uT",    "angle_rms_deg",    "coverage_min",
+                                                 "drift_max_uT",     "orbit_rms_uT"};
+
+SensorPlan parse_sensor(const TomlSection& s, const std::string& name) {
+  SensorPlan p;
+  p.name = name;
+  if (name == "rm3100") {
+    p.address = static_cast<int>(s.integer_or("address", 0x20));
+    if (p.address < 0x20 || p.address > 0x23) s.fail("address", "the RM3100 answers at 0x20 to 0x23 (32 to 35)");
+    p.cycle_count = static_cast<int>(s.integer_or("cycle_count", 200));
+    if (p.cycle_count < 1 || p.cycle_count > 65535)
+      s.fail("cycle_count", "must be in [1, 65535] (PNI recommends 30 to 400)");
+  } else {
+    p.address = static_cast<int>(s.integer_or("address", 0x30));
+    if (p.address != 0x30) s.fail("address", "the MMC5983MA answers only at 0x30 (48)");
+    p.bandwidth_Hz = static_cast<int>(s.integer_or("bandwidth_Hz", 100));
+    if (p.bandwidth_Hz != 100 && p.bandwidth_Hz != 200 && p.bandwidth_Hz != 400 && p.bandwidth_Hz != 800)
+      s.fail("bandwidth_Hz", "must be 100, 200, 400 or 800");
+    p.set_reset = s.boolean_or("set_reset", true);
+  }
+  s.reject_unknown();
+  return p;
+}
+
+void parse_thresholds(const TomlSection& t, Scenario& sc) {
+  for (const auto& name : t.keys()) {
+    const bool configured =
+        std::any_of(sc.sensors.begin(), sc.sensors.end(), [&](const SensorPlan& s) { return s.name == name; });
+    if (!configured) t.fail(name, "has thresholds but is not in [campaign.sensors]");
+    const TomlSection s = t.section(name);
+    Thresholds th;
+    th.model = s.has("model") ? s.choice("model", {"diagonal", "full", "known_magnitude", "vector"}) : "vector";
+    for (const auto& key : s.keys()) {
+      if (key == "model") continue;
+      if (std::find(kThresholdKeys.begin(), kThresholdKeys.end(), key) == kThresholdKeys.end())
+        s.fail(key, fmt::format("is not a threshold (known: {})", fmt::join(kThresholdKeys, ", ")));
+      th.limits[key] = s.number(key);
+    }
+    sc.thresholds[name] = th;
+  }
+}
+
+}  // namespace
+
+CampaignTable parse_campaign_table(const TomlSection& c, const std::filesystem::path& file, Scenario& sc) {
+  CampaignTable table;
+  sc.name = c.string("name");
+  if (sc.name.empty() || sc.name.find_first_of("/\\") != std::string::npos)
+    c.fail("name", "must be a non-empty name without slashes (it names the run directory)");
+  sc.description = c.string_or("description", "");
+  if (c.has("cage")) {
+    const std::filesystem::path cage = c.string("cage");
+    sc.cage_file = cage.is_absolute() ? cage : file.parent_path() / cage;
+  }
+  sc.sample_rate_Hz = c.has("sample_rate_Hz") ? c.positive_number("sample_rate_Hz") : 50.0;
+  table.default_holdout = c.has("holdout") ? c.number_in("holdout", 0.0, 0.9) : 0.2;
+  sc.magnetic_model = c.string_or("magnetic_model", std::string(MagneticFieldModel::default_name));
+  if (c.has("magnetic_model_dir")) sc.magnetic_model_dir = c.string("magnetic_model_dir");
+  sc.bus = c.has("bus") ? c.string("bus") : "mcp2221";
+  if (sc.bus != "mcp2221" && sc.bus.rfind("i2c-dev:", 0) != 0)
+    c.fail("bus", "must be \"mcp2221\" or \"i2c-dev:/dev/i2c-N\"");
+  sc.bridge_serial = c.string_or("bridge", "");
+  if (const auto d = c.optional_section("defaults")) {
+    StepDefaults& defaults = table.defaults;
+    defaults.settle_s = d->number_or("settle_s", defaults.settle_s);
+    defaults.dwell_s = d->number_or("dwell_s", defaults.dwell_s);
+    if (d->has("samples")) defaults.samples = static_cast<int>(d->integer_in("samples", 1, 1000000));
+    d->reject_unknown();
+  }
+  const TomlSection sensors = c.section("sensors");
+  for (const auto& name : sensors.keys()) {
+    if (name != "rm3100" && name != "mmc5983")
+      sensors.fail(name, "is not a sensor this harness reads (rm3100, mmc5983)");
+    sc.sensors.push_back(parse_sensor(sensors.section(name), name));
+  }
+  if (sc.sensors.empty())
+    c.fail("sensors", "names no sensor ([campaign.sensors.rm3100] and/or [campaign.sensors.mmc5983])");
+  if (const auto t = c.optional_section("thresholds")) parse_thresholds(*t, sc);
+  c.reject_unknown();
+  return table;
+}
+
+}  // namespace hh::scenarios
