@@ -6,24 +6,16 @@
 #include <optional>
 #include <string>
 
-#include <Eigen/LU>
 #include <fmt/format.h>
 
 #include "cage/characterization.hpp"
-#include "cage/sim/ideal_reference.hpp"
-#include "cage/sim/simulated_cage.hpp"
-#include "common/clock.hpp"
 #include "common/errors.hpp"
 #include "common/stop_signal.hpp"
 #include "common/time_format.hpp"
-#include "common/toml_config.hpp"
 #include "harness/cage_cli.hpp"
 #include "harness/command_registry.hpp"
 #include "harness/exit_codes.hpp"
-#include "runner/campaign_sim_config.hpp"
-#include "runner/magnetometer_reference.hpp"
-#include "runner/rig.hpp"
-#include "scenarios/scenario.hpp"
+#include "runner/characterize_cage.hpp"
 
 namespace hh::cli {
 namespace {
@@ -46,18 +38,6 @@ std::string read_text(const std::string& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw InputError(fmt::format("{}: cannot open file", file));
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-cage::sim::SimParameters sim_parameters(const CharacterizeOptions& o) {
-  cage::sim::SimParameters p;
-  if (!o.sim_config.empty()) {
-    const TomlDocument doc = TomlDocument::load(o.sim_config);
-    // The file may hold the sensors' sections too; only [cage] is ours.
-    if (const auto section = doc.root().optional_section("cage"))
-      p = cage::sim::SimParameters::from_section(*section);
-  }
-  if (o.seed) p.seed = *o.seed;
-  return p;
 }
 
 void print_fit(const cage::CoilModelFit& fit, const cage::CageConfig& config, const std::string& reference,
@@ -85,16 +65,11 @@ void print_fit(const cage::CoilModelFit& fit, const cage::CageConfig& config, co
                config.model_ambient_uT->x(), config.model_ambient_uT->y(), config.model_ambient_uT->z());
   fmt::print("\n");
   if (truth) {
-    // What the fit can recover: the coil matrix as seen through each supply's gain error, and the ambient now.
-    const auto& t = *truth;
-    Eigen::Matrix3d seen = t.coil_matrix_uT_per_A;
-    for (int j = 0; j < 3; ++j) seen.col(j) *= t.supplies[static_cast<std::size_t>(j)].gain;
-    const double matrix_err = (fit.matrix_uT_per_A - seen).cwiseAbs().maxCoeff();
-    const double ambient_err = (fit.ambient_uT - t.ambient_uT(now_s)).cwiseAbs().maxCoeff();
+    const runner::FitErrors e = runner::fit_errors(fit, *truth, now_s);
     fmt::print(
         "simulator truth (matrix × supply gains; ambient now): largest matrix error {:.4f} µT/A, largest "
         "ambient error {:.4f} µT\n",
-        matrix_err, ambient_err);
+        e.matrix_uT_per_A, e.ambient_uT);
   }
 }
 
@@ -103,54 +78,6 @@ void progress_line(std::size_t done, std::size_t total, const cage::Characteriza
              "harness: characterize {}/{}: I = [{:+.3f}, {:+.3f}, {:+.3f}] A -> B = [{:.3f}, {:.3f}, {:.3f}] µT\n",
              done, total, pt.currents_A.x(), pt.currents_A.y(), pt.currents_A.z(), pt.mean_field_uT.x(),
              pt.mean_field_uT.y(), pt.mean_field_uT.z());
-}
-
-// A magnetometer reference: the same rig as a campaign's (the cage's supplies and the sensor on its bus, real
-// or simulated), the sensor's readings mapped into the cage frame by an independent calibration.
-std::vector<cage::CharacterizationPoint> characterize_with_sensor(
-    const CharacterizeOptions& o, const cage::CageConfig& config, const cage::CharacterizationOptions& options,
-    std::string& reference_name, std::optional<cage::sim::SimTruth>& truth, double& now_s) {
-  scenarios::Scenario scenario;
-  scenario.name = "characterize";
-  scenario.file = o.cage_file;
-  scenarios::SensorPlan plan;
-  plan.name = o.reference;
-  plan.address = o.reference == "rm3100" ? 0x20 : 0x30;
-  scenario.sensors.push_back(plan);
-  scenario.bus = o.i2c_dev.empty() ? "mcp2221" : "i2c-dev:" + o.i2c_dev;
-  scenario.bridge_serial = o.bridge;
-  std::unique_ptr<runner::Rig> rig;
-  if (o.sim) {
-    runner::SimOptions sim;
-    sim.config = runner::load_campaign_sim_config(
-        o.sim_config.empty() ? std::nullopt : std::optional<std::filesystem::path>(o.sim_config));
-    if (o.seed) sim.seed = *o.seed;
-    rig = runner::Rig::simulated(config, scenario, sim, stderr_event_sink());
-  } else {
-    if (o.reference_calibration == "truth")
-      throw InputError("--reference-calibration truth: only a simulated sensor (--sim) has a known truth");
-    rig = runner::Rig::lab(config, scenario, stderr_event_sink());
-  }
-  runner::ReferenceCalibration calibration;
-  if (o.reference_calibration == "truth") {
-    // What a certified reference with a known mounting gives: the chip's own K and b, inverted.
-    const auto j = rig->truth().at("sensor." + o.reference);
-    Eigen::Matrix3d K;
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) K(r, c) = j["K"][static_cast<std::size_t>(r)][static_cast<std::size_t>(c)];
-    const Eigen::Vector3d b(j["b_uT"][0], j["b_uT"][1], j["b_uT"][2]);
-    calibration.Kc = K.inverse();
-    calibration.bc = -calibration.Kc * b;
-    calibration.source = "the simulator's truth";
-  } else {
-    calibration = runner::load_reference_calibration(o.reference_calibration, o.reference);
-  }
-  runner::MagnetometerReference reference(*rig->sensors().at(o.reference), calibration);
-  reference_name = reference.name();
-  auto points = cage::run_characterization(rig->cage(), reference, options, progress_line);
-  if (const auto* sim = rig->simulated_cage()) truth = sim->truth();
-  now_s = rig->clock().now_s();
-  return points;
 }
 
 int run_characterize(const CharacterizeOptions& o) {
@@ -173,31 +100,20 @@ int run_characterize(const CharacterizeOptions& o) {
   const std::string original = read_text(o.cage_file);
   stop_signal::install();
 
-  cage::CharacterizationOptions options;
-  options.samples_per_point = o.samples;
-  options.current_fraction = o.current_fraction;
-  std::vector<cage::CharacterizationPoint> points;
-  std::string reference_name;
-  std::optional<cage::sim::SimTruth> truth;
-  double now_s = 0;
-  if (sensor) {
-    points = characterize_with_sensor(o, config, options, reference_name, truth, now_s);
-  } else {
-    // The simulated cage in-process, in virtual time: fast, and its truth is known.
-    VirtualClock clock;
-    const cage::sim::SimParameters params = sim_parameters(o);
-    cage::sim::SimulatedCage sim(config, params, clock);
-    cage::sim::IdealReference reference(sim, clock, params.reference_noise_uT, params.seed + 17);
-    {
-      cage::Cage cage(sim.client_config(config), clock, stderr_event_sink());
-      points = cage::run_characterization(cage, reference, options, progress_line);
-    }
-    reference_name = reference.name();
-    truth = sim.truth();
-    now_s = clock.now_s();
-  }
-  const cage::CoilModelFit fit = cage::fit_coil_model(points);
-  print_fit(fit, config, reference_name, truth ? &*truth : nullptr, now_s);
+  runner::CharacterizeRequest request;
+  request.cage = config;
+  request.reference = o.reference;
+  request.reference_calibration = o.reference_calibration;
+  request.sim = o.sim;
+  request.bus = runner::bus_from_options(o.i2c_dev, o.bridge, 400);
+  if (!o.sim_config.empty()) request.sim_config = o.sim_config;
+  request.seed = o.seed;
+  request.options.samples_per_point = o.samples;
+  request.options.current_fraction = o.current_fraction;
+  const runner::CharacterizeResult result = runner::characterize_cage(request, stderr_event_sink(), progress_line);
+  const cage::CoilModelFit& fit = result.fit;
+  const std::string& reference_name = result.reference_name;
+  print_fit(fit, config, reference_name, result.truth ? &*result.truth : nullptr, result.end_time_s);
   const std::string comment = fmt::format(
       "Characterised {} with `harness characterize` against '{}': {} points x {} samples,\n"
       "residual RMS [{:.4f}, {:.4f}, {:.4f}] µT. Uncertainties are 1 sigma.",

@@ -14,19 +14,17 @@
 #include <fmt/ostream.h>
 #include <nlohmann/json.hpp>
 
-#include "common/clock.hpp"
 #include "common/errors.hpp"
 #include "common/stop_signal.hpp"
-#include "common/toml_config.hpp"
 #include "harness/command_registry.hpp"
 #include "harness/exit_codes.hpp"
+#include "runner/campaign_sim_config.hpp"
+#include "runner/rig.hpp"
 #include "sensors/hidapi_device.hpp"
 #include "sensors/i2c_dev_bus.hpp"
-#include "sensors/mcp2221_bridge.hpp"
-#include "sensors/mmc5983_driver.hpp"
-#include "sensors/rm3100_driver.hpp"
-#include "sensors/sim/sim_bench.hpp"
-#include "sensors/sim/sim_config.hpp"
+#include "sensors/mmc5983_registers.hpp"
+#include "sensors/rm3100_registers.hpp"
+#include "sensors/sample_reader.hpp"
 
 namespace hh::cli {
 namespace {
@@ -55,14 +53,6 @@ struct ReadOptions {
   std::string csv;
 };
 
-// The clock, the bus and (in --sim) the simulated bench behind one driver.
-struct Rig {
-  std::unique_ptr<Clock> clock;
-  std::unique_ptr<s::sim::SimBench> bench;
-  std::unique_ptr<s::I2cBus> owned_bus;
-  s::I2cBus* bus = nullptr;
-};
-
 s::SensorKind sensor_kind(const std::string& name) {
   const auto kind = s::parse_sensor_kind(name);
   if (!kind) throw InputError(fmt::format("--sensor '{}': choose rm3100 or mmc5983", name));
@@ -83,46 +73,8 @@ std::optional<std::uint8_t> parse_address(const std::string& text) {
   return static_cast<std::uint8_t>(value);
 }
 
-Rig make_rig(const TransportOptions& o) {
-  Rig rig;
-  if (o.i2c_speed_khz != 100 && o.i2c_speed_khz != 400)
-    throw InputError(fmt::format("--i2c-speed-khz {}: choose 100 or 400", o.i2c_speed_khz));
-  s::Mcp2221Options bridge_options;
-  bridge_options.i2c_speed_hz = o.i2c_speed_khz * 1000;
-  if (o.sim) {
-    s::sim::SensorSimConfig config;
-    if (!o.sim_config.empty()) {
-      const TomlDocument doc = TomlDocument::load(o.sim_config);
-      const TomlSection root = doc.root();
-      config = s::sim::parse_sensor_sim_config(root);
-      // The campaign's simulation file may also carry the cage's section; anything else is a typo.
-      for (const auto& key : root.keys())
-        if (key != "rm3100" && key != "mmc5983" && key != "mcp2221" && key != "field" && key != "cage")
-          throw InputError(fmt::format("{}: unknown key '{}' (sections: [rm3100], [mmc5983], [mcp2221], [field])",
-                                       root.where(key), key));
-    }
-    if (o.realtime)
-      rig.clock = std::make_unique<SteadyClock>();
-    else
-      rig.clock = std::make_unique<VirtualClock>();
-    rig.bench = std::make_unique<s::sim::SimBench>(config, *rig.clock, s::sim::make_field_source(config.field),
-                                                   bridge_options);
-    rig.bus = &rig.bench->bus();
-    return rig;
-  }
-  rig.clock = std::make_unique<SteadyClock>();
-  if (!o.i2c_dev.empty()) {
-    rig.owned_bus = std::make_unique<s::I2cDevBus>(o.i2c_dev);
-  } else {
-    const auto info = s::choose_mcp2221_bridge(s::list_mcp2221_bridges(),
-                                               o.bridge.empty() ? std::nullopt : std::optional(o.bridge));
-    rig.owned_bus = std::make_unique<s::Mcp2221Bridge>(s::open_hidapi_device(info), *rig.clock, bridge_options);
-  }
-  rig.bus = rig.owned_bus.get();
-  return rig;
-}
-
-std::unique_ptr<s::Magnetometer> make_driver(Rig& rig, s::SensorKind kind, const ReadOptions& o) {
+// The driver settings the options ask for (the chip's defaults where they say nothing).
+s::SensorSettings sensor_settings(s::SensorKind kind, const ReadOptions& o) {
   const auto address = parse_address(o.transport.address);
   if (kind == s::SensorKind::rm3100) {
     s::Rm3100Settings settings;
@@ -131,19 +83,38 @@ std::unique_ptr<s::Magnetometer> make_driver(Rig& rig, s::SensorKind kind, const
       const auto cc = static_cast<std::uint16_t>(std::clamp(o.cycle_count, 0, 65535));
       settings.cycle_count = {cc, cc, cc};
     }
-    return std::make_unique<s::Rm3100Driver>(*rig.bus, *rig.clock, settings);
+    return settings;
   }
   s::Mmc5983Settings settings;
   if (address) settings.address = *address;
   if (o.bandwidth_hz) settings.bandwidth_hz = o.bandwidth_hz;
   settings.set_reset = o.set_reset;
-  return std::make_unique<s::Mmc5983Driver>(*rig.bus, *rig.clock, settings);
+  return settings;
 }
 
-void write_truth(const Rig& rig, const TransportOptions& o) {
+// The one sensor on its bus, its chip left as found: `read` initialises it once the rate is checked,
+// `selftest` tests it as it is.
+std::unique_ptr<runner::Rig> make_rig(s::SensorKind kind, const ReadOptions& o) {
+  const TransportOptions& t = o.transport;
+  runner::RigSpec spec;
+  spec.bus = runner::bus_from_options(t.i2c_dev, t.bridge, t.i2c_speed_khz);
+  spec.sensors.push_back(sensor_settings(kind, o));
+  spec.initialise_sensors = false;
+  spec.requested_by = "--sensor " + t.sensor;
+  if (!t.sim) return runner::Rig::lab(spec, {});
+  runner::SimOptions sim;
+  sim.config = runner::load_bench_sim_config(
+      t.sim_config.empty() ? std::nullopt : std::optional<std::filesystem::path>(t.sim_config));
+  sim.seed = std::nullopt;  // the chips keep the seeds of the simulation config
+  sim.realtime = t.realtime;
+  sim.refuse_absent_sensors = false;  // a chip missing from the bus is a NACK, as on the bench
+  return runner::Rig::simulated(spec, sim, {});
+}
+
+void write_truth(const runner::Rig& rig, const TransportOptions& o) {
   if (o.sim_truth.empty()) return;
   nlohmann::json truth = nlohmann::json::array();
-  for (const auto& t : rig.bench->truth()) truth.push_back(t);
+  for (const auto& t : rig.simulated_sensor_truth()) truth.push_back(t);
   std::ofstream out(o.sim_truth);
   out << truth.dump(2) << '\n';
   if (!out) throw InputError(fmt::format("{}: cannot write the simulation truth", o.sim_truth));
@@ -166,10 +137,9 @@ std::string gain_text(const s::SensorSettings& settings) {
                      : "raw = 18-bit code; x,y,z = (raw - 131072) / 163.84 (bridge offset included)";
 }
 
-std::string row(const s::Sample& sample, double t0) {
-  return fmt::format("{:.6f},{:.4f},{:.4f},{:.4f},{},{},{}", sample.t_s - t0, sample.field_uT.x(),
-                     sample.field_uT.y(), sample.field_uT.z(), sample.raw_counts[0], sample.raw_counts[1],
-                     sample.raw_counts[2]);
+std::string row(const s::Sample& sample, double t_s) {
+  return fmt::format("{:.6f},{:.4f},{:.4f},{:.4f},{},{},{}", t_s, sample.field_uT.x(), sample.field_uT.y(),
+                     sample.field_uT.z(), sample.raw_counts[0], sample.raw_counts[1], sample.raw_counts[2]);
 }
 
 int run_read(const ReadOptions& o) {
@@ -183,13 +153,13 @@ int run_read(const ReadOptions& o) {
   if (o.rate_hz < 0 || !std::isfinite(o.rate_hz)) throw InputError(fmt::format("--rate {}: must be > 0", o.rate_hz));
   if (!o.transport.sim_truth.empty() && !o.transport.sim) throw InputError("--sim-truth needs --sim");
 
-  Rig rig = make_rig(o.transport);
-  auto driver = make_driver(rig, kind, o);
-  if (o.rate_hz > driver->max_rate_hz())
+  const auto rig = make_rig(kind, o);
+  s::Magnetometer& driver = *rig->sensors().at(std::string(s::sensor_name(kind)));
+  if (o.rate_hz > driver.max_rate_hz())
     throw InputError(fmt::format("--rate {:g} Hz exceeds the {}'s maximum of {:.1f} Hz at {}", o.rate_hz,
-                                 s::chip_name(kind), driver->max_rate_hz(), s::describe(driver->settings())));
-  driver->initialise();
-  write_truth(rig, o.transport);
+                                 s::chip_name(kind), driver.max_rate_hz(), s::describe(driver.settings())));
+  rig->initialise_sensors();
+  write_truth(*rig, o.transport);
 
   std::ofstream file;
   if (!o.csv.empty()) {
@@ -197,84 +167,51 @@ int run_read(const ReadOptions& o) {
     if (!file) throw InputError(fmt::format("--csv {}: cannot write", o.csv));
   }
   std::ostream& out = o.csv.empty() ? std::cout : file;
-  fmt::print(out, "# harness sensors read: {}\n", driver->description());
-  fmt::print(out, "# settings: {}; {}\n", s::describe(driver->settings()), gain_text(driver->settings()));
+  fmt::print(out, "# harness sensors read: {}\n", driver.description());
+  fmt::print(out, "# settings: {}; {}\n", s::describe(driver.settings()), gain_text(driver.settings()));
   fmt::print(out, "# source: {}; t_s in s from the start of the read; x,y,z in uT in the sensor frame\n",
              transport_line(o.transport));
   fmt::print(out, "t_s,x,y,z,raw_x,raw_y,raw_z\n");
 
-  const double t0 = rig.clock->now_s();
-  std::vector<s::Sample> held;  // the current run of bit-identical samples: frozen if it grows too long
-  int good = 0, saturated = 0, frozen = 0;
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero(), sum2 = Eigen::Vector3d::Zero();
-  double first_t = 0, last_t = 0;
-  auto emit_good = [&](const s::Sample& sample) {
-    out << row(sample, t0) << '\n';
-    ++good;
-    sum += sample.field_uT;
-    sum2 += sample.field_uT.cwiseProduct(sample.field_uT);
-  };
-  auto emit_flagged = [&](const s::Sample& sample, const std::string& why) {
-    out << "# " << why << ": " << row(sample, t0) << '\n';
-    if (why.find("saturated") != std::string::npos) ++saturated;
-    if (why.find("frozen") != std::string::npos) ++frozen;
-  };
-  auto flush_held = [&] {
-    for (const auto& h : held) emit_good(h);
-    held.clear();
-  };
-  for (int i = 0; i < o.samples; ++i) {
-    if (o.rate_hz > 0) rig.clock->sleep_s(t0 + i / o.rate_hz - rig.clock->now_s());
-    const s::Sample sample = driver->read();
-    if (i == 0) first_t = sample.t_s;
-    last_t = sample.t_s;
-    if (sample.identical_run <= 1 || sample.flags.saturated) flush_held();
-    if (sample.flags.frozen) {
-      for (const auto& h : held) emit_flagged(h, "frozen");
-      held.clear();
-      emit_flagged(sample, sample.flags.to_string());
-    } else if (!sample.flags.good()) {
-      emit_flagged(sample, sample.flags.to_string());
-    } else {
-      held.push_back(sample);
-    }
-    out.flush();
-  }
-  flush_held();
+  const s::SampleReadSummary summary =
+      s::read_samples(driver, rig->clock(), {o.samples, o.rate_hz},
+                      [&](const s::Sample& sample, double t_s, const std::string& flag) {
+                        if (!flag.empty()) out << "# " << flag << ": ";
+                        out << row(sample, t_s) << '\n';
+                        out.flush();
+                      });
   out.flush();
 
   std::ostream& info = o.csv.empty() ? std::cerr : std::cout;
-  const double span = last_t - first_t;
+  const double span = summary.span_s, rate = summary.achieved_rate_hz();
   fmt::print(info, "{}: {} samples in {:.3f} s{}; chip maximum {:.1f} Hz at {}\n", s::sensor_name(kind), o.samples,
-             span, o.samples > 1 && span > 0 ? fmt::format(" ({:.1f} Hz)", (o.samples - 1) / span) : "",
-             driver->max_rate_hz(), s::describe(driver->settings()));
-  if (good > 0) {
-    const Eigen::Vector3d mean = sum / good;
-    const Eigen::Vector3d var = (sum2 / good - mean.cwiseProduct(mean)).cwiseMax(0.0);
+             span, rate > 0 ? fmt::format(" ({:.1f} Hz)", rate) : "", driver.max_rate_hz(),
+             s::describe(driver.settings()));
+  if (summary.good > 0) {
+    const Eigen::Vector3d& mean = summary.mean_uT;
+    const Eigen::Vector3d sigma_nT = 1e3 * summary.sigma_uT;
     fmt::print(info,
                "mean {:.4f} {:.4f} {:.4f} uT (|B| {:.4f} uT); std {:.1f} {:.1f} {:.1f} nT over {} good samples\n",
-               mean.x(), mean.y(), mean.z(), mean.norm(), 1e3 * std::sqrt(var.x()), 1e3 * std::sqrt(var.y()),
-               1e3 * std::sqrt(var.z()), good);
+               mean.x(), mean.y(), mean.z(), mean.norm(), sigma_nT.x(), sigma_nT.y(), sigma_nT.z(), summary.good);
   }
   if (!o.csv.empty()) fmt::print(info, "wrote {}\n", o.csv);
-  if (o.rate_hz > 0 && o.samples > 1 && span > 0 && (o.samples - 1) / span < 0.98 * o.rate_hz)
-    fmt::print(stderr, "harness: warning: asked for {:g} Hz, the bus sustained {:.1f} Hz\n", o.rate_hz,
-               (o.samples - 1) / span);
-  if (saturated || frozen)
+  if (o.rate_hz > 0 && rate > 0 && rate < 0.98 * o.rate_hz)
+    fmt::print(stderr, "harness: warning: asked for {:g} Hz, the bus sustained {:.1f} Hz\n", o.rate_hz, rate);
+  if (summary.flagged() > 0)
     throw HardwareError(fmt::format(
         "{} of {} samples flagged ({} saturated: an axis beyond ±{:g} uT; {} frozen: output repeating bit for bit) "
         "and written as '#' comment lines, not data",
-        saturated + frozen, o.samples, saturated,
-        kind == s::SensorKind::rm3100 ? s::rm3100::full_scale_uT : s::mmc5983::full_scale_uT, frozen));
+        summary.flagged(), o.samples, summary.saturated,
+        kind == s::SensorKind::rm3100 ? s::rm3100::full_scale_uT : s::mmc5983::full_scale_uT, summary.frozen));
   return exit_code::ok;
 }
 
 int run_selftest(const ReadOptions& o) {
   const s::SensorKind kind = sensor_kind(o.transport.sensor);
-  Rig rig = make_rig(o.transport);
-  auto driver = make_driver(rig, kind, o);
-  fmt::print("{}\n", driver->description());
-  const s::SelfTestResult result = driver->self_test();
+  const auto rig = make_rig(kind, o);
+  s::Magnetometer& driver = *rig->sensors().at(std::string(s::sensor_name(kind)));
+  fmt::print("{}\n", driver.description());
+  const s::SelfTestResult result = driver.self_test();
   for (const auto& line : result.lines) fmt::print("  {}\n", line);
   if (!result.passed) throw HardwareError(fmt::format("{} self-test FAILED", s::chip_name(kind)));
   fmt::print("{} self-test passed\n", s::chip_name(kind));

@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,10 +15,10 @@
 #include "common/clock.hpp"
 #include "common/errors.hpp"
 #include "common/stop_signal.hpp"
-#include "common/toml_config.hpp"
 #include "harness/cage_cli.hpp"
 #include "harness/command_registry.hpp"
 #include "harness/exit_codes.hpp"
+#include "runner/campaign_sim_config.hpp"
 
 namespace hh::cli {
 namespace {
@@ -38,12 +39,8 @@ bool is_loopback(const std::string& host) { return host == "localhost" || host.s
 int run_sim(const SimOptions& o) {
   const cage::CageConfig config =
       o.cage_file.empty() ? cage::sim::default_cage_config() : load_cage_with_ambient(o.cage_file);
-  cage::sim::SimParameters params;
-  if (!o.sim_config.empty()) {
-    const TomlDocument doc = TomlDocument::load(o.sim_config);
-    if (const auto section = doc.root().optional_section("cage"))
-      params = cage::sim::SimParameters::from_section(*section);
-  }
+  const cage::sim::SimParameters params = runner::load_sim_cage_parameters(
+      o.sim_config.empty() ? std::nullopt : std::optional<std::filesystem::path>(o.sim_config));
   std::vector<cage::sim::FaultSpec> faults;
   if (!o.faults_file.empty()) faults = cage::sim::load_faults(o.faults_file);
   for (const auto& flag : o.fault_flags) faults.push_back(cage::sim::parse_fault_flag(flag));

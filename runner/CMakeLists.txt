@@ -6,12 +6,18 @@ if(NOT LIBCRYPTO_FOUND)
   harness_missing("OpenSSL libcrypto (SHA-256 of run inputs)" "libssl-dev")
 endif()
 add_library(hh_runner STATIC
+  campaign_close.cpp
+  campaign_open.cpp
+  campaign_plan.cpp
   campaign_runner.cpp
+  campaign_setpoint.cpp
   campaign_sim_config.cpp
+  characterize_cage.cpp
   magnetometer_reference.cpp
   model_ambient.cpp
   progress.cpp
   rig.cpp
+  rig_spec.cpp
   sha256.cpp)
 target_include_directories(hh_runner PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hh_runner PUBLIC hh_scenarios hh_cage hh_cage_sim hh_sensors hh_sensors_sim hh_store hh_common

@@ -1,5 +1,8 @@
 #include "runner/campaign_sim_config.hpp"
 
+#include <fmt/format.h>
+
+#include "common/errors.hpp"
 #include "common/toml_config.hpp"
 
 namespace hh::runner {
@@ -24,6 +27,29 @@ CampaignSimConfig load_campaign_sim_config(const std::optional<std::filesystem::
   if (!file) return {};
   const TomlDocument doc = TomlDocument::load(*file);
   return parse_campaign_sim_config(doc.text(), file->string());
+}
+
+cage::sim::SimParameters load_sim_cage_parameters(const std::optional<std::filesystem::path>& file) {
+  cage::sim::SimParameters p;
+  if (!file) return p;
+  const TomlDocument doc = TomlDocument::load(*file);
+  if (const auto section = doc.root().optional_section("cage")) p = cage::sim::SimParameters::from_section(*section);
+  return p;
+}
+
+CampaignSimConfig load_bench_sim_config(const std::optional<std::filesystem::path>& file) {
+  CampaignSimConfig c;
+  if (!file) return c;
+  const TomlDocument doc = TomlDocument::load(*file);
+  const TomlSection root = doc.root();
+  c.file = file->string();
+  c.text = doc.text();
+  c.sensors = sensors::sim::parse_sensor_sim_config(root);
+  for (const auto& key : root.keys())
+    if (key != "rm3100" && key != "mmc5983" && key != "mcp2221" && key != "field" && key != "cage")
+      throw InputError(fmt::format("{}: unknown key '{}' (sections: [rm3100], [mmc5983], [mcp2221], [field])",
+                                   root.where(key), key));
+  return c;
 }
 
 }  // namespace hh::runner

@@ -22,4 +22,14 @@ struct CampaignSimConfig {
 [[nodiscard]] CampaignSimConfig load_campaign_sim_config(const std::optional<std::filesystem::path>& file);
 [[nodiscard]] CampaignSimConfig parse_campaign_sim_config(const std::string& text, const std::string& file);
 
+// The simulated cage's parameters from the [cage] section of a simulation config (`harness sim`, `harness
+// characterize --reference sim`); the file's other sections belong to other components and are not read.
+// No file or no [cage] section: the defaults.
+[[nodiscard]] cage::sim::SimParameters load_sim_cage_parameters(const std::optional<std::filesystem::path>& file);
+
+// The magnetometer bench alone (`harness sensors ... --sim`): [rm3100], [mmc5983], [mcp2221] and [field] (the
+// field the chips sense without a cage); a [cage] section is allowed and ignored, so one file serves both.
+// Anything else is refused with file:line. No file: the defaults.
+[[nodiscard]] CampaignSimConfig load_bench_sim_config(const std::optional<std::filesystem::path>& file);
+
 }  // namespace hh::runner

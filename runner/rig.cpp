@@ -1,6 +1,7 @@
 #include "runner/rig.hpp"
 
 #include <cmath>
+#include <stdexcept>
 
 #include <fmt/format.h>
 
@@ -34,73 +35,89 @@ Rig::~Rig() {
   sim_cage_.reset();
 }
 
-std::unique_ptr<Rig> Rig::simulated(const cage::CageConfig& cage_config, const scenarios::Scenario& scenario,
-                                    const SimOptions& options, cage::EventSink sink) {
+std::unique_ptr<Rig> Rig::simulated(const RigSpec& spec, const SimOptions& options, cage::EventSink sink) {
   std::unique_ptr<Rig> rig(new Rig);
   if (options.realtime)
     rig->clock_ = std::make_unique<SteadyClock>();
   else
     rig->clock_ = std::make_unique<VirtualClock>(options.start_time_s);
-  cage::sim::SimParameters params = options.config.cage;
-  params.seed = options.seed;
-  rig->sim_cage_ = std::make_unique<cage::sim::SimulatedCage>(cage_config, params, *rig->clock_);
-  rig->cage_ =
-      std::make_unique<cage::Cage>(rig->sim_cage_->client_config(cage_config), *rig->clock_, std::move(sink));
-
   sensors::sim::SensorSimConfig sensors = options.config.sensors;
-  sensors::sim::apply_seed(sensors, options.seed);
-  // The chips sense the simulated cage's true field. Both are on the bus unless the simulation config leaves
-  // one out; a sensor the scenario reads but the bus lacks is refused below, as it would be in the lab.
-  const cage::sim::SimulatedCage* sim = rig->sim_cage_.get();
-  rig->sim_bench_ = std::make_unique<sensors::sim::SimBench>(sensors, *rig->clock_,
-                                                             [sim](double t_s) { return sim->true_field_uT(t_s); });
-  rig->add_sensors(rig->sim_bench_->bus(), scenario);
+  if (options.seed) sensors::sim::apply_seed(sensors, *options.seed);
+  sensors::Mcp2221Options bridge;
+  bridge.i2c_speed_hz = spec.bus.i2c_speed_hz;
+  if (spec.cage) {
+    cage::sim::SimParameters params = options.config.cage;
+    if (options.seed) params.seed = *options.seed;
+    rig->sim_cage_ = std::make_unique<cage::sim::SimulatedCage>(*spec.cage, params, *rig->clock_);
+    rig->cage_ =
+        std::make_unique<cage::Cage>(rig->sim_cage_->client_config(*spec.cage), *rig->clock_, std::move(sink));
+    // The chips sense the simulated cage's true field. Both are on the bus unless the simulation config leaves
+    // one out; a sensor the spec reads but the bus lacks is refused below, as it would be in the lab.
+    const cage::sim::SimulatedCage* sim = rig->sim_cage_.get();
+    rig->sim_bench_ = std::make_unique<sensors::sim::SimBench>(
+        sensors, *rig->clock_, [sim](double t_s) { return sim->true_field_uT(t_s); }, bridge);
+  } else {
+    rig->sim_bench_ = std::make_unique<sensors::sim::SimBench>(
+        sensors, *rig->clock_, sensors::sim::make_field_source(sensors.field), bridge);
+  }
+  rig->add_sensors(rig->sim_bench_->bus(), spec, options.refuse_absent_sensors);
   return rig;
 }
 
-std::unique_ptr<Rig> Rig::lab(const cage::CageConfig& cage_config, const scenarios::Scenario& scenario,
-                              cage::EventSink sink) {
+std::unique_ptr<Rig> Rig::lab(const RigSpec& spec, cage::EventSink sink) {
   std::unique_ptr<Rig> rig(new Rig);
   rig->clock_ = std::make_unique<SteadyClock>();
-  rig->cage_ = std::make_unique<cage::Cage>(cage_config, *rig->clock_, std::move(sink));
-  if (scenario.bus.rfind("i2c-dev:", 0) == 0) {
-    rig->lab_bus_ = std::make_unique<sensors::I2cDevBus>(scenario.bus.substr(8));
+  if (spec.cage) rig->cage_ = std::make_unique<cage::Cage>(*spec.cage, *rig->clock_, std::move(sink));
+  if (spec.bus.kind == BusSpec::Kind::i2c_dev) {
+    rig->lab_bus_ = std::make_unique<sensors::I2cDevBus>(spec.bus.i2c_dev);
   } else {
-    const auto info = sensors::choose_mcp2221_bridge(sensors::list_mcp2221_bridges(), scenario.bridge_serial);
-    rig->lab_bus_ = std::make_unique<sensors::Mcp2221Bridge>(sensors::open_hidapi_device(info), *rig->clock_);
+    sensors::Mcp2221Options bridge;
+    bridge.i2c_speed_hz = spec.bus.i2c_speed_hz;
+    const auto info = sensors::choose_mcp2221_bridge(sensors::list_mcp2221_bridges(), spec.bus.bridge);
+    rig->lab_bus_ = std::make_unique<sensors::Mcp2221Bridge>(sensors::open_hidapi_device(info), *rig->clock_, bridge);
   }
-  rig->add_sensors(*rig->lab_bus_, scenario);
+  rig->add_sensors(*rig->lab_bus_, spec, false);
   return rig;
 }
 
-void Rig::add_sensors(sensors::I2cBus& bus, const scenarios::Scenario& scenario) {
-  for (const auto& plan : scenario.sensors) {
+cage::Cage& Rig::cage() {
+  if (!cage_) throw std::logic_error("this rig has no cage (built from a spec without one)");
+  return *cage_;
+}
+
+void Rig::add_sensors(sensors::I2cBus& bus, const RigSpec& spec, bool refuse_absent) {
+  for (const auto& settings : spec.sensors) {
+    const sensors::SensorKind kind = sensors::kind_of(settings);
+    const std::string name(sensors::sensor_name(kind));
+    if (sensors_.count(name)) throw std::logic_error("a rig spec names the " + name + " twice");
     std::unique_ptr<sensors::Magnetometer> driver;
-    if (plan.name == "rm3100") {
-      if (sim_bench_ && !sim_bench_->rm3100())
+    if (kind == sensors::SensorKind::rm3100) {
+      if (refuse_absent && sim_bench_ && !sim_bench_->rm3100())
         throw InputError(
-            fmt::format("{}: the scenario reads the rm3100 but the simulation config leaves it off the bus "
+            fmt::format("{} reads the rm3100 but the simulation config leaves it off the bus "
                         "([rm3100] present = false)",
-                        scenario.file.string()));
-      sensors::Rm3100Settings s;
-      s.address = static_cast<std::uint8_t>(plan.address);
-      s.cycle_count = {static_cast<std::uint16_t>(plan.cycle_count), static_cast<std::uint16_t>(plan.cycle_count),
-                       static_cast<std::uint16_t>(plan.cycle_count)};
-      driver = std::make_unique<sensors::Rm3100Driver>(bus, *clock_, s);
+                        spec.requested_by));
+      driver = std::make_unique<sensors::Rm3100Driver>(bus, *clock_, std::get<sensors::Rm3100Settings>(settings));
     } else {
-      if (sim_bench_ && !sim_bench_->mmc5983())
+      if (refuse_absent && sim_bench_ && !sim_bench_->mmc5983())
         throw InputError(
-            fmt::format("{}: the scenario reads the mmc5983 but the simulation config leaves it off the "
+            fmt::format("{} reads the mmc5983 but the simulation config leaves it off the "
                         "bus ([mmc5983] present = false)",
-                        scenario.file.string()));
-      sensors::Mmc5983Settings s;
-      s.bandwidth_hz = plan.bandwidth_Hz;
-      s.set_reset = plan.set_reset;
-      driver = std::make_unique<sensors::Mmc5983Driver>(bus, *clock_, s);
+                        spec.requested_by));
+      driver = std::make_unique<sensors::Mmc5983Driver>(bus, *clock_, std::get<sensors::Mmc5983Settings>(settings));
     }
-    driver->initialise();
-    sensors_.emplace(plan.name, std::move(driver));
+    // Initialised in the spec's order, each as soon as it exists: the first chip to fail is the first named.
+    if (spec.initialise_sensors) driver->initialise();
+    sensors_.emplace(name, std::move(driver));
   }
+}
+
+void Rig::initialise_sensors() {
+  for (auto& [name, driver] : sensors_) driver->initialise();
+}
+
+std::vector<sensors::sim::SensorTruth> Rig::simulated_sensor_truth() const {
+  return sim_bench_ ? sim_bench_->truth() : std::vector<sensors::sim::SensorTruth>{};
 }
 
 Eigen::Vector3d Rig::true_field_uT(double t_s) const {

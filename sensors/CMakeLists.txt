@@ -9,6 +9,7 @@ add_library(hh_sensors STATIC
   i2c_dev_bus.cpp
   sample.cpp
   sample_json.cpp
+  sample_reader.cpp
   magnetometer.cpp
   rm3100_registers.cpp
   rm3100_driver.cpp

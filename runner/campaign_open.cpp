@@ -1,0 +1,80 @@
+// Opening a campaign session: plan, feasibility, rig, then the run directory and the record of the start.
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "common/time_format.hpp"
+#include "runner/campaign_session.hpp"
+#include "sensors/sample_json.hpp"
+
+namespace hh::runner {
+namespace {
+
+std::string severity_of(cage::EventKind k) {
+  switch (k) {
+    case cage::EventKind::info:
+      return "info";
+    case cage::EventKind::fault:
+      return "error";
+    default:
+      return "warning";
+  }
+}
+
+}  // namespace
+
+std::unique_ptr<CampaignSession> open_campaign(const RunRequest& request) {
+  auto session = std::make_unique<CampaignSession>();
+  CampaignSession& s = *session;
+  int sessions = 0;
+  if (request.resume) {
+    s.store.emplace(store::RunStore::open(*request.resume));
+    s.plan = plan_resumed_run(*s.store);
+    sessions = std::stoi(s.store->meta("sessions").value_or("1"));
+  } else {
+    s.plan = plan_new_run(request);
+  }
+  check_feasible(s.plan);
+  const RunPlan& plan = s.plan;
+
+  auto sink = [&s](const cage::CageEvent& e) {
+    s.pending_events.push_back(
+        {e.time_s, now_utc(), std::nullopt, severity_of(e.kind), "cage:" + e.source, e.message});
+  };
+
+  // A resumed simulated run continues its own timeline, after the last committed set point.
+  double start_time_s = 0;
+  if (s.store && s.store->committed_setpoints() > 0) start_time_s = s.store->setpoints().back().t_end_s + 1.0;
+
+  // The rig: refusals here (sensor not on the bus, wrong chip, cage model mismatch) come before any run
+  // directory exists.
+  const RigSpec spec = rig_spec_from_scenario(plan.scenario, plan.cage);
+  if (plan.sim) {
+    SimOptions o{plan.sim_config, plan.seed, plan.realtime, start_time_s};
+    s.rig = Rig::simulated(spec, o, sink);
+  } else {
+    s.rig = Rig::lab(spec, sink);
+  }
+
+  if (!s.store) {
+    const std::filesystem::path dir = request.out_dir.value_or(
+        std::filesystem::path("runs") / (utc_compact(std::chrono::system_clock::now()) + "-" + plan.scenario.name));
+    s.store.emplace(store::RunStore::create(dir, !plan.sim));
+    write_run_metadata(*s.store, plan);
+    for (const auto& [name, m] : s.rig->sensors()) {
+      s.store->set_meta("sensor." + name + ".description", m->description());
+      s.store->set_meta("sensor." + name + ".settings", nlohmann::json(m->settings()).dump());
+    }
+    for (const auto& [key, j] : s.rig->truth()) s.store->set_truth(key, j.dump());
+  } else {
+    s.store->set_meta("status", "running");
+  }
+  s.store->set_meta("sessions", std::to_string(sessions + 1));
+  s.first = s.store->committed_setpoints();
+  const std::size_t planned = plan.scenario.setpoints.size();
+  s.store->add_event({s.rig->clock().now_s(), now_utc(), std::nullopt, "info", "runner",
+                      s.first == 0 ? fmt::format("run started: {} set points", planned)
+                                   : fmt::format("run resumed at set point {} of {}", s.first, planned)});
+  return session;
+}
+
+}  // namespace hh::runner

@@ -1,0 +1,72 @@
+#pragma once
+// The pieces of run_campaign: the plan of a session (a new run or a resumed one), opening the session (rig,
+// run directory, metadata), one set point, and closing (the last de-energise, the final events and status).
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "cage/cage_config.hpp"
+#include "cage/cage_event.hpp"
+#include "runner/campaign_runner.hpp"
+#include "runner/campaign_sim_config.hpp"
+#include "runner/rig.hpp"
+#include "scenarios/scenario.hpp"
+#include "store/run_store.hpp"
+
+namespace hh::runner {
+
+// Everything a session needs, whether it starts a run or resumes one.
+struct RunPlan {
+  scenarios::Scenario scenario;
+  cage::CageConfig cage;
+  std::string cage_path, cage_text;
+  CampaignSimConfig sim_config;
+  bool sim = false;
+  std::uint64_t seed = 1;
+  bool realtime = false;
+};
+
+// A new run from the request's scenario, cage and simulation config (hh::InputError for any of them).
+[[nodiscard]] RunPlan plan_new_run(const RunRequest& request);
+// The run as its store recorded it (hh::InputError when complete, or when the record does not add up).
+[[nodiscard]] RunPlan plan_resumed_run(const store::RunStore& store);
+// Every commanded field checked against the cage's limits before anything is energised.
+void check_feasible(const RunPlan& plan);
+// The run's metadata: inputs with their hashes, mode, software, model, thresholds; status "running".
+void write_run_metadata(store::RunStore& store, const RunPlan& plan);
+
+[[nodiscard]] std::string now_utc();
+[[nodiscard]] store::Vec3 v3(const Eigen::Vector3d& v);
+
+// One session of a campaign, from opening to closing. Not movable: the rig's event sink points into it.
+struct CampaignSession {
+  RunPlan plan;
+  std::optional<store::RunStore> store;
+  // The cage reports its events on the runner's thread (a Cage has one owner); they are committed with the
+  // set point they happened in.
+  std::vector<store::EventRecord> pending_events;
+  std::unique_ptr<Rig> rig;
+  int first = 0;  // the first set point of this session (after those already committed)
+
+  CampaignSession() = default;
+  CampaignSession(const CampaignSession&) = delete;
+  CampaignSession& operator=(const CampaignSession&) = delete;
+};
+
+// Plans the session, checks it, builds the rig, then creates (or reopens) the run directory and records the
+// start. Every refusal (hh::InputError) comes before a new run directory exists.
+[[nodiscard]] std::unique_ptr<CampaignSession> open_campaign(const RunRequest& request);
+
+// Set point `index`: command the cage (or switch it off), settle, sample every sensor for the dwell, commit
+// it with its readbacks, events and (simulated) true field. Returns the Clock time the dwell ended. The stop
+// signal and hardware failures propagate as exceptions.
+double run_setpoint(CampaignSession& session, int index);
+
+// Whatever ended the session (outcome.status), the coils end de-energised; pending events, a last event
+// saying why the run stopped, the status and the end time go to the store.
+void close_campaign(CampaignSession& session, const RunOutcome& outcome);
+
+}  // namespace hh::runner

@@ -1,0 +1,106 @@
+// One set point of a campaign: command → settle → sample every sensor for the dwell → commit.
+#include <limits>
+
+#include "common/stop_signal.hpp"
+#include "runner/campaign_session.hpp"
+
+namespace hh::runner {
+namespace {
+
+// Sample every sensor `n` times, evenly over `dwell_s` from now, interleaving the chips on their one bus:
+// all start together, each is read as soon as it is ready.
+std::vector<store::SampleRecord> sample_dwell(Rig& rig, int setpoint, int n, double dwell_s,
+                                              std::vector<Eigen::Vector3d>& true_fields) {
+  std::vector<store::SampleRecord> out;
+  Clock& clock = rig.clock();
+  const double t0 = clock.now_s(), interval = dwell_s / n;
+  std::vector<sensors::Magnetometer*> chips;
+  for (const auto& [name, m] : rig.sensors()) chips.push_back(m.get());
+  for (int k = 0; k < n; ++k) {
+    stop_signal::throw_if_requested();
+    clock.sleep_s(t0 + k * interval - clock.now_s());
+    for (auto* m : chips) m->start_measurement();
+    std::vector<sensors::Magnetometer*> pending = chips;
+    while (!pending.empty()) {
+      double next = std::numeric_limits<double>::infinity();
+      for (auto it = pending.begin(); it != pending.end();) {
+        if ((*it)->data_ready()) {
+          const sensors::Sample s = (*it)->read_result();
+          store::SampleRecord r;
+          r.setpoint = setpoint;
+          r.sensor = std::string(sensors::sensor_name(s.sensor));
+          r.t_s = s.t_s;
+          for (int a = 0; a < 3; ++a)
+            r.raw_counts[static_cast<std::size_t>(a)] = s.raw_counts[static_cast<std::size_t>(a)];
+          r.field_uT = v3(s.field_uT);
+          r.flags = s.flags.bits();
+          out.push_back(r);
+          if (rig.is_simulated()) true_fields.push_back(rig.true_field_uT(s.t_s));
+          it = pending.erase(it);
+        } else {
+          next = std::min(next, (*it)->next_poll_time_s());
+          ++it;
+        }
+      }
+      if (!pending.empty()) {
+        stop_signal::throw_if_requested();
+        clock.sleep_s(next - clock.now_s());
+      }
+    }
+  }
+  // The dwell lasts what the scenario asked, even when the bus was quicker.
+  clock.sleep_s(t0 + dwell_s - clock.now_s());
+  return out;
+}
+
+}  // namespace
+
+double run_setpoint(CampaignSession& session, int i) {
+  Rig& rig = *session.rig;
+  const auto& p = session.plan.scenario.setpoints[static_cast<std::size_t>(i)];
+  store::SetpointRecord rec;
+  rec.index = i;
+  rec.step_index = p.step_index;
+  rec.step_kind = p.step_kind;
+  rec.role = p.role;
+  rec.coils_off = p.coils_off;
+  rec.orbit_t_s = p.orbit_t_s;
+  const double commanded_at = rig.clock().now_s();
+  std::vector<store::ReadbackRecord> readbacks;
+  if (p.coils_off) {
+    rig.cage().de_energise();
+    rec.commanded_uT = v3(session.plan.cage.ambient_uT());
+    rec.settle_s = rig.clock().now_s() - commanded_at;
+  } else {
+    const cage::FieldResult f = rig.cage().apply_field(p.field_uT);
+    // Scored against the field the coil model predicts for the currents actually set (the supplies'
+    // set-point resolution is known, not an error of the sensor).
+    rec.commanded_uT = v3(f.predicted_field_uT);
+    rec.current_A = v3(f.currents_A);
+    rec.settle_s = f.settle_time_s;
+    for (const auto& a : f.axes)
+      readbacks.push_back({i, a.axis, a.readback.time_s, a.current_commanded_A, a.voltage_commanded_V,
+                           a.readback.voltage_out_V, a.current_readback_A,
+                           std::string(cage::to_string(a.readback.regulation)),
+                           std::string(cage::to_string(a.readback.protection)), a.readback.output_on});
+  }
+  // The scenario's settle time counts from the command; the cage's own settling is part of it.
+  rig.clock().sleep_s(commanded_at + p.settle_s - rig.clock().now_s());
+  rec.utc = now_utc();
+  rec.t_start_s = rig.clock().now_s();
+  std::vector<Eigen::Vector3d> true_fields;
+  const auto samples = sample_dwell(rig, i, p.samples, p.dwell_s, true_fields);
+  rec.t_end_s = rig.clock().now_s();
+  std::optional<store::Vec3> truth;
+  if (!true_fields.empty()) {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const auto& t : true_fields) mean += t / static_cast<double>(true_fields.size());
+    truth = v3(mean);
+  }
+  std::vector<store::EventRecord> events;
+  events.swap(session.pending_events);
+  session.store->commit_setpoint(rec, samples, readbacks, events, truth);
+  return rec.t_end_s;
+}
+
+}  // namespace hh::runner
