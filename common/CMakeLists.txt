@@ -11,6 +11,7 @@ add_custom_target(hh_version_file
 add_library(hh_common STATIC
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
   clock.cpp
+  file_text.cpp
   stop_signal.cpp
   toml_config.cpp
   time_format.cpp)

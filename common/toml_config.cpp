@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "common/errors.hpp"
+#include "common/file_text.hpp"
 
 namespace hh {
 namespace {
@@ -46,12 +47,7 @@ std::optional<double> as_number(const toml::node& node) {
 }  // namespace
 
 TomlDocument TomlDocument::load(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot open file", file.string()));
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad()) throw InputError(fmt::format("{}: read error", file.string()));
-  return parse(buffer.str(), file.string());
+  return parse(read_text_file(file), file.string());
 }
 
 TomlDocument TomlDocument::parse(std::string_view text, std::string file_name) {

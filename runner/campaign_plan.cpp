@@ -1,14 +1,13 @@
 // What a session runs: a new run's inputs, or a resumed run's as its store recorded them, and the metadata
 // that records them.
 #include <chrono>
-#include <fstream>
-#include <sstream>
 
 #include <fmt/format.h>
 
 #include "cage/current_plan.hpp"
 #include "cage/sim/default_cage.hpp"
 #include "common/errors.hpp"
+#include "common/file_text.hpp"
 #include "common/time_format.hpp"
 #include "common/toml_config.hpp"
 #include "common/version.hpp"
@@ -17,17 +16,6 @@
 #include "runner/sha256.hpp"
 
 namespace hh::runner {
-namespace {
-
-std::string read_file(const std::filesystem::path& file, const char* what) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot open {}", file.string(), what));
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-}  // namespace
 
 std::string now_utc() { return utc_iso8601(std::chrono::system_clock::now()); }
 
@@ -54,7 +42,7 @@ RunPlan plan_new_run(const RunRequest& r) {
   const auto cage_file = r.cage_file ? r.cage_file : plan.scenario.cage_file;
   if (cage_file) {
     plan.cage_path = cage_file->string();
-    plan.cage_text = read_file(*cage_file, "cage configuration");
+    plan.cage_text = read_text_file(*cage_file, "cage configuration");
     plan.cage = cage::parse_cage_config(TomlDocument::parse(plan.cage_text, plan.cage_path));
     resolve_ambient(plan.cage);
   } else if (r.sim) {

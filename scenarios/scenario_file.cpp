@@ -1,13 +1,12 @@
 // A scenario file: the [campaign] table, then each [[step]] expanded by the expander of its kind, in order.
 #include <algorithm>
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "common/errors.hpp"
+#include "common/file_text.hpp"
 #include "scenarios/scenario_steps.hpp"
 
 namespace hh::scenarios {
@@ -107,11 +106,7 @@ Scenario parse_scenario(const std::string& text, const std::filesystem::path& fi
 }
 
 Scenario load_scenario(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot open scenario file", file.string()));
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_scenario(text.str(), file);
+  return parse_scenario(read_text_file(file, "scenario file"), file);
 }
 
 std::string thresholds_json(const Scenario& scenario) {
