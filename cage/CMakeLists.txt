@@ -3,6 +3,7 @@
 add_library(hh_cage STATIC
   cage.cpp
   cage_config.cpp
+  cage_uncertainty.cpp
   cage_event.cpp
   characterization.cpp
   current_plan.cpp
@@ -11,9 +12,12 @@ add_library(hh_cage STATIC
   modbus_endpoint.cpp
   modbus_supply.cpp
   relay_board.cpp
+  scalar_characterization.cpp
   supply_profile.cpp)
 target_include_directories(hh_cage PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(hh_cage PUBLIC hh_common Eigen3::Eigen PkgConfig::MODBUS PRIVATE fmt::fmt)
+# Boost.Math (header-only): the chi-square tail of the scalar characterisation's tests.
+find_package(Boost REQUIRED)
+target_link_libraries(hh_cage PUBLIC hh_common Eigen3::Eigen PkgConfig::MODBUS PRIVATE fmt::fmt Boost::headers)
 harness_warnings(hh_cage)
 
 add_subdirectory(sim)

@@ -388,6 +388,8 @@ CageConfig parse_cage_config(const TomlDocument& document) {
     if ((c.ambient_sigma_uT->array() < 0).any()) coil.fail("ambient_sigma_uT", "uncertainties must be >= 0");
   }
   coil.reject_unknown();
+  if (const auto uncertainty = root.optional_section("uncertainty"))
+    c.uncertainty = parse_cage_uncertainty(*uncertainty, c.coil_matrix_uT_per_A);
 
   for (const auto& a : c.axes)
     if (c.limits.settle_tolerance_A < 2 * a.profile.current_step_A())

@@ -1,8 +1,9 @@
 #pragma once
 // The cage configuration file (TOML; examples in cage/examples/): per axis the supply's connection, profile,
 // polarity method and coil resistance; the coil matrix and ambient field; the hardware limits; the bus
-// behaviour. Hardware limits live here and nowhere else (never in a scenario). Every key is checked: unknown
-// keys, wrong types and impossible values are refused with file:line and the key (hh::InputError).
+// behaviour; the stated uncertainty of the coil model ([uncertainty], docs/cage-uncertainty.md). Hardware limits live
+// here and nowhere else (never in a scenario). Every key is checked: unknown keys, wrong types and impossible values
+// are refused with file:line and the key (hh::InputError).
 #include <array>
 #include <filesystem>
 #include <functional>
@@ -14,6 +15,7 @@
 
 #include <Eigen/Core>
 
+#include "cage/cage_uncertainty.hpp"
 #include "cage/modbus_endpoint.hpp"
 #include "cage/supply_profile.hpp"
 #include "common/toml_config.hpp"
@@ -107,6 +109,9 @@ struct CageConfig {
   std::optional<AmbientModelSpec> ambient_model;
   std::optional<Eigen::Vector3d> model_ambient_uT;  // set by resolve_model_ambient()
   std::string where_ambient;
+  // The [uncertainty] table: what the coil matrix, ambient and currents are known to. Absent: accuracy figures
+  // are relative to the configured cage.
+  std::optional<CageUncertainty> uncertainty;
   CageLimits limits;
   BusSettings bus;
 

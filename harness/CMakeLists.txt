@@ -4,6 +4,7 @@ add_executable(harness
   cage_cli.cpp
   cage_command.cpp
   characterize_command.cpp
+  scalar_characterize.cpp
   command_registry.cpp
   sim_command.cpp
   field_command.cpp

@@ -20,6 +20,7 @@
 #include "harness/cage_cli.hpp"
 #include "harness/command_registry.hpp"
 #include "harness/exit_codes.hpp"
+#include "harness/scalar_characterize.hpp"
 #include "runner/campaign_sim_config.hpp"
 #include "runner/magnetometer_reference.hpp"
 #include "runner/rig.hpp"
@@ -32,6 +33,7 @@ struct CharacterizeOptions {
   std::string cage_file;
   std::string reference;
   std::string reference_calibration;
+  std::string reference_uncertainty;
   bool sim = false;
   std::string bridge;
   std::string i2c_dev;
@@ -154,10 +156,20 @@ std::vector<cage::CharacterizationPoint> characterize_with_sensor(
 }
 
 int run_characterize(const CharacterizeOptions& o) {
+  if (o.reference.starts_with("scalar:")) {
+    const std::string spec = o.reference.substr(7);
+    if (!o.reference_calibration.empty() || !o.reference_uncertainty.empty() || !o.bridge.empty() ||
+        !o.i2c_dev.empty() || (o.sim && !spec.starts_with("sim")))
+      throw InputError(
+          "--reference scalar:...: the instrument's spec holds its settings (sigma_nT, ...); it takes "
+          "no --reference-calibration, --reference-uncertainty, --bridge or --i2c-dev, and --sim only "
+          "with scalar:sim");
+    return run_scalar_characterize({o.cage_file, spec, o.out, o.sim_config, o.seed, o.samples, o.current_fraction});
+  }
   const cage::CageConfig config = load_cage_with_ambient(o.cage_file);
   const bool sensor = o.reference == "rm3100" || o.reference == "mmc5983";
   if (o.reference != "sim" && !sensor)
-    throw InputError(fmt::format("--reference '{}': choose sim, rm3100 or mmc5983", o.reference));
+    throw InputError(fmt::format("--reference '{}': choose sim, rm3100, mmc5983 or scalar:SPEC", o.reference));
   if (sensor && o.reference_calibration.empty())
     throw InputError(
         fmt::format("--reference {}: a magnetometer reference needs its calibration in the cage frame, "
@@ -203,8 +215,16 @@ int run_characterize(const CharacterizeOptions& o) {
       "residual RMS [{:.4f}, {:.4f}, {:.4f}] µT. Uncertainties are 1 sigma.",
       utc_iso8601(std::chrono::system_clock::now()), reference_name, fit.points, o.samples, fit.residual_rms_uT.x(),
       fit.residual_rms_uT.y(), fit.residual_rms_uT.z());
+  // The reference's own uncertainty: stated, or exact where it is the simulator's truth.
+  std::optional<cage::ReferenceUncertainty> reference_uncertainty;
+  if (!o.reference_uncertainty.empty())
+    reference_uncertainty = cage::parse_reference_uncertainty(o.reference_uncertainty);
+  else if (!sensor || o.reference_calibration == "truth")
+    reference_uncertainty = cage::ReferenceUncertainty{0, 0, Eigen::Vector3d::Zero(), "exact in simulation"};
+  const cage::CageUncertainty uncertainty = cage::vector_characterization_uncertainty(
+      fit, reference_uncertainty, config.uncertainty, reference_name, utc_iso8601(std::chrono::system_clock::now()));
   const std::string text =
-      cage::updated_cage_config_text(original, o.out.empty() ? o.cage_file : o.out, fit, comment);
+      cage::updated_cage_config_text(original, o.out.empty() ? o.cage_file : o.out, fit, comment, uncertainty);
   if (o.out.empty()) {
     fmt::print("(no --out: nothing written; the new [coil] table would be:)\n");
     const auto begin = text.find("[coil]");
@@ -237,12 +257,17 @@ void add_characterize_command(CLI::App& app, CommandRegistry& registry) {
   c->add_option("--reference", o->reference,
                 "Reference magnetometer: 'sim' (the simulated cage in-process with its ideal reference: the true "
                 "field plus noise, in virtual time), or 'rm3100' / 'mmc5983' on the bridge (with --sim: the "
-                "simulated cage and chips), read through --reference-calibration")
+                "simulated cage and chips), read through --reference-calibration; or scalar:SPEC, a total-field "
+                "magnetometer (coil constants and axis angles from |B|): scalar:serial:/dev/ttyUSB1?baud=9600&"
+                "column=2&unit=nT&sigma_nT=0.1, or scalar:sim?noise_nT=0.01 (docs/cage-uncertainty.md)")
       ->required();
   c->add_option("--reference-calibration", o->reference_calibration,
                 "FILE|truth: the magnetometer's calibration into the cage frame, made independently of this cage: "
                 "JSON with Kc (3 rows) and bc (µT), or a campaign's results.json (its vector calibration of the "
                 "sensor); 'truth' with --sim uses the simulated chip's true parameters");
+  c->add_option("--reference-uncertainty", o->reference_uncertainty,
+                "The vector reference's own stated uncertainty (1 sigma, cage frame), carried into the written "
+                "[uncertainty]: scale_ppm=N,angle_arcsec=N,offset_nT=N[,source=TEXT]");
   c->add_flag("--sim", o->sim, "with a magnetometer reference: the simulated cage and chips instead of the hardware");
   c->add_option("--bridge", o->bridge, "SERIAL: the MCP2221A to use when several are attached (lab)");
   c->add_option("--i2c-dev", o->i2c_dev, "/dev/i2c-N: read the magnetometer through Linux i2c-dev instead (lab)");

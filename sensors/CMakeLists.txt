@@ -13,7 +13,9 @@ add_library(hh_sensors STATIC
   rm3100_registers.cpp
   rm3100_driver.cpp
   mmc5983_registers.cpp
-  mmc5983_driver.cpp)
+  mmc5983_driver.cpp
+  serial_line_reader.cpp
+  scalar_reference.cpp)
 target_include_directories(hh_sensors PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hh_sensors
   PUBLIC hh_common Eigen3::Eigen nlohmann_json::nlohmann_json

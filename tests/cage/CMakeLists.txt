@@ -6,4 +6,8 @@ harness_add_test(test_cage
     fault_test.cpp
     characterization_test.cpp
     cli_test.cpp
+    cage_uncertainty_test.cpp
+    characterization_uncertainty_test.cpp
+    scalar_characterization_test.cpp
+    characterize_uncertainty_cli_test.cpp
   LIBS hh_cage hh_cage_sim fmt::fmt Threads::Threads)
