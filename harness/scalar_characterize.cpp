@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include "cage/characterization.hpp"
 #include "cage/scalar_characterization.hpp"
 #include "cage/sim/simulated_cage.hpp"
 #include "common/clock.hpp"
