@@ -124,14 +124,15 @@ std::string SerialLineReader::read_line() {
       throw HardwareError(fmt::format("{}: poll: {}", settings_.device, errno_text()));
     }
     if (ready == 0) continue;
-    if ((p.revents & (POLLERR | POLLNVAL)) != 0)
-      throw HardwareError(fmt::format("{}: device error (unplugged?)", settings_.device));
+    if ((p.revents & POLLNVAL) != 0) throw HardwareError(fmt::format("{}: not open", settings_.device));
+    if ((p.revents & POLLIN) == 0 && (p.revents & (POLLERR | POLLHUP)) != 0)
+      throw HardwareError(fmt::format("{}: the device hung up or failed (unplugged?)", settings_.device));
     char chunk[256];
     const ssize_t got = ::read(fd_, chunk, sizeof chunk);
     if (got > 0) {
       buffer_.append(chunk, static_cast<std::size_t>(got));
     } else if (got == 0 || errno == EIO || (p.revents & POLLHUP) != 0) {
-      throw HardwareError(fmt::format("{}: the device hung up (unplugged?)", settings_.device));
+      throw HardwareError(fmt::format("{}: the device hung up or failed (unplugged?)", settings_.device));
     } else if (errno != EAGAIN && errno != EINTR) {
       throw HardwareError(fmt::format("{}: read: {}", settings_.device, errno_text()));
     }

@@ -82,15 +82,18 @@ TEST_CASE("the covariances of the coil matrix, the ambient and the commanded fie
   CHECK((cm - Eigen::Matrix<double, 9, 9>(cm.diagonal().asDiagonal())).cwiseAbs().maxCoeff() == 0);
   CHECK(u.ambient_covariance().diagonal().isApprox(Eigen::Vector3d(0.01, 0.04, 0.09)));
 
-  // One axis driven: B = C(:, 0)·I + A, so var B(k) = σ²(k, 0)·I² + C(k, 0)²·var I + σ²_A(k).
+  // One axis driven: var B(k) = σ²(k, 0)·I² + Σ_j C(k, j)²·var I(j) + σ²_A(k), var I = (g·I)² + o².
   const Eigen::Vector3d i(2.0, 0, 0);
-  const double var_i = std::pow(1e-3 * 2.0, 2) + 0.002 * 0.002;
-  const Eigen::Matrix3d fc = u.field_covariance_uT2(c.coil_matrix_uT_per_A, i);
+  const Eigen::Vector3d var_i(std::pow(1e-3 * 2.0, 2) + 0.002 * 0.002, 0.002 * 0.002, 0.002 * 0.002);
+  CHECK(u.current_variance_A2(i).isApprox(var_i));
+  const Eigen::Matrix3d& cm3 = c.coil_matrix_uT_per_A;
+  const Eigen::Matrix3d fc = u.field_covariance_uT2(cm3, i);
   for (int k = 0; k < 3; ++k)
     CHECK(fc(k, k) == Approx(std::pow(u.matrix_sigma_uT_per_A(k, 0) * 2, 2) +
-                             std::pow(c.coil_matrix_uT_per_A(k, 0), 2) * var_i + std::pow(u.ambient_sigma_uT(k), 2)));
-  // The current's error is one error along the column: fully correlated between the field components.
-  CHECK(fc(0, 1) == Approx(c.coil_matrix_uT_per_A(0, 0) * c.coil_matrix_uT_per_A(1, 0) * var_i));
+                             (cm3.row(k).array().square() * var_i.transpose().array()).sum() +
+                             std::pow(u.ambient_sigma_uT(k), 2)));
+  // A current's error is one error along its column: correlated between the field components.
+  CHECK(fc(0, 1) == Approx((cm3.row(0).array() * cm3.row(1).array() * var_i.transpose().array()).sum()));
   // With no current, only the ambient and the supplies' offsets remain.
   const Eigen::Matrix3d zero = u.field_covariance_uT2(c.coil_matrix_uT_per_A, Eigen::Vector3d::Zero());
   CHECK(zero(2, 2) == Approx(0.09 + (c.coil_matrix_uT_per_A.row(2).array().square() * 4e-6).sum()));
