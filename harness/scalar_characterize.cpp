@@ -149,7 +149,7 @@ int run_scalar_characterize(const ScalarCharacterizeRequest& r) {
   if (r.out.empty()) {
     fmt::print("(no --out: nothing written; the new [coil] and [uncertainty] tables would be:)\n");
     for (const char* table : {"[coil]", "[uncertainty]"}) {
-      const auto begin = text.find(table);
+      const auto begin = text.find(std::string("\n") + table + "\n") + 1;  // the header, not a mention
       const auto end = text.find("\n[", begin + 1);
       fmt::print("{}\n", text.substr(begin, end == std::string::npos ? std::string::npos : end - begin));
     }
