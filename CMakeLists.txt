@@ -29,9 +29,9 @@ include(GNUInstallDirs)
 set(HARNESS_SOURCE_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
 set(HARNESS_INSTALL_DATA_DIR ${CMAKE_INSTALL_FULL_DATADIR}/helmholtz-harness)
 
-# Dependencies point one way: harness -> scenarios, cage, sensors, calib, reports -> common.
+# Dependencies point one way: harness -> scenarios, cage, sensors, reports -> analysis -> calib, store -> common.
 # A folder joins the build once it has a CMakeLists.txt (folders are filled issue by issue).
-foreach(folder common tools/wmm_convert calib scenarios cage sensors store reports runner harness)
+foreach(folder common tools/wmm_convert calib scenarios cage sensors store analysis reports runner harness)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/CMakeLists.txt)
     add_subdirectory(${folder})
   endif()

@@ -20,6 +20,7 @@ target_link_libraries(harness PRIVATE
   hh_common
   hh_runner
   hh_reports
+  hh_analysis
   hh_store
   hh_cage
   hh_cage_sim

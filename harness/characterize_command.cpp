@@ -24,6 +24,7 @@
 #include "runner/magnetometer_reference.hpp"
 #include "runner/rig.hpp"
 #include "scenarios/scenario.hpp"
+#include "store/sim_truth.hpp"
 
 namespace hh::cli {
 namespace {
@@ -134,13 +135,12 @@ std::vector<cage::CharacterizationPoint> characterize_with_sensor(
   runner::ReferenceCalibration calibration;
   if (o.reference_calibration == "truth") {
     // What a certified reference with a known mounting gives: the chip's own K and b, inverted.
-    const auto j = rig->truth().at("sensor." + o.reference);
-    Eigen::Matrix3d K;
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) K(r, c) = j["K"][static_cast<std::size_t>(r)][static_cast<std::size_t>(c)];
-    const Eigen::Vector3d b(j["b_uT"][0], j["b_uT"][1], j["b_uT"][2]);
-    calibration.Kc = K.inverse();
-    calibration.bc = -calibration.Kc * b;
+    const store::SimTruth sim_truth = rig->truth();
+    const store::SensorTruth* chip = sim_truth.sensor(o.reference);
+    if (!chip) throw InputError(fmt::format("--reference {}: the simulation has no such sensor", o.reference));
+    const store::IdealCalibration ideal = store::ideal_calibration(chip->K, chip->b_uT);
+    calibration.Kc = ideal.Kc;
+    calibration.bc = ideal.bc;
     calibration.source = "the simulator's truth";
   } else {
     calibration = runner::load_reference_calibration(o.reference_calibration, o.reference);

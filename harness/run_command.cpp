@@ -6,13 +6,14 @@
 
 #include <fmt/core.h>
 
+#include "analysis/run_record.hpp"
 #include "common/errors.hpp"
 #include "harness/command_registry.hpp"
 #include "harness/exit_codes.hpp"
 #include "reports/csv_export.hpp"
 #include "reports/write_reports.hpp"
 #include "runner/campaign_runner.hpp"
-#include "store/run_store.hpp"
+#include "store/vocabulary.hpp"
 
 namespace hh::cli {
 namespace {
@@ -30,13 +31,13 @@ struct RunArgs {
 };
 
 // The exit code for a finished report: 5 when a check failed.
-int verdict_code(const reports::RunAnalysis& a) {
-  return a.verdict == "fail" ? exit_code::verdict_failed : exit_code::ok;
+int verdict_code(const analysis::RunAnalysis& a) {
+  return a.verdict == store::Verdict::fail ? exit_code::verdict_failed : exit_code::ok;
 }
 
 void print_report(const reports::WrittenReports& w) {
-  fmt::print("verdict: {}\n", w.analysis.verdict);
-  for (const auto& s : w.analysis.sensors) fmt::print("  {}: {}\n", s.name, s.verdict);
+  fmt::print("verdict: {}\n", store::to_string(w.analysis.verdict));
+  for (const auto& s : w.analysis.sensors) fmt::print("  {}: {}\n", s.name, store::to_string(s.verdict));
   fmt::print("results: {}\nreport: {}\n", w.results_json.string(), w.report_html.string());
 }
 
@@ -131,8 +132,8 @@ void add_run_commands(CLI::App& app, CommandRegistry& registry) {
   export_cmd->add_option("DIR", *export_dir, "run directory")->required();
   export_cmd->add_option("--csv", *csv_dir, "OUTDIR: where the CSV files go (created)")->required();
   registry.add(export_cmd, [export_dir, csv_dir] {
-    const store::RunStore store = store::RunStore::open(*export_dir);
-    for (const auto& f : reports::export_csv(store, *csv_dir)) fmt::print("{}\n", f.string());
+    for (const auto& f : reports::export_csv(analysis::load_run(*export_dir), *csv_dir))
+      fmt::print("{}\n", f.string());
     return exit_code::ok;
   });
 }

@@ -5,10 +5,14 @@
 
 #include <fmt/format.h>
 
+#include "analysis/analyse.hpp"
 #include "reports/svg_plot.hpp"
 
 namespace hh::reports {
 namespace {
+
+using namespace analysis;
+namespace key = store::meta_key;
 
 const char* kStyle = R"css(
 body{font-family:system-ui,-apple-system,"Segoe UI",sans-serif;margin:2em auto;max-width:1150px;color:#222;line-height:1.35}
@@ -27,7 +31,10 @@ std::string num(double v, int precision = 4) {
   return fmt::format("{:.{}f}", v, precision);
 }
 
-std::string verdict_class(const std::string& v) { return v == "pass" ? "pass" : v == "fail" ? "fail" : "muted"; }
+const char* verdict_class(Verdict v) { return v == Verdict::pass ? "pass" : v == Verdict::fail ? "fail" : "muted"; }
+
+std::string label(Verdict v) { return to_string(v); }
+std::string label(CalibrationKind k) { return to_string(k); }
 
 // A matrix or vector with its 1σ, as a small borderless table so that the columns line up.
 std::string matrix_cell(const Eigen::Matrix3d& m, const Eigen::Matrix3d& s) {
@@ -50,51 +57,52 @@ std::string vector_cell(const Eigen::Vector3d& v, const Eigen::Vector3d& s) {
 
 std::string provenance(const RunAnalysis& run) {
   std::string s = "<section id=\"provenance\"><h2>Provenance</h2><table>";
-  const std::pair<const char*, const char*> rows[] = {{"scenario_name", "Scenario"},
-                                                      {"scenario_path", "Scenario file"},
-                                                      {"scenario_sha256", "Scenario SHA-256"},
-                                                      {"cage_path", "Cage file"},
-                                                      {"cage_sha256", "Cage SHA-256"},
-                                                      {"mode", "Mode"},
-                                                      {"seed", "Seed"},
-                                                      {"sim_config_sha256", "Simulation config SHA-256"},
-                                                      {"software_version", "Software"},
-                                                      {"git_revision", "Git revision"},
-                                                      {"magnetic_model", "Magnetic model"},
-                                                      {"magnetic_model_epoch", "Model epoch"},
-                                                      {"started_utc", "Started (UTC)"},
-                                                      {"ended_utc", "Ended (UTC)"},
-                                                      {"status", "Status"},
-                                                      {"setpoints_planned", "Set points planned"}};
-  for (const auto& [key, label] : rows) {
-    const auto it = run.meta.find(key);
+  const RunRecord& record = run.record;
+  const std::pair<std::string_view, const char*> rows[] = {{key::scenario_name, "Scenario"},
+                                                           {key::scenario_path, "Scenario file"},
+                                                           {key::scenario_sha256, "Scenario SHA-256"},
+                                                           {key::cage_path, "Cage file"},
+                                                           {key::cage_sha256, "Cage SHA-256"},
+                                                           {key::mode, "Mode"},
+                                                           {key::seed, "Seed"},
+                                                           {key::sim_config_sha256, "Simulation config SHA-256"},
+                                                           {key::software_version, "Software"},
+                                                           {key::git_revision, "Git revision"},
+                                                           {key::magnetic_model, "Magnetic model"},
+                                                           {key::magnetic_model_epoch, "Model epoch"},
+                                                           {key::started_utc, "Started (UTC)"},
+                                                           {key::ended_utc, "Ended (UTC)"},
+                                                           {key::status, "Status"},
+                                                           {key::setpoints_planned, "Set points planned"}};
+  for (const auto& [k, label] : rows) {
+    const auto value = record.meta_value(k);
     s += fmt::format("<tr><th class=\"l\">{}</th><td class=\"l mono\">{}</td></tr>", label,
-                     it == run.meta.end() ? "—" : escape(it->second));
+                     value ? escape(*value) : "—");
   }
   s += fmt::format("<tr><th class=\"l\">Set points committed</th><td class=\"l\">{}</td></tr></table>",
-                   run.setpoints.size());
-  if (const auto it = run.meta.find("scenario_text"); it != run.meta.end())
-    s += "<details><summary>Scenario file as run</summary><pre>" + escape(it->second) + "</pre></details>";
-  if (const auto it = run.meta.find("cage_text"); it != run.meta.end())
-    s += "<details><summary>Cage configuration as run</summary><pre>" + escape(it->second) + "</pre></details>";
+                   record.setpoints.size());
+  if (const auto text = record.meta_value(key::scenario_text))
+    s += "<details><summary>Scenario file as run</summary><pre>" + escape(*text) + "</pre></details>";
+  if (const auto text = record.meta_value(key::cage_text))
+    s += "<details><summary>Cage configuration as run</summary><pre>" + escape(*text) + "</pre></details>";
   return s + "</section>";
 }
 
 std::string summary(const RunAnalysis& run) {
   std::string s =
       fmt::format("<section id=\"summary\"><h2>Summary</h2><p>Run verdict: <span class=\"{}\">{}</span></p>",
-                  verdict_class(run.verdict), escape(run.verdict));
+                  verdict_class(run.verdict), escape(label(run.verdict)));
   s += "<table><tr><th class=\"l\">Sensor</th><th>Fit samples</th><th>Hold-out samples</th><th>Flagged</th>"
        "<th>Vector RMS (µT)</th><th>|B| RMS (µT)</th><th>Angle RMS (°)</th><th class=\"l\">Verdict</th></tr>";
   for (const auto& a : run.sensors) {
-    const ModelCalibration* v = a.model("vector");
+    const ModelCalibration* v = a.model(CalibrationKind::vector);
     const bool ok = v && v->ok && v->scores.vector_uT.n;
     s += fmt::format(
         "<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>"
         "<td class=\"l {}\">{}</td></tr>",
-        escape(a.name), a.n_fit, a.n_holdout, a.n_flagged, ok ? num(v->scores.vector_uT.rms) : "—",
+        escape(a.name), a.n_fit, a.n_holdout, a.flagged.total, ok ? num(v->scores.vector_uT.rms) : "—",
         ok ? num(v->scores.magnitude_uT.rms) : "—", ok ? num(v->scores.angle_deg.rms) : "—", verdict_class(a.verdict),
-        escape(a.verdict));
+        escape(label(a.verdict)));
   }
   s += "</table>";
   if (run.sensors_compared_uT)
@@ -114,14 +122,15 @@ std::string summary(const RunAnalysis& run) {
 std::string model_tables(const SensorAnalysis& a) {
   std::string s =
       "<h3>Calibrations (fitted on the sphere-sweep fit points)</h3><p class=\"muted\">h = Kc·raw + bc. "
-      "diagonal is the seed's method (Hu et al. 2019); full adds cross terms; known_magnitude holds H0 at the "
+      "diagonal is the diagonal ellipsoid method of Hu et al. 2019; full adds cross terms; known_magnitude holds H0 "
+      "at the "
       "commanded |B|; vector fits raw = K·B_cmd + b against the commanded vectors. ± are 1σ.</p>"
       "<table><tr><th class=\"l\">Model</th><th class=\"l\">Kc</th><th class=\"l\">bc (µT)</th><th>H0 (µT)</th>"
       "<th>Coverage</th><th>Fit residual RMS (µT)</th><th class=\"l\">Notes</th></tr>";
   for (const auto& m : a.models) {
     if (!m.ok) {
       s += fmt::format("<tr><td class=\"l\">{}</td><td class=\"l\" colspan=\"6\">refused: {}</td></tr>",
-                       escape(m.name), escape(m.refusal));
+                       escape(label(m.kind)), escape(m.refusal));
       continue;
     }
     std::string notes;
@@ -136,8 +145,8 @@ std::string model_tables(const SensorAnalysis& a) {
     s += fmt::format(
         "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td>"
         "<td>{}</td><td class=\"l\">{}</td></tr>",
-        escape(m.name), matrix_cell(m.Kc, m.sigma_Kc), vector_cell(m.bc, m.sigma_bc), num(m.H0), num(m.coverage),
-        num(m.residual_rms_uT, 5), escape(notes));
+        escape(label(m.kind)), matrix_cell(m.Kc, m.sigma_Kc), vector_cell(m.bc, m.sigma_bc), num(m.H0),
+        num(m.coverage), num(m.residual_rms_uT, 5), escape(notes));
   }
   s += "</table>";
 
@@ -150,7 +159,7 @@ std::string model_tables(const SensorAnalysis& a) {
     s += fmt::format(
         "<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>"
         "<td>{}</td><td>{}</td><td>{}</td></tr>",
-        escape(m.name), num(c.magnitude_uT.rms), num(c.magnitude_uT.p95), num(c.magnitude_uT.max),
+        escape(label(m.kind)), num(c.magnitude_uT.rms), num(c.magnitude_uT.p95), num(c.magnitude_uT.max),
         num(c.vector_uT.rms), num(c.vector_uT.p95), num(c.vector_uT.max), num(c.angle_deg.rms, 3),
         num(c.angle_deg.p95, 3), num(c.angle_deg.max, 3));
   }
@@ -158,29 +167,30 @@ std::string model_tables(const SensorAnalysis& a) {
        "that best maps their fit-point output onto the commanded fields; vector is scored directly. diagonal and "
        "full know the shape but not the absolute scale, which shows in their |B| errors.</p>";
 
-  if (a.sim_noise_uT) {
+  if (a.truth && a.truth->noise_uT) {
+    const double noise = *a.truth->noise_uT;
     s += fmt::format(
         "<h3>Against the simulator's truth</h3><p>Simulated per-sample noise {} µT per axis (chip noise "
         "and quantisation).{}</p><table><tr><th class=\"l\">Model</th><th>scale error (ppm)</th>"
         "<th>offset error (nT)</th><th>rotation error (°)</th><th>chip alone: scale (ppm)</th>"
         "<th>chip alone: offset (nT)</th><th>hold-out |B| RMS / noise</th><th>vector RMS / (√3·noise)</th></tr>",
-        num(*a.sim_noise_uT, 5),
-        a.cage_scale_error_ppm
+        num(noise, 5),
+        a.truth->cage_scale_error_ppm
             ? fmt::format(" The configured cage differs from the simulated one by {} ppm in scale and {} nT "
                           "in ambient: a calibration against commanded fields inherits that (harness "
                           "characterize measures it).",
-                          num(*a.cage_scale_error_ppm, 0), num(a.cage_offset_error_nT.value_or(NAN), 1))
+                          num(*a.truth->cage_scale_error_ppm, 0), num(a.truth->cage_offset_error_nT.value_or(NAN), 1))
             : std::string());
     for (const auto& m : a.models) {
-      if (!m.ok || !m.truth_scale_error_ppm) continue;
+      if (!m.ok || !m.truth) continue;
+      const TruthErrors& e = *m.truth;
       s += fmt::format(
           "<tr><td "
           "class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-          escape(m.name), num(*m.truth_scale_error_ppm, 0), num(m.truth_offset_error_nT.value_or(NAN), 1),
-          m.truth_rotation_error_deg ? num(*m.truth_rotation_error_deg, 4) : "—",
-          num(m.chip_scale_error_ppm.value_or(NAN), 0), num(m.chip_offset_error_nT.value_or(NAN), 1),
-          num(m.scores.magnitude_uT.rms / *a.sim_noise_uT, 3),
-          num(m.scores.vector_uT.rms / (std::sqrt(3.0) * *a.sim_noise_uT), 3));
+          escape(label(m.kind)), num(e.scale_error_ppm, 0), num(e.offset_error_nT, 1),
+          e.rotation_error_deg ? num(*e.rotation_error_deg, 4) : "—", num(e.chip_scale_error_ppm, 0),
+          num(e.chip_offset_error_nT, 1), num(m.scores.magnitude_uT.rms / noise, 3),
+          num(m.scores.vector_uT.rms / (std::sqrt(3.0) * noise), 3));
     }
     s += "</table><p class=\"muted\">Against the sensor as the commanded fields see it (chip and configured cage). "
          "Scale error: max |σᵢ(Kc·K_true) − 1| for models with absolute scale, else the spread of σᵢ. Offset error: "
@@ -196,35 +206,36 @@ std::string model_tables(const SensorAnalysis& a) {
       s += fmt::format(
           "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td><td>{} {}</td><td class=\"l "
           "{}\">{}</td></tr>",
-          escape(c.name), escape(c.model), num(c.value, 5), c.lower_is_better ? "≤" : "≥", num(c.threshold, 5),
+          escape(c.name), escape(label(c.model)), num(c.value, 5), c.lower_is_better ? "≤" : "≥", num(c.threshold, 5),
           c.pass ? "pass" : "fail", c.pass ? "pass" : "fail");
     s += "</table>";
   }
   s += fmt::format("<p>Verdict for {}: <span class=\"{}\">{}</span></p>", escape(a.name), verdict_class(a.verdict),
-                   escape(a.verdict));
+                   escape(label(a.verdict)));
   return s;
 }
 
-std::string plots(const SensorAnalysis& a, const store::RunStore& store) {
+std::string plots(const SensorAnalysis& a, const RunRecord& record) {
   std::string s = "<h3>Plots</h3><div class=\"plots\">";
-  const ModelCalibration* full = a.model("full");
-  const ModelCalibration* vec = a.model("vector");
+  const ModelCalibration* full = a.model(CalibrationKind::full);
+  const ModelCalibration* vec = a.model(CalibrationKind::vector);
   const ModelCalibration* cal = vec && vec->ok ? vec : (full && full->ok ? full : nullptr);
   // Raw and calibrated sphere-sweep samples (fit and hold-out) in the three projections, with the circle of
   // radius H0; at most ~1500 points each so the file stays small.
-  std::map<int, std::string> role;
-  for (const auto& p : store.setpoints()) role[p.index] = p.role;
-  std::vector<store::SampleRecord> samples;
-  for (auto& x : store.samples(a.name))
-    if (role[x.setpoint] == "fit" || role[x.setpoint] == "holdout") samples.push_back(std::move(x));
+  std::vector<const store::SampleRecord*> samples;
+  if (const auto all = record.samples.find(a.name); all != record.samples.end())
+    for (const auto& x : all->second)
+      if (const auto* p = record.setpoint(x.setpoint);
+          p && (p->role == store::SetpointRole::fit || p->role == store::SetpointRole::holdout))
+        samples.push_back(&x);
   const std::size_t stride = std::max<std::size_t>(1, samples.size() / 1500);
   const char* names[3] = {"x", "y", "z"};
   const int pairs[3][2] = {{0, 1}, {0, 2}, {1, 2}};
   for (const auto& pr : pairs) {
     Series raw{"raw", "#b44", {}, false}, calibrated{"calibrated", "#3568a8", {}, false};
     for (std::size_t i = 0; i < samples.size(); i += stride) {
-      if (samples[i].flags) continue;
-      const Eigen::Vector3d r(samples[i].field_uT[0], samples[i].field_uT[1], samples[i].field_uT[2]);
+      if (samples[i]->flags) continue;
+      const Eigen::Vector3d r(samples[i]->field_uT[0], samples[i]->field_uT[1], samples[i]->field_uT[2]);
       raw.points.emplace_back(r[pr[0]], r[pr[1]]);
       if (cal) {
         const Eigen::Vector3d h = cal->Kc * r + cal->bc;
@@ -252,9 +263,9 @@ std::string plots(const SensorAnalysis& a, const store::RunStore& store) {
     for (int k = 0; k < 3; ++k) {
       Series c{fmt::format("{} commanded", names[k]), colours[k], {}, true};
       Series m{fmt::format("{} measured", names[k]), colours[k], {}, false};
-      for (const auto& [t, cmd, meas] : a.orbit) {
-        c.points.emplace_back(t, cmd[k]);
-        m.points.emplace_back(t, meas[k]);
+      for (const auto& o : a.orbit) {
+        c.points.emplace_back(o.t_s, o.commanded_uT[k]);
+        m.points.emplace_back(o.t_s, o.measured_uT[k]);
       }
       series.push_back(c);
       series.push_back(m);
@@ -263,13 +274,13 @@ std::string plots(const SensorAnalysis& a, const store::RunStore& store) {
         series, {},
         {"Orbit replay: commanded (lines) vs measured (dots)", "orbit time (s)", "field (µT)", 720, 320, false});
   }
-  if (a.ambient_track.size() >= 2) {
+  if (a.drift.ambient_track.size() >= 2) {
     const char* colours[3] = {"#b44", "#2a7d2a", "#3568a8"};
     std::vector<Series> series;
-    const Eigen::Vector3d first = a.ambient_track.front().second;
+    const Eigen::Vector3d first = a.drift.ambient_track.front().second;
     for (int k = 0; k < 3; ++k) {
       Series d{fmt::format("Δ{}", names[k]), colours[k], {}, true};
-      for (const auto& [t, h] : a.ambient_track) d.points.emplace_back(t, h[k] - first[k]);
+      for (const auto& [t, h] : a.drift.ambient_track) d.points.emplace_back(t, h[k] - first[k]);
       series.push_back(d);
     }
     s += svg_plot(
@@ -283,7 +294,7 @@ std::string events(const RunAnalysis& run) {
   std::string s = "<section id=\"events\"><h2>Events</h2>";
   std::size_t shown = 0, hidden = 0;
   std::string rows;
-  for (const auto& e : run.events) {
+  for (const auto& e : run.record.events) {
     if (e.severity == "info" && e.source == "cage") {  // routine set-point traffic: counted, not listed
       ++hidden;
       continue;
@@ -310,8 +321,8 @@ std::string events(const RunAnalysis& run) {
 
 }  // namespace
 
-std::string html_report(const RunAnalysis& run, const store::RunStore& store) {
-  const auto name = run.meta.count("scenario_name") ? run.meta.at("scenario_name") : std::string("run");
+std::string html_report(const analysis::RunAnalysis& run) {
+  const std::string name = run.record.meta_value(key::scenario_name).value_or("run");
   std::string s =
       "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>Validation report: " + escape(name) +
       "</title><style>" + kStyle + "</style></head><body>";
@@ -319,34 +330,35 @@ std::string html_report(const RunAnalysis& run, const store::RunStore& store) {
   s += fmt::format(
       "<p class=\"muted\">Helmholtz-cage validation harness. Run directory {}. Verdict "
       "<span class=\"{}\">{}</span>.</p>",
-      escape(store.dir().string()), verdict_class(run.verdict), escape(run.verdict));
+      escape(run.record.dir.string()), verdict_class(run.verdict), escape(label(run.verdict)));
   s += provenance(run);
   s += summary(run);
   for (const auto& a : run.sensors) {
     s += "<section id=\"sensor-" + escape(a.name) + "\"><h2>Sensor " + escape(a.name) + "</h2>";
-    s += fmt::format("<p>{} samples ({} flagged and excluded); {} fit samples, {} hold-out samples.</p>", a.n_samples,
-                     a.n_flagged, a.n_fit, a.n_holdout);
+    s += fmt::format("<p>{} samples ({} flagged and excluded{}); {} fit samples, {} hold-out samples.</p>",
+                     a.n_samples, a.flagged.total, a.flagged.total ? ": " + flag_kinds(a.flagged) : "", a.n_fit,
+                     a.n_holdout);
     s += model_tables(a);
-    if (a.drift_p && a.drift_correction_degree > 0)
+    const DriftAnalysis& d = a.drift;
+    if (d.checks_agree_p && d.correction_degree > 0)
       s += fmt::format(
           "<p>The ambient checks differ by more than their own noise (χ² p = {:.2g}): the drift, a "
           "degree-{} polynomial in time through the {} checks, was removed from every sample before "
           "fitting and scoring (largest correction {} µT).</p>",
-          *a.drift_p, a.drift_correction_degree, a.ambient_track.size(), num(a.drift_correction_max_uT));
-    else if (a.drift_p)
+          *d.checks_agree_p, d.correction_degree, d.ambient_track.size(), num(d.correction_max_uT));
+    else if (d.checks_agree_p)
       s += fmt::format("<p>The ambient checks agree within their noise (χ² p = {:.2g}): no drift correction.</p>",
-                       *a.drift_p);
-    if (a.drift_max_uT)
-      s += fmt::format("<p>Drift at {} ambient checks: max {} µT from the first{}.</p>", a.ambient_track.size(),
-                       num(*a.drift_max_uT),
-                       a.drift_rate_uT_per_h
-                           ? fmt::format(", rate ({}, {}, {}) µT/h", num(a.drift_rate_uT_per_h->x()),
-                                         num(a.drift_rate_uT_per_h->y()), num(a.drift_rate_uT_per_h->z()))
-                           : std::string());
+                       *d.checks_agree_p);
+    if (d.max_uT)
+      s += fmt::format("<p>Drift at {} ambient checks: max {} µT from the first{}.</p>", d.ambient_track.size(),
+                       num(*d.max_uT),
+                       d.rate_uT_per_h ? fmt::format(", rate ({}, {}, {}) µT/h", num(d.rate_uT_per_h->x()),
+                                                     num(d.rate_uT_per_h->y()), num(d.rate_uT_per_h->z()))
+                                       : std::string());
     if (a.orbit_error_uT)
       s += fmt::format("<p>Orbit replay over {} set points: |measured − commanded| RMS {} µT, max {} µT.</p>",
                        a.orbit.size(), num(a.orbit_error_uT->rms), num(a.orbit_error_uT->max));
-    s += plots(a, store);
+    s += plots(a, run.record);
     s += "</section>";
   }
   s += events(run);

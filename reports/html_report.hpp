@@ -1,15 +1,14 @@
 #pragma once
 // DIR/report.html: one self-contained file (no network, inline CSS and SVG), readable in a browser and in
-// print: provenance, per sensor the seed-style result table for every model with uncertainties, scores,
-// checks and verdicts, plots, events. Every string from a scenario or config is escaped.
+// print: provenance, per sensor the result table for every model with uncertainties, scores, checks and
+// verdicts, plots, events. Every string from a scenario or config is escaped.
 #include <string>
 
-#include "reports/analysis.hpp"
-#include "store/run_store.hpp"
+#include "analysis/run_analysis.hpp"
 
 namespace hh::reports {
 
-[[nodiscard]] std::string html_report(const RunAnalysis& run, const store::RunStore& store);
+[[nodiscard]] std::string html_report(const analysis::RunAnalysis& run);
 
 // Section ids present in every report (tests check them): provenance, summary, sensor-<name>, events.
 }  // namespace hh::reports

@@ -1,11 +1,15 @@
 #include "reports/results_json.hpp"
 
 #include <cmath>
+#include <string_view>
 
-#include <Eigen/LU>
+#include "store/sim_truth.hpp"
 
 namespace hh::reports {
 namespace {
+
+using namespace analysis;
+namespace key = store::meta_key;
 
 nlohmann::json j3(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 nlohmann::json j33(const Eigen::Matrix3d& m) {
@@ -26,40 +30,42 @@ void put_stats(nlohmann::json& j, const std::string& prefix, const std::string& 
   j[prefix + "_max_" + unit] = s.n ? nlohmann::json(s.max) : nlohmann::json(nullptr);
 }
 
-nlohmann::json meta_value(const RunAnalysis& run, const char* key) {
-  const auto it = run.meta.find(key);
-  return it == run.meta.end() ? nlohmann::json(nullptr) : nlohmann::json(it->second);
+nlohmann::json meta_value(const RunRecord& run, std::string_view key) {
+  const auto v = run.meta_value(key);
+  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
 }
 
 }  // namespace
 
-nlohmann::json results_json(const RunAnalysis& run) {
+nlohmann::json results_json(const analysis::RunAnalysis& run) {
   nlohmann::json j;
   j["schema"] = kResultsSchema;
   auto& r = j["run"];
-  for (const char* key : {"status", "scenario_name", "scenario_path", "scenario_sha256", "cage_path", "cage_sha256",
-                          "software_version", "git_revision", "magnetic_model", "magnetic_model_epoch", "started_utc",
-                          "ended_utc", "mode", "seed", "sim_config_sha256"})
-    r[key] = meta_value(run, key);
-  r["scenario"] = meta_value(run, "scenario_name");
-  r["setpoints_committed"] = run.setpoints.size();
-  r["setpoints_planned"] = run.meta.count("setpoints_planned")
-                               ? nlohmann::json(std::stoi(run.meta.at("setpoints_planned")))
-                               : nlohmann::json(nullptr);
-  r["verdict"] = run.verdict;
+  const RunRecord& record = run.record;
+  for (const std::string_view k :
+       {key::status, key::scenario_name, key::scenario_path, key::scenario_sha256, key::cage_path, key::cage_sha256,
+        key::software_version, key::git_revision, key::magnetic_model, key::magnetic_model_epoch, key::started_utc,
+        key::ended_utc, key::mode, key::seed, key::sim_config_sha256})
+    r[std::string(k)] = meta_value(record, k);
+  r["scenario"] = meta_value(record, key::scenario_name);
+  r["setpoints_committed"] = record.setpoints.size();
+  const auto planned = record.meta_value(key::setpoints_planned);
+  r["setpoints_planned"] = planned ? nlohmann::json(std::stoi(*planned)) : nlohmann::json(nullptr);
+  r["verdict"] = to_string(run.verdict);
 
   nlohmann::json& sensors = j["sensors"];
   sensors = nlohmann::json::object();
   for (const auto& s : run.sensors) {
     nlohmann::json& o = sensors[s.name];
     o["n_samples"] = s.n_samples;
-    o["n_flagged"] = s.n_flagged;
+    o["n_flagged"] = s.flagged.total;
     o["n_fit"] = s.n_fit;
     o["n_holdout"] = s.n_holdout;
     o["calibration"] = nlohmann::json::object();
     o["scores"] = nlohmann::json::object();
     for (const auto& m : s.models) {
-      nlohmann::json& c = o["calibration"][m.name];
+      const std::string name = to_string(m.kind);
+      nlohmann::json& c = o["calibration"][name];
       if (!m.ok) {
         c["refused"] = m.refusal;
         continue;
@@ -71,7 +77,7 @@ nlohmann::json results_json(const RunAnalysis& run) {
       c["sigma_Kc"] = j33(m.sigma_Kc);
       c["sigma_bc"] = j3(m.sigma_bc);
       c["residual_rms_uT"] = m.residual_rms_uT;
-      if (m.name != "vector") {
+      if (m.kind != CalibrationKind::vector) {
         c["predicted_sigma_offset_nT"] = j3(m.predicted_sigma_offset_nT);
         c["predicted_sigma_scale_ppm"] = j3(m.predicted_sigma_scale_ppm);
         c["alignment_rotation"] = j33(m.alignment);
@@ -83,39 +89,43 @@ nlohmann::json results_json(const RunAnalysis& run) {
         c["mounting_rotation_angle_deg"] = m.vector->rotation_angle_deg;
         c["sigma_rotation_vector_deg"] = j3(m.vector->sigma_rotation_vector_deg);
       }
-      nlohmann::json& sc = o["scores"][m.name];
+      nlohmann::json& sc = o["scores"][name];
       put_stats(sc, "magnitude", "uT", m.scores.magnitude_uT);
       put_stats(sc, "vector", "uT", m.scores.vector_uT);
       put_stats(sc, "angle", "deg", m.scores.angle_deg);
       sc["n"] = m.scores.magnitude_uT.n;
-      if (m.truth_scale_error_ppm) {
-        nlohmann::json& t = o["truth_errors"][m.name];
-        t["scale_error_ppm"] = *m.truth_scale_error_ppm;
-        t["offset_error_nT"] = optional_json(m.truth_offset_error_nT);
-        t["rotation_error_deg"] = optional_json(m.truth_rotation_error_deg);
-        t["chip_scale_error_ppm"] = optional_json(m.chip_scale_error_ppm);
-        t["chip_offset_error_nT"] = optional_json(m.chip_offset_error_nT);
-        if (m.Kc_error) t["Kc_error"] = j33(*m.Kc_error);
-        if (m.bc_error_uT) t["bc_error_uT"] = j3(*m.bc_error_uT);
+      if (m.truth) {
+        nlohmann::json& t = o["truth_errors"][name];
+        t["scale_error_ppm"] = m.truth->scale_error_ppm;
+        t["offset_error_nT"] = m.truth->offset_error_nT;
+        t["rotation_error_deg"] = optional_json(m.truth->rotation_error_deg);
+        t["chip_scale_error_ppm"] = m.truth->chip_scale_error_ppm;
+        t["chip_offset_error_nT"] = m.truth->chip_offset_error_nT;
+        t["Kc_error"] = j33(m.truth->Kc_error);
+        t["bc_error_uT"] = j3(m.truth->bc_error_uT);
       }
     }
-    o["sim_noise_uT"] = optional_json(s.sim_noise_uT);
-    if (s.truth_K) {
+    if (s.truth) {
+      o["sim_noise_uT"] = optional_json(s.truth->noise_uT);
       // The ideal calibration of this run: Kc = K⁻¹, bc = −K⁻¹·b of the sensor seen through the cage.
-      const Eigen::Matrix3d Kc = s.truth_K->inverse();
+      const store::IdealCalibration ideal = store::ideal_calibration(s.truth->K, s.truth->b_uT);
       o["sim_truth"] = {
-          {"K", j33(*s.truth_K)}, {"b_uT", j3(*s.truth_b_uT)}, {"Kc", j33(Kc)}, {"bc", j3(-Kc * *s.truth_b_uT)}};
+          {"K", j33(s.truth->K)}, {"b_uT", j3(s.truth->b_uT)}, {"Kc", j33(ideal.Kc)}, {"bc", j3(ideal.bc)}};
+      o["sim_cage_scale_error_ppm"] = optional_json(s.truth->cage_scale_error_ppm);
+      o["sim_cage_offset_error_nT"] = optional_json(s.truth->cage_offset_error_nT);
     } else {
+      o["sim_noise_uT"] = nullptr;
       o["sim_truth"] = nullptr;
+      o["sim_cage_scale_error_ppm"] = nullptr;
+      o["sim_cage_offset_error_nT"] = nullptr;
     }
-    o["sim_cage_scale_error_ppm"] = optional_json(s.cage_scale_error_ppm);
-    o["sim_cage_offset_error_nT"] = optional_json(s.cage_offset_error_nT);
-    o["drift"] = {{"max_uT", optional_json(s.drift_max_uT)},
-                  {"rate_uT_per_h", s.drift_rate_uT_per_h ? j3(*s.drift_rate_uT_per_h) : nlohmann::json(nullptr)},
-                  {"ambient_checks", s.ambient_track.size()},
-                  {"checks_agree_p", optional_json(s.drift_p)},
-                  {"correction_degree", s.drift_correction_degree},
-                  {"correction_max_uT", s.drift_correction_max_uT}};
+    const DriftAnalysis& d = s.drift;
+    o["drift"] = {{"max_uT", optional_json(d.max_uT)},
+                  {"rate_uT_per_h", d.rate_uT_per_h ? j3(*d.rate_uT_per_h) : nlohmann::json(nullptr)},
+                  {"ambient_checks", d.ambient_track.size()},
+                  {"checks_agree_p", optional_json(d.checks_agree_p)},
+                  {"correction_degree", d.correction_degree},
+                  {"correction_max_uT", d.correction_max_uT}};
     if (s.orbit_error_uT) {
       o["orbit"] = nlohmann::json::object();
       put_stats(o["orbit"], "vector", "uT", *s.orbit_error_uT);
@@ -126,11 +136,11 @@ nlohmann::json results_json(const RunAnalysis& run) {
     o["checks"] = nlohmann::json::array();
     for (const auto& c : s.checks)
       o["checks"].push_back({{"name", c.name},
-                             {"model", c.model},
+                             {"model", to_string(c.model)},
                              {"value", number_or_null(c.value)},
                              {"threshold", c.threshold},
                              {"pass", c.pass}});
-    o["verdict"] = s.verdict;
+    o["verdict"] = to_string(s.verdict);
   }
   if (run.sensors_compared_uT) {
     j["sensors_compared"] = nlohmann::json::object();

@@ -1,13 +1,13 @@
 #pragma once
-// DIR/results.json: the analysis with stable keys (documented in the README, "results.json").
+// DIR/results.json: a RunAnalysis with stable keys (documented in the README, "results.json").
 #include <nlohmann/json.hpp>
 
-#include "reports/analysis.hpp"
+#include "analysis/run_analysis.hpp"
 
 namespace hh::reports {
 
 inline constexpr const char* kResultsSchema = "helmholtz-harness-results/1";
 
-[[nodiscard]] nlohmann::json results_json(const RunAnalysis& run);
+[[nodiscard]] nlohmann::json results_json(const analysis::RunAnalysis& run);
 
 }  // namespace hh::reports

@@ -4,10 +4,9 @@
 
 #include <fmt/format.h>
 
-#include "common/errors.hpp"
+#include "analysis/analyse.hpp"
 #include "reports/html_report.hpp"
 #include "reports/results_json.hpp"
-#include "store/run_store.hpp"
 
 namespace hh::reports {
 namespace {
@@ -22,15 +21,18 @@ void write_atomically(const std::filesystem::path& file, const std::string& cont
 }
 }  // namespace
 
-WrittenReports write_reports(const std::filesystem::path& run_dir) {
-  const store::RunStore store = store::RunStore::open(run_dir);
+WrittenReports write_reports(analysis::RunAnalysis analysis) {
   WrittenReports out;
-  out.analysis = analyse(store);
-  out.results_json = run_dir / "results.json";
-  out.report_html = run_dir / "report.html";
-  write_atomically(out.results_json, results_json(out.analysis).dump(2) + "\n");
-  write_atomically(out.report_html, html_report(out.analysis, store));
+  out.results_json = analysis.record.dir / "results.json";
+  out.report_html = analysis.record.dir / "report.html";
+  write_atomically(out.results_json, results_json(analysis).dump(2) + "\n");
+  write_atomically(out.report_html, html_report(analysis));
+  out.analysis = std::move(analysis);
   return out;
+}
+
+WrittenReports write_reports(const std::filesystem::path& run_dir) {
+  return write_reports(analysis::analyse(analysis::load_run(run_dir)));
 }
 
 }  // namespace hh::reports

@@ -1,17 +1,20 @@
 #pragma once
-// Regenerates DIR/results.json and DIR/report.html from DIR/run.sqlite.
+// Writes DIR/results.json and DIR/report.html for an analysed run.
 #include <filesystem>
 
-#include "reports/analysis.hpp"
+#include "analysis/run_analysis.hpp"
 
 namespace hh::reports {
 
 struct WrittenReports {
   std::filesystem::path results_json, report_html;
-  RunAnalysis analysis;
+  analysis::RunAnalysis analysis;
 };
 
-// Writes both files atomically (temporary file + rename) so a reader never sees half a report.
+// Into the run's own directory (analysis.record.dir). Both files are written atomically (temporary file +
+// rename) so a reader never sees half a report.
+WrittenReports write_reports(analysis::RunAnalysis analysis);
+// Loads and analyses DIR (hh::InputError when it holds no run store), then writes both files.
 WrittenReports write_reports(const std::filesystem::path& run_dir);
 
 }  // namespace hh::reports

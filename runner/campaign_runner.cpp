@@ -253,7 +253,7 @@ RunOutcome run_campaign(const RunRequest& request) {
       store->set_meta("sensor." + name + ".description", m->description());
       store->set_meta("sensor." + name + ".settings", nlohmann::json(m->settings()).dump());
     }
-    for (const auto& [key, j] : rig->truth()) store->set_truth(key, j.dump());
+    store->set_truth(rig->truth());
   } else {
     store->set_meta("status", "running");
   }
@@ -277,8 +277,8 @@ RunOutcome run_campaign(const RunRequest& request) {
       store::SetpointRecord rec;
       rec.index = i;
       rec.step_index = p.step_index;
-      rec.step_kind = p.step_kind;
-      rec.role = p.role;
+      rec.step_kind = store::required(store::parse_step_kind(p.step_kind), "set point", "step kind", p.step_kind);
+      rec.role = store::required(store::parse_setpoint_role(p.role), "set point", "role", p.role);
       rec.coils_off = p.coils_off;
       rec.orbit_t_s = p.orbit_t_s;
       const double commanded_at = rig->clock().now_s();

@@ -15,16 +15,6 @@
 #include "sensors/sim/sim_bench.hpp"
 
 namespace hh::runner {
-namespace {
-
-nlohmann::json matrix_json(const Eigen::Matrix3d& m) {
-  nlohmann::json rows = nlohmann::json::array();
-  for (int r = 0; r < 3; ++r) rows.push_back({m(r, 0), m(r, 1), m(r, 2)});
-  return rows;
-}
-nlohmann::json vector_json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-
-}  // namespace
 
 Rig::~Rig() {
   sensors_.clear();
@@ -118,34 +108,49 @@ bool Rig::simulated_output_on() const {
   return false;
 }
 
-std::map<std::string, nlohmann::json> Rig::truth() const {
-  std::map<std::string, nlohmann::json> out;
+store::SimTruth Rig::truth() const {
+  store::SimTruth out;
   if (!sim_cage_) return out;
   const auto& t = sim_cage_->truth();
-  out["cage"] = {{"seed", t.seed},
-                 {"coil_matrix_uT_per_A", matrix_json(t.coil_matrix_uT_per_A)},
-                 {"ambient_base_uT", vector_json(t.ambient_base_uT)},
-                 {"ambient_offset_uT", vector_json(t.ambient_offset_uT)},
-                 {"ambient_drift_amplitude_uT", t.ambient_drift_amplitude_uT},
-                 {"ambient_drift_period_s", t.ambient_drift_period_s},
-                 {"supply_gain", {t.supplies[0].gain, t.supplies[1].gain, t.supplies[2].gain}},
-                 // What the harness believes: the scoring compares the sensor as seen through this.
-                 {"configured_coil_matrix_uT_per_A", matrix_json(cage_->config().coil_matrix_uT_per_A)},
-                 {"configured_ambient_uT", vector_json(cage_->config().ambient_uT())}};
+  store::CageTruth& c = out.cage.emplace();
+  c.seed = t.seed;
+  c.coil_matrix_uT_per_A = t.coil_matrix_uT_per_A;
+  c.ambient_base_uT = t.ambient_base_uT;
+  c.ambient_offset_uT = t.ambient_offset_uT;
+  c.ambient_drift_amplitude_uT = t.ambient_drift_amplitude_uT;
+  c.ambient_drift_period_s = t.ambient_drift_period_s;
+  c.supply_gain = {t.supplies[0].gain, t.supplies[1].gain, t.supplies[2].gain};
+  // What the harness believes: the scoring compares the sensor as seen through this.
+  c.configured_coil_matrix_uT_per_A = cage_->config().coil_matrix_uT_per_A;
+  c.configured_ambient_uT = cage_->config().ambient_uT();
   for (const auto& s : sim_bench_->truth()) {
-    nlohmann::json j = s;
+    store::SensorTruth& r = out.sensors.emplace_back();
+    r.name = std::string(sensors::sensor_name(s.sensor));
+    r.address = s.address;
+    r.seed = s.seed;
+    r.sensor_from_cage = s.sensor_from_cage;
+    r.soft_iron = s.soft_iron;
+    r.hard_iron_uT = s.hard_iron_uT;
+    r.K = s.K;
+    r.b_uT = s.b_uT;
+    r.noise_uT_rms = s.noise_uT_rms;
+    r.lsb_uT = s.lsb_uT;
+    r.saturation_uT = s.saturation_uT;
+    r.bridge_offset_uT = s.bridge_offset_uT;
+    r.offset_tempco_uT_per_C = s.offset_tempco_uT_per_C;
+    r.temperature_C = s.temperature_C;
+    r.fault = s.fault;
+    r.fault_from_s = s.fault_from_s;
     // The per-sample noise a calibrated reading carries: the chip's noise and its quantisation (LSB²/12),
     // averaged over the axes. Scores are judged against this.
     double sum = 0;
     for (int k = 0; k < 3; ++k) sum += s.noise_uT_rms[k] * s.noise_uT_rms[k] + s.lsb_uT[k] * s.lsb_uT[k] / 12;
     // A SET/RESET sample is the half-difference of two independent readings: √2 less noise.
-    const auto it = sensors_.find(std::string(sensors::sensor_name(s.sensor)));
+    const auto it = sensors_.find(r.name);
     const bool pairs = it != sensors_.end() &&
                        std::holds_alternative<sensors::Mmc5983Settings>(it->second->settings()) &&
                        std::get<sensors::Mmc5983Settings>(it->second->settings()).set_reset;
-    j["noise_uT"] = std::sqrt(sum / 3 / (pairs ? 2.0 : 1.0));
-    j["rotation"] = matrix_json(s.sensor_from_cage);
-    out["sensor." + std::string(sensors::sensor_name(s.sensor))] = j;
+    r.noise_uT = std::sqrt(sum / 3 / (pairs ? 2.0 : 1.0));
   }
   return out;
 }

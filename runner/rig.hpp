@@ -17,6 +17,7 @@
 #include "runner/campaign_sim_config.hpp"
 #include "scenarios/scenario.hpp"
 #include "sensors/magnetometer.hpp"
+#include "store/sim_truth.hpp"
 
 namespace hh::cage::sim {
 class SimulatedCage;
@@ -56,10 +57,10 @@ class Rig {
   [[nodiscard]] bool is_simulated() const { return sim_cage_ != nullptr; }
   // The simulated cage (its truth, for comparisons), or nullptr in the lab.
   [[nodiscard]] const cage::sim::SimulatedCage* simulated_cage() const { return sim_cage_.get(); }
-  // Simulation only: the true field in the cage at Clock time t (µT), and the truth record (JSON per key:
-  // "cage", "sensor.<name>").
+  // Simulation only: the true field in the cage at Clock time t (µT), and the simulator's truth (empty in the
+  // lab).
   [[nodiscard]] Eigen::Vector3d true_field_uT(double t_s) const;
-  [[nodiscard]] std::map<std::string, nlohmann::json> truth() const;
+  [[nodiscard]] store::SimTruth truth() const;
   // Simulation only: the coil currents flowing now (A) and whether any supply output is on.
   [[nodiscard]] Eigen::Vector3d simulated_coil_currents_A() const;
   [[nodiscard]] bool simulated_output_on() const;

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include "common/sample_flags.hpp"
+
 namespace hh::sensors {
 
 std::string_view sensor_name(SensorKind kind) { return kind == SensorKind::rm3100 ? "rm3100" : "mmc5983"; }
@@ -31,20 +33,11 @@ std::string describe(const SensorSettings& settings) {
   return fmt::format("bandwidth {} Hz, {}", m.bandwidth_hz, mode);
 }
 
-std::uint32_t SampleFlags::bits() const { return (saturated ? 1u : 0u) | (stale ? 2u : 0u) | (frozen ? 4u : 0u); }
-
-std::string SampleFlags::to_string() const {
-  std::string out;
-  auto add = [&](bool on, const char* name) {
-    if (!on) return;
-    if (!out.empty()) out += ',';
-    out += name;
-  };
-  add(saturated, "saturated");
-  add(stale, "stale");
-  add(frozen, "frozen");
-  return out;
+std::uint32_t SampleFlags::bits() const {
+  return (saturated ? kSampleSaturated : 0u) | (stale ? kSampleStale : 0u) | (frozen ? kSampleFrozen : 0u);
 }
+
+std::string SampleFlags::to_string() const { return sample_flag_names(bits()); }
 
 std::uint32_t RepeatCounter::update(const std::array<std::int32_t, 3>& raw) {
   run_ = (run_ > 0 && raw == last_) ? run_ + 1 : 1;

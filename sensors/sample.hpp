@@ -43,7 +43,7 @@ struct SampleFlags {
   bool stale = false;      // read before new data was ready: the registers held an earlier result
   bool frozen = false;     // the output repeated bit for bit for too many conversions: the chip is stuck
   [[nodiscard]] bool good() const { return !saturated && !stale && !frozen; }
-  [[nodiscard]] std::uint32_t bits() const;     // saturated 1, stale 2, frozen 4
+  [[nodiscard]] std::uint32_t bits() const;     // the SampleFlagBit bits (common/sample_flags.hpp)
   [[nodiscard]] std::string to_string() const;  // "saturated,frozen"; "" when good
 };
 

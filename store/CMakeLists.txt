@@ -1,7 +1,11 @@
-# hh_store: the run store, DIR/run.sqlite (SQLite, WAL), written one transaction per set point.
+# hh_store: the run store, DIR/run.sqlite (SQLite, WAL), written one transaction per set point, and the typed
+# vocabulary a run is recorded in (roles, step kinds, status, verdicts, calibration kinds, metadata keys,
+# the simulator's truth).
 add_library(hh_store STATIC
   run_store.cpp
-  sqlite_handle.cpp)
+  sim_truth.cpp
+  sqlite_handle.cpp
+  vocabulary.cpp)
 target_include_directories(hh_store PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(hh_store PUBLIC hh_common PRIVATE SQLite::SQLite3 fmt::fmt)
+target_link_libraries(hh_store PUBLIC hh_common Eigen3::Eigen PRIVATE SQLite::SQLite3 nlohmann_json::nlohmann_json fmt::fmt)
 harness_warnings(hh_store)

@@ -5,31 +5,27 @@
 #include <optional>
 #include <string>
 
+#include "common/sample_flags.hpp"
+#include "store/vocabulary.hpp"
+
 namespace hh::store {
 
 using Vec3 = std::array<double, 3>;
 
 // One commanded state of the cage, in execution order.
 struct SetpointRecord {
-  int index = 0;           // 0-based execution order
-  int step_index = 0;      // the scenario step it came from
-  std::string step_kind;   // null, setpoints, sphere_sweep, magnitude_steps, axis_sweeps, orbit_replay, ambient_check
-  std::string role;        // fit, holdout, check, ambient (coils off), orbit
-  Vec3 commanded_uT{};     // cage frame; what the coils were asked to make together with the ambient
-  bool coils_off = false;  // ambient check: outputs off, field = ambient
+  int index = 0;       // 0-based execution order
+  int step_index = 0;  // the scenario step it came from
+  StepKind step_kind = StepKind::null_field;
+  SetpointRole role = SetpointRole::check;
+  Vec3 commanded_uT{};              // cage frame; what the coils were asked to make together with the ambient
+  bool coils_off = false;           // ambient check: outputs off, field = ambient
   std::optional<double> orbit_t_s;  // orbit time of an orbit-replay point
   Vec3 current_A{};                 // commanded coil currents (signed)
   double settle_s = 0;              // from command to settled
   double t_start_s = 0;             // clock time of the first sample of the dwell
   double t_end_s = 0;               // clock time after the last sample
   std::string utc;                  // wall-clock UTC when the dwell started
-};
-
-// Sample flags.
-enum SampleFlag : std::uint32_t {
-  kSaturated = 1u << 0,  // a raw count at the converter's full scale
-  kStale = 1u << 1,      // the data did not change from the previous conversion (frozen output)
-  kLate = 1u << 2,       // data-ready came later than the conversion time allows
 };
 
 struct SampleRecord {
@@ -39,7 +35,7 @@ struct SampleRecord {
   std::array<std::int64_t, 3> raw_counts{};
   Vec3 field_uT{};  // the driver's µT (nominal gain), before any calibration
   std::optional<double> temperature_C;
-  std::uint32_t flags = 0;
+  std::uint32_t flags = 0;  // SampleFlagBit bits (common/sample_flags.hpp); 0: good
 };
 
 // A supply's read-back at the end of settling.

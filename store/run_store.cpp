@@ -110,13 +110,15 @@ std::map<std::string, std::string> RunStore::all_meta() const {
   return out;
 }
 
-void RunStore::set_truth(std::string_view key, std::string_view json) {
-  Statement(db_->handle(),
-            "INSERT INTO sim_truth (key, json) VALUES (?, ?) ON CONFLICT(key) DO UPDATE SET json = excluded.json")
-      .bind(1, key)
-      .bind(2, json)
-      .run();
+void RunStore::set_truth(const SimTruth& truth) {
+  Transaction t(*db_);
+  Statement s(db_->handle(),
+              "INSERT INTO sim_truth (key, json) VALUES (?, ?) ON CONFLICT(key) DO UPDATE SET json = excluded.json");
+  for (const auto& [key, json] : to_entries(truth)) s.bind(1, key).bind(2, json).run();
+  t.commit();
 }
+
+SimTruth RunStore::sim_truth() const { return from_entries(truth()); }
 
 std::map<std::string, std::string> RunStore::truth() const {
   std::map<std::string, std::string> out;
@@ -132,8 +134,8 @@ void RunStore::commit_setpoint(const SetpointRecord& p, const std::vector<Sample
   Statement(db_->handle(), "INSERT INTO setpoints VALUES (?,?,?,?, ?,?,?, ?,?, ?,?,?, ?,?,?,?)")
       .bind(1, p.index)
       .bind(2, p.step_index)
-      .bind(3, p.step_kind)
-      .bind(4, p.role)
+      .bind(3, std::string_view(to_string(p.step_kind)))
+      .bind(4, std::string_view(to_string(p.role)))
       .bind(5, p.commanded_uT[0])
       .bind(6, p.commanded_uT[1])
       .bind(7, p.commanded_uT[2])
@@ -196,8 +198,10 @@ std::vector<SetpointRecord> RunStore::setpoints() const {
     SetpointRecord p;
     p.index = static_cast<int>(s.column_int(0));
     p.step_index = static_cast<int>(s.column_int(1));
-    p.step_kind = s.column_text(2);
-    p.role = s.column_text(3);
+    const std::string kind = s.column_text(2), role = s.column_text(3);
+    const std::string where = fmt::format("{}: setpoints row {}", store_file(dir_).string(), p.index);
+    p.step_kind = required(parse_step_kind(kind), where, "step_kind", kind);
+    p.role = required(parse_setpoint_role(role), where, "role", role);
     p.commanded_uT = {s.column_double(4), s.column_double(5), s.column_double(6)};
     p.coils_off = s.column_int(7) != 0;
     if (!s.column_is_null(8)) p.orbit_t_s = s.column_double(8);

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "store/records.hpp"
+#include "store/sim_truth.hpp"
 
 namespace hh::store {
 
@@ -37,8 +38,10 @@ class RunStore {
   [[nodiscard]] std::optional<std::string> meta(std::string_view key) const;
   [[nodiscard]] std::map<std::string, std::string> all_meta() const;
 
-  // The simulator's ground truth (JSON text per key), kept apart from the measurements.
-  void set_truth(std::string_view key, std::string_view json);
+  // The simulator's ground truth, kept apart from the measurements (table sim_truth), written once per run.
+  void set_truth(const SimTruth& truth);
+  [[nodiscard]] SimTruth sim_truth() const;  // empty for a lab run
+  // The sim_truth rows as stored (key → JSON text), for export.
   [[nodiscard]] std::map<std::string, std::string> truth() const;
 
   // One set point with everything measured for it, in one transaction.

@@ -20,7 +20,7 @@ function(harness_add_test name)
   catch_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endfunction()
 
-foreach(folder common calib scenarios cage sensors store reports runner harness)
+foreach(folder common calib scenarios cage sensors store analysis reports runner harness)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/CMakeLists.txt)
     add_subdirectory(${folder})
   endif()

@@ -8,6 +8,7 @@
 
 #include "common/errors.hpp"
 #include "run_process.hpp"
+#include "store/sqlite_handle.hpp"
 
 using namespace hh::store;
 using hh::test::TempDir;
@@ -17,8 +18,8 @@ SetpointRecord setpoint(int i) {
   SetpointRecord p;
   p.index = i;
   p.step_index = 1;
-  p.step_kind = "sphere_sweep";
-  p.role = i % 5 == 0 ? "holdout" : "fit";
+  p.step_kind = StepKind::sphere_sweep;
+  p.role = i % 5 == 0 ? SetpointRole::holdout : SetpointRole::fit;
   p.commanded_uT = {10.0 * i, -2.5, 3.25};
   p.current_A = {0.1, -0.2, 0.3};
   p.orbit_t_s = i == 2 ? std::optional<double>(12.5) : std::nullopt;
@@ -38,7 +39,7 @@ std::vector<SampleRecord> samples(int i) {
     s.raw_counts = {-8388608, 8388607, 131072 + k};
     s.field_uT = {1.5, -2.25, 1e-9};
     s.temperature_C = k == 2 ? std::optional<double>(24.5) : std::nullopt;
-    s.flags = k == 1 ? kSaturated : 0u;
+    s.flags = k == 1 ? hh::kSampleSaturated : 0u;
     out.push_back(s);
   }
   return out;
@@ -52,7 +53,9 @@ TEST_CASE("a run store round-trips metadata, set points, samples, read-backs, ev
     s.set_meta("scenario_name", "smoke");
     s.set_meta("status", "running");
     s.set_meta("status", "complete");
-    s.set_truth("sensor.rm3100", R"({"K": [[1,0,0],[0,1,0],[0,0,1]]})");
+    SimTruth truth;
+    truth.sensors.emplace_back().name = "rm3100";
+    s.set_truth(truth);
     for (int i = 0; i < 4; ++i) {
       ReadbackRecord r{i, "x", i + 0.05, 0.1, 1.2, 1.19, 0.0999, "CC", "none", true};
       EventRecord e{i + 0.2, "2026-12-14T00:00:01.000Z", std::nullopt, "warning", "cage", "retry after timeout"};
@@ -69,11 +72,11 @@ TEST_CASE("a run store round-trips metadata, set points, samples, read-backs, ev
   CHECK(sp[3].commanded_uT == Vec3{30.0, -2.5, 3.25});
   CHECK(sp[2].orbit_t_s == 12.5);
   CHECK(!sp[1].orbit_t_s);
-  CHECK(sp[0].role == "holdout");
+  CHECK(sp[0].role == SetpointRole::holdout);
   const auto rm = s.samples("rm3100");
   REQUIRE(rm.size() == 8);
   CHECK(rm[0].raw_counts[0] == -8388608);
-  CHECK(rm[1].flags == kSaturated);
+  CHECK(rm[1].flags == hh::kSampleSaturated);
   CHECK(rm[0].field_uT[2] == 1e-9);
   CHECK(s.samples("mmc5983")[0].temperature_C == 24.5);
   CHECK(s.sensors() == std::vector<std::string>{"mmc5983", "rm3100"});
@@ -121,4 +124,18 @@ TEST_CASE("opening something that is not a run store is refused with the directo
   std::filesystem::create_directory(dir.path() + "/other");
   dir.write("other/run.sqlite", "");
   CHECK_THROWS_WITH(RunStore::open(dir.path() + "/other"), Catch::Matchers::Contains("not a harness run store"));
+}
+
+TEST_CASE("a set point with a role this build does not know is refused with the row named", "[store]") {
+  TempDir dir;
+  {
+    RunStore s = RunStore::create(dir.path(), false);
+    s.commit_setpoint(setpoint(0), samples(0), {}, {});
+  }
+  {
+    Database db(dir.path() + "/run.sqlite", false);
+    db.exec("UPDATE setpoints SET role = 'late'");
+  }
+  const RunStore s = RunStore::open(dir.path());
+  CHECK_THROWS_WITH(s.setpoints(), Catch::Matchers::Contains("setpoints row 0: unknown role 'late'"));
 }

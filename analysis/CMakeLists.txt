@@ -1,0 +1,16 @@
+# hh_analysis: a run store → a typed RunAnalysis: per sensor the calibrations (calib), scores, drift, checks
+# and verdicts, and in simulation every estimate against the simulator's truth. Rendering is in reports/.
+add_library(hh_analysis STATIC
+  analyse.cpp
+  calibrations.cpp
+  checks.cpp
+  drift.cpp
+  error_stats.cpp
+  run_record.cpp
+  scoring.cpp
+  sensor_samples.cpp
+  truth_comparison.cpp
+  verdict.cpp)
+target_include_directories(hh_analysis PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(hh_analysis PUBLIC hh_store hh_calib Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json fmt::fmt)
+harness_warnings(hh_analysis)

@@ -1,0 +1,94 @@
+#include "analysis/analyse.hpp"
+
+#include <fmt/format.h>
+
+#include "analysis/calibrations.hpp"
+#include "analysis/checks.hpp"
+#include "analysis/scoring.hpp"
+#include "analysis/sensor_samples.hpp"
+#include "analysis/truth_comparison.hpp"
+#include "analysis/verdict.hpp"
+#include "common/sample_flags.hpp"
+
+namespace hh::analysis {
+namespace {
+
+// One sensor: fits, scores, truth, drift and orbit, checks and verdict. Hold-out dwell means go to `holdout`.
+SensorAnalysis analyse_sensor(const std::string& name, const RunRecord& run,
+                              const std::map<std::string, Thresholds>& thresholds,
+                              const std::optional<CageDeparture>& cage, std::vector<std::string>& warnings,
+                              std::map<int, Eigen::Vector3d>& holdout) {
+  SensorAnalysis a;
+  a.name = name;
+  const SensorSamples d = sort_samples(run.samples.at(name), run);
+  a.n_samples = d.n;
+  a.flagged = d.flagged;
+  a.n_fit = static_cast<std::size_t>(d.fit_raw.cols());
+  a.n_holdout = static_cast<std::size_t>(d.hold_raw.cols());
+  a.drift.checks_agree_p = d.drift_p;
+  a.drift.correction_degree = d.drift_degree;
+  a.drift.correction_max_uT = d.drift_correction_max_uT;
+  if (d.flagged.total > 0)
+    warnings.push_back(name + ": " + describe_flagged(d.flagged) + " excluded from every fit and score");
+
+  a.models = fit_models(d, name, warnings);
+  a.truth = sensor_truth_view(run, name, cage);
+  for (auto& m : a.models) {
+    if (!m.ok) continue;
+    if (a.n_holdout > 0) m.scores = score(m, d.hold_raw, d.hold_cmd);
+    if (a.truth) compare_with_truth(m, *a.truth);
+  }
+  holdout = score_setpoints(a, d, run);
+
+  const auto t = thresholds.find(name);
+  const CalibrationKind verdict_model = t != thresholds.end() ? t->second.model : CalibrationKind::vector;
+  if (const ModelCalibration* m = a.model(verdict_model); m && m->ok && a.n_holdout > 0) {
+    const calib::Samples h = apply(*m, d.hold_raw);
+    for (Eigen::Index i = 0; i < h.cols(); ++i)
+      a.magnitude_residuals_uT.push_back(h.col(i).norm() - d.hold_cmd.col(i).norm());
+  }
+  if (t != thresholds.end()) a.checks = evaluate_checks(a, t->second);
+  a.verdict = sensor_verdict(a.checks);
+  return a;
+}
+
+}  // namespace
+
+const ModelCalibration* SensorAnalysis::model(CalibrationKind kind) const {
+  for (const auto& m : models)
+    if (m.kind == kind) return &m;
+  return nullptr;
+}
+
+std::string flag_kinds(const FlaggedCounts& f) {
+  std::string kinds;
+  for (const auto& [n, kind] :
+       {std::pair{f.saturated, kSampleSaturated}, {f.stale, kSampleStale}, {f.frozen, kSampleFrozen}})
+    if (n) kinds += fmt::format("{}{} {}", kinds.empty() ? "" : ", ", n, sample_flag_name(kind));
+  return kinds;
+}
+
+std::string describe_flagged(const FlaggedCounts& f) {
+  return fmt::format("{} flagged samples ({})", f.total, flag_kinds(f));
+}
+
+RunAnalysis analyse(RunRecord record) {
+  RunAnalysis run;
+  run.record = std::move(record);
+  const RunRecord& r = run.record;
+  const auto thresholds = parse_thresholds(r);
+  const auto cage = cage_departure(r);
+  std::map<std::string, std::map<int, Eigen::Vector3d>> holdout_means;  // for the sensor comparison
+  for (const auto& [name, samples] : r.samples) {
+    std::map<int, Eigen::Vector3d> holdout;
+    run.sensors.push_back(analyse_sensor(name, r, thresholds, cage, run.warnings, holdout));
+    if (!holdout.empty()) holdout_means.emplace(name, std::move(holdout));
+  }
+  run.sensors_compared_uT = compare_sensors(holdout_means);
+  run.verdict = run_verdict(r.status(), run.sensors);
+  return run;
+}
+
+RunAnalysis analyse(const store::RunStore& store) { return analyse(load_run(store)); }
+
+}  // namespace hh::analysis

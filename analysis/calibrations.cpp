@@ -1,0 +1,95 @@
+#include "analysis/calibrations.hpp"
+
+#include <optional>
+
+#include "calib/calibrate.hpp"
+#include "calib/coverage.hpp"
+#include "calib/errors.hpp"
+
+namespace hh::analysis {
+namespace {
+
+ModelCalibration from_scalar(CalibrationKind kind, const calib::Samples& fit_raw, const calib::Samples& fit_cmd,
+                             const calib::CalibrationOptions& options) {
+  ModelCalibration m;
+  m.kind = kind;
+  try {
+    const calib::CalibrationResult r = calib::calibrate(fit_raw, options);
+    m.ok = true;
+    m.Kc = r.Kc;
+    m.bc = r.bc;
+    m.H0 = r.H0;
+    m.sigma_Kc = r.sigma_Kc;
+    m.sigma_bc = r.sigma_bc;
+    m.residual_rms_uT = r.residual_rms_uT;
+    m.predicted_sigma_offset_nT = r.predicted_sigma_offset_nT;
+    m.predicted_sigma_scale_ppm = r.predicted_sigma_scale_ppm;
+    // A magnitude-only fit cannot see the mounting rotation: align its output with the commanded fields on
+    // the fit points (never on the hold-out points) before vector errors are scored.
+    m.alignment = calib::best_rotation((m.Kc * fit_raw).colwise() + m.bc, fit_cmd);
+  } catch (const calib::CalibrationRefused& e) {
+    m.refusal = e.what();
+  }
+  return m;
+}
+
+ModelCalibration from_vector(const calib::Samples& fit_raw, const calib::Samples& fit_cmd) {
+  ModelCalibration m;
+  m.kind = CalibrationKind::vector;
+  try {
+    const calib::VectorCalibration v = calib::fit_vector(fit_raw, fit_cmd);
+    m.ok = true;
+    m.Kc = v.Kc;
+    m.bc = v.bc;
+    m.H0 = fit_cmd.colwise().norm().mean();
+    m.sigma_Kc = v.sigma_Kc;
+    m.sigma_bc = v.sigma_bc;
+    m.residual_rms_uT = v.vector_residual_rms_uT;
+    m.vector = v;
+  } catch (const calib::CalibrationRefused& e) {
+    m.refusal = e.what();
+  }
+  return m;
+}
+
+}  // namespace
+
+calib::Samples apply(const ModelCalibration& m, const calib::Samples& raw) {
+  return m.alignment * ((m.Kc * raw).colwise() + m.bc);
+}
+
+std::vector<ModelCalibration> fit_models(const SensorSamples& d, const std::string& sensor,
+                                         std::vector<std::string>& warnings) {
+  std::vector<ModelCalibration> models;
+  if (d.fit_raw.cols() == 0) {
+    warnings.push_back(sensor + ": no sphere-sweep fit points: no calibration");
+    return models;
+  }
+  calib::CalibrationOptions diag, full, known;
+  diag.model = calib::Model::diagonal;
+  diag.compute_coverage = full.compute_coverage = known.compute_coverage = false;
+  // One hull of the fit samples serves every model's coverage factor.
+  std::optional<double> hull;
+  try {
+    hull = calib::hull_volume(d.fit_raw);
+  } catch (const calib::CalibrationRefused& e) {
+    warnings.push_back(sensor + ": " + e.what());
+  }
+  const Eigen::ArrayXd mags = d.fit_cmd.colwise().norm().transpose().array();
+  known.field_magnitude_uT = mags.mean();
+  // The commanded fields are the ones the set currents make, so supply resolution spreads them slightly;
+  // only a real spread (several sweep magnitudes) is worth a warning.
+  if ((mags - mags.mean()).abs().maxCoeff() > 1e-2 * mags.mean())
+    warnings.push_back(sensor +
+                       ": the fit points have different commanded magnitudes; known_magnitude uses their mean");
+  models.push_back(from_scalar(CalibrationKind::diagonal, d.fit_raw, d.fit_cmd, diag));
+  models.push_back(from_scalar(CalibrationKind::full, d.fit_raw, d.fit_cmd, full));
+  models.push_back(from_scalar(CalibrationKind::known_magnitude, d.fit_raw, d.fit_cmd, known));
+  models.push_back(from_vector(d.fit_raw, d.fit_cmd));
+  if (hull)
+    for (auto& m : models)
+      if (m.ok) m.coverage = calib::coverage_factor(*hull, m.Kc, m.H0);
+  return models;
+}
+
+}  // namespace hh::analysis

@@ -1,0 +1,31 @@
+#pragma once
+// The scenario's thresholds (run_meta "thresholds", JSON: {"rm3100": {"model": "vector", "magnitude_rms_uT":
+// 0.05, "vector_rms_uT": 0.1, "angle_rms_deg": 0.2, "coverage_min": 0.8, "drift_max_uT": 0.5}}) and the
+// checks of one sensor against them.
+#include <map>
+#include <string>
+#include <vector>
+
+#include "analysis/run_analysis.hpp"
+#include "analysis/run_record.hpp"
+
+namespace hh::analysis {
+
+struct Thresholds {
+  CalibrationKind model = CalibrationKind::vector;  // the calibration the checks judge
+  std::map<std::string, double> limits;             // by check name (kCheckNames)
+};
+
+// Every check the analysis knows, in the order they are reported.
+inline constexpr const char* kCheckNames[] = {"magnitude_rms_uT", "magnitude_p95_uT", "vector_rms_uT",
+                                              "vector_p95_uT",    "angle_rms_deg",    "coverage_min",
+                                              "drift_max_uT",     "orbit_rms_uT"};
+
+// By sensor name; empty when the run has none. hh::InputError naming the sensor and key when malformed.
+[[nodiscard]] std::map<std::string, Thresholds> parse_thresholds(const RunRecord& run);
+
+// One Check per limit, in kCheckNames order. A value that cannot be computed (no model, no hold-out points)
+// is NaN and fails.
+[[nodiscard]] std::vector<Check> evaluate_checks(const SensorAnalysis& sensor, const Thresholds& thresholds);
+
+}  // namespace hh::analysis

@@ -1,0 +1,141 @@
+#pragma once
+// What the analysis makes of a run: per sensor, the calibrations (the diagonal ellipsoid method of Hu et al.
+// 2019, full, known magnitude, vector) fitted on the sphere-sweep fit points, their scores on the hold-out
+// points, coverage, drift, the orbit replay, checks against the scenario's thresholds and a verdict; the two
+// sensors compared; and — in simulation — every estimate's error against the simulator's truth. Value types
+// only: the reports render them, nothing here reads the store.
+#include <map>
+#include <optional>
+#include <string>
+#include <tuple>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "analysis/error_stats.hpp"
+#include "analysis/run_record.hpp"
+#include "calib/vector_fit.hpp"
+#include "store/vocabulary.hpp"
+
+namespace hh::analysis {
+
+using store::CalibrationKind;
+using store::Verdict;
+
+struct ModelScores {
+  ErrorStats magnitude_uT;  // |h| − |B_cmd|
+  ErrorStats vector_uT;     // |R·h − B_cmd| (R = best alignment on the fit points; identity for vector)
+  ErrorStats angle_deg;     // angle between R·h and B_cmd
+};
+
+// Simulation only: a calibration against the truth. K_true, b_true are the sensor as the commanded fields see
+// it: the chip's K·B + b with B the true field the configured cage makes for a commanded one (the coil-matrix,
+// supply-gain and ambient errors of the simulated cage folded in), i.e. what a calibration against the
+// commanded fields can at best recover. The chip alone (against the true field) is in chip_*.
+struct TruthErrors {
+  double scale_error_ppm = 0;  // max |σᵢ(Kc·K_true) − 1| (absolute-scale models) or the spread of σᵢ
+  double offset_error_nT = 0;  // |centre − b_true|
+  std::optional<double> rotation_error_deg;  // vector model: angle between R_est and R_true
+  double chip_scale_error_ppm = 0;
+  double chip_offset_error_nT = 0;
+  // Every parameter against the ideal calibration Kc_true = K_true⁻¹, bc_true = −K_true⁻¹·b_true, the scalar
+  // models after their alignment rotation (R·Kc, R·bc), which is how they are scored.
+  Eigen::Matrix3d Kc_error = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d bc_error_uT = Eigen::Vector3d::Zero();
+};
+
+// One calibration of one sensor.
+struct ModelCalibration {
+  CalibrationKind kind = CalibrationKind::vector;
+  bool ok = false;
+  std::string refusal;  // why it could not be computed (when !ok)
+  Eigen::Matrix3d Kc = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d bc = Eigen::Vector3d::Zero();
+  double H0 = 0;
+  double coverage = 0;
+  Eigen::Matrix3d sigma_Kc = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d sigma_bc = Eigen::Vector3d::Zero();
+  double residual_rms_uT = 0;  // the fit's own residual on the fit points
+  Eigen::Vector3d predicted_sigma_offset_nT = Eigen::Vector3d::Zero();
+  Eigen::Vector3d predicted_sigma_scale_ppm = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d alignment = Eigen::Matrix3d::Identity();  // R applied before vector scoring
+  std::optional<calib::VectorCalibration> vector;           // the vector model's extra outputs
+  ModelScores scores;                                       // on the hold-out points
+  std::optional<TruthErrors> truth;                         // simulation only
+};
+
+// One threshold of the scenario against its value.
+struct Check {
+  std::string name;                                 // e.g. vector_rms_uT
+  CalibrationKind model = CalibrationKind::vector;  // the calibration it judges
+  double value = 0;                                 // NaN when it could not be computed (a failed check)
+  double threshold = 0;
+  bool lower_is_better = true;
+  bool pass = false;
+};
+
+// Samples excluded for their flags, by kind (a sample may carry several).
+struct FlaggedCounts {
+  std::size_t total = 0, saturated = 0, stale = 0, frozen = 0;
+};
+
+// The drift seen at the ambient checks (coils off).
+struct DriftAnalysis {
+  // Calibrated (vector) field at each check, by its start time.
+  std::vector<std::pair<double, Eigen::Vector3d>> ambient_track;  // (t_s, field µT)
+  std::optional<double> max_uT;                                   // largest |check − first check|
+  std::optional<Eigen::Vector3d> rate_uT_per_h;                   // least-squares slope per axis
+  std::optional<double> checks_agree_p;                           // χ² p that the checks agree within their noise
+  // When p < 1e-3 the drift (a polynomial in time of this degree through the checks) was removed from every
+  // sample before fitting and scoring; 0: no correction.
+  int correction_degree = 0;
+  double correction_max_uT = 0;
+};
+
+// Simulation only: the simulated cage and sensor against what the harness was told.
+struct SensorTruthView {
+  std::optional<double> noise_uT;  // the simulated per-sample noise per axis
+  // The sensor as the commanded fields see it (reading = K·B_commanded + b) and its ideal calibration.
+  Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d b_uT = Eigen::Vector3d::Zero();
+  // The chip alone against the true field.
+  Eigen::Matrix3d chip_K = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d chip_b_uT = Eigen::Vector3d::Zero();
+  // How far the configured cage is from the simulated one, as the sensor sees it; absent without a cage truth.
+  std::optional<double> cage_scale_error_ppm;  // max |σᵢ(M) − 1|, M = C_true·diag(gain)·C_configured⁻¹
+  std::optional<double> cage_offset_error_nT;  // |ambient_true − M·ambient_configured|
+};
+
+struct OrbitPoint {
+  double t_s = 0;  // orbit time
+  Eigen::Vector3d commanded_uT = Eigen::Vector3d::Zero();
+  Eigen::Vector3d measured_uT = Eigen::Vector3d::Zero();  // vector-calibrated dwell mean
+};
+
+struct SensorAnalysis {
+  std::string name;
+  std::size_t n_samples = 0, n_fit = 0, n_holdout = 0;
+  FlaggedCounts flagged;
+  std::vector<ModelCalibration> models;
+  std::optional<SensorTruthView> truth;
+  DriftAnalysis drift;
+  std::vector<OrbitPoint> orbit;
+  std::optional<ErrorStats> orbit_error_uT;
+  // Residual per hold-out set point (vector model, dwell mean |error|), for the plot.
+  std::vector<std::pair<int, double>> residual_per_setpoint;
+  std::vector<double> magnitude_residuals_uT;  // hold-out |h| − |B| samples of the verdict model
+  std::vector<Check> checks;
+  Verdict verdict = Verdict::no_thresholds;  // pass, fail or no_thresholds
+  [[nodiscard]] const ModelCalibration* model(CalibrationKind kind) const;
+};
+
+struct RunAnalysis {
+  RunRecord record;  // what was analysed, for provenance, events, plots and export
+  std::vector<SensorAnalysis> sensors;
+  std::optional<ErrorStats> sensors_compared_uT;  // |h_a − h_b| per hold-out set point (vector models)
+  Verdict verdict = Verdict::no_thresholds;       // pass, fail, incomplete, no_thresholds
+  std::vector<std::string> warnings;
+};
+
+}  // namespace hh::analysis

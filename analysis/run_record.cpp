@@ -1,0 +1,42 @@
+#include "analysis/run_record.hpp"
+
+namespace hh::analysis {
+
+std::optional<std::string> RunRecord::meta_value(std::string_view key) const {
+  const auto it = meta.find(key);
+  return it == meta.end() ? std::nullopt : std::optional<std::string>(it->second);
+}
+
+std::optional<store::RunStatus> RunRecord::status() const {
+  const auto text = meta_value(store::meta_key::status);
+  if (!text) return std::nullopt;
+  return store::required(store::parse_run_status(*text), (dir / "run.sqlite").string() + ": run_meta 'status'",
+                         "run status", *text);
+}
+
+const store::SetpointRecord* RunRecord::setpoint(int index) const {
+  // Set points are committed in index order from 0, so the index is the position; checked all the same.
+  if (index >= 0 && static_cast<std::size_t>(index) < setpoints.size() &&
+      setpoints[static_cast<std::size_t>(index)].index == index)
+    return &setpoints[static_cast<std::size_t>(index)];
+  for (const auto& p : setpoints)
+    if (p.index == index) return &p;
+  return nullptr;
+}
+
+RunRecord load_run(const store::RunStore& store) {
+  RunRecord r;
+  r.dir = store.dir();
+  for (auto& [key, value] : store.all_meta()) r.meta.emplace(key, value);
+  r.setpoints = store.setpoints();
+  for (const std::string& sensor : store.sensors()) r.samples.emplace(sensor, store.samples(sensor));
+  r.readbacks = store.readbacks();
+  r.events = store.events();
+  r.true_fields = store.true_fields();
+  r.truth = store.sim_truth();
+  return r;
+}
+
+RunRecord load_run(const std::filesystem::path& dir) { return load_run(store::RunStore::open(dir)); }
+
+}  // namespace hh::analysis

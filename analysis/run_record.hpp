@@ -1,0 +1,38 @@
+#pragma once
+// Everything a run recorded, loaded from its run store once: what the analysis works on and what the reports
+// render (provenance, events, the samples they plot, the CSV tables), so no later layer reads run.sqlite.
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "store/records.hpp"
+#include "store/run_store.hpp"
+#include "store/sim_truth.hpp"
+#include "store/vocabulary.hpp"
+
+namespace hh::analysis {
+
+struct RunRecord {
+  std::filesystem::path dir;
+  std::map<std::string, std::string, std::less<>> meta;             // run_meta (keys: store::meta_key)
+  std::vector<store::SetpointRecord> setpoints;                     // in execution order
+  std::map<std::string, std::vector<store::SampleRecord>> samples;  // by sensor; by set point, then time
+  std::vector<store::ReadbackRecord> readbacks;
+  std::vector<store::EventRecord> events;
+  std::map<int, store::Vec3> true_fields;  // simulated runs: mean true field of each dwell, by set point
+  store::SimTruth truth;                   // simulated runs; empty in the lab
+
+  [[nodiscard]] std::optional<std::string> meta_value(std::string_view key) const;
+  // run_meta "status"; std::nullopt when absent. hh::InputError for a status this build does not know.
+  [[nodiscard]] std::optional<store::RunStatus> status() const;
+  [[nodiscard]] const store::SetpointRecord* setpoint(int index) const;  // nullptr when not committed
+};
+
+[[nodiscard]] RunRecord load_run(const store::RunStore& store);
+// Opens DIR/run.sqlite (hh::InputError when DIR holds no run store) and loads it.
+[[nodiscard]] RunRecord load_run(const std::filesystem::path& dir);
+
+}  // namespace hh::analysis

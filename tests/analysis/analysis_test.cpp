@@ -1,0 +1,153 @@
+// The analysis on a run store filled with data of known truth: a sphere sweep with hold-out points, ambient
+// checks and an orbit replay, measured by a sensor with known K and b.
+#include <cmath>
+
+#include <catch2/catch.hpp>
+
+#include "analysis/analyse.hpp"
+#include "common/sample_flags.hpp"
+#include "run_process.hpp"
+#include "store/run_store.hpp"
+#include "synthetic_run.hpp"
+
+using namespace hh;
+using hh::test::fill;
+using hh::test::sensor_truth;
+using hh::test::TempDir;
+using hh::test::Truth;
+using store::CalibrationKind;
+using store::SetpointRole;
+using store::StepKind;
+using store::Verdict;
+
+TEST_CASE("analysis recovers the truth and scores the hold-out points at the noise", "[analysis]") {
+  TempDir dir;
+  const Truth t = sensor_truth();
+  {
+    store::RunStore s = store::RunStore::create(dir.path(), false);
+    fill(
+        s, t,
+        R"({"rm3100": {"model": "vector", "vector_rms_uT": 0.05, "angle_rms_deg": 0.05, "magnitude_rms_uT": 0.03}})");
+  }
+  const store::RunStore s = store::RunStore::open(dir.path());
+  const analysis::RunAnalysis run = analysis::analyse(s);
+  REQUIRE(run.sensors.size() == 1);
+  const auto& a = run.sensors[0];
+  CHECK(a.n_fit == 240 * 5);
+  CHECK(a.n_holdout == 60 * 5);
+  const analysis::ModelCalibration* v = a.model(CalibrationKind::vector);
+  REQUIRE(v);
+  REQUIRE(v->ok);
+  // 1200 fit samples, σ = 0.02 µT: K to ~σ/(50·√(N/3)) ≈ 2e-5; 6 sigmas.
+  CHECK((v->vector->K - t.K).cwiseAbs().maxCoeff() < 6 * 0.02 / 50 / std::sqrt(400.0));
+  CHECK((v->vector->b - t.b).cwiseAbs().maxCoeff() < 6 * 0.02 / std::sqrt(1200.0) * 3);
+  CHECK(v->vector->rotation_angle_deg == Approx(3.0).margin(0.01));
+  // Hold-out scores: |B| error is the radial noise (σ), the vector error the 3-D noise (σ√3), both through Kc ≈ I.
+  CHECK(v->scores.magnitude_uT.rms == Approx(t.sigma / 1.03).epsilon(0.12));
+  CHECK(v->scores.vector_uT.rms == Approx(t.sigma / 1.03 * std::sqrt(3.0)).epsilon(0.12));
+  REQUIRE(v->truth);
+  CHECK(v->truth->scale_error_ppm < 200);
+  // The seed's diagonal cannot represent the rotation and the cross terms: it scores far worse.
+  const analysis::ModelCalibration* d = a.model(CalibrationKind::diagonal);
+  REQUIRE(d->ok);
+  CHECK(d->scores.vector_uT.rms > 5 * v->scores.vector_uT.rms);
+  // known magnitude recovers the absolute scale; full only the shape.
+  CHECK(a.model(CalibrationKind::known_magnitude)->scores.magnitude_uT.rms < 2 * t.sigma);
+  CHECK(a.model(CalibrationKind::full)->scores.magnitude_uT.rms > 10 * t.sigma);
+  // No drift in these data; the orbit replay is measured to the noise.
+  REQUIRE(a.drift.max_uT);
+  CHECK(*a.drift.max_uT < 6 * t.sigma);
+  REQUIRE(a.orbit_error_uT);
+  CHECK(a.orbit_error_uT->n == 20);
+  CHECK(a.orbit_error_uT->rms < 3 * t.sigma);
+  // Checks and verdicts.
+  // Thresholds |B| 0.03 µT (value ≈ σ = 0.02), vector 0.05 µT (≈ σ√3 = 0.035), angle 0.05° (≈ σ√2/50 rad = 0.032°).
+  REQUIRE(a.checks.size() == 3);
+  CHECK(a.checks[0].name == "magnitude_rms_uT");
+  CHECK(a.checks[2].name == "angle_rms_deg");
+  CHECK(a.checks[2].value == Approx(t.sigma * std::sqrt(2.0) / 50 * 180 / M_PI).epsilon(0.15));
+  for (const auto& c : a.checks) CHECK(c.pass);
+  CHECK(a.verdict == Verdict::pass);
+}
+
+TEST_CASE("verdicts follow the thresholds; an incomplete run is never a pass", "[analysis]") {
+  const Truth t = sensor_truth();
+  auto verdict_with = [&](const std::string& thresholds, const std::string& status) {
+    TempDir dir;
+    {
+      store::RunStore s = store::RunStore::create(dir.path(), false);
+      fill(s, t, thresholds);
+      s.set_meta("status", status);
+    }
+    return analysis::analyse(store::RunStore::open(dir.path()));
+  };
+  const auto pass = verdict_with(R"({"rm3100": {"vector_rms_uT": 0.06, "coverage_min": 0.5}})", "complete");
+  CHECK(pass.sensors[0].verdict == Verdict::pass);
+  CHECK(pass.verdict == Verdict::pass);
+  const auto fail = verdict_with(R"({"rm3100": {"vector_rms_uT": 0.01}})", "complete");
+  CHECK(fail.sensors[0].verdict == Verdict::fail);
+  CHECK(fail.verdict == Verdict::fail);
+  CHECK(verdict_with(R"({"rm3100": {"vector_rms_uT": 0.06}})", "interrupted").verdict == Verdict::incomplete);
+  CHECK(verdict_with("{}", "complete").verdict == Verdict::no_thresholds);
+}
+
+TEST_CASE("frozen samples stored and read back are reported as frozen and left out of every fit", "[analysis]") {
+  TempDir dir;
+  const Truth t = sensor_truth();
+  {
+    store::RunStore s = store::RunStore::create(dir.path(), false);
+    fill(s, t, "{}");
+    // One more hold-out set point whose chip output stuck: 4 frozen samples, one of them also at the rail.
+    store::SetpointRecord p;
+    p.index = s.committed_setpoints();
+    p.step_kind = StepKind::sphere_sweep;
+    p.role = SetpointRole::holdout;
+    p.commanded_uT = {50, 0, 0};
+    p.t_start_s = 10.0 * p.index;
+    p.t_end_s = p.t_start_s + 1;
+    std::vector<store::SampleRecord> samples;
+    for (int k = 0; k < 4; ++k) {
+      store::SampleRecord r;
+      r.setpoint = p.index;
+      r.sensor = "rm3100";
+      r.t_s = p.t_start_s + 0.1 * k;
+      r.field_uT = {123.0, 0, 0};  // far off the truth: scores would show it if it were used
+      r.flags = kSampleFrozen | (k == 0 ? kSampleSaturated : 0u);
+      samples.push_back(r);
+    }
+    s.commit_setpoint(p, samples, {}, {});
+  }
+  const store::RunStore s = store::RunStore::open(dir.path());
+  const auto stored = s.samples("rm3100");
+  REQUIRE(stored.back().flags == kSampleFrozen);
+  CHECK(sample_flag_names(stored.back().flags) == "frozen");
+  CHECK(sample_flag_names(stored[stored.size() - 4].flags) == "saturated,frozen");
+
+  const analysis::RunAnalysis run = analysis::analyse(s);
+  const auto& a = run.sensors.at(0);
+  CHECK(a.flagged.total == 4);
+  CHECK(a.flagged.frozen == 4);
+  CHECK(a.flagged.saturated == 1);
+  CHECK(a.flagged.stale == 0);
+  CHECK(a.n_holdout == 60 * 5);  // the frozen set point contributes nothing
+  REQUIRE(run.warnings.size() == 1);
+  CHECK(run.warnings[0] == "rm3100: 4 flagged samples (1 saturated, 4 frozen) excluded from every fit and score");
+  CHECK(run.warnings[0].find("late") == std::string::npos);
+  CHECK(a.model(CalibrationKind::vector)->scores.vector_uT.max < 10 * t.sigma);
+}
+
+TEST_CASE("a malformed thresholds record is refused with the sensor and key named", "[analysis]") {
+  TempDir dir;
+  {
+    store::RunStore s = store::RunStore::create(dir.path(), false);
+    fill(s, sensor_truth(), R"({"rm3100": {"model": "ellipse", "vector_rms_uT": 0.06}})");
+  }
+  CHECK_THROWS_WITH(analysis::analyse(store::RunStore::open(dir.path())),
+                    Catch::Matchers::Contains("rm3100.model") && Catch::Matchers::Contains("'ellipse'"));
+  {
+    store::RunStore s = store::RunStore::open(dir.path());
+    s.set_meta("thresholds", R"({"rm3100": {"vector_rms_uT": "small"}})");
+  }
+  CHECK_THROWS_WITH(analysis::analyse(store::RunStore::open(dir.path())),
+                    Catch::Matchers::Contains("rm3100.vector_rms_uT") && Catch::Matchers::Contains("not a number"));
+}
