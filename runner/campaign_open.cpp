@@ -64,7 +64,7 @@ std::unique_ptr<CampaignSession> open_campaign(const RunRequest& request) {
       s.store->set_meta("sensor." + name + ".description", m->description());
       s.store->set_meta("sensor." + name + ".settings", nlohmann::json(m->settings()).dump());
     }
-    for (const auto& [key, j] : s.rig->truth()) s.store->set_truth(key, j.dump());
+    s.store->set_truth(s.rig->truth());
   } else {
     s.store->set_meta("status", "running");
   }
