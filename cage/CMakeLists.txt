@@ -7,6 +7,7 @@ add_library(hh_cage STATIC
   characterization.cpp
   current_plan.cpp
   force_off.cpp
+  ramp.cpp
   modbus_bus.cpp
   modbus_endpoint.cpp
   modbus_supply.cpp

@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "cage/ramp.hpp"
 #include "common/errors.hpp"
 #include "common/stop_signal.hpp"
 
@@ -28,6 +29,7 @@ Cage::Cage(CageConfig config, Clock& clock, EventSink sink)
       pool_(config_.bus, clock, [this](const CageEvent& e) {
         if (sink_) sink_(e);
       }) {
+  check_slew(config_);  // also for a configuration built in code: every ramp must be able to move
   for (const auto& board : config_.relay_boards)
     boards_.push_back(std::make_unique<ModbusRelayBoard>(board, pool_.bus(board.endpoint)));
   for (std::size_t i = 0; i < 3; ++i) {
@@ -103,10 +105,21 @@ BusStats Cage::bus_stats() const {
   return total;
 }
 
-double Cage::step_interval_s() const {
-  double dt = 0.05;
-  for (const auto& a : axes_) dt = std::max(dt, a.config->min_query_interval_s);
-  return dt;
+double Cage::step_interval_s() const { return ramp_interval_s(config_); }
+
+bool Cage::ramp_axis(Axis& a, double goal_A, bool safe_stop) {
+  if (a.current_A == goal_A) return false;
+  const RampStep step =
+      ramp_step(a.config->profile, config_.limits.max_slew_A_per_s, step_interval_s(), a.current_A, goal_A);
+  const double wait = a.last_write_s + step.min_wait_s - clock_.now_s();
+  if (safe_stop) {
+    clock_.sleep_through_s(wait);
+  } else {
+    clock_.sleep_s(wait);
+    stop_signal::throw_if_requested();  // the wait ended early: the step is not due yet
+  }
+  write_current(a, step.next_A);
+  return true;
 }
 
 void Cage::adopt_present_state() {
@@ -191,8 +204,6 @@ void Cage::write_current(Axis& a, double current_A) {
 }
 
 void Cage::ramp_to(const Eigen::Vector3d& target_A) {
-  const double slew = config_.limits.max_slew_A_per_s;
-  const double dt = step_interval_s();
   for (auto& a : axes_) {
     if (target_A(a.config->index) == 0 || a.output_on) continue;
     write_current(a, 0);  // output on at zero current, then ramp
@@ -202,27 +213,17 @@ void Cage::ramp_to(const Eigen::Vector3d& target_A) {
   for (;;) {
     stop_signal::throw_if_requested();
     bool moved = false;
-    for (auto& a : axes_) {
-      const double goal = target_A(a.config->index);
-      const double diff = goal - a.current_A;
-      if (diff == 0) continue;
-      const double step = std::min(std::abs(diff), slew * dt);
-      double next = std::abs(diff) <= slew * dt
-                        ? goal
-                        : quantise_current(a.config->profile, a.current_A + sign_of(diff) * step);
-      if (next == a.current_A) next = goal;
-      // Never faster than the slew limit: wait until this step is allowed since the last write to this axis.
-      const double earliest = a.last_write_s + std::abs(next - a.current_A) / slew;
-      if (clock_.now_s() < earliest) clock_.sleep_s(earliest - clock_.now_s());
-      write_current(a, next);
-      moved = true;
-    }
+    for (auto& a : axes_) moved = ramp_axis(a, target_A(a.config->index), false) || moved;
     if (!moved) break;
   }
 }
 
 void Cage::switch_polarity(Axis& a, int sign) {
   const int old_sign = a.sign;
+  if (a.output_on && a.sign != 0) {
+    const std::string still = wait_for_zero_current(a);
+    if (!still.empty()) throw HardwareError(still);
+  }
   if (a.output_on) {
     a.supply->set_output(false);
     a.output_on = false;
@@ -356,14 +357,32 @@ void Cage::hold(double duration_s, double poll_interval_s) {
   guarded("hold interrupted", [&] {
     const double end = clock_.now_s() + duration_s;
     double next_poll = clock_.now_s();
+    // A read-back that does not move at all (V and I out identical, noise included) for this many polls is
+    // suspect: a supply whose measuring loop hung keeps answering with its last values, and a trip or an open
+    // coil would then go unnoticed. Said once per axis per hold; a very quiet supply may trigger it too.
+    constexpr int frozen_polls = 20;
+    std::array<std::optional<SupplyReadback>, 3> previous;
+    std::array<int, 3> unchanged{};
     while (clock_.now_s() < end) {
       stop_signal::throw_if_requested();
       if (clock_.now_s() >= next_poll) {
-        for (auto& a : axes_) check_readback(a, a.supply->read());
+        for (std::size_t i = 0; i < 3; ++i) {
+          Axis& a = axes_[i];
+          const SupplyReadback r = a.supply->read();
+          check_readback(a, r);
+          const bool same = previous[i] && previous[i]->current_out_A == r.current_out_A &&
+                            previous[i]->voltage_out_V == r.voltage_out_V;
+          unchanged[i] = same ? unchanged[i] + 1 : 0;
+          previous[i] = r;
+          if (unchanged[i] == frozen_polls && a.current_A != 0)
+            emit(EventKind::warning, a.config->name,
+                 fmt::format("{}: read-back frozen? {:.4f} A / {:.3f} V out, unchanged over {} polls ({:.0f} s)",
+                             a.supply->label(), r.current_out_A, r.voltage_out_V, frozen_polls + 1,
+                             frozen_polls * poll_interval_s));
+        }
         next_poll = clock_.now_s() + poll_interval_s;
       }
-      // Short sleeps so that SIGINT is seen promptly in real time.
-      clock_.sleep_s(std::min({0.05, end - clock_.now_s(), std::max(next_poll - clock_.now_s(), 0.0)}));
+      clock_.sleep_s(std::min(end, next_poll) - clock_.now_s());  // a stop request ends the wait
     }
   });
 }
@@ -387,29 +406,29 @@ void Cage::safe_stop(const std::string& reason) {
     pool_.bus(axes_[i].config->endpoint)->set_unit_retries(axes_[i].config->endpoint.unit, 0);
   };
 
-  // 1. Ramp every axis to zero within the slew limit, all axes together.
-  const double slew = config_.limits.max_slew_A_per_s;
-  const double dt = step_interval_s();
+  // 1. Ramp every axis to zero within the slew limit, all axes together. Its waits last their full time even
+  // after a stop request: this is what the stop request asked for.
   for (;;) {
     bool moved = false;
     for (std::size_t i = 0; i < 3; ++i) {
-      Axis& a = axes_[i];
-      if (!axis_failure[i].empty() || a.current_A == 0) continue;
-      const double next = std::abs(a.current_A) <= slew * dt
-                              ? 0.0
-                              : quantise_current(a.config->profile, a.current_A - sign_of(a.current_A) * slew * dt);
-      const double earliest = a.last_write_s + std::abs(next - a.current_A) / slew;
-      if (clock_.now_s() < earliest) clock_.sleep_s(earliest - clock_.now_s());
+      if (!axis_failure[i].empty()) continue;
       try {
-        write_current(a, next);
-        moved = true;
+        moved = ramp_axis(axes_[i], 0.0, true) || moved;
       } catch (const std::exception& e) {
         give_up_on(i, e);
       }
     }
     if (!moved) break;
   }
-  // 2. Outputs off (also for an axis whose ramp failed: it may still accept this).
+  // 2. The coil current follows the set point with its L/R lag, and the decay wait below is the
+  // configuration's estimate: read back (output still on, so the supply measures it) that it has reached zero.
+  std::vector<std::string> readback_failures;
+  for (std::size_t i = 0; i < 3; ++i)
+    if (axis_failure[i].empty() && axes_[i].output_on) {
+      std::string still = wait_for_zero_current(axes_[i]);
+      if (!still.empty()) readback_failures.push_back(std::move(still));
+    }
+  // 3. Outputs off (also for an axis whose ramp failed: it may still accept this).
   double decay = 0;
   std::array<bool, 3> off{};
   for (std::size_t i = 0; i < 3; ++i) {
@@ -428,11 +447,11 @@ void Cage::safe_stop(const std::string& reason) {
       if (axis_failure[i].empty()) give_up_on(i, e);
     }
   }
-  // 3. Relays open once the coils let go. Also for an axis whose supply is lost: breaking its current at the
+  // 4. Relays open once the coils let go. Also for an axis whose supply is lost: breaking its current at the
   // relays (they may arc) is better than leaving the coil energised.
   const bool any_relays =
       std::any_of(axes_.begin(), axes_.end(), [](const Axis& a) { return a.relays_maybe_closed; });
-  if (any_relays) clock_.sleep_s(decay);
+  if (any_relays) clock_.sleep_through_s(decay);
   for (std::size_t i = 0; i < 3; ++i) {
     Axis& a = axes_[i];
     if (!a.relays || !a.relays_maybe_closed) continue;
@@ -464,6 +483,7 @@ void Cage::safe_stop(const std::string& reason) {
                       "current; switch {} off by hand",
                       a.config->name, axis_failure[i], a.config->name, a.supply->label()));
   }
+  failures.insert(failures.end(), readback_failures.begin(), readback_failures.end());
   failures.insert(failures.end(), relay_failures.begin(), relay_failures.end());
   if (failures.empty()) {
     emit(EventKind::info, "cage", fmt::format("safe stop ({}): outputs off, relays open", reason));
@@ -472,6 +492,27 @@ void Cage::safe_stop(const std::string& reason) {
   const std::string message = fmt::format("safe stop ({}) incomplete: {}", reason, fmt::join(failures, "; "));
   emit(EventKind::fault, "cage", message);
   throw HardwareError(message);
+}
+
+std::string Cage::wait_for_zero_current(const Axis& a) {
+  const double deadline = clock_.now_s() + config_.limits.settle_timeout_s;
+  double current = 0;
+  try {
+    for (;;) {
+      current = a.supply->read().current_out_A;
+      if (std::abs(current) <= config_.limits.settle_tolerance_A) return {};
+      if (clock_.now_s() > deadline) break;
+      clock_.sleep_through_s(step_interval_s());
+    }
+  } catch (const std::exception&) {
+    return {};  // a supply that cannot be read now: it is switched off and its relays opened all the same
+  }
+  const std::string message = fmt::format(
+      "axis {}: {} still reads back {:.4f} A {} s after its set point reached zero (a frozen read-back, or a "
+      "supply that does not follow its set point); output switched off and relays opened all the same",
+      a.config->name, a.supply->label(), current, config_.limits.settle_timeout_s);
+  emit(EventKind::fault, a.config->name, message);
+  return message;
 }
 
 std::string Cage::safe_stop_noexcept(const std::string& reason) noexcept {

@@ -7,8 +7,9 @@
 // (ramp down, output off, L/R decay, open all relays and read them back, close the new pair); currents ramp
 // within the slew limit; a set point counts as reached once every read-back current has stayed within
 // tolerance for the hold time. Every way out — de_energise(), the destructor, any exception from a method
-// (bus failure, trip, settle timeout, hh::StopRequested from SIGINT/SIGTERM) — ramps to zero within the slew
-// limit, switches the outputs off and opens the relays before the exception leaves.
+// (bus failure, trip, settle timeout, hh::StopRequested from SIGINT/SIGTERM/SIGHUP) — ramps to zero within the slew
+// limit, reads back that the coil current has followed to zero, switches the outputs off and opens the relays
+// before the exception leaves.
 //
 // All waiting goes through the Clock, so a campaign in hh::VirtualClock time runs the same code instantly.
 // Not thread-safe: one thread owns a Cage.
@@ -70,8 +71,9 @@ class Cage {
   FieldResult apply_field(const Eigen::Vector3d& commanded_field_uT);
   FieldResult apply_currents(const Eigen::Vector3d& currents_A);
 
-  // Keeps the present set point for duration_s (Clock time; infinity: until SIGINT/SIGTERM), reading the
-  // supplies every poll_interval_s to catch trips and a lost bus. Returns normally after duration_s.
+  // Keeps the present set point for duration_s (Clock time; infinity: until a stop request), reading the
+  // supplies every poll_interval_s to catch trips and a lost bus; a read-back that stops moving is a warning
+  // event. Returns normally after duration_s.
   void hold(double duration_s, double poll_interval_s = 1.0);
   // Reads every supply (no change of state).
   [[nodiscard]] std::array<SupplyReadback, 3> read_back();
@@ -99,6 +101,13 @@ class Cage {
 
   FieldResult apply(const CurrentPlan& plan);
   void ramp_to(const Eigen::Vector3d& target_A);
+  // One slew-limited step of `a` towards goal_A (cage/ramp.hpp); false when it is there. safe_stop: the wait
+  // lasts its full time whatever signal arrives; otherwise a stop request ends it and throws before the write.
+  bool ramp_axis(Axis& a, double goal_A, bool safe_stop);
+  // Polls the supply of `a` (at a zero set point, output on) until its current is within the settle tolerance,
+  // at most settle_timeout_s, waiting through stop requests. Returns "" then, or when the supply cannot be read;
+  // else the message (also a fault event).
+  std::string wait_for_zero_current(const Axis& a);
   void write_current(Axis& axis, double current_A);
   void switch_polarity(Axis& axis, int sign);
   void settle(const CurrentPlan& plan, FieldResult& result);

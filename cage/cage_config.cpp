@@ -10,6 +10,7 @@
 #include <Eigen/SVD>
 #include <fmt/format.h>
 
+#include "cage/ramp.hpp"
 #include "common/errors.hpp"
 
 namespace hh::cage {
@@ -394,6 +395,7 @@ CageConfig parse_cage_config(const TomlDocument& document) {
       throw InputError(fmt::format("{}: settle_tolerance_A = {} A is below 2 read-back steps of axis {} ({} A)",
                                    c.limits.where.at("settle_tolerance_A"), c.limits.settle_tolerance_A, a.name,
                                    a.profile.current_step_A()));
+  check_slew(c);
   root.reject_unknown();
   return c;
 }

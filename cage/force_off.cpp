@@ -4,16 +4,18 @@
 
 #include <fmt/format.h>
 
-#include "cage/current_plan.hpp"
 #include "cage/modbus_bus.hpp"
 #include "cage/modbus_supply.hpp"
+#include "cage/ramp.hpp"
 #include "cage/relay_board.hpp"
 
 namespace hh::cage {
 
 std::vector<ForceOffItem> force_off(const CageConfig& config, Clock& clock, EventSink sink) {
+  check_slew(config);
   ModbusBusPool pool(config.bus, clock, sink);
   std::vector<ForceOffItem> items;
+  const double interval = ramp_interval_s(config);
   double decay = 0;
   for (const auto& axis : config.axes) {
     ForceOffItem item{"supply " + axis.name, false, {}};
@@ -21,14 +23,14 @@ std::vector<ForceOffItem> force_off(const CageConfig& config, Clock& clock, Even
     try {
       ModbusSupply supply(axis, pool.bus(axis.endpoint), clock);
       const SupplyReadback r = supply.read();
-      double current = std::abs(r.current_set_A);
-      if (r.output_on && current > 0) {
-        const double step = config.limits.max_slew_A_per_s * std::max(axis.min_query_interval_s, 0.05);
-        while (current > 0) {
-          const double next = current <= step ? 0.0 : quantise_current(axis.profile, current - step);
-          clock.sleep_s((current - next) / config.limits.max_slew_A_per_s);
-          supply.set_point(r.voltage_set_V, (r.current_set_A < 0 ? -1 : 1) * next);
-          current = next;
+      if (r.output_on) {
+        // From whatever it is set to (a bipolar supply keeps its sign), the Cage's ramp step, whole waits.
+        double current = r.current_set_A;
+        while (current != 0) {
+          const RampStep step = ramp_step(axis.profile, config.limits.max_slew_A_per_s, interval, current, 0.0);
+          clock.sleep_through_s(step.min_wait_s);
+          supply.set_point(r.voltage_set_V, step.next_A);
+          current = step.next_A;
         }
       }
       supply.set_output(false);
@@ -41,7 +43,7 @@ std::vector<ForceOffItem> force_off(const CageConfig& config, Clock& clock, Even
     }
     items.push_back(std::move(item));
   }
-  clock.sleep_s(decay);
+  clock.sleep_through_s(decay);
   for (const auto& board_config : config.relay_boards) {
     ForceOffItem item{"relay board " + board_config.name, false, {}};
     try {

@@ -5,6 +5,8 @@
 
 #include <fmt/format.h>
 #include <modbus/modbus.h>
+#include <sys/file.h>
+#include <sys/ioctl.h>
 
 #include "common/errors.hpp"
 
@@ -91,6 +93,25 @@ void ModbusBus::close_link() {
   connected_ = false;
 }
 
+void ModbusBus::claim_serial_port() {
+  // Two processes on one RS-485 port interleave their frames and both believe they own the supplies. TIOCEXCL
+  // makes later open()s fail with EBUSY (tty_ioctl(4); root is exempt) and the flock, which root honours too,
+  // refuses a second harness. Both go with the link when it closes.
+  const int fd = modbus_get_socket(ctx_);
+  if (fd < 0) return;
+  (void)ioctl(fd, TIOCEXCL);
+  if (flock(fd, LOCK_EX | LOCK_NB) == 0 || errno != EWOULDBLOCK) return;
+  close_link();
+  throw_port_in_use();
+}
+
+void ModbusBus::throw_port_in_use() const {
+  throw InputError(
+      fmt::format("{}: the serial port is in use by another process (is another harness driving "
+                  "this cage?); refusing to share it",
+                  endpoint_.device));
+}
+
 bool ModbusBus::ensure_connected(std::string& error) {
   if (connected_) return true;
   if (!ctx_) {
@@ -110,11 +131,14 @@ bool ModbusBus::ensure_connected(std::string& error) {
     modbus_set_error_recovery(ctx_, MODBUS_ERROR_RECOVERY_NONE);  // recovery is ours: counted, reported, bounded
   }
   if (modbus_connect(ctx_) == -1) {
-    error = fmt::format("cannot connect: {}", modbus_strerror(errno));
+    const int err = errno;
+    error = fmt::format("cannot connect: {}", modbus_strerror(err));
     modbus_free(ctx_);
     ctx_ = nullptr;
+    if (err == EBUSY && endpoint_.transport == ModbusEndpoint::Transport::rtu) throw_port_in_use();
     return false;
   }
+  if (endpoint_.transport == ModbusEndpoint::Transport::rtu) claim_serial_port();
   connected_ = true;
   if (was_connected_) {
     ++stats_.reconnects;
@@ -129,7 +153,7 @@ void ModbusBus::pace(int unit) {
   const auto last = last_query_s_.find(unit);
   if (interval == min_interval_s_.end() || last == last_query_s_.end()) return;
   const double wait = last->second + interval->second - clock_.now_s();
-  if (wait > 0) clock_.sleep_s(wait);
+  if (wait > 0) clock_.sleep_through_s(wait);  // also during the safe stop: a Riden drops queries sent faster
 }
 
 template <class Op>
@@ -145,7 +169,7 @@ void ModbusBus::transact(int unit, std::string_view who, const std::string& what
       const double backoff = settings_.retry_backoff_s * std::pow(2.0, attempt - 1);
       emit(EventKind::retry, fmt::format("{} ({}): {} failed ({}); retry {}/{} after {:.3f} s", who, where, what,
                                          last_error, attempt, attempts - 1, backoff));
-      clock_.sleep_s(backoff);
+      clock_.sleep_through_s(backoff);
     }
     pace(unit);
     if (!ensure_connected(last_error)) {

@@ -59,6 +59,9 @@ class ModbusBus {
   void transact(int unit, std::string_view who, const std::string& what, Op&& op);
   bool ensure_connected(std::string& error);
   void close_link();
+  // RTU: takes the serial port for this process alone; throws hh::InputError when another process has it.
+  void claim_serial_port();
+  [[noreturn]] void throw_port_in_use() const;
   void pace(int unit);
   void emit(EventKind kind, std::string message);
 

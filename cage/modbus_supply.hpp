@@ -1,5 +1,5 @@
 #pragma once
-// A PowerSupply on a Modbus bus, described by a SupplyProfile (Riden RD60xx, Hanmatek HM310P, generic).
+// One coil supply on a Modbus bus, described by a SupplyProfile (Riden RD60xx, Hanmatek HM310P, generic).
 // Reads the whole state in register blocks (one FC 0x03 for a Riden or an HM310P), never register by register.
 #include <memory>
 
@@ -9,18 +9,26 @@
 
 namespace hh::cage {
 
-class ModbusSupply final : public PowerSupply {
+class ModbusSupply final {
  public:
   ModbusSupply(const AxisConfig& axis, std::shared_ptr<ModbusBus> bus, Clock& clock);
 
-  [[nodiscard]] const std::string& label() const override { return label_; }
-  SupplyIdentity identify() override;
-  void set_point(double voltage_V, double current_A) override;
-  void set_output(bool on) override;
-  [[nodiscard]] SupplyReadback read() override;
-  bool set_protection_limits(double ovp_V, double ocp_A) override;
-  [[nodiscard]] std::uint16_t voltage_set_raw_written() const override { return v_raw_; }
-  [[nodiscard]] std::uint16_t current_set_raw_written() const override { return i_raw_; }
+  // "supply x"
+  [[nodiscard]] const std::string& label() const { return label_; }
+  // Reads the model register and checks it against the configured profile; a mismatch throws hh::InputError
+  // naming the profile key of the configuration.
+  SupplyIdentity identify();
+  // Writes the voltage compliance and the current set point, in the order that never lets the operating point
+  // overshoot (voltage first when the current grows, current first when it falls).
+  void set_point(double voltage_V, double current_A);
+  void set_output(bool on);
+  [[nodiscard]] SupplyReadback read();
+  // Programs the supply's own OVP/OCP (where the profile has them): a hardware backstop under our limits.
+  // Returns false when the profile has no such registers.
+  bool set_protection_limits(double ovp_V, double ocp_A);
+  // The raw register values the last set_point wrote.
+  [[nodiscard]] std::uint16_t voltage_set_raw_written() const { return v_raw_; }
+  [[nodiscard]] std::uint16_t current_set_raw_written() const { return i_raw_; }
 
   [[nodiscard]] const SupplyProfile& profile() const { return profile_; }
 

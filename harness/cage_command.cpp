@@ -5,6 +5,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -87,7 +88,7 @@ int run_status(const StatusOptions& o) {
     try {
       cage::ModbusRelayBoard board(board_config, pool.bus(board_config.endpoint));
       const auto states = board.read(0, board_config.relay_count);
-      nlohmann::json closed = nlohmann::json::array();
+      std::vector<std::size_t> closed;
       for (std::size_t r = 0; r < states.size(); ++r)
         if (states[r]) closed.push_back(r);
       b["closed_relays"] = closed;
@@ -148,7 +149,7 @@ int run_set(const SetOptions& o) {
   if (o.hold_s)
     fmt::print("holding for {} s (Ctrl-C de-energises now)\n", *o.hold_s);
   else
-    fmt::print("holding until SIGINT/SIGTERM (Ctrl-C de-energises)\n");
+    fmt::print("holding until SIGINT/SIGTERM/SIGHUP (Ctrl-C de-energises)\n");
   std::fflush(stdout);
   cage.hold(o.hold_s.value_or(std::numeric_limits<double>::infinity()));
   cage.de_energise();
@@ -192,7 +193,7 @@ void add_cage_command(CLI::App& app, CommandRegistry& registry) {
       "set",
       "Energise: solve the currents for a field (µT, cage frame), check every limit, set polarity and "
       "currents, wait until settled, print currents and read-backs, hold, then de-energise. Ctrl-C or SIGTERM "
-      "at any moment de-energises (exit 128+N).");
+      "at any moment de-energises (exit 128+N); so does SIGHUP (a closed terminal).");
   e->add_option("--cage", set->cage_file, "Cage configuration (TOML)")->required();
   e->add_option("--field", set->field,
                 "Total field X,Y,Z in µT, cage frame, e.g. -20,30,40 (the coils also cancel the configured ambient)")

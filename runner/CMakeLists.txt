@@ -12,6 +12,7 @@ add_library(hh_runner STATIC
   model_ambient.cpp
   progress.cpp
   rig.cpp
+  run_lock.cpp
   sha256.cpp)
 target_include_directories(hh_runner PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hh_runner PUBLIC hh_scenarios hh_cage hh_cage_sim hh_sensors hh_sensors_sim hh_store hh_common

@@ -19,6 +19,7 @@
 #include "runner/model_ambient.hpp"
 #include "runner/progress.hpp"
 #include "runner/rig.hpp"
+#include "runner/run_lock.hpp"
 #include "runner/sha256.hpp"
 #include "scenarios/scenario.hpp"
 #include "sensors/sample_json.hpp"
@@ -209,10 +210,12 @@ std::vector<store::SampleRecord> sample_dwell(Rig& rig, int setpoint, int n, dou
 
 RunOutcome run_campaign(const RunRequest& request) {
   const auto wall_start = std::chrono::steady_clock::now();
+  RunLock lock;  // one process per run directory; released after the store closes
   std::optional<store::RunStore> store;
   Plan plan;
   int session = 0;
   if (request.resume) {
+    lock.acquire(*request.resume);
     store.emplace(store::RunStore::open(*request.resume));
     plan = plan_resume(*store);
     session = std::stoi(store->meta("sessions").value_or("1"));
@@ -248,6 +251,7 @@ RunOutcome run_campaign(const RunRequest& request) {
     const std::filesystem::path dir = request.out_dir.value_or(
         std::filesystem::path("runs") / (utc_compact(std::chrono::system_clock::now()) + "-" + plan.scenario.name));
     store.emplace(store::RunStore::create(dir, !plan.sim));
+    lock.acquire(store->dir());
     write_metadata(*store, plan);
     for (const auto& [name, m] : rig->sensors()) {
       store->set_meta("sensor." + name + ".description", m->description());

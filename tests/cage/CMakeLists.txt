@@ -6,4 +6,6 @@ harness_add_test(test_cage
     fault_test.cpp
     characterization_test.cpp
     cli_test.cpp
+    safety_test.cpp
+    relay_board_test.cpp
   LIBS hh_cage hh_cage_sim fmt::fmt Threads::Threads)

@@ -119,6 +119,51 @@ TEST_CASE("SIGINT during a hold de-energises and exits 130", "[cage][cli][signal
   sim.stop();
 }
 
+TEST_CASE("SIGHUP (the terminal closed) during a hold de-energises and exits 129", "[cage][cli][signal]") {
+  SimProcess sim;
+  BackgroundProcess set({harness, "cage", "set", "--cage", sim.cage_file.string(), "--field", "10,20,30"});
+  REQUIRE(set.wait_for_output("holding until"));
+  set.signal(SIGHUP);
+  const ProcessResult r = set.finish();
+  INFO(r.out << r.err);
+  CHECK(r.exit_code == 128 + SIGHUP);
+  CHECK(r.err.find("safe stop (hold interrupted): outputs off, relays open") != std::string::npos);
+  CHECK(everything_off(status_json(sim.cage_file)));
+  sim.stop();
+}
+
+TEST_CASE("a reader that goes away (cage set | head -c 1) does not leave the coils on", "[cage][cli][signal]") {
+  SimProcess sim;
+  // bash: the harness's own exit status, not head's. A SIGPIPE death would be 141 with relays closed.
+  const ProcessResult r = run({"/bin/bash", "-c",
+                               fmt::format("'{}' cage set --cage '{}' --field=-20,30,40 --hold 0.3 | head -c 1; "
+                                           "exit ${{PIPESTATUS[0]}}",
+                                           harness, sim.cage_file.string())});
+  INFO(r.out << r.err);
+  CHECK(r.exit_code != 128 + SIGPIPE);
+  CHECK(r.err.find("safe stop") != std::string::npos);
+  CHECK(everything_off(status_json(sim.cage_file)));
+  sim.stop();
+}
+
+TEST_CASE("cage status as a table while relays are closed", "[cage][cli]") {
+  SimProcess sim;
+  BackgroundProcess set({harness, "cage", "set", "--cage", sim.cage_file.string(), "--field", "10,20,30"});
+  REQUIRE(set.wait_for_output("holding until"));
+  const ProcessResult r = run({harness, "cage", "status", "--cage", sim.cage_file.string()});
+  INFO(r.out << r.err);
+  CHECK(r.exit_code == 0);
+  const auto closed = status_json(sim.cage_file)["relay_boards"][0]["closed_relays"];
+  REQUIRE(closed.size() == 6);  // one pair per axis
+  std::vector<int> numbers;
+  for (const auto& n : closed) numbers.push_back(n.get<int>());
+  CHECK(r.out.find(fmt::format("closed relays [{}]; polarity: x negative, y positive, z positive",
+                               fmt::join(numbers, ", "))) != std::string::npos);
+  set.signal(SIGINT);
+  CHECK(set.finish().exit_code == 130);
+  sim.stop();
+}
+
 TEST_CASE("a bus that goes away during a hold: safe stop attempted, exit 4", "[cage][cli]") {
   SimProcess sim;
   BackgroundProcess set({harness, "cage", "set", "--cage", sim.cage_file.string(), "--field", "10,20,30"});
