@@ -27,7 +27,7 @@ Cage::Cage(CageConfig config, Clock& clock, EventSink sink)
       clock_(clock),
       sink_(std::move(sink)),
       pool_(config_.bus, clock, [this](const CageEvent& e) {
-        if (sink_) sink_(e);
+        if (sink_) deliver(e);
       }) {
   check_slew(config_);  // also for a configuration built in code: every ramp must be able to move
   for (const auto& board : config_.relay_boards)
@@ -74,7 +74,16 @@ Cage::~Cage() {
 }
 
 void Cage::emit(EventKind kind, std::string source, std::string message) {
-  if (sink_) sink_(CageEvent{clock_.now_s(), kind, std::move(source), std::move(message)});
+  if (sink_) deliver(CageEvent{clock_.now_s(), kind, std::move(source), std::move(message)});
+}
+
+void Cage::deliver(const CageEvent& event) noexcept {
+  // Events are information, never control flow: a sink that fails (a closed stderr, a full disk) must not
+  // interrupt a ramp or the safe stop half-way.
+  try {
+    sink_(event);
+  } catch (...) {
+  }
 }
 
 template <class F>

@@ -122,6 +122,7 @@ class Cage {
   template <class F>
   auto guarded(const std::string& reason, F&& f) -> decltype(f());
   void emit(EventKind kind, std::string source, std::string message);
+  void deliver(const CageEvent& event) noexcept;  // to sink_, swallowing its failures
   [[nodiscard]] double step_interval_s() const;
 
   CageConfig config_;

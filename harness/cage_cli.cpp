@@ -13,8 +13,9 @@
 namespace hh::cli {
 
 cage::EventSink stderr_event_sink() {
+  // fputs, not fmt::print: a closed stderr (`2>&1 | head`) must not throw out of the cage's safe stop.
   return [](const cage::CageEvent& e) {
-    fmt::print(stderr, "harness: [{}] {}: {}\n", cage::to_string(e.kind), e.source, e.message);
+    std::fputs(fmt::format("harness: [{}] {}: {}\n", cage::to_string(e.kind), e.source, e.message).c_str(), stderr);
     std::fflush(stderr);
   };
 }

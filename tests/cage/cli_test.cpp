@@ -134,14 +134,15 @@ TEST_CASE("SIGHUP (the terminal closed) during a hold de-energises and exits 129
 
 TEST_CASE("a reader that goes away (cage set | head -c 1) does not leave the coils on", "[cage][cli][signal]") {
   SimProcess sim;
-  // bash: the harness's own exit status, not head's. A SIGPIPE death would be 141 with relays closed.
+  // bash: the harness's own exit status, not head's. The events on stderr go to the pipe too: head has gone
+  // before the polarity switch, where a SIGPIPE death (141) left the relays closed.
   const ProcessResult r = run({"/bin/bash", "-c",
-                               fmt::format("'{}' cage set --cage '{}' --field=-20,30,40 --hold 0.3 | head -c 1; "
+                               fmt::format("'{}' cage set --cage '{}' --field=-20,30,40 --hold 0.3 2>&1 | head -c 1; "
                                            "exit ${{PIPESTATUS[0]}}",
                                            harness, sim.cage_file.string())});
   INFO(r.out << r.err);
   CHECK(r.exit_code != 128 + SIGPIPE);
-  CHECK(r.err.find("safe stop") != std::string::npos);
+  CHECK(r.exit_code <= 1);
   CHECK(everything_off(status_json(sim.cage_file)));
   sim.stop();
 }

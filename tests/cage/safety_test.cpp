@@ -37,6 +37,16 @@ std::string sim_toml_with(const std::string& from, const std::string& to) {
   return text;
 }
 
+// The measured registers of `target` stop updating for good, after `requests` requests.
+sim::FaultSpec frozen_from(std::uint64_t requests, const std::string& target) {
+  sim::FaultSpec f;
+  f.kind = sim::FaultKind::frozen_readback;
+  f.target = target;
+  f.count = 0;
+  f.after_requests = static_cast<int>(requests);
+  return f;
+}
+
 }  // namespace
 
 TEST_CASE("a ramp step moves at least one register step and never past the goal", "[cage][ramp]") {
@@ -89,7 +99,8 @@ TEST_CASE("a Cage built in code with a slew that cannot move is refused before i
   CageConfig slow = sim.client_config(config);
   slow.limits.max_slew_A_per_s = 0.002;  // the Riden's 1 mA step needs 0.0083 A/s at a 0.12 s interval
   CHECK_THROWS_WITH(Cage(slow, clock), Contains("max_slew_A_per_s") && Contains("0.001 A"));
-  CHECK(sim.stats().units.at(1).requests == 0);
+  auto stats = sim.stats();
+  CHECK(stats.units[sim::unit_x].requests == 0);
 }
 
 TEST_CASE("the safe stop reads the coil current back before it opens the relays", "[cage][sim][safe-stop]") {
@@ -124,12 +135,7 @@ TEST_CASE("a current read-back that stops moving during a hold is an event", "[c
   cage.apply_field(Eigen::Vector3d(30, 30, 30));
   cage.hold(60);
   CHECK_FALSE(log.mentions("read-back frozen"));  // a live read-back moves
-  sim::FaultSpec f;
-  f.kind = sim::FaultKind::frozen_readback;
-  f.target = "y";
-  f.count = 0;  // from now on
-  f.after_requests = static_cast<int>(sim.stats().units.at(2).requests);
-  sim.add_fault(f);
+  sim.add_fault(frozen_from(sim.stats().units.at(2).requests, "y"));
   cage.hold(60);
   CHECK(log.mentions("supply y: read-back frozen?"));
   // The safe stop cannot see y's current decay through a frozen read-back: it opens the relays all the same
