@@ -27,6 +27,7 @@ std::unique_ptr<CampaignSession> open_campaign(const RunRequest& request) {
   CampaignSession& s = *session;
   int sessions = 0;
   if (request.resume) {
+    s.lock.acquire(*request.resume);
     s.store.emplace(store::RunStore::open(*request.resume));
     s.plan = plan_resumed_run(*s.store);
     sessions = std::stoi(s.store->meta("sessions").value_or("1"));
@@ -59,6 +60,7 @@ std::unique_ptr<CampaignSession> open_campaign(const RunRequest& request) {
     const std::filesystem::path dir = request.out_dir.value_or(
         std::filesystem::path("runs") / (utc_compact(std::chrono::system_clock::now()) + "-" + plan.scenario.name));
     s.store.emplace(store::RunStore::create(dir, !plan.sim));
+    s.lock.acquire(s.store->dir());
     write_run_metadata(*s.store, plan);
     for (const auto& [name, m] : s.rig->sensors()) {
       s.store->set_meta("sensor." + name + ".description", m->description());

@@ -13,6 +13,7 @@
 #include "runner/campaign_runner.hpp"
 #include "runner/campaign_sim_config.hpp"
 #include "runner/rig.hpp"
+#include "runner/run_lock.hpp"
 #include "scenarios/scenario.hpp"
 #include "store/run_store.hpp"
 
@@ -43,6 +44,7 @@ void write_run_metadata(store::RunStore& store, const RunPlan& plan);
 
 // One session of a campaign, from opening to closing. Not movable: the rig's event sink points into it.
 struct CampaignSession {
+  RunLock lock;  // one process per run directory; declared first, so released after the store closes
   RunPlan plan;
   std::optional<store::RunStore> store;
   // The cage reports its events on the runner's thread (a Cage has one owner); they are committed with the

@@ -10,4 +10,6 @@ harness_add_test(test_cage
     characterization_uncertainty_test.cpp
     scalar_characterization_test.cpp
     characterize_uncertainty_cli_test.cpp
+    safety_test.cpp
+    relay_board_test.cpp
   LIBS hh_cage hh_cage_sim fmt::fmt Threads::Threads)
