@@ -1,5 +1,5 @@
-// `harness run SCENARIO [--sim [--sim-config FILE]] [--cage FILE] [--out DIR] [--seed N] [--realtime]`,
-// `harness run --resume DIR`, `harness report DIR`, `harness export DIR --csv OUTDIR`.
+// `harness run SCENARIO [--sim [--sim-profile NAME | --sim-config FILE]] [--cage FILE] [--out DIR] [--seed N]
+// [--realtime]`, `harness run --resume DIR`, `harness report DIR`, `harness export DIR --csv OUTDIR`.
 #include <memory>
 #include <optional>
 #include <string>
@@ -21,6 +21,7 @@ struct RunArgs {
   std::string scenario;
   bool sim = false;
   std::string sim_config;
+  std::string sim_profile;
   std::string cage;
   std::string out;
   std::uint64_t seed = 1;
@@ -43,7 +44,8 @@ void print_report(const reports::WrittenReports& w) {
 int run(const RunArgs& a) {
   runner::RunRequest r;
   if (!a.resume.empty()) {
-    if (!a.scenario.empty() || a.sim || !a.sim_config.empty() || !a.cage.empty() || !a.out.empty() || a.realtime)
+    if (!a.scenario.empty() || a.sim || !a.sim_config.empty() || !a.sim_profile.empty() || !a.cage.empty() ||
+        !a.out.empty() || a.realtime)
       throw InputError("--resume DIR takes no scenario or other options: the run's own are used");
     r.resume = a.resume;
   } else {
@@ -52,6 +54,7 @@ int run(const RunArgs& a) {
   }
   r.sim = a.sim;
   if (!a.sim_config.empty()) r.sim_config = a.sim_config;
+  if (!a.sim_profile.empty()) r.sim_profile = a.sim_profile;
   if (!a.cage.empty()) r.cage_file = a.cage;
   if (!a.out.empty()) r.out_dir = a.out;
   r.seed = a.seed;
@@ -94,8 +97,14 @@ void add_run_commands(CLI::App& app, CommandRegistry& registry) {
                     "virtual time unless --realtime");
   run_cmd
       ->add_option("--sim-config", a->sim_config,
-                   "FILE: simulation parameters ([cage], [rm3100], [mmc5983], [mcp2221]); defaults otherwise")
+                   "FILE: simulation parameters ([cage], [rm3100], [mmc5983], [mcp2221]; scenarios/sim/*.toml "
+                   "and docs/simulation.md); instead of a profile")
       ->needs("--sim");
+  run_cmd
+      ->add_option("--sim-profile", a->sim_profile,
+                   "NAME: simulation profile ideal, realistic (the default) or harsh (scenarios/sim/NAME.toml)")
+      ->needs("--sim")
+      ->excludes("--sim-config");
   run_cmd->add_option("--cage", a->cage, "FILE: cage configuration; overrides the scenario's [campaign] cage");
   run_cmd->add_option("--out", a->out, "DIR: run directory (default runs/<UTC timestamp>-<scenario name>/)");
   run_cmd->add_option("--seed", a->seed, "N: seed of the simulation (default 1)")->capture_default_str();

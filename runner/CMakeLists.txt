@@ -5,14 +5,25 @@ pkg_check_modules(LIBCRYPTO QUIET IMPORTED_TARGET libcrypto)
 if(NOT LIBCRYPTO_FOUND)
   harness_missing("OpenSSL libcrypto (SHA-256 of run inputs)" "libssl-dev")
 endif()
+# The simulation profiles, compiled in so `--sim-profile NAME` works from any directory.
+foreach(profile ideal realistic harsh)
+  set(profile_file ${PROJECT_SOURCE_DIR}/scenarios/sim/${profile}.toml)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${profile_file})
+  string(TOUPPER ${profile} upper)
+  file(READ ${profile_file} HH_SIM_PROFILE_${upper})
+endforeach()
+configure_file(campaign_sim_profiles.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/campaign_sim_profiles.cpp @ONLY)
+
 add_library(hh_runner STATIC
   campaign_runner.cpp
   campaign_sim_config.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/campaign_sim_profiles.cpp
   magnetometer_reference.cpp
   model_ambient.cpp
   progress.cpp
   rig.cpp
-  sha256.cpp)
+  sha256.cpp
+  temperature_sampling.cpp)
 target_include_directories(hh_runner PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hh_runner PUBLIC hh_scenarios hh_cage hh_cage_sim hh_sensors hh_sensors_sim hh_store hh_common
                                 PRIVATE nlohmann_json::nlohmann_json fmt::fmt PkgConfig::LIBCRYPTO Threads::Threads)

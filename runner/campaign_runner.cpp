@@ -20,6 +20,7 @@
 #include "runner/progress.hpp"
 #include "runner/rig.hpp"
 #include "runner/sha256.hpp"
+#include "runner/temperature_sampling.hpp"
 #include "scenarios/scenario.hpp"
 #include "sensors/sample_json.hpp"
 #include "store/run_store.hpp"
@@ -84,9 +85,9 @@ Plan plan_new(const RunRequest& r) {
                                  r.scenario_file.string()));
   }
   if (r.sim)
-    plan.sim_config = load_campaign_sim_config(r.sim_config);
-  else if (r.sim_config)
-    throw InputError("--sim-config needs --sim");
+    plan.sim_config = choose_campaign_sim_config(r.sim_config, r.sim_profile);
+  else if (r.sim_config || r.sim_profile)
+    throw InputError(r.sim_config ? "--sim-config needs --sim" : "--sim-profile needs --sim");
   return plan;
 }
 
@@ -137,6 +138,8 @@ void write_metadata(store::RunStore& store, const Plan& plan) {
     store.set_meta("sim_config_path", plan.sim_config.file);
     store.set_meta("sim_config_text", plan.sim_config.text);
     store.set_meta("sim_config_sha256", sha256_hex(plan.sim_config.text));
+    store.set_meta("sim_profile", plan.sim_config.profile);
+    store.set_meta("sim_profile_sha256", sha256_hex(plan.sim_config.text));
   }
   store.set_meta("software_version", std::string(version_number()));
   store.set_meta("git_revision", std::string(git_revision()));
@@ -300,12 +303,14 @@ RunOutcome run_campaign(const RunRequest& request) {
                                std::string(cage::to_string(a.readback.regulation)),
                                std::string(cage::to_string(a.readback.protection)), a.readback.output_on});
       }
+      const auto temperature_C = read_board_temperature_C(*rig);  // while the cage settles
       // The scenario's settle time counts from the command; the cage's own settling is part of it.
       rig->clock().sleep_s(commanded_at + p.settle_s - rig->clock().now_s());
       rec.utc = now_utc();
       rec.t_start_s = rig->clock().now_s();
       std::vector<Eigen::Vector3d> true_fields;
-      const auto samples = sample_dwell(*rig, i, p.samples, p.dwell_s, true_fields);
+      auto samples = sample_dwell(*rig, i, p.samples, p.dwell_s, true_fields);
+      stamp_temperature(samples, temperature_C);
       rec.t_end_s = rig->clock().now_s();
       std::optional<store::Vec3> truth;
       if (!true_fields.empty()) {

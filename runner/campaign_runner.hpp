@@ -25,6 +25,7 @@ struct RunRequest {
   std::optional<std::filesystem::path> resume;  // ...or continue this run directory
   bool sim = false;
   std::optional<std::filesystem::path> sim_config;
+  std::optional<std::string> sim_profile;  // with sim and no sim_config: a compiled-in profile (default realistic)
   std::optional<std::filesystem::path> cage_file;  // overrides the scenario's [campaign] cage
   std::optional<std::filesystem::path> out_dir;    // default runs/<UTC>-<scenario name>/
   std::uint64_t seed = 1;

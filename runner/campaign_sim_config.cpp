@@ -1,5 +1,8 @@
 #include "runner/campaign_sim_config.hpp"
 
+#include <fmt/format.h>
+
+#include "common/errors.hpp"
 #include "common/toml_config.hpp"
 
 namespace hh::runner {
@@ -23,7 +26,32 @@ CampaignSimConfig parse_campaign_sim_config(const std::string& text, const std::
 CampaignSimConfig load_campaign_sim_config(const std::optional<std::filesystem::path>& file) {
   if (!file) return {};
   const TomlDocument doc = TomlDocument::load(*file);
-  return parse_campaign_sim_config(doc.text(), file->string());
+  CampaignSimConfig c = parse_campaign_sim_config(doc.text(), file->string());
+  c.profile = "file";
+  return c;
+}
+
+CampaignSimConfig load_sim_profile(std::string_view name) {
+  std::string known;
+  for (const auto& p : sim_profiles()) {
+    if (p.name == name) {
+      CampaignSimConfig c =
+          parse_campaign_sim_config(std::string(p.text), fmt::format("scenarios/sim/{}.toml", name));
+      c.profile = std::string(name);
+      return c;
+    }
+    known += (known.empty() ? "" : ", ") + std::string(p.name);
+  }
+  throw InputError(fmt::format("--sim-profile {}: no such simulation profile (known: {}; or give --sim-config FILE)",
+                               name, known));
+}
+
+CampaignSimConfig choose_campaign_sim_config(const std::optional<std::filesystem::path>& file,
+                                             const std::optional<std::string>& profile) {
+  if (file && profile)
+    throw InputError(fmt::format("--sim-profile {} and --sim-config {}: give one of them", *profile, file->string()));
+  if (file) return load_campaign_sim_config(file);
+  return load_sim_profile(profile ? std::string_view(*profile) : default_sim_profile);
 }
 
 }  // namespace hh::runner

@@ -1,25 +1,45 @@
 #pragma once
-// The one `--sim-config` file of a simulated campaign: [cage] (the simulated cage's truth: coil-matrix and
-// ambient errors, drift, supply errors; cage/sim/sim_parameters.hpp), [rm3100], [mmc5983] and [mcp2221]
-// (the chips and the bridge; sensors/sim/sim_config.hpp). Every key is optional; no file means defaults.
+// The one simulation configuration of a simulated campaign: [cage] (the simulated cage's truth: coil-matrix
+// and ambient errors, drift, supply errors; cage/sim/sim_parameters.hpp), [rm3100], [mmc5983] and [mcp2221]
+// (the chips and the bridge; sensors/sim/sim_config.hpp). It comes from a named profile compiled in from
+// scenarios/sim/NAME.toml (ideal, realistic, harsh; `--sim` alone uses realistic) or from a file
+// (`--sim-config FILE`). Every key is optional; an empty text means the built-in defaults (= ideal).
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "cage/sim/sim_parameters.hpp"
 #include "sensors/sim/sim_config.hpp"
 
 namespace hh::runner {
 
+inline constexpr std::string_view default_sim_profile = "realistic";
+
 struct CampaignSimConfig {
   cage::sim::SimParameters cage;
   sensors::sim::SensorSimConfig sensors;
-  std::string file;  // "" when defaults
-  std::string text;  // the file as read ("" when defaults)
+  std::string profile;  // the profile's name, "file" for --sim-config, "" for the built-in defaults
+  std::string file;     // "" when defaults; scenarios/sim/NAME.toml for a profile
+  std::string text;     // the file as read ("" when defaults)
 };
+
+struct SimProfileText {
+  std::string_view name;
+  std::string_view text;
+};
+// The compiled-in profiles, in order ideal, realistic, harsh.
+[[nodiscard]] const std::vector<SimProfileText>& sim_profiles();
 
 // Reads the file (hh::InputError with file:line for unknown sections or keys, bad values).
 [[nodiscard]] CampaignSimConfig load_campaign_sim_config(const std::optional<std::filesystem::path>& file);
 [[nodiscard]] CampaignSimConfig parse_campaign_sim_config(const std::string& text, const std::string& file);
+// A compiled-in profile by name (hh::InputError naming the known ones otherwise).
+[[nodiscard]] CampaignSimConfig load_sim_profile(std::string_view name);
+// What `--sim [--sim-profile NAME | --sim-config FILE]` asks for: the file, else the profile, else realistic.
+// Both at once is refused.
+[[nodiscard]] CampaignSimConfig choose_campaign_sim_config(const std::optional<std::filesystem::path>& file,
+                                                           const std::optional<std::string>& profile);
 
 }  // namespace hh::runner

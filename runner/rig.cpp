@@ -52,8 +52,10 @@ std::unique_ptr<Rig> Rig::simulated(const cage::CageConfig& cage_config, const s
   // The chips sense the simulated cage's true field. Both are on the bus unless the simulation config leaves
   // one out; a sensor the scenario reads but the bus lacks is refused below, as it would be in the lab.
   const cage::sim::SimulatedCage* sim = rig->sim_cage_.get();
-  rig->sim_bench_ = std::make_unique<sensors::sim::SimBench>(sensors, *rig->clock_,
-                                                             [sim](double t_s) { return sim->true_field_uT(t_s); });
+  rig->sim_bench_ = std::make_unique<sensors::sim::SimBench>(
+      sensors, *rig->clock_, sensors::sim::SimBench::FieldAtPosition([sim](const Eigen::Vector3d& position_m) {
+        return sensors::sim::FieldSource(sim->field_at(position_m));
+      }));
   rig->add_sensors(rig->sim_bench_->bus(), scenario);
   return rig;
 }
@@ -132,6 +134,31 @@ std::map<std::string, nlohmann::json> Rig::truth() const {
                  // What the harness believes: the scoring compares the sensor as seen through this.
                  {"configured_coil_matrix_uT_per_A", matrix_json(cage_->config().coil_matrix_uT_per_A)},
                  {"configured_ambient_uT", vector_json(cage_->config().ambient_uT())}};
+  // The imperfections beyond the linear model (zero or absent in the ideal simulation).
+  nlohmann::json& c = out["cage"];
+  c["ambient_error_uT"] = vector_json(t.ambient_error_uT);
+  c["ambient_steps"] = nlohmann::json::array();
+  for (const auto& step : t.ambient_steps)
+    c["ambient_steps"].push_back({{"t_s", step.t_s}, {"delta_uT", vector_json(step.delta_uT)}});
+  c["ambient_random_walk_uT_per_sqrt_h"] = t.ambient_random_walk_uT_per_sqrt_h;
+  c["mains_pickup_uT"] = t.mains_pickup_uT;
+  c["mains_hz"] = t.mains_hz;
+  c["eddy_fraction"] = t.eddy_fraction;
+  c["eddy_tau_s"] = t.eddy_tau_s;
+  c["truth_scale"] = vector_json(t.truth_scale);
+  c["coil_axis_angles_deg"] = vector_json(cage::sim::axis_angles_deg(t.coil_matrix_uT_per_A));
+  c["supply_ripple_A"] = t.supply_ripple_A;
+  c["supply_ripple_hz"] = t.supply_ripple_hz;
+  c["supply_noise_A"] = t.supply_noise_A;
+  c["supplies"] = nlohmann::json::array();
+  for (const auto& s : t.supplies)
+    c["supplies"].push_back({{"gain", s.gain},
+                             {"offset_A", s.offset_A},
+                             {"negative_polarity_extra_offset_A", s.polarity_offset_A},
+                             {"readback_gain", s.readback_gain},
+                             {"readback_offset_A", s.readback_offset_A},
+                             {"resistance_ohm", s.resistance_ohm},
+                             {"inductance_H", s.inductance_H}});
   for (const auto& s : sim_bench_->truth()) {
     nlohmann::json j = s;
     // The per-sample noise a calibrated reading carries: the chip's noise and its quantisation (LSB²/12),
@@ -145,6 +172,8 @@ std::map<std::string, nlohmann::json> Rig::truth() const {
                        std::get<sensors::Mmc5983Settings>(it->second->settings()).set_reset;
     j["noise_uT"] = std::sqrt(sum / 3 / (pairs ? 2.0 : 1.0));
     j["rotation"] = matrix_json(s.sensor_from_cage);
+    // The coil matrix at this sensor's position (equal to the centre's without a coil geometry).
+    j["coil_matrix_at_sensor_uT_per_A"] = matrix_json(sim_cage_->coil_matrix_at(s.position_m));
     out["sensor." + std::string(sensors::sensor_name(s.sensor))] = j;
   }
   return out;

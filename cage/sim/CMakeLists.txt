@@ -7,12 +7,14 @@ configure_file(default_cage.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/default_cage.cpp 
 
 add_library(hh_cage_sim STATIC
   cage_physics.cpp
+  coil_field.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/default_cage.cpp
   faults.cpp
   ideal_reference.cpp
   modbus_server.cpp
   sim_parameters.cpp
   simulated_cage.cpp
+  true_cage.cpp
   unit_models.cpp)
 target_link_libraries(hh_cage_sim PUBLIC hh_cage Threads::Threads PRIVATE fmt::fmt)
 harness_warnings(hh_cage_sim)

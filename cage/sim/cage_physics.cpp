@@ -19,10 +19,16 @@ Eigen::Vector3d SimTruth::ambient_uT(double t_s) const {
   const double w = 2 * std::numbers::pi / ambient_drift_period_s;
   for (int k = 0; k < 3; ++k)
     b(k) += ambient_drift_amplitude_uT * std::sin(w * (t_s - start_s) + ambient_drift_phase_rad(k));
+  for (const auto& step : ambient_steps)
+    if (step.t_s <= t_s) b += step.delta_uT;
+  if (mains_pickup_uT > 0)
+    for (int k = 0; k < 3; ++k)
+      b(k) += mains_pickup_uT * std::sin(2 * std::numbers::pi * mains_hz * t_s + mains_phase_rad(k));
   return b;
 }
 
-CagePhysics::CagePhysics(const CageConfig& cage, const SimParameters& params, double start_s) {
+CagePhysics::CagePhysics(const CageConfig& cage, const SimParameters& params, double start_s)
+    : walk_(params.ambient_random_walk_uT_per_sqrt_h, start_s, params.seed * 0x9E3779B97F4A7C15ull + 17) {
   std::mt19937_64 rng(params.seed);
   std::normal_distribution<double> gauss(0.0, 1.0);
   std::uniform_real_distribution<double> phase(0.0, 2 * std::numbers::pi);
@@ -31,10 +37,7 @@ CagePhysics::CagePhysics(const CageConfig& cage, const SimParameters& params, do
   if (params.true_coil_matrix_uT_per_A) {
     truth_.coil_matrix_uT_per_A = *params.true_coil_matrix_uT_per_A;
   } else {
-    const double scale = cage.coil_matrix_uT_per_A.diagonal().cwiseAbs().mean() * params.coil_matrix_error_relative;
-    truth_.coil_matrix_uT_per_A = cage.coil_matrix_uT_per_A;
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) truth_.coil_matrix_uT_per_A(r, c) += scale * gauss(rng);
+    truth_.coil_matrix_uT_per_A = draw_coil_matrix(cage.coil_matrix_uT_per_A, params.coil_matrix_error_relative, rng);
   }
   Eigen::Vector3d lab;
   if (params.lab_field_uT)
@@ -66,7 +69,40 @@ CagePhysics::CagePhysics(const CageConfig& cage, const SimParameters& params, do
     a.relays = ac.relays;
     a.bipolar = ac.profile.signed_current;
     a.circuit = ac.polarity == PolarityMethod::relay ? Circuit::open : Circuit::positive;
-    a.history.push_back({start_s, 0, 0, s.tau_s()});
+    a.history.push_back({start_s, 0, 0, s.tau_s(), false});
+  }
+  // The effects the ideal simulation lacks draw from their own generator, so the draws above (and with them
+  // the ideal simulation) stay as they are whatever is switched on.
+  std::mt19937_64 more(params.seed ^ 0x51A7E5EEDull);
+  if (!params.true_coil_matrix_uT_per_A) {
+    if (params.coil_nonorthogonality_sigma_deg > 0)
+      truth_.coil_matrix_uT_per_A =
+          tilt_coil_axes(truth_.coil_matrix_uT_per_A, params.coil_nonorthogonality_sigma_deg, more);
+    truth_.coil_matrix_uT_per_A = truth_.coil_matrix_uT_per_A * params.truth_scale.asDiagonal();
+    truth_.truth_scale = params.truth_scale;
+  }
+  if (params.ambient_sigma_uT > 0) {
+    truth_.ambient_error_uT = draw_ambient_error(params.ambient_sigma_uT, more);
+    truth_.ambient_offset_uT += truth_.ambient_error_uT;
+    truth_.ambient_base_uT += truth_.ambient_error_uT;
+  }
+  truth_.ambient_steps = draw_ambient_steps(start_s, params.ambient_step_horizon_h * 3600,
+                                            params.ambient_step_rate_per_h, params.ambient_step_uT, more);
+  truth_.ambient_random_walk_uT_per_sqrt_h = params.ambient_random_walk_uT_per_sqrt_h;
+  truth_.mains_pickup_uT = params.mains_pickup_uT;
+  truth_.mains_hz = params.mains_hz;
+  for (int k = 0; k < 3; ++k) truth_.mains_phase_rad(k) = phase(more);
+  truth_.eddy_fraction = params.eddy_fraction;
+  truth_.eddy_tau_s = params.eddy_tau_s;
+  truth_.supply_ripple_A = params.supply_ripple_A;
+  truth_.supply_ripple_hz = params.supply_ripple_hz;
+  truth_.supply_noise_A = params.supply_noise_A;
+  truth_.geometry = params.geometry;
+  for (auto& s : truth_.supplies) {
+    s.polarity_offset_A = params.supply_polarity_offset_error_A * gauss(more);
+    s.readback_gain = 1 + params.readback_gain_error_relative * gauss(more);
+    s.readback_offset_A = params.readback_offset_error_A * gauss(more);
+    s.ripple_phase_rad = phase(more);
   }
   int max_relay = -1;
   for (const auto& a : axes_)
@@ -87,6 +123,42 @@ double CagePhysics::current_at(const AxisState& a, double t_s) const {
   return seg->target + (seg->i0 - seg->target) * std::exp(-(t_s - seg->t0) / seg->tau);
 }
 
+double CagePhysics::supply_disturbance_A(int axis, double t_s) const {
+  if (truth_.supply_ripple_A <= 0 && truth_.supply_noise_A <= 0) return 0;
+  const AxisState& a = axes_[static_cast<std::size_t>(axis)];
+  const Segment* seg = &a.history.front();
+  for (auto it = a.history.rbegin(); it != a.history.rend(); ++it)
+    if (it->t0 <= t_s) {
+      seg = &*it;
+      break;
+    }
+  if (!seg->driven) return 0;
+  const SupplyTruth& s = truth_.supplies[static_cast<std::size_t>(axis)];
+  double d =
+      truth_.supply_ripple_A * std::sin(2 * std::numbers::pi * truth_.supply_ripple_hz * t_s + s.ripple_phase_rad);
+  if (truth_.supply_noise_A > 0)
+    d += truth_.supply_noise_A * hashed_gauss(truth_.seed * 3 + static_cast<std::uint64_t>(axis),
+                                              static_cast<std::int64_t>(std::floor(t_s * 1e4)));
+  return d;
+}
+
+double CagePhysics::eddy_A(const AxisState& a, double t_s) const {
+  if (truth_.eddy_fraction <= 0) return 0;
+  // Every step of the supply's target induces eddy currents in the frame that oppose it and decay with their
+  // own time constant; only the recent steps still matter.
+  double e = 0;
+  double previous_target = 0;
+  for (auto it = a.history.rbegin(); it != a.history.rend(); ++it) {
+    if (it->t0 > t_s) continue;
+    const double age = t_s - it->t0;
+    if (age > 30 * truth_.eddy_tau_s) break;
+    auto older = std::next(it);
+    previous_target = older != a.history.rend() ? older->target : 0.0;
+    e -= truth_.eddy_fraction * (it->target - previous_target) * std::exp(-age / truth_.eddy_tau_s);
+  }
+  return e;
+}
+
 void CagePhysics::log(SimEvent e) {
   if (events_.size() < max_events) events_.push_back(std::move(e));
 }
@@ -97,6 +169,7 @@ void CagePhysics::recompute(int axis, double t_s) {
   const double i_now = current_at(a, t_s);
   double tau = s.tau_s();
   double target = 0;
+  bool driven = false;
   auto trip = [&](Protection why) {
     a.protection = why;
     a.output = false;
@@ -107,21 +180,24 @@ void CagePhysics::recompute(int axis, double t_s) {
     if (a.circuit == Circuit::shorted) {
       trip(Protection::ocp);  // shoot-through: the supply runs into its current limit into a short and trips
     } else if (a.circuit == Circuit::positive || a.circuit == Circuit::negative) {
-      const double by_current = std::max(0.0, std::abs(a.i_set) * s.gain + s.offset_A);
-      const double by_voltage = a.v_set / s.resistance_ohm;
-      const double magnitude = std::min(by_current, by_voltage);
       double sign = a.circuit == Circuit::positive ? 1.0 : -1.0;
       if (a.bipolar && a.i_set < 0) sign = -sign;
+      const double offset = s.offset_A + (sign < 0 ? s.polarity_offset_A : 0.0);
+      const double by_current = std::max(0.0, std::abs(a.i_set) * s.gain + offset);
+      const double by_voltage = a.v_set / s.resistance_ohm;
+      const double magnitude = std::min(by_current, by_voltage);
       if (magnitude > a.ocp_A)
         trip(Protection::ocp);
       else if (magnitude * s.resistance_ohm > a.ovp_V)
         trip(Protection::ovp);
-      else
+      else {
         target = sign * magnitude;
+        driven = true;
+      }
     }
   }
   if (a.circuit == Circuit::open) tau /= 50;  // an interrupted inductor current dies in an arc, fast
-  a.history.push_back({t_s, i_now, target, tau});
+  a.history.push_back({t_s, i_now, target, tau, driven});
   while (a.history.size() > max_segments) a.history.pop_front();
 }
 
@@ -199,7 +275,7 @@ SupplyMeasurement CagePhysics::measure(int axis, double t_s) const {
     m.voltage_out_V = a.v_set;  // no load: the supply sits at its voltage set point
     return m;
   }
-  const double i = current_at(a, t_s);
+  const double i = current_at(a, t_s) + supply_disturbance_A(axis, t_s);
   m.current_out_A = a.bipolar ? i : std::abs(i);
   m.voltage_out_V = std::min(std::abs(i) * s.resistance_ohm, a.v_set);
   m.cc = std::abs(a.i_set) * s.gain * s.resistance_ohm < a.v_set;
@@ -208,12 +284,35 @@ SupplyMeasurement CagePhysics::measure(int axis, double t_s) const {
 
 Eigen::Vector3d CagePhysics::coil_currents_A(double t_s) const {
   std::lock_guard lock(mutex_);
-  return {current_at(axes_[0], t_s), current_at(axes_[1], t_s), current_at(axes_[2], t_s)};
+  Eigen::Vector3d i;
+  for (int k = 0; k < 3; ++k)
+    i(k) = current_at(axes_[static_cast<std::size_t>(k)], t_s) + supply_disturbance_A(k, t_s);
+  return i;
+}
+
+Eigen::Vector3d CagePhysics::field_currents_A(double t_s) const {
+  Eigen::Vector3d i = coil_currents_A(t_s);
+  if (truth_.eddy_fraction > 0) {
+    std::lock_guard lock(mutex_);
+    for (int k = 0; k < 3; ++k) i(k) += eddy_A(axes_[static_cast<std::size_t>(k)], t_s);
+  }
+  return i;
 }
 
 Eigen::Vector3d CagePhysics::true_field_uT(double t_s) const {
-  const Eigen::Vector3d i = coil_currents_A(t_s);
-  return truth_.coil_matrix_uT_per_A * i + truth_.ambient_uT(t_s);
+  return true_field_uT(t_s, truth_.coil_matrix_uT_per_A);
+}
+
+Eigen::Vector3d CagePhysics::true_field_uT(double t_s, const Eigen::Matrix3d& coil_matrix) const {
+  const Eigen::Vector3d i = field_currents_A(t_s);
+  Eigen::Vector3d b = coil_matrix * i + truth_.ambient_uT(t_s);
+  if (walk_.enabled()) b += walk_.at(t_s);
+  return b;
+}
+
+Eigen::Matrix3d CagePhysics::coil_matrix_at(const Eigen::Vector3d& position_m) const {
+  if (!truth_.geometry) return truth_.coil_matrix_uT_per_A;
+  return sim::coil_matrix_at(truth_.coil_matrix_uT_per_A, *truth_.geometry, position_m);
 }
 
 PhysicsStats CagePhysics::stats() const {

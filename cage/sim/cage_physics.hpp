@@ -2,9 +2,11 @@
 // The physics of the simulated cage, evaluated against the shared Clock: each coil is a first-order L/R load
 // behind a CC/CV supply (set point × true gain + offset, limited by V_set/R), switched by polarity relays;
 // the field is the TRUE coil matrix times the coil currents plus the true ambient (configured + offset + slow
-// drift). Relays switched under current, both pairs closed (a short: the supply trips OCP) and supply trips are
-// counted and logged, so tests can prove the driver never does them. Thread-safe: the Modbus server thread
-// changes the state while the sensor simulator and the campaign's truth record read the field.
+// drift, random walk, steps, mains pickup; cage/sim/true_cage.hpp) — with an eddy-current tail after every
+// current step, and seen by each sensor through the coil matrix at its own position (cage/sim/coil_field.hpp)
+// when the simulation gives the coil geometry. Relays switched under current, both pairs closed (a short: the supply
+// trips OCP) and supply trips are counted and logged, so tests can prove the driver never does them. Thread-safe: the
+// Modbus server thread changes the state while the sensor simulator and the campaign's truth record read the field.
 #include <array>
 #include <deque>
 #include <mutex>
@@ -18,6 +20,7 @@
 #include "cage/cage_config.hpp"
 #include "cage/power_supply.hpp"
 #include "cage/sim/sim_parameters.hpp"
+#include "cage/sim/true_cage.hpp"
 
 namespace hh::cage::sim {
 
@@ -26,6 +29,10 @@ struct SupplyTruth {
   double offset_A = 0;
   double resistance_ohm = 0;  // true coil resistance
   double inductance_H = 0;
+  double polarity_offset_A = 0;  // added to the offset in the negative polarity only
+  double readback_gain = 1;      // the supply's current read-back = true current × this + readback_offset_A
+  double readback_offset_A = 0;
+  double ripple_phase_rad = 0;
   [[nodiscard]] double tau_s() const { return inductance_H / resistance_ohm; }
 };
 
@@ -39,7 +46,16 @@ struct SimTruth {
   Eigen::Vector3d ambient_drift_phase_rad = Eigen::Vector3d::Zero();
   double start_s = 0;  // Clock time the drift is measured from
   std::array<SupplyTruth, 3> supplies;
-  // The true ambient at a time (µT, cage frame).
+  Eigen::Vector3d ambient_error_uT = Eigen::Vector3d::Zero();  // the per-seed draw (part of ambient_offset_uT)
+  std::vector<AmbientStep> ambient_steps;
+  double ambient_random_walk_uT_per_sqrt_h = 0;
+  double mains_pickup_uT = 0, mains_hz = 50;
+  Eigen::Vector3d mains_phase_rad = Eigen::Vector3d::Zero();
+  double eddy_fraction = 0, eddy_tau_s = 0;
+  double supply_ripple_A = 0, supply_ripple_hz = 100, supply_noise_A = 0;
+  Eigen::Vector3d truth_scale = Eigen::Vector3d::Ones();
+  std::optional<CoilGeometry> geometry;
+  // The true ambient at a time (µT, cage frame), without the random walk (CagePhysics::random_walk_uT).
   [[nodiscard]] Eigen::Vector3d ambient_uT(double t_s) const;
 };
 
@@ -86,6 +102,13 @@ class CagePhysics {
   [[nodiscard]] SupplyMeasurement measure(int axis, double t_s) const;
   [[nodiscard]] Eigen::Vector3d coil_currents_A(double t_s) const;
   [[nodiscard]] Eigen::Vector3d true_field_uT(double t_s) const;
+  // The true field at a sensor position (m, cage frame, from the centre): the coil matrix there
+  // (coil_matrix_at) times the currents plus the ambient. Equal to true_field_uT without a coil geometry.
+  [[nodiscard]] Eigen::Vector3d true_field_uT(double t_s, const Eigen::Matrix3d& coil_matrix) const;
+  [[nodiscard]] Eigen::Matrix3d coil_matrix_at(const Eigen::Vector3d& position_m) const;
+  [[nodiscard]] Eigen::Vector3d random_walk_uT(double t_s) const { return walk_.at(t_s); }
+  // The currents' field-equivalent: the coil currents less the eddy currents' opposition to recent steps.
+  [[nodiscard]] Eigen::Vector3d field_currents_A(double t_s) const;
   [[nodiscard]] const SimTruth& truth() const { return truth_; }
   [[nodiscard]] PhysicsStats stats() const;
   [[nodiscard]] std::vector<SimEvent> events() const;
@@ -94,6 +117,7 @@ class CagePhysics {
  private:
   struct Segment {
     double t0 = 0, i0 = 0, target = 0, tau = 1;
+    bool driven = false;  // output on into a closed circuit: ripple and noise ride on the current
   };
   struct AxisState {
     PolarityMethod polarity = PolarityMethod::none;
@@ -107,6 +131,8 @@ class CagePhysics {
     std::deque<Segment> history;  // newest last
   };
   [[nodiscard]] double current_at(const AxisState& a, double t_s) const;
+  [[nodiscard]] double supply_disturbance_A(int axis, double t_s) const;
+  [[nodiscard]] double eddy_A(const AxisState& a, double t_s) const;
   void recompute(int axis, double t_s);
   void log(SimEvent e);
 
@@ -116,6 +142,7 @@ class CagePhysics {
   std::vector<bool> relays_;
   PhysicsStats stats_;
   std::vector<SimEvent> events_;
+  RandomWalk walk_;
 };
 
 }  // namespace hh::cage::sim

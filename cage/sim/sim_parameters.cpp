@@ -47,6 +47,48 @@ SimParameters SimParameters::from_section(const TomlSection& s) {
   if (s.has("coil_inductance_H")) p.coil_inductance_H = s.positive_number("coil_inductance_H");
   if (s.has("readback_noise_counts")) p.readback_noise_counts = s.number_in("readback_noise_counts", 0, 1000);
   if (s.has("reference_noise_uT")) p.reference_noise_uT = s.number_in("reference_noise_uT", 0, 100);
+  if (s.has("ambient_sigma_uT")) p.ambient_sigma_uT = s.number_in("ambient_sigma_uT", 0, 100);
+  if (s.has("truth_scale")) {
+    if (s.type_of("truth_scale") == "array")
+      p.truth_scale = vec(s, "truth_scale");
+    else
+      p.truth_scale.setConstant(s.number("truth_scale"));
+    if (!(p.truth_scale.minCoeff() > 0.5 && p.truth_scale.maxCoeff() < 2))
+      s.fail("truth_scale", "must be between 0.5 and 2 (a number, or [x, y, z])");
+  }
+  if (s.has("coil_nonorthogonality_sigma_deg"))
+    p.coil_nonorthogonality_sigma_deg = s.number_in("coil_nonorthogonality_sigma_deg", 0, 10);
+  if (s.has("coil_shape") || s.has("coil_size_m") || s.has("coil_spacing_m")) {
+    if (!s.has("coil_size_m") || !s.has("coil_spacing_m"))
+      s.fail(s.has("coil_size_m") ? "coil_size_m" : "coil_spacing_m",
+             "coil geometry needs coil_size_m and coil_spacing_m (and coil_shape, default \"square\")");
+    CoilGeometry g;
+    g.shape = s.has("coil_shape") && s.choice("coil_shape", {"square", "circular"}) == "circular"
+                  ? CoilShape::circular
+                  : CoilShape::square;
+    g.size_m = vec(s, "coil_size_m");
+    g.spacing_m = vec(s, "coil_spacing_m");
+    if (!(g.size_m.minCoeff() > 0)) s.fail("coil_size_m", "sizes must be > 0 m");
+    if (!(g.spacing_m.minCoeff() > 0)) s.fail("coil_spacing_m", "spacings must be > 0 m");
+    p.geometry = g;
+  }
+  if (s.has("supply_polarity_offset_error_A"))
+    p.supply_polarity_offset_error_A = s.number_in("supply_polarity_offset_error_A", 0, 1);
+  if (s.has("supply_ripple_A")) p.supply_ripple_A = s.number_in("supply_ripple_A", 0, 1);
+  if (s.has("supply_ripple_hz")) p.supply_ripple_hz = s.positive_number("supply_ripple_hz");
+  if (s.has("supply_noise_A")) p.supply_noise_A = s.number_in("supply_noise_A", 0, 1);
+  if (s.has("readback_gain_error_relative"))
+    p.readback_gain_error_relative = s.number_in("readback_gain_error_relative", 0, 0.1);
+  if (s.has("readback_offset_error_A")) p.readback_offset_error_A = s.number_in("readback_offset_error_A", 0, 1);
+  if (s.has("eddy_fraction")) p.eddy_fraction = s.number_in("eddy_fraction", 0, 0.5);
+  if (s.has("eddy_tau_s")) p.eddy_tau_s = s.number_in("eddy_tau_s", 1e-6, 100);
+  if (s.has("ambient_random_walk_uT_per_sqrt_h"))
+    p.ambient_random_walk_uT_per_sqrt_h = s.number_in("ambient_random_walk_uT_per_sqrt_h", 0, 100);
+  if (s.has("ambient_step_rate_per_h")) p.ambient_step_rate_per_h = s.number_in("ambient_step_rate_per_h", 0, 3600);
+  if (s.has("ambient_step_uT")) p.ambient_step_uT = s.number_in("ambient_step_uT", 0, 100);
+  if (s.has("ambient_step_horizon_h")) p.ambient_step_horizon_h = s.number_in("ambient_step_horizon_h", 0, 1e4);
+  if (s.has("mains_pickup_uT")) p.mains_pickup_uT = s.number_in("mains_pickup_uT", 0, 100);
+  if (s.has("mains_hz")) p.mains_hz = s.number_in("mains_hz", 1, 1000);
   s.reject_unknown();
   return p;
 }

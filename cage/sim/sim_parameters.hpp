@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 
+#include "cage/sim/coil_field.hpp"
 #include "common/toml_config.hpp"
 
 namespace hh::cage::sim {
@@ -29,6 +30,30 @@ struct SimParameters {
   double coil_inductance_H = 0.007;              // for axes whose configuration gives none
   double readback_noise_counts = 0.5;            // σ of the supplies' V/I read-back noise, in register counts
   double reference_noise_uT = 0.005;             // σ of the ideal reference magnetometer, per axis
+
+  // Every effect below is off by default (the defaults above are the simulation of the `ideal` profile);
+  // scenarios/sim/*.toml and docs/simulation.md give each one's unit and source.
+  double ambient_sigma_uT = 0;  // stated σ of the configured ambient, per component: drawn per seed
+  // The true matrix's columns scaled by these (a cage whose stated constants are wrong on purpose).
+  Eigen::Vector3d truth_scale = Eigen::Vector3d::Ones();
+  double coil_nonorthogonality_sigma_deg = 0;  // each pair's axis tilted by N(0, σ) in both directions
+  std::optional<CoilGeometry> geometry;        // none: a homogeneous field (every sensor sees the centre)
+  // A further offset, N(0, σ) per supply, that only the negative polarity carries (relay contacts, a bipolar
+  // supply's zero crossing).
+  double supply_polarity_offset_error_A = 0;
+  double supply_ripple_A = 0;  // amplitude of the coil current's ripple, at supply_ripple_hz
+  double supply_ripple_hz = 100;
+  double supply_noise_A = 0;                // σ of the coil current's noise, white over 0.1 ms bins
+  double readback_gain_error_relative = 0;  // σ: the read-back's own gain error against the true current
+  double readback_offset_error_A = 0;       // σ: and offset
+  double eddy_fraction = 0;                 // eddy-current field after a step, as a fraction of the step
+  double eddy_tau_s = 0.05;                 // its decay time
+  double ambient_random_walk_uT_per_sqrt_h = 0;
+  double ambient_step_rate_per_h = 0;
+  double ambient_step_uT = 0;          // σ per component of each step
+  double ambient_step_horizon_h = 48;  // steps are drawn up to this long after the start
+  double mains_pickup_uT = 0;          // amplitude per component of the mains-frequency field
+  double mains_hz = 50;
 
   // The simulated cage exactly as configured: no matrix, ambient, supply or coil deviations, no drift, no
   // read-back noise (for checking the maths to the register step).

@@ -8,6 +8,7 @@
 // cage config and the shared Clock, then drive a Cage built from client_config(), which points the
 // configuration's connections here. true_field_uT() gives the sensor simulator the field at any instant.
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -70,6 +71,14 @@ class SimulatedCage {
 
   // The true field in the cage (µT, cage frame) at Clock time t_s. Thread-safe.
   [[nodiscard]] Eigen::Vector3d true_field_uT(double t_s) const { return physics_.true_field_uT(t_s); }
+  // The true field at a sensor's position (m, cage frame, from the centre) as a function of Clock time; the
+  // coil matrix there is computed once. Thread-safe; the function must not outlive this object.
+  [[nodiscard]] std::function<Eigen::Vector3d(double)> field_at(const Eigen::Vector3d& position_m) const {
+    return [this, m = physics_.coil_matrix_at(position_m)](double t_s) { return physics_.true_field_uT(t_s, m); };
+  }
+  [[nodiscard]] Eigen::Matrix3d coil_matrix_at(const Eigen::Vector3d& position_m) const {
+    return physics_.coil_matrix_at(position_m);
+  }
   [[nodiscard]] Eigen::Vector3d true_coil_currents_A(double t_s) const { return physics_.coil_currents_A(t_s); }
   [[nodiscard]] const SimTruth& truth() const { return physics_.truth(); }
   [[nodiscard]] const SimParameters& parameters() const { return params_; }

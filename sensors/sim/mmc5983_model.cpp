@@ -5,6 +5,14 @@
 
 namespace hh::sensors::sim {
 namespace m = mmc5983;
+namespace {
+ChipImperfections with_temperature(const Mmc5983ModelParams& p) {
+  ChipImperfections i = p.imperfections;
+  i.temperature.start_C = p.temperature_C;
+  i.temperature.drift_C_per_h = p.temperature_drift_C_per_h;
+  return i;
+}
+}  // namespace
 
 Mmc5983ModelParams default_mmc5983_params() {
   Mmc5983ModelParams p;
@@ -22,7 +30,7 @@ Mmc5983ModelParams default_mmc5983_params() {
 Mmc5983Model::Mmc5983Model(const Clock& clock, FieldSource field, Mmc5983ModelParams params)
     : RegisterChip(0x30, clock),
       params_(std::move(params)),
-      physics_(params_.mounting, std::move(field), params_.seed) {
+      physics_(params_.mounting, std::move(field), params_.seed, with_temperature(params_)) {
   set_fault(params_.fault.fault, params_.fault.from_s);
   status_ = m::status_otp_read_done;
   for (int a = 0; a < 3; ++a) {  // power-on output: the null code
@@ -30,9 +38,7 @@ Mmc5983Model::Mmc5983Model(const Clock& clock, FieldSource field, Mmc5983ModelPa
   }
 }
 
-double Mmc5983Model::temperature_at_C(double t_s) const {
-  return params_.temperature_C + params_.temperature_drift_C_per_h * t_s / 3600.0;
-}
+double Mmc5983Model::temperature_at_C(double t_s) const { return physics_.temperature_C(t_s); }
 
 Eigen::Vector3d Mmc5983Model::bridge_offset_counts_at(double t_s) const {
   return params_.bridge_offset_counts + params_.offset_tempco_counts_per_C * (temperature_at_C(t_s) - 25.0);
@@ -57,17 +63,21 @@ void Mmc5983Model::latch_field(double start_s) {
   if (fault_active(ChipFault::drdy_never)) return;
   if (!fault_active(ChipFault::frozen)) {
     const double mid = start_s + 0.5 * field_time_s();
-    Eigen::Vector3d b = physics_.sensed_field_uT(mid);
+    Eigen::Vector3d b = physics_.sample_field_uT(mid);
     if (fault_active(ChipFault::saturation)) b.x() += 2.0 * m::full_scale_uT;
     const Eigen::Vector3d offset = bridge_offset_counts_at(mid);
     const double sigma = noise_uT_rms();
     const bool inhibit[3] = {(control1_ & m::ctrl1_x_inhibit) != 0, (control1_ & m::ctrl1_yz_inhibit) != 0,
                              (control1_ & m::ctrl1_yz_inhibit) != 0};
     std::uint8_t low_bits = data_[6];
+    const double bandwidth = m::bandwidth_hz(control1_ & m::ctrl1_bw_mask);
     for (int a = 0; a < 3; ++a) {
       if (inhibit[a]) continue;
+      if (params_.hysteresis_threshold_uT > 0 && std::abs(b[a]) > params_.hysteresis_threshold_uT)
+        residual_uT_[a] = std::copysign(params_.hysteresis_offset_uT, b[a]);
+      const double noise = physics_.noise(sigma) + physics_.flicker(a, mid, sigma, bandwidth);
       const double code =
-          std::round(m::null_code + offset[a] + polarity_ * m::counts_per_uT * (b[a] + physics_.noise(sigma)));
+          std::round(m::null_code + offset[a] + polarity_ * m::counts_per_uT * (b[a] + residual_uT_[a] + noise));
       const auto v = static_cast<std::uint32_t>(std::clamp(code, 0.0, static_cast<double>(m::max_code)));
       data_[static_cast<std::size_t>(2 * a)] = static_cast<std::uint8_t>(v >> 10);
       data_[static_cast<std::size_t>(2 * a + 1)] = static_cast<std::uint8_t>((v >> 2) & 0xFF);
@@ -126,6 +136,7 @@ void Mmc5983Model::write_register(std::uint8_t reg, std::uint8_t value) {
       control0_ = value & (m::ctrl0_int_meas_done_en | m::ctrl0_auto_sr_en);
       if (value & m::ctrl0_set) polarity_ = +1;
       if (value & m::ctrl0_reset) polarity_ = -1;
+      if (value & (m::ctrl0_set | m::ctrl0_reset)) residual_uT_.setZero();  // the pulse re-magnetises the film
       if ((value & m::ctrl0_tm_m) && !field_start_s_) {
         field_start_s_ = now;
         status_ &= static_cast<std::uint8_t>(~m::status_meas_m_done);
@@ -162,7 +173,11 @@ void Mmc5983Model::write_register(std::uint8_t reg, std::uint8_t value) {
 }
 
 SensorTruth Mmc5983Model::truth() const {
-  SensorTruth t = physics_.truth(SensorKind::mmc5983, 0x30, params_.seed, fault());
+  SensorTruth t = physics_.truth(SensorKind::mmc5983, 0x30, params_.seed, fault(), now_s());
+  if (params_.hysteresis_threshold_uT > 0) {
+    t.hysteresis_threshold_uT = params_.hysteresis_threshold_uT;
+    t.hysteresis_offset_uT = params_.hysteresis_offset_uT;
+  }
   t.noise_uT_rms = Eigen::Vector3d::Constant(noise_uT_rms());
   t.lsb_uT = Eigen::Vector3d::Constant(1.0 / m::counts_per_uT);
   t.saturation_uT = m::full_scale_uT;

@@ -25,6 +25,13 @@ struct Mmc5983ModelParams {
   double temperature_drift_C_per_h = 0.0;
   std::uint64_t seed = 2;
   FaultPlan fault;
+  // Residual magnetisation: a field beyond the threshold on an axis leaves that axis reading
+  // ±hysteresis_offset_uT (the field's sign) until the next SET or RESET pulse. Threshold 0: off.
+  double hysteresis_threshold_uT = 0;
+  double hysteresis_offset_uT = 0;
+  // Its temperature profile's start and drift are temperature_C and temperature_drift_C_per_h above.
+  ChipImperfections imperfections;
+  PopulationSpread population;
 };
 [[nodiscard]] Mmc5983ModelParams default_mmc5983_params();
 
@@ -73,6 +80,7 @@ class Mmc5983Model final : public RegisterChip {
   double cmm_period_s_ = 0;
   std::int64_t cmm_done_ = 0;
   std::uint64_t conversions_ = 0;
+  Eigen::Vector3d residual_uT_ = Eigen::Vector3d::Zero();
 };
 
 }  // namespace hh::sensors::sim

@@ -36,7 +36,7 @@ Rm3100ModelParams default_rm3100_params() {
 Rm3100Model::Rm3100Model(const Clock& clock, FieldSource field, Rm3100ModelParams params)
     : RegisterChip(params.address, clock),
       params_(std::move(params)),
-      physics_(params_.mounting, std::move(field), params_.seed) {
+      physics_(params_.mounting, std::move(field), params_.seed, params_.imperfections) {
   set_fault(params_.fault.fault, params_.fault.from_s);
   for (int axis = 0; axis < 3; ++axis) {
     regs_[r::reg_ccx + 2 * axis] = r::default_cycle_count >> 8;
@@ -84,11 +84,14 @@ void Rm3100Model::latch(double start_s, std::uint8_t axes) {
       if (!(axes & axis_bits[static_cast<std::size_t>(axis)])) continue;
       const double dt = axis_time_s(axis);
       // Axes convert one after the other: each sees the field at the middle of its own window.
-      Eigen::Vector3d b = physics_.sensed_field_uT(t + 0.5 * dt);
+      Eigen::Vector3d b = physics_.sample_field_uT(t + 0.5 * dt);
       if (fault_active(ChipFault::saturation)) b.x() += 2.0 * params_.saturation_uT;
       const double gain = r::gain_counts_per_uT(cycle_count(axis));
       const double rail = std::round(params_.saturation_uT * gain);
-      const double counts = std::round(gain * (b[axis] + physics_.noise(sigma[axis])));
+      double noise = physics_.noise(sigma[axis]);
+      // The conversion integrates over its window: a noise bandwidth of about 1/(2·window).
+      noise += physics_.flicker(axis, t + 0.5 * dt, sigma[axis], 0.5 / dt);
+      const double counts = std::round(gain * (b[axis] + noise));
       results_[static_cast<std::size_t>(axis)] = static_cast<std::int32_t>(std::clamp(counts, -rail, rail));
       t += dt;
     }
@@ -210,7 +213,7 @@ void Rm3100Model::write_register(std::uint8_t reg, std::uint8_t value) {
 }
 
 SensorTruth Rm3100Model::truth() const {
-  SensorTruth t = physics_.truth(SensorKind::rm3100, params_.address, params_.seed, fault());
+  SensorTruth t = physics_.truth(SensorKind::rm3100, params_.address, params_.seed, fault(), now_s());
   t.noise_uT_rms = noise_uT_rms();
   for (int axis = 0; axis < 3; ++axis) t.lsb_uT[axis] = 1.0 / r::gain_counts_per_uT(cycle_count(axis));
   t.saturation_uT = params_.saturation_uT;

@@ -21,6 +21,8 @@ struct Rm3100ModelParams {
   double saturation_uT = rm3100::full_scale_uT;
   std::uint64_t seed = 1;
   FaultPlan fault;
+  ChipImperfections imperfections;  // none by default
+  PopulationSpread population;      // drawn per run seed by apply_seed when any spread is given
 };
 // Defaults that resemble a chip on a real board (a degree of mounting error, ~1 % scale errors, a few µT of
 // hard iron); the CLI and the campaign runner use these unless the simulation config says otherwise.

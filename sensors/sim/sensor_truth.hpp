@@ -1,6 +1,7 @@
 #pragma once
 // What the simulator really did to a sensor, recorded apart from the measurements so the harness itself can
 // be scored: the driver's µT reading follows reading = K·B_cage + b_uT plus noise and quantisation.
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -29,6 +30,18 @@ struct SensorTruth {
   std::optional<Eigen::Vector3d> bridge_offset_uT;
   std::optional<Eigen::Vector3d> offset_tempco_uT_per_C;
   std::optional<double> temperature_C;
+  // Imperfections beyond the linear model (all zero in the ideal simulation); tempcos are per °C from 25 °C.
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d quadratic_per_uT = Eigen::Vector3d::Zero();
+  Eigen::Vector3d cubic_per_uT2 = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sensitivity_tempco_per_C = Eigen::Vector3d::Zero();
+  Eigen::Vector3d board_offset_tempco_uT_per_C = Eigen::Vector3d::Zero();
+  double flicker_corner_hz = 0;
+  double sample_jitter_s = 0;
+  double board_temperature_C = 25;
+  // start_C, drift_C_per_h, warmup_C, warmup_tau_s, swing_C, swing_period_s
+  std::array<double, 6> temperature_profile{25, 0, 0, 900, 0, 3600};
+  std::optional<double> hysteresis_threshold_uT, hysteresis_offset_uT;  // MMC5983MA
   std::string fault = "none";
   double fault_from_s = 0;
 };

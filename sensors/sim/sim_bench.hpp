@@ -1,6 +1,7 @@
 #pragma once
 // A simulated sensor bench: one simulated MCP2221A with the RM3100 and the MMC5983MA on its bus, and the
 // real Mcp2221Bridge driver over it — what the campaign runner and `harness sensors ... --sim` use.
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -13,6 +14,11 @@ class SimBench {
  public:
   // `field` is the true field in the cage frame; the chips see it through their mounting and physics.
   SimBench(const SensorSimConfig& config, Clock& clock, FieldSource field, Mcp2221Options bridge_options = {});
+  // Each chip senses the field at its own position (ChipImperfections::position_m): `field_at` gives the
+  // field source for a position.
+  using FieldAtPosition = std::function<FieldSource(const Eigen::Vector3d& position_m)>;
+  SimBench(const SensorSimConfig& config, Clock& clock, const FieldAtPosition& field_at,
+           Mcp2221Options bridge_options = {});
 
   [[nodiscard]] Mcp2221Bridge& bus() { return *bridge_; }
   [[nodiscard]] SimMcp2221& device() { return *device_; }

@@ -36,6 +36,45 @@ void parse_mounting(const TomlSection& s, MountingParams& m) {
   if (s.has("hard_iron_uT")) m.hard_iron_uT = vec3(s, "hard_iron_uT");
 }
 
+// The keys of ChipImperfections and, in a [<chip>.population] table, of PopulationSpread.
+void parse_imperfections(const TomlSection& s, ChipImperfections& i, PopulationSpread& pop) {
+  if (s.has("position_m")) {
+    i.position_m = vec3(s, "position_m");
+    if (i.position_m.cwiseAbs().maxCoeff() > 5) s.fail("position_m", "must be within ±5 m of the cage centre");
+  }
+  if (s.has("quadratic_per_uT")) i.quadratic_per_uT = vec3(s, "quadratic_per_uT");
+  if (s.has("cubic_per_uT2")) i.cubic_per_uT2 = vec3(s, "cubic_per_uT2");
+  if (s.has("sensitivity_tempco_per_C")) i.sensitivity_tempco_per_C = vec3(s, "sensitivity_tempco_per_C");
+  if (s.has("board_offset_tempco_uT_per_C")) i.offset_tempco_uT_per_C = vec3(s, "board_offset_tempco_uT_per_C");
+  if (s.has("warmup_C")) i.temperature.warmup_C = s.number_in("warmup_C", -50.0, 50.0);
+  if (s.has("warmup_tau_s")) i.temperature.warmup_tau_s = s.positive_number("warmup_tau_s");
+  if (s.has("temperature_swing_C")) i.temperature.swing_C = s.number_in("temperature_swing_C", 0.0, 50.0);
+  if (s.has("temperature_swing_period_s"))
+    i.temperature.swing_period_s = s.positive_number("temperature_swing_period_s");
+  if (s.has("flicker_corner_hz")) i.flicker_corner_hz = s.number_in("flicker_corner_hz", 0.0, 1000.0);
+  if (s.has("sample_jitter_s")) i.sample_jitter_s = s.number_in("sample_jitter_s", 0.0, 0.1);
+  if (const auto p = s.optional_section("population")) {
+    if (p->has("sensitivity_sigma_relative"))
+      pop.sensitivity_sigma_relative = p->number_in("sensitivity_sigma_relative", 0.0, 0.2);
+    if (p->has("cross_axis_sigma")) pop.cross_axis_sigma = p->number_in("cross_axis_sigma", 0.0, 0.2);
+    if (p->has("nonorthogonality_sigma_deg"))
+      pop.nonorthogonality_sigma_deg = p->number_in("nonorthogonality_sigma_deg", 0.0, 10.0);
+    if (p->has("mounting_sigma_deg")) pop.mounting_sigma_deg = p->number_in("mounting_sigma_deg", 0.0, 20.0);
+    if (p->has("hard_iron_mean_uT")) pop.hard_iron_mean_uT = vec3(*p, "hard_iron_mean_uT");
+    if (p->has("hard_iron_sigma_uT")) {
+      pop.hard_iron_sigma_uT = vec3(*p, "hard_iron_sigma_uT");
+      if (pop.hard_iron_sigma_uT.minCoeff() < 0) p->fail("hard_iron_sigma_uT", "must be >= 0");
+    }
+    if (p->has("linearity_fraction")) pop.linearity_fraction = p->number_in("linearity_fraction", 0.0, 0.1);
+    if (p->has("linearity_range_uT")) pop.linearity_range_uT = p->positive_number("linearity_range_uT");
+    if (p->has("sensitivity_tempco_sigma_per_C"))
+      pop.sensitivity_tempco_sigma_per_C = p->number_in("sensitivity_tempco_sigma_per_C", 0.0, 0.01);
+    if (p->has("board_offset_tempco_sigma_uT_per_C"))
+      pop.offset_tempco_sigma_uT_per_C = p->number_in("board_offset_tempco_sigma_uT_per_C", 0.0, 10.0);
+    p->reject_unknown();
+  }
+}
+
 FaultPlan parse_fault_keys(const TomlSection& s, bool bist_allowed) {
   FaultPlan plan;
   if (s.has("fault")) {
@@ -73,6 +112,10 @@ std::optional<Rm3100ModelParams> parse_rm3100_section(const TomlSection& s) {
   parse_mounting(s, p.mounting);
   if (s.has("noise_nT_at_cc200")) p.noise_nT_at_cc200 = s.number_in("noise_nT_at_cc200", 0.0, 10000.0);
   if (s.has("saturation_uT")) p.saturation_uT = s.number_in("saturation_uT", 1.0, 100000.0);
+  if (s.has("temperature_C")) p.imperfections.temperature.start_C = s.number_in("temperature_C", -75.0, 125.0);
+  if (s.has("temperature_drift_C_per_h"))
+    p.imperfections.temperature.drift_C_per_h = s.number("temperature_drift_C_per_h");
+  parse_imperfections(s, p.imperfections, p.population);
   p.fault = parse_fault_keys(s, true);
   s.reject_unknown();
   if (!present) return std::nullopt;
@@ -93,6 +136,10 @@ std::optional<Mmc5983ModelParams> parse_mmc5983_section(const TomlSection& s) {
   if (s.has("offset_tempco_counts_per_C")) p.offset_tempco_counts_per_C = vec3(s, "offset_tempco_counts_per_C");
   if (s.has("temperature_C")) p.temperature_C = s.number_in("temperature_C", -75.0, 125.0);
   if (s.has("temperature_drift_C_per_h")) p.temperature_drift_C_per_h = s.number("temperature_drift_C_per_h");
+  if (s.has("hysteresis_threshold_uT"))
+    p.hysteresis_threshold_uT = s.number_in("hysteresis_threshold_uT", 0.0, 10000.0);
+  if (s.has("hysteresis_offset_uT")) p.hysteresis_offset_uT = s.number_in("hysteresis_offset_uT", 0.0, 100.0);
+  parse_imperfections(s, p.imperfections, p.population);
   p.fault = parse_fault_keys(s, false);
   s.reject_unknown();
   if (!present) return std::nullopt;
@@ -120,8 +167,21 @@ SensorSimConfig parse_sensor_sim_config(const TomlSection& root) {
 }
 
 void apply_seed(SensorSimConfig& config, std::uint64_t seed) {
-  if (config.rm3100) config.rm3100->seed = 2 * seed + 1;
-  if (config.mmc5983) config.mmc5983->seed = 2 * seed + 2;
+  // A population draws its chip from a generator of its own, so the chips' noise stays as it was.
+  if (config.rm3100) {
+    config.rm3100->seed = 2 * seed + 1;
+    if (config.rm3100->population.any()) {
+      std::mt19937_64 rng(config.rm3100->seed ^ 0xC41B5EEDull);
+      draw_chip(config.rm3100->population, rng, config.rm3100->mounting, config.rm3100->imperfections);
+    }
+  }
+  if (config.mmc5983) {
+    config.mmc5983->seed = 2 * seed + 2;
+    if (config.mmc5983->population.any()) {
+      std::mt19937_64 rng(config.mmc5983->seed ^ 0xC41B5EEDull);
+      draw_chip(config.mmc5983->population, rng, config.mmc5983->mounting, config.mmc5983->imperfections);
+    }
+  }
 }
 
 FieldSource make_field_source(const FieldConfig& config) {

@@ -6,10 +6,17 @@
 //
 //   [mcp2221]  report_round_trip_s, serial_number, fault ("none" | "unplugged"), fault_after_s
 //   [rm3100]   present, address, seed, mounting_rpy_deg, soft_iron, hard_iron_uT, noise_nT_at_cc200,
-//              saturation_uT, fault, fault_after_s
+//              saturation_uT, temperature_C, temperature_drift_C_per_h, fault, fault_after_s
 //   [mmc5983]  present, seed, mounting_rpy_deg, soft_iron, hard_iron_uT, noise_nT_at_100Hz,
 //              bridge_offset_counts, offset_tempco_counts_per_C, temperature_C, temperature_drift_C_per_h,
-//              fault, fault_after_s
+//              hysteresis_threshold_uT, hysteresis_offset_uT, fault, fault_after_s
+//   both chips also: position_m, quadratic_per_uT, cubic_per_uT2, sensitivity_tempco_per_C,
+//              board_offset_tempco_uT_per_C, warmup_C, warmup_tau_s, temperature_swing_C,
+//              temperature_swing_period_s, flicker_corner_hz, sample_jitter_s, and a [<chip>.population]
+//              table: sensitivity_sigma_relative, cross_axis_sigma, nonorthogonality_sigma_deg,
+//              mounting_sigma_deg, hard_iron_mean_uT, hard_iron_sigma_uT, linearity_fraction,
+//              linearity_range_uT, sensitivity_tempco_sigma_per_C, board_offset_tempco_sigma_uT_per_C
+//              (docs/simulation.md gives each one's unit and meaning)
 //   [field]    mode ("fixed" | "rotating"), fixed_uT, magnitude_uT, period_s, turns
 // fault is one of none, nack, bus_stuck, drdy_never, frozen, saturation (and bist_fail for the RM3100).
 #include <optional>
@@ -48,7 +55,8 @@ void parse_field_section(const TomlSection& section, FieldConfig& out);
 // Reads whichever of the four sections `root` has; other tables/keys of `root` are left to their owners.
 [[nodiscard]] SensorSimConfig parse_sensor_sim_config(const TomlSection& root);
 
-// Seeds both chip models from one run seed (RM3100 2·seed+1, MMC5983MA 2·seed+2).
+// Seeds both chip models from one run seed (RM3100 2·seed+1, MMC5983MA 2·seed+2) and, for a chip with a
+// population spread, draws that chip (its truth then records the draw).
 void apply_seed(SensorSimConfig& config, std::uint64_t seed);
 
 [[nodiscard]] FieldSource make_field_source(const FieldConfig& config);

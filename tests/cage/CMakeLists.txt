@@ -6,4 +6,5 @@ harness_add_test(test_cage
     fault_test.cpp
     characterization_test.cpp
     cli_test.cpp
+    sim_physics_test.cpp
   LIBS hh_cage hh_cage_sim fmt::fmt Threads::Threads)

@@ -7,4 +7,5 @@ harness_add_test(test_sensors
     test_mmc5983.cpp
     test_sim_config.cpp
     test_sensors_cli.cpp
+    test_sensor_physics.cpp
   LIBS hh_sensors hh_sensors_sim hh_common Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt)
