@@ -37,7 +37,8 @@ CagePhysics::CagePhysics(const CageConfig& cage, const SimParameters& params, do
   if (params.true_coil_matrix_uT_per_A) {
     truth_.coil_matrix_uT_per_A = *params.true_coil_matrix_uT_per_A;
   } else {
-    truth_.coil_matrix_uT_per_A = draw_coil_matrix(cage.coil_matrix_uT_per_A, params.coil_matrix_error_relative, rng);
+    truth_.coil_matrix_uT_per_A =
+        draw_coil_matrix(cage.coil_matrix_uT_per_A, params.coil_matrix_error_relative, rng, gauss);
   }
   Eigen::Vector3d lab;
   if (params.lab_field_uT)

@@ -21,6 +21,11 @@ std::uint64_t splitmix64(std::uint64_t x) {
 
 Eigen::Matrix3d draw_coil_matrix(const Eigen::Matrix3d& configured, double sigma_relative, std::mt19937_64& rng) {
   std::normal_distribution<double> gauss(0.0, 1.0);
+  return draw_coil_matrix(configured, sigma_relative, rng, gauss);
+}
+
+Eigen::Matrix3d draw_coil_matrix(const Eigen::Matrix3d& configured, double sigma_relative, std::mt19937_64& rng,
+                                 std::normal_distribution<double>& gauss) {
   const double scale = configured.diagonal().cwiseAbs().mean() * sigma_relative;
   Eigen::Matrix3d m = configured;
   for (int r = 0; r < 3; ++r)

@@ -13,6 +13,10 @@ namespace hh::cage::sim {
 // Configured matrix + N(0, σ) per element, σ = sigma_relative × the mean |diagonal|.
 [[nodiscard]] Eigen::Matrix3d draw_coil_matrix(const Eigen::Matrix3d& configured, double sigma_relative,
                                                std::mt19937_64& rng);
+// The same with the caller's distribution (it caches a deviate between calls: the caller's later draws depend
+// on sharing it).
+[[nodiscard]] Eigen::Matrix3d draw_coil_matrix(const Eigen::Matrix3d& configured, double sigma_relative,
+                                               std::mt19937_64& rng, std::normal_distribution<double>& gauss);
 // Each column (a coil pair's field direction) tilted by a random small rotation: its two components
 // perpendicular to the column are N(0, sigma_deg) each. Magnitudes are kept.
 [[nodiscard]] Eigen::Matrix3d tilt_coil_axes(const Eigen::Matrix3d& matrix, double sigma_deg, std::mt19937_64& rng);

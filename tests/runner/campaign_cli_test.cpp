@@ -86,7 +86,8 @@ bool wait_committed(const std::string& dir, int n, double timeout_s) {
 TEST_CASE("the smoke scenario in --sim: results.json agrees with the simulator's truth", "[runner][cli]") {
   TempDir dir;
   const std::string run = dir.path() + "/smoke";
-  const auto r = run_harness({"run", source("scenarios/smoke.toml"), "--sim", "--out", run, "--quiet"});
+  const auto r = run_harness(
+      {"run", source("scenarios/smoke.toml"), "--sim", "--sim-profile", "ideal", "--out", run, "--quiet"});
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   CHECK_THAT(r.out, Contains("run complete: 42 of 42 set points in ") && Contains("report: " + run + "/report.html"));
@@ -148,7 +149,9 @@ TEST_CASE("the smoke scenario in --sim: results.json agrees with the simulator's
 TEST_CASE("harness export writes CSV tables that load as plain columns", "[runner][cli]") {
   TempDir dir;
   const std::string run = dir.path() + "/smoke";
-  REQUIRE(run_harness({"run", source("scenarios/smoke.toml"), "--sim", "--out", run, "--quiet"}).exit_code == 0);
+  REQUIRE(
+      run_harness({"run", source("scenarios/smoke.toml"), "--sim", "--sim-profile", "ideal", "--out", run, "--quiet"})
+          .exit_code == 0);
   const auto r = run_harness({"export", run, "--csv", dir.path() + "/csv"});
   REQUIRE(r.exit_code == 0);
   // numpy reads them as the user would (names from the header row).
