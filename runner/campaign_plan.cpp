@@ -54,9 +54,9 @@ RunPlan plan_new_run(const RunRequest& r) {
                                  r.scenario_file.string()));
   }
   if (r.sim)
-    plan.sim_config = load_campaign_sim_config(r.sim_config);
-  else if (r.sim_config)
-    throw InputError("--sim-config needs --sim");
+    plan.sim_config = choose_campaign_sim_config(r.sim_config, r.sim_profile);
+  else if (r.sim_config || r.sim_profile)
+    throw InputError(r.sim_config ? "--sim-config needs --sim" : "--sim-profile needs --sim");
   return plan;
 }
 
@@ -107,6 +107,8 @@ void write_run_metadata(store::RunStore& store, const RunPlan& plan) {
     store.set_meta("sim_config_path", plan.sim_config.file);
     store.set_meta("sim_config_text", plan.sim_config.text);
     store.set_meta("sim_config_sha256", sha256_hex(plan.sim_config.text));
+    store.set_meta("sim_profile", plan.sim_config.profile);
+    store.set_meta("sim_profile_sha256", sha256_hex(plan.sim_config.text));
   }
   store.set_meta("software_version", std::string(version_number()));
   store.set_meta("git_revision", std::string(git_revision()));

@@ -3,6 +3,7 @@
 
 #include "common/stop_signal.hpp"
 #include "runner/campaign_session.hpp"
+#include "runner/temperature_sampling.hpp"
 #include "store/vocabulary.hpp"
 
 namespace hh::runner {
@@ -85,12 +86,14 @@ double run_setpoint(CampaignSession& session, int i) {
                            std::string(cage::to_string(a.readback.regulation)),
                            std::string(cage::to_string(a.readback.protection)), a.readback.output_on});
   }
+  const auto temperature_C = read_board_temperature_C(rig);  // while the cage settles
   // The scenario's settle time counts from the command; the cage's own settling is part of it.
   rig.clock().sleep_s(commanded_at + p.settle_s - rig.clock().now_s());
   rec.utc = now_utc();
   rec.t_start_s = rig.clock().now_s();
   std::vector<Eigen::Vector3d> true_fields;
-  const auto samples = sample_dwell(rig, i, p.samples, p.dwell_s, true_fields);
+  auto samples = sample_dwell(rig, i, p.samples, p.dwell_s, true_fields);
+  stamp_temperature(samples, temperature_C);
   rec.t_end_s = rig.clock().now_s();
   std::optional<store::Vec3> truth;
   if (!true_fields.empty()) {

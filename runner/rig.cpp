@@ -6,6 +6,8 @@
 #include <fmt/format.h>
 
 #include "cage/sim/simulated_cage.hpp"
+#include "cage/sim/true_cage.hpp"
+#include "common/eigen_json.hpp"
 #include "common/errors.hpp"
 #include "sensors/hidapi_device.hpp"
 #include "sensors/i2c_dev_bus.hpp"
@@ -45,7 +47,10 @@ std::unique_ptr<Rig> Rig::simulated(const RigSpec& spec, const SimOptions& optio
     // one out; a sensor the spec reads but the bus lacks is refused below, as it would be in the lab.
     const cage::sim::SimulatedCage* sim = rig->sim_cage_.get();
     rig->sim_bench_ = std::make_unique<sensors::sim::SimBench>(
-        sensors, *rig->clock_, [sim](double t_s) { return sim->true_field_uT(t_s); }, bridge);
+        sensors, *rig->clock_, sensors::sim::SimBench::FieldAtPosition([sim](const Eigen::Vector3d& position_m) {
+          return sensors::sim::FieldSource(sim->field_at(position_m));
+        }),
+        bridge);
   } else {
     rig->sim_bench_ = std::make_unique<sensors::sim::SimBench>(
         sensors, *rig->clock_, sensors::sim::make_field_source(sensors.field), bridge);
@@ -140,6 +145,31 @@ store::SimTruth Rig::truth() const {
   // What the harness believes: the scoring compares the sensor as seen through this.
   c.configured_coil_matrix_uT_per_A = cage_->config().coil_matrix_uT_per_A;
   c.configured_ambient_uT = cage_->config().ambient_uT();
+  // The imperfections beyond the linear model (zero or absent in the ideal simulation).
+  nlohmann::json& d = c.details;
+  d["ambient_error_uT"] = json_of(t.ambient_error_uT);
+  d["ambient_steps"] = nlohmann::json::array();
+  for (const auto& step : t.ambient_steps)
+    d["ambient_steps"].push_back({{"t_s", step.t_s}, {"delta_uT", json_of(step.delta_uT)}});
+  d["ambient_random_walk_uT_per_sqrt_h"] = t.ambient_random_walk_uT_per_sqrt_h;
+  d["mains_pickup_uT"] = t.mains_pickup_uT;
+  d["mains_hz"] = t.mains_hz;
+  d["eddy_fraction"] = t.eddy_fraction;
+  d["eddy_tau_s"] = t.eddy_tau_s;
+  d["truth_scale"] = json_of(t.truth_scale);
+  d["coil_axis_angles_deg"] = json_of(cage::sim::axis_angles_deg(t.coil_matrix_uT_per_A));
+  d["supply_ripple_A"] = t.supply_ripple_A;
+  d["supply_ripple_hz"] = t.supply_ripple_hz;
+  d["supply_noise_A"] = t.supply_noise_A;
+  d["supplies"] = nlohmann::json::array();
+  for (const auto& s : t.supplies)
+    d["supplies"].push_back({{"gain", s.gain},
+                             {"offset_A", s.offset_A},
+                             {"negative_polarity_extra_offset_A", s.polarity_offset_A},
+                             {"readback_gain", s.readback_gain},
+                             {"readback_offset_A", s.readback_offset_A},
+                             {"resistance_ohm", s.resistance_ohm},
+                             {"inductance_H", s.inductance_H}});
   for (const auto& s : sim_bench_->truth()) {
     store::SensorTruth& r = out.sensors.emplace_back();
     r.name = std::string(sensors::sensor_name(s.sensor));
@@ -168,6 +198,10 @@ store::SimTruth Rig::truth() const {
                        std::holds_alternative<sensors::Mmc5983Settings>(it->second->settings()) &&
                        std::get<sensors::Mmc5983Settings>(it->second->settings()).set_reset;
     r.noise_uT = std::sqrt(sum / 3 / (pairs ? 2.0 : 1.0));
+    // The simulator's further draws, and the coil matrix at this sensor's position (equal to the centre's
+    // without a coil geometry).
+    r.details = nlohmann::json(s);
+    r.details["coil_matrix_at_sensor_uT_per_A"] = json_of(sim_cage_->coil_matrix_at(s.position_m));
   }
   return out;
 }

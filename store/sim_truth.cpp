@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "common/eigen_json.hpp"
 #include "common/errors.hpp"
 
 namespace hh::store {
@@ -11,11 +12,14 @@ namespace {
 
 using nlohmann::json;
 
-json to_json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-json to_json(const Eigen::Matrix3d& m) {
-  json rows = json::array();
-  for (int r = 0; r < 3; ++r) rows.push_back({m(r, 0), m(r, 1), m(r, 2)});
-  return rows;
+json to_json(const Eigen::Vector3d& v) { return json_of(v); }
+json to_json(const Eigen::Matrix3d& m) { return json_of(m); }
+
+// The typed keys, then the details the typed fields do not hold.
+json with_details(json typed, const json& details) {
+  for (const auto& [k, v] : details.items())
+    if (!typed.contains(k)) typed[k] = v;
+  return typed;
 }
 
 // Reads one document; every failure names the sim_truth key and the JSON key.
@@ -59,6 +63,13 @@ class Reader {
     return has(name) ? std::optional<T>((this->*read)(name)) : std::nullopt;
   }
   [[nodiscard]] double number(const char* name) const { return get<double>(name); }
+  // Every key the typed reader did not take, given the keys the typed writer produces.
+  [[nodiscard]] json rest(const json& typed) const {
+    json out = json::object();
+    for (const auto& [k, v] : j_.items())
+      if (!typed.contains(k)) out[k] = v;
+    return out;
+  }
 
  private:
   [[noreturn]] void fail(const char* name, const std::string& why) const {
@@ -68,7 +79,7 @@ class Reader {
   json j_;
 };
 
-json cage_json(const CageTruth& t) {
+json typed_cage_json(const CageTruth& t) {
   json j = {{"seed", t.seed},
             {"coil_matrix_uT_per_A", to_json(t.coil_matrix_uT_per_A)},
             {"ambient_base_uT", to_json(t.ambient_base_uT)},
@@ -93,10 +104,13 @@ CageTruth read_cage(const Reader& r) {
   t.supply_gain = r.vec("supply_gain");
   t.configured_coil_matrix_uT_per_A = r.optional("configured_coil_matrix_uT_per_A", &Reader::mat);
   t.configured_ambient_uT = r.optional("configured_ambient_uT", &Reader::vec);
+  t.details = r.rest(typed_cage_json(t));
   return t;
 }
 
-json sensor_json(const SensorTruth& t) {
+json cage_json(const CageTruth& t) { return with_details(typed_cage_json(t), t.details); }
+
+json typed_sensor_json(const SensorTruth& t) {
   json j = {{"sensor", t.name},
             {"address", t.address},
             {"seed", t.seed},
@@ -137,8 +151,11 @@ SensorTruth read_sensor(const Reader& r, std::string name) {
   t.temperature_C = r.optional("temperature_C", &Reader::number);
   t.fault = r.get<std::string>("fault");
   t.fault_from_s = r.number("fault_from_s");
+  t.details = r.rest(typed_sensor_json(t));
   return t;
 }
+
+json sensor_json(const SensorTruth& t) { return with_details(typed_sensor_json(t), t.details); }
 
 }  // namespace
 

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <nlohmann/json.hpp>
 
 namespace hh::store {
 
@@ -26,6 +27,9 @@ struct CageTruth {
   // Both absent in records that predate them.
   std::optional<Eigen::Matrix3d> configured_coil_matrix_uT_per_A;
   std::optional<Eigen::Vector3d> configured_ambient_uT;
+  // The simulator's further parameters (imperfections beyond the linear model: ambient steps and random
+  // walk, mains pickup, eddy currents, supply errors, ...), kept verbatim as a JSON object for inspection.
+  nlohmann::json details = nlohmann::json::object();
 };
 
 // One simulated chip: its driver's µT reading = K·B_true + b_uT plus noise and quantisation, B_true the true
@@ -50,6 +54,9 @@ struct SensorTruth {
   std::optional<double> temperature_C;
   std::string fault = "none";
   double fault_from_s = 0;
+  // The simulator's further draws (population, nonlinearity, temperature coefficients, position, the coil
+  // matrix at the sensor, ...), kept verbatim as a JSON object.
+  nlohmann::json details = nlohmann::json::object();
 };
 
 // The ideal calibration h = Kc·raw + bc of a reading raw = K·B + b: Kc = K⁻¹, bc = −K⁻¹·b.

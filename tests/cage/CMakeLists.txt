@@ -12,4 +12,5 @@ harness_add_test(test_cage
     characterize_uncertainty_cli_test.cpp
     safety_test.cpp
     relay_board_test.cpp
+    sim_physics_test.cpp
   LIBS hh_cage hh_cage_sim fmt::fmt Threads::Threads)

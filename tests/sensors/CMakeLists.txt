@@ -9,4 +9,5 @@ harness_add_test(test_sensors
     test_sensors_cli.cpp
     test_sample_reader.cpp
     test_scalar_reference.cpp
+    test_sensor_physics.cpp
   LIBS hh_sensors hh_sensors_sim hh_common Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt util)
