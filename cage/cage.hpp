@@ -1,5 +1,5 @@
 #pragma once
-// The safety owner: the one object that may let the coils carry current (shared/DESIGN.md, "Safety").
+// The safety owner: the one object that may let the coils carry current (docs/architecture.md, "Safety").
 //
 // A Cage connects to the supplies and relay boards of a configuration, checks their models, takes them to a
 // known de-energised state, and from then on is the only path to energise them. Every set point is checked

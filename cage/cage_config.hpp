@@ -60,7 +60,7 @@ struct RelayBoardConfig {
   std::string where;
 };
 
-// `ambient = "model"`: the lab's field from the Earth-field model (issue 3's library) at this place and date,
+// `ambient = "model"`: the lab's field from the Earth-field model (evaluated by the caller: resolve_model_ambient) at this place and date,
 // rotated into the cage frame.
 struct AmbientModelSpec {
   double latitude_deg = 0;

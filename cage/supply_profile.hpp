@@ -1,5 +1,6 @@
 #pragma once
-// Register maps of the programmable supplies the harness drives (shared/hardware-facts.md §2–3). One struct
+// Register maps of the programmable supplies the harness drives (docs/hardware.md, "Riden RD60xx" and
+// "Hanmatek HM310P / HM305P"). One struct
 // describes every profile, so the driver (and the simulator) handle the Riden, Hanmatek and a user-written
 // `generic` map with the same code. Scales are register counts per physical unit (raw = value · scale).
 #include <optional>

@@ -1,4 +1,4 @@
-# hh_calib: ellipsoid (seed diagonal, full, auto), known-magnitude and robust fits, vector fit, coverage,
+# hh_calib: ellipsoid (Hu et al. 2019 diagonal, full, auto), known-magnitude and robust fits, vector fit, coverage,
 # uncertainties. Depends on Eigen and Qhull only.
 add_library(hh_calib STATIC
   algebraic_fit.cpp

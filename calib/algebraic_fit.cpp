@@ -64,17 +64,17 @@ Eigen::Matrix<double, P, 1> solve_normal(const Eigen::Matrix<double, P + 1, P + 
 
 namespace {
 
-using SeedParams = Eigen::Matrix<double, 6, 1>;  // (A, B, F, G, H, I) in the scaled frame
+using Hu2019Params = Eigen::Matrix<double, 6, 1>;  // (A, B, F, G, H, I) in the scaled frame
 
-Eigen::Matrix<double, 7, 1> seed_row(const Eigen::Vector3d& u) {
+Eigen::Matrix<double, 7, 1> hu2019_row(const Eigen::Vector3d& u) {
   // [u_y², u_z², u_x, u_y, u_z, 1 | −u_x²]
   Eigen::Matrix<double, 7, 1> v;
   v << u.y() * u.y(), u.z() * u.z(), u.x(), u.y(), u.z(), 1.0, -u.x() * u.x();
   return v;
 }
 
-// The seed's completion of squares, in the scaled frame; (centre, radii) map back by u = (r − mean)/scale.
-Eigen::Matrix<double, 6, 1> centre_and_radii(const SeedParams& p, const Frame& f) {
+// The published completion of squares, in the scaled frame; (centre, radii) map back by u = (r − mean)/scale.
+Eigen::Matrix<double, 6, 1> centre_and_radii(const Hu2019Params& p, const Frame& f) {
   const double A = p[0], B = p[1], F = p[2], G = p[3], H = p[4], I = p[5];
   const double S = F * F / 4 + G * G / (4 * A) + H * H / (4 * B) - I;
   Eigen::Matrix<double, 6, 1> out;
@@ -87,8 +87,8 @@ Eigen::Matrix<double, 6, 1> centre_and_radii(const SeedParams& p, const Frame& f
 
 AxisAlignedFit fit_axis_aligned_ellipsoid(const Samples& raw) {
   const Frame f = frame_of(raw);
-  const auto aug = normal_equations<6>(raw, f, seed_row);
-  const SeedParams p = solve_normal<6>(aug);
+  const auto aug = normal_equations<6>(raw, f, hu2019_row);
+  const Hu2019Params p = solve_normal<6>(aug);
   const double A = p[0], B = p[1], F = p[2], G = p[3], H = p[4], I = p[5];
   if (!(A > 0) || !(B > 0))
     throw CalibrationRefused("the fitted axis-aligned quadric is not an ellipsoid (y² and z² coefficients " +
@@ -102,13 +102,13 @@ AxisAlignedFit fit_axis_aligned_ellipsoid(const Samples& raw) {
   for (Eigen::Index i = 0; i < raw.cols(); ++i) {
     const Eigen::Vector3d u = (raw.col(i) - f.mean) / f.scale;
     const Eigen::Vector3d grad(2 * u.x() + F, 2 * A * u.y() + G, 2 * B * u.z() + H);
-    add_outer_upper<6>(middle, seed_row(u).head<6>(), grad.squaredNorm() / (f.scale * f.scale));
+    add_outer_upper<6>(middle, hu2019_row(u).head<6>(), grad.squaredNorm() / (f.scale * f.scale));
   }
   middle = symmetric_from_upper<6>(middle);
   const Eigen::Matrix<double, 6, 6> inv = aug.topLeftCorner<6, 6>().inverse();
   const Eigen::Matrix<double, 6, 6> cov_p = inv * middle * inv;
   const Eigen::MatrixXd J =
-      central_jacobian([&f](const SeedParams& q) { return centre_and_radii(q, f); }, p, 1e-7, 1e-3);
+      central_jacobian([&f](const Hu2019Params& q) { return centre_and_radii(q, f); }, p, 1e-7, 1e-3);
   return {cr.head<3>(), cr.tail<3>(), J * cov_p * J.transpose()};
 }
 

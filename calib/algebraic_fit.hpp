@@ -1,6 +1,6 @@
 #pragma once
-// Algebraic (linear least-squares) quadric fits: the seed's axis-aligned ellipsoid, and the general
-// ellipsoid that starts the geometric refinement.
+// Algebraic (linear least-squares) quadric fits: the axis-aligned ellipsoid of Hu et al. 2019, and the
+// general ellipsoid that starts the geometric refinement.
 #include <Eigen/Core>
 
 #include "calib/types.hpp"
@@ -13,10 +13,10 @@ struct Ellipsoid {
   Eigen::Matrix3d shape = Eigen::Matrix3d::Identity();  // symmetric positive definite
 };
 
-// The seed's equations: least squares on x² + A y² + B z² + F x + G y + H z + I = 0 (one row per sample),
+// The published equations (Hu et al. 2019): least squares on x² + A y² + B z² + F x + G y + H z + I = 0 (one row per sample),
 // centre (−F/2, −G/2A, −H/2B), radii √S, √(S/A), √(S/B) with S = F²/4 + G²/4A + H²/4B − I.
 // Solved in centred, scaled coordinates, an exact reparametrisation of the same least-squares problem
-// (the residual vector is unchanged), so the answer is the seed's to rounding while the normal equations
+// (the residual vector is unchanged), so the answer is the published method's to rounding while the normal equations
 // stay well conditioned. Throws CalibrationRefused when the quadric is not an ellipsoid.
 struct AxisAlignedFit {
   Eigen::Vector3d centre;

@@ -42,8 +42,8 @@ namespace {
 // A fit in its gauge: H0 is the value held during the fit (the given magnitude, or the algebraic start's).
 struct Fit {
   Shape shape = Shape::symmetric;
-  bool seed = false;  // the seed's algebraic diagonal fit, unrefined
-  std::optional<AxisAlignedFit> seed_fit;
+  bool unrefined_hu2019 = false;  // the published algebraic diagonal fit, unrefined
+  std::optional<AxisAlignedFit> algebraic_start;
   Eigen::Matrix3d Kc;
   Eigen::Vector3d bc;
   double H0 = 0;
@@ -51,8 +51,8 @@ struct Fit {
   int iterations = 0;
 };
 
-// One candidate model fitted to `raw`: the seed's diagonal, the refined axis-aligned ellipsoid, or the full one.
-enum class Candidate { seed_diagonal, refined_diagonal, full };
+// One candidate model fitted to `raw`: the published diagonal, the refined axis-aligned ellipsoid, or the full one.
+enum class Candidate { hu2019_diagonal, refined_diagonal, full };
 
 Fit fit_candidate(const Samples& raw, Candidate candidate, const std::optional<double>& magnitude) {
   Fit fit;
@@ -60,8 +60,8 @@ Fit fit_candidate(const Samples& raw, Candidate candidate, const std::optional<d
   if (candidate == Candidate::full) {
     start = sphere_map_of(fit_general_ellipsoid(raw));
   } else {
-    fit.seed_fit = fit_axis_aligned_ellipsoid(raw);
-    start = sphere_map_of(*fit.seed_fit);
+    fit.algebraic_start = fit_axis_aligned_ellipsoid(raw);
+    start = sphere_map_of(*fit.algebraic_start);
   }
   if (magnitude) {
     // The same ellipsoid mapped onto a sphere of the given radius.
@@ -69,8 +69,8 @@ Fit fit_candidate(const Samples& raw, Candidate candidate, const std::optional<d
     start = {k * start.Kc, k * start.bc, *magnitude};
   }
   fit.shape = candidate == Candidate::full ? Shape::symmetric : Shape::diagonal;
-  if (candidate == Candidate::seed_diagonal) {
-    fit.seed = true;
+  if (candidate == Candidate::hu2019_diagonal) {
+    fit.unrefined_hu2019 = true;
     fit.Kc = start.Kc;
     fit.bc = start.bc;
     fit.H0 = start.H0;
@@ -99,7 +99,7 @@ struct Selected {
 // The model asked for; for auto, the axis-aligned and the full ellipsoid both refined on the geometric
 // residual and compared by the Bayesian information criterion BIC = N ln(RSS/N) + p ln N.
 Selected fit_model(const Samples& raw, Model model, const std::optional<double>& magnitude) {
-  if (model == Model::diagonal) return {fit_candidate(raw, Candidate::seed_diagonal, magnitude), Model::diagonal, {}};
+  if (model == Model::diagonal) return {fit_candidate(raw, Candidate::hu2019_diagonal, magnitude), Model::diagonal, {}};
   if (model == Model::full) return {fit_candidate(raw, Candidate::full, magnitude), Model::full, {}};
   const Fit diag = fit_candidate(raw, Candidate::refined_diagonal, magnitude);
   const Fit full = fit_candidate(raw, Candidate::full, magnitude);
@@ -227,8 +227,8 @@ CalibrationResult calibrate(const Samples& raw, const CalibrationOptions& option
   r.n_used = static_cast<std::size_t>(used.cols());
   r.outliers = s.outliers;
 
-  // The seed's output already follows H0 = mean semi-axis; a refined free fit is brought to it.
-  if (known || fit.seed) {
+  // The published fit already follows H0 = mean semi-axis; a refined free fit is brought to it.
+  if (known || fit.unrefined_hu2019) {
     r.Kc = fit.Kc;
     r.bc = fit.bc;
     r.H0 = fit.H0;
@@ -243,8 +243,8 @@ CalibrationResult calibrate(const Samples& raw, const CalibrationOptions& option
   r.residual_rms_uT = std::sqrt(res.squaredNorm() / static_cast<double>(res.size()));
   r.residual_max_uT = res.cwiseAbs().maxCoeff();
 
-  const ParameterSigmas sig = fit.seed
-                                  ? seed_sigmas(*fit.seed_fit, raw_noise_variance(used, r.Kc, r.bc, r.H0, parameters),
+  const ParameterSigmas sig = fit.unrefined_hu2019
+                                  ? hu2019_sigmas(*fit.algebraic_start, raw_noise_variance(used, r.Kc, r.bc, r.H0, parameters),
                                                 options.field_magnitude_uT)
                                   : geometric_sigmas(used, fit.shape, fit.Kc, fit.bc, fit.H0, known);
   r.sigma_Kc = sig.sigma_Kc;

@@ -1,5 +1,5 @@
 #pragma once
-// The seed's coverage factor: convex-hull volume of the calibrated samples over the volume of the sphere of
+// The coverage factor of Hu et al. 2019: convex-hull volume of the calibrated samples over the volume of the sphere of
 // radius H0, from the exact hull of all samples (Qhull).
 #include <Eigen/Core>
 
@@ -16,7 +16,7 @@ namespace hh::calib {
 // fit): coverage = |det Kc| · V(raw hull) / (4/3 π H0³).
 [[nodiscard]] double coverage_factor(double raw_hull_volume, const Eigen::Matrix3d& Kc, double H0);
 
-// Qhull options used for the hull (chosen by measurement, see bench/calib and the README).
+// Qhull options used for the hull (chosen by measurement, see bench/calib and docs/figures.md).
 inline constexpr const char* kQhullOptions = "Qt";
 // From this many points the hull is built as two halves on two threads, then their vertices together
 // (measured: 0.38 vs 0.51 s at 3e5 points, 1.3 vs 2.4 s at 1e6; slower than one hull at 1e5).

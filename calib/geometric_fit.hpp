@@ -54,7 +54,7 @@ struct GeometricFit {
 [[nodiscard]] Eigen::VectorXd residuals(const Samples& raw, const Eigen::Matrix3d& Kc, const Eigen::Vector3d& bc,
                                         double H0);
 
-// The seed's convention H0 = mean semi-axis: for symmetric positive-definite Kc the semi-axes are H0/λᵢ(Kc),
+// The published convention H0 = mean semi-axis: for symmetric positive-definite Kc the semi-axes are H0/λᵢ(Kc),
 // so scale (Kc, bc, H0) by c = mean(1/λᵢ). The ellipsoid and the calibrated directions are unchanged.
 struct Scaled {
   Eigen::Matrix3d Kc;

@@ -1,6 +1,6 @@
 #pragma once
-// Value types of the calibration library. Convention (the seed's): raw = K·h + b; calibrated h = Kc·raw + bc;
-// |h| = H0. Fields in µT.
+// Value types of the calibration library. Convention of the diagonal ellipsoid method of Hu et al. 2019, as
+// used by UNLP for USAT-1: raw = K·h + b; calibrated h = Kc·raw + bc; |h| = H0. Fields in µT.
 #include <cstddef>
 #include <optional>
 #include <string>
@@ -14,7 +14,7 @@ namespace hh::calib {
 using Samples = Eigen::Matrix3Xd;
 
 enum class Model {
-  diagonal,   // the seed (Hu et al. 2019): axis-aligned ellipsoid, plain algebraic least squares, no refinement
+  diagonal,   // Hu et al. 2019: axis-aligned ellipsoid, plain algebraic least squares, no refinement
   full,       // ellipsoid with cross terms, refined on the geometric residual
   automatic,  // diagonal or full, chosen by BIC on refined geometric residuals
 };
@@ -63,7 +63,7 @@ struct CalibrationResult {
   // Derived, for reports: the ellipsoid in raw space.
   Eigen::Vector3d centre_uT = Eigen::Vector3d::Zero();     // hard-iron offset: raw at h = 0
   Eigen::Vector3d semi_axes_uT = Eigen::Vector3d::Zero();  // sorted ascending
-  int iterations = 0;                                      // Levenberg-Marquardt iterations (0 for the seed)
+  int iterations = 0;                                      // Levenberg-Marquardt iterations (0 for diagonal)
 };
 
 }  // namespace hh::calib

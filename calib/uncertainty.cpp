@@ -101,7 +101,7 @@ ParameterSigmas geometric_sigmas(const Samples& used_raw, Shape shape, const Eig
   return out;
 }
 
-ParameterSigmas seed_sigmas(const AxisAlignedFit& fit, double noise_variance,
+ParameterSigmas hu2019_sigmas(const AxisAlignedFit& fit, double noise_variance,
                             const std::optional<double>& magnitude) {
   using CR = Eigen::Matrix<double, 6, 1>;
   CR p0;

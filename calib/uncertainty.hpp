@@ -30,10 +30,10 @@ struct ParameterSigmas {
 [[nodiscard]] ParameterSigmas geometric_sigmas(const Samples& used_raw, Shape shape, const Eigen::Matrix3d& Kc,
                                                const Eigen::Vector3d& bc, double H0, bool known_magnitude);
 
-// The seed's algebraic estimator: its own first-order covariance (AxisAlignedFit::unit_covariance) scaled by
+// The published algebraic estimator: its own first-order covariance (AxisAlignedFit::unit_covariance) scaled by
 // the noise variance, carried to Kc = diag(H0/Rᵢ), bc = −Kc·centre, H0 (mean radius, or the given magnitude).
 struct AxisAlignedFit;
-[[nodiscard]] ParameterSigmas seed_sigmas(const AxisAlignedFit& fit, double noise_variance,
+[[nodiscard]] ParameterSigmas hu2019_sigmas(const AxisAlignedFit& fit, double noise_variance,
                                           const std::optional<double>& magnitude);
 
 // Predicted 1-sigma of the offsets (nT) and of the per-axis scales (ppm) that samples in these calibrated

@@ -177,6 +177,10 @@ int run_off(const std::string& cage_file) {
 void add_cage_command(CLI::App& app, CommandRegistry& registry) {
   CLI::App* cage = app.add_subcommand("cage", "Look at, energise, or force off the cage's coil supplies (Modbus).");
   cage->require_subcommand(1);
+  cage->footer(
+      "Examples (against `harness sim` in another terminal):\n"
+      "  harness cage status --cage cage/examples/sim.toml\n"
+      "  harness cage set --cage cage/examples/sim.toml --field -20,30,40 --hold 2");
 
   auto status = std::make_shared<StatusOptions>();
   CLI::App* s = cage->add_subcommand(
@@ -185,6 +189,12 @@ void add_cage_command(CLI::App& app, CommandRegistry& registry) {
       "Changes nothing.");
   s->add_option("--cage", status->cage_file, "Cage configuration (TOML), e.g. cage/examples/sim.toml")->required();
   s->add_flag("--json", status->json, "Print one JSON document instead of the table");
+  s->footer(
+      "Exit codes: 0 every device answered; 1 other failure; 2 bad usage or configuration, or a supply that is "
+      "not the configured model; 4 a device did not answer.\n\n"
+      "Examples:\n"
+      "  harness cage status --cage cage/examples/sim.toml\n"
+      "  harness cage status --cage cage/examples/lab-rtu.toml --json");
   registry.add(s, [status] { return run_status(*status); });
 
   auto set = std::make_shared<SetOptions>();
@@ -199,6 +209,13 @@ void add_cage_command(CLI::App& app, CommandRegistry& registry) {
       ->required();
   e->add_option("--hold", set->hold_s,
                 "Seconds to hold the field before de-energising (default: until SIGINT/SIGTERM)");
+  e->footer(
+      "Exit codes: 0 held, then de-energised; 1 other failure; 2 bad usage or configuration, or a field beyond "
+      "a limit (nothing energised); 4 a device or bus failed, a trip or a settle timeout (de-energised first); "
+      "128+N stopped by signal N (de-energised first).\n\n"
+      "Examples:\n"
+      "  harness cage set --cage cage/examples/sim.toml --field -20,30,40 --hold 2\n"
+      "  harness cage set --cage cage/examples/lab-rtu.toml --field 0,0,0");
   registry.add(e, [set] { return run_set(*set); });
 
   auto off_file = std::make_shared<std::string>();
@@ -207,6 +224,11 @@ void add_cage_command(CLI::App& app, CommandRegistry& registry) {
       "Force every supply output off (ramping down within the slew limit) and every polarity relay open, "
       "device by device: for an operator after a crash. Exit 4 if any device could not be reached.");
   f->add_option("--cage", *off_file, "Cage configuration (TOML)")->required();
+  f->footer(
+      "Exit codes: 0 every output off and every relay open; 1 other failure; 2 bad usage or configuration; 4 a "
+      "device could not be reached (the others were still switched off).\n\n"
+      "Example:\n"
+      "  harness cage off --cage cage/examples/sim.toml");
   registry.add(f, [off_file] { return run_off(*off_file); });
 }
 

@@ -62,7 +62,8 @@ void add_calibrate_command(CLI::App& app, CommandRegistry& registry) {
                   "lines starting with # skipped); - reads standard input")
       ->required();
   cmd->add_option("--model", args->model,
-                  "diagonal: the seed's axis-aligned ellipsoid (Hu et al. 2019), exact, unrefined; full: "
+                  "diagonal: the diagonal ellipsoid method of Hu et al. 2019, as used by UNLP for USAT-1, exact and "
+                  "unrefined; full: "
                   "ellipsoid with cross terms refined on the geometric residual; auto: diagonal or full by BIC")
       ->check(CLI::IsMember({"diagonal", "full", "auto"}))
       ->capture_default_str();
@@ -79,10 +80,13 @@ void add_calibrate_command(CLI::App& app, CommandRegistry& registry) {
                   "UT: the raw samples' per-axis noise in µT: enables the chi-square adequacy test (chi2_p) and "
                   "sets the noise of the predicted sigmas")
       ->check(CLI::PositiveNumber);
-  cmd->add_flag("--json", args->json, "print exactly one JSON object (keys in the README) instead of a summary");
+  cmd->add_flag("--json", args->json, "print exactly one JSON object (keys in docs/commands.md) instead of a summary");
   cmd->footer(
-      "Exit codes: 0 ok; 2 file missing, unreadable or malformed (file and line named); 3 the data do "
-      "not determine a calibration (reason given); 1 anything else.");
+      "Exit codes: 0 ok; 1 other failure; 2 bad usage, or a file missing, unreadable or malformed (file and "
+      "line named); 3 the data do not determine a calibration (reason given).\n\n"
+      "Examples:\n"
+      "  harness calibrate rm.csv --model auto\n"
+      "  harness sensors read --sim --sensor rm3100 --samples 600 --rate 5 | harness calibrate - --json");
   registry.add(cmd, [args] { return run_calibrate(*args); });
 }
 

@@ -1,6 +1,6 @@
 #pragma once
-// How `harness calibrate` shows a result: the JSON contract (README, "harness calibrate") and the readable
-// summary in the manner of the seed's result slide.
+// How `harness calibrate` shows a result: the JSON contract (docs/commands.md, "harness calibrate") and the
+// readable summary laid out like the result table of Hu et al. 2019.
 #include <string>
 
 #include <nlohmann/json.hpp>

@@ -254,6 +254,14 @@ void add_characterize_command(CLI::App& app, CommandRegistry& registry) {
   c->add_option("--sim-config", o->sim_config,
                 "Simulation config file; its [cage] section sets the simulator's truth");
   c->add_option("--seed", o->seed, "Seed of the simulation (overrides the file's)");
+  c->footer(
+      "Exit codes: 0 fitted (and written with --out); 1 other failure; 2 bad usage, configuration or reference "
+      "calibration, or a design point beyond a limit (nothing energised); 4 a device or bus failed, or five "
+      "flagged reference samples in a row (de-energised first); 128+N stopped by signal N (de-energised "
+      "first).\n\n"
+      "Examples:\n"
+      "  harness characterize --cage cage/examples/sim.toml --reference sim --out characterized.toml\n"
+      "  harness characterize --cage cage/examples/sim.toml --reference rm3100 --sim --reference-calibration truth");
   registry.add(c, [o] { return run_characterize(*o); });
 }
 

@@ -1,5 +1,5 @@
 #pragma once
-// The harness's documented exit codes (README, "Exit codes"). Other tools depend on them: never renumber.
+// The harness's documented exit codes (README.md, "Exit codes"). Other tools depend on them: never renumber.
 namespace hh::exit_code {
 
 inline constexpr int ok = 0;

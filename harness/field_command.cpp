@@ -98,7 +98,12 @@ void add_field_command(CLI::App& app, CommandRegistry& registry) {
                 "Print one JSON object (model, time_decimal_year, lat_deg, lon_deg, height_m, north_nT, east_nT, "
                 "down_nT, horizontal_nT, total_nT, inclination_deg, declination_deg, north_nT_per_year, "
                 "east_nT_per_year, down_nT_per_year, total_nT_per_year) instead of a table");
-  cmd->footer("Exit 2 when latitude, longitude, height, time or model is refused; the message names the value.");
+  cmd->footer(
+      "Exit codes: 0 ok; 1 other failure; 2 bad usage, or a latitude, longitude, height, time or model refused "
+      "(the message names the value).\n\n"
+      "Examples:\n"
+      "  harness field --lat -34.92 --lon -57.95 --time 2025-08-01\n"
+      "  harness field --lat -34.92 --lon -57.95 --height 20 --model igrf14 --json");
   registry.add(cmd, [options] { return run(*options); });
 }
 

@@ -10,6 +10,18 @@
 #include "harness/command_registry.hpp"
 #include "harness/exit_codes.hpp"
 
+namespace {
+
+// `harness SUBCOMMAND --version` answers as `harness --version` does, at every depth.
+void add_version_flags(CLI::App& app) {
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+    sub->set_version_flag("--version", std::string(hh::version_string()));
+    add_version_flags(*sub);
+  }
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{"Helmholtz-cage validation harness: command known fields, read magnetometers, calibrate, score."};
   app.set_version_flag("--version", std::string(hh::version_string()));
@@ -17,7 +29,10 @@ int main(int argc, char** argv) {
   app.footer(
       "Exit codes: 0 ok; 1 other failure; 2 bad input (the message names file, line, key or value); "
       "3 data do not determine a calibration; 4 hardware or bus failure (coils de-energised); "
-      "5 campaign finished but a check failed; 128+N stopped by signal N after the safe stop.");
+      "5 campaign finished but a check failed; 128+N stopped by signal N after the safe stop. Each command's "
+      "--help lists the codes it returns.\n\nExamples:\n"
+      "  harness run scenarios/smoke.toml --sim --out runs/smoke\n"
+      "  harness sensors read --sim --sensor rm3100 --samples 4");
 
   hh::cli::CommandRegistry registry;
   hh::cli::add_calibrate_command(app, registry);
@@ -28,6 +43,7 @@ int main(int argc, char** argv) {
   hh::cli::add_characterize_command(app, registry);
   hh::cli::add_sim_command(app, registry);
   hh::cli::add_run_commands(app, registry);
+  add_version_flags(app);
 
   try {
     app.parse(argc, argv);

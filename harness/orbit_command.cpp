@@ -80,7 +80,7 @@ std::vector<std::string> header_lines(const Run& r, const scenarios::MagneticFie
                   "playback_duration_s={}",
                   scenarios::utc_text(r.start), r.sampling.duration_s, r.sampling.step_s, r.samples.size(),
                   r.sampling.playback_step_s, r.sampling.time_compression(), r.sampling.playback_duration_s()),
-      "columns: t_s since start, utc, geodetic lat/lon (deg) and height above WGS84 (m), body-frame field (uT)",
+      "columns: t_s since start, utc, geodetic lat/lon (deg) and height above WGS84 (m), body-frame field (µT)",
   };
 }
 
@@ -162,7 +162,7 @@ void print_summary(const Run& r, const scenarios::MagneticFieldModel& m, bool wi
     lat_min = std::min(lat_min, s.lat_deg);
     lat_max = std::max(lat_max, s.lat_deg);
   }
-  fmt::print("|B| {:.3f} to {:.3f} uT; latitude {:.3f} to {:.3f} deg\n", b_min, b_max, lat_min, lat_max);
+  fmt::print("|B| {:.3f} to {:.3f} µT; latitude {:.3f} to {:.3f} deg\n", b_min, b_max, lat_min, lat_max);
   if (!with_table) return;
   fmt::print("\n{:>10} {:>24} {:>11} {:>11} {:>12} {:>10} {:>10} {:>10} {:>10}\n", "t_s", "utc", "lat_deg", "lon_deg",
              "height_m", "bx_uT", "by_uT", "bz_uT", "b_uT");
@@ -227,7 +227,7 @@ void add_orbit_command(CLI::App& app, CommandRegistry& registry) {
   auto o = std::make_shared<OrbitOptions>();
   CLI::App* cmd = app.add_subcommand(
       "orbit",
-      "Geomagnetic field along an orbit in the satellite's body frame (uT): two-body Kepler propagation "
+      "Geomagnetic field along an orbit in the satellite's body frame (µT): two-body Kepler propagation "
       "(optional J2 drift of RAAN and perigee), GMST to ECEF, WGS84 geodetic position, the field from a "
       "GeographicLib model, rotated by the attitude mode");
   cmd->add_option("--altitude-km", o->altitude_km,
@@ -271,10 +271,15 @@ void add_orbit_command(CLI::App& app, CommandRegistry& registry) {
                 "Print one JSON object (orbit, attitude, model, sampling, samples with the CSV's keys) instead of "
                 "the summary");
   cmd->footer(
-      "Without --json: a summary, and the samples as a table unless --csv is given. Exit 2 for bad "
-      "elements (e < 0 or >= 1, perigee below the surface, inclination outside [0, 180]), step or "
-      "playback step <= 0, a bad time, attitude or model, or a point outside the model's validity "
-      "without --allow-extrapolation.");
+      "Without --json: a summary, and the samples as a table unless --csv is given.\n\n"
+      "Exit codes: 0 ok; 1 other failure (e.g. the --csv file cannot be written); 2 bad usage, bad elements "
+      "(e < 0 or >= 1, perigee below the surface, inclination outside [0, 180]), step or playback step <= 0, a "
+      "bad time, attitude or model, or a point outside the model's validity without --allow-extrapolation.\n\n"
+      "Examples:\n"
+      "  harness orbit --altitude-km 500 --inclination-deg 97.4 --epoch 2025-08-01T00:00:00Z --duration-s 5700 "
+      "--step-s 10 --playback-step-s 1 --csv orbit.csv\n"
+      "  harness orbit --altitude-km 550 --inclination-deg 53 --duration-s 600 --step-s 60 --attitude tumble "
+      "--rate-deg-s 0,0,2 --json");
   registry.add(cmd, [o] { return run(*o); });
 }
 

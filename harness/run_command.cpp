@@ -88,7 +88,7 @@ void add_run_commands(CLI::App& app, CommandRegistry& registry) {
       app.add_subcommand("run",
                          "Run a campaign scenario: command the cage, sample the magnetometers, record everything in "
                          "DIR/run.sqlite, then write DIR/results.json and DIR/report.html.");
-  run_cmd->add_option("SCENARIO", a->scenario, "scenario file (TOML; see scenarios/ and the README)");
+  run_cmd->add_option("SCENARIO", a->scenario, "scenario file (TOML; see scenarios/ and docs/file-formats.md)");
   run_cmd->add_flag("--sim", a->sim,
                     "run against the simulated cage and sensors (real Modbus and MCP2221A protocol, in-process), in "
                     "virtual time unless --realtime");
@@ -104,9 +104,12 @@ void add_run_commands(CLI::App& app, CommandRegistry& registry) {
                       "DIR: continue an interrupted or failed run after its last committed set point");
   run_cmd->add_flag("--quiet", a->quiet, "no progress display");
   run_cmd->footer(
-      "Exit codes: 0 complete (verdict pass or no thresholds); 2 bad scenario, cage or simulation config "
-      "(nothing energised); 4 hardware failure (cage de-energised, run kept: --resume); 5 complete but a "
-      "check failed; 128+N interrupted by signal N (cage de-energised, run kept: --resume).");
+      "Exit codes: 0 complete (verdict pass or no thresholds); 1 other failure; 2 bad usage, scenario, cage or "
+      "simulation config (nothing energised); 4 hardware failure (cage de-energised, run kept: --resume); 5 "
+      "complete but a check failed; 128+N interrupted by signal N (cage de-energised, run kept: --resume).\n\n"
+      "Examples:\n"
+      "  harness run scenarios/smoke.toml --sim --out runs/smoke\n"
+      "  harness run --resume runs/smoke");
   registry.add(run_cmd, [a] { return run(*a); });
 
   auto report_dir = std::make_shared<std::string>();
@@ -114,8 +117,10 @@ void add_run_commands(CLI::App& app, CommandRegistry& registry) {
       app.add_subcommand("report", "Regenerate DIR/results.json and DIR/report.html from DIR/run.sqlite.");
   report_cmd->add_option("DIR", *report_dir, "run directory")->required();
   report_cmd->footer(
-      "Exit codes: 0 written (verdict pass, no thresholds or incomplete); 2 not a run directory; "
-      "5 written, a check failed.");
+      "Exit codes: 0 written (verdict pass, no thresholds or incomplete); 1 other failure; 2 bad usage, or "
+      "not a run directory; 5 written, a check failed.\n\n"
+      "Example:\n"
+      "  harness report runs/smoke");
   registry.add(report_cmd, [report_dir] {
     const reports::WrittenReports w = reports::write_reports(*report_dir);
     print_report(w);
@@ -130,6 +135,11 @@ void add_run_commands(CLI::App& app, CommandRegistry& registry) {
       "metadata; true_fields and truth for simulated runs).");
   export_cmd->add_option("DIR", *export_dir, "run directory")->required();
   export_cmd->add_option("--csv", *csv_dir, "OUTDIR: where the CSV files go (created)")->required();
+  export_cmd->footer(
+      "Exit codes: 0 written; 1 other failure (e.g. OUTDIR cannot be written); 2 bad usage, or not a run "
+      "directory.\n\n"
+      "Example:\n"
+      "  harness export runs/smoke --csv runs/smoke/csv");
   registry.add(export_cmd, [export_dir, csv_dir] {
     const store::RunStore store = store::RunStore::open(*export_dir);
     for (const auto& f : reports::export_csv(store, *csv_dir)) fmt::print("{}\n", f.string());

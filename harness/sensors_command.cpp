@@ -159,7 +159,7 @@ std::string transport_line(const TransportOptions& o) {
 std::string gain_text(const s::SensorSettings& settings) {
   if (const auto* r = std::get_if<s::Rm3100Settings>(&settings)) {
     const double g = s::rm3100::gain_counts_per_uT(r->cycle_count[0]);
-    return fmt::format("x,y,z = raw / {:g} counts/uT (gain at cycle count {})", g, r->cycle_count[0]);
+    return fmt::format("x,y,z = raw / {:g} counts/µT (gain at cycle count {})", g, r->cycle_count[0]);
   }
   const auto& m = std::get<s::Mmc5983Settings>(settings);
   return m.set_reset ? "raw = M_set - M_reset (18-bit codes); x,y,z = raw / 327.68 (bridge offset removed)"
@@ -199,7 +199,7 @@ int run_read(const ReadOptions& o) {
   std::ostream& out = o.csv.empty() ? std::cout : file;
   fmt::print(out, "# harness sensors read: {}\n", driver->description());
   fmt::print(out, "# settings: {}; {}\n", s::describe(driver->settings()), gain_text(driver->settings()));
-  fmt::print(out, "# source: {}; t_s in s from the start of the read; x,y,z in uT in the sensor frame\n",
+  fmt::print(out, "# source: {}; t_s in s from the start of the read; x,y,z in µT in the sensor frame\n",
              transport_line(o.transport));
   fmt::print(out, "t_s,x,y,z,raw_x,raw_y,raw_z\n");
 
@@ -252,7 +252,7 @@ int run_read(const ReadOptions& o) {
     const Eigen::Vector3d mean = sum / good;
     const Eigen::Vector3d var = (sum2 / good - mean.cwiseProduct(mean)).cwiseMax(0.0);
     fmt::print(info,
-               "mean {:.4f} {:.4f} {:.4f} uT (|B| {:.4f} uT); std {:.1f} {:.1f} {:.1f} nT over {} good samples\n",
+               "mean {:.4f} {:.4f} {:.4f} µT (|B| {:.4f} µT); std {:.1f} {:.1f} {:.1f} nT over {} good samples\n",
                mean.x(), mean.y(), mean.z(), mean.norm(), 1e3 * std::sqrt(var.x()), 1e3 * std::sqrt(var.y()),
                1e3 * std::sqrt(var.z()), good);
   }
@@ -262,7 +262,7 @@ int run_read(const ReadOptions& o) {
                (o.samples - 1) / span);
   if (saturated || frozen)
     throw HardwareError(fmt::format(
-        "{} of {} samples flagged ({} saturated: an axis beyond ±{:g} uT; {} frozen: output repeating bit for bit) "
+        "{} of {} samples flagged ({} saturated: an axis beyond ±{:g} µT; {} frozen: output repeating bit for bit) "
         "and written as '#' comment lines, not data",
         saturated + frozen, o.samples, saturated,
         kind == s::SensorKind::rm3100 ? s::rm3100::full_scale_uT : s::mmc5983::full_scale_uT, frozen));
@@ -324,15 +324,24 @@ void add_transport_options(CLI::App* cmd, TransportOptions& o) {
 void add_sensors_command(CLI::App& app, CommandRegistry& registry) {
   auto* sensors = app.add_subcommand("sensors", "Magnetometers: list bridges, read samples, run self-tests");
   sensors->require_subcommand(1);
+  sensors->footer(
+      "Examples:\n"
+      "  harness sensors list\n"
+      "  harness sensors read --sim --sensor rm3100 --samples 4");
 
   auto* list =
       sensors->add_subcommand("list", "List attached MCP2221A bridges (serial number, HID path) and i2c-dev buses");
+  list->footer(
+      "Exit codes: 0 listed (also when nothing is attached); 1 other failure; 2 bad usage; 4 hidapi could not "
+      "start.\n\n"
+      "Example:\n"
+      "  harness sensors list");
   registry.add(list, [] { return run_list(); });
 
   auto read_options = std::make_shared<ReadOptions>();
   auto* read = sensors->add_subcommand(
       "read",
-      "Read samples as CSV: t_s,x,y,z,raw_x,raw_y,raw_z (x,y,z in uT). Saturated or frozen samples are written "
+      "Read samples as CSV: t_s,x,y,z,raw_x,raw_y,raw_z (x,y,z in µT). Saturated or frozen samples are written "
       "as '#' comment lines and make the command exit 4");
   add_transport_options(read, read_options->transport);
   read->add_option("--samples", read_options->samples, "Number of samples (default 100)");
@@ -345,8 +354,11 @@ void add_sensors_command(CLI::App& app, CommandRegistry& registry) {
                  "MMC5983MA: each sample a SET/RESET pair, removing the bridge offset (raw = M_set - M_reset)");
   read->add_option("--csv", read_options->csv, "Write the CSV to this file (default: standard output)");
   read->footer(
-      "Exit codes: 0 ok; 2 bad option or config; 4 no bridge, wrong chip ID, NACK, bus stuck, data never ready, "
-      "or samples flagged saturated/frozen.");
+      "Exit codes: 0 ok; 1 other failure; 2 bad usage, option or config; 4 no bridge, wrong chip ID, NACK, bus "
+      "stuck, data never ready, or samples flagged saturated/frozen; 128+N stopped by signal N.\n\n"
+      "Examples:\n"
+      "  harness sensors read --sim --sensor rm3100 --samples 600 --rate 5 --csv rm.csv\n"
+      "  harness sensors read --sensor mmc5983 --bridge SERIAL --set-reset --samples 100");
   registry.add(read, [read_options] { return run_read(*read_options); });
 
   auto selftest_options = std::make_shared<ReadOptions>();
@@ -355,7 +367,12 @@ void add_sensors_command(CLI::App& app, CommandRegistry& registry) {
       "Identity check and the chip's self-test: RM3100 REVID and BIST; MMC5983MA product ID, OTP, SET/RESET "
       "offset and temperature");
   add_transport_options(selftest, selftest_options->transport);
-  selftest->footer("Exit codes: 0 passed; 2 bad option or config; 4 a check failed or the bus failed.");
+  selftest->footer(
+      "Exit codes: 0 passed; 1 other failure; 2 bad usage, option or config; 4 a check failed or the bus "
+      "failed.\n\n"
+      "Examples:\n"
+      "  harness sensors selftest --sim --sensor mmc5983\n"
+      "  harness sensors selftest --sensor rm3100 --i2c-dev /dev/i2c-1");
   registry.add(selftest, [selftest_options] { return run_selftest(*selftest_options); });
 }
 

@@ -128,6 +128,12 @@ void add_sim_command(CLI::App& app, CommandRegistry& registry) {
                 "bad_crc, exception, drop_connection, trip, frozen_readback); repeatable");
   s->add_option("--sim-config", o->sim_config,
                 "Simulation config file; its [cage] section sets the simulator's truth");
+  s->footer(
+      "Exit codes: 128+N stopped by signal N, the normal end (130 Ctrl-C, 143 SIGTERM); 1 other failure (e.g. "
+      "the port is in use); 2 bad usage, or a bad cage, fault or simulation file.\n\n"
+      "Examples:\n"
+      "  harness sim --listen 127.0.0.1:1502\n"
+      "  harness sim --rtu --listen 127.0.0.1:1502 --faults cage/examples/faults.toml");
   registry.add(s, [o] { return run_sim(*o); });
 }
 

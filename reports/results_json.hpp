@@ -1,5 +1,5 @@
 #pragma once
-// DIR/results.json: the analysis with stable keys (documented in the README, "results.json").
+// DIR/results.json: the analysis with stable keys (documented in docs/file-formats.md, "results.json").
 #include <nlohmann/json.hpp>
 
 #include "reports/analysis.hpp"

@@ -1,5 +1,5 @@
 #pragma once
-// A campaign scenario (TOML, shipped in scenarios/*.toml; format in the README, "Scenario files"), and its
+// A campaign scenario (TOML, shipped in scenarios/*.toml; format in docs/file-formats.md, "Scenario files"), and its
 // expansion into the set points the runner commands, in order.
 #include <filesystem>
 #include <map>

@@ -1,6 +1,6 @@
 #pragma once
 // MCP2221/MCP2221A HID command reports for I2C (Microchip DS20005565, tables 3-1 to 3-45, as read by the Linux
-// hid-mcp2221 driver and EasyMCP2221; see shared/hardware-facts.md §5). Every command is one 64-byte output
+// hid-mcp2221 driver and EasyMCP2221; see docs/hardware.md, "MCP2221A"). Every command is one 64-byte output
 // report; the device answers each with one 64-byte input report whose byte 0 echoes the command code.
 // Pure encoding and decoding: no I/O here, so the byte layouts are tested against the datasheet tables.
 #include <cstdint>

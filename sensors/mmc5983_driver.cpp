@@ -255,10 +255,10 @@ SelfTestResult Mmc5983Driver::self_test() {
   const Eigen::Vector3d offset = *pair.bridge_offset_uT;
   const bool offset_ok = offset.cwiseAbs().maxCoeff() <= 50.0 && !pair.flags.saturated;
   result.passed = result.passed && offset_ok;
-  result.lines.push_back(fmt::format("SET/RESET bridge offset {:.3f} {:.3f} {:.3f} uT (limit ±50){}: {}", offset.x(),
+  result.lines.push_back(fmt::format("SET/RESET bridge offset {:.3f} {:.3f} {:.3f} µT (limit ±50){}: {}", offset.x(),
                                      offset.y(), offset.z(), pair.flags.saturated ? ", a reading at the rail" : "",
                                      offset_ok ? "ok" : "FAILED"));
-  result.lines.push_back(fmt::format("field with offset removed: {:.3f} {:.3f} {:.3f} uT, |B| {:.3f} uT",
+  result.lines.push_back(fmt::format("field with offset removed: {:.3f} {:.3f} {:.3f} µT, |B| {:.3f} µT",
                                      pair.field_uT.x(), pair.field_uT.y(), pair.field_uT.z(), pair.field_uT.norm()));
   const double t = read_temperature_C();
   const bool t_ok = t >= -40.0 && t <= 105.0;

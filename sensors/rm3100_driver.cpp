@@ -175,7 +175,7 @@ SelfTestResult Rm3100Driver::self_test() {
   const Sample s = read();
   const bool sample_ok = s.flags.good();
   result.passed = result.passed && sample_ok;
-  result.lines.push_back(fmt::format("measurement ({}): {:.3f} {:.3f} {:.3f} uT, |B| {:.3f} uT{}",
+  result.lines.push_back(fmt::format("measurement ({}): {:.3f} {:.3f} {:.3f} µT, |B| {:.3f} µT{}",
                                      describe(settings_), s.field_uT.x(), s.field_uT.y(), s.field_uT.z(),
                                      s.field_uT.norm(), sample_ok ? "" : " FAILED: " + s.flags.to_string()));
   return result;

@@ -1,5 +1,5 @@
 #pragma once
-// What a run records, one struct per table of run.sqlite (schema in the README, "Run store").
+// What a run records, one struct per table of run.sqlite (schema in docs/file-formats.md, "run.sqlite").
 #include <array>
 #include <cstdint>
 #include <optional>

@@ -25,3 +25,7 @@ foreach(folder common calib scenarios cage sensors store reports runner harness)
     add_subdirectory(${folder})
   endif()
 endforeach()
+
+# Every example command of README.md and docs/*.md, run against this build so the documentation cannot go stale.
+add_test(NAME docs_examples COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-docs.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(docs_examples PROPERTIES TIMEOUT 120)

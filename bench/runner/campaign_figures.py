@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The README's campaign-figure table from a run's results.json: per sensor and model, the hold-out |B| RMS over
+"""The campaign-figure table of docs/figures.md from a run's results.json: per sensor and model, the hold-out |B| RMS over
 the simulated noise, the vector RMS over √3·noise, and the errors against the simulator's truth.
 
 Usage: bench/runner/campaign_figures.py RUN_DIR/results.json"""

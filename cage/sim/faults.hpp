@@ -1,6 +1,6 @@
 #pragma once
-// Fault injection for the simulated cage: what cheap supplies and buses really do (shared/hardware-facts.md
-// §1): silence, late replies, corrupted frames, exception replies, dropped links, supply trips, frozen
+// Fault injection for the simulated cage: what cheap supplies and buses really do (docs/hardware.md, "Modbus
+// and its failures"): silence, late replies, corrupted frames, exception replies, dropped links, supply trips, frozen
 // read-backs. Given in a TOML file ([[fault]] tables) or as flags ("kind=no_reply,target=y,count=3").
 #include <string>
 #include <string_view>

@@ -1,6 +1,7 @@
 #pragma once
 // The simulator's ideal reference magnetometer: the true field in the cage frame plus white noise, sampled at
-// a fixed rate through the Clock. Stands in for a real reference until the sensor drivers provide one.
+// a fixed rate through the Clock. `harness characterize --reference sim` uses it: a perfect magnetometer, so a
+// fit against it shows what the characterisation itself can recover.
 #include <mutex>
 #include <random>
 

@@ -1,7 +1,7 @@
 #pragma once
 // What the simulated cage does differently from its configuration: the truth the harness must discover.
-// Read from the [cage] section of a simulation config file (the lead combines it with the sensors' sections in
-// one --sim-config file); every key has a default, so an absent section gives the default simulation.
+// Read from the [cage] section of a simulation config file (the same --sim-config file holds the sensors'
+// sections); every key has a default, so an absent section gives the default simulation.
 #include <cstdint>
 #include <optional>
 

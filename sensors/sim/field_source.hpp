@@ -1,5 +1,5 @@
 #pragma once
-// The true field in the cage frame (µT) as a function of Clock time. In a campaign the lead wires it to the
+// The true field in the cage frame (µT) as a function of Clock time. In a campaign the rig wires it to the
 // simulated cage; standalone (`harness sensors read --sim`) it is a fixed field or a slow tumble.
 #include <functional>
 

@@ -1,5 +1,5 @@
 #pragma once
-// Register-level MEMSIC MMC5983MA: the register map of hardware-facts §7 with write-only control registers
+// Register-level MEMSIC MMC5983MA: the register map of docs/hardware.md, "MMC5983MA", with write-only control registers
 // (they read 0), self-clearing command bits, conversions that take their bandwidth's time (X, Y, Z in
 // parallel), Meas_M_Done / Meas_T_Done, continuous mode, a 10 ms software reset during which the chip does
 // not answer, SET/RESET polarity, and the physics:

@@ -1,5 +1,5 @@
 #pragma once
-// Register-level PNI RM3100: the register map of hardware-facts §6 with POLL and CMM conversions that take
+// Register-level PNI RM3100: the register map of docs/hardware.md, "RM3100", with POLL and CMM conversions that take
 // their real time (3 axes one after the other, CC/88 kHz each), DRDY in STATUS cleared as HSHAKE says, the
 // handshake NACK flags, cycle-count registers that set gain and noise, TMRC rate, BIST, and the physics:
 // counts = round(gain(CC) · (S·R·B + h + noise)), clipped at the saturation field.

@@ -88,7 +88,7 @@ std::optional<Mmc5983ModelParams> parse_mmc5983_section(const TomlSection& s) {
   if (s.has("bridge_offset_counts")) {
     p.bridge_offset_counts = vec3(s, "bridge_offset_counts");
     if (p.bridge_offset_counts.cwiseAbs().maxCoeff() > 65536)
-      s.fail("bridge_offset_counts", "must be within ±65536 counts (±400 uT)");
+      s.fail("bridge_offset_counts", "must be within ±65536 counts (±400 µT)");
   }
   if (s.has("offset_tempco_counts_per_C")) p.offset_tempco_counts_per_C = vec3(s, "offset_tempco_counts_per_C");
   if (s.has("temperature_C")) p.temperature_C = s.number_in("temperature_C", -75.0, 125.0);

@@ -1,6 +1,6 @@
 #pragma once
 // A simulated MCP2221A behind the HidDevice interface. It parses the 64-byte command reports the real
-// driver writes (hardware-facts §5) and answers each with one 64-byte reply as the chip does: I2C engine
+// driver writes (docs/hardware.md, "MCP2221A") and answers each with one 64-byte reply as the chip does: I2C engine
 // states, busy replies while bytes are still on the wire (9 bit times per byte at the set speed), 60-byte
 // read chunks, the NACK bit, SCL/SDA levels, cancel, speed setting, and the pitfalls — a cancel on an
 // engine never used stalls it, a plain write or read after a no-stop write is refused. Transfers go to the

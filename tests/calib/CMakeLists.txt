@@ -12,7 +12,7 @@ harness_add_test(test_calib
   LIBS hh_calib hh_common Qhull::qhullcpp)
 set_source_files_properties(coverage_test.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17")
 
-# The independent implementations: the seed's equations in numpy, the coverage with scipy's ConvexHull.
+# The independent implementations: the equations of Hu et al. 2019 in numpy, the coverage with scipy's ConvexHull.
 add_test(NAME calib_matches_numpy_and_scipy
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/independent_check.py $<TARGET_FILE:harness>
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})

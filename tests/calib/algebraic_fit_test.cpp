@@ -9,7 +9,7 @@
 using namespace hh::calib;
 using namespace hh::calib::test;
 
-TEST_CASE("seed diagonal: an exact axis-aligned ellipsoid gives the seed's Kc = diag(H0/R), bc = -Kc·centre",
+TEST_CASE("Hu et al. 2019 diagonal: an exact axis-aligned ellipsoid gives Kc = diag(H0/R), bc = -Kc·centre",
           "[calib][diagonal]") {
   const Eigen::Vector3d radii(55.0, 75.0, 40.0), centre(1.2, -0.9, 1.4);
   const Samples d = uniform_directions(400, 7);

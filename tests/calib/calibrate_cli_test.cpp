@@ -40,7 +40,7 @@ TEST_CASE("calibrate --json prints one object with every contract key", "[calib]
 }
 
 TEST_CASE("calibrate reads columns by name in any order and case, skips comments, reads stdin", "[calib][cli]") {
-  const auto raw = make_raw(uniform_directions(300, 3), seed_slide_truth(), 4);
+  const auto raw = make_raw(uniform_directions(300, 3), hu2019_slide_truth(), 4);
   std::string shuffled = "# exported by a logger\nT_S, Z ,x,Y,extra\n";
   for (Eigen::Index i = 0; i < raw.cols(); ++i)
     shuffled += fmt::format("{},{:.9f},{:.9f},{:.9f},abc\n", i, raw(2, i), raw(0, i), raw(1, i));
@@ -66,8 +66,8 @@ TEST_CASE("calibrate --robust lists the outliers' 0-based data-row indices", "[c
   CHECK(std::find(outliers.begin(), outliers.end(), 500) != outliers.end());
 }
 
-TEST_CASE("calibrate prints the seed-style summary without --json", "[calib][cli]") {
-  const auto r = run_harness({"calibrate", "-"}, csv_of(make_raw(uniform_directions(300, 7), seed_slide_truth(), 8)));
+TEST_CASE("calibrate prints the summary laid out like Hu et al. 2019 without --json", "[calib][cli]") {
+  const auto r = run_harness({"calibrate", "-"}, csv_of(make_raw(uniform_directions(300, 7), hu2019_slide_truth(), 8)));
   REQUIRE(r.exit_code == 0);
   CHECK_THAT(r.out, Contains("Kc") && Contains("bc (µT)") && Contains("H0 =") && Contains("coverage ="));
 }

@@ -29,8 +29,8 @@ double spread(const Eigen::Vector3d& s) { return (s.maxCoeff() - s.minCoeff()) /
 
 }  // namespace
 
-TEST_CASE("diagonal on the seed slide's data recovers K and b to the noise", "[calib][diagonal]") {
-  const Truth t = seed_slide_truth();
+TEST_CASE("diagonal on the published slide's data recovers K and b to the noise", "[calib][diagonal]") {
+  const Truth t = hu2019_slide_truth();
   const int n = 3000;
   const Samples raw = make_raw(random_walk_directions(n, 6.0, 11), t, 12);
   const CalibrationResult r = calibrate(raw, with_model(Model::diagonal));
@@ -84,7 +84,7 @@ TEST_CASE("known magnitude recovers the absolute scale", "[calib][known-magnitud
 TEST_CASE("auto picks diagonal for axis-aligned data and full for cross-coupled data, and says why",
           "[calib][auto]") {
   const int n = 3000;
-  const Samples aligned = make_raw(uniform_directions(n, 41), seed_slide_truth(), 42);
+  const Samples aligned = make_raw(uniform_directions(n, 41), hu2019_slide_truth(), 42);
   const CalibrationResult a = calibrate(aligned, with_model(Model::automatic));
   CHECK(a.model == Model::automatic);
   CHECK(a.fitted_model == Model::diagonal);

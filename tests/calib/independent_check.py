@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Independent checks of `harness calibrate` (run by ctest):
 
-1. model `diagonal` against the seed's equations written out again here in numpy (np.linalg.lstsq on the
+1. model `diagonal` against the equations of Hu et al. 2019 written out again here in numpy (np.linalg.lstsq on the
    uncentred design x² + Ay² + Bz² + Fx + Gy + Hz + I = 0): Kc, bc and H0 to 1e-9 relative;
 2. the coverage factor against scipy.spatial.ConvexHull on the calibrated samples: 1e-9 relative.
 
@@ -18,7 +18,7 @@ from scipy.spatial import ConvexHull
 TOL = 1e-9
 
 
-def seed_diagonal(raw):
+def hu2019_diagonal(raw):
     x, y, z = raw.T
     design = np.column_stack([y * y, z * z, x, y, z, np.ones_like(x)])
     (A, B, F, G, H, I), *_ = np.linalg.lstsq(design, -x * x, rcond=None)
@@ -35,8 +35,8 @@ def datasets():
     H = 50.0
     d = rng.normal(size=(3000, 3))
     d /= np.linalg.norm(d, axis=1)[:, None]
-    seed_K, seed_b = np.diag([1.1, 1.5, 0.8]), np.array([1.2, -0.9, 1.4])
-    yield "seed slide", (seed_K @ (H * d).T).T + seed_b + rng.normal(scale=0.05, size=d.shape)
+    slide_K, slide_b = np.diag([1.1, 1.5, 0.8]), np.array([1.2, -0.9, 1.4])
+    yield "Hu et al. 2019 slide", (slide_K @ (H * d).T).T + slide_b + rng.normal(scale=0.05, size=d.shape)
     # a cap of 45 degrees around +z left empty, with soft iron
     keep = d[:, 2] < np.cos(np.radians(45))
     soft = np.array([[1.02, 0.008, -0.008], [0.008, 0.97, 0.008], [-0.008, 0.008, 1.01]])
@@ -68,7 +68,7 @@ def main():
             raw = np.loadtxt(csv, delimiter=",", skiprows=1)  # the very doubles the harness reads
             print(f"{name}: {len(raw)} samples")
             j = harness_json(harness, csv, "diagonal")
-            Kc, bc, H0 = seed_diagonal(raw)
+            Kc, bc, H0 = hu2019_diagonal(raw)
             ok &= check_close("diagonal Kc (diagonal entries)", np.diag(j["Kc"]), np.diag(Kc))
             off_diagonal = np.abs(np.array(j["Kc"]) - np.diag(np.diag(j["Kc"]))).max()
             print(f"  diagonal off-diagonal entries      {off_diagonal} {'ok' if off_diagonal == 0 else 'FAIL'}")

@@ -100,7 +100,7 @@ Eigen::Matrix3d rotation(const Eigen::Vector3d& axis, double angle_deg) {
   return Eigen::AngleAxisd(angle_deg * kDeg, axis.normalized()).toRotationMatrix();
 }
 
-Truth seed_slide_truth() {
+Truth hu2019_slide_truth() {
   Truth t;
   t.K = Eigen::Vector3d(1.1, 1.5, 0.8).asDiagonal();
   t.b = Eigen::Vector3d(1.2, -0.9, 1.4);

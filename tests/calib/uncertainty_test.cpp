@@ -72,8 +72,8 @@ TEST_CASE("reported sigmas match the Monte-Carlo scatter: full model, missing ca
   CHECK(s.mean_sigma_k11 == Approx(s.sd_k11).epsilon(0.15));
 }
 
-TEST_CASE("reported sigmas match the Monte-Carlo scatter: known magnitude, seed diagonal", "[calib][uncertainty]") {
-  const Truth t = seed_slide_truth();
+TEST_CASE("reported sigmas match the Monte-Carlo scatter: known magnitude, Hu et al. 2019 diagonal", "[calib][uncertainty]") {
+  const Truth t = hu2019_slide_truth();
   const Samples d = uniform_directions(400, 6);
   CalibrationOptions o;
   o.model = Model::diagonal;
@@ -85,7 +85,7 @@ TEST_CASE("reported sigmas match the Monte-Carlo scatter: known magnitude, seed 
 
 TEST_CASE("reported sigmas match the Monte-Carlo scatter when Kc is far from a rotation (heteroscedastic residuals)",
           "[calib][uncertainty]") {
-  const Truth t = seed_slide_truth();  // gains 1.1, 1.5, 0.8: residual noise depends on direction
+  const Truth t = hu2019_slide_truth();  // gains 1.1, 1.5, 0.8: residual noise depends on direction
   const Samples d = uniform_directions(400, 7);
   for (Model m : {Model::full, Model::diagonal}) {
     CalibrationOptions o;

@@ -110,7 +110,7 @@ TEST_CASE("analysis recovers the truth and scores the hold-out points at the noi
   CHECK(v->scores.magnitude_uT.rms == Approx(t.sigma / 1.03).epsilon(0.12));
   CHECK(v->scores.vector_uT.rms == Approx(t.sigma / 1.03 * std::sqrt(3.0)).epsilon(0.12));
   CHECK(*v->truth_scale_error_ppm < 200);
-  // The seed's diagonal cannot represent the rotation and the cross terms: it scores far worse.
+  // The published diagonal cannot represent the rotation and the cross terms: it scores far worse.
   const reports::ModelCalibration* d = a.model("diagonal");
   REQUIRE(d->ok);
   CHECK(d->scores.vector_uT.rms > 5 * v->scores.vector_uT.rms);

@@ -119,7 +119,7 @@ TEST_CASE("the smoke scenario in --sim: results.json agrees with the simulator's
     CHECK(o["scores"]["vector"]["magnitude_rms_uT"].get<double>() / noise == Approx(1.0).margin(0.25));
     CHECK(o["scores"]["vector"]["vector_rms_uT"].get<double>() / (std::sqrt(3.0) * noise) ==
           Approx(1.0).margin(0.25));
-    // The seed's method, which cannot see the mounting rotation or the cross terms, falls far short.
+    // The published diagonal method, which cannot see the mounting rotation or the cross terms, falls far short.
     CHECK(o["scores"]["diagonal"]["vector_rms_uT"].get<double>() >
           3 * o["scores"]["vector"]["vector_rms_uT"].get<double>());
     // The estimated mounting rotation is the simulated one (as seen through the cage) to its uncertainty, and

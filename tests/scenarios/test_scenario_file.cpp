@@ -148,7 +148,7 @@ lat_deg = -34.92
 lon_deg = -57.95
 date = "2025-08-01"
 )");
-  // La Plata, 2025-08-01: total 22611.5 nT (NOAA's WMM2025, geomag-and-qhull-facts.md).
+  // La Plata, 2025-08-01: total 22611.5 nT (NOAA's WMM2025 calculator).
   CHECK(s.setpoints[0].field_uT.norm() == Approx(22.6115).margin(1e-4));
 }
 

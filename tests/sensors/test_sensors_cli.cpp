@@ -160,7 +160,7 @@ TEST_CASE("sensors read: saturated and frozen samples are flagged, kept out of t
   CHECK(sat_rows.size() >= 2);
   CHECK(sat_rows.size() < 10);
   CHECK_THAT(sat.out, Catch::Contains("# saturated: "));
-  CHECK_THAT(sat.err, Catch::Contains("saturated: an axis beyond ±800 uT"));
+  CHECK_THAT(sat.err, Catch::Contains("saturated: an axis beyond ±800 µT"));
 
   const auto frozen = harness("sensors read --sim --sensor rm3100 --samples 30 --sim-config " +
                               tmp.write("frozen.toml", "[rm3100]\nfault = \"frozen\"\nfault_after_s = 0.1\n"));
