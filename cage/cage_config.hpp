@@ -60,8 +60,8 @@ struct RelayBoardConfig {
   std::string where;
 };
 
-// `ambient = "model"`: the lab's field from the Earth-field model (evaluated by the caller: resolve_model_ambient) at this place and date,
-// rotated into the cage frame.
+// `ambient = "model"`: the lab's field from the Earth-field model (evaluated by the caller: resolve_model_ambient) at
+// this place and date, rotated into the cage frame.
 struct AmbientModelSpec {
   double latitude_deg = 0;
   double longitude_deg = 0;

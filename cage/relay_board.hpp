@@ -1,8 +1,8 @@
 #pragma once
 // Polarity through relays: each relay axis has an H-bridge of four relays on a Modbus relay board (Waveshare
-// style: relays are coils, FC 0x01 read, FC 0x05 write; docs/hardware.md, "Modbus relay boards"). One pair closed gives
-// positive current, the other negative; both pairs closed short the supply. PolarityRelays only ever closes
-// a pair after reading back that all four relays are open (break before make).
+// style: relays are coils, FC 0x01 read, FC 0x05 write; docs/hardware.md, "Modbus relay boards"). One pair closed
+// gives positive current, the other negative; both pairs closed short the supply. PolarityRelays only ever closes a
+// pair after reading back that all four relays are open (break before make).
 #include <memory>
 #include <string>
 #include <vector>

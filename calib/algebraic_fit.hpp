@@ -13,11 +13,11 @@ struct Ellipsoid {
   Eigen::Matrix3d shape = Eigen::Matrix3d::Identity();  // symmetric positive definite
 };
 
-// The published equations (Hu et al. 2019): least squares on x² + A y² + B z² + F x + G y + H z + I = 0 (one row per sample),
-// centre (−F/2, −G/2A, −H/2B), radii √S, √(S/A), √(S/B) with S = F²/4 + G²/4A + H²/4B − I.
-// Solved in centred, scaled coordinates, an exact reparametrisation of the same least-squares problem
-// (the residual vector is unchanged), so the answer is the published method's to rounding while the normal equations
-// stay well conditioned. Throws CalibrationRefused when the quadric is not an ellipsoid.
+// The published equations (Hu et al. 2019): least squares on x² + A y² + B z² + F x + G y + H z + I = 0 (one row per
+// sample), centre (−F/2, −G/2A, −H/2B), radii √S, √(S/A), √(S/B) with S = F²/4 + G²/4A + H²/4B − I. Solved in
+// centred, scaled coordinates, an exact reparametrisation of the same least-squares problem (the residual vector is
+// unchanged), so the answer is the published method's to rounding while the normal equations stay well conditioned.
+// Throws CalibrationRefused when the quadric is not an ellipsoid.
 struct AxisAlignedFit {
   Eigen::Vector3d centre;
   Eigen::Vector3d radii;

@@ -99,7 +99,8 @@ struct Selected {
 // The model asked for; for auto, the axis-aligned and the full ellipsoid both refined on the geometric
 // residual and compared by the Bayesian information criterion BIC = N ln(RSS/N) + p ln N.
 Selected fit_model(const Samples& raw, Model model, const std::optional<double>& magnitude) {
-  if (model == Model::diagonal) return {fit_candidate(raw, Candidate::hu2019_diagonal, magnitude), Model::diagonal, {}};
+  if (model == Model::diagonal)
+    return {fit_candidate(raw, Candidate::hu2019_diagonal, magnitude), Model::diagonal, {}};
   if (model == Model::full) return {fit_candidate(raw, Candidate::full, magnitude), Model::full, {}};
   const Fit diag = fit_candidate(raw, Candidate::refined_diagonal, magnitude);
   const Fit full = fit_candidate(raw, Candidate::full, magnitude);
@@ -243,10 +244,11 @@ CalibrationResult calibrate(const Samples& raw, const CalibrationOptions& option
   r.residual_rms_uT = std::sqrt(res.squaredNorm() / static_cast<double>(res.size()));
   r.residual_max_uT = res.cwiseAbs().maxCoeff();
 
-  const ParameterSigmas sig = fit.unrefined_hu2019
-                                  ? hu2019_sigmas(*fit.algebraic_start, raw_noise_variance(used, r.Kc, r.bc, r.H0, parameters),
-                                                options.field_magnitude_uT)
-                                  : geometric_sigmas(used, fit.shape, fit.Kc, fit.bc, fit.H0, known);
+  const ParameterSigmas sig =
+      fit.unrefined_hu2019
+          ? hu2019_sigmas(*fit.algebraic_start, raw_noise_variance(used, r.Kc, r.bc, r.H0, parameters),
+                          options.field_magnitude_uT)
+          : geometric_sigmas(used, fit.shape, fit.Kc, fit.bc, fit.H0, known);
   r.sigma_Kc = sig.sigma_Kc;
   r.sigma_bc = sig.sigma_bc;
   r.sigma_H0 = sig.sigma_H0;

@@ -1,6 +1,6 @@
 #pragma once
-// The coverage factor of Hu et al. 2019: convex-hull volume of the calibrated samples over the volume of the sphere of
-// radius H0, from the exact hull of all samples (Qhull).
+// The coverage factor of Hu et al. 2019: convex-hull volume of the calibrated samples over the volume of the sphere
+// of radius H0, from the exact hull of all samples (Qhull).
 #include <Eigen/Core>
 
 #include "calib/types.hpp"

@@ -102,7 +102,7 @@ ParameterSigmas geometric_sigmas(const Samples& used_raw, Shape shape, const Eig
 }
 
 ParameterSigmas hu2019_sigmas(const AxisAlignedFit& fit, double noise_variance,
-                            const std::optional<double>& magnitude) {
+                              const std::optional<double>& magnitude) {
   using CR = Eigen::Matrix<double, 6, 1>;
   CR p0;
   p0 << fit.centre, fit.radii;

@@ -34,7 +34,7 @@ struct ParameterSigmas {
 // the noise variance, carried to Kc = diag(H0/Rᵢ), bc = −Kc·centre, H0 (mean radius, or the given magnitude).
 struct AxisAlignedFit;
 [[nodiscard]] ParameterSigmas hu2019_sigmas(const AxisAlignedFit& fit, double noise_variance,
-                                          const std::optional<double>& magnitude);
+                                            const std::optional<double>& magnitude);
 
 // Predicted 1-sigma of the offsets (nT) and of the per-axis scales (ppm) that samples in these calibrated
 // directions give at per-sample noise `noise_uT`: the inverse information matrix of the linearised model

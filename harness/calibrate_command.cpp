@@ -80,7 +80,8 @@ void add_calibrate_command(CLI::App& app, CommandRegistry& registry) {
                   "UT: the raw samples' per-axis noise in µT: enables the chi-square adequacy test (chi2_p) and "
                   "sets the noise of the predicted sigmas")
       ->check(CLI::PositiveNumber);
-  cmd->add_flag("--json", args->json, "print exactly one JSON object (keys in docs/commands.md) instead of a summary");
+  cmd->add_flag("--json", args->json,
+                "print exactly one JSON object (keys in docs/commands.md) instead of a summary");
   cmd->footer(
       "Exit codes: 0 ok; 1 other failure; 2 bad usage, or a file missing, unreadable or malformed (file and "
       "line named); 3 the data do not determine a calibration (reason given).\n\n"

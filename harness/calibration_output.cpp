@@ -44,8 +44,9 @@ nlohmann::json calibration_json(const calib::CalibrationResult& r) {
 std::string calibration_summary(const calib::CalibrationResult& r, const std::string& source) {
   std::string out;
   auto line = [&out](const std::string& s) { out += s + "\n"; };
-  const char* how = r.fitted_model == calib::Model::diagonal && r.iterations == 0 ? "Hu et al. 2019 equations, unrefined"
-                                                                                  : "refined on |Kc·raw + bc| − H0";
+  const char* how = r.fitted_model == calib::Model::diagonal && r.iterations == 0
+                        ? "Hu et al. 2019 equations, unrefined"
+                        : "refined on |Kc·raw + bc| − H0";
   line(fmt::format("Calibration of {} — model {}{} ({}; {} of {} samples used)", source, calib::to_string(r.model),
                    r.model == calib::Model::automatic ? fmt::format(" → {}", calib::to_string(r.fitted_model)) : "",
                    how, r.n_used, r.n_samples));

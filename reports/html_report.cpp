@@ -114,7 +114,8 @@ std::string summary(const RunAnalysis& run) {
 std::string model_tables(const SensorAnalysis& a) {
   std::string s =
       "<h3>Calibrations (fitted on the sphere-sweep fit points)</h3><p class=\"muted\">h = Kc·raw + bc. "
-      "diagonal is the diagonal ellipsoid method of Hu et al. 2019, as used by UNLP for USAT-1; full adds cross terms; known_magnitude holds H0 at the "
+      "diagonal is the diagonal ellipsoid method of Hu et al. 2019, as used by UNLP for USAT-1; full adds cross "
+      "terms; known_magnitude holds H0 at the "
       "commanded |B|; vector fits raw = K·B_cmd + b against the commanded vectors. ± are 1σ.</p>"
       "<table><tr><th class=\"l\">Model</th><th class=\"l\">Kc</th><th class=\"l\">bc (µT)</th><th>H0 (µT)</th>"
       "<th>Coverage</th><th>Fit residual RMS (µT)</th><th class=\"l\">Notes</th></tr>";

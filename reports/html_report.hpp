@@ -1,7 +1,7 @@
 #pragma once
 // DIR/report.html: one self-contained file (no network, inline CSS and SVG), readable in a browser and in
-// print: provenance, per sensor the result table in the published method's layout for every model with uncertainties, scores,
-// checks and verdicts, plots, events. Every string from a scenario or config is escaped.
+// print: provenance, per sensor the result table in the published method's layout for every model with uncertainties,
+// scores, checks and verdicts, plots, events. Every string from a scenario or config is escaped.
 #include <string>
 
 #include "reports/analysis.hpp"

@@ -1,6 +1,6 @@
 #pragma once
-// Register-level MEMSIC MMC5983MA: the register map of docs/hardware.md, "MMC5983MA", with write-only control registers
-// (they read 0), self-clearing command bits, conversions that take their bandwidth's time (X, Y, Z in
+// Register-level MEMSIC MMC5983MA: the register map of docs/hardware.md, "MMC5983MA", with write-only control
+// registers (they read 0), self-clearing command bits, conversions that take their bandwidth's time (X, Y, Z in
 // parallel), Meas_M_Done / Meas_T_Done, continuous mode, a 10 ms software reset during which the chip does
 // not answer, SET/RESET polarity, and the physics:
 //   code = round(131072 + offset(T) ± 163.84 · (S·R·B + h + noise)), clipped to 0 … 262143,

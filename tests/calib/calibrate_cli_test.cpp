@@ -67,7 +67,8 @@ TEST_CASE("calibrate --robust lists the outliers' 0-based data-row indices", "[c
 }
 
 TEST_CASE("calibrate prints the summary laid out like Hu et al. 2019 without --json", "[calib][cli]") {
-  const auto r = run_harness({"calibrate", "-"}, csv_of(make_raw(uniform_directions(300, 7), hu2019_slide_truth(), 8)));
+  const auto r =
+      run_harness({"calibrate", "-"}, csv_of(make_raw(uniform_directions(300, 7), hu2019_slide_truth(), 8)));
   REQUIRE(r.exit_code == 0);
   CHECK_THAT(r.out, Contains("Kc") && Contains("bc (µT)") && Contains("H0 =") && Contains("coverage ="));
 }

@@ -38,7 +38,8 @@ std::vector<std::size_t> add_spikes(Samples& raw, double fraction, double lo_uT,
 // A rotation of `angle_deg` about `axis`.
 [[nodiscard]] Eigen::Matrix3d rotation(const Eigen::Vector3d& axis, double angle_deg);
 
-// The case on the slide of the published method (Hu et al. 2019, as used by UNLP for USAT-1): K = diag(1.1, 1.5, 0.8), b = (1.2, −0.9, 1.4) µT.
+// The case on the slide of the published method (Hu et al. 2019, as used by UNLP for USAT-1): K = diag(1.1, 1.5,
+// 0.8), b = (1.2, −0.9, 1.4) µT.
 [[nodiscard]] Truth hu2019_slide_truth();
 // Soft iron with 0.8 % cross-coupling and a 4° misalignment on top of axis gains near 1.
 [[nodiscard]] Truth cross_coupled_truth();

@@ -72,7 +72,8 @@ TEST_CASE("reported sigmas match the Monte-Carlo scatter: full model, missing ca
   CHECK(s.mean_sigma_k11 == Approx(s.sd_k11).epsilon(0.15));
 }
 
-TEST_CASE("reported sigmas match the Monte-Carlo scatter: known magnitude, Hu et al. 2019 diagonal", "[calib][uncertainty]") {
+TEST_CASE("reported sigmas match the Monte-Carlo scatter: known magnitude, Hu et al. 2019 diagonal",
+          "[calib][uncertainty]") {
   const Truth t = hu2019_slide_truth();
   const Samples d = uniform_directions(400, 6);
   CalibrationOptions o;
