@@ -14,8 +14,8 @@
 
 namespace hh::cage {
 
-// A magnetometer that measures the field in the cage frame (µT): the simulator's ideal reference until the
-// sensor drivers provide real ones (they plug in here, with their mounting rotation and calibration applied).
+// A magnetometer that measures the field in the cage frame (µT): the simulator's ideal reference, or a real
+// magnetometer whose readings an independent calibration maps into the cage frame (runner::MagnetometerReference).
 class FieldReference {
  public:
   virtual ~FieldReference() = default;

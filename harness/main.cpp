@@ -52,7 +52,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForAllHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForVersion& e) {
-    return app.exit(e);
+    fmt::print("{}\n", e.what());  // CLI11 2.1 prints it without the newline
+    return hh::exit_code::ok;
   } catch (const CLI::ParseError& e) {
     app.exit(e);  // prints the message and a hint to --help
     return hh::exit_code::bad_input;

@@ -7,9 +7,11 @@
 # which case it must exit N. Blocks fenced as ```text are shown, not run (hardware, servers that run until a
 # signal). Output is not compared: it changes with every run (timestamps, run directories).
 #
-# The commands run with BUILD_DIR/bin first on PATH, in a scratch directory that holds the repository's
-# scenarios/, data/ and a copy of cage/examples/ pointed at a simulated cage (`harness sim`) started here on a
-# free port, so `--cage cage/examples/sim.toml` reaches it and nothing is written into the source tree.
+# The commands run with BUILD_DIR/bin first on PATH, in file order, in one scratch directory per document (so a
+# later example may use an earlier one's output, as a reader following the document would). Each scratch
+# directory holds the repository's scenarios/, data/ and a copy of cage/examples/ pointed at a simulated cage
+# (`harness sim`) started here on a free port, so `--cage cage/examples/sim.toml` reaches it and nothing is
+# written into the source tree.
 set -euo pipefail
 
 if [[ $# -ne 1 ]]; then
@@ -35,8 +37,6 @@ cleanup() {
 }
 trap cleanup EXIT
 
-ln -s "$src/scenarios" "$scratch/scenarios"
-ln -s "$src/data" "$scratch/data"
 
 # The simulated cage the `harness cage ...` examples talk to, on a port no other test uses.
 "$harness" sim --listen 127.0.0.1:0 >"$scratch/sim.log" 2>&1 &
@@ -52,10 +52,19 @@ if [[ -z $port ]]; then
   cat "$scratch/sim.log" >&2
   exit 1
 fi
-mkdir -p "$scratch/cage/examples"
-for f in "$src"/cage/examples/*.toml; do
-  sed "s/127\.0\.0\.1:1502/127.0.0.1:$port/g" "$f" >"$scratch/cage/examples/$(basename "$f")"
-done
+# A fresh working directory for one document.
+workdir() {
+  local dir="$scratch/$(echo "$1" | tr '/.' '__')"
+  if [[ ! -d $dir ]]; then
+    mkdir -p "$dir/cage/examples"
+    ln -s "$src/scenarios" "$dir/scenarios"
+    ln -s "$src/data" "$dir/data"
+    for f in "$src"/cage/examples/*.toml; do
+      sed "s/127\.0\.0\.1:1502/127.0.0.1:$port/g" "$f" >"$dir/cage/examples/$(basename "$f")"
+    done
+  fi
+  echo "$dir"
+}
 
 # Prints one example per record: "FILE:LINE<TAB>COMMAND", continuation lines joined.
 extract() {
@@ -79,10 +88,11 @@ failures=0
 for example in "${examples[@]}"; do
   where=${example%%$'\t'*}
   command=${example#*$'\t'}
+  dir=$(workdir "${where%%:*}")
   expected=0
   if [[ $command =~ \#[[:space:]]*exit[[:space:]]+([0-9]+)[[:space:]]*$ ]]; then expected=${BASH_REMATCH[1]}; fi
   set +e
-  output=$(cd "$scratch" && PATH="$build/bin:$PATH" timeout 60 bash -c "$command" 2>&1)
+  output=$(cd "$dir" && PATH="$build/bin:$PATH" timeout 60 bash -c "$command" 2>&1)
   code=$?
   set -e
   if [[ $code -ne $expected ]]; then
