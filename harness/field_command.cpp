@@ -103,7 +103,7 @@ void add_field_command(CLI::App& app, CommandRegistry& registry) {
       "(the message names the value).\n\n"
       "Examples:\n"
       "  harness field --lat -34.92 --lon -57.95 --time 2025-08-01\n"
-      "  harness field --lat -34.92 --lon -57.95 --height 20 --model igrf14 --json");
+      "  harness field --lat -34.92 --lon -57.95 --height 20 --time 2026-12-01 --json");
   registry.add(cmd, [options] { return run(*options); });
 }
 
