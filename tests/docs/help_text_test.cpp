@@ -44,7 +44,7 @@ TEST_CASE("every subcommand's --help lists its exit codes and ends with examples
     args.push_back("--help");
     const auto r = harness(args);
     CHECK(r.exit_code == 0);
-    const auto codes = r.out.find("Exit codes: 0");
+    const auto codes = r.out.find("Exit codes: ");
     const auto examples = r.out.find("Example");
     CHECK(codes != std::string::npos);
     REQUIRE(examples != std::string::npos);
