@@ -6,7 +6,9 @@
 #include "analysis/checks.hpp"
 #include "analysis/scoring.hpp"
 #include "analysis/sensor_samples.hpp"
+#include "analysis/step_scores.hpp"
 #include "analysis/truth_comparison.hpp"
+#include "analysis/uncertainty_budget.hpp"
 #include "analysis/verdict.hpp"
 #include "common/sample_flags.hpp"
 
@@ -16,11 +18,11 @@ namespace {
 // One sensor: fits, scores, truth, drift and orbit, checks and verdict. Hold-out dwell means go to `holdout`.
 SensorAnalysis analyse_sensor(const std::string& name, const RunRecord& run,
                               const std::map<std::string, Thresholds>& thresholds,
-                              const std::optional<CageDeparture>& cage, std::vector<std::string>& warnings,
-                              std::map<int, Eigen::Vector3d>& holdout) {
+                              const std::optional<CageDeparture>& cage, const CageContext& stated,
+                              std::vector<std::string>& warnings, std::map<int, Eigen::Vector3d>& holdout) {
   SensorAnalysis a;
   a.name = name;
-  const SensorSamples d = sort_samples(run.samples.at(name), run);
+  const SensorSamples d = sort_samples(run.samples.at(name), run, stated.commanded);
   a.n_samples = d.n;
   a.flagged = d.flagged;
   a.n_fit = static_cast<std::size_t>(d.fit_raw.cols());
@@ -39,9 +41,15 @@ SensorAnalysis analyse_sensor(const std::string& name, const RunRecord& run,
     if (a.truth) compare_with_truth(m, *a.truth);
   }
   holdout = score_setpoints(a, d, run);
+  propagate_budgets(a, d, run, stated, warnings);
 
   const auto t = thresholds.find(name);
   const CalibrationKind verdict_model = t != thresholds.end() ? t->second.model : CalibrationKind::vector;
+  if (const ModelCalibration* m = a.model(verdict_model); m && m->ok) {
+    score_steps(a, *m, d, run, stated, warnings);
+    a.verdict_basis = m->accuracy ? m->accuracy->basis
+                                  : metrology::basis_sentence(accuracy_basis(stated), "the calibration's fit points");
+  }
   if (const ModelCalibration* m = a.model(verdict_model); m && m->ok && a.n_holdout > 0) {
     const calib::Samples h = apply(*m, d.hold_raw);
     for (Eigen::Index i = 0; i < h.cols(); ++i)
@@ -78,10 +86,14 @@ RunAnalysis analyse(RunRecord record) {
   const RunRecord& r = run.record;
   const auto thresholds = parse_thresholds(r);
   const auto cage = cage_departure(r);
+  const CageContext stated = cage_context(r);
+  run.propagation = propagation_description();
+  run.current_choice = stated.currents.explanation;
+  if (stated.cage && stated.cage->uncertainty) run.cage_uncertainty_source = stated.cage->uncertainty->source;
   std::map<std::string, std::map<int, Eigen::Vector3d>> holdout_means;  // for the sensor comparison
   for (const auto& [name, samples] : r.samples) {
     std::map<int, Eigen::Vector3d> holdout;
-    run.sensors.push_back(analyse_sensor(name, r, thresholds, cage, run.warnings, holdout));
+    run.sensors.push_back(analyse_sensor(name, r, thresholds, cage, stated, run.warnings, holdout));
     if (!holdout.empty()) holdout_means.emplace(name, std::move(holdout));
   }
   run.sensors_compared_uT = compare_sensors(holdout_means);

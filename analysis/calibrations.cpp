@@ -1,6 +1,9 @@
 #include "analysis/calibrations.hpp"
 
+#include <cmath>
 #include <optional>
+
+#include <Eigen/LU>
 
 #include "calib/calibrate.hpp"
 #include "calib/coverage.hpp"
@@ -9,12 +12,31 @@
 namespace hh::analysis {
 namespace {
 
+// The shape-only full model against per-sample magnitudes: the shape from a fit holding each sample to its
+// own commanded |B| (the supplies' current steps make them differ by tens of nT, and one H0 would turn that
+// into a fixed error of the cross terms), brought to the free fit's overall scale, which the model cannot know.
+calib::CalibrationResult full_per_sample(const calib::Samples& raw, const Eigen::VectorXd& mags,
+                                         const calib::CalibrationOptions& options) {
+  const calib::CalibrationResult free_fit = calib::calibrate(raw, options);
+  calib::CalibrationResult r = calib::calibrate(raw, mags, options);
+  const double c = std::cbrt(free_fit.Kc.determinant() / r.Kc.determinant());
+  r.Kc *= c;
+  r.bc *= c;
+  r.H0 *= c;
+  r.sigma_Kc = free_fit.sigma_Kc;
+  r.sigma_bc = free_fit.sigma_bc;
+  return r;
+}
+
 ModelCalibration from_scalar(CalibrationKind kind, const calib::Samples& fit_raw, const calib::Samples& fit_cmd,
                              const calib::CalibrationOptions& options) {
   ModelCalibration m;
   m.kind = kind;
   try {
-    const calib::CalibrationResult r = calib::calibrate(fit_raw, options);
+    const Eigen::VectorXd mags = fit_cmd.colwise().norm().transpose();
+    const calib::CalibrationResult r = kind == CalibrationKind::diagonal ? calib::calibrate(fit_raw, options)
+                                       : kind == CalibrationKind::full   ? full_per_sample(fit_raw, mags, options)
+                                                                         : calib::calibrate(fit_raw, mags, options);
     m.ok = true;
     m.Kc = r.Kc;
     m.bc = r.bc;
@@ -75,13 +97,7 @@ std::vector<ModelCalibration> fit_models(const SensorSamples& d, const std::stri
   } catch (const calib::CalibrationRefused& e) {
     warnings.push_back(sensor + ": " + e.what());
   }
-  const Eigen::ArrayXd mags = d.fit_cmd.colwise().norm().transpose().array();
-  known.field_magnitude_uT = mags.mean();
-  // The commanded fields are the ones the set currents make, so supply resolution spreads them slightly;
-  // only a real spread (several sweep magnitudes) is worth a warning.
-  if ((mags - mags.mean()).abs().maxCoeff() > 1e-2 * mags.mean())
-    warnings.push_back(sensor +
-                       ": the fit points have different commanded magnitudes; known_magnitude uses their mean");
+  // full and known_magnitude hold each fit sample to its own commanded |B| (see full_per_sample).
   models.push_back(from_scalar(CalibrationKind::diagonal, d.fit_raw, d.fit_cmd, diag));
   models.push_back(from_scalar(CalibrationKind::full, d.fit_raw, d.fit_cmd, full));
   models.push_back(from_scalar(CalibrationKind::known_magnitude, d.fit_raw, d.fit_cmd, known));

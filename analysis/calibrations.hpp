@@ -8,8 +8,9 @@
 
 namespace hh::analysis {
 
-// diagonal, full, known_magnitude (H0 = mean commanded |B|) and vector, in that order; a model the data cannot
-// support is returned refused. No fit points: no models, and a warning. Warnings name the sensor.
+// diagonal, full and known_magnitude (each fit sample held to its own commanded |B|) and vector, in that order; a
+// model the data cannot support is returned refused. No fit points: no models, and a warning. Warnings name the
+// sensor.
 [[nodiscard]] std::vector<ModelCalibration> fit_models(const SensorSamples& samples, const std::string& sensor,
                                                        std::vector<std::string>& warnings);
 

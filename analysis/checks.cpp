@@ -55,6 +55,10 @@ std::vector<Check> evaluate_checks(const SensorAnalysis& a, const Thresholds& t)
     if (name == "coverage_min") return m && m->ok ? m->coverage : nan;
     if (name == "drift_max_uT") return a.drift.max_uT.value_or(0.0);
     if (name == "orbit_rms_uT") return a.orbit_error_uT ? a.orbit_error_uT->rms : nan;
+    if (name == "vector_U95_uT") return m && m->accuracy ? m->accuracy->vector_U95_uT : nan;
+    if (name == "linearity_max_deviation_uT") return a.linearity ? 1e-3 * a.linearity->max_deviation_nT : nan;
+    if (name == "zero_field_offset_uT")
+      return a.zero_field ? 1e-3 * a.zero_field->offset_nT.cwiseAbs().maxCoeff() : nan;
     return nan;
   };
   std::vector<Check> checks;

@@ -17,9 +17,10 @@ struct Thresholds {
 };
 
 // Every check the analysis knows, in the order they are reported.
-inline constexpr const char* kCheckNames[] = {"magnitude_rms_uT", "magnitude_p95_uT", "vector_rms_uT",
-                                              "vector_p95_uT",    "angle_rms_deg",    "coverage_min",
-                                              "drift_max_uT",     "orbit_rms_uT"};
+inline constexpr const char* kCheckNames[] = {
+    "magnitude_rms_uT",    "magnitude_p95_uT", "vector_rms_uT", "vector_p95_uT", "angle_rms_deg",
+    "coverage_min",        "drift_max_uT",     "orbit_rms_uT",  "vector_U95_uT", "linearity_max_deviation_uT",
+    "zero_field_offset_uT"};
 
 // By sensor name; empty when the run has none. hh::InputError naming the sensor and key when malformed.
 [[nodiscard]] std::map<std::string, Thresholds> parse_thresholds(const RunRecord& run);

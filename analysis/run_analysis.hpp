@@ -16,6 +16,11 @@
 #include "analysis/error_stats.hpp"
 #include "analysis/run_record.hpp"
 #include "calib/vector_fit.hpp"
+#include "metrology/accuracy.hpp"
+#include "metrology/axis_sweeps.hpp"
+#include "metrology/budget.hpp"
+#include "metrology/linearity.hpp"
+#include "metrology/zero_field.hpp"
 #include "store/vocabulary.hpp"
 
 namespace hh::analysis {
@@ -62,7 +67,11 @@ struct ModelCalibration {
   Eigen::Matrix3d alignment = Eigen::Matrix3d::Identity();  // R applied before vector scoring
   std::optional<calib::VectorCalibration> vector;           // the vector model's extra outputs
   ModelScores scores;                                       // on the hold-out points
-  std::optional<TruthErrors> truth;                         // simulation only
+  // The uncertainty budget of the calibration as it is scored (R·Kc, R·bc) and the expanded uncertainty of a
+  // calibrated reading over the hold-out set points; absent when the budget could not be propagated.
+  std::optional<metrology::Budget> budget;
+  std::optional<metrology::ReadingAccuracy> accuracy;
+  std::optional<TruthErrors> truth;  // simulation only
 };
 
 // One threshold of the scenario against its value.
@@ -125,8 +134,15 @@ struct SensorAnalysis {
   // Residual per hold-out set point (vector model, dwell mean |error|), for the plot.
   std::vector<std::pair<int, double>> residual_per_setpoint;
   std::vector<double> magnitude_residuals_uT;  // hold-out |h| − |B| samples of the verdict model
+  // Scores of the verdict model beyond the sphere sweep: linearity from the magnitude steps, the zero-field
+  // offset from the null steps, per-axis scale and orthogonality from the axis sweeps; absent without them.
+  CalibrationKind scores_model = CalibrationKind::vector;
+  std::optional<metrology::Linearity> linearity;
+  std::optional<metrology::ZeroField> zero_field;
+  std::optional<metrology::AxisSweepScores> axis_sweeps;
   std::vector<Check> checks;
   Verdict verdict = Verdict::no_thresholds;  // pass, fail or no_thresholds
+  std::string verdict_basis;                 // what the verdict model's accuracy claim rests on
   [[nodiscard]] const ModelCalibration* model(CalibrationKind kind) const;
 };
 
@@ -135,6 +151,10 @@ struct RunAnalysis {
   std::vector<SensorAnalysis> sensors;
   std::optional<ErrorStats> sensors_compared_uT;  // |h_a − h_b| per hold-out set point (vector models)
   Verdict verdict = Verdict::no_thresholds;       // pass, fail, incomplete, no_thresholds
+  // How the budgets were propagated, and which current each axis's commanded field was computed from.
+  std::string propagation;
+  std::string current_choice;
+  std::optional<std::string> cage_uncertainty_source;  // the stated cage uncertainty's basis, when stated
   std::vector<std::string> warnings;
 };
 

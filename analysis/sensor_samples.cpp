@@ -29,7 +29,8 @@ void count_flags(FlaggedCounts& c, std::uint32_t flags) {
 
 }  // namespace
 
-SensorSamples sort_samples(const std::vector<store::SampleRecord>& samples, const RunRecord& run) {
+SensorSamples sort_samples(const std::vector<store::SampleRecord>& samples, const RunRecord& run,
+                           const std::map<int, Eigen::Vector3d>& commanded) {
   SensorSamples d;
   // The ambient checks: mean reading per check, and whether they agree within their noise.
   std::map<int, std::vector<Eigen::Vector3d>> ambient;
@@ -74,7 +75,8 @@ SensorSamples sort_samples(const std::vector<store::SampleRecord>& samples, cons
     const auto* p = run.setpoint(s.setpoint);
     if (!p) continue;
     Eigen::Vector3d raw = vec(s.field_uT);
-    const Eigen::Vector3d cmd = vec(p->commanded_uT);
+    const auto override_cmd = commanded.find(s.setpoint);
+    const Eigen::Vector3d cmd = override_cmd != commanded.end() ? override_cmd->second : vec(p->commanded_uT);
     if (p->role != SetpointRole::ambient && drift.active()) {
       const Eigen::Vector3d c = drift.at(s.t_s);
       d.drift_correction_max_uT = std::max(d.drift_correction_max_uT, c.norm());

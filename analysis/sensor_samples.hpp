@@ -25,6 +25,9 @@ struct SensorSamples {
   double drift_correction_max_uT = 0;
 };
 
-[[nodiscard]] SensorSamples sort_samples(const std::vector<store::SampleRecord>& samples, const RunRecord& run);
+// `commanded`: the commanded field per set point where it is not the recorded one (computed from the supplies'
+// read-back currents); the recorded commanded_uT elsewhere.
+[[nodiscard]] SensorSamples sort_samples(const std::vector<store::SampleRecord>& samples, const RunRecord& run,
+                                         const std::map<int, Eigen::Vector3d>& commanded = {});
 
 }  // namespace hh::analysis

@@ -35,6 +35,44 @@ nlohmann::json meta_value(const RunRecord& run, std::string_view key) {
   return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
 }
 
+nlohmann::json jv(const std::vector<double>& v) { return nlohmann::json(v); }
+
+nlohmann::json budget_json(const metrology::Budget& b) {
+  nlohmann::json lines = nlohmann::json::array();
+  for (const auto& l : b.lines) {
+    if (l.source != "total" && l.covariance.isZero()) continue;  // a source this run does not state
+    lines.push_back({{"source", l.source},
+                     {"offset_nT", j3(l.figures.offset_nT)},
+                     {"scale_ppm", j3(l.figures.scale_ppm)},
+                     {"angle_arcsec", l.figures.angle_arcsec}});
+  }
+  return lines;
+}
+
+nlohmann::json step_scores_json(const SensorAnalysis& s) {
+  nlohmann::json o;
+  o["steps_model"] = to_string(s.scores_model);
+  if (const auto& l = s.linearity)
+    o["linearity"] = {{"magnitudes_uT", jv(l->magnitudes_uT)},
+                      {"scale_error_ppm", jv(l->scale_error_ppm)},
+                      {"scale_error_sigma_ppm", jv(l->scale_error_sigma_ppm)},
+                      {"slope_ppm_per_10uT", l->slope_ppm_per_10uT},
+                      {"slope_sigma_ppm_per_10uT", l->slope_sigma_ppm_per_10uT},
+                      {"max_deviation_nT", l->max_deviation_nT}};
+  else
+    o["linearity"] = nullptr;
+  if (const auto& z = s.zero_field)
+    o["zero_field"] = {{"offset_nT", j3(z->offset_nT)}, {"sigma_nT", j3(z->sigma_nT)}, {"steps", z->steps}};
+  else
+    o["zero_field"] = nullptr;
+  if (const auto& a = s.axis_sweeps)
+    o["axis_sweeps"] = {{"scale_error_ppm", j3(a->scale_error_ppm)},
+                        {"orthogonality_arcsec", j3(a->orthogonality_arcsec)}};
+  else
+    o["axis_sweeps"] = nullptr;
+  return o;
+}
+
 }  // namespace
 
 nlohmann::json results_json(const analysis::RunAnalysis& run) {
@@ -62,7 +100,9 @@ nlohmann::json results_json(const analysis::RunAnalysis& run) {
     o["n_fit"] = s.n_fit;
     o["n_holdout"] = s.n_holdout;
     o["calibration"] = nlohmann::json::object();
-    o["scores"] = nlohmann::json::object();
+    o["budget"] = nlohmann::json::object();
+    o["accuracy"] = nlohmann::json::object();
+    o["scores"] = step_scores_json(s);
     for (const auto& m : s.models) {
       const std::string name = to_string(m.kind);
       nlohmann::json& c = o["calibration"][name];
@@ -77,6 +117,22 @@ nlohmann::json results_json(const analysis::RunAnalysis& run) {
       c["sigma_Kc"] = j33(m.sigma_Kc);
       c["sigma_bc"] = j3(m.sigma_bc);
       c["residual_rms_uT"] = m.residual_rms_uT;
+      if (m.budget) {
+        c["sigma_total_Kc"] = j33(m.budget->sigma_total_Kc);
+        c["sigma_total_bc"] = j3(m.budget->sigma_total_bc);
+        o["budget"][name] = budget_json(*m.budget);
+      } else {
+        c["sigma_total_Kc"] = nullptr;
+        c["sigma_total_bc"] = nullptr;
+        o["budget"][name] = nullptr;
+      }
+      if (m.accuracy)
+        o["accuracy"][name] = {{"vector_U95_uT", m.accuracy->vector_U95_uT},
+                               {"magnitude_U95_uT", m.accuracy->magnitude_U95_uT},
+                               {"angle_U95_deg", m.accuracy->angle_U95_deg},
+                               {"basis", m.accuracy->basis}};
+      else
+        o["accuracy"][name] = nullptr;
       if (m.kind != CalibrationKind::vector) {
         c["predicted_sigma_offset_nT"] = j3(m.predicted_sigma_offset_nT);
         c["predicted_sigma_scale_ppm"] = j3(m.predicted_sigma_scale_ppm);
@@ -111,6 +167,10 @@ nlohmann::json results_json(const analysis::RunAnalysis& run) {
       const store::IdealCalibration ideal = store::ideal_calibration(s.truth->K, s.truth->b_uT);
       o["sim_truth"] = {
           {"K", j33(s.truth->K)}, {"b_uT", j3(s.truth->b_uT)}, {"Kc", j33(ideal.Kc)}, {"bc", j3(ideal.bc)}};
+      // The chip itself against the true field: what a perfect cage would give.
+      const store::IdealCalibration chip = store::ideal_calibration(s.truth->chip_K, s.truth->chip_b_uT);
+      o["sim_truth"]["chip"] = {
+          {"K", j33(s.truth->chip_K)}, {"b_uT", j3(s.truth->chip_b_uT)}, {"Kc", j33(chip.Kc)}, {"bc", j3(chip.bc)}};
       o["sim_cage_scale_error_ppm"] = optional_json(s.truth->cage_scale_error_ppm);
       o["sim_cage_offset_error_nT"] = optional_json(s.truth->cage_offset_error_nT);
     } else {
@@ -141,6 +201,7 @@ nlohmann::json results_json(const analysis::RunAnalysis& run) {
                              {"threshold", c.threshold},
                              {"pass", c.pass}});
     o["verdict"] = to_string(s.verdict);
+    o["verdict_basis"] = s.verdict_basis;
   }
   if (run.sensors_compared_uT) {
     j["sensors_compared"] = nlohmann::json::object();
@@ -149,6 +210,9 @@ nlohmann::json results_json(const analysis::RunAnalysis& run) {
   } else {
     j["sensors_compared"] = nullptr;
   }
+  j["uncertainty"] = {{"propagation", run.propagation},
+                      {"current_choice", run.current_choice},
+                      {"cage_uncertainty_source", optional_json(run.cage_uncertainty_source)}};
   j["warnings"] = run.warnings;
   return j;
 }

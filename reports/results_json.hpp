@@ -6,7 +6,7 @@
 
 namespace hh::reports {
 
-inline constexpr const char* kResultsSchema = "helmholtz-harness-results/1";
+inline constexpr const char* kResultsSchema = "helmholtz-harness-results/2";
 
 [[nodiscard]] nlohmann::json results_json(const analysis::RunAnalysis& run);
 

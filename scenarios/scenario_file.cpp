@@ -18,9 +18,10 @@ namespace {
 
 const std::vector<std::string> kStepKinds = {"null",        "setpoints",    "sphere_sweep", "magnitude_steps",
                                              "axis_sweeps", "orbit_replay", "ambient_check"};
-const std::vector<std::string> kThresholdKeys = {"magnitude_rms_uT", "magnitude_p95_uT", "vector_rms_uT",
-                                                 "vector_p95_uT",    "angle_rms_deg",    "coverage_min",
-                                                 "drift_max_uT",     "orbit_rms_uT"};
+const std::vector<std::string> kThresholdKeys = {
+    "magnitude_rms_uT",    "magnitude_p95_uT", "vector_rms_uT", "vector_p95_uT", "angle_rms_deg",
+    "coverage_min",        "drift_max_uT",     "orbit_rms_uT",  "vector_U95_uT", "linearity_max_deviation_uT",
+    "zero_field_offset_uT"};
 
 struct Defaults {
   double settle_s = 0.2;

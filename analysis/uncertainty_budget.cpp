@@ -1,0 +1,269 @@
+#include "analysis/uncertainty_budget.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <stdexcept>
+
+#include <Eigen/LU>
+#include <Eigen/QR>
+
+#include "calib/calibrate.hpp"
+#include "calib/vector_fit.hpp"
+#include "common/sample_flags.hpp"
+
+namespace hh::analysis {
+namespace {
+
+using store::SetpointRole;
+
+// Monte Carlo draws per source. The scalar fits are iterative (a linearised budget needs 14·N + 1 of them);
+// the vector fit is linear in its inputs, so its draws are cheap. 1/√(2·draws) is the relative precision of a
+// σ: 7 % and 5 %.
+constexpr int kScalarDraws = 100;
+constexpr int kVectorDraws = 200;
+
+Eigen::Vector3d vec(const store::Vec3& v) { return {v[0], v[1], v[2]}; }
+
+int axis_index(const std::string& axis) { return axis == "x" ? 0 : axis == "y" ? 1 : axis == "z" ? 2 : -1; }
+
+struct DwellStats {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  Eigen::Vector3d variance = Eigen::Vector3d::Zero();  // of one sample
+  std::size_t n = 0;
+};
+
+DwellStats dwell_stats(const std::vector<Eigen::Vector3d>& samples) {
+  DwellStats s;
+  s.n = samples.size();
+  for (const auto& x : samples) s.mean += x / static_cast<double>(s.n);
+  if (s.n > 1) {
+    for (const auto& x : samples) s.variance += (x - s.mean).cwiseAbs2();
+    s.variance /= static_cast<double>(s.n - 1);
+  }
+  return s;
+}
+
+// Residual variance per axis of the check means about a polynomial in time of the drift model's degree, less
+// the checks' own noise: what the drift correction leaves of the ambient, per interval between checks.
+Eigen::Vector3d drift_residual_sigma(const std::vector<std::pair<double, DwellStats>>& checks, int degree) {
+  const auto K = static_cast<Eigen::Index>(checks.size());
+  if (K < degree + 2) return Eigen::Vector3d::Zero();
+  const double t0 = checks.front().first, t1 = checks.back().first;
+  const double span = t1 > t0 ? t1 - t0 : 1.0;
+  Eigen::MatrixXd A(K, degree + 1);
+  Eigen::MatrixXd y(K, 3);
+  Eigen::Vector3d noise = Eigen::Vector3d::Zero();
+  for (Eigen::Index k = 0; k < K; ++k) {
+    const auto& [t, s] = checks[std::size_t(k)];
+    for (int p = 0; p <= degree; ++p) A(k, p) = std::pow((t - t0) / span, p);
+    y.row(k) = s.mean.transpose();
+    noise += s.variance / static_cast<double>(std::max<std::size_t>(s.n, 1)) / static_cast<double>(K);
+  }
+  const Eigen::MatrixXd residual = y - A * A.colPivHouseholderQr().solve(y);
+  const Eigen::Vector3d var =
+      residual.colwise().squaredNorm().transpose() / static_cast<double>(K - degree - 1) - noise;
+  return var.cwiseMax(0.0).cwiseSqrt();
+}
+
+metrology::FitParams aligned(const Eigen::Matrix3d& Kc, const Eigen::Vector3d& bc, const metrology::Samples& raw,
+                             const metrology::Samples& cmd) {
+  const Eigen::Matrix3d R = calib::best_rotation((Kc * raw).colwise() + bc, cmd);
+  return {R * Kc, R * bc};
+}
+
+// The fit of one model as the analysis runs it, on dwell means; scalar models aligned as they are scored.
+metrology::FitFunction fit_function(CalibrationKind kind, double full_scale) {
+  calib::CalibrationOptions o;
+  o.compute_coverage = false;
+  o.model = kind == CalibrationKind::diagonal ? calib::Model::diagonal : calib::Model::full;
+  switch (kind) {
+    case CalibrationKind::vector:
+      return [](const metrology::Samples& raw, const metrology::Samples& cmd, const Eigen::VectorXd&) {
+        const calib::VectorCalibration v = calib::fit_vector(raw, cmd);
+        return metrology::FitParams{v.Kc, v.bc};
+      };
+    case CalibrationKind::diagonal:
+      return [o](const metrology::Samples& raw, const metrology::Samples& cmd, const Eigen::VectorXd&) {
+        const calib::CalibrationResult r = calib::calibrate(raw, o);
+        return aligned(r.Kc, r.bc, raw, cmd);
+      };
+    case CalibrationKind::full:
+    case CalibrationKind::known_magnitude:
+      return [o, full_scale](const metrology::Samples& raw, const metrology::Samples& cmd, const Eigen::VectorXd& m) {
+        const calib::CalibrationResult r = calib::calibrate(raw, m, o);
+        return aligned(full_scale * r.Kc, full_scale * r.bc, raw, cmd);
+      };
+  }
+  throw std::logic_error("unknown calibration kind");
+}
+
+}  // namespace
+
+CageContext cage_context(const RunRecord& run) {
+  CageContext c;
+  c.cage = stated_cage(run);
+  std::array<metrology::SupplyAxis, 3> axes{};
+  if (c.cage) {
+    axes = c.cage->supplies;
+    if (c.cage->uncertainty)
+      for (int a = 0; a < 3; ++a) {
+        axes[std::size_t(a)].setpoint_gain_sigma = axes[std::size_t(a)].readback_gain_sigma =
+            c.cage->uncertainty->current_gain_sigma(a);
+        axes[std::size_t(a)].setpoint_offset_sigma_A = axes[std::size_t(a)].readback_offset_sigma_A =
+            c.cage->uncertainty->current_offset_sigma_A(a);
+      }
+  }
+  for (auto& a : axes) a.has_readback = a.has_readback && !run.readbacks.empty();
+  c.currents = metrology::choose_currents(axes);
+  if (!c.cage) return c;
+  std::map<int, Eigen::Vector3d> readback;
+  for (const auto& r : run.readbacks)
+    if (const int a = axis_index(r.axis); a >= 0) {
+      auto [it, fresh] = readback.try_emplace(r.setpoint, Eigen::Vector3d::Constant(std::nan("")));
+      it->second(a) = r.current_A;
+    }
+  for (const auto& p : run.setpoints) {
+    Eigen::Vector3d I = vec(p.current_A);
+    const auto rb = readback.find(p.index);
+    bool changed = false;
+    for (int a = 0; a < 3; ++a)
+      if (c.currents.use_readback[std::size_t(a)] && rb != readback.end() && std::isfinite(rb->second(a))) {
+        I(a) = rb->second(a);
+        changed = true;
+      }
+    if (changed) c.commanded[p.index] = vec(p.commanded_uT) + c.cage->coil_uT_per_A * (I - vec(p.current_A));
+    c.current_A[p.index] = I;
+  }
+  return c;
+}
+
+std::string propagation_description() {
+  return "Monte Carlo (JCGM 101:2008) through the fits the analysis runs, on the fit set points' dwell means: " +
+         std::to_string(kScalarDraws) + " draws per source for diagonal, full and known_magnitude, " +
+         std::to_string(kVectorDraws) + " for vector";
+}
+
+metrology::AccuracyBasis accuracy_basis(const CageContext& cage) {
+  metrology::AccuracyBasis b;
+  if (cage.cage && cage.cage->uncertainty) b.cage_uncertainty_source = cage.cage->uncertainty->source;
+  return b;
+}
+
+void propagate_budgets(SensorAnalysis& a, const SensorSamples& d, const RunRecord& run, const CageContext& ctx,
+                       std::vector<std::string>& warnings) {
+  // The fit set points' dwell means, standard errors, currents and commanded fields.
+  std::vector<int> fit_points;
+  for (const auto& [index, samples] : d.raw_by_setpoint)
+    if (const auto* p = run.setpoint(index); p && p->role == SetpointRole::fit && samples.size() > 0)
+      fit_points.push_back(index);
+  const auto N = static_cast<Eigen::Index>(fit_points.size());
+  if (N == 0) return;
+  metrology::CampaignPoints pts;
+  pts.raw_uT.resize(3, N);
+  pts.raw_sigma_uT.resize(3, N);
+  pts.current_A.resize(3, N);
+  metrology::Samples cmd(3, N);
+  Eigen::Vector3d pooled = Eigen::Vector3d::Zero();
+  double dof = 0;
+  std::vector<DwellStats> stats;
+  for (Eigen::Index i = 0; i < N; ++i) {
+    const int index = fit_points[std::size_t(i)];
+    stats.push_back(dwell_stats(d.raw_by_setpoint.at(index)));
+    const auto over = ctx.commanded.find(index);
+    cmd.col(i) = over != ctx.commanded.end() ? over->second : vec(run.setpoint(index)->commanded_uT);
+    pts.raw_uT.col(i) = stats.back().mean;
+    if (stats.back().n > 1) {
+      pooled += stats.back().variance * static_cast<double>(stats.back().n - 1);
+      dof += static_cast<double>(stats.back().n - 1);
+    }
+  }
+  if (dof == 0) {
+    warnings.push_back(a.name + ": no dwell with two samples: no uncertainty budget");
+    return;
+  }
+  const Eigen::Vector3d raw_sigma = (pooled / dof).cwiseSqrt();
+  for (Eigen::Index i = 0; i < N; ++i)
+    pts.raw_sigma_uT.col(i) = raw_sigma / std::sqrt(static_cast<double>(stats[std::size_t(i)].n));
+
+  metrology::CageUncertainty u;
+  if (ctx.cage) {
+    pts.coil_uT_per_A = ctx.cage->coil_uT_per_A;
+    for (Eigen::Index i = 0; i < N; ++i) pts.current_A.col(i) = ctx.current_A.at(fit_points[std::size_t(i)]);
+    pts.ambient_uT = (cmd - pts.coil_uT_per_A * pts.current_A).rowwise().mean();
+    u.offset_follows_polarity = ctx.cage->offset_follows_polarity;
+    if (const auto& s = ctx.cage->uncertainty) {
+      u.coil_matrix_covariance = metrology::coil_covariance_per_element(s->matrix_sigma_uT_per_A);
+      u.ambient_sigma_uT = s->ambient_sigma_uT;
+      u.current_gain_sigma = ctx.currents.gain_sigma;
+      u.current_offset_sigma_A = ctx.currents.offset_sigma_A;
+      u.current_resolution_sigma_A = ctx.currents.resolution_sigma_A;
+    }
+  } else {
+    // No cage configuration: the commanded fields stand for themselves (B = I·"current" + 0).
+    pts.current_A = cmd;
+  }
+
+  // The drift correction's residual, per interval between ambient checks.
+  std::map<int, std::vector<Eigen::Vector3d>> ambient;
+  for (const auto& s : run.samples.at(a.name))
+    if (const auto* p = run.setpoint(s.setpoint); s.flags == 0 && p && p->role == SetpointRole::ambient)
+      ambient[s.setpoint].push_back(vec(s.field_uT));
+  std::vector<std::pair<double, DwellStats>> checks;
+  for (const auto& [index, samples] : ambient) {
+    const auto* p = run.setpoint(index);
+    checks.emplace_back(0.5 * (p->t_start_s + p->t_end_s), dwell_stats(samples));
+  }
+  std::sort(checks.begin(), checks.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+  u.drift_sigma_uT = drift_residual_sigma(checks, d.drift_degree);
+  if (!u.drift_sigma_uT.isZero()) {
+    for (const int index : fit_points) {
+      const double t = run.setpoint(index)->t_start_s;
+      const auto later = std::lower_bound(checks.begin(), checks.end(), t,
+                                          [](const auto& c, double time) { return c.first < time; });
+      pts.drift_interval.push_back(static_cast<int>(std::max<std::ptrdiff_t>(0, later - checks.begin() - 1)));
+    }
+  }
+
+  // The hold-out set points' commanded fields: where the reading accuracy is stated.
+  std::set<int> hold(d.hold_setpoint.begin(), d.hold_setpoint.end());
+  metrology::Samples fields(3, static_cast<Eigen::Index>(hold.size()));
+  Eigen::Index k = 0;
+  for (const int index : hold) {
+    const auto over = ctx.commanded.find(index);
+    fields.col(k++) = over != ctx.commanded.end() ? over->second : vec(run.setpoint(index)->commanded_uT);
+  }
+  const metrology::AccuracyBasis basis = accuracy_basis(ctx);
+  const metrology::Samples fit_cmd = metrology::commanded_fields(pts);
+  const Eigen::VectorXd mags = metrology::commanded_magnitudes(pts);
+
+  for (auto& m : a.models) {
+    if (!m.ok) continue;
+    try {
+      double full_scale = 1;
+      if (m.kind == CalibrationKind::full) {
+        // The full model's scale is the free fit's (see calibrations.cpp), fixed at its nominal value.
+        calib::CalibrationOptions o;
+        o.compute_coverage = false;
+        const double free_det = calib::calibrate(pts.raw_uT, o).Kc.determinant();
+        full_scale = std::cbrt(free_det / calib::calibrate(pts.raw_uT, mags, o).Kc.determinant());
+      }
+      metrology::PropagationOptions o;
+      o.method = metrology::Propagation::monte_carlo;
+      o.draws = m.kind == CalibrationKind::vector ? kVectorDraws : kScalarDraws;
+      o.random_seed = 1 + static_cast<std::uint64_t>(m.kind);
+      m.budget = metrology::propagate_budget(fit_function(m.kind, full_scale), pts, u, o);
+      const metrology::FitParams at{m.alignment * m.Kc, m.alignment * m.bc};
+      m.accuracy = hold.empty() ? metrology::reading_accuracy_at_magnitude(at, m.budget->total_covariance, raw_sigma,
+                                                                           m.H0, basis)
+                                : metrology::reading_accuracy(at, m.budget->total_covariance, raw_sigma, fields,
+                                                              basis, "hold-out set points");
+    } catch (const std::exception& e) {
+      m.budget.reset();
+      m.accuracy.reset();
+      warnings.push_back(a.name + ": " + to_string(m.kind) + ": no uncertainty budget: " + e.what());
+    }
+  }
+}
+
+}  // namespace hh::analysis

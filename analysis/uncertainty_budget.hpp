@@ -1,0 +1,42 @@
+#pragma once
+// Per sensor and calibration model: the uncertainty budget of the calibration (metrology::propagate_budget
+// through the fit the analysis runs, on the fit set points' dwell means) and the expanded uncertainty of a
+// calibrated reading. The sources: the dwell means' noise, the drift correction's residual, and — when the
+// cage file states its uncertainty — the coil matrix, the ambient and the supplies' currents.
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "analysis/run_analysis.hpp"
+#include "analysis/sensor_samples.hpp"
+#include "analysis/stated_cage.hpp"
+#include "metrology/currents.hpp"
+
+namespace hh::analysis {
+
+// What the run says about its cage, shared by its sensors.
+struct CageContext {
+  std::optional<StatedCage> cage;
+  metrology::CurrentChoice currents;
+  std::map<int, Eigen::Vector3d> current_A;  // the current each set point's commanded field is computed from
+  std::map<int, Eigen::Vector3d> commanded;  // set points whose commanded field differs from the recorded one
+};
+
+// Reads the cage text and the read-backs; hh::InputError for a malformed [uncertainty] table.
+[[nodiscard]] CageContext cage_context(const RunRecord& run);
+
+// "Monte Carlo (JCGM 101) for diagonal, full, known_magnitude; ..." as the budgets are propagated.
+[[nodiscard]] std::string propagation_description();
+
+// Fills budget and accuracy of every ok model. A budget that cannot be propagated is left absent, with a
+// warning naming the sensor and model.
+void propagate_budgets(SensorAnalysis& sensor, const SensorSamples& samples, const RunRecord& run,
+                       const CageContext& cage, std::vector<std::string>& warnings);
+
+// The accuracy basis sentence for a sensor's claims.
+[[nodiscard]] metrology::AccuracyBasis accuracy_basis(const CageContext& cage);
+
+}  // namespace hh::analysis
