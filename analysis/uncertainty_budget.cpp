@@ -191,6 +191,16 @@ void propagate_budgets(SensorAnalysis& a, const SensorSamples& d, const RunRecor
     pts.coil_uT_per_A = ctx.cage->coil_uT_per_A;
     for (Eigen::Index i = 0; i < N; ++i) pts.current_A.col(i) = ctx.current_A.at(fit_points[std::size_t(i)]);
     pts.ambient_uT = (cmd - pts.coil_uT_per_A * pts.current_A).rowwise().mean();
+    // The recorded currents must make the recorded fields through the configured cage; otherwise the budget
+    // would be of a different campaign.
+    const double mismatch = (metrology::commanded_fields(pts) - cmd).colwise().norm().maxCoeff();
+    if (mismatch > 1e-2 * cmd.colwise().norm().maxCoeff()) {
+      warnings.push_back(a.name +
+                         ": the recorded currents do not make the recorded commanded fields through the "
+                         "configured coil matrix (up to " +
+                         std::to_string(mismatch) + " µT apart): no uncertainty budget");
+      return;
+    }
     u.offset_follows_polarity = ctx.cage->offset_follows_polarity;
     if (const auto& s = ctx.cage->uncertainty) {
       u.coil_matrix_covariance = metrology::coil_covariance_per_element(s->matrix_sigma_uT_per_A);

@@ -1,3 +1,3 @@
-harness_add_test(test_analysis SOURCES analysis_test.cpp synthetic_run.cpp ${PROJECT_SOURCE_DIR}/tests/calib/synthetic.cpp
-                 LIBS hh_analysis hh_store hh_calib hh_common)
+harness_add_test(test_analysis SOURCES analysis_test.cpp budget_test.cpp synthetic_run.cpp ${PROJECT_SOURCE_DIR}/tests/calib/synthetic.cpp
+                 LIBS hh_analysis hh_metrology hh_store hh_calib hh_common)
 target_include_directories(test_analysis PRIVATE ${PROJECT_SOURCE_DIR}/tests/calib)

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <random>
 
+#include <Eigen/LU>
+
 #include "synthetic.hpp"
 
 namespace hh::test {
@@ -17,8 +19,25 @@ Truth sensor_truth() {
   return {1.03 * soft * calib::test::rotation(Eigen::Vector3d(1, 1, 0), 3.0), Eigen::Vector3d(4.0, -2.0, 7.5), 0.02};
 }
 
-void fill(store::RunStore& s, const Truth& t, const std::string& thresholds) {
+Eigen::Matrix3d coil_matrix() {
+  Eigen::Matrix3d C;
+  C << 47.6, 0.35, -0.22, 0.28, 48.9, 0.41, -0.31, 0.19, 50.3;
+  return C;
+}
+
+std::string cage_text(const std::string& extra) {
+  std::string axes;
+  for (const char* a : {"x", "y", "z"})
+    axes += std::string("[axes.") + a + "]\nprofile = \"riden-rd6006\"\npolarity = \"relay\"\n";
+  return axes +
+         "[coil]\nmatrix_uT_per_A = [[47.6, 0.35, -0.22], [0.28, 48.9, 0.41], [-0.31, 0.19, 50.3]]\n"
+         "ambient_uT = [20, 3, -40]\n" +
+         extra;
+}
+
+void fill(store::RunStore& s, const Truth& t, const std::string& thresholds, const SyntheticOptions& options) {
   s.set_meta("scenario_name", "unit <test>");
+  if (!options.cage_text.empty()) s.set_meta("cage_text", options.cage_text);
   s.set_meta("status", "complete");
   s.set_meta("thresholds", thresholds);
   store::SimTruth truth;
@@ -41,6 +60,10 @@ void fill(store::RunStore& s, const Truth& t, const std::string& thresholds) {
     p.commanded_uT = {B.x(), B.y(), B.z()};
     p.coils_off = role == SetpointRole::ambient;
     p.orbit_t_s = orbit_t;
+    if (role != SetpointRole::ambient) {
+      const Eigen::Vector3d I = coil_matrix().inverse() * (B - ambient);
+      p.current_A = {I.x(), I.y(), I.z()};
+    }
     p.t_start_s = 10.0 * index;
     p.t_end_s = p.t_start_s + 1;
     std::vector<store::SampleRecord> samples;
@@ -58,12 +81,20 @@ void fill(store::RunStore& s, const Truth& t, const std::string& thresholds) {
   };
   add(ambient, StepKind::ambient_check, SetpointRole::ambient, std::nullopt);
   for (int i = 0; i < 300; ++i)
-    add(50.0 * d.col(i), StepKind::sphere_sweep, i % 5 == 0 ? SetpointRole::holdout : SetpointRole::fit,
-        std::nullopt);
+    add((options.magnitude ? options.magnitude(d.col(i)) : 50.0) * d.col(i), StepKind::sphere_sweep,
+        i % 5 == 0 ? SetpointRole::holdout : SetpointRole::fit, std::nullopt);
   add(ambient, StepKind::ambient_check, SetpointRole::ambient, std::nullopt);
   for (int i = 0; i < 20; ++i)
     add(Eigen::Vector3d(30 * std::cos(i * 0.3), 30 * std::sin(i * 0.3), 10), StepKind::orbit_replay,
         SetpointRole::orbit, 60.0 * i);
+  if (options.extra_steps) {
+    add(Eigen::Vector3d::Zero(), StepKind::null_field, SetpointRole::check, std::nullopt);
+    for (double m : {5.0, 10.0, 20.0, 30.0, 45.0, 60.0, 80.0, 100.0})
+      add(m * Eigen::Vector3d::Ones().normalized(), StepKind::magnitude_steps, SetpointRole::check, std::nullopt);
+    for (int a = 0; a < 3; ++a)
+      for (double m : {-50.0, -25.0, 25.0, 50.0})
+        add(m * Eigen::Vector3d::Unit(a), StepKind::axis_sweeps, SetpointRole::check, std::nullopt);
+  }
   add(ambient, StepKind::ambient_check, SetpointRole::ambient, std::nullopt);
 }
 

@@ -1,0 +1,210 @@
+// The analysis's uncertainty budget, reading accuracy, per-sample-magnitude fits and step scores on run stores
+// of known truth.
+#include <cmath>
+#include <string>
+
+#include <Eigen/LU>
+#include <catch2/catch.hpp>
+
+#include "analysis/analyse.hpp"
+#include "analysis/stated_cage.hpp"
+#include "calib/calibrate.hpp"
+#include "common/errors.hpp"
+#include "common/toml_config.hpp"
+#include "run_process.hpp"
+#include "store/run_store.hpp"
+#include "synthetic_run.hpp"
+
+using namespace hh;
+using hh::test::fill;
+using hh::test::sensor_truth;
+using hh::test::SyntheticOptions;
+using hh::test::TempDir;
+using hh::test::Truth;
+using store::CalibrationKind;
+
+namespace {
+
+analysis::RunAnalysis analyse_synthetic(const Truth& t, const SyntheticOptions& o,
+                                        const std::string& thresholds = R"({"rm3100": {"model": "vector"}})") {
+  TempDir dir;
+  {
+    store::RunStore s = store::RunStore::create(dir.path(), false);
+    fill(s, t, thresholds, o);
+  }
+  return analysis::analyse(store::RunStore::open(dir.path()));
+}
+
+const metrology::BudgetLine* line(const metrology::Budget& b, const std::string& source) {
+  for (const auto& l : b.lines)
+    if (l.source == source) return &l;
+  return nullptr;
+}
+
+const std::string kStated = R"([uncertainty]
+matrix_relative_sigma = 0.001
+ambient_sigma_uT = [0.05, 0.05, 0.05]
+current_gain_sigma_relative = 0.0005
+current_offset_sigma_A = 0.0002
+source = "characterisation run 2026-11-02"
+)";
+
+}  // namespace
+
+TEST_CASE("each fit point's own commanded |B| removes the bias a single H0 gives", "[analysis][budget]") {
+  // Commanded magnitudes that vary with direction like a cross term: a single H0 absorbs the variation into
+  // Kc's off-diagonal entries; the per-sample fit does not.
+  SyntheticOptions o;
+  o.magnitude = [](const Eigen::Vector3d& d) { return 50.0 * (1 + 0.02 * d.x() * d.y()); };
+  const Truth t = sensor_truth();
+  const analysis::RunAnalysis run = analyse_synthetic(t, o);
+  const analysis::SensorAnalysis& a = run.sensors.at(0);
+  const analysis::ModelCalibration* km = a.model(CalibrationKind::known_magnitude);
+  REQUIRE(km);
+  REQUIRE(km->ok);
+  REQUIRE(km->truth);
+  // In the symmetric gauge: the scored R·Kc against K⁻¹, in σ of the statistical part.
+  const Eigen::Matrix3d err = km->truth->Kc_error;
+  const double z_xy = std::abs(err(0, 1)) / km->sigma_Kc(0, 1);
+  CHECK(z_xy < 4);
+
+  // The same fit points with one H0 (their mean |B|): several σ off.
+  TempDir dir;
+  {
+    store::RunStore s = store::RunStore::create(dir.path(), false);
+    fill(s, t, "{}", o);
+  }
+  const analysis::RunRecord rec = analysis::load_run(dir.path());
+  calib::Samples raw(3, 0), cmd(3, 0);
+  std::vector<Eigen::Vector3d> r, c;
+  for (const auto& smp : rec.samples.at("rm3100"))
+    if (const auto* p = rec.setpoint(smp.setpoint); p && p->role == store::SetpointRole::fit) {
+      r.emplace_back(smp.field_uT[0], smp.field_uT[1], smp.field_uT[2]);
+      c.emplace_back(p->commanded_uT[0], p->commanded_uT[1], p->commanded_uT[2]);
+    }
+  raw.resize(3, static_cast<Eigen::Index>(r.size()));
+  cmd.resize(3, static_cast<Eigen::Index>(c.size()));
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    raw.col(static_cast<Eigen::Index>(i)) = r[i];
+    cmd.col(static_cast<Eigen::Index>(i)) = c[i];
+  }
+  calib::CalibrationOptions single;
+  single.compute_coverage = false;
+  single.field_magnitude_uT = cmd.colwise().norm().mean();
+  const calib::CalibrationResult one = calib::calibrate(raw, single);
+  const Eigen::Matrix3d R = km->alignment;  // the same alignment: the gauge differs by far less than the bias
+  const Eigen::Matrix3d err_one = R * one.Kc - t.K.inverse();
+  CHECK(std::abs(err_one(0, 1)) / one.sigma_Kc(0, 1) > 3 * std::max(z_xy, 1.0));
+}
+
+TEST_CASE("without a stated cage uncertainty the budget is statistical and relative to the configured cage",
+          "[analysis][budget]") {
+  SyntheticOptions o;
+  o.cage_text = test::cage_text();
+  const analysis::RunAnalysis run = analyse_synthetic(sensor_truth(), o);
+  const analysis::SensorAnalysis& a = run.sensors.at(0);
+  CHECK_FALSE(run.cage_uncertainty_source);
+  for (const auto& m : a.models) {
+    INFO(to_string(m.kind));
+    REQUIRE(m.budget);
+    REQUIRE(m.accuracy);
+    CHECK(m.budget->lines.back().source == "total");
+    REQUIRE(line(*m.budget, "noise"));
+    CHECK(line(*m.budget, "noise")->figures.offset_nT.minCoeff() > 0);
+    CHECK(line(*m.budget, "cage_coil_matrix")->covariance.isZero());
+    CHECK(line(*m.budget, "cage_ambient")->covariance.isZero());
+    CHECK(m.accuracy->basis.find("Relative to the configured cage (no stated uncertainty)") == 0);
+    CHECK(m.accuracy->vector_U95_uT > 0);
+    // The statistical part agrees with the fit's own σ (dwell means against samples; Monte Carlo's 5–7 %).
+    if (m.kind == CalibrationKind::vector) CHECK(m.budget->sigma_total_bc.x() == Approx(m.sigma_bc.x()).epsilon(0.3));
+  }
+  CHECK(a.verdict_basis.find("Relative to the configured cage") == 0);
+}
+
+TEST_CASE("a stated cage uncertainty gives non-zero cage lines and a basis that names its source",
+          "[analysis][budget]") {
+  SyntheticOptions o;
+  o.cage_text = test::cage_text(kStated);
+  const analysis::RunAnalysis run = analyse_synthetic(sensor_truth(), o);
+  const analysis::SensorAnalysis& a = run.sensors.at(0);
+  REQUIRE(run.cage_uncertainty_source);
+  CHECK(*run.cage_uncertainty_source == "characterisation run 2026-11-02");
+  const analysis::ModelCalibration* v = a.model(CalibrationKind::vector);
+  REQUIRE(v);
+  REQUIRE(v->budget);
+  const auto* coil = line(*v->budget, "cage_coil_matrix");
+  const auto* ambient = line(*v->budget, "cage_ambient");
+  const auto* supply = line(*v->budget, "supply_current");
+  REQUIRE(coil);
+  REQUIRE(ambient);
+  REQUIRE(supply);
+  // 0.1 % of the coil matrix: about 1000 ppm of scale and some 200 arcsec of angle.
+  CHECK(coil->figures.scale_ppm.minCoeff() > 300);
+  CHECK(coil->figures.angle_arcsec > 50);
+  // 50 nT of ambient: the offsets.
+  CHECK(ambient->figures.offset_nT.minCoeff() > 30);
+  CHECK(supply->figures.scale_ppm.maxCoeff() > 100);
+  CHECK(v->budget->sigma_total_Kc(0, 0) > 3 * v->sigma_Kc(0, 0));
+  REQUIRE(v->accuracy);
+  CHECK(v->accuracy->basis.find("characterisation run 2026-11-02") != std::string::npos);
+  CHECK(a.verdict_basis.find("characterisation run 2026-11-02") != std::string::npos);
+}
+
+TEST_CASE("a malformed [uncertainty] table is refused with its key", "[analysis][budget]") {
+  const auto parse = [](const std::string& table) {
+    const TomlDocument doc = TomlDocument::parse(table, "cage.toml");
+    return analysis::parse_stated_uncertainty(doc.root().section("uncertainty"), test::coil_matrix());
+  };
+  CHECK_THROWS_WITH(parse("[uncertainty]\nambient_sigma_uT = [0.05, 0.05, 0.05]\nsource = \"x\"\n"),
+                    Catch::Contains("matrix_sigma_uT_per_A"));
+  CHECK_THROWS_WITH(parse("[uncertainty]\nmatrix_relative_sigma = 5\nambient_sigma_uT = [0.05, 0.05, 0.05]\n"
+                          "source = \"x\"\n"),
+                    Catch::Contains("not a percentage"));
+  CHECK_THROWS_WITH(parse("[uncertainty]\nmatrix_relative_sigma = 0.001\nambient_sigma_uT = [0.05, -1, 0.05]\n"
+                          "source = \"x\"\n"),
+                    Catch::Contains("ambient_sigma_uT"));
+  CHECK_THROWS_WITH(parse("[uncertainty]\nmatrix_relative_sigma = 0.001\nambient_sigma_uT = [0.05, 0.05, 0.05]\n"
+                          "source = \"x\"\nsorce = 1\n"),
+                    Catch::Contains("sorce"));
+  const auto u = parse(kStated);
+  CHECK(u.matrix_sigma_uT_per_A(1, 0) == Approx(0.001 * test::coil_matrix().col(0).norm()));
+  CHECK(u.current_offset_sigma_A.z() == Approx(0.0002));
+}
+
+TEST_CASE("linearity, zero field and axis sweeps are scored from their steps", "[analysis][budget]") {
+  SyntheticOptions o;
+  o.extra_steps = true;
+  o.cage_text = test::cage_text();
+  const analysis::RunAnalysis run = analyse_synthetic(sensor_truth(), o);
+  const analysis::SensorAnalysis& a = run.sensors.at(0);
+  CHECK(a.scores_model == CalibrationKind::vector);
+  REQUIRE(a.linearity);
+  CHECK(a.linearity->magnitudes_uT.size() == 8);
+  CHECK(a.linearity->scale_error_ppm.size() == 8);
+  // A linear sensor: deviations at the noise (20 nT per axis over 5 samples).
+  CHECK(a.linearity->max_deviation_nT < 60);
+  REQUIRE(a.zero_field);
+  CHECK(a.zero_field->steps == 1);
+  CHECK(a.zero_field->offset_nT.cwiseAbs().maxCoeff() < 5 * a.zero_field->sigma_nT.maxCoeff());
+  CHECK(a.zero_field->sigma_nT.minCoeff() > 0);
+  REQUIRE(a.axis_sweeps);
+  CHECK(a.axis_sweeps->scale_error_ppm.cwiseAbs().maxCoeff() < 2000);
+  CHECK(a.axis_sweeps->orthogonality_arcsec.cwiseAbs().maxCoeff() < 300);
+}
+
+TEST_CASE("thresholds on the reading accuracy, linearity and zero field are checked", "[analysis][budget]") {
+  SyntheticOptions o;
+  o.extra_steps = true;
+  const analysis::RunAnalysis run = analyse_synthetic(
+      sensor_truth(), o,
+      R"({"rm3100": {"model": "vector", "vector_U95_uT": 1e-6, "linearity_max_deviation_uT": 1.0, "zero_field_offset_uT": 1.0}})");
+  const auto& checks = run.sensors.at(0).checks;
+  REQUIRE(checks.size() == 3);
+  CHECK(checks[0].name == "vector_U95_uT");
+  CHECK_FALSE(checks[0].pass);  // 1 pT is below any noise
+  CHECK(checks[1].name == "linearity_max_deviation_uT");
+  CHECK(checks[1].pass);
+  CHECK(checks[2].name == "zero_field_offset_uT");
+  CHECK(checks[2].pass);
+  CHECK(run.sensors.at(0).verdict == store::Verdict::fail);
+}
