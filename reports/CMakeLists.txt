@@ -4,6 +4,7 @@ add_library(hh_reports STATIC
   html_report.cpp
   results_json.cpp
   svg_plot.cpp
+  uncertainty_section.cpp
   write_reports.cpp)
 target_include_directories(hh_reports PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hh_reports PUBLIC hh_analysis nlohmann_json::nlohmann_json PRIVATE fmt::fmt)

@@ -7,6 +7,7 @@
 
 #include "analysis/analyse.hpp"
 #include "reports/svg_plot.hpp"
+#include "reports/uncertainty_section.hpp"
 
 namespace hh::reports {
 namespace {
@@ -358,6 +359,7 @@ std::string html_report(const analysis::RunAnalysis& run) {
     if (a.orbit_error_uT)
       s += fmt::format("<p>Orbit replay over {} set points: |measured − commanded| RMS {} µT, max {} µT.</p>",
                        a.orbit.size(), num(a.orbit_error_uT->rms), num(a.orbit_error_uT->max));
+    s += uncertainty_section(a, run);
     s += plots(a, run.record);
     s += "</section>";
   }

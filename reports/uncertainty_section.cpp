@@ -1,0 +1,103 @@
+#include "reports/uncertainty_section.hpp"
+
+#include <fmt/format.h>
+
+#include "reports/svg_plot.hpp"
+
+namespace hh::reports {
+namespace {
+
+using analysis::ModelCalibration;
+using analysis::SensorAnalysis;
+
+std::string g(double v, int precision = 3) { return fmt::format("{:.{}g}", v, precision); }
+std::string v3(const Eigen::Vector3d& v, int precision = 3) {
+  return g(v.x(), precision) + ", " + g(v.y(), precision) + ", " + g(v.z(), precision);
+}
+
+std::string budget_table(const ModelCalibration& m) {
+  std::string s = fmt::format(
+      "<h4>{}</h4><table><tr><th class=\"l\">Source</th><th>Offset x, y, z (nT)</th><th>Scale x, y, z "
+      "(ppm)</th><th>Angle (arcsec)</th></tr>",
+      escape(to_string(m.kind)));
+  for (const auto& l : m.budget->lines) {
+    if (l.source != "total" && l.covariance.isZero()) continue;
+    const bool total = l.source == "total";
+    s += fmt::format("<tr><td class=\"l\">{}{}{}</td><td>{}</td><td>{}</td><td>{}</td></tr>", total ? "<b>" : "",
+                     escape(l.source), total ? "</b>" : "", v3(l.figures.offset_nT), v3(l.figures.scale_ppm),
+                     g(l.figures.angle_arcsec));
+  }
+  s += "</table>";
+  if (m.accuracy)
+    s += fmt::format(
+        "<p>Calibrated reading ({}): vector U<sub>95</sub> = {} µT, magnitude U<sub>95</sub> = {} µT, angle "
+        "U<sub>95</sub> = {}°. {}</p>",
+        escape(to_string(m.kind)), g(m.accuracy->vector_U95_uT), g(m.accuracy->magnitude_U95_uT),
+        g(m.accuracy->angle_U95_deg), escape(m.accuracy->basis));
+  return s;
+}
+
+std::string linearity_plot(const SensorAnalysis& a) {
+  const auto& l = *a.linearity;
+  std::vector<Series> series;
+  Series points{"scale error", "#3568a8", {}, false};
+  for (std::size_t i = 0; i < l.magnitudes_uT.size(); ++i) {
+    points.points.emplace_back(l.magnitudes_uT[i], l.scale_error_ppm[i]);
+    // 1σ error bar as a short vertical line.
+    series.push_back({"",
+                      "#8aa6cf",
+                      {{l.magnitudes_uT[i], l.scale_error_ppm[i] - l.scale_error_sigma_ppm[i]},
+                       {l.magnitudes_uT[i], l.scale_error_ppm[i] + l.scale_error_sigma_ppm[i]}},
+                      true});
+  }
+  series.push_back(points);
+  PlotOptions o;
+  o.title = "Linearity (" + std::string(to_string(a.scores_model)) + "): scale error, ±1σ";
+  o.x_label = "commanded |B| (µT)";
+  o.y_label = "scale error (ppm)";
+  return svg_plot(series, {}, o);
+}
+
+}  // namespace
+
+std::string uncertainty_section(const SensorAnalysis& a, const analysis::RunAnalysis& run) {
+  std::string s = "<div id=\"budget-" + escape(a.name) + "\"><h3>Uncertainty budget</h3>";
+  s += "<p class=\"muted\">1σ per source of the calibration as it is scored (R·Kc, R·bc), propagated by " +
+       escape(run.propagation) + ". Commanded fields: " + escape(run.current_choice) + "</p>";
+  bool any = false;
+  for (const auto& m : a.models)
+    if (m.ok && m.budget) {
+      s += budget_table(m);
+      any = true;
+    }
+  if (!any) s += "<p>No budget could be propagated (see the warnings).</p>";
+  if (!a.verdict_basis.empty()) s += "<p>Basis of the accuracy claim: " + escape(a.verdict_basis) + "</p>";
+  s += "</div>";
+
+  s += "<div id=\"linearity-" + escape(a.name) + "\"><h3>Linearity, zero field, axis sweeps (" +
+       escape(to_string(a.scores_model)) + ")</h3>";
+  if (a.linearity) {
+    s += fmt::format(
+        "<p>Magnitude steps: slope {} ± {} ppm per 10 µT; largest deviation from the best straight line {} "
+        "nT.</p>",
+        g(a.linearity->slope_ppm_per_10uT), g(a.linearity->slope_sigma_ppm_per_10uT),
+        g(a.linearity->max_deviation_nT));
+    s += "<div class=\"plots\">" + linearity_plot(a) + "</div>";
+  } else {
+    s += "<p class=\"muted\">No magnitude steps scored.</p>";
+  }
+  if (a.zero_field)
+    s += fmt::format("<p>Zero-field offset over {} null step(s): ({}) nT, 1σ ({}) nT.</p>", a.zero_field->steps,
+                     v3(a.zero_field->offset_nT), v3(a.zero_field->sigma_nT));
+  else
+    s += "<p class=\"muted\">Zero-field offset: no null steps scored.</p>";
+  if (a.axis_sweeps)
+    s += fmt::format(
+        "<p>Axis sweeps: scale error x, y, z ({}) ppm; orthogonality (x,y), (x,z), (y,z) ({}) arcsec.</p>",
+        v3(a.axis_sweeps->scale_error_ppm), v3(a.axis_sweeps->orthogonality_arcsec));
+  else
+    s += "<p class=\"muted\">Axis sweeps: none scored.</p>";
+  return s + "</div>";
+}
+
+}  // namespace hh::reports
