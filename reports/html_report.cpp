@@ -106,6 +106,12 @@ std::string summary(const RunAnalysis& run) {
         escape(label(a.verdict)));
   }
   s += "</table>";
+  for (const auto& a : run.sensors) {
+    const ModelCalibration* m = a.model(a.scores_model);
+    if (m && m->accuracy)
+      s += fmt::format("<p>{} ({}): a calibrated reading is good to {} µT (vector, k = 2). {}</p>", escape(a.name),
+                       escape(label(m->kind)), num(m->accuracy->vector_U95_uT, 3), escape(a.verdict_basis));
+  }
   if (run.sensors_compared_uT)
     s += fmt::format(
         "<p>The two sensors compared on the hold-out set points (vector calibrations, dwell means): "
