@@ -7,6 +7,7 @@
 
 #include "analysis/analyse.hpp"
 #include "reports/svg_plot.hpp"
+#include "reports/uncertainty_section.hpp"
 
 namespace hh::reports {
 namespace {
@@ -105,6 +106,12 @@ std::string summary(const RunAnalysis& run) {
         escape(label(a.verdict)));
   }
   s += "</table>";
+  for (const auto& a : run.sensors) {
+    const ModelCalibration* m = a.model(a.scores_model);
+    if (m && m->accuracy)
+      s += fmt::format("<p>{} ({}): a calibrated reading is good to {} µT (vector, k = 2). {}</p>", escape(a.name),
+                       escape(label(m->kind)), num(m->accuracy->vector_U95_uT, 3), escape(a.verdict_basis));
+  }
   if (run.sensors_compared_uT)
     s += fmt::format(
         "<p>The two sensors compared on the hold-out set points (vector calibrations, dwell means): "
@@ -358,6 +365,7 @@ std::string html_report(const analysis::RunAnalysis& run) {
     if (a.orbit_error_uT)
       s += fmt::format("<p>Orbit replay over {} set points: |measured − commanded| RMS {} µT, max {} µT.</p>",
                        a.orbit.size(), num(a.orbit_error_uT->rms), num(a.orbit_error_uT->max));
+    s += uncertainty_section(a, run);
     s += plots(a, run.record);
     s += "</section>";
   }

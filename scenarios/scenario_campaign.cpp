@@ -8,9 +8,10 @@
 namespace hh::scenarios {
 namespace {
 
-const std::vector<std::string> kThresholdKeys = {"magnitude_rms_uT", "magnitude_p95_uT", "vector_rms_uT",
-                                                 "vector_p95_uT",    "angle_rms_deg",    "coverage_min",
-                                                 "drift_max_uT",     "orbit_rms_uT"};
+const std::vector<std::string> kThresholdKeys = {
+    "magnitude_rms_uT",    "magnitude_p95_uT", "vector_rms_uT", "vector_p95_uT", "angle_rms_deg",
+    "coverage_min",        "drift_max_uT",     "orbit_rms_uT",  "vector_U95_uT", "linearity_max_deviation_uT",
+    "zero_field_offset_uT"};
 
 SensorPlan parse_sensor(const TomlSection& s, const std::string& name) {
   SensorPlan p;
