@@ -9,6 +9,7 @@ add_library(hh_calib STATIC
   geometric_fit.cpp
   numeric_format.cpp
   robust_scale.cpp
+  robust_start.cpp
   uncertainty.cpp
   vector_fit.cpp)
 target_include_directories(hh_calib PUBLIC ${PROJECT_SOURCE_DIR})

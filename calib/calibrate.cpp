@@ -14,6 +14,7 @@
 #include "calib/geometric_fit.hpp"
 #include "calib/numeric_format.hpp"
 #include "calib/robust_scale.hpp"
+#include "calib/robust_start.hpp"
 #include "calib/uncertainty.hpp"
 
 namespace hh::calib {
@@ -132,26 +133,51 @@ struct Screened {
   Samples used;
 };
 
-// Iterated trimming: fit the inliers, flag every sample beyond kOutlierSigmas robust sigmas of the fit,
-// refit, until the flagged set no longer changes.
+// Residuals in raw-noise units: raw noise of per-axis σ reaches the radial residual of sample i with standard
+// deviation σ·|Kcᵀuᵢ| (uᵢ the calibrated direction), so rᵢ/|Kcᵀuᵢ| has one scale in every direction however
+// anisotropic Kc is.
+Eigen::VectorXd studentized_residuals(const Samples& raw, const Fit& fit) {
+  Eigen::VectorXd z(raw.cols());
+  for (Eigen::Index i = 0; i < raw.cols(); ++i) {
+    const Eigen::Vector3d h = fit.Kc * raw.col(i) + fit.bc;
+    const double rho = h.norm();
+    const double w = rho > 0 ? (fit.Kc.transpose() * (h / rho)).norm() : 1.0;
+    z[i] = (rho - fit.H0) / w;
+  }
+  return z;
+}
+
+// The robust fit: a least-median-of-squares start (robust_start.hpp) that no fit of all samples can spoil,
+// then iterated trimming: fit the inliers, flag every sample beyond outlier_threshold(N) robust sigmas of
+// the fit (the MAD of the inliers' studentized residuals), refit, until the flagged set no longer changes.
 Screened robust_fit(const Samples& raw, Model model, const std::optional<double>& magnitude, int parameters) {
   const auto n = static_cast<std::size_t>(raw.cols());
-  std::vector<std::uint8_t> inlier(n, 1);
-  Samples used = raw;
-  Selected selected = fit_model(raw, model, magnitude);
-  for (int round = 0; round < 20; ++round) {
-    const Eigen::VectorXd r = residuals(raw, selected.fit.Kc, selected.fit.bc, selected.fit.H0);
-    const double sigma = std::max(mad_sigma(r), 1e-9 * selected.fit.H0);
-    std::vector<std::uint8_t> next(n);
-    std::size_t kept = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      next[i] = std::abs(r[static_cast<Eigen::Index>(i)]) <= kOutlierSigmas * sigma;
-      kept += next[i];
-    }
-    if (next == inlier) break;
+  const RobustStart start = least_median_start(raw, model == Model::diagonal);
+  auto refuse_if_few = [&](std::size_t kept) {
     if (kept <= static_cast<std::size_t>(parameters) || kept < n / 2)
       throw CalibrationRefused("robust fit: only " + std::to_string(kept) + " of " + std::to_string(n) +
                                " samples are consistent with one ellipsoid");
+  };
+  refuse_if_few(start.n_inliers);
+  std::vector<std::uint8_t> inlier = start.inlier;
+  Samples used = select(raw, inlier, start.n_inliers);
+  check_samples(used, parameters);
+  Selected selected = fit_model(used, model, magnitude);
+  const double threshold = outlier_threshold(n);
+  for (int round = 0; round < 20; ++round) {
+    const Eigen::VectorXd z = studentized_residuals(raw, selected.fit);
+    Eigen::VectorXd z_in(used.cols());
+    for (std::size_t i = 0, j = 0; i < n; ++i)
+      if (inlier[i]) z_in[static_cast<Eigen::Index>(j++)] = z[static_cast<Eigen::Index>(i)];
+    const double sigma = std::max(mad_sigma(z_in), 1e-9 * selected.fit.H0);
+    std::vector<std::uint8_t> next(n);
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      next[i] = std::abs(z[static_cast<Eigen::Index>(i)]) <= threshold * sigma;
+      kept += next[i];
+    }
+    if (next == inlier) break;
+    refuse_if_few(kept);
     inlier = std::move(next);
     used = select(raw, inlier, kept);
     check_samples(used, parameters);

@@ -1,6 +1,7 @@
 #include "calib/robust_scale.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 namespace hh::calib {
@@ -24,6 +25,17 @@ double mad_sigma(const Eigen::VectorXd& residuals) {
   const double m = median(residuals);
   Eigen::VectorXd deviations = (residuals.array() - m).abs().matrix();
   return 1.4826 * median_in_place(deviations);
+}
+
+double outlier_threshold(std::size_t n) {
+  // Solve erfc(t/√2) = rate/n by bisection: erfc is monotone and the answer lies in [0, 40].
+  const double target = kFalseFlagRate / static_cast<double>(std::max<std::size_t>(n, 1));
+  double lo = 0, hi = 40;
+  for (int i = 0; i < 100; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (std::erfc(mid / std::sqrt(2.0)) > target ? lo : hi) = mid;
+  }
+  return std::max(kOutlierSigmas, hi);
 }
 
 }  // namespace hh::calib

@@ -1,5 +1,7 @@
 #pragma once
 // Robust statistics for outlier screening.
+#include <cstddef>
+
 #include <Eigen/Core>
 
 namespace hh::calib {
@@ -13,8 +15,11 @@ namespace hh::calib {
 // outliers.
 [[nodiscard]] double mad_sigma(const Eigen::VectorXd& residuals);
 
-// Samples whose residual lies beyond this many robust sigmas are outliers. For Gaussian noise 4σ flags
-// 6e-5 of good samples; spikes of tens of µT lie hundreds of σ out.
+// Samples whose residual lies beyond outlier_threshold(N) robust sigmas are outliers: the two-sided Gaussian
+// quantile at which N good samples give one false flag in 1/kFalseFlagRate data sets (a Bonferroni bound),
+// and never below kOutlierSigmas. At N = 2500 it is 5.1σ; spikes of tens of µT lie hundreds of σ out.
 inline constexpr double kOutlierSigmas = 4.0;
+inline constexpr double kFalseFlagRate = 1e-3;
+[[nodiscard]] double outlier_threshold(std::size_t n);
 
 }  // namespace hh::calib

@@ -70,7 +70,8 @@ void add_calibrate_command(CLI::App& app, CommandRegistry& registry) {
                   "UT: hold H0 at the known (commanded) field magnitude in µT, recovering the absolute scale")
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--robust", args->robust,
-                "flag and exclude gross outliers (beyond 4 robust sigmas, median absolute deviation); their "
+                "flag and exclude outliers of any size (up to half the samples): a least-median-of-squares start "
+                "over random minimal subsets, then trimming beyond 4-6 robust sigmas (docs/calibrate.md); their "
                 "0-based data-row indices are reported");
   cmd->add_option("--min-coverage", args->min_coverage,
                   "C: refuse (exit 3) when the coverage factor (hull volume / sphere volume) is below C")

@@ -3,6 +3,7 @@ harness_add_test(test_calib
     synthetic.cpp
     algebraic_fit_test.cpp
     calibrate_test.cpp
+    robust_test.cpp
     degenerate_data_test.cpp
     coverage_test.cpp
     uncertainty_test.cpp

@@ -1,9 +1,12 @@
 #include "synthetic.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
+#include <Eigen/LU>
 #include <Eigen/SVD>
 
 namespace hh::calib::test {
@@ -94,6 +97,52 @@ std::vector<std::size_t> add_spikes(Samples& raw, double fraction, double lo_uT,
   std::sort(index.begin(), index.end());
   for (std::size_t i : index) raw.col(static_cast<Eigen::Index>(i)) += magnitude(rng) * random_unit(rng);
   return index;
+}
+
+std::vector<std::size_t> add_axis_spikes(Samples& raw, double fraction, double sigma_uT, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> g(0.0, sigma_uT);
+  const auto n = static_cast<std::size_t>(raw.cols());
+  std::vector<std::size_t> index(n);
+  for (std::size_t i = 0; i < n; ++i) index[i] = i;
+  std::shuffle(index.begin(), index.end(), rng);
+  index.resize(static_cast<std::size_t>(std::round(fraction * static_cast<double>(n))));
+  std::sort(index.begin(), index.end());
+  for (std::size_t i : index) raw.col(static_cast<Eigen::Index>(i)) += Eigen::Vector3d(g(rng), g(rng), g(rng));
+  return index;
+}
+
+std::vector<std::size_t> add_bursts(Samples& raw, int count, int length, double stuck_uT, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  const Eigen::Index slot = raw.cols() / count;  // one burst somewhere in each slot, never touching the next
+  std::uniform_int_distribution<Eigen::Index> offset(0, slot - length - 1);
+  std::vector<std::size_t> index;
+  for (int b = 0; b < count; ++b) {
+    const Eigen::Index first = b * slot + offset(rng);
+    for (Eigen::Index i = first; i < first + length; ++i) {
+      raw.col(i) = b % 2 == 0 ? Eigen::Vector3d::Zero() : Eigen::Vector3d::Constant(stuck_uT);
+      index.push_back(static_cast<std::size_t>(i));
+    }
+  }
+  return index;
+}
+
+SymmetricCalibration symmetric_truth(const Truth& truth) {
+  const Eigen::Matrix3d M = truth.K.inverse();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(M.transpose() * M);
+  const Eigen::Vector3d root = eig.eigenvalues().cwiseSqrt();
+  const Eigen::Matrix3d Kc = eig.eigenvectors() * root.asDiagonal() * eig.eigenvectors().transpose();
+  const double c = root.cwiseInverse().mean();  // H0 = mean semi-axis = c·H
+  return {c * Kc, -c * Kc * truth.b, c * truth.H};
+}
+
+double radial_noise_sigma(const Samples& raw, const CalibrationResult& r, double sigma) {
+  double sum = 0;
+  for (Eigen::Index i = 0; i < raw.cols(); ++i) {
+    const Eigen::Vector3d u = (r.Kc * raw.col(i) + r.bc).normalized();
+    sum += (r.Kc.transpose() * u).squaredNorm();
+  }
+  return sigma * std::sqrt(sum / static_cast<double>(raw.cols()));
 }
 
 Eigen::Matrix3d rotation(const Eigen::Vector3d& axis, double angle_deg) {

@@ -35,6 +35,24 @@ struct Truth {
 // Returns the indices that were spiked.
 std::vector<std::size_t> add_spikes(Samples& raw, double fraction, double lo_uT, double hi_uT, std::uint64_t seed);
 
+// Adds `fraction` spikes drawn per axis from N(0, sigma²) µT (an electrical spike on each axis).
+std::vector<std::size_t> add_axis_spikes(Samples& raw, double fraction, double sigma_uT, std::uint64_t seed);
+// Replaces `count` runs of `length` consecutive samples (apart from each other) by what a loose connector
+// gives: alternately all axes read 0 and every axis stuck at +`stuck_uT`. Returns the indices replaced.
+std::vector<std::size_t> add_bursts(Samples& raw, int count, int length, double stuck_uT, std::uint64_t seed);
+
+// The calibration a symmetric-Kc fit should find for this truth, in the convention H0 = mean semi-axis:
+// Kc ∝ (K⁻ᵀK⁻¹)^(1/2) (the mounting rotation is invisible to a magnitude fit), bc = −Kc·b.
+struct SymmetricCalibration {
+  Eigen::Matrix3d Kc;
+  Eigen::Vector3d bc;
+  double H0;
+};
+[[nodiscard]] SymmetricCalibration symmetric_truth(const Truth& truth);
+
+// The RMS radial residual that raw noise σ gives through the result: σ·RMS|Kcᵀuᵢ|.
+[[nodiscard]] double radial_noise_sigma(const Samples& raw, const CalibrationResult& r, double sigma);
+
 // A rotation of `angle_deg` about `axis`.
 [[nodiscard]] Eigen::Matrix3d rotation(const Eigen::Vector3d& axis, double angle_deg);
 
