@@ -31,7 +31,7 @@ set(HARNESS_INSTALL_DATA_DIR ${CMAKE_INSTALL_FULL_DATADIR}/helmholtz-harness)
 
 # Dependencies point one way: harness -> scenarios, cage, sensors, calib, reports -> common.
 # A folder joins the build once it has a CMakeLists.txt (folders are filled issue by issue).
-foreach(folder common tools/wmm_convert calib scenarios cage sensors store reports runner harness)
+foreach(folder common tools/wmm_convert calib calib_io scenarios cage sensors store reports runner harness)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/CMakeLists.txt)
     add_subdirectory(${folder})
   endif()

@@ -10,6 +10,7 @@ add_library(hh_calib STATIC
   numeric_format.cpp
   robust_scale.cpp
   robust_start.cpp
+  temperature_vector_fit.cpp
   uncertainty.cpp
   vector_fit.cpp)
 target_include_directories(hh_calib PUBLIC ${PROJECT_SOURCE_DIR})

@@ -40,6 +40,13 @@ std::optional<Model> parse_model(const std::string& name) {
 
 namespace {
 
+// What the residuals are measured against: a free H0 (the algebraic start's), a given one, or one per sample.
+struct Magnitude {
+  std::optional<double> constant;
+  const Eigen::VectorXd* per_sample = nullptr;
+  [[nodiscard]] bool known() const { return constant || per_sample; }
+};
+
 // A fit in its gauge: H0 is the value held during the fit (the given magnitude, or the algebraic start's).
 struct Fit {
   Shape shape = Shape::symmetric;
@@ -55,7 +62,9 @@ struct Fit {
 // One candidate model fitted to `raw`: the seed's diagonal, the refined axis-aligned ellipsoid, or the full one.
 enum class Candidate { seed_diagonal, refined_diagonal, full };
 
-Fit fit_candidate(const Samples& raw, Candidate candidate, const std::optional<double>& magnitude) {
+Fit fit_candidate(const Samples& raw, Candidate candidate, const Magnitude& magnitude) {
+  // The published equations have no per-sample magnitude: with one, the axis-aligned fit is refined.
+  if (candidate == Candidate::seed_diagonal && magnitude.per_sample) candidate = Candidate::refined_diagonal;
   Fit fit;
   SphereMap start;
   if (candidate == Candidate::full) {
@@ -64,10 +73,11 @@ Fit fit_candidate(const Samples& raw, Candidate candidate, const std::optional<d
     fit.seed_fit = fit_axis_aligned_ellipsoid(raw);
     start = sphere_map_of(*fit.seed_fit);
   }
-  if (magnitude) {
-    // The same ellipsoid mapped onto a sphere of the given radius.
-    const double k = *magnitude / start.H0;
-    start = {k * start.Kc, k * start.bc, *magnitude};
+  if (magnitude.known()) {
+    // The same ellipsoid mapped onto a sphere of the given radius (the mean, for per-sample magnitudes).
+    const double target = magnitude.constant ? *magnitude.constant : magnitude.per_sample->mean();
+    const double k = target / start.H0;
+    start = {k * start.Kc, k * start.bc, target};
   }
   fit.shape = candidate == Candidate::full ? Shape::symmetric : Shape::diagonal;
   if (candidate == Candidate::seed_diagonal) {
@@ -78,7 +88,9 @@ Fit fit_candidate(const Samples& raw, Candidate candidate, const std::optional<d
     fit.rss = residuals(raw, fit.Kc, fit.bc, fit.H0).squaredNorm();
     return fit;
   }
-  const GeometricFit g = refine_geometric(raw, fit.shape, start.Kc, start.bc, start.H0);
+  const GeometricFit g =
+      refine_geometric(raw, fit.shape, start.Kc, start.bc,
+                       magnitude.per_sample ? Radius(start.H0, *magnitude.per_sample) : Radius(start.H0));
   if (!g.Kc.allFinite() || !g.bc.allFinite() || !std::isfinite(g.rss))
     throw CalibrationRefused("the geometric refinement diverged: the samples do not determine an ellipsoid");
   fit.Kc = g.Kc;
@@ -99,7 +111,7 @@ struct Selected {
 
 // The model asked for; for auto, the axis-aligned and the full ellipsoid both refined on the geometric
 // residual and compared by the Bayesian information criterion BIC = N ln(RSS/N) + p ln N.
-Selected fit_model(const Samples& raw, Model model, const std::optional<double>& magnitude) {
+Selected fit_model(const Samples& raw, Model model, const Magnitude& magnitude) {
   if (model == Model::diagonal) return {fit_candidate(raw, Candidate::seed_diagonal, magnitude), Model::diagonal, {}};
   if (model == Model::full) return {fit_candidate(raw, Candidate::full, magnitude), Model::full, {}};
   const Fit diag = fit_candidate(raw, Candidate::refined_diagonal, magnitude);
@@ -126,23 +138,32 @@ Samples select(const Samples& raw, const std::vector<std::uint8_t>& keep, std::s
   return out;
 }
 
+Eigen::VectorXd select(const Eigen::VectorXd& values, const std::vector<std::uint8_t>& keep, std::size_t count) {
+  Eigen::VectorXd out(static_cast<Eigen::Index>(count));
+  Eigen::Index j = 0;
+  for (Eigen::Index i = 0; i < values.size(); ++i)
+    if (keep[static_cast<std::size_t>(i)]) out[j++] = values[i];
+  return out;
+}
+
 struct Screened {
   Selected selected;
   std::vector<std::uint8_t> inlier;
   std::vector<std::size_t> outliers;
   Samples used;
+  Eigen::VectorXd used_magnitudes;  // per-sample magnitudes of `used`, when given
 };
 
 // Residuals in raw-noise units: raw noise of per-axis σ reaches the radial residual of sample i with standard
 // deviation σ·|Kcᵀuᵢ| (uᵢ the calibrated direction), so rᵢ/|Kcᵀuᵢ| has one scale in every direction however
 // anisotropic Kc is.
-Eigen::VectorXd studentized_residuals(const Samples& raw, const Fit& fit) {
+Eigen::VectorXd studentized_residuals(const Samples& raw, const Fit& fit, const Radius& H0) {
   Eigen::VectorXd z(raw.cols());
   for (Eigen::Index i = 0; i < raw.cols(); ++i) {
     const Eigen::Vector3d h = fit.Kc * raw.col(i) + fit.bc;
     const double rho = h.norm();
     const double w = rho > 0 ? (fit.Kc.transpose() * (h / rho)).norm() : 1.0;
-    z[i] = (rho - fit.H0) / w;
+    z[i] = (rho - H0[i]) / w;
   }
   return z;
 }
@@ -150,7 +171,7 @@ Eigen::VectorXd studentized_residuals(const Samples& raw, const Fit& fit) {
 // The robust fit: a least-median-of-squares start (robust_start.hpp) that no fit of all samples can spoil,
 // then iterated trimming: fit the inliers, flag every sample beyond outlier_threshold(N) robust sigmas of
 // the fit (the MAD of the inliers' studentized residuals), refit, until the flagged set no longer changes.
-Screened robust_fit(const Samples& raw, Model model, const std::optional<double>& magnitude, int parameters) {
+Screened robust_fit(const Samples& raw, Model model, const Magnitude& magnitude, int parameters) {
   const auto n = static_cast<std::size_t>(raw.cols());
   const RobustStart start = least_median_start(raw, model == Model::diagonal);
   auto refuse_if_few = [&](std::size_t kept) {
@@ -161,11 +182,21 @@ Screened robust_fit(const Samples& raw, Model model, const std::optional<double>
   refuse_if_few(start.n_inliers);
   std::vector<std::uint8_t> inlier = start.inlier;
   Samples used = select(raw, inlier, start.n_inliers);
+  Eigen::VectorXd used_magnitudes;
+  Magnitude used_magnitude = magnitude;
+  auto select_magnitudes = [&](std::size_t kept) {
+    if (!magnitude.per_sample) return;
+    used_magnitudes = select(*magnitude.per_sample, inlier, kept);
+    used_magnitude.per_sample = &used_magnitudes;
+  };
+  select_magnitudes(start.n_inliers);
   check_samples(used, parameters);
-  Selected selected = fit_model(used, model, magnitude);
+  Selected selected = fit_model(used, model, used_magnitude);
   const double threshold = outlier_threshold(n);
+  const Radius all_radius = magnitude.per_sample ? Radius(0.0, *magnitude.per_sample) : Radius(0.0);
   for (int round = 0; round < 20; ++round) {
-    const Eigen::VectorXd z = studentized_residuals(raw, selected.fit);
+    const Radius radius = magnitude.per_sample ? all_radius : Radius(selected.fit.H0);
+    const Eigen::VectorXd z = studentized_residuals(raw, selected.fit, radius);
     Eigen::VectorXd z_in(used.cols());
     for (std::size_t i = 0, j = 0; i < n; ++i)
       if (inlier[i]) z_in[static_cast<Eigen::Index>(j++)] = z[static_cast<Eigen::Index>(i)];
@@ -180,16 +211,28 @@ Screened robust_fit(const Samples& raw, Model model, const std::optional<double>
     refuse_if_few(kept);
     inlier = std::move(next);
     used = select(raw, inlier, kept);
+    select_magnitudes(kept);
     check_samples(used, parameters);
-    selected = fit_model(used, model, magnitude);
+    selected = fit_model(used, model, used_magnitude);
   }
-  Screened out{std::move(selected), std::move(inlier), {}, std::move(used)};
+  Screened out{std::move(selected), std::move(inlier), {}, std::move(used), std::move(used_magnitudes)};
   for (std::size_t i = 0; i < n; ++i)
     if (!out.inlier[i]) out.outliers.push_back(i);
   return out;
 }
 
-void check_options(const CalibrationOptions& o) {
+void check_options(const CalibrationOptions& o, Eigen::Index n) {
+  if (o.field_magnitude_uT && o.field_magnitudes_uT.size() > 0)
+    throw std::invalid_argument("a field magnitude and per-sample magnitudes are mutually exclusive");
+  if (o.field_magnitudes_uT.size() > 0) {
+    if (o.field_magnitudes_uT.size() != n)
+      throw std::invalid_argument("per-sample magnitudes: " + std::to_string(o.field_magnitudes_uT.size()) +
+                                  " values for " + std::to_string(n) + " samples");
+    for (Eigen::Index i = 0; i < n; ++i)
+      if (!(o.field_magnitudes_uT[i] > 0 && std::isfinite(o.field_magnitudes_uT[i])))
+        throw CalibrationRefused("sample " + std::to_string(i) + " (0-based): the field magnitude " +
+                                 fmt_g(o.field_magnitudes_uT[i]) + " µT is not a positive number");
+  }
   if (o.field_magnitude_uT && !(*o.field_magnitude_uT > 0 && std::isfinite(*o.field_magnitude_uT)))
     throw std::invalid_argument("field magnitude must be a positive number of µT");
   if (o.noise_sigma_uT && !(*o.noise_sigma_uT > 0 && std::isfinite(*o.noise_sigma_uT)))
@@ -220,9 +263,11 @@ void add_fit_warnings(CalibrationResult& r, const CalibrationOptions& o, const E
 }  // namespace
 
 CalibrationResult calibrate(const Samples& raw, const CalibrationOptions& options) {
-  check_options(options);
+  check_options(options, raw.cols());
   const int parameters = options.model == Model::diagonal ? 6 : 9;
-  const bool known = options.field_magnitude_uT.has_value();
+  const bool per_sample = options.field_magnitudes_uT.size() > 0;
+  const Magnitude magnitude{options.field_magnitude_uT, per_sample ? &options.field_magnitudes_uT : nullptr};
+  const bool known = magnitude.known();
   check_finite(raw);
 
   // Without screening the hull is of all samples: compute it on the raw samples, in parallel with everything
@@ -234,9 +279,9 @@ CalibrationResult calibrate(const Samples& raw, const CalibrationOptions& option
 
   Screened s;
   if (options.robust) {
-    s = robust_fit(raw, options.model, options.field_magnitude_uT, parameters);
+    s = robust_fit(raw, options.model, magnitude, parameters);
   } else {
-    s.selected = fit_model(raw, options.model, options.field_magnitude_uT);
+    s.selected = fit_model(raw, options.model, magnitude);
   }
   const Samples& used = options.robust ? s.used : raw;
   if (options.robust && options.compute_coverage)
@@ -248,6 +293,7 @@ CalibrationResult calibrate(const Samples& raw, const CalibrationOptions& option
   r.fitted_model = s.selected.fitted_model;
   r.selection = s.selected.reason;
   r.known_magnitude = known;
+  r.per_sample_magnitude = per_sample;
   r.iterations = fit.iterations;
   r.n_samples = static_cast<std::size_t>(raw.cols());
   r.n_used = static_cast<std::size_t>(used.cols());
@@ -265,14 +311,17 @@ CalibrationResult calibrate(const Samples& raw, const CalibrationOptions& option
     r.H0 = n.H0;
   }
 
-  const Eigen::VectorXd res = residuals(used, r.Kc, r.bc, r.H0);
+  const Eigen::VectorXd& used_magnitudes = options.robust ? s.used_magnitudes : options.field_magnitudes_uT;
+  const Radius radius = per_sample ? Radius(r.H0, used_magnitudes) : Radius(r.H0);
+  const Eigen::VectorXd res = residuals(used, r.Kc, r.bc, radius);
   r.residual_rms_uT = std::sqrt(res.squaredNorm() / static_cast<double>(res.size()));
   r.residual_max_uT = res.cwiseAbs().maxCoeff();
 
-  const ParameterSigmas sig = fit.seed
-                                  ? seed_sigmas(*fit.seed_fit, raw_noise_variance(used, r.Kc, r.bc, r.H0, parameters),
-                                                options.field_magnitude_uT)
-                                  : geometric_sigmas(used, fit.shape, fit.Kc, fit.bc, fit.H0, known);
+  const ParameterSigmas sig =
+      fit.seed ? seed_sigmas(*fit.seed_fit, raw_noise_variance(used, r.Kc, r.bc, r.H0, parameters),
+                             options.field_magnitude_uT)
+               : geometric_sigmas(used, fit.shape, fit.Kc, fit.bc,
+                                  per_sample ? Radius(fit.H0, used_magnitudes) : Radius(fit.H0), known);
   r.sigma_Kc = sig.sigma_Kc;
   r.sigma_bc = sig.sigma_bc;
   r.sigma_H0 = sig.sigma_H0;

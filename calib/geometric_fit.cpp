@@ -72,7 +72,8 @@ NoiseWeights accumulate_weights(const Samples& raw, const Eigen::Matrix3d& Kc, c
 constexpr Eigen::Index kBlock = 256;
 
 template <int P>
-NormalEquations accumulate(const Samples& raw, const Eigen::Matrix3d& Kc, const Eigen::Vector3d& bc, double H0) {
+NormalEquations accumulate(const Samples& raw, const Eigen::Matrix3d& Kc, const Eigen::Vector3d& bc,
+                           const Radius& H0) {
   using Mat = Eigen::Matrix<double, P, P>;
   using Vec = Eigen::Matrix<double, P, 1>;
   Mat jtj = Mat::Zero();
@@ -88,7 +89,7 @@ NormalEquations accumulate(const Samples& raw, const Eigen::Matrix3d& Kc, const 
       const double rho = h.norm();
       const Eigen::Vector3d n = rho > 0 ? Eigen::Vector3d(h / rho) : Eigen::Vector3d::Zero();
       J.col(k) = jacobian_row<P>(n, x);
-      r[k] = rho - H0;
+      r[k] = rho - H0[start + k];
     }
     // Per-block partial sums also keep the rounding of the totals independent of N.
     jtj.noalias() += J.leftCols(m) * J.leftCols(m).transpose();
@@ -105,7 +106,7 @@ NormalEquations accumulate(const Samples& raw, const Eigen::Matrix3d& Kc, const 
 }  // namespace
 
 NormalEquations normal_equations(const Samples& raw, Shape shape, const Eigen::Matrix3d& Kc,
-                                 const Eigen::Vector3d& bc, double H0) {
+                                 const Eigen::Vector3d& bc, const Radius& H0) {
   return shape == Shape::diagonal ? accumulate<6>(raw, Kc, bc, H0) : accumulate<9>(raw, Kc, bc, H0);
 }
 
@@ -114,7 +115,7 @@ NoiseWeights noise_weights(const Samples& raw, Shape shape, const Eigen::Matrix3
 }
 
 GeometricFit refine_geometric(const Samples& raw, Shape shape, const Eigen::Matrix3d& Kc0, const Eigen::Vector3d& bc0,
-                              double H0, int max_iterations) {
+                              const Radius& H0, int max_iterations) {
   const int P = parameter_count(shape);
   Params p = pack(shape, Kc0, bc0);
   Eigen::Matrix3d Kc;
@@ -168,16 +169,17 @@ GeometricFit refine_geometric(const Samples& raw, Shape shape, const Eigen::Matr
   }
   GeometricFit fit;
   unpack(shape, p, fit.Kc, fit.bc);
-  fit.H0 = H0;
+  fit.H0 = H0.nominal;
   fit.rss = ne.rss;
   fit.iterations = iterations;
   fit.converged = converged;
   return fit;
 }
 
-Eigen::VectorXd residuals(const Samples& raw, const Eigen::Matrix3d& Kc, const Eigen::Vector3d& bc, double H0) {
+Eigen::VectorXd residuals(const Samples& raw, const Eigen::Matrix3d& Kc, const Eigen::Vector3d& bc,
+                          const Radius& H0) {
   Eigen::VectorXd r(raw.cols());
-  for (Eigen::Index i = 0; i < raw.cols(); ++i) r[i] = (Kc * raw.col(i) + bc).norm() - H0;
+  for (Eigen::Index i = 0; i < raw.cols(); ++i) r[i] = (Kc * raw.col(i) + bc).norm() - H0[i];
   return r;
 }
 

@@ -14,6 +14,15 @@ enum class Shape { diagonal, symmetric };
 
 [[nodiscard]] constexpr int parameter_count(Shape shape) { return shape == Shape::diagonal ? 6 : 9; }
 
+// The radius each residual is measured against: one H0, or a known magnitude per sample (µT).
+struct Radius {
+  Radius(double h0) : nominal(h0) {}  // NOLINT(google-explicit-constructor): a plain H0 is the common case
+  Radius(double h0, const Eigen::VectorXd& magnitudes) : nominal(h0), per_sample(&magnitudes) {}
+  double nominal;                               // H0, or the mean of the per-sample magnitudes
+  const Eigen::VectorXd* per_sample = nullptr;  // one per column of the samples, or none
+  [[nodiscard]] double operator[](Eigen::Index i) const { return per_sample ? (*per_sample)[i] : nominal; }
+};
+
 using Params = Eigen::Matrix<double, 9, 1>;  // first parameter_count(shape) entries used
 using Normal = Eigen::Matrix<double, 9, 9>;
 
@@ -28,7 +37,7 @@ struct NormalEquations {
   double rss = 0;
 };
 [[nodiscard]] NormalEquations normal_equations(const Samples& raw, Shape shape, const Eigen::Matrix3d& Kc,
-                                               const Eigen::Vector3d& bc, double H0);
+                                               const Eigen::Vector3d& bc, const Radius& H0);
 
 // The noise-propagation weights for the covariance: raw noise of per-axis variance σ² reaches the residual
 // with variance σ²·wᵢ, wᵢ = |Kcᵀuᵢ|² (uᵢ the calibrated direction). Returns Σ wᵢ JᵢᵀJᵢ and Σ wᵢ.
@@ -48,11 +57,11 @@ struct GeometricFit {
   bool converged;
 };
 [[nodiscard]] GeometricFit refine_geometric(const Samples& raw, Shape shape, const Eigen::Matrix3d& Kc0,
-                                            const Eigen::Vector3d& bc0, double H0, int max_iterations = 100);
+                                            const Eigen::Vector3d& bc0, const Radius& H0, int max_iterations = 100);
 
-// Residuals |Kc·raw + bc| − H0 of every sample.
+// Residuals |Kc·raw + bc| − H0 of every sample (H0 per sample when the magnitudes are).
 [[nodiscard]] Eigen::VectorXd residuals(const Samples& raw, const Eigen::Matrix3d& Kc, const Eigen::Vector3d& bc,
-                                        double H0);
+                                        const Radius& H0);
 
 // The seed's convention H0 = mean semi-axis: for symmetric positive-definite Kc the semi-axes are H0/λᵢ(Kc),
 // so scale (Kc, bc, H0) by c = mean(1/λᵢ). The ellipsoid and the calibrated directions are unchanged.

@@ -27,6 +27,9 @@ struct CalibrationOptions {
   Model model = Model::full;
   // H0 fixed to the commanded magnitude: the absolute scale is recovered.
   std::optional<double> field_magnitude_uT;
+  // Or each sample's known |B| (µT; one per sample, e.g. a cage's commanded magnitude or a scalar reference):
+  // every residual is |Kc·raw + bc| − |B|ᵢ, and the absolute scale is recovered. Exclusive with the above.
+  Eigen::VectorXd field_magnitudes_uT;
   // Flag and exclude gross outliers (robust scale from the median absolute deviation).
   bool robust = false;
   // Known per-axis noise of the raw samples: enables the chi-square adequacy test, and is the noise used
@@ -39,9 +42,10 @@ struct CalibrationOptions {
 };
 
 struct CalibrationResult {
-  Model model = Model::full;         // as requested
-  Model fitted_model = Model::full;  // what Kc is: diagonal or full (auto's choice)
-  bool known_magnitude = false;      // H0 was fixed to options.field_magnitude_uT
+  Model model = Model::full;          // as requested
+  Model fitted_model = Model::full;   // what Kc is: diagonal or full (auto's choice)
+  bool known_magnitude = false;       // H0 was fixed to options.field_magnitude_uT, or per sample
+  bool per_sample_magnitude = false;  // the residuals are against options.field_magnitudes_uT (H0: their mean)
   Eigen::Matrix3d Kc = Eigen::Matrix3d::Identity();
   Eigen::Vector3d bc = Eigen::Vector3d::Zero();  // µT
   double H0 = 0;                                 // µT

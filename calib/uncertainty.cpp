@@ -55,13 +55,13 @@ ParameterSigmas propagate(const Eigen::Matrix<double, P, 1>& p0, const Eigen::Ma
 
 }  // namespace
 
-double raw_noise_variance(const Samples& used_raw, const Eigen::Matrix3d& Kc, const Eigen::Vector3d& bc, double H0,
-                          int parameters) {
+double raw_noise_variance(const Samples& used_raw, const Eigen::Matrix3d& Kc, const Eigen::Vector3d& bc,
+                          const Radius& H0, int parameters) {
   double rss = 0, sum_w = 0;
   for (Eigen::Index i = 0; i < used_raw.cols(); ++i) {
     const Eigen::Vector3d h = Kc * used_raw.col(i) + bc;
     const double rho = h.norm();
-    rss += (rho - H0) * (rho - H0);
+    rss += (rho - H0[i]) * (rho - H0[i]);
     if (rho > 0) sum_w += (Kc.transpose() * (h / rho)).squaredNorm();
   }
   const double n = static_cast<double>(used_raw.cols());
@@ -69,7 +69,7 @@ double raw_noise_variance(const Samples& used_raw, const Eigen::Matrix3d& Kc, co
 }
 
 ParameterSigmas geometric_sigmas(const Samples& used_raw, Shape shape, const Eigen::Matrix3d& Kc,
-                                 const Eigen::Vector3d& bc, double H0, bool known_magnitude) {
+                                 const Eigen::Vector3d& bc, const Radius& H0, bool known_magnitude) {
   const int P = parameter_count(shape);
   const NormalEquations ne = normal_equations(used_raw, shape, Kc, bc, H0);
   const NoiseWeights nw = noise_weights(used_raw, shape, Kc, bc);
@@ -83,8 +83,8 @@ ParameterSigmas geometric_sigmas(const Samples& used_raw, Shape shape, const Eig
     Eigen::Matrix3d K;
     Eigen::Vector3d b;
     unpack(shape, p, K, b);
-    if (known_magnitude) return output_of(K, b, H0);
-    const Scaled s = normalise_scale(K, b, H0);
+    if (known_magnitude) return output_of(K, b, H0.nominal);
+    const Scaled s = normalise_scale(K, b, H0.nominal);
     return output_of(s.Kc, s.bc, s.H0);
   };
   Params p0 = pack(shape, Kc, bc);

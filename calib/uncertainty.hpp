@@ -20,7 +20,7 @@ struct ParameterSigmas {
 // The raw per-axis noise variance implied by the residuals: E[rᵢ²] = σ²·|Kcᵀuᵢ|², so
 // σ² = RSS / Σ|Kcᵀuᵢ|² · N/(N − p).
 [[nodiscard]] double raw_noise_variance(const Samples& used_raw, const Eigen::Matrix3d& Kc, const Eigen::Vector3d& bc,
-                                        double H0, int parameters);
+                                        const Radius& H0, int parameters);
 
 // Geometric (refined) fits: from the final Jacobian J and the residual variance, with each residual's
 // variance σ²|Kcᵀuᵢ|² (isotropic raw noise seen through Kc): Cov = σ²(JᵀJ)⁻¹(Σ wᵢJᵢᵀJᵢ)(JᵀJ)⁻¹, which
@@ -28,7 +28,7 @@ struct ParameterSigmas {
 // solution (H0 held during the fit) and the covariance is carried through normalise_scale() to the reported
 // values. Throws CalibrationRefused when JᵀJ is singular (the samples do not determine the parameters).
 [[nodiscard]] ParameterSigmas geometric_sigmas(const Samples& used_raw, Shape shape, const Eigen::Matrix3d& Kc,
-                                               const Eigen::Vector3d& bc, double H0, bool known_magnitude);
+                                               const Eigen::Vector3d& bc, const Radius& H0, bool known_magnitude);
 
 // The seed's algebraic estimator: its own first-order covariance (AxisAlignedFit::unit_covariance) scaled by
 // the noise variance, carried to Kc = diag(H0/Rᵢ), bc = −Kc·centre, H0 (mean radius, or the given magnitude).

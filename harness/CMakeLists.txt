@@ -12,7 +12,10 @@ add_executable(harness
   sensors_command.cpp
   calibrate_command.cpp
   calibration_output.cpp
-  samples_csv.cpp
+  calibration_file.cpp
+  apply_command.cpp
+  calibration_export_command.cpp
+  c_header.cpp
   run_command.cpp
 )
 target_include_directories(harness PRIVATE ${PROJECT_SOURCE_DIR})
@@ -24,8 +27,8 @@ target_link_libraries(harness PRIVATE
   hh_cage
   hh_cage_sim
   hh_calib
+  hh_calib_io
   hh_scenarios
-  FastFloat::fast_float
   hh_sensors
   hh_sensors_sim
   CLI11::CLI11

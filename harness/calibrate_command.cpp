@@ -1,5 +1,6 @@
-// harness calibrate FILE [--model diagonal|full|auto] [--field-magnitude UT] [--robust] [--min-coverage C]
-//                        [--noise-sigma UT] [--json]
+// harness calibrate FILE [--columns X,Y,Z] [--model diagonal|full|auto|vector] [--field-magnitude UT |
+//   --magnitude-column NAME] [--reference-columns BX,BY,BZ] [--temperature-column T [--reference-temperature C]]
+//   [--robust] [--min-coverage C] [--noise-sigma UT] [--json]
 #include <memory>
 #include <optional>
 #include <string>
@@ -8,45 +9,90 @@
 
 #include "calib/calibrate.hpp"
 #include "calib/errors.hpp"
+#include "calib/temperature_vector_fit.hpp"
+#include "calib/vector_fit.hpp"
+#include "calib_io/samples_csv.hpp"
+#include "common/errors.hpp"
 #include "harness/calibration_output.hpp"
 #include "harness/command_registry.hpp"
 #include "harness/exit_codes.hpp"
-#include "harness/samples_csv.hpp"
 
 namespace hh::cli {
 namespace {
 
 struct CalibrateArgs {
   std::string file;
+  std::string columns;
   std::string model = "full";
   std::optional<double> field_magnitude_uT;
+  std::optional<std::string> magnitude_column;
+  std::string reference_columns;
+  std::optional<std::string> temperature_column;
+  std::optional<double> reference_temperature_C;
   bool robust = false;
   std::optional<double> min_coverage;
   std::optional<double> noise_sigma_uT;
   bool json = false;
 };
 
-int run_calibrate(const CalibrateArgs& a) {
+// Options that only make sense together, checked before the file is read.
+void check_combinations(const CalibrateArgs& a) {
+  const bool vector = a.model == "vector";
+  if (vector && a.reference_columns.empty())
+    throw InputError("--model vector needs --reference-columns BX,BY,BZ (each row's reference field)");
+  if (!vector && !a.reference_columns.empty())
+    throw InputError("--reference-columns is for --model vector (the ellipsoid models use no reference)");
+  if (a.temperature_column && !vector)
+    throw InputError(
+        "--temperature-column needs --model vector and --reference-columns (the temperature terms "
+        "are fitted against the reference field)");
+  if (a.reference_temperature_C && !a.temperature_column)
+    throw InputError("--reference-temperature needs --temperature-column");
+  if (vector && (a.robust || a.field_magnitude_uT || a.magnitude_column || a.min_coverage || a.noise_sigma_uT))
+    throw InputError(
+        "--model vector takes none of --robust, --field-magnitude, --magnitude-column, "
+        "--min-coverage, --noise-sigma");
+}
+
+calib::CalibrationResult fit_ellipsoid(const CalibrateArgs& a, const calib_io::SampleTable& table) {
   calib::CalibrationOptions options;
   options.model = *calib::parse_model(a.model);
   options.field_magnitude_uT = a.field_magnitude_uT;
+  options.field_magnitudes_uT = table.magnitude_uT;
   options.robust = a.robust;
   options.min_coverage = a.min_coverage;
   options.noise_sigma_uT = a.noise_sigma_uT;
-  const std::string source = a.file == "-" ? "stdin" : a.file;
+  return calib::calibrate(table.raw, options);
+}
+
+int run_calibrate(const CalibrateArgs& a) {
+  check_combinations(a);
+  calib_io::ColumnSpec spec;
+  if (!a.columns.empty()) spec.raw = calib_io::split_column_list(a.columns, 3, "--columns");
+  if (!a.reference_columns.empty())
+    spec.reference = calib_io::split_column_list(a.reference_columns, 3, "--reference-columns");
+  spec.magnitude = a.magnitude_column;
+  spec.temperature = a.temperature_column;
+  const calib_io::SampleTable table = calib_io::read_samples_csv(a.file, spec);
+  const CalibrationInput input{table.source, a.file == "-" ? std::string() : a.file, table.raw_columns};
   try {
-    const SampleTable table = read_samples_csv(a.file);
-    const calib::CalibrationResult result = calib::calibrate(table.raw, options);
-    if (a.json) {
-      fmt::print("{}\n", calibration_json(result).dump(2));
+    if (a.model != "vector") {
+      const calib::CalibrationResult r = fit_ellipsoid(a, table);
+      fmt::print("{}", a.json ? calibration_json(r, input).dump(2) + "\n" : calibration_summary(r, input.source));
+    } else if (a.temperature_column) {
+      const auto t = calib::fit_vector_with_temperature(table.raw, table.reference_uT, table.temperature_C,
+                                                        a.reference_temperature_C);
+      fmt::print("{}", a.json ? temperature_calibration_json(t, input).dump(2) + "\n"
+                              : temperature_calibration_summary(t, input.source));
     } else {
-      fmt::print("{}", calibration_summary(result, source));
+      const calib::VectorCalibration v = calib::fit_vector(table.raw, table.reference_uT);
+      fmt::print("{}", a.json ? vector_calibration_json(v, input).dump(2) + "\n"
+                              : vector_calibration_summary(v, input.source));
     }
-    return exit_code::ok;
   } catch (const calib::CalibrationRefused& e) {
-    fmt::print(stderr, "harness calibrate: {}: cannot calibrate: {}\n", source, e.what());
-    return exit_code::undetermined;
+    throw calib::CalibrationRefused(table.source + ": " + e.what());  // main maps it to exit 3
   }
+  return exit_code::ok;
 }
 
 }  // namespace
@@ -55,20 +101,38 @@ void add_calibrate_command(CLI::App& app, CommandRegistry& registry) {
   auto args = std::make_shared<CalibrateArgs>();
   CLI::App* cmd = app.add_subcommand(
       "calibrate",
-      "Fit a magnetometer calibration h = Kc·raw + bc with |h| = H0 to samples taken in a constant field "
-      "rotated through many orientations.");
+      "Fit a magnetometer calibration h = Kc·raw + bc: |h| = H0 for samples rotated through many orientations "
+      "in a constant field (ellipsoid models), or h = B against each sample's reference vector (vector model).");
   cmd->add_option("FILE", args->file,
-                  "CSV with a header naming columns x, y, z (µT; any order and case; other columns ignored; "
-                  "lines starting with # skipped); - reads standard input")
+                  "CSV with a header naming the columns (µT; any order and case; other columns ignored; lines "
+                  "starting with # and a UTF-8 byte-order mark skipped); - reads standard input")
       ->required();
+  cmd->add_option("--columns", args->columns,
+                  "X,Y,Z: the raw columns' names (default x,y,z, or x_uT,y_uT,z_uT when the header has those "
+                  "and no x: the samples.csv of harness export)");
   cmd->add_option("--model", args->model,
-                  "diagonal: the seed's axis-aligned ellipsoid (Hu et al. 2019), exact, unrefined; full: "
-                  "ellipsoid with cross terms refined on the geometric residual; auto: diagonal or full by BIC")
-      ->check(CLI::IsMember({"diagonal", "full", "auto"}))
+                  "diagonal: the axis-aligned ellipsoid of Hu et al. 2019 (as used by UNLP for USAT-1), exact, "
+                  "unrefined; full: ellipsoid with cross terms refined on the geometric residual; auto: diagonal "
+                  "or full by BIC; vector: raw = K·B + b against --reference-columns (12 parameters, mounting "
+                  "rotation), as the campaign fits it")
+      ->check(CLI::IsMember({"diagonal", "full", "auto", "vector"}))
       ->capture_default_str();
-  cmd->add_option("--field-magnitude", args->field_magnitude_uT,
-                  "UT: hold H0 at the known (commanded) field magnitude in µT, recovering the absolute scale")
-      ->check(CLI::PositiveNumber);
+  auto* magnitude =
+      cmd->add_option("--field-magnitude", args->field_magnitude_uT,
+                      "UT: hold H0 at the known (commanded) field magnitude in µT, recovering the absolute scale")
+          ->check(CLI::PositiveNumber);
+  cmd->add_option("--magnitude-column", args->magnitude_column,
+                  "NAME: each row's known |B| in µT (a cage's commanded magnitude, a scalar reference): residuals "
+                  "|Kc·raw + bc| − |B|ᵢ, absolute scale recovered (diagonal is then refined too)")
+      ->excludes(magnitude);
+  cmd->add_option("--reference-columns", args->reference_columns,
+                  "BX,BY,BZ: each row's reference field in µT (commanded, or measured by a reference), for "
+                  "--model vector");
+  cmd->add_option("--temperature-column", args->temperature_column,
+                  "T: each row's temperature in °C (--model vector): Kc and bc linear in T − T0, with σ; refused "
+                  "(exit 3) when the spread is under 0.1 °C");
+  cmd->add_option("--reference-temperature", args->reference_temperature_C,
+                  "C: T0 of the temperature terms in °C (default: the mean temperature)");
   cmd->add_flag("--robust", args->robust,
                 "flag and exclude outliers of any size (up to half the samples): a least-median-of-squares start "
                 "over random minimal subsets, then trimming beyond 4-6 robust sigmas (docs/calibrate.md); their "
@@ -80,10 +144,21 @@ void add_calibrate_command(CLI::App& app, CommandRegistry& registry) {
                   "UT: the raw samples' per-axis noise in µT: enables the chi-square adequacy test (chi2_p) and "
                   "sets the noise of the predicted sigmas")
       ->check(CLI::PositiveNumber);
-  cmd->add_flag("--json", args->json, "print exactly one JSON object (keys in the README) instead of a summary");
+  cmd->add_flag("--json", args->json,
+                "print exactly one JSON object (keys in docs/calibrate.md) instead of a summary; harness apply "
+                "and harness calibration export read it");
   cmd->footer(
-      "Exit codes: 0 ok; 2 file missing, unreadable or malformed (file and line named); 3 the data do "
-      "not determine a calibration (reason given); 1 anything else.");
+      "Examples:\n"
+      "  harness calibrate rotation.csv\n"
+      "  harness calibrate log.csv --columns mx,my,mz --model auto --robust --json > cal.json\n"
+      "  harness calibrate rotation.csv --field-magnitude 23.4 --noise-sigma 0.05 --min-coverage 0.6\n"
+      "  harness calibrate cage.csv --magnitude-column B_cmd\n"
+      "  harness calibrate export/samples.csv --model vector \\\n"
+      "      --reference-columns commanded_x_uT,commanded_y_uT,commanded_z_uT\n"
+      "  harness calibrate flatsat.csv --model vector --reference-columns bx,by,bz --temperature-column T \\\n"
+      "      --reference-temperature 20\n"
+      "Exit codes: 0 ok; 2 file missing, unreadable or malformed, or options that do not go together (file, "
+      "line and column named); 3 the data do not determine a calibration (reason given); 1 anything else.");
   registry.add(cmd, [args] { return run_calibrate(*args); });
 }
 

@@ -1,8 +1,30 @@
 #include "harness/calibration_output.hpp"
 
+#include <chrono>
+
 #include <fmt/format.h>
 
+#include "calib_io/input_bytes.hpp"
+#include "common/time_format.hpp"
+#include "common/version.hpp"
+#include "runner/sha256.hpp"
+
 namespace hh::cli {
+namespace {
+
+void add_provenance(nlohmann::json& j, const CalibrationInput& input) {
+  j["schema_version"] = kCalibrationSchemaVersion;
+  j["software_version"] = std::string(version_number());
+  j["git_revision"] = std::string(git_revision());
+  j["created_utc"] = utc_iso8601(std::chrono::system_clock::now());
+  const calib_io::InputBytes bytes(input.path.empty() ? "-" : input.path);
+  j["input"] = {
+      {"file", input.source},
+      {"sha256", input.path.empty() ? nlohmann::json(nullptr) : nlohmann::json(runner::sha256_hex(bytes.text()))},
+      {"columns", input.raw_columns}};
+}
+
+}  // namespace
 
 nlohmann::json to_json(const Eigen::Matrix3d& m) {
   nlohmann::json rows = nlohmann::json::array();
@@ -12,7 +34,7 @@ nlohmann::json to_json(const Eigen::Matrix3d& m) {
 
 nlohmann::json to_json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
-nlohmann::json calibration_json(const calib::CalibrationResult& r) {
+nlohmann::json calibration_json(const calib::CalibrationResult& r, const CalibrationInput& input) {
   nlohmann::json j;
   j["model"] = calib::to_string(r.model);
   j["selected_model"] = calib::to_string(r.fitted_model);
@@ -38,7 +60,87 @@ nlohmann::json calibration_json(const calib::CalibrationResult& r) {
   j["centre_uT"] = to_json(r.centre_uT);
   j["semi_axes_uT"] = to_json(r.semi_axes_uT);
   j["iterations"] = r.iterations;
+  j["per_sample_magnitude"] = r.per_sample_magnitude;
+  add_provenance(j, input);
   return j;
+}
+
+nlohmann::json vector_calibration_json(const calib::VectorCalibration& v, const CalibrationInput& input) {
+  nlohmann::json j;
+  j["model"] = "vector";
+  j["n_samples"] = v.n_samples;
+  j["Kc"] = to_json(v.Kc);
+  j["bc"] = to_json(v.bc);
+  j["sigma_Kc"] = to_json(v.sigma_Kc);
+  j["sigma_bc"] = to_json(v.sigma_bc);
+  j["K"] = to_json(v.K);
+  j["b_uT"] = to_json(v.b);
+  j["sigma_K"] = to_json(v.sigma_K);
+  j["sigma_b_uT"] = to_json(v.sigma_b);
+  j["mounting_rotation"] = to_json(v.rotation);
+  j["mounting_rotation_angle_deg"] = v.rotation_angle_deg;
+  j["sigma_rotation_vector_deg"] = to_json(v.sigma_rotation_vector_deg);
+  j["residual_rms_uT"] = v.vector_residual_rms_uT;
+  j["residual_rms_per_axis_uT"] = to_json(v.residual_rms_uT);
+  add_provenance(j, input);
+  return j;
+}
+
+nlohmann::json temperature_calibration_json(const calib::TemperatureCalibration& t, const CalibrationInput& input) {
+  nlohmann::json j;
+  j["model"] = "vector";
+  j["n_samples"] = t.n_samples;
+  j["Kc"] = to_json(t.Kc);
+  j["bc"] = to_json(t.bc);
+  j["sigma_Kc"] = to_json(t.sigma_Kc);
+  j["sigma_bc"] = to_json(t.sigma_bc);
+  j["reference_temperature_C"] = t.reference_temperature_C;
+  j["temperature_spread_C"] = t.temperature_spread_C;
+  j["Kc_per_C"] = to_json(t.Kc_per_C);
+  j["bc_per_C"] = to_json(t.bc_per_C);
+  j["sigma_Kc_per_C"] = to_json(t.sigma_Kc_per_C);
+  j["sigma_bc_per_C"] = to_json(t.sigma_bc_per_C);
+  j["residual_rms_uT"] = t.vector_residual_rms_uT;
+  add_provenance(j, input);
+  return j;
+}
+
+namespace {
+
+void matrix_lines(std::string& out, const char* title, const Eigen::Matrix3d& K, const Eigen::Vector3d& b,
+                  const Eigen::Matrix3d& sK, const Eigen::Vector3d& sb) {
+  out += fmt::format("  {}\n", title);
+  for (int i = 0; i < 3; ++i)
+    out += fmt::format(
+        "  [ {:>10.6f} {:>10.6f} {:>10.6f} ]  [ {:>10.4f} ]    σ [ {:>8.1e} {:>8.1e} {:>8.1e} ] [ {:>8.1e} ]\n",
+        K(i, 0), K(i, 1), K(i, 2), b[i], sK(i, 0), sK(i, 1), sK(i, 2), sb[i]);
+}
+
+}  // namespace
+
+std::string vector_calibration_summary(const calib::VectorCalibration& v, const std::string& source) {
+  std::string out = fmt::format(
+      "Vector calibration of {} — raw = K·B + b against the reference columns ({} samples)\n\n", source, v.n_samples);
+  matrix_lines(out, "Kc                                    bc (µT)", v.Kc, v.bc, v.sigma_Kc, v.sigma_bc);
+  out += fmt::format("\n  mounting rotation {:.4f}° (σ of the rotation vector ({:.4f}, {:.4f}, {:.4f})°)\n",
+                     v.rotation_angle_deg, v.sigma_rotation_vector_deg.x(), v.sigma_rotation_vector_deg.y(),
+                     v.sigma_rotation_vector_deg.z());
+  out += fmt::format("  residual |Kc·raw + bc − B|: RMS {:.5f} µT; per raw axis ({:.5f}, {:.5f}, {:.5f}) µT\n",
+                     v.vector_residual_rms_uT, v.residual_rms_uT.x(), v.residual_rms_uT.y(), v.residual_rms_uT.z());
+  return out;
+}
+
+std::string temperature_calibration_summary(const calib::TemperatureCalibration& t, const std::string& source) {
+  std::string out = fmt::format(
+      "Vector calibration of {} with temperature terms — h = (Kc + ΔT·Kc_per_C)·raw + bc + ΔT·bc_per_C, "
+      "ΔT = T − {:.3f} °C ({} samples, temperature spread {:.3f} °C)\n\n",
+      source, t.reference_temperature_C, t.n_samples, t.temperature_spread_C);
+  matrix_lines(out, "Kc                                    bc (µT)", t.Kc, t.bc, t.sigma_Kc, t.sigma_bc);
+  out += "\n";
+  matrix_lines(out, "Kc_per_C (1/°C)                       bc_per_C (µT/°C)", t.Kc_per_C, t.bc_per_C,
+               t.sigma_Kc_per_C, t.sigma_bc_per_C);
+  out += fmt::format("\n  residual |h − B|: RMS {:.5f} µT\n", t.vector_residual_rms_uT);
+  return out;
 }
 
 std::string calibration_summary(const calib::CalibrationResult& r, const std::string& source) {
@@ -56,7 +158,9 @@ std::string calibration_summary(const calib::CalibrationResult& r, const std::st
                      r.bc[i]));
   line("");
   line(fmt::format("  H0 = {:.4f} µT{}{}", r.H0,
-                   r.known_magnitude ? " (given)" : fmt::format(" ± {:.4f} (mean semi-axis)", r.sigma_H0),
+                   r.per_sample_magnitude ? " (mean of the per-sample magnitudes)"
+                   : r.known_magnitude    ? " (given)"
+                                          : fmt::format(" ± {:.4f} (mean semi-axis)", r.sigma_H0),
                    r.coverage ? fmt::format("      coverage = {:.4f}", *r.coverage) : ""));
   line(fmt::format("  hard-iron centre (µT) = ({:.4f}, {:.4f}, {:.4f}); semi-axes (µT) = ({:.4f}, {:.4f}, {:.4f})",
                    r.centre_uT.x(), r.centre_uT.y(), r.centre_uT.z(), r.semi_axes_uT.x(), r.semi_axes_uT.y(),

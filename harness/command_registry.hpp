@@ -24,6 +24,9 @@ class CommandRegistry {
 
 // One function per subcommand family; each defined in its own <name>_command.cpp.
 void add_calibrate_command(CLI::App& app, CommandRegistry& registry);
+void add_apply_command(CLI::App& app, CommandRegistry& registry);
+// calibration export.
+void add_calibration_command(CLI::App& app, CommandRegistry& registry);
 void add_field_command(CLI::App& app, CommandRegistry& registry);
 void add_orbit_command(CLI::App& app, CommandRegistry& registry);
 void add_sensors_command(CLI::App& app, CommandRegistry& registry);

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/core.h>
 
+#include "calib/errors.hpp"
 #include "common/errors.hpp"
 #include "common/version.hpp"
 #include "harness/command_registry.hpp"
@@ -21,6 +22,8 @@ int main(int argc, char** argv) {
 
   hh::cli::CommandRegistry registry;
   hh::cli::add_calibrate_command(app, registry);
+  hh::cli::add_apply_command(app, registry);
+  hh::cli::add_calibration_command(app, registry);
   hh::cli::add_field_command(app, registry);
   hh::cli::add_orbit_command(app, registry);
   hh::cli::add_sensors_command(app, registry);
@@ -52,6 +55,9 @@ int main(int argc, char** argv) {
   } catch (const hh::InputError& e) {
     fmt::print(stderr, "harness: {}\n", e.what());
     return hh::exit_code::bad_input;
+  } catch (const hh::calib::CalibrationRefused& e) {
+    fmt::print(stderr, "harness: cannot calibrate: {}\n", e.what());
+    return hh::exit_code::undetermined;
   } catch (const hh::HardwareError& e) {
     fmt::print(stderr, "harness: hardware failure: {}\n", e.what());
     return hh::exit_code::hardware;

@@ -1,10 +1,9 @@
 # bench_calib: each model at 1e3…1e6 samples, the bare Qhull hull under the candidate options, and CSV reading.
 add_executable(bench_calib
   calibrate_bench.cpp
-  ${PROJECT_SOURCE_DIR}/tests/calib/synthetic.cpp
-  ${PROJECT_SOURCE_DIR}/harness/samples_csv.cpp)
+  ${PROJECT_SOURCE_DIR}/tests/calib/synthetic.cpp)
 target_include_directories(bench_calib PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests/calib)
-target_link_libraries(bench_calib PRIVATE hh_calib hh_common benchmark::benchmark Qhull::qhullcpp
-                                          FastFloat::fast_float fmt::fmt)
+target_link_libraries(bench_calib PRIVATE hh_calib hh_calib_io hh_common benchmark::benchmark
+                                          Qhull::qhullcpp fmt::fmt)
 set_source_files_properties(calibrate_bench.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17")
 harness_warnings(bench_calib)

@@ -15,7 +15,7 @@
 
 #include "calib/calibrate.hpp"
 #include "calib/coverage.hpp"
-#include "harness/samples_csv.hpp"
+#include "calib_io/samples_csv.hpp"
 #include "synthetic.hpp"
 
 using namespace hh::calib;
@@ -58,7 +58,7 @@ void read_csv_bench(benchmark::State& state) {
       std::fprintf(f, "%.6f,%.6f,%.6f\n", raw(0, i), raw(1, i), raw(2, i));
     std::fclose(f);
   }
-  for (auto _ : state) benchmark::DoNotOptimize(hh::cli::read_samples_csv(file));
+  for (auto _ : state) benchmark::DoNotOptimize(hh::calib_io::read_samples_csv(file));
   std::remove(file.c_str());
 }
 
@@ -71,7 +71,7 @@ void BM_HullOfFile(benchmark::State& state) {
     state.SkipWithError("set HARNESS_BENCH_CSV to a samples CSV");
     return;
   }
-  const Samples raw = hh::cli::read_samples_csv(file).raw;
+  const Samples raw = hh::calib_io::read_samples_csv(file).raw;
   for (auto _ : state) {
     orgQhull::Qhull qhull;
     qhull.runQhull("", 3, static_cast<int>(raw.cols()), raw.data(), kQhullOptions);

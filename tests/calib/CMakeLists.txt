@@ -10,7 +10,10 @@ harness_add_test(test_calib
     chi_square_test.cpp
     vector_fit_test.cpp
     calibrate_cli_test.cpp
-  LIBS hh_calib hh_common Qhull::qhullcpp)
+    samples_csv_test.cpp
+    calibrate_models_cli_test.cpp
+    apply_export_cli_test.cpp
+  LIBS hh_calib hh_calib_io hh_common Qhull::qhullcpp)
 set_source_files_properties(coverage_test.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17")
 
 # The independent implementations: the seed's equations in numpy, the coverage with scipy's ConvexHull.

@@ -1,0 +1,107 @@
+// harness apply CALIBRATION FILE [--out FILE] [--sensor NAME --model MODEL] [--columns X,Y,Z]
+//   [--temperature-column T] [--sigma]
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <fmt/core.h>
+
+#include "calib_io/samples_csv.hpp"
+#include "common/errors.hpp"
+#include "harness/calibration_file.hpp"
+#include "harness/command_registry.hpp"
+#include "harness/exit_codes.hpp"
+
+namespace hh::cli {
+namespace {
+
+struct ApplyArgs {
+  std::string calibration;
+  std::string file;
+  std::string out = "-";
+  std::string sensor;
+  std::string model;
+  std::string columns;
+  std::optional<std::string> temperature_column;
+  bool sigma = false;
+};
+
+// 1σ of h = Kc·raw + bc from the per-entry σ of the calibration, taken as independent (the files carry no
+// covariance): σ²(hᵢ) = Σⱼ (σKcᵢⱼ·rawⱼ)² + σbcᵢ² (+ the same for the temperature terms times ΔT).
+Eigen::Vector3d sigma_of(const LoadedCalibration& c, const Eigen::Vector3d& raw, double temperature_C) {
+  Eigen::Vector3d v = c.sigma_Kc.cwiseAbs2() * raw.cwiseAbs2() + c.sigma_bc.cwiseAbs2();
+  if (c.temperature) {
+    const double dT = temperature_C - c.temperature->reference_C;
+    v += dT * dT *
+         (c.temperature->sigma_Kc_per_C.cwiseAbs2() * raw.cwiseAbs2() + c.temperature->sigma_bc_per_C.cwiseAbs2());
+  }
+  return v.cwiseSqrt();
+}
+
+int run_apply(const ApplyArgs& a) {
+  const LoadedCalibration c = load_calibration(a.calibration, a.sensor, a.model);
+  if (c.temperature && !a.temperature_column)
+    throw InputError(
+        fmt::format("{}: the calibration has temperature terms: name the temperature column with "
+                    "--temperature-column",
+                    c.source));
+  calib_io::ColumnSpec spec;
+  if (!a.columns.empty()) spec.raw = calib_io::split_column_list(a.columns, 3, "--columns");
+  if (c.temperature) spec.temperature = a.temperature_column;
+  const calib_io::SampleTable table = calib_io::read_samples_csv(a.file, spec);
+
+  std::FILE* out = a.out == "-" ? stdout : std::fopen(a.out.c_str(), "w");
+  if (!out) throw InputError(fmt::format("{}: cannot write", a.out));
+  std::string text = a.sigma ? "x,y,z,magnitude,sigma_x,sigma_y,sigma_z,sigma_magnitude\n" : "x,y,z,magnitude\n";
+  for (Eigen::Index i = 0; i < table.raw.cols(); ++i) {
+    const double T = c.temperature ? table.temperature_C[i] : 0.0;
+    const Eigen::Vector3d raw = table.raw.col(i);
+    const Eigen::Vector3d h = c.Kc_at(T) * raw + c.bc_at(T);
+    const double m = h.norm();
+    text += fmt::format("{:.17g},{:.17g},{:.17g},{:.17g}", h.x(), h.y(), h.z(), m);
+    if (a.sigma) {
+      const Eigen::Vector3d s = sigma_of(c, raw, T);
+      const double sm = m > 0 ? std::sqrt((h.cwiseAbs2().cwiseProduct(s.cwiseAbs2())).sum()) / m : s.norm();
+      text += fmt::format(",{:.6g},{:.6g},{:.6g},{:.6g}", s.x(), s.y(), s.z(), sm);
+    }
+    text += '\n';
+  }
+  const bool ok = std::fwrite(text.data(), 1, text.size(), out) == text.size();
+  if (out != stdout ? std::fclose(out) != 0 || !ok : std::fflush(out) != 0 || !ok)
+    throw InputError(fmt::format("{}: write error", a.out));
+  return exit_code::ok;
+}
+
+}  // namespace
+
+void add_apply_command(CLI::App& app, CommandRegistry& registry) {
+  auto args = std::make_shared<ApplyArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "apply", "Apply a calibration to raw samples: writes the calibrated x, y, z and |B| (µT) as CSV.");
+  cmd->add_option("CALIBRATION", args->calibration,
+                  "the JSON of harness calibrate --json, or a campaign's results.json (then --sensor, --model)")
+      ->required();
+  cmd->add_option("FILE", args->file, "CSV of raw samples (the column rules of harness calibrate); - reads stdin")
+      ->required();
+  cmd->add_option("--out", args->out, "FILE: where the calibrated CSV goes (default -: standard output)")
+      ->capture_default_str();
+  cmd->add_option("--sensor", args->sensor, "NAME: the sensor in a results.json (needed when it holds several)");
+  cmd->add_option("--model", args->model, "MODEL: the calibration in a results.json (default vector)");
+  cmd->add_option("--columns", args->columns, "X,Y,Z: the raw columns' names (default x,y,z or x_uT,y_uT,z_uT)");
+  cmd->add_option("--temperature-column", args->temperature_column,
+                  "T: the temperature column (°C), required by a calibration with temperature terms");
+  cmd->add_flag("--sigma", args->sigma,
+                "also write each sample's propagated 1σ (sigma_x, sigma_y, sigma_z, sigma_magnitude, µT) from the "
+                "calibration's per-entry σ, taken as independent");
+  cmd->footer(
+      "Output columns: x,y,z,magnitude (µT, 17 significant digits)[,sigma_x,sigma_y,sigma_z,sigma_magnitude].\n"
+      "Examples:\n"
+      "  harness calibrate rotation.csv --json > cal.json && harness apply cal.json flight_log.csv --out h.csv\n"
+      "  harness apply run/results.json export/samples.csv --sensor rm3100 --model vector --sigma\n"
+      "Exit codes: 0 ok; 2 a file missing or malformed, or a key or column missing (named); 1 anything else.");
+  registry.add(cmd, [args] { return run_apply(*args); });
+}
+
+}  // namespace hh::cli

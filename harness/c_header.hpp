@@ -1,0 +1,22 @@
+#pragma once
+// A calibration as a self-contained C99 header for flight software: the constants, their 1σ in comments,
+// units and provenance, and one static inline function per precision applying it to a raw sample.
+#include <string>
+
+#include "harness/calibration_file.hpp"
+
+namespace hh::cli {
+
+// `ident` must be a C identifier (checked by the caller); `exported_utc` is written into the provenance.
+[[nodiscard]] std::string c_header(const LoadedCalibration& c, const std::string& ident,
+                                   const std::string& exported_utc);
+
+// The documented JSON of a calibration (schema "helmholtz-harness-calibration", schema_version).
+[[nodiscard]] nlohmann::json export_json(const LoadedCalibration& c, const std::string& exported_utc);
+
+// quantity,row,column,value,sigma,unit — one row per number, rows and columns 1-based.
+[[nodiscard]] std::string export_csv(const LoadedCalibration& c);
+
+inline constexpr int kExportSchemaVersion = 1;
+
+}  // namespace hh::cli

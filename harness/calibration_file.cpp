@@ -1,0 +1,142 @@
+#include "harness/calibration_file.hpp"
+
+#include <fmt/format.h>
+
+#include "calib_io/input_bytes.hpp"
+#include "common/errors.hpp"
+#include "runner/sha256.hpp"
+
+namespace hh::cli {
+namespace {
+
+Eigen::Matrix3d matrix_at(const nlohmann::json& node, const char* key, const std::string& where) {
+  if (!node.contains(key)) throw InputError(fmt::format("{}: missing key '{}'", where, key));
+  const auto& j = node.at(key);
+  Eigen::Matrix3d m;
+  const auto bad = [&] { return InputError(fmt::format("{}: key '{}': must be 3 rows of 3 numbers", where, key)); };
+  if (!j.is_array() || j.size() != 3) throw bad();
+  for (std::size_t r = 0; r < 3; ++r) {
+    if (!j[r].is_array() || j[r].size() != 3) throw bad();
+    for (std::size_t c = 0; c < 3; ++c) {
+      if (!j[r][c].is_number()) throw bad();
+      m(static_cast<int>(r), static_cast<int>(c)) = j[r][c].get<double>();
+    }
+  }
+  return m;
+}
+
+Eigen::Vector3d vector_at(const nlohmann::json& node, const char* key, const std::string& where) {
+  if (!node.contains(key)) throw InputError(fmt::format("{}: missing key '{}'", where, key));
+  const auto& j = node.at(key);
+  if (!j.is_array() || j.size() != 3 || !j[0].is_number() || !j[1].is_number() || !j[2].is_number())
+    throw InputError(fmt::format("{}: key '{}': must be 3 numbers", where, key));
+  return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
+}
+
+// The node holding Kc and bc in a results.json.
+const nlohmann::json& campaign_node(const nlohmann::json& j, const std::string& path, std::string sensor,
+                                    const std::string& model, std::string& where) {
+  const auto& sensors = j.at("sensors");
+  if (!sensors.is_object() || sensors.empty()) throw InputError(fmt::format("{}: 'sensors' holds no sensor", path));
+  std::vector<std::string> names;
+  for (const auto& [name, _] : sensors.items()) names.push_back(name);
+  if (sensor.empty()) {
+    if (names.size() != 1)
+      throw InputError(fmt::format("{}: holds sensors {}: choose one with --sensor", path, fmt::join(names, ", ")));
+    sensor = names.front();
+  }
+  if (!sensors.contains(sensor))
+    throw InputError(fmt::format("{}: no sensor '{}' (has: {})", path, sensor, fmt::join(names, ", ")));
+  const auto& calibrations = sensors.at(sensor).at("calibration");
+  where = fmt::format("{} (sensors.{}.calibration.{})", path, sensor, model);
+  if (!calibrations.contains(model)) {
+    std::vector<std::string> models;
+    for (const auto& [name, _] : calibrations.items()) models.push_back(name);
+    throw InputError(
+        fmt::format("{}: no model '{}' for sensor '{}' (has: {})", path, model, sensor, fmt::join(models, ", ")));
+  }
+  const auto& node = calibrations.at(model);
+  if (node.contains("refused"))
+    throw InputError(
+        fmt::format("{}: the campaign refused this calibration: {}", where, node.at("refused").get<std::string>()));
+  return node;
+}
+
+}  // namespace
+
+Eigen::Matrix3d LoadedCalibration::Kc_at(double temperature_C) const {
+  return temperature ? Eigen::Matrix3d(Kc + (temperature_C - temperature->reference_C) * temperature->Kc_per_C) : Kc;
+}
+
+Eigen::Vector3d LoadedCalibration::bc_at(double temperature_C) const {
+  return temperature ? Eigen::Vector3d(bc + (temperature_C - temperature->reference_C) * temperature->bc_per_C) : bc;
+}
+
+LoadedCalibration load_calibration(const std::string& path, const std::string& sensor, const std::string& model) {
+  const calib_io::InputBytes bytes(path);
+  LoadedCalibration c;
+  c.file_sha256 = runner::sha256_hex(bytes.text());
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(bytes.text());
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(fmt::format("{}: not JSON: {}", path, e.what()));
+  }
+  if (!j.is_object()) throw InputError(fmt::format("{}: not a JSON object", path));
+  std::string where = path;
+  const nlohmann::json* node = &j;
+  try {
+    if (j.contains("sensors")) {  // a campaign's results.json
+      const std::string m = model.empty() ? "vector" : model;
+      node = &campaign_node(j, path, sensor, m, where);
+      c.model = m;
+      c.provenance = {{"software_version", j.at("run").value("software_version", nlohmann::json(nullptr))},
+                      {"git_revision", j.at("run").value("git_revision", nlohmann::json(nullptr))},
+                      {"run_started_utc", j.at("run").value("started_utc", nlohmann::json(nullptr))},
+                      {"scenario_sha256", j.at("run").value("scenario_sha256", nlohmann::json(nullptr))}};
+    } else {
+      if (!sensor.empty() || !model.empty())
+        throw InputError(
+            fmt::format("{}: --sensor and --model are for a campaign's results.json; this is one "
+                        "calibration",
+                        path));
+      c.model = j.value("model", std::string("?"));
+      const nlohmann::json& from = j.contains("provenance") ? j.at("provenance") : j;  // an export, or calibrate
+      for (const char* key : {"software_version", "git_revision", "created_utc", "input"})
+        if (from.contains(key)) c.provenance[key] = from.at(key);
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(fmt::format("{}: unexpected layout: {}", path, e.what()));
+  }
+  c.source = where;
+  c.Kc = matrix_at(*node, "Kc", where);
+  c.bc = vector_at(*node, "bc", where);
+  if (node->contains("sigma_Kc")) c.sigma_Kc = matrix_at(*node, "sigma_Kc", where);
+  if (node->contains("sigma_bc")) c.sigma_bc = vector_at(*node, "sigma_bc", where);
+  if (node->contains("temperature") && node->at("temperature").is_object()) {  // harness calibration export
+    const nlohmann::json& t = node->at("temperature");
+    TemperatureTerms terms;
+    if (!t.contains("reference_C") || !t.at("reference_C").is_number())
+      throw InputError(fmt::format("{}: key 'temperature.reference_C': must be a number (°C)", where));
+    terms.reference_C = t.at("reference_C").get<double>();
+    terms.Kc_per_C = matrix_at(t, "Kc_per_C", where);
+    terms.bc_per_C = vector_at(t, "bc_per_C", where);
+    if (t.contains("sigma_Kc_per_C")) terms.sigma_Kc_per_C = matrix_at(t, "sigma_Kc_per_C", where);
+    if (t.contains("sigma_bc_per_C")) terms.sigma_bc_per_C = vector_at(t, "sigma_bc_per_C", where);
+    c.temperature = terms;
+  } else if (node->contains("Kc_per_C")) {
+    TemperatureTerms t;
+    if (!node->contains("reference_temperature_C") || !node->at("reference_temperature_C").is_number())
+      throw InputError(fmt::format("{}: key 'reference_temperature_C': must be a number (°C)", where));
+    t.reference_C = node->at("reference_temperature_C").get<double>();
+    t.Kc_per_C = matrix_at(*node, "Kc_per_C", where);
+    t.bc_per_C = vector_at(*node, "bc_per_C", where);
+    if (node->contains("sigma_Kc_per_C")) t.sigma_Kc_per_C = matrix_at(*node, "sigma_Kc_per_C", where);
+    if (node->contains("sigma_bc_per_C")) t.sigma_bc_per_C = vector_at(*node, "sigma_bc_per_C", where);
+    c.temperature = t;
+  }
+  if (!c.Kc.allFinite() || !c.bc.allFinite()) throw InputError(fmt::format("{}: Kc or bc is not finite", where));
+  return c;
+}
+
+}  // namespace hh::cli

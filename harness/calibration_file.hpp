@@ -1,0 +1,42 @@
+#pragma once
+// A calibration read back for `harness apply` and `harness calibration export`: the JSON of
+// `harness calibrate --json`, or one model of one sensor in a campaign's results.json.
+#include <optional>
+#include <string>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+namespace hh::cli {
+
+struct TemperatureTerms {
+  double reference_C = 0;  // T0
+  Eigen::Matrix3d Kc_per_C = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d bc_per_C = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d sigma_Kc_per_C = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d sigma_bc_per_C = Eigen::Vector3d::Zero();
+};
+
+struct LoadedCalibration {
+  std::string model;  // "diagonal", "full", "auto", "vector", "known_magnitude", ...
+  Eigen::Matrix3d Kc = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d bc = Eigen::Vector3d::Zero();  // µT
+  Eigen::Matrix3d sigma_Kc = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d sigma_bc = Eigen::Vector3d::Zero();
+  std::optional<TemperatureTerms> temperature;
+  std::string source;         // "cal.json", or "results.json (sensors.rm3100.calibration.vector)"
+  std::string file_sha256;    // of the calibration file itself
+  nlohmann::json provenance;  // software_version, git_revision, input, created_utc when the file has them
+
+  // h = (Kc + ΔT·Kc_per_C)·raw + bc + ΔT·bc_per_C, ΔT = T − T0 (ΔT = 0 without temperature terms).
+  [[nodiscard]] Eigen::Matrix3d Kc_at(double temperature_C) const;
+  [[nodiscard]] Eigen::Vector3d bc_at(double temperature_C) const;
+};
+
+// Throws InputError naming the file and key for a missing file, bad JSON, a missing or malformed key, an
+// unknown sensor or model, or a calibration the campaign refused. `sensor` may be empty when results.json
+// holds one sensor; `model` defaults to "vector" for results.json and is ignored for a calibrate JSON.
+[[nodiscard]] LoadedCalibration load_calibration(const std::string& path, const std::string& sensor,
+                                                 const std::string& model);
+
+}  // namespace hh::cli

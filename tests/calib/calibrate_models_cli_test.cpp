@@ -1,0 +1,195 @@
+// `harness calibrate` with the column options: named raw columns, the export's x_uT columns, per-sample
+// magnitudes, reference vectors (--model vector) and temperature terms.
+#include <catch2/catch.hpp>
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "calib/vector_fit.hpp"
+#include "run_process.hpp"
+#include "synthetic.hpp"
+
+using namespace hh::calib::test;
+using Catch::Matchers::Contains;
+using hh::test::run_harness;
+
+namespace {
+
+Eigen::Matrix3d matrix_of(const nlohmann::json& j) {
+  Eigen::Matrix3d m;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) m(r, c) = j[static_cast<std::size_t>(r)][static_cast<std::size_t>(c)].get<double>();
+  return m;
+}
+
+Eigen::Vector3d vector_of(const nlohmann::json& j) {
+  return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
+}
+
+// Samples in several constant fields, as a cage run or a scalar reference gives them.
+struct CageData {
+  hh::calib::Samples raw, field;
+  Truth truth;
+};
+
+CageData cage_data(int n, std::uint64_t seed) {
+  CageData d;
+  d.truth = cross_coupled_truth();
+  d.truth.K *= 1.05;  // a gain error only a known magnitude can see
+  const hh::calib::Samples dirs = uniform_directions(n, seed);
+  d.field.resize(3, n);
+  for (int i = 0; i < n; ++i) d.field.col(i) = (20.0 + 20.0 * (i % 3)) * dirs.col(i);
+  std::mt19937_64 rng(seed + 1);
+  std::normal_distribution<double> g(0.0, d.truth.sigma);
+  d.raw.resize(3, n);
+  for (int i = 0; i < n; ++i)
+    d.raw.col(i) = d.truth.K * d.field.col(i) + d.truth.b + Eigen::Vector3d(g(rng), g(rng), g(rng));
+  return d;
+}
+
+std::string cage_csv(const CageData& d, const std::string& extra_header = "",
+                     const std::function<std::string(int)>& extra = {}) {
+  std::string s = "x_uT,y_uT,z_uT,bx,by,bz,B" + extra_header + "\n";
+  for (Eigen::Index i = 0; i < d.raw.cols(); ++i)
+    s += fmt::format("{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f}{}\n", d.raw(0, i), d.raw(1, i), d.raw(2, i),
+                     d.field(0, i), d.field(1, i), d.field(2, i), d.field.col(i).norm(),
+                     extra ? extra(static_cast<int>(i)) : "");
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("calibrate reads --columns and the x_uT columns of harness export", "[calib][cli]") {
+  const auto raw = make_raw(uniform_directions(400, 201), cross_coupled_truth(), 202);
+  std::string plain = "x,y,z\n", named = "mx,my,mz\n", exported = "setpoint,sensor,x_uT,y_uT,z_uT\n";
+  for (Eigen::Index i = 0; i < raw.cols(); ++i) {
+    const auto row = fmt::format("{:.9f},{:.9f},{:.9f}\n", raw(0, i), raw(1, i), raw(2, i));
+    plain += row;
+    named += row;
+    exported += "0,rm3100," + row;
+  }
+  const auto a = run_harness({"calibrate", "-", "--json"}, plain);
+  const auto b = run_harness({"calibrate", "-", "--json", "--columns", "mx,my,mz"}, named);
+  const auto c = run_harness({"calibrate", "-", "--json"}, "\xEF\xBB\xBF" + exported);
+  REQUIRE(a.exit_code == 0);
+  REQUIRE(b.exit_code == 0);
+  REQUIRE(c.exit_code == 0);
+  CHECK(nlohmann::json::parse(a.out)["Kc"] == nlohmann::json::parse(b.out)["Kc"]);
+  CHECK(nlohmann::json::parse(a.out)["Kc"] == nlohmann::json::parse(c.out)["Kc"]);
+  CHECK(nlohmann::json::parse(c.out)["input"]["columns"] == nlohmann::json({"x_uT", "y_uT", "z_uT"}));
+  const auto missing = run_harness({"calibrate", "-", "--columns", "mx,my,q"}, named);
+  CHECK(missing.exit_code == 2);
+  CHECK_THAT(missing.err, Contains("stdin:1: missing column 'q'"));
+  CHECK(run_harness({"calibrate", "-", "--columns", "mx,my"}, named).exit_code == 2);
+}
+
+TEST_CASE("calibrate --magnitude-column recovers the absolute scale from per-sample magnitudes", "[calib][cli]") {
+  const CageData d = cage_data(3000, 211);
+  const std::string csv = cage_csv(d);
+  const auto r = run_harness({"calibrate", "-", "--json", "--magnitude-column", "B"}, csv);
+  REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(j["per_sample_magnitude"] == true);
+  CHECK(j["known_magnitude"] == true);
+  const Eigen::Vector3d s = singular_values(matrix_of(j["Kc"]) * d.truth.K);
+  CHECK((s.array() - 1.0).abs().maxCoeff() < 2e-3);
+  CHECK(j["residual_rms_uT"].get<double>() < 2 * d.truth.sigma);
+  // The robust fit with per-sample magnitudes, with spikes.
+  CageData e = d;
+  const auto bad = add_spikes(e.raw, 0.05, 20, 600, 212);
+  const auto robust = run_harness({"calibrate", "-", "--json", "--magnitude-column", "B", "--robust"}, cage_csv(e));
+  REQUIRE(robust.exit_code == 0);
+  CHECK(nlohmann::json::parse(robust.out)["outliers"].size() >= bad.size());
+  // A single magnitude cannot describe these data.
+  const auto single = run_harness({"calibrate", "-", "--json", "--field-magnitude", "40"}, csv);
+  REQUIRE(single.exit_code == 0);
+  CHECK(nlohmann::json::parse(single.out)["residual_rms_uT"].get<double>() > 1.0);
+  const auto both = run_harness({"calibrate", "-", "--field-magnitude", "40", "--magnitude-column", "B"}, csv);
+  CHECK(both.exit_code == 2);
+  const auto summary = run_harness({"calibrate", "-", "--magnitude-column", "B"}, csv);
+  CHECK_THAT(summary.out, Contains("mean of the per-sample magnitudes"));
+}
+
+TEST_CASE("calibrate --model vector is the campaign's vector fit", "[calib][cli]") {
+  const CageData d = cage_data(600, 221);
+  const auto r =
+      run_harness({"calibrate", "-", "--json", "--model", "vector", "--reference-columns", "bx,by,bz"}, cage_csv(d));
+  REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(j["model"] == "vector");
+  // The same library code as the campaign's analysis, to rounding of the CSV's 9 decimals.
+  std::string csv = cage_csv(d);
+  const hh::calib::VectorCalibration v = hh::calib::fit_vector(d.raw, d.field);
+  CHECK((matrix_of(j["Kc"]) - v.Kc).cwiseAbs().maxCoeff() < 1e-7);
+  CHECK((vector_of(j["bc"]) - v.bc).cwiseAbs().maxCoeff() < 1e-6);
+  CHECK(j["mounting_rotation_angle_deg"].get<double>() == Approx(4.0).margin(0.05));
+  CHECK((matrix_of(j["Kc"]) * d.truth.K - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-3);
+  for (const char* key : {"sigma_Kc", "sigma_bc", "K", "b_uT", "mounting_rotation", "sigma_rotation_vector_deg",
+                          "residual_rms_uT", "schema_version", "input"})
+    CHECK(j.contains(key));
+  const auto summary =
+      run_harness({"calibrate", "-", "--model", "vector", "--reference-columns", "bx,by,bz"}, cage_csv(d));
+  CHECK_THAT(summary.out, Contains("mounting rotation"));
+  CHECK(run_harness({"calibrate", "-", "--model", "vector"}, csv).exit_code == 2);
+  CHECK(run_harness({"calibrate", "-", "--reference-columns", "bx,by,bz"}, csv).exit_code == 2);
+  CHECK(run_harness({"calibrate", "-", "--model", "vector", "--reference-columns", "bx,by,bz", "--robust"}, csv)
+            .exit_code == 2);
+}
+
+TEST_CASE("calibrate --temperature-column fits offsets and scales linear in temperature", "[calib][cli]") {
+  const CageData d = cage_data(2000, 231);
+  // Truth: the calibration at T is Kc(T) = Kc0 + ΔT·G, bc(T) = bc0 + ΔT·g about T0 = 20 °C; raw from B.
+  const Eigen::Matrix3d Kc0 = d.truth.K.inverse();
+  const Eigen::Vector3d bc0 = -Kc0 * d.truth.b;
+  const Eigen::Matrix3d G = Eigen::Vector3d(30e-6, -20e-6, 50e-6).asDiagonal();
+  const Eigen::Vector3d g(0.004, -0.002, 0.003);
+  std::vector<double> T(2000);
+  CageData t = d;
+  for (int i = 0; i < 2000; ++i) {
+    T[static_cast<std::size_t>(i)] = 20.0 + 15.0 * std::sin(i * 0.01);
+    const double dT = T[static_cast<std::size_t>(i)] - 20.0;
+    const Eigen::Matrix3d Kc = Kc0 + dT * G;
+    t.raw.col(i) =
+        Kc.inverse() * (d.field.col(i) - bc0 - dT * g) + (d.raw.col(i) - d.truth.K * d.field.col(i) - d.truth.b);
+  }
+  const std::string csv =
+      cage_csv(t, ",T", [&](int i) { return fmt::format(",{:.6f}", T[static_cast<std::size_t>(i)]); });
+  const auto r = run_harness({"calibrate", "-", "--json", "--model", "vector", "--reference-columns", "bx,by,bz",
+                              "--temperature-column", "T", "--reference-temperature", "20"},
+                             csv);
+  REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(j["reference_temperature_C"] == 20.0);
+  const Eigen::Matrix3d Kt = matrix_of(j["Kc_per_C"]), sKt = matrix_of(j["sigma_Kc_per_C"]);
+  const Eigen::Vector3d bt = vector_of(j["bc_per_C"]), sbt = vector_of(j["sigma_bc_per_C"]);
+  for (int a = 0; a < 3; ++a) {
+    CHECK(std::abs(bt[a] - g[a]) < 4 * sbt[a]);
+    for (int b = 0; b < 3; ++b) CHECK(std::abs(Kt(a, b) - G(a, b)) < 4 * sKt(a, b));
+  }
+  CHECK((matrix_of(j["Kc"]) - Kc0).cwiseAbs().maxCoeff() < 1e-3);
+  const auto summary = run_harness(
+      {"calibrate", "-", "--model", "vector", "--reference-columns", "bx,by,bz", "--temperature-column", "T"}, csv);
+  CHECK_THAT(summary.out, Contains("Kc_per_C") && Contains("temperature spread"));
+
+  // A constant temperature does not determine the terms: exit 3 with the reason.
+  const std::string flat = cage_csv(d, ",T", [](int) { return std::string(",21.5"); });
+  const auto refused = run_harness(
+      {"calibrate", "-", "--model", "vector", "--reference-columns", "bx,by,bz", "--temperature-column", "T"}, flat);
+  CHECK(refused.exit_code == 3);
+  CHECK_THAT(refused.err, Contains("temperature spread"));
+  CHECK(run_harness({"calibrate", "-", "--reference-temperature", "20"}, flat).exit_code == 2);
+  CHECK(run_harness({"calibrate", "-", "--temperature-column", "T"}, flat).exit_code == 2);
+}
+
+TEST_CASE("calibrate --help shows every option with an example", "[calib][cli]") {
+  const auto help = run_harness({"calibrate", "--help"});
+  REQUIRE(help.exit_code == 0);
+  for (const char* option :
+       {"--columns", "--model", "--field-magnitude", "--magnitude-column", "--reference-columns",
+        "--temperature-column", "--reference-temperature", "--robust", "--min-coverage", "--noise-sigma", "--json"}) {
+    INFO(option);
+    // Once in the option list and once in an example.
+    const std::size_t first = help.out.find(option);
+    REQUIRE(first != std::string::npos);
+    CHECK(help.out.find(option, help.out.find("Examples:")) != std::string::npos);
+  }
+}

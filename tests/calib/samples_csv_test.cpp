@@ -1,0 +1,81 @@
+// The samples CSV reader as a library: columns by name, the automatic x_uT columns of `harness export`,
+// the extra columns, byte-order mark, and errors that carry file, line and column.
+#include "calib_io/samples_csv.hpp"
+
+#include <catch2/catch.hpp>
+
+#include "calib_io/csv_error.hpp"
+#include "run_process.hpp"
+
+using hh::calib_io::ColumnSpec;
+using hh::calib_io::CsvError;
+using hh::calib_io::NonFiniteValue;
+using hh::calib_io::read_samples_csv;
+using hh::test::TempDir;
+
+TEST_CASE("reads x, y, z by name in any order and case, skipping comments, blanks and a BOM", "[calib][csv]") {
+  TempDir dir;
+  const auto t =
+      read_samples_csv(dir.write("a.csv", "\xEF\xBB\xBF# logger\nT, Z ,x,Y\n\n1,3,1.5,+2\n# mid\n2,6,4,5e0\n"));
+  REQUIRE(t.raw.cols() == 2);
+  CHECK(t.raw(0, 0) == 1.5);
+  CHECK(t.raw(1, 0) == 2);
+  CHECK(t.raw(2, 0) == 3);
+  CHECK(t.raw.col(1) == Eigen::Vector3d(4, 5, 6));
+  CHECK(t.raw_columns == std::vector<std::string>{"x", "y", "z"});
+}
+
+TEST_CASE("the samples.csv of harness export is read through its x_uT, y_uT, z_uT columns", "[calib][csv]") {
+  TempDir dir;
+  const std::string header =
+      "setpoint,sensor,t_s,raw_x,raw_y,raw_z,x_uT,y_uT,z_uT,flags,role,commanded_x_uT,commanded_y_uT,commanded_z_"
+      "uT\n";
+  const auto file = dir.write("samples.csv", header + "0,rm3100,0.1,100,200,300,10.5,-2,3,0,fit,10,-2,3.5\n");
+  const auto t = read_samples_csv(file);
+  CHECK(t.raw_columns == std::vector<std::string>{"x_uT", "y_uT", "z_uT"});
+  CHECK(t.raw.col(0) == Eigen::Vector3d(10.5, -2, 3));
+  ColumnSpec spec;
+  spec.reference = {"commanded_x_uT", "commanded_y_uT", "commanded_z_uT"};
+  spec.temperature = "t_s";
+  spec.magnitude = "raw_z";
+  const auto all = read_samples_csv(file, spec);
+  CHECK(all.reference_uT.col(0) == Eigen::Vector3d(10, -2, 3.5));
+  CHECK(all.temperature_C[0] == 0.1);
+  CHECK(all.magnitude_uT[0] == 300);
+  spec = {};
+  spec.raw = {"raw_x", "raw_y", "raw_z"};
+  CHECK(read_samples_csv(file, spec).raw.col(0) == Eigen::Vector3d(100, 200, 300));
+}
+
+TEST_CASE("errors carry file, line and column", "[calib][csv]") {
+  TempDir dir;
+  const auto text = dir.write("t.csv", "x,y,z\n1,2,3\n1,abc,3\n");
+  try {
+    (void)read_samples_csv(text);
+    FAIL("no error");
+  } catch (const CsvError& e) {
+    CHECK(e.location.line == 3);
+    CHECK(e.location.column == "y");
+    CHECK(std::string(e.what()) == text + ":3: column 'y': 'abc' is not a number");
+  }
+  try {
+    (void)read_samples_csv(dir.write("n.csv", "x,y,z\n1,2,inf\n"));
+    FAIL("no error");
+  } catch (const NonFiniteValue& e) {
+    CHECK(e.location.line == 2);
+    CHECK(e.location.column == "z");
+  }
+  ColumnSpec spec;
+  spec.magnitude = "B";
+  try {
+    (void)read_samples_csv(dir.write("m.csv", "x,y,z\n1,2,3\n"), spec);
+    FAIL("no error");
+  } catch (const CsvError& e) {
+    CHECK(e.location.line == 1);
+    CHECK(e.location.column == "B");
+    CHECK_THAT(e.what(), Catch::Matchers::Contains("missing column 'B'"));
+  }
+  CHECK_THROWS_AS(read_samples_csv(dir.path() + "/none.csv"), CsvError);
+  CHECK_THROWS_AS(hh::calib_io::split_column_list("a,b", 3, "--columns"), hh::InputError);
+  CHECK(hh::calib_io::split_column_list(" a, b ,c", 3, "--columns") == std::vector<std::string>{"a", "b", "c"});
+}
