@@ -1,5 +1,6 @@
 // `harness calibrate` with the column options: named raw columns, the export's x_uT columns, per-sample
 // magnitudes, reference vectors (--model vector) and temperature terms.
+#include <Eigen/LU>
 #include <catch2/catch.hpp>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
