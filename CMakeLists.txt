@@ -29,12 +29,11 @@ include(GNUInstallDirs)
 set(HARNESS_SOURCE_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
 set(HARNESS_INSTALL_DATA_DIR ${CMAKE_INSTALL_FULL_DATADIR}/helmholtz-harness)
 
-# Dependencies point one way: harness -> scenarios, cage, sensors, reports -> analysis -> calib, store -> common.
-# A folder joins the build once it has a CMakeLists.txt (folders are filled issue by issue).
-foreach(folder common tools/wmm_convert calib metrology scenarios cage sensors store analysis reports runner harness)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/CMakeLists.txt)
-    add_subdirectory(${folder})
-  endif()
+# Dependencies point one way, down this list's reverse: harness -> runner -> reports -> analysis -> metrology,
+# store, cage, sensors, scenarios -> calib -> common (docs/architecture.md).
+foreach(folder common tools/wmm_convert calib calib_io metrology scenarios cage sensors store analysis reports runner
+               harness)
+  add_subdirectory(${folder})
 endforeach()
 
 if(HARNESS_BUILD_TESTS)

@@ -7,9 +7,10 @@ add_library(hh_calib STATIC
   coverage.cpp
   data_checks.cpp
   geometric_fit.cpp
-  known_magnitudes.cpp
   numeric_format.cpp
   robust_scale.cpp
+  robust_start.cpp
+  temperature_vector_fit.cpp
   uncertainty.cpp
   vector_fit.cpp)
 target_include_directories(hh_calib PUBLIC ${PROJECT_SOURCE_DIR})

@@ -10,10 +10,13 @@ namespace hh::calib {
 [[nodiscard]] CalibrationResult calibrate(const Samples& raw, const CalibrationOptions& options);
 
 // The known-magnitude fit with each sample's own magnitude (µT, one per column of raw, e.g. the commanded
-// |B| of each set point or a scalar reference's reading): residual |Kc·raw + bc| − Hᵢ. Kc is symmetric
-// (diagonal for Model::diagonal, refined on the geometric residual); options.field_magnitude_uT must be
-// empty and options.robust false; H0 in the result is the mean magnitude. Defined in known_magnitudes.cpp.
-[[nodiscard]] CalibrationResult calibrate(const Samples& raw, const Eigen::VectorXd& magnitudes_uT,
-                                          const CalibrationOptions& options);
+// |B| of each set point or a scalar reference's reading): residual |Kc·raw + bc| − Hᵢ; H0 in the result is
+// their mean. The same fit as options.field_magnitudes_uT, for callers that hold the magnitudes apart.
+[[nodiscard]] inline CalibrationResult calibrate(const Samples& raw, const Eigen::VectorXd& magnitudes_uT,
+                                                 CalibrationOptions options) {
+  options.field_magnitude_uT.reset();
+  options.field_magnitudes_uT = magnitudes_uT;
+  return calibrate(raw, options);
+}
 
 }  // namespace hh::calib

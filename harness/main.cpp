@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/core.h>
 
+#include "calib/errors.hpp"
 #include "common/errors.hpp"
 #include "common/version.hpp"
 #include "harness/command_registry.hpp"
@@ -36,6 +37,8 @@ int main(int argc, char** argv) {
 
   hh::cli::CommandRegistry registry;
   hh::cli::add_calibrate_command(app, registry);
+  hh::cli::add_apply_command(app, registry);
+  hh::cli::add_calibration_command(app, registry);
   hh::cli::add_field_command(app, registry);
   hh::cli::add_orbit_command(app, registry);
   hh::cli::add_sensors_command(app, registry);
@@ -69,12 +72,20 @@ int main(int argc, char** argv) {
   } catch (const hh::InputError& e) {
     fmt::print(stderr, "harness: {}\n", e.what());
     return hh::exit_code::bad_input;
+  } catch (const hh::calib::CalibrationRefused& e) {
+    fmt::print(stderr, "harness: cannot calibrate: {}\n", e.what());
+    return hh::exit_code::undetermined;
   } catch (const hh::HardwareError& e) {
     fmt::print(stderr, "harness: hardware failure: {}\n", e.what());
     return hh::exit_code::hardware;
   } catch (const hh::StopRequested& e) {
     fmt::print(stderr, "harness: {}\n", e.what());
     return hh::exit_code::signal_base + e.signal;
+  } catch (const std::logic_error& e) {
+    // A library's precondition (std::invalid_argument, std::logic_error) reaching here is a bug of the harness,
+    // not of the input: every input is checked and refused as hh::InputError before it gets that far.
+    fmt::print(stderr, "harness: internal error (a bug; please report it with the command line): {}\n", e.what());
+    return hh::exit_code::failure;
   } catch (const std::exception& e) {
     fmt::print(stderr, "harness: error: {}\n", e.what());
     return hh::exit_code::failure;

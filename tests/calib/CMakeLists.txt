@@ -3,13 +3,17 @@ harness_add_test(test_calib
     synthetic.cpp
     algebraic_fit_test.cpp
     calibrate_test.cpp
+    robust_test.cpp
     degenerate_data_test.cpp
     coverage_test.cpp
     uncertainty_test.cpp
     chi_square_test.cpp
     vector_fit_test.cpp
     calibrate_cli_test.cpp
-  LIBS hh_calib hh_common Qhull::qhullcpp)
+    samples_csv_test.cpp
+    calibrate_models_cli_test.cpp
+    apply_export_cli_test.cpp
+  LIBS hh_calib hh_calib_io hh_common Qhull::qhullcpp)
 set_source_files_properties(coverage_test.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17")
 
 # The independent implementations: the equations of Hu et al. 2019 in numpy, the coverage with scipy's ConvexHull.

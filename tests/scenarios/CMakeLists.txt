@@ -1,12 +1,12 @@
 harness_add_test(test_scenarios
   SOURCES
-    test_model_time.cpp
-    test_magnetic_field_model.cpp
-    test_orbit.cpp
-    test_orbit_toml.cpp
-    test_wmm_convert.cpp
-    test_cli_field_orbit.cpp
-    test_scenario_file.cpp
+    model_time_test.cpp
+    magnetic_field_model_test.cpp
+    orbit_test.cpp
+    orbit_toml_test.cpp
+    wmm_convert_test.cpp
+    cli_field_orbit_test.cpp
+    scenario_file_test.cpp
   LIBS hh_scenarios nlohmann_json::nlohmann_json)
 # The converter test runs the real wmm_convert; the install test runs `cmake --install` of this build.
 target_compile_definitions(test_scenarios PRIVATE WMM_CONVERT_BIN_PATH="$<TARGET_FILE:wmm_convert>"

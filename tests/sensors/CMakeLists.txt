@@ -1,13 +1,13 @@
 harness_add_test(test_sensors
   SOURCES
-    test_mcp2221_protocol.cpp
-    test_mcp2221_bridge.cpp
-    test_i2c_dev.cpp
-    test_rm3100.cpp
-    test_mmc5983.cpp
-    test_sim_config.cpp
-    test_sensors_cli.cpp
-    test_sample_reader.cpp
-    test_scalar_reference.cpp
-    test_sensor_physics.cpp
+    mcp2221_protocol_test.cpp
+    mcp2221_bridge_test.cpp
+    i2c_dev_test.cpp
+    rm3100_test.cpp
+    mmc5983_test.cpp
+    sim_config_test.cpp
+    sensors_cli_test.cpp
+    sample_reader_test.cpp
+    scalar_reference_test.cpp
+    sensor_physics_test.cpp
   LIBS hh_sensors hh_sensors_sim hh_common Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt util)

@@ -56,7 +56,7 @@ TEST_CASE("harness field --json prints exactly the documented keys", "[cli][fiel
                                          "east_nT", "down_nT", "horizontal_nT", "total_nT", "inclination_deg",
                                          "declination_deg", "north_nT_per_year", "east_nT_per_year",
                                          "down_nT_per_year", "total_nT_per_year"});
-  // La Plata on 2025-08-01: figures of the independent JavaScript WMM (see test_magnetic_field_model.cpp).
+  // La Plata on 2025-08-01: figures of the independent JavaScript WMM (see magnetic_field_model_test.cpp).
   CHECK(j["model"] == "wmm2025");
   CHECK(j["time_decimal_year"].get<double>() == Approx(2025.0 + 212.0 / 365.0).epsilon(1e-15));
   CHECK(j["height_m"].get<double>() == 0);
