@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "cage/ramp.hpp"
+#include "common/eigen_toml.hpp"
 #include "common/errors.hpp"
 
 namespace hh::cage {
@@ -24,21 +25,6 @@ ModbusEndpoint endpoint_at(const TomlSection& s, std::string_view key) {
   } catch (const std::invalid_argument& e) {
     s.fail(key, e.what());
   }
-}
-
-Eigen::Matrix3d matrix_at(const TomlSection& s, std::string_view key) {
-  const auto rows = s.vec3_list(key);
-  if (rows.size() != 3)
-    s.fail(key, fmt::format("must be 3 rows [[xx, xy, xz], [yx, yy, yz], [zx, zy, zz]], got {}", rows.size()));
-  Eigen::Matrix3d m;
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) m(r, c) = rows[static_cast<std::size_t>(r)][static_cast<std::size_t>(c)];
-  return m;
-}
-
-Eigen::Vector3d vector_at(const TomlSection& s, std::string_view key) {
-  const auto v = s.vec3(key);
-  return {v[0], v[1], v[2]};
 }
 
 int register_at(const TomlSection& s, std::string_view key) { return static_cast<int>(s.integer_in(key, 0, 65535)); }
@@ -354,7 +340,7 @@ CageConfig parse_cage_config(const TomlDocument& document) {
                                    b.endpoint.text()));
 
   const TomlSection coil = root.section("coil");
-  c.coil_matrix_uT_per_A = matrix_at(coil, "matrix_uT_per_A");
+  c.coil_matrix_uT_per_A = matrix3_at(coil, "matrix_uT_per_A");
   {
     const Eigen::JacobiSVD<Eigen::Matrix3d> svd(c.coil_matrix_uT_per_A);
     const auto sv = svd.singularValues();
@@ -365,7 +351,7 @@ CageConfig parse_cage_config(const TomlDocument& document) {
                             sv(0), sv(1), sv(2)));
   }
   if (coil.has("matrix_sigma_uT_per_A")) {
-    c.coil_matrix_sigma_uT_per_A = matrix_at(coil, "matrix_sigma_uT_per_A");
+    c.coil_matrix_sigma_uT_per_A = matrix3_at(coil, "matrix_sigma_uT_per_A");
     if ((c.coil_matrix_sigma_uT_per_A->array() < 0).any())
       coil.fail("matrix_sigma_uT_per_A", "uncertainties must be >= 0");
   }
@@ -376,7 +362,7 @@ CageConfig parse_cage_config(const TomlDocument& document) {
               "give either ambient_uT = [x, y, z] (µT, cage frame) or ambient = \"model\" with a "
               "[coil.ambient_model] table");
   if (given) {
-    c.given_ambient_uT = vector_at(coil, "ambient_uT");
+    c.given_ambient_uT = vector3_at(coil, "ambient_uT");
     c.where_ambient = coil.where("ambient_uT");
     if (coil.has("ambient_model")) coil.fail("ambient_model", "only with ambient = \"model\"");
   } else {
@@ -385,7 +371,7 @@ CageConfig parse_cage_config(const TomlDocument& document) {
     c.ambient_model = parse_ambient_model(coil.section("ambient_model"));
   }
   if (coil.has("ambient_sigma_uT")) {
-    c.ambient_sigma_uT = vector_at(coil, "ambient_sigma_uT");
+    c.ambient_sigma_uT = vector3_at(coil, "ambient_sigma_uT");
     if ((c.ambient_sigma_uT->array() < 0).any()) coil.fail("ambient_sigma_uT", "uncertainties must be >= 0");
   }
   coil.reject_unknown();

@@ -1,6 +1,8 @@
 #pragma once
 // The calibration pipeline: checks → algebraic start → (robust screening) → geometric refinement →
 // (model selection) → scale convention → residuals → uncertainties → coverage → adequacy.
+#include <stdexcept>
+
 #include "calib/types.hpp"
 
 namespace hh::calib {
@@ -14,7 +16,8 @@ namespace hh::calib {
 // their mean. The same fit as options.field_magnitudes_uT, for callers that hold the magnitudes apart.
 [[nodiscard]] inline CalibrationResult calibrate(const Samples& raw, const Eigen::VectorXd& magnitudes_uT,
                                                  CalibrationOptions options) {
-  options.field_magnitude_uT.reset();
+  if (options.field_magnitude_uT)
+    throw std::invalid_argument("per-sample magnitudes and field_magnitude_uT: one or the other, not both");
   options.field_magnitudes_uT = magnitudes_uT;
   return calibrate(raw, options);
 }

@@ -28,4 +28,18 @@ std::string read_text_file(const std::filesystem::path& file, std::string_view w
   return text;
 }
 
+void write_text_file_atomically(const std::filesystem::path& file, std::string_view text, std::string_view what) {
+  std::filesystem::path tmp = file;
+  tmp += ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw InputError(fmt::format("{} {}: cannot write", what, file.string()));
+    out.write(text.data(), static_cast<std::streamsize>(text.size()));
+    if (!out.flush()) throw InputError(fmt::format("{} {}: write error", what, file.string()));
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, file, ec);
+  if (ec) throw InputError(fmt::format("{} {}: cannot write: {}", what, file.string(), ec.message()));
+}
+
 }  // namespace hh

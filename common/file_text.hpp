@@ -17,4 +17,9 @@ inline constexpr std::size_t kMaxTextFileBytes = 64u << 20;
 [[nodiscard]] std::string read_text_file(const std::filesystem::path& file, std::string_view what = "file",
                                          std::size_t max_bytes = kMaxTextFileBytes);
 
+// Writes `text` to FILE.tmp and renames it over FILE, so a reader never sees half a file and a failed write
+// leaves the old one in place. hh::InputError "WHAT FILE: cannot write" / "WHAT FILE: write error".
+void write_text_file_atomically(const std::filesystem::path& file, std::string_view text,
+                                std::string_view what = "--out");
+
 }  // namespace hh

@@ -97,10 +97,10 @@ void add_apply_command(CLI::App& app, CommandRegistry& registry) {
                 "calibration's per-entry σ, taken as independent");
   cmd->footer(
       "Output columns: x,y,z,magnitude (µT, 17 significant digits)[,sigma_x,sigma_y,sigma_z,sigma_magnitude].\n"
+      "Exit codes: 0 ok; 2 a file missing or malformed, or a key or column missing (named); 1 anything else.\n\n"
       "Examples:\n"
       "  harness calibrate rotation.csv --json > cal.json && harness apply cal.json flight_log.csv --out h.csv\n"
-      "  harness apply run/results.json export/samples.csv --sensor rm3100 --model vector --sigma\n"
-      "Exit codes: 0 ok; 2 a file missing or malformed, or a key or column missing (named); 1 anything else.");
+      "  harness apply run/results.json export/samples.csv --sensor rm3100 --model vector --sigma");
   registry.add(cmd, [args] { return run_apply(*args); });
 }
 

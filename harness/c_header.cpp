@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "common/eigen_json.hpp"
 #include "common/version.hpp"
 #include "harness/calibration_output.hpp"
 
@@ -100,17 +101,17 @@ nlohmann::json export_json(const LoadedCalibration& c, const std::string& export
   j["equation"] =
       c.temperature ? "h = (Kc + dT*Kc_per_C)*raw + bc + dT*bc_per_C, dT = T - reference_C" : "h = Kc*raw + bc";
   j["units"] = {{"raw", "uT"}, {"h", "uT"}, {"Kc", "1"}, {"bc", "uT"}};
-  j["Kc"] = to_json(c.Kc);
-  j["bc"] = to_json(c.bc);
-  j["sigma_Kc"] = to_json(c.sigma_Kc);
-  j["sigma_bc"] = to_json(c.sigma_bc);
+  j["Kc"] = json_of(c.Kc);
+  j["bc"] = json_of(c.bc);
+  j["sigma_Kc"] = json_of(c.sigma_Kc);
+  j["sigma_bc"] = json_of(c.sigma_bc);
   if (c.temperature) {
     j["units"]["temperature"] = "degC";
     j["temperature"] = {{"reference_C", c.temperature->reference_C},
-                        {"Kc_per_C", to_json(c.temperature->Kc_per_C)},
-                        {"bc_per_C", to_json(c.temperature->bc_per_C)},
-                        {"sigma_Kc_per_C", to_json(c.temperature->sigma_Kc_per_C)},
-                        {"sigma_bc_per_C", to_json(c.temperature->sigma_bc_per_C)}};
+                        {"Kc_per_C", json_of(c.temperature->Kc_per_C)},
+                        {"bc_per_C", json_of(c.temperature->bc_per_C)},
+                        {"sigma_Kc_per_C", json_of(c.temperature->sigma_Kc_per_C)},
+                        {"sigma_bc_per_C", json_of(c.temperature->sigma_bc_per_C)}};
   }
   j["provenance"] = c.provenance.is_object() ? c.provenance : nlohmann::json::object();
   j["provenance"]["calibration_file"] = c.source;

@@ -148,6 +148,8 @@ void add_calibrate_command(CLI::App& app, CommandRegistry& registry) {
                 "print exactly one JSON object (keys in docs/calibrate.md) instead of a summary; harness apply "
                 "and harness calibration export read it");
   cmd->footer(
+      "Exit codes: 0 ok; 2 file missing, unreadable or malformed, or options that do not go together (file, "
+      "line and column named); 3 the data do not determine a calibration (reason given); 1 anything else.\n\n"
       "Examples:\n"
       "  harness calibrate rotation.csv\n"
       "  harness calibrate log.csv --columns mx,my,mz --model auto --robust --json > cal.json\n"
@@ -156,9 +158,7 @@ void add_calibrate_command(CLI::App& app, CommandRegistry& registry) {
       "  harness calibrate export/samples.csv --model vector \\\n"
       "      --reference-columns commanded_x_uT,commanded_y_uT,commanded_z_uT\n"
       "  harness calibrate flatsat.csv --model vector --reference-columns bx,by,bz --temperature-column T \\\n"
-      "      --reference-temperature 20\n"
-      "Exit codes: 0 ok; 2 file missing, unreadable or malformed, or options that do not go together (file, "
-      "line and column named); 3 the data do not determine a calibration (reason given); 1 anything else.");
+      "      --reference-temperature 20");
   registry.add(cmd, [args] { return run_calibrate(*args); });
 }
 

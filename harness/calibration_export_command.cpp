@@ -67,10 +67,10 @@ void add_calibration_command(CLI::App& app, CommandRegistry& registry) {
       ->capture_default_str();
   cmd->add_option("--out", args->out, "FILE: where to write (default -: standard output)")->capture_default_str();
   cmd->footer(
+      "Exit codes: 0 ok; 2 a file missing or malformed, a key missing, or a bad --name (named); 1 anything else.\n\n"
       "Examples:\n"
       "  harness calibration export cal.json --format c --name rm3100 --out rm3100_calibration.h\n"
-      "  harness calibration export run/results.json --sensor mmc5983ma --model vector --format json\n"
-      "Exit codes: 0 ok; 2 a file missing or malformed, a key missing, or a bad --name (named); 1 anything else.");
+      "  harness calibration export run/results.json --sensor mmc5983 --model vector --format json");
   registry.add(cmd, [args] { return run_export(*args); });
 }
 

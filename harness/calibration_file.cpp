@@ -3,34 +3,24 @@
 #include <fmt/format.h>
 
 #include "calib_io/input_bytes.hpp"
+#include "common/eigen_json.hpp"
 #include "common/errors.hpp"
 #include "runner/sha256.hpp"
 
 namespace hh::cli {
 namespace {
 
-Eigen::Matrix3d matrix_at(const nlohmann::json& node, const char* key, const std::string& where) {
+const nlohmann::json& key_at(const nlohmann::json& node, const char* key, const std::string& where) {
   if (!node.contains(key)) throw InputError(fmt::format("{}: missing key '{}'", where, key));
-  const auto& j = node.at(key);
-  Eigen::Matrix3d m;
-  const auto bad = [&] { return InputError(fmt::format("{}: key '{}': must be 3 rows of 3 numbers", where, key)); };
-  if (!j.is_array() || j.size() != 3) throw bad();
-  for (std::size_t r = 0; r < 3; ++r) {
-    if (!j[r].is_array() || j[r].size() != 3) throw bad();
-    for (std::size_t c = 0; c < 3; ++c) {
-      if (!j[r][c].is_number()) throw bad();
-      m(static_cast<int>(r), static_cast<int>(c)) = j[r][c].get<double>();
-    }
-  }
-  return m;
+  return node.at(key);
+}
+
+Eigen::Matrix3d matrix_at(const nlohmann::json& node, const char* key, const std::string& where) {
+  return matrix3_of(key_at(node, key, where), fmt::format("{}: key '{}'", where, key));
 }
 
 Eigen::Vector3d vector_at(const nlohmann::json& node, const char* key, const std::string& where) {
-  if (!node.contains(key)) throw InputError(fmt::format("{}: missing key '{}'", where, key));
-  const auto& j = node.at(key);
-  if (!j.is_array() || j.size() != 3 || !j[0].is_number() || !j[1].is_number() || !j[2].is_number())
-    throw InputError(fmt::format("{}: key '{}': must be 3 numbers", where, key));
-  return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
+  return vector3_of(key_at(node, key, where), fmt::format("{}: key '{}'", where, key));
 }
 
 // The node holding Kc and bc in a results.json.

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "calib_io/input_bytes.hpp"
+#include "common/eigen_json.hpp"
 #include "common/time_format.hpp"
 #include "common/version.hpp"
 #include "runner/sha256.hpp"
@@ -26,14 +27,6 @@ void add_provenance(nlohmann::json& j, const CalibrationInput& input) {
 
 }  // namespace
 
-nlohmann::json to_json(const Eigen::Matrix3d& m) {
-  nlohmann::json rows = nlohmann::json::array();
-  for (int r = 0; r < 3; ++r) rows.push_back({m(r, 0), m(r, 1), m(r, 2)});
-  return rows;
-}
-
-nlohmann::json to_json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-
 nlohmann::json calibration_json(const calib::CalibrationResult& r, const CalibrationInput& input) {
   nlohmann::json j;
   j["model"] = calib::to_string(r.model);
@@ -42,23 +35,23 @@ nlohmann::json calibration_json(const calib::CalibrationResult& r, const Calibra
   j["n_samples"] = r.n_samples;
   j["n_used"] = r.n_used;
   j["outliers"] = r.outliers;
-  j["Kc"] = to_json(r.Kc);
-  j["bc"] = to_json(r.bc);
+  j["Kc"] = json_of(r.Kc);
+  j["bc"] = json_of(r.bc);
   j["H0"] = r.H0;
   j["coverage"] = r.coverage ? nlohmann::json(*r.coverage) : nlohmann::json(nullptr);
   j["residual_rms_uT"] = r.residual_rms_uT;
   j["residual_max_uT"] = r.residual_max_uT;
-  j["sigma_Kc"] = to_json(r.sigma_Kc);
-  j["sigma_bc"] = to_json(r.sigma_bc);
+  j["sigma_Kc"] = json_of(r.sigma_Kc);
+  j["sigma_bc"] = json_of(r.sigma_bc);
   j["sigma_H0"] = r.sigma_H0;
-  j["predicted_sigma_offset_nT"] = to_json(r.predicted_sigma_offset_nT);
-  j["predicted_sigma_scale_ppm"] = to_json(r.predicted_sigma_scale_ppm);
+  j["predicted_sigma_offset_nT"] = json_of(r.predicted_sigma_offset_nT);
+  j["predicted_sigma_scale_ppm"] = json_of(r.predicted_sigma_scale_ppm);
   j["predicted_noise_uT"] = r.predicted_noise_uT;
   j["chi2_p"] = r.chi2_p ? nlohmann::json(*r.chi2_p) : nlohmann::json(nullptr);
   j["selection"] = r.selection ? nlohmann::json(*r.selection) : nlohmann::json(nullptr);
   j["warnings"] = r.warnings;
-  j["centre_uT"] = to_json(r.centre_uT);
-  j["semi_axes_uT"] = to_json(r.semi_axes_uT);
+  j["centre_uT"] = json_of(r.centre_uT);
+  j["semi_axes_uT"] = json_of(r.semi_axes_uT);
   j["iterations"] = r.iterations;
   j["per_sample_magnitude"] = r.per_sample_magnitude;
   add_provenance(j, input);
@@ -69,19 +62,19 @@ nlohmann::json vector_calibration_json(const calib::VectorCalibration& v, const 
   nlohmann::json j;
   j["model"] = "vector";
   j["n_samples"] = v.n_samples;
-  j["Kc"] = to_json(v.Kc);
-  j["bc"] = to_json(v.bc);
-  j["sigma_Kc"] = to_json(v.sigma_Kc);
-  j["sigma_bc"] = to_json(v.sigma_bc);
-  j["K"] = to_json(v.K);
-  j["b_uT"] = to_json(v.b);
-  j["sigma_K"] = to_json(v.sigma_K);
-  j["sigma_b_uT"] = to_json(v.sigma_b);
-  j["mounting_rotation"] = to_json(v.rotation);
+  j["Kc"] = json_of(v.Kc);
+  j["bc"] = json_of(v.bc);
+  j["sigma_Kc"] = json_of(v.sigma_Kc);
+  j["sigma_bc"] = json_of(v.sigma_bc);
+  j["K"] = json_of(v.K);
+  j["b_uT"] = json_of(v.b);
+  j["sigma_K"] = json_of(v.sigma_K);
+  j["sigma_b_uT"] = json_of(v.sigma_b);
+  j["mounting_rotation"] = json_of(v.rotation);
   j["mounting_rotation_angle_deg"] = v.rotation_angle_deg;
-  j["sigma_rotation_vector_deg"] = to_json(v.sigma_rotation_vector_deg);
+  j["sigma_rotation_vector_deg"] = json_of(v.sigma_rotation_vector_deg);
   j["residual_rms_uT"] = v.vector_residual_rms_uT;
-  j["residual_rms_per_axis_uT"] = to_json(v.residual_rms_uT);
+  j["residual_rms_per_axis_uT"] = json_of(v.residual_rms_uT);
   add_provenance(j, input);
   return j;
 }
@@ -90,16 +83,16 @@ nlohmann::json temperature_calibration_json(const calib::TemperatureCalibration&
   nlohmann::json j;
   j["model"] = "vector";
   j["n_samples"] = t.n_samples;
-  j["Kc"] = to_json(t.Kc);
-  j["bc"] = to_json(t.bc);
-  j["sigma_Kc"] = to_json(t.sigma_Kc);
-  j["sigma_bc"] = to_json(t.sigma_bc);
+  j["Kc"] = json_of(t.Kc);
+  j["bc"] = json_of(t.bc);
+  j["sigma_Kc"] = json_of(t.sigma_Kc);
+  j["sigma_bc"] = json_of(t.sigma_bc);
   j["reference_temperature_C"] = t.reference_temperature_C;
   j["temperature_spread_C"] = t.temperature_spread_C;
-  j["Kc_per_C"] = to_json(t.Kc_per_C);
-  j["bc_per_C"] = to_json(t.bc_per_C);
-  j["sigma_Kc_per_C"] = to_json(t.sigma_Kc_per_C);
-  j["sigma_bc_per_C"] = to_json(t.sigma_bc_per_C);
+  j["Kc_per_C"] = json_of(t.Kc_per_C);
+  j["bc_per_C"] = json_of(t.bc_per_C);
+  j["sigma_Kc_per_C"] = json_of(t.sigma_Kc_per_C);
+  j["sigma_bc_per_C"] = json_of(t.sigma_bc_per_C);
   j["residual_rms_uT"] = t.vector_residual_rms_uT;
   add_provenance(j, input);
   return j;

@@ -42,7 +42,4 @@ inline constexpr int kCalibrationSchemaVersion = 1;
 [[nodiscard]] std::string temperature_calibration_summary(const calib::TemperatureCalibration& t,
                                                           const std::string& source);
 
-[[nodiscard]] nlohmann::json to_json(const Eigen::Matrix3d& m);
-[[nodiscard]] nlohmann::json to_json(const Eigen::Vector3d& v);
-
 }  // namespace hh::cli

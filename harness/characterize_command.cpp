@@ -10,6 +10,7 @@
 
 #include "cage/characterization.hpp"
 #include "common/errors.hpp"
+#include "common/file_text.hpp"
 #include "common/stop_signal.hpp"
 #include "common/time_format.hpp"
 #include "harness/cage_cli.hpp"
@@ -36,11 +37,7 @@ struct CharacterizeOptions {
   std::optional<std::uint64_t> seed;
 };
 
-std::string read_text(const std::string& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot open file", file));
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
+std::string read_text(const std::string& file) { return read_text_file(file); }
 
 void print_fit(const cage::CoilModelFit& fit, const cage::CageConfig& config, const std::string& reference,
                const cage::sim::SimTruth* truth, double now_s) {
@@ -147,14 +144,7 @@ int run_characterize(const CharacterizeOptions& o) {
     const auto end = text.find("\n[", begin + 1);
     fmt::print("{}\n", text.substr(begin, end == std::string::npos ? std::string::npos : end - begin));
   } else {
-    const std::string tmp = o.out + ".tmp";
-    {
-      std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-      if (!out) throw InputError(fmt::format("--out {}: cannot write", o.out));
-      out << text;
-      if (!out.flush()) throw InputError(fmt::format("--out {}: write error", o.out));
-    }
-    std::filesystem::rename(tmp, o.out);
+    write_text_file_atomically(o.out, text);
     fmt::print("wrote {}\n", o.out);
   }
   return exit_code::ok;

@@ -66,16 +66,17 @@ int run(const RunArgs& a) {
   fmt::print(
       "run {}: {} of {} set points in {:.2f} s ({:.2f} s of campaign time for {:.1f} s of settle + dwell asked "
       "for) ({})\n",
-      o.status, o.setpoints_done, o.setpoints_planned, o.wall_s, o.campaign_s, o.requested_s, o.dir.string());
+      store::to_string(o.status), o.setpoints_done, o.setpoints_planned, o.wall_s, o.campaign_s, o.requested_s,
+      o.dir.string());
   print_report(w);
-  if (o.status == "interrupted") {
+  if (o.status == store::RunStatus::interrupted) {
     fmt::print(
         stderr,
         "harness run: interrupted by signal {}; the cage is de-energised; resume with: harness run --resume {}\n",
         o.signal, o.dir.string());
     return exit_code::signal_base + o.signal;
   }
-  if (o.status == "failed") {
+  if (o.status == store::RunStatus::failed) {
     fmt::print(stderr,
                "harness run: hardware failure: {}; the cage is de-energised; resume with: harness run --resume {}\n",
                o.failure, o.dir.string());

@@ -10,26 +10,18 @@
 
 #include "cage/characterization.hpp"
 #include "cage/scalar_characterization.hpp"
-#include "cage/sim/simulated_cage.hpp"
-#include "common/clock.hpp"
 #include "common/errors.hpp"
+#include "common/file_text.hpp"
 #include "common/stop_signal.hpp"
 #include "common/time_format.hpp"
-#include "common/toml_config.hpp"
 #include "harness/cage_cli.hpp"
 #include "harness/exit_codes.hpp"
-#include "sensors/scalar_reference.hpp"
+#include "runner/scalar_characterize_cage.hpp"
 
 namespace hh::cli {
 namespace {
 
 constexpr double arcsec_per_rad = 180.0 * 3600.0 / 3.14159265358979323846;
-
-std::string read_text(const std::string& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot open file", file));
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
 
 void progress_line(std::size_t done, std::size_t total, const cage::ScalarPoint& pt) {
   fmt::print(stderr, "harness: characterize {}/{}: I = [{:+.3f}, {:+.3f}, {:+.3f}] A -> |B| = {:.5f} µT\n", done,
@@ -73,67 +65,24 @@ void print_result(const cage::ScalarCoilFit& fit, const cage::CageConfig& config
 }  // namespace
 
 int run_scalar_characterize(const ScalarCharacterizeRequest& r) {
-  const cage::CageConfig config = load_cage_with_ambient(r.cage_file);
-  sensors::ScalarReferenceSpec spec = sensors::parse_scalar_reference_spec(r.spec);
-  const bool sim = spec.kind == sensors::ScalarReferenceSpec::Kind::sim;
-  if (!sim && (!r.sim_config.empty() || r.seed))
-    throw InputError("--sim-config and --seed are for a simulated scalar reference (--reference scalar:sim)");
   if (r.samples < 2) throw InputError(fmt::format("--samples {}: at least 2", r.samples));
   if (!(r.current_fraction > 0 && r.current_fraction <= 1))
     throw InputError(fmt::format("--current-fraction {}: must be in (0, 1]", r.current_fraction));
-  const std::string original = read_text(r.cage_file);
+  runner::ScalarCharacterizeRequest request;
+  request.cage = load_cage_with_ambient(r.cage_file);
+  request.spec = r.spec;
+  if (!r.sim_config.empty()) request.sim_config = r.sim_config;
+  request.seed = r.seed;
+  request.samples = r.samples;
+  request.current_fraction = r.current_fraction;
+  const cage::CageConfig& config = request.cage;
+  const std::string original = read_text_file(r.cage_file);
   stop_signal::install();
-
-  std::vector<cage::ScalarPoint> points;
-  std::string name;
-  std::optional<cage::sim::SimTruth> truth;
-  auto measure = [&](cage::Cage& cage, sensors::ScalarReference& reference) {
-    name = reference.name();
-    cage::ScalarSampler sampler;
-    sampler.name = name;
-    sampler.sigma_uT = reference.stated_sigma_uT();
-    sampler.read_uT = [&] { return reference.read_magnitude_uT(); };
-    sampler.discard_pending = [&] { reference.discard_pending(); };
-    points = cage::run_scalar_characterization(cage, sampler, r.samples, r.current_fraction, progress_line);
-  };
-  if (sim) {
-    // The simulated cage in-process, in virtual time; the instrument reads the true field once a second.
-    VirtualClock clock;
-    cage::sim::SimParameters params;
-    if (!r.sim_config.empty())
-      if (const auto section = TomlDocument::load(r.sim_config).root().optional_section("cage"))
-        params = cage::sim::SimParameters::from_section(*section);
-    if (r.seed) params.seed = *r.seed;
-    spec.seed += 7919 * params.seed;  // the instrument's noise follows the simulation's seed
-    cage::sim::SimulatedCage simulated(config, params, clock);
-    auto reference = sensors::make_scalar_reference(spec, [&] {
-      clock.sleep_s(1.0);
-      return simulated.true_field_uT(clock.now_s());
-    });
-    {
-      cage::Cage cage(simulated.client_config(config), clock, stderr_event_sink());
-      measure(cage, *reference);
-    }
-    truth = simulated.truth();
-  } else {
-    auto reference = sensors::make_scalar_reference(spec);  // the port opened before anything is energised
-    SteadyClock clock;
-    cage::Cage cage(config, clock, stderr_event_sink());
-    measure(cage, *reference);
-  }
-
-  const cage::ScalarCoilFit fit = cage::fit_scalar_coil_model(points, config.coil_matrix_uT_per_A);
-  std::vector<cage::ScalarObservation> observations;
-  for (const auto& p : points) {
-    cage::ScalarObservation o;
-    o.currents_A = p.currents_A;
-    o.commanded_field_uT = config.coil_matrix_uT_per_A * p.currents_A + config.ambient_uT();
-    o.reference_magnitude_uT = p.magnitude_uT;
-    o.reference_sigma_uT = p.sigma_uT;
-    observations.push_back(o);
-  }
-  const cage::CageConsistency consistency = cage::check_cage_consistency(config, observations);
-  print_result(fit, config, name, consistency, truth ? &*truth : nullptr);
+  const runner::ScalarCharacterizeResult result =
+      runner::scalar_characterize_cage(request, stderr_event_sink(), progress_line);
+  const cage::ScalarCoilFit& fit = result.fit;
+  const std::string& name = result.reference_name;
+  print_result(fit, config, name, result.consistency, result.truth ? &*result.truth : nullptr);
 
   const std::string when = utc_iso8601(std::chrono::system_clock::now());
   const std::string source = fmt::format("scalar characterisation {} against {} ({} points x {} readings)", when,
@@ -155,14 +104,7 @@ int run_scalar_characterize(const ScalarCharacterizeRequest& r) {
     }
     return exit_code::ok;
   }
-  const std::string tmp = r.out + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(fmt::format("--out {}: cannot write", r.out));
-    out << text;
-    if (!out.flush()) throw InputError(fmt::format("--out {}: write error", r.out));
-  }
-  std::filesystem::rename(tmp, r.out);
+  write_text_file_atomically(r.out, text);
   fmt::print("wrote {}\n", r.out);
   return exit_code::ok;
 }

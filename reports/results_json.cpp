@@ -3,6 +3,7 @@
 #include <cmath>
 #include <string_view>
 
+#include "common/eigen_json.hpp"
 #include "store/sim_truth.hpp"
 
 namespace hh::reports {
@@ -11,12 +12,6 @@ namespace {
 using namespace analysis;
 namespace key = store::meta_key;
 
-nlohmann::json j3(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-nlohmann::json j33(const Eigen::Matrix3d& m) {
-  nlohmann::json rows = nlohmann::json::array();
-  for (int r = 0; r < 3; ++r) rows.push_back({m(r, 0), m(r, 1), m(r, 2)});
-  return rows;
-}
 nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 template <typename T>
@@ -42,8 +37,8 @@ nlohmann::json budget_json(const metrology::Budget& b) {
   for (const auto& l : b.lines) {
     if (l.source != "total" && l.covariance.isZero()) continue;  // a source this run does not state
     lines.push_back({{"source", l.source},
-                     {"offset_nT", j3(l.figures.offset_nT)},
-                     {"scale_ppm", j3(l.figures.scale_ppm)},
+                     {"offset_nT", json_of(l.figures.offset_nT)},
+                     {"scale_ppm", json_of(l.figures.scale_ppm)},
                      {"angle_arcsec", l.figures.angle_arcsec}});
   }
   return lines;
@@ -62,12 +57,12 @@ nlohmann::json step_scores_json(const SensorAnalysis& s) {
   else
     o["linearity"] = nullptr;
   if (const auto& z = s.zero_field)
-    o["zero_field"] = {{"offset_nT", j3(z->offset_nT)}, {"sigma_nT", j3(z->sigma_nT)}, {"steps", z->steps}};
+    o["zero_field"] = {{"offset_nT", json_of(z->offset_nT)}, {"sigma_nT", json_of(z->sigma_nT)}, {"steps", z->steps}};
   else
     o["zero_field"] = nullptr;
   if (const auto& a = s.axis_sweeps)
-    o["axis_sweeps"] = {{"scale_error_ppm", j3(a->scale_error_ppm)},
-                        {"orthogonality_arcsec", j3(a->orthogonality_arcsec)}};
+    o["axis_sweeps"] = {{"scale_error_ppm", json_of(a->scale_error_ppm)},
+                        {"orthogonality_arcsec", json_of(a->orthogonality_arcsec)}};
   else
     o["axis_sweeps"] = nullptr;
   return o;
@@ -110,16 +105,16 @@ nlohmann::json results_json(const analysis::RunAnalysis& run) {
         c["refused"] = m.refusal;
         continue;
       }
-      c["Kc"] = j33(m.Kc);
-      c["bc"] = j3(m.bc);
+      c["Kc"] = json_of(m.Kc);
+      c["bc"] = json_of(m.bc);
       c["H0"] = m.H0;
       c["coverage"] = m.coverage;
-      c["sigma_Kc"] = j33(m.sigma_Kc);
-      c["sigma_bc"] = j3(m.sigma_bc);
+      c["sigma_Kc"] = json_of(m.sigma_Kc);
+      c["sigma_bc"] = json_of(m.sigma_bc);
       c["residual_rms_uT"] = m.residual_rms_uT;
       if (m.budget) {
-        c["sigma_total_Kc"] = j33(m.budget->sigma_total_Kc);
-        c["sigma_total_bc"] = j3(m.budget->sigma_total_bc);
+        c["sigma_total_Kc"] = json_of(m.budget->sigma_total_Kc);
+        c["sigma_total_bc"] = json_of(m.budget->sigma_total_bc);
         o["budget"][name] = budget_json(*m.budget);
       } else {
         c["sigma_total_Kc"] = nullptr;
@@ -134,16 +129,16 @@ nlohmann::json results_json(const analysis::RunAnalysis& run) {
       else
         o["accuracy"][name] = nullptr;
       if (m.kind != CalibrationKind::vector) {
-        c["predicted_sigma_offset_nT"] = j3(m.predicted_sigma_offset_nT);
-        c["predicted_sigma_scale_ppm"] = j3(m.predicted_sigma_scale_ppm);
-        c["alignment_rotation"] = j33(m.alignment);
+        c["predicted_sigma_offset_nT"] = json_of(m.predicted_sigma_offset_nT);
+        c["predicted_sigma_scale_ppm"] = json_of(m.predicted_sigma_scale_ppm);
+        c["alignment_rotation"] = json_of(m.alignment);
       }
       if (m.vector) {
-        c["K"] = j33(m.vector->K);
-        c["b_uT"] = j3(m.vector->b);
-        c["mounting_rotation"] = j33(m.vector->rotation);
+        c["K"] = json_of(m.vector->K);
+        c["b_uT"] = json_of(m.vector->b);
+        c["mounting_rotation"] = json_of(m.vector->rotation);
         c["mounting_rotation_angle_deg"] = m.vector->rotation_angle_deg;
-        c["sigma_rotation_vector_deg"] = j3(m.vector->sigma_rotation_vector_deg);
+        c["sigma_rotation_vector_deg"] = json_of(m.vector->sigma_rotation_vector_deg);
       }
       nlohmann::json& sc = o["scores"][name];
       put_stats(sc, "magnitude", "uT", m.scores.magnitude_uT);
@@ -157,20 +152,24 @@ nlohmann::json results_json(const analysis::RunAnalysis& run) {
         t["rotation_error_deg"] = optional_json(m.truth->rotation_error_deg);
         t["chip_scale_error_ppm"] = m.truth->chip_scale_error_ppm;
         t["chip_offset_error_nT"] = m.truth->chip_offset_error_nT;
-        t["Kc_error"] = j33(m.truth->Kc_error);
-        t["bc_error_uT"] = j3(m.truth->bc_error_uT);
+        t["Kc_error"] = json_of(m.truth->Kc_error);
+        t["bc_error_uT"] = json_of(m.truth->bc_error_uT);
       }
     }
     if (s.truth) {
       o["sim_noise_uT"] = optional_json(s.truth->noise_uT);
       // The ideal calibration of this run: Kc = K⁻¹, bc = −K⁻¹·b of the sensor seen through the cage.
       const store::IdealCalibration ideal = store::ideal_calibration(s.truth->K, s.truth->b_uT);
-      o["sim_truth"] = {
-          {"K", j33(s.truth->K)}, {"b_uT", j3(s.truth->b_uT)}, {"Kc", j33(ideal.Kc)}, {"bc", j3(ideal.bc)}};
+      o["sim_truth"] = {{"K", json_of(s.truth->K)},
+                        {"b_uT", json_of(s.truth->b_uT)},
+                        {"Kc", json_of(ideal.Kc)},
+                        {"bc", json_of(ideal.bc)}};
       // The chip itself against the true field: what a perfect cage would give.
       const store::IdealCalibration chip = store::ideal_calibration(s.truth->chip_K, s.truth->chip_b_uT);
-      o["sim_truth"]["chip"] = {
-          {"K", j33(s.truth->chip_K)}, {"b_uT", j3(s.truth->chip_b_uT)}, {"Kc", j33(chip.Kc)}, {"bc", j3(chip.bc)}};
+      o["sim_truth"]["chip"] = {{"K", json_of(s.truth->chip_K)},
+                                {"b_uT", json_of(s.truth->chip_b_uT)},
+                                {"Kc", json_of(chip.Kc)},
+                                {"bc", json_of(chip.bc)}};
       o["sim_cage_scale_error_ppm"] = optional_json(s.truth->cage_scale_error_ppm);
       o["sim_cage_offset_error_nT"] = optional_json(s.truth->cage_offset_error_nT);
     } else {
@@ -181,7 +180,7 @@ nlohmann::json results_json(const analysis::RunAnalysis& run) {
     }
     const DriftAnalysis& d = s.drift;
     o["drift"] = {{"max_uT", optional_json(d.max_uT)},
-                  {"rate_uT_per_h", d.rate_uT_per_h ? j3(*d.rate_uT_per_h) : nlohmann::json(nullptr)},
+                  {"rate_uT_per_h", d.rate_uT_per_h ? json_of(*d.rate_uT_per_h) : nlohmann::json(nullptr)},
                   {"ambient_checks", d.ambient_track.size()},
                   {"checks_agree_p", optional_json(d.checks_agree_p)},
                   {"correction_degree", d.correction_degree},

@@ -29,6 +29,7 @@ add_library(hh_runner STATIC
   rig.cpp
   rig_spec.cpp
   run_lock.cpp
+  scalar_characterize_cage.cpp
   sha256.cpp
   temperature_sampling.cpp)
 target_include_directories(hh_runner PUBLIC ${PROJECT_SOURCE_DIR})

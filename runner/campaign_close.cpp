@@ -19,15 +19,15 @@ void close_campaign(CampaignSession& session, const RunOutcome& outcome) {
   for (auto& e : session.pending_events) store.add_event(e);
   session.pending_events.clear();
   const double t = rig.clock().now_s();
-  if (outcome.status == "interrupted")
+  if (outcome.status == store::RunStatus::interrupted)
     store.add_event({t, now_utc(), std::nullopt, "warning", "runner",
                      fmt::format("interrupted by signal {} after {} of {} set points; cage de-energised",
                                  outcome.signal, outcome.setpoints_done, outcome.setpoints_planned)});
-  if (outcome.status == "failed")
+  if (outcome.status == store::RunStatus::failed)
     store.add_event({t, now_utc(), std::nullopt, "error", "runner", "run failed: " + outcome.failure});
   if (!stop_problem.empty())
     store.add_event({t, now_utc(), std::nullopt, "error", "runner", "final de-energise failed: " + stop_problem});
-  store.set_meta("status", outcome.status);
+  store.set_meta("status", store::to_string(outcome.status));
   store.set_meta("ended_utc", now_utc());
 }
 

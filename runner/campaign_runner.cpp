@@ -37,15 +37,15 @@ RunOutcome run_campaign(const RunRequest& request) {
       if (request.observer.after_setpoint) request.observer.after_setpoint(done, rig);
     }
     rig.cage().de_energise();
-    outcome.status = "complete";
+    outcome.status = store::RunStatus::complete;
   } catch (const StopRequested& e) {
-    outcome.status = "interrupted";
+    outcome.status = store::RunStatus::interrupted;
     outcome.signal = e.signal;
   } catch (const HardwareError& e) {
-    outcome.status = "failed";
+    outcome.status = store::RunStatus::failed;
     outcome.failure = e.what();
   } catch (const InputError& e) {  // e.g. a sensor refusing a setting mid-run
-    outcome.status = "failed";
+    outcome.status = store::RunStatus::failed;
     outcome.failure = e.what();
   }
   outcome.setpoints_done = done;
@@ -53,7 +53,8 @@ RunOutcome run_campaign(const RunRequest& request) {
   if (request.observer.before_teardown) request.observer.before_teardown(rig);
   outcome.campaign_s = campaign_end_s - campaign_start_s;
   outcome.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  progress.finish(fmt::format("{}: {} of {} set points ({})", outcome.status, done, planned, outcome.dir.string()));
+  progress.finish(fmt::format("{}: {} of {} set points ({})", store::to_string(outcome.status), done, planned,
+                              outcome.dir.string()));
   return outcome;
 }
 

@@ -9,6 +9,8 @@
 #include <optional>
 #include <string>
 
+#include "store/vocabulary.hpp"
+
 namespace hh::runner {
 
 class Rig;
@@ -36,7 +38,7 @@ struct RunRequest {
 
 struct RunOutcome {
   std::filesystem::path dir;
-  std::string status;  // complete, interrupted, failed
+  store::RunStatus status = store::RunStatus::running;  // complete, interrupted or failed at the end
   int setpoints_done = 0;
   int setpoints_planned = 0;
   int signal = 0;          // interrupted: the signal

@@ -6,29 +6,16 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "common/eigen_json.hpp"
 #include "common/errors.hpp"
 
 namespace hh::runner {
 namespace {
 
-Eigen::Matrix3d matrix_of(const nlohmann::json& j, const std::string& where) {
-  Eigen::Matrix3d m;
-  if (!j.is_array() || j.size() != 3) throw InputError(where + ": Kc must be 3 rows of 3 numbers");
-  for (int r = 0; r < 3; ++r) {
-    const auto& row = j[static_cast<std::size_t>(r)];
-    if (!row.is_array() || row.size() != 3) throw InputError(where + ": Kc must be 3 rows of 3 numbers");
-    for (int c = 0; c < 3; ++c) {
-      if (!row[static_cast<std::size_t>(c)].is_number()) throw InputError(where + ": Kc holds a non-number");
-      m(r, c) = row[static_cast<std::size_t>(c)].get<double>();
-    }
-  }
-  return m;
-}
+Eigen::Matrix3d matrix_of(const nlohmann::json& j, const std::string& where) { return matrix3_of(j, where + ": Kc"); }
 
 Eigen::Vector3d vector_of(const nlohmann::json& j, const std::string& where) {
-  if (!j.is_array() || j.size() != 3 || !j[0].is_number() || !j[1].is_number() || !j[2].is_number())
-    throw InputError(where + ": bc must be 3 numbers (µT)");
-  return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
+  return vector3_of(j, where + ": bc (µT)");
 }
 
 }  // namespace

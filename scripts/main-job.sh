@@ -1,12 +1,21 @@
 #!/usr/bin/env bash
 # The README's main-job command: install what is missing, build, and run the validation campaign
-# (scenarios/validation.toml) against the simulated cage and sensors; prints the path of the report.
-# Exit code: harness run's (0, or 5 when a check failed).
-#   scripts/main-job.sh [extra `harness run` options, e.g. --seed 7]
+# (scenarios/validation.toml) against the simulated cage and sensors (the `realistic` simulation profile:
+# chips drawn from their datasheet tolerances, a cage that is not what its file says); prints the verdict and
+# the path of the report.
+# Exit code: 0 when the campaign completed and its report was written, whatever the verdict (a failed check is
+# the campaign's finding, printed and in the report, not a failure of the job); otherwise harness run's.
+#   scripts/main-job.sh [extra `harness run` options, e.g. --seed 7 or --sim-profile ideal]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/deps.sh
 cmake -S . -B build >/dev/null
 cmake --build build -j2 --target harness
 out="runs/$(date -u +%Y%m%dT%H%M%SZ)-validation"
-exec build/bin/harness run scenarios/validation.toml --sim --out "$out" "$@"
+status=0
+build/bin/harness run scenarios/validation.toml --sim --out "$out" "$@" || status=$?
+if [ "$status" -eq 5 ]; then
+  echo "main-job: the campaign completed; a check failed its threshold (see $out/report.html)" >&2
+  exit 0
+fi
+exit "$status"

@@ -1,9 +1,8 @@
 #include "sensors/sample_json.hpp"
 
+#include "common/eigen_json.hpp"
+
 namespace hh::sensors {
-namespace {
-nlohmann::json vec(const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
-}  // namespace
 
 void to_json(nlohmann::json& j, const Rm3100Settings& s) {
   j = {{"sensor", "rm3100"},
@@ -32,14 +31,14 @@ void to_json(nlohmann::json& j, const SampleFlags& f) {
 void to_json(nlohmann::json& j, const Sample& s) {
   j = {{"sensor", std::string(sensor_name(s.sensor))},
        {"t_s", s.t_s},
-       {"field_uT", vec(s.field_uT)},
+       {"field_uT", json_of(s.field_uT)},
        {"raw_counts", s.raw_counts},
        {"flags", s.flags},
        {"identical_run", s.identical_run},
        {"settings", s.settings}};
   if (s.raw_set_counts) j["raw_set_counts"] = *s.raw_set_counts;
   if (s.raw_reset_counts) j["raw_reset_counts"] = *s.raw_reset_counts;
-  if (s.bridge_offset_uT) j["bridge_offset_uT"] = vec(*s.bridge_offset_uT);
+  if (s.bridge_offset_uT) j["bridge_offset_uT"] = json_of(*s.bridge_offset_uT);
 }
 
 }  // namespace hh::sensors

@@ -1,12 +1,8 @@
 #include "cage/sim/sim_parameters.hpp"
 
+#include "common/eigen_toml.hpp"
+
 namespace hh::cage::sim {
-namespace {
-Eigen::Vector3d vec(const TomlSection& s, std::string_view key) {
-  const auto v = s.vec3(key);
-  return {v[0], v[1], v[2]};
-}
-}  // namespace
 
 SimParameters SimParameters::exact() {
   SimParameters p;
@@ -34,8 +30,8 @@ SimParameters SimParameters::from_section(const TomlSection& s) {
     if (s.has("coil_matrix_error_relative"))
       s.fail("coil_matrix_error_relative", "give either it or true_coil_matrix_uT_per_A, not both");
   }
-  if (s.has("ambient_offset_uT")) p.ambient_offset_uT = vec(s, "ambient_offset_uT");
-  if (s.has("lab_field_uT")) p.lab_field_uT = vec(s, "lab_field_uT");
+  if (s.has("ambient_offset_uT")) p.ambient_offset_uT = vector3_at(s, "ambient_offset_uT");
+  if (s.has("lab_field_uT")) p.lab_field_uT = vector3_at(s, "lab_field_uT");
   if (s.has("ambient_drift_amplitude_uT"))
     p.ambient_drift_amplitude_uT = s.number_in("ambient_drift_amplitude_uT", 0, 100);
   if (s.has("ambient_drift_period_s")) p.ambient_drift_period_s = s.positive_number("ambient_drift_period_s");
@@ -50,7 +46,7 @@ SimParameters SimParameters::from_section(const TomlSection& s) {
   if (s.has("ambient_sigma_uT")) p.ambient_sigma_uT = s.number_in("ambient_sigma_uT", 0, 100);
   if (s.has("truth_scale")) {
     if (s.type_of("truth_scale") == "array")
-      p.truth_scale = vec(s, "truth_scale");
+      p.truth_scale = vector3_at(s, "truth_scale");
     else
       p.truth_scale.setConstant(s.number("truth_scale"));
     if (!(p.truth_scale.minCoeff() > 0.5 && p.truth_scale.maxCoeff() < 2))
@@ -66,8 +62,8 @@ SimParameters SimParameters::from_section(const TomlSection& s) {
     g.shape = s.has("coil_shape") && s.choice("coil_shape", {"square", "circular"}) == "circular"
                   ? CoilShape::circular
                   : CoilShape::square;
-    g.size_m = vec(s, "coil_size_m");
-    g.spacing_m = vec(s, "coil_spacing_m");
+    g.size_m = vector3_at(s, "coil_size_m");
+    g.spacing_m = vector3_at(s, "coil_spacing_m");
     if (!(g.size_m.minCoeff() > 0)) s.fail("coil_size_m", "sizes must be > 0 m");
     if (!(g.spacing_m.minCoeff() > 0)) s.fail("coil_spacing_m", "spacings must be > 0 m");
     p.geometry = g;

@@ -1,37 +1,31 @@
 #include "sensors/sim/sensor_truth.hpp"
 
+#include "common/eigen_json.hpp"
+
 namespace hh::sensors::sim {
-namespace {
-nlohmann::json vec(const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
-nlohmann::json mat(const Eigen::Matrix3d& m) {
-  auto rows = nlohmann::json::array();
-  for (int r = 0; r < 3; ++r) rows.push_back(nlohmann::json::array({m(r, 0), m(r, 1), m(r, 2)}));
-  return rows;
-}
-}  // namespace
 
 void to_json(nlohmann::json& j, const SensorTruth& t) {
   j = {{"sensor", std::string(sensor_name(t.sensor))},
        {"address", t.address},
        {"seed", t.seed},
-       {"sensor_from_cage", mat(t.sensor_from_cage)},
-       {"soft_iron", mat(t.soft_iron)},
-       {"hard_iron_uT", vec(t.hard_iron_uT)},
-       {"K", mat(t.K)},
-       {"b_uT", vec(t.b_uT)},
-       {"noise_uT_rms", vec(t.noise_uT_rms)},
-       {"lsb_uT", vec(t.lsb_uT)},
+       {"sensor_from_cage", json_of(t.sensor_from_cage)},
+       {"soft_iron", json_of(t.soft_iron)},
+       {"hard_iron_uT", json_of(t.hard_iron_uT)},
+       {"K", json_of(t.K)},
+       {"b_uT", json_of(t.b_uT)},
+       {"noise_uT_rms", json_of(t.noise_uT_rms)},
+       {"lsb_uT", json_of(t.lsb_uT)},
        {"saturation_uT", t.saturation_uT},
        {"fault", t.fault},
        {"fault_from_s", t.fault_from_s}};
-  if (t.bridge_offset_uT) j["bridge_offset_uT"] = vec(*t.bridge_offset_uT);
-  if (t.offset_tempco_uT_per_C) j["offset_tempco_uT_per_C"] = vec(*t.offset_tempco_uT_per_C);
+  if (t.bridge_offset_uT) j["bridge_offset_uT"] = json_of(*t.bridge_offset_uT);
+  if (t.offset_tempco_uT_per_C) j["offset_tempco_uT_per_C"] = json_of(*t.offset_tempco_uT_per_C);
   if (t.temperature_C) j["temperature_C"] = *t.temperature_C;
-  j["position_m"] = vec(t.position_m);
-  j["quadratic_per_uT"] = vec(t.quadratic_per_uT);
-  j["cubic_per_uT2"] = vec(t.cubic_per_uT2);
-  j["sensitivity_tempco_per_C"] = vec(t.sensitivity_tempco_per_C);
-  j["board_offset_tempco_uT_per_C"] = vec(t.board_offset_tempco_uT_per_C);
+  j["position_m"] = json_of(t.position_m);
+  j["quadratic_per_uT"] = json_of(t.quadratic_per_uT);
+  j["cubic_per_uT2"] = json_of(t.cubic_per_uT2);
+  j["sensitivity_tempco_per_C"] = json_of(t.sensitivity_tempco_per_C);
+  j["board_offset_tempco_uT_per_C"] = json_of(t.board_offset_tempco_uT_per_C);
   j["flicker_corner_hz"] = t.flicker_corner_hz;
   j["sample_jitter_s"] = t.sample_jitter_s;
   j["board_temperature_C"] = t.board_temperature_C;

@@ -3,22 +3,10 @@
 #include <Eigen/LU>
 #include <fmt/format.h>
 
+#include "common/eigen_toml.hpp"
+
 namespace hh::sensors::sim {
 namespace {
-
-Eigen::Vector3d vec3(const TomlSection& s, std::string_view key) {
-  const auto v = s.vec3(key);
-  return {v[0], v[1], v[2]};
-}
-
-Eigen::Matrix3d matrix3(const TomlSection& s, std::string_view key) {
-  const auto rows = s.vec3_list(key);
-  if (rows.size() != 3) s.fail(key, fmt::format("must be 3 rows [[..], [..], [..]], got {}", rows.size()));
-  Eigen::Matrix3d m;
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) m(r, c) = rows[static_cast<std::size_t>(r)][static_cast<std::size_t>(c)];
-  return m;
-}
 
 void parse_mounting(const TomlSection& s, MountingParams& m) {
   if (s.has("mounting_rpy_deg")) {
@@ -28,24 +16,24 @@ void parse_mounting(const TomlSection& s, MountingParams& m) {
     m.sensor_from_cage = sensor_from_cage_rpy_deg(rpy);
   }
   if (s.has("soft_iron")) {
-    m.soft_iron = matrix3(s, "soft_iron");
+    m.soft_iron = matrix3_at(s, "soft_iron");
     const double det = m.soft_iron.determinant();
     if (!(det > 0.1))
       s.fail("soft_iron", fmt::format("must be a near-identity matrix with determinant > 0.1, got {}", det));
   }
-  if (s.has("hard_iron_uT")) m.hard_iron_uT = vec3(s, "hard_iron_uT");
+  if (s.has("hard_iron_uT")) m.hard_iron_uT = vector3_at(s, "hard_iron_uT");
 }
 
 // The keys of ChipImperfections and, in a [<chip>.population] table, of PopulationSpread.
 void parse_imperfections(const TomlSection& s, ChipImperfections& i, PopulationSpread& pop) {
   if (s.has("position_m")) {
-    i.position_m = vec3(s, "position_m");
+    i.position_m = vector3_at(s, "position_m");
     if (i.position_m.cwiseAbs().maxCoeff() > 5) s.fail("position_m", "must be within ±5 m of the cage centre");
   }
-  if (s.has("quadratic_per_uT")) i.quadratic_per_uT = vec3(s, "quadratic_per_uT");
-  if (s.has("cubic_per_uT2")) i.cubic_per_uT2 = vec3(s, "cubic_per_uT2");
-  if (s.has("sensitivity_tempco_per_C")) i.sensitivity_tempco_per_C = vec3(s, "sensitivity_tempco_per_C");
-  if (s.has("board_offset_tempco_uT_per_C")) i.offset_tempco_uT_per_C = vec3(s, "board_offset_tempco_uT_per_C");
+  if (s.has("quadratic_per_uT")) i.quadratic_per_uT = vector3_at(s, "quadratic_per_uT");
+  if (s.has("cubic_per_uT2")) i.cubic_per_uT2 = vector3_at(s, "cubic_per_uT2");
+  if (s.has("sensitivity_tempco_per_C")) i.sensitivity_tempco_per_C = vector3_at(s, "sensitivity_tempco_per_C");
+  if (s.has("board_offset_tempco_uT_per_C")) i.offset_tempco_uT_per_C = vector3_at(s, "board_offset_tempco_uT_per_C");
   if (s.has("warmup_C")) i.temperature.warmup_C = s.number_in("warmup_C", -50.0, 50.0);
   if (s.has("warmup_tau_s")) i.temperature.warmup_tau_s = s.positive_number("warmup_tau_s");
   if (s.has("temperature_swing_C")) i.temperature.swing_C = s.number_in("temperature_swing_C", 0.0, 50.0);
@@ -60,9 +48,9 @@ void parse_imperfections(const TomlSection& s, ChipImperfections& i, PopulationS
     if (p->has("nonorthogonality_sigma_deg"))
       pop.nonorthogonality_sigma_deg = p->number_in("nonorthogonality_sigma_deg", 0.0, 10.0);
     if (p->has("mounting_sigma_deg")) pop.mounting_sigma_deg = p->number_in("mounting_sigma_deg", 0.0, 20.0);
-    if (p->has("hard_iron_mean_uT")) pop.hard_iron_mean_uT = vec3(*p, "hard_iron_mean_uT");
+    if (p->has("hard_iron_mean_uT")) pop.hard_iron_mean_uT = vector3_at(*p, "hard_iron_mean_uT");
     if (p->has("hard_iron_sigma_uT")) {
-      pop.hard_iron_sigma_uT = vec3(*p, "hard_iron_sigma_uT");
+      pop.hard_iron_sigma_uT = vector3_at(*p, "hard_iron_sigma_uT");
       if (pop.hard_iron_sigma_uT.minCoeff() < 0) p->fail("hard_iron_sigma_uT", "must be >= 0");
     }
     if (p->has("linearity_fraction")) pop.linearity_fraction = p->number_in("linearity_fraction", 0.0, 0.1);
@@ -129,11 +117,11 @@ std::optional<Mmc5983ModelParams> parse_mmc5983_section(const TomlSection& s) {
   parse_mounting(s, p.mounting);
   if (s.has("noise_nT_at_100Hz")) p.noise_nT_at_100Hz = s.number_in("noise_nT_at_100Hz", 0.0, 10000.0);
   if (s.has("bridge_offset_counts")) {
-    p.bridge_offset_counts = vec3(s, "bridge_offset_counts");
+    p.bridge_offset_counts = vector3_at(s, "bridge_offset_counts");
     if (p.bridge_offset_counts.cwiseAbs().maxCoeff() > 65536)
       s.fail("bridge_offset_counts", "must be within ±65536 counts (±400 µT)");
   }
-  if (s.has("offset_tempco_counts_per_C")) p.offset_tempco_counts_per_C = vec3(s, "offset_tempco_counts_per_C");
+  if (s.has("offset_tempco_counts_per_C")) p.offset_tempco_counts_per_C = vector3_at(s, "offset_tempco_counts_per_C");
   if (s.has("temperature_C")) p.temperature_C = s.number_in("temperature_C", -75.0, 125.0);
   if (s.has("temperature_drift_C_per_h")) p.temperature_drift_C_per_h = s.number("temperature_drift_C_per_h");
   if (s.has("hysteresis_threshold_uT"))
@@ -150,7 +138,7 @@ void parse_field_section(const TomlSection& s, FieldConfig& out) {
   if (s.has("mode"))
     out.mode =
         s.choice("mode", {"fixed", "rotating"}) == "fixed" ? FieldConfig::Mode::fixed : FieldConfig::Mode::rotating;
-  if (s.has("fixed_uT")) out.fixed_uT = vec3(s, "fixed_uT");
+  if (s.has("fixed_uT")) out.fixed_uT = vector3_at(s, "fixed_uT");
   if (s.has("magnitude_uT")) out.magnitude_uT = s.number_in("magnitude_uT", 0.0, 10000.0);
   if (s.has("period_s")) out.period_s = s.positive_number("period_s");
   if (s.has("turns")) out.turns = s.number_in("turns", 0.0, 1e6);

@@ -12,6 +12,7 @@
 #include "cage/current_plan.hpp"
 #include "cage/sim/default_cage.hpp"
 #include "common/errors.hpp"
+#include "common/file_text.hpp"
 #include "tests/cage/sim_fixture.hpp"
 
 using namespace hh::cage;
@@ -19,12 +20,7 @@ using Catch::Matchers::Contains;
 
 namespace {
 
-std::string example_text() {
-  std::ifstream in(test::example_path("sim.toml"));
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string example_text() { return hh::read_text_file(test::example_path("sim.toml")); }
 
 // The example with one piece of text replaced (which must be there).
 std::string edited(const std::string& from, const std::string& to) {

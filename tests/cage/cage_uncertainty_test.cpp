@@ -10,6 +10,7 @@
 #include <catch2/catch.hpp>
 
 #include "common/errors.hpp"
+#include "common/file_text.hpp"
 #include "tests/cage/sim_fixture.hpp"
 
 using namespace hh::cage;
@@ -17,12 +18,7 @@ using Catch::Matchers::Contains;
 
 namespace {
 
-std::string example_text() {
-  std::ifstream in(test::example_path("sim.toml"));
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string example_text() { return hh::read_text_file(test::example_path("sim.toml")); }
 
 // The example with its [uncertainty] table replaced by `table` (empty: none).
 std::string with_uncertainty(const std::string& table) {

@@ -9,6 +9,7 @@
 
 #include "cage/sim/ideal_reference.hpp"
 #include "common/errors.hpp"
+#include "common/file_text.hpp"
 #include "tests/cage/sim_fixture.hpp"
 
 using namespace hh::cage;
@@ -88,10 +89,7 @@ TEST_CASE("characterisation against the simulator recovers its true matrix and a
 }
 
 TEST_CASE("the updated configuration replaces [coil] only and loads again", "[cage][characterize]") {
-  std::ifstream in(test::example_path("sim.toml"));
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  std::string text = buffer.str();
+  std::string text = hh::read_text_file(test::example_path("sim.toml"));
   CoilModelFit fit;
   fit.matrix_uT_per_A << 48.1, 0.3, -0.2, 0.25, 49.0, 0.4, -0.3, 0.2, 50.0;
   fit.matrix_sigma_uT_per_A.setConstant(0.0012);

@@ -9,6 +9,7 @@
 
 #include "cage/characterization.hpp"
 #include "common/errors.hpp"
+#include "common/file_text.hpp"
 #include "tests/cage/sim_fixture.hpp"
 
 using namespace hh::cage;
@@ -75,10 +76,7 @@ TEST_CASE("the combined covariance of a characterisation is honest over 300 rand
 
 TEST_CASE("the written configuration carries the characterisation's uncertainty",
           "[cage][characterize][uncertainty]") {
-  std::ifstream in(test::example_path("sim.toml"));
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  const std::string text = buffer.str();
+  const std::string text = hh::read_text_file(test::example_path("sim.toml"));
   CoilModelFit fit;
   fit.matrix_uT_per_A << 48.1, 0.3, -0.2, 0.25, 49.0, 0.4, -0.3, 0.2, 50.0;
   fit.matrix_sigma_uT_per_A.setConstant(0.0012);

@@ -10,6 +10,7 @@
 
 #include "cage/cage_config.hpp"
 #include "cage/scalar_characterization.hpp"
+#include "common/file_text.hpp"
 #include "run_process.hpp"
 #include "tests/cage/sim_fixture.hpp"
 
@@ -18,12 +19,7 @@ using hh::test::TempDir;
 
 namespace {
 
-std::string read_file(const std::string& file) {
-  std::ifstream in(file);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string read_file(const std::string& file) { return hh::read_text_file(file); }
 
 }  // namespace
 

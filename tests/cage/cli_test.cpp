@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include "cage/cage_config.hpp"
+#include "common/file_text.hpp"
 #include "run_process.hpp"
 #include "tests/cage/sim_fixture.hpp"
 
@@ -30,12 +31,7 @@ namespace {
 
 const std::string harness = HARNESS_BIN_PATH;
 
-std::string read_file(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string read_file(const std::filesystem::path& p) { return hh::read_text_file(p); }
 
 // `harness sim` on an ephemeral port, and sim.toml rewritten to point at it.
 struct SimProcess {

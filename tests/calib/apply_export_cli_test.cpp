@@ -140,7 +140,7 @@ TEST_CASE("apply writes Kc·raw + bc and |B|, with the propagated σ on request"
 
 TEST_CASE("the exported C header gives harness apply's numbers (double 1e-12, float 1e-6)", "[calib][cli]") {
   TempDir dir;
-  const Truth t = seed_slide_truth();
+  const Truth t = hu2019_slide_truth();
   const auto cal = run_harness({"calibrate", "-", "--json", "--model", "auto"},
                                raw_csv(make_raw(uniform_directions(800, 311), t, 312)));
   REQUIRE(cal.exit_code == 0);

@@ -105,7 +105,7 @@ TEST_CASE("robust: bursts of 40 consecutive bad samples from a loose connector",
 }
 
 TEST_CASE("robust: bursts and spikes together on the seed slide's anisotropic ellipsoid", "[calib][robust]") {
-  const Truth t = seed_slide_truth();
+  const Truth t = hu2019_slide_truth();
   Samples raw = make_raw(uniform_directions(4000, 141), t, 142);
   auto bad = add_bursts(raw, 6, 50, 800.0, 143);
   const auto spikes = add_spikes(raw, 0.10, 5.0, 800.0, 144);

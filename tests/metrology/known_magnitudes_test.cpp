@@ -126,7 +126,7 @@ TEST_CASE("per-sample magnitudes: bad input refused") {
   CHECK_THROWS_AS(calib::calibrate(d.raw_clean, Eigen::VectorXd::Ones(3), o), std::invalid_argument);
   Eigen::VectorXd m = d.magnitudes;
   m[7] = -1;
-  CHECK_THROWS_WITH(calib::calibrate(d.raw_clean, m, o), Catch::Contains("magnitude 7"));
+  CHECK_THROWS_WITH(calib::calibrate(d.raw_clean, m, o), Catch::Contains("sample 7"));
   o.field_magnitude_uT = 50;
   CHECK_THROWS_WITH(calib::calibrate(d.raw_clean, d.magnitudes, o), Catch::Contains("not both"));
 }

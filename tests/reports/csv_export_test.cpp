@@ -7,6 +7,7 @@
 #include <catch2/catch.hpp>
 
 #include "analysis/run_record.hpp"
+#include "common/file_text.hpp"
 #include "run_process.hpp"
 #include "store/run_store.hpp"
 #include "synthetic_run.hpp"
@@ -15,12 +16,7 @@ using namespace hh;
 using hh::test::TempDir;
 
 namespace {
-std::string slurp(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string slurp(const std::filesystem::path& file) { return hh::read_text_file(file); }
 }  // namespace
 
 TEST_CASE("the CSV export writes every table from the run record", "[reports][csv]") {

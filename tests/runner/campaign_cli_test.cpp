@@ -8,6 +8,7 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include "common/file_text.hpp"
 #include "run_process.hpp"
 #include "store/run_store.hpp"
 
@@ -22,12 +23,7 @@ namespace {
 
 std::string source(const std::string& rel) { return std::string(HARNESS_SOURCE_DIR) + "/" + rel; }
 
-std::string read(const std::string& file) {
-  std::ifstream in(file);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string read(const std::string& file) { return hh::read_text_file(file); }
 
 Eigen::Matrix3d mat(const nlohmann::json& j) {
   Eigen::Matrix3d m;

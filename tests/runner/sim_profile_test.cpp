@@ -6,6 +6,7 @@
 #include <catch2/catch.hpp>
 
 #include "common/errors.hpp"
+#include "common/file_text.hpp"
 #include "run_process.hpp"
 #include "runner/campaign_runner.hpp"
 #include "runner/campaign_sim_config.hpp"
@@ -18,10 +19,7 @@ using hh::test::TempDir;
 
 namespace {
 std::string source_text(const std::string& relative) {
-  std::ifstream in(std::string(HARNESS_SOURCE_DIR) + "/" + relative, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  return hh::read_text_file(std::string(HARNESS_SOURCE_DIR) + "/" + relative);
 }
 }  // namespace
 
@@ -118,7 +116,7 @@ fields_uT = [[10, 0, 0], [0, -20, 5], [30, 10, -10]]
   r.out_dir = dir.path() + "/run";
   r.progress = false;
   const runner::RunOutcome o = runner::run_campaign(r);
-  REQUIRE(o.status == "complete");
+  REQUIRE(o.status == hh::store::RunStatus::complete);
   const store::RunStore s = store::RunStore::open(dir.path() + "/run");
   CHECK(s.meta("sim_profile") == "realistic");
   CHECK(s.meta("sim_profile_sha256") == runner::sha256_hex(source_text("scenarios/sim/realistic.toml")));

@@ -7,12 +7,11 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include "common/file_text.hpp"
 #include "run_process.hpp"
-#include "tests/scenarios/file_text.hpp"
 
 using Catch::Matchers::Contains;
 using Catch::Matchers::StartsWith;
-using hh::test::read_text;
 using hh::test::run_process;
 using hh::test::TempDir;
 namespace fs = std::filesystem;
@@ -153,11 +152,11 @@ TEST_CASE("harness orbit --csv writes '# ' header lines and the documented colum
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   CHECK_THAT(r.out, Contains("|B| "));
-  const auto lines = lines_of(read_text(csv));
+  const auto lines = lines_of(hh::read_text_file(csv));
   std::size_t header = 0;
   while (header < lines.size() && lines[header].rfind("# ", 0) == 0) ++header;
   REQUIRE(header >= 4);
-  const std::string comments = read_text(csv).substr(0, read_text(csv).find("\nt_s"));
+  const std::string comments = hh::read_text_file(csv).substr(0, hh::read_text_file(csv).find("\nt_s"));
   CHECK_THAT(comments, Contains("inclination_deg=97.4"));
   CHECK_THAT(comments, Contains("model: wmm2025"));
   CHECK_THAT(comments, Contains("time_compression=10"));

@@ -1,3 +1,5 @@
+#include "scenarios/magnetic_field_model.hpp"
+
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -6,7 +8,6 @@
 
 #include "common/errors.hpp"
 #include "run_process.hpp"
-#include "scenarios/magnetic_field_model.hpp"
 #include "scenarios/model_time.hpp"
 
 using namespace hh::scenarios;

@@ -1,9 +1,10 @@
+#include "scenarios/model_time.hpp"
+
 #include <chrono>
 
 #include <catch2/catch.hpp>
 
 #include "common/errors.hpp"
-#include "scenarios/model_time.hpp"
 
 using namespace hh::scenarios;
 using Catch::Matchers::Contains;

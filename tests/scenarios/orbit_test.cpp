@@ -1,3 +1,5 @@
+#include "scenarios/orbit.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -5,7 +7,6 @@
 #include <catch2/catch.hpp>
 
 #include "common/errors.hpp"
-#include "scenarios/orbit.hpp"
 
 using namespace hh::scenarios;
 using Catch::Matchers::Contains;

@@ -1,8 +1,9 @@
+#include "scenarios/orbit_toml.hpp"
+
 #include <catch2/catch.hpp>
 
 #include "common/errors.hpp"
 #include "common/toml_config.hpp"
-#include "scenarios/orbit_toml.hpp"
 
 using namespace hh::scenarios;
 using Catch::Matchers::Contains;

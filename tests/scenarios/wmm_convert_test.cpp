@@ -6,12 +6,11 @@
 
 #include <catch2/catch.hpp>
 
+#include "common/file_text.hpp"
 #include "run_process.hpp"
 #include "scenarios/magnetic_field_model.hpp"
-#include "tests/scenarios/file_text.hpp"
 
 using Catch::Matchers::Contains;
-using hh::test::read_text;
 using hh::test::run_process;
 using hh::test::TempDir;
 namespace fs = std::filesystem;
@@ -25,7 +24,7 @@ hh::test::ProcessResult convert(const fs::path& json, const fs::path& out_dir, c
 
 // The JSON with its first occurrence of `from` replaced by `to`.
 std::string edited_json(const std::string& from, const std::string& to) {
-  std::string text = read_text(source / "data" / "wmm-2025.json");
+  std::string text = hh::read_text_file(source / "data" / "wmm-2025.json");
   const auto at = text.find(from);
   REQUIRE(at != std::string::npos);
   return text.replace(at, from.size(), to);
@@ -38,9 +37,9 @@ TEST_CASE("wmm_convert reproduces the committed model files byte for byte", "[co
   const auto r = convert(source / "data" / "wmm-2025.json", out);
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
-  const std::string cof = read_text(out / "wmm2025.wmm.cof");
-  CHECK(cof == read_text(source / "data" / "magnetic" / "wmm2025.wmm.cof"));
-  CHECK(read_text(out / "wmm2025.wmm") == read_text(source / "data" / "magnetic" / "wmm2025.wmm"));
+  const std::string cof = hh::read_text_file(out / "wmm2025.wmm.cof");
+  CHECK(cof == hh::read_text_file(source / "data" / "magnetic" / "wmm2025.wmm.cof"));
+  CHECK(hh::read_text_file(out / "wmm2025.wmm") == hh::read_text_file(source / "data" / "magnetic" / "wmm2025.wmm"));
   // 8-byte ID + 2 sets of (2 int32 + (91 + 78) doubles) for degree and order 12.
   CHECK(cof.size() == 2728);
   CHECK(cof.substr(0, 8) == "WMM2025A");
@@ -52,7 +51,8 @@ TEST_CASE("a changed coefficient changes the output, and GeographicLib reads it"
   // g(1,0) is the first non-zero main-field value; change it by 0.1 nT.
   const auto r = convert(tmp.write("wmm-2025.json", edited_json("-29351.8", "-29351.9")), out, "edited");
   REQUIRE(r.exit_code == 0);
-  CHECK(read_text(out / "edited.wmm.cof") != read_text(source / "data" / "magnetic" / "wmm2025.wmm.cof"));
+  CHECK(hh::read_text_file(out / "edited.wmm.cof") !=
+        hh::read_text_file(source / "data" / "magnetic" / "wmm2025.wmm.cof"));
   const auto edited = hh::scenarios::MagneticFieldModel::open("edited", out);
   const auto bundled = hh::scenarios::MagneticFieldModel::open("wmm2025");
   // At the epoch on the equator the axial dipole term adds -g10·(a/r)³ to the north component.

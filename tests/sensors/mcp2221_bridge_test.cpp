@@ -1,10 +1,11 @@
 // The MCP2221A driver against the simulated MCP2221A: the exact reports it sends, chunking, NACK, bus
 // stuck, a lost or mismatched reply, unplugging, and busy engines.
+#include "sensors/mcp2221_bridge.hpp"
+
 #include <numeric>
 
 #include <catch2/catch.hpp>
 
-#include "sensors/mcp2221_bridge.hpp"
 #include "sensors/sim/sim_mcp2221.hpp"
 #include "test_support.hpp"
 

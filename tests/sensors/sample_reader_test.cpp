@@ -1,10 +1,11 @@
 // read_samples: pacing, statistics over the good samples, and a frozen run reported whole as frozen.
+#include "sensors/sample_reader.hpp"
+
 #include <set>
 
 #include <catch2/catch.hpp>
 
 #include "sensors/rm3100_driver.hpp"
-#include "sensors/sample_reader.hpp"
 #include "sensors/sim/sim_config.hpp"
 #include "test_support.hpp"
 

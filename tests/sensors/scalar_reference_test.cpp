@@ -1,6 +1,8 @@
 // The scalar reference: the serial line reader through a pseudo-terminal pair (the test writes an instrument's
 // lines on the master side), the line formats, the connection specs and their refusals, and the simulated
 // reference's noise.
+#include "sensors/scalar_reference.hpp"
+
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -13,7 +15,6 @@
 #include <unistd.h>
 
 #include "common/errors.hpp"
-#include "sensors/scalar_reference.hpp"
 #include "sensors/serial_line_reader.hpp"
 
 using namespace hh;

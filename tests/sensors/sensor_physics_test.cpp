@@ -1,4 +1,6 @@
 // The chips' physics beyond the linear model, each against its analytic expectation, and the population.
+#include "sensors/sim/sensor_physics.hpp"
+
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -8,7 +10,6 @@
 #include "sensors/mmc5983_driver.hpp"
 #include "sensors/mmc5983_registers.hpp"
 #include "sensors/rm3100_driver.hpp"
-#include "sensors/sim/sensor_physics.hpp"
 #include "sensors/sim/sim_config.hpp"
 #include "test_support.hpp"
 

@@ -8,6 +8,7 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include "common/file_text.hpp"
 #include "run_process.hpp"
 
 namespace {
@@ -20,12 +21,7 @@ hh::test::ProcessResult harness(const std::string& command_line) {
   return hh::test::run_harness(args);
 }
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string read_text(const std::string& path) { return hh::read_text_file(path); }
 
 std::vector<std::string> lines(const std::string& text) {
   std::vector<std::string> out;

@@ -1,12 +1,13 @@
 // The simulation config sections: every key, defaults, refusal of unknown keys and bad values with
 // file:line, embedding next to other components' sections, seeds, and the standalone field sources.
+#include "sensors/sim/sim_config.hpp"
+
 #include <cmath>
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
 #include "common/errors.hpp"
-#include "sensors/sim/sim_config.hpp"
 
 using namespace hh;
 using namespace hh::sensors::sim;

@@ -1,0 +1,41 @@
+#pragma once
+// `harness characterize --reference scalar:SPEC`: the cage's coil constants and axis angles from a total-field
+// magnetometer's |B| (cage/scalar_characterization.hpp). The instrument is on a serial line in the lab, or
+// simulated beside the simulated cage in-process, in virtual time.
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cage/cage_config.hpp"
+#include "cage/cage_event.hpp"
+#include "cage/scalar_characterization.hpp"
+#include "cage/sim/cage_physics.hpp"
+
+namespace hh::runner {
+
+struct ScalarCharacterizeRequest {
+  cage::CageConfig cage;
+  std::string spec;  // after "scalar:": serial:DEVICE?... or sim?...
+  std::optional<std::filesystem::path> sim_config;
+  std::optional<std::uint64_t> seed;
+  int samples = 20;
+  double current_fraction = 0.5;
+};
+
+struct ScalarCharacterizeResult {
+  std::vector<cage::ScalarPoint> points;
+  cage::ScalarCoilFit fit;
+  cage::CageConsistency consistency;  // the configured cage against the reference's |B|
+  std::string reference_name;
+  std::optional<cage::sim::SimTruth> truth;  // simulated cages: what the fit should recover
+};
+
+// Runs the scalar design and fits it. hh::InputError for a bad spec or simulation options; hh::HardwareError
+// from the cage or the instrument; the stop signal propagates. The cage ends de-energised.
+[[nodiscard]] ScalarCharacterizeResult scalar_characterize_cage(const ScalarCharacterizeRequest& request,
+                                                                cage::EventSink sink,
+                                                                const cage::ScalarProgress& progress);
+
+}  // namespace hh::runner
