@@ -75,14 +75,34 @@ CagePhysics::CagePhysics(const CageConfig& cage, const SimParameters& params, do
   // The effects the ideal simulation lacks draw from their own generator, so the draws above (and with them
   // the ideal simulation) stay as they are whatever is switched on.
   std::mt19937_64 more(params.seed ^ 0x51A7E5EEDull);
+  // The cage's own statement, when it makes one and the profile asks for it, replaces the profile's figures
+  // for the matrix, the ambient and the supplies (from a generator of its own: the draws above stay as they are).
+  const bool stated = params.draw_from_stated_uncertainty && cage.uncertainty && !params.true_coil_matrix_uT_per_A;
+  std::mt19937_64 statement(params.seed ^ 0x57A7EDull);
+  if (stated) {
+    const CageUncertainty& u = *cage.uncertainty;
+    Eigen::Matrix3d m = cage.coil_matrix_uT_per_A;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) m(r, c) += u.matrix_sigma_uT_per_A(r, c) * gauss(statement);
+    truth_.coil_matrix_uT_per_A = m;
+    for (std::size_t i = 0; i < 3; ++i) {
+      const int k = static_cast<int>(i);
+      truth_.supplies[i].gain = 1 + u.current_gain_sigma_relative(k) * gauss(statement);
+      truth_.supplies[i].offset_A = u.current_offset_sigma_A(k) * gauss(statement);
+    }
+  }
   if (!params.true_coil_matrix_uT_per_A) {
-    if (params.coil_nonorthogonality_sigma_deg > 0)
+    if (params.coil_nonorthogonality_sigma_deg > 0 && !stated)
       truth_.coil_matrix_uT_per_A =
           tilt_coil_axes(truth_.coil_matrix_uT_per_A, params.coil_nonorthogonality_sigma_deg, more);
     truth_.coil_matrix_uT_per_A = truth_.coil_matrix_uT_per_A * params.truth_scale.asDiagonal();
     truth_.truth_scale = params.truth_scale;
   }
-  if (params.ambient_sigma_uT > 0) {
+  if (stated) {
+    for (int k = 0; k < 3; ++k) truth_.ambient_error_uT(k) = cage.uncertainty->ambient_sigma_uT(k) * gauss(statement);
+    truth_.ambient_offset_uT = truth_.ambient_error_uT;
+    truth_.ambient_base_uT = lab + truth_.ambient_error_uT;
+  } else if (params.ambient_sigma_uT > 0) {
     truth_.ambient_error_uT = draw_ambient_error(params.ambient_sigma_uT, more);
     truth_.ambient_offset_uT += truth_.ambient_error_uT;
     truth_.ambient_base_uT += truth_.ambient_error_uT;

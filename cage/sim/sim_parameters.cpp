@@ -44,6 +44,7 @@ SimParameters SimParameters::from_section(const TomlSection& s) {
   if (s.has("readback_noise_counts")) p.readback_noise_counts = s.number_in("readback_noise_counts", 0, 1000);
   if (s.has("reference_noise_uT")) p.reference_noise_uT = s.number_in("reference_noise_uT", 0, 100);
   if (s.has("ambient_sigma_uT")) p.ambient_sigma_uT = s.number_in("ambient_sigma_uT", 0, 100);
+  p.draw_from_stated_uncertainty = s.boolean_or("draw_from_stated_uncertainty", p.draw_from_stated_uncertainty);
   if (s.has("truth_scale")) {
     if (s.type_of("truth_scale") == "array")
       p.truth_scale = vector3_at(s, "truth_scale");

@@ -34,6 +34,10 @@ struct SimParameters {
   // Every effect below is off by default (the defaults above are the simulation of the `ideal` profile);
   // scenarios/sim/*.toml and docs/simulation.md give each one's unit and source.
   double ambient_sigma_uT = 0;  // stated σ of the configured ambient, per component: drawn per seed
+  // Draw the true coil matrix (per element), ambient and supply gain/offset from the cage configuration's own
+  // [uncertainty] table instead of the figures above, when the cage states one: a stated uncertainty is then
+  // honest in simulation by construction (truth_scale still mis-states it on purpose).
+  bool draw_from_stated_uncertainty = false;
   // The true matrix's columns scaled by these (a cage whose stated constants are wrong on purpose).
   Eigen::Vector3d truth_scale = Eigen::Vector3d::Ones();
   double coil_nonorthogonality_sigma_deg = 0;  // each pair's axis tilted by N(0, σ) in both directions
