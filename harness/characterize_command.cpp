@@ -37,8 +37,6 @@ struct CharacterizeOptions {
   std::optional<std::uint64_t> seed;
 };
 
-std::string read_text(const std::string& file) { return read_text_file(file); }
-
 void print_fit(const cage::CoilModelFit& fit, const cage::CageConfig& config, const std::string& reference,
                const cage::sim::SimTruth* truth, double now_s) {
   fmt::print("characterised cage '{}' against '{}': {} points, residual RMS [{:.4f}, {:.4f}, {:.4f}] µT\n",
@@ -106,7 +104,7 @@ int run_characterize(const CharacterizeOptions& o) {
   if (o.samples < 2) throw InputError(fmt::format("--samples {}: at least 2", o.samples));
   if (!(o.current_fraction > 0 && o.current_fraction <= 1))
     throw InputError(fmt::format("--current-fraction {}: must be in (0, 1]", o.current_fraction));
-  const std::string original = read_text(o.cage_file);
+  const std::string original = read_text_file(o.cage_file);
   stop_signal::install();
 
   runner::CharacterizeRequest request;

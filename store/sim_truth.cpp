@@ -12,9 +12,6 @@ namespace {
 
 using nlohmann::json;
 
-json to_json(const Eigen::Vector3d& v) { return json_of(v); }
-json to_json(const Eigen::Matrix3d& m) { return json_of(m); }
-
 // The typed keys, then the details the typed fields do not hold.
 json with_details(json typed, const json& details) {
   for (const auto& [k, v] : details.items())
@@ -81,15 +78,15 @@ class Reader {
 
 json typed_cage_json(const CageTruth& t) {
   json j = {{"seed", t.seed},
-            {"coil_matrix_uT_per_A", to_json(t.coil_matrix_uT_per_A)},
-            {"ambient_base_uT", to_json(t.ambient_base_uT)},
-            {"ambient_offset_uT", to_json(t.ambient_offset_uT)},
+            {"coil_matrix_uT_per_A", json_of(t.coil_matrix_uT_per_A)},
+            {"ambient_base_uT", json_of(t.ambient_base_uT)},
+            {"ambient_offset_uT", json_of(t.ambient_offset_uT)},
             {"ambient_drift_amplitude_uT", t.ambient_drift_amplitude_uT},
             {"ambient_drift_period_s", t.ambient_drift_period_s},
-            {"supply_gain", to_json(t.supply_gain)}};
+            {"supply_gain", json_of(t.supply_gain)}};
   if (t.configured_coil_matrix_uT_per_A)
-    j["configured_coil_matrix_uT_per_A"] = to_json(*t.configured_coil_matrix_uT_per_A);
-  if (t.configured_ambient_uT) j["configured_ambient_uT"] = to_json(*t.configured_ambient_uT);
+    j["configured_coil_matrix_uT_per_A"] = json_of(*t.configured_coil_matrix_uT_per_A);
+  if (t.configured_ambient_uT) j["configured_ambient_uT"] = json_of(*t.configured_ambient_uT);
   return j;
 }
 
@@ -114,20 +111,20 @@ json typed_sensor_json(const SensorTruth& t) {
   json j = {{"sensor", t.name},
             {"address", t.address},
             {"seed", t.seed},
-            {"sensor_from_cage", to_json(t.sensor_from_cage)},
-            {"rotation", to_json(t.sensor_from_cage)},
-            {"soft_iron", to_json(t.soft_iron)},
-            {"hard_iron_uT", to_json(t.hard_iron_uT)},
-            {"K", to_json(t.K)},
-            {"b_uT", to_json(t.b_uT)},
-            {"noise_uT_rms", to_json(t.noise_uT_rms)},
-            {"lsb_uT", to_json(t.lsb_uT)},
+            {"sensor_from_cage", json_of(t.sensor_from_cage)},
+            {"rotation", json_of(t.sensor_from_cage)},
+            {"soft_iron", json_of(t.soft_iron)},
+            {"hard_iron_uT", json_of(t.hard_iron_uT)},
+            {"K", json_of(t.K)},
+            {"b_uT", json_of(t.b_uT)},
+            {"noise_uT_rms", json_of(t.noise_uT_rms)},
+            {"lsb_uT", json_of(t.lsb_uT)},
             {"saturation_uT", t.saturation_uT},
             {"fault", t.fault},
             {"fault_from_s", t.fault_from_s}};
   if (t.noise_uT) j["noise_uT"] = *t.noise_uT;
-  if (t.bridge_offset_uT) j["bridge_offset_uT"] = to_json(*t.bridge_offset_uT);
-  if (t.offset_tempco_uT_per_C) j["offset_tempco_uT_per_C"] = to_json(*t.offset_tempco_uT_per_C);
+  if (t.bridge_offset_uT) j["bridge_offset_uT"] = json_of(*t.bridge_offset_uT);
+  if (t.offset_tempco_uT_per_C) j["offset_tempco_uT_per_C"] = json_of(*t.offset_tempco_uT_per_C);
   if (t.temperature_C) j["temperature_C"] = *t.temperature_C;
   return j;
 }

@@ -17,12 +17,6 @@
 using hh::test::ProcessResult;
 using hh::test::TempDir;
 
-namespace {
-
-std::string read_file(const std::string& file) { return hh::read_text_file(file); }
-
-}  // namespace
-
 TEST_CASE("characterize with the ideal vector reference writes the fit's uncertainty",
           "[cage][cli][characterize][uncertainty]") {
   TempDir dir;
@@ -59,7 +53,7 @@ TEST_CASE("characterize with the ideal vector reference writes the fit's uncerta
 TEST_CASE("characterize with a simulated scalar reference writes the |B| model and judges the configured cage",
           "[cage][cli][characterize][scalar]") {
   TempDir dir;
-  const std::string example = read_file(hh::cage::test::example_path("sim.toml"));
+  const std::string example = hh::read_text_file(hh::cage::test::example_path("sim.toml"));
   const hh::cage::CageConfig configured = hh::cage::test::example_config();
   const std::string out = (std::filesystem::path(dir.path()) / "scalar.toml").string();
 

@@ -31,8 +31,6 @@ namespace {
 
 const std::string harness = HARNESS_BIN_PATH;
 
-std::string read_file(const std::filesystem::path& p) { return hh::read_text_file(p); }
-
 // `harness sim` on an ephemeral port, and sim.toml rewritten to point at it.
 struct SimProcess {
   TempDir dir;
@@ -51,7 +49,7 @@ struct SimProcess {
     REQUIRE(std::regex_search(out, m, std::regex("Modbus TCP on 127\\.0\\.0\\.1:([0-9]+)")));
     port = std::stoi(m[1]);
     if (std::regex_search(out, m, std::regex("stable link ([^;]+);"))) rtu_link = m[1];
-    std::string text = read_file(hh::cage::test::example_path("sim.toml"));
+    std::string text = hh::read_text_file(hh::cage::test::example_path("sim.toml"));
     text = std::regex_replace(text, std::regex("127\\.0\\.0\\.1:1502"), "127.0.0.1:" + std::to_string(port));
     cage_file = dir.write("cage.toml", text);
   }
@@ -175,7 +173,7 @@ TEST_CASE("a bus that goes away during a hold: safe stop attempted, exit 4", "[c
 
 TEST_CASE("exit 2 for bad configuration and usage, with file:line and key", "[cage][cli]") {
   TempDir dir;
-  const std::string good = read_file(hh::cage::test::example_path("sim.toml"));
+  const std::string good = hh::read_text_file(hh::cage::test::example_path("sim.toml"));
   const std::string file = dir.write(
       "bad.toml", std::regex_replace(good, std::regex("coil_resistance_ohm = 3.2"), "coil_resistance_ohm = -3.2"));
   const auto line =
@@ -209,7 +207,7 @@ TEST_CASE("exit 2 for bad configuration and usage, with file:line and key", "[ca
 
 TEST_CASE("a supply that stays silent: exit 4 after the safe stop", "[cage][cli][fault]") {
   SimProcess sim({"--fault", "kind=no_reply,target=y,after_requests=6,count=0"});
-  std::string text = read_file(sim.cage_file);
+  std::string text = hh::read_text_file(sim.cage_file);
   text = std::regex_replace(text, std::regex("response_timeout_s = 0.25"), "response_timeout_s = 0.05");
   std::ofstream(sim.cage_file) << text;
   const ProcessResult r =
@@ -241,7 +239,7 @@ TEST_CASE("characterize against the simulator writes a configuration that loads"
 TEST_CASE("ambient = \"model\" is evaluated with the bundled WMM2025 and simulated as the lab field",
           "[cage][cli][characterize]") {
   TempDir dir;
-  std::string text = read_file(hh::cage::test::example_path("sim.toml"));
+  std::string text = hh::read_text_file(hh::cage::test::example_path("sim.toml"));
   text = std::regex_replace(text, std::regex("ambient_uT = \\[17.9, -2.5, -13.7\\]"),
                             "ambient = \"model\"\n\n[coil.ambient_model]\nlatitude_deg = -34.9067\nlongitude_deg = "
                             "-57.9456\nheight_m = 20\ndate = \"2026-06-01\"");

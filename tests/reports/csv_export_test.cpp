@@ -15,10 +15,6 @@
 using namespace hh;
 using hh::test::TempDir;
 
-namespace {
-std::string slurp(const std::filesystem::path& file) { return hh::read_text_file(file); }
-}  // namespace
-
 TEST_CASE("the CSV export writes every table from the run record", "[reports][csv]") {
   TempDir dir;
   {
@@ -35,16 +31,17 @@ TEST_CASE("the CSV export writes every table from the run record", "[reports][cs
   const analysis::RunRecord record = analysis::load_run(s);
   const auto files = reports::export_csv(record, dir.path() + "/csv");
   CHECK(files.size() == 7);
-  const std::string setpoints = slurp(dir.path() + "/csv/setpoints.csv");
+  const std::string setpoints = hh::read_text_file(dir.path() + "/csv/setpoints.csv");
   CHECK_THAT(setpoints, Catch::Matchers::StartsWith("setpoint,step_index,step_kind,role,"));
   CHECK_THAT(setpoints, Catch::Matchers::Contains("\n0,0,ambient_check,ambient,"));
   CHECK_THAT(setpoints, Catch::Matchers::Contains("\n1,0,sphere_sweep,holdout,"));
   CHECK_THAT(setpoints, Catch::Matchers::Contains("\n323,9,null,check,"));
-  CHECK_THAT(slurp(dir.path() + "/csv/samples.csv"),
+  CHECK_THAT(hh::read_text_file(dir.path() + "/csv/samples.csv"),
              Catch::Matchers::Contains(",rm3100,") && Catch::Matchers::Contains(",0,fit,"));
   // truth.csv holds the sim_truth rows exactly as run.sqlite does.
   std::string expected = "key,json\n";
   for (const auto& [key, json] : s.truth()) expected += key + "," + reports::csv_field(json) + "\n";
-  CHECK(slurp(dir.path() + "/csv/truth.csv") == expected);
-  CHECK(slurp(dir.path() + "/csv/true_fields.csv") == "setpoint,true_x_uT,true_y_uT,true_z_uT\n323,1,2,3\n");
+  CHECK(hh::read_text_file(dir.path() + "/csv/truth.csv") == expected);
+  CHECK(hh::read_text_file(dir.path() + "/csv/true_fields.csv") ==
+        "setpoint,true_x_uT,true_y_uT,true_z_uT\n323,1,2,3\n");
 }

@@ -23,8 +23,6 @@ namespace {
 
 std::string source(const std::string& rel) { return std::string(HARNESS_SOURCE_DIR) + "/" + rel; }
 
-std::string read(const std::string& file) { return hh::read_text_file(file); }
-
 Eigen::Matrix3d mat(const nlohmann::json& j) {
   Eigen::Matrix3d m;
   for (int r = 0; r < 3; ++r)
@@ -87,7 +85,7 @@ TEST_CASE("the smoke scenario in --sim: results.json agrees with the simulator's
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   CHECK_THAT(r.out, Contains("run complete: 42 of 42 set points in ") && Contains("report: " + run + "/report.html"));
-  const auto j = nlohmann::json::parse(read(run + "/results.json"));
+  const auto j = nlohmann::json::parse(hh::read_text_file(run + "/results.json"));
   CHECK(j["run"]["status"] == "complete");
   CHECK(j["run"]["scenario_sha256"].get<std::string>().size() == 64);
   CHECK(j["run"]["verdict"] == "pass");
@@ -134,11 +132,11 @@ TEST_CASE("the smoke scenario in --sim: results.json agrees with the simulator's
   INFO(html.out);
   CHECK(html.exit_code == 0);
   // harness report regenerates the same results from run.sqlite.
-  const std::string before = read(run + "/results.json");
+  const std::string before = hh::read_text_file(run + "/results.json");
   std::filesystem::remove(run + "/results.json");
   std::filesystem::remove(run + "/report.html");
   CHECK(run_harness({"report", run}).exit_code == 0);
-  CHECK(read(run + "/results.json") == before);
+  CHECK(hh::read_text_file(run + "/results.json") == before);
   CHECK(std::filesystem::exists(run + "/report.html"));
 }
 
@@ -160,7 +158,7 @@ TEST_CASE("harness export writes CSV tables that load as plain columns", "[runne
        dir.path() + "/csv"});
   INFO(py.err);
   CHECK(py.out == "420 42 float64 ['mmc5983', 'rm3100']\n");
-  CHECK_THAT(read(dir.path() + "/csv/metadata.csv"), Contains("scenario_sha256,"));
+  CHECK_THAT(hh::read_text_file(dir.path() + "/csv/metadata.csv"), Contains("scenario_sha256,"));
 }
 
 TEST_CASE("a run killed with SIGKILL resumes: no sample lost or duplicated", "[runner][cli]") {
@@ -215,7 +213,7 @@ TEST_CASE("SIGINT to harness run: exit 130, run kept as interrupted, coils de-en
            e.message.find("stop") != std::string::npos;
   });
   CHECK(safe_stop);
-  const auto j = nlohmann::json::parse(read(run + "/results.json"));
+  const auto j = nlohmann::json::parse(hh::read_text_file(run + "/results.json"));
   CHECK(j["run"]["status"] == "interrupted");
   CHECK(j["run"]["verdict"] == "incomplete");
 }

@@ -21,8 +21,6 @@ hh::test::ProcessResult harness(const std::string& command_line) {
   return hh::test::run_harness(args);
 }
 
-std::string read_text(const std::string& path) { return hh::read_text_file(path); }
-
 std::vector<std::string> lines(const std::string& text) {
   std::vector<std::string> out;
   std::istringstream in(text);
@@ -84,7 +82,7 @@ TEST_CASE("sensors read --csv FILE, MMC5983MA with SET/RESET, paced by --rate", 
       csv);
   REQUIRE(r.exit_code == 0);
   CHECK_THAT(r.out, Catch::Contains("wrote " + csv) && Catch::Contains("(20.0 Hz)"));
-  const auto text = read_text(csv);
+  const auto text = hh::read_text_file(csv);
   CHECK_THAT(text, Catch::Contains("SET/RESET pairs") && Catch::Contains("raw = M_set - M_reset"));
   const auto rows = data_rows(text);
   REQUIRE(rows.size() == 11);
@@ -200,7 +198,7 @@ TEST_CASE("sensors read --sim-truth writes the simulator's parameters", "[cli][s
   const std::string truth = tmp.path() + "/truth.json";
   const auto r = harness("sensors read --sim --sensor mmc5983 --samples 2 --sim-truth " + truth);
   REQUIRE(r.exit_code == 0);
-  const auto j = nlohmann::json::parse(read_text(truth));
+  const auto j = nlohmann::json::parse(hh::read_text_file(truth));
   REQUIRE(j.size() == 2);
   CHECK(j[0]["sensor"] == "rm3100");
   CHECK(j[1]["sensor"] == "mmc5983");
@@ -226,7 +224,7 @@ TEST_CASE("End to end: sensors read --sim, then calibrate recovers the simulated
     REQUIRE(cal.exit_code == 0);
     const auto fit = nlohmann::json::parse(cal.out);
     nlohmann::json truth;
-    for (const auto& t : nlohmann::json::parse(read_text(truth_file)))
+    for (const auto& t : nlohmann::json::parse(hh::read_text_file(truth_file)))
       if (t["sensor"] == sensor) truth = t;
     REQUIRE(truth.is_object());
     Eigen::Matrix3d K, Kc;
