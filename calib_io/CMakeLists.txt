@@ -1,9 +1,12 @@
-# hh_calib_io: samples for the calibration from CSV files, with errors that name file, line and column.
+# hh_calib_io: samples for the calibration from CSV files, with errors that name file, line and column; calibration
+# files read back (calibrate JSON, a campaign's results.json) and exported (C header, JSON, CSV).
 # Apart from calib so that calib keeps depending on Eigen and Qhull only.
 add_library(hh_calib_io STATIC
+  c_header.cpp
+  calibration_file.cpp
   csv_error.cpp
   input_bytes.cpp
   samples_csv.cpp)
 target_include_directories(hh_calib_io PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(hh_calib_io PUBLIC hh_calib hh_common PRIVATE FastFloat::fast_float fmt::fmt Threads::Threads)
+target_link_libraries(hh_calib_io PUBLIC hh_calib hh_common nlohmann_json::nlohmann_json PRIVATE FastFloat::fast_float fmt::fmt Threads::Threads)
 harness_warnings(hh_calib_io)

@@ -26,6 +26,12 @@ if(NOT MODBUS_FOUND)
   harness_missing("libmodbus" "libmodbus-dev")
 endif()
 
+# SHA-256 of input files (common/sha256).
+pkg_check_modules(LIBCRYPTO QUIET IMPORTED_TARGET libcrypto)
+if(NOT LIBCRYPTO_FOUND)
+  harness_missing("OpenSSL libcrypto (SHA-256 of input files)" "libssl-dev")
+endif()
+
 pkg_check_modules(HIDAPI QUIET IMPORTED_TARGET hidapi-hidraw)
 if(NOT HIDAPI_FOUND)
   harness_missing("hidapi (hidapi-hidraw)" "libhidapi-dev")

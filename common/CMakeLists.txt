@@ -14,10 +14,11 @@ add_library(hh_common STATIC
   eigen_json.cpp
   eigen_toml.cpp
   file_text.cpp
+  sha256.cpp
   stop_signal.cpp
   toml_config.cpp
   time_format.cpp)
 target_include_directories(hh_common PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(hh_common PUBLIC tomlplusplus::tomlplusplus Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE fmt::fmt)
+target_link_libraries(hh_common PUBLIC tomlplusplus::tomlplusplus Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE fmt::fmt PkgConfig::LIBCRYPTO)
 add_dependencies(hh_common hh_version_file)
 harness_warnings(hh_common)

@@ -13,10 +13,8 @@ add_executable(harness
   sensors_command.cpp
   calibrate_command.cpp
   calibration_output.cpp
-  calibration_file.cpp
   apply_command.cpp
   calibration_export_command.cpp
-  c_header.cpp
   run_command.cpp
 )
 target_include_directories(harness PRIVATE ${PROJECT_SOURCE_DIR})

@@ -8,9 +8,9 @@
 
 #include <fmt/core.h>
 
+#include "calib_io/calibration_file.hpp"
 #include "calib_io/samples_csv.hpp"
 #include "common/errors.hpp"
-#include "harness/calibration_file.hpp"
 #include "harness/command_registry.hpp"
 #include "harness/exit_codes.hpp"
 
@@ -30,7 +30,7 @@ struct ApplyArgs {
 
 // 1σ of h = Kc·raw + bc from the per-entry σ of the calibration, taken as independent (the files carry no
 // covariance): σ²(hᵢ) = Σⱼ (σKcᵢⱼ·rawⱼ)² + σbcᵢ² (+ the same for the temperature terms times ΔT).
-Eigen::Vector3d sigma_of(const LoadedCalibration& c, const Eigen::Vector3d& raw, double temperature_C) {
+Eigen::Vector3d sigma_of(const calib_io::LoadedCalibration& c, const Eigen::Vector3d& raw, double temperature_C) {
   Eigen::Vector3d v = c.sigma_Kc.cwiseAbs2() * raw.cwiseAbs2() + c.sigma_bc.cwiseAbs2();
   if (c.temperature) {
     const double dT = temperature_C - c.temperature->reference_C;
@@ -41,7 +41,7 @@ Eigen::Vector3d sigma_of(const LoadedCalibration& c, const Eigen::Vector3d& raw,
 }
 
 int run_apply(const ApplyArgs& a) {
-  const LoadedCalibration c = load_calibration(a.calibration, a.sensor, a.model);
+  const calib_io::LoadedCalibration c = calib_io::load_calibration(a.calibration, a.sensor, a.model);
   if (c.temperature && !a.temperature_column)
     throw InputError(
         fmt::format("{}: the calibration has temperature terms: name the temperature column with "

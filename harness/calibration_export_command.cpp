@@ -8,10 +8,10 @@
 
 #include <fmt/core.h>
 
+#include "calib_io/c_header.hpp"
+#include "calib_io/calibration_file.hpp"
 #include "common/errors.hpp"
 #include "common/time_format.hpp"
-#include "harness/c_header.hpp"
-#include "harness/calibration_file.hpp"
 #include "harness/command_registry.hpp"
 #include "harness/exit_codes.hpp"
 
@@ -31,11 +31,11 @@ int run_export(const ExportArgs& a) {
   if (!std::regex_match(a.name, std::regex("[A-Za-z_][A-Za-z0-9_]*")))
     throw InputError(
         fmt::format("--name '{}': must be a C identifier (letters, digits, _; not a digit first)", a.name));
-  const LoadedCalibration c = load_calibration(a.calibration, a.sensor, a.model);
+  const calib_io::LoadedCalibration c = calib_io::load_calibration(a.calibration, a.sensor, a.model);
   const std::string now = utc_iso8601(std::chrono::system_clock::now());
-  const std::string text = a.format == "c"      ? c_header(c, a.name, now)
-                           : a.format == "json" ? export_json(c, now).dump(2) + "\n"
-                                                : export_csv(c);
+  const std::string text = a.format == "c"      ? calib_io::c_header(c, a.name, now)
+                           : a.format == "json" ? calib_io::export_json(c, now).dump(2) + "\n"
+                                                : calib_io::export_csv(c);
   std::FILE* out = a.out == "-" ? stdout : std::fopen(a.out.c_str(), "w");
   if (!out) throw InputError(fmt::format("{}: cannot write", a.out));
   const bool ok = std::fwrite(text.data(), 1, text.size(), out) == text.size();

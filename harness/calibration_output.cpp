@@ -6,9 +6,9 @@
 
 #include "calib_io/input_bytes.hpp"
 #include "common/eigen_json.hpp"
+#include "common/sha256.hpp"
 #include "common/time_format.hpp"
 #include "common/version.hpp"
-#include "runner/sha256.hpp"
 
 namespace hh::cli {
 namespace {
@@ -19,10 +19,9 @@ void add_provenance(nlohmann::json& j, const CalibrationInput& input) {
   j["git_revision"] = std::string(git_revision());
   j["created_utc"] = utc_iso8601(std::chrono::system_clock::now());
   const calib_io::InputBytes bytes(input.path.empty() ? "-" : input.path);
-  j["input"] = {
-      {"file", input.source},
-      {"sha256", input.path.empty() ? nlohmann::json(nullptr) : nlohmann::json(runner::sha256_hex(bytes.text()))},
-      {"columns", input.raw_columns}};
+  j["input"] = {{"file", input.source},
+                {"sha256", input.path.empty() ? nlohmann::json(nullptr) : nlohmann::json(sha256_hex(bytes.text()))},
+                {"columns", input.raw_columns}};
 }
 
 }  // namespace

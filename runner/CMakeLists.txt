@@ -1,10 +1,5 @@
 # hh_runner: the campaign runner (scenario → cage → sensors → run store), the rig that builds the real or
 # simulated hardware, progress display and the simulation config.
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(LIBCRYPTO QUIET IMPORTED_TARGET libcrypto)
-if(NOT LIBCRYPTO_FOUND)
-  harness_missing("OpenSSL libcrypto (SHA-256 of run inputs)" "libssl-dev")
-endif()
 # The simulation profiles, compiled in so `--sim-profile NAME` works from any directory.
 foreach(profile ideal realistic harsh)
   set(profile_file ${PROJECT_SOURCE_DIR}/scenarios/sim/${profile}.toml)
@@ -30,9 +25,8 @@ add_library(hh_runner STATIC
   rig_spec.cpp
   run_lock.cpp
   scalar_characterize_cage.cpp
-  sha256.cpp
   temperature_sampling.cpp)
 target_include_directories(hh_runner PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(hh_runner PUBLIC hh_scenarios hh_cage hh_cage_sim hh_sensors hh_sensors_sim hh_store hh_common
-                                PRIVATE nlohmann_json::nlohmann_json fmt::fmt PkgConfig::LIBCRYPTO Threads::Threads)
+target_link_libraries(hh_runner PUBLIC hh_scenarios hh_cage hh_cage_sim hh_sensors hh_sensors_sim hh_store hh_calib_io
+                                hh_common PRIVATE nlohmann_json::nlohmann_json fmt::fmt Threads::Threads)
 harness_warnings(hh_runner)

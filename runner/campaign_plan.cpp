@@ -8,12 +8,12 @@
 #include "cage/sim/default_cage.hpp"
 #include "common/errors.hpp"
 #include "common/file_text.hpp"
+#include "common/sha256.hpp"
 #include "common/time_format.hpp"
 #include "common/toml_config.hpp"
 #include "common/version.hpp"
 #include "runner/campaign_session.hpp"
 #include "runner/model_ambient.hpp"
-#include "runner/sha256.hpp"
 
 namespace hh::runner {
 

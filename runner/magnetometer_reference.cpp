@@ -1,53 +1,18 @@
 #include "runner/magnetometer_reference.hpp"
 
-#include <fstream>
-
-#include <Eigen/LU>
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 
-#include "common/eigen_json.hpp"
+#include "calib_io/calibration_file.hpp"
 #include "common/errors.hpp"
 
 namespace hh::runner {
-namespace {
-
-Eigen::Matrix3d matrix_of(const nlohmann::json& j, const std::string& where) { return matrix3_of(j, where + ": Kc"); }
-
-Eigen::Vector3d vector_of(const nlohmann::json& j, const std::string& where) {
-  return vector3_of(j, where + ": bc (µT)");
-}
-
-}  // namespace
 
 ReferenceCalibration load_reference_calibration(const std::filesystem::path& file, const std::string& sensor) {
-  std::ifstream in(file);
-  if (!in) throw InputError(fmt::format("{}: cannot open the reference calibration", file.string()));
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(fmt::format("{}: not JSON: {}", file.string(), e.what()));
-  }
-  ReferenceCalibration c;
-  const nlohmann::json* node = &j;
-  c.source = file.string();
-  if (!j.contains("Kc")) {
-    const auto p = nlohmann::json::json_pointer("/sensors/" + sensor + "/calibration/vector");
-    if (!j.contains(p))
-      throw InputError(
-          fmt::format("{}: neither \"Kc\"/\"bc\" nor a vector calibration of {} (sensors.{}.calibration."
-                      "vector)",
-                      file.string(), sensor, sensor));
-    node = &j.at(p);
-    c.source = fmt::format("{} (sensors.{}.calibration.vector)", file.string(), sensor);
-  }
-  const std::string where = file.string();
-  if (!node->contains("Kc") || !node->contains("bc")) throw InputError(where + ": needs both \"Kc\" and \"bc\"");
-  c.Kc = matrix_of(node->at("Kc"), where);
-  c.bc = vector_of(node->at("bc"), where);
-  if (!c.Kc.allFinite() || std::abs(c.Kc.determinant()) < 1e-6) throw InputError(where + ": Kc is singular");
-  return c;
+  // The one calibration reader (calib_io/), as `harness apply` uses it: the file names this sensor's
+  // calibration, or holds a campaign's results for it.
+  const calib_io::LoadedCalibration c =
+      calib_io::load_calibration(file.string(), sensor, "vector", calib_io::SingleCalibration::belongs_to_sensor);
+  return {c.Kc, c.bc, c.source};
 }
 
 std::string MagnetometerReference::name() const {

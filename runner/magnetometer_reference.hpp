@@ -19,8 +19,9 @@ struct ReferenceCalibration {
   std::string source;
 };
 
-// FILE holds JSON: "Kc" (3 rows) and "bc" (3, µT) at the top level, or a campaign's results.json, whose vector
-// calibration of `sensor` is used (sensors.<sensor>.calibration.vector). hh::InputError names what is missing.
+// FILE holds JSON: "Kc" (3 rows) and "bc" (3, µT) at the top level (as `harness calibrate --json` writes), or a
+// campaign's results.json, whose vector calibration of `sensor` is used (sensors.<sensor>.calibration.vector).
+// Read by calib_io::load_calibration; hh::InputError names what is missing.
 [[nodiscard]] ReferenceCalibration load_reference_calibration(const std::filesystem::path& file,
                                                               const std::string& sensor);
 

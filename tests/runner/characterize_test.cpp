@@ -58,7 +58,7 @@ TEST_CASE("reference calibrations load from a plain Kc/bc file or a campaign's r
   CHECK(b.Kc(2, 2) == 2);
   CHECK_THAT(b.source, Contains("sensors.rm3100.calibration.vector"));
   CHECK_THROWS_WITH(runner::load_reference_calibration(results, "mmc5983"),
-                    Contains("vector calibration of mmc5983"));
+                    Contains("no sensor 'mmc5983' (has: rm3100)"));
   CHECK_THROWS_AS(runner::load_reference_calibration(
                       dir.write("bad.json", R"({"Kc": [[1, 0], [0, 1]], "bc": [0, 0, 0]})"), "rm3100"),
                   InputError);

@@ -7,10 +7,10 @@
 
 #include "common/errors.hpp"
 #include "common/file_text.hpp"
+#include "common/sha256.hpp"
 #include "run_process.hpp"
 #include "runner/campaign_runner.hpp"
 #include "runner/campaign_sim_config.hpp"
-#include "runner/sha256.hpp"
 #include "store/run_store.hpp"
 
 using namespace hh;
@@ -119,7 +119,7 @@ fields_uT = [[10, 0, 0], [0, -20, 5], [30, 10, -10]]
   REQUIRE(o.status == hh::store::RunStatus::complete);
   const store::RunStore s = store::RunStore::open(dir.path() + "/run");
   CHECK(s.meta("sim_profile") == "realistic");
-  CHECK(s.meta("sim_profile_sha256") == runner::sha256_hex(source_text("scenarios/sim/realistic.toml")));
+  CHECK(s.meta("sim_profile_sha256") == sha256_hex(source_text("scenarios/sim/realistic.toml")));
   const auto mmc = s.samples("mmc5983");
   REQUIRE_FALSE(mmc.empty());
   for (const auto& sample : mmc) {

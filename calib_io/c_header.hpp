@@ -3,9 +3,9 @@
 // units and provenance, and one static inline function per precision applying it to a raw sample.
 #include <string>
 
-#include "harness/calibration_file.hpp"
+#include "calib_io/calibration_file.hpp"
 
-namespace hh::cli {
+namespace hh::calib_io {
 
 // `ident` must be a C identifier (checked by the caller); `exported_utc` is written into the provenance.
 [[nodiscard]] std::string c_header(const LoadedCalibration& c, const std::string& ident,
@@ -19,4 +19,4 @@ namespace hh::cli {
 
 inline constexpr int kExportSchemaVersion = 1;
 
-}  // namespace hh::cli
+}  // namespace hh::calib_io

@@ -1,13 +1,14 @@
 #pragma once
-// A calibration read back for `harness apply` and `harness calibration export`: the JSON of
-// `harness calibrate --json`, or one model of one sensor in a campaign's results.json.
+// A calibration read back — for `harness apply`, `harness calibration export` and the magnetometer reference of
+// `harness characterize` alike: the JSON of `harness calibrate --json` (or of `harness calibration export
+// --format json`, or a bare {"Kc", "bc"}), or one model of one sensor in a campaign's results.json.
 #include <optional>
 #include <string>
 
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
-namespace hh::cli {
+namespace hh::calib_io {
 
 struct TemperatureTerms {
   double reference_C = 0;  // T0
@@ -33,10 +34,16 @@ struct LoadedCalibration {
   [[nodiscard]] Eigen::Vector3d bc_at(double temperature_C) const;
 };
 
-// Throws InputError naming the file and key for a missing file, bad JSON, a missing or malformed key, an
-// unknown sensor or model, or a calibration the campaign refused. `sensor` may be empty when results.json
-// holds one sensor; `model` defaults to "vector" for results.json and is ignored for a calibrate JSON.
-[[nodiscard]] LoadedCalibration load_calibration(const std::string& path, const std::string& sensor,
-                                                 const std::string& model);
+// What a sensor or model named by the caller means for a file that holds one calibration: a user's --sensor
+// there is a mistake (refused), while a caller that always knows which sensor it reads takes the file as that
+// sensor's calibration.
+enum class SingleCalibration { refuse_selection, belongs_to_sensor };
 
-}  // namespace hh::cli
+// Throws InputError naming the file and key for a missing file, bad JSON, a missing or malformed key, a
+// non-finite or singular Kc, an unknown sensor or model, or a calibration the campaign refused. `sensor` may
+// be empty when results.json holds one sensor; `model` defaults to "vector" for results.json.
+[[nodiscard]] LoadedCalibration load_calibration(const std::string& path, const std::string& sensor,
+                                                 const std::string& model,
+                                                 SingleCalibration single = SingleCalibration::refuse_selection);
+
+}  // namespace hh::calib_io

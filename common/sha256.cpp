@@ -1,10 +1,10 @@
-#include "runner/sha256.hpp"
+#include "common/sha256.hpp"
 
 #include <stdexcept>
 
 #include <openssl/evp.h>
 
-namespace hh::runner {
+namespace hh {
 
 std::string sha256_hex(std::string_view data) {
   unsigned char digest[EVP_MAX_MD_SIZE];
@@ -20,4 +20,4 @@ std::string sha256_hex(std::string_view data) {
   return out;
 }
 
-}  // namespace hh::runner
+}  // namespace hh

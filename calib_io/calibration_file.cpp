@@ -1,13 +1,16 @@
-#include "harness/calibration_file.hpp"
+#include "calib_io/calibration_file.hpp"
 
+#include <cmath>
+
+#include <Eigen/LU>
 #include <fmt/format.h>
 
 #include "calib_io/input_bytes.hpp"
 #include "common/eigen_json.hpp"
 #include "common/errors.hpp"
-#include "runner/sha256.hpp"
+#include "common/sha256.hpp"
 
-namespace hh::cli {
+namespace hh::calib_io {
 namespace {
 
 const nlohmann::json& key_at(const nlohmann::json& node, const char* key, const std::string& where) {
@@ -62,10 +65,11 @@ Eigen::Vector3d LoadedCalibration::bc_at(double temperature_C) const {
   return temperature ? Eigen::Vector3d(bc + (temperature_C - temperature->reference_C) * temperature->bc_per_C) : bc;
 }
 
-LoadedCalibration load_calibration(const std::string& path, const std::string& sensor, const std::string& model) {
+LoadedCalibration load_calibration(const std::string& path, const std::string& sensor, const std::string& model,
+                                   SingleCalibration single) {
   const calib_io::InputBytes bytes(path);
   LoadedCalibration c;
-  c.file_sha256 = runner::sha256_hex(bytes.text());
+  c.file_sha256 = sha256_hex(bytes.text());
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(bytes.text());
@@ -80,12 +84,13 @@ LoadedCalibration load_calibration(const std::string& path, const std::string& s
       const std::string m = model.empty() ? "vector" : model;
       node = &campaign_node(j, path, sensor, m, where);
       c.model = m;
-      c.provenance = {{"software_version", j.at("run").value("software_version", nlohmann::json(nullptr))},
-                      {"git_revision", j.at("run").value("git_revision", nlohmann::json(nullptr))},
-                      {"run_started_utc", j.at("run").value("started_utc", nlohmann::json(nullptr))},
-                      {"scenario_sha256", j.at("run").value("scenario_sha256", nlohmann::json(nullptr))}};
+      const nlohmann::json run = j.value("run", nlohmann::json::object());
+      c.provenance = {{"software_version", run.value("software_version", nlohmann::json(nullptr))},
+                      {"git_revision", run.value("git_revision", nlohmann::json(nullptr))},
+                      {"run_started_utc", run.value("started_utc", nlohmann::json(nullptr))},
+                      {"scenario_sha256", run.value("scenario_sha256", nlohmann::json(nullptr))}};
     } else {
-      if (!sensor.empty() || !model.empty())
+      if (single == SingleCalibration::refuse_selection && (!sensor.empty() || !model.empty()))
         throw InputError(
             fmt::format("{}: --sensor and --model are for a campaign's results.json; this is one "
                         "calibration",
@@ -126,7 +131,9 @@ LoadedCalibration load_calibration(const std::string& path, const std::string& s
     c.temperature = t;
   }
   if (!c.Kc.allFinite() || !c.bc.allFinite()) throw InputError(fmt::format("{}: Kc or bc is not finite", where));
+  // Kc maps µT to µT (|det| near 1): one this close to singular cannot be a magnetometer's calibration.
+  if (std::abs(c.Kc.determinant()) < 1e-6) throw InputError(fmt::format("{}: Kc is singular", where));
   return c;
 }
 
-}  // namespace hh::cli
+}  // namespace hh::calib_io

@@ -1,4 +1,4 @@
-#include "harness/c_header.hpp"
+#include "calib_io/c_header.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -7,9 +7,8 @@
 
 #include "common/eigen_json.hpp"
 #include "common/version.hpp"
-#include "harness/calibration_output.hpp"
 
-namespace hh::cli {
+namespace hh::calib_io {
 namespace {
 
 std::string num(double v) { return fmt::format("{:.17g}", v); }
@@ -140,4 +139,4 @@ std::string export_csv(const LoadedCalibration& c) {
   return out;
 }
 
-}  // namespace hh::cli
+}  // namespace hh::calib_io
