@@ -10,6 +10,7 @@ add_library(hh_calib STATIC
   numeric_format.cpp
   robust_scale.cpp
   robust_start.cpp
+  robust_vector_fit.cpp
   temperature_vector_fit.cpp
   uncertainty.cpp
   vector_fit.cpp)

@@ -89,15 +89,6 @@ std::optional<Ellipsoid> ellipsoid_through(const Samples& raw, const Frame& f, c
   return e;
 }
 
-// k distinct indices drawn from `pool` (partial Fisher–Yates on a scratch copy).
-void draw(std::mt19937_64& rng, std::vector<std::size_t>& pool, int k, std::size_t* out) {
-  for (int j = 0; j < k; ++j) {
-    std::uniform_int_distribution<std::size_t> pick(static_cast<std::size_t>(j), pool.size() - 1);
-    std::swap(pool[static_cast<std::size_t>(j)], pool[pick(rng)]);
-    out[j] = pool[static_cast<std::size_t>(j)];
-  }
-}
-
 struct Scored {
   Ellipsoid ellipsoid;
   double median_r2 = std::numeric_limits<double>::infinity();
@@ -110,7 +101,7 @@ Scored least_median(const Samples& raw, const std::vector<std::size_t>& evaluate
   Eigen::VectorXd r2(static_cast<Eigen::Index>(evaluate.size()));
   std::size_t idx[9];
   for (int t = 0; t < trials; ++t) {
-    draw(rng, pool, subset, idx);
+    draw_subset(rng, pool, subset, idx);
     const std::optional<Ellipsoid> e = candidate(idx);
     if (!e) continue;
     for (std::size_t k = 0; k < evaluate.size(); ++k) {
@@ -132,6 +123,23 @@ double lmeds_scale(double median_r2, std::size_t n, int subset) {
 
 }  // namespace
 
+void draw_subset(std::mt19937_64& rng, std::vector<std::size_t>& pool, int k, std::size_t* out) {
+  for (int j = 0; j < k; ++j) {
+    std::uniform_int_distribution<std::size_t> pick(static_cast<std::size_t>(j), pool.size() - 1);
+    std::swap(pool[static_cast<std::size_t>(j)], pool[pick(rng)]);
+    out[j] = pool[static_cast<std::size_t>(j)];
+  }
+}
+
+std::vector<std::size_t> median_subset(std::size_t n, std::mt19937_64& rng) {
+  std::vector<std::size_t> all(n);
+  for (std::size_t i = 0; i < n; ++i) all[i] = i;
+  if (n <= static_cast<std::size_t>(kMedianSamples)) return all;
+  std::vector<std::size_t> evaluate(static_cast<std::size_t>(kMedianSamples));
+  draw_subset(rng, all, static_cast<int>(kMedianSamples), evaluate.data());
+  return evaluate;
+}
+
 double ray_distance(const Ellipsoid& e, const Eigen::Vector3d& x) {
   const Eigen::Vector3d d = x - e.centre;
   const double q = d.dot(e.shape * d);
@@ -147,12 +155,7 @@ RobustStart least_median_start(const Samples& raw, bool axis_aligned) {
 
   std::vector<std::size_t> all(n);
   for (std::size_t i = 0; i < n; ++i) all[i] = i;
-  std::vector<std::size_t> evaluate = all;
-  if (n > static_cast<std::size_t>(kMedianSamples)) {
-    std::vector<std::size_t> scratch = all;
-    evaluate.resize(static_cast<std::size_t>(kMedianSamples));
-    draw(rng, scratch, static_cast<int>(kMedianSamples), evaluate.data());
-  }
+  const std::vector<std::size_t> evaluate = median_subset(n, rng);
 
   const Scored sphere = least_median(raw, evaluate, all, 4, kSphereTrials, rng,
                                      [&](const std::size_t* idx) { return sphere_through(raw, f, idx); });

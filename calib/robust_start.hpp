@@ -7,6 +7,7 @@
 // samples can be arbitrary without moving it: no fit of all the samples is ever made.
 #include <cstddef>
 #include <cstdint>
+#include <random>
 #include <vector>
 
 #include "calib/algebraic_fit.hpp"
@@ -29,6 +30,12 @@ struct RobustStart {
 // Deterministic: the subsets come from a fixed pseudo-random sequence. Throws CalibrationRefused when no
 // subset gives an ellipsoid.
 [[nodiscard]] RobustStart least_median_start(const Samples& raw, bool axis_aligned);
+
+// The pieces the robust vector fit shares (robust_vector_fit.hpp):
+// k distinct indices drawn from `pool` into `out` (a partial Fisher–Yates shuffle of `pool`).
+void draw_subset(std::mt19937_64& rng, std::vector<std::size_t>& pool, int k, std::size_t* out);
+// The samples over which medians are taken: all of them, or kMedianSamples drawn at random.
+[[nodiscard]] std::vector<std::size_t> median_subset(std::size_t n, std::mt19937_64& rng);
 
 // Samples within this many LMedS scales of the start are the first inliers (Rousseeuw & Leroy 1987, 2.5).
 inline constexpr double kStartBand = 2.5;

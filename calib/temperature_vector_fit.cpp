@@ -23,7 +23,7 @@ TemperatureCalibration fit_vector_with_temperature(const Samples& raw, const Sam
     throw CalibrationRefused("the temperature vector fit got a non-finite raw, reference or temperature value");
 
   TemperatureCalibration t;
-  t.n_samples = static_cast<std::size_t>(n);
+  t.n_samples = t.n_used = static_cast<std::size_t>(n);
   const double mean_T = temperature_C.mean();
   t.reference_temperature_C = reference_temperature_C.value_or(mean_T);
   t.temperature_spread_C = std::sqrt((temperature_C.array() - mean_T).square().mean());

@@ -6,6 +6,7 @@
 // σ on a field H is (σ/H)², 1e-6 at 0.05 µT on 50 µT).
 #include <cstddef>
 #include <optional>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -21,7 +22,9 @@ struct TemperatureCalibration {
   double reference_temperature_C = 0;  // T0
   double temperature_spread_C = 0;     // standard deviation of T
   double vector_residual_rms_uT = 0;   // RMS of |h − B|
-  std::size_t n_samples = 0;
+  std::size_t n_samples = 0;           // given
+  std::size_t n_used = 0;              // fitted (all but the outliers)
+  std::vector<std::size_t> outliers;   // 0-based indices the robust fit excluded (robust_vector_fit.hpp)
 };
 
 // The smallest temperature spread (standard deviation, °C) taken to determine the temperature terms.

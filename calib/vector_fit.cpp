@@ -76,7 +76,7 @@ VectorCalibration fit_vector(const Samples& raw, const Samples& commanded) {
   const Eigen::Matrix4d xtx_inv = ldlt.solve(Eigen::Matrix4d::Identity());
 
   VectorCalibration v;
-  v.n_samples = static_cast<std::size_t>(n);
+  v.n_samples = v.n_used = static_cast<std::size_t>(n);
   v.K = coef.topRows<3>().transpose();
   v.b = coef.row(3).transpose() - v.K * B_mean;
 

@@ -2,6 +2,9 @@
 // The vector calibration a cage makes possible: with the commanded field B known for every sample, fit the
 // 12 parameters of raw = K·B + b by linear least squares. Then Kc = K⁻¹, bc = −K⁻¹·b, and the polar
 // decomposition K = R·S separates the mounting rotation R from the symmetric soft-iron/scale part S.
+#include <cstddef>
+#include <vector>
+
 #include <Eigen/Core>
 
 #include "calib/types.hpp"
@@ -24,7 +27,9 @@ struct VectorCalibration {
   Eigen::Vector3d sigma_rotation_vector_deg;
   Eigen::Vector3d residual_rms_uT;    // per raw axis
   double vector_residual_rms_uT = 0;  // RMS of |Kc·raw + bc − B|
-  std::size_t n_samples = 0;
+  std::size_t n_samples = 0;          // given
+  std::size_t n_used = 0;             // fitted (all but the outliers)
+  std::vector<std::size_t> outliers;  // 0-based indices the robust fit excluded (robust_vector_fit.hpp)
 };
 
 // raw and commanded are 3 x N, µT, column i of each belonging together. Throws CalibrationRefused when the

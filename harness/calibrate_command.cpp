@@ -9,6 +9,7 @@
 
 #include "calib/calibrate.hpp"
 #include "calib/errors.hpp"
+#include "calib/robust_vector_fit.hpp"
 #include "calib/temperature_vector_fit.hpp"
 #include "calib/vector_fit.hpp"
 #include "calib_io/samples_csv.hpp"
@@ -48,10 +49,10 @@ void check_combinations(const CalibrateArgs& a) {
         "are fitted against the reference field)");
   if (a.reference_temperature_C && !a.temperature_column)
     throw InputError("--reference-temperature needs --temperature-column");
-  if (vector && (a.robust || a.field_magnitude_uT || a.magnitude_column || a.min_coverage || a.noise_sigma_uT))
+  if (vector && (a.field_magnitude_uT || a.magnitude_column || a.min_coverage || a.noise_sigma_uT))
     throw InputError(
-        "--model vector takes none of --robust, --field-magnitude, --magnitude-column, "
-        "--min-coverage, --noise-sigma");
+        "--model vector takes none of --field-magnitude, --magnitude-column, --min-coverage, --noise-sigma (the "
+        "reference vectors hold the magnitude)");
 }
 
 calib::CalibrationResult fit_ellipsoid(const CalibrateArgs& a, const calib_io::SampleTable& table) {
@@ -80,12 +81,15 @@ int run_calibrate(const CalibrateArgs& a) {
       const calib::CalibrationResult r = fit_ellipsoid(a, table);
       fmt::print("{}", a.json ? calibration_json(r, input).dump(2) + "\n" : calibration_summary(r, input.source));
     } else if (a.temperature_column) {
-      const auto t = calib::fit_vector_with_temperature(table.raw, table.reference_uT, table.temperature_C,
-                                                        a.reference_temperature_C);
+      const auto t = a.robust ? calib::fit_vector_with_temperature_robust(
+                                    table.raw, table.reference_uT, table.temperature_C, a.reference_temperature_C)
+                              : calib::fit_vector_with_temperature(table.raw, table.reference_uT, table.temperature_C,
+                                                                   a.reference_temperature_C);
       fmt::print("{}", a.json ? temperature_calibration_json(t, input).dump(2) + "\n"
                               : temperature_calibration_summary(t, input.source));
     } else {
-      const calib::VectorCalibration v = calib::fit_vector(table.raw, table.reference_uT);
+      const calib::VectorCalibration v = a.robust ? calib::fit_vector_robust(table.raw, table.reference_uT)
+                                                  : calib::fit_vector(table.raw, table.reference_uT);
       fmt::print("{}", a.json ? vector_calibration_json(v, input).dump(2) + "\n"
                               : vector_calibration_summary(v, input.source));
     }
@@ -136,7 +140,8 @@ void add_calibrate_command(CLI::App& app, CommandRegistry& registry) {
   cmd->add_flag("--robust", args->robust,
                 "flag and exclude outliers of any size (up to half the samples): a least-median-of-squares start "
                 "over random minimal subsets, then trimming beyond 4-6 robust sigmas (docs/calibrate.md); their "
-                "0-based data-row indices are reported");
+                "0-based data-row indices are reported. Every model, with or without --magnitude-column or "
+                "--temperature-column");
   cmd->add_option("--min-coverage", args->min_coverage,
                   "C: refuse (exit 3) when the coverage factor (hull volume / sphere volume) is below C")
       ->check(CLI::NonNegativeNumber);

@@ -61,6 +61,8 @@ nlohmann::json vector_calibration_json(const calib::VectorCalibration& v, const 
   nlohmann::json j;
   j["model"] = "vector";
   j["n_samples"] = v.n_samples;
+  j["n_used"] = v.n_used;
+  j["outliers"] = v.outliers;
   j["Kc"] = json_of(v.Kc);
   j["bc"] = json_of(v.bc);
   j["sigma_Kc"] = json_of(v.sigma_Kc);
@@ -82,6 +84,8 @@ nlohmann::json temperature_calibration_json(const calib::TemperatureCalibration&
   nlohmann::json j;
   j["model"] = "vector";
   j["n_samples"] = t.n_samples;
+  j["n_used"] = t.n_used;
+  j["outliers"] = t.outliers;
   j["Kc"] = json_of(t.Kc);
   j["bc"] = json_of(t.bc);
   j["sigma_Kc"] = json_of(t.sigma_Kc);
@@ -112,26 +116,29 @@ void matrix_lines(std::string& out, const char* title, const Eigen::Matrix3d& K,
 
 std::string vector_calibration_summary(const calib::VectorCalibration& v, const std::string& source) {
   std::string out = fmt::format(
-      "Vector calibration of {} — raw = K·B + b against the reference columns ({} samples)\n\n", source, v.n_samples);
+      "Vector calibration of {} — raw = K·B + b against the reference columns ({} of {} samples used)\n\n", source,
+      v.n_used, v.n_samples);
   matrix_lines(out, "Kc                                    bc (µT)", v.Kc, v.bc, v.sigma_Kc, v.sigma_bc);
   out += fmt::format("\n  mounting rotation {:.4f}° (σ of the rotation vector ({:.4f}, {:.4f}, {:.4f})°)\n",
                      v.rotation_angle_deg, v.sigma_rotation_vector_deg.x(), v.sigma_rotation_vector_deg.y(),
                      v.sigma_rotation_vector_deg.z());
   out += fmt::format("  residual |Kc·raw + bc − B|: RMS {:.5f} µT; per raw axis ({:.5f}, {:.5f}, {:.5f}) µT\n",
                      v.vector_residual_rms_uT, v.residual_rms_uT.x(), v.residual_rms_uT.y(), v.residual_rms_uT.z());
+  if (!v.outliers.empty()) out += fmt::format("  outliers excluded: {}\n", v.outliers.size());
   return out;
 }
 
 std::string temperature_calibration_summary(const calib::TemperatureCalibration& t, const std::string& source) {
   std::string out = fmt::format(
       "Vector calibration of {} with temperature terms — h = (Kc + ΔT·Kc_per_C)·raw + bc + ΔT·bc_per_C, "
-      "ΔT = T − {:.3f} °C ({} samples, temperature spread {:.3f} °C)\n\n",
-      source, t.reference_temperature_C, t.n_samples, t.temperature_spread_C);
+      "ΔT = T − {:.3f} °C ({} of {} samples used, temperature spread {:.3f} °C)\n\n",
+      source, t.reference_temperature_C, t.n_used, t.n_samples, t.temperature_spread_C);
   matrix_lines(out, "Kc                                    bc (µT)", t.Kc, t.bc, t.sigma_Kc, t.sigma_bc);
   out += "\n";
   matrix_lines(out, "Kc_per_C (1/°C)                       bc_per_C (µT/°C)", t.Kc_per_C, t.bc_per_C,
                t.sigma_Kc_per_C, t.sigma_bc_per_C);
   out += fmt::format("\n  residual |h − B|: RMS {:.5f} µT\n", t.vector_residual_rms_uT);
+  if (!t.outliers.empty()) out += fmt::format("  outliers excluded: {}\n", t.outliers.size());
   return out;
 }
 

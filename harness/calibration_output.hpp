@@ -29,11 +29,12 @@ inline constexpr int kCalibrationSchemaVersion = 1;
 // git_revision, input {file, sha256, columns}, created_utc).
 [[nodiscard]] nlohmann::json calibration_json(const calib::CalibrationResult& r, const CalibrationInput& input);
 // model "vector": Kc, bc, sigma_Kc, sigma_bc, K, b_uT, mounting_rotation, mounting_rotation_angle_deg,
-// sigma_rotation_vector_deg, residual_rms_uT (of |h − B|), residual_rms_per_axis_uT, n_samples, provenance.
+// sigma_rotation_vector_deg, residual_rms_uT (of |h − B|), residual_rms_per_axis_uT, n_samples, n_used, outliers,
+// provenance.
 [[nodiscard]] nlohmann::json vector_calibration_json(const calib::VectorCalibration& v,
                                                      const CalibrationInput& input);
 // model "vector" with temperature terms: Kc, bc, Kc_per_C, bc_per_C and their sigma_*, reference_temperature_C,
-// temperature_spread_C, residual_rms_uT, n_samples, provenance.
+// temperature_spread_C, residual_rms_uT, n_samples, n_used, outliers, provenance.
 [[nodiscard]] nlohmann::json temperature_calibration_json(const calib::TemperatureCalibration& t,
                                                           const CalibrationInput& input);
 

@@ -4,6 +4,7 @@ harness_add_test(test_calib
     algebraic_fit_test.cpp
     calibrate_test.cpp
     robust_test.cpp
+    robust_vector_test.cpp
     degenerate_data_test.cpp
     coverage_test.cpp
     uncertainty_test.cpp
