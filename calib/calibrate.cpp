@@ -174,7 +174,7 @@ Eigen::VectorXd studentized_residuals(const Samples& raw, const Fit& fit, const 
 // the fit (the MAD of the inliers' studentized residuals), refit, until the flagged set no longer changes.
 Screened robust_fit(const Samples& raw, Model model, const Magnitude& magnitude, int parameters) {
   const auto n = static_cast<std::size_t>(raw.cols());
-  const RobustStart start = least_median_start(raw, model == Model::diagonal);
+  const RobustStart start = least_median_start(raw, model == Model::diagonal, magnitude.per_sample);
   auto refuse_if_few = [&](std::size_t kept) {
     if (kept <= static_cast<std::size_t>(parameters) || kept < n / 2)
       throw CalibrationRefused("robust fit: only " + std::to_string(kept) + " of " + std::to_string(n) +

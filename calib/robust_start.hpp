@@ -27,9 +27,13 @@ struct RobustStart {
 [[nodiscard]] double ray_distance(const Ellipsoid& e, const Eigen::Vector3d& x);
 
 // `axis_aligned` draws 6-sample axis-aligned ellipsoids (the diagonal model), else 9-sample general ones.
-// Deterministic: the subsets come from a fixed pseudo-random sequence. Throws CalibrationRefused when no
-// subset gives an ellipsoid.
-[[nodiscard]] RobustStart least_median_start(const Samples& raw, bool axis_aligned);
+// With per-sample magnitudes Hᵢ (µT, one per sample) every sample has its own shell, the one ellipsoid scaled
+// by Hᵢ: (x − c)ᵀM(x − c) = S + J·Hᵢ² has one more unknown (5-sample spheres, 7- or 10-sample ellipsoids), so
+// that data taken at several magnitudes are not mistaken for outliers; `ellipsoid` is then the median
+// magnitude's shell. Deterministic: the subsets come from a fixed pseudo-random sequence. Throws
+// CalibrationRefused when no subset gives an ellipsoid.
+[[nodiscard]] RobustStart least_median_start(const Samples& raw, bool axis_aligned,
+                                             const Eigen::VectorXd* magnitudes_uT = nullptr);
 
 // The pieces the robust vector fit shares (robust_vector_fit.hpp):
 // k distinct indices drawn from `pool` into `out` (a partial Fisher–Yates shuffle of `pool`).

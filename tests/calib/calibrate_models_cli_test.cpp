@@ -132,8 +132,38 @@ TEST_CASE("calibrate --model vector is the campaign's vector fit", "[calib][cli]
   CHECK_THAT(summary.out, Contains("mounting rotation"));
   CHECK(run_harness({"calibrate", "-", "--model", "vector"}, csv).exit_code == 2);
   CHECK(run_harness({"calibrate", "-", "--reference-columns", "bx,by,bz"}, csv).exit_code == 2);
-  CHECK(run_harness({"calibrate", "-", "--model", "vector", "--reference-columns", "bx,by,bz", "--robust"}, csv)
+  CHECK(run_harness(
+            {"calibrate", "-", "--model", "vector", "--reference-columns", "bx,by,bz", "--noise-sigma", "0.05"}, csv)
             .exit_code == 2);
+}
+
+TEST_CASE("calibrate --model vector --robust lists the outliers and fits the rest", "[calib][cli][robust]") {
+  CageData d = cage_data(1500, 241);
+  const hh::calib::VectorCalibration clean = hh::calib::fit_vector(d.raw, d.field);
+  const auto bad = add_axis_spikes(d.raw, 0.2, 300.0, 242);
+  const auto r = run_harness(
+      {"calibrate", "-", "--json", "--model", "vector", "--reference-columns", "bx,by,bz", "--robust"}, cage_csv(d));
+  REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  const auto outliers = j["outliers"].get<std::vector<std::size_t>>();
+  CHECK(outliers == bad);  // 300 µT spikes on 50 µT: every one flagged, no good sample
+  CHECK(j["n_used"] == 1500 - bad.size());
+  CHECK((matrix_of(j["Kc"]) - clean.Kc).cwiseAbs().maxCoeff() < 5 * clean.sigma_Kc.maxCoeff());
+  const auto plain =
+      run_harness({"calibrate", "-", "--json", "--model", "vector", "--reference-columns", "bx,by,bz"}, cage_csv(d));
+  REQUIRE(plain.exit_code == 0);
+  CHECK(nlohmann::json::parse(plain.out)["outliers"].empty());
+  CHECK(nlohmann::json::parse(plain.out)["residual_rms_uT"].get<double>() > 10 * j["residual_rms_uT"].get<double>());
+  const auto summary = run_harness(
+      {"calibrate", "-", "--model", "vector", "--reference-columns", "bx,by,bz", "--robust"}, cage_csv(d));
+  CHECK_THAT(summary.out, Contains(fmt::format("outliers excluded: {}", bad.size())));
+  // With temperature terms too.
+  const auto t =
+      run_harness({"calibrate", "-", "--json", "--model", "vector", "--reference-columns", "bx,by,bz",
+                   "--temperature-column", "T", "--robust"},
+                  cage_csv(d, ",T", [](int i) { return fmt::format(",{}", 20.0 + (i * 37 % 100) * 0.1); }));
+  REQUIRE(t.exit_code == 0);
+  CHECK(nlohmann::json::parse(t.out)["outliers"].get<std::vector<std::size_t>>() == bad);
 }
 
 TEST_CASE("calibrate --temperature-column fits offsets and scales linear in temperature", "[calib][cli]") {

@@ -166,3 +166,40 @@ TEST_CASE("outlier threshold grows with N so that clean data are rarely flagged"
   // P(|z| > t) · N equals the false-flag rate.
   CHECK(std::erfc(outlier_threshold(2500) / std::sqrt(2.0)) * 2500 == Approx(kFalseFlagRate).epsilon(1e-6));
 }
+
+TEST_CASE("robust with per-sample magnitudes: a cage run over 20, 40 and 60 µT with 20 % spikes and bursts",
+          "[calib][robust]") {
+  // No magnitude holds half the samples: a start that fitted one ellipsoid to all of them would take two of the
+  // three shells for outliers.
+  const Truth t = cross_coupled_truth();
+  const Samples d = uniform_directions(3000, 171);
+  Eigen::VectorXd H(d.cols());
+  Samples raw(3, d.cols());
+  std::mt19937_64 rng(172);
+  std::normal_distribution<double> g(0, t.sigma);
+  for (Eigen::Index i = 0; i < d.cols(); ++i) {
+    H[i] = 20.0 * static_cast<double>(1 + i % 3);
+    raw.col(i) = t.K * (H[i] * d.col(i)) + t.b + Eigen::Vector3d(g(rng), g(rng), g(rng));
+  }
+  auto bad = add_axis_spikes(raw, 0.17, 300.0, 173);
+  for (std::size_t i : bad)
+    raw.col(static_cast<Eigen::Index>(i)) = raw.col(static_cast<Eigen::Index>(i)).cwiseMax(-800).cwiseMin(800);
+  const auto bursts = add_bursts(raw, 3, 40, 800.0, 174);
+  bad.insert(bad.end(), bursts.begin(), bursts.end());
+  std::sort(bad.begin(), bad.end());
+  bad.erase(std::unique(bad.begin(), bad.end()), bad.end());
+  CalibrationOptions o;
+  o.robust = true;
+  o.field_magnitudes_uT = H;
+  const CalibrationResult r = calibrate(raw, o);
+  const Counts c = count(r, bad, static_cast<std::size_t>(raw.cols()));
+  INFO("outliers " << bad.size() << ": caught " << c.caught << "; good " << c.good << ": flagged " << c.false_flags);
+  CHECK(static_cast<double>(c.caught) >= 0.95 * static_cast<double>(bad.size()));
+  CHECK(static_cast<double>(c.false_flags) <= 0.01 * static_cast<double>(c.good));
+  CHECK(r.residual_rms_uT <= 1.10 * radial_noise_sigma(without(raw, r.outliers), r, t.sigma));
+  // With the magnitudes known, Kc is the true inverse up to the mounting rotation: compare Kc·K's singular
+  // values with 1 and the centre with b.
+  const Eigen::Vector3d s = singular_values(r.Kc * t.K);
+  CHECK((s.array() - 1.0).abs().maxCoeff() < 3 * r.sigma_Kc.maxCoeff() + 1e-4);
+  for (int i = 0; i < 3; ++i) CHECK(std::abs(r.centre_uT[i] - t.b[i]) < 0.05);
+}
