@@ -131,6 +131,10 @@ std::vector<std::string> raw_names(const ColumnSpec& spec, const std::vector<std
   return {"x", "y", "z"};
 }
 
+// From this size the rows are parsed on two threads: 1 MB is about 3e4 rows of x,y,z, where a thread (tens of
+// µs) costs far less than half the parse (1e5 rows: about 8 ms).
+constexpr std::ptrdiff_t kParallelParseBytes = 1 << 20;
+
 // All values of the file, K per row, in the order of `columns`; the matrix K x N.
 template <typename Matrix>
 Matrix parse_values(std::string_view text, std::size_t pos, std::size_t line_no, const RowFormat& format) {
@@ -146,7 +150,7 @@ Matrix parse_values(std::string_view text, std::size_t pos, std::size_t line_no,
     return static_cast<std::size_t>(std::count(a, b, '\n')) + (b > a && b[-1] != '\n' ? 1 : 0);
   };
   const char* mid = data_end;
-  if (data_end - data_begin > (1 << 22)) {
+  if (data_end - data_begin > kParallelParseBytes) {
     const char* half = data_begin + (data_end - data_begin) / 2;
     const void* nl = std::memchr(half, '\n', static_cast<std::size_t>(data_end - half));
     mid = nl ? static_cast<const char*>(nl) + 1 : data_end;

@@ -1,6 +1,7 @@
 // harness calibrate FILE [--columns X,Y,Z] [--model diagonal|full|auto|vector] [--field-magnitude UT |
 //   --magnitude-column NAME] [--reference-columns BX,BY,BZ] [--temperature-column T [--reference-temperature C]]
 //   [--robust] [--min-coverage C] [--noise-sigma UT] [--json]
+#include <future>
 #include <memory>
 #include <optional>
 #include <string>
@@ -12,8 +13,10 @@
 #include "calib/robust_vector_fit.hpp"
 #include "calib/temperature_vector_fit.hpp"
 #include "calib/vector_fit.hpp"
+#include "calib_io/input_bytes.hpp"
 #include "calib_io/samples_csv.hpp"
 #include "common/errors.hpp"
+#include "common/sha256.hpp"
 #include "harness/calibration_output.hpp"
 #include "harness/command_registry.hpp"
 #include "harness/exit_codes.hpp"
@@ -75,22 +78,31 @@ int run_calibrate(const CalibrateArgs& a) {
   spec.magnitude = a.magnitude_column;
   spec.temperature = a.temperature_column;
   const calib_io::SampleTable table = calib_io::read_samples_csv(a.file, spec);
-  const CalibrationInput input{table.source, a.file == "-" ? std::string() : a.file, table.raw_columns};
+  CalibrationInput input{table.source, a.file == "-" ? std::string() : a.file, table.raw_columns, {}};
+  // The provenance's SHA-256 of the file, computed while the fit runs: after it, it would add to the wall time.
+  std::future<std::string> hash;
+  if (a.json && !input.path.empty())
+    hash = std::async(std::launch::async, [&input] { return sha256_hex(calib_io::InputBytes(input.path).text()); });
+  auto with_hash = [&]() -> const CalibrationInput& {
+    if (hash.valid()) input.sha256 = hash.get();
+    return input;
+  };
   try {
     if (a.model != "vector") {
       const calib::CalibrationResult r = fit_ellipsoid(a, table);
-      fmt::print("{}", a.json ? calibration_json(r, input).dump(2) + "\n" : calibration_summary(r, input.source));
+      fmt::print("{}",
+                 a.json ? calibration_json(r, with_hash()).dump(2) + "\n" : calibration_summary(r, input.source));
     } else if (a.temperature_column) {
       const auto t = a.robust ? calib::fit_vector_with_temperature_robust(
                                     table.raw, table.reference_uT, table.temperature_C, a.reference_temperature_C)
                               : calib::fit_vector_with_temperature(table.raw, table.reference_uT, table.temperature_C,
                                                                    a.reference_temperature_C);
-      fmt::print("{}", a.json ? temperature_calibration_json(t, input).dump(2) + "\n"
+      fmt::print("{}", a.json ? temperature_calibration_json(t, with_hash()).dump(2) + "\n"
                               : temperature_calibration_summary(t, input.source));
     } else {
       const calib::VectorCalibration v = a.robust ? calib::fit_vector_robust(table.raw, table.reference_uT)
                                                   : calib::fit_vector(table.raw, table.reference_uT);
-      fmt::print("{}", a.json ? vector_calibration_json(v, input).dump(2) + "\n"
+      fmt::print("{}", a.json ? vector_calibration_json(v, with_hash()).dump(2) + "\n"
                               : vector_calibration_summary(v, input.source));
     }
   } catch (const calib::CalibrationRefused& e) {

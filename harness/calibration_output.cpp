@@ -18,10 +18,10 @@ void add_provenance(nlohmann::json& j, const CalibrationInput& input) {
   j["software_version"] = std::string(version_number());
   j["git_revision"] = std::string(git_revision());
   j["created_utc"] = utc_iso8601(std::chrono::system_clock::now());
-  const calib_io::InputBytes bytes(input.path.empty() ? "-" : input.path);
-  j["input"] = {{"file", input.source},
-                {"sha256", input.path.empty() ? nlohmann::json(nullptr) : nlohmann::json(sha256_hex(bytes.text()))},
-                {"columns", input.raw_columns}};
+  nlohmann::json sha256 = nullptr;  // standard input: nothing to hash again
+  if (!input.path.empty())
+    sha256 = input.sha256 ? *input.sha256 : sha256_hex(calib_io::InputBytes(input.path).text());
+  j["input"] = {{"file", input.source}, {"sha256", sha256}, {"columns", input.raw_columns}};
 }
 
 }  // namespace

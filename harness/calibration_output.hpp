@@ -1,6 +1,7 @@
 #pragma once
 // How `harness calibrate` shows a result: the JSON contract (docs/commands.md, "harness calibrate") and the
 // readable summary laid out like the result table of Hu et al. 2019.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,8 @@ struct CalibrationInput {
   std::string source;                    // file name, or "stdin"
   std::string path;                      // the file to hash ("" for standard input)
   std::vector<std::string> raw_columns;  // the columns read as x, y, z
+  // The file's SHA-256 when the caller has it (hashed while the fit runs); otherwise it is hashed here.
+  std::optional<std::string> sha256;
 };
 
 // Version of the calibration JSON layout (docs/calibrate.md); bumped when a key changes meaning.
