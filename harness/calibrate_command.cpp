@@ -171,8 +171,8 @@ void add_calibrate_command(CLI::App& app, CommandRegistry& registry) {
       "  harness calibrate rotation.csv\n"
       "  harness calibrate log.csv --columns mx,my,mz --model auto --robust --json > cal.json\n"
       "  harness calibrate rotation.csv --field-magnitude 23.4 --noise-sigma 0.05 --min-coverage 0.6\n"
-      "  harness calibrate cage.csv --magnitude-column B_cmd\n"
-      "  harness calibrate export/samples.csv --model vector \\\n"
+      "  harness calibrate cage.csv --magnitude-column B_cmd --robust\n"
+      "  harness calibrate export/samples.csv --model vector --robust \\\n"
       "      --reference-columns commanded_x_uT,commanded_y_uT,commanded_z_uT\n"
       "  harness calibrate flatsat.csv --model vector --reference-columns bx,by,bz --temperature-column T \\\n"
       "      --reference-temperature 20");

@@ -1,6 +1,6 @@
 // Google Benchmark for the calibration core. Run: build/bin/bench_calib [--benchmark_filter=...]
 //   BM_Calibrate/<model>/<N>  whole calibrate() including the coverage hull (runs in parallel with the fit)
-//   BM_Fit/<model>/<N>        the same without coverage
+//   BM_Fit/<model>/<N>        the same without coverage; robust_full: with --robust (and the coverage)
 //   BM_Hull/<options>/<N>     the bare Qhull hull of the raw points, per candidate option string
 //   BM_ReadCsv/<N>            harness's CSV reader on an N-row file in /tmp
 //   BM_HullOfFile             the library's hull of $HARNESS_BENCH_CSV (used by whole_process.py)
@@ -30,11 +30,12 @@ const Samples& samples(int n) {
   return it->second;
 }
 
-void calibrate_bench(benchmark::State& state, Model model, bool coverage) {
+void calibrate_bench(benchmark::State& state, Model model, bool coverage, bool robust = false) {
   const Samples& raw = samples(static_cast<int>(state.range(0)));
   CalibrationOptions o;
   o.model = model;
   o.compute_coverage = coverage;
+  o.robust = robust;
   for (auto _ : state) benchmark::DoNotOptimize(calibrate(raw, o));
   state.SetItemsProcessed(state.iterations() * state.range(0));
 }
@@ -90,6 +91,7 @@ BENCHMARK_CAPTURE(calibrate_bench, diagonal, Model::diagonal, true)->Apply(sizes
 BENCHMARK_CAPTURE(calibrate_bench, full, Model::full, true)->Apply(sizes);
 BENCHMARK_CAPTURE(calibrate_bench, auto, Model::automatic, true) -> Apply(sizes);
 BENCHMARK_CAPTURE(calibrate_bench, fit_only_full, Model::full, false)->Apply(sizes);
+BENCHMARK_CAPTURE(calibrate_bench, robust_full, Model::full, true, true)->Apply(sizes);
 BENCHMARK_CAPTURE(hull_bench, default, "")->Apply(sizes);
 BENCHMARK_CAPTURE(hull_bench, Qt, "Qt")->Apply(sizes);
 BENCHMARK_CAPTURE(hull_bench, FA, "FA")->Apply(sizes);

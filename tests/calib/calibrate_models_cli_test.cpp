@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "calib/vector_fit.hpp"
+#include "common/file_text.hpp"
 #include "run_process.hpp"
 #include "synthetic.hpp"
 
@@ -214,6 +215,7 @@ TEST_CASE("calibrate --temperature-column fits offsets and scales linear in temp
 TEST_CASE("calibrate --help shows every option with an example", "[calib][cli]") {
   const auto help = run_harness({"calibrate", "--help"});
   REQUIRE(help.exit_code == 0);
+  const std::string docs = hh::read_text_file(std::string(HARNESS_SOURCE_DIR) + "/docs/calibrate.md");
   for (const char* option :
        {"--columns", "--model", "--field-magnitude", "--magnitude-column", "--reference-columns",
         "--temperature-column", "--reference-temperature", "--robust", "--min-coverage", "--noise-sigma", "--json"}) {
@@ -222,5 +224,12 @@ TEST_CASE("calibrate --help shows every option with an example", "[calib][cli]")
     const std::size_t first = help.out.find(option);
     REQUIRE(first != std::string::npos);
     CHECK(help.out.find(option, help.out.find("Examples:")) != std::string::npos);
+    // And a row of docs/calibrate.md's option table whose example uses it.
+    const std::size_t row = docs.find("\n| `" + std::string(option));
+    REQUIRE(row != std::string::npos);
+    const std::string line = docs.substr(row + 1, docs.find('\n', row + 1) - row - 1);
+    const std::size_t example = line.find("`harness calibrate");
+    REQUIRE(example != std::string::npos);
+    CHECK(line.find(option, example) != std::string::npos);
   }
 }

@@ -1,0 +1,208 @@
+// The robust fit's figures over many seeds (Monte Carlo), for docs/figures.md and docs/calibrate.md: per
+// contamination case the fraction of injected outliers flagged (worst and median seed), of good samples flagged
+// (worst and median), the inlier residual over what the noise gives (worst), and how many parameters lie
+// beyond 3 reported σ of the truth (expected 0.27 %); then the share of clean data sets with any sample flagged.
+// Run: build/bin/bench_calib_robust_figures [SEEDS]     (default 50; clean data sets: 4 × SEEDS)
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <functional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <Eigen/LU>
+
+#include "calib/calibrate.hpp"
+#include "calib/robust_vector_fit.hpp"
+#include "synthetic.hpp"
+
+using namespace hh::calib;
+using namespace hh::calib::test;
+
+namespace {
+
+struct Seed {
+  double caught = 0, false_flags = 0, residual_ratio = 0;
+  int beyond = 0, checks = 0;
+};
+
+struct Case {
+  const char* name;
+  std::function<Seed(int)> run;
+};
+
+Seed score(const std::vector<std::size_t>& flagged, const std::vector<std::size_t>& bad, std::size_t n) {
+  const std::set<std::size_t> b(bad.begin(), bad.end());
+  std::size_t caught = 0, false_flags = 0;
+  for (std::size_t i : flagged) (b.count(i) ? caught : false_flags)++;
+  Seed s;
+  s.caught = static_cast<double>(caught) / static_cast<double>(b.size());
+  s.false_flags = static_cast<double>(false_flags) / static_cast<double>(n - b.size());
+  return s;
+}
+
+Samples without(const Samples& raw, const std::vector<std::size_t>& drop) {
+  const std::set<std::size_t> d(drop.begin(), drop.end());
+  Samples out(3, raw.cols() - static_cast<Eigen::Index>(d.size()));
+  for (Eigen::Index i = 0, j = 0; i < raw.cols(); ++i)
+    if (!d.count(static_cast<std::size_t>(i))) out.col(j++) = raw.col(i);
+  return out;
+}
+
+void clip(Samples& raw, const std::vector<std::size_t>& idx) {
+  for (std::size_t i : idx)
+    raw.col(static_cast<Eigen::Index>(i)) = raw.col(static_cast<Eigen::Index>(i)).cwiseMax(-800).cwiseMin(800);
+}
+
+std::vector<std::size_t> merged(std::vector<std::size_t> a, const std::vector<std::size_t>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  std::sort(a.begin(), a.end());
+  a.erase(std::unique(a.begin(), a.end()), a.end());
+  return a;
+}
+
+// The ellipsoid fit of contaminated data against the truth.
+Seed ellipsoid_case(const Samples& raw, const std::vector<std::size_t>& bad, const Truth& t,
+                    const Eigen::VectorXd& magnitudes = {}) {
+  CalibrationOptions o;
+  o.robust = true;
+  o.compute_coverage = false;
+  o.field_magnitudes_uT = magnitudes;
+  const CalibrationResult r = calibrate(raw, o);
+  Seed s = score(r.outliers, bad, static_cast<std::size_t>(raw.cols()));
+  s.residual_ratio = r.residual_rms_uT / radial_noise_sigma(without(raw, r.outliers), r, t.sigma);
+  if (magnitudes.size() == 0) {
+    const SymmetricCalibration truth = symmetric_truth(t);
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) s.beyond += std::abs(r.Kc(i, j) - truth.Kc(i, j)) > 3 * r.sigma_Kc(i, j);
+      s.beyond += std::abs(r.bc[i] - truth.bc[i]) > 3 * r.sigma_bc[i];
+    }
+    s.beyond += std::abs(r.H0 - truth.H0) > 3 * r.sigma_H0;
+    s.checks = 13;
+  }
+  return s;
+}
+
+Samples cage_fields() {
+  const Samples d = fibonacci_directions(60);
+  Samples B(3, 3 * 60 * 15);
+  Eigen::Index k = 0;
+  for (double H : {25.0, 50.0, 75.0})
+    for (Eigen::Index i = 0; i < d.cols(); ++i)
+      for (int s = 0; s < 15; ++s) B.col(k++) = H * d.col(i);
+  return B;
+}
+
+Seed vector_case(int seed) {
+  static const Samples B = cage_fields();
+  Truth t = cross_coupled_truth();
+  std::mt19937_64 rng(static_cast<std::uint64_t>(seed) * 7 + 1);
+  std::normal_distribution<double> g(0, t.sigma);
+  Samples raw(3, B.cols());
+  for (Eigen::Index i = 0; i < B.cols(); ++i)
+    raw.col(i) = t.K * B.col(i) + t.b + Eigen::Vector3d(g(rng), g(rng), g(rng));
+  auto bad = add_axis_spikes(raw, 0.17, 300.0, static_cast<std::uint64_t>(seed) + 11);
+  clip(raw, bad);
+  bad = merged(bad, add_bursts(raw, 4, 40, 800.0, static_cast<std::uint64_t>(seed) + 12));
+  const VectorCalibration v = fit_vector_robust(raw, B);
+  Seed s = score(v.outliers, bad, static_cast<std::size_t>(raw.cols()));
+  const Eigen::Matrix3d Kc = t.K.inverse();
+  const Eigen::Vector3d bc = -Kc * t.b;
+  s.residual_ratio = v.vector_residual_rms_uT / (t.sigma * std::sqrt((Kc * Kc.transpose()).trace()));
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) s.beyond += std::abs(v.Kc(i, j) - Kc(i, j)) > 3 * v.sigma_Kc(i, j);
+    s.beyond += std::abs(v.bc[i] - bc[i]) > 3 * v.sigma_bc[i];
+  }
+  s.checks = 12;
+  return s;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int seeds = argc > 1 ? std::atoi(argv[1]) : 50;
+  Truth earth = cross_coupled_truth();
+  earth.H = 25.0;
+  const std::vector<Case> cases = {
+      {"20 % spikes N(0, 300 µT)/axis clipped ±800, 4000 samples",
+       [&](int k) {
+         Samples raw = make_raw(random_walk_directions(4000, 8.0, 100 + k), cross_coupled_truth(), 200 + k);
+         const auto bad = add_axis_spikes(raw, 0.20, 300.0, 300 + k);
+         clip(raw, bad);
+         return ellipsoid_case(raw, bad, cross_coupled_truth());
+       }},
+      {"20 % spikes of 30-800 µT on 25 µT, 5000 samples",
+       [&](int k) {
+         Samples raw = make_raw(uniform_directions(5000, 400 + k), earth, 500 + k);
+         const auto bad = add_spikes(raw, 0.20, 30.0, 800.0, 600 + k);
+         return ellipsoid_case(raw, bad, earth);
+       }},
+      {"10 bursts of 40 + 7 % spikes of 5-800 µT (20 %), 3000 samples",
+       [&](int k) {
+         Samples raw = make_raw(random_walk_directions(3000, 6.0, 700 + k), cross_coupled_truth(), 800 + k);
+         auto bad = add_bursts(raw, 10, 40, 800.0, 900 + k);
+         bad = merged(bad, add_spikes(raw, 0.07, 5.0, 800.0, 1000 + k));
+         return ellipsoid_case(raw, bad, cross_coupled_truth());
+       }},
+      {"--magnitude-column 20/40/60 µT, 17 % spikes + 3 bursts of 40",
+       [&](int k) {
+         const Truth t = cross_coupled_truth();
+         const Samples d = uniform_directions(3000, 1100 + k);
+         Eigen::VectorXd H(d.cols());
+         Samples raw(3, d.cols());
+         std::mt19937_64 rng(1200 + k);
+         std::normal_distribution<double> g(0, t.sigma);
+         for (Eigen::Index i = 0; i < d.cols(); ++i) {
+           H[i] = 20.0 * static_cast<double>(1 + i % 3);
+           raw.col(i) = t.K * (H[i] * d.col(i)) + t.b + Eigen::Vector3d(g(rng), g(rng), g(rng));
+         }
+         auto bad = add_axis_spikes(raw, 0.17, 300.0, 1300 + k);
+         clip(raw, bad);
+         bad = merged(bad, add_bursts(raw, 3, 40, 800.0, 1400 + k));
+         return ellipsoid_case(raw, bad, t, H);
+       }},
+      {"--model vector, cage run of 2700, 17 % spikes + 4 bursts of 40", vector_case},
+  };
+  std::printf("%d seeds per case\n", seeds);
+  std::printf("%-64s %17s %17s %9s %14s\n", "case", "flagged min/med", "good flagged", "resid max", "beyond 3σ");
+  for (const Case& c : cases) {
+    std::vector<Seed> all;
+    for (int k = 0; k < seeds; ++k) all.push_back(c.run(k));
+    auto column = [&](double Seed::*m) {
+      std::vector<double> v;
+      for (const Seed& s : all) v.push_back(s.*m);
+      std::sort(v.begin(), v.end());
+      return v;
+    };
+    const auto caught = column(&Seed::caught), good = column(&Seed::false_flags),
+               resid = column(&Seed::residual_ratio);
+    int beyond = 0, checks = 0;
+    for (const Seed& s : all) beyond += s.beyond, checks += s.checks;
+    std::printf("%-64s %7.2f%% %7.2f%% %7.3f%% %7.3f%% %8.3fσ %6d of %5d\n", c.name, 100 * caught.front(),
+                100 * caught[caught.size() / 2], 100 * good.back(), 100 * good[good.size() / 2], resid.back(), beyond,
+                checks);
+  }
+  const int sets = 4 * seeds;
+  int flagged = 0, vector_flagged = 0;
+  const Samples B = cage_fields();
+  for (int k = 0; k < sets; ++k) {
+    CalibrationOptions o;
+    o.robust = true;
+    o.compute_coverage = false;
+    flagged +=
+        !calibrate(make_raw(uniform_directions(2500, 5000 + k), cross_coupled_truth(), 9000 + k), o).outliers.empty();
+    const Truth t = cross_coupled_truth();
+    std::mt19937_64 rng(20000 + k);
+    std::normal_distribution<double> g(0, t.sigma);
+    Samples raw(3, B.cols());
+    for (Eigen::Index i = 0; i < B.cols(); ++i)
+      raw.col(i) = t.K * B.col(i) + t.b + Eigen::Vector3d(g(rng), g(rng), g(rng));
+    vector_flagged += !fit_vector_robust(raw, B).outliers.empty();
+  }
+  std::printf(
+      "clean data, --robust: %d of %d ellipsoid data sets (2500 samples) and %d of %d vector data sets "
+      "(2700) had a sample flagged\n",
+      flagged, sets, vector_flagged, sets);
+  return 0;
+}
