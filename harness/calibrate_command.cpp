@@ -1,6 +1,7 @@
 // harness calibrate FILE [--columns X,Y,Z] [--model diagonal|full|auto|vector] [--field-magnitude UT |
 //   --magnitude-column NAME] [--reference-columns BX,BY,BZ] [--temperature-column T [--reference-temperature C]]
 //   [--robust] [--min-coverage C] [--noise-sigma UT] [--json]
+#include <future>
 #include <memory>
 #include <optional>
 #include <string>
@@ -9,10 +10,13 @@
 
 #include "calib/calibrate.hpp"
 #include "calib/errors.hpp"
+#include "calib/robust_vector_fit.hpp"
 #include "calib/temperature_vector_fit.hpp"
 #include "calib/vector_fit.hpp"
+#include "calib_io/input_bytes.hpp"
 #include "calib_io/samples_csv.hpp"
 #include "common/errors.hpp"
+#include "common/sha256.hpp"
 #include "harness/calibration_output.hpp"
 #include "harness/command_registry.hpp"
 #include "harness/exit_codes.hpp"
@@ -48,10 +52,10 @@ void check_combinations(const CalibrateArgs& a) {
         "are fitted against the reference field)");
   if (a.reference_temperature_C && !a.temperature_column)
     throw InputError("--reference-temperature needs --temperature-column");
-  if (vector && (a.robust || a.field_magnitude_uT || a.magnitude_column || a.min_coverage || a.noise_sigma_uT))
+  if (vector && (a.field_magnitude_uT || a.magnitude_column || a.min_coverage || a.noise_sigma_uT))
     throw InputError(
-        "--model vector takes none of --robust, --field-magnitude, --magnitude-column, "
-        "--min-coverage, --noise-sigma");
+        "--model vector takes none of --field-magnitude, --magnitude-column, --min-coverage, --noise-sigma (the "
+        "reference vectors hold the magnitude)");
 }
 
 calib::CalibrationResult fit_ellipsoid(const CalibrateArgs& a, const calib_io::SampleTable& table) {
@@ -74,19 +78,31 @@ int run_calibrate(const CalibrateArgs& a) {
   spec.magnitude = a.magnitude_column;
   spec.temperature = a.temperature_column;
   const calib_io::SampleTable table = calib_io::read_samples_csv(a.file, spec);
-  const CalibrationInput input{table.source, a.file == "-" ? std::string() : a.file, table.raw_columns};
+  CalibrationInput input{table.source, a.file == "-" ? std::string() : a.file, table.raw_columns, {}};
+  // The provenance's SHA-256 of the file, computed while the fit runs: after it, it would add to the wall time.
+  std::future<std::string> hash;
+  if (a.json && !input.path.empty())
+    hash = std::async(std::launch::async, [&input] { return sha256_hex(calib_io::InputBytes(input.path).text()); });
+  auto with_hash = [&]() -> const CalibrationInput& {
+    if (hash.valid()) input.sha256 = hash.get();
+    return input;
+  };
   try {
     if (a.model != "vector") {
       const calib::CalibrationResult r = fit_ellipsoid(a, table);
-      fmt::print("{}", a.json ? calibration_json(r, input).dump(2) + "\n" : calibration_summary(r, input.source));
+      fmt::print("{}",
+                 a.json ? calibration_json(r, with_hash()).dump(2) + "\n" : calibration_summary(r, input.source));
     } else if (a.temperature_column) {
-      const auto t = calib::fit_vector_with_temperature(table.raw, table.reference_uT, table.temperature_C,
-                                                        a.reference_temperature_C);
-      fmt::print("{}", a.json ? temperature_calibration_json(t, input).dump(2) + "\n"
+      const auto t = a.robust ? calib::fit_vector_with_temperature_robust(
+                                    table.raw, table.reference_uT, table.temperature_C, a.reference_temperature_C)
+                              : calib::fit_vector_with_temperature(table.raw, table.reference_uT, table.temperature_C,
+                                                                   a.reference_temperature_C);
+      fmt::print("{}", a.json ? temperature_calibration_json(t, with_hash()).dump(2) + "\n"
                               : temperature_calibration_summary(t, input.source));
     } else {
-      const calib::VectorCalibration v = calib::fit_vector(table.raw, table.reference_uT);
-      fmt::print("{}", a.json ? vector_calibration_json(v, input).dump(2) + "\n"
+      const calib::VectorCalibration v = a.robust ? calib::fit_vector_robust(table.raw, table.reference_uT)
+                                                  : calib::fit_vector(table.raw, table.reference_uT);
+      fmt::print("{}", a.json ? vector_calibration_json(v, with_hash()).dump(2) + "\n"
                               : vector_calibration_summary(v, input.source));
     }
   } catch (const calib::CalibrationRefused& e) {
@@ -136,7 +152,8 @@ void add_calibrate_command(CLI::App& app, CommandRegistry& registry) {
   cmd->add_flag("--robust", args->robust,
                 "flag and exclude outliers of any size (up to half the samples): a least-median-of-squares start "
                 "over random minimal subsets, then trimming beyond 4-6 robust sigmas (docs/calibrate.md); their "
-                "0-based data-row indices are reported");
+                "0-based data-row indices are reported. Every model, with or without --magnitude-column or "
+                "--temperature-column");
   cmd->add_option("--min-coverage", args->min_coverage,
                   "C: refuse (exit 3) when the coverage factor (hull volume / sphere volume) is below C")
       ->check(CLI::NonNegativeNumber);
@@ -154,8 +171,8 @@ void add_calibrate_command(CLI::App& app, CommandRegistry& registry) {
       "  harness calibrate rotation.csv\n"
       "  harness calibrate log.csv --columns mx,my,mz --model auto --robust --json > cal.json\n"
       "  harness calibrate rotation.csv --field-magnitude 23.4 --noise-sigma 0.05 --min-coverage 0.6\n"
-      "  harness calibrate cage.csv --magnitude-column B_cmd\n"
-      "  harness calibrate export/samples.csv --model vector \\\n"
+      "  harness calibrate cage.csv --magnitude-column B_cmd --robust\n"
+      "  harness calibrate export/samples.csv --model vector --robust \\\n"
       "      --reference-columns commanded_x_uT,commanded_y_uT,commanded_z_uT\n"
       "  harness calibrate flatsat.csv --model vector --reference-columns bx,by,bz --temperature-column T \\\n"
       "      --reference-temperature 20");

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "calib/vector_fit.hpp"
+#include "common/file_text.hpp"
 #include "run_process.hpp"
 #include "synthetic.hpp"
 
@@ -132,8 +133,38 @@ TEST_CASE("calibrate --model vector is the campaign's vector fit", "[calib][cli]
   CHECK_THAT(summary.out, Contains("mounting rotation"));
   CHECK(run_harness({"calibrate", "-", "--model", "vector"}, csv).exit_code == 2);
   CHECK(run_harness({"calibrate", "-", "--reference-columns", "bx,by,bz"}, csv).exit_code == 2);
-  CHECK(run_harness({"calibrate", "-", "--model", "vector", "--reference-columns", "bx,by,bz", "--robust"}, csv)
+  CHECK(run_harness(
+            {"calibrate", "-", "--model", "vector", "--reference-columns", "bx,by,bz", "--noise-sigma", "0.05"}, csv)
             .exit_code == 2);
+}
+
+TEST_CASE("calibrate --model vector --robust lists the outliers and fits the rest", "[calib][cli][robust]") {
+  CageData d = cage_data(1500, 241);
+  const hh::calib::VectorCalibration clean = hh::calib::fit_vector(d.raw, d.field);
+  const auto bad = add_axis_spikes(d.raw, 0.2, 300.0, 242);
+  const auto r = run_harness(
+      {"calibrate", "-", "--json", "--model", "vector", "--reference-columns", "bx,by,bz", "--robust"}, cage_csv(d));
+  REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  const auto outliers = j["outliers"].get<std::vector<std::size_t>>();
+  CHECK(outliers == bad);  // 300 µT spikes on 50 µT: every one flagged, no good sample
+  CHECK(j["n_used"] == 1500 - bad.size());
+  CHECK((matrix_of(j["Kc"]) - clean.Kc).cwiseAbs().maxCoeff() < 5 * clean.sigma_Kc.maxCoeff());
+  const auto plain =
+      run_harness({"calibrate", "-", "--json", "--model", "vector", "--reference-columns", "bx,by,bz"}, cage_csv(d));
+  REQUIRE(plain.exit_code == 0);
+  CHECK(nlohmann::json::parse(plain.out)["outliers"].empty());
+  CHECK(nlohmann::json::parse(plain.out)["residual_rms_uT"].get<double>() > 10 * j["residual_rms_uT"].get<double>());
+  const auto summary = run_harness(
+      {"calibrate", "-", "--model", "vector", "--reference-columns", "bx,by,bz", "--robust"}, cage_csv(d));
+  CHECK_THAT(summary.out, Contains(fmt::format("outliers excluded: {}", bad.size())));
+  // With temperature terms too.
+  const auto t =
+      run_harness({"calibrate", "-", "--json", "--model", "vector", "--reference-columns", "bx,by,bz",
+                   "--temperature-column", "T", "--robust"},
+                  cage_csv(d, ",T", [](int i) { return fmt::format(",{}", 20.0 + (i * 37 % 100) * 0.1); }));
+  REQUIRE(t.exit_code == 0);
+  CHECK(nlohmann::json::parse(t.out)["outliers"].get<std::vector<std::size_t>>() == bad);
 }
 
 TEST_CASE("calibrate --temperature-column fits offsets and scales linear in temperature", "[calib][cli]") {
@@ -184,6 +215,7 @@ TEST_CASE("calibrate --temperature-column fits offsets and scales linear in temp
 TEST_CASE("calibrate --help shows every option with an example", "[calib][cli]") {
   const auto help = run_harness({"calibrate", "--help"});
   REQUIRE(help.exit_code == 0);
+  const std::string docs = hh::read_text_file(std::string(HARNESS_SOURCE_DIR) + "/docs/calibrate.md");
   for (const char* option :
        {"--columns", "--model", "--field-magnitude", "--magnitude-column", "--reference-columns",
         "--temperature-column", "--reference-temperature", "--robust", "--min-coverage", "--noise-sigma", "--json"}) {
@@ -192,5 +224,12 @@ TEST_CASE("calibrate --help shows every option with an example", "[calib][cli]")
     const std::size_t first = help.out.find(option);
     REQUIRE(first != std::string::npos);
     CHECK(help.out.find(option, help.out.find("Examples:")) != std::string::npos);
+    // And a row of docs/calibrate.md's option table whose example uses it.
+    const std::size_t row = docs.find("\n| `" + std::string(option));
+    REQUIRE(row != std::string::npos);
+    const std::string line = docs.substr(row + 1, docs.find('\n', row + 1) - row - 1);
+    const std::size_t example = line.find("`harness calibrate");
+    REQUIRE(example != std::string::npos);
+    CHECK(line.find(option, example) != std::string::npos);
   }
 }
