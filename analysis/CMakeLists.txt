@@ -2,6 +2,7 @@
 # and verdicts, and in simulation every estimate against the simulator's truth. Rendering is in reports/.
 add_library(hh_analysis STATIC
   analyse.cpp
+  cage_consistency.cpp
   calibrations.cpp
   checks.cpp
   drift.cpp

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include "analysis/cage_consistency.hpp"
 #include "analysis/calibrations.hpp"
 #include "analysis/checks.hpp"
 #include "analysis/scoring.hpp"
@@ -19,7 +20,8 @@ namespace {
 SensorAnalysis analyse_sensor(const std::string& name, const RunRecord& run,
                               const std::map<std::string, Thresholds>& thresholds,
                               const std::optional<CageDeparture>& cage, const CageContext& stated,
-                              std::vector<std::string>& warnings, std::map<int, Eigen::Vector3d>& holdout) {
+                              const std::optional<ReferenceAnalysis>& reference, std::vector<std::string>& warnings,
+                              std::map<int, Eigen::Vector3d>& holdout) {
   SensorAnalysis a;
   a.name = name;
   const SensorSamples d = sort_samples(run.samples.at(name), run, stated.commanded);
@@ -56,6 +58,13 @@ SensorAnalysis analyse_sensor(const std::string& name, const RunRecord& run,
       a.magnitude_residuals_uT.push_back(h.col(i).norm() - d.hold_cmd.col(i).norm());
   }
   if (t != thresholds.end()) a.checks = evaluate_checks(a, t->second);
+  if (reference) {
+    // Every sensor's claims rest on the cage: a cage the reference contradicts fails them all, naming it.
+    if (const ModelCalibration* m = a.model(verdict_model)) a.reference_magnitude_uT = score_against_reference(*m, d, run);
+    const Check c = cage_consistency_check(*reference, verdict_model);
+    if (!c.pass) a.verdict_basis = "Fails on the cage: " + c.detail + ". " + a.verdict_basis;
+    a.checks.push_back(c);
+  }
   a.verdict = sensor_verdict(a.checks);
   return a;
 }
@@ -90,10 +99,11 @@ RunAnalysis analyse(RunRecord record) {
   run.propagation = propagation_description();
   run.current_choice = stated.currents.explanation;
   if (stated.cage && stated.cage->uncertainty) run.cage_uncertainty_source = stated.cage->uncertainty->source;
+  run.reference = analyse_reference(r, stated, run.warnings);
   std::map<std::string, std::map<int, Eigen::Vector3d>> holdout_means;  // for the sensor comparison
   for (const auto& [name, samples] : r.samples) {
     std::map<int, Eigen::Vector3d> holdout;
-    run.sensors.push_back(analyse_sensor(name, r, thresholds, cage, stated, run.warnings, holdout));
+    run.sensors.push_back(analyse_sensor(name, r, thresholds, cage, stated, run.reference, run.warnings, holdout));
     if (!holdout.empty()) holdout_means.emplace(name, std::move(holdout));
   }
   run.sensors_compared_uT = compare_sensors(holdout_means);

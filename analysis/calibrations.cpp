@@ -29,11 +29,10 @@ calib::CalibrationResult full_per_sample(const calib::Samples& raw, const Eigen:
 }
 
 ModelCalibration from_scalar(CalibrationKind kind, const calib::Samples& fit_raw, const calib::Samples& fit_cmd,
-                             const calib::CalibrationOptions& options) {
+                             const Eigen::VectorXd& mags, const calib::CalibrationOptions& options) {
   ModelCalibration m;
   m.kind = kind;
   try {
-    const Eigen::VectorXd mags = fit_cmd.colwise().norm().transpose();
     const calib::CalibrationResult r = kind == CalibrationKind::diagonal ? calib::calibrate(fit_raw, options)
                                        : kind == CalibrationKind::full   ? full_per_sample(fit_raw, mags, options)
                                                                          : calib::calibrate(fit_raw, mags, options);
@@ -97,10 +96,14 @@ std::vector<ModelCalibration> fit_models(const SensorSamples& d, const std::stri
   } catch (const calib::CalibrationRefused& e) {
     warnings.push_back(sensor + ": " + e.what());
   }
-  // full and known_magnitude hold each fit sample to its own commanded |B| (see full_per_sample).
-  models.push_back(from_scalar(CalibrationKind::diagonal, d.fit_raw, d.fit_cmd, diag));
-  models.push_back(from_scalar(CalibrationKind::full, d.fit_raw, d.fit_cmd, full));
-  models.push_back(from_scalar(CalibrationKind::known_magnitude, d.fit_raw, d.fit_cmd, known));
+  // full and known_magnitude hold each fit sample to its own |B| (see full_per_sample): the scalar reference's
+  // reading where the run has one, else the commanded magnitude.
+  const Eigen::VectorXd mags = d.fit_mag.size() == d.fit_cmd.cols()
+                                   ? d.fit_mag
+                                   : Eigen::VectorXd(d.fit_cmd.colwise().norm().transpose());
+  models.push_back(from_scalar(CalibrationKind::diagonal, d.fit_raw, d.fit_cmd, mags, diag));
+  models.push_back(from_scalar(CalibrationKind::full, d.fit_raw, d.fit_cmd, mags, full));
+  models.push_back(from_scalar(CalibrationKind::known_magnitude, d.fit_raw, d.fit_cmd, mags, known));
   models.push_back(from_vector(d.fit_raw, d.fit_cmd));
   if (hull)
     for (auto& m : models)

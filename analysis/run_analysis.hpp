@@ -70,6 +70,11 @@ struct ModelCalibration {
   // calibrated reading over the hold-out set points; absent when the budget could not be propagated.
   std::optional<metrology::Budget> budget;
   std::optional<metrology::ReadingAccuracy> accuracy;
+  // Scalar models: the calibration in its symmetric gauge (metrology/symmetric_gauge.hpp), free of the
+  // alignment rotation, and its total σ there (from the budget's total covariance).
+  std::optional<metrology::FitParams> symmetric;
+  Eigen::Matrix3d sigma_total_Kc_symmetric = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d sigma_total_bc_symmetric = Eigen::Vector3d::Zero();
   std::optional<TruthErrors> truth;  // simulation only
 };
 
@@ -81,6 +86,7 @@ struct Check {
   double threshold = 0;
   bool lower_is_better = true;
   bool pass = false;
+  std::string detail;  // what a failure means, when the value alone does not say (cage_consistency)
 };
 
 // Samples excluded for their flags, by kind (a sample may carry several).
@@ -139,10 +145,46 @@ struct SensorAnalysis {
   std::optional<metrology::Linearity> linearity;
   std::optional<metrology::ZeroField> zero_field;
   std::optional<metrology::AxisSweepScores> axis_sweeps;
+  // The verdict model's calibrated |h| (dwell means) against the scalar reference's |B| per hold-out set point
+  // (all measured set points but the ambient checks when there is no hold-out); absent without a reference.
+  std::optional<ErrorStats> reference_magnitude_uT;
   std::vector<Check> checks;
   Verdict verdict = Verdict::no_thresholds;  // pass, fail or no_thresholds
   std::string verdict_basis;                 // what the verdict model's accuracy claim rests on
   [[nodiscard]] const ModelCalibration* model(CalibrationKind kind) const;
+};
+
+// The configured cage against a scalar reference's |B| over the campaign's set points
+// (cage::check_cage_consistency), as the reports show it.
+struct CageConsistencyResult {
+  Eigen::Vector3d coil_constant_error_ppm = Eigen::Vector3d::Zero();     // reference-implied minus configured
+  Eigen::Vector3d coil_constant_sigma_ppm = Eigen::Vector3d::Zero();     // combined σ (fit and stated cage)
+  Eigen::Vector3d orthogonality_error_arcsec = Eigen::Vector3d::Zero();  // pairs (x, y), (x, z), (y, z)
+  Eigen::Vector3d orthogonality_sigma_arcsec = Eigen::Vector3d::Zero();
+  double chi2 = 0;
+  int dof = 6;
+  double chi2_p = 1;
+  double alpha = 0.01;  // consistent when chi2_p >= alpha
+  bool consistent = false;
+  bool uncertainty_stated = false;
+  std::string basis;
+  int setpoints = 0;                // in the fit
+  double fit_residual_rms_nT = 0;   // of |B| about the fitted coil model
+  double fit_chi2_per_dof = 0;      // > 1: the readings scatter beyond their σ (drift, pickup); σ widened by it
+};
+
+// The scalar reference of the campaign.
+struct ReferenceAnalysis {
+  std::string instrument;  // run_meta reference_name
+  std::string connection;  // as used (the simulated spec in simulation)
+  std::string cage_name;   // the cage judged
+  std::size_t setpoints = 0;
+  double stated_sigma_uT = 0;  // of one reading
+  double scale_sigma = 0;      // the reference's own calibration, relative
+  // |B_commanded| − |B_reference| per set point (the configured cage's magnitudes against the reference).
+  ErrorStats commanded_minus_reference_uT;
+  std::optional<CageConsistencyResult> consistency;
+  std::string consistency_refusal;  // why the check could not be made (too few set points, ...)
 };
 
 struct RunAnalysis {
@@ -154,6 +196,7 @@ struct RunAnalysis {
   std::string propagation;
   std::string current_choice;
   std::optional<std::string> cage_uncertainty_source;  // the stated cage uncertainty's basis, when stated
+  std::optional<ReferenceAnalysis> reference;          // runs with a scalar reference
   std::vector<std::string> warnings;
 };
 

@@ -33,6 +33,7 @@ RunRecord load_run(const store::RunStore& store) {
   r.readbacks = store.readbacks();
   r.events = store.events();
   r.true_fields = store.true_fields();
+  r.reference = store.reference_readings();
   r.truth = store.sim_truth();
   return r;
 }

@@ -66,6 +66,7 @@ SensorSamples sort_samples(const std::vector<store::SampleRecord>& samples, cons
   }
 
   std::vector<Eigen::Vector3d> fr, fc, hr, hc;
+  std::vector<double> fm;
   for (const auto& s : samples) {
     ++d.n;
     if (s.flags != 0) {
@@ -86,6 +87,8 @@ SensorSamples sort_samples(const std::vector<store::SampleRecord>& samples, cons
     if (p->role == SetpointRole::fit) {
       fr.push_back(raw);
       fc.push_back(cmd);
+      const auto reference = run.reference.find(s.setpoint);
+      fm.push_back(reference != run.reference.end() ? reference->second.magnitude_uT : cmd.norm());
     } else if (p->role == SetpointRole::holdout) {
       hr.push_back(raw);
       hc.push_back(cmd);
@@ -94,6 +97,7 @@ SensorSamples sort_samples(const std::vector<store::SampleRecord>& samples, cons
   }
   d.fit_raw = to_matrix(fr);
   d.fit_cmd = to_matrix(fc);
+  d.fit_mag = Eigen::Map<const Eigen::VectorXd>(fm.data(), static_cast<Eigen::Index>(fm.size()));
   d.hold_raw = to_matrix(hr);
   d.hold_cmd = to_matrix(hc);
   return d;

@@ -16,6 +16,9 @@ namespace hh::analysis {
 struct SensorSamples {
   calib::Samples fit_raw, fit_cmd, hold_raw, hold_cmd;  // 3×N: readings (µT, uncalibrated) and commanded fields
   std::vector<int> hold_setpoint;                       // set point of each hold-out column
+  // Per fit column, the |B| the scalar fits hold it to: the scalar reference's reading of its set point where
+  // there is one, else |commanded|.
+  Eigen::VectorXd fit_mag;
   std::map<int, std::vector<Eigen::Vector3d>> raw_by_setpoint;  // every unflagged sample, drift removed
   std::map<int, Eigen::Vector3d> ambient_raw;                   // ambient checks: mean reading
   std::size_t n = 0;

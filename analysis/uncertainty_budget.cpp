@@ -11,6 +11,7 @@
 #include "calib/calibrate.hpp"
 #include "calib/vector_fit.hpp"
 #include "common/sample_flags.hpp"
+#include "metrology/symmetric_gauge.hpp"
 
 namespace hh::analysis {
 namespace {
@@ -116,6 +117,11 @@ CageContext cage_context(const RunRecord& run) {
   }
   for (auto& a : axes) a.has_readback = a.has_readback && !run.readbacks.empty();
   c.currents = metrology::choose_currents(axes);
+  if (!run.reference.empty()) {
+    c.reference_name = run.meta_value(store::meta_key::reference_name).value_or("(unnamed)");
+    if (const auto scale = run.meta_value(store::meta_key::reference_scale_sigma); scale && !scale->empty())
+      c.reference_scale_sigma = std::stod(*scale);
+  }
   if (!c.cage) return c;
   std::map<int, Eigen::Vector3d> readback;
   for (const auto& r : run.readbacks)
@@ -144,8 +150,9 @@ std::string propagation_description() {
          std::to_string(kVectorDraws) + " for vector";
 }
 
-metrology::AccuracyBasis accuracy_basis(const CageContext& cage) {
+metrology::AccuracyBasis accuracy_basis(const CageContext& cage, bool uses_reference) {
   metrology::AccuracyBasis b;
+  if (uses_reference) b.reference = cage.reference_name;
   if (cage.cage && cage.cage->uncertainty) b.cage_uncertainty_source = cage.cage->uncertainty->source;
   return b;
 }
@@ -214,6 +221,24 @@ void propagate_budgets(SensorAnalysis& a, const SensorSamples& d, const RunRecor
     pts.current_A = cmd;
   }
 
+  // A scalar reference's |B| at every fit point: the scalar fits' magnitudes, with its own σ (the `reference`
+  // line); the cage's errors then reach those fits through the directions only.
+  bool referenced = !run.reference.empty();
+  Eigen::VectorXd reference(N);
+  double reference_var = 0;
+  for (Eigen::Index i = 0; i < N && referenced; ++i) {
+    const auto r = run.reference.find(fit_points[std::size_t(i)]);
+    referenced = r != run.reference.end();
+    if (!referenced) break;
+    reference(i) = r->second.magnitude_uT;
+    reference_var += r->second.sigma_uT * r->second.sigma_uT / static_cast<double>(N);
+  }
+  if (referenced) {
+    pts.reference_magnitude_uT = reference;
+    u.reference_sigma_uT = std::sqrt(reference_var);
+    u.reference_scale_sigma = ctx.reference_scale_sigma;
+  }
+
   // The drift correction's residual, per interval between ambient checks.
   std::map<int, std::vector<Eigen::Vector3d>> ambient;
   for (const auto& s : run.samples.at(a.name))
@@ -244,6 +269,7 @@ void propagate_budgets(SensorAnalysis& a, const SensorSamples& d, const RunRecor
     fields.col(k++) = over != ctx.commanded.end() ? over->second : vec(run.setpoint(index)->commanded_uT);
   }
   const metrology::AccuracyBasis basis = accuracy_basis(ctx);
+  const metrology::AccuracyBasis referenced_basis = accuracy_basis(ctx, referenced);
   const metrology::Samples fit_cmd = metrology::commanded_fields(pts);
   const Eigen::VectorXd mags = metrology::commanded_magnitudes(pts);
 
@@ -264,10 +290,18 @@ void propagate_budgets(SensorAnalysis& a, const SensorSamples& d, const RunRecor
       o.random_seed = 1 + static_cast<std::uint64_t>(m.kind);
       m.budget = metrology::propagate_budget(fit_function(m.kind, full_scale), pts, u, o);
       const metrology::FitParams at{m.alignment * m.Kc, m.alignment * m.bc};
+      if (m.kind != CalibrationKind::vector) {
+        m.symmetric = metrology::symmetric_gauge(at);
+        const metrology::Matrix12d cov = metrology::symmetric_gauge_covariance(at, m.budget->total_covariance);
+        m.sigma_total_Kc_symmetric = metrology::sigma_Kc_of(cov);
+        m.sigma_total_bc_symmetric = metrology::sigma_bc_of(cov);
+      }
+      const bool scalar_magnitudes = m.kind == CalibrationKind::full || m.kind == CalibrationKind::known_magnitude;
+      const metrology::AccuracyBasis& b = scalar_magnitudes ? referenced_basis : basis;
       m.accuracy = hold.empty() ? metrology::reading_accuracy_at_magnitude(at, m.budget->total_covariance, raw_sigma,
-                                                                           m.H0, basis)
-                                : metrology::reading_accuracy(at, m.budget->total_covariance, raw_sigma, fields,
-                                                              basis, "hold-out set points");
+                                                                           m.H0, b)
+                                : metrology::reading_accuracy(at, m.budget->total_covariance, raw_sigma, fields, b,
+                                                              "hold-out set points");
     } catch (const std::exception& e) {
       m.budget.reset();
       m.accuracy.reset();

@@ -23,6 +23,9 @@ struct CageContext {
   metrology::CurrentChoice currents;
   std::map<int, Eigen::Vector3d> current_A;  // the current each set point's commanded field is computed from
   std::map<int, Eigen::Vector3d> commanded;  // set points whose commanded field differs from the recorded one
+  // The scalar reference, when the run recorded its readings: its name and its own relative calibration σ.
+  std::optional<std::string> reference_name;
+  double reference_scale_sigma = 0;
 };
 
 // Reads the cage text and the read-backs; hh::InputError for a malformed [uncertainty] table.
@@ -36,7 +39,8 @@ struct CageContext {
 void propagate_budgets(SensorAnalysis& sensor, const SensorSamples& samples, const RunRecord& run,
                        const CageContext& cage, std::vector<std::string>& warnings);
 
-// The accuracy basis sentence for a sensor's claims.
-[[nodiscard]] metrology::AccuracyBasis accuracy_basis(const CageContext& cage);
+// The accuracy basis sentence for a sensor's claims; `uses_reference`: the calibration's magnitudes are the
+// scalar reference's (full, known_magnitude in a run with one).
+[[nodiscard]] metrology::AccuracyBasis accuracy_basis(const CageContext& cage, bool uses_reference = false);
 
 }  // namespace hh::analysis

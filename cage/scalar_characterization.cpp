@@ -230,7 +230,7 @@ CageUncertainty scalar_characterized_uncertainty(const ScalarCoilFit& fit,
 }
 
 CageConsistency check_cage_consistency(const CageConfig& config, const std::vector<ScalarObservation>& observations,
-                                       double alpha) {
+                                       double alpha, double reference_scale_sigma) {
   const Eigen::Matrix3d& c = config.coil_matrix_uT_per_A;
   const Eigen::Vector3d ambient = config.ambient_uT();
   const auto& stated = config.uncertainty;
@@ -275,6 +275,8 @@ CageConsistency check_cage_consistency(const CageConfig& config, const std::vect
       cage(k, k) += std::pow(configured.coil_constant_uT_per_A(k) * stated->current_gain_sigma_relative(k), 2);
     cov += to_units * cage * to_units;
   }
+  // The reference's scale error moves every implied coil constant by the same relative amount.
+  cov.topLeftCorner<3, 3>().array() += std::pow(1e6 * reference_scale_sigma, 2);
   out.coil_constant_error_ppm = delta.head<3>();
   out.orthogonality_error_arcsec = delta.tail<3>();
   out.coil_constant_sigma_ppm = cov.diagonal().head<3>().cwiseSqrt();

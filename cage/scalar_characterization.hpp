@@ -113,8 +113,10 @@ struct CageConsistency {
 // Whether a scalar reference's |B| per set point agrees with the configured coil matrix within the cage's
 // stated uncertainty (and the fit's own): the six geometry errors and their χ² with 6 degrees of freedom,
 // judged at `alpha`. Without a stated uncertainty the configuration is taken as exact, and `basis` says so.
+// `reference_scale_sigma`: the reference's own relative calibration σ, which scales all three implied coil
+// constants together (a common term of their covariance).
 [[nodiscard]] CageConsistency check_cage_consistency(const CageConfig& config,
                                                      const std::vector<ScalarObservation>& observations,
-                                                     double alpha = 0.01);
+                                                     double alpha = 0.01, double reference_scale_sigma = 0);
 
 }  // namespace hh::cage

@@ -8,6 +8,7 @@ add_library(hh_metrology STATIC
   currents.cpp
   linearity.cpp
   parameters.cpp
+  symmetric_gauge.cpp
   zero_field.cpp)
 target_include_directories(hh_metrology PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hh_metrology PUBLIC hh_calib Eigen3::Eigen)

@@ -216,10 +216,61 @@ std::string model_tables(const SensorAnalysis& a) {
           escape(c.name), escape(label(c.model)), num(c.value, 5), c.lower_is_better ? "≤" : "≥", num(c.threshold, 5),
           c.pass ? "pass" : "fail", c.pass ? "pass" : "fail");
     s += "</table>";
+    for (const auto& c : a.checks)
+      if (!c.pass && !c.detail.empty()) s += "<p class=\"fail\">" + escape(c.detail) + ".</p>";
   }
   s += fmt::format("<p>Verdict for {}: <span class=\"{}\">{}</span></p>", escape(a.name), verdict_class(a.verdict),
                    escape(label(a.verdict)));
   return s;
+}
+
+// The scalar reference's judgement of the cage, and each sensor's |B| against it.
+std::string cage_consistency_section(const RunAnalysis& run) {
+  if (!run.reference) return "";
+  const ReferenceAnalysis& r = *run.reference;
+  std::string s = fmt::format(
+      "<section id=\"cage-consistency\"><h2>Cage against the scalar reference</h2><p>{} ({}): {} set points, "
+      "stated σ {} nT per reading{}. Commanded |B| of the configured cage minus the reference: RMS {} nT, mean {} "
+      "nT, max {} nT.</p>",
+      escape(r.instrument), escape(r.connection), r.setpoints, num(1e3 * r.stated_sigma_uT, 3),
+      r.scale_sigma > 0 ? fmt::format(", own calibration {} ppm", num(1e6 * r.scale_sigma, 1)) : std::string(),
+      num(1e3 * r.commanded_minus_reference_uT.rms, 1), num(1e3 * r.commanded_minus_reference_uT.mean, 1),
+      num(1e3 * r.commanded_minus_reference_uT.max, 1));
+  if (const auto& k = r.consistency) {
+    s += fmt::format("<p>Cage {}: <span class=\"{}\">{}</span> (χ² = {} for {} degrees of freedom, p = {:.3g}; "
+                     "consistent when p ≥ {}).</p>",
+                     escape(r.cage_name), k->consistent ? "pass" : "fail",
+                     k->consistent ? "consistent" : "inconsistent", num(k->chi2, 2), k->dof, k->chi2_p,
+                     num(k->alpha, 3));
+    s += "<table><tr><th class=\"l\"></th><th>x</th><th>y</th><th>z</th></tr><tr><td class=\"l\">coil constant "
+         "error (ppm)</td>";
+    for (int i = 0; i < 3; ++i)
+      s += fmt::format("<td>{} ± {}</td>", num(k->coil_constant_error_ppm(i), 0), num(k->coil_constant_sigma_ppm(i), 0));
+    s += "</tr><tr><th class=\"l\"></th><th>(x, y)</th><th>(x, z)</th><th>(y, z)</th></tr><tr><td "
+         "class=\"l\">orthogonality error (arcsec)</td>";
+    for (int i = 0; i < 3; ++i)
+      s += fmt::format("<td>{} ± {}</td>", num(k->orthogonality_error_arcsec(i), 1),
+                       num(k->orthogonality_sigma_arcsec(i), 1));
+    s += fmt::format(
+        "</tr></table><p class=\"muted\">Implied by the reference's |B| (coil model |B|² = IᵀCᵀCI + 2IᵀCᵀA + |A|², "
+        "weighted least squares over {} set points; |B| residual {} nT RMS, χ²/dof {}) minus the configured cage; "
+        "± the combined 1σ of the fit and the cage's stated uncertainty. Basis: {}.</p>",
+        k->setpoints, num(k->fit_residual_rms_nT, 2), num(k->fit_chi2_per_dof, 2), escape(k->basis));
+  } else {
+    s += "<p class=\"fail\">The cage could not be checked: " + escape(r.consistency_refusal) + "</p>";
+  }
+  std::string rows;
+  for (const auto& a : run.sensors)
+    if (a.reference_magnitude_uT)
+      rows += fmt::format("<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+                          escape(a.name), escape(label(a.scores_model)), a.reference_magnitude_uT->n,
+                          num(1e3 * a.reference_magnitude_uT->rms, 1), num(1e3 * a.reference_magnitude_uT->mean, 1),
+                          num(1e3 * a.reference_magnitude_uT->max, 1));
+  if (!rows.empty())
+    s += "<table><tr><th class=\"l\">Sensor</th><th class=\"l\">Model</th><th>set points</th><th>calibrated |B| − "
+         "reference: RMS (nT)</th><th>mean (nT)</th><th>max (nT)</th></tr>" +
+         rows + "</table>";
+  return s + "</section>";
 }
 
 std::string plots(const SensorAnalysis& a, const RunRecord& record) {
@@ -340,6 +391,7 @@ std::string html_report(const analysis::RunAnalysis& run) {
       escape(run.record.dir.string()), verdict_class(run.verdict), escape(label(run.verdict)));
   s += provenance(run);
   s += summary(run);
+  s += cage_consistency_section(run);
   for (const auto& a : run.sensors) {
     s += "<section id=\"sensor-" + escape(a.name) + "\"><h2>Sensor " + escape(a.name) + "</h2>";
     s += fmt::format("<p>{} samples ({} flagged and excluded{}); {} fit samples, {} hold-out samples.</p>",

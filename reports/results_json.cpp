@@ -44,9 +44,49 @@ nlohmann::json budget_json(const metrology::Budget& b) {
   return lines;
 }
 
+nlohmann::json cage_json(const std::optional<ReferenceAnalysis>& reference) {
+  nlohmann::json c = {{"consistency", nullptr}, {"reference", nullptr}};
+  if (!reference) return c;
+  const ReferenceAnalysis& r = *reference;
+  c["name"] = r.cage_name;
+  c["reference"] = {{"instrument", r.instrument},
+                    {"connection", r.connection},
+                    {"setpoints", r.setpoints},
+                    {"stated_sigma_nT", 1e3 * r.stated_sigma_uT},
+                    {"scale_sigma_ppm", 1e6 * r.scale_sigma},
+                    {"commanded_minus_reference_rms_nT", 1e3 * r.commanded_minus_reference_uT.rms},
+                    {"commanded_minus_reference_mean_nT", 1e3 * r.commanded_minus_reference_uT.mean},
+                    {"commanded_minus_reference_max_nT", 1e3 * r.commanded_minus_reference_uT.max}};
+  if (const auto& k = r.consistency)
+    c["consistency"] = {{"coil_constant_error_ppm", json_of(k->coil_constant_error_ppm)},
+                        {"coil_constant_sigma_ppm", json_of(k->coil_constant_sigma_ppm)},
+                        {"orthogonality_error_arcsec", json_of(k->orthogonality_error_arcsec)},
+                        {"orthogonality_sigma_arcsec", json_of(k->orthogonality_sigma_arcsec)},
+                        {"chi2", k->chi2},
+                        {"dof", k->dof},
+                        {"chi2_p", k->chi2_p},
+                        {"alpha", k->alpha},
+                        {"consistent", k->consistent},
+                        {"uncertainty_stated", k->uncertainty_stated},
+                        {"setpoints", k->setpoints},
+                        {"fit_residual_rms_nT", k->fit_residual_rms_nT},
+                        {"fit_chi2_per_dof", k->fit_chi2_per_dof},
+                        {"basis", k->basis}};
+  else
+    c["consistency_refused"] = r.consistency_refusal;
+  return c;
+}
+
 nlohmann::json step_scores_json(const SensorAnalysis& s) {
   nlohmann::json o;
   o["steps_model"] = to_string(s.scores_model);
+  if (const auto& r = s.reference_magnitude_uT)
+    o["reference"] = {{"setpoints", r->n},
+                      {"magnitude_rms_nT", 1e3 * r->rms},
+                      {"magnitude_mean_nT", 1e3 * r->mean},
+                      {"magnitude_max_nT", 1e3 * r->max}};
+  else
+    o["reference"] = nullptr;
   if (const auto& l = s.linearity)
     o["linearity"] = {{"magnitudes_uT", jv(l->magnitudes_uT)},
                       {"scale_error_ppm", jv(l->scale_error_ppm)},
@@ -132,6 +172,12 @@ nlohmann::json results_json(const analysis::RunAnalysis& run) {
         c["predicted_sigma_offset_nT"] = json_of(m.predicted_sigma_offset_nT);
         c["predicted_sigma_scale_ppm"] = json_of(m.predicted_sigma_scale_ppm);
         c["alignment_rotation"] = json_of(m.alignment);
+        if (m.symmetric) {
+          c["symmetric_Kc"] = json_of(m.symmetric->Kc);
+          c["symmetric_bc"] = json_of(m.symmetric->bc);
+          c["sigma_total_Kc_symmetric"] = json_of(m.sigma_total_Kc_symmetric);
+          c["sigma_total_bc_symmetric"] = json_of(m.sigma_total_bc_symmetric);
+        }
       }
       if (m.vector) {
         c["K"] = json_of(m.vector->K);
@@ -193,12 +239,15 @@ nlohmann::json results_json(const analysis::RunAnalysis& run) {
       o["orbit"] = nullptr;
     }
     o["checks"] = nlohmann::json::array();
-    for (const auto& c : s.checks)
-      o["checks"].push_back({{"name", c.name},
-                             {"model", to_string(c.model)},
-                             {"value", number_or_null(c.value)},
-                             {"threshold", c.threshold},
-                             {"pass", c.pass}});
+    for (const auto& c : s.checks) {
+      nlohmann::json check = {{"name", c.name},
+                              {"model", to_string(c.model)},
+                              {"value", number_or_null(c.value)},
+                              {"threshold", c.threshold},
+                              {"pass", c.pass}};
+      if (!c.detail.empty()) check["detail"] = c.detail;
+      o["checks"].push_back(std::move(check));
+    }
     o["verdict"] = to_string(s.verdict);
     o["verdict_basis"] = s.verdict_basis;
   }
@@ -209,6 +258,7 @@ nlohmann::json results_json(const analysis::RunAnalysis& run) {
   } else {
     j["sensors_compared"] = nullptr;
   }
+  j["cage"] = cage_json(run.reference);
   j["uncertainty"] = {{"propagation", run.propagation},
                       {"current_choice", run.current_choice},
                       {"cage_uncertainty_source", optional_json(run.cage_uncertainty_source)}};

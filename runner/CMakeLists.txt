@@ -18,6 +18,7 @@ add_library(hh_runner STATIC
   campaign_close.cpp
   campaign_open.cpp
   campaign_plan.cpp
+  campaign_reference.cpp
   campaign_runner.cpp
   campaign_setpoint.cpp
   campaign_sim_config.cpp

@@ -36,6 +36,7 @@ std::unique_ptr<CampaignSession> open_campaign(const RunRequest& request) {
   }
   check_feasible(s.plan);
   const RunPlan& plan = s.plan;
+  if (plan.scenario.reference) (void)campaign_reference_spec(*plan.scenario.reference, plan.sim);
 
   auto sink = [&s](const cage::CageEvent& e) {
     s.pending_events.push_back(
@@ -56,6 +57,10 @@ std::unique_ptr<CampaignSession> open_campaign(const RunRequest& request) {
     s.rig = Rig::lab(spec, sink);
   }
 
+  // The scalar reference, opened before any run directory exists (a bad spec or a port in use is refused first).
+  if (plan.scenario.reference)
+    s.reference = open_campaign_reference(*plan.scenario.reference, plan.sim, plan.seed, *s.rig, request.make_reference);
+
   if (!s.store) {
     const std::filesystem::path dir = request.out_dir.value_or(
         std::filesystem::path("runs") / (utc_compact(std::chrono::system_clock::now()) + "-" + plan.scenario.name));
@@ -67,6 +72,14 @@ std::unique_ptr<CampaignSession> open_campaign(const RunRequest& request) {
       s.store->set_meta("sensor." + name + ".settings", nlohmann::json(m->settings()).dump());
     }
     s.store->set_truth(s.rig->truth());
+    if (s.reference) {
+      namespace key = store::meta_key;
+      s.store->set_meta(key::reference_connection, s.reference->connection);
+      s.store->set_meta(key::reference_name, s.reference->instrument->name());
+      s.store->set_meta(key::reference_stated_sigma_uT, fmt::format("{}", s.reference->instrument->stated_sigma_uT()));
+      s.store->set_meta(key::reference_scale_sigma, fmt::format("{}", s.reference->plan.scale_sigma));
+      s.store->set_meta(key::reference_readings, std::to_string(s.reference->plan.readings));
+    }
   } else {
     s.store->set_meta("status", "running");
   }

@@ -9,6 +9,11 @@
 #include <optional>
 #include <string>
 
+#include <memory>
+
+#include <Eigen/Core>
+
+#include "sensors/scalar_reference.hpp"
 #include "store/vocabulary.hpp"
 
 namespace hh::runner {
@@ -22,6 +27,11 @@ struct RunObserver {
   std::function<void(Rig& rig)> before_teardown;
 };
 
+// Builds the campaign's scalar reference from its parsed spec (and, in simulation, the true field at the moment
+// of a reading). Tests replace the instrument with one that fails on cue; empty: sensors::make_scalar_reference.
+using ReferenceFactory = std::function<std::unique_ptr<sensors::ScalarReference>(
+    const sensors::ScalarReferenceSpec& spec, const std::function<Eigen::Vector3d()>& true_field_uT)>;
+
 struct RunRequest {
   std::filesystem::path scenario_file;          // a new run...
   std::optional<std::filesystem::path> resume;  // ...or continue this run directory
@@ -34,6 +44,7 @@ struct RunRequest {
   bool realtime = false;
   bool progress = true;
   RunObserver observer;
+  ReferenceFactory make_reference;  // tests only
 };
 
 struct RunOutcome {

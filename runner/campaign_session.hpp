@@ -10,6 +10,7 @@
 
 #include "cage/cage_config.hpp"
 #include "cage/cage_event.hpp"
+#include "runner/campaign_reference.hpp"
 #include "runner/campaign_runner.hpp"
 #include "runner/campaign_sim_config.hpp"
 #include "runner/rig.hpp"
@@ -51,6 +52,7 @@ struct CampaignSession {
   // set point they happened in.
   std::vector<store::EventRecord> pending_events;
   std::unique_ptr<Rig> rig;
+  std::unique_ptr<CampaignReference> reference;  // [campaign.reference]; after the rig, so destroyed before it
   int first = 0;  // the first set point of this session (after those already committed)
 
   CampaignSession() = default;

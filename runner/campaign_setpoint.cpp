@@ -91,6 +91,8 @@ double run_setpoint(CampaignSession& session, int i) {
   rig.clock().sleep_s(commanded_at + p.settle_s - rig.clock().now_s());
   rec.utc = now_utc();
   rec.t_start_s = rig.clock().now_s();
+  // The reference's readings are those of this dwell: whatever it sent while the field changed is dropped.
+  if (session.reference) session.reference->instrument->discard_pending();
   std::vector<Eigen::Vector3d> true_fields;
   auto samples = sample_dwell(rig, i, p.samples, p.dwell_s, true_fields);
   stamp_temperature(samples, temperature_C);
@@ -101,9 +103,14 @@ double run_setpoint(CampaignSession& session, int i) {
     for (const auto& t : true_fields) mean += t / static_cast<double>(true_fields.size());
     truth = v3(mean);
   }
+  // A reference that fails here fails the set point like a sensor would: nothing of it is committed, the run
+  // stops safely and a resume repeats it.
+  std::optional<store::ReferenceRecord> reference;
+  if (session.reference)
+    reference = read_reference(*session.reference, i, rec.t_start_s, rec.t_end_s, rig.clock().now_s());
   std::vector<store::EventRecord> events;
   events.swap(session.pending_events);
-  session.store->commit_setpoint(rec, samples, readbacks, events, truth);
+  session.store->commit_setpoint(rec, samples, readbacks, events, truth, reference);
   return rec.t_end_s;
 }
 

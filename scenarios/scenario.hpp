@@ -26,6 +26,19 @@ struct Thresholds {
   std::map<std::string, double> limits;  // magnitude_rms_uT, vector_rms_uT, angle_rms_deg, coverage_min, ...
 };
 
+// A scalar (total-field) reference magnetometer in the cage ([campaign.reference]): its |B| is read at every set
+// point of the campaign and recorded beside the samples (docs/cage-uncertainty.md).
+struct ReferencePlan {
+  // The connection spec, as `harness characterize --reference scalar:SPEC` takes it (without "scalar:"):
+  // serial:DEVICE?baud=...&column=...&unit=...&sigma_nT=... or sim?noise_nT=...&seed=... . Checked by the runner
+  // (the spec parser lives with the instrument's driver), which names `where` in its refusals.
+  std::string connection;
+  std::string where;  // "FILE:LINE: key 'campaign.reference.connection'"
+  int readings = 3;   // per set point, averaged
+  // The reference's own calibration, relative 1σ (common to every reading): its absolute accuracy over |B|.
+  double scale_sigma = 0;
+};
+
 // One commanded state of the cage.
 struct PlannedSetpoint {
   int step_index = 0;
@@ -54,6 +67,7 @@ struct Scenario {
   std::vector<PlannedSetpoint> setpoints;
   std::string bus;            // lab: "mcp2221" (default) or "i2c-dev:/dev/i2c-N"
   std::string bridge_serial;  // lab: the MCP2221A's serial number (empty: the only one)
+  std::optional<ReferencePlan> reference;  // [campaign.reference]
 };
 
 // Parses and expands a scenario file. Every error is hh::InputError naming FILE:LINE and the key

@@ -52,6 +52,20 @@ void parse_thresholds(const TomlSection& t, Scenario& sc) {
   }
 }
 
+ReferencePlan parse_reference(const TomlSection& r) {
+  ReferencePlan p;
+  p.connection = r.string("connection");
+  // The characterize option's prefix is accepted too, so that one spec can be pasted between the two.
+  if (p.connection.starts_with("scalar:")) p.connection = p.connection.substr(7);
+  if (p.connection.empty())
+    r.fail("connection", "must name the instrument: \"serial:/dev/ttyUSB1?baud=9600&column=2\" or \"sim?noise_nT=0.01\"");
+  p.where = fmt::format("{}: key '{}'", r.where("connection"), "campaign.reference.connection");
+  if (r.has("readings")) p.readings = static_cast<int>(r.integer_in("readings", 1, 1000));
+  if (r.has("scale_sigma_ppm")) p.scale_sigma = 1e-6 * r.number_in("scale_sigma_ppm", 0.0, 1e4);
+  r.reject_unknown();
+  return p;
+}
+
 }  // namespace
 
 CampaignTable parse_campaign_table(const TomlSection& c, const std::filesystem::path& file, Scenario& sc) {
@@ -88,6 +102,7 @@ CampaignTable parse_campaign_table(const TomlSection& c, const std::filesystem::
   if (sc.sensors.empty())
     c.fail("sensors", "names no sensor ([campaign.sensors.rm3100] and/or [campaign.sensors.mmc5983])");
   if (const auto t = c.optional_section("thresholds")) parse_thresholds(*t, sc);
+  if (const auto r = c.optional_section("reference")) sc.reference = parse_reference(*r);
   c.reject_unknown();
   return table;
 }

@@ -52,6 +52,17 @@ struct ReadbackRecord {
   bool output_on = false;
 };
 
+// The scalar reference's |B| over one set point's dwell: the mean of its readings and that mean's standard
+// uncertainty, max(stated σ, the readings' own scatter)/√n.
+struct ReferenceRecord {
+  int setpoint = 0;
+  double t_s = 0;  // clock time after the last reading
+  double magnitude_uT = 0;
+  double sigma_uT = 0;
+  int readings = 0;
+  std::optional<double> scatter_uT;  // sample standard deviation of the readings (n ≥ 2)
+};
+
 struct EventRecord {
   double t_s = 0;
   std::string utc;

@@ -34,6 +34,14 @@ CREATE TABLE true_fields (
   true_x_uT REAL NOT NULL, true_y_uT REAL NOT NULL, true_z_uT REAL NOT NULL);
 )sql";
 
+// Added after schema 1 was first written: created on create and on every open, so that a run recorded before it
+// can still be resumed (and read: it simply has no rows).
+constexpr const char* kReferenceTable = R"sql(
+CREATE TABLE IF NOT EXISTS reference_readings (
+  setpoint INTEGER PRIMARY KEY REFERENCES setpoints(setpoint), t_s REAL NOT NULL,
+  magnitude_uT REAL NOT NULL, sigma_uT REAL NOT NULL, readings INTEGER NOT NULL, scatter_uT REAL);
+)sql";
+
 std::filesystem::path store_file(const std::filesystem::path& dir) { return dir / "run.sqlite"; }
 
 void insert_event(Database& db, const EventRecord& e) {
@@ -63,6 +71,7 @@ RunStore RunStore::create(const std::filesystem::path& dir, bool durable) {
   {
     Transaction t(*db);
     db->exec(kSchema);
+    db->exec(kReferenceTable);
     Statement(db->handle(), "INSERT INTO run_meta VALUES ('schema_version', ?)")
         .bind(1, std::to_string(kSchemaVersion))
         .run();
@@ -85,6 +94,11 @@ RunStore RunStore::open(const std::filesystem::path& dir) {
   if (version != std::to_string(kSchemaVersion))
     throw InputError(fmt::format("{}: run.sqlite is not a harness run store of schema {} (found {})", dir.string(),
                                  kSchemaVersion, version.value_or("none")));
+  try {
+    store.db_->exec(kReferenceTable);  // a run recorded before the table existed: resumable all the same
+  } catch (const std::runtime_error&) {
+    // A read-only copy of such a run: it has no readings, which reference_readings() says.
+  }
   return store;
 }
 
@@ -129,7 +143,8 @@ std::map<std::string, std::string> RunStore::truth() const {
 
 void RunStore::commit_setpoint(const SetpointRecord& p, const std::vector<SampleRecord>& samples,
                                const std::vector<ReadbackRecord>& readbacks, const std::vector<EventRecord>& events,
-                               const std::optional<Vec3>& true_field_uT) {
+                               const std::optional<Vec3>& true_field_uT,
+                               const std::optional<ReferenceRecord>& reference) {
   Transaction t(*db_);
   Statement(db_->handle(), "INSERT INTO setpoints VALUES (?,?,?,?, ?,?,?, ?,?, ?,?,?, ?,?,?,?)")
       .bind(1, p.index)
@@ -179,6 +194,15 @@ void RunStore::commit_setpoint(const SetpointRecord& p, const std::vector<Sample
         .bind(2, (*true_field_uT)[0])
         .bind(3, (*true_field_uT)[1])
         .bind(4, (*true_field_uT)[2])
+        .run();
+  if (reference)
+    Statement(db_->handle(), "INSERT INTO reference_readings VALUES (?,?,?,?,?,?)")
+        .bind(1, p.index)
+        .bind(2, reference->t_s)
+        .bind(3, reference->magnitude_uT)
+        .bind(4, reference->sigma_uT)
+        .bind(5, static_cast<std::int64_t>(reference->readings))
+        .bind(6, reference->scatter_uT)
         .run();
   t.commit();
 }
@@ -272,6 +296,25 @@ std::vector<EventRecord> RunStore::events() const {
     e.source = s.column_text(4);
     e.message = s.column_text(5);
     out.push_back(std::move(e));
+  }
+  return out;
+}
+
+std::map<int, ReferenceRecord> RunStore::reference_readings() const {
+  std::map<int, ReferenceRecord> out;
+  if (!Statement(db_->handle(), "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'reference_readings'")
+           .step())
+    return out;
+  Statement s(db_->handle(), "SELECT * FROM reference_readings ORDER BY setpoint");
+  while (s.step()) {
+    ReferenceRecord r;
+    r.setpoint = static_cast<int>(s.column_int(0));
+    r.t_s = s.column_double(1);
+    r.magnitude_uT = s.column_double(2);
+    r.sigma_uT = s.column_double(3);
+    r.readings = static_cast<int>(s.column_int(4));
+    if (!s.column_is_null(5)) r.scatter_uT = s.column_double(5);
+    out.emplace(r.setpoint, r);
   }
   return out;
 }

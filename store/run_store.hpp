@@ -47,7 +47,8 @@ class RunStore {
   // One set point with everything measured for it, in one transaction.
   void commit_setpoint(const SetpointRecord& setpoint, const std::vector<SampleRecord>& samples,
                        const std::vector<ReadbackRecord>& readbacks, const std::vector<EventRecord>& events,
-                       const std::optional<Vec3>& true_field_uT = std::nullopt);
+                       const std::optional<Vec3>& true_field_uT = std::nullopt,
+                       const std::optional<ReferenceRecord>& reference = std::nullopt);
   // An event outside a set point (start, stop, interruption), committed at once.
   void add_event(const EventRecord& event);
 
@@ -58,6 +59,8 @@ class RunStore {
   [[nodiscard]] std::vector<std::string> sensors() const;
   [[nodiscard]] std::vector<ReadbackRecord> readbacks() const;
   [[nodiscard]] std::vector<EventRecord> events() const;
+  // The scalar reference's |B| per set point (runs with [campaign.reference]; empty otherwise), by set point.
+  [[nodiscard]] std::map<int, ReferenceRecord> reference_readings() const;
   // Mean true field during each set point's dwell (simulated runs), by set point index.
   [[nodiscard]] std::map<int, Vec3> true_fields() const;
 

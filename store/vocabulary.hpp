@@ -99,6 +99,13 @@ inline constexpr std::string_view thresholds = "thresholds";  // JSON, per senso
 inline constexpr std::string_view started_utc = "started_utc";
 inline constexpr std::string_view ended_utc = "ended_utc";
 inline constexpr std::string_view sessions = "sessions";
+// Runs with a scalar reference ([campaign.reference]): its connection spec as used, the instrument's name, its
+// stated σ of one reading (µT), its own relative calibration σ, and the readings averaged per set point.
+inline constexpr std::string_view reference_connection = "reference_connection";
+inline constexpr std::string_view reference_name = "reference_name";
+inline constexpr std::string_view reference_stated_sigma_uT = "reference_stated_sigma_uT";
+inline constexpr std::string_view reference_scale_sigma = "reference_scale_sigma";
+inline constexpr std::string_view reference_readings = "reference_readings";
 // "sensor.<name>.description" and "sensor.<name>.settings" (JSON).
 [[nodiscard]] std::string sensor_description(std::string_view sensor);
 [[nodiscard]] std::string sensor_settings(std::string_view sensor);

@@ -139,3 +139,46 @@ TEST_CASE("a set point with a role this build does not know is refused with the 
   const RunStore s = RunStore::open(dir.path());
   CHECK_THROWS_WITH(s.setpoints(), Catch::Matchers::Contains("setpoints row 0: unknown role 'late'"));
 }
+
+TEST_CASE("reference readings round-trip, and a store recorded before their table still opens and resumes",
+          "[store]") {
+  TempDir dir;
+  {
+    RunStore s = RunStore::create(dir.path(), false);
+    ReferenceRecord r;
+    r.setpoint = 0;
+    r.t_s = 0.75;
+    r.magnitude_uT = 41.234567;
+    r.sigma_uT = 2e-5;
+    r.readings = 3;
+    r.scatter_uT = 3e-5;
+    s.commit_setpoint(setpoint(0), samples(0), {}, {}, std::nullopt, r);
+    s.commit_setpoint(setpoint(1), samples(1), {}, {});  // a set point without a reading
+  }
+  {
+    const RunStore s = RunStore::open(dir.path());
+    const auto readings = s.reference_readings();
+    REQUIRE(readings.size() == 1);
+    const ReferenceRecord& r = readings.at(0);
+    CHECK(r.t_s == 0.75);
+    CHECK(r.magnitude_uT == 41.234567);
+    CHECK(r.sigma_uT == 2e-5);
+    CHECK(r.readings == 3);
+    CHECK(r.scatter_uT == 3e-5);
+  }
+  // As a run recorded by an earlier build: no reference_readings table.
+  {
+    Database db((dir.path() + "/run.sqlite"), false);
+    db.exec("DROP TABLE reference_readings");
+  }
+  RunStore s = RunStore::open(dir.path());
+  CHECK(s.reference_readings().empty());
+  ReferenceRecord r;
+  r.setpoint = 2;
+  r.magnitude_uT = 30;
+  r.sigma_uT = 1e-4;
+  r.readings = 1;
+  s.commit_setpoint(setpoint(2), samples(2), {}, {}, std::nullopt, r);
+  CHECK(s.reference_readings().size() == 1);
+  CHECK_FALSE(s.reference_readings().at(2).scatter_uT);
+}
