@@ -232,7 +232,6 @@ CageUncertainty scalar_characterized_uncertainty(const ScalarCoilFit& fit,
 CageConsistency check_cage_consistency(const CageConfig& config, const std::vector<ScalarObservation>& observations,
                                        double alpha, double reference_scale_sigma) {
   const Eigen::Matrix3d& c = config.coil_matrix_uT_per_A;
-  const Eigen::Vector3d ambient = config.ambient_uT();
   const auto& stated = config.uncertainty;
   std::vector<ScalarPoint> points;
   points.reserve(observations.size());
@@ -240,17 +239,8 @@ CageConsistency check_cage_consistency(const CageConfig& config, const std::vect
     ScalarPoint p;
     p.currents_A = o.currents_A ? *o.currents_A : plan_field(config, o.commanded_field_uT).quantised_currents_A;
     p.magnitude_uT = o.reference_magnitude_uT;
-    double variance = o.reference_sigma_uT * o.reference_sigma_uT;
-    if (stated) {
-      // The supplies' offsets scatter each point's field; along the field they change |B|.
-      const Eigen::Vector3d b = c * p.currents_A + ambient;
-      if (b.norm() > 0) {
-        const Eigen::Vector3d along = b.normalized();
-        const Eigen::Vector3d offset2 = stated->current_offset_sigma_A.cwiseProduct(stated->current_offset_sigma_A);
-        variance += along.dot(c * offset2.asDiagonal() * c.transpose() * along);
-      }
-    }
-    p.sigma_uT = std::sqrt(variance);
+    // The supplies' offsets are common to every point, not a scatter: they enter the combined covariance below.
+    p.sigma_uT = o.reference_sigma_uT;
     points.push_back(p);
   }
   CageConsistency out;
@@ -273,6 +263,21 @@ CageConsistency check_cage_consistency(const CageConfig& config, const std::vect
     // A supply's gain error scales its axis's coil constant as the field sees it.
     for (int k = 0; k < 3; ++k)
       cage(k, k) += std::pow(configured.coil_constant_uT_per_A(k) * stated->current_gain_sigma_relative(k), 2);
+    // A supply's offset o is common to every point: I_true = I + o·s, s = sign(I) behind polarity relays (the
+    // supply is unipolar), else 1. Following the sign, it reads as a coil-constant error of about o/|I|, which
+    // no per-point scatter can describe; carried through the fit by refitting with each offset shifted.
+    for (int k = 0; k < 3; ++k) {
+      const double sigma = stated->current_offset_sigma_A(k);
+      if (!(sigma > 0)) continue;
+      const bool relays = config.axes[static_cast<std::size_t>(k)].polarity == PolarityMethod::relay;
+      auto shifted = [&](double d) {
+        std::vector<ScalarPoint> moved = points;
+        for (auto& q : moved) q.currents_A(k) += d * (relays ? (q.currents_A(k) < 0 ? -1.0 : q.currents_A(k) > 0) : 1.0);
+        return geometry_vector(fit_scalar_coil_model(moved, c).geometry);
+      };
+      const Eigen::Matrix<double, 6, 1> dg = (shifted(sigma) - shifted(-sigma)) / 2;
+      cage += dg * dg.transpose();
+    }
     cov += to_units * cage * to_units;
   }
   // The reference's scale error moves every implied coil constant by the same relative amount.

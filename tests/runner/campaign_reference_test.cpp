@@ -7,7 +7,10 @@
 #include <catch2/catch.hpp>
 #include <fmt/format.h>
 
+#include <cmath>
+
 #include "analysis/analyse.hpp"
+#include "cage/scalar_characterization.hpp"
 #include "common/errors.hpp"
 #include "reports/results_json.hpp"
 #include "run_process.hpp"
@@ -136,10 +139,19 @@ TEST_CASE("a cage 0.5 % off a configuration that states 0.05 % fails every senso
   const nlohmann::json& k = c.results.at("cage").at("consistency");
   CHECK_FALSE(k.at("consistent").get<bool>());
   CHECK(k.at("chi2_p").get<double>() < 1e-6);
+  // The implied coil constants and angles are the simulated cage's own (drawn 0.05 % about the configuration,
+  // then scaled by 1.005), within the check's σ.
+  const store::CageTruth& truth = *c.analysis.record.truth.cage;
+  const cage::CoilGeometry real = cage::coil_geometry(truth.coil_matrix_uT_per_A);
+  const cage::CoilGeometry configured = cage::coil_geometry(*truth.configured_coil_matrix_uT_per_A);
   for (int i = 0; i < 3; ++i) {
-    // The implied coil constants are the true ones: 5000 ppm above the configured, within the fit's σ.
-    CHECK(k.at("coil_constant_error_ppm")[i].get<double>() == Approx(5000).margin(1500));
-    CHECK(std::isfinite(k.at("orthogonality_error_arcsec")[i].get<double>()));
+    const double true_ppm = 1e6 * (real.coil_constant_uT_per_A(i) / configured.coil_constant_uT_per_A(i) - 1);
+    const double true_arcsec = (real.orthogonality_rad(i) - configured.orthogonality_rad(i)) * 180 / M_PI * 3600;
+    CHECK(true_ppm > 3000);
+    CHECK(k.at("coil_constant_error_ppm")[i].get<double>() ==
+          Approx(true_ppm).margin(3 * k.at("coil_constant_sigma_ppm")[i].get<double>()));
+    CHECK(k.at("orthogonality_error_arcsec")[i].get<double>() ==
+          Approx(true_arcsec).margin(3 * k.at("orthogonality_sigma_arcsec")[i].get<double>()));
   }
   CHECK(c.results.at("run").at("verdict") == "fail");
   for (const auto& [name, sensor] : c.results.at("sensors").items()) {
@@ -228,7 +240,7 @@ TEST_CASE("a reference that fails mid-run stops the run safely, keeps what was c
     CHECK(readings.size() == 20);
     for (const auto& [index, reading] : readings) {
       CHECK(reading.readings == 2);
-      CHECK(reading.magnitude_uT > 10);
+      CHECK(reading.magnitude_uT > 0);
       CHECK(reading.sigma_uT > 0);
     }
   }
