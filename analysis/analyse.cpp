@@ -60,7 +60,8 @@ SensorAnalysis analyse_sensor(const std::string& name, const RunRecord& run,
   if (t != thresholds.end()) a.checks = evaluate_checks(a, t->second);
   if (reference) {
     // Every sensor's claims rest on the cage: a cage the reference contradicts fails them all, naming it.
-    if (const ModelCalibration* m = a.model(verdict_model)) a.reference_magnitude_uT = score_against_reference(*m, d, run);
+    if (const ModelCalibration* m = a.model(verdict_model))
+      a.reference_magnitude_uT = score_against_reference(*m, d, run);
     const Check c = cage_consistency_check(*reference, verdict_model);
     if (!c.pass) a.verdict_basis = "Fails on the cage: " + c.detail + ". " + a.verdict_basis;
     a.checks.push_back(c);

@@ -98,9 +98,8 @@ std::vector<ModelCalibration> fit_models(const SensorSamples& d, const std::stri
   }
   // full and known_magnitude hold each fit sample to its own |B| (see full_per_sample): the scalar reference's
   // reading where the run has one, else the commanded magnitude.
-  const Eigen::VectorXd mags = d.fit_mag.size() == d.fit_cmd.cols()
-                                   ? d.fit_mag
-                                   : Eigen::VectorXd(d.fit_cmd.colwise().norm().transpose());
+  const Eigen::VectorXd mags =
+      d.fit_mag.size() == d.fit_cmd.cols() ? d.fit_mag : Eigen::VectorXd(d.fit_cmd.colwise().norm().transpose());
   models.push_back(from_scalar(CalibrationKind::diagonal, d.fit_raw, d.fit_cmd, mags, diag));
   models.push_back(from_scalar(CalibrationKind::full, d.fit_raw, d.fit_cmd, mags, full));
   models.push_back(from_scalar(CalibrationKind::known_magnitude, d.fit_raw, d.fit_cmd, mags, known));

@@ -168,9 +168,9 @@ struct CageConsistencyResult {
   bool consistent = false;
   bool uncertainty_stated = false;
   std::string basis;
-  int setpoints = 0;                // in the fit
-  double fit_residual_rms_nT = 0;   // of |B| about the fitted coil model
-  double fit_chi2_per_dof = 0;      // > 1: the readings scatter beyond their σ (drift, pickup); σ widened by it
+  int setpoints = 0;               // in the fit
+  double fit_residual_rms_nT = 0;  // of |B| about the fitted coil model
+  double fit_chi2_per_dof = 0;     // > 1: the readings scatter beyond their σ (drift, pickup); σ widened by it
 };
 
 // The scalar reference of the campaign.

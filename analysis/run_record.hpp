@@ -22,9 +22,9 @@ struct RunRecord {
   std::map<std::string, std::vector<store::SampleRecord>> samples;  // by sensor; by set point, then time
   std::vector<store::ReadbackRecord> readbacks;
   std::vector<store::EventRecord> events;
-  std::map<int, store::Vec3> true_fields;  // simulated runs: mean true field of each dwell, by set point
+  std::map<int, store::Vec3> true_fields;           // simulated runs: mean true field of each dwell, by set point
   std::map<int, store::ReferenceRecord> reference;  // the scalar reference's |B|, by set point (when the run had one)
-  store::SimTruth truth;                   // simulated runs; empty in the lab
+  store::SimTruth truth;                            // simulated runs; empty in the lab
 
   [[nodiscard]] std::optional<std::string> meta_value(std::string_view key) const;
   // run_meta "status"; std::nullopt when absent. hh::InputError for a status this build does not know.

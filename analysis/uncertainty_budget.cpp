@@ -298,10 +298,10 @@ void propagate_budgets(SensorAnalysis& a, const SensorSamples& d, const RunRecor
       }
       const bool scalar_magnitudes = m.kind == CalibrationKind::full || m.kind == CalibrationKind::known_magnitude;
       const metrology::AccuracyBasis& b = scalar_magnitudes ? referenced_basis : basis;
-      m.accuracy = hold.empty() ? metrology::reading_accuracy_at_magnitude(at, m.budget->total_covariance, raw_sigma,
-                                                                           m.H0, b)
-                                : metrology::reading_accuracy(at, m.budget->total_covariance, raw_sigma, fields, b,
-                                                              "hold-out set points");
+      m.accuracy = hold.empty()
+                       ? metrology::reading_accuracy_at_magnitude(at, m.budget->total_covariance, raw_sigma, m.H0, b)
+                       : metrology::reading_accuracy(at, m.budget->total_covariance, raw_sigma, fields, b,
+                                                     "hold-out set points");
     } catch (const std::exception& e) {
       m.budget.reset();
       m.accuracy.reset();

@@ -272,7 +272,8 @@ CageConsistency check_cage_consistency(const CageConfig& config, const std::vect
       const bool relays = config.axes[static_cast<std::size_t>(k)].polarity == PolarityMethod::relay;
       auto shifted = [&](double d) {
         std::vector<ScalarPoint> moved = points;
-        for (auto& q : moved) q.currents_A(k) += d * (relays ? (q.currents_A(k) < 0 ? -1.0 : q.currents_A(k) > 0) : 1.0);
+        for (auto& q : moved)
+          q.currents_A(k) += d * (relays ? (q.currents_A(k) < 0 ? -1.0 : q.currents_A(k) > 0) : 1.0);
         return geometry_vector(fit_scalar_coil_model(moved, c).geometry);
       };
       const Eigen::Matrix<double, 6, 1> dg = (shifted(sigma) - shifted(-sigma)) / 2;

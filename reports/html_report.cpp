@@ -237,15 +237,16 @@ std::string cage_consistency_section(const RunAnalysis& run) {
       num(1e3 * r.commanded_minus_reference_uT.rms, 1), num(1e3 * r.commanded_minus_reference_uT.mean, 1),
       num(1e3 * r.commanded_minus_reference_uT.max, 1));
   if (const auto& k = r.consistency) {
-    s += fmt::format("<p>Cage {}: <span class=\"{}\">{}</span> (χ² = {} for {} degrees of freedom, p = {:.3g}; "
-                     "consistent when p ≥ {}).</p>",
-                     escape(r.cage_name), k->consistent ? "pass" : "fail",
-                     k->consistent ? "consistent" : "inconsistent", num(k->chi2, 2), k->dof, k->chi2_p,
-                     num(k->alpha, 3));
+    s += fmt::format(
+        "<p>Cage {}: <span class=\"{}\">{}</span> (χ² = {} for {} degrees of freedom, p = {:.3g}; "
+        "consistent when p ≥ {}).</p>",
+        escape(r.cage_name), k->consistent ? "pass" : "fail", k->consistent ? "consistent" : "inconsistent",
+        num(k->chi2, 2), k->dof, k->chi2_p, num(k->alpha, 3));
     s += "<table><tr><th class=\"l\"></th><th>x</th><th>y</th><th>z</th></tr><tr><td class=\"l\">coil constant "
          "error (ppm)</td>";
     for (int i = 0; i < 3; ++i)
-      s += fmt::format("<td>{} ± {}</td>", num(k->coil_constant_error_ppm(i), 0), num(k->coil_constant_sigma_ppm(i), 0));
+      s += fmt::format("<td>{} ± {}</td>", num(k->coil_constant_error_ppm(i), 0),
+                       num(k->coil_constant_sigma_ppm(i), 0));
     s += "</tr><tr><th class=\"l\"></th><th>(x, y)</th><th>(x, z)</th><th>(y, z)</th></tr><tr><td "
          "class=\"l\">orthogonality error (arcsec)</td>";
     for (int i = 0; i < 3; ++i)
@@ -262,10 +263,11 @@ std::string cage_consistency_section(const RunAnalysis& run) {
   std::string rows;
   for (const auto& a : run.sensors)
     if (a.reference_magnitude_uT)
-      rows += fmt::format("<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-                          escape(a.name), escape(label(a.scores_model)), a.reference_magnitude_uT->n,
-                          num(1e3 * a.reference_magnitude_uT->rms, 1), num(1e3 * a.reference_magnitude_uT->mean, 1),
-                          num(1e3 * a.reference_magnitude_uT->max, 1));
+      rows += fmt::format(
+          "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+          escape(a.name), escape(label(a.scores_model)), a.reference_magnitude_uT->n,
+          num(1e3 * a.reference_magnitude_uT->rms, 1), num(1e3 * a.reference_magnitude_uT->mean, 1),
+          num(1e3 * a.reference_magnitude_uT->max, 1));
   if (!rows.empty())
     s += "<table><tr><th class=\"l\">Sensor</th><th class=\"l\">Model</th><th>set points</th><th>calibrated |B| − "
          "reference: RMS (nT)</th><th>mean (nT)</th><th>max (nT)</th></tr>" +

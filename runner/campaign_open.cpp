@@ -59,7 +59,8 @@ std::unique_ptr<CampaignSession> open_campaign(const RunRequest& request) {
 
   // The scalar reference, opened before any run directory exists (a bad spec or a port in use is refused first).
   if (plan.scenario.reference)
-    s.reference = open_campaign_reference(*plan.scenario.reference, plan.sim, plan.seed, *s.rig, request.make_reference);
+    s.reference =
+        open_campaign_reference(*plan.scenario.reference, plan.sim, plan.seed, *s.rig, request.make_reference);
 
   if (!s.store) {
     const std::filesystem::path dir = request.out_dir.value_or(
@@ -76,7 +77,8 @@ std::unique_ptr<CampaignSession> open_campaign(const RunRequest& request) {
       namespace key = store::meta_key;
       s.store->set_meta(key::reference_connection, s.reference->connection);
       s.store->set_meta(key::reference_name, s.reference->instrument->name());
-      s.store->set_meta(key::reference_stated_sigma_uT, fmt::format("{}", s.reference->instrument->stated_sigma_uT()));
+      s.store->set_meta(key::reference_stated_sigma_uT,
+                        fmt::format("{}", s.reference->instrument->stated_sigma_uT()));
       s.store->set_meta(key::reference_scale_sigma, fmt::format("{}", s.reference->plan.scale_sigma));
       s.store->set_meta(key::reference_readings, std::to_string(s.reference->plan.readings));
     }

@@ -33,9 +33,10 @@ sensors::ScalarReferenceSpec campaign_reference_spec(const scenarios::ReferenceP
     throw InputError(fmt::format("{}: {}", plan.where, e.what()));
   }
   if (!sim && spec.kind == sensors::ScalarReferenceSpec::Kind::sim)
-    throw InputError(fmt::format("{}: '{}' is a simulated reference: it needs --sim (in the lab give "
-                                 "serial:DEVICE?...)",
-                                 plan.where, plan.connection));
+    throw InputError(
+        fmt::format("{}: '{}' is a simulated reference: it needs --sim (in the lab give "
+                    "serial:DEVICE?...)",
+                    plan.where, plan.connection));
   return spec;
 }
 

@@ -2,9 +2,9 @@
 // The scalar (total-field) reference of a campaign ([campaign.reference]): opened with the rig, before any run
 // directory exists, and read over every set point's dwell. In the lab it is the instrument on its serial line;
 // with --sim it is simulated beside the simulated cage, reading |B_true| at the cage centre (where the coil
-// matrix is defined), each reading integrated over 0.2 s around instants spread over the dwell, with the noise of the spec: a lab spec
-// (serial:...&sigma_nT=S) becomes a simulated instrument of noise S, so that a lab scenario runs unchanged in
-// simulation; a sim spec (sim?noise_nT=N&seed=K) in the lab is refused.
+// matrix is defined), each reading integrated over 0.2 s around instants spread over the dwell, with the noise of the
+// spec: a lab spec (serial:...&sigma_nT=S) becomes a simulated instrument of noise S, so that a lab scenario runs
+// unchanged in simulation; a sim spec (sim?noise_nT=N&seed=K) in the lab is refused.
 #include <cstdint>
 #include <functional>
 #include <memory>

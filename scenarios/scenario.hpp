@@ -65,8 +65,8 @@ struct Scenario {
   std::optional<std::filesystem::path> magnetic_model_dir;
   std::optional<double> model_epoch;  // epoch of the model used, when one was used
   std::vector<PlannedSetpoint> setpoints;
-  std::string bus;            // lab: "mcp2221" (default) or "i2c-dev:/dev/i2c-N"
-  std::string bridge_serial;  // lab: the MCP2221A's serial number (empty: the only one)
+  std::string bus;                         // lab: "mcp2221" (default) or "i2c-dev:/dev/i2c-N"
+  std::string bridge_serial;               // lab: the MCP2221A's serial number (empty: the only one)
   std::optional<ReferencePlan> reference;  // [campaign.reference]
 };
 

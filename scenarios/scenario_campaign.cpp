@@ -58,7 +58,8 @@ ReferencePlan parse_reference(const TomlSection& r) {
   // The characterize option's prefix is accepted too, so that one spec can be pasted between the two.
   if (p.connection.starts_with("scalar:")) p.connection = p.connection.substr(7);
   if (p.connection.empty())
-    r.fail("connection", "must name the instrument: \"serial:/dev/ttyUSB1?baud=9600&column=2\" or \"sim?noise_nT=0.01\"");
+    r.fail("connection",
+           "must name the instrument: \"serial:/dev/ttyUSB1?baud=9600&column=2\" or \"sim?noise_nT=0.01\"");
   p.where = fmt::format("{}: key '{}'", r.where("connection"), "campaign.reference.connection");
   if (r.has("readings")) p.readings = static_cast<int>(r.integer_in("readings", 1, 1000));
   if (r.has("scale_sigma_ppm")) p.scale_sigma = 1e-6 * r.number_in("scale_sigma_ppm", 0.0, 1e4);

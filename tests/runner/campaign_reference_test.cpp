@@ -1,13 +1,12 @@
 // A scalar reference in a campaign ([campaign.reference]): its |B| recorded per set point, the configured cage
 // judged against it, and a mis-characterised cage failing every sensor. In-process, against the realistic
 // simulation, whose true coil matrix is drawn from the cage file's own [uncertainty] statement.
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
 #include <catch2/catch.hpp>
 #include <fmt/format.h>
-
-#include <cmath>
 
 #include "analysis/analyse.hpp"
 #include "cage/scalar_characterization.hpp"
@@ -117,7 +116,8 @@ Campaign run(const TempDir& dir, const std::string& name, const std::string& cag
 // Reads the true |B| like the simulated instrument, and fails on its `fail_at`-th reading.
 class FailingReference final : public sensors::ScalarReference {
  public:
-  FailingReference(std::function<Eigen::Vector3d()> field, int fail_at) : field_(std::move(field)), fail_at_(fail_at) {}
+  FailingReference(std::function<Eigen::Vector3d()> field, int fail_at)
+      : field_(std::move(field)), fail_at_(fail_at) {}
   [[nodiscard]] std::string name() const override { return "failing reference"; }
   [[nodiscard]] double read_magnitude_uT() override {
     if (++reads_ >= fail_at_) throw HardwareError("/dev/ttyUSB9: no complete line within 3 s");
@@ -213,8 +213,7 @@ TEST_CASE("without a reference the accuracy is relative to the configured cage a
   CHECK(rm.at("verdict") == "pass");
 }
 
-TEST_CASE("a reference that fails mid-run stops the run safely, keeps what was committed, and resumes",
-          "[runner]") {
+TEST_CASE("a reference that fails mid-run stops the run safely, keeps what was committed, and resumes", "[runner]") {
   TempDir dir;
   runner::RunRequest r;
   const std::string cage = dir.write("cage.toml", cage_stating(kStated005));
@@ -264,13 +263,11 @@ TEST_CASE("a malformed [campaign.reference] is refused before anything exists, n
   const std::string cage = dir.write("cage.toml", cage_stating(kStated005));
   r.scenario_file =
       dir.write("a.toml", scenario(cage, "[campaign.reference]\nconnection = \"serial:/dev/ttyUSB1?baud=12345\"\n"));
-  CHECK_THROWS_WITH(runner::run_campaign(r), Contains("a.toml:13: key 'campaign.reference.connection'") &&
-                                                 Contains("baud=12345"));
-  r.scenario_file =
-      dir.write("b.toml", scenario(cage, "[campaign.reference]\nconnection = \"sim\"\nreading = 3\n"));
+  CHECK_THROWS_WITH(runner::run_campaign(r),
+                    Contains("a.toml:13: key 'campaign.reference.connection'") && Contains("baud=12345"));
+  r.scenario_file = dir.write("b.toml", scenario(cage, "[campaign.reference]\nconnection = \"sim\"\nreading = 3\n"));
   CHECK_THROWS_WITH(runner::run_campaign(r), Contains("b.toml:14") && Contains("campaign.reference.reading"));
-  r.scenario_file =
-      dir.write("c.toml", scenario(cage, "[campaign.reference]\nconnection = \"sim\"\nreadings = 0\n"));
+  r.scenario_file = dir.write("c.toml", scenario(cage, "[campaign.reference]\nconnection = \"sim\"\nreadings = 0\n"));
   CHECK_THROWS_WITH(runner::run_campaign(r), Contains("c.toml:14") && Contains("campaign.reference.readings"));
   // A simulated instrument in the lab.
   r.sim = false;
