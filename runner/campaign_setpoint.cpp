@@ -106,7 +106,8 @@ double run_setpoint(CampaignSession& session, int i) {
   // A reference that fails here fails the set point like a sensor would: nothing of it is committed, the run
   // stops safely and a resume repeats it.
   std::optional<store::ReferenceRecord> reference;
-  if (session.reference)
+  const double commanded_uT = Eigen::Vector3d(rec.commanded_uT[0], rec.commanded_uT[1], rec.commanded_uT[2]).norm();
+  if (session.reference && commanded_uT >= session.reference->plan.min_field_uT)
     reference = read_reference(*session.reference, i, rec.t_start_s, rec.t_end_s, rig.clock().now_s());
   std::vector<store::EventRecord> events;
   events.swap(session.pending_events);

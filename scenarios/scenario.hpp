@@ -37,6 +37,9 @@ struct ReferencePlan {
   int readings = 3;   // per set point, averaged
   // The reference's own calibration, relative 1σ (common to every reading): its absolute accuracy over |B|.
   double scale_sigma = 0;
+  // Set points whose commanded |B| is below this get no reading: total-field instruments lose lock in weak
+  // fields (an Overhauser's range starts near 10–20 µT), e.g. at a null step.
+  double min_field_uT = 10;
 };
 
 // One commanded state of the cage.

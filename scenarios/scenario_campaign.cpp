@@ -63,6 +63,7 @@ ReferencePlan parse_reference(const TomlSection& r) {
   p.where = fmt::format("{}: key '{}'", r.where("connection"), "campaign.reference.connection");
   if (r.has("readings")) p.readings = static_cast<int>(r.integer_in("readings", 1, 1000));
   if (r.has("scale_sigma_ppm")) p.scale_sigma = 1e-6 * r.number_in("scale_sigma_ppm", 0.0, 1e4);
+  if (r.has("min_field_uT")) p.min_field_uT = r.number_in("min_field_uT", 0.0, 1000.0);
   r.reject_unknown();
   return p;
 }

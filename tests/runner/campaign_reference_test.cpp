@@ -11,6 +11,7 @@
 #include "analysis/analyse.hpp"
 #include "cage/scalar_characterization.hpp"
 #include "common/errors.hpp"
+#include "reports/html_report.hpp"
 #include "reports/results_json.hpp"
 #include "run_process.hpp"
 #include "runner/campaign_runner.hpp"
@@ -179,6 +180,9 @@ TEST_CASE("a cage 0.5 % off a configuration that states 0.05 % fails every senso
   CHECK(reference_line);
   CHECK_THAT(c.results.at("sensors").at("rm3100").at("accuracy").at("known_magnitude").at("basis").get<std::string>(),
              Contains("Traceable to scalar reference"));
+  const std::string html = reports::html_report(c.analysis);
+  CHECK_THAT(html, Contains("<section id=\"cage-consistency\"><h2>Cage against the scalar reference</h2>") &&
+                       Contains("<span class=\"fail\">inconsistent</span>") && Contains("the cage &#39;sim-1m&#39;"));
 }
 
 TEST_CASE("the same cage with its uncertainty stated honestly is consistent in most seeds", "[runner]") {
@@ -222,7 +226,8 @@ TEST_CASE("a reference that fails mid-run stops the run safely, keeps what was c
   r.out_dir = dir.path() + "/run";
   r.progress = false;
   r.make_reference = [](const sensors::ScalarReferenceSpec&, const std::function<Eigen::Vector3d()>& field) {
-    return std::make_unique<FailingReference>(field, 2 * 20 + 1);  // 2 readings per set point: fails in the 21st
+    // 2 readings per set point: fails in the 21st set point that is read (set point 1, the null step, is not).
+    return std::make_unique<FailingReference>(field, 2 * 20 + 1);
   };
   double current_after = -1;
   r.observer.before_teardown = [&](runner::Rig& rig) {
@@ -234,9 +239,10 @@ TEST_CASE("a reference that fails mid-run stops the run safely, keeps what was c
   CHECK(current_after < 1e-6);
   {
     const store::RunStore s = store::RunStore::open(*r.out_dir);
-    CHECK(s.committed_setpoints() == 20);
+    CHECK(s.committed_setpoints() == 21);
     const auto readings = s.reference_readings();
     CHECK(readings.size() == 20);
+    CHECK_FALSE(readings.count(1));  // the null step: below min_field_uT
     for (const auto& [index, reading] : readings) {
       CHECK(reading.readings == 2);
       CHECK(reading.magnitude_uT > 0);
@@ -249,7 +255,10 @@ TEST_CASE("a reference that fails mid-run stops the run safely, keeps what was c
   const runner::RunOutcome done = runner::run_campaign(resume);
   REQUIRE(done.status == store::RunStatus::complete);
   const store::RunStore s = store::RunStore::open(*r.out_dir);
-  CHECK(s.reference_readings().size() == static_cast<std::size_t>(s.committed_setpoints()));
+  std::size_t strong = 0;  // set points at 10 µT or more: every one has its reading
+  for (const auto& p : s.setpoints())
+    strong += Eigen::Vector3d(p.commanded_uT[0], p.commanded_uT[1], p.commanded_uT[2]).norm() >= 10;
+  CHECK(s.reference_readings().size() == strong);
   CHECK(s.meta("reference_connection") == "sim?noise_nT=0.05");
 }
 
