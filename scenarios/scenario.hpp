@@ -26,6 +26,22 @@ struct Thresholds {
   std::map<std::string, double> limits;  // magnitude_rms_uT, vector_rms_uT, angle_rms_deg, coverage_min, ...
 };
 
+// A scalar (total-field) reference magnetometer in the cage ([campaign.reference]): its |B| is read at every set
+// point of the campaign and recorded beside the samples (docs/cage-uncertainty.md).
+struct ReferencePlan {
+  // The connection spec, as `harness characterize --reference scalar:SPEC` takes it (without "scalar:"):
+  // serial:DEVICE?baud=...&column=...&unit=...&sigma_nT=... or sim?noise_nT=...&seed=... . Checked by the runner
+  // (the spec parser lives with the instrument's driver), which names `where` in its refusals.
+  std::string connection;
+  std::string where;  // "FILE:LINE: key 'campaign.reference.connection'"
+  int readings = 3;   // per set point, averaged
+  // The reference's own calibration, relative 1σ (common to every reading): its absolute accuracy over |B|.
+  double scale_sigma = 0;
+  // Set points whose commanded |B| is below this get no reading: total-field instruments lose lock in weak
+  // fields (an Overhauser's range starts near 10–20 µT), e.g. at a null step.
+  double min_field_uT = 10;
+};
+
 // One commanded state of the cage.
 struct PlannedSetpoint {
   int step_index = 0;
@@ -52,8 +68,9 @@ struct Scenario {
   std::optional<std::filesystem::path> magnetic_model_dir;
   std::optional<double> model_epoch;  // epoch of the model used, when one was used
   std::vector<PlannedSetpoint> setpoints;
-  std::string bus;            // lab: "mcp2221" (default) or "i2c-dev:/dev/i2c-N"
-  std::string bridge_serial;  // lab: the MCP2221A's serial number (empty: the only one)
+  std::string bus;                         // lab: "mcp2221" (default) or "i2c-dev:/dev/i2c-N"
+  std::string bridge_serial;               // lab: the MCP2221A's serial number (empty: the only one)
+  std::optional<ReferencePlan> reference;  // [campaign.reference]
 };
 
 // Parses and expands a scenario file. Every error is hh::InputError naming FILE:LINE and the key
