@@ -1,8 +1,9 @@
 cmake_minimum_required(VERSION 3.25)
 project(helmholtz_harness VERSION 0.1.0 DESCRIPTION "Helmholtz-cage magnetometer validation harness" LANGUAGES CXX)
 
-# An optimised build unless the user asks otherwise: the performance goals are for the default build.
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+# An optimised build unless the user asks otherwise: the performance goals are for the default build. A parent
+# project that adds this one with add_subdirectory keeps its own build type.
+if(PROJECT_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
@@ -10,6 +11,8 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# The libraries are linked into the Python module (a shared object) as well as into the program.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 find_program(CCACHE_PROGRAM ccache)
@@ -17,13 +20,28 @@ if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
 endif()
 
-option(HARNESS_BUILD_TESTS "Build the Catch2 tests" ON)
-option(HARNESS_BUILD_BENCH "Build the Google Benchmark programs (needs libbenchmark-dev)" ON)
-
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(HarnessWarnings)
-include(HarnessDependencies)
 include(GNUInstallDirs)
+
+# Added by another project (add_subdirectory), the default is the calibration library alone: it needs Eigen and
+# Qhull only, and nothing else of this project is configured, found or built (docs/install.md).
+if(PROJECT_IS_TOP_LEVEL)
+  set(calib_only_default OFF)
+else()
+  set(calib_only_default ON)
+endif()
+option(HARNESS_CALIB_ONLY "Configure only the calibration library (HelmholtzHarness::calib)" ${calib_only_default})
+if(HARNESS_CALIB_ONLY)
+  add_subdirectory(calib)
+  return()
+endif()
+
+option(HARNESS_BUILD_TESTS "Build the Catch2 tests" ON)
+option(HARNESS_BUILD_BENCH "Build the Google Benchmark programs (needs libbenchmark-dev)" ON)
+option(HARNESS_BUILD_PYTHON "Build the Python module helmholtz_harness (needs pybind11-dev)" ON)
+option(HARNESS_MAN_PAGES "Generate the man pages and the bash completion from --help (needs help2man)" ON)
+include(HarnessDependencies)
 
 # Where the bundled data (magnetic models) live, in the build tree and after `cmake --install`.
 set(HARNESS_SOURCE_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
@@ -35,6 +53,14 @@ foreach(folder common tools/wmm_convert calib calib_io metrology scenarios cage 
                harness)
   add_subdirectory(${folder})
 endforeach()
+if(HARNESS_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+add_subdirectory(packaging)
+
+# cmake --install: data, examples, docs, libraries and headers, the CMake package; then the .deb (cpack -G DEB).
+include(HarnessInstall)
+include(HarnessPackage)
 
 if(HARNESS_BUILD_TESTS)
   enable_testing()

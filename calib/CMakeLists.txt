@@ -1,5 +1,22 @@
 # hh_calib: ellipsoid (Hu et al. 2019 diagonal, full, auto), known-magnitude and robust fits, vector fit, coverage,
 # uncertainties. Depends on Eigen and Qhull only.
+# Another project may add this folder on its own (add_subdirectory(<harness>/calib)): it then finds its two
+# dependencies itself and builds with that project's flags; the target is HelmholtzHarness::calib either way.
+if(NOT TARGET Eigen3::Eigen)
+  find_package(Eigen3 3.3 CONFIG REQUIRED)
+endif()
+if(NOT TARGET Qhull::qhullcpp)
+  find_package(Qhull CONFIG REQUIRED)
+endif()
+if(NOT TARGET Threads::Threads)
+  find_package(Threads REQUIRED)
+endif()
+if(NOT COMMAND harness_warnings)
+  include(GNUInstallDirs)
+  function(harness_warnings target)
+  endfunction()
+endif()
+
 add_library(hh_calib STATIC
   algebraic_fit.cpp
   calibrate.cpp
@@ -13,7 +30,14 @@ add_library(hh_calib STATIC
   temperature_vector_fit.cpp
   uncertainty.cpp
   vector_fit.cpp)
-target_include_directories(hh_calib PUBLIC ${PROJECT_SOURCE_DIR})
+add_library(HelmholtzHarness::calib ALIAS hh_calib)
+# Headers are included as "calib/...": the folder above this one, in the build tree and after installation.
+get_filename_component(hh_calib_include_dir ${CMAKE_CURRENT_SOURCE_DIR} DIRECTORY)
+target_include_directories(hh_calib PUBLIC $<BUILD_INTERFACE:${hh_calib_include_dir}>
+                                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/helmholtz-harness>)
+# The library uses C++20 inside; its headers are C++17, so a C++17 project can use it.
+target_compile_features(hh_calib PRIVATE cxx_std_20 INTERFACE cxx_std_17)
+set_target_properties(hh_calib PROPERTIES EXPORT_NAME calib POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(hh_calib PUBLIC Eigen3::Eigen PRIVATE Qhull::qhullcpp Threads::Threads)
 harness_warnings(hh_calib)
 # Debian's Qhull 2020.2 C++ headers declare constructors with template-ids, which C++20 rejects; the one file

@@ -83,3 +83,18 @@ if(HARNESS_BUILD_BENCH)
     message(STATUS "Google Benchmark not found (apt-get install libbenchmark-dev): bench/ is skipped")
   endif()
 endif()
+
+# Debian's python3 (with Debian's numpy and pandas), not another one earlier on PATH: the Python module is
+# built for it and the tests and man-page generation run under it.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+if(HARNESS_BUILD_PYTHON)
+  find_package(Python3 3.8 COMPONENTS Interpreter Development.Module QUIET)
+  if(NOT Python3_Development.Module_FOUND)
+    harness_missing("Python 3 headers (the Python module; or configure with -DHARNESS_BUILD_PYTHON=OFF)" "python3-dev")
+  endif()
+  set(PYBIND11_FINDPYTHON ON)
+else()
+  find_package(Python3 COMPONENTS Interpreter REQUIRED)
+endif()

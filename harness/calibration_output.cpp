@@ -18,11 +18,11 @@ void add_provenance(nlohmann::json& j, const CalibrationInput& input) {
   j["software_version"] = std::string(version_number());
   j["git_revision"] = std::string(git_revision());
   j["created_utc"] = utc_iso8601(std::chrono::system_clock::now());
-  const calib_io::InputBytes bytes(input.path.empty() ? "-" : input.path);
-  j["input"] = {
-      {"file", input.source},
-      {"sha256", input.path.empty() ? nlohmann::json(nullptr) : nlohmann::json(runner::sha256_hex(bytes.text()))},
-      {"columns", input.raw_columns}};
+  // Standard input is gone once read, and samples handed over in memory (the Python module) have no file:
+  // no hash then (and nothing read again).
+  nlohmann::json sha256(nullptr);
+  if (!input.path.empty()) sha256 = runner::sha256_hex(calib_io::InputBytes(input.path).text());
+  j["input"] = {{"file", input.source}, {"sha256", sha256}, {"columns", input.raw_columns}};
 }
 
 }  // namespace

@@ -1,0 +1,170 @@
+#!/usr/bin/env python3
+"""The Python module against the CLI, under Debian's python3 (tests/package/CMakeLists.txt runs it with
+PYTHONPATH=build/python):
+
+- calibrate agrees with `harness calibrate --json` to 1e-12 on the same file, for several models and options,
+  given the file's path or the samples as a numpy array; same keys; the errors are ValueError and
+  CalibrationRefused;
+- coverage reproduces the calibration's coverage factor; field agrees with `harness field --json`;
+- open_run reads a simulated smoke run: each frame has the documented columns (those of run.sqlite) and the
+  row counts of the store and of results.json.
+
+    python_module_test.py HARNESS SOURCE_DIR WORK_DIR
+"""
+import json
+import math
+import os
+import shutil
+import sqlite3
+import subprocess
+import sys
+
+import numpy as np
+
+import helmholtz_harness as hh
+
+harness, source_dir, work = sys.argv[1], sys.argv[2], sys.argv[3]
+shutil.rmtree(work, ignore_errors=True)
+os.makedirs(work)
+failures = []
+
+
+def check(condition, what):
+    if not condition:
+        failures.append(what)
+        print("FAIL:", what)
+
+
+def cli_json(*args):
+    out = subprocess.run([harness, *args], capture_output=True, text=True)
+    if out.returncode != 0:
+        raise SystemExit(f"harness {' '.join(args)} exited {out.returncode}: {out.stderr}")
+    return json.loads(out.stdout)
+
+
+def compare(cli, py, where, tolerance=1e-12):
+    """Every key of the CLI's JSON in the module's dict with the same value (numbers to `tolerance`, relative to
+    max(1, |value|)); created_utc differs by construction."""
+    check(set(cli) == set(py), f"{where}: keys differ: {sorted(set(cli) ^ set(py))}")
+    for key in cli.keys() & py.keys():
+        if key == "created_utc":
+            continue
+        a, b = cli[key], py[key]
+        if isinstance(b, np.ndarray):
+            b = b.tolist()
+        if isinstance(a, (int, float)) and not isinstance(a, bool) and a is not None:
+            ok = b is not None and abs(a - b) <= tolerance * max(1.0, abs(a))
+        elif isinstance(a, list) and a and not isinstance(a[0], str):
+            aa, bb = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+            ok = aa.shape == bb.shape and bool(np.all(np.abs(aa - bb) <= tolerance * np.maximum(1.0, np.abs(aa))))
+        else:
+            ok = a == b
+        check(ok, f"{where}: {key}: CLI {a!r} vs module {b!r}")
+
+
+# A rotation dataset whose truth is not the model: full soft iron, hard iron, noise, quantisation, a few spikes.
+rng = np.random.default_rng(7)
+K = np.array([[1.07, 0.04, -0.02], [0.01, 0.93, 0.05], [-0.03, 0.02, 1.03]])
+b = np.array([8.0, -5.5, 2.25])
+d = rng.normal(size=(800, 3))
+h = 23.4 * d / np.linalg.norm(d, axis=1, keepdims=True)
+raw = h @ K.T + b + rng.normal(scale=0.04, size=h.shape)
+raw = np.round(raw / 0.015) * 0.015
+raw[::97] += rng.uniform(-300, 300, size=raw[::97].shape)  # gross outliers, for --robust
+magnitude = np.full(len(raw), 23.4)
+csv = os.path.join(work, "rotation.csv")
+with open(csv, "w") as f:
+    f.write("mx,my,mz,B\n")
+    for row, m in zip(raw, magnitude):
+        f.write(f"{row[0]!r},{row[1]!r},{row[2]!r},{m!r}\n")
+
+cases = [
+    ([], {}),
+    (["--model", "diagonal"], {"model": "diagonal"}),
+    (["--model", "auto", "--robust"], {"model": "auto", "robust": True}),
+    (["--robust", "--field-magnitude", "23.4", "--noise-sigma", "0.04"],
+     {"robust": True, "field_magnitude": 23.4, "noise_sigma": 0.04}),
+    (["--robust", "--magnitude-column", "B"], {"robust": True, "magnitude_column": "B"}),
+]
+for cli_args, kwargs in cases:
+    where = "calibrate " + (" ".join(cli_args) or "(defaults)")
+    cli = cli_json("calibrate", csv, "--columns", "mx,my,mz", "--json", *cli_args)
+    from_file = hh.calibrate(csv, columns=["mx", "my", "mz"], **kwargs)
+    compare(cli, from_file, where + " [file]")
+    check(isinstance(from_file["Kc"], np.ndarray) and from_file["Kc"].shape == (3, 3), where + ": Kc is a 3x3 array")
+    # The same samples as an array (parsed by numpy, not the CLI's reader): the same fit; provenance says so.
+    array_kwargs = dict(kwargs)
+    if array_kwargs.pop("magnitude_column", None):
+        array_kwargs["field_magnitudes"] = magnitude
+    from_array = hh.calibrate(np.loadtxt(csv, delimiter=",", skiprows=1, usecols=(0, 1, 2)), **array_kwargs)
+    check(from_array["input"] == {"file": "array", "sha256": None, "columns": ["x", "y", "z"]},
+          where + f": array provenance {from_array['input']}")
+    cli_array = dict(cli, input=from_array["input"])
+    compare(cli_array, from_array, where + " [array]")
+    check(abs(hh.coverage(raw, from_file) - cli["coverage"]) <= 1e-12, where + ": coverage() = the fit's coverage")
+
+# The vector model against reference columns.
+vec_csv = os.path.join(work, "vector.csv")
+ref = h[:60]
+with open(vec_csv, "w") as f:
+    f.write("x,y,z,bx,by,bz\n")
+    for r, q in zip(ref @ K.T + b + rng.normal(scale=0.04, size=ref.shape), ref):
+        f.write(",".join(repr(v) for v in (*r, *q)) + "\n")
+cli = cli_json("calibrate", vec_csv, "--model", "vector", "--reference-columns", "bx,by,bz", "--json")
+compare(cli, hh.calibrate(vec_csv, model="vector", reference_columns=["bx", "by", "bz"]), "calibrate vector")
+
+# Errors: bad shapes and options are ValueError, undetermined data CalibrationRefused, both naming the value.
+for bad, call in [("shape", lambda: hh.calibrate(np.zeros((10, 2)))),
+                  ("model", lambda: hh.calibrate(raw, model="ellipse")),
+                  ("vector without reference", lambda: hh.calibrate(raw, model="vector")),
+                  ("missing file", lambda: hh.calibrate(os.path.join(work, "absent.csv")))]:
+    try:
+        call()
+        check(False, f"{bad}: no error")
+    except ValueError as e:
+        check(not isinstance(e, hh.CalibrationRefused) and str(e), f"{bad}: ValueError with a message ({e})")
+planar = np.column_stack([rng.normal(size=100), rng.normal(size=100), np.zeros(100)])
+try:
+    hh.calibrate(planar)
+    check(False, "planar samples: no error")
+except hh.CalibrationRefused as e:
+    check(str(e) != "", f"planar samples refused ({e})")
+
+# field() against harness field --json.
+cli = cli_json("field", "--lat", "-34.92", "--lon", "-57.95", "--height", "20", "--time", "2025-08-01", "--json")
+compare(cli, hh.field(-34.92, -57.95, 20, "2025-08-01"), "field")
+check(abs(hh.field(-34.92, -57.95, 20, cli["time_decimal_year"])["total_nT"] - cli["total_nT"]) < 1e-9,
+      "field with a decimal year")
+try:
+    hh.field(95, 0, 0, "2025-08-01")
+    check(False, "latitude 95: no error")
+except ValueError as e:
+    check("95" in str(e), f"latitude 95 refused naming it ({e})")
+
+# open_run on a simulated smoke run.
+run_dir = os.path.join(work, "smoke")
+subprocess.run([harness, "run", os.path.join(source_dir, "scenarios", "smoke.toml"), "--sim", "--out", run_dir,
+                "--quiet"], check=False, capture_output=True)
+run = hh.open_run(run_dir)
+db = sqlite3.connect(os.path.join(run_dir, "run.sqlite"))
+for table, columns in hh.RUN_TABLES.items():
+    schema = [row[1] for row in db.execute(f"PRAGMA table_info({table})")]
+    frame = getattr(run, table)
+    check(list(frame.columns) == schema == columns, f"{table}: columns {list(frame.columns)} vs store {schema}")
+    count = db.execute(f"SELECT COUNT(*) FROM {table}").fetchone()[0]
+    check(len(frame) == count, f"{table}: {len(frame)} rows vs {count} in the store")
+check(len(run.setpoints) == 42 == run.results["run"]["setpoints_committed"], "42 set points, as results.json says")
+for sensor, s in run.results["sensors"].items():
+    check((run.samples["sensor"] == sensor).sum() == s["n_samples"], f"{sensor}: samples as results.json counts")
+check(run.meta["schema_version"] == "1" and run.meta["status"] == "complete", f"run_meta: {run.meta.get('status')}")
+check(set(run.truth) == {"cage", "sensor.rm3100", "sensor.mmc5983"}, f"sim_truth keys {sorted(run.truth)}")
+check(len(run.true_fields) == 42, "a true field per set point (simulation)")
+check(math.isfinite(run.samples["x_uT"].abs().max()), "samples are numbers")
+try:
+    hh.open_run(work)
+    check(False, "open_run of a directory without run.sqlite: no error")
+except ValueError as e:
+    check("run.sqlite" in str(e), f"not a run directory ({e})")
+
+print(f"{len(failures)} failure(s)")
+sys.exit(1 if failures else 0)

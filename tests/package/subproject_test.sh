@@ -1,0 +1,14 @@
+#!/usr/bin/env bash
+# The calibration library built by another project with add_subdirectory (tests/package/subproject), of the
+# repository (ADD=repository) or of calib/ alone (ADD=calib), with the parent's BUILD_TYPE ("" for none).
+#   subproject_test.sh BUILD_DIR SOURCE_DIR ADD BUILD_TYPE
+set -euo pipefail
+work=$1/package-test/subproject-$3
+rm -rf "$work"
+mkdir -p "$work"
+launcher=()
+command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+cmake -S "$2/tests/package/subproject" -B "$work" -DHARNESS_SOURCE_DIR="$2" -DADD="$3" -DCMAKE_BUILD_TYPE="$4" \
+  "${launcher[@]}" >"$work/configure.log" 2>&1 || { cat "$work/configure.log"; exit 1; }
+cmake --build "$work" -j2 >"$work/build.log" 2>&1 || { cat "$work/build.log"; exit 1; }
+"$work/calibrate_dataset"
