@@ -13,8 +13,7 @@ if(NOT TARGET Threads::Threads)
 endif()
 if(NOT COMMAND harness_warnings)
   include(GNUInstallDirs)
-  function(harness_warnings target)
-  endfunction()
+  include(${CMAKE_CURRENT_LIST_DIR}/../cmake/HarnessWarnings.cmake)
 endif()
 
 add_library(hh_calib STATIC
@@ -37,7 +36,7 @@ target_include_directories(hh_calib PUBLIC $<BUILD_INTERFACE:${hh_calib_include_
                                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/helmholtz-harness>)
 # The library uses C++20 inside; its headers are C++17, so a C++17 project can use it.
 target_compile_features(hh_calib PRIVATE cxx_std_20 INTERFACE cxx_std_17)
-set_target_properties(hh_calib PROPERTIES EXPORT_NAME calib POSITION_INDEPENDENT_CODE ON)
+set_target_properties(hh_calib PROPERTIES EXPORT_NAME calib POSITION_INDEPENDENT_CODE ON CXX_EXTENSIONS OFF)
 target_link_libraries(hh_calib PUBLIC Eigen3::Eigen PRIVATE Qhull::qhullcpp Threads::Threads)
 harness_warnings(hh_calib)
 # Debian's Qhull 2020.2 C++ headers declare constructors with template-ids, which C++20 rejects; the one file

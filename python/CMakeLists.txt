@@ -9,10 +9,16 @@ endif()
 
 set(package_dir ${CMAKE_CURRENT_BINARY_DIR}/helmholtz_harness)
 # The JSON of `harness calibrate --json` is shaped in one place, harness/calibration_output.cpp: compiled in
-# here too so that the module's dict and the CLI's JSON cannot differ.
-pybind11_add_module(hh_python MODULE module.cpp ${PROJECT_SOURCE_DIR}/harness/calibration_output.cpp)
+# here too so that the module's dict and the CLI's JSON cannot differ; with it the SHA-256 of its provenance
+# (runner/sha256.cpp, OpenSSL), rather than all of hh_runner. NO_EXTRAS: no link-time optimisation (its link is
+# the slow part of the build, for nothing measurable in these calls).
+pkg_check_modules(LIBCRYPTO QUIET IMPORTED_TARGET libcrypto)
+pybind11_add_module(hh_python MODULE NO_EXTRAS module.cpp ${PROJECT_SOURCE_DIR}/harness/calibration_output.cpp
+                    ${PROJECT_SOURCE_DIR}/runner/sha256.cpp)
 target_include_directories(hh_python PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(hh_python PRIVATE hh_calib hh_calib_io hh_scenarios hh_runner hh_common fmt::fmt)
+target_link_libraries(hh_python PRIVATE hh_calib hh_calib_io hh_scenarios hh_common fmt::fmt PkgConfig::LIBCRYPTO)
+# A shared object: the static libraries it links are compiled position-independent (the others need not be).
+set_target_properties(hh_calib hh_calib_io hh_scenarios hh_common PROPERTIES POSITION_INDEPENDENT_CODE ON)
 set_target_properties(hh_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${package_dir}
                                            CXX_VISIBILITY_PRESET hidden)
 harness_warnings(hh_python)

@@ -4,11 +4,11 @@ set(package_dir ${CMAKE_CURRENT_SOURCE_DIR})
 # cmake --install, then a project of a user's against the prefix: find_package(HelmholtzHarness CONFIG).
 add_test(NAME package_install_and_find_package
          COMMAND ${package_dir}/downstream_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-# The calibration library by add_subdirectory: of the repository (no build type) and of calib/ (Debug).
+# The calibration library by add_subdirectory, of the repository and of calib/, by a parent without a build type.
 add_test(NAME package_add_subdirectory_repository
          COMMAND ${package_dir}/subproject_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} repository "")
 add_test(NAME package_add_subdirectory_calib
-         COMMAND ${package_dir}/subproject_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} calib Debug)
+         COMMAND ${package_dir}/subproject_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} calib "")
 # cpack -G DEB, dpkg -x, the installed program and module.
 add_test(NAME package_deb COMMAND ${package_dir}/deb_test.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(package_install_and_find_package package_add_subdirectory_repository

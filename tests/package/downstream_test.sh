@@ -4,8 +4,8 @@
 # prefix with find_package(HelmholtzHarness CONFIG), links HelmholtzHarness::calib and calibrates a dataset.
 #   downstream_test.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
-build=$1
-src=$2
+build=$(cd "$1" && pwd)
+src=$(cd "$2" && pwd)
 work=$build/package-test/downstream
 prefix=$build/package-test/prefix
 rm -rf "$work" "$prefix"
@@ -28,14 +28,17 @@ for f in bin/harness share/helmholtz-harness/magnetic/wmm2025.wmm share/helmholt
     fail=1
   fi
 done
-ls "$prefix"/lib/*/libhh_calib.a "$prefix"/lib/libhh_calib.a 2>/dev/null | grep -q . || { echo "not installed: libhh_calib.a" >&2; fail=1; }
-ls "$prefix"/lib/python3.*/dist-packages/helmholtz_harness/_core*.so >/dev/null || fail=1
-[ -d "$src/packaging/udev" ] && { ls "$prefix"/lib/udev/rules.d/*.rules >/dev/null || fail=1; }
+found() { [ -n "$(find "$prefix" -path "$prefix/$1" -print -quit)" ] || { echo "not installed: $1" >&2; fail=1; }; }
+found "lib*/libhh_calib.a"
+found "lib*/libhh_runner.a"
+found "lib/python3.*/dist-packages/helmholtz_harness/_core*.so"
+found "lib/python3.*/dist-packages/helmholtz_harness/__init__.py"
+if [ -d "$src/packaging/udev" ]; then found "lib/udev/rules.d/*.rules"; fi
 [ $fail -eq 0 ] || exit 1
 
 cmake -S "$src/tests/package/downstream" -B "$work/build" -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_BUILD_TYPE=Release \
-  >"$work/configure.log" || { cat "$work/configure.log"; exit 1; }
+  >"$work/configure.log" 2>&1 || { cat "$work/configure.log"; exit 1; }
 grep "HelmholtzHarness::calib links" "$work/configure.log"
-cmake --build "$work/build" -j2 >"$work/build.log" || { cat "$work/build.log"; exit 1; }
+cmake --build "$work/build" -j2 >"$work/build.log" 2>&1 || { cat "$work/build.log"; exit 1; }
 "$work/build/calibrate_dataset"
 "$work/build/field_here"

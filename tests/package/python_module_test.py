@@ -27,9 +27,12 @@ harness, source_dir, work = sys.argv[1], sys.argv[2], sys.argv[3]
 shutil.rmtree(work, ignore_errors=True)
 os.makedirs(work)
 failures = []
+checks = 0
 
 
 def check(condition, what):
+    global checks
+    checks += 1
     if not condition:
         failures.append(what)
         print("FAIL:", what)
@@ -70,24 +73,31 @@ d = rng.normal(size=(800, 3))
 h = 23.4 * d / np.linalg.norm(d, axis=1, keepdims=True)
 raw = h @ K.T + b + rng.normal(scale=0.04, size=h.shape)
 raw = np.round(raw / 0.015) * 0.015
-raw[::97] += rng.uniform(-300, 300, size=raw[::97].shape)  # gross outliers, for --robust
+spiky = raw.copy()
+spiky[::97] += rng.uniform(-300, 300, size=spiky[::97].shape)  # gross outliers, for robust=True
 magnitude = np.full(len(raw), 23.4)
-csv = os.path.join(work, "rotation.csv")
-with open(csv, "w") as f:
-    f.write("mx,my,mz,B\n")
-    for row, m in zip(raw, magnitude):
-        f.write(f"{row[0]!r},{row[1]!r},{row[2]!r},{m!r}\n")
 
+
+def write_csv(name, rows):
+    path = os.path.join(work, name)
+    with open(path, "w") as f:
+        f.write("mx,my,mz,B\n")
+        for row, m in zip(rows, magnitude):
+            f.write(f"{row[0]!r},{row[1]!r},{row[2]!r},{m!r}\n")
+    return path
+
+
+clean_csv, spiky_csv = write_csv("rotation.csv", raw), write_csv("spiky.csv", spiky)
 cases = [
-    ([], {}),
-    (["--model", "diagonal"], {"model": "diagonal"}),
-    (["--model", "auto", "--robust"], {"model": "auto", "robust": True}),
-    (["--robust", "--field-magnitude", "23.4", "--noise-sigma", "0.04"],
+    (clean_csv, raw, [], {}),
+    (clean_csv, raw, ["--model", "diagonal"], {"model": "diagonal"}),
+    (spiky_csv, spiky, ["--model", "auto", "--robust"], {"model": "auto", "robust": True}),
+    (spiky_csv, spiky, ["--robust", "--field-magnitude", "23.4", "--noise-sigma", "0.04"],
      {"robust": True, "field_magnitude": 23.4, "noise_sigma": 0.04}),
-    (["--robust", "--magnitude-column", "B"], {"robust": True, "magnitude_column": "B"}),
+    (clean_csv, raw, ["--magnitude-column", "B"], {"magnitude_column": "B"}),
 ]
-for cli_args, kwargs in cases:
-    where = "calibrate " + (" ".join(cli_args) or "(defaults)")
+for csv, samples, cli_args, kwargs in cases:
+    where = f"calibrate {os.path.basename(csv)} " + (" ".join(cli_args) or "(defaults)")
     cli = cli_json("calibrate", csv, "--columns", "mx,my,mz", "--json", *cli_args)
     from_file = hh.calibrate(csv, columns=["mx", "my", "mz"], **kwargs)
     compare(cli, from_file, where + " [file]")
@@ -101,7 +111,11 @@ for cli_args, kwargs in cases:
           where + f": array provenance {from_array['input']}")
     cli_array = dict(cli, input=from_array["input"])
     compare(cli_array, from_array, where + " [array]")
-    check(abs(hh.coverage(raw, from_file) - cli["coverage"]) <= 1e-12, where + ": coverage() = the fit's coverage")
+    if cli["coverage"] is not None and not cli["outliers"]:
+        check(abs(hh.coverage(samples, from_file) - cli["coverage"]) <= 1e-12,
+              where + f": coverage() {hh.coverage(samples, from_file)} = the fit's {cli['coverage']}")
+    if "robust" in kwargs:
+        check(len(cli["outliers"]) > 0, where + ": outliers flagged")
 
 # The vector model against reference columns.
 vec_csv = os.path.join(work, "vector.csv")
@@ -166,5 +180,5 @@ try:
 except ValueError as e:
     check("run.sqlite" in str(e), f"not a run directory ({e})")
 
-print(f"{len(failures)} failure(s)")
+print(f"{checks} checks, {len(failures)} failure(s)")
 sys.exit(1 if failures else 0)

@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # The calibration library built by another project with add_subdirectory (tests/package/subproject), of the
-# repository (ADD=repository) or of calib/ alone (ADD=calib), with the parent's BUILD_TYPE ("" for none).
+# repository (ADD=repository) or of calib/ alone (ADD=calib), with the parent's BUILD_TYPE ("" for none, the
+# case the harness's own Release default must not touch). Both variants build in the same directory with the
+# same flags, so that with ccache the second costs little.
 #   subproject_test.sh BUILD_DIR SOURCE_DIR ADD BUILD_TYPE
 set -euo pipefail
-work=$1/package-test/subproject-$3
+work=$1/package-test/subproject
 rm -rf "$work"
 mkdir -p "$work"
 launcher=()

@@ -8,7 +8,7 @@ set(ADD "repository" CACHE STRING "repository or calib")
 set(build_type_before "${CMAKE_BUILD_TYPE}")
 
 if(ADD STREQUAL "calib")
-  add_subdirectory(${HARNESS_SOURCE_DIR}/calib helmholtz-harness-calib)
+  add_subdirectory(${HARNESS_SOURCE_DIR}/calib helmholtz-harness/calib)
 else()
   add_subdirectory(${HARNESS_SOURCE_DIR} helmholtz-harness)
 endif()
