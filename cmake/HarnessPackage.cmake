@@ -1,14 +1,14 @@
 # `cpack -G DEB` in the build directory: one Debian package, helmholtz-harness, of everything `cmake --install`
 # puts in place (program, model, scenarios, examples, docs, udev rule, man pages, completion, headers, static
-# libraries and CMake package, Python module). Configure with -DCMAKE_INSTALL_PREFIX=/usr for a package that
-# installs into /usr (scripts/build-deb.sh does).
+# libraries and CMake package, Python module), under /usr whatever the build's own install prefix: every install
+# destination is relative, and the program finds its data relative to itself.
 set(CPACK_PACKAGE_NAME helmholtz-harness)
 set(CPACK_PACKAGE_VENDOR "Helmholtz-cage validation harness contributors")
 set(CPACK_PACKAGE_CONTACT "Helmholtz-cage validation harness contributors")
 set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "Helmholtz-cage magnetometer validation harness")
 set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
 set(CPACK_RESOURCE_FILE_LICENSE ${PROJECT_SOURCE_DIR}/LICENSE)
-set(CPACK_PACKAGING_INSTALL_PREFIX ${CMAKE_INSTALL_PREFIX})
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_STRIP_FILES ON)
 
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)

@@ -17,15 +17,19 @@ echo "package: $(basename "$deb")"
 depends=$(dpkg-deb -f "$deb" Depends)
 echo "Depends: $depends"
 status=0
-# Every shared library the built program loads, by the Debian package that holds it, and those we know of.
-needed=(libmodbus5 libhidapi-hidraw0 libsqlite3-0 libssl3)
-while read -r so; do
-  owner=$(dpkg -S "$so" 2>/dev/null || dpkg -S "$(readlink -f "$so")" 2>/dev/null || dpkg -S "/usr$so" 2>/dev/null) ||
-    { echo "no Debian package holds $so" >&2; status=1; continue; }
-  needed+=("$(sed -E 's/:.*//' <<<"$owner")")
-done < <(ldd "$build/bin/harness" | awk '/=> \// {print $3}')
-for p in $(printf '%s\n' "${needed[@]}" | sort -u); do
-  grep -qE "(^|, )$p( |,|$)" <<<"$depends" || { echo "Depends lacks $p" >&2; status=1; }
+# Every shared library the program and the Python module link directly (NEEDED), by the Debian package that
+# holds it: each must be in Depends, by name.
+names=$(sed -E 's/ *\([^)]*\)//g; s/ *\|[^,]*//g; s/, */\n/g' <<<"$depends")
+for elf in "$build/bin/harness" "$build"/python/helmholtz_harness/_core*.so; do
+  while read -r lib; do
+    # "libx.so.N => /path (addr)", or for the loader "/lib64/ld-linux-x86-64.so.2 (addr)"
+    so=$(ldd "$elf" | awk -v lib="$lib" '$1 == lib {print $3} substr($1, length($1) - length(lib)) == "/" lib {print $1}')
+    [ -n "$so" ] || { echo "$lib of $(basename "$elf") not found by ldd" >&2; status=1; continue; }
+    owner=$(dpkg -S "$so" 2>/dev/null || dpkg -S "$(readlink -f "$so")" 2>/dev/null || dpkg -S "/usr$so" 2>/dev/null) ||
+      { echo "no Debian package holds $lib ($so)" >&2; status=1; continue; }
+    p=$(sed -E 's/:.*//' <<<"$owner")
+    grep -qxF "$p" <<<"$names" || { echo "Depends lacks $p (for $lib of $(basename "$elf"))" >&2; status=1; }
+  done < <(objdump -p "$elf" | awk '/NEEDED/ {print $2}')
 done
 # Each dependency is a package this Debian has installed (the dpkg -x root is checked against it).
 IFS=',' read -ra items <<<"$depends"
