@@ -125,8 +125,14 @@ py::dict read_samples(const std::string& path, const std::vector<std::string>& c
 }
 
 // The coverage factor of Hu et al. 2019 of the calibrated samples Kc·raw + bc against a sphere of radius H0.
-double coverage(const RowSamples& samples, const Eigen::Matrix3d& Kc, const Eigen::Vector3d& bc,
+// Kc and bc arrive as dynamic-size arrays (checked here): pybind11's fixed-size Eigen caster trips a GCC 12
+// -Wmaybe-uninitialized false positive.
+double coverage(const RowSamples& samples, const Eigen::MatrixXd& Kc_any, const Eigen::VectorXd& bc_any,
                 std::optional<double> H0) {
+  if (Kc_any.rows() != 3 || Kc_any.cols() != 3 || bc_any.size() != 3)
+    throw hh::InputError("coverage: Kc must be 3 x 3 and bc of length 3");
+  const Eigen::Matrix3d Kc = Kc_any;
+  const Eigen::Vector3d bc = bc_any;
   const hh::calib::Samples raw = columns_of(samples);
   double radius = 0;
   if (H0) {
@@ -224,8 +230,8 @@ PYBIND11_MODULE(_core, m) {
   m.def("read_samples", &read_samples, py::arg("path"), py::arg("columns") = std::vector<std::string>{},
         py::arg("magnitude_column") = py::none(), py::arg("reference_columns") = std::vector<std::string>{},
         py::arg("temperature_column") = py::none(), "a samples CSV read as harness calibrate reads it");
-  m.def("coverage", &coverage, py::arg("samples"), py::arg("Kc") = Eigen::Matrix3d::Identity().eval(),
-        py::arg("bc") = Eigen::Vector3d::Zero().eval(), py::arg("H0") = py::none(),
+  m.def("coverage", &coverage, py::arg("samples"), py::arg("Kc") = Eigen::MatrixXd::Identity(3, 3).eval(),
+        py::arg("bc") = Eigen::VectorXd::Zero(3).eval(), py::arg("H0") = py::none(),
         "coverage factor of Hu et al. 2019: hull volume of Kc·raw + bc over the volume of the sphere of radius H0");
   m.def("field", &field, py::arg("lat"), py::arg("lon"), py::arg("height") = 0.0, py::arg("time") = py::none(),
         py::arg("model") = std::string(hh::scenarios::MagneticFieldModel::default_name),
