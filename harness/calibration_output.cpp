@@ -18,9 +18,10 @@ void add_provenance(nlohmann::json& j, const CalibrationInput& input) {
   j["software_version"] = std::string(version_number());
   j["git_revision"] = std::string(git_revision());
   j["created_utc"] = utc_iso8601(std::chrono::system_clock::now());
-  nlohmann::json sha256 = nullptr;  // standard input: nothing to hash again
-  if (!input.path.empty())
-    sha256 = input.sha256 ? *input.sha256 : sha256_hex(calib_io::InputBytes(input.path).text());
+  // Standard input is gone once read, and samples handed over in memory (the Python module) have no file:
+  // no hash then (and nothing read again).
+  nlohmann::json sha256(nullptr);
+  if (!input.path.empty()) sha256 = input.sha256 ? *input.sha256 : sha256_hex(calib_io::InputBytes(input.path).text());
   j["input"] = {{"file", input.source}, {"sha256", sha256}, {"columns", input.raw_columns}};
 }
 
