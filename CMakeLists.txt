@@ -19,6 +19,29 @@ endif()
 
 option(HARNESS_BUILD_TESTS "Build the Catch2 tests" ON)
 option(HARNESS_BUILD_BENCH "Build the Google Benchmark programs (needs libbenchmark-dev)" ON)
+# Sanitizer builds (.ci/run): HARNESS_SANITIZE=address (ASan + UBSan, float-cast-overflow added: GCC's
+# `undefined` leaves it out) or thread (TSan). HARNESS_FUZZ=ON (clang++ only; fuzz/run.sh): the libFuzzer
+# targets of fuzz/, every library instrumented for them.
+set(HARNESS_SANITIZE "" CACHE STRING "address | thread | empty")
+option(HARNESS_FUZZ "Build the libFuzzer targets of fuzz/ (clang++)" OFF)
+if(HARNESS_SANITIZE STREQUAL "address")
+  add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
+elseif(HARNESS_SANITIZE STREQUAL "thread")
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+elseif(NOT HARNESS_SANITIZE STREQUAL "")
+  message(FATAL_ERROR "HARNESS_SANITIZE must be address, thread or empty, not '${HARNESS_SANITIZE}'")
+endif()
+if(HARNESS_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "HARNESS_FUZZ needs clang++ (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(HarnessWarnings)
@@ -42,4 +65,7 @@ if(HARNESS_BUILD_TESTS)
 endif()
 if(HARNESS_BUILD_BENCH AND benchmark_FOUND)
   add_subdirectory(bench)
+endif()
+if(HARNESS_FUZZ)
+  add_subdirectory(fuzz)
 endif()

@@ -98,6 +98,10 @@ RunAnalysis analyse(RunRecord record) {
   }
   run.sensors_compared_uT = compare_sensors(holdout_means);
   run.verdict = run_verdict(r.status(), run.sensors);
+  // A sensor of a run that did not finish has not been through the whole plan: its checks are shown, but it
+  // neither passes nor fails.
+  if (r.status() != store::RunStatus::complete)
+    for (auto& s : run.sensors) s.verdict = Verdict::incomplete;
   return run;
 }
 

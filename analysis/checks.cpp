@@ -1,5 +1,6 @@
 #include "analysis/checks.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -74,6 +75,23 @@ std::vector<Check> evaluate_checks(const SensorAnalysis& a, const Thresholds& t)
     c.pass = std::isfinite(c.value) && (c.lower_is_better ? c.value <= c.threshold : c.value >= c.threshold);
     checks.push_back(c);
   }
+  if (checks.empty()) return checks;
+  const auto at_least = [&](const char* name, double value, double minimum) {
+    Check c;
+    c.name = name;
+    c.model = t.model;
+    c.value = value;
+    c.threshold = minimum;
+    c.lower_is_better = false;
+    c.pass = value >= minimum;
+    checks.push_back(c);
+  };
+  at_least("clean_fit_samples", static_cast<double>(a.n_fit), kMinCleanFitSamples);
+  at_least("clean_holdout_samples", static_cast<double>(a.n_holdout), kMinCleanHoldoutSamples);
+  at_least(
+      "clean_share",
+      a.n_samples ? static_cast<double>(a.n_samples - std::min(a.n_samples, a.flagged.total)) / a.n_samples : 0.0,
+      kMinCleanShare);
   return checks;
 }
 

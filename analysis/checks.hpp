@@ -25,7 +25,15 @@ inline constexpr const char* kCheckNames[] = {
 // By sensor name; empty when the run has none. hh::InputError naming the sensor and key when malformed.
 [[nodiscard]] std::map<std::string, Thresholds> parse_thresholds(const RunRecord& run);
 
-// One Check per limit, in kCheckNames order. A value that cannot be computed (no model, no hold-out points)
+// What a sensor's data must hold before any threshold can pass it, checked whenever it has thresholds (a few
+// clean set points of a mostly saturated sensor are no evidence): clean samples (no flag) in the fit and in the
+// hold-out, and the share of its samples that are clean.
+inline constexpr double kMinCleanFitSamples = 24;  // two per parameter of the 12-parameter vector model
+inline constexpr double kMinCleanHoldoutSamples = 6;
+inline constexpr double kMinCleanShare = 0.9;
+
+// One Check per limit, in kCheckNames order, then the three data checks above (clean_fit_samples,
+// clean_holdout_samples, clean_share). A value that cannot be computed (no model, no hold-out points)
 // is NaN and fails.
 [[nodiscard]] std::vector<Check> evaluate_checks(const SensorAnalysis& sensor, const Thresholds& thresholds);
 

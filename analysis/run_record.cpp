@@ -37,6 +37,6 @@ RunRecord load_run(const store::RunStore& store) {
   return r;
 }
 
-RunRecord load_run(const std::filesystem::path& dir) { return load_run(store::RunStore::open(dir)); }
+RunRecord load_run(const std::filesystem::path& dir) { return load_run(store::RunStore::open(dir, true)); }
 
 }  // namespace hh::analysis

@@ -13,6 +13,7 @@
 
 #include "calib_io/csv_error.hpp"
 #include "calib_io/input_bytes.hpp"
+#include "common/echo.hpp"
 
 namespace hh::calib_io {
 namespace {
@@ -29,6 +30,14 @@ std::string_view trim(std::string_view s) {
 std::string lower(std::string_view s) {
   std::string out(s);
   std::transform(out.begin(), out.end(), out.begin(), [](unsigned char c) { return std::tolower(c); });
+  return out;
+}
+
+// The header's names for a message: each escaped, at most 20 of them.
+std::string shown_names(const std::vector<std::string>& names) {
+  std::string out;
+  for (std::size_t i = 0; i < names.size() && i < 20; ++i) out += (i ? ", " : "") + echo(names[i], 40);
+  if (names.size() > 20) out += fmt::format(", ... ({} in all)", names.size());
   return out;
 }
 
@@ -69,6 +78,9 @@ Rows parse_rows(const RowFormat& format, const char* p, const char* const end, s
     while (to < end && *to != ',' && *to != '\n' && *to != '\r') ++to;
     return std::string(trim(std::string_view(from, static_cast<std::size_t>(to - from))));
   };
+  auto shown = [&](const char* from) {  // bounded and escaped: a field may be megabytes or hold escapes
+    return echo(field_text(from));
+  };
   auto short_row = [&](std::size_t got) {
     return CsvError({format.source, line_no, {}}, fmt::format("expected at least {} fields, got {}", needed, got));
   };
@@ -95,14 +107,13 @@ Rows parse_rows(const RowFormat& format, const char* p, const char* const end, s
         const CsvLocation where{format.source, line_no, columns[static_cast<std::size_t>(wanted[f])]};
         if (result.ec == std::errc::invalid_argument || !at_separator) {
           if (field_text(field_start).empty() && (q == end || *q != ',')) throw short_row(f);
-          throw CsvError(where, fmt::format("'{}' is not a number", field_text(field_start)));
+          throw CsvError(where, fmt::format("{} is not a number", shown(field_start)));
         }
         const std::string_view parsed(number, static_cast<std::size_t>(result.ptr - number));
         if (result.ec == std::errc::result_out_of_range ||
             (!std::isfinite(v) && parsed.find_first_of("nNiI") == std::string_view::npos))
-          throw CsvError(where, fmt::format("'{}' is out of range", field_text(field_start)));
-        if (!std::isfinite(v))
-          throw NonFiniteValue(where, fmt::format("non-finite value '{}'", field_text(field_start)));
+          throw CsvError(where, fmt::format("{} is out of range", shown(field_start)));
+        if (!std::isfinite(v)) throw NonFiniteValue(where, fmt::format("non-finite value {}", shown(field_start)));
         row[wanted[f]] = v;
       } else {
         while (q < end && *q != ',' && *q != '\n') ++q;
@@ -244,7 +255,7 @@ SampleTable read_samples_csv(const std::string& path, const ColumnSpec& spec) {
     if (count == 0)
       throw CsvError({table.source, line_no, wanted},
                      fmt::format("{}:{}: missing column '{}' (header has: {})", table.source, line_no, wanted,
-                                 fmt::join(names, ", ")),
+                                 shown_names(names)),
                      CsvError::Verbatim{});
     if (count > 1) throw CsvError({table.source, line_no, wanted}, "appears twice");
     if (std::count(columns.begin(), columns.end(), wanted) > 1)

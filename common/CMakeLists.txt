@@ -13,6 +13,7 @@ add_library(hh_common STATIC
   clock.cpp
   eigen_json.cpp
   eigen_toml.cpp
+  echo.cpp
   file_text.cpp
   stop_signal.cpp
   toml_config.cpp

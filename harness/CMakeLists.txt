@@ -12,6 +12,7 @@ add_executable(harness
   orbit_command.cpp
   sensors_command.cpp
   calibrate_command.cpp
+  option_checks.cpp
   calibration_output.cpp
   calibration_file.cpp
   apply_command.cpp

@@ -16,6 +16,7 @@
 #include "harness/calibration_output.hpp"
 #include "harness/command_registry.hpp"
 #include "harness/exit_codes.hpp"
+#include "harness/option_checks.hpp"
 
 namespace hh::cli {
 namespace {
@@ -120,7 +121,7 @@ void add_calibrate_command(CLI::App& app, CommandRegistry& registry) {
   auto* magnitude =
       cmd->add_option("--field-magnitude", args->field_magnitude_uT,
                       "UT: hold H0 at the known (commanded) field magnitude in µT, recovering the absolute scale")
-          ->check(CLI::PositiveNumber);
+          ->check(finite_positive());
   cmd->add_option("--magnitude-column", args->magnitude_column,
                   "NAME: each row's known |B| in µT (a cage's commanded magnitude, a scalar reference): residuals "
                   "|Kc·raw + bc| − |B|ᵢ, absolute scale recovered (diagonal is then refined too)")
@@ -139,11 +140,11 @@ void add_calibrate_command(CLI::App& app, CommandRegistry& registry) {
                 "0-based data-row indices are reported");
   cmd->add_option("--min-coverage", args->min_coverage,
                   "C: refuse (exit 3) when the coverage factor (hull volume / sphere volume) is below C")
-      ->check(CLI::NonNegativeNumber);
+      ->check(finite_non_negative());
   cmd->add_option("--noise-sigma", args->noise_sigma_uT,
                   "UT: the raw samples' per-axis noise in µT: enables the chi-square adequacy test (chi2_p) and "
                   "sets the noise of the predicted sigmas")
-      ->check(CLI::PositiveNumber);
+      ->check(finite_positive());
   cmd->add_flag("--json", args->json,
                 "print exactly one JSON object (keys in docs/calibrate.md) instead of a summary; harness apply "
                 "and harness calibration export read it");

@@ -6,6 +6,7 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
+#include "common/errors.hpp"
 #include "harness/command_registry.hpp"
 #include "harness/exit_codes.hpp"
 #include "harness/magnetic_model_options.hpp"
@@ -18,6 +19,7 @@ namespace {
 struct FieldOptions {
   double lat_deg = 0, lon_deg = 0, height_m = 0;
   std::string time;
+  bool time_given = false;  // --time "" is a mistake, not "now"
   MagneticModelOptions model;
   bool json = false;
 };
@@ -47,6 +49,7 @@ void print_table(const scenarios::MagneticFieldModel& model, const scenarios::Mo
 
 int run(const FieldOptions& o) {
   const scenarios::MagneticFieldModel model = o.model.open();
+  if (o.time_given && o.time.empty()) throw InputError("--time '': give a time, or leave --time out for now");
   const scenarios::ModelTime time = o.time.empty() ? scenarios::time_now() : scenarios::parse_time(o.time);
   const scenarios::FieldNed f =
       model.field_ned_nT(o.lat_deg, o.lon_deg, o.height_m, time.decimal_year, o.model.extrapolation());
@@ -89,11 +92,13 @@ void add_field_command(CLI::App& app, CommandRegistry& registry) {
   cmd->add_option("--height", options->height_m,
                   "Height above the WGS84 ellipsoid, metres (default 0); must lie in the model's stated range")
       ->type_name("M");
-  cmd->add_option("--time", options->time,
-                  "Decimal year (2025.5), UTC date (2025-08-01) or UTC date-time (2025-08-01T12:00:00Z); "
-                  "default now; must lie in the model's validity")
-      ->type_name("T");
+  auto* time_option =
+      cmd->add_option("--time", options->time,
+                      "Decimal year (2025.5), UTC date (2025-08-01) or UTC date-time (2025-08-01T12:00:00Z); "
+                      "default now; must lie in the model's validity")
+          ->type_name("T");
   options->model.add_to(*cmd);
+  cmd->parse_complete_callback([options, time_option] { options->time_given = time_option->count() > 0; });
   cmd->add_flag("--json", options->json,
                 "Print one JSON object (model, time_decimal_year, lat_deg, lon_deg, height_m, north_nT, east_nT, "
                 "down_nT, horizontal_nT, total_nT, inclination_deg, declination_deg, north_nT_per_year, "

@@ -1,4 +1,5 @@
 // harness: the Helmholtz-cage validation harness command line.
+#include <csignal>
 #include <cstdio>
 #include <exception>
 
@@ -6,6 +7,7 @@
 #include <fmt/core.h>
 
 #include "calib/errors.hpp"
+#include "common/echo.hpp"
 #include "common/errors.hpp"
 #include "common/version.hpp"
 #include "harness/command_registry.hpp"
@@ -24,9 +26,15 @@ void add_version_flags(CLI::App& app) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Past a file-size limit (ulimit -f) a write must fail with EFBIG and be reported like a full disk, not kill
+  // the process with the coils on: the store's error then ends the run through the safe stop.
+  std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{"Helmholtz-cage validation harness: command known fields, read magnetometers, calibrate, score."};
   app.set_version_flag("--version", std::string(hh::version_string()));
   app.require_subcommand(1);
+  // A parse error echoes the value given: bounded and escaped as every other message.
+  app.failure_message(
+      [](const CLI::App* a, const CLI::Error& e) { return hh::bounded_message(CLI::FailureMessage::simple(a, e)); });
   app.footer(
       "Exit codes: 0 ok; 1 other failure; 2 bad input (the message names file, line, key or value); "
       "3 data do not determine a calibration; 4 hardware or bus failure (coils de-energised); "
@@ -70,24 +78,25 @@ int main(int argc, char** argv) {
   try {
     return (*action)();
   } catch (const hh::InputError& e) {
-    fmt::print(stderr, "harness: {}\n", e.what());
+    fmt::print(stderr, "harness: {}\n", hh::bounded_message(e.what()));
     return hh::exit_code::bad_input;
   } catch (const hh::calib::CalibrationRefused& e) {
-    fmt::print(stderr, "harness: cannot calibrate: {}\n", e.what());
+    fmt::print(stderr, "harness: cannot calibrate: {}\n", hh::bounded_message(e.what()));
     return hh::exit_code::undetermined;
   } catch (const hh::HardwareError& e) {
-    fmt::print(stderr, "harness: hardware failure: {}\n", e.what());
+    fmt::print(stderr, "harness: hardware failure: {}\n", hh::bounded_message(e.what()));
     return hh::exit_code::hardware;
   } catch (const hh::StopRequested& e) {
-    fmt::print(stderr, "harness: {}\n", e.what());
+    fmt::print(stderr, "harness: {}\n", hh::bounded_message(e.what()));
     return hh::exit_code::signal_base + e.signal;
   } catch (const std::logic_error& e) {
     // A library's precondition (std::invalid_argument, std::logic_error) reaching here is a bug of the harness,
     // not of the input: every input is checked and refused as hh::InputError before it gets that far.
-    fmt::print(stderr, "harness: internal error (a bug; please report it with the command line): {}\n", e.what());
+    fmt::print(stderr, "harness: internal error (a bug; please report it with the command line): {}\n",
+               hh::bounded_message(e.what()));
     return hh::exit_code::failure;
   } catch (const std::exception& e) {
-    fmt::print(stderr, "harness: error: {}\n", e.what());
+    fmt::print(stderr, "harness: error: {}\n", hh::bounded_message(e.what()));
     return hh::exit_code::failure;
   }
 }

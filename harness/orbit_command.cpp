@@ -137,20 +137,32 @@ void print_json(const Run& r, const scenarios::MagneticFieldModel& m) {
                    {"playback_step_s", r.sampling.playback_step_s},
                    {"time_compression", r.sampling.time_compression()},
                    {"playback_duration_s", r.sampling.playback_duration_s()}};
-  auto& samples = j["samples"] = nlohmann::ordered_json::array();
+  // The samples are streamed, one small object at a time: a DOM of every point (about 2 KB each, up to 1e7
+  // points) would not fit in memory. The text is the same as dumping the whole object would give.
+  std::string head = j.dump(1);
+  head.resize(head.size() - 2);  // "\n}"
+  std::fputs(head.c_str(), stdout);
+  std::fputs(",\n \"samples\": [", stdout);
+  bool first = true;
   for (const auto& s : r.samples) {
     const auto& b = s.field_body_uT;
-    samples.push_back({{"t_s", s.t_s},
-                       {"utc", utc_iso8601(s.utc)},
-                       {"lat_deg", s.lat_deg},
-                       {"lon_deg", s.lon_deg},
-                       {"height_m", s.height_m},
-                       {"bx_uT", b.x()},
-                       {"by_uT", b.y()},
-                       {"bz_uT", b.z()},
-                       {"b_uT", b.norm()}});
+    nlohmann::ordered_json one = {{"t_s", s.t_s},           {"utc", utc_iso8601(s.utc)},
+                                  {"lat_deg", s.lat_deg},   {"lon_deg", s.lon_deg},
+                                  {"height_m", s.height_m}, {"bx_uT", b.x()},
+                                  {"by_uT", b.y()},         {"bz_uT", b.z()},
+                                  {"b_uT", b.norm()}};
+    std::string text = one.dump(1);
+    // Indent the sample as it sits inside "samples" (two levels in).
+    std::string indented = "\n  ";
+    for (const char c : text) {
+      indented += c;
+      if (c == '\n') indented += "  ";
+    }
+    std::fputs(first ? "" : ",", stdout);
+    std::fputs(indented.c_str(), stdout);
+    first = false;
   }
-  fmt::print("{}\n", j.dump(1));
+  std::fputs(r.samples.empty() ? "]\n}\n" : "\n ]\n}\n", stdout);
 }
 
 void print_summary(const Run& r, const scenarios::MagneticFieldModel& m, bool with_table) {

@@ -7,6 +7,7 @@
 #include <fmt/core.h>
 
 #include "analysis/run_record.hpp"
+#include "common/echo.hpp"
 #include "common/errors.hpp"
 #include "harness/command_registry.hpp"
 #include "harness/exit_codes.hpp"
@@ -62,13 +63,21 @@ int run(const RunArgs& a) {
   r.realtime = a.realtime;
   r.progress = !a.quiet;
   const runner::RunOutcome o = runner::run_campaign(r);
-  const reports::WrittenReports w = reports::write_reports(o.dir);
   fmt::print(
       "run {}: {} of {} set points in {:.2f} s ({:.2f} s of campaign time for {:.1f} s of settle + dwell asked "
       "for) ({})\n",
       store::to_string(o.status), o.setpoints_done, o.setpoints_planned, o.wall_s, o.campaign_s, o.requested_s,
       o.dir.string());
-  print_report(w);
+  // A run that ended early still gets its report when it can; when it cannot (the disk that stopped the run
+  // is still full) the resume command below matters more.
+  std::optional<reports::WrittenReports> w;
+  try {
+    w = reports::write_reports(o.dir);
+    print_report(*w);
+  } catch (const std::exception& e) {
+    if (o.status == store::RunStatus::complete) throw;
+    fmt::print(stderr, "harness run: no report: {}\n", bounded_message(e.what()));
+  }
   if (o.status == store::RunStatus::interrupted) {
     fmt::print(
         stderr,
@@ -76,13 +85,21 @@ int run(const RunArgs& a) {
         o.signal, o.dir.string());
     return exit_code::signal_base + o.signal;
   }
+  if (o.status == store::RunStatus::failed && o.store_failed) {
+    fmt::print(stderr,
+               "harness run: cannot record the run: {}; the cage is de-energised; {}; every committed set point "
+               "is kept: free space, then resume with: harness run --resume {}\n",
+               bounded_message(o.failure),
+               o.status_recorded ? "the run is marked failed" : "the run could not be marked failed", o.dir.string());
+    return exit_code::failure;
+  }
   if (o.status == store::RunStatus::failed) {
     fmt::print(stderr,
                "harness run: hardware failure: {}; the cage is de-energised; resume with: harness run --resume {}\n",
-               o.failure, o.dir.string());
+               bounded_message(o.failure), o.dir.string());
     return exit_code::hardware;
   }
-  return verdict_code(w.analysis);
+  return verdict_code(w->analysis);
 }
 
 }  // namespace
@@ -115,7 +132,9 @@ void add_run_commands(CLI::App& app, CommandRegistry& registry) {
                       "DIR: continue an interrupted or failed run after its last committed set point");
   run_cmd->add_flag("--quiet", a->quiet, "no progress display");
   run_cmd->footer(
-      "Exit codes: 0 complete (verdict pass or no thresholds); 1 other failure; 2 bad usage, scenario, cage or "
+      "Exit codes: 0 complete (verdict pass or no thresholds); 1 other failure (among them run.sqlite that "
+      "cannot be written: disk full; run kept and marked failed when possible: --resume); 2 bad usage, scenario, "
+      "cage or "
       "simulation config (nothing energised); 4 hardware failure (cage de-energised, run kept: --resume); 5 "
       "complete but a check failed; 128+N interrupted by signal N (cage de-energised, run kept: --resume).\n\n"
       "Examples:\n"

@@ -151,6 +151,8 @@ int run_read(const ReadOptions& o) {
     throw InputError("--cycle-count is an RM3100 setting (--sensor rm3100)");
   if (o.samples < 1) throw InputError(fmt::format("--samples {}: must be at least 1", o.samples));
   if (o.rate_hz < 0 || !std::isfinite(o.rate_hz)) throw InputError(fmt::format("--rate {}: must be > 0", o.rate_hz));
+  // 0 is "as fast as the chip"; below 1 mHz the timestamps run to hundreds of digits (1e-300).
+  if (o.rate_hz > 0 && o.rate_hz < 1e-3) throw InputError(fmt::format("--rate {:g}: at least 0.001 Hz", o.rate_hz));
   if (!o.transport.sim_truth.empty() && !o.transport.sim) throw InputError("--sim-truth needs --sim");
 
   const auto rig = make_rig(kind, o);

@@ -68,6 +68,7 @@ int run_sim(const SimOptions& o) {
                       "so pass --bind-any to mean it",
                       listen));
   }
+  serve.loopback_only = !o.bind_any;  // checked again on the resolved address
   serve.rtu = o.rtu;
   if (!o.rtu_link.empty()) serve.rtu_link = o.rtu_link;
 

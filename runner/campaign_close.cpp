@@ -16,19 +16,28 @@ void close_campaign(CampaignSession& session, const RunOutcome& outcome) {
   } catch (const std::exception& e) {
     stop_problem = e.what();
   }
-  for (auto& e : session.pending_events) store.add_event(e);
+  // The status first: on a full disk the few bytes it needs may still fit where the events do not.
+  store.set_meta("status", store::to_string(outcome.status));
+  store.set_meta("ended_utc", now_utc());
+  // A run that stopped early stopped inside set point `setpoints_done` (the next one): the events of that set
+  // point, and the stop itself, carry its number.
+  std::optional<int> stopped_in;
+  if (outcome.status != store::RunStatus::complete && outcome.setpoints_done < outcome.setpoints_planned)
+    stopped_in = outcome.setpoints_done;
+  for (auto& e : session.pending_events) {
+    if (!e.setpoint) e.setpoint = stopped_in;
+    store.add_event(e);
+  }
   session.pending_events.clear();
   const double t = rig.clock().now_s();
   if (outcome.status == store::RunStatus::interrupted)
-    store.add_event({t, now_utc(), std::nullopt, "warning", "runner",
+    store.add_event({t, now_utc(), stopped_in, "warning", "runner",
                      fmt::format("interrupted by signal {} after {} of {} set points; cage de-energised",
                                  outcome.signal, outcome.setpoints_done, outcome.setpoints_planned)});
   if (outcome.status == store::RunStatus::failed)
-    store.add_event({t, now_utc(), std::nullopt, "error", "runner", "run failed: " + outcome.failure});
+    store.add_event({t, now_utc(), stopped_in, "error", "runner", "run failed: " + outcome.failure});
   if (!stop_problem.empty())
     store.add_event({t, now_utc(), std::nullopt, "error", "runner", "final de-energise failed: " + stop_problem});
-  store.set_meta("status", store::to_string(outcome.status));
-  store.set_meta("ended_utc", now_utc());
 }
 
 }  // namespace hh::runner

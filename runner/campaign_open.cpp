@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "common/errors.hpp"
 #include "common/time_format.hpp"
 #include "runner/campaign_session.hpp"
 #include "sensors/sample_json.hpp"
@@ -34,6 +35,9 @@ std::unique_ptr<CampaignSession> open_campaign(const RunRequest& request) {
   } else {
     s.plan = plan_new_run(request);
   }
+  const std::filesystem::path new_dir = request.out_dir.value_or(
+      std::filesystem::path("runs") / (utc_compact(std::chrono::system_clock::now()) + "-" + s.plan.scenario.name));
+  if (!s.store) store::RunStore::check_new_run_dir(new_dir);  // before any hardware is touched
   check_feasible(s.plan);
   const RunPlan& plan = s.plan;
 
@@ -56,10 +60,21 @@ std::unique_ptr<CampaignSession> open_campaign(const RunRequest& request) {
     s.rig = Rig::lab(spec, sink);
   }
 
+  // The rate each chip can give at its settings, as `harness sensors read` checks it: asked for more, a dwell
+  // would hold fewer samples than planned.
+  for (const auto& [name, m] : s.rig->sensors())
+    if (plan.scenario.sample_rate_Hz > m->max_rate_hz())
+      throw InputError(fmt::format("{}: sample_rate_Hz = {:g} exceeds the {}'s maximum of {:.1f} Hz at its settings",
+                                   plan.scenario.file.string(), plan.scenario.sample_rate_Hz, name,
+                                   m->max_rate_hz()));
+  if (request.progress)
+    fmt::print(
+        stderr, "harness run: {} set points, planned {:.1f} min of settle and dwell (plus ramps and bus)\n",
+        plan.scenario.setpoints.size() - static_cast<std::size_t>(s.store ? s.store->committed_setpoints() : 0),
+        plan.scenario.planned_s() / 60);
+
   if (!s.store) {
-    const std::filesystem::path dir = request.out_dir.value_or(
-        std::filesystem::path("runs") / (utc_compact(std::chrono::system_clock::now()) + "-" + plan.scenario.name));
-    s.store.emplace(store::RunStore::create(dir, !plan.sim));
+    s.store.emplace(store::RunStore::create(new_dir, !plan.sim));
     s.lock.acquire(s.store->dir());
     write_run_metadata(*s.store, plan);
     for (const auto& [name, m] : s.rig->sensors()) {

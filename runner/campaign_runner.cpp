@@ -8,6 +8,7 @@
 #include "common/stop_signal.hpp"
 #include "runner/campaign_session.hpp"
 #include "runner/progress.hpp"
+#include "store/sqlite_handle.hpp"
 
 namespace hh::runner {
 
@@ -47,9 +48,19 @@ RunOutcome run_campaign(const RunRequest& request) {
   } catch (const InputError& e) {  // e.g. a sensor refusing a setting mid-run
     outcome.status = store::RunStatus::failed;
     outcome.failure = e.what();
+  } catch (const store::StoreWriteFailed& e) {  // the set point's transaction rolled back; the cage stops below
+    outcome.status = store::RunStatus::failed;
+    outcome.failure = e.what();
+    outcome.store_failed = true;
   }
   outcome.setpoints_done = done;
-  close_campaign(*session, outcome);
+  try {
+    close_campaign(*session, outcome);
+  } catch (const store::StoreWriteFailed&) {
+    // The cage was de-energised first thing in close_campaign; only the record of the end is missing.
+    outcome.status_recorded = false;
+    if (!outcome.store_failed) throw;
+  }
   if (request.observer.before_teardown) request.observer.before_teardown(rig);
   outcome.campaign_s = campaign_end_s - campaign_start_s;
   outcome.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();

@@ -41,8 +41,12 @@ struct RunOutcome {
   store::RunStatus status = store::RunStatus::running;  // complete, interrupted or failed at the end
   int setpoints_done = 0;
   int setpoints_planned = 0;
-  int signal = 0;          // interrupted: the signal
-  std::string failure;     // failed: why (the hardware error)
+  int signal = 0;       // interrupted: the signal
+  std::string failure;  // failed: why (the hardware error)
+  // failed because run.sqlite could not be written (disk full, a file-size limit, an I/O error); the status
+  // and the failure event are recorded only when the store still takes the few bytes they need.
+  bool store_failed = false;
+  bool status_recorded = true;
   double wall_s = 0;       // this session's wall-clock time, start-up and safe stop included
   double campaign_s = 0;   // Clock time from the first set point's command to the end of the last dwell
   double requested_s = 0;  // this session's Σ(settle + dwell) asked for by the scenario

@@ -1,13 +1,12 @@
 #include "runner/magnetometer_reference.hpp"
 
-#include <fstream>
-
 #include <Eigen/LU>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "common/eigen_json.hpp"
 #include "common/errors.hpp"
+#include "common/file_text.hpp"
 
 namespace hh::runner {
 namespace {
@@ -21,11 +20,10 @@ Eigen::Vector3d vector_of(const nlohmann::json& j, const std::string& where) {
 }  // namespace
 
 ReferenceCalibration load_reference_calibration(const std::filesystem::path& file, const std::string& sensor) {
-  std::ifstream in(file);
-  if (!in) throw InputError(fmt::format("{}: cannot open the reference calibration", file.string()));
+  const std::string text = read_text_file(file, "the reference calibration");
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(in);
+    j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
     throw InputError(fmt::format("{}: not JSON: {}", file.string(), e.what()));
   }

@@ -188,6 +188,14 @@ void MagneticFieldModel::check_query(double lat_deg, double lon_deg, double heig
   if (!std::isfinite(height_m)) throw InputError(fmt::format("height {} m is not a finite number", height_m));
   if (!std::isfinite(decimal_year))
     throw InputError(fmt::format("time {} is not a finite decimal year", decimal_year));
+  // Extrapolation still stays where a spherical-harmonic model gives a number: above the centre of the Earth
+  // (at its centre the series diverges: NaN) and within a millennium of the epoch.
+  if (!(height_m >= kMinExtrapolatedHeight_m && height_m <= kMaxExtrapolatedHeight_m))
+    throw InputError(fmt::format("height {:g} m is outside [{:g}, {:g}] m, where model {} can be extrapolated",
+                                 height_m, kMinExtrapolatedHeight_m, kMaxExtrapolatedHeight_m, name_));
+  if (std::isfinite(epoch_year_) && !(std::abs(decimal_year - epoch_year_) <= 1000))
+    throw InputError(fmt::format("time {:g} (decimal year) is more than 1000 years from the epoch of model {}",
+                                 decimal_year, name_));
   if (extrapolation == Extrapolation::allow) return;
   if (!height_in_range(height_m))
     throw InputError(
@@ -218,6 +226,9 @@ FieldNed MagneticFieldModel::field_ned_nT(double lat_deg, double lon_deg, double
                                                 f.total_nT, f.declination_deg, f.inclination_deg,
                                                 f.horizontal_nT_per_year, f.total_nT_per_year,
                                                 f.declination_deg_per_year, f.inclination_deg_per_year);
+  if (!std::isfinite(f.total_nT) || !std::isfinite(f.total_nT_per_year))
+    throw InputError(fmt::format("model {} gives no finite field at lat {} deg, lon {} deg, height {:g} m, time {}",
+                                 name_, lat_deg, lon_deg, height_m, decimal_year));
   return f;
 }
 

@@ -17,6 +17,11 @@ class MagneticModel;
 
 namespace hh::scenarios {
 
+// Where a model may be extrapolated at all (Extrapolation::allow): 6000 km below the ellipsoid (about 370 km
+// from the centre, where the series diverges) up to 1e9 m.
+inline constexpr double kMinExtrapolatedHeight_m = -6.0e6;
+inline constexpr double kMaxExtrapolatedHeight_m = 1.0e9;
+
 // The field and its secular variation at one place and time. Angles in degrees: inclination positive when
 // the field points down, declination positive east of true north.
 struct FieldNed {

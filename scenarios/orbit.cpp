@@ -105,6 +105,13 @@ void validate(const Attitude& a) {
   if (!a.body_rate_deg_s.allFinite())
     throw InputError(fmt::format("attitude: body rate [{}, {}, {}] deg/s is not finite", a.body_rate_deg_s.x(),
                                  a.body_rate_deg_s.y(), a.body_rate_deg_s.z()));
+  // Past this, rate × time loses every digit of the angle (1e300 deg/s gave NaN samples): no spacecraft
+  // tumbles at 100 turns a second.
+  if (!(a.body_rate_deg_s.cwiseAbs().maxCoeff() <= kMaxBodyRate_deg_s))
+    throw InputError(
+        fmt::format("attitude: body rate [{:g}, {:g}, {:g}] deg/s: each component must be within "
+                    "±{:g} deg/s",
+                    a.body_rate_deg_s.x(), a.body_rate_deg_s.y(), a.body_rate_deg_s.z(), kMaxBodyRate_deg_s));
 }
 
 OrbitState propagate(const OrbitElements& o, double dt) {

@@ -20,6 +20,9 @@
 
 namespace hh::scenarios {
 
+// The largest body rate of a tumbling attitude, per axis (36000 deg/s: 100 turns a second).
+inline constexpr double kMaxBodyRate_deg_s = 36000;
+
 // WGS84 figures used by the propagator (GeographicLib::Constants and NormalGravity::WGS84()).
 [[nodiscard]] double earth_gm_m3_s2();             // 3.986004418e14
 [[nodiscard]] double earth_equatorial_radius_m();  // 6378137

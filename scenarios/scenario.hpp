@@ -11,6 +11,15 @@
 
 namespace hh::scenarios {
 
+// Bounds a scenario's timing is checked against (docs/file-formats.md): no chip in the harness samples faster
+// than 10 kHz, a sample more than 1000 s apart from the next is not a dwell, one settle or dwell is at most a
+// day, and a whole campaign at most 30 days (a longer one is a typo such as settle_s = 1e300, or an unattended
+// cage left energised for a month).
+inline constexpr double kMinSampleRate_Hz = 1e-3;
+inline constexpr double kMaxSampleRate_Hz = 1e4;
+inline constexpr double kMaxStepTime_s = 86400;
+inline constexpr double kMaxCampaign_s = 30 * 86400.0;
+
 // A magnetometer the campaign reads, with its settings.
 struct SensorPlan {
   std::string name;        // rm3100 | mmc5983
@@ -41,6 +50,12 @@ struct PlannedSetpoint {
 };
 
 struct Scenario {
+  // Settle + dwell over every set point: the planned duration, without ramps and bus time.
+  [[nodiscard]] double planned_s() const {
+    double total = 0;
+    for (const auto& p : setpoints) total += p.settle_s + p.dwell_s;
+    return total;
+  }
   std::string name, description;
   std::filesystem::path file;
   std::string text;                                // the file as read, for the run record

@@ -17,17 +17,21 @@ SensorPlan parse_sensor(const TomlSection& s, const std::string& name) {
   SensorPlan p;
   p.name = name;
   if (name == "rm3100") {
-    p.address = static_cast<int>(s.integer_or("address", 0x20));
-    if (p.address < 0x20 || p.address > 0x23) s.fail("address", "the RM3100 answers at 0x20 to 0x23 (32 to 35)");
-    p.cycle_count = static_cast<int>(s.integer_or("cycle_count", 200));
-    if (p.cycle_count < 1 || p.cycle_count > 65535)
+    // Checked as the 64-bit integers TOML gives, before any narrowing: 4294967328 is not 0x20.
+    const std::int64_t address = s.integer_or("address", 0x20);
+    if (address < 0x20 || address > 0x23) s.fail("address", "the RM3100 answers at 0x20 to 0x23 (32 to 35)");
+    p.address = static_cast<int>(address);
+    const std::int64_t cycle_count = s.integer_or("cycle_count", 200);
+    if (cycle_count < 1 || cycle_count > 65535)
       s.fail("cycle_count", "must be in [1, 65535] (PNI recommends 30 to 400)");
+    p.cycle_count = static_cast<int>(cycle_count);
   } else {
-    p.address = static_cast<int>(s.integer_or("address", 0x30));
-    if (p.address != 0x30) s.fail("address", "the MMC5983MA answers only at 0x30 (48)");
-    p.bandwidth_Hz = static_cast<int>(s.integer_or("bandwidth_Hz", 100));
-    if (p.bandwidth_Hz != 100 && p.bandwidth_Hz != 200 && p.bandwidth_Hz != 400 && p.bandwidth_Hz != 800)
+    if (s.integer_or("address", 0x30) != 0x30) s.fail("address", "the MMC5983MA answers only at 0x30 (48)");
+    p.address = 0x30;
+    const std::int64_t bandwidth = s.integer_or("bandwidth_Hz", 100);
+    if (bandwidth != 100 && bandwidth != 200 && bandwidth != 400 && bandwidth != 800)
       s.fail("bandwidth_Hz", "must be 100, 200, 400 or 800");
+    p.bandwidth_Hz = static_cast<int>(bandwidth);
     p.set_reset = s.boolean_or("set_reset", true);
   }
   s.reject_unknown();
@@ -46,7 +50,8 @@ void parse_thresholds(const TomlSection& t, Scenario& sc) {
       if (key == "model") continue;
       if (std::find(kThresholdKeys.begin(), kThresholdKeys.end(), key) == kThresholdKeys.end())
         s.fail(key, fmt::format("is not a threshold (known: {})", fmt::join(kThresholdKeys, ", ")));
-      th.limits[key] = s.number(key);
+      // A limit is a size (an RMS, a drift, a coverage share): a negative one could never pass.
+      th.limits[key] = key == "coverage_min" ? s.number_in(key, 0, 1) : s.number_in(key, 0, 1e9);
     }
     sc.thresholds[name] = th;
   }
@@ -64,7 +69,12 @@ CampaignTable parse_campaign_table(const TomlSection& c, const std::filesystem::
     const std::filesystem::path cage = c.string("cage");
     sc.cage_file = cage.is_absolute() ? cage : file.parent_path() / cage;
   }
+  // Bounded here, in the double TOML gives, before any count is derived from it; the chips' own maxima (which
+  // depend on their settings) are checked by the runner against the drivers, as `sensors read` does.
   sc.sample_rate_Hz = c.has("sample_rate_Hz") ? c.positive_number("sample_rate_Hz") : 50.0;
+  if (sc.sample_rate_Hz < kMinSampleRate_Hz || sc.sample_rate_Hz > kMaxSampleRate_Hz)
+    c.fail("sample_rate_Hz", fmt::format("must be in [{:g}, {:g}] Hz, got {:g}", kMinSampleRate_Hz, kMaxSampleRate_Hz,
+                                         sc.sample_rate_Hz));
   table.default_holdout = c.has("holdout") ? c.number_in("holdout", 0.0, 0.9) : 0.2;
   sc.magnetic_model = c.string_or("magnetic_model", std::string(MagneticFieldModel::default_name));
   if (c.has("magnetic_model_dir")) sc.magnetic_model_dir = c.string("magnetic_model_dir");
@@ -74,8 +84,12 @@ CampaignTable parse_campaign_table(const TomlSection& c, const std::filesystem::
   sc.bridge_serial = c.string_or("bridge", "");
   if (const auto d = c.optional_section("defaults")) {
     StepDefaults& defaults = table.defaults;
-    defaults.settle_s = d->number_or("settle_s", defaults.settle_s);
-    defaults.dwell_s = d->number_or("dwell_s", defaults.dwell_s);
+    // Checked here so that an error names the line of [campaign.defaults], not the first step using it.
+    if (d->has("settle_s")) defaults.settle_s = d->number_in("settle_s", 0, kMaxStepTime_s);
+    if (d->has("dwell_s")) {
+      defaults.dwell_s = d->number_in("dwell_s", 0, kMaxStepTime_s);
+      if (!(defaults.dwell_s > 0)) d->fail("dwell_s", "must be > 0");
+    }
     if (d->has("samples")) defaults.samples = static_cast<int>(d->integer_in("samples", 1, 1000000));
     d->reject_unknown();
   }

@@ -33,15 +33,19 @@ std::vector<std::string> step_kind_names() {
 }  // namespace
 
 StepTiming step_timing(const TomlSection& step, const StepDefaults& d, double rate_Hz) {
-  StepTiming t{step.number_or("settle_s", d.settle_s), step.number_or("dwell_s", d.dwell_s), 0};
-  if (t.settle_s < 0) step.fail("settle_s", "must be >= 0");
+  StepTiming t{step.has("settle_s") ? step.number_in("settle_s", 0, kMaxStepTime_s) : d.settle_s,
+               step.has("dwell_s") ? step.number_in("dwell_s", 0, kMaxStepTime_s) : d.dwell_s, 0};
   if (!(t.dwell_s > 0)) step.fail("dwell_s", "must be > 0");
   if (step.has("samples")) {
     t.samples = static_cast<int>(step.integer_in("samples", 1, 1000000));
   } else if (d.samples) {
     t.samples = *d.samples;
   } else {
-    t.samples = std::max(1, static_cast<int>(std::floor(t.dwell_s * rate_Hz + 1e-9)));
+    const double n = std::floor(t.dwell_s * rate_Hz + 1e-9);
+    if (n > 1e6)
+      step.fail("dwell_s",
+                fmt::format("{:g} s at {:g} Hz is {:g} samples per set point (at most 1e6)", t.dwell_s, rate_Hz, n));
+    t.samples = std::max(1, static_cast<int>(n));
   }
   if (t.samples / rate_Hz > t.dwell_s * (1 + 1e-9))
     step.fail(step.has("samples") ? "samples" : "dwell_s",
@@ -102,6 +106,9 @@ Scenario parse_scenario(const std::string& text, const std::filesystem::path& fi
   if (models.used()) sc.model_epoch = models.get().epoch_year();
   apply_ambient_schedule(ambient, sc.setpoints);
   if (sc.setpoints.empty()) root.fail("step", "the steps expand to no set point");
+  if (sc.planned_s() > kMaxCampaign_s)
+    root.fail("step", fmt::format("the campaign's settle and dwell add up to {:.1f} days, more than {:g} days",
+                                  sc.planned_s() / 86400, kMaxCampaign_s / 86400));
   return sc;
 }
 

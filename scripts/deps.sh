@@ -9,6 +9,7 @@ packages=(
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfast-float-dev libsqlite3-dev libfmt-dev
   libbenchmark-dev libssl-dev
   python3 python3-numpy python3-scipy mbpoll clang-format
+  clang libclang-rt-14-dev
 )
 
 missing=()

@@ -49,14 +49,26 @@ RunStore::RunStore(RunStore&&) noexcept = default;
 RunStore& RunStore::operator=(RunStore&&) noexcept = default;
 RunStore::~RunStore() = default;
 
-RunStore RunStore::create(const std::filesystem::path& dir, bool durable) {
+void RunStore::check_new_run_dir(const std::filesystem::path& dir) {
   std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw InputError(fmt::format("{}: cannot create the run directory: {}", dir.string(), ec.message()));
+  const auto status = std::filesystem::status(dir, ec);
+  if (!std::filesystem::exists(status)) return;
+  if (!std::filesystem::is_directory(status))
+    throw InputError(fmt::format("{}: exists and is not a directory; choose another --out", dir.string()));
   if (std::filesystem::exists(store_file(dir)))
     throw InputError(
         fmt::format("{}: already holds a run (run.sqlite); use --resume or another --out", dir.string()));
-  auto db = std::make_unique<Database>(store_file(dir).string(), true);
+  if (!std::filesystem::is_empty(dir, ec) || ec)
+    throw InputError(
+        fmt::format("{}: not empty and not a run directory; choose an empty or new --out", dir.string()));
+}
+
+RunStore RunStore::create(const std::filesystem::path& dir, bool durable) {
+  check_new_run_dir(dir);
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw InputError(fmt::format("{}: cannot create the run directory: {}", dir.string(), ec.message()));
+  auto db = std::make_unique<Database>(store_file(dir).string(), Database::Mode::create);
   db->exec("PRAGMA journal_mode=WAL");
   db->exec(durable ? "PRAGMA synchronous=FULL" : "PRAGMA synchronous=NORMAL");
   db->exec("PRAGMA foreign_keys=ON");
@@ -71,16 +83,20 @@ RunStore RunStore::create(const std::filesystem::path& dir, bool durable) {
   return RunStore(dir, std::move(db));
 }
 
-RunStore RunStore::open(const std::filesystem::path& dir) {
+RunStore RunStore::open(const std::filesystem::path& dir, bool read_only) {
   if (!std::filesystem::exists(store_file(dir)))
     throw InputError(fmt::format("{}: not a run directory (no run.sqlite)", dir.string()));
-  auto db = std::make_unique<Database>(store_file(dir).string(), false);
-  db->exec("PRAGMA foreign_keys=ON");
+  auto db = std::make_unique<Database>(store_file(dir).string(),
+                                       read_only ? Database::Mode::read_only : Database::Mode::read_write);
+  if (!read_only) db->exec("PRAGMA foreign_keys=ON");
   RunStore store(dir, std::move(db));
   std::optional<std::string> version;
   try {
     version = store.meta("schema_version");
-  } catch (const std::runtime_error&) {
+  } catch (const StoreDamaged& e) {
+    // Truncated, or not SQLite at all: say so with SQLite's words, not "not a run store".
+    throw StoreDamaged(fmt::format("{}: run.sqlite is malformed ({})", dir.string(), e.what()));
+  } catch (const std::runtime_error&) {  // an SQLite database without our tables: the message below
   }
   if (version != std::to_string(kSchemaVersion))
     throw InputError(fmt::format("{}: run.sqlite is not a harness run store of schema {} (found {})", dir.string(),

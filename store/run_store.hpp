@@ -24,8 +24,14 @@ class RunStore {
   // `durable`: fsync every commit (synchronous=FULL) — for lab runs, so that a power cut loses nothing
   // committed; simulated runs use synchronous=NORMAL, durable against a killed process.
   static RunStore create(const std::filesystem::path& dir, bool durable);
-  // Opens an existing run; hh::InputError when DIR holds no run store of this schema.
-  static RunStore open(const std::filesystem::path& dir);
+  // Refuses (hh::InputError) a DIR that `create` would refuse: one that holds a run, or is not empty (its
+  // files — another run's results.json, someone's data — would be overwritten or mixed in), or is not a
+  // directory. Called before anything is built, so the refusal comes first.
+  static void check_new_run_dir(const std::filesystem::path& dir);
+  // Opens an existing run; hh::InputError when DIR holds no run store of this schema, StoreDamaged (an
+  // InputError) when run.sqlite is truncated or its pages are damaged. `read_only`: for readers (report,
+  // export), which then work on a run archived read-only or owned by another user.
+  static RunStore open(const std::filesystem::path& dir, bool read_only = false);
 
   RunStore(RunStore&&) noexcept;
   RunStore& operator=(RunStore&&) noexcept;

@@ -8,7 +8,11 @@
 namespace hh::store {
 namespace {
 [[noreturn]] void fail(sqlite3* db, std::string_view what) {
-  throw std::runtime_error(fmt::format("run store: {}: {}", what, db ? sqlite3_errmsg(db) : "out of memory"));
+  const std::string message = fmt::format("run store: {}: {}", what, db ? sqlite3_errmsg(db) : "out of memory");
+  const int code = db ? sqlite3_errcode(db) & 0xff : SQLITE_NOMEM;
+  if (code == SQLITE_CORRUPT || code == SQLITE_NOTADB) throw StoreDamaged(message);
+  if (code == SQLITE_FULL || code == SQLITE_IOERR) throw StoreWriteFailed(message);
+  throw std::runtime_error(message);
 }
 }  // namespace
 
@@ -66,8 +70,10 @@ std::string Statement::column_text(int index) const {
 }
 bool Statement::column_is_null(int index) const { return sqlite3_column_type(stmt_, index) == SQLITE_NULL; }
 
-Database::Database(const std::string& path, bool create) {
-  const int flags = SQLITE_OPEN_READWRITE | (create ? SQLITE_OPEN_CREATE : 0);
+Database::Database(const std::string& path, Mode mode) {
+  const int flags = mode == Mode::read_only ? SQLITE_OPEN_READONLY
+                    : mode == Mode::create  ? SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE
+                                            : SQLITE_OPEN_READWRITE;
   if (sqlite3_open_v2(path.c_str(), &db_, flags, nullptr) != SQLITE_OK) {
     const std::string message = db_ ? sqlite3_errmsg(db_) : "out of memory";
     sqlite3_close(db_);
@@ -85,9 +91,8 @@ void Database::exec(std::string_view sql) {
   const std::string s(sql);
   char* error = nullptr;
   if (sqlite3_exec(db_, s.c_str(), nullptr, nullptr, &error) != SQLITE_OK) {
-    const std::string message = error ? error : "unknown error";
     sqlite3_free(error);
-    throw std::runtime_error(fmt::format("run store: '{}': {}", s, message));
+    fail(db_, "'" + s + "'");
   }
 }
 

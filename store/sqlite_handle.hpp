@@ -9,7 +9,21 @@
 struct sqlite3;
 struct sqlite3_stmt;
 
+#include "common/errors.hpp"
+
 namespace hh::store {
+
+// run.sqlite is not an SQLite database, or its pages are damaged (SQLITE_NOTADB, SQLITE_CORRUPT): bad input
+// (exit 2), with SQLite's own message.
+struct StoreDamaged : InputError {
+  using InputError::InputError;
+};
+
+// The store cannot be written: disk full, a file-size limit, an I/O error (SQLITE_FULL, SQLITE_IOERR). A run
+// that meets it is marked failed, as far as the store still takes writes.
+struct StoreWriteFailed : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
 
 class Statement {
  public:
@@ -46,8 +60,9 @@ class Statement {
 
 class Database {
  public:
-  // Opens (or creates) a database file.
-  Database(const std::string& path, bool create);
+  enum class Mode { read_write, create, read_only };
+  // Opens (or creates) a database file. read_only never writes it: a run archived read-only, or another user's.
+  Database(const std::string& path, Mode mode);
   ~Database();
   Database(Database&& other) noexcept;
   Database& operator=(Database&&) = delete;

@@ -20,6 +20,22 @@ function(harness_add_test name)
   catch_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endfunction()
 
+# ThreadSanitizer (.ci/run, HARNESS_SANITIZE=thread): only the threaded parts, in one program that does not
+# need the harness binary — the CSV reader's two halves, the hull halves and calibrate's concurrent hull, the
+# simulated cage's server thread against the driver.
+if(HARNESS_SANITIZE STREQUAL "thread")
+  add_executable(test_threads calib/csv_two_halves_test.cpp calib/coverage_test.cpp calib/synthetic.cpp
+                              cage/cage_sim_test.cpp $<TARGET_OBJECTS:hh_test_main>)
+  target_include_directories(test_threads PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests)
+  target_link_libraries(test_threads PRIVATE Catch2::Catch2 hh_calib_io hh_calib hh_cage hh_cage_sim hh_common
+                                             Qhull::qhullcpp fmt::fmt Threads::Threads)
+  target_compile_definitions(test_threads PRIVATE HARNESS_BIN_PATH="$<TARGET_FILE:harness>"
+                                                  HARNESS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  set_source_files_properties(calib/coverage_test.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17")
+  catch_discover_tests(test_threads)
+  return()
+endif()
+
 foreach(folder common calib metrology scenarios cage sensors store analysis reports runner)
   add_subdirectory(${folder})
 endforeach()

@@ -18,6 +18,8 @@
 #include <termios.h>
 #include <unistd.h>
 
+#include "common/errors.hpp"
+
 namespace hh::cage::sim {
 namespace {
 
@@ -69,6 +71,18 @@ ModbusSimServer::ModbusSimServer(ServerOptions options, RequestHandler handler)
     const std::string port = std::to_string(options_.tcp_port);
     if (getaddrinfo(options_.tcp_host.c_str(), port.c_str(), &hints, &found) != 0 || !found)
       throw std::runtime_error(fmt::format("simulated cage: cannot resolve '{}'", options_.tcp_host));
+    // The address bound is the one checked: the first the resolver gives.
+    const auto* in = reinterpret_cast<const sockaddr_in*>(found->ai_addr);
+    const std::uint32_t address = ntohl(in->sin_addr.s_addr);
+    if (options_.loopback_only && (address >> 24) != 127) {
+      char text[INET_ADDRSTRLEN] = "?";
+      inet_ntop(AF_INET, &in->sin_addr, text, sizeof text);
+      freeaddrinfo(found);
+      throw InputError(
+          fmt::format("simulated cage: '{}' resolves to {}, not a loopback address; the simulator "
+                      "answers anyone who connects (--bind-any to mean it)",
+                      options_.tcp_host, text));
+    }
     listen_fd_ = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
     const int yes = 1;
     setsockopt(listen_fd_, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);

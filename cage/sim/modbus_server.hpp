@@ -44,6 +44,9 @@ struct ServerOptions {
   bool tcp = true;
   std::string tcp_host = "127.0.0.1";
   int tcp_port = 0;  // 0: an ephemeral port (see tcp_port())
+  // Bind only when tcp_host RESOLVES to a loopback address (127.0.0.0/8): a name such as "127.evil.example"
+  // may resolve anywhere. hh::InputError otherwise.
+  bool loopback_only = true;
   bool rtu = false;
   std::string rtu_link;     // a symlink to the pty that follows it when it vanishes and comes back ("" none)
   std::set<int> rtu_units;  // slave ids served on the RTU line (others are silence, as on a real bus)

@@ -35,6 +35,7 @@ SimulatedCage::SimulatedCage(const CageConfig& cage, const SimParameters& params
   options.tcp = serve.tcp;
   options.tcp_host = serve.tcp_host;
   options.tcp_port = serve.tcp_port;
+  options.loopback_only = serve.loopback_only;
   options.rtu = serve.rtu;
   if (serve.rtu) {
     if (serve.rtu_link.empty()) {

@@ -36,7 +36,8 @@ inline constexpr int unit_relay_board = 10;
 struct ServeOptions {
   bool tcp = true;
   std::string tcp_host = "127.0.0.1";
-  int tcp_port = 0;  // 0: ephemeral
+  int tcp_port = 0;           // 0: ephemeral
+  bool loopback_only = true;  // refuse a tcp_host that resolves outside 127.0.0.0/8 (ServerOptions)
   bool rtu = false;
   // RTU: a stable path (symlink) to the pty, re-pointed when a drop_connection fault makes the port vanish and
   // come back. Empty: a link in a private temporary directory.

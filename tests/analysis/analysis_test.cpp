@@ -62,9 +62,15 @@ TEST_CASE("analysis recovers the truth and scores the hold-out points at the noi
   CHECK(a.orbit_error_uT->rms < 3 * t.sigma);
   // Checks and verdicts.
   // Thresholds |B| 0.03 µT (value ≈ σ = 0.02), vector 0.05 µT (≈ σ√3 = 0.035), angle 0.05° (≈ σ√2/50 rad = 0.032°).
-  REQUIRE(a.checks.size() == 3);
+  REQUIRE(a.checks.size() == 6);
   CHECK(a.checks[0].name == "magnitude_rms_uT");
   CHECK(a.checks[2].name == "angle_rms_deg");
+  // Then what the data must hold for any threshold to pass (analysis/checks.hpp).
+  CHECK(a.checks[3].name == "clean_fit_samples");
+  CHECK(a.checks[3].value == 1200);
+  CHECK(a.checks[4].name == "clean_holdout_samples");
+  CHECK(a.checks[5].name == "clean_share");
+  CHECK(a.checks[5].value == 1.0);
   CHECK(a.checks[2].value == Approx(t.sigma * std::sqrt(2.0) / 50 * 180 / M_PI).epsilon(0.15));
   for (const auto& c : a.checks) CHECK(c.pass);
   CHECK(a.verdict == Verdict::pass);
@@ -87,7 +93,11 @@ TEST_CASE("verdicts follow the thresholds; an incomplete run is never a pass", "
   const auto fail = verdict_with(R"({"rm3100": {"vector_rms_uT": 0.01}})", "complete");
   CHECK(fail.sensors[0].verdict == Verdict::fail);
   CHECK(fail.verdict == Verdict::fail);
-  CHECK(verdict_with(R"({"rm3100": {"vector_rms_uT": 0.06}})", "interrupted").verdict == Verdict::incomplete);
+  const auto interrupted = verdict_with(R"({"rm3100": {"vector_rms_uT": 0.06}})", "interrupted");
+  CHECK(interrupted.verdict == Verdict::incomplete);
+  // Its sensor too: it did not go through the whole plan (it was `pass` before issue 15).
+  CHECK(interrupted.sensors[0].verdict == Verdict::incomplete);
+  CHECK(verdict_with(R"({"rm3100": {"vector_rms_uT": 0.06}})", "running").sensors[0].verdict == Verdict::incomplete);
   CHECK(verdict_with("{}", "complete").verdict == Verdict::no_thresholds);
 }
 
@@ -150,4 +160,45 @@ TEST_CASE("a malformed thresholds record is refused with the sensor and key name
   }
   CHECK_THROWS_WITH(analysis::analyse(store::RunStore::open(dir.path())),
                     Catch::Matchers::Contains("rm3100.vector_rms_uT") && Catch::Matchers::Contains("not a number"));
+}
+
+TEST_CASE("a mostly saturated sensor does not pass on its few clean set points", "[analysis][hostile]") {
+  // Issue 15: 141 of 210 samples saturated, and the sensor still passed on what was left.
+  TempDir dir;
+  const Truth t = sensor_truth();
+  {
+    store::RunStore s = store::RunStore::create(dir.path(), false);
+    fill(s, t, R"({"rm3100": {"vector_rms_uT": 0.06}})");
+    // 1500 more fit samples, every one at the rail: the clean ones are now under half.
+    for (int k = 0; k < 300; ++k) {
+      store::SetpointRecord p;
+      p.index = s.committed_setpoints();
+      p.step_kind = StepKind::sphere_sweep;
+      p.role = SetpointRole::fit;
+      p.commanded_uT = {0, 0, 50};
+      p.t_start_s = 10.0 * p.index;
+      p.t_end_s = p.t_start_s + 1;
+      std::vector<store::SampleRecord> samples;
+      for (int i = 0; i < 5; ++i) {
+        store::SampleRecord r;
+        r.setpoint = p.index;
+        r.sensor = "rm3100";
+        r.t_s = p.t_start_s + 0.1 * i;
+        r.field_uT = {800, 800, 800};
+        r.flags = kSampleSaturated;
+        samples.push_back(r);
+      }
+      s.commit_setpoint(p, samples, {}, {});
+    }
+  }
+  const analysis::RunAnalysis run = analysis::analyse(store::RunStore::open(dir.path()));
+  const auto& a = run.sensors.at(0);
+  REQUIRE(a.checks.size() == 4);
+  CHECK(a.checks[0].pass);  // the clean points alone score well
+  CHECK(a.checks[3].name == "clean_share");
+  CHECK(a.checks[3].value == Approx(static_cast<double>(a.n_samples - 1500) / static_cast<double>(a.n_samples)));
+  CHECK(a.checks[3].value < 0.6);
+  CHECK_FALSE(a.checks[3].pass);
+  CHECK(a.verdict == Verdict::fail);
+  CHECK(run.verdict == Verdict::fail);
 }

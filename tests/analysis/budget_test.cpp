@@ -199,7 +199,7 @@ TEST_CASE("thresholds on the reading accuracy, linearity and zero field are chec
       sensor_truth(), o,
       R"({"rm3100": {"model": "vector", "vector_U95_uT": 1e-6, "linearity_max_deviation_uT": 1.0, "zero_field_offset_uT": 1.0}})");
   const auto& checks = run.sensors.at(0).checks;
-  REQUIRE(checks.size() == 3);
+  REQUIRE(checks.size() == 6);  // the three thresholds, then the three data checks (analysis/checks.hpp)
   CHECK(checks[0].name == "vector_U95_uT");
   CHECK_FALSE(checks[0].pass);  // 1 pT is below any noise
   CHECK(checks[1].name == "linearity_max_deviation_uT");

@@ -380,3 +380,26 @@ TEST_CASE("a coil whose resistance is above the configured value settles in CV: 
   CHECK_FALSE(log.mentions("settle retry"));
   CHECK(test::all_off(sim));
 }
+
+TEST_CASE("the simulator checks the address it binds, not the name it was given", "[cage][sim][tcp][hostile]") {
+  // Issue 15: the host name was checked ("127." prefix) and then resolved; a name that resolves elsewhere bound
+  // there. The check is now on the resolved address: 0.0.0.0 (every interface) is refused unless asked for.
+  VirtualClock clock(1000.0);
+  const CageConfig config = test::example_config();
+  sim::ServeOptions anywhere;
+  anywhere.tcp_host = "0.0.0.0";
+  CHECK_THROWS_WITH(sim::SimulatedCage(config, test::exact_parameters(), clock, anywhere),
+                    Contains("'0.0.0.0' resolves to 0.0.0.0, not a loopback address"));
+  CHECK_THROWS_AS(sim::SimulatedCage(config, test::exact_parameters(), clock, anywhere), hh::InputError);
+  // 127.1 is a loopback address however it is spelt; "localhost" resolves to one.
+  for (const char* host : {"127.1", "localhost"}) {
+    INFO(host);
+    sim::ServeOptions loop;
+    loop.tcp_host = host;
+    const sim::SimulatedCage sim(config, test::exact_parameters(), clock, loop);
+    CHECK(sim.tcp_port() > 0);
+  }
+  anywhere.loopback_only = false;  // --bind-any
+  const sim::SimulatedCage open(config, test::exact_parameters(), clock, anywhere);
+  CHECK(open.tcp_port() > 0);
+}

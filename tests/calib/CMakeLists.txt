@@ -13,6 +13,8 @@ harness_add_test(test_calib
     samples_csv_test.cpp
     calibrate_models_cli_test.cpp
     apply_export_cli_test.cpp
+    hostile_input_cli_test.cpp
+    csv_two_halves_test.cpp
   LIBS hh_calib hh_calib_io hh_common Qhull::qhullcpp)
 set_source_files_properties(coverage_test.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17")
 

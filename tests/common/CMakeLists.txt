@@ -1,3 +1,3 @@
 harness_add_test(test_common
-  SOURCES stop_signal_test.cpp
+  SOURCES stop_signal_test.cpp echo_test.cpp
   LIBS hh_common Threads::Threads)

@@ -213,9 +213,20 @@ TEST_CASE("SIGINT to harness run: exit 130, run kept as interrupted, coils de-en
            e.message.find("stop") != std::string::npos;
   });
   CHECK(safe_stop);
+  // The events of the set point the signal interrupted carry its number: the first not committed (issue 15).
+  const int interrupted_at = s.committed_setpoints();
+  for (const auto& e : events) {
+    const bool of_the_stop = (e.source == "cage:cage" && e.message.find("safe stop") != std::string::npos) ||
+                             (e.source == "runner" && e.message.find("interrupted by signal") != std::string::npos);
+    if (!of_the_stop) continue;
+    INFO(e.source << ": " << e.message);
+    REQUIRE(e.setpoint.has_value());
+    CHECK(*e.setpoint == interrupted_at);
+  }
   const auto j = nlohmann::json::parse(hh::read_text_file(run + "/results.json"));
   CHECK(j["run"]["status"] == "interrupted");
   CHECK(j["run"]["verdict"] == "incomplete");
+  for (const auto& [name, sensor] : j["sensors"].items()) CHECK(sensor["verdict"] == "incomplete");
 }
 
 TEST_CASE("a malformed scenario is refused with its line; nothing is created", "[runner][cli]") {

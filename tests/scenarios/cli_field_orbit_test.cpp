@@ -274,3 +274,35 @@ TEST_CASE("after cmake --install the harness finds its bundled model", "[cli][in
   CHECK_THAT(r.out, Contains(installed_models.string()));
   CHECK_THAT(r.out, Contains("22611.5 nT"));
 }
+
+TEST_CASE("values that gave NaN or garbage with exit 0 are refused with exit 2", "[cli][field][orbit][hostile]") {
+  // Issue 15: the centre of the Earth (NaN field), a 1e300 deg/s tumble (NaN samples, a summary claiming a
+  // range), an empty --time (silently "now").
+  const auto centre = harness("field --lat 0 --lon 0 --height -6378137 --time 2025.5 --allow-extrapolation");
+  CHECK(centre.exit_code == 2);
+  CHECK_THAT(centre.err, Contains("height -6.37814e+06 m is outside"));
+  CHECK(centre.out.find("nan") == std::string::npos);
+  const auto far = harness("field --lat 0 --lon 0 --time 9025.5 --allow-extrapolation");
+  CHECK(far.exit_code == 2);
+  const auto empty_time = hh::test::run_harness({"field", "--lat", "0", "--lon", "0", "--time", ""});
+  CHECK(empty_time.exit_code == 2);
+  CHECK_THAT(empty_time.err, Contains("--time '': give a time"));
+  const auto tumble = harness(
+      "orbit --altitude-km 500 --inclination-deg 97 --epoch 2025.5 --duration-s 60 --step-s 10 --attitude tumble "
+      "--rate-deg-s 1e300,0,0");
+  CHECK(tumble.exit_code == 2);
+  CHECK_THAT(tumble.err, Contains("body rate [1e+300, 0, 0] deg/s"));
+  CHECK(tumble.out.find("nan") == std::string::npos);
+}
+
+TEST_CASE("orbit --json is streamed and is still one JSON document, sample by sample", "[cli][orbit][hostile]") {
+  const auto r =
+      harness("orbit --altitude-km 500 --inclination-deg 97 --epoch 2025.5 --duration-s 600 --step-s 10 --json");
+  REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  REQUIRE(j["samples"].size() == 61);
+  CHECK(j["sampling"]["points"] == 61);
+  CHECK(j["samples"][60]["t_s"] == 600.0);
+  // The text is what dumping the whole document would give (indent 1), so nothing downstream notices.
+  CHECK(r.out == j.dump(1) + "\n");
+}

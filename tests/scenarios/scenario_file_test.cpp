@@ -178,3 +178,46 @@ TEST_CASE("bad scenarios are refused naming file, line and key", "[scenarios]") 
     CHECK_THROWS_AS(parse_scenario(c.text, "t.toml"), hh::InputError);
   }
 }
+
+TEST_CASE("numbers are range-checked before any narrowing, at the key's own line", "[scenarios][hostile]") {
+  // Issue 15: cycle_count = 4294967496 became 200, address = 4294967328 became 0x20, sample_rate_Hz = 1e12 one
+  // sample per set point; a negative threshold was accepted; errors in [campaign.defaults] were reported at the
+  // first [[step]]; settle_s = 1e300 planned a campaign that never ends.
+  const std::string sensors_at = "[campaign]\nname = \"t\"\nsample_rate_Hz = 20\n[campaign.sensors.rm3100]\n";
+  const std::string step = "[[step]]\nkind = \"null\"\n";
+  struct Case {
+    std::string text, message;
+  };
+  const std::vector<Case> cases = {
+      {sensors_at + "cycle_count = 4294967496\n" + step, "t.toml:5: key 'campaign.sensors.rm3100.cycle_count'"},
+      {sensors_at + "address = 4294967328\n" + step, "t.toml:5: key 'campaign.sensors.rm3100.address'"},
+      {"[campaign]\nname = \"t\"\nsample_rate_Hz = 1e12\n[campaign.sensors.rm3100]\n" + step,
+       "t.toml:3: key 'campaign.sample_rate_Hz': must be in [0.001, 10000] Hz, got 1e+12"},
+      {"[campaign]\nname = \"t\"\nsample_rate_Hz = 1e-300\n[campaign.sensors.rm3100]\n" + step,
+       "key 'campaign.sample_rate_Hz': must be in"},
+      {sensors_at + "[campaign.thresholds.rm3100]\nvector_rms_uT = -1\n" + step,
+       "t.toml:6: key 'campaign.thresholds.rm3100.vector_rms_uT': must be in [0,"},
+      {sensors_at + "[campaign.thresholds.rm3100]\ncoverage_min = 1.5\n" + step,
+       "key 'campaign.thresholds.rm3100.coverage_min': must be in [0"},
+      {sensors_at + "[campaign.defaults]\nsettle_s = -1\n" + step, "t.toml:6: key 'campaign.defaults.settle_s'"},
+      {sensors_at + "[campaign.defaults]\nsettle_s = 1e300\n" + step,
+       "t.toml:6: key 'campaign.defaults.settle_s': must be in [0"},
+      {sensors_at + "[campaign.defaults]\ndwell_s = 0\n" + step, "t.toml:6: key 'campaign.defaults.dwell_s'"},
+      {sensors_at + "[[step]]\nkind = \"null\"\nsettle_s = 1e300\n", "t.toml:7: key 'step[0].settle_s'"},
+      {sensors_at + "[campaign.defaults]\ndwell_s = 86400\n" + step,
+       "86400 s at 20 Hz is 1.728e+06 samples per set point"},
+      // 1000 directions of a day each: about 1000 days.
+      {sensors_at + "[campaign.defaults]\nsettle_s = 86000\ndwell_s = 1\n[[step]]\nkind = \"sphere_sweep\"\n"
+                    "directions = 1000\nmagnitude_uT = 40\n",
+       "the campaign's settle and dwell add up to"},
+  };
+  for (const auto& c : cases) {
+    INFO(c.message);
+    CHECK_THROWS_WITH(parse_scenario(c.text, "t.toml"), Contains(c.message));
+    CHECK_THROWS_AS(parse_scenario(c.text, "t.toml"), hh::InputError);
+  }
+  // Within the bounds: accepted, and the planned duration is what the runner prints before it starts.
+  const Scenario ok =
+      parse_scenario(sensors_at + "[campaign.defaults]\nsettle_s = 2\ndwell_s = 1\n" + step, "t.toml");
+  CHECK(ok.planned_s() == Approx(3.0 * static_cast<double>(ok.setpoints.size())));
+}

@@ -35,6 +35,7 @@ class FakeIo final : public I2cDevIo {
   }
   int close(int fd) override {
     closed = fd;
+    if (closed_out) *closed_out = fd;
     return 0;
   }
   int transfer(int fd, std::span<i2c_msg> messages) override {
@@ -66,6 +67,8 @@ class FakeIo final : public I2cDevIo {
   }
   std::string opened;
   int closed = -1;
+  // Where close() is also recorded: the bus owns (and frees) the fake, so a check after the bus is gone reads this.
+  int* closed_out = nullptr;
   int fail_open_errno = 0;
   int fail_errno = 0;
   int timeout_ticks = -1;
@@ -82,6 +85,8 @@ TEST_CASE("i2c-dev: a register read is one ioctl with a write and a read message
   ram.memory[0x24] = 0x99;
   ram.memory[0x25] = 0x98;
   fake->targets.push_back(&ram);
+  int closed_fd = -1;
+  fake->closed_out = &closed_fd;
   {
     I2cDevBus bus("/dev/i2c-7", std::move(io));
     CHECK(fake->opened == "/dev/i2c-7");
@@ -105,7 +110,7 @@ TEST_CASE("i2c-dev: a register read is one ioctl with a write and a read message
     CHECK(fake->calls[1][0].data == std::vector<std::uint8_t>{0x01, 0x42});
     CHECK(ram.memory[1] == 0x42);
   }
-  CHECK(fake->closed == 7);
+  CHECK(closed_fd == 7);
 }
 
 TEST_CASE("i2c-dev: errno becomes the error kind", "[i2c-dev]") {

@@ -108,6 +108,10 @@ TEST_CASE("sensors read: bad usage exits 2", "[cli][sensors]") {
   const auto fast = harness("sensors read --sim --sensor rm3100 --rate 500");
   CHECK(fast.exit_code == 2);
   CHECK_THAT(fast.err, Catch::Contains("exceeds the RM3100's maximum of 146.7 Hz"));
+  // 1e-300 Hz printed 300-digit timestamps with exit 0 (issue 15).
+  const auto slow = harness("sensors read --sim --sensor rm3100 --samples 2 --rate 1e-300");
+  CHECK(slow.exit_code == 2);
+  CHECK_THAT(slow.err, Catch::Contains("--rate 1e-300: at least 0.001 Hz"));
   const auto typo = harness("sensors read --sim --sensor rm3100 --sim-config " +
                             tmp.write("typo.toml", "[rm3100]\nseed = 3\nnoise_nt = 1\n"));
   CHECK(typo.exit_code == 2);

@@ -133,7 +133,7 @@ TEST_CASE("a set point with a role this build does not know is refused with the 
     s.commit_setpoint(setpoint(0), samples(0), {}, {});
   }
   {
-    Database db(dir.path() + "/run.sqlite", false);
+    Database db(dir.path() + "/run.sqlite", Database::Mode::read_write);
     db.exec("UPDATE setpoints SET role = 'late'");
   }
   const RunStore s = RunStore::open(dir.path());

@@ -1,0 +1,189 @@
+// `harness run|report|export` against hostile directories, scenarios and stores (issue 15): a non-empty
+// --out, a chip asked for more than its rate, read-only, truncated and page-corrupted stores, a full disk.
+#include <filesystem>
+#include <fstream>
+
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "common/file_text.hpp"
+#include "run_process.hpp"
+#include "store/run_store.hpp"
+
+using namespace hh;
+using Catch::Matchers::Contains;
+using hh::test::run_harness;
+using hh::test::run_process;
+using hh::test::TempDir;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string source(const std::string& rel) { return std::string(HARNESS_SOURCE_DIR) + "/" + rel; }
+
+// A short run: 8 set points in virtual time.
+std::string short_scenario(const std::string& extra_campaign = "", const std::string& rm3100 = "") {
+  return "[campaign]\nname = \"short\"\ncage = \"" + source("cage/examples/sim.toml") + "\"\nsample_rate_Hz = 10\n" +
+         extra_campaign + "[campaign.defaults]\nsettle_s = 0.2\ndwell_s = 0.5\n[campaign.sensors.rm3100]\n" + rm3100 +
+         "[[step]]\nkind = \"sphere_sweep\"\ndirections = 8\nmagnitude_uT = 40\n";
+}
+
+// A finished short run in DIR/run.
+std::string finished_run(const TempDir& dir) {
+  const std::string run = dir.path() + "/run";
+  const auto r = run_harness({"run", dir.write("s.toml", short_scenario()), "--sim", "--out", run, "--quiet"});
+  INFO(r.err);
+  REQUIRE((r.exit_code == 0 || r.exit_code == 5));
+  return run;
+}
+
+std::string bytes_of(const std::string& file) { return hh::read_text_file(file, "file", 1u << 30); }
+
+}  // namespace
+
+TEST_CASE("run --out refuses a non-empty directory that is not a run, before anything is built",
+          "[runner][cli][hostile]") {
+  TempDir dir;
+  const std::string out = dir.path() + "/results";
+  fs::create_directories(out);
+  const std::string mine = dir.write("results/report.html", "someone's report");
+  const auto r = run_harness({"run", dir.write("s.toml", short_scenario()), "--sim", "--out", out, "--quiet"});
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.err, Contains(out + ": not empty and not a run directory"));
+  CHECK(bytes_of(mine) == "someone's report");
+  CHECK(!fs::exists(out + "/run.sqlite"));
+  // A file where the directory should be, and an existing run (use --resume), are refused too.
+  const std::string file = dir.write("plain", "x");
+  CHECK(run_harness({"run", dir.path() + "/s.toml", "--sim", "--out", file, "--quiet"}).exit_code == 2);
+  const std::string run = finished_run(dir);
+  const auto again = run_harness({"run", dir.path() + "/s.toml", "--sim", "--out", run, "--quiet"});
+  CHECK(again.exit_code == 2);
+  CHECK_THAT(again.err, Contains("already holds a run"));
+  // An empty directory is fine.
+  fs::create_directories(dir.path() + "/empty");
+  CHECK(run_harness({"run", dir.path() + "/s.toml", "--sim", "--out", dir.path() + "/empty", "--quiet"}).exit_code ==
+        0);
+}
+
+TEST_CASE("run refuses a sample rate above the chip's maximum, as sensors read does; says how long it plans",
+          "[runner][cli][hostile]") {
+  TempDir dir;
+  // RM3100 at cycle count 400: about 1.6e2 Hz for the three axes; 5000 Hz is beyond it.
+  const std::string fast = short_scenario("", "cycle_count = 400\n");
+  std::string text = fast;
+  text.replace(text.find("sample_rate_Hz = 10"), 19, "sample_rate_Hz = 5000");
+  text.replace(text.find("dwell_s = 0.5"), 13, "dwell_s = 0.01");
+  const auto r = run_harness({"run", dir.write("fast.toml", text), "--sim", "--out", dir.path() + "/r"});
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.err, Contains("sample_rate_Hz = 5000 exceeds the rm3100's maximum of"));
+  CHECK(!fs::exists(dir.path() + "/r/run.sqlite"));
+  // Without --quiet the planned duration is printed before the run starts.
+  const auto ok = run_harness({"run", dir.write("s.toml", short_scenario()), "--sim", "--out", dir.path() + "/ok"});
+  CHECK_THAT(ok.err, Contains("harness run: 8 set points, planned 0.1 min of settle and dwell"));
+}
+
+TEST_CASE("report and export open the store read-only: a run archived read-only is still read",
+          "[runner][cli][hostile]") {
+  TempDir dir;
+  const std::string run = finished_run(dir);
+  const std::string db = run + "/run.sqlite";
+  const std::string before = bytes_of(db);
+  ::chmod(db.c_str(), 0444);
+  ::chmod(run.c_str(), 0555);
+  const auto e = run_harness({"export", run, "--csv", dir.path() + "/csv"});
+  INFO(e.err);
+  CHECK(e.exit_code == 0);
+  CHECK(fs::exists(dir.path() + "/csv/samples.csv"));
+  ::chmod(run.c_str(), 0755);
+  ::chmod(db.c_str(), 0644);
+  // Read-only means not written at all (as root the permissions above do not bind; this does).
+  CHECK(bytes_of(db) == before);
+  const auto rep = run_harness({"report", run});
+  CHECK((rep.exit_code == 0 || rep.exit_code == 5));
+  CHECK(bytes_of(db) == before);
+}
+
+TEST_CASE(
+    "a truncated store is malformed (exit 2); a page-corrupted one exits 2 with SQLite's message and no "
+    "partial export",
+    "[runner][cli][hostile]") {
+  TempDir dir;
+  const std::string run = finished_run(dir);
+  const std::string db = run + "/run.sqlite";
+  const std::string good = bytes_of(db);
+  REQUIRE(good.size() > 8192);
+
+  // Page-corrupt: overwrite the pages after the first with junk (the header stays valid).
+  std::string corrupt = good;
+  for (std::size_t i = 4096; i < corrupt.size(); ++i) corrupt[i] = static_cast<char>((i * 131) & 0xff);
+  { std::ofstream(db, std::ios::binary | std::ios::trunc) << corrupt; }
+  const std::string csv = dir.path() + "/csv";
+  const auto e = run_harness({"export", run, "--csv", csv});
+  CHECK(e.exit_code == 2);
+  CHECK_THAT(e.err, Contains("malformed") || Contains("not a database"));
+  CHECK(!fs::exists(csv));  // nothing half-written
+  CHECK(run_harness({"report", run}).exit_code == 2);
+
+  // Truncated: the first 100 bytes only.
+  { std::ofstream(db, std::ios::binary | std::ios::trunc) << good.substr(0, 100); }
+  const auto t = run_harness({"report", run});
+  CHECK(t.exit_code == 2);
+  CHECK_THAT(t.err, Contains("run.sqlite is malformed"));
+  CHECK(run_harness({"run", "--resume", run}).exit_code == 2);
+}
+
+TEST_CASE("a full disk ends the run failed, recorded, cage de-energised, with the resume command",
+          "[runner][cli][hostile]") {
+  TempDir dir;
+  const std::string scenario = dir.write("s.toml", short_scenario());
+  const std::string run = dir.path() + "/run";
+  // A file-size limit stands in for a full disk (no root, no loop device needed): SQLite's writes past it fail
+  // with EFBIG, as past a full disk with ENOSPC. The harness ignores SIGXFSZ, so the write fails instead of
+  // killing the process. 96 KiB: the store and its first set points fit; the write-ahead log then does not.
+  const auto r = run_process({"/bin/sh", "-c", "ulimit -f 192; exec \"$0\" \"$@\"", HARNESS_BIN_PATH, "run", scenario,
+                              "--sim", "--out", run, "--quiet"});
+  INFO(r.err);
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.err, Contains("harness run: cannot record the run:") && Contains("the cage is de-energised") &&
+                        Contains("resume with: harness run --resume " + run));
+  REQUIRE(fs::exists(run + "/run.sqlite"));
+  const store::RunStore s = store::RunStore::open(run, true);
+  const int committed = s.committed_setpoints();
+  CHECK(committed < 8);
+  if (r.err.find("the run is marked failed") != std::string::npos) {
+    CHECK(s.meta("status") == "failed");
+  }
+  // Space again: the run resumes from the last committed set point and completes.
+  const auto resumed = run_harness({"run", "--resume", run, "--quiet"});
+  INFO(resumed.err);
+  CHECK((resumed.exit_code == 0 || resumed.exit_code == 5));
+  CHECK(store::RunStore::open(run, true).committed_setpoints() == 8);
+}
+
+TEST_CASE("a sensor that stops answering mid-run: exit 4, run failed, the fault recorded at its set point",
+          "[runner][cli][fault]") {
+  TempDir dir;
+  const std::string run = dir.path() + "/run";
+  // The RM3100 stops acknowledging 3 s into the campaign (virtual time): a few set points are committed first.
+  const std::string sim = dir.write("sim.toml", "[rm3100]\nfault = \"nack\"\nfault_after_s = 3\n");
+  const auto r = run_harness(
+      {"run", dir.write("s.toml", short_scenario()), "--sim", "--sim-config", sim, "--out", run, "--quiet"});
+  INFO(r.err);
+  CHECK(r.exit_code == 4);
+  CHECK_THAT(r.err, Contains("hardware failure") && Contains("the cage is de-energised") &&
+                        Contains("resume with: harness run --resume " + run));
+  const store::RunStore s = store::RunStore::open(run, true);
+  CHECK(s.meta("status") == "failed");
+  const int at = s.committed_setpoints();
+  CHECK(at > 0);
+  CHECK(at < 8);
+  bool recorded = false;
+  for (const auto& e : s.events())
+    if (e.source == "runner" && e.message.find("run failed: ") == 0) {
+      recorded = true;
+      CHECK(e.setpoint == at);
+    }
+  CHECK(recorded);
+}
