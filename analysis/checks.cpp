@@ -88,10 +88,8 @@ std::vector<Check> evaluate_checks(const SensorAnalysis& a, const Thresholds& t)
   };
   at_least("clean_fit_samples", static_cast<double>(a.n_fit), kMinCleanFitSamples);
   at_least("clean_holdout_samples", static_cast<double>(a.n_holdout), kMinCleanHoldoutSamples);
-  at_least(
-      "clean_share",
-      a.n_samples ? static_cast<double>(a.n_samples - std::min(a.n_samples, a.flagged.total)) / a.n_samples : 0.0,
-      kMinCleanShare);
+  const double clean = static_cast<double>(a.n_samples - std::min(a.n_samples, a.flagged.total));
+  at_least("clean_share", a.n_samples ? clean / static_cast<double>(a.n_samples) : 0.0, kMinCleanShare);
   return checks;
 }
 

@@ -1,7 +1,9 @@
 #include "calib/coverage.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <future>
+#include <string>
 
 #include <Eigen/LU>
 #include <libqhullcpp/Qhull.h>
@@ -53,8 +55,11 @@ double hull_volume(const Samples& points) {
     both << a, b;
     return volume_of(both);
   } catch (const orgQhull::QhullError& e) {
-    throw CalibrationRefused(std::string("coverage: Qhull could not build the hull (samples flat or degenerate): ") +
-                             e.what());
+    // Qhull's message is its first line; the rest is a dump of its options and state (kilobytes of it for
+    // values near 1e150), of no use to the user.
+    std::string what = e.what();
+    what = what.substr(0, std::min(what.find('\n'), std::size_t{200}));
+    throw CalibrationRefused("coverage: Qhull could not build the hull (samples flat or degenerate): " + what);
   }
 }
 

@@ -19,11 +19,11 @@ namespace {
 // A pipe (standard input, `<(...)`) is read up to this; a larger sample log is a regular file (and is mapped).
 constexpr std::size_t kMaxStreamBytes = std::size_t{4} << 30;
 
-// Regular files, pipes and sockets are read; a directory or a device such as /dev/zero is refused (read, a
-// directory fails oddly and /dev/zero never ends).
-void check_kind(const std::string& shown, const struct stat& st) {
+// Regular files, pipes, sockets and a terminal are read; a directory or a device such as /dev/zero is refused (read,
+// a directory fails oddly and /dev/zero never ends).
+void check_kind(const std::string& shown, const struct stat& st, int fd) {
   if (S_ISDIR(st.st_mode)) throw CsvError({shown, 0, {}}, "is a directory, not a samples file");
-  if (!S_ISREG(st.st_mode) && !S_ISFIFO(st.st_mode) && !S_ISSOCK(st.st_mode))
+  if (!S_ISREG(st.st_mode) && !S_ISFIFO(st.st_mode) && !S_ISSOCK(st.st_mode) && !::isatty(fd))
     throw CsvError({shown, 0, {}}, "not a regular file or a pipe");
 }
 
@@ -36,7 +36,7 @@ std::string read_all(const std::string& path) {
   struct stat st {};
   if (::fstat(::fileno(f), &st) == 0) {
     try {
-      check_kind(shown, st);
+      check_kind(shown, st, ::fileno(f));
     } catch (...) {
       if (f != stdin) std::fclose(f);
       throw;
@@ -76,7 +76,7 @@ InputBytes::InputBytes(const std::string& path) {
     struct stat st {};
     if (::fstat(fd, &st) == 0) {
       try {
-        check_kind(path, st);
+        check_kind(path, st, fd);
       } catch (...) {
         ::close(fd);
         throw;

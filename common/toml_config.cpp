@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "common/echo.hpp"
 #include "common/errors.hpp"
 #include "common/file_text.hpp"
 
@@ -195,7 +196,7 @@ std::string TomlSection::choice(std::string_view key, const std::vector<std::str
   std::string value = string(key);
   for (const auto& c : choices)
     if (c == value) return value;
-  fail(key, fmt::format("'{}' is not one of: {}", value, fmt::join(choices, ", ")));
+  fail(key, fmt::format("{} is not one of: {}", echo(value), fmt::join(choices, ", ")));
 }
 
 bool TomlSection::boolean(std::string_view key) const {

@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "common/echo.hpp"
 #include "common/errors.hpp"
 #include "runner/model_ambient.hpp"
 
@@ -33,13 +34,13 @@ Eigen::Vector3d parse_vector3(std::string_view text, std::string_view option) {
     double v = 0;
     const auto [ptr, ec] = std::from_chars(item.data(), item.data() + item.size(), v);
     if (item.empty() || ec != std::errc() || ptr != item.data() + item.size() || !std::isfinite(v))
-      throw InputError(fmt::format("{} '{}': '{}' is not a number (expected X,Y,Z)", option, text, item));
+      throw InputError(fmt::format("{} {}: {} is not a number (expected X,Y,Z)", option, echo(text), echo(item)));
     values.push_back(v);
     if (comma == std::string_view::npos) break;
     rest = rest.substr(comma + 1);
   }
   if (values.size() != 3)
-    throw InputError(fmt::format("{} '{}': expected 3 numbers X,Y,Z, got {}", option, text, values.size()));
+    throw InputError(fmt::format("{} {}: expected 3 numbers X,Y,Z, got {}", option, echo(text), values.size()));
   return {values[0], values[1], values[2]};
 }
 

@@ -54,6 +54,7 @@ RunOutcome run_campaign(const RunRequest& request) {
     outcome.store_failed = true;
   }
   outcome.setpoints_done = done;
+  if (outcome.store_failed) (void)session->store->make_room();  // for the status and the failure event
   try {
     close_campaign(*session, outcome);
   } catch (const store::StoreWriteFailed&) {

@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "common/echo.hpp"
 #include "common/errors.hpp"
 #include "common/time_format.hpp"
 
@@ -16,9 +17,9 @@ using Clock = system_clock;
 
 [[noreturn]] void bad_time(std::string_view text, std::string_view why) {
   throw InputError(
-      fmt::format("time '{}': {} (expected a decimal year such as 2025.5, a date such as 2025-08-01, "
+      fmt::format("time {}: {} (expected a decimal year such as 2025.5, a date such as 2025-08-01, "
                   "or a UTC date-time such as 2025-08-01T12:00:00Z)",
-                  text, why));
+                  echo(text), why));
 }
 
 // Reads exactly `width` decimal digits at `pos`.

@@ -10,6 +10,7 @@
 #include <GeographicLib/NormalGravity.hpp>
 #include <fmt/format.h>
 
+#include "common/echo.hpp"
 #include "common/errors.hpp"
 
 namespace hh::scenarios {
@@ -92,7 +93,7 @@ std::string_view to_string(AttitudeMode mode) {
 AttitudeMode attitude_mode_from_string(std::string_view text) {
   for (AttitudeMode m : {AttitudeMode::inertial, AttitudeMode::nadir, AttitudeMode::tumble})
     if (text == to_string(m)) return m;
-  throw InputError(fmt::format("attitude '{}' is not one of: inertial, nadir, tumble", text));
+  throw InputError(fmt::format("attitude {} is not one of: inertial, nadir, tumble", echo(text)));
 }
 
 void validate(const Attitude& a) {

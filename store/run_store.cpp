@@ -104,6 +104,15 @@ RunStore RunStore::open(const std::filesystem::path& dir, bool read_only) {
   return store;
 }
 
+bool RunStore::make_room() noexcept {
+  try {
+    db_->exec("PRAGMA wal_checkpoint(TRUNCATE)");
+    return true;
+  } catch (...) {
+    return false;
+  }
+}
+
 void RunStore::set_meta(std::string_view key, std::string_view value) {
   Statement(db_->handle(),
             "INSERT INTO run_meta (key, value) VALUES (?, ?) ON CONFLICT(key) DO UPDATE SET value = excluded.value")

@@ -56,6 +56,9 @@ class RunStore {
                        const std::optional<Vec3>& true_field_uT = std::nullopt);
   // An event outside a set point (start, stop, interruption), committed at once.
   void add_event(const EventRecord& event);
+  // After a write failed for want of space (StoreWriteFailed): moves the write-ahead log into the database and
+  // empties it, so that the few bytes of a final status may fit again. False when that failed too.
+  bool make_room() noexcept;
 
   // Number of committed set points = index of the next one.
   [[nodiscard]] int committed_setpoints() const;

@@ -1,5 +1,6 @@
 // `harness run|report|export` against hostile directories, scenarios and stores (issue 15): a non-empty
 // --out, a chip asked for more than its rate, read-only, truncated and page-corrupted stores, a full disk.
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -23,11 +24,11 @@ namespace {
 
 std::string source(const std::string& rel) { return std::string(HARNESS_SOURCE_DIR) + "/" + rel; }
 
-// A short run: 8 set points in virtual time.
+// A short run: 12 set points in virtual time.
 std::string short_scenario(const std::string& extra_campaign = "", const std::string& rm3100 = "") {
   return "[campaign]\nname = \"short\"\ncage = \"" + source("cage/examples/sim.toml") + "\"\nsample_rate_Hz = 10\n" +
          extra_campaign + "[campaign.defaults]\nsettle_s = 0.2\ndwell_s = 0.5\n[campaign.sensors.rm3100]\n" + rm3100 +
-         "[[step]]\nkind = \"sphere_sweep\"\ndirections = 8\nmagnitude_uT = 40\n";
+         "[[step]]\nkind = \"sphere_sweep\"\ndirections = 12\nmagnitude_uT = 40\n";
 }
 
 // A finished short run in DIR/run.
@@ -81,7 +82,7 @@ TEST_CASE("run refuses a sample rate above the chip's maximum, as sensors read d
   CHECK(!fs::exists(dir.path() + "/r/run.sqlite"));
   // Without --quiet the planned duration is printed before the run starts.
   const auto ok = run_harness({"run", dir.write("s.toml", short_scenario()), "--sim", "--out", dir.path() + "/ok"});
-  CHECK_THAT(ok.err, Contains("harness run: 8 set points, planned 0.1 min of settle and dwell"));
+  CHECK_THAT(ok.err, Contains("harness run: 12 set points, planned 0.1 min of settle and dwell"));
 }
 
 TEST_CASE("report and export open the store read-only: a run archived read-only is still read",
@@ -138,28 +139,41 @@ TEST_CASE("a full disk ends the run failed, recorded, cage de-energised, with th
           "[runner][cli][hostile]") {
   TempDir dir;
   const std::string scenario = dir.write("s.toml", short_scenario());
-  const std::string run = dir.path() + "/run";
   // A file-size limit stands in for a full disk (no root, no loop device needed): SQLite's writes past it fail
-  // with EFBIG, as past a full disk with ENOSPC. The harness ignores SIGXFSZ, so the write fails instead of
-  // killing the process. 96 KiB: the store and its first set points fit; the write-ahead log then does not.
-  const auto r = run_process({"/bin/sh", "-c", "ulimit -f 192; exec \"$0\" \"$@\"", HARNESS_BIN_PATH, "run", scenario,
-                              "--sim", "--out", run, "--quiet"});
-  INFO(r.err);
-  CHECK(r.exit_code == 1);
-  CHECK_THAT(r.err, Contains("harness run: cannot record the run:") && Contains("the cage is de-energised") &&
-                        Contains("resume with: harness run --resume " + run));
-  REQUIRE(fs::exists(run + "/run.sqlite"));
-  const store::RunStore s = store::RunStore::open(run, true);
-  const int committed = s.committed_setpoints();
-  CHECK(committed < 8);
-  if (r.err.find("the run is marked failed") != std::string::npos) {
-    CHECK(s.meta("status") == "failed");
+  // (EFBIG), as past a full disk (ENOSPC). The harness ignores SIGXFSZ, so the write fails instead of killing
+  // the process. Where in the run the limit bites depends on the sizes of the metadata; so every limit from
+  // 64 KiB up is tried: each must end cleanly, and one must end inside the campaign.
+  bool mid_run = false;
+  for (int kib = 64; kib <= 4096 && !mid_run; kib = kib * 5 / 4) {
+    INFO("ulimit -f " << kib << " KiB");
+    const std::string run = dir.path() + "/run" + std::to_string(kib);
+    const auto r = run_process({"/bin/sh", "-c", "ulimit -f " + std::to_string(kib * 2) + "; exec \"$0\" \"$@\"",
+                                HARNESS_BIN_PATH, "run", scenario, "--sim", "--out", run, "--quiet"});
+    INFO(r.err);
+    REQUIRE((r.exit_code == 0 || r.exit_code == 1));  // never a signal (SIGXFSZ is 153), never a crash
+    if (r.exit_code == 0) break;                      // the limit is above what the run needs
+    if (r.err.find("harness run: cannot record the run:") == std::string::npos) continue;  // before the loop
+    mid_run = true;
+    CHECK_THAT(r.err, Contains("the cage is de-energised") && Contains("resume with: harness run --resume " + run));
+    // The log emptied into the database, the status fits again: the run is marked failed, with the reason.
+    CHECK_THAT(r.err, Contains("the run is marked failed"));
+    const int committed = [&] {
+      const store::RunStore s = store::RunStore::open(run, true);
+      CHECK(s.meta("status") == "failed");
+      const auto events = s.events();
+      CHECK(std::any_of(events.begin(), events.end(), [](const store::EventRecord& e) {
+        return e.source == "runner" && e.message.find("run failed: run store:") == 0;
+      }));
+      return s.committed_setpoints();
+    }();
+    CHECK(committed < 12);
+    // Space again: the run resumes after its last committed set point and completes.
+    const auto resumed = run_harness({"run", "--resume", run, "--quiet"});
+    INFO(resumed.err);
+    CHECK(resumed.exit_code == 0);
+    CHECK(store::RunStore::open(run, true).committed_setpoints() == 12);
   }
-  // Space again: the run resumes from the last committed set point and completes.
-  const auto resumed = run_harness({"run", "--resume", run, "--quiet"});
-  INFO(resumed.err);
-  CHECK((resumed.exit_code == 0 || resumed.exit_code == 5));
-  CHECK(store::RunStore::open(run, true).committed_setpoints() == 8);
+  CHECK(mid_run);
 }
 
 TEST_CASE("a sensor that stops answering mid-run: exit 4, run failed, the fault recorded at its set point",
@@ -178,7 +192,7 @@ TEST_CASE("a sensor that stops answering mid-run: exit 4, run failed, the fault 
   CHECK(s.meta("status") == "failed");
   const int at = s.committed_setpoints();
   CHECK(at > 0);
-  CHECK(at < 8);
+  CHECK(at < 12);
   bool recorded = false;
   for (const auto& e : s.events())
     if (e.source == "runner" && e.message.find("run failed: ") == 0) {

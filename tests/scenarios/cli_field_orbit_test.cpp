@@ -299,7 +299,7 @@ TEST_CASE("orbit --json is streamed and is still one JSON document, sample by sa
   const auto r =
       harness("orbit --altitude-km 500 --inclination-deg 97 --epoch 2025.5 --duration-s 600 --step-s 10 --json");
   REQUIRE(r.exit_code == 0);
-  const auto j = nlohmann::json::parse(r.out);
+  const auto j = nlohmann::ordered_json::parse(r.out);  // keys in the order printed
   REQUIRE(j["samples"].size() == 61);
   CHECK(j["sampling"]["points"] == 61);
   CHECK(j["samples"][60]["t_s"] == 600.0);
