@@ -214,15 +214,19 @@ TEST_CASE("SIGINT to harness run: exit 130, run kept as interrupted, coils de-en
   });
   CHECK(safe_stop);
   // The events of the set point the signal interrupted carry its number: the first not committed (issue 15).
+  // They are the last safe stop (the cage's own, of the stop request) and the runner's record of the signal.
   const int interrupted_at = s.committed_setpoints();
+  const store::EventRecord* last_stop = nullptr;
+  const store::EventRecord* signal_event = nullptr;
   for (const auto& e : events) {
-    const bool of_the_stop = (e.source == "cage:cage" && e.message.find("safe stop") != std::string::npos) ||
-                             (e.source == "runner" && e.message.find("interrupted by signal") != std::string::npos);
-    if (!of_the_stop) continue;
-    INFO(e.source << ": " << e.message);
-    REQUIRE(e.setpoint.has_value());
-    CHECK(*e.setpoint == interrupted_at);
+    if (e.source == "cage:cage" && e.message.find("safe stop") != std::string::npos) last_stop = &e;
+    if (e.source == "runner" && e.message.find("interrupted by signal") != std::string::npos) signal_event = &e;
   }
+  REQUIRE(last_stop);
+  REQUIRE(signal_event);
+  INFO(last_stop->message);
+  CHECK(last_stop->setpoint == interrupted_at);
+  CHECK(signal_event->setpoint == interrupted_at);
   const auto j = nlohmann::json::parse(hh::read_text_file(run + "/results.json"));
   CHECK(j["run"]["status"] == "interrupted");
   CHECK(j["run"]["verdict"] == "incomplete");
