@@ -11,6 +11,7 @@ packages=(
   python3 python3-numpy python3-scipy mbpoll clang-format
   qhull-bin  # bench/calib: the bare `qhull FA` process that harness calibrate is timed against
   help2man pybind11-dev python3-dev python3-pandas dpkg-dev
+  clang libclang-rt-14-dev
 )
 
 missing=()
