@@ -32,7 +32,7 @@ set(HARNESS_INSTALL_DATA_DIR ${CMAKE_INSTALL_FULL_DATADIR}/helmholtz-harness)
 # Dependencies point one way, down this list's reverse: harness -> runner -> reports -> analysis -> metrology,
 # store, cage, sensors, scenarios -> calib -> common (docs/architecture.md).
 foreach(folder common tools/wmm_convert calib calib_io metrology scenarios cage sensors store analysis reports runner
-               harness)
+               doctor harness)
   add_subdirectory(${folder})
 endforeach()
 

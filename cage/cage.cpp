@@ -13,6 +13,9 @@
 
 namespace hh::cage {
 namespace {
+constexpr const char* routine_reason = "de-energise requested";
+}  // namespace
+namespace {
 
 int sign_of(double v) { return v > 0 ? 1 : v < 0 ? -1 : 0; }
 
@@ -67,14 +70,16 @@ Cage::Cage(CageConfig config, Clock& clock, EventSink sink)
 }
 
 Cage::~Cage() {
-  if (!may_be_energised()) return;
+  // After a safe stop that failed, a second one would only repeat the same attempts (seconds of timeouts on a
+  // lost bus) and the same "switch it off by hand": the operator has been told once.
+  if (!may_be_energised() || !failed_stop_.empty()) return;
   // Nobody may be listening (a destructor during unwinding): a failure is said on stderr too.
   const std::string failure = safe_stop_noexcept("cage closed");
   if (!failure.empty()) std::fprintf(stderr, "harness: %s\n", failure.c_str());
 }
 
-void Cage::emit(EventKind kind, std::string source, std::string message) {
-  if (sink_) deliver(CageEvent{clock_.now_s(), kind, std::move(source), std::move(message)});
+void Cage::emit(EventKind kind, std::string source, std::string message, bool thrown) {
+  if (sink_) deliver(CageEvent{clock_.now_s(), kind, std::move(source), std::move(message), thrown});
 }
 
 void Cage::deliver(const CageEvent& event) noexcept {
@@ -205,6 +210,7 @@ FieldResult Cage::apply(const CurrentPlan& plan) {
 }
 
 void Cage::write_current(Axis& a, double current_A) {
+  if (current_A != 0) failed_stop_.clear();  // energised again: a later stop must run
   const double v = compliance_voltage(*a.config, config_.limits, current_A);
   a.supply->set_point(v, a.config->profile.signed_current ? current_A : std::abs(current_A));
   a.current_A = current_A;
@@ -404,7 +410,7 @@ std::array<SupplyReadback, 3> Cage::read_back() {
   });
 }
 
-void Cage::de_energise() { safe_stop("de-energise requested"); }
+void Cage::de_energise() { safe_stop(routine_reason); }
 
 void Cage::safe_stop(const std::string& reason) {
   std::array<std::string, 3> axis_failure;  // empty: fine
@@ -412,7 +418,11 @@ void Cage::safe_stop(const std::string& reason) {
   // A unit that stays silent must not hold up the others: one attempt per transaction for it once it failed.
   auto give_up_on = [&](std::size_t i, const std::exception& e) {
     axis_failure[i] = e.what();
-    pool_.bus(axes_[i].config->endpoint)->set_unit_retries(axes_[i].config->endpoint.unit, 0);
+    const auto bus = pool_.bus(axes_[i].config->endpoint);
+    bus->set_unit_retries(axes_[i].config->endpoint.unit, 0);
+    // A bus that cannot even be connected (the gateway or the serial adapter is gone) fails every unit on it
+    // alike: one attempt each from now on, so the stop ends promptly.
+    if (bus->unreachable()) bus->set_all_retries(0);
   };
 
   // 1. Ramp every axis to zero within the slew limit, all axes together. Its waits last their full time even
@@ -470,9 +480,11 @@ void Cage::safe_stop(const std::string& reason) {
       a.sign = 0;
     } catch (const std::exception& e) {
       relay_failures.push_back(fmt::format("axis {} relays: {}", a.config->name, e.what()));
+      const auto& board = config_.relay_board(a.config->relays->board);
+      pool_.bus(board.endpoint)->set_unit_retries(board.endpoint.unit, 0);  // the next axis's relays: one try
     }
   }
-  for (const auto& a : axes_) pool_.bus(a.config->endpoint)->set_unit_retries(a.config->endpoint.unit, -1);
+  for (const auto& bus : pool_.buses()) bus->set_all_retries(-1);
 
   std::vector<std::string> failures;
   for (std::size_t i = 0; i < 3; ++i) {
@@ -495,11 +507,16 @@ void Cage::safe_stop(const std::string& reason) {
   failures.insert(failures.end(), readback_failures.begin(), readback_failures.end());
   failures.insert(failures.end(), relay_failures.begin(), relay_failures.end());
   if (failures.empty()) {
-    emit(EventKind::info, "cage", fmt::format("safe stop ({}): outputs off, relays open", reason));
+    failed_stop_.clear();
+    // A requested de-energise (every ambient check of a campaign does one) is routine, not a safe stop.
+    emit(EventKind::info, "cage",
+         reason == routine_reason ? std::string("coils off as requested: outputs off, relays open")
+                                  : fmt::format("safe stop ({}): outputs off, relays open", reason));
     return;
   }
   const std::string message = fmt::format("safe stop ({}) incomplete: {}", reason, fmt::join(failures, "; "));
-  emit(EventKind::fault, "cage", message);
+  failed_stop_ = message;
+  emit(EventKind::fault, "cage", message, /*thrown=*/true);
   throw HardwareError(message);
 }
 

@@ -121,7 +121,7 @@ class Cage {
   // throws a HardwareError that says both (the coils' state must reach the caller, not only stderr).
   template <class F>
   auto guarded(const std::string& reason, F&& f) -> decltype(f());
-  void emit(EventKind kind, std::string source, std::string message);
+  void emit(EventKind kind, std::string source, std::string message, bool thrown = false);
   void deliver(const CageEvent& event) noexcept;  // to sink_, swallowing its failures
   [[nodiscard]] double step_interval_s() const;
 
@@ -132,6 +132,9 @@ class Cage {
   std::vector<std::unique_ptr<ModbusRelayBoard>> boards_;
   std::array<Axis, 3> axes_;
   std::array<SupplyIdentity, 3> identities_;
+  // Non-empty: the last safe stop could not switch everything off, and said so (event and exception). Nothing
+  // has been energised since, so the destructor does not run the same stop again.
+  std::string failed_stop_;
 };
 
 }  // namespace hh::cage

@@ -209,6 +209,7 @@ BusSettings parse_bus(const std::optional<TomlSection>& s) {
       s->has("response_timeout_s") ? s->number_in("response_timeout_s", 0.005, 10) : b.response_timeout_s;
   b.retries = static_cast<int>(s->has("retries") ? s->integer_in("retries", 0, 20) : b.retries);
   b.retry_backoff_s = s->has("retry_backoff_s") ? s->number_in("retry_backoff_s", 0, 10) : b.retry_backoff_s;
+  if (s->has("rtu_frame_gap_s")) b.rtu_frame_gap_s = s->number_in("rtu_frame_gap_s", 0, 0.1);
   s->reject_unknown();
   return b;
 }

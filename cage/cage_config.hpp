@@ -95,6 +95,10 @@ struct BusSettings {
   double response_timeout_s = 0.3;
   int retries = 3;                // after the first attempt
   double retry_backoff_s = 0.05;  // doubled after each failed attempt
+  // RTU: the silence kept on the line between the end of one frame and the start of the next, whichever unit
+  // it goes to. Absent: 3.5 characters of 11 bits at the port's baud, and 1.75 ms above 19 200 Bd (the Modbus
+  // serial-line guide); several supplies on one RS-485 line need it to tell one frame from the next.
+  std::optional<double> rtu_frame_gap_s;
 };
 
 struct CageConfig {

@@ -24,6 +24,9 @@ struct CageEvent {
   EventKind kind = EventKind::info;
   std::string source;  // "x", "y", "z", a relay board name, a bus ("tcp:127.0.0.1:1502"), or "cage"
   std::string message;
+  // The same text is thrown right after (the safe stop's failure): a printer may leave it to whoever reports
+  // the error, so the operator reads it once. A record keeps it.
+  bool thrown = false;
 };
 
 using EventSink = std::function<void(const CageEvent&)>;

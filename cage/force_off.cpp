@@ -10,6 +10,105 @@
 #include "cage/relay_board.hpp"
 
 namespace hh::cage {
+namespace {
+
+void emit(const EventSink& sink, Clock& clock, EventKind kind, const std::string& source, std::string message) {
+  if (!sink) return;
+  try {
+    sink({clock.now_s(), kind, source, std::move(message)});
+  } catch (...) {
+    // An event that cannot be printed must not keep a supply on.
+  }
+}
+
+// The axis as the supply really is: the configured profile unless the model register names another model of
+// the same family, whose scales are then the ones that turn registers into amps. A read failure here is left to
+// the status read that follows, which reports it.
+AxisConfig as_detected(const AxisConfig& axis, ModbusBus& bus, Clock& clock, const EventSink& sink,
+                       std::string& note) {
+  AxisConfig used = axis;
+  if (!axis.profile.id_register) return used;
+  int code = -1;
+  try {
+    code = bus.read_registers(axis.endpoint.unit, 3, *axis.profile.id_register, 1, "supply " + axis.name)[0];
+  } catch (const std::exception&) {
+    return used;
+  }
+  const SupplyProfile* detected = detect_builtin_profile(axis.profile, code);
+  if (!detected) {
+    note = fmt::format("model register reads {}, which no profile knows: the configured {} scale used; ",
+                       describe_model_code(axis.profile, code), axis.profile.name);
+    emit(sink, clock, EventKind::warning, axis.name, "supply " + axis.name + ": " + note.substr(0, note.size() - 2));
+    return used;
+  }
+  if (detected->name == axis.profile.name) return used;
+  note = fmt::format("the supply is a {}, not the {} of {}: its scale used (fix the profile); ",
+                     describe_model_code(axis.profile, code), axis.profile.name, axis.where_profile);
+  emit(sink, clock, EventKind::warning, axis.name, "supply " + axis.name + ": " + note.substr(0, note.size() - 2));
+  used.profile = *detected;
+  return used;
+}
+
+ForceOffItem supply_off(const CageConfig& config, const AxisConfig& axis, ModbusBusPool& pool, Clock& clock,
+                        const EventSink& sink, double interval) {
+  ForceOffItem item{"supply " + axis.name, false, {}};
+  std::shared_ptr<ModbusBus> bus;
+  try {
+    bus = pool.bus(axis.endpoint);
+  } catch (const std::exception& e) {
+    item.detail = e.what();
+    return item;
+  }
+  std::string note;
+  const AxisConfig used = as_detected(axis, *bus, clock, sink, note);
+  ModbusSupply supply(used, bus, clock);
+  SupplyReadback r;
+  try {
+    r = supply.read();
+  } catch (const std::exception& e) {
+    // Without a read-back there is no ramp to do, but "output off" is harmless whatever the supply's state:
+    // send it before reporting, in case only the read is failing.
+    std::string blind;
+    try {
+      supply.set_output(false);
+      blind = "output-off sent blind and acknowledged";
+    } catch (const std::exception& e2) {
+      blind = "output-off sent blind, not acknowledged either";
+    }
+    item.detail = fmt::format("{}{}; {}", note, e.what(), blind);
+    return item;
+  }
+  try {
+    if (r.output_on) {
+      // From whatever it is set to (a bipolar supply keeps its sign), the Cage's ramp step, whole waits: with the
+      // detected scale every step stays within the slew limit whatever the file said.
+      double current = r.current_set_A;
+      while (current != 0) {
+        const RampStep step = ramp_step(used.profile, config.limits.max_slew_A_per_s, interval, current, 0.0);
+        clock.sleep_through_s(step.min_wait_s);
+        supply.set_point(r.voltage_set_V, step.next_A);
+        current = step.next_A;
+      }
+    }
+    supply.set_output(false);
+    item.ok = true;
+    item.detail = note + (r.output_on ? fmt::format("was on at {:.3f} A / {:.2f} V: ramped down, output off",
+                                                    r.current_out_A, r.voltage_out_V)
+                                      : std::string("output off"));
+  } catch (const std::exception& e) {
+    std::string blind;
+    try {
+      supply.set_output(false);
+      blind = "; output-off sent and acknowledged";
+    } catch (const std::exception&) {
+      blind = "; output-off not acknowledged";
+    }
+    item.detail = note + e.what() + blind;
+  }
+  return item;
+}
+
+}  // namespace
 
 std::vector<ForceOffItem> force_off(const CageConfig& config, Clock& clock, EventSink sink) {
   check_slew(config);
@@ -18,30 +117,8 @@ std::vector<ForceOffItem> force_off(const CageConfig& config, Clock& clock, Even
   const double interval = ramp_interval_s(config);
   double decay = 0;
   for (const auto& axis : config.axes) {
-    ForceOffItem item{"supply " + axis.name, false, {}};
     decay = std::max(decay, axis.decay_wait_s());
-    try {
-      ModbusSupply supply(axis, pool.bus(axis.endpoint), clock);
-      const SupplyReadback r = supply.read();
-      if (r.output_on) {
-        // From whatever it is set to (a bipolar supply keeps its sign), the Cage's ramp step, whole waits.
-        double current = r.current_set_A;
-        while (current != 0) {
-          const RampStep step = ramp_step(axis.profile, config.limits.max_slew_A_per_s, interval, current, 0.0);
-          clock.sleep_through_s(step.min_wait_s);
-          supply.set_point(r.voltage_set_V, step.next_A);
-          current = step.next_A;
-        }
-      }
-      supply.set_output(false);
-      item.ok = true;
-      item.detail = r.output_on ? fmt::format("was on at {:.3f} A / {:.2f} V: ramped down, output off",
-                                              r.current_out_A, r.voltage_out_V)
-                                : "output off";
-    } catch (const std::exception& e) {
-      item.detail = e.what();
-    }
-    items.push_back(std::move(item));
+    items.push_back(supply_off(config, axis, pool, clock, sink, interval));
   }
   clock.sleep_through_s(decay);
   for (const auto& board_config : config.relay_boards) {

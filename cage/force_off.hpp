@@ -1,8 +1,11 @@
 #pragma once
 // The operator's "everything off" after a crash (`harness cage off`): device by device and best effort, so one
 // missing supply does not keep the others on. Each reachable supply is ramped down within the slew limit from
-// whatever it is set to, its output switched off, then every polarity relay opened. No model check (that
-// could refuse to switch off a supply), no Cage: this is the path for when the owner is gone.
+// whatever it is set to, its output switched off, then every polarity relay opened. No model check that could
+// refuse to switch a supply off, no Cage: this is the path for when the owner is gone. The model register is
+// read, though, and a model other than the configured one (an RD6012 under riden-rd6006) is warned about and
+// its own scale used, so the current printed is the real one and the ramp keeps to the slew limit. When the
+// status read fails, the output-off is written anyway (blind) before the failure is reported.
 #include <string>
 #include <vector>
 

@@ -2,6 +2,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <thread>
 
 #include <fmt/format.h>
 #include <modbus/modbus.h>
@@ -75,8 +76,20 @@ std::string_view modbus_exception_name(int code) {
   }
 }
 
+double rtu_frame_gap_s(int baud) { return baud > 19200 ? 1.75e-3 : 3.5 * 11.0 / baud; }
+
 ModbusBus::ModbusBus(const ModbusEndpoint& endpoint, BusSettings settings, Clock& clock, EventSink sink)
-    : endpoint_(endpoint), name_(endpoint.bus_key()), settings_(settings), clock_(clock), sink_(std::move(sink)) {}
+    : endpoint_(endpoint), name_(endpoint.bus_key()), settings_(settings), clock_(clock), sink_(std::move(sink)) {
+  if (endpoint_.transport == ModbusEndpoint::Transport::rtu)
+    frame_gap_s_ = settings_.rtu_frame_gap_s.value_or(rtu_frame_gap_s(endpoint_.baud));
+}
+
+void ModbusBus::keep_frame_gap() {
+  if (frame_gap_s_ <= 0 || last_frame_end_ == std::chrono::steady_clock::time_point{}) return;
+  const auto until = last_frame_end_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                           std::chrono::duration<double>(frame_gap_s_));
+  std::this_thread::sleep_until(until);  // a couple of milliseconds at most: not cut short by a stop request
+}
 
 ModbusBus::~ModbusBus() { close_link(); }
 
@@ -162,7 +175,9 @@ void ModbusBus::transact(int unit, std::string_view who, const std::string& what
   const std::string where = endpoint_.with_unit(unit).text();
   std::string last_error;
   const auto override = unit_retries_.find(unit);
-  const int attempts = 1 + (override != unit_retries_.end() ? override->second : settings_.retries);
+  const int attempts = 1 + (all_retries_                      ? *all_retries_
+                            : override != unit_retries_.end() ? override->second
+                                                              : settings_.retries);
   for (int attempt = 0; attempt < attempts; ++attempt) {
     if (attempt > 0) {
       ++stats_.retries;
@@ -173,13 +188,17 @@ void ModbusBus::transact(int unit, std::string_view who, const std::string& what
     }
     pace(unit);
     if (!ensure_connected(last_error)) {
+      connect_failed_ = true;
       last_query_s_[unit] = clock_.now_s();
       continue;
     }
+    connect_failed_ = false;
     modbus_set_slave(ctx_, unit);
+    keep_frame_gap();
     errno = 0;
     const int rc = op(ctx_);
     const int err = errno;
+    last_frame_end_ = std::chrono::steady_clock::now();
     last_query_s_[unit] = clock_.now_s();
     ++stats_.transactions;
     if (rc >= 0) return;
@@ -253,6 +272,21 @@ void ModbusBus::set_unit_retries(int unit, int retries) {
     unit_retries_.erase(unit);
   else
     unit_retries_[unit] = retries;
+}
+
+void ModbusBus::set_all_retries(int retries) {
+  std::lock_guard lock(mutex_);
+  if (retries < 0) {
+    all_retries_.reset();
+    unit_retries_.clear();
+  } else {
+    all_retries_ = retries;
+  }
+}
+
+bool ModbusBus::unreachable() const {
+  std::lock_guard lock(mutex_);
+  return connect_failed_;
 }
 
 BusStats ModbusBus::stats() const {

@@ -1,13 +1,16 @@
 #pragma once
 // One Modbus bus (a serial line or a TCP connection to a gateway) shared by the units on it, driven through
-// libmodbus. Every transaction has an explicit response timeout, bounded retries with doubling backoff on a
+// libmodbus. On a serial line the next frame, to whichever unit, leaves no sooner than the RTU inter-frame gap
+// after the previous one ended. Every transaction has an explicit response timeout, bounded retries with doubling backoff on a
 // timeout or a corrupted frame, a reconnect after a dropped link or a vanished serial port, and respects the
 // unit's query rate. An exception reply is not retried (except "busy"): it is thrown with the register and
 // the code. Every failure is thrown as hh::HardwareError; every retry and reconnect is reported as an event.
+#include <chrono>
 #include <cstdint>
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -50,9 +53,15 @@ class ModbusBus {
   // Retries for one unit from now on (the safe stop sets 0 for a unit that stays silent, so it cannot hold up the
   // others); a negative value restores the bus's setting.
   void set_unit_retries(int unit, int retries);
+  // The same for every unit on the bus (negative: each back to the bus's setting, unit overrides dropped).
+  void set_all_retries(int retries);
+  // The last attempt could not even open the link (connection refused, serial port gone).
+  [[nodiscard]] bool unreachable() const;
 
   [[nodiscard]] const std::string& name() const { return name_; }
   [[nodiscard]] BusStats stats() const;
+  // RTU: the silence kept between frames (settings, else 3.5 characters at the baud); 0 over TCP.
+  [[nodiscard]] double frame_gap_s() const { return frame_gap_s_; }
 
  private:
   template <class Op>
@@ -63,6 +72,7 @@ class ModbusBus {
   void claim_serial_port();
   [[noreturn]] void throw_port_in_use() const;
   void pace(int unit);
+  void keep_frame_gap();
   void emit(EventKind kind, std::string message);
 
   ModbusEndpoint endpoint_;
@@ -74,10 +84,15 @@ class ModbusBus {
   _modbus* ctx_ = nullptr;
   bool connected_ = false;
   bool was_connected_ = false;
+  bool connect_failed_ = false;
+  std::optional<int> all_retries_;
   std::map<int, double> min_interval_s_;
   std::map<int, double> last_query_s_;
   std::map<int, int> unit_retries_;
   BusStats stats_;
+  double frame_gap_s_ = 0;
+  // The wire runs in real time whatever the Clock is, so the gap is kept on the steady clock.
+  std::chrono::steady_clock::time_point last_frame_end_{};
 };
 
 // The buses of one cage, shared by endpoint: three supplies and a relay board behind one gateway are one bus.
@@ -97,5 +112,8 @@ class ModbusBusPool {
 
 // "illegal data address" for exception code 2, etc.
 [[nodiscard]] std::string_view modbus_exception_name(int code);
+// The RTU inter-frame silence at `baud`: 3.5 characters of 11 bits (start, 8 data, parity or a second stop,
+// stop), and a fixed 1.75 ms above 19 200 Bd (Modbus over Serial Line V1.02, 2.5.1.1).
+[[nodiscard]] double rtu_frame_gap_s(int baud);
 
 }  // namespace hh::cage

@@ -124,6 +124,13 @@ std::vector<std::string> builtin_profile_names() {
   return names;
 }
 
+const SupplyProfile* detect_builtin_profile(const SupplyProfile& configured, int code) {
+  if (!configured.id_register || configured.family == SupplyFamily::generic) return nullptr;
+  for (const auto& p : table())
+    if (p.family == configured.family && code >= p.id_min && code <= p.id_max) return &p;
+  return nullptr;
+}
+
 std::string describe_model_code(const SupplyProfile& profile, int code) {
   if (profile.family == SupplyFamily::riden) {
     for (const auto& p : table())

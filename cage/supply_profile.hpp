@@ -69,6 +69,9 @@ struct SupplyProfile {
 // hm305p. nullptr for any other name ("generic" is built from the configuration file).
 [[nodiscard]] const SupplyProfile* builtin_profile(std::string_view name);
 [[nodiscard]] std::vector<std::string> builtin_profile_names();
+// The built-in profile of the configured one's family whose model-code range holds `code` (an RD6012's 60121
+// under a configured riden-rd6006), or nullptr when none does or the family has no model register.
+[[nodiscard]] const SupplyProfile* detect_builtin_profile(const SupplyProfile& configured, int code);
 // Human name for a model code read from the ID register ("RD6012 (60121)"), or the bare code.
 [[nodiscard]] std::string describe_model_code(const SupplyProfile& profile, int code);
 

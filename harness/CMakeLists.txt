@@ -3,6 +3,7 @@ add_executable(harness
   main.cpp
   cage_cli.cpp
   cage_command.cpp
+  doctor_command.cpp
   characterize_command.cpp
   scalar_characterize.cpp
   command_registry.cpp
@@ -23,6 +24,7 @@ target_include_directories(harness PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(harness PRIVATE
   hh_common
   hh_runner
+  hh_doctor
   hh_reports
   hh_analysis
   hh_store

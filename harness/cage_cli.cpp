@@ -15,6 +15,7 @@ namespace hh::cli {
 cage::EventSink stderr_event_sink() {
   // fputs, not fmt::print: a closed stderr (`2>&1 | head`) must not throw out of the cage's safe stop.
   return [](const cage::CageEvent& e) {
+    if (e.thrown) return;  // the error that follows says it; once is enough
     std::fputs(fmt::format("harness: [{}] {}: {}\n", cage::to_string(e.kind), e.source, e.message).c_str(), stderr);
     std::fflush(stderr);
   };

@@ -31,6 +31,7 @@ void add_field_command(CLI::App& app, CommandRegistry& registry);
 void add_orbit_command(CLI::App& app, CommandRegistry& registry);
 void add_sensors_command(CLI::App& app, CommandRegistry& registry);
 void add_cage_command(CLI::App& app, CommandRegistry& registry);
+void add_doctor_command(CLI::App& app, CommandRegistry& registry);
 void add_characterize_command(CLI::App& app, CommandRegistry& registry);
 void add_sim_command(CLI::App& app, CommandRegistry& registry);
 // run, report and export.

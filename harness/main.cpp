@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
   hh::cli::add_orbit_command(app, registry);
   hh::cli::add_sensors_command(app, registry);
   hh::cli::add_cage_command(app, registry);
+  hh::cli::add_doctor_command(app, registry);
   hh::cli::add_characterize_command(app, registry);
   hh::cli::add_sim_command(app, registry);
   hh::cli::add_run_commands(app, registry);

@@ -29,6 +29,7 @@ struct RunArgs {
   bool realtime = false;
   std::string resume;
   bool quiet = false;
+  bool stop_on_sensor_fault = false;
 };
 
 // The exit code for a finished report: 5 when a check failed.
@@ -61,6 +62,7 @@ int run(const RunArgs& a) {
   r.seed = a.seed;
   r.realtime = a.realtime;
   r.progress = !a.quiet;
+  r.stop_on_sensor_fault = a.stop_on_sensor_fault;
   const runner::RunOutcome o = runner::run_campaign(r);
   const reports::WrittenReports w = reports::write_reports(o.dir);
   fmt::print(
@@ -69,6 +71,13 @@ int run(const RunArgs& a) {
       store::to_string(o.status), o.setpoints_done, o.setpoints_planned, o.wall_s, o.campaign_s, o.requested_s,
       o.dir.string());
   print_report(w);
+  if (o.status == store::RunStatus::interrupted && !o.stopped_by.empty()) {
+    fmt::print(stderr,
+               "harness run: stopped at {} (--stop-on-sensor-fault); the cage is de-energised; resume with: "
+               "harness run --resume {}\n",
+               o.stopped_by, o.dir.string());
+    return exit_code::hardware;
+  }
   if (o.status == store::RunStatus::interrupted) {
     fmt::print(
         stderr,
@@ -113,10 +122,14 @@ void add_run_commands(CLI::App& app, CommandRegistry& registry) {
   run_cmd->add_flag("--realtime", a->realtime, "with --sim: pace the simulation by the wall clock");
   run_cmd->add_option("--resume", a->resume,
                       "DIR: continue an interrupted or failed run after its last committed set point");
-  run_cmd->add_flag("--quiet", a->quiet, "no progress display");
+  run_cmd->add_flag("--quiet", a->quiet, "no progress display (live warnings are still printed)");
+  run_cmd->add_flag("--stop-on-sensor-fault", a->stop_on_sensor_fault,
+                    "end the run (interrupted, resumable; exit 4) after the first set point with a saturated, stale "
+                    "or frozen sample");
   run_cmd->footer(
       "Exit codes: 0 complete (verdict pass or no thresholds); 1 other failure; 2 bad usage, scenario, cage or "
-      "simulation config (nothing energised); 4 hardware failure (cage de-energised, run kept: --resume); 5 "
+      "simulation config (nothing energised); 4 hardware failure, or a sensor fault with --stop-on-sensor-fault "
+      "(cage de-energised, run kept: --resume); 5 "
       "complete but a check failed; 128+N interrupted by signal N (cage de-energised, run kept: --resume).\n\n"
       "Examples:\n"
       "  harness run scenarios/smoke.toml --sim --out runs/smoke\n"

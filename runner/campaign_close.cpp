@@ -21,8 +21,10 @@ void close_campaign(CampaignSession& session, const RunOutcome& outcome) {
   const double t = rig.clock().now_s();
   if (outcome.status == store::RunStatus::interrupted)
     store.add_event({t, now_utc(), std::nullopt, "warning", "runner",
-                     fmt::format("interrupted by signal {} after {} of {} set points; cage de-energised",
-                                 outcome.signal, outcome.setpoints_done, outcome.setpoints_planned)});
+                     fmt::format("interrupted by {} after {} of {} set points; cage de-energised",
+                                 outcome.stopped_by.empty() ? fmt::format("signal {}", outcome.signal)
+                                                            : outcome.stopped_by + " (--stop-on-sensor-fault)",
+                                 outcome.setpoints_done, outcome.setpoints_planned)});
   if (outcome.status == store::RunStatus::failed)
     store.add_event({t, now_utc(), std::nullopt, "error", "runner", "run failed: " + outcome.failure});
   if (!stop_problem.empty())

@@ -1,4 +1,6 @@
 // Opening a campaign session: plan, feasibility, rig, then the run directory and the record of the start.
+#include <algorithm>
+
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
@@ -40,6 +42,20 @@ std::unique_ptr<CampaignSession> open_campaign(const RunRequest& request) {
   auto sink = [&s](const cage::CageEvent& e) {
     s.pending_events.push_back(
         {e.time_s, now_utc(), std::nullopt, severity_of(e.kind), "cage:" + e.source, e.message});
+    if (!s.live_warning) return;
+    if (e.kind == cage::EventKind::warning || e.kind == cage::EventKind::timeout ||
+        (e.kind == cage::EventKind::fault && !e.thrown)) {
+      s.live_warning(e.source + ": " + e.message);
+    } else if (e.kind == cage::EventKind::retry) {
+      // One retry is routine on a cheap supply's bus; five within 10 s is a storm worth saying at once.
+      auto& r = s.recent_retries_s;
+      r.push_back(e.time_s);
+      r.erase(r.begin(), std::find_if(r.begin(), r.end(), [&](double t) { return t >= e.time_s - 10.0; }));
+      if (r.size() >= 5 && e.time_s - s.retry_storm_warned_s > 10.0) {
+        s.retry_storm_warned_s = e.time_s;
+        s.live_warning(fmt::format("bus retry storm: {} Modbus retries in 10 s (last: {})", r.size(), e.message));
+      }
+    }
   };
 
   // A resumed simulated run continues its own timeline, after the last committed set point.

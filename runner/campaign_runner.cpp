@@ -23,6 +23,8 @@ RunOutcome run_campaign(const RunRequest& request) {
   outcome.setpoints_planned = planned;
   stop_signal::install();
   Progress progress(planned, session->first, request.progress ? stderr : nullptr);
+  session->live_warning = [&progress](const std::string& message) { progress.warn(message); };
+  session->stop_on_sensor_fault = request.stop_on_sensor_fault;
   int done = session->first;
   const double campaign_start_s = rig.clock().now_s();
   double campaign_end_s = campaign_start_s;
@@ -41,6 +43,10 @@ RunOutcome run_campaign(const RunRequest& request) {
   } catch (const StopRequested& e) {
     outcome.status = store::RunStatus::interrupted;
     outcome.signal = e.signal;
+  } catch (const SensorFaultStop& e) {
+    outcome.status = store::RunStatus::interrupted;
+    outcome.stopped_by = e.what();
+    done = e.setpoint + 1;  // committed
   } catch (const HardwareError& e) {
     outcome.status = store::RunStatus::failed;
     outcome.failure = e.what();
@@ -49,6 +55,7 @@ RunOutcome run_campaign(const RunRequest& request) {
     outcome.failure = e.what();
   }
   outcome.setpoints_done = done;
+  session->live_warning = nullptr;  // the progress display ends with this function
   close_campaign(*session, outcome);
   if (request.observer.before_teardown) request.observer.before_teardown(rig);
   outcome.campaign_s = campaign_end_s - campaign_start_s;

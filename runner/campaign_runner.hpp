@@ -33,6 +33,7 @@ struct RunRequest {
   std::uint64_t seed = 1;
   bool realtime = false;
   bool progress = true;
+  bool stop_on_sensor_fault = false;  // the first flagged sample (saturated, stale, frozen) ends the run, interrupted
   RunObserver observer;
 };
 
@@ -41,7 +42,8 @@ struct RunOutcome {
   store::RunStatus status = store::RunStatus::running;  // complete, interrupted or failed at the end
   int setpoints_done = 0;
   int setpoints_planned = 0;
-  int signal = 0;          // interrupted: the signal
+  int signal = 0;          // interrupted: the signal (0: stopped at a sensor fault, see stopped_by)
+  std::string stopped_by;  // interrupted without a signal: why
   std::string failure;     // failed: why (the hardware error)
   double wall_s = 0;       // this session's wall-clock time, start-up and safe stop included
   double campaign_s = 0;   // Clock time from the first set point's command to the end of the last dwell

@@ -1,6 +1,9 @@
 #pragma once
 // The pieces of run_campaign: the plan of a session (a new run or a resumed one), opening the session (rig,
 // run directory, metadata), one set point, and closing (the last de-energise, the final events and status).
+#include <stdexcept>
+#include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -42,6 +45,14 @@ void write_run_metadata(store::RunStore& store, const RunPlan& plan);
 [[nodiscard]] std::string now_utc();
 [[nodiscard]] store::Vec3 v3(const Eigen::Vector3d& v);
 
+// `harness run --stop-on-sensor-fault`: thrown after the set point with the first flagged sample is committed;
+// the run ends interrupted (resumable), the cage de-energised.
+struct SensorFaultStop : std::runtime_error {
+  explicit SensorFaultStop(int setpoint_index)
+      : std::runtime_error("a sensor fault at set point " + std::to_string(setpoint_index)), setpoint(setpoint_index) {}
+  int setpoint;
+};
+
 // One session of a campaign, from opening to closing. Not movable: the rig's event sink points into it.
 struct CampaignSession {
   RunLock lock;  // one process per run directory; declared first, so released after the store closes
@@ -52,6 +63,12 @@ struct CampaignSession {
   std::vector<store::EventRecord> pending_events;
   std::unique_ptr<Rig> rig;
   int first = 0;  // the first set point of this session (after those already committed)
+  // Live warnings (printed above the progress bar as they happen); set by run_campaign.
+  std::function<void(const std::string&)> live_warning;
+  bool stop_on_sensor_fault = false;      // the first flagged sample ends the run, interrupted
+  std::vector<double> recent_retries_s;   // Clock times of the Modbus retries of the last 10 s
+  double retry_storm_warned_s = -1e300;   // when the last retry-storm warning was given
+  std::map<std::string, Eigen::Vector3d> first_ambient_uT;  // each sensor's mean at the first ambient check
 
   CampaignSession() = default;
   CampaignSession(const CampaignSession&) = delete;

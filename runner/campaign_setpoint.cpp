@@ -1,6 +1,10 @@
 // One set point of a campaign: command → settle → sample every sensor for the dwell → commit.
 #include <limits>
+#include <map>
 
+#include <fmt/format.h>
+
+#include "common/sample_flags.hpp"
 #include "common/stop_signal.hpp"
 #include "runner/campaign_session.hpp"
 #include "runner/temperature_sampling.hpp"
@@ -55,6 +59,43 @@ std::vector<store::SampleRecord> sample_dwell(Rig& rig, int setpoint, int n, dou
   return out;
 }
 
+// Live warnings for one set point's samples: flagged samples per sensor, and at an ambient check (coils off) a
+// mean that moved more than 1 µT from the sensor's first ambient check. True when a sample was flagged.
+bool warn_live(CampaignSession& session, int setpoint, bool coils_off,
+               const std::vector<store::SampleRecord>& samples) {
+  std::map<std::string, std::pair<std::uint32_t, int>> flagged;  // sensor -> (flags seen, count)
+  std::map<std::string, std::pair<Eigen::Vector3d, int>> sums;
+  for (const auto& s : samples) {
+    if (s.flags) {
+      auto& f = flagged[s.sensor];
+      f.first |= s.flags;
+      ++f.second;
+    } else {
+      auto& m = sums.try_emplace(s.sensor, Eigen::Vector3d::Zero(), 0).first->second;
+      m.first += Eigen::Vector3d(s.field_uT[0], s.field_uT[1], s.field_uT[2]);
+      ++m.second;
+    }
+  }
+  if (session.live_warning) {
+    for (const auto& [sensor, f] : flagged)
+      session.live_warning(fmt::format("sensor {}: {} of its samples at set point {} flagged {}", sensor, f.second,
+                                       setpoint, sample_flag_names(f.first)));
+  }
+  if (coils_off) {
+    for (const auto& [sensor, m] : sums) {
+      const Eigen::Vector3d mean = m.first / m.second;
+      const auto first = session.first_ambient_uT.try_emplace(sensor, mean).first->second;
+      const double moved = (mean - first).norm();
+      if (moved > 1.0 && session.live_warning)
+        session.live_warning(
+            fmt::format("ambient check at set point {}: sensor {} reads {:.2f} µT from its first "
+                        "ambient check (the lab field moved, or the sensor drifted)",
+                        setpoint, sensor, moved));
+    }
+  }
+  return !flagged.empty();
+}
+
 }  // namespace
 
 double run_setpoint(CampaignSession& session, int i) {
@@ -94,6 +135,7 @@ double run_setpoint(CampaignSession& session, int i) {
   std::vector<Eigen::Vector3d> true_fields;
   auto samples = sample_dwell(rig, i, p.samples, p.dwell_s, true_fields);
   stamp_temperature(samples, temperature_C);
+  const bool sensor_fault = warn_live(session, i, p.coils_off, samples);
   rec.t_end_s = rig.clock().now_s();
   std::optional<store::Vec3> truth;
   if (!true_fields.empty()) {
@@ -104,6 +146,8 @@ double run_setpoint(CampaignSession& session, int i) {
   std::vector<store::EventRecord> events;
   events.swap(session.pending_events);
   session.store->commit_setpoint(rec, samples, readbacks, events, truth);
+  // The set point is committed (the run resumes after it); the cage is de-energised on the way out.
+  if (sensor_fault && session.stop_on_sensor_fault) throw SensorFaultStop(i);
   return rec.t_end_s;
 }
 

@@ -15,8 +15,9 @@ std::string format_duration(double s) {
   return fmt::format("{}:{:02}:{:02}", total / 3600, total / 60 % 60, total % 60);
 }
 
-Progress::Progress(int total, int done, std::FILE* out)
+Progress::Progress(int total, int done, std::FILE* out, std::FILE* warnings)
     : out_(out),
+      warn_out_(warnings),
       tty_(out && isatty(fileno(out)) != 0),
       total_(total),
       first_(done),
@@ -33,10 +34,11 @@ void Progress::update(int done) {
   if (tty_) {
     constexpr int width = 30;
     const int filled = static_cast<int>(fraction * width);
-    fmt::print(out_, "\r[{}{}] set point {}/{}  elapsed {}  ETA {}   ",
-               std::string(static_cast<std::size_t>(filled), '#'),
-               std::string(static_cast<std::size_t>(width - filled), '.'), done, total_, format_duration(elapsed),
-               format_duration(eta));
+    bar_ = fmt::format("[{}{}] set point {}/{}  elapsed {}  ETA {}   ",
+                       std::string(static_cast<std::size_t>(filled), '#'),
+                       std::string(static_cast<std::size_t>(width - filled), '.'), done, total_,
+                       format_duration(elapsed), format_duration(eta));
+    fmt::print(out_, "\r{}", bar_);
     std::fflush(out_);
     return;
   }
@@ -48,6 +50,15 @@ void Progress::update(int done) {
     last_decile_ = decile;
     last_line_ = now;
   }
+}
+
+void Progress::warn(const std::string& message) {
+  if (!warn_out_) return;
+  // On a terminal: clear the bar's line, print the warning, draw the bar again below it.
+  if (tty_ && warn_out_ == out_ && !bar_.empty()) fmt::print(out_, "\r\033[K");
+  fmt::print(warn_out_, "warning: {}\n", message);
+  if (tty_ && warn_out_ == out_ && !bar_.empty()) fmt::print(out_, "{}", bar_);
+  std::fflush(warn_out_);
 }
 
 void Progress::finish(const std::string& message) {

@@ -16,7 +16,11 @@ std::optional<double> read_board_temperature_C(Rig& rig) {
   if (!std::holds_alternative<sensors::Mmc5983Settings>(settings) ||
       std::get<sensors::Mmc5983Settings>(settings).continuous_frequency_hz != 0)
     return std::nullopt;
-  return chip->read_temperature_C();
+  try {
+    return chip->read_temperature_C();
+  } catch (const sensors::TemperatureUnavailable&) {
+    return std::nullopt;  // a stuck Meas_T_Done flag: the samples go unstamped, the run goes on
+  }
 }
 
 void stamp_temperature(std::vector<store::SampleRecord>& samples, std::optional<double> temperature_C) {

@@ -9,16 +9,18 @@ namespace hh::sensors {
 namespace m = mcp2221;
 namespace {
 
-bool is_nack_state(std::uint8_t s) {
-  return s == m::state_address_nack || s == m::state_address_nack_stop_pending || s == m::state_address_wait_send;
-}
+// Only the engine's final "address NACKed, STOP sent" is a NACK. 0x21 (address waiting to be sent) and 0x24
+// (NACK seen, STOP still pending) are steps on the way, and the chip shows them while its firmware catches up:
+// EasyMCP2221 polls both again and Linux hid-mcp2221 waits about 1 ms and retries (docs/hardware.md, "MCP2221A").
+bool is_nack_state(std::uint8_t s) { return s == m::state_address_nack; }
 bool is_timeout_state(std::uint8_t s) {
   return s == m::state_start_timeout || s == m::state_repeated_start_timeout || s == m::state_address_timeout ||
          s == m::state_write_data_timeout || s == m::state_read_data_timeout || s == m::state_stop_timeout;
 }
 // Transfer still on the wire: poll again.
 bool is_in_flight_state(std::uint8_t s) {
-  return s == 0x10 || s == 0x11 || s == 0x15 || s == 0x16 || s == 0x20 || s == 0x22 || s == m::state_write_data ||
+  return s == 0x10 || s == 0x11 || s == 0x15 || s == 0x16 || s == 0x20 || s == m::state_address_wait_send ||
+         s == 0x22 || s == m::state_address_nack_stop_pending || s == m::state_write_data ||
          s == m::state_write_data_wait_send || s == m::state_write_data_ack || s == m::state_write_data_wait_ack ||
          s == m::state_read_data || s == m::state_read_data_rcen || s == m::state_read_data_ack ||
          s == m::state_stop || s == m::state_stop_wait;

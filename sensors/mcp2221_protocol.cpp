@@ -9,13 +9,13 @@
 namespace hh::sensors::mcp2221 {
 
 std::uint8_t speed_divider(int scl_hz) {
-  // The divider is one byte: 12 MHz / 257 ≈ 46.7 kHz is the slowest; the chip is specified to 400 kHz.
+  // The divider is one byte: 12 MHz / 258 ≈ 46.5 kHz is the slowest; the chip is specified to 400 kHz.
   if (scl_hz < 47000 || scl_hz > 400000)
     throw std::invalid_argument(fmt::format("MCP2221A I2C speed {} Hz is outside 47–400 kHz", scl_hz));
-  return static_cast<std::uint8_t>(std::lround(i2c_reference_clock_hz / scl_hz) - 2);
+  return static_cast<std::uint8_t>(std::lround(i2c_reference_clock_hz / scl_hz) - 3);
 }
 
-double speed_hz(std::uint8_t divider) { return i2c_reference_clock_hz / (divider + 2.0); }
+double speed_hz(std::uint8_t divider) { return i2c_reference_clock_hz / (divider + 3.0); }
 
 namespace {
 // Bytes 0–3 of every I2C command: code, length (LE), address byte.

@@ -65,7 +65,9 @@ inline constexpr std::uint8_t state_stop_timeout = 0x62;
 inline constexpr std::size_t max_chunk_bytes = 60;
 inline constexpr std::uint16_t max_transfer_bytes = 65535;
 
-// SCL = 12 MHz / (divider + 2) (datasheet Table 3-1 note; the Linux driver uses + 3).
+// SCL = 12 MHz / (divider + 3): Microchip's own MCP2221 library computes the divider as 48 MHz / (4 f) − 3
+// ("27 for 400 KHz"), and Linux hid-mcp2221 and Adafruit's driver agree; EasyMCP2221's − 2 is one step
+// faster than asked (docs/hardware.md, "MCP2221A").
 inline constexpr double i2c_reference_clock_hz = 12.0e6;
 [[nodiscard]] std::uint8_t speed_divider(int scl_hz);  // throws std::invalid_argument outside 47–400 kHz
 [[nodiscard]] double speed_hz(std::uint8_t divider);

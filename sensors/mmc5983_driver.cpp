@@ -226,8 +226,8 @@ double Mmc5983Driver::read_temperature_C() {
   for (;;) {
     if (read_register(bus_, settings_.address, m::reg_status) & m::status_meas_t_done) break;
     if (clock_.now_s() > deadline)
-      throw HardwareError(fmt::format("{}: temperature not ready after {:.1f} ms: Meas_T_Done never set",
-                                      description(), (clock_.now_s() - start) * 1e3));
+      throw TemperatureUnavailable(fmt::format("{}: temperature not ready after {:.1f} ms: Meas_T_Done never set",
+                                               description(), (clock_.now_s() - start) * 1e3));
     clock_.sleep_s(5e-4);
   }
   const std::uint8_t raw = read_register(bus_, settings_.address, m::reg_tout);
@@ -260,10 +260,18 @@ SelfTestResult Mmc5983Driver::self_test() {
                                      offset_ok ? "ok" : "FAILED"));
   result.lines.push_back(fmt::format("field with offset removed: {:.3f} {:.3f} {:.3f} µT, |B| {:.3f} µT",
                                      pair.field_uT.x(), pair.field_uT.y(), pair.field_uT.z(), pair.field_uT.norm()));
-  const double t = read_temperature_C();
-  const bool t_ok = t >= -40.0 && t <= 105.0;
-  result.passed = result.passed && t_ok;
-  result.lines.push_back(fmt::format("temperature {:.1f} °C (limit −40…105): {}", t, t_ok ? "ok" : "FAILED"));
+  // The temperature-done flag is known to stick on some parts: then the temperature is unavailable, which
+  // costs the temperature stamps and nothing of the field measurement, so the self-test says so and goes on.
+  try {
+    const double t = read_temperature_C();
+    const bool t_ok = t >= -40.0 && t <= 105.0;
+    result.passed = result.passed && t_ok;
+    result.lines.push_back(fmt::format("temperature {:.1f} °C (limit −40…105): {}", t, t_ok ? "ok" : "FAILED"));
+  } catch (const TemperatureUnavailable&) {
+    result.lines.push_back(
+        "temperature unavailable: Meas_T_Done never set (a stuck flag some parts show; field readings are not "
+        "affected, samples carry no temperature): warning");
+  }
   settings_ = saved;
   initialise();
   return result;

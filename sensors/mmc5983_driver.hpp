@@ -5,10 +5,18 @@
 // Control registers are write-only, so the driver keeps shadow copies and starts from a software reset.
 #include <array>
 
+#include "common/errors.hpp"
 #include "sensors/magnetometer.hpp"
 #include "sensors/mmc5983_registers.hpp"
 
 namespace hh::sensors {
+
+// The temperature channel did not finish (Meas_T_Done never set): a fault of the channel, not of the bus or
+// the magnetic measurement, which go on working.
+class TemperatureUnavailable : public HardwareError {
+ public:
+  using HardwareError::HardwareError;
+};
 
 class Mmc5983Driver final : public Magnetometer {
  public:
@@ -28,7 +36,8 @@ class Mmc5983Driver final : public Magnetometer {
   [[nodiscard]] double max_rate_hz() const override;
   SelfTestResult self_test() override;
 
-  // One temperature conversion (blocking, a few ms); not in continuous mode.
+  // One temperature conversion (blocking, a few ms); not in continuous mode. Throws TemperatureUnavailable when
+  // Meas_T_Done never sets (a stuck flag some parts show), another HardwareError for a bus failure.
   double read_temperature_C();
 
   static void validate(const Mmc5983Settings& settings);

@@ -20,7 +20,7 @@ function(harness_add_test name)
   catch_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endfunction()
 
-foreach(folder common calib metrology scenarios cage sensors store analysis reports runner)
+foreach(folder common calib metrology scenarios cage sensors store analysis reports runner doctor)
   add_subdirectory(${folder})
 endforeach()
 

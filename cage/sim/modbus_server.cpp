@@ -149,6 +149,11 @@ bool ModbusSimServer::wait_or_stop(double seconds) {
   return stop_;
 }
 
+std::vector<double> ModbusSimServer::rtu_request_gaps_s() const {
+  std::lock_guard lock(pty_mutex_);
+  return gaps_s_;
+}
+
 void ModbusSimServer::forward_rtu() {
   std::uint8_t buf[512];
   while (!stop_) {
@@ -161,6 +166,13 @@ void ModbusSimServer::forward_rtu() {
       const int master = pty_master_.load();
       if (master < 0) continue;
       n = read(master, buf, sizeof buf);
+      if (n > 0 && gap_open_) {
+        // The first byte of a request after a reply: the inter-frame silence the client kept (plus our wake-up).
+        gap_open_ = false;
+        if (gaps_s_.size() < 10000)
+          gaps_s_.push_back(
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - last_reply_end_).count());
+      }
     }
     if (n > 0) {
       ssize_t off = 0;
@@ -212,8 +224,11 @@ void ModbusSimServer::process(modbus_t* ctx, const std::uint8_t* req, int length
   if (rtu) {
     std::lock_guard lock(pty_mutex_);
     const int master = pty_master_.load();
-    if (master >= 0) [[maybe_unused]]
-      const auto n = write(master, reply.data(), reply.size());
+    if (master >= 0) {
+      [[maybe_unused]] const auto n = write(master, reply.data(), reply.size());
+      last_reply_end_ = std::chrono::steady_clock::now();
+      gap_open_ = true;
+    }
   } else {
     [[maybe_unused]] const auto n = send(client_fd, reply.data(), reply.size(), MSG_NOSIGNAL);
   }

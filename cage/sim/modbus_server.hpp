@@ -7,6 +7,7 @@
 // RTU detail: a libmodbus RTU server drops frames addressed to another slave, so the bytes from the pty go
 // through a socket pair on which the server peeks the address byte and sets its slave id before receiving.
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <mutex>
@@ -61,6 +62,9 @@ class ModbusSimServer {
   [[nodiscard]] std::string rtu_device() const;
   [[nodiscard]] const std::string& rtu_link() const { return options_.rtu_link; }
   [[nodiscard]] std::uint64_t requests() const { return requests_.load(); }
+  // RTU: the silence the line saw between the end of each reply and the first byte of the request after it
+  // (real time, seconds; the first 10 000).
+  [[nodiscard]] std::vector<double> rtu_request_gaps_s() const;
 
  private:
   void serve();
@@ -82,6 +86,10 @@ class ModbusSimServer {
   int pty_slave_keep_ = -1;  // held open so the master never sees a hang-up between client sessions
   mutable std::mutex pty_mutex_;
   std::string pty_path_;
+  // Guarded by pty_mutex_: when the last reply went out, and the gaps measured so far.
+  std::chrono::steady_clock::time_point last_reply_end_{};
+  bool gap_open_ = false;
+  std::vector<double> gaps_s_;
   modbus_t* tcp_ctx_ = nullptr;
   modbus_t* rtu_ctx_ = nullptr;
   std::atomic<bool> stop_{false};

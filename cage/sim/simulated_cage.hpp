@@ -66,6 +66,8 @@ class SimulatedCage {
   [[nodiscard]] int tcp_port() const { return server_->tcp_port(); }
   [[nodiscard]] std::string rtu_device() const { return server_->rtu_device(); }
   [[nodiscard]] std::string rtu_link() const { return server_->rtu_link(); }
+  // RTU: the silence before each request that followed a reply (real time, s): the inter-frame gap kept.
+  [[nodiscard]] std::vector<double> rtu_request_gaps_s() const { return server_->rtu_request_gaps_s(); }
   // A copy of `cage` whose connections point at this simulator (TCP, or RTU when rtu is true).
   [[nodiscard]] CageConfig client_config(const CageConfig& cage, bool rtu = false) const;
 

@@ -148,7 +148,11 @@ void SupplyModel::refresh(double t_s) {
 }
 
 int SupplyModel::before(int function, int address, int count, double t_s, bool frozen) {
-  if (function == 16 && !profile_.write_multiple) return MODBUS_EXCEPTION_ILLEGAL_FUNCTION;  // HM310P: FC 03/06 only
+  // The HM310P's vendor sheet lists only FC 0x03 and 0x06, but independent tools write it with FC 0x10 and the
+  // device accepts it (docs/hardware.md): so does its twin. The driver still writes one register at a time. A
+  // `generic` map that says write_multiple = false is taken at its word.
+  if (function == 16 && !profile_.write_multiple && profile_.family != SupplyFamily::hanmatek)
+    return MODBUS_EXCEPTION_ILLEGAL_FUNCTION;
   if (function == 1 || function == 2 || function == 5 || function == 15) return MODBUS_EXCEPTION_ILLEGAL_FUNCTION;
   if (!frozen) refresh(t_s);
   snapshot_.clear();

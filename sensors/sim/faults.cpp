@@ -5,13 +5,15 @@
 
 namespace hh::sensors::sim {
 namespace {
-constexpr std::array<std::pair<ChipFault, std::string_view>, 7> names{{{ChipFault::none, "none"},
-                                                                       {ChipFault::nack, "nack"},
-                                                                       {ChipFault::bus_stuck, "bus_stuck"},
-                                                                       {ChipFault::drdy_never, "drdy_never"},
-                                                                       {ChipFault::frozen, "frozen"},
-                                                                       {ChipFault::saturation, "saturation"},
-                                                                       {ChipFault::bist_fail, "bist_fail"}}};
+constexpr std::array<std::pair<ChipFault, std::string_view>, 8> names{
+    {{ChipFault::none, "none"},
+     {ChipFault::nack, "nack"},
+     {ChipFault::bus_stuck, "bus_stuck"},
+     {ChipFault::drdy_never, "drdy_never"},
+     {ChipFault::frozen, "frozen"},
+     {ChipFault::saturation, "saturation"},
+     {ChipFault::bist_fail, "bist_fail"},
+     {ChipFault::temperature_stuck, "temperature_stuck"}}};
 }  // namespace
 
 std::string_view fault_name(ChipFault fault) {

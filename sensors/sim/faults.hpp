@@ -14,6 +14,8 @@ enum class ChipFault {
   frozen,      // the output registers stop changing although data-ready keeps coming
   saturation,  // a field of twice full scale is added on X (a magnet next to the sensor)
   bist_fail,   // RM3100 only: the built-in self-test reports every axis failed
+  // MMC5983MA only: Meas_T_Done never sets (a fault some parts show; the magnetic channel still works)
+  temperature_stuck,
 };
 
 [[nodiscard]] std::string_view fault_name(ChipFault fault);

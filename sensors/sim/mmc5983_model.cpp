@@ -90,7 +90,7 @@ void Mmc5983Model::latch_field(double start_s) {
 }
 
 void Mmc5983Model::latch_temperature(double t_s) {
-  if (fault_active(ChipFault::drdy_never)) return;
+  if (fault_active(ChipFault::drdy_never) || fault_active(ChipFault::temperature_stuck)) return;
   const double code = std::round((temperature_at_C(t_s) + 75.0) * 255.0 / 200.0);
   tout_ = static_cast<std::uint8_t>(std::clamp(code, 0.0, 255.0));
   status_ |= m::status_meas_t_done;

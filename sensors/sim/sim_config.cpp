@@ -63,11 +63,11 @@ void parse_imperfections(const TomlSection& s, ChipImperfections& i, PopulationS
   }
 }
 
-FaultPlan parse_fault_keys(const TomlSection& s, bool bist_allowed) {
+FaultPlan parse_fault_keys(const TomlSection& s, bool rm3100) {
   FaultPlan plan;
   if (s.has("fault")) {
     std::vector<std::string> choices{"none", "nack", "bus_stuck", "drdy_never", "frozen", "saturation"};
-    if (bist_allowed) choices.emplace_back("bist_fail");
+    choices.emplace_back(rm3100 ? "bist_fail" : "temperature_stuck");  // each chip's own
     plan.fault = *parse_fault(s.choice("fault", choices));
   }
   plan.from_s = s.number_or("fault_after_s", 0.0);

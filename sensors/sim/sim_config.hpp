@@ -18,7 +18,8 @@
 //              linearity_range_uT, sensitivity_tempco_sigma_per_C, board_offset_tempco_sigma_uT_per_C
 //              (docs/simulation.md gives each one's unit and meaning)
 //   [field]    mode ("fixed" | "rotating"), fixed_uT, magnitude_uT, period_s, turns
-// fault is one of none, nack, bus_stuck, drdy_never, frozen, saturation (and bist_fail for the RM3100).
+// fault is one of none, nack, bus_stuck, drdy_never, frozen, saturation (and bist_fail for the RM3100,
+// temperature_stuck for the MMC5983MA).
 #include <optional>
 
 #include "common/toml_config.hpp"

@@ -40,7 +40,7 @@ void SimMcp2221::write_report(const HidReport& report) {
   ++reports_;
   if (report[0] == m::cmd_reset_chip && report[1] == 0xAB && report[2] == 0xCD && report[3] == 0xEF) {
     reset_engine();  // no reply: the real chip re-enumerates
-    divider_ = 118;
+    divider_ = 117;
     used_ = false;
     replies_.clear();
     return;
@@ -62,10 +62,14 @@ bool SimMcp2221::read_report(HidReport& report, double timeout_s) {
 
 double SimMcp2221::byte_time_s() const { return 9.0 / m::speed_hz(divider_); }
 
-bool SimMcp2221::busy() const { return clock_.now_s() < busy_until_s_; }
+bool SimMcp2221::stop_pending() const { return state_ == m::state_address_nack && clock_.now_s() < nack_stop_at_s_; }
+
+bool SimMcp2221::busy() const { return clock_.now_s() < busy_until_s_ || stop_pending(); }
 
 std::uint8_t SimMcp2221::visible_state() const {
   // While bytes are on the wire the engine shows a transfer state; the outcome appears once they are sent.
+  if (clock_.now_s() < address_sent_at_s_) return m::state_address_wait_send;
+  if (stop_pending()) return m::state_address_nack_stop_pending;
   if (busy() && (state_ == m::state_idle || state_ == m::state_write_end_no_stop || read_pending_))
     return reading_ ? m::state_read_data : m::state_write_data;
   return state_;
@@ -75,6 +79,8 @@ void SimMcp2221::reset_engine() {
   state_ = m::state_idle;
   nack_ = false;
   busy_until_s_ = 0;
+  address_sent_at_s_ = 0;
+  nack_stop_at_s_ = 0;
   write_open_ = false;
   write_buffer_.clear();
   read_buffer_.clear();
@@ -138,7 +144,8 @@ HidReport SimMcp2221::status_reply(const HidReport& request) {
   r[15] = 0;
   r[16] = static_cast<std::uint8_t>(address_byte_ & 0xFF);
   r[17] = static_cast<std::uint8_t>(address_byte_ >> 8);
-  r[20] = nack_ ? 0x40 : 0x00;
+  // The NACK bit is set with the STOP that ends a NACKed transfer (assumed: shown with 0x25, not 0x24).
+  r[20] = nack_ && !stop_pending() && clock_.now_s() >= address_sent_at_s_ ? 0x40 : 0x00;
   r[22] = 1;  // SCL: the model never stretches the clock forever
   r[23] = sda_high() ? 1 : 0;
   r[25] = read_pending_ ? 1 : 0;
@@ -163,10 +170,16 @@ I2cTarget* SimMcp2221::start_transfer(const HidReport& request, std::uint16_t le
     return nullptr;
   }
   I2cTarget* target = find(static_cast<std::uint8_t>(request[3] >> 1));  // accepts addr<<1 and addr<<1 | 1
-  busy_until_s_ = clock_.now_s() + byte_time_s();                        // the address byte
+  const bool slow =
+      params_.slow_start_every > 0 && transfers_++ % static_cast<std::uint64_t>(params_.slow_start_every) ==
+                                          static_cast<std::uint64_t>(params_.slow_start_every - 1);
+  const double start_s = clock_.now_s() + (slow ? params_.slow_start_latency_s : params_.start_latency_s);
+  address_sent_at_s_ = start_s + byte_time_s();  // the address byte and its ACK slot
+  busy_until_s_ = address_sent_at_s_;
   if (!target || !target->acknowledge_address()) {
     state_ = m::state_address_nack;
     nack_ = true;
+    nack_stop_at_s_ = address_sent_at_s_ + params_.nack_stop_pending_s;
     return nullptr;
   }
   return target;
@@ -198,7 +211,7 @@ HidReport SimMcp2221::write_reply(const HidReport& request) {
     }
     if (!start_transfer(request, total, false)) {
       r[1] = m::result_ok;  // the command is taken; the failure shows in the status
-      r[2] = state_ == m::state_address_nack ? m::state_write_data : state_;
+      r[2] = visible_state();
       return r;
     }
     write_open_ = true;
@@ -240,7 +253,7 @@ HidReport SimMcp2221::read_reply(const HidReport& request) {
   I2cTarget* target = start_transfer(request, length, true);
   if (!target) {
     r[1] = m::result_ok;  // taken; the failure shows when the data are asked for
-    r[2] = state_ == m::state_address_nack ? m::state_read_data : state_;
+    r[2] = visible_state();
     return r;
   }
   read_buffer_.assign(length, 0);

@@ -22,6 +22,15 @@ struct SimMcp2221Params {
   double report_round_trip_s = 1e-3;
   std::string serial_number = "SIM0000001";
   double unplug_at_s = -1;  // >= 0: the device disappears at this Clock time
+  // The firmware serves USB and the I2C engine from one loop, so a transfer starts a little after its command
+  // is taken, showing 0x21 (address waiting to be sent) meanwhile, and a NACKed address shows 0x24 (STOP
+  // pending) before 0x25. Most transfers start at once; every slow_start_every-th waits slow_start_latency_s,
+  // longer than a report round trip, so the driver's next command sees the busy states in ordinary timing.
+  // The figures are assumptions (not measured), chosen so CI exercises the polling (docs/hardware.md).
+  double start_latency_s = 1e-4;
+  double slow_start_latency_s = 1.5e-3;
+  int slow_start_every = 4;  // 0: never slow
+  double nack_stop_pending_s = 1.2e-3;
 };
 
 class SimMcp2221 final : public HidDevice {
@@ -53,6 +62,7 @@ class SimMcp2221 final : public HidDevice {
   // START timeout (SDA held low) or address NACK.
   I2cTarget* start_transfer(const HidReport& request, std::uint16_t length, bool reading);
   [[nodiscard]] bool busy() const;
+  [[nodiscard]] bool stop_pending() const;
   [[nodiscard]] std::uint8_t visible_state() const;
   [[nodiscard]] double byte_time_s() const;
   [[nodiscard]] I2cTarget* find(std::uint8_t address);
@@ -66,10 +76,13 @@ class SimMcp2221 final : public HidDevice {
   std::uint64_t reports_ = 0;
   // I2C engine.
   std::uint8_t state_ = 0x00;
-  std::uint8_t divider_ = 118;  // 100 kHz at power-on
+  std::uint8_t divider_ = 117;  // 100 kHz at power-on
   bool used_ = false;           // a transfer has been started since power-on
   bool nack_ = false;
   double busy_until_s_ = 0;
+  double address_sent_at_s_ = 0;  // before: 0x21, the address byte not yet out
+  double nack_stop_at_s_ = 0;     // a NACKed address shows 0x24 until then, 0x25 after
+  std::uint64_t transfers_ = 0;
   bool reading_ = false;  // the bytes in flight belong to a read (state shown while busy)
   std::uint16_t address_byte_ = 0;
   std::uint16_t requested_length_ = 0;

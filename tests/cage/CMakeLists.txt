@@ -4,6 +4,8 @@ harness_add_test(test_cage
     current_plan_test.cpp
     cage_sim_test.cpp
     fault_test.cpp
+    force_off_test.cpp
+    rtu_gap_test.cpp
     characterization_test.cpp
     cli_test.cpp
     cage_uncertainty_test.cpp

@@ -1,4 +1,5 @@
 // The driver against the simulated cage over real Modbus traffic (loopback TCP and a pty pair), in virtual time.
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -379,4 +380,39 @@ TEST_CASE("a coil whose resistance is above the configured value settles in CV: 
   CHECK(log.count(EventKind::timeout) == 1);
   CHECK_FALSE(log.mentions("settle retry"));
   CHECK(test::all_off(sim));
+}
+
+TEST_CASE("the simulated HM310P accepts FC 0x10 writes as the device does; the driver still writes with FC 0x06",
+          "[cage][sim][hm310p]") {
+  VirtualClock clock;
+  CageConfig config = test::example_config();
+  for (auto& axis : config.axes) axis.profile = *builtin_profile("hm310p");
+  sim::SimulatedCage sim(config, test::exact_parameters(), clock);
+  const CageConfig client = sim.client_config(config);
+  ModbusBus bus(client.axes[0].endpoint, client.bus, clock);
+  // V set 0x0030, I set 0x0031 in one FC 0x10 request, as hobbyquaker/hanmatek-hm310p writes them.
+  bus.write_registers(sim::unit_x, 0x0030, {1234, 567}, "supply x");
+  const auto regs = bus.read_registers(sim::unit_x, 3, 0x0030, 2, "supply x");
+  CHECK(regs[0] == 1234);
+  CHECK(regs[1] == 567);
+  // The physics took both set points from the one request.
+  const auto events = sim.events();
+  const auto last = std::find_if(events.rbegin(), events.rend(),
+                                 [](const sim::SimEvent& e) { return e.axis == 0 && e.what == "set_point"; });
+  REQUIRE(last != events.rend());
+  CHECK(last->voltage_set_V == Approx(12.34));
+  CHECK(last->current_set_A == Approx(0.567));
+  // The driver's own set point goes out as single-register writes (the only codes the vendor documents).
+  CHECK_FALSE(builtin_profile("hm310p")->write_multiple);
+  // A generic map that declares write_multiple = false is still refused an FC 0x10.
+  CageConfig generic = test::example_config();
+  SupplyProfile g = *builtin_profile("riden-rd6006");
+  g.family = SupplyFamily::generic;
+  g.write_multiple = false;
+  for (auto& axis : generic.axes) axis.profile = g;
+  sim::SimulatedCage sim_generic(generic, test::exact_parameters(), clock);
+  const CageConfig generic_client = sim_generic.client_config(generic);
+  ModbusBus generic_bus(generic_client.axes[0].endpoint, generic_client.bus, clock);
+  CHECK_THROWS_WITH(generic_bus.write_registers(sim::unit_x, 8, {100, 200}, "supply x"),
+                    Contains("illegal function"));
 }

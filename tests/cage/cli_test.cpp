@@ -1,6 +1,7 @@
 // The real `harness` binary: cage status|set|off against a `harness sim` process, SIGINT during a hold, exit
 // codes, characterize, and Debian's mbpoll talking to the simulator like to the real devices.
 #include <algorithm>
+#include <chrono>
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
@@ -163,12 +164,26 @@ TEST_CASE("a bus that goes away during a hold: safe stop attempted, exit 4", "[c
   SimProcess sim;
   BackgroundProcess set({harness, "cage", "set", "--cage", sim.cage_file.string(), "--field", "10,20,30"});
   REQUIRE(set.wait_for_output("holding until"));
+  const auto t0 = std::chrono::steady_clock::now();
   sim.stop();  // the whole gateway disappears
   const ProcessResult r = set.finish();
+  const double took_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   INFO(r.out << r.err);
   CHECK(r.exit_code == 4);
   CHECK(r.err.find("hardware failure") != std::string::npos);
-  CHECK(r.err.find("may still carry current") != std::string::npos);  // and it says so plainly
+  // It says so plainly, once per supply: one safe stop, its failure printed once (not as an event too, and not
+  // again by a second stop when the cage is closed).
+  for (const std::string axis : {"x", "y", "z"}) {
+    const std::string text =
+        "the coil of axis " + axis + " may still carry current; switch supply " + axis + " off by hand";
+    std::size_t n = 0;
+    for (auto at = r.err.find(text); at != std::string::npos; at = r.err.find(text, at + 1)) ++n;
+    CHECK(n == 1);
+  }
+  CHECK(r.err.find("cage closed") == std::string::npos);
+  // Promptly: the hold's failed poll with its retries, then one attempt per device once the bus is known gone
+  // (it took 12 s when every device was retried, twice). Wall time, on a loaded machine.
+  CHECK(took_s < 4.0);
 }
 
 TEST_CASE("exit 2 for bad configuration and usage, with file:line and key", "[cage][cli]") {

@@ -40,8 +40,8 @@ TEST_CASE("Opening the bridge reads the status, never cancels an idle engine, se
   CHECK(f.recorder->sent[0][0] == 0x10);
   CHECK(f.recorder->sent[0][2] == 0x00);  // no cancel: it would stall an engine never used
   CHECK(f.recorder->sent[1][3] == 0x20);
-  CHECK(f.recorder->sent[1][4] == 28);
-  CHECK(f.device.divider() == 28);
+  CHECK(f.recorder->sent[1][4] == 27);
+  CHECK(f.device.divider() == 27);
   CHECK(f.bridge->speed_hz() == Approx(400000));
   CHECK(f.device.engine_state() == m::state_idle);
 }
@@ -228,11 +228,112 @@ TEST_CASE("Simulated MCP2221A pitfalls", "[mcp2221][sim]") {
   }
   SECTION("a speed change is refused while a transfer is pending") {
     send(m::encode_i2c_read(m::cmd_i2c_read, 0x50, 4));
-    send(m::encode_status(false, 28));
+    send(m::encode_status(false, 27));
     CHECK(reply[3] == m::speed_rejected);
   }
   SECTION("a reset command gets no reply") {
     device.write_report(m::encode_reset_chip());
     CHECK_FALSE(device.read_report(reply, 0.01));
   }
+}
+
+namespace {
+
+// A bridge on a simulated chip whose every transfer starts late (the firmware busy elsewhere), with every
+// reply kept: the engine states 0x21 and 0x24 show up in the replies the driver gets.
+struct SlowStartFixture {
+  explicit SlowStartFixture(double slow_start_s = 1.5e-3) : device(clock, params(slow_start_s)) {
+    auto ram_target = std::make_unique<test::RamTarget>(0x50);
+    ram = ram_target.get();
+    device.attach(std::move(ram_target));
+    auto rec = std::make_unique<test::RecordingHid>(device);
+    recorder = rec.get();
+    bridge = std::make_unique<Mcp2221Bridge>(std::move(rec), clock);
+  }
+  static sim::SimMcp2221Params params(double slow_start_s) {
+    sim::SimMcp2221Params p;
+    p.serial_number = "SLOW";
+    p.slow_start_latency_s = slow_start_s;
+    p.slow_start_every = 1;
+    return p;
+  }
+  [[nodiscard]] bool saw_state(std::uint8_t state, std::size_t byte) const {
+    return std::any_of(recorder->received.begin(), recorder->received.end(),
+                       [&](const HidReport& r) { return r[byte] == state; });
+  }
+  VirtualClock clock;
+  sim::SimMcp2221 device;
+  test::RamTarget* ram = nullptr;
+  test::RecordingHid* recorder = nullptr;
+  std::unique_ptr<Mcp2221Bridge> bridge;
+};
+
+}  // namespace
+
+TEST_CASE("Engine state 0x21 (address not yet sent) is polled as busy, not taken for a NACK", "[mcp2221][bridge]") {
+  SlowStartFixture f;
+  for (int i = 0; i < 9; ++i) f.ram->memory[0x24 + i] = static_cast<std::uint8_t>(0x30 + i);
+  f.recorder->received.clear();
+  std::array<std::uint8_t, 9> out{};
+  read_registers(*f.bridge, 0x50, 0x24, out);
+  for (int i = 0; i < 9; ++i) CHECK(out[static_cast<std::size_t>(i)] == 0x30 + i);
+  // The repeated-start read was refused "busy" with the engine at 0x21 at least once before it was taken.
+  const bool refused_at_0x21 =
+      std::any_of(f.recorder->received.begin(), f.recorder->received.end(), [](const auto& r) {
+        return r[0] == m::cmd_i2c_read_repeated_start && r[1] == m::result_busy && r[2] == m::state_address_wait_send;
+      });
+  CHECK(refused_at_0x21);
+  // A write: the status poll sees 0x21 in byte 8, and the write completes.
+  f.recorder->received.clear();
+  write_register(*f.bridge, 0x50, 0x05, 0x66);
+  CHECK(f.ram->memory[0x05] == 0x66);
+  CHECK(f.saw_state(m::state_address_wait_send, 8));
+}
+
+TEST_CASE("Engine state 0x24 (NACK, STOP pending) is polled until 0x25, which is the NACK", "[mcp2221][bridge]") {
+  SlowStartFixture f;
+  f.recorder->received.clear();
+  try {
+    write_register(*f.bridge, 0x33, 0, 1);
+    FAIL("no error");
+  } catch (const I2cError& e) {
+    CHECK(e.kind == I2cError::Kind::nack);
+    CHECK_THAT(e.what(), Catch::Contains("no ACK from I2C address 0x33"));
+  }
+  CHECK(f.saw_state(m::state_address_nack_stop_pending, 8));
+  CHECK(f.saw_state(m::state_address_nack, 8));
+  // The read path: the data request sees 0x21, then 0x24, then 0x25.
+  f.recorder->received.clear();
+  std::array<std::uint8_t, 2> out{};
+  CHECK_THROWS_MATCHES(read_registers(*f.bridge, 0x33, 0, out), I2cError,
+                       Catch::Predicate<I2cError>([](const I2cError& e) { return e.kind == I2cError::Kind::nack; }));
+  CHECK(f.saw_state(m::state_address_nack_stop_pending, 2));
+  CHECK(f.device.engine_state() == m::state_idle);  // cancelled after the failure
+  CHECK(read_register(*f.bridge, 0x50, 0) == 0);
+}
+
+TEST_CASE("An engine that never leaves 0x21 before the deadline is a timeout, not a NACK", "[mcp2221][bridge]") {
+  SlowStartFixture f(/*slow_start_s=*/0.2);  // longer than the 50 ms transfer deadline
+  try {
+    (void)read_register(*f.bridge, 0x50, 0);
+    FAIL("no error");
+  } catch (const I2cError& e) {
+    CHECK(e.kind == I2cError::Kind::timeout);
+    CHECK_THAT(e.what(), Catch::Contains("0x21"));
+  }
+}
+
+TEST_CASE("In the simulator's ordinary timing some transfers show 0x21 and the driver rides through",
+          "[mcp2221][bridge]") {
+  Fixture f;  // default parameters: every fourth transfer starts late
+  f.recorder->received.clear();
+  for (int i = 0; i < 40; ++i) {
+    f.ram->memory[7] = static_cast<std::uint8_t>(i);
+    CHECK(read_register(*f.bridge, 0x50, 7) == i);
+  }
+  // Replies to a read request or to Get I2C Data that show the engine still at 0x21.
+  const auto at_0x21 = std::count_if(f.recorder->received.begin(), f.recorder->received.end(), [](const auto& r) {
+    return r[0] != m::cmd_status_set_parameters && r[1] != m::result_ok && r[2] == m::state_address_wait_send;
+  });
+  CHECK(at_0x21 >= 10);  // 80 transfers, one in four late
 }

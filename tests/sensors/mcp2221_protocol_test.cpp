@@ -28,16 +28,21 @@ TEST_CASE("Status/Set Parameters requests", "[mcp2221][protocol]") {
   CHECK(m::encode_status() == bytes({0x10}));
   // Cancel: byte 2 = 0x10.
   CHECK(m::encode_status(true) == bytes({0x10, 0x00, 0x10}));
-  // Set speed: byte 3 = 0x20, byte 4 = divider (12 MHz / f − 2): 400 kHz → 28 (0x1C), 100 kHz → 118 (0x76).
-  CHECK(m::encode_status(false, m::speed_divider(400000)) == bytes({0x10, 0x00, 0x00, 0x20, 0x1C}));
-  CHECK(m::encode_status(false, m::speed_divider(100000)) == bytes({0x10, 0x00, 0x00, 0x20, 0x76}));
+  // Set speed: byte 3 = 0x20, byte 4 = divider (12 MHz / f − 3): 400 kHz → 27 (0x1B), 100 kHz → 117 (0x75).
+  CHECK(m::encode_status(false, m::speed_divider(400000)) == bytes({0x10, 0x00, 0x00, 0x20, 0x1B}));
+  CHECK(m::encode_status(false, m::speed_divider(100000)) == bytes({0x10, 0x00, 0x00, 0x20, 0x75}));
 }
 
+// 12 MHz / (divider + 3), as Microchip's own MCP2221 library ("27 for 400 KHz"), Linux hid-mcp2221 and
+// Adafruit's driver compute it; EasyMCP2221's − 2 would give 28 and 118.
 TEST_CASE("I2C speed divider", "[mcp2221][protocol]") {
-  CHECK(m::speed_divider(400000) == 28);
-  CHECK(m::speed_divider(100000) == 118);
-  CHECK(m::speed_hz(28) == Approx(400000.0));
-  CHECK(m::speed_hz(118) == Approx(100000.0));
+  CHECK(m::speed_divider(400000) == 27);
+  CHECK(m::speed_divider(100000) == 117);
+  CHECK(m::speed_hz(27) == Approx(400000.0));
+  CHECK(m::speed_hz(117) == Approx(100000.0));
+  // Off the round figures the divider rounds to the nearest step: 12 MHz / 250 kHz = 48 → 45.
+  CHECK(m::speed_divider(250000) == 45);
+  CHECK(m::speed_divider(47000) == 252);
   CHECK_THROWS_AS(m::speed_divider(1000000), std::invalid_argument);
   CHECK_THROWS_AS(m::speed_divider(10000), std::invalid_argument);
 }

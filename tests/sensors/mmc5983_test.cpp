@@ -258,6 +258,22 @@ TEST_CASE("MMC5983MA self-test", "[mmc5983][selftest]") {
   CHECK_THAT(r.lines[2], Catch::Contains("FAILED"));
 }
 
+TEST_CASE("MMC5983MA with a stuck Meas_T_Done: the self-test reports the temperature unavailable and goes on",
+          "[mmc5983][selftest][faults]") {
+  Bench b({20, 5, -40});
+  b.bench.mmc5983()->set_fault(sim::ChipFault::temperature_stuck, 0);
+  Mmc5983Driver driver(b.bench.bus(), b.clock);
+  driver.initialise();
+  CHECK_THROWS_AS(driver.read_temperature_C(), TemperatureUnavailable);
+  const SelfTestResult r = driver.self_test();
+  CHECK(r.passed);  // identity, reset and offset are fine; the temperature is a warning
+  REQUIRE(r.lines.size() == 5);
+  CHECK_THAT(r.lines[4], Catch::StartsWith("temperature unavailable: Meas_T_Done never set"));
+  // The magnetic channel goes on working.
+  const Sample x = driver.read();
+  CHECK(x.field_uT.x() == Approx(20).margin(0.05));
+}
+
 TEST_CASE("MMC5983MA noise by bandwidth", "[mmc5983][physics]") {
   sim::SensorSimConfig config = test::ideal_config();
   config.mmc5983 = sim::default_mmc5983_params();

@@ -98,6 +98,9 @@ TEST_CASE("Sim config: refusals name file, line and key", "[sim-config]") {
                     "sim.toml:3: unknown key 'rm3100.nosie_nT_at_cc200'");
   CHECK_THROWS_WITH(parse("[mmc5983]\nfault = \"bist_fail\"\n"),
                     Catch::Contains("sim.toml:2") && Catch::Contains("'bist_fail' is not one of"));
+  CHECK_THROWS_WITH(parse("[rm3100]\nfault = \"temperature_stuck\"\n"),
+                    Catch::Contains("sim.toml:2") && Catch::Contains("'temperature_stuck' is not one of"));
+  CHECK(parse("[mmc5983]\nfault = \"temperature_stuck\"\n").mmc5983->fault.fault == ChipFault::temperature_stuck);
   CHECK_THROWS_WITH(parse("[rm3100]\naddress = 0x30\n"), Catch::Contains("sim.toml:2: key 'rm3100.address'"));
   CHECK_THROWS_WITH(parse("[rm3100]\nsoft_iron = [[1, 0, 0], [0, 1, 0]]\n"), Catch::Contains("3 rows"));
   CHECK_THROWS_WITH(parse("[rm3100]\nsoft_iron = [[0, 0, 0], [0, 1, 0], [0, 0, 1]]\n"),

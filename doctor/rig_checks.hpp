@@ -1,0 +1,32 @@
+#pragma once
+// The checks that talk to the hardware (real or simulated): each supply's identity, firmware and protection
+// limits; each magnetometer's identity and self-test; then, energised through the Cage at a small safe current,
+// each coil's resistance and each relay pair's polarity as a magnetometer sees it, and the ambient field with
+// the coils off. Whatever happens, the coils end de-energised (the Cage's safe stop).
+#include <map>
+#include <string>
+#include <vector>
+
+#include "cage/cage_config.hpp"
+#include "common/clock.hpp"
+#include "doctor/check.hpp"
+#include "sensors/magnetometer.hpp"
+
+namespace hh::doctor {
+
+// Identity (model register against the profile), firmware, OVP/OCP against the configured limits. `ok` is
+// false when a supply failed, so that nothing gets energised.
+[[nodiscard]] std::vector<Check> supply_checks(const cage::CageConfig& config, Clock& clock, bool& ok);
+
+// Identity and self-test of each chip.
+[[nodiscard]] std::vector<Check> sensor_checks(const std::map<std::string, sensors::Magnetometer*>& chips);
+
+// The test current of an axis: small and safe (a tenth of its limit, at most 0.3 A), a whole register step.
+[[nodiscard]] double test_current_A(const cage::AxisConfig& axis);
+
+// Ambient with coils off, coil resistance and polarity, through a Cage built here. `field_sensor` (may be null:
+// polarity and ambient are then skipped) is read with its axes taken as the cage's. Throws only InputError.
+[[nodiscard]] std::vector<Check> energised_checks(const cage::CageConfig& config, Clock& clock,
+                                                  sensors::Magnetometer* field_sensor);
+
+}  // namespace hh::doctor

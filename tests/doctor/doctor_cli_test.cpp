@@ -1,0 +1,111 @@
+// `harness doctor --sim` (the real binary) against the simulated twin, healthy and under each simulated fault:
+// the line that names the fault says warn or fail with a fix, the exit code follows, and the coils end off.
+#include <regex>
+#include <string>
+
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include "run_process.hpp"
+
+using hh::test::ProcessResult;
+using hh::test::TempDir;
+
+namespace {
+
+const std::string cage_file = std::string(HARNESS_SOURCE_DIR) + "/cage/examples/sim.toml";
+
+ProcessResult doctor(std::vector<std::string> extra) {
+  std::vector<std::string> args = {"doctor", "--sim", "--cage", cage_file, "--json"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  return hh::test::run_harness(args);
+}
+
+// The check named `name` (the first), from the JSON report.
+nlohmann::json check(const ProcessResult& r, const std::string& name) {
+  const auto j = nlohmann::json::parse(r.out);
+  for (const auto& c : j["checks"])
+    if (c["name"] == name) return c;
+  FAIL("no check named " << name << " in " << r.out);
+  return {};
+}
+
+}  // namespace
+
+TEST_CASE("doctor --sim: a healthy simulated rig passes every check", "[doctor][cli]") {
+  const ProcessResult r = doctor({});
+  INFO(r.out << r.err);
+  CHECK(r.exit_code == 0);
+  for (const std::string name : {"supply x", "supply y", "supply z", "rm3100", "mmc5983", "ambient",
+                                 "coil resistance x", "coil resistance z", "polarity x", "polarity y", "polarity z"})
+    CHECK(check(r, name)["status"] == "pass");
+  CHECK_THAT(check(r, "supply x")["detail"].get<std::string>(), Catch::Contains("Riden RD6006"));
+  // The text form: one line per check, and the verdict.
+  const ProcessResult text = hh::test::run_harness({"doctor", "--sim", "--cage", cage_file});
+  CHECK(text.exit_code == 0);
+  CHECK(std::regex_search(text.out, std::regex("pass  polarity x +\\+0\\.300 A")));
+  CHECK_THAT(text.out, Catch::Contains("doctor: everything passed"));
+}
+
+TEST_CASE("doctor --sim under each simulated fault names it, with the fix", "[doctor][cli][fault]") {
+  TempDir dir;
+  struct Case {
+    std::string what;
+    std::vector<std::string> args;
+    std::string line;
+    std::string status;
+    std::string detail;
+  };
+  const auto sim_config = [&](const std::string& name, const std::string& text) { return dir.write(name, text); };
+  const std::vector<Case> cases = {
+      {"a silent supply", {"--fault", "kind=no_reply,target=y,count=0"}, "supply y", "fail", "no valid reply"},
+      {"an exception reply",
+       {"--fault", "kind=exception,target=x,code=4,count=0"},
+       "supply x",
+       "fail",
+       "server device failure"},
+      {"an absent RM3100",
+       {"--sim-config", sim_config("nack.toml", "[rm3100]\nfault = \"nack\"\n")},
+       "rm3100",
+       "fail",
+       "no ACK"},
+      {"a failed RM3100 self-test",
+       {"--sim-config", sim_config("bist.toml", "[rm3100]\nfault = \"bist_fail\"\n")},
+       "rm3100",
+       "fail",
+       "FAILED"},
+      {"a stuck MMC5983MA temperature flag",
+       {"--sim-config", sim_config("temp.toml", "[mmc5983]\nfault = \"temperature_stuck\"\n")},
+       "mmc5983",
+       "warn",
+       "temperature unavailable"},
+      {"the X coil wired reversed",
+       {"--sim-config", sim_config("reversed.toml",
+                                   "[cage]\ntrue_coil_matrix_uT_per_A = [[-47.60, 0.35, -0.22], [0.28, 48.90, 0.41], "
+                                   "[-0.31, 0.19, 50.30]]\n")},
+       "polarity x",
+       "fail",
+       "reversed"},
+      {"an ambient far from the configured one",
+       {"--sim-config", sim_config("ambient.toml", "[cage]\nambient_offset_uT = [12.0, 0.0, -6.0]\n")},
+       "ambient",
+       "warn",
+       "apart"},
+  };
+  for (const auto& c : cases) {
+    INFO(c.what);
+    const ProcessResult r = doctor(c.args);
+    INFO(r.out << r.err);
+    CHECK(r.exit_code == (c.status == "fail" ? 4 : 0));
+    const auto line = check(r, c.line);
+    CHECK(line["status"] == c.status);
+    CHECK_THAT(line["detail"].get<std::string>(), Catch::Contains(c.detail));
+    CHECK_FALSE(line["fix"].get<std::string>().empty());
+  }
+}
+
+TEST_CASE("doctor refuses bad input with exit 2", "[doctor][cli]") {
+  CHECK(hh::test::run_harness({"doctor", "--sim", "--cage", "/nonexistent/cage.toml"}).exit_code == 2);
+  CHECK(hh::test::run_harness({"doctor", "--fault", "kind=no_reply,target=y"}).exit_code == 2);  // needs --sim
+  CHECK(hh::test::run_harness({"doctor", "--sim", "--fault", "kind=nonsense"}).exit_code == 2);
+}
