@@ -1,5 +1,6 @@
 #include "doctor/doctor.hpp"
 
+#include <algorithm>
 #include <map>
 #include <memory>
 

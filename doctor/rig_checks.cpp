@@ -98,11 +98,11 @@ std::vector<Check> sensor_checks(const std::map<std::string, sensors::Magnetomet
         if (line.find("warning") != std::string::npos) warned.push_back(line);
       }
       if (!r.passed)
-        out.push_back(fail(name, fmt::join(failed.empty() ? r.lines : failed, "; "),
+        out.push_back(fail(name, fmt::format("{}", fmt::join(failed.empty() ? r.lines : failed, "; ")),
                            "See docs/lab-setup.md, \"Troubleshooting\": a failed self-test is a damaged or "
                            "overheated part, or a magnet next to it."));
       else if (!warned.empty())
-        out.push_back(warn(name, fmt::join(warned, "; "),
+        out.push_back(warn(name, fmt::format("{}", fmt::join(warned, "; ")),
                            "The measurement works; the temperature of this part cannot be read, so its samples "
                            "carry none (replace the board if temperature compensation is needed)."));
       else

@@ -1,11 +1,11 @@
 #pragma once
 // The pieces of run_campaign: the plan of a session (a new run or a resumed one), opening the session (rig,
 // run directory, metadata), one set point, and closing (the last de-energise, the final events and status).
-#include <stdexcept>
 #include <functional>
 #include <map>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 

@@ -2,6 +2,7 @@
 // stuck, a lost or mismatched reply, unplugging, and busy engines.
 #include "sensors/mcp2221_bridge.hpp"
 
+#include <algorithm>
 #include <numeric>
 
 #include <catch2/catch.hpp>
@@ -17,7 +18,7 @@ namespace {
 
 struct Fixture {
   explicit Fixture(double round_trip_s = 1e-3, Mcp2221Options options = {})
-      : device(clock, {round_trip_s, "T1", -1}) {
+      : device(clock, test::sim_params(round_trip_s, "T1")) {
     auto ram_target = std::make_unique<test::RamTarget>(0x50);
     ram = ram_target.get();
     device.attach(std::move(ram_target));
@@ -196,7 +197,7 @@ TEST_CASE("An unplugged bridge is a hardware error", "[mcp2221][bridge]") {
 
 TEST_CASE("Simulated MCP2221A pitfalls", "[mcp2221][sim]") {
   VirtualClock clock;
-  sim::SimMcp2221 device(clock, {0.0, "T", -1});
+  sim::SimMcp2221 device(clock, test::sim_params(0.0, "T"));
   device.attach(std::make_unique<test::RamTarget>(0x50));
   HidReport reply{};
   auto send = [&](const HidReport& r) {
@@ -305,8 +306,12 @@ TEST_CASE("Engine state 0x24 (NACK, STOP pending) is polled until 0x25, which is
   // The read path: the data request sees 0x21, then 0x24, then 0x25.
   f.recorder->received.clear();
   std::array<std::uint8_t, 2> out{};
-  CHECK_THROWS_MATCHES(read_registers(*f.bridge, 0x33, 0, out), I2cError,
-                       Catch::Predicate<I2cError>([](const I2cError& e) { return e.kind == I2cError::Kind::nack; }));
+  try {
+    read_registers(*f.bridge, 0x33, 0, out);
+    FAIL("no error");
+  } catch (const I2cError& e) {
+    CHECK(e.kind == I2cError::Kind::nack);
+  } }));
   CHECK(f.saw_state(m::state_address_nack_stop_pending, 2));
   CHECK(f.device.engine_state() == m::state_idle);  // cancelled after the failure
   CHECK(read_register(*f.bridge, 0x50, 0) == 0);

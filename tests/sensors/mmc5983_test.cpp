@@ -63,7 +63,7 @@ TEST_CASE("MMC5983MA identity, reset and write-only control registers", "[mmc598
   CHECK((read_register(b.bench.bus(), 0x30, m::reg_status) & m::status_otp_read_done) != 0);
 
   VirtualClock clock;
-  sim::SimMcp2221 device(clock, {0.0, "T", -1});
+  sim::SimMcp2221 device(clock, test::sim_params(0.0, "T", false));
   device.attach(std::make_unique<test::RamTarget>(0x30));
   Mcp2221Bridge bus(std::make_unique<test::HidRef>(device), clock);
   Mmc5983Driver wrong(bus, clock);

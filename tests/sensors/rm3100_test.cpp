@@ -68,7 +68,7 @@ TEST_CASE("RM3100 identity: REVID, NACK, and a chip that is not an RM3100", "[rm
   }
   // A different chip at 0x20 answers 0x00 at 0x36.
   VirtualClock clock;
-  sim::SimMcp2221 device(clock, {0.0, "T", -1});
+  sim::SimMcp2221 device(clock, test::sim_params(0.0, "T", false));
   device.attach(std::make_unique<test::RamTarget>(0x20));
   Mcp2221Bridge bus(std::make_unique<test::HidRef>(device), clock);
   Rm3100Driver wrong(bus, clock);

@@ -42,6 +42,19 @@ class RamTarget final : public sensors::sim::I2cTarget {
 };
 
 // Passes reports to an inner device, recording them; can drop or corrupt one reply.
+// A simulated MCP2221A's parameters with this round trip and serial number, the rest as the defaults;
+// late_starts false: every transfer starts at once (no 0x21 window).
+inline sensors::sim::SimMcp2221Params sim_params(double round_trip_s, std::string serial, bool late_starts = true) {
+  sensors::sim::SimMcp2221Params p;
+  p.report_round_trip_s = round_trip_s;
+  p.serial_number = std::move(serial);
+  if (!late_starts) {
+    p.start_latency_s = 0;
+    p.slow_start_every = 0;
+  }
+  return p;
+}
+
 class RecordingHid final : public sensors::HidDevice {
  public:
   explicit RecordingHid(sensors::HidDevice& inner) : inner_(inner) {}
@@ -91,6 +104,9 @@ class HidRef final : public sensors::HidDevice {
 inline sensors::sim::SensorSimConfig ideal_config(double round_trip_s = 0.0) {
   sensors::sim::SensorSimConfig c;
   c.mcp2221.report_round_trip_s = round_trip_s;
+  // An ideal bridge starts every transfer at once (the busy states of a late start are tested on their own).
+  c.mcp2221.start_latency_s = 0;
+  c.mcp2221.slow_start_every = 0;
   c.rm3100->mounting = {};
   c.rm3100->noise_nT_at_cc200 = 0;
   c.mmc5983->mounting = {};
