@@ -1,10 +1,10 @@
 #pragma once
 // One Modbus bus (a serial line or a TCP connection to a gateway) shared by the units on it, driven through
 // libmodbus. On a serial line the next frame, to whichever unit, leaves no sooner than the RTU inter-frame gap
-// after the previous one ended. Every transaction has an explicit response timeout, bounded retries with doubling backoff on a
-// timeout or a corrupted frame, a reconnect after a dropped link or a vanished serial port, and respects the
-// unit's query rate. An exception reply is not retried (except "busy"): it is thrown with the register and
-// the code. Every failure is thrown as hh::HardwareError; every retry and reconnect is reported as an event.
+// after the previous one ended. Every transaction has an explicit response timeout, bounded retries with doubling
+// backoff on a timeout or a corrupted frame, a reconnect after a dropped link or a vanished serial port, and respects
+// the unit's query rate. An exception reply is not retried (except "busy"): it is thrown with the register and the
+// code. Every failure is thrown as hh::HardwareError; every retry and reconnect is reported as an event.
 #include <chrono>
 #include <cstdint>
 #include <map>

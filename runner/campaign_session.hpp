@@ -49,7 +49,8 @@ void write_run_metadata(store::RunStore& store, const RunPlan& plan);
 // the run ends interrupted (resumable), the cage de-energised.
 struct SensorFaultStop : std::runtime_error {
   explicit SensorFaultStop(int setpoint_index)
-      : std::runtime_error("a sensor fault at set point " + std::to_string(setpoint_index)), setpoint(setpoint_index) {}
+      : std::runtime_error("a sensor fault at set point " + std::to_string(setpoint_index)),
+        setpoint(setpoint_index) {}
   int setpoint;
 };
 
@@ -65,9 +66,9 @@ struct CampaignSession {
   int first = 0;  // the first set point of this session (after those already committed)
   // Live warnings (printed above the progress bar as they happen); set by run_campaign.
   std::function<void(const std::string&)> live_warning;
-  bool stop_on_sensor_fault = false;      // the first flagged sample ends the run, interrupted
-  std::vector<double> recent_retries_s;   // Clock times of the Modbus retries of the last 10 s
-  double retry_storm_warned_s = -1e300;   // when the last retry-storm warning was given
+  bool stop_on_sensor_fault = false;                        // the first flagged sample ends the run, interrupted
+  std::vector<double> recent_retries_s;                     // Clock times of the Modbus retries of the last 10 s
+  double retry_storm_warned_s = -1e300;                     // when the last retry-storm warning was given
   std::map<std::string, Eigen::Vector3d> first_ambient_uT;  // each sensor's mean at the first ambient check
 
   CampaignSession() = default;

@@ -311,7 +311,7 @@ TEST_CASE("Engine state 0x24 (NACK, STOP pending) is polled until 0x25, which is
     FAIL("no error");
   } catch (const I2cError& e) {
     CHECK(e.kind == I2cError::Kind::nack);
-  } }));
+  }
   CHECK(f.saw_state(m::state_address_nack_stop_pending, 2));
   CHECK(f.device.engine_state() == m::state_idle);  // cancelled after the failure
   CHECK(read_register(*f.bridge, 0x50, 0) == 0);
