@@ -89,6 +89,10 @@ std::unique_ptr<CampaignSession> open_campaign(const RunRequest& request) {
   s.store->set_meta("sessions", std::to_string(sessions + 1));
   s.first = s.store->committed_setpoints();
   const std::size_t planned = plan.scenario.setpoints.size();
+  // The rig's start-up events (the cage taken to a known state) happened before this one: stored first, so the
+  // events table is in time order.
+  for (const auto& e : s.pending_events) s.store->add_event(e);
+  s.pending_events.clear();
   s.store->add_event({s.rig->clock().now_s(), now_utc(), std::nullopt, "info", "runner",
                       s.first == 0 ? fmt::format("run started: {} set points", planned)
                                    : fmt::format("run resumed at set point {} of {}", s.first, planned)});
