@@ -42,6 +42,7 @@ struct RunRequest {
   std::uint64_t seed = 1;
   bool realtime = false;
   bool progress = true;
+  bool stop_on_sensor_fault = false;  // the first flagged sample (saturated, stale, frozen) ends the run, interrupted
   RunObserver observer;
   ReferenceFactory make_reference;  // tests only
 };
@@ -51,8 +52,9 @@ struct RunOutcome {
   store::RunStatus status = store::RunStatus::running;  // complete, interrupted or failed at the end
   int setpoints_done = 0;
   int setpoints_planned = 0;
-  int signal = 0;       // interrupted: the signal
-  std::string failure;  // failed: why (the hardware error)
+  int signal = 0;          // interrupted: the signal (0: stopped at a sensor fault, see stopped_by)
+  std::string stopped_by;  // interrupted without a signal: why
+  std::string failure;     // failed: why (the hardware error)
   // failed because run.sqlite could not be written (disk full, a file-size limit, an I/O error); the status
   // and the failure event are recorded only when the store still takes the few bytes they need.
   bool store_failed = false;

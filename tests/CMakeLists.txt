@@ -36,7 +36,7 @@ if(HARNESS_SANITIZE STREQUAL "thread")
   return()
 endif()
 
-foreach(folder common calib metrology scenarios cage sensors store analysis reports runner package)
+foreach(folder common calib metrology scenarios cage sensors store analysis reports runner doctor package)
   add_subdirectory(${folder})
 endforeach()
 
