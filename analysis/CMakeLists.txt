@@ -1,16 +1,23 @@
 # hh_analysis: a run store → a typed RunAnalysis: per sensor the calibrations (calib), scores, drift, checks
 # and verdicts, and in simulation every estimate against the simulator's truth. Rendering is in reports/.
 add_library(hh_analysis STATIC
+  ambient_steps.cpp
   analyse.cpp
   calibrations.cpp
   checks.cpp
+  diagnose.cpp
+  diagnostics_math.cpp
   drift.cpp
+  dwell_mean.cpp
   error_stats.cpp
+  model_warnings.cpp
   run_record.cpp
   scoring.cpp
   sensor_samples.cpp
+  settle_check.cpp
   stated_cage.cpp
   step_scores.cpp
+  temperature_coefficients.cpp
   truth_comparison.cpp
   uncertainty_budget.cpp
   verdict.cpp)

@@ -4,6 +4,7 @@
 
 #include "analysis/calibrations.hpp"
 #include "analysis/checks.hpp"
+#include "analysis/diagnose.hpp"
 #include "analysis/scoring.hpp"
 #include "analysis/sensor_samples.hpp"
 #include "analysis/step_scores.hpp"
@@ -19,10 +20,11 @@ namespace {
 SensorAnalysis analyse_sensor(const std::string& name, const RunRecord& run,
                               const std::map<std::string, Thresholds>& thresholds,
                               const std::optional<CageDeparture>& cage, const CageContext& stated,
-                              std::vector<std::string>& warnings, std::map<int, Eigen::Vector3d>& holdout) {
+                              std::vector<std::string>& warnings, std::map<int, Eigen::Vector3d>& holdout,
+                              SensorSamples& d) {
   SensorAnalysis a;
   a.name = name;
-  const SensorSamples d = sort_samples(run.samples.at(name), run, stated.commanded);
+  d = sort_samples(run.samples.at(name), run, stated.commanded);
   a.n_samples = d.n;
   a.flagged = d.flagged;
   a.n_fit = static_cast<std::size_t>(d.fit_raw.cols());
@@ -55,6 +57,7 @@ SensorAnalysis analyse_sensor(const std::string& name, const RunRecord& run,
     for (Eigen::Index i = 0; i < h.cols(); ++i)
       a.magnitude_residuals_uT.push_back(h.col(i).norm() - d.hold_cmd.col(i).norm());
   }
+  a.diagnostics = diagnose_sensor(a, d, run, stated.commanded);
   if (t != thresholds.end()) a.checks = evaluate_checks(a, t->second);
   a.verdict = sensor_verdict(a.checks);
   return a;
@@ -91,12 +94,14 @@ RunAnalysis analyse(RunRecord record) {
   run.current_choice = stated.currents.explanation;
   if (stated.cage && stated.cage->uncertainty) run.cage_uncertainty_source = stated.cage->uncertainty->source;
   std::map<std::string, std::map<int, Eigen::Vector3d>> holdout_means;  // for the sensor comparison
+  std::map<std::string, SensorSamples> sorted;                          // for the run's diagnostics
   for (const auto& [name, samples] : r.samples) {
     std::map<int, Eigen::Vector3d> holdout;
-    run.sensors.push_back(analyse_sensor(name, r, thresholds, cage, stated, run.warnings, holdout));
+    run.sensors.push_back(analyse_sensor(name, r, thresholds, cage, stated, run.warnings, holdout, sorted[name]));
     if (!holdout.empty()) holdout_means.emplace(name, std::move(holdout));
   }
   run.sensors_compared_uT = compare_sensors(holdout_means);
+  diagnose_run(run, sorted);
   run.verdict = run_verdict(r.status(), run.sensors);
   return run;
 }

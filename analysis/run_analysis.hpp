@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 
+#include "analysis/diagnostics.hpp"
 #include "analysis/error_stats.hpp"
 #include "analysis/run_record.hpp"
 #include "calib/vector_fit.hpp"
@@ -142,6 +143,7 @@ struct SensorAnalysis {
   std::vector<Check> checks;
   Verdict verdict = Verdict::no_thresholds;  // pass, fail or no_thresholds
   std::string verdict_basis;                 // what the verdict model's accuracy claim rests on
+  SensorDiagnostics diagnostics;             // settle, ambient steps, temperature, model warnings
   [[nodiscard]] const ModelCalibration* model(CalibrationKind kind) const;
 };
 
@@ -155,6 +157,7 @@ struct RunAnalysis {
   std::string current_choice;
   std::optional<std::string> cage_uncertainty_source;  // the stated cage uncertainty's basis, when stated
   std::vector<std::string> warnings;
+  RunDiagnostics diagnostics;  // the two sensors compared beyond their noise
 };
 
 }  // namespace hh::analysis

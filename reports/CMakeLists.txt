@@ -1,6 +1,8 @@
 # hh_reports: renders a RunAnalysis: results.json, the self-contained report.html, and the CSV export.
 add_library(hh_reports STATIC
   csv_export.cpp
+  diagnostics_json.cpp
+  diagnostics_section.cpp
   html_report.cpp
   results_json.cpp
   svg_plot.cpp

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "analysis/analyse.hpp"
+#include "reports/diagnostics_section.hpp"
 #include "reports/svg_plot.hpp"
 #include "reports/uncertainty_section.hpp"
 
@@ -66,6 +67,8 @@ std::string provenance(const RunAnalysis& run) {
                                                            {key::cage_sha256, "Cage SHA-256"},
                                                            {key::mode, "Mode"},
                                                            {key::seed, "Seed"},
+                                                           {key::sim_profile, "Simulation profile"},
+                                                           {key::sim_profile_sha256, "Simulation profile SHA-256"},
                                                            {key::sim_config_sha256, "Simulation config SHA-256"},
                                                            {key::software_version, "Software"},
                                                            {key::git_revision, "Git revision"},
@@ -118,6 +121,7 @@ std::string summary(const RunAnalysis& run) {
         "|h₁ − h₂| RMS {} µT, p95 {} µT, max {} µT over {} set points.</p>",
         num(run.sensors_compared_uT->rms), num(run.sensors_compared_uT->p95), num(run.sensors_compared_uT->max),
         run.sensors_compared_uT->n);
+  s += run_diagnostics_section(run);
   if (!run.warnings.empty()) {
     s += "<h3>Warnings</h3><ul>";
     for (const auto& w : run.warnings) s += "<li>" + escape(w) + "</li>";
@@ -366,6 +370,7 @@ std::string html_report(const analysis::RunAnalysis& run) {
       s += fmt::format("<p>Orbit replay over {} set points: |measured − commanded| RMS {} µT, max {} µT.</p>",
                        a.orbit.size(), num(a.orbit_error_uT->rms), num(a.orbit_error_uT->max));
     s += uncertainty_section(a, run);
+    s += diagnostics_section(a);
     s += plots(a, run.record);
     s += "</section>";
   }

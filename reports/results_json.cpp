@@ -4,6 +4,7 @@
 #include <string_view>
 
 #include "common/eigen_json.hpp"
+#include "reports/diagnostics_json.hpp"
 #include "store/sim_truth.hpp"
 
 namespace hh::reports {
@@ -78,7 +79,7 @@ nlohmann::json results_json(const analysis::RunAnalysis& run) {
   for (const std::string_view k :
        {key::status, key::scenario_name, key::scenario_path, key::scenario_sha256, key::cage_path, key::cage_sha256,
         key::software_version, key::git_revision, key::magnetic_model, key::magnetic_model_epoch, key::started_utc,
-        key::ended_utc, key::mode, key::seed, key::sim_config_sha256})
+        key::ended_utc, key::mode, key::seed, key::sim_config_sha256, key::sim_profile, key::sim_profile_sha256})
     r[std::string(k)] = meta_value(record, k);
   r["scenario"] = meta_value(record, key::scenario_name);
   r["setpoints_committed"] = record.setpoints.size();
@@ -201,6 +202,7 @@ nlohmann::json results_json(const analysis::RunAnalysis& run) {
                              {"pass", c.pass}});
     o["verdict"] = to_string(s.verdict);
     o["verdict_basis"] = s.verdict_basis;
+    o["diagnostics"] = diagnostics_json(s.diagnostics);
   }
   if (run.sensors_compared_uT) {
     j["sensors_compared"] = nlohmann::json::object();
@@ -213,6 +215,7 @@ nlohmann::json results_json(const analysis::RunAnalysis& run) {
                       {"current_choice", run.current_choice},
                       {"cage_uncertainty_source", optional_json(run.cage_uncertainty_source)}};
   j["warnings"] = run.warnings;
+  j["diagnostics"] = run_diagnostics_json(run.diagnostics);
   return j;
 }
 

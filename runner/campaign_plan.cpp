@@ -107,8 +107,8 @@ void write_run_metadata(store::RunStore& store, const RunPlan& plan) {
     store.set_meta("sim_config_path", plan.sim_config.file);
     store.set_meta("sim_config_text", plan.sim_config.text);
     store.set_meta("sim_config_sha256", sha256_hex(plan.sim_config.text));
-    store.set_meta("sim_profile", plan.sim_config.profile);
-    store.set_meta("sim_profile_sha256", sha256_hex(plan.sim_config.text));
+    store.set_meta(store::meta_key::sim_profile, plan.sim_config.profile);
+    store.set_meta(store::meta_key::sim_profile_sha256, sha256_hex(plan.sim_config.text));
   }
   store.set_meta("software_version", std::string(version_number()));
   store.set_meta("git_revision", std::string(git_revision()));

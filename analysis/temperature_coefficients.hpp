@@ -1,0 +1,56 @@
+#pragma once
+// The temperature coefficients of a sensor whose samples carry the board temperature (the MMC5983MA's
+// temperature channel, read once per set point): reading = (K·B + b)·(1 + α·ΔT) + β·ΔT per axis.
+//
+// The channel's 0.78 °C step is coarser than the changes that matter, so the readings are smoothed first: a
+// least-squares polynomial in time (kTemperatureSmoothingDegree) through the per-set-point readings of a
+// slowly changing temperature recovers it between the steps. Estimated only when the smoothed temperature
+// spans kMinTempcoSpreadC.
+//
+// α: from the sphere-sweep dwell means (drift removed), per axis a linear least squares of the reading on
+// [B, 1, ΔT·B, ΔT] and the quadratic terms of B (so a nonlinearity that the low-slew sweep order ties to time
+// is not taken for temperature); α = (coefficient of ΔT·B)·k/|k|², k the coefficient of B. σ from the
+// residuals of the dwell means, so set-point systematics count.
+// β: from the ambient checks, against the other sensor's calibrated field: one sensor alone cannot tell a
+// drift of its offset from a drift of the lab field, two sensors in one field can. The estimate is β minus the
+// other sensor's own offset drift seen in this sensor's axes (assumed temperature-free; the simulation's truth
+// beside it is the same difference).
+#include <optional>
+#include <string>
+
+#include "analysis/diagnostics.hpp"
+#include "analysis/diagnostics_math.hpp"
+#include "analysis/run_analysis.hpp"
+#include "analysis/sensor_samples.hpp"
+
+namespace hh::analysis {
+
+inline constexpr int kTemperatureSmoothingDegree = 4;
+
+struct BoardTemperature {
+  Polynomial smoothed;
+  double spread_C = 0;
+  std::size_t readings = 0;
+};
+
+// std::nullopt when the sensor's samples carry fewer than 10 set points' temperatures.
+[[nodiscard]] std::optional<BoardTemperature> board_temperature(const std::vector<store::SampleRecord>& samples,
+                                                                const RunRecord& run);
+
+// The scale coefficients into c (c.estimated, or c.reason). `commanded`: as CageContext::commanded.
+void fit_temperature_scale(TemperatureCoefficients& c, const std::optional<BoardTemperature>& temperature,
+                           const SensorSamples& samples, const RunRecord& run,
+                           const std::map<int, Eigen::Vector3d>& commanded);
+
+// The offset coefficients into c (needs c.estimated and both sensors' vector calibrations). `ambient_*`: the
+// mean reading at each ambient check (SensorSamples::ambient_raw) of this sensor and the reference one.
+void fit_temperature_offset(TemperatureCoefficients& c, const BoardTemperature& temperature,
+                            const ModelCalibration& model, const std::map<int, Eigen::Vector3d>& ambient,
+                            const std::string& reference_name, const ModelCalibration& reference_model,
+                            const std::map<int, Eigen::Vector3d>& reference_ambient, const RunRecord& run);
+
+// Simulation: the truth of both into c, from the two sensors' truth details.
+void temperature_truth(TemperatureCoefficients& c, const store::SensorTruth& sensor,
+                       const store::SensorTruth* reference);
+
+}  // namespace hh::analysis
