@@ -18,6 +18,7 @@ add_library(hh_analysis STATIC
   stated_cage.cpp
   step_scores.cpp
   temperature_coefficients.cpp
+  truth_checks.cpp
   truth_comparison.cpp
   uncertainty_budget.cpp
   verdict.cpp)

@@ -8,6 +8,7 @@
 #include "analysis/scoring.hpp"
 #include "analysis/sensor_samples.hpp"
 #include "analysis/step_scores.hpp"
+#include "analysis/truth_checks.hpp"
 #include "analysis/truth_comparison.hpp"
 #include "analysis/uncertainty_budget.hpp"
 #include "analysis/verdict.hpp"
@@ -59,6 +60,7 @@ SensorAnalysis analyse_sensor(const std::string& name, const RunRecord& run,
   }
   a.diagnostics = diagnose_sensor(a, d, run, stated.commanded);
   if (t != thresholds.end()) a.checks = evaluate_checks(a, t->second);
+  if (t != thresholds.end()) a.truth_checks = truth_checks(a, d, run, t->second);
   a.verdict = sensor_verdict(a.checks);
   return a;
 }

@@ -69,8 +69,8 @@ const char* to_string(WarningKind kind) {
       return "residual_structure";
     case WarningKind::inhomogeneity:
       return "inhomogeneity";
-    case WarningKind::temperature:
-      return "temperature";
+    case WarningKind::truth_fails:
+      return "truth_fails";
   }
   return "?";
 }
@@ -136,6 +136,16 @@ void diagnose_run(RunAnalysis& run, const std::map<std::string, SensorSamples>& 
                          d->mean_difference_uT.y(), d->mean_difference_uT.z())});
     }
   }
+  for (auto& s : run.sensors)
+    if (s.truth_checks.size() == s.checks.size())
+      for (std::size_t i = 0; i < s.checks.size(); ++i)
+        if (s.checks[i].pass && !s.truth_checks[i].pass)
+          s.diagnostics.warnings.push_back(
+              {WarningKind::truth_fails,
+               fmt::format("{} passes ({:.4g} against {:.4g}) where the simulation's true calibration fails it "
+                           "({:.4g}): the fit absorbs part of what the linear model does not describe (at these "
+                           "fields), so the pass says less than it seems",
+                           s.checks[i].name, s.checks[i].value, s.checks[i].threshold, s.truth_checks[i].value)});
   for (const auto& s : run.sensors)
     for (const auto& w : s.diagnostics.warnings)
       run.warnings.push_back(s.name + ": " + to_string(w.kind) + ": " + w.message);

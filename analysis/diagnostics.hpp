@@ -73,11 +73,11 @@ struct AmbientSteps {
 };
 
 // What the model cannot describe, as found in the data.
-enum class WarningKind { settle, ambient_step, linearity, residual_structure, inhomogeneity, temperature };
+enum class WarningKind { settle, ambient_step, linearity, residual_structure, inhomogeneity, truth_fails };
 [[nodiscard]] const char* to_string(WarningKind kind);
 
 struct ModelWarning {
-  WarningKind kind = WarningKind::settle;
+  WarningKind kind = WarningKind::settle;  // truth_fails: simulation, a check passes that the truth fails
   std::string message;
 };
 

@@ -141,6 +141,7 @@ struct SensorAnalysis {
   std::optional<metrology::ZeroField> zero_field;
   std::optional<metrology::AxisSweepScores> axis_sweeps;
   std::vector<Check> checks;
+  std::vector<Check> truth_checks;           // simulation: the truth's ideal calibration through the same thresholds
   Verdict verdict = Verdict::no_thresholds;  // pass, fail or no_thresholds
   std::string verdict_basis;                 // what the verdict model's accuracy claim rests on
   SensorDiagnostics diagnostics;             // settle, ambient steps, temperature, model warnings

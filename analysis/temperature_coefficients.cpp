@@ -36,6 +36,27 @@ LeastSquares least_squares(const Eigen::MatrixXd& X, const Eigen::VectorXd& y) {
   return r;
 }
 
+// The same fit with its covariance robust to residuals correlated in time (Newey & West 1987, Bartlett weights
+// over `lags` neighbours; rows in time order): the sweep's low-slew order ties the direction of B to time, so a
+// slowly wandering residual (1/f noise, unmodelled nonlinearity) is not independent from row to row.
+LeastSquares least_squares_hac(const Eigen::MatrixXd& X, const Eigen::VectorXd& y, int lags) {
+  LeastSquares r = least_squares(X, y);
+  const Eigen::VectorXd e = y - X * r.beta;
+  const Eigen::Index N = X.rows(), P = X.cols();
+  Eigen::MatrixXd S = Eigen::MatrixXd::Zero(P, P);
+  for (Eigen::Index t = 0; t < N; ++t) S += e(t) * e(t) * X.row(t).transpose() * X.row(t);
+  for (int l = 1; l <= lags; ++l) {
+    const double w = 1.0 - double(l) / double(lags + 1);
+    Eigen::MatrixXd G = Eigen::MatrixXd::Zero(P, P);
+    for (Eigen::Index t = l; t < N; ++t) G += e(t) * e(t - l) * X.row(t).transpose() * X.row(t - l);
+    S += w * (G + G.transpose());
+  }
+  const Eigen::MatrixXd B = (X.transpose() * X).inverse();
+  const double dof = double(N) / double(N - P);
+  r.cov = dof * B * S * B;
+  return r;
+}
+
 }  // namespace
 
 std::optional<BoardTemperature> board_temperature(const std::vector<store::SampleRecord>& samples,
@@ -106,7 +127,7 @@ void fit_temperature_scale(TemperatureCoefficients& c, const std::optional<Board
   for (int axis = 0; axis < 3; ++axis) {
     Eigen::VectorXd y(N);
     for (Eigen::Index i = 0; i < N; ++i) y(i) = points[std::size_t(i)].raw[axis];
-    const LeastSquares f = least_squares(X, y);
+    const LeastSquares f = least_squares_hac(X, y, kTemperatureHacLags);
     const Eigen::Vector3d k = f.beta.segment<3>(0);
     const Eigen::Vector3d u = k / k.squaredNorm();
     c.scale_per_C[axis] = f.beta.segment<3>(4).dot(u);

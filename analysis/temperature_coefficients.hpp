@@ -10,7 +10,8 @@
 // α: from the sphere-sweep dwell means (drift removed), per axis a linear least squares of the reading on
 // [B, 1, ΔT·B, ΔT] and the quadratic terms of B (so a nonlinearity that the low-slew sweep order ties to time
 // is not taken for temperature); α = (coefficient of ΔT·B)·k/|k|², k the coefficient of B. σ from the
-// residuals of the dwell means, so set-point systematics count.
+// residuals of the dwell means, so set-point systematics count, robust to their correlation in time
+// (Newey–West over kTemperatureHacLags set points).
 // β: from the ambient checks, against the other sensor's calibrated field: one sensor alone cannot tell a
 // drift of its offset from a drift of the lab field, two sensors in one field can. The estimate is β minus the
 // other sensor's own offset drift seen in this sensor's axes (assumed temperature-free; the simulation's truth
@@ -26,6 +27,8 @@
 namespace hh::analysis {
 
 inline constexpr int kTemperatureSmoothingDegree = 4;
+// Neighbouring set points whose residuals may correlate, in the scale fit's σ (Newey–West).
+inline constexpr int kTemperatureHacLags = 20;
 
 struct BoardTemperature {
   Polynomial smoothed;

@@ -39,6 +39,7 @@ struct TransportOptions {
   int i2c_speed_khz = 400;
   bool sim = false;
   std::string sim_config;
+  std::string sim_profile;
   std::string sim_truth;
   bool realtime = false;
 };
@@ -103,8 +104,10 @@ std::unique_ptr<runner::Rig> make_rig(s::SensorKind kind, const ReadOptions& o) 
   spec.requested_by = "--sensor " + t.sensor;
   if (!t.sim) return runner::Rig::lab(spec, {});
   runner::SimOptions sim;
-  sim.config = runner::load_bench_sim_config(
-      t.sim_config.empty() ? std::nullopt : std::optional<std::filesystem::path>(t.sim_config));
+  sim.config = !t.sim_profile.empty()
+                   ? runner::load_bench_sim_profile(t.sim_profile)
+                   : runner::load_bench_sim_config(
+                         t.sim_config.empty() ? std::nullopt : std::optional<std::filesystem::path>(t.sim_config));
   sim.seed = std::nullopt;  // the chips keep the seeds of the simulation config
   sim.realtime = t.realtime;
   sim.refuse_absent_sensors = false;  // a chip missing from the bus is a NACK, as on the bench
@@ -122,7 +125,9 @@ void write_truth(const runner::Rig& rig, const TransportOptions& o) {
 
 std::string transport_line(const TransportOptions& o) {
   if (o.sim)
-    return o.sim_config.empty() ? "simulated bench (default simulation)" : "simulated bench (" + o.sim_config + ")";
+    return !o.sim_profile.empty() ? "simulated bench (profile " + o.sim_profile + ")"
+           : o.sim_config.empty() ? "simulated bench (default simulation)"
+                                  : "simulated bench (" + o.sim_config + ")";
   if (!o.i2c_dev.empty()) return o.i2c_dev;
   return "MCP2221A";
 }
@@ -246,6 +251,11 @@ void add_transport_options(CLI::App* cmd, TransportOptions& o) {
   auto* sim_config = cmd->add_option("--sim-config", o.sim_config,
                                      "Simulation config (TOML) with [rm3100], [mmc5983], [mcp2221], [field] sections")
                          ->check(CLI::ExistingFile);
+  auto* sim_profile =
+      cmd->add_option("--sim-profile", o.sim_profile,
+                      "With --sim: a compiled-in simulation profile (ideal, realistic, harsh) for the "
+                      "chips instead of --sim-config");
+  sim_profile->needs(sim)->excludes(sim_config);
   auto* sim_truth =
       cmd->add_option("--sim-truth", o.sim_truth, "Write the simulator's true sensor parameters (JSON) to this file");
   auto* realtime = cmd->add_flag("--realtime", o.realtime, "With --sim: run in wall-clock time, not virtual time");

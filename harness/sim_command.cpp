@@ -32,6 +32,7 @@ struct SimOptions {
   std::string faults_file;
   std::vector<std::string> fault_flags;
   std::string sim_config;
+  std::string sim_profile;
 };
 
 bool is_loopback(const std::string& host) { return host == "localhost" || host.starts_with("127.") || host == "::1"; }
@@ -39,8 +40,11 @@ bool is_loopback(const std::string& host) { return host == "localhost" || host.s
 int run_sim(const SimOptions& o) {
   const cage::CageConfig config =
       o.cage_file.empty() ? cage::sim::default_cage_config() : load_cage_with_ambient(o.cage_file);
-  const cage::sim::SimParameters params = runner::load_sim_cage_parameters(
-      o.sim_config.empty() ? std::nullopt : std::optional<std::filesystem::path>(o.sim_config));
+  const cage::sim::SimParameters params =
+      !o.sim_profile.empty()
+          ? runner::load_sim_cage_parameters(std::string_view(o.sim_profile))
+          : runner::load_sim_cage_parameters(
+                o.sim_config.empty() ? std::nullopt : std::optional<std::filesystem::path>(o.sim_config));
   std::vector<cage::sim::FaultSpec> faults;
   if (!o.faults_file.empty()) faults = cage::sim::load_faults(o.faults_file);
   for (const auto& flag : o.fault_flags) faults.push_back(cage::sim::parse_fault_flag(flag));
@@ -123,13 +127,18 @@ void add_sim_command(CLI::App& app, CommandRegistry& registry) {
   s->add_option("--fault", o->fault_flags,
                 "One fault, e.g. kind=no_reply,target=y,after_requests=10,count=3 (kinds: no_reply, late_reply, "
                 "bad_crc, exception, drop_connection, trip, frozen_readback); repeatable");
-  s->add_option("--sim-config", o->sim_config,
-                "Simulation config file; its [cage] section sets the simulator's truth");
+  auto* sim_config = s->add_option("--sim-config", o->sim_config,
+                                   "Simulation config file; its [cage] section sets the simulator's truth");
+  s->add_option("--sim-profile", o->sim_profile,
+                "A compiled-in simulation profile (ideal, realistic, harsh) instead: its [cage] section "
+                "(default: the built-in simulation, = ideal)")
+      ->excludes(sim_config);
   s->footer(
       "Exit codes: 128+N stopped by signal N, the normal end (130 Ctrl-C, 143 SIGTERM); 1 other failure (e.g. "
       "the port is in use); 2 bad usage, or a bad cage, fault or simulation file.\n\n"
       "Examples:\n"
       "  harness sim --listen 127.0.0.1:1502\n"
+      "  harness sim --listen 127.0.0.1:1502 --sim-profile realistic\n"
       "  harness sim --rtu --listen 127.0.0.1:1502 --faults cage/examples/faults.toml");
   registry.add(s, [o] { return run_sim(*o); });
 }

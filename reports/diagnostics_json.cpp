@@ -1,5 +1,7 @@
 #include "reports/diagnostics_json.hpp"
 
+#include <cmath>
+
 #include "common/eigen_json.hpp"
 
 namespace hh::reports {
@@ -44,7 +46,8 @@ nlohmann::json temperature_json(const TemperatureCoefficients& c) {
 
 }  // namespace
 
-nlohmann::json diagnostics_json(const SensorDiagnostics& d) {
+nlohmann::json diagnostics_json(const SensorAnalysis& sensor) {
+  const SensorDiagnostics& d = sensor.diagnostics;
   nlohmann::json o;
   o["temperature"] = temperature_json(d.temperature);
   const SettleCheck& s = d.settle;
@@ -68,6 +71,13 @@ nlohmann::json diagnostics_json(const SensorDiagnostics& d) {
                  {"p", x.p}});
   o["residual_structure"] = r;
   o["warnings"] = warnings_json(d.warnings);
+  nlohmann::json t = nlohmann::json::array();
+  for (const auto& c : sensor.truth_checks)
+    t.push_back({{"name", c.name},
+                 {"value", std::isfinite(c.value) ? nlohmann::json(c.value) : nlohmann::json(nullptr)},
+                 {"threshold", c.threshold},
+                 {"pass", c.pass}});
+  o["truth_checks"] = sensor.truth ? t : nlohmann::json(nullptr);
   return o;
 }
 

@@ -97,12 +97,33 @@ std::string structure_part(const std::vector<ResidualStructure>& r) {
   return s + "</table>";
 }
 
+std::string truth_checks_part(const SensorAnalysis& a) {
+  if (a.truth_checks.empty() || a.truth_checks.size() != a.checks.size()) return "";
+  std::string s =
+      "<h3>Checks with the simulation's true calibration</h3><p class=\"muted\">The ideal calibration of the "
+      "simulated sensor scored on the same samples against the same thresholds: a check the estimate passes "
+      "where the truth fails would pass only by fitting what the model cannot describe.</p><table><tr>"
+      "<th class=\"l\">Check</th><th>Estimate</th><th>Truth</th><th>Threshold</th><th class=\"l\">Estimate / truth"
+      "</th></tr>";
+  for (std::size_t i = 0; i < a.checks.size(); ++i) {
+    const Check& e = a.checks[i];
+    const Check& t = a.truth_checks[i];
+    s += fmt::format(
+        "<tr><td class=\"l\">{}</td><td>{:.4g}</td><td>{:.4g}</td><td>{:.4g}</td><td class=\"l\">"
+        "<span class=\"{}\">{}</span> / <span class=\"{}\">{}</span></td></tr>",
+        escape(e.name), e.value, t.value, e.threshold, e.pass ? "pass" : "fail", e.pass ? "pass" : "fail",
+        t.pass ? "pass" : "fail", t.pass ? "pass" : "fail");
+  }
+  return s + "</table>";
+}
+
 }  // namespace
 
 std::string diagnostics_section(const SensorAnalysis& a) {
   const SensorDiagnostics& d = a.diagnostics;
   std::string s = "<div id=\"diagnostics-" + escape(a.name) + "\">";
-  s += temperature_part(d.temperature) + settle_part(d.settle) + structure_part(d.residual_structure);
+  s += temperature_part(d.temperature) + settle_part(d.settle) + structure_part(d.residual_structure) +
+       truth_checks_part(a);
   if (!d.warnings.empty()) {
     s += "<h3>What the model cannot describe</h3><ul>";
     for (const auto& w : d.warnings)

@@ -202,7 +202,7 @@ nlohmann::json results_json(const analysis::RunAnalysis& run) {
                              {"pass", c.pass}});
     o["verdict"] = to_string(s.verdict);
     o["verdict_basis"] = s.verdict_basis;
-    o["diagnostics"] = diagnostics_json(s.diagnostics);
+    o["diagnostics"] = diagnostics_json(s);
   }
   if (run.sensors_compared_uT) {
     j["sensors_compared"] = nlohmann::json::object();

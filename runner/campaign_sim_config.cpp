@@ -62,6 +62,10 @@ cage::sim::SimParameters load_sim_cage_parameters(const std::optional<std::files
   return p;
 }
 
+cage::sim::SimParameters load_sim_cage_parameters(std::string_view profile) { return load_sim_profile(profile).cage; }
+
+CampaignSimConfig load_bench_sim_profile(std::string_view profile) { return load_sim_profile(profile); }
+
 CampaignSimConfig load_bench_sim_config(const std::optional<std::filesystem::path>& file) {
   CampaignSimConfig c;
   if (!file) return c;

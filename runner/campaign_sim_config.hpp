@@ -46,10 +46,15 @@ struct SimProfileText {
 // characterize --reference sim`); the file's other sections belong to other components and are not read.
 // No file or no [cage] section: the defaults.
 [[nodiscard]] cage::sim::SimParameters load_sim_cage_parameters(const std::optional<std::filesystem::path>& file);
+// The same from a compiled-in profile's [cage] section (`--sim-profile NAME`); hh::InputError for an unknown name.
+[[nodiscard]] cage::sim::SimParameters load_sim_cage_parameters(std::string_view profile);
 
 // The magnetometer bench alone (`harness sensors ... --sim`): [rm3100], [mmc5983], [mcp2221] and [field] (the
 // field the chips sense without a cage); a [cage] section is allowed and ignored, so one file serves both.
 // Anything else is refused with file:line. No file: the defaults.
 [[nodiscard]] CampaignSimConfig load_bench_sim_config(const std::optional<std::filesystem::path>& file);
+// The bench from a compiled-in profile (`harness sensors ... --sim --sim-profile NAME`): its chips; the field
+// the chips sense is the default one.
+[[nodiscard]] CampaignSimConfig load_bench_sim_profile(std::string_view profile);
 
 }  // namespace hh::runner

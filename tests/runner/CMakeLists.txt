@@ -1,4 +1,4 @@
 harness_add_test(test_runner
   SOURCES campaign_test.cpp campaign_cli_test.cpp characterize_test.cpp rig_spec_test.cpp run_lock_test.cpp
-          sim_profile_test.cpp
+          sim_profile_test.cpp diagnostics_test.cpp
   LIBS hh_runner hh_reports hh_store hh_common nlohmann_json::nlohmann_json)

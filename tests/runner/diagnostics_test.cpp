@@ -1,0 +1,214 @@
+// The harness against a simulator that is not its model (issue 11): the settle check, ambient steps,
+// temperature coefficients and the truth through the same thresholds, on simulated campaigns of the three
+// profiles. Exact counts are for these seeds; docs/simulation.md has the Monte-Carlo figures.
+#include <map>
+#include <set>
+
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include "analysis/analyse.hpp"
+#include "common/file_text.hpp"
+#include "reports/html_report.hpp"
+#include "reports/results_json.hpp"
+#include "run_process.hpp"
+#include "runner/campaign_runner.hpp"
+
+using namespace hh;
+using hh::test::TempDir;
+
+namespace {
+
+// A short campaign: a sphere sweep, magnitude steps and ambient checks, the validation campaign's timing.
+std::string short_scenario() {
+  return std::string(R"(
+[campaign]
+name = "diagnostics"
+cage = ")") +
+         HARNESS_SOURCE_DIR + R"(/cage/examples/sim.toml"
+sample_rate_Hz = 10
+holdout = 0.2
+[campaign.defaults]
+settle_s = 0.5
+dwell_s = 1.0
+[campaign.sensors.rm3100]
+cycle_count = 200
+[campaign.sensors.mmc5983]
+bandwidth_Hz = 100
+set_reset = true
+[[step]]
+kind = "ambient_check"
+every = 25
+dwell_s = 3.0
+[[step]]
+kind = "sphere_sweep"
+directions = 150
+magnitude_uT = 45
+[[step]]
+kind = "magnitude_steps"
+direction = [1, 1, 1]
+magnitudes_uT = [10, 30, 60, 90]
+)";
+}
+
+analysis::RunAnalysis run_and_analyse(const std::filesystem::path& scenario, const std::string& profile,
+                                      std::uint64_t seed, const std::string& out) {
+  runner::RunRequest r;
+  r.scenario_file = scenario;
+  r.sim = true;
+  r.sim_profile = profile;
+  r.seed = seed;
+  r.out_dir = out;
+  r.progress = false;
+  const runner::RunOutcome o = runner::run_campaign(r);
+  REQUIRE(o.status == store::RunStatus::complete);
+  return analysis::analyse(analysis::load_run(std::filesystem::path(out)));
+}
+
+std::string validation() { return std::string(HARNESS_SOURCE_DIR) + "/scenarios/validation.toml"; }
+
+// The checks the estimate passes where the truth fails, by name.
+std::set<std::string> passes_where_truth_fails(const analysis::SensorAnalysis& s) {
+  REQUIRE(s.truth_checks.size() == s.checks.size());
+  std::set<std::string> out;
+  for (std::size_t i = 0; i < s.checks.size(); ++i) {
+    CHECK(s.checks[i].name == s.truth_checks[i].name);
+    if (!s.truth_checks[i].pass && s.checks[i].pass) out.insert(s.checks[i].name);
+  }
+  // Each is named in a warning.
+  std::set<std::string> warned;
+  for (const auto& w : s.diagnostics.warnings)
+    if (w.kind == analysis::WarningKind::truth_fails) warned.insert(w.message.substr(0, w.message.find(' ')));
+  CHECK(warned == out);
+  return out;
+}
+
+void require_no_pass_where_truth_fails(const analysis::SensorAnalysis& s) {
+  INFO(s.name);
+  CHECK(passes_where_truth_fails(s).empty());
+}
+
+}  // namespace
+
+TEST_CASE("ideal and realistic: the settle check passes, with these seeds' exact per-set-point counts",
+          "[runner][sim][diagnostics]") {
+  TempDir dir;
+  const auto scenario = dir.write("s.toml", short_scenario());
+  // (profile, seed) → set points that fail on their own, per sensor: none here (an ambient step inside a dwell
+  // would fail one, without a transient that follows the steps).
+  for (const std::string profile : {"ideal", "realistic"})
+    for (const std::uint64_t seed : {1, 2, 3}) {
+      const auto run = run_and_analyse(scenario, profile, seed, dir.path() + "/" + profile + std::to_string(seed));
+      REQUIRE(run.sensors.size() == 2);
+      for (const auto& s : run.sensors) {
+        INFO(profile << " seed " << seed << " " << s.name);
+        const auto& c = s.diagnostics.settle;
+        CHECK(c.n_checked == 162);
+        CHECK(c.pass());
+        CHECK(c.failed.size() == 0);
+        REQUIRE(c.transient_sigma);
+        CHECK(std::abs(*c.transient_fraction) < 5 * *c.transient_sigma);
+      }
+      CHECK(run.diagnostics.ambient_steps.steps.empty());
+    }
+}
+
+TEST_CASE("harsh: the run completes; the too-short settle and the ambient steps are flagged in the report",
+          "[runner][sim][diagnostics]") {
+  TempDir dir;
+  for (const std::uint64_t seed : {2, 5}) {
+    const std::string out = dir.path() + "/harsh" + std::to_string(seed);
+    const auto run = run_and_analyse(validation(), "harsh", seed, out);
+    for (const auto& s : run.sensors) {
+      INFO("seed " << seed << " " << s.name);
+      CHECK_FALSE(s.diagnostics.settle.pass());
+      CHECK(s.diagnostics.settle.failed.size() > 10);
+      // The eddy tail opposes the step: the first third reads less of it than the last.
+      CHECK(*s.diagnostics.settle.transient_fraction > 0);
+    }
+    // Each step found lies between two checks that have a true step between them.
+    const auto& found = run.diagnostics.ambient_steps.steps;
+    REQUIRE_FALSE(found.empty());
+    std::vector<double> truth;
+    for (const auto& st : run.record.truth.cage->details.at("ambient_steps")) truth.push_back(st.at("t_s"));
+    for (const auto& f : found) {
+      bool true_step = false;
+      for (const double t : truth) true_step = true_step || (t > f.t_before_s - 3 && t < f.t_after_s + 3);
+      INFO("step between t = " << f.t_before_s << " and " << f.t_after_s << " s");
+      CHECK(true_step);
+    }
+    CHECK_FALSE(run.diagnostics.ambient_steps.affected_setpoints.empty());
+    const std::string html = reports::html_report(run);
+    CHECK(html.find("Settle check") != std::string::npos);
+    CHECK(html.find("a settling transient follows the commanded steps") != std::string::npos);
+    CHECK(html.find("Ambient steps") != std::string::npos);
+    CHECK(html.find("the ambient field stepped by") != std::string::npos);
+    const nlohmann::json j = reports::results_json(run);
+    std::set<std::string> kinds;
+    for (const auto& w : j["sensors"]["rm3100"]["diagnostics"]["warnings"]) kinds.insert(w["kind"]);
+    for (const auto& w : j["diagnostics"]["warnings"]) kinds.insert(w["kind"]);
+    CHECK(kinds.count("settle"));
+    CHECK(kinds.count("ambient_step"));
+    CHECK(j["sensors"]["mmc5983"]["diagnostics"]["settle"]["pass"] == false);
+    CHECK(j["diagnostics"]["ambient_steps"]["steps"].size() == found.size());
+    for (const auto& s : run.sensors) require_no_pass_where_truth_fails(s);
+  }
+}
+
+// A finding, not a wish: on realistic the RM3100's 0.5 % nonlinearity (its datasheet figure) puts the true linear
+// calibration's hold-out |B| and vector errors just above the validation thresholds (0.03 and 0.05 µT), while the
+// fitted calibration absorbs part of the nonlinearity at the sweep's one magnitude and passes. The analysis warns
+// about each such check; the MMC5983MA (0.1 %) has none.
+TEST_CASE("realistic: a check that passes where the truth fails it is warned about", "[runner][sim][diagnostics]") {
+  TempDir dir;
+  const std::map<std::uint64_t, std::set<std::string>> rm3100 = {
+      {1, {"magnitude_rms_uT", "orbit_rms_uT"}}, {2, {}}, {3, {"magnitude_rms_uT", "vector_rms_uT"}}};
+  for (const auto& [seed, expected] : rm3100) {
+    const auto run = run_and_analyse(validation(), "realistic", seed, dir.path() + "/r" + std::to_string(seed));
+    for (const auto& s : run.sensors) {
+      INFO("seed " << seed << " " << s.name);
+      CHECK(passes_where_truth_fails(s) == (s.name == "rm3100" ? expected : std::set<std::string>{}));
+    }
+  }
+}
+
+TEST_CASE("temperature coefficients: estimated over a warm-up of several °C, refused below 2 °C",
+          "[runner][sim][diagnostics]") {
+  TempDir dir;
+  SECTION("harsh: an 8 °C warm-up; the MMC5983MA's coefficients against the truth") {
+    const auto run = run_and_analyse(validation(), "harsh", 3, dir.path() + "/h");
+    for (const auto& s : run.sensors) {
+      const auto& c = s.diagnostics.temperature;
+      if (s.name == "rm3100") {
+        CHECK_FALSE(c.estimated);  // no temperature channel
+        continue;
+      }
+      REQUIRE(c.estimated);
+      CHECK(c.spread_C > 3);
+      REQUIRE(c.truth_scale_per_C);
+      REQUIRE(c.offset_uT_per_C);
+      REQUIRE(c.truth_offset_uT_per_C);
+      for (int k = 0; k < 3; ++k) {
+        INFO("axis " << k);
+        CHECK(std::abs(c.scale_per_C[k] - (*c.truth_scale_per_C)[k]) < 3 * c.scale_sigma_per_C[k]);
+        CHECK(std::abs((*c.offset_uT_per_C)[k] - (*c.truth_offset_uT_per_C)[k]) < 3 * (*c.offset_sigma_uT_per_C)[k]);
+      }
+      const nlohmann::json j = reports::results_json(run);
+      const auto& t = j["sensors"]["mmc5983"]["diagnostics"]["temperature"];
+      CHECK(t["estimated"] == true);
+      CHECK(t["scale_per_C"].size() == 3);
+      CHECK(t["sim_truth"]["scale_per_C"].size() == 3);
+      CHECK(reports::html_report(run).find("Temperature coefficients") != std::string::npos);
+    }
+  }
+  SECTION("realistic validation: the board warms by less than 2 °C in 20 min, and the report says so") {
+    const auto run = run_and_analyse(validation(), "realistic", 1, dir.path() + "/r");
+    const auto& c = run.sensors[0].name == "mmc5983" ? run.sensors[0].diagnostics.temperature
+                                                     : run.sensors[1].diagnostics.temperature;
+    CHECK_FALSE(c.estimated);
+    CHECK(c.spread_C > 1.0);
+    CHECK(c.spread_C < 2.0);
+    CHECK(c.reason.find("below the 2.0 °C needed") != std::string::npos);
+    CHECK(reports::html_report(run).find("Not estimated: the board temperature spans") != std::string::npos);
+  }
+}
