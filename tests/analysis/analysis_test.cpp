@@ -130,7 +130,8 @@ TEST_CASE("frozen samples stored and read back are reported as frozen and left o
   CHECK(a.flagged.saturated == 1);
   CHECK(a.flagged.stale == 0);
   CHECK(a.n_holdout == 60 * 5);  // the frozen set point contributes nothing
-  REQUIRE(run.warnings.size() == 1);
+  // The flagged samples' warning, then the diagnostics' own (analysis/diagnose.hpp), if any.
+  REQUIRE(run.warnings.size() == 1 + a.diagnostics.warnings.size() + run.diagnostics.warnings.size());
   CHECK(run.warnings[0] == "rm3100: 4 flagged samples (1 saturated, 4 frozen) excluded from every fit and score");
   CHECK(run.warnings[0].find("late") == std::string::npos);
   CHECK(a.model(CalibrationKind::vector)->scores.vector_uT.max < 10 * t.sigma);
