@@ -5,9 +5,11 @@
 #include "analysis/cage_consistency.hpp"
 #include "analysis/calibrations.hpp"
 #include "analysis/checks.hpp"
+#include "analysis/diagnose.hpp"
 #include "analysis/scoring.hpp"
 #include "analysis/sensor_samples.hpp"
 #include "analysis/step_scores.hpp"
+#include "analysis/truth_checks.hpp"
 #include "analysis/truth_comparison.hpp"
 #include "analysis/uncertainty_budget.hpp"
 #include "analysis/verdict.hpp"
@@ -21,10 +23,10 @@ SensorAnalysis analyse_sensor(const std::string& name, const RunRecord& run,
                               const std::map<std::string, Thresholds>& thresholds,
                               const std::optional<CageDeparture>& cage, const CageContext& stated,
                               const std::optional<ReferenceAnalysis>& reference, std::vector<std::string>& warnings,
-                              std::map<int, Eigen::Vector3d>& holdout) {
+                              std::map<int, Eigen::Vector3d>& holdout, SensorSamples& d) {
   SensorAnalysis a;
   a.name = name;
-  const SensorSamples d = sort_samples(run.samples.at(name), run, stated.commanded);
+  d = sort_samples(run.samples.at(name), run, stated.commanded);
   a.n_samples = d.n;
   a.flagged = d.flagged;
   a.n_fit = static_cast<std::size_t>(d.fit_raw.cols());
@@ -57,6 +59,7 @@ SensorAnalysis analyse_sensor(const std::string& name, const RunRecord& run,
     for (Eigen::Index i = 0; i < h.cols(); ++i)
       a.magnitude_residuals_uT.push_back(h.col(i).norm() - d.hold_cmd.col(i).norm());
   }
+  a.diagnostics = diagnose_sensor(a, d, run, stated.commanded);
   if (t != thresholds.end()) a.checks = evaluate_checks(a, t->second);
   if (reference) {
     // Every sensor's claims rest on the cage: a cage the reference contradicts fails them all, naming it.
@@ -66,6 +69,7 @@ SensorAnalysis analyse_sensor(const std::string& name, const RunRecord& run,
     if (!c.pass) a.verdict_basis = "Fails on the cage: " + c.detail + ". " + a.verdict_basis;
     a.checks.push_back(c);
   }
+  if (t != thresholds.end()) a.truth_checks = truth_checks(a, d, run, t->second);
   a.verdict = sensor_verdict(a.checks);
   return a;
 }
@@ -102,12 +106,15 @@ RunAnalysis analyse(RunRecord record) {
   if (stated.cage && stated.cage->uncertainty) run.cage_uncertainty_source = stated.cage->uncertainty->source;
   run.reference = analyse_reference(r, stated, run.warnings);
   std::map<std::string, std::map<int, Eigen::Vector3d>> holdout_means;  // for the sensor comparison
+  std::map<std::string, SensorSamples> sorted;                          // for the run's diagnostics
   for (const auto& [name, samples] : r.samples) {
     std::map<int, Eigen::Vector3d> holdout;
-    run.sensors.push_back(analyse_sensor(name, r, thresholds, cage, stated, run.reference, run.warnings, holdout));
+    run.sensors.push_back(
+        analyse_sensor(name, r, thresholds, cage, stated, run.reference, run.warnings, holdout, sorted[name]));
     if (!holdout.empty()) holdout_means.emplace(name, std::move(holdout));
   }
   run.sensors_compared_uT = compare_sensors(holdout_means);
+  diagnose_run(run, sorted);
   run.verdict = run_verdict(r.status(), run.sensors);
   // A sensor of a run that did not finish has not been through the whole plan: its checks are shown, but it
   // neither passes nor fails.

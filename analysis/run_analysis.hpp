@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 
+#include "analysis/diagnostics.hpp"
 #include "analysis/error_stats.hpp"
 #include "analysis/run_record.hpp"
 #include "calib/vector_fit.hpp"
@@ -149,8 +150,10 @@ struct SensorAnalysis {
   // (all measured set points but the ambient checks when there is no hold-out); absent without a reference.
   std::optional<ErrorStats> reference_magnitude_uT;
   std::vector<Check> checks;
+  std::vector<Check> truth_checks;           // simulation: the truth's ideal calibration through the same thresholds
   Verdict verdict = Verdict::no_thresholds;  // pass, fail or no_thresholds
   std::string verdict_basis;                 // what the verdict model's accuracy claim rests on
+  SensorDiagnostics diagnostics;             // settle, ambient steps, temperature, model warnings
   [[nodiscard]] const ModelCalibration* model(CalibrationKind kind) const;
 };
 
@@ -198,6 +201,7 @@ struct RunAnalysis {
   std::optional<std::string> cage_uncertainty_source;  // the stated cage uncertainty's basis, when stated
   std::optional<ReferenceAnalysis> reference;          // runs with a scalar reference
   std::vector<std::string> warnings;
+  RunDiagnostics diagnostics;  // the two sensors compared beyond their noise
 };
 
 }  // namespace hh::analysis
