@@ -21,7 +21,8 @@ void add_provenance(nlohmann::json& j, const CalibrationInput& input) {
   // Standard input is gone once read, and samples handed over in memory (the Python module) have no file:
   // no hash then (and nothing read again).
   nlohmann::json sha256(nullptr);
-  if (!input.path.empty()) sha256 = input.sha256 ? *input.sha256 : sha256_hex(calib_io::InputBytes(input.path).text());
+  if (!input.path.empty())
+    sha256 = input.sha256 ? *input.sha256 : sha256_hex(calib_io::InputBytes(input.path).text());
   j["input"] = {{"file", input.source}, {"sha256", sha256}, {"columns", input.raw_columns}};
 }
 

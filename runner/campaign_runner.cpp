@@ -60,7 +60,7 @@ RunOutcome run_campaign(const RunRequest& request) {
     outcome.store_failed = true;
   }
   outcome.setpoints_done = done;
-  session->live_warning = nullptr;  // the progress display ends with this function
+  session->live_warning = nullptr;                              // the progress display ends with this function
   if (outcome.store_failed) (void)session->store->make_room();  // for the status and the failure event
   try {
     close_campaign(*session, outcome);
