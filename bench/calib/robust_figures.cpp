@@ -42,14 +42,6 @@ Seed score(const std::vector<std::size_t>& flagged, const std::vector<std::size_
   return s;
 }
 
-Samples without(const Samples& raw, const std::vector<std::size_t>& drop) {
-  const std::set<std::size_t> d(drop.begin(), drop.end());
-  Samples out(3, raw.cols() - static_cast<Eigen::Index>(d.size()));
-  for (Eigen::Index i = 0, j = 0; i < raw.cols(); ++i)
-    if (!d.count(static_cast<std::size_t>(i))) out.col(j++) = raw.col(i);
-  return out;
-}
-
 void clip(Samples& raw, const std::vector<std::size_t>& idx) {
   for (std::size_t i : idx)
     raw.col(static_cast<Eigen::Index>(i)) = raw.col(static_cast<Eigen::Index>(i)).cwiseMax(-800).cwiseMin(800);

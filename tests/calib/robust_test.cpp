@@ -29,14 +29,6 @@ Counts count(const CalibrationResult& r, const std::vector<std::size_t>& bad, st
   return c;
 }
 
-Samples without(const Samples& raw, const std::vector<std::size_t>& drop) {
-  const std::set<std::size_t> d(drop.begin(), drop.end());
-  Samples out(3, raw.cols() - static_cast<Eigen::Index>(d.size()));
-  for (Eigen::Index i = 0, j = 0; i < raw.cols(); ++i)
-    if (!d.count(static_cast<std::size_t>(i))) out.col(j++) = raw.col(i);
-  return out;
-}
-
 // The four figures for one contaminated data set.
 void check_figures(const Samples& raw, const std::vector<std::size_t>& bad, const Truth& t) {
   CalibrationOptions o;

@@ -28,14 +28,6 @@ Samples cage_fields(int directions, int per_point) {
   return B;
 }
 
-Eigen::Matrix3d mounted_K() {
-  Eigen::Matrix3d soft;
-  soft << 1.03, 0.01, 0.0,  //
-      0.01, 0.98, -0.005,   //
-      0.0, -0.005, 1.01;
-  return soft * rotation(Eigen::Vector3d(1, -2, 0.5), 5.0);
-}
-
 const Eigen::Vector3d kOffset(3.0, -2.0, 1.0);
 constexpr double kSigma = 0.05;      // raw noise per axis, µT
 constexpr double kRefSigma = 0.005;  // the reference's own noise: a truth the model (exact B) does not have

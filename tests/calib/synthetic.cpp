@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <set>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
@@ -178,6 +179,22 @@ CalibrationOptions with_model(Model model) {
 
 Eigen::Vector3d singular_values(const Eigen::Matrix3d& m) {
   return Eigen::JacobiSVD<Eigen::Matrix3d>(m).singularValues();
+}
+
+Samples without(const Samples& raw, const std::vector<std::size_t>& drop) {
+  const std::set<std::size_t> d(drop.begin(), drop.end());
+  Samples out(3, raw.cols() - static_cast<Eigen::Index>(d.size()));
+  for (Eigen::Index i = 0, j = 0; i < raw.cols(); ++i)
+    if (!d.count(static_cast<std::size_t>(i))) out.col(j++) = raw.col(i);
+  return out;
+}
+
+Eigen::Matrix3d mounted_K() {
+  Eigen::Matrix3d soft;
+  soft << 1.03, 0.01, 0.0,  //
+      0.01, 0.98, -0.005,   //
+      0.0, -0.005, 1.01;
+  return soft * rotation(Eigen::Vector3d(1, -2, 0.5), 5.0);
 }
 
 }  // namespace hh::calib::test

@@ -55,6 +55,10 @@ struct SymmetricCalibration {
 
 // A rotation of `angle_deg` about `axis`.
 [[nodiscard]] Eigen::Matrix3d rotation(const Eigen::Vector3d& axis, double angle_deg);
+// `raw` without the samples numbered in `drop` (the inliers of a robust fit).
+[[nodiscard]] Samples without(const Samples& raw, const std::vector<std::size_t>& drop);
+// The vector-fit tests' sensor: a mild soft iron behind a 5° mounting rotation.
+[[nodiscard]] Eigen::Matrix3d mounted_K();
 
 // The case on the slide of the published method (Hu et al. 2019, as used by UNLP for USAT-1): K = diag(1.1, 1.5,
 // 0.8), b = (1.2, −0.9, 1.4) µT.

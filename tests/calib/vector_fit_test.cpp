@@ -19,13 +19,6 @@ Samples commanded_fields(int n) {
   return B;
 }
 
-Eigen::Matrix3d mounted_K() {
-  Eigen::Matrix3d soft;
-  soft << 1.03, 0.01, 0.0,  //
-      0.01, 0.98, -0.005,   //
-      0.0, -0.005, 1.01;
-  return soft * rotation(Eigen::Vector3d(1, -2, 0.5), 5.0);
-}
 }  // namespace
 
 TEST_CASE("vector fit: exact data give K, b, Kc = K⁻¹ and the mounting rotation exactly", "[calib][vector]") {
