@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 cmake_minimum_required(VERSION 3.25)
 project(helmholtz_harness VERSION 0.1.0 DESCRIPTION "Helmholtz-cage magnetometer validation harness" LANGUAGES CXX)
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # hh_analysis: a run store → a typed RunAnalysis: per sensor the calibrations (calib), scores, drift, checks
 # and verdicts, and in simulation every estimate against the simulator's truth. Rendering is in reports/.
 add_library(hh_analysis STATIC

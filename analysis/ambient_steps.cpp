@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "analysis/ambient_steps.hpp"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Steps of the ambient field (a car, a lift) found at the ambient checks: consecutive checks differ by more
 // than their noise and the run's drift allow. Each sensor's check means are calibrated into the cage frame and

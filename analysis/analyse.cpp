@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "analysis/analyse.hpp"
 
 #include <fmt/format.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // A run store → its RunAnalysis. Everything is derived from the record, so it can be redone at any time.
 #include "analysis/run_analysis.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "analysis/cage_consistency.hpp"
 
 #include <cmath>

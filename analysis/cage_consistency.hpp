@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // A campaign's scalar reference ([campaign.reference]): the configured cage judged against its |B| per set point
 // (cage::check_cage_consistency: the coil constants and axis angles the reference implies, against the cage's

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The four calibrations of one sensor, fitted on its sphere-sweep fit points, with their coverage factors.
 #include <string>

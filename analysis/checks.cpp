@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "analysis/checks.hpp"
 
 #include <algorithm>

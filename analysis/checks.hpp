@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The scenario's thresholds (run_meta "thresholds", JSON: {"rm3100": {"model": "vector", "magnitude_rms_uT":
 // 0.05, "vector_rms_uT": 0.1, "angle_rms_deg": 0.2, "coverage_min": 0.8, "drift_max_uT": 0.5}}) and the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "analysis/diagnose.hpp"
 
 #include <cmath>

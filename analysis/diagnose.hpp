@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The diagnostics of a run (analysis/diagnostics.hpp): per sensor the settle check, ambient steps, residual
 // structure and temperature scale coefficients; over the run the temperature offset coefficients (against the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // What the analysis estimates beyond the calibrations, and what it warns about because its model cannot
 // describe it (docs/simulation.md, "What the harness does with it"): the MMC5983MA's temperature

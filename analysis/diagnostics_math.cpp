@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "analysis/diagnostics_math.hpp"
 
 #include <algorithm>

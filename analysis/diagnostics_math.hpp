@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Small statistics shared by the diagnostics: the χ² quantile, a weighted straight line, the median.
 #include <vector>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Drift of the ambient field (or of a sensor's offset) during a run, as the ambient checks (coils off) see it.
 #include <map>

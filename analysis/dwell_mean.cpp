@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "analysis/dwell_mean.hpp"
 
 #include <cmath>

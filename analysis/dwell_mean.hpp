@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The mean of a run of samples (a dwell, or a part of one) and its standard error per axis.
 #include <cstddef>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "analysis/error_stats.hpp"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Error statistics of one quantity over a set of values (samples, set points).
 #include <cstddef>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "analysis/model_warnings.hpp"
 
 #include <cmath>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // What the linear calibration model cannot describe, found in the data: a linearity deviation beyond the noise
 // (the magnitude steps), structure in the residuals per step kind (χ² of the dwell means against their noise),

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // What the analysis makes of a run: per sensor, the calibrations (the diagonal ellipsoid method of Hu et al.
 // 2019, full, known magnitude, vector) fitted on the sphere-sweep fit points, their scores on the hold-out

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "analysis/run_record.hpp"
 
 namespace hh::analysis {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Everything a run recorded, loaded from its run store once: what the analysis works on and what the reports
 // render (provenance, events, the samples they plot, the CSV tables), so no later layer reads run.sqlite.

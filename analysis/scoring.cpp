@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "analysis/scoring.hpp"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Scores of calibrated readings against the commanded fields: per model on the hold-out samples, and per set
 // point (dwell means) for the drift track, the orbit replay, the residual plot and the sensor comparison.

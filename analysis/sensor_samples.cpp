@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "analysis/sensor_samples.hpp"
 
 #include <algorithm>

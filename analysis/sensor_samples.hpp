@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // One sensor's samples sorted for the analysis: flagged samples counted and set aside, the ambient checks
 // averaged, the drift removed when the checks show one, and the rest split by the role of their set point.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "analysis/settle_check.hpp"
 
 #include <cmath>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The settle check: does the field still move during the dwell? Per set point the mean of the dwell's first
 // third against that of its last third, per axis, against the noise pooled over the run; and over the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "analysis/stated_cage.hpp"
 
 #include <fmt/format.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The cage as the run was told it (run_meta "cage_text"): the configured coil matrix, the supplies' current
 // steps and polarity method, and the cage's stated uncertainty, the optional `[uncertainty]` table:

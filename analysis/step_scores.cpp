@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "analysis/step_scores.hpp"
 
 #include <array>

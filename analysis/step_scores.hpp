@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The steps beyond the sphere sweep, scored with one calibration of the sensor: linearity from the magnitude
 // steps, the zero-field offset from the null steps, per-axis scale and orthogonality from the axis sweeps

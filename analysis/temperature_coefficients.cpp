@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "analysis/temperature_coefficients.hpp"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The temperature coefficients of a sensor whose samples carry the board temperature (the MMC5983MA's
 // temperature channel, read once per set point): reading = (K·B + b)·(1 + α·ΔT) + β·ΔT per axis.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "analysis/truth_checks.hpp"
 
 #include "analysis/scoring.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Simulation: the simulator's truth through the same thresholds. The ideal calibration of the sensor as the
 // commanded fields see it (Kc = K⁻¹, bc = −K⁻¹·b, truth_comparison.hpp) replaces every model's and is scored

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "analysis/truth_comparison.hpp"
 
 #include <cmath>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Simulation only: the estimates against the simulator's truth. A calibration against commanded fields sees the
 // chip through the configured cage, B_true = M·B_commanded + offset with M = C_true·diag(gain)·C_configured⁻¹

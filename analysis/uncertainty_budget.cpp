@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "analysis/uncertainty_budget.hpp"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Per sensor and calibration model: the uncertainty budget of the calibration (metrology::propagate_budget
 // through the fit the analysis runs, on the fit set points' dwell means) and the expanded uncertainty of a

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Verdicts: a sensor passes when every check passes; a run passes when it completed and every sensor passed.
 #include <optional>

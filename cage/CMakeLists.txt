@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # hh_cage: the coil supplies over Modbus (libmodbus), polarity relays, field -> currents, settling, and the
 # safety owner (Cage). hh_cage_sim (cage/sim/) is the simulated cage that speaks the same Modbus bytes.
 add_library(hh_cage STATIC

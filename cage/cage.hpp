@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The safety owner: the one object that may let the coils carry current (docs/architecture.md, "Safety").
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "cage/cage_config.hpp"
 
 #include <algorithm>

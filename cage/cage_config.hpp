@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The cage configuration file (TOML; examples in cage/examples/): per axis the supply's connection, profile,
 // polarity method and coil resistance; the coil matrix and ambient field; the hardware limits; the bus

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "cage/cage_event.hpp"
 
 namespace hh::cage {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // What the cage reports while it works: retries, reconnects, settle timeouts, faults, warnings. The campaign
 // runner records every event; the CLI prints them. Events are information, never control flow: a failure that

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "cage/cage_uncertainty.hpp"
 
 #include <cmath>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The cage's stated uncertainty (the `[uncertainty]` table of the cage configuration): how well the coil
 // matrix, the ambient field and the supplies' currents are known, and on what basis (a characterisation run,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Characterisation: drive a design of current combinations (zero, each axis ±, each pair of axes ±±), read a
 // reference magnetometer in the cage frame, and fit the coil model B = C·I + B_ambient by linear least squares

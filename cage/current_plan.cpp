@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "cage/current_plan.hpp"
 
 #include <cmath>

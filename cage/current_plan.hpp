@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Field -> currents: solve C·I = B_cmd − B_ambient and check every hardware limit of the configuration before
 // anything is energised. Pure functions of the configuration, so a campaign can check all its set points

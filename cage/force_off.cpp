@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "cage/force_off.hpp"
 
 #include <cmath>

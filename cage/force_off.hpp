@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The operator's "everything off" after a crash (`harness cage off`): device by device and best effort, so one
 // missing supply does not keep the others on. Each reachable supply is ramped down within the slew limit from

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // One Modbus bus (a serial line or a TCP connection to a gateway) shared by the units on it, driven through
 // libmodbus. On a serial line the next frame, to whichever unit, leaves no sooner than the RTU inter-frame gap

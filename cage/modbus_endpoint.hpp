@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Where a Modbus unit lives: "rtu:/dev/ttyUSB0?baud=115200&slave=1" (serial line, RTU framing) or
 // "tcp:127.0.0.1:1502?unit=1" (Modbus TCP, e.g. a TCP-to-RS-485 gateway). Several units may share one bus

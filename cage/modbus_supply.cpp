@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "cage/modbus_supply.hpp"
 
 #include <algorithm>

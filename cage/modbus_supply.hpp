@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // One coil supply on a Modbus bus, described by a SupplyProfile (Riden RD60xx, Hanmatek HM310P, generic).
 // Reads the whole state in register blocks (one FC 0x03 for a Riden or an HM310P), never register by register.

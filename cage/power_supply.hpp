@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // What a programmable supply driving one coil axis in constant current is and reports: its identity and one
 // read-back of V, I, CV/CC and protection. The driver is cage/modbus_supply.hpp (every supply the harness

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "cage/ramp.hpp"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The one slew-limited ramp step, shared by the Cage's ramps (up, down, safe stop) and by `harness cage off`.
 //

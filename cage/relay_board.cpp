@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "cage/relay_board.hpp"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Polarity through relays: each relay axis has an H-bridge of four relays on a Modbus relay board (Waveshare
 // style: relays are coils, FC 0x01 read, FC 0x05 write; docs/hardware.md, "Modbus relay boards"). One pair closed

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "cage/scalar_characterization.hpp"
 
 #include <algorithm>

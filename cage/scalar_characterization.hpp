@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Scalar characterisation of the cage: the coil constants and the angles between the coil axes from the total
 // field |B| of a scalar (total-field) magnetometer alone, as observatories check their coil systems (Heilig et

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "cage/supply_profile.hpp"
 
 #include <algorithm>

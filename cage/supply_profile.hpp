@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Register maps of the programmable supplies the harness drives (docs/hardware.md, "Riden RD60xx" and
 // "Hanmatek HM310P / HM305P"). One struct

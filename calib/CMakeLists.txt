@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # hh_calib: ellipsoid (Hu et al. 2019 diagonal, full, auto), known-magnitude and robust fits, vector fit, coverage,
 # uncertainties. Depends on Eigen and Qhull only.
 # Another project may add this folder on its own (add_subdirectory(<harness>/calib)): it then finds its two

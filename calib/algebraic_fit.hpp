@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Algebraic (linear least-squares) quadric fits: the axis-aligned ellipsoid of Hu et al. 2019, and the
 // general ellipsoid that starts the geometric refinement.

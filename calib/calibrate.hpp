@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The calibration pipeline: checks → algebraic start → (robust screening) → geometric refinement →
 // (model selection) → scale convention → residuals → uncertainties → coverage → adequacy.

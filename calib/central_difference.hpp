@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // First-order propagation of covariances through maps with no convenient closed-form derivative
 // (normalisation, completion of squares, matrix inverse and polar decomposition).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "calib/chi_square.hpp"
 
 #include <cmath>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The chi-square tail probability for the adequacy test. Written here (≈40 lines, tested against SciPy)
 // because calib may depend only on Eigen and Qhull.

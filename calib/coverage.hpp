@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The coverage factor of Hu et al. 2019: convex-hull volume of the calibrated samples over the volume of the sphere
 // of radius H0, from the exact hull of all samples (Qhull).

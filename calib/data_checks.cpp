@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "calib/data_checks.hpp"
 
 #include <cmath>

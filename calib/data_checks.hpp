@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Refusals before any fit: data that cannot determine a calibration get a reason, never a NaN.
 #include "calib/types.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "calib/geometric_fit.hpp"
 
 #include <cmath>

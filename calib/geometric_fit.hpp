@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Levenberg–Marquardt refinement of a calibration on the geometric residual r = |Kc·raw + bc| − H0, with H0
 // held fixed (it is either the commanded magnitude, or a gauge that normalise_scale() removes afterwards).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "calib/numeric_format.hpp"
 
 #include <cstdio>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Numbers in refusal and warning messages: short, and never silently "nan".
 #include <string>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // m += w·j·jᵀ on the upper triangle only, for the small fixed-size normal matrices accumulated once per
 // sample. (Eigen's selfadjointView().rankUpdate() goes through its general product kernel and costs ~50x

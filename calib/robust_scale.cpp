@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "calib/robust_scale.hpp"
 
 #include <algorithm>

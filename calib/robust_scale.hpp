@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Robust statistics for outlier screening.
 #include <cstddef>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // A high-breakdown start for the robust fit: least median of squares (Rousseeuw 1984, "Least median of
 // squares regression", J. Am. Stat. Assoc. 79:871) over random minimal subsets in the manner of RANSAC

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The robust vector fits: the machinery of the robust ellipsoid fit (robust_start.hpp, robust_scale.hpp) for
 // samples that each carry a reference vector B, so that h = Kc·raw + bc (+ temperature terms) should equal B.

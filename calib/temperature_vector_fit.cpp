@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "calib/temperature_vector_fit.hpp"
 
 #include <cmath>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The vector calibration with offsets and scales linear in temperature, for samples taken with a reference
 // vector and a temperature each: h = (Kc + ΔT·Kc_per_C)·raw + bc + ΔT·bc_per_C, ΔT = T − T0. Linear least

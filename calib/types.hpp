@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Value types of the calibration library. Convention of the diagonal ellipsoid method of Hu et al. 2019, as
 // used by UNLP for USAT-1: raw = K·h + b; calibrated h = Kc·raw + bc; |h| = H0. Fields in µT.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // 1-sigma uncertainties of a calibration, and the "coverage in physical units": the sigmas the sample
 // directions allow for offsets and scales at a given noise.

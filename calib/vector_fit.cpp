@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "calib/vector_fit.hpp"
 
 #include <cmath>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The vector calibration a cage makes possible: with the commanded field B known for every sample, fit the
 // 12 parameters of raw = K·B + b by linear least squares. Then Kc = K⁻¹, bc = −K⁻¹·b, and the polar

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # hh_calib_io: samples for the calibration from CSV files, with errors that name file, line and column; calibration
 # files read back (calibrate JSON, a campaign's results.json) and exported (C header, JSON, CSV).
 # Apart from calib so that calib keeps depending on Eigen and Qhull only.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "calib_io/c_header.hpp"
 
 #include <algorithm>

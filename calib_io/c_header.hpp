@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // A calibration as a self-contained C99 header for flight software: the constants, their 1σ in comments,
 // units and provenance, and one static inline function per precision applying it to a raw sample.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "calib_io/calibration_file.hpp"
 
 #include <cmath>

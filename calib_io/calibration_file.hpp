@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // A calibration read back — for `harness apply`, `harness calibration export` and the magnetometer reference of
 // `harness characterize` alike: the JSON of `harness calibrate --json` (or of `harness calibration export

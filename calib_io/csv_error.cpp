@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "calib_io/csv_error.hpp"
 
 #include <fmt/format.h>

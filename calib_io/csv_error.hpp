@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // What is wrong with a samples CSV, and where: the file, the 1-based line (0 for the file as a whole) and the
 // column at fault (empty when none is). The message reads "FILE:LINE: column 'NAME': what".

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "calib_io/input_bytes.hpp"
 
 #include <cerrno>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The bytes of an input file: a regular file is mapped (no copy, and no fresh pages to fault in, which is most
 // of the cost of a copy on a virtual machine); standard input ("-") and pipes are read.

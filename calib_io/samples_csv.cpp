@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "calib_io/samples_csv.hpp"
 
 #include <algorithm>

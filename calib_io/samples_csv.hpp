@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Reading magnetometer samples from CSV: a header row naming the columns (any order, any case, other columns
 // ignored), '#' comment lines and blank lines skipped, a UTF-8 byte-order mark skipped, "-" for standard

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # All libraries come from Debian packages. A missing one stops configuration naming the package to install
 # (scripts/deps.sh installs them all).
 find_package(PkgConfig)

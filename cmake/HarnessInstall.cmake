@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # What `cmake --install` puts under the prefix besides the program (installed by harness/) and the magnetic
 # model (scenarios/): the scenarios with the simulation profiles, the cage examples, the docs, the udev rule,
 # the libraries with their headers, and the CMake package HelmholtzHarness (docs/install.md).

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # `cpack -G DEB` in the build directory: one Debian package, helmholtz-harness, of everything `cmake --install`
 # puts in place (program, model, scenarios, examples, docs, udev rule, man pages, completion, headers, static
 # libraries and CMake package, Python module), under /usr whatever the build's own install prefix: every install

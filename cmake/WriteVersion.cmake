@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Writes OUTPUT from TEMPLATE with PROJECT_VERSION and the git revision of SOURCE_DIR (plus "-dirty" when the
 # work tree has uncommitted changes), rewriting the file only when its content changes.
 find_package(Git QUIET)

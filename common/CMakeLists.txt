@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # hh_common: what every layer shares and nothing else: error kinds, clocks (real and virtual), the stop
 # signal, and strict TOML reading with file:line messages.
 # The version and the git revision, refreshed at every build (not only at configure time) so that a run

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Time sources. Drivers and simulators take a Clock so that a simulated campaign can run in virtual time:
 // the same driver code waits for settling and conversion times, but a VirtualClock advances instantly.

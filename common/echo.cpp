@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "common/echo.hpp"
 
 #include <fmt/format.h>

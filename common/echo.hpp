@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Echoing input back in a message. A value taken from a file or the command line may be megabytes long or hold
 // terminal escape sequences (a CSV field, a scenario string): echoed raw, it floods the terminal or drives it.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "common/eigen_json.hpp"
 
 #include <fmt/format.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Eigen values in JSON as the run store and results.json write them: a 3-vector as [x, y, z], a 3x3 matrix as
 // an array of its 3 rows. Readers refuse any other shape, naming what they were reading.

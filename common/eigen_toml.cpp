@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "common/eigen_toml.hpp"
 
 #include <fmt/format.h>

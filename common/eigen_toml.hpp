@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Eigen values from strict TOML: a 3-vector is an array of 3 numbers, a 3x3 matrix an array of 3 rows.
 #include <string_view>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Error kinds shared by every layer. The CLI maps each kind to one documented exit code (README, "Exit codes").
 #include <stdexcept>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Reading a whole text file (scenario, cage and simulation configurations, run inputs) with the checks every
 // caller needs: a regular file (a directory or a device such as /dev/zero is refused instead of read until

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The bits of a magnetometer sample's `flags`, as the drivers set them and run.sqlite stores them (samples.flags).
 // A flagged sample is kept in the record but never used in a fit or a score.

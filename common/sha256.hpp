@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // SHA-256 of a text, as lowercase hex (OpenSSL's libcrypto): run records and calibrations identify their
 // input files by it.

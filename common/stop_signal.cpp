@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "common/stop_signal.hpp"
 
 #include <algorithm>

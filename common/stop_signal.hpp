@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // One process-wide "please stop" flag, set by SIGINT, SIGTERM and SIGHUP (a closed terminal or a dropped ssh
 // session is a request to stop, not a reason to die with the coils on). Long operations poll it and unwind

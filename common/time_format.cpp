@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "common/time_format.hpp"
 
 #include <ctime>

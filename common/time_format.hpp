@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // UTC timestamps as written in files: ISO-8601 with a Z suffix.
 #include <chrono>

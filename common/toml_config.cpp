@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "common/toml_config.hpp"
 
 #include <algorithm>

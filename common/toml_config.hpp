@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Strict reading of TOML configuration (cage, scenario, simulation files). Every accessor names the file, line
 // and dotted key when a value is missing, of the wrong type or out of range, and reject_unknown() refuses keys

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # hh_doctor: the checks of `harness doctor` (host set-up, supplies, sensors, coils and relays), against the lab
 # or the simulated twin.
 add_library(hh_doctor STATIC check.cpp doctor.cpp host_checks.cpp rig_checks.cpp)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "doctor/check.hpp"
 
 namespace hh::doctor {

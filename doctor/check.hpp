@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // One line of `harness doctor`: a check, its outcome (pass / warn / fail), what was found, and for every warn
 // and fail the fix in one sentence.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // `harness doctor`: the pre-flight checklist of a lab set-up, or of its simulated twin (--sim). The host (USB
 // bridge, hidraw permissions, the kernel driver, i2c-dev, serial ports), then the supplies, the magnetometers,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "doctor/host_checks.hpp"
 
 #include <algorithm>

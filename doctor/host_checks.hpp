@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The host's side of a lab set-up, read from /dev and /sys: MCP2221A bridges and their hidraw nodes, the udev
 // rule, the kernel's hid_mcp2221 driver, i2c-dev buses, and the serial ports a cage file names. Nothing here

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "doctor/rig_checks.hpp"
 
 #include <algorithm>

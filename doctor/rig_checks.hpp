@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The checks that talk to the hardware (real or simulated): each supply's identity, firmware and protection
 // limits; each magnetometer's identity and self-test; then, energised through the Cage at a small safe current,

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # libFuzzer targets (fuzz/README.md). Built only with -DHARNESS_FUZZ=ON and clang++ (fuzz/run.sh does both, in
 # its own build directory): every library is then compiled with -fsanitize=fuzzer-no-link,address,undefined,
 # and each target links libFuzzer's main.

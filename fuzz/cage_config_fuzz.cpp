@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // libFuzzer target: a cage configuration file (TOML), with the model ambient resolved by a fixed stand-in
 // field (the magnetic model itself is scenarios' business and has its own target through the scenario file).
 #include <cstdint>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Helpers shared by the fuzz targets: the expected errors of each input (hh::InputError and the calibration
 // refusals) are the program's answer to bad input and end an iteration quietly; anything else escaping — a

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // libFuzzer target: MCP2221A reports. The host driver (Mcp2221Bridge) talks to a device whose every reply is
 // taken from the input — a broken or counterfeit bridge — through start-up, a register read and a write; then
 // the simulated MCP2221A (the device side) is sent the same bytes as requests.

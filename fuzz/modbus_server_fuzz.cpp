@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // libFuzzer target: the simulated cage's Modbus/TCP server (a network server: `harness sim` answers whoever
 // connects). Each input is sent as the byte stream of one client connection to a SimulatedCage serving on
 // loopback — libmodbus framing, the register maps of the Riden, HM310P and relay-board models, the physics

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # Builds the libFuzzer targets (clang++, ASan + UBSan) in their own build directory and runs each for a bounded
 # time. A crash, a sanitizer report, a leak or a timeout fails the script and leaves the input that caused it
 # in BUILD_DIR/findings/TARGET/ (replay: BUILD_DIR/bin/TARGET FILE).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // libFuzzer target: the samples CSV reader (calib_io), every column option, then the first fit on what it read.
 #include <cstdint>
 

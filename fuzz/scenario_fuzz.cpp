@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // libFuzzer target: a scenario file (TOML) parsed and expanded into set points.
 #include <cmath>
 #include <cstdint>

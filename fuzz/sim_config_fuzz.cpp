@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // libFuzzer target: a simulation configuration ([cage], [rm3100], [mmc5983], [mcp2221], [field]) as `harness
 // run --sim-config` reads it.
 #include <cstdint>

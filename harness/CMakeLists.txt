@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # The `harness` command line: one file per subcommand family; all logic lives in the libraries.
 add_executable(harness
   main.cpp

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // harness apply CALIBRATION FILE [--out FILE] [--sensor NAME --model MODEL] [--columns X,Y,Z]
 //   [--temperature-column T] [--sigma]
 #include <cmath>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Pieces the cage-related subcommands (cage, characterize, sim) share: printing cage events, reading
 // vectors from the command line, the one-line form of a supply read-back.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // harness cage status|set|off: look at, energise, and force off the cage's supplies.
 #include <cmath>
 #include <cstdio>

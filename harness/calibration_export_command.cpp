@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // harness calibration export CALIBRATION --format json|c|csv [--sensor NAME --model MODEL] [--name IDENT]
 //   [--out FILE]
 #include <chrono>

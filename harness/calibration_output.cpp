@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "harness/calibration_output.hpp"
 
 #include <chrono>

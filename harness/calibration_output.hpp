@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // How `harness calibrate` shows a result: the JSON contract (docs/commands.md, "harness calibrate") and the
 // readable summary laid out like the result table of Hu et al. 2019.

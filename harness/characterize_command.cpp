@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // harness characterize: measure the coil matrix and the ambient field with a reference magnetometer.
 #include <cstdio>
 #include <filesystem>

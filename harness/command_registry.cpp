@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "harness/command_registry.hpp"
 
 namespace hh::cli {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Each subcommand lives in its own file and adds itself to the CLI through a CommandRegistry. After parsing,
 // main() runs the action of the subcommand that was chosen and maps exceptions to exit codes.

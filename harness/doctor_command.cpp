@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // `harness doctor [--cage FILE] [--scenario FILE] [--sim] [--json]`: the pre-flight checklist of a lab set-up.
 #include <cstdio>
 #include <memory>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The harness's documented exit codes (README.md, "Exit codes"). Other tools depend on them: never renumber.
 namespace hh::exit_code {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // harness field: the geomagnetic field at one place and time, from a GeographicLib magnetic model.
 #include <cstdio>
 #include <optional>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "harness/magnetic_model_options.hpp"
 
 #include <cstdio>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // --model, --model-dir and --allow-extrapolation, shared by the commands that evaluate a magnetic model.
 #include <string>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // harness: the Helmholtz-cage validation harness command line.
 #include <csignal>
 #include <cstdio>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "harness/option_checks.hpp"
 
 #include <cmath>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Number checks for command-line options. CLI11's PositiveNumber lets "nan" through (NaN <= 0 is false) and
 // prints a refused bound such as DBL_MAX in full; these refuse NaN and infinity and echo the value bounded.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // harness orbit: the geomagnetic field along an orbit, in the satellite's body frame (what the cage replays).
 #include <algorithm>
 #include <cmath>

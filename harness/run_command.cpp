@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // `harness run SCENARIO [--sim [--sim-profile NAME | --sim-config FILE]] [--cage FILE] [--out DIR] [--seed N]
 // [--realtime]`, `harness run --resume DIR`, `harness report DIR`, `harness export DIR --csv OUTDIR`.
 #include <memory>

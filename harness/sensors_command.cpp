@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // `harness sensors list|read|selftest`: the magnetometers through an MCP2221A, Linux i2c-dev, or the
 // simulated bridge (--sim), with the same drivers in every case.
 #include <algorithm>

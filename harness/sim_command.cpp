@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // harness sim: serve the simulated cage over Modbus TCP (gateway-style) and/or RTU on a pty, until a signal.
 #include <cstdio>
 #include <filesystem>

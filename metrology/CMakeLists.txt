@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # hh_metrology: the uncertainty budget of a cage calibration (propagation of the cage's stated uncertainty
 # through the actual fit), expanded uncertainty of a calibrated reading, and the linearity, zero-field and
 # axis-sweep scores. Pure functions of their inputs: no run store, no I/O.

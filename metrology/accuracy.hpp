@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The expanded uncertainty (k = 2, GUM 6.2) of one calibrated reading h = Kc·raw + bc: from the total
 // covariance of (Kc, bc) and the noise of a single raw reading, Cov(h) = J·Σθ·Jᵀ + Kc·diag(σ²)·Kcᵀ with

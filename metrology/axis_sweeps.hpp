@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Per-axis scale and orthogonality from the three axis sweeps (fields stepped along one coil axis at a
 // time). For sweep a, with s = the commanded component along axis a, straight lines h = c + v·s (calibrated

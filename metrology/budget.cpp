@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "metrology/budget.hpp"
 
 #include <algorithm>

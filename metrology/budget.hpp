@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The uncertainty budget of a cage calibration. The fit sees commanded fields B = C·I + A computed from the
 // configured coil matrix C, ambient A and the known currents I; the true field differs by the cage's own

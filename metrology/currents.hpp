@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Which current a set point's commanded field is computed from: the supply's read-back where it resolves
 // finer than the set point, else the set point; and the current uncertainty that choice implies (the

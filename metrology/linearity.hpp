@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Linearity of a calibrated sensor from the magnitude steps (fields of several magnitudes): the scale error
 // at each magnitude, its trend (weighted least squares, slope in ppm per 10 µT), and the largest deviation

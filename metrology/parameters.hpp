@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The 12 parameters of a calibration h = Kc·raw + bc as one vector, and the figures a budget line reports
 // from their covariance.

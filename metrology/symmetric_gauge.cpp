@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "metrology/symmetric_gauge.hpp"
 
 #include <algorithm>

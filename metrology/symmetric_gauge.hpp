@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // A magnitude-only calibration is defined up to a rotation: h and Q·h give the same |h|. Its natural gauge is
 // the symmetric one, Kc = (AᵀA)^½ for any A = Q·Kc, with bc = Kc·A⁻¹·c (the chip K, b: Kc = (K·Kᵀ)^−½,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The zero-field offset: the calibrated reading at the null steps (commanded field ≈ 0) minus the commanded
 // field, i.e. how well the fitted bc holds where the fit points never were.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Man pages (harness(1), harness-run(1), ... one per command and subcommand) and the bash completion, made at
 # build time from the program's own --help texts by cli_docs.py with Debian's help2man, so they cannot drift.
 if(HARNESS_MAN_PAGES)

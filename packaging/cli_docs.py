@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """Man pages and bash completion of the `harness` command line, made from its own --help texts so they
 cannot drift: one man page per command and subcommand (harness(1), harness-run(1), harness-cage-status(1), ...)
 by help2man, and one bash completion script naming every subcommand, option and option choice.

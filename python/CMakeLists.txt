@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # helmholtz_harness: the Python module (pybind11, Debian's python3): calibrate, coverage and field from the
 # harness's libraries, open_run over the run store (docs/python.md). In the build tree it is importable from
 # build/python (PYTHONPATH); installed into <prefix>/lib/python3.X/dist-packages, on Debian's python3 path for

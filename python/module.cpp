@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // helmholtz_harness._core: the harness's own libraries for Python (docs/python.md). The calibration goes
 // through the same calib::calibrate and the same JSON shaping as `harness calibrate --json`
 // (harness/calibration_output), so the two agree to the last bit on the same samples; the Python layer

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # hh_reports: renders a RunAnalysis: results.json, the self-contained report.html, and the CSV export.
 add_library(hh_reports STATIC
   csv_export.cpp

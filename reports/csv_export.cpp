@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "reports/csv_export.hpp"
 
 #include <fstream>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // `harness export DIR --csv OUTDIR`: the run store as plain CSV tables that pandas (read_csv) and MATLAB
 // (readtable) load directly: one header row, one row per record, RFC 4180 quoting where text needs it.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "reports/diagnostics_json.hpp"
 
 #include <cmath>

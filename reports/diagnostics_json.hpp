@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // results.json's "diagnostics" of a sensor and of the run (docs/file-formats.md, "results.json").
 #include <nlohmann/json.hpp>

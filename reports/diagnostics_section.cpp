@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "reports/diagnostics_section.hpp"
 
 #include <cmath>

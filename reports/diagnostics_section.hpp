@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The report's diagnostics: per sensor the temperature coefficients (with the simulation's truth beside them),
 // the settle check, the ambient steps and the residual structure; for the run, the two sensors compared and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "reports/html_report.hpp"
 
 #include <cmath>

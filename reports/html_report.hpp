@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // DIR/report.html: one self-contained file (no network, inline CSS and SVG), readable in a browser and in
 // print: provenance, per sensor the result table in the published method's layout for every model with uncertainties,

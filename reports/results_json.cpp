@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "reports/results_json.hpp"
 
 #include <cmath>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // DIR/results.json: the analysis with stable keys (documented in docs/file-formats.md, "results.json").
 #include <nlohmann/json.hpp>

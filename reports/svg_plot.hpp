@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Small inline-SVG charts for the self-contained HTML report: scatter (with circles), lines, histogram.
 // Every label is escaped; output is a standalone <svg> element.

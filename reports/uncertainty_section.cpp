@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "reports/uncertainty_section.hpp"
 
 #include <fmt/format.h>

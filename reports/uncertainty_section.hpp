@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The report's uncertainty part of one sensor: a budget table per calibration model (sources as rows), the
 // accuracy statement with its basis, the linearity plot (scale error against magnitude with 1σ error bars),

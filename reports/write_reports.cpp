@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "reports/write_reports.hpp"
 
 #include <fstream>

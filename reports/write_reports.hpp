@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Writes DIR/results.json and DIR/report.html for an analysed run.
 #include <filesystem>

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # hh_runner: the campaign runner (scenario → cage → sensors → run store), the rig that builds the real or
 # simulated hardware, progress display and the simulation config.
 # The simulation profiles, compiled in so `--sim-profile NAME` works from any directory.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Closing a campaign session, however it ended.
 #include <fmt/format.h>
 

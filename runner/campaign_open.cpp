@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Opening a campaign session: plan, feasibility, rig, then the run directory and the record of the start.
 #include <algorithm>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // What a session runs: a new run's inputs, or a resumed run's as its store recorded them, and the metadata
 // that records them.
 #include <chrono>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "runner/campaign_reference.hpp"
 
 #include <algorithm>

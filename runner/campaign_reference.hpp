@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The scalar (total-field) reference of a campaign ([campaign.reference]): opened with the rig, before any run
 // directory exists, and read over every set point's dwell. In the lab it is the instrument on its serial line;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "runner/campaign_runner.hpp"
 
 #include <chrono>

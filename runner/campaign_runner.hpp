@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The campaign runner: per set point, command the cage → settle → sample every sensor for the dwell
 // (interleaved on their one bus) → commit to the run store. Everything is checked before anything is

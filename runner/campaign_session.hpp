@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The pieces of run_campaign: the plan of a session (a new run or a resumed one), opening the session (rig,
 // run directory, metadata), one set point, and closing (the last de-energise, the final events and status).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // One set point of a campaign: command → settle → sample every sensor for the dwell → commit.
 #include <limits>
 #include <map>

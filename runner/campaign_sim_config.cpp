@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "runner/campaign_sim_config.hpp"
 
 #include <fmt/format.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The one simulation configuration of a simulated campaign: [cage] (the simulated cage's truth: coil-matrix
 // and ambient errors, drift, supply errors; cage/sim/sim_parameters.hpp), [rm3100], [mmc5983] and [mcp2221]

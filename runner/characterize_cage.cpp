@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "runner/characterize_cage.hpp"
 
 #include <memory>

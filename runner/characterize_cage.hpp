@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // `harness characterize`: drive the cage's characterisation design, read a reference in the cage frame, fit
 // the coil model. The reference is the simulator's ideal one (the simulated cage in-process, in virtual time),

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "runner/magnetometer_reference.hpp"
 
 #include <fmt/format.h>

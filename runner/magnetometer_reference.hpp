@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // A magnetometer as the reference of `harness characterize`: its readings mapped into the cage frame by a
 // calibration made independently of the cage being characterised (a certificate, or in simulation the chip's

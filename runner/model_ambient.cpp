@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "runner/model_ambient.hpp"
 
 #include "scenarios/magnetic_field_model.hpp"

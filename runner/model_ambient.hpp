@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // `ambient = "model"` in a cage file: the Earth-field model (scenarios) evaluated for the cage (which does not
 // depend on scenarios). Used by the runner and by every cage command.

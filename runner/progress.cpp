@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "runner/progress.hpp"
 
 #include <cmath>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Campaign progress on standard error: a bar redrawn in place on a terminal (set point i/n, elapsed, ETA),
 // plain lines (every 10 % or 10 s) otherwise, so logs stay readable.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Everything a campaign talks to, real or simulated, behind one object built from a RigSpec: the clock, the
 // cage (the safety owner; absent when the spec has none), and the magnetometers on their bus. In simulation

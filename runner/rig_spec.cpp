@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "runner/rig_spec.hpp"
 
 #include <fmt/format.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The hardware of a rig as data: the cage (none for `harness sensors`, which reads magnetometers only), the
 // bus the magnetometers sit on, and the magnetometers with their settings. Built from a scenario or from

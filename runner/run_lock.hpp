@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // One process per run directory. A second `harness run --resume DIR` while the first still runs would identify
 // and energise the same supplies; an advisory lock (flock(2)) on the directory itself refuses it. The lock

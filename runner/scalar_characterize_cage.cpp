@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "runner/scalar_characterize_cage.hpp"
 
 #include "cage/cage.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // `harness characterize --reference scalar:SPEC`: the cage's coil constants and axis angles from a total-field
 // magnetometer's |B| (cage/scalar_characterization.hpp). The instrument is on a serial line in the lab, or

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "runner/temperature_sampling.hpp"
 
 #include <variant>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The board temperature during a campaign, from the MMC5983MA's temperature channel (8 bits, about 0.8 °C per
 // count, MMC5983MA datasheet): one conversion per set point, taken while the cage settles, so it costs no

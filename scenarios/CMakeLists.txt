@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # hh_scenarios: what a campaign commands. Earth field from GeographicLib magnetic models (bundled WMM2025),
 # time parsing, the orbit field generator (Kepler + J2 drift, GMST, attitude modes) with its TOML form, and
 # scenario files expanded into set points (sphere sweeps, magnitude steps, orbit replays, ambient checks).

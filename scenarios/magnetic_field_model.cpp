@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "scenarios/magnetic_field_model.hpp"
 
 #include <algorithm>

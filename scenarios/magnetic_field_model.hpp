@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The Earth's main field from a GeographicLib magnetic model: the bundled WMM2025 by default, or any model
 // installed on the machine (IGRF, EMM, older WMMs) by name. Results use NOAA's convention: X north, Y east,

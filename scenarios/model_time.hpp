@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Instants for the geomagnetic model and the orbit propagator: a UTC time point and the decimal year that the
 // magnetic models take. The decimal year follows GeographicLib's Utility::fractionalyear (and NOAA's tools):

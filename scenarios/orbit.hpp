@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The geomagnetic field seen by a satellite along its orbit, in its body frame: what the cage must reproduce.
 //

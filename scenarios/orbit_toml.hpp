@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Orbits as scenario files embed them. An orbit table:
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // A campaign scenario (TOML, shipped in scenarios/*.toml; format in docs/file-formats.md, "Scenario files"), and its
 // expansion into the set points the runner commands, in order.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The [campaign] table of a scenario file.
 #include <algorithm>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // A scenario file: the [campaign] table, then each [[step]] expanded by the expander of its kind, in order.
 #include <algorithm>
 #include <cmath>

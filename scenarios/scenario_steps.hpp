@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The parts of parse_scenario (scenario_file.cpp): the [campaign] table, and one expander per step kind that
 // turns a [[step]] into planned set points. Errors are hh::InputError naming FILE:LINE and the key.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "scenarios/sphere_sweep.hpp"
 
 #include <cmath>

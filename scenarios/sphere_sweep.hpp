@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Directions for a sphere sweep: the Fibonacci lattice (near-uniform for any n), the hold-out subset spread
 // evenly over it, and a visiting order that keeps the slew between consecutive set points small.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // `kind = "ambient_check"`: the coils off, to measure the ambient field and its drift; once where the step
 // stands, or (`every = N`) before the first set point, after every N and after the last.
 #include "scenarios/scenario_steps.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Steps that list their fields: null, setpoints, magnitude_steps, axis_sweeps. Every set point is a check.
 #include "scenarios/scenario_steps.hpp"
 

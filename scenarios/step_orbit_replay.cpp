@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // `kind = "orbit_replay"`: the main field along an orbit in the body frame, one set point per orbit step,
 // played back faster than real time.
 #include <cmath>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // `kind = "sphere_sweep"`: directions on a Fibonacci lattice at one magnitude, some held out of the fit, in a
 // low-slew order.
 #include "common/errors.hpp"

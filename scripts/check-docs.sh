@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # Runs every example command of README.md and docs/*.md against a build, so the documentation cannot go stale.
 #   scripts/check-docs.sh BUILD_DIR
 #

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # Installs, with apt-get, every Debian 12 package the harness needs to build, test and run — only those
 # missing. Run as root (or with sudo available). Safe to run again.
 set -euo pipefail

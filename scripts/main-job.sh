@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # The README's main-job command: install what is missing, build, and run the validation campaign
 # (scenarios/validation.toml) against the simulated cage and sensors (the `realistic` simulation profile:
 # chips drawn from their datasheet tolerances, a cage that is not what its file says); prints the verdict and

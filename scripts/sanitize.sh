@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # The sanitizer and fuzzing stages, in order (meant for .ci/run once measured within its budget):
 #   1. AddressSanitizer + UndefinedBehaviorSanitizer (float-cast-overflow added) with clang at -O1: every test
 #      program and the harness binary the CLI tests start, then the whole test suite but the Monte-Carlo

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # The README's test command: install what is missing, configure, build, run every test.
 #   scripts/test.sh [BUILD_DIR]      (default: build)
 set -euo pipefail

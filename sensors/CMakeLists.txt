@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # hh_sensors: the magnetometer stack as the lab runs it — the I2cBus interface, the MCP2221A driver over
 # hidapi, Linux i2c-dev, the RM3100 and MMC5983MA drivers and the sample types. sim/ holds the simulated
 # MCP2221A and the chip models (hh_sensors_sim), which CI runs the same drivers against.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // A USB-HID device that exchanges fixed 64-byte reports, as the MCP2221A does. The real one is hidapi
 // (hidapi_device.hpp); the simulated MCP2221A (sensors/sim) implements the same interface and parses the same

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "sensors/hidapi_device.hpp"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The MCP2221A through hidapi (Debian libhidapi-dev, hidraw backend): enumeration by VID/PID, choice by serial
 // number or path, and 64-byte report exchange. This file is the only part of the sensor stack that CI cannot

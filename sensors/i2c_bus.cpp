@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "sensors/i2c_bus.hpp"
 
 #include <array>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // An I2C master seen from a sensor driver: write, read, and write-then-read with a repeated start. Every
 // implementation (MCP2221A over HID, Linux i2c-dev, a simulated bridge) maps its failures onto I2cError so

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "sensors/i2c_dev_bus.hpp"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Linux i2c-dev (/dev/i2c-N) as an I2C master, for labs that read the sensors from a single-board computer.
 // A write-then-read is one I2C_RDWR ioctl with two messages, so the kernel issues the repeated start.

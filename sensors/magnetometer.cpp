@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "sensors/magnetometer.hpp"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // One magnetometer on an I2C bus. The split-phase calls (start, data_ready, read_result) never block, so a
 // campaign runner can interleave both chips on one bridge in virtual or real time; read() is the simple

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The MCP2221A as an I2C master: one command report, one reply, never a second command before the reply
 // (replies cannot be matched to requests). Transfers are chunked to 60 bytes; every failure is decoded from

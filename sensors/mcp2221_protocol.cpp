@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "sensors/mcp2221_protocol.hpp"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // MCP2221/MCP2221A HID command reports for I2C (Microchip DS20005565, tables 3-1 to 3-45, as read by the Linux
 // hid-mcp2221 driver and EasyMCP2221; see docs/hardware.md, "MCP2221A"). Every command is one 64-byte output

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "sensors/mmc5983_driver.hpp"
 
 #include <algorithm>

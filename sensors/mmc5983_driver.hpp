@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // MEMSIC MMC5983MA over I2C: product-ID check, software reset, bandwidth, one-shot and continuous modes,
 // 18-bit decode, SET/RESET offset cancellation as a mode (each sample a SET and a RESET conversion:

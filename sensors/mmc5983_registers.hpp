@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // MEMSIC MMC5983MA register map, scale and timing (MEMSIC MMC5983MA datasheet; docs/hardware.md, "MMC5983MA"). Used
 // by the driver and by the register-level chip model. Control registers 0x09–0x0C are write-only: drivers keep shadow

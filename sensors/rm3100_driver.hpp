@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // PNI RM3100 over I2C: REVID check, cycle counts (read back), single POLL measurements or continuous mode
 // (CMM at the TMRC rate), DRDY from STATUS, 24-bit decode, gain by cycle count, built-in self-test.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "sensors/rm3100_registers.hpp"
 
 #include <array>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // PNI RM3100 register map, gain and timing (PNI RM3100 datasheet and manual; docs/hardware.md, "RM3100"). Used by the
 // driver and by the register-level chip model, so both read the same datasheet figures; the tests pin the figures by

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // What a magnetometer reading is: the raw counts as the chip gave them, the field in µT, when, under which
 // chip settings, and whether it may be trusted. The run store keeps all of it (sample_json.hpp).

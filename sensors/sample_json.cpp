@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "sensors/sample_json.hpp"
 
 #include "common/eigen_json.hpp"

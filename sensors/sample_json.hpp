@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // JSON forms of settings, flags and samples, for the run store and for `--json` outputs. Field names match
 // the struct members; units are in the names.

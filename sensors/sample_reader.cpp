@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "sensors/sample_reader.hpp"
 
 #include <cmath>

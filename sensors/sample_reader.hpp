@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // A run of samples from one magnetometer (`harness sensors read`): paced at a rate, or as fast as the chip and
 // the bus allow, each sample passed on as good or flagged. A stuck chip repeats bit for bit for a while before

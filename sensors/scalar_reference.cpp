@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "sensors/scalar_reference.hpp"
 
 #include <cmath>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // A scalar (total-field) reference magnetometer — Overhauser, proton precession, optically pumped — in the
 // cage: the one independent check of the cage's coil constants and orthogonality (|B| does not depend on the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "sensors/serial_line_reader.hpp"
 
 #include <cerrno>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Lines of text from a serial instrument (a total-field magnetometer's one-reading-per-line output): the port
 // opened exclusively (TIOCEXCL and an advisory lock, so a second harness cannot steal readings), raw 8N1 at the

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # hh_vocabulary: the words a run is recorded in (set-point roles, step kinds, run status, verdicts,
 # calibration kinds, run_meta keys), with their text forms; for every layer that names them, without SQLite.
 add_library(hh_vocabulary STATIC vocabulary.cpp)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // What a run records, one struct per table of run.sqlite (schema in docs/file-formats.md, "run.sqlite").
 #include <array>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // DIR/run.sqlite: everything a run measured, written as it goes (WAL; one transaction per set point), so a
 // killed run keeps every committed set point and can be resumed and re-analysed. Schema in docs/file-formats.md.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "store/sim_truth.hpp"
 
 #include <Eigen/LU>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The simulator's ground truth of a simulated run, kept in run.sqlite (table sim_truth, one JSON document per
 // key: "cage", "sensor.<name>") apart from the measurements, so that the harness itself can be scored.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // A thin RAII layer over the SQLite C API: a connection, prepared statements, transactions. Every error
 // carries SQLite's message and the statement.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The words a run is recorded in: set-point roles, step kinds, run status, verdicts, calibration kinds and the
 // run_meta keys. run.sqlite and results.json keep the text forms (to_string); code compares the enums. Each

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # One Catch2 main and the process helpers for CLI tests (run_process.hpp), compiled once; each
 # tests/<library>/ folder builds one test program and registers its cases with catch_discover_tests.
 add_library(hh_test_main OBJECT catch_main.cpp run_process.cpp)

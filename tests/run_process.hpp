@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // For CLI tests: run a program, feed its standard input, collect stdout, stderr and the exit code.
 #include <string>

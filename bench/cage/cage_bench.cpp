@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // bench_cage: the Modbus layer and the cage against the simulated cage.
 //   build/bin/bench_cage --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 // - Transactions per second over loopback TCP and over a pty (RTU): the driver's one-block status read of a Riden

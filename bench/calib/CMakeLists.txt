@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # bench_calib: each model at 1e3…1e6 samples, the bare Qhull hull under the candidate options, and CSV reading.
 add_executable(bench_calib
   calibrate_bench.cpp

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Google Benchmark for the calibration core. Run: build/bin/bench_calib [--benchmark_filter=...]
 //   BM_Calibrate/<model>/<N>  whole calibrate() including the coverage hull (runs in parallel with the fit)
 //   BM_Fit/<model>/<N>        the same without coverage; robust_full: with --robust (and the coverage)

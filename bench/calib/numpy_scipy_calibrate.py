@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """The numpy + scipy calibration a user would write, for the side-by-side timing in whole_process.py:
 np.loadtxt, the full-ellipsoid algebraic least squares, a Levenberg-Marquardt refinement of |Kc·raw + bc| - H0
 with scipy.optimize.least_squares (analytic Jacobian), 1-sigma from the Jacobian, scipy.spatial.ConvexHull

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The robust fit's figures over many seeds (Monte Carlo), for docs/figures.md and docs/calibrate.md: per
 // contamination case the fraction of injected outliers flagged (worst and median seed), of good samples flagged
 // (worst and median), the inlier residual over what the noise gives (worst), and how many parameters lie

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """Whole-process timing of `harness calibrate --model full --json` (and with `--robust`) against the bare
 `qhull FA` process on the same points (Debian's qhull-bin: it reads the points as text and computes the hull
 and its volume, which is the floor for a calibration that reports the coverage), the numpy/scipy script

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # Each libFuzzer target of fuzz/ for a million executions (issue 15: >= 1e6 each, 0 crashes), with the
 # executions per second and peak memory libFuzzer reports. Slow on purpose: not part of CI (which runs each
 # for 20 s, .ci/run). Prints one line per target; exits non-zero on any finding.

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """Monte-Carlo check of the total uncertainties the analysis reports, against the chip's own truth (what a
 perfect cage would give): N seeded simulated runs of the validation campaign (one process at a time, niced),
 then per sensor

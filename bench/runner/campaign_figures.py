@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """The campaign-figure table of docs/figures.md from a run's results.json: per sensor and model, the hold-out |B| RMS over
 the simulated noise, the vector RMS over √3·noise, and the errors against the simulator's truth.
 

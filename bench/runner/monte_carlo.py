@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """Monte-Carlo benchmark of the uncertainties a campaign reports: 50 seeded simulated runs of a sphere sweep
 (sweep.toml); for each sensor, the scatter of the vector calibration's offsets (bc) and scales (diagonal of
 Kc) about the simulator's truth, over the runs, against the 1-sigma the calibration reports. The truth of each

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # Real-time pacing benchmark: a 20-point campaign (realtime20.toml: 1 s settle + 1 s dwell each, 40 s asked
 # for) against the simulator in wall-clock time, 3 runs. Prints, for each run, the campaign time (first command
 # to last dwell's end, as harness run reports it) and the whole process's wall time (/usr/bin/time -v: start-up,

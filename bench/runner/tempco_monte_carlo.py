@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """Monte-Carlo check of the MMC5983MA temperature coefficients the analysis reports (results.json
 sensors.mmc5983.diagnostics.temperature): N seeded simulated runs; per coefficient (scale α, offset β) and
 axis, the fraction of runs whose estimate is within 2σ of the simulation's truth, the RMS of

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // One orbit at 1 s steps (5701 points, 500 km, i = 97.4°) through the whole generator, side by side with its
 // two halves measured alone: the geomagnetic model at the same points, and the orbit geometry without it.
 //   build/bin/bench_scenarios --benchmark_repetitions=5 --benchmark_report_aggregates_only=true

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # bench_sensors: samples per second through the simulated MCP2221A for each chip and setting, against the
 # chip's own maximum rate at those settings.
 add_executable(bench_sensors sensors_bench.cpp)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Google Benchmark: one sample read through the whole stack — driver, Mcp2221Bridge, 64-byte reports, the
 // simulated MCP2221A, the chip model — for each chip and setting. Run: build/bin/bench_sensors
 //   items_per_second    samples per wall-clock second: what the simulation costs (campaigns run in virtual time)

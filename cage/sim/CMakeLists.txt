@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # hh_cage_sim: the simulated cage. Real libmodbus servers with the register maps of the Riden RD60xx, the
 # Hanmatek HM310P and a Modbus relay board, over coil physics, with fault injection.
 set(default_cage_file ${PROJECT_SOURCE_DIR}/cage/examples/sim.toml)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "cage/sim/cage_physics.hpp"
 
 #include <cmath>

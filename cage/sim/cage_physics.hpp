@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The physics of the simulated cage, evaluated against the shared Clock: each coil is a first-order L/R load
 // behind a CC/CV supply (set point × true gain + offset, limited by V_set/R), switched by polarity relays;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "cage/sim/coil_field.hpp"
 
 #include <cmath>

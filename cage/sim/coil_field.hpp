@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The field of real coil pairs away from the cage centre, by the Biot–Savart law for straight wire segments
 // (a square loop is four of them, a circular loop a fine polygon): each sensor of a campaign sits at its own

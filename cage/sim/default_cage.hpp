@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The default simulated cage (cage/examples/sim.toml), compiled in so that `harness sim` and `--sim` runs work
 // from any directory.

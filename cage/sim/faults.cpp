@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "cage/sim/faults.hpp"
 
 #include <fmt/format.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Fault injection for the simulated cage: what cheap supplies and buses really do (docs/hardware.md, "Modbus
 // and its failures"): silence, late replies, corrupted frames, exception replies, dropped links, supply trips, frozen

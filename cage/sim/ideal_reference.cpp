@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "cage/sim/ideal_reference.hpp"
 
 namespace hh::cage::sim {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The simulator's ideal reference magnetometer: the true field in the cage frame plus white noise, sampled at
 // a fixed rate through the Clock. `harness characterize --reference sim` uses it: a perfect magnetometer, so a

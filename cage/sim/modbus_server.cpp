@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "cage/sim/modbus_server.hpp"
 
 #include <algorithm>

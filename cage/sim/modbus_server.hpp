@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The network side of the simulated cage: real libmodbus servers. One Modbus TCP server answers as a
 // TCP-to-RS-485 gateway would (any unit id on one port), and/or the same bus is served as Modbus RTU on a

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "cage/sim/sim_parameters.hpp"
 
 #include "common/eigen_toml.hpp"

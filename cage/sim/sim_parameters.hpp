@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // What the simulated cage does differently from its configuration: the truth the harness must discover.
 // Read from the [cage] section of a simulation config file (the same --sim-config file holds the sensors'

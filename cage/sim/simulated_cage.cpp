@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "cage/sim/simulated_cage.hpp"
 
 #include <cstdlib>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The simulated cage: the supplies and the relay board of a cage configuration as real Modbus servers
 // (cage/sim/modbus_server.hpp) over the physics of cage/sim/cage_physics.hpp, with fault injection. Serves,

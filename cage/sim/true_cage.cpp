@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "cage/sim/true_cage.hpp"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The draws that make a simulated cage differ from its configuration, one function per effect so the sigmas
 // can come from wherever the uncertainty is stated (the simulation profile today, the cage configuration's

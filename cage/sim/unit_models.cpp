@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "cage/sim/unit_models.hpp"
 
 #include <algorithm>

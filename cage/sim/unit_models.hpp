@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The register maps of the simulated devices, as libmodbus mappings served with modbus_reply: a supply per
 // SupplyProfile (Riden RD60xx, Hanmatek HM310P, generic) and a Waveshare-style relay board. Before each reply

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """Notebook-style example of docs/python.md: load a run, apply each sensor's vector calibration from
 results.json to its raw samples, and look at the |B| error against the direction of the commanded field.
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The Helmholtz-cage validation harness from Python (docs/python.md).
 
     import helmholtz_harness as hh

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # hh_sensors_sim: a simulated MCP2221A that parses the same 64-byte reports as the real chip, register-level
 # RM3100 and MMC5983MA models with their physics and faults, the simulation-config parser, and SimBench
 # (both chips on one simulated bridge, driven by the real Mcp2221Bridge).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Faults the chip models inject on request, from a Clock time on, so every error path of the drivers and
 // the CLI is exercised rather than imagined.

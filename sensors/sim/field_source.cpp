@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "sensors/sim/field_source.hpp"
 
 #include <cmath>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The true field in the cage frame (µT) as a function of Clock time. In a campaign the rig wires it to the
 // simulated cage; standalone (`harness sensors read --sim`) it is a fixed field or a slow tumble.

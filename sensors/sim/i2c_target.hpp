@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // A simulated I2C target as the simulated MCP2221A sees it: an address phase (ACK or not), then the data
 // bytes of a write or a read. Register chips build on RegisterChip (register_chip.hpp).

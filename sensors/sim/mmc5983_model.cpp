@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "sensors/sim/mmc5983_model.hpp"
 
 #include <algorithm>

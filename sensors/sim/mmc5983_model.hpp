@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Register-level MEMSIC MMC5983MA: the register map of docs/hardware.md, "MMC5983MA", with write-only control
 // registers (they read 0), self-clearing command bits, conversions that take their bandwidth's time (X, Y, Z in

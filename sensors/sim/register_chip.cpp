@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "sensors/sim/register_chip.hpp"
 
 namespace hh::sensors::sim {

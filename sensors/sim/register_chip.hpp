@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // A chip with an auto-incrementing register pointer: a write sets the pointer with its first byte and
 // writes the rest from there; a read returns registers from the pointer on. The chip catches up with the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "sensors/sim/rm3100_model.hpp"
 
 #include <algorithm>

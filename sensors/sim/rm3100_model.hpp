@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Register-level PNI RM3100: the register map of docs/hardware.md, "RM3100", with POLL and CMM conversions that take
 // their real time (3 axes one after the other, CC/88 kHz each), DRDY in STATUS cleared as HSHAKE says, the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "sensors/sim/sensor_physics.hpp"
 
 #include <cmath>

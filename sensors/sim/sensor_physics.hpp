@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The field a chip senses: B_sensor = S · R · B_cage(t) + h, with R the mounting rotation (cage → sensor
 // frame), S the soft-iron matrix (scale errors and cross-coupling of the board and the chip), h the hard

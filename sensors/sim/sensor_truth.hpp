@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // What the simulator really did to a sensor, recorded apart from the measurements so the harness itself can
 // be scored: the driver's µT reading follows reading = K·B_cage + b_uT plus noise and quantisation.

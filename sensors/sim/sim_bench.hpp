@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // A simulated sensor bench: one simulated MCP2221A with the RM3100 and the MMC5983MA on its bus, and the
 // real Mcp2221Bridge driver over it — what the campaign runner and `harness sensors ... --sim` use.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "sensors/sim/sim_config.hpp"
 
 #include <Eigen/LU>

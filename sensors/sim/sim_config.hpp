@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The sensor part of a simulation config (TOML). Each section has its own parser taking an hh::TomlSection,
 // so the campaign's one `--sim-config` file can hold [rm3100], [mmc5983], [mcp2221] (and [field] for

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "sensors/sim/sim_mcp2221.hpp"
 
 #include <algorithm>

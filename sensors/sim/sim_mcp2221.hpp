@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // A simulated MCP2221A behind the HidDevice interface. It parses the 64-byte command reports the real
 // driver writes (docs/hardware.md, "MCP2221A") and answers each with one 64-byte reply as the chip does: I2C engine

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The analysis on a run store filled with data of known truth: a sphere sweep with hold-out points, ambient
 // checks and an orbit replay, measured by a sensor with known K and b.
 #include <cmath>

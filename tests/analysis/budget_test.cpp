@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The analysis's uncertainty budget, reading accuracy, per-sample-magnitude fits and step scores on run stores
 // of known truth.
 #include <cmath>

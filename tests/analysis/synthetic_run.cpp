@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "synthetic_run.hpp"
 
 #include <cmath>

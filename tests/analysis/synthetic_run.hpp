@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // A run store filled with data of known truth: a sphere sweep at 50 µT with hold-out points, ambient checks
 // and an orbit replay, measured by one sensor ("rm3100") with known K, b and noise.

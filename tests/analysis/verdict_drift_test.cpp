@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Verdict rules and the drift summary on hand-made inputs.
 #include <cmath>
 

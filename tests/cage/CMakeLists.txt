@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 harness_add_test(test_cage
   SOURCES
     cage_config_test.cpp

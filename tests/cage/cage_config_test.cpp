@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The cage configuration: both examples load; every wrong key, type and impossible value is refused with
 // file:line and the key.
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The driver against the simulated cage over real Modbus traffic (loopback TCP and a pty pair), in virtual time.
 #include <algorithm>
 #include <atomic>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The cage's stated uncertainty: both forms of the matrix's figure, the supplies' current, the covariances,
 // the refusals (file:line and key), and the table as characterisation writes it.
 #include "cage/cage_uncertainty.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Characterisation: the design, the least-squares fit (exact on exact data), a run against the simulator that
 // recovers its true coil matrix and ambient, and the rewritten configuration.
 #include "cage/characterization.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The stated uncertainty a vector characterisation writes: the fit's covariance combined with the reference's
 // own systematic error, honest over many random references, and written into the configuration.
 #include <cmath>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // `harness characterize` writes the cage's [uncertainty]: against the simulator's ideal vector reference, and
 // against a simulated scalar reference (coil constants and angles from |B|), which also judges the configured
 // cage — consistent with a truthful statement, not with one that understates a 0.5 % error tenfold.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The real `harness` binary: cage status|set|off against a `harness sim` process, SIGINT during a hold, exit
 // codes, characterize, and Debian's mbpoll talking to the simulator like to the real devices.
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Field -> currents: exact solutions and every limit refused before anything is energised.
 #include "cage/current_plan.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Every fault kind the simulator injects, over TCP and RTU: the harness recovers, or stops safely with a clear
 // message — and the coils end at zero in every case.
 #include <optional>

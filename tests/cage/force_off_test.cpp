@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // `harness cage off` (cage::force_off) against the simulated cage when the configuration names the wrong supply
 // model or a supply will not answer its status read: the model register decides the scale, the ramp keeps to
 // the slew limit in real amps, and the output-off goes out blind before the failure is reported.

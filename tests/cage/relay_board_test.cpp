@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // PolarityRelays on a board in memory: break before make, read back after every move, and a stuck relay refused.
 #include "cage/relay_board.hpp"
 

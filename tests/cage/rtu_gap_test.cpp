@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The RTU inter-frame silence on a shared RS-485 line, measured where it matters: by the simulated bus, between
 // the end of each reply and the first byte of the next request (to whichever supply).
 #include <algorithm>

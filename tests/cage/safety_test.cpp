@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Safety defects of the cage owner, each against the simulated cage: ramps that cannot move, a safe stop that
 // trusts the decay time instead of the read-back, a frozen read-back during a hold, and two owners of one serial
 // port. The shared ramp step itself is tested without hardware.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Scalar characterisation: coil constants and axis angles from |B| alone — exact on exact data, honest σ over
 // many random draws of a cage that differs from its configuration, a run through the simulated cage, and the
 // cage-consistency check for a cage that states its uncertainty truthfully, one that understates it, and one

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Shared set-up for the cage tests: the example configuration (cage/examples/sim.toml) served by an in-process
 // simulated cage on an ephemeral loopback port, in virtual time.

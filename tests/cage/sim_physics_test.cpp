@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The simulated cage's physics beyond the linear model, each against its analytic expectation.
 #include <cmath>
 #include <numbers>

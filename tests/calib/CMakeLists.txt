@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 harness_add_test(test_calib
   SOURCES
     synthetic.cpp

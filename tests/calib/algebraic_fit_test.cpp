@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "calib/algebraic_fit.hpp"
 
 #include <Eigen/LU>

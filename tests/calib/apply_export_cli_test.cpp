@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // `harness apply` and `harness calibration export`: a calibration applied to new samples, and the C header a
 // flight computer includes, compiled here by the system C compiler and run on the same samples.
 #include <cstdlib>

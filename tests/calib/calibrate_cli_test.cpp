@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // `harness calibrate` as a user runs it: CSV in, JSON or summary out, documented exit codes.
 #include <catch2/catch.hpp>
 #include <fmt/format.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // `harness calibrate` with the column options: named raw columns, the export's x_uT columns, per-sample
 // magnitudes, reference vectors (--model vector) and temperature terms.
 #include <Eigen/LU>

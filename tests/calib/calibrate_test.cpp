@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Statistical behaviour of the models against synthetic truth. Tolerances come from σ and N: offsets
 // σ·√(3/N), scales (σ/H)·√(6/N) for isotropic directions (synthetic.hpp), with 6 of those sigmas as the bound.
 #include "calib/calibrate.hpp"

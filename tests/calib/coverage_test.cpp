@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "calib/coverage.hpp"
 
 #include <cmath>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The samples CSV reader's two-thread path (inputs above 4 MiB are parsed in two halves): the same table as
 // one pass would give, line numbers right in the second half, the first error of the file reported. Run under
 // ThreadSanitizer by .ci/run.

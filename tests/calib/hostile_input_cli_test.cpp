@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // `harness calibrate` against hostile input (issue 15): directories and devices, NaN options, a byte-order
 // mark, fields that are huge or hold terminal escapes, values that make Qhull talk.
 #include <catch2/catch.hpp>

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """Independent checks of `harness calibrate` (run by ctest):
 
 1. model `diagonal` against the equations of Hu et al. 2019 written out again here in numpy (np.linalg.lstsq on the

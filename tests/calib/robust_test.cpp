@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The robust fit against known contamination: every case counts exactly which injected outliers were flagged
 // and which good samples were, and holds them to the figures: ≥ 95 % of outliers flagged, ≤ 1 % of good
 // samples flagged, inlier residual ≤ 1.10 σ, parameters within 3 reported σ of the truth.

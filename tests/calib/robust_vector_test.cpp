@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The robust vector fits against known contamination, held to the figures of the robust ellipsoid fit: ≥ 95 % of
 // outliers flagged, ≤ 1 % of good samples flagged, residual |h − B| ≤ 1.10 × what the noise gives, parameters
 // within 3 reported σ of the truth; clean data flagged in ≤ 1 % of data sets. Each case counts exactly which

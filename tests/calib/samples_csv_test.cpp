@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The samples CSV reader as a library: columns by name, the automatic x_uT columns of `harness export`,
 // the extra columns, byte-order mark, and errors that carry file, line and column.
 #include "calib_io/samples_csv.hpp"

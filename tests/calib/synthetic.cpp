@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "synthetic.hpp"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Synthetic magnetometer data with known truth: raw = K·(H·d) + b + noise for unit field directions d.
 #include <cstdint>

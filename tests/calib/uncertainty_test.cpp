@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Reported uncertainties against theory (exact for isotropic directions) and against Monte-Carlo scatter.
 #include <cmath>
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 harness_add_test(test_common
   SOURCES stop_signal_test.cpp echo_test.cpp
   LIBS hh_common Threads::Threads)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Echoing input values in messages: escaped and bounded (issue 15: a 50 MB CSV field became a 50 MB message,
 // terminal escape sequences in a file reached the terminal).
 #include "common/echo.hpp"

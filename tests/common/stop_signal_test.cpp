@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The stop request: which signals make one, and that every real-time wait wakes on it.
 #include "common/stop_signal.hpp"
 

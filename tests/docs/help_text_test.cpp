@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The command line's own documentation: every subcommand's --help ends with examples and lists its exit codes,
 // writes µT (not uT) in its text, and `harness SUBCOMMAND --version` answers as `harness --version` does.
 #include <regex>

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 harness_add_test(test_doctor
   SOURCES
     doctor_cli_test.cpp

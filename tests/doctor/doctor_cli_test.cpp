@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // `harness doctor --sim` (the real binary) against the simulated twin, healthy and under each simulated fault:
 // the line that names the fault says warn or fail with a fix, the exit code follows, and the coils end off.
 #include <regex>

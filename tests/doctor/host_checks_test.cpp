@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The host checks against a fake /dev and /sys tree: bridges found by their HID id, hidraw access, the udev
 // rule, the kernel driver bound or not, i2c-dev nodes, and the serial ports a cage file names.
 #include "doctor/host_checks.hpp"

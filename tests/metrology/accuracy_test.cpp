@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "metrology/accuracy.hpp"
 
 #include <cmath>

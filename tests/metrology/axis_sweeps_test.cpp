@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "metrology/axis_sweeps.hpp"
 
 #include <cmath>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The budget's honesty over many simulated campaigns: the true cage is drawn, per random seed, from the
 // stated uncertainty, the chip reads the true field, and the vector fit sees only the configured cage. The
 // reported total σ must describe the scatter of the estimates about the chip's own calibration; the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "metrology/currents.hpp"
 
 #include <cmath>

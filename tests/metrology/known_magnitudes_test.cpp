@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The known-magnitude fit with each set point's own commanded |B|: with 1 mA current steps on ~100 µT/A
 // coils the commanded magnitudes spread by tens of nT, and holding them all to one H0 biases the fit.
 #include <cmath>

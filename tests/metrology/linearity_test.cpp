@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "metrology/linearity.hpp"
 
 #include <cmath>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "metrology/parameters.hpp"
 
 #include <numbers>

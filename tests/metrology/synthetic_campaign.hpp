@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // A simulated cage campaign whose cage truth is drawn from its stated uncertainty: the chip reads
 // raw = K·B_true + b + noise with B_true = C_true·I_true + A_true + drift, while the fit knows only the

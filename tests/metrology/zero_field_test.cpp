@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "metrology/zero_field.hpp"
 
 #include <cmath>

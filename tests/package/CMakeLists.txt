@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Installation and packaging, tested as a user meets them (docs/install.md, docs/python.md).
 set(package_dir ${CMAKE_CURRENT_SOURCE_DIR})
 

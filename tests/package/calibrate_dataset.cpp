@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // A user's program of the calibration library, built outside the harness (tests/package): calibrates a
 // rotation dataset whose truth differs from the fitted model (a full soft-iron matrix and hard iron, Gaussian
 // noise plus the quantisation of a 13 nT count) and checks that the calibration recovers the truth.

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """The generated man pages and bash completion against the program they describe: every command and
 subcommand listed by `harness ... --help` has a man page that renders and carries its exit codes and examples,
 and the completion offers every subcommand, the options of each, and the choices of an option.

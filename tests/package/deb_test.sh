@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # cpack -G DEB of this build, then the package checked as a Debian 12 machine would take it: its Depends
 # (from dpkg-shlibdeps) name the Debian packages of the shared libraries the program and the Python module
 # load, and each is installed here; unpacked with dpkg -x into a root outside the build and source trees, its

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # cmake --install of this build into BUILD/package-test/prefix, then what a user of it finds there: every
 # installed part in place, and a project of theirs (tests/package/downstream) that configures against the
 # prefix with find_package(HelmholtzHarness CONFIG), links HelmholtzHarness::calib and calibrates a dataset.

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """The Python module against the CLI, under Debian's python3 (tests/package/CMakeLists.txt runs it with
 PYTHONPATH=build/python):
 

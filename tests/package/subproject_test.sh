@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # The calibration library built by another project with add_subdirectory (tests/package/subproject), of the
 # repository (ADD=repository) or of calib/ alone (ADD=calib), with the parent's BUILD_TYPE ("" for none, the
 # case the harness's own Release default must not touch). Both variants build in the same directory with the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The CSV export of a run record: the stored words as text, and the simulator's truth as stored.
 #include "reports/csv_export.hpp"
 

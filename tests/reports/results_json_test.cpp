@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // results.json and report.html rendered from the analysis of a run of known truth.
 #include "reports/results_json.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "reports/svg_plot.hpp"
 
 #include <catch2/catch.hpp>

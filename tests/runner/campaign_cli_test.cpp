@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // `harness run|report|export` as a user runs them, against the simulator.
 #include <csignal>
 #include <fstream>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // A scalar reference in a campaign ([campaign.reference]): its |B| recorded per set point, the configured cage
 // judged against it, and a mis-characterised cage failing every sensor. In-process, against the realistic
 // simulation, whose true coil matrix is drawn from the cage file's own [uncertainty] statement.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The campaign runner in-process against the simulated cage and sensors: safe stop on SIGINT, refusals
 // before anything is energised.
 #include <csignal>

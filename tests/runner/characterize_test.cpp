@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // `harness characterize` with a magnetometer as the reference, against the simulated cage.
 #include <regex>
 

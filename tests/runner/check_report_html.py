@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """Checks that a report.html is well-formed: every element closed in order (HTML void elements aside), every
 section of the report present, nothing fetched from the network. Usage: check_report_html.py FILE SENSOR..."""
 import sys

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The harness against a simulator that is not its model (issue 11): the settle check, ambient steps,
 // temperature coefficients and the truth through the same thresholds, on simulated campaigns of the three
 // profiles. Exact counts are for these seeds; docs/simulation.md has the Monte-Carlo figures.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // `harness run|report|export` against hostile directories, scenarios and stores (issue 15): a non-empty
 // --out, a chip asked for more than its rate, read-only, truncated and page-corrupted stores, a full disk.
 #include <algorithm>

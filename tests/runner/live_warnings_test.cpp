@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Live warnings of `harness run` (printed as they happen, above the progress bar), --stop-on-sensor-fault, and
 // the record of routine events: the real binary against the simulator.
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // RigSpec from a scenario and from options, and the rigs built from it: with and without a cage, and the
 // refusal of a sensor the simulation leaves off the bus.
 #include "runner/rig_spec.hpp"

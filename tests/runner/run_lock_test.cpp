@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // One process per run directory: the lock itself, and a second `harness run --resume` refused while the first
 // still runs.
 #include "runner/run_lock.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The simulation profiles: ideal is the built-in defaults, every profile parses, the default of --sim is
 // realistic, the profile is recorded in run_meta, and a realistic campaign fills samples.temperature_C.
 #include <fstream>

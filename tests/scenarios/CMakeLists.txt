@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 harness_add_test(test_scenarios
   SOURCES
     model_time_test.cpp

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // `harness field` and `harness orbit` as a user runs them: the real binary, its output and exit codes.
 #include <filesystem>
 #include <sstream>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "scenarios/model_time.hpp"
 
 #include <chrono>

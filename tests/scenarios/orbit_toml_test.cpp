@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "scenarios/orbit_toml.hpp"
 
 #include <catch2/catch.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Scenario files: parsing with file:line refusals, and the expansion into set points.
 #include <cmath>
 #include <set>

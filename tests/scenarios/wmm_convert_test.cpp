@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The committed data/magnetic/wmm2025.wmm(.cof) must be exactly what tools/wmm_convert makes from the
 // committed data/wmm-2025.json, so the figures in the repository are reproducible from their named source.
 #include <cmath>

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 harness_add_test(test_sensors
   SOURCES
     mcp2221_protocol_test.cpp

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Linux i2c-dev: the I2C_RDWR messages the bus builds, errno mapping, timeout ticks, bus listing, and the
 // RM3100 driver running over it (the ioctl routed to the chip model).
 #include <cerrno>

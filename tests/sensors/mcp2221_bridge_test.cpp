@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The MCP2221A driver against the simulated MCP2221A: the exact reports it sends, chunking, NACK, bus
 // stuck, a lost or mismatched reply, unplugging, and busy engines.
 #include "sensors/mcp2221_bridge.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // MCP2221A report encoding and decoding against byte sequences written out from the datasheet's command
 // tables (DS20005565: Status/Set Parameters 3-1/3-2, I2C Write Data 3-5, I2C Read Data 3-11, Get I2C Data
 // 3-13, Reset 3-43), as the Linux driver and EasyMCP2221 lay them out.

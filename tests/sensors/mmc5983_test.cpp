@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The MMC5983MA driver against its chip model: identity, reset, write-only control registers, bandwidth and
 // timing, 18-bit decode at ±full scale, SET/RESET arithmetic with a known offset, offset drift with
 // temperature, the temperature channel, continuous mode, self-test, noise by bandwidth, and faults.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The RM3100 driver against its chip model behind the simulated MCP2221A: identity, settings, decode at
 // ±full scale and sign extension, gain by cycle count, data-ready timing, continuous mode, BIST, physics
 // and noise figures, and every fault.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // read_samples: pacing, statistics over the good samples, and a frozen run reported whole as frozen.
 #include "sensors/sample_reader.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The scalar reference: the serial line reader through a pseudo-terminal pair (the test writes an instrument's
 // lines on the master side), the line formats, the connection specs and their refusals, and the simulated
 // reference's noise.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The chips' physics beyond the linear model, each against its analytic expectation, and the population.
 #include "sensors/sim/sensor_physics.hpp"
 

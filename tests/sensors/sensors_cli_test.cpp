@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // `harness sensors ...` run as a user would: CSV contract, option errors (exit 2), hardware faults (exit 4)
 // with clear messages, flagged samples kept out of the data.
 #include <fstream>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The simulation config sections: every key, defaults, refusal of unknown keys and bad values with
 // file:line, embedding next to other components' sections, seeds, and the standalone field sources.
 #include "sensors/sim/sim_config.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Helpers shared by the sensor tests: a plain RAM target, a HID wrapper that records or breaks the report
 // stream, and a bench with noise-free identity physics.

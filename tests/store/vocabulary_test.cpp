@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "store/vocabulary.hpp"
 
 #include <catch2/catch.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // wmm_convert: turns World Magnetic Model coefficients (the JSON layout of the npm package geomagnetism,
 // e.g. data/wmm-2025.json) into GeographicLib's magnetic model format: NAME.wmm (text metadata) and
 // NAME.wmm.cof (binary coefficients). The output is deterministic, so a test can check that the committed

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # A project of a user of the installed harness (tests/package/downstream_test.sh configures it against an
 # install prefix): HelmholtzHarness::calib alone needs only Eigen and Qhull; without components the rest comes too.
 cmake_minimum_required(VERSION 3.21)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // A user's program of the installed scenarios library and bundled model: the field at La Plata on 2025-08-01
 // from the installed WMM2025 (NOAA's calculator gives F ≈ 22.6 µT there: the South Atlantic Anomaly).
 #include <cstdio>

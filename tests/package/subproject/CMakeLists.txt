@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # A user's project that builds the calibration library from source (tests/package/CMakeLists.txt configures it
 # both ways): add_subdirectory of the whole repository, or of its calib/ folder alone. Either way nothing but
 # Eigen and Qhull is looked for, and this project's build type is left as it was.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Independent figures for tests/scenarios: field from the npm package geomagnetism@0.2.0 (its own WMM
 // implementation), orbit chain written here by other means than the C++ (bisection Kepler, closed-form
 // ECI position/velocity, GMST in seconds form, iterative geodetic, explicit NED basis, Rodrigues rotation).
