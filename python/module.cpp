@@ -84,7 +84,7 @@ std::string calibrate_json(const RowSamples& samples, const CalibrateRequest& r,
                            const std::string& path, const std::vector<std::string>& columns) {
   check_request(r, samples.rows());
   const hh::calib::Samples raw = columns_of(samples);
-  const hh::cli::CalibrationInput input{source, path, columns};
+  const hh::cli::CalibrationInput input{source, path, columns, std::nullopt};
   if (r.model != "vector") {
     hh::calib::CalibrationOptions options;
     options.model = *hh::calib::parse_model(r.model);
