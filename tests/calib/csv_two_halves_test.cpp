@@ -53,7 +53,7 @@ TEST_CASE("an error in either half names its own line; the first in the file win
   const auto break_row = [](std::string& s, int row) {
     std::size_t at = 0;
     for (int line = 0; line <= row; ++line) at = s.find('\n', at) + 1;
-    s.replace(at, 1, "q");
+    s[at] = 'q';  // one character for another
   };
   std::string second = text;
   break_row(second, 180000);

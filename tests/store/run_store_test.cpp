@@ -169,7 +169,7 @@ TEST_CASE("reference readings round-trip, and a store recorded before their tabl
   }
   // As a run recorded by an earlier build: no reference_readings table.
   {
-    Database db((dir.path() + "/run.sqlite"), false);
+    Database db(dir.path() + "/run.sqlite", Database::Mode::read_write);
     db.exec("DROP TABLE reference_readings");
   }
   RunStore s = RunStore::open(dir.path());
