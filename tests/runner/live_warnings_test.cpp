@@ -48,7 +48,7 @@ TEST_CASE("a saturated sensor is a live warning; the run goes on and the ambient
                        [](const store::EventRecord& a, const store::EventRecord& b) { return a.t_s < b.t_s; }));
 }
 
-TEST_CASE("--stop-on-sensor-fault ends the run at the first flagged sample: interrupted, resumable, exit 4",
+TEST_CASE("a run with --stop-on-sensor-fault ends at the first flagged sample: interrupted, resumable, exit 4",
           "[runner][cli][warnings]") {
   TempDir dir;
   const std::string run = dir.path() + "/run";

@@ -130,7 +130,7 @@ fields_uT = [[10, 0, 0], [0, -20, 5], [30, 10, -10]]
   for (const auto& sample : s.samples("rm3100")) CHECK_FALSE(sample.temperature_C);
 }
 
-TEST_CASE("--sim-profile on harness sensors read --sim and harness sim", "[runner][sim][cli]") {
+TEST_CASE("harness sensors read --sim and harness sim take --sim-profile", "[runner][sim][cli]") {
   const auto ok = hh::test::run_harness(
       {"sensors", "read", "--sim", "--sim-profile", "realistic", "--sensor", "mmc5983", "--samples", "2"});
   INFO(ok.err);
