@@ -77,7 +77,7 @@ TEST_CASE("analysis recovers the truth and scores the hold-out points at the noi
   CHECK(a.verdict == Verdict::pass);
 }
 
-TEST_CASE("verdicts follow the thresholds; an incomplete run is never a pass", "[analysis]") {
+TEST_CASE("verdicts follow the thresholds, an incomplete run is never a pass", "[analysis]") {
   const Truth t = sensor_truth();
   auto verdict_with = [&](const std::string& thresholds, const std::string& status) {
     TempDir dir;

@@ -23,7 +23,7 @@ Check check(bool pass) {
 }
 }  // namespace
 
-TEST_CASE("a sensor passes when every check passes; a run only when it completed", "[analysis][verdict]") {
+TEST_CASE("a sensor passes when every check passes, a run only when it completed", "[analysis][verdict]") {
   CHECK(sensor_verdict({}) == Verdict::no_thresholds);
   CHECK(sensor_verdict({check(true), check(true)}) == Verdict::pass);
   CHECK(sensor_verdict({check(true), check(false)}) == Verdict::fail);

@@ -218,7 +218,7 @@ TEST_CASE("NED to the cage frame", "[cage][config]") {
   CHECK((cage_from_ned(spec, ned) - Eigen::Vector3d(17.9, 2.5, 13.7)).norm() < 1e-12);
 }
 
-TEST_CASE("a generic profile is read from the file; status reads are grouped by function", "[cage][config]") {
+TEST_CASE("a generic profile is read from the file, status reads are grouped by function", "[cage][config]") {
   const CageConfig c = test::config_from(generic_z_text(), "g.toml");
   const SupplyProfile& p = c.axes[2].profile;
   CHECK(p.name == "generic");

@@ -406,7 +406,7 @@ TEST_CASE("the simulator checks the address it binds, not the name it was given"
   CHECK(open.tcp_port() > 0);
 }
 
-TEST_CASE("the simulated HM310P accepts FC 0x10 writes as the device does; the driver still writes with FC 0x06",
+TEST_CASE("the simulated HM310P accepts FC 0x10 writes as the device does, the driver still writes with FC 0x06",
           "[cage][sim][hm310p]") {
   VirtualClock clock;
   CageConfig config = test::example_config();

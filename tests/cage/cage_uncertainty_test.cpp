@@ -44,7 +44,7 @@ const std::string base = "ambient_sigma_uT = [0.1, 0.2, 0.3]\nsource = \"certifi
 
 }  // namespace
 
-TEST_CASE("the examples state their uncertainty; a cage may state none", "[cage][uncertainty]") {
+TEST_CASE("the examples state their uncertainty, a cage may state none", "[cage][uncertainty]") {
   const CageConfig sim = test::example_config();
   REQUIRE(sim.uncertainty);
   const CageUncertainty& u = *sim.uncertainty;

@@ -92,7 +92,7 @@ TEST_CASE("a late reply: timed out, retried on a fresh link, recovered", "[cage]
   }
 }
 
-TEST_CASE("a corrupted reply (bad CRC; a broken MBAP transaction id over TCP): retried, recovered", "[cage][fault]") {
+TEST_CASE("a corrupted reply (bad CRC, a broken MBAP transaction id over TCP): retried, recovered", "[cage][fault]") {
   const Outcome rtu = run_with(fault(sim::FaultKind::bad_crc, "z", 2), true, 1);
   REQUIRE(rtu.result);
   CHECK(rtu.result->bus_retries == 2);
@@ -105,7 +105,7 @@ TEST_CASE("a corrupted reply (bad CRC; a broken MBAP transaction id over TCP): r
   CHECK(tcp.coils_at_zero);
 }
 
-TEST_CASE("a dropped link (TCP connection closed; serial port vanished and back): reconnected, recovered",
+TEST_CASE("a dropped link (TCP connection closed, serial port vanished and back): reconnected, recovered",
           "[cage][fault]") {
   for (const bool rtu : {false, true}) {
     INFO((rtu ? "RTU" : "TCP"));

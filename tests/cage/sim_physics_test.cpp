@@ -94,7 +94,7 @@ TEST_CASE("Cage draws: matrix spread, axis tilt, ambient error", "[cage][sim][ph
   CHECK(std::sqrt(a2 / n) == Approx(0.3).epsilon(0.03));
 }
 
-TEST_CASE("Ambient steps are a Poisson process; the random walk diffuses as σ√t", "[cage][sim][physics]") {
+TEST_CASE("Ambient steps are a Poisson process, the random walk diffuses as σ√t", "[cage][sim][physics]") {
   std::mt19937_64 rng(11);
   const auto steps = draw_ambient_steps(100.0, 1000 * 3600.0, 2.0, 0.05, rng);
   CHECK(static_cast<double>(steps.size()) == Approx(2000).margin(4 * std::sqrt(2000.0)));

@@ -74,7 +74,7 @@ TEST_CASE("calibrate prints the summary laid out like Hu et al. 2019 without --j
   CHECK_THAT(r.out, Contains("Kc") && Contains("bc (µT)") && Contains("H0 =") && Contains("coverage ="));
 }
 
-TEST_CASE("malformed CSVs exit 2 naming the file and line; undetermined data exit 3", "[calib][cli]") {
+TEST_CASE("malformed CSVs exit 2 naming the file and line, undetermined data exit 3", "[calib][cli]") {
   TempDir dir;
   const std::string good = csv_of(make_raw(uniform_directions(50, 9), cross_coupled_truth(), 10));
   struct Case {

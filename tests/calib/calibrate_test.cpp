@@ -44,7 +44,7 @@ TEST_CASE("diagonal on the published slide's data recovers K and b to the noise"
   CHECK(r.fitted_model == Model::diagonal);
 }
 
-TEST_CASE("full reaches the noise on 0.8 % cross-coupling and 4° misalignment; diagonal cannot", "[calib][full]") {
+TEST_CASE("full reaches the noise on 0.8 % cross-coupling and 4° misalignment, diagonal cannot", "[calib][full]") {
   const Truth t = cross_coupled_truth();
   const int n = 4000;
   const Samples raw = make_raw(uniform_directions(n, 21), t, 22);

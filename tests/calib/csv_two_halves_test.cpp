@@ -45,7 +45,7 @@ TEST_CASE("a large CSV is read in two halves into the table one pass would give"
   }
 }
 
-TEST_CASE("an error in either half names its own line; the first in the file wins", "[calib][csv][threads]") {
+TEST_CASE("an error in either half names its own line, the first in the file wins", "[calib][csv][threads]") {
   TempDir dir;
   const int rows = 200000;
   std::string text = big_csv(rows);

@@ -67,7 +67,7 @@ TEST_CASE("sleep_through_s lasts its full time whatever arrives", "[common][stop
   CHECK(took >= 0.3);
 }
 
-TEST_CASE("SIGINT, SIGTERM and SIGHUP are stop requests; SIGPIPE is ignored", "[common][stop][signal]") {
+TEST_CASE("SIGINT, SIGTERM and SIGHUP are stop requests, SIGPIPE is ignored", "[common][stop][signal]") {
   hh::stop_signal::install();
   for (const int sig : {SIGINT, SIGTERM, SIGHUP}) {
     hh::stop_signal::reset();

@@ -20,7 +20,7 @@ TEST_CASE("noise alone: U95 of a reading is 2σ per component, combined as the f
                           Catch::Contains("k = 2") && Catch::Contains("100 directions at |B| = 50 µT"));
 }
 
-TEST_CASE("an offset uncertainty adds to every field; a scale uncertainty grows with |B|") {
+TEST_CASE("an offset uncertainty adds to every field, a scale uncertainty grows with |B|") {
   FitParams cal;
   Matrix12d cov = Matrix12d::Zero();
   cov(bc_index(0), bc_index(0)) = 0.1 * 0.1;

@@ -167,7 +167,7 @@ TEST_CASE("bad budget inputs are refused with the value named") {
   CHECK(coil_covariance_per_element(Eigen::Matrix3d::Constant(0.1))(4, 4) == Approx(0.01));
 }
 
-TEST_CASE("a scalar fit against a reference does not inherit the cage's coil error; against |B_cmd| it does") {
+TEST_CASE("a scalar fit against a reference does not inherit the cage's coil error, against |B_cmd| it does") {
   std::mt19937_64 rng(17);
   const auto c = make_campaign(rng, no_uncertainty(), {.directions = 30});
   const FitFunction scalar = [](const Samples& raw, const Samples&, const Eigen::VectorXd& m) {

@@ -45,7 +45,7 @@ TEST_CASE("the read-back is used on the axes where it resolves finer than the se
   CHECK_THROWS_WITH(select_currents(set, back, c), Catch::Contains("set point 1, axis x"));
 }
 
-TEST_CASE("an unknown set-point step counts as coarser; a ± bound is rectangular") {
+TEST_CASE("an unknown set-point step counts as coarser, a ± bound is rectangular") {
   std::array<SupplyAxis, 3> axes;
   axes[0].has_readback = true;
   axes[0].readback_step_A = 1e-4;

@@ -7,7 +7,7 @@
 
 using namespace hh::metrology;
 
-TEST_CASE("a scale error growing with the field gives its slope; a straight transfer has no deviation") {
+TEST_CASE("a scale error growing with the field gives its slope, a straight transfer has no deviation") {
   // measured = M·(1 + 100e-6 + 20e-6·M/10 µT): scale error 100 ppm + 20 ppm per 10 µT; a quadratic transfer.
   std::vector<MagnitudeStep> steps;
   for (double M : {10.0, 20.0, 40.0, 60.0, 80.0})

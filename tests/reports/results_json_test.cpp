@@ -18,7 +18,7 @@ using hh::test::fill;
 using hh::test::sensor_truth;
 using hh::test::TempDir;
 
-TEST_CASE("results.json carries the contract keys; report.html every section, escaped", "[reports]") {
+TEST_CASE("results.json carries the contract keys, report.html every section, escaped", "[reports]") {
   TempDir dir;
   {
     store::RunStore s = store::RunStore::create(dir.path(), false);

@@ -234,7 +234,7 @@ TEST_CASE("SIGINT to harness run: exit 130, run kept as interrupted, coils de-en
   for (const auto& [name, sensor] : j["sensors"].items()) CHECK(sensor["verdict"] == "incomplete");
 }
 
-TEST_CASE("a malformed scenario is refused with its line; nothing is created", "[runner][cli]") {
+TEST_CASE("a malformed scenario is refused with its line, nothing is created", "[runner][cli]") {
   TempDir dir;
   const std::string bad = dir.write(
       "bad.toml", "[campaign]\nname = \"x\"\n[campaign.sensors.rm3100]\n[[step]]\nkind = \"null\"\ndwel_s = 1\n");

@@ -117,7 +117,7 @@ TEST_CASE("ideal and realistic: the settle check passes and at most one set poin
   CHECK(failed_alone <= 1);
 }
 
-TEST_CASE("harsh: the run completes; the too-short settle and the ambient steps are flagged in the report",
+TEST_CASE("harsh: the run completes, the too-short settle and the ambient steps are flagged in the report",
           "[runner][sim][diagnostics]") {
   TempDir dir;
   for (const std::uint64_t seed : {2, 5}) {

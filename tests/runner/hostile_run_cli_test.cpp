@@ -69,7 +69,7 @@ TEST_CASE("run --out refuses a non-empty directory that is not a run, before any
         0);
 }
 
-TEST_CASE("run refuses a sample rate above the chip's maximum, as sensors read does; says how long it plans",
+TEST_CASE("run refuses a sample rate above the chip's maximum, as sensors read does, says how long it plans",
           "[runner][cli][hostile]") {
   TempDir dir;
   // RM3100 at cycle count 400: about 1.6e2 Hz for the three axes; 5000 Hz is beyond it.

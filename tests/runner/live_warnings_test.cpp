@@ -24,7 +24,7 @@ std::string saturating_sim_config(const TempDir& dir) {
 
 }  // namespace
 
-TEST_CASE("a saturated sensor is a live warning; the run goes on and the ambient checks are routine",
+TEST_CASE("a saturated sensor is a live warning, the run goes on and the ambient checks are routine",
           "[runner][cli][warnings]") {
   TempDir dir;
   const std::string run = dir.path() + "/run";

@@ -62,7 +62,7 @@ TEST_CASE("the ideal profile is the built-in simulation, value for value", "[run
   CHECK_FALSE(ma.population.any());
 }
 
-TEST_CASE("every profile parses; the compiled-in text is the file's", "[runner][sim]") {
+TEST_CASE("every profile parses, the compiled-in text is the file's", "[runner][sim]") {
   for (const auto& p : runner::sim_profiles()) {
     const runner::CampaignSimConfig c = runner::load_sim_profile(p.name);
     CHECK(c.profile == p.name);

@@ -17,7 +17,7 @@ TEST_CASE("a date is midnight UTC and its decimal year counts days of that year"
   CHECK(utc_text(t) == "2025-08-01T00:00:00.000Z");
 }
 
-TEST_CASE("a date-time adds the fraction of the day; leap years have 366 days", "[time]") {
+TEST_CASE("a date-time adds the fraction of the day, leap years have 366 days", "[time]") {
   CHECK(parse_time("2025-08-01T12:00:00Z").decimal_year == Approx(2025.0 + 212.5 / 365.0).epsilon(1e-15));
   CHECK(parse_time("2028-12-31T12:00:00Z").decimal_year == Approx(2028.0 + 365.5 / 366.0).epsilon(1e-15));
   CHECK(parse_time("2024-02-29").decimal_year == Approx(2024.0 + 59.0 / 366.0).epsilon(1e-15));

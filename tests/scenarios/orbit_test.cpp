@@ -202,7 +202,7 @@ TEST_CASE("one orbit point agrees with an independent calculation", "[orbit][ind
       1e-6);
 }
 
-TEST_CASE("J2: a 500 km orbit at 97.4 deg is sun-synchronous; 63.43 deg freezes the perigee", "[orbit][j2]") {
+TEST_CASE("J2: a 500 km orbit at 97.4 deg is sun-synchronous, 63.43 deg freezes the perigee", "[orbit][j2]") {
   // Published fact: sun-synchronous at 500 km needs i ≈ 97.4°, i.e. RAAN advances 360°/365.2422 d = 0.9856°/d.
   OrbitElements sso = leo(500, 97.4);
   sso.j2_secular = true;
@@ -237,7 +237,7 @@ TEST_CASE("a run starting after the epoch continues the same orbit", "[orbit]") 
   CHECK((later.back().field_body_uT - from_epoch.back().field_body_uT).norm() < 1e-12);
 }
 
-TEST_CASE("sampling: points at 0, step, ... up to the duration; playback compresses time", "[orbit][sampling]") {
+TEST_CASE("sampling: points at 0, step, ... up to the duration, playback compresses time", "[orbit][sampling]") {
   CHECK(OrbitSampling{5700, 1, 1}.point_count() == 5701);
   CHECK(OrbitSampling{5700, 10, 1}.point_count() == 571);
   CHECK(OrbitSampling{5705, 10, 1}.point_count() == 571);

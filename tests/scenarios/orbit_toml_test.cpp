@@ -16,7 +16,7 @@ OrbitSpec parse(const std::string& text) {
 }
 }  // namespace
 
-TEST_CASE("an orbit table gives elements and attitude; omitted keys take their defaults", "[orbit][toml]") {
+TEST_CASE("an orbit table gives elements and attitude, omitted keys take their defaults", "[orbit][toml]") {
   const OrbitSpec full = parse(R"(
 [orbit]
 semi_major_axis_km = 7000

@@ -124,7 +124,7 @@ TEST_CASE("With no USB latency the driver polls a busy engine until the bytes ar
   CHECK(f.ram->memory[198] == 0x5A);
 }
 
-TEST_CASE("An absent address is a NACK; the engine is cancelled and the bus keeps working", "[mcp2221][bridge]") {
+TEST_CASE("An absent address is a NACK, the engine is cancelled and the bus keeps working", "[mcp2221][bridge]") {
   Fixture f;
   std::array<std::uint8_t, 2> out{};
   try {

@@ -183,7 +183,7 @@ TEST_CASE("MMC5983MA SET/RESET arithmetic removes a known offset", "[mmc5983][se
   CHECK_FALSE(one.raw_set_counts);
 }
 
-TEST_CASE("MMC5983MA offset drifts with temperature; SET/RESET pairs cancel the drift", "[mmc5983][set-reset]") {
+TEST_CASE("MMC5983MA offset drifts with temperature, SET/RESET pairs cancel the drift", "[mmc5983][set-reset]") {
   sim::SensorSimConfig config = test::ideal_config();
   config.mmc5983->bridge_offset_counts = {100.0, 0, 0};
   config.mmc5983->offset_tempco_counts_per_C = {20.0, 0, 0};

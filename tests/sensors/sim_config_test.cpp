@@ -112,7 +112,7 @@ TEST_CASE("Sim config: refusals name file, line and key", "[sim-config]") {
   CHECK_THROWS_AS(parse("[rm3100]\nhard_iron_uT = [1, 2]\n"), InputError);
 }
 
-TEST_CASE("Sim config: a chip can be left off the bus; other sections belong to others", "[sim-config]") {
+TEST_CASE("Sim config: a chip can be left off the bus, other sections belong to others", "[sim-config]") {
   const auto doc = TomlDocument::parse("[cage]\nanything = 1\n[rm3100]\npresent = false\n", "sim.toml");
   const SensorSimConfig c = parse_sensor_sim_config(doc.root());
   CHECK_FALSE(c.rm3100);
