@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "analysis/calibrations.hpp"
+#include "analysis/dwell_mean.hpp"
 
 namespace hh::analysis {
 namespace {
@@ -26,13 +27,9 @@ Dwells dwells_of(const SensorSamples& d, const RunRecord& run, const CageContext
   w.cmd.resize(3, M);
   for (Eigen::Index i = 0; i < M; ++i) {
     const int index = indices[std::size_t(i)];
-    const auto& samples = d.raw_by_setpoint.at(index);
-    const auto n = static_cast<double>(samples.size());
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero(), var = Eigen::Vector3d::Zero();
-    for (const auto& x : samples) mean += x / n;
-    for (const auto& x : samples) var += (x - mean).cwiseAbs2();
-    w.raw.col(i) = mean;
-    w.sigma.col(i) = samples.size() > 1 ? Eigen::Vector3d((var / (n - 1) / n).cwiseSqrt()) : Eigen::Vector3d::Zero();
+    const DwellMean m = dwell_mean(d.raw_by_setpoint.at(index));
+    w.raw.col(i) = m.mean;
+    w.sigma.col(i) = m.sigma_of_mean();
     const auto over = ctx.commanded.find(index);
     const auto& c = run.setpoint(index)->commanded_uT;
     w.cmd.col(i) = over != ctx.commanded.end() ? over->second : Eigen::Vector3d(c[0], c[1], c[2]);
