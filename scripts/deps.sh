@@ -13,6 +13,8 @@ packages=(
   qhull-bin  # bench/calib: the bare `qhull FA` process that harness calibrate is timed against
   help2man pybind11-dev python3-dev python3-pandas dpkg-dev
   clang libclang-rt-14-dev
+  libcpp-httplib-dev libjs-three  # the live view's server; the report's 3D view
+  chromium chromium-driver poppler-utils  # browser tests of the live view and the report (pdftotext)
 )
 
 missing=()
