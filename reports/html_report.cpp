@@ -8,8 +8,14 @@
 
 #include "analysis/analyse.hpp"
 #include "reports/diagnostics_section.hpp"
+#include "reports/events_section.hpp"
+#include "reports/html_tables.hpp"
+#include "reports/identity_section.hpp"
+#include "reports/report_ids.hpp"
+#include "reports/sphere_view.hpp"
 #include "reports/svg_plot.hpp"
 #include "reports/uncertainty_section.hpp"
+#include "reports/verdict_banner.hpp"
 
 namespace hh::reports {
 namespace {
@@ -18,15 +24,34 @@ using namespace analysis;
 namespace key = store::meta_key;
 
 const char* kStyle = R"css(
-body{font-family:system-ui,-apple-system,"Segoe UI",sans-serif;margin:2em auto;max-width:1150px;color:#222;line-height:1.35}
-h1{font-size:1.6em;margin-bottom:.2em} h2{border-bottom:2px solid #3568a8;padding-bottom:.15em;margin-top:1.6em}
+body{font-family:system-ui,-apple-system,"Segoe UI",sans-serif;margin:2em auto;max-width:1150px;padding:0 1em;color:#222;line-height:1.35}
+h1{font-size:1.6em;margin-bottom:.2em} h2{border-bottom:2px solid #0072B2;padding-bottom:.15em;margin-top:1.6em}
 h3{margin-top:1.2em} table{border-collapse:collapse;margin:.5em 0;font-size:.9em}
 td,th{border:1px solid #ccc;padding:.25em .5em;text-align:right;vertical-align:top} th{background:#eef2f8}
-td.l,th.l{text-align:left} .pass{color:#116b2f;font-weight:bold} .fail{color:#a11;font-weight:bold}
-.muted{color:#666} .plots{display:flex;flex-wrap:wrap;gap:.6em} .mono{font-family:ui-monospace,monospace;font-size:.85em}
+td.l,th.l{text-align:left} .pass{color:#006d3a;font-weight:bold} .fail{color:#b00020;font-weight:bold}
+.incomplete{color:#8a5a00;font-weight:bold} .muted{color:#666} .mono{font-family:ui-monospace,monospace;font-size:.85em}
+.plots{display:flex;flex-direction:column;gap:.8em} .figure{margin:1em 0}
+.wide{overflow-x:auto;max-width:100%} svg{max-width:none;background:#fff}
 pre{background:#f6f6f6;padding:.6em;overflow-x:auto;font-size:.8em}
 table.m{margin:0;font-family:ui-monospace,monospace;font-size:.85em} table.m td{border:none;padding:0 .4em;white-space:nowrap}
-@media print{body{margin:0;max-width:none} h2{page-break-before:auto} .plots{page-break-inside:avoid}}
+.banner{border:3px solid #888;border-radius:6px;padding:.2em 1em .6em;margin:1em 0}
+.banner.pass{border-color:#009E73;color:inherit;font-weight:normal} .banner.fail{border-color:#D55E00;color:inherit;font-weight:normal}
+.banner.incomplete{border-color:#E69F00;color:inherit;font-weight:normal} .banner h2{border:none;margin-top:.4em}
+.banner ul{margin:0;padding-left:1.2em} tr.sev-error td{background:#fde8e0}
+.viewer{display:flex;flex-wrap:wrap;gap:1em;align-items:flex-start} canvas.sphere3d{border:1px solid #ccc;cursor:grab;touch-action:none}
+.viewer-legend{display:flex;flex-direction:column;gap:.4em;font-size:.9em}
+.key{display:inline-block;width:10px;height:10px;border-radius:50%;vertical-align:middle} .key.line{width:16px;height:0;border-top:2px solid;border-radius:0}
+.print-only{display:none}
+@media print{
+ body{margin:0;max-width:none;padding:0;font-size:10pt}
+ h1,h2,h3,h4,summary{break-after:avoid;page-break-after:avoid}
+ h2+*,h3+*,h4+*{break-before:avoid;page-break-before:avoid}
+ section.sensor{break-before:page;page-break-before:always}
+ thead{display:table-header-group} tr,svg,canvas,.figure>p,.banner{break-inside:avoid;page-break-inside:avoid}
+ .wide{overflow:visible} pre{white-space:pre-wrap;overflow:visible} svg,canvas{max-width:100%;height:auto}
+ details{display:none} .print-only{display:block}
+ .viewer-legend input,.viewer-legend button{display:none}
+}
 )css";
 
 std::string num(double v, int precision = 4) {
@@ -86,10 +111,15 @@ std::string provenance(const RunAnalysis& run) {
   }
   s += fmt::format("<tr><th class=\"l\">Set points committed</th><td class=\"l\">{}</td></tr></table>",
                    record.setpoints.size());
-  if (const auto text = record.meta_value(key::scenario_text))
-    s += "<details><summary>Scenario file as run</summary><pre>" + escape(*text) + "</pre></details>";
-  if (const auto text = record.meta_value(key::cage_text))
-    s += "<details><summary>Cage configuration as run</summary><pre>" + escape(*text) + "</pre></details>";
+  s += supplies_table(record);
+  // Collapsed on screen, printed in full: a closed <details> prints as its summary alone, so print shows a
+  // copy instead.
+  const auto collapsed = [&s](const std::string& title, const std::string& text) {
+    s += "<details><summary>" + title + "</summary><pre>" + escape(text) + "</pre></details>";
+    s += "<div class=\"print-only\"><h3>" + title + "</h3><pre>" + escape(text) + "</pre></div>";
+  };
+  if (const auto text = record.meta_value(key::scenario_text)) collapsed("Scenario file as run", *text);
+  if (const auto text = record.meta_value(key::cage_text)) collapsed("Cage configuration as run", *text);
   return s + "</section>";
 }
 
@@ -280,8 +310,46 @@ std::string cage_consistency_section(const RunAnalysis& run) {
   return s + "</section>";
 }
 
+std::optional<double> threshold_of(const SensorAnalysis& a, std::string_view name) {
+  for (const auto& c : a.checks)
+    if (c.name == name) return c.threshold;
+  return std::nullopt;
+}
+
+// The limit as a threshold line, labelled with the scenario's key.
+void add_limit(std::vector<HLine>& lines, const SensorAnalysis& a, std::string_view name, double scale = 1,
+               bool both_signs = false) {
+  if (const auto t = threshold_of(a, name)) {
+    lines.push_back({scale * *t, fmt::format("{} = {:g}", name, *t), palette::black});
+    if (both_signs) lines.push_back({-scale * *t, fmt::format("−{}", name), palette::black});
+  }
+}
+
+// The zero-field offset per axis with its 1σ, against the scenario's limit (on the largest axis).
+std::string zero_field_plot(const SensorAnalysis& a) {
+  if (!a.zero_field) return "";
+  const char* names[3] = {"x", "y", "z"};
+  std::vector<Series> series;
+  for (int k = 0; k < 3; ++k)
+    series.push_back({fmt::format("{} offset ±1σ", names[k]),
+                      palette::axis[k],
+                      {{k + 1.0, a.zero_field->offset_nT[k]}},
+                      false,
+                      false,
+                      {a.zero_field->sigma_nT[k]},
+                      4.0});
+  PlotOptions o;
+  o.title = fmt::format("Zero-field step ({} null step(s), {}): offset per axis", a.zero_field->steps,
+                        to_string(a.scores_model));
+  o.x_label = "axis (1 = x, 2 = y, 3 = z)";
+  o.y_label = "calibrated − commanded (nT)";
+  o.height = 300;
+  add_limit(o.hlines, a, "zero_field_offset_uT", 1e3, true);
+  return "<div class=\"figure\">" + svg_plot(series, {}, o) + "</div>";
+}
+
 std::string plots(const SensorAnalysis& a, const RunRecord& record) {
-  std::string s = "<h3>Plots</h3><div class=\"plots\">";
+  std::string s = "<div class=\"figure\"><h3>Plots</h3><div class=\"plots\">";
   const ModelCalibration* full = a.model(CalibrationKind::full);
   const ModelCalibration* vec = a.model(CalibrationKind::vector);
   const ModelCalibration* cal = vec && vec->ok ? vec : (full && full->ok ? full : nullptr);
@@ -297,7 +365,8 @@ std::string plots(const SensorAnalysis& a, const RunRecord& record) {
   const char* names[3] = {"x", "y", "z"};
   const int pairs[3][2] = {{0, 1}, {0, 2}, {1, 2}};
   for (const auto& pr : pairs) {
-    Series raw{"raw", "#b44", {}, false}, calibrated{"calibrated", "#3568a8", {}, false};
+    Series raw{"raw", palette::vermillion, {}, false}, calibrated{"calibrated", palette::blue, {}, false};
+    raw.marker_radius = calibrated.marker_radius = 1.5;
     for (std::size_t i = 0; i < samples.size(); i += stride) {
       if (samples[i]->flags) continue;
       const Eigen::Vector3d r(samples[i]->field_uT[0], samples[i]->field_uT[1], samples[i]->field_uT[2]);
@@ -308,103 +377,86 @@ std::string plots(const SensorAnalysis& a, const RunRecord& record) {
       }
     }
     std::vector<Circle> circles;
-    if (cal) circles.push_back({0, 0, cal->H0, "#222"});
+    if (cal) circles.push_back({0, 0, cal->H0, palette::black});
     s += svg_plot({raw, calibrated}, circles,
-                  {fmt::format("{}: {}{} projection", a.name, names[pr[0]], names[pr[1]]),
-                   fmt::format("{} (µT)", names[pr[0]]), fmt::format("{} (µT)", names[pr[1]]), 330, 330, true});
+                  {fmt::format("{}: {}{} projection (circle: |B| = H0)", a.name, names[pr[0]], names[pr[1]]),
+                   fmt::format("{} (µT)", names[pr[0]]), fmt::format("{} (µT)", names[pr[1]]), 640, 460, true});
   }
-  if (!a.magnitude_residuals_uT.empty())
-    s += svg_histogram(a.magnitude_residuals_uT, 40,
-                       {"|B| residual on hold-out samples", "|h| − |B_cmd| (µT)", "samples", 360, 300, false});
+  if (!a.magnitude_residuals_uT.empty()) {
+    PlotOptions o{"|B| residual on hold-out samples", "|h| − |B_cmd| (µT)", "samples", 640, 300, false};
+    if (const auto t = threshold_of(a, "magnitude_p95_uT")) {
+      o.vlines.push_back({*t, fmt::format("magnitude_p95_uT = {:g}", *t), palette::black});
+      o.vlines.push_back({-*t, "", palette::black});
+    }
+    s += svg_histogram(a.magnitude_residuals_uT, 40, o, palette::sky_blue);
+  }
   if (!a.residual_per_setpoint.empty()) {
-    Series r{"", "#3568a8", {}, true};
+    Series r{"hold-out set point", palette::blue, {}, false};
+    r.marker_radius = 2.5;
     for (const auto& [i, e] : a.residual_per_setpoint) r.points.emplace_back(i, e);
-    s += svg_plot({r}, {},
-                  {"Residual per hold-out set point (vector)", "set point", "|h − B_cmd| (µT)", 420, 300, false});
+    PlotOptions o{"Residual per hold-out set point (vector model, dwell mean)", "set point", "|h − B_cmd| (µT)", 640,
+                  300, false};
+    add_limit(o.hlines, a, "vector_p95_uT");
+    add_limit(o.hlines, a, "vector_rms_uT");
+    s += svg_plot({r}, {}, o);
   }
   if (!a.orbit.empty()) {
-    const char* colours[3] = {"#b44", "#2a7d2a", "#3568a8"};
-    std::vector<Series> series;
+    // One plot per axis: commanded as a black line, measured as markers in the axis's colour.
     for (int k = 0; k < 3; ++k) {
-      Series c{fmt::format("{} commanded", names[k]), colours[k], {}, true};
-      Series m{fmt::format("{} measured", names[k]), colours[k], {}, false};
+      Series c{"commanded", palette::black, {}, true};
+      Series m{"measured (dwell mean)", palette::axis[k], {}, false};
+      m.marker_radius = 2.5;
       for (const auto& o : a.orbit) {
         c.points.emplace_back(o.t_s, o.commanded_uT[k]);
         m.points.emplace_back(o.t_s, o.measured_uT[k]);
       }
-      series.push_back(c);
-      series.push_back(m);
+      s += svg_plot({c, m}, {},
+                    {fmt::format("Orbit replay, {} axis: commanded (line) and measured (markers)", names[k]),
+                     "orbit time (s)", fmt::format("B{} (µT)", names[k]), 720, 240, false});
     }
-    s += svg_plot(
-        series, {},
-        {"Orbit replay: commanded (lines) vs measured (dots)", "orbit time (s)", "field (µT)", 720, 320, false});
   }
   if (a.drift.ambient_track.size() >= 2) {
-    const char* colours[3] = {"#b44", "#2a7d2a", "#3568a8"};
     std::vector<Series> series;
     const Eigen::Vector3d first = a.drift.ambient_track.front().second;
+    Series norm{"|Δ|", palette::black, {}, true};
     for (int k = 0; k < 3; ++k) {
-      Series d{fmt::format("Δ{}", names[k]), colours[k], {}, true};
+      Series d{fmt::format("Δ{}", names[k]), palette::axis[k], {}, true};
+      d.dashed = k == 1;
       for (const auto& [t, h] : a.drift.ambient_track) d.points.emplace_back(t, h[k] - first[k]);
       series.push_back(d);
     }
-    s += svg_plot(
-        series, {},
-        {"Drift at the ambient checks (coils off)", "run time (s)", "field − first check (µT)", 420, 300, false});
+    for (const auto& [t, h] : a.drift.ambient_track) norm.points.emplace_back(t, (h - first).norm());
+    series.push_back(norm);
+    PlotOptions o{"Drift at the ambient checks (coils off)", "run time (s)", "field − first check (µT)", 640, 300,
+                  false};
+    add_limit(o.hlines, a, "drift_max_uT");
+    s += svg_plot(series, {}, o);
   }
-  return s + "</div>";
+  return s + "</div></div>";
 }
-
-std::string events(const RunAnalysis& run) {
-  std::string s = "<section id=\"events\"><h2>Events</h2>";
-  std::size_t shown = 0, hidden = 0;
-  std::string rows;
-  for (const auto& e : run.record.events) {
-    if (e.severity == "info" && e.source == "cage") {  // routine set-point traffic: counted, not listed
-      ++hidden;
-      continue;
-    }
-    if (++shown > 300) continue;
-    rows += fmt::format(
-        "<tr><td class=\"l mono\">{}</td><td>{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td><td "
-        "class=\"l\">{}</td></tr>",
-        escape(e.utc), e.setpoint ? std::to_string(*e.setpoint) : "—", escape(e.severity), escape(e.source),
-        escape(e.message));
-  }
-  if (shown == 0) {
-    s += "<p>No events.</p>";
-  } else {
-    s += "<table><tr><th class=\"l\">UTC</th><th>Set point</th><th class=\"l\">Severity</th><th "
-         "class=\"l\">Source</th>"
-         "<th class=\"l\">Message</th></tr>" +
-         rows + "</table>";
-    if (shown > 300) s += fmt::format("<p class=\"muted\">{} more events in run.sqlite.</p>", shown - 300);
-  }
-  if (hidden) s += fmt::format("<p class=\"muted\">{} routine cage events not listed.</p>", hidden);
-  return s + "</section>";
-}
-
 }  // namespace
 
 std::string html_report(const analysis::RunAnalysis& run) {
   const std::string name = run.record.meta_value(key::scenario_name).value_or("run");
   std::string s =
-      "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>Validation report: " + escape(name) +
-      "</title><style>" + kStyle + "</style></head><body>";
+      "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><meta name=\"viewport\" "
+      "content=\"width=device-width, initial-scale=1\"><title>Validation report: " +
+      escape(name) + "</title><style>" + kStyle + "</style></head><body>";
   s += "<h1>Magnetometer validation report: " + escape(name) + "</h1>";
-  s += fmt::format(
-      "<p class=\"muted\">Helmholtz-cage validation harness. Run directory {}. Verdict "
-      "<span class=\"{}\">{}</span>.</p>",
-      escape(run.record.dir.string()), verdict_class(run.verdict), escape(label(run.verdict)));
+  s += fmt::format("<p class=\"muted\">Helmholtz-cage validation harness. Run directory {}.</p>",
+                   escape(run.record.dir.string()));
+  s += verdict_banner(run);
   s += provenance(run);
   s += summary(run);
   s += cage_consistency_section(run);
   for (const auto& a : run.sensors) {
-    s += "<section id=\"sensor-" + escape(a.name) + "\"><h2>Sensor " + escape(a.name) + "</h2>";
+    s += "<section id=\"" + section_id("sensor", a.name) + "\" class=\"sensor\"><h2>Sensor " + escape(a.name) +
+         "</h2>";
+    s += "<h3>Identity and settings</h3>" + sensor_identity_table(run.record, a.name);
     s += fmt::format("<p>{} samples ({} flagged and excluded{}); {} fit samples, {} hold-out samples.</p>",
                      a.n_samples, a.flagged.total, a.flagged.total ? ": " + flag_kinds(a.flagged) : "", a.n_fit,
                      a.n_holdout);
-    s += model_tables(a);
+    s += "<div id=\"" + section_id("calibrations", a.name) + "\">" + model_tables(a) + "</div>";
     const DriftAnalysis& d = a.drift;
     if (d.checks_agree_p && d.correction_degree > 0)
       s += fmt::format(
@@ -425,12 +477,16 @@ std::string html_report(const analysis::RunAnalysis& run) {
       s += fmt::format("<p>Orbit replay over {} set points: |measured − commanded| RMS {} µT, max {} µT.</p>",
                        a.orbit.size(), num(a.orbit_error_uT->rms), num(a.orbit_error_uT->max));
     s += uncertainty_section(a, run);
+    s += zero_field_plot(a);
+    s += sphere3d_section(a, run.record);
+    s += direction_error_section(a, run.record);
     s += diagnostics_section(a);
     s += plots(a, run.record);
     s += "</section>";
   }
-  s += events(run);
-  return s + "</body></html>\n";
+  s += events_section(run.record.events);
+  s += sphere_viewer_script();
+  return finish_tables(s) + "</body></html>\n";
 }
 
 }  // namespace hh::reports

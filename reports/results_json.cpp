@@ -6,6 +6,7 @@
 
 #include "common/eigen_json.hpp"
 #include "reports/diagnostics_json.hpp"
+#include "reports/identity_section.hpp"
 #include "store/sim_truth.hpp"
 
 namespace hh::reports {
@@ -127,11 +128,13 @@ nlohmann::json results_json(const analysis::RunAnalysis& run) {
   const auto planned = record.meta_value(key::setpoints_planned);
   r["setpoints_planned"] = planned ? nlohmann::json(std::stoi(*planned)) : nlohmann::json(nullptr);
   r["verdict"] = to_string(run.verdict);
+  r["supplies"] = supplies_json(record);
 
   nlohmann::json& sensors = j["sensors"];
   sensors = nlohmann::json::object();
   for (const auto& s : run.sensors) {
     nlohmann::json& o = sensors[s.name];
+    o["identity"] = sensor_identity_json(record, s.name);
     o["n_samples"] = s.n_samples;
     o["n_flagged"] = s.flagged.total;
     o["n_fit"] = s.n_fit;

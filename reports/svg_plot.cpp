@@ -96,14 +96,59 @@ std::string escape(const std::string& text) {
   return out;
 }
 
+double legend_width(const std::vector<Series>& series) {
+  std::size_t longest = 0;
+  for (const auto& s : series) longest = std::max(longest, s.label.size());
+  // About 6 px a character at font-size 10, plus the 24 px key.
+  return longest ? 30.0 + 6.0 * static_cast<double>(std::min<std::size_t>(longest, 28)) : 0.0;
+}
+
+namespace {
+
+std::string legend_key(const Series& sr, double x, double y) {
+  if (sr.line)
+    return fmt::format(R"svg(<line x1="{:.1f}" x2="{:.1f}" y1="{:.1f}" y2="{:.1f}" stroke="{}" stroke-width="1.6"{}/>)svg",
+                       x, x + 18, y - 3, y - 3, escape(sr.colour), sr.dashed ? R"( stroke-dasharray="5 3")" : "");
+  return fmt::format(R"svg(<circle cx="{:.1f}" cy="{:.1f}" r="{:.1f}" fill="{}"/>)svg", x + 9, y - 3,
+                     std::max(2.5, sr.marker_radius), escape(sr.colour));
+}
+
+std::string threshold_lines(const Frame& f, const PlotOptions& o) {
+  std::string s;
+  for (const auto& h : o.hlines) {
+    if (!(h.y >= f.y0 && h.y <= f.y1)) continue;
+    s += fmt::format(
+        R"svg(<line x1="{:.1f}" x2="{:.1f}" y1="{:.1f}" y2="{:.1f}" stroke="{}" stroke-width="1.2" stroke-dasharray="2 3"/><text x="{:.1f}" y="{:.1f}" font-size="10" text-anchor="end" fill="{}">{}</text>)svg",
+        f.left, f.w - f.right, f.sy(h.y), f.sy(h.y), escape(h.colour), f.w - f.right - 3, f.sy(h.y) - 3,
+        escape(h.colour), escape(h.label));
+  }
+  for (const auto& v : o.vlines) {
+    if (!(v.y >= f.x0 && v.y <= f.x1)) continue;
+    s += fmt::format(
+        R"svg(<line x1="{0:.1f}" x2="{0:.1f}" y1="{1:.1f}" y2="{2:.1f}" stroke="{3}" stroke-width="1.2" stroke-dasharray="2 3"/><text x="{4:.1f}" y="{5:.1f}" font-size="10" fill="{3}">{6}</text>)svg",
+        f.sx(v.y), f.top, f.h - f.bottom, escape(v.colour), f.sx(v.y) + 3, f.top + 11, escape(v.label));
+  }
+  return s;
+}
+
+}  // namespace
+
 std::string svg_plot(const std::vector<Series>& series, const std::vector<Circle>& circles, const PlotOptions& o) {
   Range xr, yr;
   for (const auto& s : series)
-    for (const auto& [x, y] : s.points) xr.add(x), yr.add(y);
+    for (std::size_t i = 0; i < s.points.size(); ++i) {
+      const auto& [x, y] = s.points[i];
+      xr.add(x), yr.add(y);
+      if (i < s.error_y.size() && std::isfinite(s.error_y[i])) yr.add(y - s.error_y[i]), yr.add(y + s.error_y[i]);
+    }
   for (const auto& c : circles) xr.add(c.cx - c.r), xr.add(c.cx + c.r), yr.add(c.cy - c.r), yr.add(c.cy + c.r);
+  for (const auto& h : o.hlines) yr.add(h.y);
+  for (const auto& v : o.vlines) xr.add(v.y);
   xr.pad();
   yr.pad();
   Frame f{.x0 = xr.lo, .x1 = xr.hi, .y0 = yr.lo, .y1 = yr.hi, .w = o.width, .h = o.height};
+  const double legend = legend_width(series);
+  f.right += legend;
   if (o.equal_axes) {
     // Widen the narrower range so one µT is as long on both axes.
     const double pw = f.w - f.left - f.right, ph = f.h - f.top - f.bottom;
@@ -121,25 +166,42 @@ std::string svg_plot(const std::vector<Series>& series, const std::vector<Circle
         R"svg(<ellipse cx="{:.1f}" cy="{:.1f}" rx="{:.1f}" ry="{:.1f}" fill="none" stroke="{}" stroke-width="1.5"/>)svg",
         f.sx(c.cx), f.sy(c.cy), rx, ry, escape(c.colour));
   }
+  s += threshold_lines(f, o);
   double legend_y = f.top + 12;
   for (const auto& sr : series) {
+    if (!sr.error_y.empty()) {
+      std::string d;
+      for (std::size_t i = 0; i < sr.points.size() && i < sr.error_y.size(); ++i) {
+        const auto& [x, y] = sr.points[i];
+        const double e = sr.error_y[i];
+        if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(e)) continue;
+        const double px = f.sx(x);
+        d += fmt::format("M{0:.1f},{1:.1f} L{0:.1f},{2:.1f} M{3:.1f},{1:.1f} L{4:.1f},{1:.1f} M{3:.1f},{2:.1f} "
+                         "L{4:.1f},{2:.1f} ",
+                         px, f.sy(y - e), f.sy(y + e), px - 3, px + 3);
+      }
+      s += fmt::format(R"svg(<path d="{}" fill="none" stroke="{}" stroke-width="1"/>)svg", d, escape(sr.colour));
+    }
     if (sr.line && sr.points.size() > 1) {
       std::string d;
       for (const auto& [x, y] : sr.points)
-        d += fmt::format("{}{:.1f},{:.1f}", d.empty() ? "M" : " L", f.sx(x), f.sy(y));
-      s += fmt::format(R"svg(<path d="{}" fill="none" stroke="{}" stroke-width="1.2"/>)svg", d, escape(sr.colour));
+        if (std::isfinite(x) && std::isfinite(y))
+          d += fmt::format("{}{:.1f},{:.1f}", d.empty() ? "M" : " L", f.sx(x), f.sy(y));
+      s += fmt::format(R"svg(<path d="{}" fill="none" stroke="{}" stroke-width="1.4"{}/>)svg", d, escape(sr.colour),
+                       sr.dashed ? R"( stroke-dasharray="5 3")" : "");
     } else {
-      s += fmt::format(R"svg(<g fill="{}" fill-opacity="0.55">)svg", escape(sr.colour));
+      s += fmt::format(R"svg(<g fill="{}" fill-opacity="0.7">)svg", escape(sr.colour));
       for (const auto& [x, y] : sr.points)
         if (std::isfinite(x) && std::isfinite(y))
-          s += fmt::format(R"svg(<circle cx="{:.1f}" cy="{:.1f}" r="1.4"/>)svg", f.sx(x), f.sy(y));
+          s += fmt::format(R"svg(<circle cx="{:.1f}" cy="{:.1f}" r="{:.1f}"/>)svg", f.sx(x), f.sy(y), sr.marker_radius);
       s += "</g>";
     }
     if (!sr.label.empty()) {
-      s += fmt::format(
-          R"svg(<rect x="{:.1f}" y="{:.1f}" width="9" height="9" fill="{}"/><text x="{:.1f}" y="{:.1f}" font-size="10">{}</text>)svg",
-          f.w - f.right - 110, legend_y - 8, escape(sr.colour), f.w - f.right - 97, legend_y, escape(sr.label));
-      legend_y += 13;
+      const double x = f.w - legend + 4;
+      s += legend_key(sr, x, legend_y);
+      s += fmt::format(R"svg(<text x="{:.1f}" y="{:.1f}" font-size="10">{}</text>)svg", x + 24, legend_y,
+                       escape(sr.label));
+      legend_y += 14;
     }
   }
   return s + "</svg>";
@@ -149,6 +211,7 @@ std::string svg_histogram(const std::vector<double>& values, int bins, const Plo
                           const std::string& colour) {
   Range r;
   for (double v : values) r.add(v);
+  for (const auto& v : o.vlines) r.add(v.y);
   if (!(r.hi > r.lo)) r.pad();
   std::vector<int> counts(static_cast<std::size_t>(bins), 0);
   for (double v : values) {
@@ -170,7 +233,7 @@ std::string svg_histogram(const std::vector<double>& values, int bins, const Plo
     s += fmt::format(R"svg(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}"/>)svg", x0, y,
                      std::max(0.5, x1 - x0 - 0.5), f.sy(0) - y);
   }
-  return s + "</g></svg>";
+  return s + "</g>" + threshold_lines(f, o) + "</svg>";
 }
 
 }  // namespace hh::reports

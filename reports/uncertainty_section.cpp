@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include "reports/report_ids.hpp"
 #include "reports/svg_plot.hpp"
 
 namespace hh::reports {
@@ -40,18 +41,13 @@ std::string budget_table(const ModelCalibration& m) {
 
 std::string linearity_plot(const SensorAnalysis& a) {
   const auto& l = *a.linearity;
-  std::vector<Series> series;
-  Series points{"scale error", "#3568a8", {}, false};
+  Series points{"scale error ±1σ", palette::blue, {}, false};
+  points.marker_radius = 3.5;
   for (std::size_t i = 0; i < l.magnitudes_uT.size(); ++i) {
     points.points.emplace_back(l.magnitudes_uT[i], l.scale_error_ppm[i]);
-    // 1σ error bar as a short vertical line.
-    series.push_back({"",
-                      "#8aa6cf",
-                      {{l.magnitudes_uT[i], l.scale_error_ppm[i] - l.scale_error_sigma_ppm[i]},
-                       {l.magnitudes_uT[i], l.scale_error_ppm[i] + l.scale_error_sigma_ppm[i]}},
-                      true});
+    points.error_y.push_back(l.scale_error_sigma_ppm[i]);
   }
-  series.push_back(points);
+  const std::vector<Series> series{points};
   PlotOptions o;
   o.title = "Linearity (" + std::string(to_string(a.scores_model)) + "): scale error, ±1σ";
   o.x_label = "commanded |B| (µT)";
@@ -62,7 +58,7 @@ std::string linearity_plot(const SensorAnalysis& a) {
 }  // namespace
 
 std::string uncertainty_section(const SensorAnalysis& a, const analysis::RunAnalysis& run) {
-  std::string s = "<div id=\"budget-" + escape(a.name) + "\"><h3>Uncertainty budget</h3>";
+  std::string s = "<div id=\"" + section_id("budget", a.name) + "\"><h3>Uncertainty budget</h3>";
   s += "<p class=\"muted\">1σ per source of the calibration as it is scored (R·Kc, R·bc), propagated by " +
        escape(run.propagation) + ". Commanded fields: " + escape(run.current_choice) + "</p>";
   bool any = false;
@@ -75,7 +71,7 @@ std::string uncertainty_section(const SensorAnalysis& a, const analysis::RunAnal
   if (!a.verdict_basis.empty()) s += "<p>Basis of the accuracy claim: " + escape(a.verdict_basis) + "</p>";
   s += "</div>";
 
-  s += "<div id=\"linearity-" + escape(a.name) + "\"><h3>Linearity, zero field, axis sweeps (" +
+  s += "<div id=\"" + section_id("linearity", a.name) + "\"><h3>Linearity, zero field, axis sweeps (" +
        escape(to_string(a.scores_model)) + ")</h3>";
   if (a.linearity) {
     s += fmt::format(

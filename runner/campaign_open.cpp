@@ -104,6 +104,18 @@ std::unique_ptr<CampaignSession> open_campaign(const RunRequest& request) {
       s.store->set_meta("sensor." + name + ".description", m->description());
       s.store->set_meta("sensor." + name + ".settings", nlohmann::json(m->settings()).dump());
     }
+    if (s.rig->has_cage()) {
+      // What drove the coils, as the supplies identified themselves: the report's provenance names them.
+      nlohmann::json supplies = nlohmann::json::array();
+      const auto& ids = s.rig->cage().identities();
+      for (std::size_t i = 0; i < ids.size(); ++i)
+        supplies.push_back({{"axis", s.rig->cage().config().axes[i].name},
+                            {"name", s.rig->cage().config().axes[i].profile.name},
+                            {"model", ids[i].model},
+                            {"model_code", ids[i].model_code},
+                            {"detail", ids[i].detail}});
+      s.store->set_meta(store::meta_key::supplies, supplies.dump());
+    }
     s.store->set_truth(s.rig->truth());
     if (s.reference) {
       namespace key = store::meta_key;
