@@ -52,9 +52,10 @@ std::string events_section(const std::vector<store::EventRecord>& events) {
   if (events.empty()) return s + "<p>No events.</p></section>";
   const auto routine = routine_event_counts(events);
   const auto notable = notable_events(events);
-  s += fmt::format("<p>{} events: {} routine (counted below by kind), {} warnings and errors (listed in time "
-                   "order). Every event is in run.sqlite, table events.</p>",
-                   events.size(), events.size() - notable.size(), notable.size());
+  s += fmt::format(
+      "<p>{} events: {} routine (counted below by kind), {} warnings and errors (listed in time "
+      "order). Every event is in run.sqlite, table events.</p>",
+      events.size(), events.size() - notable.size(), notable.size());
   if (!routine.empty()) {
     s += "<h3>Routine events</h3><div class=\"wide\"><table><thead><tr><th "
          "class=\"l\">Source</th><th class=\"l\">Kind</th><th>Count</th><th class=\"l\">First (UTC)</th><th "

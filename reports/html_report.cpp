@@ -394,8 +394,12 @@ std::string plots(const SensorAnalysis& a, const RunRecord& record) {
     Series r{"hold-out set point", palette::blue, {}, false};
     r.marker_radius = 2.5;
     for (const auto& [i, e] : a.residual_per_setpoint) r.points.emplace_back(i, e);
-    PlotOptions o{"Residual per hold-out set point (vector model, dwell mean)", "set point", "|h − B_cmd| (µT)", 640,
-                  300, false};
+    PlotOptions o{"Residual per hold-out set point (vector model, dwell mean)",
+                  "set point",
+                  "|h − B_cmd| (µT)",
+                  640,
+                  300,
+                  false};
     add_limit(o.hlines, a, "vector_p95_uT");
     add_limit(o.hlines, a, "vector_rms_uT");
     s += svg_plot({r}, {}, o);
@@ -427,8 +431,8 @@ std::string plots(const SensorAnalysis& a, const RunRecord& record) {
     }
     for (const auto& [t, h] : a.drift.ambient_track) norm.points.emplace_back(t, (h - first).norm());
     series.push_back(norm);
-    PlotOptions o{"Drift at the ambient checks (coils off)", "run time (s)", "field − first check (µT)", 640, 300,
-                  false};
+    PlotOptions o{
+        "Drift at the ambient checks (coils off)", "run time (s)", "field − first check (µT)", 640, 300, false};
     add_limit(o.hlines, a, "drift_max_uT");
     s += svg_plot(series, {}, o);
   }

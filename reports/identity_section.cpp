@@ -70,8 +70,8 @@ std::string sensor_identity_table(const analysis::RunRecord& record, const std::
     // The chip's own settings, named as the scenario's [sensors] table names them.
     for (const auto& [k, v] : settings.items()) {
       if (k == "sensor" || k == "address") continue;
-      const std::string label = k == "cycle_count"  ? "Cycle count x / y / z"
-                                : k == "set_reset"  ? "SET/RESET"
+      const std::string label = k == "cycle_count"    ? "Cycle count x / y / z"
+                                : k == "set_reset"    ? "SET/RESET"
                                 : k == "bandwidth_hz" ? "Bandwidth (Hz)"
                                                       : k;
       s += fmt::format("<tr><th class=\"l\">{}</th><td class=\"l mono\">{}</td></tr>", escape(label),
@@ -87,8 +87,9 @@ std::string supplies_table(const analysis::RunRecord& record) {
   const nlohmann::json supplies = supplies_json(record);
   std::string s = "<h3>Coil supplies</h3>";
   if (supplies.is_null())
-    return s + "<p class=\"muted\">Not recorded (a run without a cage, or a run store from before the supplies' "
-               "identities were recorded).</p>";
+    return s +
+           "<p class=\"muted\">Not recorded (a run without a cage, or a run store from before the supplies' "
+           "identities were recorded).</p>";
   s += "<div class=\"wide\"><table><thead><tr><th class=\"l\">Axis</th><th class=\"l\">Supply</th><th "
        "class=\"l\">Model</th><th>Model code</th><th class=\"l\">Serial, firmware</th></tr></thead><tbody>";
   for (const auto& e : supplies) {

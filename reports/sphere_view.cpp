@@ -35,7 +35,9 @@ std::string scale_colour(double t) {
   t = std::clamp(std::isfinite(t) ? t : 0.0, 0.0, 1.0) * 4;
   const int i = std::min(3, static_cast<int>(t));
   const double f = t - i;
-  const auto c = [&](int k) { return static_cast<int>(std::lround(stops[i][k] + f * (stops[i + 1][k] - stops[i][k]))); };
+  const auto c = [&](int k) {
+    return static_cast<int>(std::lround(stops[i][k] + f * (stops[i + 1][k] - stops[i][k])));
+  };
   return fmt::format("#{:02x}{:02x}{:02x}", c(0), c(1), c(2));
 }
 
@@ -92,10 +94,11 @@ std::string sphere3d_section(const analysis::SensorAnalysis& a, const analysis::
       h0 /= static_cast<double>(samples.size());
     }
     const Eigen::Matrix3d k = m->Kc.inverse();
-    fit = fmt::format("{{\"Kinv\":[{:.8g},{:.8g},{:.8g},{:.8g},{:.8g},{:.8g},{:.8g},{:.8g},{:.8g}],"
-                      "\"bc\":[{:.6g},{:.6g},{:.6g}],\"H0\":{:.6g},\"model\":\"{}\"}}",
-                      k(0, 0), k(0, 1), k(0, 2), k(1, 0), k(1, 1), k(1, 2), k(2, 0), k(2, 1), k(2, 2), m->bc.x(),
-                      m->bc.y(), m->bc.z(), h0, to_string(m->kind));
+    fit = fmt::format(
+        "{{\"Kinv\":[{:.8g},{:.8g},{:.8g},{:.8g},{:.8g},{:.8g},{:.8g},{:.8g},{:.8g}],"
+        "\"bc\":[{:.6g},{:.6g},{:.6g}],\"H0\":{:.6g},\"model\":\"{}\"}}",
+        k(0, 0), k(0, 1), k(0, 2), k(1, 0), k(1, 1), k(1, 2), k(2, 0), k(2, 1), k(2, 2), m->bc.x(), m->bc.y(),
+        m->bc.z(), h0, to_string(m->kind));
   }
   s += fmt::format(
       "<p class=\"muted\">{} of {} unflagged sphere-sweep samples (every {}{}), raw as the driver gave them and "
@@ -158,12 +161,13 @@ std::string direction_error_section(const analysis::SensorAnalysis& a, const ana
     s += fmt::format(R"svg(<circle cx="{:.1f}" cy="{:.1f}" r="{:.1f}" fill="#f4f4f4" stroke="#888"/>)svg", cx, cy, R);
     for (const double deg : {30.0, 60.0})
       s += fmt::format(
-          R"svg(<circle cx="{:.1f}" cy="{:.1f}" r="{:.1f}" fill="none" stroke="#ccc" stroke-dasharray="3 3"/>)svg", cx,
-          cy, R * 2 * std::sin(deg * M_PI / 360) / std::sqrt(2.0));
+          R"svg(<circle cx="{:.1f}" cy="{:.1f}" r="{:.1f}" fill="none" stroke="#ccc" stroke-dasharray="3 3"/>)svg",
+          cx, cy, R * 2 * std::sin(deg * M_PI / 360) / std::sqrt(2.0));
     for (int k = 0; k < 4; ++k) {
       const double phi = k * M_PI / 4;
-      s += fmt::format(R"svg(<line x1="{:.1f}" y1="{:.1f}" x2="{:.1f}" y2="{:.1f}" stroke="#ddd"/>)svg",
-                       cx - R * std::cos(phi), cy + R * std::sin(phi), cx + R * std::cos(phi), cy - R * std::sin(phi));
+      s +=
+          fmt::format(R"svg(<line x1="{:.1f}" y1="{:.1f}" x2="{:.1f}" y2="{:.1f}" stroke="#ddd"/>)svg",
+                      cx - R * std::cos(phi), cy + R * std::sin(phi), cx + R * std::cos(phi), cy - R * std::sin(phi));
     }
     // Axis labels on the rim: +x right on the upper disc and left on the lower (seen from below), +y up on both.
     const double xs = h == 0 ? 1 : -1;

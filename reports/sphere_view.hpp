@@ -18,7 +18,7 @@ namespace hh::reports {
 inline constexpr std::size_t kSphereViewPoints = 900;
 
 struct EqualAreaPoint {
-  bool upper = true;  // z ≥ 0: the disc centred on +z; else the one centred on −z
+  bool upper = true;    // z ≥ 0: the disc centred on +z; else the one centred on −z
   double x = 0, y = 0;  // in the disc of radius √2 (the equator)
 };
 

@@ -107,8 +107,9 @@ namespace {
 
 std::string legend_key(const Series& sr, double x, double y) {
   if (sr.line)
-    return fmt::format(R"svg(<line x1="{:.1f}" x2="{:.1f}" y1="{:.1f}" y2="{:.1f}" stroke="{}" stroke-width="1.6"{}/>)svg",
-                       x, x + 18, y - 3, y - 3, escape(sr.colour), sr.dashed ? R"( stroke-dasharray="5 3")" : "");
+    return fmt::format(
+        R"svg(<line x1="{:.1f}" x2="{:.1f}" y1="{:.1f}" y2="{:.1f}" stroke="{}" stroke-width="1.6"{}/>)svg", x,
+        x + 18, y - 3, y - 3, escape(sr.colour), sr.dashed ? R"( stroke-dasharray="5 3")" : "");
   return fmt::format(R"svg(<circle cx="{:.1f}" cy="{:.1f}" r="{:.1f}" fill="{}"/>)svg", x + 9, y - 3,
                      std::max(2.5, sr.marker_radius), escape(sr.colour));
 }
@@ -176,9 +177,10 @@ std::string svg_plot(const std::vector<Series>& series, const std::vector<Circle
         const double e = sr.error_y[i];
         if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(e)) continue;
         const double px = f.sx(x);
-        d += fmt::format("M{0:.1f},{1:.1f} L{0:.1f},{2:.1f} M{3:.1f},{1:.1f} L{4:.1f},{1:.1f} M{3:.1f},{2:.1f} "
-                         "L{4:.1f},{2:.1f} ",
-                         px, f.sy(y - e), f.sy(y + e), px - 3, px + 3);
+        d += fmt::format(
+            "M{0:.1f},{1:.1f} L{0:.1f},{2:.1f} M{3:.1f},{1:.1f} L{4:.1f},{1:.1f} M{3:.1f},{2:.1f} "
+            "L{4:.1f},{2:.1f} ",
+            px, f.sy(y - e), f.sy(y + e), px - 3, px + 3);
       }
       s += fmt::format(R"svg(<path d="{}" fill="none" stroke="{}" stroke-width="1"/>)svg", d, escape(sr.colour));
     }
@@ -193,7 +195,8 @@ std::string svg_plot(const std::vector<Series>& series, const std::vector<Circle
       s += fmt::format(R"svg(<g fill="{}" fill-opacity="0.7">)svg", escape(sr.colour));
       for (const auto& [x, y] : sr.points)
         if (std::isfinite(x) && std::isfinite(y))
-          s += fmt::format(R"svg(<circle cx="{:.1f}" cy="{:.1f}" r="{:.1f}"/>)svg", f.sx(x), f.sy(y), sr.marker_radius);
+          s += fmt::format(R"svg(<circle cx="{:.1f}" cy="{:.1f}" r="{:.1f}"/>)svg", f.sx(x), f.sy(y),
+                           sr.marker_radius);
       s += "</g>";
     }
     if (!sr.label.empty()) {

@@ -49,15 +49,15 @@ std::string banner_verdict(const analysis::SensorAnalysis& a, std::optional<stor
 std::string verdict_banner(const analysis::RunAnalysis& run) {
   const auto status = run.record.status();
   const std::string run_verdict(to_string(run.verdict));
-  std::string s = fmt::format(
-      "<section id=\"verdict\" class=\"banner {}\"><h2>Verdict: {}</h2>", css_class(run_verdict),
-      escape(run_verdict == "no_thresholds" ? "no thresholds" : run_verdict));
+  std::string s =
+      fmt::format("<section id=\"verdict\" class=\"banner {}\"><h2>Verdict: {}</h2>", css_class(run_verdict),
+                  escape(run_verdict == "no_thresholds" ? "no thresholds" : run_verdict));
   if (status != store::RunStatus::complete)
-    s += fmt::format("<p>The run is {} ({} of {} set points committed): no sensor is passed on part of a "
-                     "campaign. Resume it with <span class=\"mono\">harness run --resume</span>.</p>",
-                     escape(run.record.meta_value(store::meta_key::status).value_or("without a status")),
-                     run.record.setpoints.size(),
-                     escape(run.record.meta_value(store::meta_key::setpoints_planned).value_or("?")));
+    s += fmt::format(
+        "<p>The run is {} ({} of {} set points committed): no sensor is passed on part of a "
+        "campaign. Resume it with <span class=\"mono\">harness run --resume</span>.</p>",
+        escape(run.record.meta_value(store::meta_key::status).value_or("without a status")),
+        run.record.setpoints.size(), escape(run.record.meta_value(store::meta_key::setpoints_planned).value_or("?")));
   s += "<div class=\"wide\"><table><thead><tr><th class=\"l\">Sensor</th><th class=\"l\">Verdict</th><th "
        "class=\"l\">Model judged</th><th class=\"l\">Failing checks: value, threshold, margin</th><th "
        "class=\"l\">Accuracy claim and its basis</th></tr></thead><tbody>";
@@ -84,10 +84,11 @@ std::string verdict_banner(const analysis::RunAnalysis& run) {
     const analysis::ModelCalibration* m = a.model(a.scores_model);
     std::string claim;
     if (m && m->accuracy)
-      claim = fmt::format("vector U<sub>95</sub> = {} µT, |B| U<sub>95</sub> = {} µT, angle U<sub>95</sub> = {}°. "
-                          "Basis: {}",
-                          g(m->accuracy->vector_U95_uT), g(m->accuracy->magnitude_U95_uT),
-                          g(m->accuracy->angle_U95_deg), escape(m->accuracy->basis));
+      claim = fmt::format(
+          "vector U<sub>95</sub> = {} µT, |B| U<sub>95</sub> = {} µT, angle U<sub>95</sub> = {}°. "
+          "Basis: {}",
+          g(m->accuracy->vector_U95_uT), g(m->accuracy->magnitude_U95_uT), g(m->accuracy->angle_U95_deg),
+          escape(m->accuracy->basis));
     else
       claim = "<span class=\"muted\">no accuracy claim: the budget could not be propagated</span>";
     if (!a.verdict_basis.empty() && !(m && m->accuracy && m->accuracy->basis == a.verdict_basis))

@@ -109,8 +109,8 @@ inline constexpr std::string_view reference_name = "reference_name";
 inline constexpr std::string_view reference_stated_sigma_uT = "reference_stated_sigma_uT";
 inline constexpr std::string_view reference_scale_sigma = "reference_scale_sigma";
 inline constexpr std::string_view reference_readings = "reference_readings";
-// Runs with a cage: the coil supplies as identified at run start, JSON [{axis, name (the profile), model, model_code, detail}]
-// (detail: serial number and firmware where the supply's profile reads them). Absent in older run stores.
+// Runs with a cage: the coil supplies as identified at run start, JSON [{axis, name (the profile), model, model_code,
+// detail}] (detail: serial number and firmware where the supply's profile reads them). Absent in older run stores.
 inline constexpr std::string_view supplies = "supplies";
 // "sensor.<name>.description" and "sensor.<name>.settings" (JSON).
 [[nodiscard]] std::string sensor_description(std::string_view sensor);

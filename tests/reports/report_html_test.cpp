@@ -88,7 +88,7 @@ TEST_CASE("routine events are counted per source and kind, warnings and errors l
   CHECK(html.rfind("<section id=\"events\">", 0) == 0);
   CHECK(html.find("run failed: &lt;bus&gt; &amp; gone") != std::string::npos);
   CHECK(html.find("<bus>") == std::string::npos);
-  CHECK(count(html, "<tr class=\"sev-") == 2);          // each warning and error its own row
+  CHECK(count(html, "<tr class=\"sev-") == 2);                  // each warning and error its own row
   CHECK(html.find("polarity + -&gt; -") == std::string::npos);  // a routine message is counted, not listed
   CHECK(html.find("<thead>") != std::string::npos);
   CHECK(events_section({}).find("No events") != std::string::npos);
@@ -184,7 +184,8 @@ TEST_CASE("the direction map's projection is Lambert's azimuthal equal-area, one
     ++upper;
     for (int k = 0; k < 3; ++k) inside[k] += std::hypot(p.x, p.y) <= radii[k];
   }
-  for (int k = 0; k < 3; ++k) CHECK(static_cast<double>(inside[k]) / kN == Approx(radii[k] * radii[k] / 4).margin(0.004));
+  for (int k = 0; k < 3; ++k)
+    CHECK(static_cast<double>(inside[k]) / kN == Approx(radii[k] * radii[k] / 4).margin(0.004));
   CHECK(static_cast<double>(upper) / kN == Approx(0.5).margin(0.004));
 }
 
