@@ -47,7 +47,7 @@ table.m{margin:0;font-family:ui-monospace,monospace;font-size:.85em} table.m td{
  h1,h2,h3,h4,summary{break-after:avoid;page-break-after:avoid}
  h2+*,h3+*,h4+*{break-before:avoid;page-break-before:avoid}
  section.sensor{break-before:page;page-break-before:always}
- thead{display:table-header-group} tr,svg,canvas,.figure>p,.banner{break-inside:avoid;page-break-inside:avoid}
+ thead{display:table-header-group} tr,svg,canvas,.figure>p,.banner,.keep{break-inside:avoid;page-break-inside:avoid}
  .wide{overflow:visible} pre{white-space:pre-wrap;overflow:visible} svg,canvas{max-width:100%;height:auto}
  details{display:none} .print-only{display:block}
  .viewer-legend input,.viewer-legend button{display:none}
@@ -341,11 +341,12 @@ std::string zero_field_plot(const SensorAnalysis& a) {
   PlotOptions o;
   o.title = fmt::format("Zero-field step ({} null step(s), {}): offset per axis", a.zero_field->steps,
                         to_string(a.scores_model));
-  o.x_label = "axis (1 = x, 2 = y, 3 = z)";
+  o.x_label = "axis";
+  o.x_ticks = {{1, "x"}, {2, "y"}, {3, "z"}};
   o.y_label = "calibrated − commanded (nT)";
   o.height = 300;
   add_limit(o.hlines, a, "zero_field_offset_uT", 1e3, true);
-  return "<div class=\"figure\">" + svg_plot(series, {}, o) + "</div>";
+  return "<div class=\"figure keep\">" + svg_plot(series, {}, o) + "</div>";
 }
 
 std::string plots(const SensorAnalysis& a, const RunRecord& record) {

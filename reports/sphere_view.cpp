@@ -66,7 +66,7 @@ EqualAreaPoint lambert_equal_area(const Eigen::Vector3d& direction) {
 
 std::string sphere3d_section(const analysis::SensorAnalysis& a, const analysis::RunRecord& record) {
   const std::string id = section_id("sphere3d", a.name);
-  std::string s = "<div id=\"" + id + "\" class=\"figure\"><h3>Samples on the sphere, in 3D</h3>";
+  std::string s = "<div id=\"" + id + "\" class=\"figure keep\"><h3>Samples on the sphere, in 3D</h3>";
   const ModelCalibration* m = shown_model(a);
   std::vector<const store::SampleRecord*> samples;
   if (const auto all = record.samples.find(a.name); all != record.samples.end())
@@ -122,7 +122,7 @@ std::string sphere3d_section(const analysis::SensorAnalysis& a, const analysis::
 
 std::string direction_error_section(const analysis::SensorAnalysis& a, const analysis::RunRecord& record) {
   std::string s = "<div id=\"" + section_id("direction-error", a.name) +
-                  "\" class=\"figure\"><h3>Hold-out error over the sphere of directions</h3>";
+                  "\" class=\"figure keep\"><h3>Hold-out error over the sphere of directions</h3>";
   struct Point {
     EqualAreaPoint p;
     double error;
@@ -206,9 +206,9 @@ std::string direction_error_section(const analysis::SensorAnalysis& a, const ana
                      by + bh * (1 - i / 4.0) + 3, hi * i / 4.0);
   if (limit)
     s += fmt::format(
-        R"svg(<line x1="{0:.1f}" x2="{1:.1f}" y1="{2:.1f}" y2="{2:.1f}" stroke="#000" stroke-width="2"/><text x="{0:.1f}" y="{3:.1f}" font-size="10">limit</text>)svg",
-        bx - 4, bx + 20, by + bh * (1 - limit->second / hi), by + bh * (1 - limit->second / hi) - 4);
-  s += fmt::format(R"svg(<text x="{:.1f}" y="{:.1f}" font-size="11">error (µT)</text>)svg", bx - 8, by - 10);
+        R"svg(<line x1="{0:.1f}" x2="{1:.1f}" y1="{2:.1f}" y2="{2:.1f}" stroke="#000" stroke-width="2"/><text x="{3:.1f}" y="{4:.1f}" font-size="10" text-anchor="end">limit</text>)svg",
+        bx - 4, bx + 20, by + bh * (1 - limit->second / hi), bx - 6, by + bh * (1 - limit->second / hi) + 3);
+  s += fmt::format(R"svg(<text x="{:.1f}" y="{:.1f}" font-size="11">error (µT)</text>)svg", bx - 8, by - 16);
   s += "</svg></div>";
   return s + "</div>";
 }

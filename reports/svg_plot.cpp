@@ -48,7 +48,11 @@ std::string axes(const Frame& f, const PlotOptions& o) {
   s += fmt::format(R"svg(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}" fill="none" stroke="#999"/>)svg",
                    f.left, f.top, f.w - f.left - f.right, f.h - f.top - f.bottom);
   const double xs = tick_step(f.x1 - f.x0, 5), ys = tick_step(f.y1 - f.y0, 5);
-  for (double x = std::ceil(f.x0 / xs) * xs; x <= f.x1; x += xs)
+  for (const auto& [x, label] : o.x_ticks)
+    s += fmt::format(
+        R"svg(<line x1="{0:.1f}" x2="{0:.1f}" y1="{1:.1f}" y2="{2:.1f}" stroke="#ddd"/><text x="{0:.1f}" y="{3:.1f}" font-size="10" text-anchor="middle">{4}</text>)svg",
+        f.sx(x), f.top, f.h - f.bottom, f.h - f.bottom + 13, escape(label));
+  for (double x = std::ceil(f.x0 / xs) * xs; x <= f.x1 && o.x_ticks.empty(); x += xs)
     s += fmt::format(
         R"svg(<line x1="{0:.1f}" x2="{0:.1f}" y1="{1:.1f}" y2="{2:.1f}" stroke="#ddd"/><text x="{0:.1f}" y="{3:.1f}" font-size="10" text-anchor="middle">{4:g}</text>)svg",
         f.sx(x), f.top, f.h - f.bottom, f.h - f.bottom + 13, std::abs(x) < xs * 1e-9 ? 0.0 : x);

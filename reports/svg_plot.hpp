@@ -52,7 +52,9 @@ struct PlotOptions {
   int width = 640, height = 340;
   bool equal_axes = false;  // same scale on both axes (projections)
   std::vector<HLine> hlines = {};
-  std::vector<HLine> vlines = {};  // vertical lines at x = y-field (histogram thresholds)
+  std::vector<HLine> vlines = {};
+  std::vector<std::pair<double, std::string>> x_ticks =
+      {};  // labelled ticks instead of numbers (categories)  // vertical lines at x = y-field (histogram thresholds)
 };
 
 // Width of the legend column for these series (0 when none is labelled).

@@ -197,6 +197,7 @@ TEST_CASE("the report of a run of known truth has every section id, identity and
     options.extra_steps = true;
     hh::test::fill(s, hh::test::sensor_truth(), R"({"rm3100": {"vector_rms_uT": 0.06, "vector_p95_uT": 0.1}})",
                    options);
+    s.set_meta("scenario_text", "[campaign]\nname = \"unit <test>\"\n");
     s.set_meta("sensor.rm3100.description", "RM3100 at 0x20 on MCP2221A SN 0042 (simulated)");
     s.set_meta("sensor.rm3100.settings",
                R"({"sensor":"rm3100","address":32,"cycle_count":[200,200,200],"mode":"single","tmrc":150})");
@@ -217,7 +218,9 @@ TEST_CASE("the report of a run of known truth has every section id, identity and
   CHECK(html.find("<canvas class=\"sphere3d\"") != std::string::npos);
   CHECK(html.find("id=\"sphere3d-rm3100-data\"") != std::string::npos);
   CHECK(html.find("vector_p95_uT = 0.1") != std::string::npos);  // the threshold drawn on the residual plot
-  CHECK(html.find("class=\"print-only\"") != std::string::npos);
+  // The scenario text: collapsed on screen, and a copy for print.
+  CHECK(count(html, "name = &quot;unit &lt;test&gt;&quot;") == 2);
+  CHECK(html.find("<div class=\"print-only\"><h3>Scenario file as run</h3><pre>") != std::string::npos);
   CHECK(count(html, "<table") == count(html, "</table>"));
   CHECK(count(html, "<div class=\"wide\"><table") >= 5);
   CHECK(html.find("http://") == html.find("http://www.w3.org/2000/svg"));  // nothing fetched from a network

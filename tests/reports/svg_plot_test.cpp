@@ -25,3 +25,30 @@ TEST_CASE("plots are standalone SVG elements with escaped labels", "[reports]") 
   while ((pos = h.find("<rect", pos)) != std::string::npos) ++rects, ++pos;
   CHECK(rects == 4);  // the frame + 3 bars
 }
+
+TEST_CASE("legends sit beside the plot area; error bars, threshold lines and category ticks", "[reports]") {
+  Series measured{"measured", "#0072B2", {{0, 1}, {1, 2}}, false};
+  measured.error_y = {0.5, 0.25};
+  const Series commanded{"commanded", "#000000", {{0, 1}, {1, 2}}, true};
+  PlotOptions o{"t", "x", "y", 640, 300, false};
+  o.hlines.push_back({2.5, "limit = 2.5", "#000000"});
+  o.x_ticks = {{0, "first"}, {1, "second"}};
+  const std::string s = svg_plot({measured, commanded}, {}, o);
+  // The legend column starts right of the plot frame: frame right edge = 640 − 12 − legend_width.
+  const double legend = legend_width({measured, commanded});
+  CHECK(legend > 0);
+  const double frame_right = 640 - 12 - legend;
+  const auto label_at = s.find(">measured</text>");
+  REQUIRE(label_at != std::string::npos);
+  const auto x_at = s.rfind("<text x=\"", label_at);
+  CHECK(std::stod(s.substr(x_at + 9)) > frame_right);
+  // A line series shows as a line in the legend, a marker series as a marker.
+  CHECK(s.find("<line x1=\"" + fmt_one(frame_right + 4)) != std::string::npos);
+  CHECK(s.find("limit = 2.5") != std::string::npos);
+  CHECK(s.find("stroke-dasharray=\"2 3\"") != std::string::npos);
+  CHECK(s.find(">first</text>") != std::string::npos);
+  CHECK(s.find(">0.5</text>") == std::string::npos);  // no numeric x ticks beside the categories
+  // Error bars: one vertical stroke with two caps per point, spanning y ± σ.
+  CHECK(s.find("<path d=\"M") != std::string::npos);
+  CHECK(legend_width({{"", "#000", {}, false}}) == 0);
+}
