@@ -406,19 +406,28 @@ std::string plots(const SensorAnalysis& a, const RunRecord& record) {
     s += svg_plot({r}, {}, o);
   }
   if (!a.orbit.empty()) {
-    // One plot per axis: commanded as a black line, measured as markers in the axis's colour.
+    // One plot per axis: measured as markers in the axis's colour, the commanded line drawn over them (it would
+    // vanish under the markers otherwise, the two agreeing to a fraction of a µT); then what the eye cannot
+    // see at that scale, measured − commanded.
+    std::vector<Series> differences;
     for (int k = 0; k < 3; ++k) {
       Series c{"commanded", palette::black, {}, true};
       Series m{"measured (dwell mean)", palette::axis[k], {}, false};
-      m.marker_radius = 2.5;
+      Series d{fmt::format("{}: measured − commanded", names[k]), palette::axis[k], {}, false};
+      m.marker_radius = 3;
+      d.marker_radius = 2.5;
       for (const auto& o : a.orbit) {
         c.points.emplace_back(o.t_s, o.commanded_uT[k]);
         m.points.emplace_back(o.t_s, o.measured_uT[k]);
+        d.points.emplace_back(o.t_s, o.measured_uT[k] - o.commanded_uT[k]);
       }
-      s += svg_plot({c, m}, {},
+      differences.push_back(std::move(d));
+      s += svg_plot({m, c}, {},
                     {fmt::format("Orbit replay, {} axis: commanded (line) and measured (markers)", names[k]),
                      "orbit time (s)", fmt::format("B{} (µT)", names[k]), 720, 240, false});
     }
+    s += svg_plot(differences, {},
+                  {"Orbit replay: measured − commanded per axis", "orbit time (s)", "error (µT)", 720, 280, false});
   }
   if (a.drift.ambient_track.size() >= 2) {
     std::vector<Series> series;

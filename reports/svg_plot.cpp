@@ -196,12 +196,16 @@ std::string svg_plot(const std::vector<Series>& series, const std::vector<Circle
       s += fmt::format(R"svg(<path d="{}" fill="none" stroke="{}" stroke-width="1.4"{}/>)svg", d, escape(sr.colour),
                        sr.dashed ? R"( stroke-dasharray="5 3")" : "");
     } else {
-      s += fmt::format(R"svg(<g fill="{}" fill-opacity="0.7">)svg", escape(sr.colour));
+      // Markers as zero-length subpaths with round caps: a dot of diameter stroke-width each, about a third of
+      // the bytes of a <circle> per point (the sample clouds are most of a report's size).
+      std::string d;
       for (const auto& [x, y] : sr.points)
         if (std::isfinite(x) && std::isfinite(y))
-          s += fmt::format(R"svg(<circle cx="{:.1f}" cy="{:.1f}" r="{:.1f}"/>)svg", f.sx(x), f.sy(y),
-                           sr.marker_radius);
-      s += "</g>";
+          fmt::format_to(std::back_inserter(d), "M{:.1f} {:.1f}h0", f.sx(x), f.sy(y));
+      if (!d.empty())
+        s += fmt::format(
+            R"svg(<path class="markers" d="{}" fill="none" stroke="{}" stroke-opacity="0.75" stroke-width="{:.1f}" stroke-linecap="round"/>)svg",
+            d, escape(sr.colour), 2 * sr.marker_radius);
     }
     if (!sr.label.empty()) {
       const double x = f.w - legend + 4;

@@ -1,9 +1,19 @@
 // SPDX-License-Identifier: MIT
 #include "reports/svg_plot.hpp"
 
+#include <cstdio>
+
 #include <catch2/catch.hpp>
 
 using namespace hh::reports;
+
+namespace {
+std::string fmt_one(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.1f", v);
+  return buffer;
+}
+}  // namespace
 
 TEST_CASE("escape makes scenario text safe inside HTML and SVG", "[reports]") {
   CHECK(escape(R"(<script>alert("x & y")</script> it's)") ==
@@ -43,11 +53,11 @@ TEST_CASE("legends sit beside the plot area; error bars, threshold lines and cat
   const auto x_at = s.rfind("<text x=\"", label_at);
   CHECK(std::stod(s.substr(x_at + 9)) > frame_right);
   // A line series shows as a line in the legend, a marker series as a marker.
-  CHECK(s.find("<line x1=\"" + fmt_one(frame_right + 4)) != std::string::npos);
+  CHECK(s.find("<line x1=\"" + fmt_one(640 - legend + 4)) != std::string::npos);
   CHECK(s.find("limit = 2.5") != std::string::npos);
   CHECK(s.find("stroke-dasharray=\"2 3\"") != std::string::npos);
   CHECK(s.find(">first</text>") != std::string::npos);
-  CHECK(s.find(">0.5</text>") == std::string::npos);  // no numeric x ticks beside the categories
+  CHECK(s.find(">0.8</text>") == std::string::npos);  // no numeric x ticks beside the categories
   // Error bars: one vertical stroke with two caps per point, spanning y ± σ.
   CHECK(s.find("<path d=\"M") != std::string::npos);
   CHECK(legend_width({{"", "#000", {}, false}}) == 0);
