@@ -145,7 +145,7 @@ TEST_CASE("the verdict banner names each failing check with value, threshold and
   CHECK(interrupted.find("none of 1 checks") != std::string::npos);
 }
 
-TEST_CASE("tables are wrapped to scroll and given a thead; nested tables are left alone", "[reports]") {
+TEST_CASE("tables are wrapped to scroll and given a thead, nested tables are left alone", "[reports]") {
   const std::string in =
       "<p>a</p><table><tr><th>h</th></tr><tr><td><table class=\"m\"><tr><td>1</td></tr></table></td></tr></table>"
       "<table><tr><th>k</th><td>v</td></tr></table><div class=\"wide\"><table><thead><tr><th>x</th></tr></thead>"

@@ -36,7 +36,7 @@ TEST_CASE("plots are standalone SVG elements with escaped labels", "[reports]") 
   CHECK(rects == 4);  // the frame + 3 bars
 }
 
-TEST_CASE("legends sit beside the plot area; error bars, threshold lines and category ticks", "[reports]") {
+TEST_CASE("legends sit beside the plot area, with error bars, threshold lines and category ticks", "[reports]") {
   Series measured{"measured", "#0072B2", {{0, 1}, {1, 2}}, false};
   measured.error_y = {0.5, 0.25};
   const Series commanded{"commanded", "#000000", {{0, 1}, {1, 2}}, true};
