@@ -12,6 +12,7 @@
 #include "reports/html_tables.hpp"
 #include "reports/identity_section.hpp"
 #include "reports/report_ids.hpp"
+#include "reports/results_json.hpp"
 #include "reports/sphere_view.hpp"
 #include "reports/verdict_banner.hpp"
 #include "run_process.hpp"
@@ -231,6 +232,10 @@ TEST_CASE("the report of a run of known truth has every section id, identity and
   CHECK(identity["bridge"] == "MCP2221A SN 0042 (simulated)");
   CHECK(identity["settings"]["cycle_count"][0] == 200);
   CHECK(supplies_json(run.record)[0]["model_code"] == 60062);
+  const nlohmann::json results = results_json(run);
+  CHECK(results["run"]["supplies"][0]["detail"] == "serial 00001234, firmware 1.28");
+  CHECK(results["sensors"]["rm3100"]["identity"]["bridge"] == "MCP2221A SN 0042 (simulated)");
+  CHECK(results["sensors"]["rm3100"]["identity"]["settings"]["tmrc"] == 150);
 
   // A sensor whose name is unsafe in an id and in HTML: escaped in text, written as _XX in ids.
   run.sensors[0].name = "rm 3100<&>";
@@ -239,4 +244,18 @@ TEST_CASE("the report of a run of known truth has every section id, identity and
   CHECK(odd.find("id=\"direction-error-rm_203100_3C_26_3E\"") != std::string::npos);
   CHECK(odd.find("Sensor rm 3100&lt;&amp;&gt;") != std::string::npos);
   CHECK(odd.find("rm 3100<&>") == std::string::npos);
+}
+
+TEST_CASE("a run store from before identities were recorded still renders, saying what is missing", "[reports]") {
+  analysis::RunRecord old;
+  CHECK(supplies_json(old).is_null());
+  const auto identity = sensor_identity_json(old, "rm3100");
+  CHECK(identity["description"].is_null());
+  CHECK(identity["chip"].is_null());
+  CHECK(identity["settings"].is_null());
+  CHECK(supplies_table(old).find("Not recorded") != std::string::npos);
+  CHECK(sensor_identity_table(old, "rm3100").find("not recorded") != std::string::npos);
+  // A value that is not JSON is shown as the text it is, not refused.
+  old.meta["sensor.rm3100.settings"] = "cycle count 200";
+  CHECK(sensor_identity_table(old, "rm3100").find("cycle count 200") != std::string::npos);
 }
