@@ -50,14 +50,17 @@ class Outline(html.parser.HTMLParser):
     def __init__(self):
         super().__init__()
         self.ids, self.headings, self.canvases, self.body = set(), [], [], {}
-        self._heading = None
+        self.sensor_headings = []  # the h2 of each section.sensor
+        self._heading, self._tag, self._in_sensor = None, None, False
 
     def handle_starttag(self, tag, attrs):
         a = dict(attrs)
         if "id" in a:
             self.ids.add(a["id"])
+        if tag == "section":
+            self._in_sensor = "sensor" in a.get("class", "").split()
         if tag in ("h1", "h2", "h3", "h4"):
-            self._heading = ""
+            self._heading, self._tag = "", tag
         if tag == "canvas":
             self.canvases.append(a)
         if tag == "body":
@@ -69,7 +72,10 @@ class Outline(html.parser.HTMLParser):
 
     def handle_endtag(self, tag):
         if tag in ("h1", "h2", "h3", "h4") and self._heading is not None:
-            self.headings.append(" ".join(self._heading.split()))
+            text = " ".join(self._heading.split())
+            self.headings.append(text)
+            if self._tag == "h2" and self._in_sensor:
+                self.sensor_headings.append(text)
             self._heading = None
 
 
@@ -169,9 +175,12 @@ def main():
             problems.append("page %d ends on the heading %r (orphaned from its content)" % (n, lines[-1]))
     if problems:
         fail("printed report (%d pages):\n  " % pages + "\n  ".join(problems))
-    sensor_starts = sum(1 for line in first_lines if line.startswith("Sensor "))
-    if sensor_starts != len(sensors):
-        fail("%d sensors but %d pages start with a sensor heading" % (len(sensors), sensor_starts))
+    if len(outline.sensor_headings) != len(sensors):
+        fail("%d sensor sections but %d sensor headings" % (len(sensors), len(outline.sensor_headings)))
+    for heading in outline.sensor_headings:
+        if first_lines.count(heading) != 1:
+            fail("%r starts %d printed pages, not one (a page break before each sensor)"
+                 % (heading, first_lines.count(heading)))
     with open(scenario, encoding="utf-8") as f:
         scenario_lines = [" ".join(line.split()) for line in f if line.strip()]
     joined = " ".join(text)  # a long line wraps in print: compare with the whitespace normalised
