@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "reports/identity_section.hpp"
 
+#include <map>
+
 #include <fmt/format.h>
 
 #include "reports/svg_plot.hpp"
@@ -67,13 +69,18 @@ std::string sensor_identity_table(const analysis::RunRecord& record, const std::
   row("Bridge", text_of(id["bridge"]));
   const nlohmann::json& settings = id["settings"];
   if (settings.is_object()) {
-    // The chip's own settings, named as the scenario's [sensors] table names them.
+    // The chip's settings as the driver applied them (sensors/sample_json.cpp writes these keys).
     for (const auto& [k, v] : settings.items()) {
       if (k == "sensor" || k == "address") continue;
-      const std::string label = k == "cycle_count"    ? "Cycle count x / y / z"
-                                : k == "set_reset"    ? "SET/RESET"
-                                : k == "bandwidth_hz" ? "Bandwidth (Hz)"
-                                                      : k;
+      static const std::map<std::string, std::string, std::less<>> labels{
+          {"cycle_count", "Cycle count x / y / z"},
+          {"set_reset", "SET/RESET"},
+          {"bandwidth_hz", "Bandwidth (Hz)"},
+          {"continuous_frequency_hz", "Continuous rate (Hz, 0: single)"},
+          {"mode", "Mode"},
+          {"tmrc", "TMRC (continuous-mode rate code)"}};
+      const auto named = labels.find(k);
+      const std::string label = named != labels.end() ? named->second : k;
       s += fmt::format("<tr><th class=\"l\">{}</th><td class=\"l mono\">{}</td></tr>", escape(label),
                        escape(text_of(v)));
     }
