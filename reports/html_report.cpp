@@ -30,7 +30,7 @@ h3{margin-top:1.2em} table{border-collapse:collapse;margin:.5em 0;font-size:.9em
 td,th{border:1px solid #ccc;padding:.25em .5em;text-align:right;vertical-align:top} th{background:#eef2f8}
 td.l,th.l{text-align:left} .pass{color:#006d3a;font-weight:bold} .fail{color:#b00020;font-weight:bold}
 .incomplete{color:#8a5a00;font-weight:bold} .muted{color:#666} .mono{font-family:ui-monospace,monospace;font-size:.85em}
-.plots{display:flex;flex-direction:column;gap:.8em} .figure{margin:1em 0}
+.plots{display:flex;flex-direction:column;gap:.8em;overflow-x:auto} .figure{margin:1em 0;overflow-x:auto}
 .wide{overflow-x:auto;max-width:100%} svg{max-width:none;background:#fff}
 pre{background:#f6f6f6;padding:.6em;overflow-x:auto;font-size:.8em}
 table.m{margin:0;font-family:ui-monospace,monospace;font-size:.85em} table.m td{border:none;padding:0 .4em;white-space:nowrap}
@@ -38,7 +38,7 @@ table.m{margin:0;font-family:ui-monospace,monospace;font-size:.85em} table.m td{
 .banner.pass{border-color:#009E73;color:inherit;font-weight:normal} .banner.fail{border-color:#D55E00;color:inherit;font-weight:normal}
 .banner.incomplete{border-color:#E69F00;color:inherit;font-weight:normal} .banner h2{border:none;margin-top:.4em}
 .banner ul{margin:0;padding-left:1.2em} tr.sev-error td{background:#fde8e0}
-.viewer{display:flex;flex-wrap:wrap;gap:1em;align-items:flex-start} canvas.sphere3d{border:1px solid #ccc;cursor:grab;touch-action:none}
+.viewer{display:flex;flex-wrap:wrap;gap:1em;align-items:flex-start} canvas.sphere3d{border:1px solid #ccc;cursor:grab;touch-action:none;max-width:100%;height:auto}
 .viewer-legend{display:flex;flex-direction:column;gap:.4em;font-size:.9em}
 .key{display:inline-block;width:10px;height:10px;border-radius:50%;vertical-align:middle} .key.line{width:16px;height:0;border-top:2px solid;border-radius:0}
 .print-only{display:none}
@@ -48,7 +48,7 @@ table.m{margin:0;font-family:ui-monospace,monospace;font-size:.85em} table.m td{
  h2+*,h3+*,h4+*{break-before:avoid;page-break-before:avoid}
  section.sensor{break-before:page;page-break-before:always}
  thead{display:table-header-group} tr,svg,canvas,.figure>p,.banner,.keep{break-inside:avoid;page-break-inside:avoid}
- .wide{overflow:visible} pre{white-space:pre-wrap;overflow:visible} svg,canvas{max-width:100%;height:auto}
+ .wide,.figure,.plots{overflow:visible} pre{white-space:pre-wrap;overflow:visible} svg,canvas{max-width:100%;height:auto}
  details{display:none} .print-only{display:block}
  .viewer-legend input,.viewer-legend button{display:none}
 }

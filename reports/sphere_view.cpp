@@ -326,8 +326,7 @@ std::string sphere_viewer_script() {
     if (!src) return;
     var d = JSON.parse(src.textContent);
     var dpr = window.devicePixelRatio || 1, cssW = canvas.width, cssH = canvas.height;
-    canvas.style.width = cssW + 'px';
-    canvas.style.height = cssH + 'px';
+    canvas.style.width = cssW + 'px';  // the height follows the aspect ratio (CSS height: auto, max-width: 100%)
     canvas.width = Math.round(cssW * dpr);
     canvas.height = Math.round(cssH * dpr);
     var v = {canvas: canvas, dpr: dpr, yaw: -0.6, pitch: 0.35, zoom: 1, fit: d.fit,

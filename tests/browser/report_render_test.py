@@ -4,7 +4,8 @@
 
 Screen (900 px wide): no console message at all (the page logs nothing, so any is an error or an uncaught
 exception), every section id present, the 3D viewer's script ran (its canvas says how many points it drew),
-nothing wider than the window (wide tables scroll inside their wrapper). Print (--print-to-pdf): no page holds
+nothing wider than the window, and at 420 px nothing reaching past it outside a box that scrolls (wide
+tables and plots scroll inside their wrapper instead of being cut). Print (--print-to-pdf): no page holds
 only a heading or less, no page ends on a heading (an orphan), each sensor starts a page, the collapsed scenario
 text is printed in full.
 
@@ -21,6 +22,24 @@ import sys
 
 SKIP = 77
 WIDTH = 900
+NARROW = 420
+# Appended to a copy of the page: its width after layout, and every element that reaches past the window
+# without a scrolling box (overflow-x auto or scroll) around it, i.e. what a narrow screen would cut.
+PROBE = """<script>
+(function () {
+  var cut = [];
+  document.querySelectorAll('body *').forEach(function (e) {
+    if (e.getBoundingClientRect().right <= window.innerWidth + 1) return;
+    for (var p = e.parentElement; p; p = p.parentElement) {
+      var o = getComputedStyle(p).overflowX;
+      if (o === 'auto' || o === 'scroll') return;
+    }
+    if (cut.length < 10) cut.push(e.tagName.toLowerCase() + '.' + (e.getAttribute('class') || '') + '#' + e.id);
+  });
+  document.body.setAttribute('data-scroll-width', String(document.documentElement.scrollWidth));
+  document.body.setAttribute('data-cut', cut.join(' '));
+})();
+</script></body>"""
 
 
 def fail(message):
@@ -122,8 +141,7 @@ def main():
     # or pushes the page sideways instead of scrolling in its own wrapper.
     probe = os.path.join(work, "probe.html")
     with open(probe, "w", encoding="utf-8") as f:
-        f.write(page.replace("</body>", "<script>document.body.setAttribute('data-scroll-width', "
-                                        "String(document.documentElement.scrollWidth));</script></body>"))
+        f.write(page.replace("</body>", PROBE))
     profile = os.path.join(work, "profile")
 
     screen = chromium(binary, profile, "--window-size=%d,1400" % WIDTH, "--virtual-time-budget=5000",
@@ -147,6 +165,14 @@ def main():
     if not 0 < scroll_width <= WIDTH:
         fail("the page is %d px wide in a %d px window: something is cut or pushes it sideways"
              % (scroll_width, WIDTH))
+
+    narrow = chromium(binary, profile, "--window-size=%d,1000" % NARROW, "--virtual-time-budget=5000",
+                      "--dump-dom", "file://" + os.path.abspath(probe))
+    narrow_outline = Outline()
+    narrow_outline.feed(narrow.stdout)
+    if narrow_outline.body.get("data-cut", "x"):
+        fail("at %d px these reach past the window with no scrolling box around them: %s"
+             % (NARROW, narrow_outline.body.get("data-cut")))
 
     shot = os.path.join(work, "screen.png")
     chromium(binary, profile, "--window-size=%d,1400" % WIDTH, "--hide-scrollbars", "--screenshot=" + shot,
