@@ -315,6 +315,7 @@ std::string sphere_viewer_script() {
     }
     g.globalAlpha = 1;
     c.setAttribute('data-drawn', String(pts.length));
+    c.setAttribute('data-view', v.yaw.toFixed(2) + ' ' + v.pitch.toFixed(2) + ' ' + v.zoom.toFixed(2));
   }
   function triples(flat) {
     var out = [];

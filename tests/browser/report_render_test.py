@@ -3,7 +3,8 @@
 """report.html of a simulated run, rendered in headless Chromium as a user sees it and as it prints.
 
 Screen (900 px wide): no console message at all (the page logs nothing, so any is an error or an uncaught
-exception), every section id present, the 3D viewer's script ran (its canvas says how many points it drew),
+exception), every section id present, the 3D viewer's script ran (its canvas says how many points it drew)
+and turns and zooms when dragged, wheeled and keyed,
 nothing wider than the window, and at 420 px nothing reaching past it outside a box that scrolls (wide
 tables and plots scroll inside their wrapper instead of being cut). Print (--print-to-pdf): no page holds
 only a heading or less, no page ends on a heading (an orphan), each sensor starts a page, the collapsed scenario
@@ -37,6 +38,17 @@ PROBE = """<script>
     if (cut.length < 10) cut.push(e.tagName.toLowerCase() + '.' + (e.getAttribute('class') || '') + '#' + e.id);
   });
   document.body.setAttribute('data-scroll-width', String(document.documentElement.scrollWidth));
+  // Drive each 3D view as a user would (drag, wheel, a key) and record whether its view changed.
+  document.querySelectorAll('canvas.sphere3d').forEach(function (c) {
+    var before = c.getAttribute('data-view');
+    var at = {clientX: 100, clientY: 100, pointerId: 1, bubbles: true};
+    c.dispatchEvent(new PointerEvent('pointerdown', at));
+    c.dispatchEvent(new PointerEvent('pointermove', {clientX: 160, clientY: 130, pointerId: 1, bubbles: true}));
+    c.dispatchEvent(new PointerEvent('pointerup', at));
+    c.dispatchEvent(new WheelEvent('wheel', {deltaY: -100, bubbles: true, cancelable: true}));
+    c.dispatchEvent(new KeyboardEvent('keydown', {key: 'ArrowLeft', bubbles: true, cancelable: true}));
+    c.setAttribute('data-view-before', before || '');
+  });
   document.body.setAttribute('data-cut', cut.join(' '));
 })();
 </script></body>"""
@@ -158,7 +170,12 @@ def main():
     missing = [i for i in wanted if i not in outline.ids]
     if missing:
         fail("section ids missing from the rendered page: " + ", ".join(missing))
-    drawn = [int(c.get("data-drawn", "0")) for c in outline.canvases if "sphere3d" in c.get("class", "")]
+    views = [c for c in outline.canvases if "sphere3d" in c.get("class", "")]
+    drawn = [int(c.get("data-drawn", "0")) for c in views]
+    still = [c.get("data-view") for c in views
+             if not c.get("data-view") or c.get("data-view") == c.get("data-view-before")]
+    if still:
+        fail("a 3D view did not turn or zoom when dragged, wheeled and keyed: %s" % still)
     if len(drawn) != len(sensors) or min(drawn) <= 0:
         fail("the 3D viewer did not draw every sensor's samples: data-drawn %s" % drawn)
     scroll_width = int(outline.body.get("data-scroll-width", "0"))
