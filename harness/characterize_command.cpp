@@ -33,6 +33,7 @@ struct CharacterizeOptions {
   std::string i2c_dev;
   std::string out;
   std::string sim_config;
+  std::string sim_profile;
   int samples = 20;
   double current_fraction = 0.5;
   std::optional<std::uint64_t> seed;
@@ -87,7 +88,8 @@ int run_characterize(const CharacterizeOptions& o) {
           "--reference scalar:...: the instrument's spec holds its settings (sigma_nT, ...); it takes "
           "no --reference-calibration, --reference-uncertainty, --bridge or --i2c-dev, and --sim only "
           "with scalar:sim");
-    return run_scalar_characterize({o.cage_file, spec, o.out, o.sim_config, o.seed, o.samples, o.current_fraction});
+    return run_scalar_characterize(
+        {o.cage_file, spec, o.out, o.sim_config, o.sim_profile, o.seed, o.samples, o.current_fraction});
   }
   const cage::CageConfig config = load_cage_with_ambient(o.cage_file);
   const bool sensor = o.reference == "rm3100" || o.reference == "mmc5983";
@@ -115,6 +117,7 @@ int run_characterize(const CharacterizeOptions& o) {
   request.sim = o.sim;
   request.bus = runner::bus_from_options(o.i2c_dev, o.bridge, 400);
   if (!o.sim_config.empty()) request.sim_config = o.sim_config;
+  if (!o.sim_profile.empty()) request.sim_profile = o.sim_profile;
   request.seed = o.seed;
   request.options.samples_per_point = o.samples;
   request.options.current_fraction = o.current_fraction;
@@ -181,8 +184,12 @@ void add_characterize_command(CLI::App& app, CommandRegistry& registry) {
   c->add_option("--current-fraction", o->current_fraction,
                 "Design amplitude as a fraction of each axis's max_current_A (default 0.5; also kept within 60 % of "
                 "max_field_uT for a pair of axes)");
-  c->add_option("--sim-config", o->sim_config,
-                "Simulation config file; its [cage] section sets the simulator's truth");
+  auto* sim_config = c->add_option("--sim-config", o->sim_config,
+                                   "Simulation config file; its [cage] section sets the simulator's truth");
+  c->add_option("--sim-profile", o->sim_profile,
+                "A compiled-in simulation profile instead of --sim-config: ideal, realistic or harsh "
+                "(scenarios/sim/NAME.toml; default: the built-in simulation, which is ideal)")
+      ->excludes(sim_config);
   c->add_option("--seed", o->seed, "Seed of the simulation (overrides the file's)");
   c->footer(
       "Exit codes: 0 fitted (and written with --out); 1 other failure; 2 bad usage, configuration or reference "

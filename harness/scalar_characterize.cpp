@@ -73,6 +73,7 @@ int run_scalar_characterize(const ScalarCharacterizeRequest& r) {
   request.cage = load_cage_with_ambient(r.cage_file);
   request.spec = r.spec;
   if (!r.sim_config.empty()) request.sim_config = r.sim_config;
+  if (!r.sim_profile.empty()) request.sim_profile = r.sim_profile;
   request.seed = r.seed;
   request.samples = r.samples;
   request.current_fraction = r.current_fraction;

@@ -13,6 +13,7 @@ struct ScalarCharacterizeRequest {
   std::string spec;  // after "scalar:": serial:DEVICE?... or sim?...
   std::string out;   // empty: print only
   std::string sim_config;
+  std::string sim_profile;
   std::optional<std::uint64_t> seed;
   int samples = 20;
   double current_fraction = 0.5;

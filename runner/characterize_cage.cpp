@@ -33,12 +33,14 @@ CharacterizeResult characterize_with_sensor(const CharacterizeRequest& o, cage::
   std::unique_ptr<Rig> rig;
   if (o.sim) {
     SimOptions sim;
-    sim.config = load_campaign_sim_config(o.sim_config);
+    sim.config = o.sim_profile ? load_sim_profile(*o.sim_profile) : load_campaign_sim_config(o.sim_config);
     if (o.seed) sim.seed = *o.seed;
     rig = Rig::simulated(spec, sim, std::move(sink));
   } else {
     if (o.reference_calibration == "truth")
       throw InputError("--reference-calibration truth: only a simulated sensor (--sim) has a known truth");
+    if (o.sim_config || o.sim_profile)
+      throw InputError("--sim-config and --sim-profile describe a simulation: they need --sim");
     rig = Rig::lab(spec, std::move(sink));
   }
   ReferenceCalibration calibration;
@@ -67,7 +69,8 @@ CharacterizeResult characterize_with_sensor(const CharacterizeRequest& o, cage::
 CharacterizeResult characterize_with_ideal_reference(const CharacterizeRequest& o, cage::EventSink sink,
                                                      const cage::CharacterizationProgress& progress) {
   VirtualClock clock;
-  cage::sim::SimParameters params = load_sim_cage_parameters(o.sim_config);
+  cage::sim::SimParameters params = o.sim_profile ? load_sim_cage_parameters(std::string_view(*o.sim_profile))
+                                                  : load_sim_cage_parameters(o.sim_config);
   if (o.seed) params.seed = *o.seed;
   cage::sim::SimulatedCage sim(o.cage, params, clock);
   cage::sim::IdealReference reference(sim, clock, params.reference_noise_uT, params.seed + 17);

@@ -25,7 +25,8 @@ struct CharacterizeRequest {
   bool sim = false;                   // a magnetometer: the simulated cage and chips instead of the lab's
   BusSpec bus;                        // a magnetometer in the lab: its bus
   std::optional<std::filesystem::path> sim_config;
-  std::optional<std::uint64_t> seed;  // overrides the simulation config's
+  std::optional<std::string> sim_profile;  // a compiled-in profile (ideal, realistic, harsh) instead of sim_config
+  std::optional<std::uint64_t> seed;       // overrides the simulation config's
   cage::CharacterizationOptions options;
 };
 

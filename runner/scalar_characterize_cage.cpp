@@ -6,6 +6,7 @@
 #include "common/clock.hpp"
 #include "common/errors.hpp"
 #include "common/toml_config.hpp"
+#include "runner/campaign_sim_config.hpp"
 #include "sensors/scalar_reference.hpp"
 
 namespace hh::runner {
@@ -14,8 +15,9 @@ ScalarCharacterizeResult scalar_characterize_cage(const ScalarCharacterizeReques
                                                   const cage::ScalarProgress& progress) {
   sensors::ScalarReferenceSpec spec = sensors::parse_scalar_reference_spec(r.spec);
   const bool sim = spec.kind == sensors::ScalarReferenceSpec::Kind::sim;
-  if (!sim && (r.sim_config || r.seed))
-    throw InputError("--sim-config and --seed are for a simulated scalar reference (--reference scalar:sim)");
+  if (!sim && (r.sim_config || r.sim_profile || r.seed))
+    throw InputError(
+        "--sim-config, --sim-profile and --seed are for a simulated scalar reference (--reference scalar:sim)");
   const cage::CageConfig& config = r.cage;
 
   ScalarCharacterizeResult result;
@@ -32,7 +34,9 @@ ScalarCharacterizeResult scalar_characterize_cage(const ScalarCharacterizeReques
     // The simulated cage in-process, in virtual time; the instrument reads the true field once a second.
     VirtualClock clock;
     cage::sim::SimParameters params;
-    if (r.sim_config)
+    if (r.sim_profile)
+      params = load_sim_cage_parameters(std::string_view(*r.sim_profile));
+    else if (r.sim_config)
       if (const auto section = TomlDocument::load(*r.sim_config).root().optional_section("cage"))
         params = cage::sim::SimParameters::from_section(*section);
     if (r.seed) params.seed = *r.seed;

@@ -20,6 +20,7 @@ struct ScalarCharacterizeRequest {
   cage::CageConfig cage;
   std::string spec;  // after "scalar:": serial:DEVICE?... or sim?...
   std::optional<std::filesystem::path> sim_config;
+  std::optional<std::string> sim_profile;  // a compiled-in profile's [cage] instead (excludes sim_config)
   std::optional<std::uint64_t> seed;
   int samples = 20;
   double current_fraction = 0.5;
