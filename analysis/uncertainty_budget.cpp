@@ -117,6 +117,13 @@ CageContext cage_context(const RunRecord& run) {
       }
   }
   for (auto& a : axes) a.has_readback = a.has_readback && !run.readbacks.empty();
+  // What the read-backs resolve, from their recorded values (the profile's register scale is the set point's).
+  std::array<std::vector<double>, 3> recorded;
+  for (const auto& r : run.readbacks)
+    if (const int a = axis_index(r.axis); a >= 0) recorded[std::size_t(a)].push_back(r.current_A);
+  for (std::size_t a = 0; a < 3; ++a)
+    if (const double step = metrology::observed_step_A(recorded[a]); axes[a].has_readback && step > 0)
+      axes[a].readback_step_A = step;
   c.currents = metrology::choose_currents(axes);
   if (!run.reference.empty()) {
     c.reference_name = run.meta_value(store::meta_key::reference_name).value_or("(unnamed)");
@@ -159,7 +166,7 @@ metrology::AccuracyBasis accuracy_basis(const CageContext& cage, bool uses_refer
 }
 
 void propagate_budgets(SensorAnalysis& a, const SensorSamples& d, const RunRecord& run, const CageContext& ctx,
-                       std::vector<std::string>& warnings) {
+                       std::vector<std::string>& warnings, const SensorTemperature& temperature) {
   // The fit set points' dwell means, standard errors, currents and commanded fields.
   std::vector<int> fit_points;
   for (const auto& [index, samples] : d.raw_by_setpoint)
@@ -259,6 +266,25 @@ void propagate_budgets(SensorAnalysis& a, const SensorSamples& d, const RunRecor
                                           [](const auto& c, double time) { return c.first < time; });
       pts.drift_interval.push_back(static_cast<int>(std::max<std::ptrdiff_t>(0, later - checks.begin() - 1)));
     }
+  }
+
+  // The board's temperature change over the fit set points, where it is measured.
+  if (temperature.board) {
+    Eigen::VectorXd dT(N);
+    for (Eigen::Index i = 0; i < N; ++i) {
+      const auto* p = run.setpoint(fit_points[std::size_t(i)]);
+      dT(i) = temperature.board->smoothed(0.5 * (p->t_start_s + p->t_end_s));
+    }
+    dT.array() -= dT.mean();
+    pts.temperature_change_C = dT;
+    Eigen::Vector3d zero = Eigen::Vector3d::Zero();
+    for (const auto& [index, raw] : d.ambient_raw) zero += raw / static_cast<double>(d.ambient_raw.size());
+    pts.zero_field_raw_uT = zero;
+    const TemperatureCoefficients* c = temperature.coefficients;
+    u.sensor_scale_tempco_sigma_per_C =
+        c && c->estimated
+            ? Eigen::Vector3d((c->scale_per_C.cwiseAbs2() + c->scale_sigma_per_C.cwiseAbs2()).cwiseSqrt())
+            : Eigen::Vector3d::Constant(kUnmodelledScaleTempcoPerC);
   }
 
   // The hold-out set points' commanded fields: where the reading accuracy is stated.

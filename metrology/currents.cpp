@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "metrology/currents.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -23,6 +24,25 @@ std::string milliamps(double a) {
 }
 
 }  // namespace
+
+double observed_step_A(const std::vector<double>& values) {
+  std::vector<double> distinct;
+  for (const double v : values)
+    if (std::isfinite(v) && std::find(distinct.begin(), distinct.end(), v) == distinct.end()) {
+      distinct.push_back(v);
+      if (distinct.size() > 1) break;
+    }
+  if (distinct.size() < 2) return 0;
+  for (double decade = 1e-2; decade > 5e-8; decade /= 10)
+    for (const double m : {1.0, 0.5, 0.2}) {
+      const double q = m * decade;
+      const bool on_grid = std::all_of(values.begin(), values.end(), [q](double v) {
+        return !std::isfinite(v) || std::abs(v / q - std::round(v / q)) <= 1e-6;
+      });
+      if (on_grid) return q;
+    }
+  return 0;
+}
 
 double sigma_of_bound(double bound) {
   if (!(std::isfinite(bound) && bound >= 0))

@@ -5,6 +5,7 @@
 // resolution as a rectangular distribution, step/√12, GUM 4.3.7, plus the stated gain and offset accuracy).
 #include <array>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -38,6 +39,12 @@ struct CurrentChoice {
 // std::invalid_argument naming the set point and axis when a needed read-back is not finite.
 [[nodiscard]] Samples select_currents(const Samples& setpoint_A, const Samples& readback_A,
                                       const CurrentChoice& choice);
+
+// The step of recorded current values (A): the coarsest of 10 mA, 5 mA, 2 mA, 1 mA, 0.5 mA, ... 0.1 µA on whose
+// grid every value lies (to 10⁻⁶ of the step); 0 (unknown) with fewer than two distinct values or when none
+// holds (a meter without a grid). How the analysis learns what a read-back resolves: its register's scale is
+// not in every profile, and values can only be finer than the grid they were recorded on.
+[[nodiscard]] double observed_step_A(const std::vector<double>& values_A);
 
 // 1σ of a quantity known to lie within ±bound (a rectangular distribution): bound/√3 (GUM 4.3.7).
 [[nodiscard]] double sigma_of_bound(double bound);

@@ -209,3 +209,54 @@ TEST_CASE("thresholds on the reading accuracy, linearity and zero field are chec
   CHECK(checks[2].pass);
   CHECK(run.sensors.at(0).verdict == store::Verdict::fail);
 }
+
+TEST_CASE("read-backs that resolve finer than the set points are the commanded field's currents",
+          "[analysis][budget][currents]") {
+  // The same campaign twice: set points on the RD6006's 1 mA grid, the flowing current anywhere within ±0.5 mA
+  // of them; once with read-backs on the same 1 mA grid (a built-in profile: the set points are used), once
+  // with read-backs on a 0.1 mA grid that measure the flowing current.
+  const Truth t = sensor_truth();
+  SyntheticOptions coarse;
+  coarse.cage_text = test::cage_text(
+      "[uncertainty]\nmatrix_relative_sigma = 0.001\nambient_sigma_uT = [0.05, 0.05, 0.05]\nsource = \"test\"\n");
+  coarse.readback_step_A = 1e-3;
+  SyntheticOptions fine = coarse;
+  fine.readback_step_A = 1e-4;
+  const analysis::RunAnalysis a = analyse_synthetic(t, coarse);
+  const analysis::RunAnalysis b = analyse_synthetic(t, fine);
+  INFO(a.current_choice << " | " << b.current_choice);
+  CHECK(a.current_choice.find("read-back current") == std::string::npos);
+  CHECK(a.current_choice.find("set-point current (step 1 mA; the read-back does not resolve finer)") !=
+        std::string::npos);
+  for (const char* axis : {"x: ", "y: ", "z: "})
+    CHECK(b.current_choice.find(std::string(axis) + "read-back current (step 0.1 mA, set point 1 mA)") !=
+          std::string::npos);
+
+  const analysis::ModelCalibration* va = a.sensors.at(0).model(CalibrationKind::vector);
+  const analysis::ModelCalibration* vb = b.sensors.at(0).model(CalibrationKind::vector);
+  REQUIRE(va);
+  REQUIRE(vb);
+  REQUIRE(va->budget);
+  REQUIRE(vb->budget);
+  const auto* sa = line(*va->budget, "supply_current");
+  const auto* sb = line(*vb->budget, "supply_current");
+  REQUIRE(sa);
+  REQUIRE(sb);
+  // No supply gain or offset stated: the line is the chosen current's resolution alone, step/√12 per set point
+  // and axis, so it shrinks with the step, tenfold (the Monte Carlo draws the same stream for both, and the
+  // vector fit's sensitivity to the commanded fields depends on the readings only).
+  for (int k = 0; k < 3; ++k) {
+    CHECK(sa->figures.offset_nT[k] > 0.5);
+    CHECK(sb->figures.offset_nT[k] == Approx(sa->figures.offset_nT[k] / 10).epsilon(0.02));
+    CHECK(sb->figures.scale_ppm[k] == Approx(sa->figures.scale_ppm[k] / 10).epsilon(0.02));
+  }
+  // And the field the fit is scored against is the one that flowed: the calibration is closer to the truth.
+  const Eigen::Matrix3d Kc_true = t.K.inverse();
+  const Eigen::Vector3d bc_true = -Kc_true * t.b;
+  const double error_a = (va->alignment * va->Kc - Kc_true).norm() * 50 + (va->alignment * va->bc - bc_true).norm();
+  const double error_b = (vb->alignment * vb->Kc - Kc_true).norm() * 50 + (vb->alignment * vb->bc - bc_true).norm();
+  CHECK(error_b < error_a);
+  // Scored against fields that flowed, the hold-out error comes down to the sensor's own noise (20 nT over 5
+  // samples per axis), where the set points' ±0.5 mA (about ±25 nT per axis) add to it.
+  CHECK(vb->scores.vector_uT.rms < va->scores.vector_uT.rms);
+}

@@ -50,6 +50,7 @@ void fill(store::RunStore& s, const Truth& t, const std::string& thresholds, con
   s.set_truth(truth);
   std::mt19937_64 rng(5);
   std::normal_distribution<double> g(0, t.sigma);
+  std::uniform_real_distribution<double> u(0, 1);
   const calib::Samples d = calib::test::fibonacci_directions(300);
   const Eigen::Vector3d ambient(20, 3, -40);
   int index = 0;
@@ -61,15 +62,37 @@ void fill(store::RunStore& s, const Truth& t, const std::string& thresholds, con
     p.commanded_uT = {B.x(), B.y(), B.z()};
     p.coils_off = role == SetpointRole::ambient;
     p.orbit_t_s = orbit_t;
+    Eigen::Vector3d B_true = B;
+    std::vector<store::ReadbackRecord> readbacks;
     if (role != SetpointRole::ambient) {
-      const Eigen::Vector3d I = coil_matrix().inverse() * (B - ambient);
+      Eigen::Vector3d I = coil_matrix().inverse() * (B - ambient);
+      if (options.readback_step_A > 0) {
+        I = (I / 1e-3).array().round() * 1e-3;  // the set point's grid
+        const Eigen::Vector3d B_set = coil_matrix() * I + ambient;
+        p.commanded_uT = {B_set.x(), B_set.y(), B_set.z()};
+        Eigen::Vector3d flowing = I;
+        for (int a = 0; a < 3; ++a) flowing(a) += 1e-3 * (u(rng) - 0.5);
+        B_true = coil_matrix() * flowing + ambient;
+        for (int a = 0; a < 3; ++a) {
+          store::ReadbackRecord r;
+          r.setpoint = index;
+          r.axis = std::string(1, "xyz"[a]);
+          r.t_s = 10.0 * index + 0.5;
+          r.set_current_A = I(a);
+          r.current_A = std::round(flowing(a) / options.readback_step_A) * options.readback_step_A;
+          r.mode = "CC";
+          r.protection = "none";
+          r.output_on = true;
+          readbacks.push_back(r);
+        }
+      }
       p.current_A = {I.x(), I.y(), I.z()};
     }
     p.t_start_s = 10.0 * index;
     p.t_end_s = p.t_start_s + 1;
     std::vector<store::SampleRecord> samples;
     for (int k = 0; k < 5; ++k) {
-      const Eigen::Vector3d raw = t.K * B + t.b + Eigen::Vector3d(g(rng), g(rng), g(rng));
+      const Eigen::Vector3d raw = t.K * B_true + t.b + Eigen::Vector3d(g(rng), g(rng), g(rng));
       store::SampleRecord r;
       r.setpoint = index;
       r.sensor = "rm3100";
@@ -77,7 +100,7 @@ void fill(store::RunStore& s, const Truth& t, const std::string& thresholds, con
       r.field_uT = {raw.x(), raw.y(), raw.z()};
       samples.push_back(r);
     }
-    s.commit_setpoint(p, samples, {}, {});
+    s.commit_setpoint(p, samples, readbacks, {});
     ++index;
   };
   add(ambient, StepKind::ambient_check, SetpointRole::ambient, std::nullopt);

@@ -26,6 +26,10 @@ struct SyntheticOptions {
   bool extra_steps = false;
   // run_meta cage_text; its coil matrix must be kCoilMatrix (the currents are recorded through it).
   std::string cage_text;
+  // > 0: supplies whose set points lie on the RD6006's 1 mA grid while the current that flows is anywhere
+  // within ±0.5 mA of it (the field the sensor sees is that current's), and whose read-backs, recorded on this
+  // finer grid (A), measure it.
+  double readback_step_A = 0;
 };
 
 // The coil matrix the recorded currents are computed with (µT/A).
