@@ -10,6 +10,7 @@
 #include "analysis/scoring.hpp"
 #include "analysis/sensor_samples.hpp"
 #include "analysis/step_scores.hpp"
+#include "analysis/temperature_coefficients.hpp"
 #include "analysis/truth_checks.hpp"
 #include "analysis/truth_comparison.hpp"
 #include "analysis/uncertainty_budget.hpp"
@@ -46,7 +47,11 @@ SensorAnalysis analyse_sensor(const std::string& name, const RunRecord& run,
     if (a.truth) compare_with_truth(m, *a.truth);
   }
   holdout = score_setpoints(a, d, run);
-  propagate_budgets(a, d, run, stated, warnings);
+  // The board temperature and the scale coefficients first: the budgets' temperature line uses them.
+  const std::optional<BoardTemperature> temperature = board_temperature(run.samples.at(name), run);
+  TemperatureCoefficients tempco;
+  fit_temperature_scale(tempco, temperature, d, run, stated.commanded);
+  propagate_budgets(a, d, run, stated, warnings, SensorTemperature{temperature ? &*temperature : nullptr, &tempco});
 
   const auto t = thresholds.find(name);
   const CalibrationKind verdict_model = t != thresholds.end() ? t->second.model : CalibrationKind::vector;
@@ -60,7 +65,7 @@ SensorAnalysis analyse_sensor(const std::string& name, const RunRecord& run,
     for (Eigen::Index i = 0; i < h.cols(); ++i)
       a.magnitude_residuals_uT.push_back(h.col(i).norm() - d.hold_cmd.col(i).norm());
   }
-  a.diagnostics = diagnose_sensor(a, d, run, stated.commanded);
+  a.diagnostics = diagnose_sensor(a, d, run, stated.commanded, std::move(tempco));
   if (t != thresholds.end()) a.checks = evaluate_checks(a, t->second);
   if (reference) {
     // Every sensor's claims rest on the cage: a cage the reference contradicts fails them all, naming it.

@@ -77,7 +77,8 @@ const char* to_string(WarningKind kind) {
 }
 
 SensorDiagnostics diagnose_sensor(const SensorAnalysis& a, const SensorSamples& d, const RunRecord& run,
-                                  const std::map<int, Eigen::Vector3d>& commanded) {
+                                  const std::map<int, Eigen::Vector3d>& commanded,
+                                  TemperatureCoefficients temperature) {
   SensorDiagnostics g;
   const ModelCalibration* m = a.model(a.scores_model);
   if (m && !m->ok) m = nullptr;
@@ -95,7 +96,7 @@ SensorDiagnostics diagnose_sensor(const SensorAnalysis& a, const SensorSamples& 
     g.residual_structure = residual_structure(*m, d, run, commanded);
     structure_warnings(g.residual_structure, g.warnings);
   }
-  fit_temperature_scale(g.temperature, board_temperature(run.samples.at(a.name), run), d, run, commanded);
+  g.temperature = std::move(temperature);
   return g;
 }
 

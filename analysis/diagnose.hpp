@@ -11,10 +11,11 @@
 
 namespace hh::analysis {
 
-// `commanded`: as CageContext::commanded.
+// `commanded`: as CageContext::commanded; `temperature`: the scale coefficients (fit_temperature_scale), fitted
+// before the budgets that use them.
 [[nodiscard]] SensorDiagnostics diagnose_sensor(const SensorAnalysis& sensor, const SensorSamples& samples,
-                                                const RunRecord& run,
-                                                const std::map<int, Eigen::Vector3d>& commanded);
+                                                const RunRecord& run, const std::map<int, Eigen::Vector3d>& commanded,
+                                                TemperatureCoefficients temperature);
 
 // After every sensor: into run.sensors[*].diagnostics and run.diagnostics; each warning also appended to
 // run.warnings (as "sensor: kind: message").

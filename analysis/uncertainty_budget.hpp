@@ -14,6 +14,7 @@
 #include "analysis/run_analysis.hpp"
 #include "analysis/sensor_samples.hpp"
 #include "analysis/stated_cage.hpp"
+#include "analysis/temperature_coefficients.hpp"
 #include "metrology/currents.hpp"
 
 namespace hh::analysis {
@@ -35,10 +36,24 @@ struct CageContext {
 // "Monte Carlo (JCGM 101) for diagonal, full, known_magnitude; ..." as the budgets are propagated.
 [[nodiscard]] std::string propagation_description();
 
+// A sensor's measured board temperature and its scale coefficients (both null: not measured). The fits do not
+// model temperature; where it is measured the `temperature` line carries the effect of the board's change over
+// the campaign: per axis a sensitivity coefficient of 1σ = √(α̂² + σ_α²) where it was estimated (the
+// estimate, uncorrected, with its own uncertainty), else kUnmodelledScaleTempcoPerC.
+struct SensorTemperature {
+  const BoardTemperature* board = nullptr;
+  const TemperatureCoefficients* coefficients = nullptr;
+};
+// Assumed for a sensor whose temperature is measured but whose coefficients the campaign does not determine
+// (spread below kMinTempcoSpreadC): a few hundred ppm/°C, what AMR sensitivity drifts by (the realistic
+// profile's population σ for the MMC5983MA, docs/simulation.md).
+inline constexpr double kUnmodelledScaleTempcoPerC = 3e-4;
+
 // Fills budget and accuracy of every ok model. A budget that cannot be propagated is left absent, with a
 // warning naming the sensor and model.
 void propagate_budgets(SensorAnalysis& sensor, const SensorSamples& samples, const RunRecord& run,
-                       const CageContext& cage, std::vector<std::string>& warnings);
+                       const CageContext& cage, std::vector<std::string>& warnings,
+                       const SensorTemperature& temperature = {});
 
 // The accuracy basis sentence for a sensor's claims; `uses_reference`: the calibration's magnitudes are the
 // scalar reference's (full, known_magnitude in a run with one).

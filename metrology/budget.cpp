@@ -60,6 +60,16 @@ void check_inputs(const CampaignPoints& p, const CageUncertainty& u, const Propa
   check_sigma(u.drift_sigma_uT, "drift_sigma_uT");
   check_sigma(Eigen::Vector3d(u.reference_sigma_uT, u.reference_scale_sigma, u.coil_temperature_scale_sigma),
               "reference_sigma_uT, reference_scale_sigma and coil_temperature_scale_sigma");
+  check_sigma(u.sensor_scale_tempco_sigma_per_C, "sensor_scale_tempco_sigma_per_C");
+  if (!u.sensor_scale_tempco_sigma_per_C.isZero()) {
+    require(p.temperature_change_C.has_value(),
+            "sensor_scale_tempco_sigma_per_C is stated but the set points carry no temperature change");
+    require(p.temperature_change_C->size() == n, "temperature_change_C has " +
+                                                     std::to_string(p.temperature_change_C->size()) +
+                                                     " set points, raw_uT " + std::to_string(n));
+    require(p.temperature_change_C->allFinite() && p.zero_field_raw_uT.allFinite(),
+            "temperature changes and the zero-field reading must be finite");
+  }
   if (!u.drift_sigma_uT.isZero()) {
     require(static_cast<Eigen::Index>(p.drift_interval.size()) == n,
             "drift_sigma_uT is stated but drift_interval has " + std::to_string(p.drift_interval.size()) +
@@ -153,6 +163,15 @@ std::vector<Matrix12d> linearised(const FitFunction& fit, const CampaignPoints& 
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) jt += jc.col(3 * r + c) * p.coil_uT_per_A(r, c);
   cov[6] = jt * jt.transpose() * (u.coil_temperature_scale_sigma * u.coil_temperature_scale_sigma);
+  // ... and the sensor's own sensitivity change: δr_i,a = ε_a·ΔT_i·(r_i,a − r0_a), ε_a common to the campaign.
+  if (!u.sensor_scale_tempco_sigma_per_C.isZero()) {
+    Eigen::Matrix<double, 12, 3> js = Eigen::Matrix<double, 12, 3>::Zero();
+    for (Eigen::Index i = 0; i < n; ++i)
+      for (int a = 0; a < 3; ++a)
+        js.col(a) +=
+            s.d_raw.col(3 * i + a) * ((*p.temperature_change_C)[i] * (p.raw_uT(a, i) - p.zero_field_raw_uT[a]));
+    cov[6] += js * u.sensor_scale_tempco_sigma_per_C.cwiseAbs2().asDiagonal() * js.transpose();
+  }
 
   // cage_ambient: one δA for every set point.
   Eigen::Matrix<double, 12, 3> ja = Eigen::Matrix<double, 12, 3>::Zero();
@@ -227,7 +246,7 @@ std::vector<Matrix12d> monte_carlo(const FitFunction& fit, const CampaignPoints&
       !u.current_gain_sigma.isZero() || !u.current_offset_sigma_A.isZero() || !u.current_resolution_sigma_A.isZero(),
       !u.drift_sigma_uT.isZero(),
       reference && (u.reference_sigma_uT > 0 || u.reference_scale_sigma > 0),
-      u.coil_temperature_scale_sigma > 0};
+      u.coil_temperature_scale_sigma > 0 || !u.sensor_scale_tempco_sigma_per_C.isZero()};
 
   std::vector<Matrix12d> cov(kSourceCount, Matrix12d::Zero());
   std::normal_distribution<double> normal;
@@ -282,9 +301,16 @@ std::vector<Matrix12d> monte_carlo(const FitFunction& fit, const CampaignPoints&
             (*in.reference)[i] = (*in.reference)[i] * scale + u.reference_sigma_uT * z();
           break;
         }
-        case 6:
+        case 6: {
           in.C *= 1 + u.coil_temperature_scale_sigma * z();
+          if (u.sensor_scale_tempco_sigma_per_C.isZero()) break;
+          Eigen::Vector3d e;
+          for (int a = 0; a < 3; ++a) e[a] = u.sensor_scale_tempco_sigma_per_C[a] * z();
+          for (Eigen::Index i = 0; i < n; ++i)
+            for (int a = 0; a < 3; ++a)
+              in.raw(a, i) += e[a] * (*p.temperature_change_C)[i] * (p.raw_uT(a, i) - p.zero_field_raw_uT[a]);
           break;
+        }
         default:
           break;
       }

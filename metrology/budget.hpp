@@ -49,6 +49,10 @@ struct CageUncertainty {
   // Temperature: a common relative change of the coil constants, α·σ_T (copper's coil geometry and any
   // shunt's temperature coefficient), e.g. 20 ppm/K · 2 K = 4e-5.
   double coil_temperature_scale_sigma = 0;
+  // Temperature: the sensor's sensitivity coefficient per raw axis (1/°C, 1σ about zero), acting on the
+  // readings through CampaignPoints::temperature_change_C — the board's change over the campaign, which the
+  // fit does not model.
+  Eigen::Vector3d sensor_scale_tempco_sigma_per_C = Eigen::Vector3d::Zero();
 };
 
 // Σ of a coil matrix whose every entry has 1σ = relative·|column of C| (the coil's field in all three
@@ -69,6 +73,11 @@ struct CampaignPoints {
   std::vector<int> drift_interval;
   // |B| per set point from a scalar reference; without one, the commanded magnitudes are |C·I + A|.
   std::optional<Eigen::VectorXd> reference_magnitude_uT;
+  // The board temperature per set point relative to the campaign's mean (°C), where it is measured; needed
+  // when sensor_scale_tempco_sigma_per_C ≠ 0. A scale change ε·ΔT moves a reading by ε·ΔT·(raw − raw at zero
+  // field): the zero-field part is what the ambient checks see, and the drift correction removes.
+  std::optional<Eigen::VectorXd> temperature_change_C;
+  Eigen::Vector3d zero_field_raw_uT = Eigen::Vector3d::Zero();
 };
 
 // B = C·I + A per set point.
