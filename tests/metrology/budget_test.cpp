@@ -192,3 +192,45 @@ TEST_CASE("a scalar fit against a reference does not inherit the cage's coil err
   CHECK(traced.line("cage_coil_matrix").figures.scale_ppm.maxCoeff() < 1e-3);
   CHECK(traced.line("reference").figures.scale_ppm.minCoeff() > 1);
 }
+
+TEST_CASE("temperature: a sensitivity coefficient acting on a board that warms during the campaign") {
+  std::mt19937_64 rng(17);
+  const auto c = make_campaign(rng, no_uncertainty(), {.directions = 40});
+  CampaignPoints p = c.points;
+  const Eigen::Index n = p.raw_uT.cols();
+  // The board warms linearly by 3 °C over the campaign, centred.
+  Eigen::VectorXd dT(n);
+  for (Eigen::Index i = 0; i < n; ++i) dT(i) = 3.0 * (double(i) / double(n - 1) - 0.5);
+  p.temperature_change_C = dT;
+  p.zero_field_raw_uT = p.raw_uT.rowwise().mean();
+  CageUncertainty u;
+  u.sensor_scale_tempco_sigma_per_C = {3e-4, 0, 0};
+  const Budget lin = propagate_budget(vector_fit_function(), p, u);
+  const Matrix12d& cov = lin.line("temperature").covariance;
+  REQUIRE(cov.trace() > 0);
+  // An exact first-order check: a coefficient ε on axis x moves the fit by D_raw·δr, δr_x,i = ε·ΔT_i·(r − r0).
+  const auto fit = vector_fit_function();
+  const Samples B = commanded_fields(p);
+  Samples shifted = p.raw_uT;
+  const double eps = 3e-4;
+  for (Eigen::Index i = 0; i < n; ++i) shifted(0, i) += eps * dT(i) * (p.raw_uT(0, i) - p.zero_field_raw_uT[0]);
+  const Vector12d moved = pack(fit(shifted, B, Eigen::VectorXd())) - pack(fit(p.raw_uT, B, Eigen::VectorXd()));
+  // One coefficient: the line is that one direction, σ = |δθ| per parameter.
+  for (int k = 0; k < 12; ++k)
+    if (std::abs(moved[k]) > 1e-3 * moved.cwiseAbs().maxCoeff())
+      CHECK(std::sqrt(cov(k, k)) == Approx(std::abs(moved[k])).epsilon(0.02));
+  // The Monte Carlo agrees.
+  PropagationOptions mc;
+  mc.method = Propagation::monte_carlo;
+  mc.draws = 600;
+  const Budget sim = propagate_budget(fit, p, u, mc);
+  const Matrix12d& m = sim.line("temperature").covariance;
+  for (int k = 0; k < 12; ++k)
+    if (cov(k, k) > 1e-3 * cov.diagonal().maxCoeff())
+      CHECK(std::sqrt(m(k, k)) == Approx(std::sqrt(cov(k, k))).epsilon(0.15));
+  // A board that does not change contributes nothing; a stated coefficient without the changes is refused.
+  p.temperature_change_C = Eigen::VectorXd::Zero(n);
+  CHECK(propagate_budget(fit, p, u).line("temperature").covariance.isZero());
+  p.temperature_change_C.reset();
+  CHECK_THROWS_WITH(propagate_budget(fit, p, u), Catch::Contains("temperature change"));
+}
