@@ -141,13 +141,22 @@ void diagnose_run(RunAnalysis& run, const std::map<std::string, SensorSamples>& 
   for (auto& s : run.sensors)
     if (s.truth_checks.size() == s.checks.size())
       for (std::size_t i = 0; i < s.checks.size(); ++i)
-        if (s.checks[i].pass && !s.truth_checks[i].pass)
+        if (s.checks[i].pass && !s.truth_checks[i].pass) {
+          // The pass is narrowed to what it measured, not failed: the truth exists only in simulation, and the
+          // same data must give the same verdict in the lab (docs/simulation.md, "The truth through the same
+          // thresholds").
+          Check& c = s.checks[i];
+          c.detail = fmt::format(
+              "{}passes at the set points it was scored on only: the simulation's true linear calibration fails it "
+              "({:.4g} against {:.4g}), so a linear calibration of this sensor does not meet it in general",
+              c.detail.empty() ? "" : c.detail + "; ", s.truth_checks[i].value, c.threshold);
           s.diagnostics.warnings.push_back(
               {WarningKind::truth_fails,
                fmt::format("{} passes ({:.4g} against {:.4g}) where the simulation's true calibration fails it "
                            "({:.4g}): the fit absorbs part of what the linear model does not describe (at these "
                            "fields), so the pass says less than it seems",
                            s.checks[i].name, s.checks[i].value, s.checks[i].threshold, s.truth_checks[i].value)});
+        }
   for (const auto& s : run.sensors)
     for (const auto& w : s.diagnostics.warnings)
       run.warnings.push_back(s.name + ": " + to_string(w.kind) + ": " + w.message);

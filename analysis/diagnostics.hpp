@@ -27,6 +27,7 @@ struct TemperatureCoefficients {
   double reference_C = 0;     // T0 of ΔT = T − T0: the mean over the samples used
   int smoothing_degree = 0;   // polynomial in time through the per-set-point readings (dequantises them)
   std::size_t n_samples = 0;  // sphere-sweep samples in the scale fit
+  double direction_r2 = 0;    // share of ΔT's variance over them that a function of the field direction explains
   Eigen::Vector3d scale_per_C = Eigen::Vector3d::Zero();  // α per axis, 1/°C
   Eigen::Vector3d scale_sigma_per_C = Eigen::Vector3d::Zero();
   // β per axis (µT/°C), from the ambient checks against the other sensor (std::nullopt without one): one

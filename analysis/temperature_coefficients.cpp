@@ -14,6 +14,8 @@
 namespace hh::analysis {
 namespace {
 
+constexpr int kDirectionTerms = 16;
+
 using store::SetpointRole;
 
 Eigen::Vector3d commanded_of(const store::SetpointRecord& p, const std::map<int, Eigen::Vector3d>& commanded) {
@@ -55,6 +57,16 @@ LeastSquares least_squares_hac(const Eigen::MatrixXd& X, const Eigen::VectorXd& 
   const Eigen::MatrixXd B = (X.transpose() * X).inverse();
   const double dof = double(N) / double(N - P);
   r.cov = dof * B * S * B;
+  return r;
+}
+
+// 1, the direction u = B/|B|, its quadratic and cubic monomials (less those a unit vector makes redundant).
+Eigen::RowVectorXd direction_terms(const Eigen::Vector3d& B) {
+  const Eigen::Vector3d u = B.norm() > 0 ? Eigen::Vector3d(B / B.norm()) : Eigen::Vector3d::Zero();
+  const double x = u.x(), y = u.y(), z = u.z();
+  Eigen::RowVectorXd r(kDirectionTerms);
+  r << 1, x, y, z, x * x, y * y, x * y, x * z, y * z, x * x * x, y * y * y, x * x * y, x * y * y, x * x * z,
+      y * y * z, x * y * z;
   return r;
 }
 
@@ -117,6 +129,29 @@ void fit_temperature_scale(TemperatureCoefficients& c, const std::optional<Board
   double T0 = 0;
   for (const auto& p : points) T0 += p.T / double(points.size());
   const auto N = static_cast<Eigen::Index>(points.size());
+  // The design: the temperature must not be a function of the field's direction, or whatever else depends on
+  // the direction and on time (1/f noise, the drift correction's residual, supply offsets that flip with
+  // polarity) is taken for ΔT·B.
+  {
+    Eigen::MatrixXd D(N, kDirectionTerms);
+    Eigen::VectorXd dT(N);
+    for (Eigen::Index i = 0; i < N; ++i) {
+      D.row(i) = direction_terms(points[std::size_t(i)].B);
+      dT(i) = points[std::size_t(i)].T - T0;
+    }
+    const Eigen::VectorXd residual = dT - D * D.colPivHouseholderQr().solve(dT);
+    c.direction_r2 = dT.squaredNorm() > 0 ? 1 - residual.squaredNorm() / dT.squaredNorm() : 1.0;
+  }
+  if (c.direction_r2 > kMaxTempcoDirectionR2) {
+    c.reason = fmt::format(
+        "not determined: the sweep's order ties the field's direction to time, as the warm-up is tied to it "
+        "({:.0f} % of the board temperature's variance over the set points is a smooth function of the "
+        "direction, above {:.0f} %), so whatever depends on both (1/f noise, the drift correction's residual) "
+        "cannot be told from a temperature coefficient: visit the directions repeatedly over the campaign "
+        "(several short sphere sweeps, as bench/runner/tempco.toml)",
+        100 * c.direction_r2, 100 * kMaxTempcoDirectionR2);
+    return;
+  }
   Eigen::MatrixXd X(N, kParameters);
   for (Eigen::Index i = 0; i < N; ++i) {
     const auto& p = points[std::size_t(i)];

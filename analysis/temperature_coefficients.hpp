@@ -30,6 +30,12 @@ namespace hh::analysis {
 inline constexpr int kTemperatureSmoothingDegree = 4;
 // Neighbouring set points whose residuals may correlate, in the scale fit's σ (Newey–West).
 inline constexpr int kTemperatureHacLags = 20;
+// The largest share of the board temperature's variance over the sweep's set points that a smooth function of
+// the field direction (polynomials to degree 3) may explain: beyond it the design confounds temperature with
+// direction and time, and the coefficients are "not determined". Measured (docs/simulation.md, "Temperature
+// coefficients"): 20 short sweeps over the warm-up 0.001, where the σ are honest; one 600-direction low-slew
+// sweep 0.16, where the errors are 1.7× the σ. The limit sits between.
+inline constexpr double kMaxTempcoDirectionR2 = 0.05;
 
 struct BoardTemperature {
   Polynomial smoothed;

@@ -17,7 +17,7 @@ An [uncertainty] table (--stated FILE, appended to the recorded cage text before
 cage's stated uncertainty part of the total.
 
 Usage: bench/runner/budget_monte_carlo.py BUILD_DIR [RUNS] [--keep DIR] [--stated FILE] [--sim-config FILE]
-       [--scenario FILE] [--both]
+       [--scenario FILE] [--both] [--first-seed N]
 """
 import argparse
 import json
@@ -109,6 +109,7 @@ def main():
     ap.add_argument("--sim-config")
     ap.add_argument("--scenario", default=SCENARIO)
     ap.add_argument("--both", action="store_true", help="also against the sensor as the commanded fields see it")
+    ap.add_argument("--first-seed", type=int, default=1, help="seeds FIRST .. FIRST + RUNS - 1")
     a = ap.parse_args()
     extra = ["--sim-config", a.sim_config] if a.sim_config else []
     z = {}  # (truth, sensor, model, parameter) -> list of z
@@ -116,7 +117,7 @@ def main():
     tmp = tempfile.TemporaryDirectory()
     base = a.keep or tmp.name
     os.makedirs(base, exist_ok=True)
-    for seed in range(1, a.runs + 1):
+    for seed in range(a.first_seed, a.first_seed + a.runs):
         out = f"{base}/run{seed}"
         if not os.path.exists(f"{out}/results.json"):
             subprocess.run(["nice", f"{a.build}/bin/harness", "run", a.scenario, "--sim", "--seed", str(seed), "--out",
@@ -161,7 +162,8 @@ def main():
                             (bs[r] - bt[r]) / sb[r])
         print(f"run {seed} done", file=sys.stderr, flush=True)
     print(f"{'truth':<5} {'sensor':<8} {'model':<16} {'param':<6} {'RMS z':>7} {'mean z':>7} {'±se':>5} {'ok':>3}"
-          f"   ({a.runs} runs{', stated ' + a.stated if a.stated else ''})")
+          f"   ({a.runs} runs, seeds {a.first_seed}-{a.first_seed + a.runs - 1}"
+          f"{', stated ' + a.stated if a.stated else ''})")
     summary = {}
     for key, v in sorted(z.items()):
         n = len(v)

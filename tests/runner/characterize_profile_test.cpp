@@ -61,7 +61,7 @@ TEST_CASE("characterize --sim-profile takes the named profile's cage as the simu
   CHECK(scalar.exit_code == 0);
 }
 
-TEST_CASE("characterize --sim-profile refuses an unknown name, --sim-config beside it, and the lab",
+TEST_CASE("characterize --sim-profile refuses an unknown name and a second simulation file and the lab",
           "[runner][characterize][sim]") {
   const std::string cage = source("cage/examples/sim.toml");
   auto r = run_harness({"characterize", "--cage", cage, "--reference", "sim", "--sim-profile", "stormy"});

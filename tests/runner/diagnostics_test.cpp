@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "analysis/analyse.hpp"
+#include "analysis/temperature_coefficients.hpp"
 #include "common/file_text.hpp"
 #include "reports/html_report.hpp"
 #include "reports/results_json.hpp"
@@ -74,7 +75,11 @@ std::set<std::string> passes_where_truth_fails(const analysis::SensorAnalysis& s
   std::set<std::string> out;
   for (std::size_t i = 0; i < s.checks.size(); ++i) {
     CHECK(s.checks[i].name == s.truth_checks[i].name);
-    if (!s.truth_checks[i].pass && s.checks[i].pass) out.insert(s.checks[i].name);
+    if (!s.truth_checks[i].pass && s.checks[i].pass) {
+      out.insert(s.checks[i].name);
+      // Its claim is narrowed to the set points it was scored on.
+      CHECK_THAT(s.checks[i].detail, Catch::Matchers::Contains("passes at the set points it was scored on only"));
+    }
   }
   // Each is named in a warning.
   std::set<std::string> warned;
@@ -181,7 +186,54 @@ TEST_CASE("realistic: a check that passes where the truth fails it is warned abo
       }
       for (const auto& name : found) CHECK(sensitive.count(name) == 1);
       rm3100_found += found.size();
+      // 20 minutes from power-on: the board's warm-up spans less than the 2 °C the coefficients need.
+      const auto& t = s.diagnostics.temperature;
+      CHECK_FALSE(t.estimated);
+      CHECK_THAT(t.reason, Catch::Matchers::Contains("below the 2.0 °C needed"));
     }
   }
   CHECK(rm3100_found > 0);
+}
+
+// The temperature coefficients need a design in which the board's temperature is not a function of the field
+// direction: bench/runner/tempco.toml visits the sphere 20 times over 45 minutes and determines them; the same
+// 600 set points as one low-slew sweep tie the direction to time as the warm-up is tied to it, and the analysis
+// says "not determined" (docs/simulation.md has the Monte-Carlo figures of both).
+TEST_CASE("realistic: temperature coefficients from interleaved sweeps and not determined from one low-slew sweep",
+          "[runner][sim][diagnostics]") {
+  TempDir dir;
+  const std::string bench = std::string(HARNESS_SOURCE_DIR) + "/bench/runner/tempco.toml";
+  std::string single = hh::read_text_file(bench);
+  single = single.substr(0, single.find("[[step]]")) + R"([[step]]
+kind = "ambient_check"
+every = 40
+dwell_s = 3.0
+[[step]]
+kind = "sphere_sweep"
+directions = 600
+magnitude_uT = 50
+)";
+  const std::string cage = "../../cage/examples/sim.toml";
+  single.replace(single.find(cage), cage.size(), std::string(HARNESS_SOURCE_DIR) + "/cage/examples/sim.toml");
+  const auto interleaved = run_and_analyse(bench, "realistic", 4, dir.path() + "/interleaved");
+  const auto one_sweep = run_and_analyse(dir.write("single.toml", single), "realistic", 4, dir.path() + "/single");
+  for (const auto* run : {&interleaved, &one_sweep}) {
+    const analysis::SensorAnalysis* mmc = nullptr;
+    for (const auto& s : run->sensors)
+      if (s.name == "mmc5983") mmc = &s;
+    REQUIRE(mmc);
+    const auto& t = mmc->diagnostics.temperature;
+    INFO((run == &interleaved ? "interleaved: " : "one sweep: ") << t.reason);
+    CHECK(t.spread_C > 2.5);
+    if (run == &interleaved) {
+      CHECK(t.estimated);
+      CHECK(t.direction_r2 < analysis::kMaxTempcoDirectionR2);
+      REQUIRE(t.truth_scale_per_C);
+      CHECK(t.offset_uT_per_C);
+    } else {
+      CHECK_FALSE(t.estimated);
+      CHECK(t.direction_r2 > analysis::kMaxTempcoDirectionR2);
+      CHECK_THAT(t.reason, Catch::Matchers::Contains("ties the field's direction to time"));
+    }
+  }
 }
