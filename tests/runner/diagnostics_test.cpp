@@ -180,16 +180,27 @@ TEST_CASE("realistic: a check that passes where the truth fails it is warned abo
     for (const auto& s : run.sensors) {
       INFO("seed " << seed << " " << s.name);
       const std::set<std::string> found = passes_where_truth_fails(s);
+      // The budget's temperature line: the MMC5983MA measures its board's warm-up (its coefficients not
+      // determined here, so at the assumed 3e-4/°C); the RM3100 has no temperature channel.
+      const analysis::ModelCalibration* v = s.model(store::CalibrationKind::vector);
+      REQUIRE(v);
+      REQUIRE(v->budget);
+      const auto& temperature = v->budget->line("temperature");
+      if (s.name == "mmc5983") {
+        CHECK(temperature.figures.scale_ppm.maxCoeff() > 1);
+        CHECK(temperature.figures.scale_ppm.maxCoeff() < 1000);
+        // 20 minutes from power-on: the board's warm-up spans less than the 2 °C the coefficients need.
+        CHECK_FALSE(s.diagnostics.temperature.estimated);
+        CHECK_THAT(s.diagnostics.temperature.reason, Catch::Matchers::Contains("below the 2.0 °C needed"));
+      } else {
+        CHECK(temperature.covariance.isZero());
+      }
       if (s.name != "rm3100") {
         CHECK(found.empty());
         continue;
       }
       for (const auto& name : found) CHECK(sensitive.count(name) == 1);
       rm3100_found += found.size();
-      // 20 minutes from power-on: the board's warm-up spans less than the 2 °C the coefficients need.
-      const auto& t = s.diagnostics.temperature;
-      CHECK_FALSE(t.estimated);
-      CHECK_THAT(t.reason, Catch::Matchers::Contains("below the 2.0 °C needed"));
     }
   }
   CHECK(rm3100_found > 0);
