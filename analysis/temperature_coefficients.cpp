@@ -129,9 +129,9 @@ void fit_temperature_scale(TemperatureCoefficients& c, const std::optional<Board
   double T0 = 0;
   for (const auto& p : points) T0 += p.T / double(points.size());
   const auto N = static_cast<Eigen::Index>(points.size());
-  // The design: the temperature must not be a function of the field's direction, or whatever else depends on
-  // the direction and on time (1/f noise, the drift correction's residual, supply offsets that flip with
-  // polarity) is taken for ΔT·B.
+  // The design: the temperature must not be a function of the field's direction, or whatever else changes in
+  // time (1/f noise, the drift correction's residual: bench/runner/tempco.toml's Monte Carlo, docs/figures.md)
+  // is taken for ΔT·B.
   {
     Eigen::MatrixXd D(N, kDirectionTerms);
     Eigen::VectorXd dT(N);

@@ -6,7 +6,9 @@
 // The channel's 0.78 °C step is coarser than the changes that matter, so the readings are smoothed first: a
 // least-squares polynomial in time (kTemperatureSmoothingDegree) through the per-set-point readings of a
 // slowly changing temperature recovers it between the steps. Estimated only when the smoothed temperature
-// spans kMinTempcoSpreadC.
+// spans kMinTempcoSpreadC, and when the design does not make it a function of the field direction
+// (kMaxTempcoDirectionR2): a single low-slew sweep ties the direction to time as the warm-up ties the
+// temperature to it, and then anything that changes in time is taken for ΔT·B.
 //
 // α: from the sphere-sweep dwell means (drift removed), per axis a linear least squares of the reading on
 // [B, 1, ΔT·B, ΔT] and the quadratic terms of B (so a nonlinearity that the low-slew sweep order ties to time
