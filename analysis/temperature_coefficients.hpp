@@ -6,7 +6,9 @@
 // The channel's 0.78 °C step is coarser than the changes that matter, so the readings are smoothed first: a
 // least-squares polynomial in time (kTemperatureSmoothingDegree) through the per-set-point readings of a
 // slowly changing temperature recovers it between the steps. Estimated only when the smoothed temperature
-// spans kMinTempcoSpreadC.
+// spans kMinTempcoSpreadC, and when the design does not make it a function of the field direction
+// (kMaxTempcoDirectionR2): a single low-slew sweep ties the direction to time as the warm-up ties the
+// temperature to it, and then anything that changes in time is taken for ΔT·B.
 //
 // α: from the sphere-sweep dwell means (drift removed), per axis a linear least squares of the reading on
 // [B, 1, ΔT·B, ΔT] and the quadratic terms of B (so a nonlinearity that the low-slew sweep order ties to time
@@ -30,6 +32,12 @@ namespace hh::analysis {
 inline constexpr int kTemperatureSmoothingDegree = 4;
 // Neighbouring set points whose residuals may correlate, in the scale fit's σ (Newey–West).
 inline constexpr int kTemperatureHacLags = 20;
+// The largest share of the board temperature's variance over the sweep's set points that a smooth function of
+// the field direction (polynomials to degree 3) may explain: beyond it the design confounds temperature with
+// direction and time, and the coefficients are "not determined". Measured (docs/simulation.md, "Temperature
+// coefficients"): 20 short sweeps over the warm-up 0.001, where the σ are honest; one 600-direction low-slew
+// sweep 0.16, where the errors are 1.7× the σ. The limit sits between.
+inline constexpr double kMaxTempcoDirectionR2 = 0.05;
 
 struct BoardTemperature {
   Polynomial smoothed;
