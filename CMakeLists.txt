@@ -70,10 +70,10 @@ include(HarnessDependencies)
 set(HARNESS_SOURCE_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
 set(HARNESS_INSTALL_DATA_DIR ${CMAKE_INSTALL_FULL_DATADIR}/helmholtz-harness)
 
-# Dependencies point one way, down this list's reverse: harness -> runner -> reports -> analysis -> metrology,
-# store, cage, sensors, scenarios -> calib -> common (docs/architecture.md).
+# Dependencies point one way, down this list's reverse: harness -> live -> runner -> reports -> analysis ->
+# metrology, store, cage, sensors, scenarios -> calib -> common (docs/architecture.md).
 foreach(folder common tools/wmm_convert calib calib_io metrology scenarios cage sensors store analysis reports runner
-               doctor harness)
+               live doctor harness)
   add_subdirectory(${folder})
 endforeach()
 if(HARNESS_BUILD_PYTHON)

@@ -44,6 +44,13 @@ if(NOT GEOGRAPHICLIB_FOUND)
   harness_missing("GeographicLib" "libgeographiclib-dev")
 endif()
 
+# The live view's HTTP server (live/). Debian builds it as a library; the pkg-config file carries the defines
+# (OpenSSL, zlib, Brotli) the header must be compiled with to match it.
+pkg_check_modules(CPPHTTPLIB QUIET IMPORTED_TARGET cpp-httplib)
+if(NOT CPPHTTPLIB_FOUND)
+  harness_missing("cpp-httplib" "libcpp-httplib-dev")
+endif()
+
 find_package(CLI11 CONFIG QUIET)
 if(NOT CLI11_FOUND)
   harness_missing("CLI11" "libcli11-dev")

@@ -24,6 +24,7 @@ target_include_directories(harness PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(harness PRIVATE
   hh_common
   hh_runner
+  hh_live
   hh_doctor
   hh_reports
   hh_analysis

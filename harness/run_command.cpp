@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 // `harness run SCENARIO [--sim [--sim-profile NAME | --sim-config FILE]] [--cage FILE] [--out DIR] [--seed N]
-// [--realtime]`, `harness run --resume DIR`, `harness report DIR`, `harness export DIR --csv OUTDIR`.
+// [--realtime] [--live [HOST:]PORT [--live-read-only] [--bind-any]]`, `harness run --resume DIR [--live ...]`,
+// `harness report DIR`, `harness export DIR --csv OUTDIR`.
+#include <cstdio>
 #include <memory>
 #include <optional>
 #include <string>
@@ -12,6 +14,9 @@
 #include "common/errors.hpp"
 #include "harness/command_registry.hpp"
 #include "harness/exit_codes.hpp"
+#include "live/live_feed.hpp"
+#include "live/live_publisher.hpp"
+#include "live/live_server.hpp"
 #include "reports/csv_export.hpp"
 #include "reports/write_reports.hpp"
 #include "runner/campaign_runner.hpp"
@@ -32,7 +37,34 @@ struct RunArgs {
   std::string resume;
   bool quiet = false;
   bool stop_on_sensor_fault = false;
+  std::string live;  // [HOST:]PORT
+  bool live_read_only = false;
+  bool bind_any = false;
 };
+
+// `--live`: the feed, the server (bound before anything is energised: a port in use is exit 2 with the coils
+// never on), the publisher the runner reports to, and the control its buttons use.
+struct LiveView {
+  live::LiveFeed feed;
+  runner::RunControl control;
+  live::LivePublisher publisher{feed};
+  std::unique_ptr<live::LiveServer> server;
+};
+
+std::unique_ptr<LiveView> start_live_view(const RunArgs& a, runner::RunRequest& r) {
+  if (a.live.empty()) return nullptr;
+  auto v = std::make_unique<LiveView>();
+  live::LiveServerOptions options;
+  options.address = live::parse_listen_address(a.live, a.bind_any);
+  options.bind_any = a.bind_any;
+  options.read_only = a.live_read_only;
+  v->server = std::make_unique<live::LiveServer>(v->feed, a.live_read_only ? nullptr : &v->control, options);
+  fmt::print("harness run: live view at {}{}\n", v->server->url(), a.live_read_only ? " (read-only)" : "");
+  std::fflush(stdout);
+  r.observer = v->publisher.observer(std::move(r.observer));
+  if (!a.live_read_only) r.control = &v->control;
+  return v;
+}
 
 // The exit code for a finished report: 5 when a check failed.
 int verdict_code(const analysis::RunAnalysis& a) {
@@ -65,7 +97,18 @@ int run(const RunArgs& a) {
   r.realtime = a.realtime;
   r.progress = !a.quiet;
   r.stop_on_sensor_fault = a.stop_on_sensor_fault;
-  const runner::RunOutcome o = runner::run_campaign(r);
+  const std::unique_ptr<LiveView> live_view = start_live_view(a, r);
+  runner::RunOutcome o;
+  try {
+    o = runner::run_campaign(r);
+  } catch (const std::exception& e) {  // refused before energising, or the rig's teardown de-energised
+    if (live_view) live_view->publisher.failed(bounded_message(e.what()));
+    throw;
+  }
+  if (live_view) {
+    live_view->publisher.finished(o);
+    live_view->server->stop();  // the browsers get the final status (2 s at most), then the port closes
+  }
   fmt::print(
       "run {}: {} of {} set points in {:.2f} s ({:.2f} s of campaign time for {:.1f} s of settle + dwell asked "
       "for) ({})\n",
@@ -141,6 +184,16 @@ void add_run_commands(CLI::App& app, CommandRegistry& registry) {
   run_cmd->add_option("--resume", a->resume,
                       "DIR: continue an interrupted or failed run after its last committed set point");
   run_cmd->add_flag("--quiet", a->quiet, "no progress display (live warnings are still printed)");
+  auto* live = run_cmd->add_option(
+      "--live", a->live,
+      "[HOST:]PORT: serve the live view (progress, ETA, commanded and measured field, the sphere filling, supplies "
+      "with CV/CC, the running fit, warnings; Pause, Resume, Abort) on http://HOST:PORT/ (HOST default "
+      "127.0.0.1, loopback only without --bind-any; PORT 0: any free port; docs/live-view.md)");
+  run_cmd
+      ->add_flag("--live-read-only", a->live_read_only,
+                 "with --live: the page without the buttons; the control endpoints answer 403 (a second screen)")
+      ->needs(live);
+  run_cmd->add_flag("--bind-any", a->bind_any, "with --live: allow a HOST that is not loopback")->needs(live);
   run_cmd->add_flag("--stop-on-sensor-fault", a->stop_on_sensor_fault,
                     "end the run (interrupted, resumable; exit 4) after the first set point with a saturated, stale "
                     "or frozen sample");
@@ -149,10 +202,15 @@ void add_run_commands(CLI::App& app, CommandRegistry& registry) {
       "cannot be written: disk full; run kept and marked failed when possible: --resume); 2 bad usage, scenario, "
       "cage or simulation config (nothing energised); 4 hardware failure, or a sensor fault with "
       "--stop-on-sensor-fault (cage de-energised, run kept: --resume); 5 "
-      "complete but a check failed; 128+N interrupted by signal N (cage de-energised, run kept: --resume).\n\n"
+      "complete but a check failed; 128+N interrupted by signal N (cage de-energised, run kept: --resume); the live "
+      "view's Abort is Ctrl-C: 130.\n\n"
+      "Live view (--live): Pause finishes the current set point and holds the coils at zero until Resume; Abort "
+      "stops as SIGINT does (interrupted, resumable, 130). A --live port that cannot be bound (in use) or a "
+      "non-loopback HOST without --bind-any is exit 2 before anything is energised.\n\n"
       "Examples:\n"
       "  harness run scenarios/smoke.toml --sim --out runs/smoke\n"
-      "  harness run --resume runs/smoke");
+      "  harness run --resume runs/smoke\n"
+      "  harness run scenarios/smoke.toml --sim --realtime --live 8080");
   registry.add(run_cmd, [a] { return run(*a); });
 
   auto report_dir = std::make_shared<std::string>();

@@ -2,6 +2,7 @@
 #include "runner/campaign_runner.hpp"
 
 #include <chrono>
+#include <csignal>
 
 #include <fmt/format.h>
 
@@ -12,6 +13,26 @@
 #include "store/sqlite_handle.hpp"
 
 namespace hh::runner {
+
+void RunControl::abort() { stop_signal::request(SIGINT); }
+
+namespace {
+
+// A pause asked for while the last set point ran: the coils go to zero and stay there until resume or a stop
+// (which throws StopRequested, so an Abort while paused ends the run exactly as one between set points).
+void hold_while_paused(const RunRequest& request, Rig& rig, int committed) {
+  if (!request.control || !request.control->pause_requested()) return;
+  rig.cage().de_energise();
+  if (request.observer.hold) request.observer.hold(true, committed, rig);
+  while (request.control->pause_requested()) {
+    stop_signal::throw_if_requested();
+    (void)stop_signal::wait_for_s(0.05);  // steady time, also in virtual-time simulation; wakes on a stop
+  }
+  stop_signal::throw_if_requested();
+  if (request.observer.hold) request.observer.hold(false, committed, rig);
+}
+
+}  // namespace
 
 RunOutcome run_campaign(const RunRequest& request) {
   const auto wall_start = std::chrono::steady_clock::now();
@@ -25,13 +46,19 @@ RunOutcome run_campaign(const RunRequest& request) {
   outcome.setpoints_planned = planned;
   stop_signal::install();
   Progress progress(planned, session->first, request.progress ? stderr : nullptr);
-  session->live_warning = [&progress](const std::string& message) { progress.warn(message); };
+  session->live_warning = [&progress, &request](const std::string& message) {
+    progress.warn(message);
+    if (request.observer.warning) request.observer.warning(message);
+  };
+  session->observer = &request.observer;
   session->stop_on_sensor_fault = request.stop_on_sensor_fault;
   int done = session->first;
   const double campaign_start_s = rig.clock().now_s();
   double campaign_end_s = campaign_start_s;
   try {
+    if (request.observer.started) request.observer.started(session->plan.scenario, session->first, rig);
     for (int i = session->first; i < planned; ++i) {
+      hold_while_paused(request, rig, done);
       stop_signal::throw_if_requested();
       campaign_end_s = run_setpoint(*session, i);
       const auto& p = setpoints[static_cast<std::size_t>(i)];

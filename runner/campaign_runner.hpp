@@ -4,27 +4,62 @@
 // (interleaved on their one bus) → commit to the run store. Everything is checked before anything is
 // energised; SIGINT/SIGTERM stops safely (cage de-energised, run marked interrupted, all committed set
 // points kept); `resume` continues after the last committed set point.
+#include <atomic>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
+#include "scenarios/scenario.hpp"
 #include "sensors/scalar_reference.hpp"
+#include "store/records.hpp"
 #include "store/vocabulary.hpp"
 
 namespace hh::runner {
 
 class Rig;
 
-// For tests and tools that watch a run in-process: called after each committed set point, and once after
-// the final de-energise, before the rig is torn down.
+// One committed set point as it went to the store (for a live view): valid during the call only.
+struct CommittedSetpoint {
+  const store::SetpointRecord& setpoint;
+  const std::vector<store::SampleRecord>& samples;
+  const std::vector<store::ReadbackRecord>& readbacks;  // empty for coils-off set points
+};
+
+// For tests and tools that watch a run in-process (the live view). Every callback runs on the runner's thread,
+// between the steps of the campaign, so it must return quickly: it may hand data on, never wait for a reader.
 struct RunObserver {
+  // Once, after the rig is built and before the first set point of this session (`first` already committed).
+  std::function<void(const scenarios::Scenario& scenario, int first, Rig& rig)> started;
+  // After each committed set point.
+  std::function<void(const CommittedSetpoint& committed)> setpoint_committed;
   std::function<void(int committed, Rig& rig)> after_setpoint;
+  // A live warning (flagged samples, an ambient drift, a retry storm), as printed above the progress bar.
+  std::function<void(const std::string& message)> warning;
+  // Pause: `holding` true once the coils are de-energised and the run holds (after `committed` set points);
+  // false when it resumes.
+  std::function<void(bool holding, int committed, Rig& rig)> hold;
+  // Once after the final de-energise, before the rig is torn down.
   std::function<void(Rig& rig)> before_teardown;
+};
+
+// Pause / Resume / Abort from another thread (the live view's buttons). The runner polls it between set
+// points: a pause lets the current set point finish, then holds the coils at zero until resume() (or a
+// stop). abort() is the stop of SIGINT itself (common/stop_signal): the run ends interrupted, resumable.
+class RunControl {
+ public:
+  void pause() { pause_.store(true); }
+  void resume() { pause_.store(false); }
+  static void abort();
+  [[nodiscard]] bool pause_requested() const { return pause_.load(); }
+
+ private:
+  std::atomic<bool> pause_{false};
 };
 
 // Builds the campaign's scalar reference from its parsed spec (and, in simulation, the true field at the moment
@@ -45,6 +80,7 @@ struct RunRequest {
   bool progress = true;
   bool stop_on_sensor_fault = false;  // the first flagged sample (saturated, stale, frozen) ends the run, interrupted
   RunObserver observer;
+  RunControl* control = nullptr;    // Pause/Resume/Abort (the live view); null: none
   ReferenceFactory make_reference;  // tests only
 };
 

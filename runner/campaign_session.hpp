@@ -69,6 +69,7 @@ struct CampaignSession {
   int first = 0;  // the first set point of this session (after those already committed)
   // Live warnings (printed above the progress bar as they happen); set by run_campaign.
   std::function<void(const std::string&)> live_warning;
+  const RunObserver* observer = nullptr;                    // the request's, for set points as they commit
   bool stop_on_sensor_fault = false;                        // the first flagged sample ends the run, interrupted
   std::vector<double> recent_retries_s;                     // Clock times of the Modbus retries of the last 10 s
   double retry_storm_warned_s = -1e300;                     // when the last retry-storm warning was given

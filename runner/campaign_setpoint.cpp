@@ -155,6 +155,8 @@ double run_setpoint(CampaignSession& session, int i) {
   std::vector<store::EventRecord> events;
   events.swap(session.pending_events);
   session.store->commit_setpoint(rec, samples, readbacks, events, truth, reference);
+  if (session.observer && session.observer->setpoint_committed)
+    session.observer->setpoint_committed(CommittedSetpoint{rec, samples, readbacks});
   // The set point is committed (the run resumes after it); the cage is de-energised on the way out.
   if (sensor_fault && session.stop_on_sensor_fault) throw SensorFaultStop(i);
   return rec.t_end_s;

@@ -37,7 +37,7 @@ if(HARNESS_SANITIZE STREQUAL "thread")
   return()
 endif()
 
-foreach(folder common calib metrology scenarios cage sensors store analysis reports runner doctor package)
+foreach(folder common calib metrology scenarios cage sensors store analysis reports runner live doctor package)
   add_subdirectory(${folder})
 endforeach()
 

@@ -1,0 +1,11 @@
+# SPDX-License-Identifier: MIT
+harness_add_test(test_live
+  SOURCES live_feed_test.cpp live_server_test.cpp live_run_test.cpp
+  LIBS hh_live hh_runner hh_store hh_common nlohmann_json::nlohmann_json)
+
+# The live view in headless Chromium through chromedriver (W3C WebDriver, python3's standard library only);
+# skipped (77) only when chromium or chromedriver is not installed.
+add_test(NAME live_view_browser
+         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/browser/live_view_test.py
+                 --harness $<TARGET_FILE:harness> --source ${PROJECT_SOURCE_DIR})
+set_tests_properties(live_view_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180 RUN_SERIAL TRUE)
