@@ -44,6 +44,8 @@ LiveServer::LiveServer(LiveFeed& feed, runner::RunControl* control, LiveServerOp
                                  a.port, err ? std::strerror(err) : "bind failed"));
   }
   thread_ = std::thread([this] { server_->listen_after_bind(); });
+  // cpp-httplib's stop() does nothing until the listening loop runs (it would then run for ever): wait for it.
+  for (int i = 0; i < 5000 && !server_->is_running(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
 }
 
 LiveServer::~LiveServer() { stop(std::chrono::milliseconds(0)); }

@@ -32,7 +32,7 @@ using hh::test::TempDir;
 namespace {
 
 // 40 directions with hold-out points, so the running fit gets its points; every set point energises all axes.
-std::string scenario() {
+std::string scenario(int directions) {
   return R"(
 [campaign]
 name = "live"
@@ -46,14 +46,16 @@ dwell_s = 0.3
 set_reset = true
 [[step]]
 kind = "sphere_sweep"
-directions = 40
+directions = )" +
+         std::to_string(directions) +
+         R"(
 magnitude_uT = 50
 )";
 }
 
-runner::RunRequest request(const TempDir& dir, const std::string& name) {
+runner::RunRequest request(const TempDir& dir, const std::string& name, int directions = 40) {
   runner::RunRequest r;
-  r.scenario_file = dir.write("s.toml", scenario());
+  r.scenario_file = dir.write(name + ".toml", scenario(directions));
   r.sim = true;
   r.out_dir = dir.path() + "/" + name;
   r.progress = false;
@@ -223,18 +225,24 @@ TEST_CASE("A browser that never reads, or dies mid-stream, costs the run nothing
   TempDir dir;
   // Without a live view, then with one and two bad clients: one that never reads (its server thread blocks in
   // a write, then gives up after the write timeout), one that reads a little and is killed (RST).
-  const Timed plain = timed_run(request(dir, "plain"));
+  // 200 set points: long enough (in virtual time, CPU-bound) for the stalled write to time out during the run.
+  const Timed plain = timed_run(request(dir, "plain", 200));
 
   live::LiveFeed feed;
   live::LivePublisher publisher(feed);
   runner::RunControl control;
   live::LiveServerOptions options;
   options.address = live::parse_listen_address("127.0.0.1:0", false);
-  options.write_timeout = 300ms;
+  options.write_timeout = 50ms;
   options.send_buffer_bytes = 4096;  // so that the stalled client's unread bytes fill the socket quickly
   live::LiveServer server(feed, &control, options);
-  runner::RunRequest r = request(dir, "live");
+  runner::RunRequest r = request(dir, "live", 200);
   r.observer = publisher.observer();
+  int dropped_during_run = -1;
+  r.observer.before_teardown = [&, inner = r.observer.before_teardown](runner::Rig& rig) {
+    inner(rig);
+    dropped_during_run = server.streams_dropped();
+  };
   r.control = &control;
   const int stalled = open_stream(server.port());
   const int killed = open_stream(server.port());
@@ -254,12 +262,14 @@ TEST_CASE("A browser that never reads, or dies mid-stream, costs the run nothing
   CHECK(with.outcome.status == store::RunStatus::complete);
   CHECK(with.outcome.setpoints_done == plain.outcome.setpoints_done);
   // The same campaign in the same virtual time; wall time within a generous bound of the plain run (the
-  // machine is shared), far below what one blocked write (300 ms) per set point would add.
+  // machine is shared), far below what one blocked write (50 ms) per set point would add.
   CHECK(with.outcome.campaign_s == Approx(plain.outcome.campaign_s).margin(1e-6));
-  const double blocked_cost_s = 0.3 * with.outcome.setpoints_done;
+  const double blocked_cost_s = 0.05 * with.outcome.setpoints_done;
   INFO("plain " << plain.wall_s << " s, with bad clients " << with.wall_s << " s");
   CHECK(with.wall_s < plain.wall_s * 1.5 + 0.25 * blocked_cost_s);
-  // Both bad streams were dropped by the server, not waited for.
+  // Both bad streams were dropped by the server while the run went on, not waited for.
+  INFO("dropped during the run: " << dropped_during_run);
+  CHECK(dropped_during_run == 2);
   for (int i = 0; i < 300 && server.streams_dropped() < 2; ++i) std::this_thread::sleep_for(10ms);
   CHECK(server.streams_dropped() == 2);
   server.stop(0ms);
