@@ -2,7 +2,6 @@
 #include "runner/campaign_runner.hpp"
 
 #include <chrono>
-#include <csignal>
 
 #include <fmt/format.h>
 
@@ -13,8 +12,6 @@
 #include "store/sqlite_handle.hpp"
 
 namespace hh::runner {
-
-void RunControl::abort() { stop_signal::request(SIGINT); }
 
 namespace {
 

@@ -5,6 +5,7 @@
 // energised; SIGINT/SIGTERM stops safely (cage de-energised, run marked interrupted, all committed set
 // points kept); `resume` continues after the last committed set point.
 #include <atomic>
+#include <csignal>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -15,6 +16,7 @@
 
 #include <Eigen/Core>
 
+#include "common/stop_signal.hpp"
 #include "scenarios/scenario.hpp"
 #include "sensors/scalar_reference.hpp"
 #include "store/records.hpp"
@@ -55,7 +57,7 @@ class RunControl {
  public:
   void pause() { pause_.store(true); }
   void resume() { pause_.store(false); }
-  static void abort();
+  static void abort() { stop_signal::request(SIGINT); }
   [[nodiscard]] bool pause_requested() const { return pause_.load(); }
 
  private:

@@ -5,7 +5,7 @@ errors and updates as set points commit; Pause holds the simulated coils at zero
 interrupted (exit 130) with the coils at zero, and the run then resumes to completion. A read-only view has no
 buttons. Exit 77 (skipped) only when chromium or chromedriver is not installed.
 
-  live_view_test.py --harness build/bin/harness --source ."""
+  live_view_test.py --harness build/bin/harness --source . [--case control|read-only]"""
 import argparse
 import os
 import re
@@ -88,6 +88,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--harness", required=True)
     ap.add_argument("--source", required=True)
+    ap.add_argument("--case", choices=["control", "read-only", "all"], default="all")
     args = ap.parse_args()
     found = webdriver.find_browser()
     if not found:
@@ -101,11 +102,13 @@ def main():
         run_dir = os.path.join(tmp, "run")
         b = webdriver.Browser(chromium, driver, tmp)
         try:
-            live_run(b, args.harness, scenario, run_dir)
-            read_only_view(b, args.harness, scenario, os.path.join(tmp, "ro"))
+            if args.case in ("control", "all"):
+                live_run(b, args.harness, scenario, run_dir)
+            if args.case in ("read-only", "all"):
+                read_only_view(b, args.harness, scenario, os.path.join(tmp, "ro"))
         finally:
             b.quit()
-    print("live_view_test: passed")
+    print(f"live_view_test: {args.case}: passed")
     return 0
 
 

@@ -5,7 +5,9 @@ harness_add_test(test_live
 
 # The live view in headless Chromium through chromedriver (W3C WebDriver, python3's standard library only);
 # skipped (77) only when chromium or chromedriver is not installed.
-add_test(NAME live_view_browser
-         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/browser/live_view_test.py
-                 --harness $<TARGET_FILE:harness> --source ${PROJECT_SOURCE_DIR})
-set_tests_properties(live_view_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180 RUN_SERIAL TRUE)
+foreach(case control read-only)
+  add_test(NAME live_view_browser_${case}
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/browser/live_view_test.py
+                   --harness $<TARGET_FILE:harness> --source ${PROJECT_SOURCE_DIR} --case ${case})
+  set_tests_properties(live_view_browser_${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 RUN_SERIAL TRUE)
+endforeach()
