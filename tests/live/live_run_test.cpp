@@ -275,3 +275,43 @@ TEST_CASE("A browser that never reads, or dies mid-stream, costs the run nothing
   server.stop(0ms);
   close(stalled);
 }
+
+TEST_CASE("Flagged samples and live warnings reach the feed as they happen", "[live][runner]") {
+  stop_signal::reset();
+  TempDir dir;
+  runner::RunRequest r = request(dir, "run");
+  // The RM3100 saturates from 10 s of virtual time on (a magnet brought near the sensor).
+  r.sim_config = dir.write("magnet.toml", "[rm3100]\nfault = \"saturation\"\nfault_after_s = 10\n");
+  live::LiveFeed feed(100000);
+  live::LivePublisher publisher(feed);
+  r.observer = publisher.observer();
+  int first_flagged_setpoint = -1;
+  std::uint64_t events_when_flagged = 0;
+  r.observer.setpoint_committed = [&, inner = r.observer.setpoint_committed](const runner::CommittedSetpoint& c) {
+    inner(c);
+    for (const auto& s : c.samples)
+      if (s.flags && first_flagged_setpoint < 0) {
+        first_flagged_setpoint = c.setpoint.index;
+        events_when_flagged = feed.last_id();
+      }
+  };
+  const runner::RunOutcome o = runner::run_campaign(r);
+  publisher.finished(o);
+  REQUIRE(first_flagged_setpoint >= 0);
+  const auto all = feed.read_after(0, 1000000, 0ms);
+  bool warning_seen = false, flagged_seen = false;
+  for (const auto& e : all.events) {
+    const auto j = nlohmann::json::parse(e->data);
+    if (e->type == "warning" && j["message"].get<std::string>().find("flagged saturated") != std::string::npos) {
+      // The first one was published during that set point, not at the end of the run.
+      if (!warning_seen) CHECK(e->id <= events_when_flagged);
+      warning_seen = true;
+    }
+    if (e->type == "flagged" && j["sensor"] == "rm3100") {
+      if (!flagged_seen) CHECK(j["index"] == first_flagged_setpoint);
+      flagged_seen = true;
+    }
+  }
+  CHECK(warning_seen);
+  CHECK(flagged_seen);
+}
