@@ -28,6 +28,7 @@ struct OrbitOptions {
   std::optional<double> altitude_km, semi_major_axis_km;
   double eccentricity = 0, inclination_deg = 0, raan_deg = 0, arg_perigee_deg = 0, mean_anomaly_deg = 0;
   std::string epoch, start;
+  bool epoch_given = false, start_given = false;  // --epoch "" is a mistake, not "now" (as field --time "")
   bool j2 = false;
   double duration_s = 0, step_s = 0;
   std::optional<double> playback_step_s;
@@ -190,6 +191,9 @@ int run(const OrbitOptions& o) {
   Run r;
   if (o.altitude_km.has_value() == o.semi_major_axis_km.has_value())
     throw InputError("give exactly one of --altitude-km and --semi-major-axis-km");
+  if (o.epoch_given && o.epoch.empty()) throw InputError("--epoch '': give a time, or leave --epoch out for now");
+  if (o.start_given && o.start.empty())
+    throw InputError("--start '': give a time, or leave --start out to start at the epoch");
   const scenarios::ModelTime epoch = o.epoch.empty() ? scenarios::time_now() : scenarios::parse_time(o.epoch);
   r.elements.semi_major_axis_m =
       o.altitude_km ? scenarios::earth_equatorial_radius_m() + *o.altitude_km * 1e3 : *o.semi_major_axis_km * 1e3;
@@ -251,11 +255,18 @@ void add_orbit_command(CLI::App& app, CommandRegistry& registry) {
   cmd->add_option("--raan-deg", o->raan_deg, "Right ascension of the ascending node at the epoch, deg (default 0)");
   cmd->add_option("--arg-perigee-deg", o->arg_perigee_deg, "Argument of perigee at the epoch, deg (default 0)");
   cmd->add_option("--mean-anomaly-deg", o->mean_anomaly_deg, "Mean anomaly at the epoch, deg (default 0)");
-  cmd->add_option("--epoch", o->epoch,
-                  "Epoch of the elements: decimal year, UTC date or date-time (2025-08-01T00:00:00Z); default now")
-      ->type_name("T");
-  cmd->add_option("--start", o->start, "Start of the samples (same forms as --epoch); default the epoch")
-      ->type_name("T");
+  auto* epoch_option =
+      cmd->add_option(
+             "--epoch", o->epoch,
+             "Epoch of the elements: decimal year, UTC date or date-time (2025-08-01T00:00:00Z); default now")
+          ->type_name("T");
+  auto* start_option =
+      cmd->add_option("--start", o->start, "Start of the samples (same forms as --epoch); default the epoch")
+          ->type_name("T");
+  cmd->parse_complete_callback([o, epoch_option, start_option] {
+    o->epoch_given = epoch_option->count() > 0;
+    o->start_given = start_option->count() > 0;
+  });
   cmd->add_flag("--j2", o->j2, "Apply the secular J2 drift of RAAN and argument of perigee");
   cmd->add_option("--duration-s", o->duration_s, "Orbit time covered, s (samples at 0, step, ... <= duration)")
       ->required();

@@ -296,6 +296,25 @@ TEST_CASE("values that gave NaN or garbage with exit 0 are refused with exit 2",
   CHECK(tumble.out.find("nan") == std::string::npos);
 }
 
+TEST_CASE("orbit refuses an empty --epoch or --start instead of meaning now", "[cli][orbit][hostile]") {
+  // Issue 15: as field --time "" already is. Left out, both keep their defaults (now, the epoch).
+  const std::vector<std::string> base{"orbit", "--altitude-km", "500", "--inclination-deg", "97", "--duration-s",
+                                      "60",    "--step-s",      "10"};
+  auto with = [&](std::vector<std::string> extra) {
+    std::vector<std::string> args = base;
+    args.insert(args.end(), extra.begin(), extra.end());
+    return hh::test::run_harness(args);
+  };
+  const auto epoch = with({"--epoch", ""});
+  CHECK(epoch.exit_code == 2);
+  CHECK_THAT(epoch.err, Contains("--epoch '': give a time"));
+  const auto start = with({"--epoch", "2025.5", "--start", ""});
+  CHECK(start.exit_code == 2);
+  CHECK_THAT(start.err, Contains("--start '': give a time"));
+  CHECK(with({"--epoch", "2025.5"}).exit_code == 0);
+  CHECK(with({}).exit_code == 0);
+}
+
 TEST_CASE("orbit --json is streamed and is still one JSON document, sample by sample", "[cli][orbit][hostile]") {
   const auto r =
       harness("orbit --altitude-km 500 --inclination-deg 97 --epoch 2025.5 --duration-s 600 --step-s 10 --json");
