@@ -66,6 +66,26 @@ int run(const RunArgs& a) {
   r.progress = !a.quiet;
   r.stop_on_sensor_fault = a.stop_on_sensor_fault;
   const runner::RunOutcome o = runner::run_campaign(r);
+  if (!o.start_recorded) {
+    // The store failed before the first set point (disk full): nothing was energised, nothing measured.
+    if (o.resumed)
+      fmt::print(stderr,
+                 "harness run: cannot record the run: {}; the cage is de-energised; nothing new was recorded and "
+                 "every committed set point is kept: free space, then resume with: harness run --resume {}\n",
+                 bounded_message(o.failure), o.dir.string());
+    else
+      fmt::print(stderr,
+                 "harness run: cannot record the run: {}; the cage is de-energised; nothing was recorded ({}): "
+                 "free space, then run it again\n",
+                 bounded_message(o.failure),
+                 o.dir_removed ? o.dir.string() + " removed again" : "run.sqlite removed from " + o.dir.string());
+    return exit_code::failure;
+  }
+  if (o.resumed_existing)
+    fmt::print(stderr, "harness run: {} already holds this run (same scenario, cage, mode, seed): {}\n",
+               o.dir.string(),
+               o.nothing_to_run ? "complete, nothing run again; its report is written from the record"
+                                : "resumed after its last committed set point");
   fmt::print(
       "run {}: {} of {} set points in {:.2f} s ({:.2f} s of campaign time for {:.1f} s of settle + dwell asked "
       "for) ({})\n",
@@ -135,7 +155,10 @@ void add_run_commands(CLI::App& app, CommandRegistry& registry) {
       ->needs("--sim")
       ->excludes("--sim-config");
   run_cmd->add_option("--cage", a->cage, "FILE: cage configuration; overrides the scenario's [campaign] cage");
-  run_cmd->add_option("--out", a->out, "DIR: run directory (default runs/<UTC timestamp>-<scenario name>/)");
+  run_cmd->add_option(
+      "--out", a->out,
+      "DIR: run directory (default runs/<UTC timestamp>-<scenario name>/): new, empty, or holding this "
+      "same run (same scenario, cage, mode, seed, simulation), which is then resumed");
   run_cmd->add_option("--seed", a->seed, "N: seed of the simulation (default 1)")->capture_default_str();
   run_cmd->add_flag("--realtime", a->realtime, "with --sim: pace the simulation by the wall clock");
   run_cmd->add_option("--resume", a->resume,

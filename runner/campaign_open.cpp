@@ -9,6 +9,7 @@
 #include "common/time_format.hpp"
 #include "runner/campaign_session.hpp"
 #include "sensors/sample_json.hpp"
+#include "store/sqlite_handle.hpp"
 
 namespace hh::runner {
 namespace {
@@ -24,6 +25,43 @@ std::string severity_of(cage::EventKind k) {
   }
 }
 
+// Everything a session records before its first set point: a new run's metadata (or a resumed run's status),
+// the rig's start-up events and the start event.
+void record_start(CampaignSession& s, const std::filesystem::path& new_dir, int sessions) {
+  const RunPlan& plan = s.plan;
+  if (!s.store) {
+    s.store.emplace(store::RunStore::create(new_dir, !plan.sim));
+    s.lock.acquire(s.store->dir());
+    write_run_metadata(*s.store, plan);
+    for (const auto& [name, m] : s.rig->sensors()) {
+      s.store->set_meta("sensor." + name + ".description", m->description());
+      s.store->set_meta("sensor." + name + ".settings", nlohmann::json(m->settings()).dump());
+    }
+    s.store->set_truth(s.rig->truth());
+    if (s.reference) {
+      namespace key = store::meta_key;
+      s.store->set_meta(key::reference_connection, s.reference->connection);
+      s.store->set_meta(key::reference_name, s.reference->instrument->name());
+      s.store->set_meta(key::reference_stated_sigma_uT,
+                        fmt::format("{}", s.reference->instrument->stated_sigma_uT()));
+      s.store->set_meta(key::reference_scale_sigma, fmt::format("{}", s.reference->plan.scale_sigma));
+      s.store->set_meta(key::reference_readings, std::to_string(s.reference->plan.readings));
+    }
+  } else {
+    s.store->set_meta("status", "running");
+  }
+  s.store->set_meta("sessions", std::to_string(sessions + 1));
+  s.first = s.store->committed_setpoints();
+  const std::size_t planned = plan.scenario.setpoints.size();
+  // The rig's start-up events (the cage taken to a known state) happened before this one: stored first, so the
+  // events table is in time order.
+  for (const auto& e : s.pending_events) s.store->add_event(e);
+  s.pending_events.clear();
+  s.store->add_event({s.rig->clock().now_s(), now_utc(), std::nullopt, "info", "runner",
+                      s.first == 0 ? fmt::format("run started: {} set points", planned)
+                                   : fmt::format("run resumed at set point {} of {}", s.first, planned)});
+}
+
 }  // namespace
 
 std::unique_ptr<CampaignSession> open_campaign(const RunRequest& request) {
@@ -37,6 +75,31 @@ std::unique_ptr<CampaignSession> open_campaign(const RunRequest& request) {
     sessions = std::stoi(s.store->meta("sessions").value_or("1"));
   } else {
     s.plan = plan_new_run(request);
+    // `--out DIR` holding a run: this run's own (same scenario text, cage, mode, seed, simulation) is resumed,
+    // or left as it is when complete; any other run is refused and never written to.
+    if (request.out_dir && std::filesystem::exists(*request.out_dir / "run.sqlite")) {
+      const std::filesystem::path& dir = *request.out_dir;
+      std::string status;
+      {
+        const store::RunStore stored = store::RunStore::open(dir, true);
+        if (const std::string diff = difference_from_stored(stored, s.plan); !diff.empty())
+          throw InputError(
+              fmt::format("{}: already holds a run, and {}; it is left as it is: choose another --out "
+                          "(or continue that run with harness run --resume {})",
+                          dir.string(), diff, dir.string()));
+        status = stored.meta("status").value_or("");
+      }
+      s.lock.acquire(dir);
+      if (status == "complete") {
+        s.store.emplace(store::RunStore::open(dir, true));
+        s.already_complete = true;
+        return session;
+      }
+      s.store.emplace(store::RunStore::open(dir));
+      s.plan = plan_resumed_run(*s.store);
+      sessions = std::stoi(s.store->meta("sessions").value_or("1"));
+      s.resumed_existing = true;
+    }
   }
   const std::filesystem::path new_dir = request.out_dir.value_or(
       std::filesystem::path("runs") / (utc_compact(std::chrono::system_clock::now()) + "-" + s.plan.scenario.name));
@@ -96,37 +159,31 @@ std::unique_ptr<CampaignSession> open_campaign(const RunRequest& request) {
     s.reference =
         open_campaign_reference(*plan.scenario.reference, plan.sim, plan.seed, *s.rig, request.make_reference);
 
-  if (!s.store) {
-    s.store.emplace(store::RunStore::create(new_dir, !plan.sim));
-    s.lock.acquire(s.store->dir());
-    write_run_metadata(*s.store, plan);
-    for (const auto& [name, m] : s.rig->sensors()) {
-      s.store->set_meta("sensor." + name + ".description", m->description());
-      s.store->set_meta("sensor." + name + ".settings", nlohmann::json(m->settings()).dump());
+  // The record of the start. The store failing here (disk full, a file-size limit) ends the session before
+  // the campaign's first command: a new run has recorded nothing and its run.sqlite is removed again (a
+  // half-written one could be neither resumed nor reported); a resumed run keeps what it had.
+  const bool resumed = s.store.has_value();
+  const bool dir_existed = std::filesystem::exists(new_dir);
+  const std::string status_before = resumed ? s.store->meta("status").value_or("interrupted") : "";
+  try {
+    record_start(s, new_dir, sessions);
+  } catch (const store::StoreWriteFailed& e) {
+    bool removed = false;
+    if (resumed) {
+      (void)s.store->make_room();
+      try {
+        s.store->set_meta("status", status_before);  // "running" may have been written; it is not running
+      } catch (const std::exception&) {
+      }
+    } else {
+      s.store.reset();
+      std::error_code ec;
+      for (const char* suffix : {"", "-wal", "-shm", "-journal"})
+        std::filesystem::remove(new_dir / (std::string("run.sqlite") + suffix), ec);
+      if (!dir_existed) removed = std::filesystem::remove(new_dir, ec);
     }
-    s.store->set_truth(s.rig->truth());
-    if (s.reference) {
-      namespace key = store::meta_key;
-      s.store->set_meta(key::reference_connection, s.reference->connection);
-      s.store->set_meta(key::reference_name, s.reference->instrument->name());
-      s.store->set_meta(key::reference_stated_sigma_uT,
-                        fmt::format("{}", s.reference->instrument->stated_sigma_uT()));
-      s.store->set_meta(key::reference_scale_sigma, fmt::format("{}", s.reference->plan.scale_sigma));
-      s.store->set_meta(key::reference_readings, std::to_string(s.reference->plan.readings));
-    }
-  } else {
-    s.store->set_meta("status", "running");
+    throw StartNotRecorded(e.what(), resumed ? s.store->dir() : new_dir, resumed, removed);
   }
-  s.store->set_meta("sessions", std::to_string(sessions + 1));
-  s.first = s.store->committed_setpoints();
-  const std::size_t planned = plan.scenario.setpoints.size();
-  // The rig's start-up events (the cage taken to a known state) happened before this one: stored first, so the
-  // events table is in time order.
-  for (const auto& e : s.pending_events) s.store->add_event(e);
-  s.pending_events.clear();
-  s.store->add_event({s.rig->clock().now_s(), now_utc(), std::nullopt, "info", "runner",
-                      s.first == 0 ? fmt::format("run started: {} set points", planned)
-                                   : fmt::format("run resumed at set point {} of {}", s.first, planned)});
   return session;
 }
 

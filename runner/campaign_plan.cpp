@@ -2,6 +2,7 @@
 // What a session runs: a new run's inputs, or a resumed run's as its store recorded them, and the metadata
 // that records them.
 #include <chrono>
+#include <map>
 
 #include <fmt/format.h>
 
@@ -89,6 +90,26 @@ RunPlan plan_resumed_run(const store::RunStore& store) {
     throw InputError(fmt::format("{}: the stored scenario now expands to {} set points, not {}: cannot resume",
                                  store.dir().string(), plan.scenario.setpoints.size(), get("setpoints_planned")));
   return plan;
+}
+
+std::string difference_from_stored(const store::RunStore& stored, const RunPlan& plan) {
+  std::map<std::string, std::string> meta;
+  try {
+    meta = stored.all_meta();
+  } catch (const std::exception& e) {
+    return fmt::format("its metadata cannot be read ({})", e.what());
+  }
+  auto value = [&](const char* key) { return meta.count(key) ? meta.at(key) : std::string("(none)"); };
+  const std::string name = value("scenario_name");
+  if (value("scenario_sha256") != sha256_hex(plan.scenario.text))
+    return fmt::format("it is a run of another scenario ('{}', or the same file since changed)", name);
+  if (value("cage_sha256") != sha256_hex(plan.cage_text)) return "its cage configuration differs";
+  if (value("mode") != (plan.sim ? "sim" : "lab")) return fmt::format("it is a {} run", value("mode"));
+  if (value("seed") != std::to_string(plan.seed)) return fmt::format("its seed is {}", value("seed"));
+  if (value("realtime") != (plan.realtime || !plan.sim ? "true" : "false")) return "its --realtime differs";
+  if (plan.sim && value("sim_config_sha256") != sha256_hex(plan.sim_config.text))
+    return "its simulation configuration differs";
+  return "";
 }
 
 void write_run_metadata(store::RunStore& store, const RunPlan& plan) {

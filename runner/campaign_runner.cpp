@@ -15,13 +15,33 @@ namespace hh::runner {
 
 RunOutcome run_campaign(const RunRequest& request) {
   const auto wall_start = std::chrono::steady_clock::now();
-  const std::unique_ptr<CampaignSession> session = open_campaign(request);
+  RunOutcome outcome;
+  std::unique_ptr<CampaignSession> session;
+  try {
+    session = open_campaign(request);  // the rig, torn down (cage de-energised) when this throws
+  } catch (const StartNotRecorded& e) {
+    outcome.dir = e.dir;
+    outcome.status = store::RunStatus::failed;
+    outcome.failure = e.what();
+    outcome.store_failed = true;
+    outcome.status_recorded = false;
+    outcome.start_recorded = false;
+    outcome.dir_removed = e.dir_removed;
+    outcome.resumed = e.resumed;
+    return outcome;
+  }
+  outcome.dir = session->store->dir();
+  outcome.resumed_existing = session->resumed_existing || session->already_complete;
+  outcome.resumed = request.resume || outcome.resumed_existing;
+  if (session->already_complete) {  // `--out DIR` holding this run, complete: nothing to run
+    outcome.nothing_to_run = true;
+    outcome.status = store::RunStatus::complete;
+    outcome.setpoints_done = outcome.setpoints_planned = session->store->committed_setpoints();
+    return outcome;
+  }
   Rig& rig = *session->rig;
   const auto& setpoints = session->plan.scenario.setpoints;
   const int planned = static_cast<int>(setpoints.size());
-
-  RunOutcome outcome;
-  outcome.dir = session->store->dir();
   outcome.setpoints_planned = planned;
   stop_signal::install();
   Progress progress(planned, session->first, request.progress ? stderr : nullptr);

@@ -60,6 +60,16 @@ struct RunOutcome {
   // and the failure event are recorded only when the store still takes the few bytes they need.
   bool store_failed = false;
   bool status_recorded = true;
+  // false: the store failed while the start of the session was being recorded. A new run then recorded
+  // nothing (its run.sqlite is removed, and DIR too when this run created it); a resumed run keeps every set
+  // point it had. Nothing was energised: the rig is torn down before the campaign's first command.
+  bool start_recorded = true;
+  bool dir_removed = false;  // a new run whose start was not recorded: DIR was created by it and is gone again
+  // A new run's --out DIR held this run (same scenario text, cage, mode, seed and simulation): resumed, or,
+  // complete, nothing run again (nothing_to_run).
+  bool resumed_existing = false;
+  bool nothing_to_run = false;
+  bool resumed = false;    // this session continued a run (--resume, or resumed_existing)
   double wall_s = 0;       // this session's wall-clock time, start-up and safe stop included
   double campaign_s = 0;   // Clock time from the first set point's command to the end of the last dwell
   double requested_s = 0;  // this session's Σ(settle + dwell) asked for by the scenario

@@ -47,6 +47,20 @@ void write_run_metadata(store::RunStore& store, const RunPlan& plan);
 [[nodiscard]] std::string now_utc();
 [[nodiscard]] store::Vec3 v3(const Eigen::Vector3d& v);
 
+// The store failed (disk full, a file-size limit) while the start of a session was recorded: run_campaign
+// turns it into a failed outcome with start_recorded false.
+struct StartNotRecorded : std::runtime_error {
+  StartNotRecorded(const std::string& what, std::filesystem::path run_dir, bool resumed_run, bool removed)
+      : std::runtime_error(what), dir(std::move(run_dir)), resumed(resumed_run), dir_removed(removed) {}
+  std::filesystem::path dir;
+  bool resumed;      // the session continued a run: what it had is kept
+  bool dir_removed;  // a new run: DIR was created by it and is gone again
+};
+
+// `run --out DIR` where DIR holds a run: empty when that run is this one (same scenario, cage, mode, seed,
+// simulation configuration and timing), else what differs. Throws nothing; a key missing differs.
+[[nodiscard]] std::string difference_from_stored(const store::RunStore& stored, const RunPlan& plan);
+
 // `harness run --stop-on-sensor-fault`: thrown after the set point with the first flagged sample is committed;
 // the run ends interrupted (resumable), the cage de-energised.
 struct SensorFaultStop : std::runtime_error {
@@ -67,6 +81,9 @@ struct CampaignSession {
   std::unique_ptr<Rig> rig;
   std::unique_ptr<CampaignReference> reference;  // [campaign.reference]; after the rig, so destroyed before it
   int first = 0;  // the first set point of this session (after those already committed)
+  // `run --out DIR` where DIR holds this very run: resumed, or (complete) nothing to run and no rig built.
+  bool resumed_existing = false;
+  bool already_complete = false;
   // Live warnings (printed above the progress bar as they happen); set by run_campaign.
   std::function<void(const std::string&)> live_warning;
   bool stop_on_sensor_fault = false;                        // the first flagged sample ends the run, interrupted

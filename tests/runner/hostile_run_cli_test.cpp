@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
@@ -56,17 +58,68 @@ TEST_CASE("run --out refuses a non-empty directory that is not a run, before any
   CHECK_THAT(r.err, Contains(out + ": not empty and not a run directory"));
   CHECK(bytes_of(mine) == "someone's report");
   CHECK(!fs::exists(out + "/run.sqlite"));
-  // A file where the directory should be, and an existing run (use --resume), are refused too.
+  // A file where the directory should be is refused too.
   const std::string file = dir.write("plain", "x");
   CHECK(run_harness({"run", dir.path() + "/s.toml", "--sim", "--out", file, "--quiet"}).exit_code == 2);
-  const std::string run = finished_run(dir);
-  const auto again = run_harness({"run", dir.path() + "/s.toml", "--sim", "--out", run, "--quiet"});
-  CHECK(again.exit_code == 2);
-  CHECK_THAT(again.err, Contains("already holds a run"));
   // An empty directory is fine.
   fs::create_directories(dir.path() + "/empty");
   CHECK(run_harness({"run", dir.path() + "/s.toml", "--sim", "--out", dir.path() + "/empty", "--quiet"}).exit_code ==
         0);
+}
+
+TEST_CASE("run --out DIR holding a run of the same scenario resumes it; another scenario's run is left alone",
+          "[runner][cli][hostile]") {
+  // Issue 15: every non-empty DIR was refused, so the command that was interrupted could not simply be given
+  // again. The store's scenario hash (with the cage, mode, seed and simulation) decides.
+  TempDir dir;
+  const std::string scenario = dir.write("s.toml", short_scenario());
+  // The RM3100 saturates 3 s into the campaign: --stop-on-sensor-fault ends the run there, interrupted.
+  const std::string magnet = dir.write("magnet.toml", "[rm3100]\nfault = \"saturation\"\nfault_after_s = 3\n");
+  const std::string run = dir.path() + "/run";
+  const std::vector<std::string> command{"run", scenario, "--sim", "--sim-config", magnet, "--out", run, "--quiet"};
+  std::vector<std::string> stopping = command;
+  stopping.push_back("--stop-on-sensor-fault");
+  const auto first = run_harness(stopping);
+  INFO(first.err);
+  REQUIRE(first.exit_code == 4);
+  const int committed = store::RunStore::open(run, true).committed_setpoints();
+  REQUIRE(committed > 0);
+  REQUIRE(committed < 12);
+
+  // Another scenario, another seed, another simulation: refused, exit 2, the run not written to.
+  const std::string other = dir.write("other.toml", short_scenario("", "cycle_count = 100\n"));
+  const std::string before = bytes_of(run + "/run.sqlite");
+  for (const auto& args : std::vector<std::vector<std::string>>{
+           {"run", other, "--sim", "--sim-config", magnet, "--out", run, "--quiet"},
+           {"run", scenario, "--sim", "--sim-config", magnet, "--out", run, "--quiet", "--seed", "7"},
+           {"run", scenario, "--sim", "--out", run, "--quiet"}}) {
+    const auto r = run_harness(args);
+    INFO(args[1] << " " << r.err);
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.err, Contains(run + ": already holds a run, and ") && Contains("it is left as it is"));
+  }
+  CHECK(bytes_of(run + "/run.sqlite") == before);
+  CHECK(store::RunStore::open(run, true).meta("status") == "interrupted");
+
+  // The same command again: resumed after the last committed set point, to the end.
+  const auto again = run_harness(command);
+  INFO(again.err);
+  CHECK((again.exit_code == 0 || again.exit_code == 5));
+  CHECK_THAT(again.err, Contains("already holds this run") && Contains("resumed after its last committed set point"));
+  {
+    const store::RunStore s = store::RunStore::open(run, true);
+    CHECK(s.committed_setpoints() == 12);
+    CHECK(s.meta("status") == "complete");
+    CHECK(s.meta("sessions") == "2");
+  }
+  // Once more: complete, nothing is run again; the report is written from the record.
+  const std::string complete = bytes_of(run + "/run.sqlite");
+  const auto third = run_harness(command);
+  INFO(third.err);
+  CHECK((third.exit_code == 0 || third.exit_code == 5));
+  CHECK_THAT(third.err, Contains("complete, nothing run again"));
+  CHECK_THAT(third.out, Contains("report: " + run + "/report.html"));
+  CHECK(bytes_of(run + "/run.sqlite") == complete);
 }
 
 TEST_CASE("run refuses a sample rate above the chip's maximum, as sensors read does, says how long it plans",
@@ -143,9 +196,11 @@ TEST_CASE("a full disk ends the run failed, recorded, cage de-energised, with th
   // A file-size limit stands in for a full disk (no root, no loop device needed): SQLite's writes past it fail
   // (EFBIG), as past a full disk (ENOSPC). The harness ignores SIGXFSZ, so the write fails instead of killing
   // the process. Where in the run the limit bites depends on the sizes of the metadata; so every limit from
-  // 64 KiB up is tried: each must end cleanly, and one must end inside the campaign.
-  bool mid_run = false;
-  for (int kib = 64; kib <= 4096 && !mid_run; kib = kib * 5 / 4) {
+  // 4 KiB up is tried: each must end cleanly, one must end while the start of the run is recorded (issue 15:
+  // that ended "harness: error: ..." with a half-written run.sqlite that could be neither resumed nor
+  // reported) and one inside the campaign.
+  bool at_start = false, mid_run = false;
+  for (int kib = 4; kib <= 4096 && !mid_run; kib = std::max(kib + 1, kib * 5 / 4)) {
     INFO("ulimit -f " << kib << " KiB");
     const std::string run = dir.path() + "/run" + std::to_string(kib);
     const auto r = run_process({"/bin/sh", "-c", "ulimit -f " + std::to_string(kib * 2) + "; exec \"$0\" \"$@\"",
@@ -153,7 +208,15 @@ TEST_CASE("a full disk ends the run failed, recorded, cage de-energised, with th
     INFO(r.err);
     REQUIRE((r.exit_code == 0 || r.exit_code == 1));  // never a signal (SIGXFSZ is 153), never a crash
     if (r.exit_code == 0) break;                      // the limit is above what the run needs
-    if (r.err.find("harness run: cannot record the run:") == std::string::npos) continue;  // before the loop
+    REQUIRE_THAT(r.err, Contains("harness run: cannot record the run:") && Contains("the cage is de-energised"));
+    if (r.err.find("nothing was recorded") != std::string::npos) {
+      // Before the first set point: no half-written store is left behind, and the directory this run
+      // created is gone again, so the same command can be given again once there is space.
+      at_start = true;
+      CHECK_THAT(r.err, Contains("nothing was recorded (" + run + " removed again): free space, then run it again"));
+      CHECK(!fs::exists(run));
+      continue;
+    }
     mid_run = true;
     CHECK_THAT(r.err, Contains("the cage is de-energised") && Contains("resume with: harness run --resume " + run));
     // The log emptied into the database, the status fits again: the run is marked failed, with the reason.
@@ -174,7 +237,38 @@ TEST_CASE("a full disk ends the run failed, recorded, cage de-energised, with th
     CHECK(resumed.exit_code == 0);
     CHECK(store::RunStore::open(run, true).committed_setpoints() == 12);
   }
+  CHECK(at_start);
   CHECK(mid_run);
+}
+
+TEST_CASE("a full disk while a resumed run's start is recorded keeps the run and prints the resume command",
+          "[runner][cli][hostile]") {
+  TempDir dir;
+  const std::string magnet = dir.write("magnet.toml", "[rm3100]\nfault = \"saturation\"\nfault_after_s = 3\n");
+  const std::string run = dir.path() + "/run";
+  const auto first = run_harness({"run", dir.write("s.toml", short_scenario()), "--sim", "--sim-config", magnet,
+                                  "--out", run, "--quiet", "--stop-on-sensor-fault"});
+  REQUIRE(first.exit_code == 4);
+  // Limits from the WAL index's 32 KiB up: the first ones bite while "running", the session count and the
+  // start events are written (each a commit to the write-ahead log), before any set point.
+  bool at_start = false;
+  for (int kib = 33; kib <= 256 && !at_start; ++kib) {
+    INFO("ulimit -f " << kib << " KiB");
+    const int committed = store::RunStore::open(run, true).committed_setpoints();
+    const auto r = run_process({"/bin/sh", "-c", "ulimit -f " + std::to_string(kib * 2) + "; exec \"$0\" \"$@\"",
+                                HARNESS_BIN_PATH, "run", "--resume", run, "--quiet"});
+    INFO(r.err);
+    REQUIRE((r.exit_code == 0 || r.exit_code == 1 || r.exit_code == 5));
+    if (r.exit_code != 1) break;
+    if (r.err.find("nothing new was recorded") == std::string::npos) continue;
+    at_start = true;
+    CHECK_THAT(r.err, Contains("the cage is de-energised") && Contains("every committed set point is kept") &&
+                          Contains("resume with: harness run --resume " + run));
+    const store::RunStore s = store::RunStore::open(run, true);
+    CHECK(s.committed_setpoints() == committed);
+    CHECK(s.meta("status") != "running");
+  }
+  CHECK(at_start);
 }
 
 TEST_CASE("a sensor that stops answering mid-run: exit 4, run failed, the fault recorded at its set point",
