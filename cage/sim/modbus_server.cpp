@@ -32,6 +32,14 @@ constexpr int max_adu = 260;
 
 void set_nonblocking(int fd) { fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) | O_NONBLOCK); }
 
+// libmodbus sleeps the context's response timeout (0.5 s by default) before it answers a request it cannot
+// parse (an unknown function, a bad length) with an exception, to let the rest of the frame arrive and flush it.
+// A server never waits for a response, so the timeout serves nothing else here; left at 0.5 s, a client sending
+// bad frames held the server's only thread 0.5 s per frame, and every other client waited (a fuzz finding).
+void quick_refusals(modbus_t* ctx) {
+  if (ctx) modbus_set_response_timeout(ctx, 0, 1000);  // 1 ms: 0, 0 is refused by libmodbus
+}
+
 void close_fd(int& fd) {
   if (fd >= 0) ::close(fd);
   fd = -1;
@@ -96,11 +104,13 @@ ModbusSimServer::ModbusSimServer(ServerOptions options, RequestHandler handler)
     getsockname(listen_fd_, reinterpret_cast<sockaddr*>(&bound), &len);
     tcp_port_ = ntohs(bound.sin_port);
     tcp_ctx_ = modbus_new_tcp("127.0.0.1", tcp_port_);  // context only: the socket is ours
+    quick_refusals(tcp_ctx_);
   }
   if (options_.rtu) {
     if (socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, rtu_pair_) != 0) fail("socketpair");
     open_pty();
     rtu_ctx_ = modbus_new_rtu("/dev/null", 115200, 'N', 8, 1);  // never connected: it reads the socket pair
+    quick_refusals(rtu_ctx_);
   }
   server_thread_ = std::thread([this] { serve(); });
   if (options_.rtu) forward_thread_ = std::thread([this] { forward_rtu(); });

@@ -7,7 +7,12 @@
 #include <csignal>
 #include <thread>
 
+#include <arpa/inet.h>
 #include <catch2/catch.hpp>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include "cage/modbus_bus.hpp"
 #include "common/errors.hpp"
@@ -404,6 +409,43 @@ TEST_CASE("the simulator checks the address it binds, not the name it was given"
   anywhere.loopback_only = false;  // --bind-any
   const sim::SimulatedCage open(config, test::exact_parameters(), clock, anywhere);
   CHECK(open.tcp_port() > 0);
+}
+
+TEST_CASE("requests the simulator refuses do not stall it: each exception reply comes at once",
+          "[cage][sim][tcp][hostile][fuzz]") {
+  // fuzz/corpus/modbus_server/illegal_functions.bin (a libFuzzer finding): libmodbus sleeps its response timeout
+  // (0.5 s) before replying "illegal function" to a request it cannot parse, on the server's only thread; ten
+  // such frames kept every client of `harness sim` waiting 5 s.
+  VirtualClock clock(1000.0);
+  const sim::SimulatedCage cage(test::example_config(), test::exact_parameters(), clock);
+  const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  REQUIRE(fd >= 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(static_cast<std::uint16_t>(cage.tcp_port()));
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  REQUIRE(::connect(fd, reinterpret_cast<const sockaddr*>(&address), sizeof address) == 0);
+  const auto start = std::chrono::steady_clock::now();
+  for (std::uint8_t id = 0; id < 10; ++id) {
+    // MBAP: transaction id, protocol 0, length 2, unit 1; function 0x2B (not one the simulated devices know).
+    const std::uint8_t frame[] = {0, id, 0, 0, 0, 2, 1, 0x2B};
+    REQUIRE(::send(fd, frame, sizeof frame, MSG_NOSIGNAL) == static_cast<ssize_t>(sizeof frame));
+    std::uint8_t reply[9] = {};
+    std::size_t got = 0;
+    while (got < sizeof reply) {
+      pollfd p{fd, POLLIN, 0};
+      REQUIRE(::poll(&p, 1, 3000) == 1);
+      const ssize_t n = ::recv(fd, reply + got, sizeof reply - got, 0);
+      REQUIRE(n > 0);
+      got += static_cast<std::size_t>(n);
+    }
+    CHECK(reply[1] == id);
+    CHECK(reply[7] == 0xAB);  // the function with the exception bit
+    CHECK(reply[8] == 0x01);  // illegal function
+  }
+  ::close(fd);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  CHECK(seconds < 2.0);  // 5 s and more before
 }
 
 TEST_CASE("the simulated HM310P accepts FC 0x10 writes as the device does, the driver still writes with FC 0x06",
