@@ -2,6 +2,7 @@
 #include "common/stop_signal.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -17,7 +18,11 @@
 
 namespace hh::stop_signal {
 namespace {
-volatile std::sig_atomic_t g_signal = 0;
+// An atomic, not a volatile sig_atomic_t: the signal may be handled on any thread of the process (the
+// simulator's server thread, the CSV reader's), and request() is called from other threads; a volatile gives
+// no ordering between threads (ThreadSanitizer reported the race). A lock-free atomic is safe in a handler.
+std::atomic<int> g_signal{0};
+static_assert(std::atomic<int>::is_always_lock_free);
 // The self-pipe: once a stop is requested its read end stays readable (nobody drains it but reset()), so every
 // waiter in every thread wakes, also one that starts waiting after the signal arrived.
 int g_pipe[2] = {-1, -1};
