@@ -277,6 +277,13 @@ SampleTable read_samples_csv(const std::string& path, const ColumnSpec& spec) {
     return table;
   }
   const Eigen::MatrixXd values = parse_values<Eigen::MatrixXd>(text, pos, line_no, format);
+  if (values.cols() == 0) {  // a header and no rows: every block of values' null buffer would be undefined
+    table.raw.resize(3, 0);
+    if (spec.magnitude) table.magnitude_uT.resize(0);
+    if (!spec.reference.empty()) table.reference_uT.resize(3, 0);
+    if (spec.temperature) table.temperature_C.resize(0);
+    return table;
+  }
   table.raw = values.topRows<3>();
   Eigen::Index row = 3;
   if (spec.magnitude) table.magnitude_uT = values.row(row++).transpose();

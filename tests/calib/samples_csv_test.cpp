@@ -48,6 +48,22 @@ TEST_CASE("the samples.csv of harness export is read through its x_uT, y_uT, z_u
   CHECK(read_samples_csv(file, spec).raw.col(0) == Eigen::Vector3d(100, 200, 300));
 }
 
+TEST_CASE("a header with extra columns and no rows gives empty columns", "[calib][csv][fuzz]") {
+  // fuzz/corpus/samples_csv/header_only_all_columns.csv (a libFuzzer finding): the magnitude, reference and
+  // temperature were cut out of a matrix of no columns, whose buffer is null (undefined behaviour, UBSan).
+  TempDir dir;
+  ColumnSpec spec;
+  spec.magnitude = "b";
+  spec.reference = {"bx", "by", "bz"};
+  spec.temperature = "t";
+  const auto t = read_samples_csv(dir.write("h.csv", "\xEF\xBB\xBF# nt\nX,y,z,b,bx,by,bz,t\n"), spec);
+  CHECK(t.raw.cols() == 0);
+  CHECK(t.magnitude_uT.size() == 0);
+  CHECK(t.reference_uT.rows() == 3);
+  CHECK(t.reference_uT.cols() == 0);
+  CHECK(t.temperature_C.size() == 0);
+}
+
 TEST_CASE("errors carry file, line and column", "[calib][csv]") {
   TempDir dir;
   const auto text = dir.write("t.csv", "x,y,z\n1,2,3\n1,abc,3\n");
