@@ -16,6 +16,12 @@ namespace {
 using namespace std::chrono;
 using Clock = system_clock;
 
+// The years a time may fall in: system_clock counts nanoseconds in 64 bits, 1677-09-21 to 2262-04-11; a date
+// beyond overflowed the conversion (undefined behaviour, a fuzz finding). Every magnetic model is centuries
+// inside this range.
+constexpr int kFirstYear = 1900;
+constexpr int kEndYear = 2200;  // exclusive
+
 [[noreturn]] void bad_time(std::string_view text, std::string_view why) {
   throw InputError(
       fmt::format("time {}: {} (expected a decimal year such as 2025.5, a date such as 2025-08-01, "
@@ -50,6 +56,8 @@ ModelTime parse_date_time(std::string_view text) {
   const auto mo = digits(text, 5, 2);
   const auto d = digits(text, 8, 2);
   if (!y || !mo || !d || text.size() < 10 || text[4] != '-' || text[7] != '-') bad_time(text, "not YYYY-MM-DD");
+  if (*y < kFirstYear || *y >= kEndYear)
+    bad_time(text, fmt::format("the year must be within {} to {}", kFirstYear, kEndYear - 1));
   const year_month_day date{year{*y}, month{static_cast<unsigned>(*mo)}, day{static_cast<unsigned>(*d)}};
   if (!date.ok()) bad_time(text, "no such calendar date");
   Clock::time_point utc = sys_days{date};
@@ -105,8 +113,9 @@ ModelTime time_from_utc(Clock::time_point utc) {
 }
 
 ModelTime time_from_decimal_year(double decimal_year) {
-  if (!(decimal_year >= 1.0 && decimal_year < 10000.0))
-    throw InputError(fmt::format("decimal year {} is outside the years 1 to 9999", decimal_year));
+  if (!(decimal_year >= kFirstYear && decimal_year < kEndYear))
+    throw InputError(
+        fmt::format("decimal year {} is outside the years {} to {}", decimal_year, kFirstYear, kEndYear - 1));
   const double whole = std::floor(decimal_year);
   const YearSpan span = year_span(year{static_cast<int>(whole)});
   const auto utc = span.start + round<Clock::duration>((decimal_year - whole) * span.length);
@@ -120,7 +129,8 @@ ModelTime parse_time(std::string_view text) {
   const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
   if (error != std::errc{} || end != text.data() + text.size()) bad_time(text, "not a number or a date");
   if (!std::isfinite(value)) bad_time(text, "not a finite number");
-  if (!(value >= 1.0 && value < 10000.0)) bad_time(text, "a decimal year must be within the years 1 to 9999");
+  if (!(value >= kFirstYear && value < kEndYear))
+    bad_time(text, fmt::format("a decimal year must be within the years {} to {}", kFirstYear, kEndYear - 1));
   return time_from_decimal_year(value);
 }
 

@@ -65,3 +65,18 @@ TEST_CASE("malformed or impossible times are refused, naming the text", "[time]"
   CHECK_THROWS_WITH(parse_time("2025-02-29"), Contains("no such calendar date"));
   CHECK_THROWS_WITH(parse_time("2025-08-01T12:00:00"), Contains("must end in Z"));
 }
+
+TEST_CASE("times beyond the clock's range are refused, not overflowed", "[time][fuzz]") {
+  // fuzz/corpus/scenario/orbit_epoch_3026.toml (a libFuzzer finding): epoch = "3026-12-01T00:00:00Z" overflowed
+  // the nanosecond count of system_clock (signed overflow, undefined; UBSan), and so did a decimal year of 5000.
+  for (const char* text : {"3026-12-01T00:00:00Z", "2262-05-01", "1677-01-01", "0001-01-01", "9999-12-31"}) {
+    INFO(text);
+    CHECK_THROWS_WITH(parse_time(text), Contains("the year must be within 1900 to 2199"));
+  }
+  CHECK_THROWS_WITH(parse_time("5000.5"), Contains("within the years 1900 to 2199"));
+  CHECK_THROWS_AS(time_from_decimal_year(2200.0), hh::InputError);
+  CHECK_THROWS_AS(time_from_decimal_year(1899.99), hh::InputError);
+  CHECK(parse_time("1900-01-01").decimal_year == 1900.0);
+  CHECK(parse_time("2199-12-31T23:59:59Z").decimal_year == Approx(2200.0).epsilon(1e-7));
+  CHECK(parse_time("2199.5").decimal_year == 2199.5);
+}
