@@ -1,36 +1,64 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
-# The sanitizer and fuzzing stages, in order (meant for .ci/run once measured within its budget):
-#   1. AddressSanitizer + UndefinedBehaviorSanitizer (float-cast-overflow added) with clang at -O1: every test
-#      program and the harness binary the CLI tests start, then the whole test suite but the Monte-Carlo
-#      figures (tagged [monte-carlo]/named *monte_carlo*: the same code the other tests run, 20-50x slower
-#      under ASan) and docs_examples (shell, no new code paths); the same build holds the libFuzzer targets;
-#   2. the libFuzzer targets, FUZZ_SECONDS (20) each, 0 findings (fuzz/run.sh);
-#   3. ThreadSanitizer over the threaded parts only (test_threads: the CSV reader's two halves, the hull halves
-#      and calibrate's concurrent hull, the simulated cage's server thread against the driver), GCC -O1.
+# The sanitizer and fuzzing stages of .ci/run, in order (docs/fault-matrix.md, "CI", says what is run, what is
+# left out and why, and what it costs):
+#   1. AddressSanitizer + UndefinedBehaviorSanitizer (float-cast-overflow added: GCC's `undefined` leaves it
+#      out) with clang -O1 -gline-tables-only: the harness binary the CLI tests start, the test programs of
+#      SANITIZE_TESTS (test_runner; all: every one) and the libFuzzer targets, all in one tree (every library
+#      instrumented once); then those programs' tests but the figure tests of SANITIZE_EXCLUDE;
+#   2. every libFuzzer target for FUZZ_SECONDS (20) each, two at a time, 0 findings (fuzz/run.sh);
+#   3. ThreadSanitizer (GCC -O1) over the threaded parts only: test_threads (the CSV reader's two halves, the
+#      hull halves and calibrate's concurrent hull, the simulated cage's server thread against the driver).
+# Each stage prints its wall and CPU (user + sys) seconds; on an idle 2-core machine the wall time of a
+# parallel stage is about CPU / 2.
+#   scripts/sanitize.sh      SANITIZE_TESTS=all scripts/sanitize.sh      SANITIZE_TESTS="test_calib test_store" ...
 set -euo pipefail
 cd "$(dirname "$0")/.."
-stage() { echo "== sanitize: $1 ($(( SECONDS / 60 )) min $(( SECONDS % 60 )) s so far)" >&2; }
-scripts/deps.sh
+cpu_s() { times | tail -1 | awk '{ split($1, u, /[ms]/); split($2, s, /[ms]/); printf "%d", u[1]*60 + u[2] + s[1]*60 + s[2] }'; }
+stage_start=$SECONDS stage_cpu=0 stage_name=""
+stage() {
+  local cpu
+  cpu=$(cpu_s)
+  [ -n "$stage_name" ] && echo "== sanitize: $stage_name took $(( SECONDS - stage_start )) s wall, $(( cpu - stage_cpu )) s CPU" >&2
+  stage_start=$SECONDS stage_cpu=$cpu stage_name=$1
+  [ "$1" = done ] || echo "== sanitize: $1 ($(( SECONDS / 60 )) min $(( SECONDS % 60 )) s so far)" >&2
+}
+[ -n "${SANITIZE_SKIP_DEPS:-}" ] || scripts/deps.sh
+export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD}
+
+# The test programs built and run under ASan + UBSan. CI's budget (docs/fault-matrix.md, "CI") holds one:
+# test_runner, whose CLI tests drive the harness binary through every library a campaign touches (runner,
+# reports, analysis, metrology, store, cage and its simulator, sensors and theirs, scenarios, calib, common);
+# calib_io is fuzzed under the same sanitizers. SANITIZE_TESTS=all: every test program (about 3x the time).
+tests=${SANITIZE_TESTS:-test_runner}
+[ "$tests" = all ] && tests="test_common test_calib test_scenarios test_cage test_sensors test_store test_analysis
+  test_reports test_runner test_doctor test_metrology test_docs"
+# Test names left out (ctest -E): the Monte-Carlo figures (hundreds of seeded fits or campaigns each, 20-50x
+# slower under ASan, through code the other tests run), the shell and packaging tests (install, .deb, docs
+# examples: no new code paths, a second build), and the programs not built here.
+exclude=${SANITIZE_EXCLUDE:-'_NOT_BUILT|^package_|^python_|^docs_examples$|^calib_matches_numpy|Monte-Carlo|Monte Carlo|over 150 seeded campaigns|over 200 draws|over 300 random references|over 20 seeds|in twelve campaigns|in most seeds'}
+fuzzers=$(grep -o 'harness_add_fuzzer(fuzz_[A-Za-z0-9_]*' fuzz/CMakeLists.txt | sed 's/.*(//')
 
 stage "ASan + UBSan build (clang -O1)"
 asan=build-asan
 cmake -S . -B "$asan" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" -DHARNESS_SANITIZE=address -DHARNESS_FUZZ=ON \
-  -DHARNESS_BUILD_BENCH=OFF >/dev/null
-cmake --build "$asan" -j2
+  -DHARNESS_BUILD_BENCH=OFF -DHARNESS_BUILD_PYTHON=OFF -DHARNESS_MAN_PAGES=OFF >/dev/null
+# shellcheck disable=SC2086
+cmake --build "$asan" -j2 --target harness $tests $fuzzers
+
 stage "ASan + UBSan tests"
 # halt_on_error: a report fails the test that caused it; detect_leaks: a leak is a finding too.
-ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
-  ctest --test-dir "$asan" -j2 --output-on-failure --timeout 900 -E 'monte.carlo|Monte Carlo|docs_examples'
+ASAN_OPTIONS=halt_on_error=1:detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+  ctest --test-dir "$asan" -j2 --output-on-failure --timeout 900 -E "$exclude"
 
 stage "fuzzing"
-fuzz/run.sh "${FUZZ_SECONDS:-20}" "$asan"
+FUZZ_NO_BUILD=1 fuzz/run.sh "${FUZZ_SECONDS:-20}" "$asan"
 
 stage "ThreadSanitizer (threaded parts)"
 tsan=build-tsan
 cmake -S . -B "$tsan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
-  -DHARNESS_SANITIZE=thread -DHARNESS_BUILD_BENCH=OFF >/dev/null
+  -DHARNESS_SANITIZE=thread -DHARNESS_BUILD_BENCH=OFF -DHARNESS_BUILD_PYTHON=OFF -DHARNESS_MAN_PAGES=OFF >/dev/null
 cmake --build "$tsan" -j2 --target test_threads
 TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 ctest --test-dir "$tsan" -j2 --output-on-failure --timeout 600
 stage "done"
