@@ -413,6 +413,8 @@ std::array<SupplyReadback, 3> Cage::read_back() {
 
 void Cage::de_energise() { safe_stop(routine_reason); }
 
+void Cage::de_energise(const std::string& why) { safe_stop(why); }
+
 void Cage::safe_stop(const std::string& reason) {
   std::array<std::string, 3> axis_failure;  // empty: fine
   std::vector<std::string> relay_failures;

@@ -81,6 +81,8 @@ class Cage {
 
   // Ramp to zero, outputs off, relays open. Throws hh::HardwareError naming what could not be switched off.
   void de_energise();
+  // The same, recorded as a safe stop for `why` (a stop request, a failure) instead of a routine coils-off.
+  void de_energise(const std::string& why);
   [[nodiscard]] bool may_be_energised() const;
 
   [[nodiscard]] const CageConfig& config() const { return config_; }

@@ -11,9 +11,17 @@ void close_campaign(CampaignSession& session, const RunOutcome& outcome) {
   store::RunStore& store = *session.store;
   // Whatever happened, the coils end de-energised: the Cage's own exception paths have done so; this is the
   // belt to those braces (and the destructor of the rig is the last one).
+  // A run stopped between two set points left the last one's field on: that stop is a safe stop, recorded with
+  // its cause and (below) the set point it kept from running.
   std::string stop_problem;
   try {
-    rig.cage().de_energise();
+    if (outcome.status == store::RunStatus::complete || !rig.cage().may_be_energised())
+      rig.cage().de_energise();
+    else if (outcome.status == store::RunStatus::interrupted)
+      rig.cage().de_energise(outcome.stopped_by.empty() ? fmt::format("stop requested by signal {}", outcome.signal)
+                                                        : "stop requested: " + outcome.stopped_by);
+    else
+      rig.cage().de_energise("run failed");
   } catch (const std::exception& e) {
     stop_problem = e.what();
   }
