@@ -16,6 +16,7 @@ add_library(hh_common STATIC
   eigen_toml.cpp
   echo.cpp
   file_text.cpp
+  ipv4_address.cpp
   sha256.cpp
   stop_signal.cpp
   toml_config.cpp

@@ -1,16 +1,12 @@
 // SPDX-License-Identifier: MIT
 #include "live/listen_address.hpp"
 
-#include <cstdint>
 #include <stdexcept>
 
-#include <arpa/inet.h>
 #include <fmt/format.h>
-#include <netdb.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
 
 #include "common/errors.hpp"
+#include "common/ipv4_address.hpp"
 
 namespace hh::live {
 namespace {
@@ -52,22 +48,16 @@ ListenAddress parse_listen_address(const std::string& text, bool bind_any) {
 }
 
 void resolve_listen_address(ListenAddress& address, bool bind_any) {
-  addrinfo hints{};
-  hints.ai_family = AF_INET;
-  hints.ai_socktype = SOCK_STREAM;
-  hints.ai_flags = AI_PASSIVE;
-  addrinfo* found = nullptr;
-  if (getaddrinfo(address.host.c_str(), nullptr, &hints, &found) != 0 || !found)
-    throw InputError(fmt::format("--live: cannot resolve '{}'", address.host));
-  const auto* in = reinterpret_cast<const sockaddr_in*>(found->ai_addr);
-  const std::uint32_t ip = ntohl(in->sin_addr.s_addr);
-  char text[INET_ADDRSTRLEN] = "?";
-  inet_ntop(AF_INET, &in->sin_addr, text, sizeof text);
-  freeaddrinfo(found);
-  if (!bind_any && (ip >> 24) != 127)
+  Ipv4Address ip;
+  try {
+    ip = resolve_ipv4(address.host, address.port);
+  } catch (const std::runtime_error& e) {
+    throw InputError(fmt::format("--live: {}", e.what()));
+  }
+  if (!bind_any && !ip.loopback())
     throw InputError(fmt::format("--live: '{}' resolves to {}, not a loopback address (--bind-any to mean it)",
-                                 address.host, text));
-  address.resolved_ip = text;
+                                 address.host, ip.text));
+  address.resolved_ip = ip.text;
 }
 
 }  // namespace hh::live

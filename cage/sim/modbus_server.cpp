@@ -11,7 +11,6 @@
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <modbus/modbus.h>
-#include <netdb.h>
 #include <netinet/in.h>
 #include <netinet/tcp.h>
 #include <poll.h>
@@ -20,6 +19,7 @@
 #include <unistd.h>
 
 #include "common/errors.hpp"
+#include "common/ipv4_address.hpp"
 
 namespace hh::cage::sim {
 namespace {
@@ -72,31 +72,21 @@ ModbusSimServer::ModbusSimServer(ServerOptions options, RequestHandler handler)
   if (socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, capture_) != 0) fail("socketpair");
   set_nonblocking(capture_[1]);
   if (options_.tcp) {
-    addrinfo hints{};
-    hints.ai_family = AF_INET;
-    hints.ai_socktype = SOCK_STREAM;
-    hints.ai_flags = AI_PASSIVE;
-    addrinfo* found = nullptr;
-    const std::string port = std::to_string(options_.tcp_port);
-    if (getaddrinfo(options_.tcp_host.c_str(), port.c_str(), &hints, &found) != 0 || !found)
-      throw std::runtime_error(fmt::format("simulated cage: cannot resolve '{}'", options_.tcp_host));
-    // The address bound is the one checked: the first the resolver gives.
-    const auto* in = reinterpret_cast<const sockaddr_in*>(found->ai_addr);
-    const std::uint32_t address = ntohl(in->sin_addr.s_addr);
-    if (options_.loopback_only && (address >> 24) != 127) {
-      char text[INET_ADDRSTRLEN] = "?";
-      inet_ntop(AF_INET, &in->sin_addr, text, sizeof text);
-      freeaddrinfo(found);
+    Ipv4Address bound_to;
+    try {
+      bound_to = resolve_ipv4(options_.tcp_host, options_.tcp_port);
+    } catch (const std::runtime_error& e) {
+      throw std::runtime_error(fmt::format("simulated cage: {}", e.what()));
+    }
+    if (options_.loopback_only && !bound_to.loopback())
       throw InputError(
           fmt::format("simulated cage: '{}' resolves to {}, not a loopback address; the simulator "
                       "answers anyone who connects (--bind-any to mean it)",
-                      options_.tcp_host, text));
-    }
+                      options_.tcp_host, bound_to.text));
     listen_fd_ = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
     const int yes = 1;
     setsockopt(listen_fd_, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
-    const int rc = bind(listen_fd_, found->ai_addr, found->ai_addrlen);
-    freeaddrinfo(found);
+    const int rc = bind(listen_fd_, reinterpret_cast<const sockaddr*>(&bound_to.address), sizeof bound_to.address);
     if (rc != 0) fail(fmt::format("cannot listen on {}:{}", options_.tcp_host, options_.tcp_port));
     if (listen(listen_fd_, 16) != 0) fail("listen");
     sockaddr_in bound{};
