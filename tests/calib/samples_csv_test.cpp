@@ -55,7 +55,7 @@ TEST_CASE("a header with extra columns and no rows gives empty columns", "[calib
   ColumnSpec spec;
   spec.magnitude = "b";
   spec.reference = {"bx", "by", "bz"};
-  spec.temperature = "t";
+  spec.temperature.emplace("t");  // not = "t": GCC 12 warns (-Wrestrict) falsely on that assignment
   const auto t = read_samples_csv(dir.write("h.csv", "\xEF\xBB\xBF# nt\nX,y,z,b,bx,by,bz,t\n"), spec);
   CHECK(t.raw.cols() == 0);
   CHECK(t.magnitude_uT.size() == 0);
