@@ -8,6 +8,7 @@
 #   FUZZ_RUNS=1000000 fuzz/run.sh 0                  (a number of executions instead of a time; bench/)
 #   FUZZ_JOBS=2: targets run side by side (default 2, the CI machine's cores; each target is one process)
 #   FUZZ_MAX_SECONDS=S: with FUZZ_RUNS, stop a target after S seconds all the same (its count then says so)
+#   FUZZ_EXCLUDE="fuzz_NAME ...": leave these targets out
 #   FUZZ_NO_BUILD=1: run what BUILD_DIR holds (built already, e.g. by scripts/sanitize.sh)
 # The targets are every harness_add_fuzzer(fuzz_NAME ...) of fuzz/CMakeLists.txt; NAME's seeds are
 # fuzz/corpus/NAME/ (and the example files listed below).
@@ -18,6 +19,8 @@ build_dir=${2:-build-fuzz}
 jobs=${FUZZ_JOBS:-2}
 all_targets=$(grep -o 'harness_add_fuzzer(fuzz_[A-Za-z0-9_]*' fuzz/CMakeLists.txt | sed 's/.*(//')
 targets=${FUZZ_TARGETS:-$all_targets}
+# FUZZ_EXCLUDE="fuzz_a fuzz_b": targets not run (a known, open finding: docs/fault-matrix.md names it).
+for t in ${FUZZ_EXCLUDE:-}; do targets=$(echo "$targets" | tr ' ' '\n' | grep -vx "$t" || true); done
 
 # A build directory configured already (.ci/run's ASan build, which also holds the tests) is used as it is.
 if [ ! -f "$build_dir/CMakeCache.txt" ]; then

@@ -12,6 +12,7 @@
 # Each stage prints its wall and CPU (user + sys) seconds; on an idle 2-core machine the wall time of a
 # parallel stage is about CPU / 2.
 #   scripts/sanitize.sh      SANITIZE_TESTS=all scripts/sanitize.sh      SANITIZE_TESTS="test_calib test_store" ...
+#   SANITIZE_TESTS=none: no test program under ASan, the fuzz targets only (what .ci/run does, docs/fault-matrix.md)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cpu_s() { times | tail -1 | awk '{ split($1, u, /[ms]/); split($2, s, /[ms]/); printf "%d", u[1]*60 + u[2] + s[1]*60 + s[2] }'; }
@@ -31,6 +32,7 @@ export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD}
 # reports, analysis, metrology, store, cage and its simulator, sensors and theirs, scenarios, calib, common);
 # calib_io is fuzzed under the same sanitizers. SANITIZE_TESTS=all: every test program (about 3x the time).
 tests=${SANITIZE_TESTS:-test_runner}
+[ "$tests" = none ] && tests=""
 [ "$tests" = all ] && tests="test_common test_calib test_scenarios test_cage test_sensors test_store test_analysis
   test_reports test_runner test_doctor test_metrology test_docs"
 # Test names left out (ctest -E): the Monte-Carlo figures (hundreds of seeded fits or campaigns each, 20-50x
@@ -45,12 +47,15 @@ cmake -S . -B "$asan" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDeb
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" -DHARNESS_SANITIZE=address -DHARNESS_FUZZ=ON \
   -DHARNESS_BUILD_BENCH=OFF -DHARNESS_BUILD_PYTHON=OFF -DHARNESS_MAN_PAGES=OFF >/dev/null
 # shellcheck disable=SC2086
-cmake --build "$asan" -j2 --target harness $tests $fuzzers
-
-stage "ASan + UBSan tests"
-# halt_on_error: a report fails the test that caused it; detect_leaks: a leak is a finding too.
-ASAN_OPTIONS=halt_on_error=1:detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
-  ctest --test-dir "$asan" -j2 --output-on-failure --timeout 900 -E "$exclude"
+if [ -n "$tests" ]; then
+  cmake --build "$asan" -j2 --target harness $tests $fuzzers
+  stage "ASan + UBSan tests"
+  # halt_on_error: a report fails the test that caused it; detect_leaks: a leak is a finding too.
+  ASAN_OPTIONS=halt_on_error=1:detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+    ctest --test-dir "$asan" -j2 --output-on-failure --timeout 900 -E "$exclude"
+else
+  cmake --build "$asan" -j2 --target $fuzzers  # SANITIZE_TESTS=none: the fuzz targets only
+fi
 
 stage "fuzzing"
 FUZZ_NO_BUILD=1 fuzz/run.sh "${FUZZ_SECONDS:-20}" "$asan"
