@@ -5,6 +5,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build_dir=${1:-build}
+# ccache (when installed) then keys objects on paths relative to the checkout: a fresh clone elsewhere reuses
+# what an earlier build of the same sources compiled.
+export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD}
 scripts/deps.sh
 cmake -S . -B "$build_dir"
 cmake --build "$build_dir" -j2
