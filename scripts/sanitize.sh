@@ -15,10 +15,14 @@
 #   SANITIZE_TESTS=none: no test program under ASan, the fuzz targets only (what .ci/run does, docs/fault-matrix.md)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cpu_s() { times | tail -1 | awk '{ split($1, u, /[ms]/); split($2, s, /[ms]/); printf "%d", u[1]*60 + u[2] + s[1]*60 + s[2] }'; }
+# `times` in this shell (not in a $(...) subshell, which has no children of its own): the children's user + sys.
+times_file=$(mktemp)
+trap 'rm -f "$times_file"' EXIT
+cpu_s() { awk 'END { split($1, u, /[ms]/); split($2, s, /[ms]/); printf "%d", u[1]*60 + u[2] + s[1]*60 + s[2] }' "$times_file"; }
 stage_start=$SECONDS stage_cpu=0 stage_name=""
 stage() {
   local cpu
+  times >"$times_file"
   cpu=$(cpu_s)
   [ -n "$stage_name" ] && echo "== sanitize: $stage_name took $(( SECONDS - stage_start )) s wall, $(( cpu - stage_cpu )) s CPU" >&2
   stage_start=$SECONDS stage_cpu=$cpu stage_name=$1
