@@ -30,6 +30,9 @@ stage() {
 }
 [ -n "${SANITIZE_SKIP_DEPS:-}" ] || scripts/deps.sh
 export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD}
+# Debug line tables name the build directory; without this ccache keys every object on it, and a fresh clone
+# (CI) recompiles both sanitizer trees from nothing (measured: the ASan build 375 s of 14.6 min).
+export CCACHE_NOHASHDIR=${CCACHE_NOHASHDIR:-1}
 
 # The test programs built and run under ASan + UBSan. CI's budget (docs/fault-matrix.md, "CI") holds one:
 # test_runner, whose CLI tests drive the harness binary through every library a campaign touches (runner,
