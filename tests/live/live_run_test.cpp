@@ -238,9 +238,16 @@ TEST_CASE("A browser that never reads, or dies mid-stream, costs the run nothing
   live::LiveServer server(feed, &control, options);
   runner::RunRequest r = request(dir, "live", 200);
   r.observer = publisher.observer();
+  // Before the coils are torn down the run waits (up to 10 s, timed and left out of the wall time) for the
+  // server to drop both streams: on a loaded machine the stalled write may time out only near the end of
+  // 0.2 s of campaign, and what is tested is that the drops need nothing from the run, not how soon they come.
   int dropped_during_run = -1;
+  double waited_s = 0;
   r.observer.before_teardown = [&, inner = r.observer.before_teardown](runner::Rig& rig) {
     inner(rig);
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < 1000 && server.streams_dropped() < 2; ++i) std::this_thread::sleep_for(10ms);
+    waited_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     dropped_during_run = server.streams_dropped();
   };
   r.control = &control;
@@ -265,12 +272,13 @@ TEST_CASE("A browser that never reads, or dies mid-stream, costs the run nothing
   // machine is shared), far below what one blocked write (50 ms) per set point would add.
   CHECK(with.outcome.campaign_s == Approx(plain.outcome.campaign_s).margin(1e-6));
   const double blocked_cost_s = 0.05 * with.outcome.setpoints_done;
-  INFO("plain " << plain.wall_s << " s, with bad clients " << with.wall_s << " s");
-  CHECK(with.wall_s < plain.wall_s * 1.5 + 0.25 * blocked_cost_s);
-  // Both bad streams were dropped by the server while the run went on, not waited for.
-  INFO("dropped during the run: " << dropped_during_run);
+  INFO("plain " << plain.wall_s << " s, with bad clients " << with.wall_s - waited_s << " s (+" << waited_s
+                << " s waiting for the drops)");
+  CHECK(with.wall_s - waited_s < plain.wall_s * 1.5 + 0.25 * blocked_cost_s);
+  // Both bad streams were dropped by the server while the coils were still up: the server's threads gave up
+  // on them by themselves.
+  INFO("dropped before teardown: " << dropped_during_run);
   CHECK(dropped_during_run == 2);
-  for (int i = 0; i < 300 && server.streams_dropped() < 2; ++i) std::this_thread::sleep_for(10ms);
   CHECK(server.streams_dropped() == 2);
   server.stop(0ms);
   close(stalled);
