@@ -1,6 +1,10 @@
 // SPDX-License-Identifier: MIT
 // Opening a campaign session: plan, feasibility, rig, then the run directory and the record of the start.
 #include <algorithm>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -25,6 +29,38 @@ std::string severity_of(cage::EventKind k) {
   }
 }
 
+// What the rig identified itself as, by run_meta key: each sensor (chip, address, bridge and its serial) and
+// the supplies that drove the coils (model, serial, firmware). The report's provenance names them.
+std::vector<std::pair<std::string, std::string>> rig_identity(const CampaignSession& s) {
+  std::vector<std::pair<std::string, std::string>> id;
+  for (const auto& [name, m] : s.rig->sensors()) id.emplace_back("sensor." + name + ".description", m->description());
+  if (s.rig->has_cage()) {
+    nlohmann::json supplies = nlohmann::json::array();
+    const auto& ids = s.rig->cage().identities();
+    for (std::size_t i = 0; i < ids.size(); ++i)
+      supplies.push_back({{"axis", s.rig->cage().config().axes[i].name},
+                          {"name", s.rig->cage().config().axes[i].profile.name},
+                          {"model", ids[i].model},
+                          {"model_code", ids[i].model_code},
+                          {"detail", ids[i].detail}});
+    id.emplace_back(store::meta_key::supplies, supplies.dump());
+  }
+  return id;
+}
+
+// A resumed session on other hardware (a supply or a bridge swapped between sessions) mixes two instruments
+// in one run: the record keeps the first session's identity and says, as a warning, what differs now.
+void record_identity_changes(CampaignSession& s, int session) {
+  for (const auto& [key, now] : rig_identity(s)) {
+    const std::optional<std::string> before = s.store->meta(key);
+    if (before == now) continue;
+    s.pending_events.push_back(
+        {s.rig->clock().now_s(), now_utc(), std::nullopt, "warning", "runner",
+         fmt::format("session {} runs on other hardware than the run began with: {} is {} (recorded: {})", session,
+                     key, now, before.value_or("nothing"))});
+  }
+}
+
 // Everything a session records before its first set point: a new run's metadata (or a resumed run's status),
 // the rig's start-up events and the start event.
 void record_start(CampaignSession& s, const std::filesystem::path& new_dir, int sessions) {
@@ -33,22 +69,9 @@ void record_start(CampaignSession& s, const std::filesystem::path& new_dir, int 
     s.store.emplace(store::RunStore::create(new_dir, !plan.sim));
     s.lock.acquire(s.store->dir());
     write_run_metadata(*s.store, plan);
-    for (const auto& [name, m] : s.rig->sensors()) {
-      s.store->set_meta("sensor." + name + ".description", m->description());
+    for (const auto& [key, value] : rig_identity(s)) s.store->set_meta(key, value);
+    for (const auto& [name, m] : s.rig->sensors())
       s.store->set_meta("sensor." + name + ".settings", nlohmann::json(m->settings()).dump());
-    }
-    if (s.rig->has_cage()) {
-      // What drove the coils, as the supplies identified themselves: the report's provenance names them.
-      nlohmann::json supplies = nlohmann::json::array();
-      const auto& ids = s.rig->cage().identities();
-      for (std::size_t i = 0; i < ids.size(); ++i)
-        supplies.push_back({{"axis", s.rig->cage().config().axes[i].name},
-                            {"name", s.rig->cage().config().axes[i].profile.name},
-                            {"model", ids[i].model},
-                            {"model_code", ids[i].model_code},
-                            {"detail", ids[i].detail}});
-      s.store->set_meta(store::meta_key::supplies, supplies.dump());
-    }
     s.store->set_truth(s.rig->truth());
     if (s.reference) {
       namespace key = store::meta_key;
@@ -61,6 +84,7 @@ void record_start(CampaignSession& s, const std::filesystem::path& new_dir, int 
     }
   } else {
     s.store->set_meta("status", "running");
+    record_identity_changes(s, sessions + 1);
   }
   s.store->set_meta("sessions", std::to_string(sessions + 1));
   s.first = s.store->committed_setpoints();

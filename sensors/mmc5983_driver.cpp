@@ -95,6 +95,8 @@ void Mmc5983Driver::begin_conversion(Phase phase) {
   write_control0(m::ctrl0_tm_m);
   phase_ = phase;
   next_poll_s_ = conversion_start_s_ + conversion_time_s();
+  // The chip starts converting when TM_M reaches it: a host descheduled on the way does not make it late.
+  deadline_s_ = std::max(deadline_s_, clock_.now_s() + 4 * conversion_time_s() + options_.data_ready_margin_s);
 }
 
 void Mmc5983Driver::start_measurement() {
@@ -115,10 +117,12 @@ void Mmc5983Driver::start_measurement() {
 }
 
 bool Mmc5983Driver::conversion_done() {
+  const double asked = clock_.now_s();
   const std::uint8_t status = read_register(bus_, settings_.address, m::reg_status);
   if (status & m::status_meas_m_done) return true;
   const double after = clock_.now_s();
-  if (after > deadline_s_) throw_not_ready(after - sample_start_s_, "Meas_M_Done");
+  // "Not done" is only known for the moment the status was asked for (see Rm3100Driver::data_ready).
+  if (asked > deadline_s_) throw_not_ready(after - sample_start_s_, "Meas_M_Done");
   next_poll_s_ = after + std::max(0.1 * conversion_time_s(), 2e-4);
   return false;
 }
@@ -222,11 +226,12 @@ double Mmc5983Driver::read_temperature_C() {
   if (settings_.continuous_frequency_hz) throw std::logic_error("MMC5983MA temperature read in continuous mode");
   const double start = clock_.now_s();
   write_control0(m::ctrl0_tm_t);
+  const double deadline = clock_.now_s() + 4 * m::temperature_measurement_time_s + options_.data_ready_margin_s;
   clock_.sleep_s(m::temperature_measurement_time_s);
-  const double deadline = start + 4 * m::temperature_measurement_time_s + options_.data_ready_margin_s;
   for (;;) {
+    const double asked = clock_.now_s();
     if (read_register(bus_, settings_.address, m::reg_status) & m::status_meas_t_done) break;
-    if (clock_.now_s() > deadline)
+    if (asked > deadline)
       throw TemperatureUnavailable(fmt::format("{}: temperature not ready after {:.1f} ms: Meas_T_Done never set",
                                                description(), (clock_.now_s() - start) * 1e3));
     clock_.sleep_s(5e-4);

@@ -95,7 +95,8 @@ void Rm3100Driver::start_measurement() {
   ready_ = false;
   // In CMM the next result may already be there; otherwise it is due one conversion after the start.
   next_poll_s_ = settings_.continuous ? now : now + conversion_time_s();
-  deadline_s_ = now + 4 * measurement_time_s() + options_.data_ready_margin_s;
+  // From when the POLL was acknowledged: a host that was descheduled on the way does not make the chip late.
+  deadline_s_ = clock_.now_s() + 4 * measurement_time_s() + options_.data_ready_margin_s;
 }
 
 bool Rm3100Driver::data_ready() {
@@ -110,7 +111,9 @@ bool Rm3100Driver::data_ready() {
     ready_s_ = after;
     return true;
   }
-  if (after > deadline_s_) throw_not_ready(after - start_s_, "DRDY");
+  // "Not ready" is only known for the moment the status was asked for: a host descheduled after the reply
+  // (a loaded machine in real time) must not turn a chip that was merely not ready yet into a fault.
+  if (now > deadline_s_) throw_not_ready(after - start_s_, "DRDY");
   next_poll_s_ = after + std::max(0.1 * conversion_time_s(), 2e-4);
   return false;
 }

@@ -6,6 +6,7 @@ harness_add_test(test_sensors
     i2c_dev_test.cpp
     rm3100_test.cpp
     mmc5983_test.cpp
+    loaded_host_test.cpp
     sim_config_test.cpp
     sensors_cli_test.cpp
     sample_reader_test.cpp
