@@ -231,6 +231,19 @@ Eigen::Matrix<double, 9, 9> square_root(const Matrix9d& cov) {
   return eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
 }
 
+// The covariance term of one common input moved by ±1σ along one direction: Δ·Δᵀ, Δ = (θ(+) − θ(−)) / 2.
+// Exact for a fit linear in that input and free of the second-order term otherwise (GUM 5.1.2; the ±σ
+// points of an unscented transform). The common inputs are few per source, and a Monte Carlo of them carries
+// a sampling error of 1/√(2·draws) per σ — with a seeded stream, the same error in every run.
+template <class Move>
+Matrix12d central(const FitFunction& fit, const Inputs& base, Move move) {
+  Inputs up = base, down = base;
+  move(up, 1.0);
+  move(down, -1.0);
+  const Vector12d d = (refit(fit, up) - refit(fit, down)) / 2;
+  return d * d.transpose();
+}
+
 std::vector<Matrix12d> monte_carlo(const FitFunction& fit, const CampaignPoints& p, const CageUncertainty& u,
                                    const PropagationOptions& o) {
   const Eigen::Index n = p.raw_uT.cols();
@@ -239,87 +252,85 @@ std::vector<Matrix12d> monte_carlo(const FitFunction& fit, const CampaignPoints&
   const bool reference = p.reference_magnitude_uT.has_value();
   const Eigen::Matrix<double, 9, 9> coil_root = square_root(u.coil_matrix_covariance);
   const int intervals = interval_count(p.drift_interval);
-  const bool active[kSourceCount] = {
-      !p.raw_sigma_uT.isZero(),
-      !u.coil_matrix_covariance.isZero(),
-      !u.ambient_sigma_uT.isZero(),
-      !u.current_gain_sigma.isZero() || !u.current_offset_sigma_A.isZero() || !u.current_resolution_sigma_A.isZero(),
-      !u.drift_sigma_uT.isZero(),
-      reference && (u.reference_sigma_uT > 0 || u.reference_scale_sigma > 0),
-      u.coil_temperature_scale_sigma > 0 || !u.sensor_scale_tempco_sigma_per_C.isZero()};
-
   std::vector<Matrix12d> cov(kSourceCount, Matrix12d::Zero());
+
+  // The inputs of one value per set point (or per drift interval) are many: drawn, `draws` refits.
   std::normal_distribution<double> normal;
   std::uniform_real_distribution<double> uniform(-0.5, 0.5);
-  for (int source = 0; source < kSourceCount; ++source) {
-    if (!active[source]) continue;
+  auto drawn = [&](int source, const auto& perturb) {
     // Each source its own stream, so that a budget line does not change when another source is stated.
     std::mt19937_64 rng(o.random_seed * 0x9E3779B97F4A7C15ull + static_cast<std::uint64_t>(source));
-    auto z = [&] { return normal(rng); };
     Eigen::Matrix<double, 12, Eigen::Dynamic> draws(12, o.draws);
     for (int d = 0; d < o.draws; ++d) {
       Inputs in = base;
-      switch (source) {
-        case 0:
-          for (Eigen::Index i = 0; i < n; ++i)
-            for (int a = 0; a < 3; ++a) in.raw(a, i) += p.raw_sigma_uT(a, i) * z();
-          break;
-        case 1: {
-          Eigen::Matrix<double, 9, 1> e;
-          for (int k = 0; k < 9; ++k) e[k] = z();
-          const Eigen::Matrix<double, 9, 1> dc = coil_root * e;
-          for (int r = 0; r < 3; ++r)
-            for (int c = 0; c < 3; ++c) in.C(r, c) += dc[3 * r + c];
-          break;
-        }
-        case 2:
-          for (int a = 0; a < 3; ++a) in.A[a] += u.ambient_sigma_uT[a] * z();
-          break;
-        case 3: {
-          Eigen::Vector3d g, off;
-          for (int a = 0; a < 3; ++a) g[a] = u.current_gain_sigma[a] * z();
-          for (int a = 0; a < 3; ++a) off[a] = u.current_offset_sigma_A[a] * z();
-          for (Eigen::Index i = 0; i < n; ++i) {
-            const Eigen::Vector3d I = p.current_A.col(i);
-            for (int a = 0; a < 3; ++a)
-              in.I(a, i) = I[a] * (1 + g[a]) + off[a] * polarity(I, u.offset_follows_polarity)[a] +
-                           u.current_resolution_sigma_A[a] * std::sqrt(12.0) * uniform(rng);
-          }
-          break;
-        }
-        case 4: {
-          Samples delta(3, intervals);
-          for (int k = 0; k < intervals; ++k)
-            for (int a = 0; a < 3; ++a) delta(a, k) = u.drift_sigma_uT[a] * z();
-          for (Eigen::Index i = 0; i < n; ++i)
-            in.drift.col(i) = delta.col(p.drift_interval[static_cast<std::size_t>(i)]);
-          break;
-        }
-        case 5: {
-          const double scale = 1 + u.reference_scale_sigma * z();
-          for (Eigen::Index i = 0; i < n; ++i)
-            (*in.reference)[i] = (*in.reference)[i] * scale + u.reference_sigma_uT * z();
-          break;
-        }
-        case 6: {
-          in.C *= 1 + u.coil_temperature_scale_sigma * z();
-          if (u.sensor_scale_tempco_sigma_per_C.isZero()) break;
-          Eigen::Vector3d e;
-          for (int a = 0; a < 3; ++a) e[a] = u.sensor_scale_tempco_sigma_per_C[a] * z();
-          for (Eigen::Index i = 0; i < n; ++i)
-            for (int a = 0; a < 3; ++a)
-              in.raw(a, i) += e[a] * (*p.temperature_change_C)[i] * (p.raw_uT(a, i) - p.zero_field_raw_uT[a]);
-          break;
-        }
-        default:
-          break;
-      }
+      perturb(in, rng);
       draws.col(d) = refit(fit, in);
     }
     const Vector12d mean = draws.rowwise().mean();
     const Jacobian centred = draws.colwise() - mean;
-    cov[static_cast<std::size_t>(source)] = centred * centred.transpose() / static_cast<double>(o.draws - 1);
+    return Matrix12d(centred * centred.transpose() / static_cast<double>(o.draws - 1));
+  };
+
+  // noise: each dwell mean's own standard error.
+  if (!p.raw_sigma_uT.isZero())
+    cov[0] = drawn(0, [&](Inputs& in, std::mt19937_64& rng) {
+      for (Eigen::Index i = 0; i < n; ++i)
+        for (int a = 0; a < 3; ++a) in.raw(a, i) += p.raw_sigma_uT(a, i) * normal(rng);
+    });
+  // cage_coil_matrix: ±1σ along each independent direction of Σ_C (the columns of its square root).
+  for (int k = 0; k < 9; ++k)
+    if (!coil_root.col(k).isZero())
+      cov[1] += central(fit, base, [&](Inputs& in, double sign) {
+        for (int r = 0; r < 3; ++r)
+          for (int c = 0; c < 3; ++c) in.C(r, c) += sign * coil_root(3 * r + c, k);
+      });
+  // cage_ambient: one δA per axis.
+  for (int a = 0; a < 3; ++a)
+    if (u.ambient_sigma_uT[a] > 0)
+      cov[2] += central(fit, base, [&](Inputs& in, double sign) { in.A[a] += sign * u.ambient_sigma_uT[a]; });
+  // supply_current: the common gain and offset per axis, then each set point's resolution (rectangular).
+  for (int a = 0; a < 3; ++a) {
+    if (u.current_gain_sigma[a] > 0)
+      cov[3] +=
+          central(fit, base, [&](Inputs& in, double sign) { in.I.row(a) *= 1 + sign * u.current_gain_sigma[a]; });
+    if (u.current_offset_sigma_A[a] > 0)
+      cov[3] += central(fit, base, [&](Inputs& in, double sign) {
+        for (Eigen::Index i = 0; i < n; ++i)
+          in.I(a, i) +=
+              sign * u.current_offset_sigma_A[a] * polarity(p.current_A.col(i), u.offset_follows_polarity)[a];
+      });
   }
+  if (!u.current_resolution_sigma_A.isZero())
+    cov[3] += drawn(3, [&](Inputs& in, std::mt19937_64& rng) {
+      for (Eigen::Index i = 0; i < n; ++i)
+        for (int a = 0; a < 3; ++a) in.I(a, i) += u.current_resolution_sigma_A[a] * std::sqrt(12.0) * uniform(rng);
+    });
+  // drift: one δA per ambient-check interval.
+  if (!u.drift_sigma_uT.isZero())
+    cov[4] = drawn(4, [&](Inputs& in, std::mt19937_64& rng) {
+      Samples delta(3, intervals);
+      for (int k = 0; k < intervals; ++k)
+        for (int a = 0; a < 3; ++a) delta(a, k) = u.drift_sigma_uT[a] * normal(rng);
+      for (Eigen::Index i = 0; i < n; ++i) in.drift.col(i) = delta.col(p.drift_interval[static_cast<std::size_t>(i)]);
+    });
+  // reference: each reading, then the reference's own common scale.
+  if (reference && u.reference_sigma_uT > 0)
+    cov[5] = drawn(5, [&](Inputs& in, std::mt19937_64& rng) {
+      for (Eigen::Index i = 0; i < n; ++i) (*in.reference)[i] += u.reference_sigma_uT * normal(rng);
+    });
+  if (reference && u.reference_scale_sigma > 0)
+    cov[5] +=
+        central(fit, base, [&](Inputs& in, double sign) { *in.reference *= 1 + sign * u.reference_scale_sigma; });
+  // temperature: the coil constants' common relative change, and the sensor's sensitivity per axis.
+  if (u.coil_temperature_scale_sigma > 0)
+    cov[6] += central(fit, base, [&](Inputs& in, double sign) { in.C *= 1 + sign * u.coil_temperature_scale_sigma; });
+  for (int a = 0; a < 3; ++a)
+    if (u.sensor_scale_tempco_sigma_per_C[a] > 0)
+      cov[6] += central(fit, base, [&](Inputs& in, double sign) {
+        for (Eigen::Index i = 0; i < n; ++i)
+          in.raw(a, i) += sign * u.sensor_scale_tempco_sigma_per_C[a] * (*p.temperature_change_C)[i] *
+                          (p.raw_uT(a, i) - p.zero_field_raw_uT[a]);
+      });
   return cov;
 }
 
@@ -370,8 +381,10 @@ Eigen::VectorXd commanded_magnitudes(const CampaignPoints& p) {
 }
 
 const char* to_string(Propagation method) {
-  return method == Propagation::linearised ? "linearised (first-order, central differences through the fit)"
-                                           : "Monte Carlo (JCGM 101, refits with drawn inputs)";
+  return method == Propagation::linearised
+             ? "linearised (first-order, central differences through the fit)"
+             : "Monte Carlo (JCGM 101, refits with drawn inputs) for the inputs of each set point; the common "
+               "inputs by refits at ±1σ";
 }
 
 const BudgetLine& Budget::line(const std::string& source) const {

@@ -113,8 +113,11 @@ struct Budget {
 
 // The covariance of (Kc, bc) per source. Linearised: the fit's derivatives with respect to every raw value,
 // commanded component and magnitude by central differences (14·N + 1 fits), then each source's covariance
-// exactly to first order. Monte Carlo: per source, `draws` refits with that source's inputs drawn from
-// their distributions (normal; the resolution uniform), and the sample covariance. Throws
+// exactly to first order. Monte Carlo: the inputs of each set point (noise, resolution, drift per interval,
+// reference readings) by `draws` refits with them drawn from their distributions (normal; the resolution
+// uniform) and the sample covariance; the few common inputs (coil matrix, ambient, supply gain and offset,
+// temperature coefficients, the reference's scale) by two refits at ±1σ along each, which has no sampling
+// error (100 draws would put up to ±15 % into a σ, the same in every run of a seeded stream). Throws
 // std::invalid_argument when sizes disagree or values are not finite or negative where a σ is expected.
 [[nodiscard]] Budget propagate_budget(const FitFunction& fit, const CampaignPoints& points,
                                       const CageUncertainty& uncertainty, const PropagationOptions& options = {});

@@ -16,8 +16,11 @@ Also `cage` truth (sim_truth: the sensor as the commanded fields see it) with --
 An [uncertainty] table (--stated FILE, appended to the recorded cage text before `harness report`) makes the
 cage's stated uncertainty part of the total.
 
+--reanalyse re-runs `harness report` of BUILD_DIR on every kept run first (a change of the analysis, measured
+on the same campaigns without re-running them: the campaigns cost ~10 s each, a report ~1 s).
+
 Usage: bench/runner/budget_monte_carlo.py BUILD_DIR [RUNS] [--keep DIR] [--stated FILE] [--sim-config FILE]
-       [--scenario FILE] [--both] [--first-seed N]
+       [--scenario FILE] [--both] [--first-seed N] [--reanalyse]
 """
 import argparse
 import json
@@ -110,6 +113,7 @@ def main():
     ap.add_argument("--scenario", default=SCENARIO)
     ap.add_argument("--both", action="store_true", help="also against the sensor as the commanded fields see it")
     ap.add_argument("--first-seed", type=int, default=1, help="seeds FIRST .. FIRST + RUNS - 1")
+    ap.add_argument("--reanalyse", action="store_true", help="harness report on kept runs before reading them")
     a = ap.parse_args()
     extra = ["--sim-config", a.sim_config] if a.sim_config else []
     z = {}  # (truth, sensor, model, parameter) -> list of z
@@ -129,6 +133,11 @@ def main():
                 db.commit()
                 db.close()
                 subprocess.run([f"{a.build}/bin/harness", "report", out], check=True, capture_output=True)
+        elif a.reanalyse:
+            # 5: the report was written and a check failed, which a seed of the realistic profile may do.
+            rc = subprocess.run(["nice", f"{a.build}/bin/harness", "report", out], capture_output=True).returncode
+            if rc not in (0, 5):
+                sys.exit(f"harness report {out}: exit {rc}")
         results = json.load(open(f"{out}/results.json"))
         for sensor, o in results["sensors"].items():
             truths = {"chip": o["sim_truth"]["chip"]}
