@@ -11,4 +11,5 @@ harness_add_test(test_metrology
     zero_field_test.cpp
     axis_sweeps_test.cpp
     known_magnitudes_test.cpp
+    common_inputs_test.cpp
   LIBS hh_metrology hh_calib)

@@ -1,0 +1,108 @@
+// SPDX-License-Identifier: MIT
+// The budget's cage lines against the spread of the very same fit over many cage draws, the chip and its
+// noise held fixed: the coil-matrix and ambient lines (refits at ±1σ of each common input) must equal the
+// standard deviation of the estimates over 2000 independent draws of the true cage, for the vector fit and for
+// the known-magnitude fit in its symmetric gauge. A Monte Carlo of 100 seeded draws per source, as the
+// analysis once ran, missed the latter's S_xx by 11 % in every run (docs/figures.md).
+#include <cmath>
+#include <random>
+
+#include <catch2/catch.hpp>
+
+#include "calib/calibrate.hpp"
+#include "metrology/budget.hpp"
+#include "metrology/symmetric_gauge.hpp"
+#include "synthetic_campaign.hpp"
+
+using namespace hh::metrology;
+using hh::metrology::test::make_campaign;
+
+namespace {
+
+// The known-magnitude fit, each set point held to its own |B|, in the symmetric gauge it determines.
+FitFunction known_magnitude_fit() {
+  return [](const Samples& raw, const Samples&, const Eigen::VectorXd& m) {
+    hh::calib::CalibrationOptions o;
+    o.model = hh::calib::Model::full;
+    o.compute_coverage = false;
+    const hh::calib::CalibrationResult r = hh::calib::calibrate(raw, m, o);
+    return symmetric_gauge({r.Kc, r.bc});
+  };
+}
+
+// The standard deviation per parameter of the fit over `draws` true cages drawn from the stated coil matrix
+// and ambient σ (per element, per axis), with the readings fixed.
+Vector12d spread_over_cages(const FitFunction& fit, const CampaignPoints& p, const CageUncertainty& u, int draws) {
+  std::mt19937_64 rng(20261222);
+  std::normal_distribution<double> normal;
+  Vector12d sum = Vector12d::Zero(), sum2 = Vector12d::Zero();
+  for (int d = 0; d < draws; ++d) {
+    Eigen::Matrix3d C = p.coil_uT_per_A;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) C(r, c) += std::sqrt(u.coil_matrix_covariance(3 * r + c, 3 * r + c)) * normal(rng);
+    Eigen::Vector3d A = p.ambient_uT;
+    for (int a = 0; a < 3; ++a) A[a] += u.ambient_sigma_uT[a] * normal(rng);
+    const Samples B = (C * p.current_A).colwise() + A;
+    const Vector12d x = pack(fit(p.raw_uT, B, B.colwise().norm().transpose()));
+    sum += x;
+    sum2 += x.cwiseAbs2();
+  }
+  const Vector12d mean = sum / draws;
+  return ((sum2 / draws - mean.cwiseAbs2()) * draws / (draws - 1.0)).cwiseMax(0.0).cwiseSqrt();
+}
+
+void check_cage_lines(const FitFunction& fit, const char* name) {
+  CageUncertainty u;
+  u.coil_matrix_covariance = coil_covariance_relative(hh::metrology::test::configured_coil_matrix(), 3e-3);
+  u.ambient_sigma_uT = {0.3, 0.3, 0.3};
+  std::mt19937_64 rng(7);
+  const auto c = make_campaign(rng, CageUncertainty{}, {.directions = 60});
+  PropagationOptions o;
+  o.method = Propagation::monte_carlo;
+  o.draws = 100;
+  const Budget b = propagate_budget(fit, c.points, u, o);
+  const Matrix12d cage = b.line("cage_coil_matrix").covariance + b.line("cage_ambient").covariance;
+  constexpr int kDraws = 2000;  // the σ of the spread to 1/√(2·2000) = 1.6 %
+  const Vector12d spread = spread_over_cages(fit, c.points, u, kDraws);
+  for (int k = 0; k < 12; ++k) {
+    if (spread[k] < 1e-6 * spread.maxCoeff()) continue;  // a parameter the gauge fixes
+    INFO(name << " parameter " << k << ": budget σ " << std::sqrt(cage(k, k)) << ", spread over " << kDraws
+              << " cage draws " << spread[k]);
+    CHECK(std::sqrt(cage(k, k)) == Approx(spread[k]).epsilon(0.06));
+  }
+}
+
+}  // namespace
+
+TEST_CASE("the cage lines equal the vector fit's spread over 2000 cage draws") {
+  check_cage_lines(hh::metrology::test::vector_fit_function(), "vector");
+}
+
+TEST_CASE("the cage lines equal the known-magnitude fit's spread over 2000 cage draws (symmetric gauge)") {
+  check_cage_lines(known_magnitude_fit(), "known_magnitude");
+}
+
+TEST_CASE("the common inputs' lines carry no sampling error: independent of the random seed") {
+  CageUncertainty u;
+  u.coil_matrix_covariance = coil_covariance_relative(hh::metrology::test::configured_coil_matrix(), 3e-3);
+  u.ambient_sigma_uT = {0.3, 0.2, 0.4};
+  u.current_gain_sigma = Eigen::Vector3d::Constant(3e-4);
+  u.current_offset_sigma_A = Eigen::Vector3d::Constant(5e-4);
+  u.coil_temperature_scale_sigma = 4e-5;
+  std::mt19937_64 rng(11);
+  const auto c = make_campaign(rng, CageUncertainty{}, {.directions = 30});
+  PropagationOptions a, b;
+  a.method = b.method = Propagation::monte_carlo;
+  a.draws = b.draws = 50;
+  a.random_seed = 1;
+  b.random_seed = 2;
+  const FitFunction fit = known_magnitude_fit();
+  const Budget x = propagate_budget(fit, c.points, u, a), y = propagate_budget(fit, c.points, u, b);
+  for (const char* s : {"cage_coil_matrix", "cage_ambient", "supply_current", "temperature"}) {
+    INFO(s);
+    CHECK(x.line(s).covariance.trace() > 0);
+    CHECK((x.line(s).covariance - y.line(s).covariance).norm() <= 1e-12 * x.line(s).covariance.norm());
+  }
+  // The noise line is drawn: another seed, another (equally valid) estimate.
+  CHECK(x.line("noise").covariance != y.line("noise").covariance);
+}
