@@ -30,6 +30,7 @@ import sqlite3
 import subprocess
 import sys
 import tempfile
+import tomllib
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SCENARIO = os.path.join(HERE, "..", "..", "scenarios", "validation.toml")
@@ -52,6 +53,28 @@ def transpose(a):
 
 def norm(v):
     return math.sqrt(sum(x * x for x in v))
+
+
+def inv3(a):
+    det = (a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
+           + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]))
+    return [[(a[(c + 1) % 3][(r + 1) % 3] * a[(c + 2) % 3][(r + 2) % 3]
+              - a[(c + 1) % 3][(r + 2) % 3] * a[(c + 2) % 3][(r + 1) % 3]) / det for c in range(3)] for r in range(3)]
+
+
+def cage_seen_bc(cage, sensor_truth, chip_bc):
+    """The vector fit's bc that the drawn cage alone implies (no noise, drift, supply offsets, nonlinearity):
+    the commanded field is M·B_true + c with M = C_cfg·(C_true·G)^-1, c = A_cfg - M·A_true, so bc = M·bc_chip + c.
+    None when the truth lacks the keys."""
+    try:
+        C = sensor_truth["coil_matrix_at_sensor_uT_per_A"]
+        G = cage["supply_gain"]
+        M = mat(cage["configured_coil_matrix_uT_per_A"], inv3([[C[r][c] * G[c] for c in range(3)] for r in range(3)]))
+        MA = matvec(M, cage["ambient_base_uT"])
+        Mb = matvec(M, chip_bc)
+        return [Mb[k] + cage["configured_ambient_uT"][k] - MA[k] for k in range(3)]
+    except (KeyError, TypeError):
+        return None
 
 
 def inv_sqrt_sym(m):
@@ -118,6 +141,9 @@ def main():
     extra = ["--sim-config", a.sim_config] if a.sim_config else []
     z = {}  # (truth, sensor, model, parameter) -> list of z
     coverage = {}  # sensor -> list of (covered, total) per run
+    ambient = []  # per run: the drawn ambient error over its stated σ, per axis (the cage draw both sensors share)
+    bc_error = {}  # (model, sensor) -> per run: bc - chip truth bc (µT, 3), to compare the sensors run by run
+    bc_beyond_cage = {}  # sensor -> per run: vector bc - the bc the drawn cage alone implies (µT, 3)
     tmp = tempfile.TemporaryDirectory()
     base = a.keep or tmp.name
     os.makedirs(base, exist_ok=True)
@@ -139,6 +165,17 @@ def main():
             if rc not in (0, 5):
                 sys.exit(f"harness report {out}: exit {rc}")
         results = json.load(open(f"{out}/results.json"))
+        db = sqlite3.connect(f"{out}/run.sqlite")
+        row = db.execute("select json from sim_truth where key = 'cage'").fetchone()
+        text = db.execute("select value from run_meta where key = 'cage_text'").fetchone()
+        sensor_truths = dict(db.execute("select key, json from sim_truth where key like 'sensor.%'").fetchall())
+        db.close()
+        cage = json.loads(row[0]) if row else {}
+        stated = tomllib.loads(text[0]).get("uncertainty", {}) if text else {}
+        sigma = stated.get("ambient_sigma_uT")
+        if "ambient_error_uT" in cage and sigma:
+            sigma = sigma if isinstance(sigma, list) else [sigma] * 3
+            ambient.append([e / s for e, s in zip(cage["ambient_error_uT"], sigma)])
         for sensor, o in results["sensors"].items():
             truths = {"chip": o["sim_truth"]["chip"]}
             if a.both:
@@ -153,6 +190,10 @@ def main():
                             z.setdefault((name, sensor, "vector", f"Kc{AXES[r]}{AXES[c]}"), []).append(
                                 (Kc[r][c] - t["Kc"][r][c]) / sK[r][c])
                         z.setdefault((name, sensor, "vector", f"bc_{AXES[r]}"), []).append((bc[r] - t["bc"][r]) / sb[r])
+                bc_error.setdefault(("vector", sensor), []).append([bc[r] - truths["chip"]["bc"][r] for r in range(3)])
+                seen = cage_seen_bc(cage, json.loads(sensor_truths.get(f"sensor.{sensor}", "{}")), truths["chip"]["bc"])
+                if seen:
+                    bc_beyond_cage.setdefault(sensor, []).append([bc[r] - seen[r] for r in range(3)])
                 U = o["accuracy"]["vector"]["vector_U95_uT"]
                 e = holdout_errors(out, sensor, v)
                 coverage.setdefault(sensor, []).append((sum(x <= U for x in e), len(e), U))
@@ -169,6 +210,8 @@ def main():
                     for r in range(3):
                         z.setdefault((name, sensor, "known_magnitude", f"bc_{AXES[r]}"), []).append(
                             (bs[r] - bt[r]) / sb[r])
+                    if name == "chip":
+                        bc_error.setdefault(("known_magnitude", sensor), []).append([bs[r] - bt[r] for r in range(3)])
         print(f"run {seed} done", file=sys.stderr, flush=True)
     print(f"{'truth':<5} {'sensor':<8} {'model':<16} {'param':<6} {'RMS z':>7} {'mean z':>7} {'±se':>5} {'ok':>3}"
           f"   ({a.runs} runs, seeds {a.first_seed}-{a.first_seed + a.runs - 1}"
@@ -188,6 +231,37 @@ def main():
         means = [r[1] / r[2] if r[2] > 0 else 0 for r in rows]
         print(f"{key[0]:<5} {key[1]:<8} {key[2]:<16} {len(rows)} parameters: RMS z {min(rms):.2f}-{max(rms):.2f}, "
               f"mean/se {min(means):+.1f} to {max(means):+.1f}, {sum(r[3] for r in rows)} of {len(rows)} within targets")
+    # Both sensors see one cage draw per run: the ambient's draw moves every bc alike. Its mean over the runs,
+    # and the difference of the two sensors' bc errors run by run (the shared cage cancels), tell a sampling
+    # fluctuation of the cage draw from a bias of one sensor.
+    if ambient:
+        n = len(ambient)
+        mean = [sum(r[k] for r in ambient) / n for k in range(3)]
+        print(f"cage draw: ambient error / stated sigma, mean over {n} runs (x, y, z): "
+              + ", ".join(f"{m:+.2f}" for m in mean) + f" (standard error {1 / math.sqrt(n):.2f})")
+    sensors = sorted({k[1] for k in bc_error})
+    for model in ("vector", "known_magnitude"):
+        if len(sensors) == 2 and all((model, s) in bc_error for s in sensors):
+            a, b = bc_error[(model, sensors[0])], bc_error[(model, sensors[1])]
+            n = min(len(a), len(b))
+            parts = []
+            for k in range(3):
+                d = [1e3 * (a[i][k] - b[i][k]) for i in range(n)]
+                m = sum(d) / n
+                se = math.sqrt(sum((x - m) ** 2 for x in d) / (n - 1) / n) if n > 1 else 0.0
+                parts.append(f"{AXES[k]} {m:+.1f} ± {se:.1f}")
+            print(f"bc error {sensors[0]} - {sensors[1]}, {model}, mean ± standard error over {n} runs (nT): "
+                  + ", ".join(parts))
+    for sensor, runs in sorted(bc_beyond_cage.items()):
+        n = len(runs)
+        parts = []
+        for k in range(3):
+            d = [1e3 * r[k] for r in runs]
+            m = sum(d) / n
+            sd = math.sqrt(sum((x - m) ** 2 for x in d) / (n - 1)) if n > 1 else 0.0
+            parts.append(f"{AXES[k]} {m:+.1f} ± {sd / math.sqrt(n):.1f} (sd {sd:.1f})")
+        print(f"vector bc {sensor} beyond the drawn cage's own effect, mean ± standard error over {n} runs (nT): "
+              + ", ".join(parts))
     for sensor, runs in sorted(coverage.items()):
         covered = sum(r[0] for r in runs)
         total = sum(r[1] for r in runs)
