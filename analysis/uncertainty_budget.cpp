@@ -19,9 +19,11 @@ namespace {
 
 using store::SetpointRole;
 
-// Monte Carlo draws per source. The scalar fits are iterative (a linearised budget needs 14·N + 1 of them);
-// the vector fit is linear in its inputs, so its draws are cheap. 1/√(2·draws) is the relative precision of a
-// σ: 7 % and 5 %.
+// Monte Carlo draws for the sources with an input per set point (noise, resolution, drift, reference
+// readings). The scalar fits are iterative (a linearised budget needs 14·N + 1 of them); the vector fit is
+// linear in its inputs, so its draws are cheap. 1/√(2·draws) is the relative precision of such a σ: 7 % and
+// 5 %. The common inputs (coil matrix, ambient, supply gain and offset, temperature) take two refits each at
+// ±1σ, without that sampling error: they dominate a stated cage's totals.
 constexpr int kScalarDraws = 100;
 constexpr int kVectorDraws = 200;
 
@@ -153,7 +155,9 @@ CageContext cage_context(const RunRecord& run) {
 }
 
 std::string propagation_description() {
-  return "Monte Carlo (JCGM 101:2008) through the fits the analysis runs, on the fit set points' dwell means: " +
+  return "Through the fits the analysis runs, on the fit set points' dwell means: the common inputs (coil matrix, "
+         "ambient, supply gain and offset, temperature) by refits at ±1σ of each, the inputs of each set point "
+         "by Monte Carlo (JCGM 101:2008), " +
          std::to_string(kScalarDraws) + " draws per source for diagonal, full and known_magnitude, " +
          std::to_string(kVectorDraws) + " for vector";
 }

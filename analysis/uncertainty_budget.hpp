@@ -33,7 +33,7 @@ struct CageContext {
 // Reads the cage text and the read-backs; hh::InputError for a malformed [uncertainty] table.
 [[nodiscard]] CageContext cage_context(const RunRecord& run);
 
-// "Monte Carlo (JCGM 101) for diagonal, full, known_magnitude; ..." as the budgets are propagated.
+// How the budgets are propagated ("... the common inputs by refits at ±1σ ..., Monte Carlo ..."), for the report.
 [[nodiscard]] std::string propagation_description();
 
 // A sensor's measured board temperature and its scale coefficients (both null: not measured). The fits do not

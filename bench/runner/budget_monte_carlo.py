@@ -77,6 +77,17 @@ def cage_seen_bc(cage, sensor_truth, chip_bc):
         return None
 
 
+def stated_matrix_sigma(u, C):
+    """The stated 1-sigma per coil-matrix element (uT/A) of a cage [uncertainty] table, or None."""
+    if "matrix_sigma_uT_per_A" in u:
+        return u["matrix_sigma_uT_per_A"]
+    r = u.get("matrix_relative_sigma")
+    if r is None or C is None:
+        return None
+    r = r if isinstance(r, list) else [r] * 3
+    return [[r[c] * norm([C[k][c] for k in range(3)]) for c in range(3)] for _ in range(3)]
+
+
 def inv_sqrt_sym(m):
     """M^-1/2 of a symmetric positive 3x3 by Jacobi rotations."""
     a = [row[:] for row in m]
@@ -144,6 +155,7 @@ def main():
     ambient = []  # per run: the drawn ambient error over its stated σ, per axis (the cage draw both sensors share)
     bc_error = {}  # (model, sensor) -> per run: bc - chip truth bc (µT, 3), to compare the sensors run by run
     bc_beyond_cage = {}  # sensor -> per run: vector bc - the bc the drawn cage alone implies (µT, 3)
+    matrix_draw = []  # per run: (C_true - C_configured) / stated sigma, row-major (the draw itself)
     tmp = tempfile.TemporaryDirectory()
     base = a.keep or tmp.name
     os.makedirs(base, exist_ok=True)
@@ -176,6 +188,10 @@ def main():
         if "ambient_error_uT" in cage and sigma:
             sigma = sigma if isinstance(sigma, list) else [sigma] * 3
             ambient.append([e / s for e, s in zip(cage["ambient_error_uT"], sigma)])
+        s_C = stated_matrix_sigma(stated, cage.get("configured_coil_matrix_uT_per_A"))
+        if s_C and "coil_matrix_uT_per_A" in cage:
+            Ct, Cc = cage["coil_matrix_uT_per_A"], cage["configured_coil_matrix_uT_per_A"]
+            matrix_draw.append([(Ct[r][c] - Cc[r][c]) / s_C[r][c] for r in range(3) for c in range(3)])
         for sensor, o in results["sensors"].items():
             truths = {"chip": o["sim_truth"]["chip"]}
             if a.both:
@@ -239,6 +255,11 @@ def main():
         mean = [sum(r[k] for r in ambient) / n for k in range(3)]
         print(f"cage draw: ambient error / stated sigma, mean over {n} runs (x, y, z): "
               + ", ".join(f"{m:+.2f}" for m in mean) + f" (standard error {1 / math.sqrt(n):.2f})")
+    if matrix_draw:
+        n = len(matrix_draw)
+        rms = [math.sqrt(sum(r[k] ** 2 for r in matrix_draw) / n) for k in range(9)]
+        print(f"cage draw: RMS over {n} runs of (C_true - C_configured) / stated sigma, row-major: "
+              + " ".join(f"{x:.2f}" for x in rms) + f" (1 expected, standard error {1 / math.sqrt(2 * n):.2f})")
     sensors = sorted({k[1] for k in bc_error})
     for model in ("vector", "known_magnitude"):
         if len(sensors) == 2 and all((model, s) in bc_error for s in sensors):
