@@ -12,8 +12,9 @@ namespace hh::analysis {
 
 StatedUncertainty parse_stated_uncertainty(const TomlSection& s, const Eigen::Matrix3d& C) {
   const cage::CageUncertainty c = cage::parse_cage_uncertainty(s, C);
-  return {c.matrix_sigma_uT_per_A, c.ambient_sigma_uT, c.current_gain_sigma_relative, c.current_offset_sigma_A,
-          c.source};
+  return {c.matrix_sigma_uT_per_A,           c.ambient_sigma_uT,
+          c.current_gain_sigma_relative,     c.current_offset_sigma_A,
+          c.current_polarity_offset_sigma_A, c.source};
 }
 
 std::optional<StatedCage> stated_cage(const RunRecord& run) {

@@ -7,6 +7,7 @@
 //   ambient_sigma_uT = [x, y, z]                    (1σ, µT)
 //   current_gain_sigma_relative = g or [gx, gy, gz] (optional, relative)
 //   current_offset_sigma_A = o or [ox, oy, oz]      (optional, A)
+//   current_polarity_offset_sigma_A = p or [px, py, pz] (optional, A: the negative polarity's own offset)
 //   source = "what the statement rests on"
 // Malformed values are refused with the file, line and key (hh::InputError).
 #include <array>
@@ -27,6 +28,7 @@ struct StatedUncertainty {
   Eigen::Vector3d ambient_sigma_uT = Eigen::Vector3d::Zero();
   Eigen::Vector3d current_gain_sigma = Eigen::Vector3d::Zero();
   Eigen::Vector3d current_offset_sigma_A = Eigen::Vector3d::Zero();
+  Eigen::Vector3d current_polarity_offset_sigma_A = Eigen::Vector3d::Zero();
   std::string source;
 };
 

@@ -116,6 +116,8 @@ CageContext cage_context(const RunRecord& run) {
             c.cage->uncertainty->current_gain_sigma(a);
         axes[std::size_t(a)].setpoint_offset_sigma_A = axes[std::size_t(a)].readback_offset_sigma_A =
             c.cage->uncertainty->current_offset_sigma_A(a);
+        axes[std::size_t(a)].setpoint_polarity_offset_sigma_A =
+            c.cage->uncertainty->current_polarity_offset_sigma_A(a);
       }
   }
   for (auto& a : axes) a.has_readback = a.has_readback && !run.readbacks.empty();
@@ -226,6 +228,7 @@ void propagate_budgets(SensorAnalysis& a, const SensorSamples& d, const RunRecor
       u.ambient_sigma_uT = s->ambient_sigma_uT;
       u.current_gain_sigma = ctx.currents.gain_sigma;
       u.current_offset_sigma_A = ctx.currents.offset_sigma_A;
+      u.current_polarity_offset_sigma_A = ctx.currents.polarity_offset_sigma_A;
       u.current_resolution_sigma_A = ctx.currents.resolution_sigma_A;
     }
   } else {

@@ -41,7 +41,10 @@ Eigen::Matrix3d CageUncertainty::ambient_covariance() const {
 
 Eigen::Vector3d CageUncertainty::current_variance_A2(const Eigen::Vector3d& currents_A) const {
   const Eigen::Vector3d gain = current_gain_sigma_relative.cwiseProduct(currents_A);
-  return gain.cwiseProduct(gain) + current_offset_sigma_A.cwiseProduct(current_offset_sigma_A);
+  Eigen::Vector3d v = gain.cwiseProduct(gain) + current_offset_sigma_A.cwiseProduct(current_offset_sigma_A);
+  for (int a = 0; a < 3; ++a)
+    if (currents_A(a) < 0) v(a) += current_polarity_offset_sigma_A(a) * current_polarity_offset_sigma_A(a);
+  return v;
 }
 
 Eigen::Matrix3d CageUncertainty::field_covariance_uT2(const Eigen::Matrix3d& coil_matrix_uT_per_A,
@@ -91,6 +94,8 @@ CageUncertainty parse_cage_uncertainty(const TomlSection& s, const Eigen::Matrix
                                                         u.current_gain_sigma_relative.maxCoeff()));
   }
   if (s.has("current_offset_sigma_A")) u.current_offset_sigma_A = per_axis(s, "current_offset_sigma_A");
+  if (s.has("current_polarity_offset_sigma_A"))
+    u.current_polarity_offset_sigma_A = per_axis(s, "current_polarity_offset_sigma_A");
   u.source = s.string("source");
   if (u.source.find_first_not_of(" \t") == std::string::npos)
     s.fail("source", "must say what the statement rests on (a characterisation run, a certificate)");
@@ -111,6 +116,7 @@ std::string cage_uncertainty_toml(const CageUncertainty& u, const std::string& c
   out << "ambient_sigma_uT = " << vec_text(u.ambient_sigma_uT) << "\n";
   out << "current_gain_sigma_relative = " << vec_text(u.current_gain_sigma_relative) << "\n";
   out << "current_offset_sigma_A = " << vec_text(u.current_offset_sigma_A) << "\n";
+  out << "current_polarity_offset_sigma_A = " << vec_text(u.current_polarity_offset_sigma_A) << "\n";
   std::string source;
   for (const char c : u.source) {
     if (c == '"' || c == '\\') source += '\\';

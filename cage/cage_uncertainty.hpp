@@ -24,6 +24,10 @@ struct CageUncertainty {
   // coil matrix was characterised against the set currents (the gain is then inside C) and the table says so.
   Eigen::Vector3d current_gain_sigma_relative = Eigen::Vector3d::Zero();
   Eigen::Vector3d current_offset_sigma_A = Eigen::Vector3d::Zero();
+  // A further offset p that only the negative polarity carries (I_true = I_set·(1 + g) + o + p for I_set < 0):
+  // relay contacts, wiring, a bipolar supply's zero that differs by direction. It does not cancel between the
+  // polarities as o does in a symmetric sweep, so it biases the scale and the offset of a fit.
+  Eigen::Vector3d current_polarity_offset_sigma_A = Eigen::Vector3d::Zero();
   std::string source;  // what the statement rests on
   std::string where;   // "FILE:LINE" of the table, for messages
 

@@ -56,6 +56,7 @@ void check_inputs(const CampaignPoints& p, const CageUncertainty& u, const Propa
   check_sigma(u.ambient_sigma_uT, "ambient_sigma_uT");
   check_sigma(u.current_gain_sigma, "current_gain_sigma");
   check_sigma(u.current_offset_sigma_A, "current_offset_sigma_A");
+  check_sigma(u.current_polarity_offset_sigma_A, "current_polarity_offset_sigma_A");
   check_sigma(u.current_resolution_sigma_A, "current_resolution_sigma_A");
   check_sigma(u.drift_sigma_uT, "drift_sigma_uT");
   check_sigma(Eigen::Vector3d(u.reference_sigma_uT, u.reference_scale_sigma, u.coil_temperature_scale_sigma),
@@ -87,6 +88,11 @@ int interval_count(const std::vector<int>& intervals) {
 Eigen::Vector3d polarity(const Eigen::Vector3d& current, bool follows) {
   if (!follows) return Eigen::Vector3d::Ones();
   return current.unaryExpr([](double v) { return v < 0 ? -1.0 : 1.0; });
+}
+
+// 1 where the current is negative: the set points that carry the negative polarity's own offset.
+Eigen::Vector3d negative(const Eigen::Vector3d& current) {
+  return current.unaryExpr([](double v) { return v < 0 ? 1.0 : 0.0; });
 }
 
 Matrix12d outer(const Jacobian& w) { return w * w.transpose(); }
@@ -138,8 +144,8 @@ std::vector<Matrix12d> linearised(const FitFunction& fit, const CampaignPoints& 
   const Eigen::Index n = p.raw_uT.cols();
   const bool cage = !u.coil_matrix_covariance.isZero() || !u.ambient_sigma_uT.isZero() ||
                     !u.current_gain_sigma.isZero() || !u.current_offset_sigma_A.isZero() ||
-                    !u.current_resolution_sigma_A.isZero() || !u.drift_sigma_uT.isZero() ||
-                    u.coil_temperature_scale_sigma > 0;
+                    !u.current_polarity_offset_sigma_A.isZero() || !u.current_resolution_sigma_A.isZero() ||
+                    !u.drift_sigma_uT.isZero() || u.coil_temperature_scale_sigma > 0;
   const bool reference = p.reference_magnitude_uT && (u.reference_sigma_uT > 0 || u.reference_scale_sigma > 0);
   const bool need_m = reference || (cage && !p.reference_magnitude_uT);
   const Sensitivities s = sensitivities(fit, p, B0, m0, o.step_uT, cage, need_m);
@@ -179,18 +185,20 @@ std::vector<Matrix12d> linearised(const FitFunction& fit, const CampaignPoints& 
   cov[2] = ja * u.ambient_sigma_uT.cwiseAbs2().asDiagonal() * ja.transpose();
 
   // supply_current: δB_i = C·δI_i with δI = I∘g + o∘s (common) + q_i (per set point).
-  Eigen::Matrix<double, 12, 3> jg = Eigen::Matrix<double, 12, 3>::Zero(), jo = jg;
+  Eigen::Matrix<double, 12, 3> jg = Eigen::Matrix<double, 12, 3>::Zero(), jo = jg, jp = jg;
   Matrix12d resolution = Matrix12d::Zero();
   for (Eigen::Index i = 0; i < n; ++i) {
     const Eigen::Matrix<double, 12, 3> gi = s.e_B.middleCols<3>(3 * i) * p.coil_uT_per_A;
     const Eigen::Vector3d I = p.current_A.col(i);
     jg += gi * I.asDiagonal();
     jo += gi * polarity(I, u.offset_follows_polarity).asDiagonal();
+    jp += gi * negative(I).asDiagonal();
     const Eigen::Matrix<double, 12, 3> wi = gi * u.current_resolution_sigma_A.asDiagonal();
     resolution += wi * wi.transpose();
   }
   cov[3] = jg * u.current_gain_sigma.cwiseAbs2().asDiagonal() * jg.transpose() +
-           jo * u.current_offset_sigma_A.cwiseAbs2().asDiagonal() * jo.transpose() + resolution;
+           jo * u.current_offset_sigma_A.cwiseAbs2().asDiagonal() * jo.transpose() +
+           jp * u.current_polarity_offset_sigma_A.cwiseAbs2().asDiagonal() * jp.transpose() + resolution;
 
   // drift: one δA per ambient-check interval.
   if (!u.drift_sigma_uT.isZero()) {
@@ -298,6 +306,11 @@ std::vector<Matrix12d> monte_carlo(const FitFunction& fit, const CampaignPoints&
         for (Eigen::Index i = 0; i < n; ++i)
           in.I(a, i) +=
               sign * u.current_offset_sigma_A[a] * polarity(p.current_A.col(i), u.offset_follows_polarity)[a];
+      });
+    if (u.current_polarity_offset_sigma_A[a] > 0)
+      cov[3] += central(fit, base, [&](Inputs& in, double sign) {
+        for (Eigen::Index i = 0; i < n; ++i)
+          if (p.current_A(a, i) < 0) in.I(a, i) += sign * u.current_polarity_offset_sigma_A[a];
       });
   }
   if (!u.current_resolution_sigma_A.isZero())

@@ -39,6 +39,8 @@ struct CageUncertainty {
   Eigen::Vector3d current_gain_sigma = Eigen::Vector3d::Zero();  // relative
   Eigen::Vector3d current_offset_sigma_A = Eigen::Vector3d::Zero();
   bool offset_follows_polarity = true;
+  // A further offset p of the negative currents only: I_true = I + p where I < 0 (relay contacts, wiring).
+  Eigen::Vector3d current_polarity_offset_sigma_A = Eigen::Vector3d::Zero();
   // Independent per set point and axis: the resolution of the current used (step/√12, see currents.hpp).
   Eigen::Vector3d current_resolution_sigma_A = Eigen::Vector3d::Zero();
   // The ambient's residual after the drift correction, independent per ambient-check interval, constant in it.

@@ -60,6 +60,7 @@ CurrentChoice choose_currents(const std::array<SupplyAxis, 3>& axes) {
     check(s.setpoint_offset_sigma_A, "setpoint_offset_sigma_A", a);
     check(s.readback_gain_sigma, "readback_gain_sigma", a);
     check(s.readback_offset_sigma_A, "readback_offset_sigma_A", a);
+    check(s.setpoint_polarity_offset_sigma_A, "setpoint_polarity_offset_sigma_A", a);
     const bool finer =
         s.has_readback && s.readback_step_A > 0 && (s.setpoint_step_A == 0 || s.readback_step_A < s.setpoint_step_A);
     c.use_readback[static_cast<std::size_t>(a)] = finer;
@@ -67,6 +68,7 @@ CurrentChoice choose_currents(const std::array<SupplyAxis, 3>& axes) {
     c.resolution_sigma_A[a] = step / std::sqrt(12.0);
     c.gain_sigma[a] = finer ? s.readback_gain_sigma : s.setpoint_gain_sigma;
     c.offset_sigma_A[a] = finer ? s.readback_offset_sigma_A : s.setpoint_offset_sigma_A;
+    c.polarity_offset_sigma_A[a] = finer ? 0.0 : s.setpoint_polarity_offset_sigma_A;
     if (!c.explanation.empty()) c.explanation += " ";
     c.explanation +=
         std::string(kAxis[a]) + ": " +

@@ -20,6 +20,9 @@ struct SupplyAxis {
   bool has_readback = false;
   double setpoint_gain_sigma = 0, setpoint_offset_sigma_A = 0;  // accuracy of the output at a set point
   double readback_gain_sigma = 0, readback_offset_sigma_A = 0;  // accuracy of the read-back meter
+  // The negative polarity's own offset at a set point. A read-back meters the current that flows, this offset
+  // included, so it is no error of a read-back current.
+  double setpoint_polarity_offset_sigma_A = 0;
 };
 
 struct CurrentChoice {
@@ -27,7 +30,8 @@ struct CurrentChoice {
   Eigen::Vector3d resolution_sigma_A = Eigen::Vector3d::Zero();  // step/√12 of the chosen current
   Eigen::Vector3d gain_sigma = Eigen::Vector3d::Zero();
   Eigen::Vector3d offset_sigma_A = Eigen::Vector3d::Zero();
-  std::string explanation;  // one sentence per axis, for the report
+  Eigen::Vector3d polarity_offset_sigma_A = Eigen::Vector3d::Zero();  // of negative currents only
+  std::string explanation;                                            // one sentence per axis, for the report
 };
 
 // Read-back on an axis that has one whose step is finer than the set-point step (an unknown set-point step

@@ -120,8 +120,13 @@ CagePhysics::CagePhysics(const CageConfig& cage, const SimParameters& params, do
   truth_.supply_ripple_hz = params.supply_ripple_hz;
   truth_.supply_noise_A = params.supply_noise_A;
   truth_.geometry = params.geometry;
-  for (auto& s : truth_.supplies) {
+  for (std::size_t i = 0; i < 3; ++i) {
+    auto& s = truth_.supplies[i];
+    // Drawn from the profile's figure in any case (the generator's later draws stay as they are); a stated
+    // cage's own figure replaces it, so that its statement is honest in simulation.
     s.polarity_offset_A = params.supply_polarity_offset_error_A * gauss(more);
+    if (stated)
+      s.polarity_offset_A = cage.uncertainty->current_polarity_offset_sigma_A(static_cast<int>(i)) * gauss(statement);
     s.readback_gain = 1 + params.readback_gain_error_relative * gauss(more);
     s.readback_offset_A = params.readback_offset_error_A * gauss(more);
     s.ripple_phase_rad = phase(more);

@@ -54,6 +54,7 @@ TEST_CASE("the examples state their uncertainty, a cage may state none", "[cage]
     for (int k = 0; k < 3; ++k)
       CHECK(u.matrix_sigma_uT_per_A(k, j) == Approx(0.003 * sim.coil_matrix_uT_per_A.col(j).norm()));
   CHECK(u.current_gain_sigma_relative == Eigen::Vector3d::Constant(2e-4));
+  CHECK(u.current_polarity_offset_sigma_A == Eigen::Vector3d::Constant(5e-4));
   CHECK_THAT(u.where, Contains("sim.toml:"));
 
   const CageConfig lab = load_cage_config(test::example_path("lab-rtu.toml"));
@@ -94,6 +95,23 @@ TEST_CASE("the covariances of the coil matrix, the ambient and the commanded fie
   // With no current, only the ambient and the supplies' offsets remain.
   const Eigen::Matrix3d zero = u.field_covariance_uT2(c.coil_matrix_uT_per_A, Eigen::Vector3d::Zero());
   CHECK(zero(2, 2) == Approx(0.09 + (c.coil_matrix_uT_per_A.row(2).array().square() * 4e-6).sum()));
+}
+
+TEST_CASE("the negative polarity's own offset adds to the variance of negative currents only",
+          "[cage][uncertainty]") {
+  const CageConfig c = test::config_from(
+      with_uncertainty("[uncertainty]\nmatrix_relative_sigma = 0.001\ncurrent_offset_sigma_A = 0.002\n"
+                       "current_polarity_offset_sigma_A = [0.001, 0, 0.003]\n" +
+                       base + "\n"));
+  const CageUncertainty& u = *c.uncertainty;
+  CHECK(u.current_polarity_offset_sigma_A == Eigen::Vector3d(0.001, 0, 0.003));
+  const Eigen::Vector3d var = u.current_variance_A2({-1.0, -1.0, 1.0});
+  CHECK(var(0) == Approx(4e-6 + 1e-6));  // negative: o² + p²
+  CHECK(var(1) == Approx(4e-6));         // negative, p = 0
+  CHECK(var(2) == Approx(4e-6));         // positive: o² alone
+  CHECK_THAT(
+      refusal("[uncertainty]\nmatrix_relative_sigma = 0.001\ncurrent_polarity_offset_sigma_A = -1e-3\n" + base),
+      Contains("uncertainty.current_polarity_offset_sigma_A"));
 }
 
 TEST_CASE("a malformed [uncertainty] is refused with file, line and key", "[cage][uncertainty]") {
@@ -137,6 +155,7 @@ TEST_CASE("the written table reads back", "[cage][uncertainty]") {
   u.matrix_sigma_uT_per_A << 0.0123, 0.0011, 0.0012, 0.0013, 0.0144, 0.0015, 0.0016, 0.0017, 0.0155;
   u.ambient_sigma_uT = Eigen::Vector3d(0.004, 0.005, 0.006);
   u.current_offset_sigma_A = Eigen::Vector3d(0.001, 0.002, 0.003);
+  u.current_polarity_offset_sigma_A = Eigen::Vector3d(0.0004, 0.0005, 0.0006);
   u.source = "characterisation \"A\" \\ run 3";
   const std::string table = cage_uncertainty_toml(u, "two\nlines");
   CHECK_THAT(table, Contains("[uncertainty]\n# two\n# lines\n"));
@@ -145,6 +164,7 @@ TEST_CASE("the written table reads back", "[cage][uncertainty]") {
   CHECK(c.uncertainty->matrix_sigma_uT_per_A.isApprox(u.matrix_sigma_uT_per_A, 1e-9));
   CHECK(c.uncertainty->ambient_sigma_uT.isApprox(u.ambient_sigma_uT, 1e-9));
   CHECK(c.uncertainty->current_offset_sigma_A.isApprox(u.current_offset_sigma_A, 1e-9));
+  CHECK(c.uncertainty->current_polarity_offset_sigma_A.isApprox(u.current_polarity_offset_sigma_A, 1e-9));
   CHECK(c.uncertainty->current_gain_sigma_relative == Eigen::Vector3d::Zero());
   CHECK(c.uncertainty->source == u.source);
 }

@@ -158,6 +158,27 @@ TEST_CASE("Supplies: an offset that only the negative polarity carries", "[cage]
   CHECK(physics.coil_currents_A(30.0).x() == Approx(-(1.0 + extra)).epsilon(1e-12));
 }
 
+TEST_CASE("A stated cage: the negative polarity's offset is drawn from the statement, not the profile",
+          "[cage][sim][physics]") {
+  auto cage = hh::cage::sim::default_cage_config();
+  REQUIRE(cage.uncertainty);
+  cage.uncertainty->current_polarity_offset_sigma_A = {1e-3, 2e-3, 0};
+  SimParameters p = SimParameters::exact();
+  p.draw_from_stated_uncertainty = true;
+  p.supply_polarity_offset_error_A = 0.05;  // the profile's own figure: replaced by the statement
+  constexpr int kSeeds = 800;               // the RMS to 1/√(2·800) = 2.5 %
+  Eigen::Vector3d sum2 = Eigen::Vector3d::Zero();
+  for (int seed = 1; seed <= kSeeds; ++seed) {
+    p.seed = static_cast<std::uint64_t>(seed);
+    const CagePhysics physics(cage, p, 0.0);
+    for (int a = 0; a < 3; ++a) sum2(a) += std::pow(physics.truth().supplies[std::size_t(a)].polarity_offset_A, 2);
+  }
+  const Eigen::Vector3d rms = (sum2 / kSeeds).cwiseSqrt();
+  CHECK(rms.x() == Approx(1e-3).epsilon(0.1));
+  CHECK(rms.y() == Approx(2e-3).epsilon(0.1));
+  CHECK(rms.z() == 0.0);
+}
+
 TEST_CASE("Supplies: ripple and noise ride on a driven current only", "[cage][sim][physics]") {
   SimParameters p = SimParameters::exact();
   p.supply_ripple_A = 0.001;

@@ -106,3 +106,56 @@ TEST_CASE("the common inputs' lines carry no sampling error: independent of the 
   // The noise line is drawn: another seed, another (equally valid) estimate.
   CHECK(x.line("noise").covariance != y.line("noise").covariance);
 }
+
+namespace {
+
+// The standard deviation per parameter of the fit over `draws` drawn offsets p of the negative polarity
+// (I_true = I + p where I < 0, p ~ N(0, σ) per axis), the readings fixed.
+Vector12d spread_over_polarity_offsets(const FitFunction& fit, const CampaignPoints& p, const Eigen::Vector3d& sigma,
+                                       int draws) {
+  std::mt19937_64 rng(20261223);
+  std::normal_distribution<double> normal;
+  Vector12d sum = Vector12d::Zero(), sum2 = Vector12d::Zero();
+  for (int d = 0; d < draws; ++d) {
+    Samples I = p.current_A;
+    for (int a = 0; a < 3; ++a) {
+      const double offset = sigma[a] * normal(rng);
+      for (Eigen::Index i = 0; i < I.cols(); ++i)
+        if (p.current_A(a, i) < 0) I(a, i) += offset;
+    }
+    const Samples B = (p.coil_uT_per_A * I).colwise() + p.ambient_uT;
+    const Vector12d x = pack(fit(p.raw_uT, B, B.colwise().norm().transpose()));
+    sum += x;
+    sum2 += x.cwiseAbs2();
+  }
+  const Vector12d mean = sum / draws;
+  return ((sum2 / draws - mean.cwiseAbs2()) * draws / (draws - 1.0)).cwiseMax(0.0).cwiseSqrt();
+}
+
+void check_polarity_line(const FitFunction& fit, Propagation method, const char* name) {
+  CageUncertainty u;
+  u.current_polarity_offset_sigma_A = {5e-3, 3e-3, 4e-3};
+  std::mt19937_64 rng(13);
+  const auto c = make_campaign(rng, CageUncertainty{}, {.directions = 60});
+  PropagationOptions o;
+  o.method = method;
+  const Budget b = propagate_budget(fit, c.points, u, o);
+  const Matrix12d line = b.line("supply_current").covariance;  // nothing else of the supplies is stated
+  constexpr int kDraws = 2000;
+  const Vector12d spread = spread_over_polarity_offsets(fit, c.points, u.current_polarity_offset_sigma_A, kDraws);
+  REQUIRE(spread.maxCoeff() > 0);
+  for (int k = 0; k < 12; ++k) {
+    if (spread[k] < 1e-3 * spread.maxCoeff()) continue;
+    INFO(name << " parameter " << k << ": budget σ " << std::sqrt(line(k, k)) << ", spread over " << kDraws
+              << " drawn polarity offsets " << spread[k]);
+    CHECK(std::sqrt(line(k, k)) == Approx(spread[k]).epsilon(0.06));
+  }
+}
+
+}  // namespace
+
+TEST_CASE("the negative polarity's own offset: its supply_current line equals the fit's spread over 2000 draws") {
+  check_polarity_line(hh::metrology::test::vector_fit_function(), Propagation::linearised, "vector, linearised");
+  check_polarity_line(hh::metrology::test::vector_fit_function(), Propagation::monte_carlo, "vector, refits");
+  check_polarity_line(known_magnitude_fit(), Propagation::monte_carlo, "known_magnitude, refits");
+}
