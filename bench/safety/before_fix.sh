@@ -1,0 +1,133 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
+# Every defect's test run against the code before its fix (issue 15, "a test that failed before its fix").
+#
+# For each row of the table (bench/safety/defects.tsv: id, defect, fix commit, test program, Catch case, revert
+# patch) this takes a scratch git worktree of the current commit, copies in tests/ as they are in this checkout
+# (so a strengthened test is tried before it is committed), applies only the fix's revert
+# (bench/safety/reverts/ID.patch: the fix undone by hand in today's code, since the fix commits' parents
+# cannot build today's tests), builds only the test program (and with it `harness`, which every test program
+# depends on), runs only that case, and records its result; then the same case on the tree without the revert.
+# A row passes when the case FAILS with the revert and PASSES without it.
+#
+# Usage: bench/safety/before_fix.sh [-k] [-o OUT] [ID...]
+#   ID...   only these rows (default: every row)
+#   -k      keep the scratch worktree (default: removed at the end; it is reused when it exists)
+#   -o OUT  also write the results table to OUT (markdown rows)
+# Environment: WORKTREE (default /work/wt/demo-old-head), JOBS (2), CASE_TIMEOUT_S (600).
+# Exit status: 0 when every row failed before and passed after, 1 otherwise.
+set -uo pipefail
+
+here="$(cd "$(dirname "$0")" && pwd)"
+src="$(git -C "$here" rev-parse --show-toplevel)"
+table="$here/defects.tsv"
+worktree="${WORKTREE:-/work/wt/demo-old-head}"
+jobs="${JOBS:-2}"
+case_timeout="${CASE_TIMEOUT_S:-600}"
+keep=0
+out=""
+while getopts "ko:" opt; do
+  case "$opt" in
+    k) keep=1 ;;
+    o) out="$OPTARG" ;;
+    *) sed -n '2,20p' "$0" >&2; exit 2 ;;
+  esac
+done
+shift $((OPTIND - 1))
+only=("$@")
+
+export CCACHE_BASEDIR="${CCACHE_BASEDIR:-/work}"  # objects shared with the other checkouts
+
+log() { printf '%s\n' "$*" >&2; }
+
+# The scratch worktree at this checkout's commit, with this checkout's tests/.
+if [[ ! -d "$worktree/.git" && ! -f "$worktree/.git" ]]; then
+  git -C "$src" worktree add --detach "$worktree" HEAD >/dev/null || { log "cannot create $worktree"; exit 1; }
+else
+  git -C "$worktree" checkout --detach -q "$(git -C "$src" rev-parse HEAD)" || exit 1
+fi
+cleanup() {
+  if [[ $keep == 0 ]]; then git -C "$src" worktree remove --force "$worktree"; fi
+}
+trap cleanup EXIT
+
+restore_tree() {
+  git -C "$worktree" checkout -q -- . && git -C "$worktree" clean -qfd -- . ':!build' >/dev/null
+  cp -a "$src/tests/." "$worktree/tests/"
+}
+
+build() {  # program
+  cmake --build "$worktree/build" -j"$jobs" --target harness "$1" >"$worktree/build/last_build.log" 2>&1
+}
+
+# Runs one Catch case; prints "PASS", or "FAIL <what it printed>" on one line.
+run_case() {  # program case
+  local bin dir spec output rc first
+  bin="$worktree/build/bin/$1"
+  [[ -x $bin ]] || { echo "FAIL no program $1"; return; }
+  dir="$worktree/build/tests/${1#test_}"  # where ctest runs it
+  [[ -d $dir ]] || dir="$worktree/build"
+  # Catch's test-spec syntax: ',' separates names, '[' opens a tag, '*' and '\' are special.
+  spec="$(printf '%s' "$2" | sed 's/[],[*\\]/\\&/g')"
+  output="$(cd "$dir" && timeout -s KILL "$case_timeout" "$bin" -r compact "$spec" 2>&1)"
+  rc=$?
+  if [[ $rc == 0 ]]; then
+    if grep -q "No test cases matched" <<<"$output"; then echo "FAIL no case matched"; else echo "PASS"; fi
+    return
+  fi
+  first="$(grep -m1 -E ': failed: |FAILED|fatal error' <<<"$output" | sed "s|$worktree/||g; s|\(\.\./\)*tests/|tests/|g" |
+    cut -c1-400)"
+  # What the harness said, when the case ran it and printed its stderr.
+  said="$(grep -m1 -oE "harness[a-z ]*: (error|internal error|hardware failure)[^']*" <<<"$output" | cut -c1-200)"
+  [[ -n $said ]] && first="$first [harness: ${said#*: }]"
+  if ((rc > 128)); then
+    echo "FAIL killed by signal $((rc - 128))${first:+: $first}"
+  else
+    echo "FAIL exit $rc: ${first:-$(tail -1 <<<"$output" | cut -c1-200)}"
+  fi
+}
+
+mkdir -p "$worktree/build"
+restore_tree
+if [[ ! -f "$worktree/build/CMakeCache.txt" ]]; then
+  cmake -S "$worktree" -B "$worktree/build" >"$worktree/build/configure.log" 2>&1 || { log "configure failed"; exit 1; }
+fi
+
+status=0
+rows=()
+while IFS=$'\t' read -r id defect fix program case patch; do
+  [[ -z $id || $id == \#* || $id == id ]] && continue
+  if ((${#only[@]})); then
+    match=0
+    for o in "${only[@]}"; do [[ $o == "$id" ]] && match=1; done
+    ((match)) || continue
+  fi
+  rows+=("$id"$'\t'"$defect"$'\t'"$fix"$'\t'"$program"$'\t'"$case"$'\t'"$patch")
+done <"$table"
+
+results=()
+for row in "${rows[@]}"; do
+  IFS=$'\t' read -r id defect fix program case patch <<<"$row"
+  log "== $id ($fix): $program \"$case\""
+  # Before: the fix reverted.
+  restore_tree
+  if ! git -C "$worktree" apply "$here/reverts/$patch.patch"; then
+    before="REVERT DOES NOT APPLY"
+  elif ! build "$program"; then
+    before="BUILD FAILED: $(grep -m1 -E 'error' "$worktree/build/last_build.log" | cut -c1-200)"
+  else
+    before="$(run_case "$program" "$case")"
+  fi
+  # After: today's code.
+  restore_tree
+  if build "$program"; then after="$(run_case "$program" "$case")"; else after="BUILD FAILED"; fi
+  log "   before: $before"
+  log "   after:  $after"
+  ok="yes"
+  [[ $before == FAIL* && $before != "FAIL no "* && $after == PASS ]] || { ok="NO"; status=1; }
+  results+=("| $defect | $fix | $program \"$case\" | ${before#FAIL } | $after |")
+  printf '%s\t%s\t%s\t%s\n' "$id" "$ok" "$before" "$after"
+done
+restore_tree
+if [[ -n $out ]]; then printf '%s\n' "${results[@]}" >"$out"; fi
+exit $status
