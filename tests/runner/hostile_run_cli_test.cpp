@@ -147,10 +147,31 @@ TEST_CASE("report and export open the store read-only: a run archived read-only 
   const std::string before = bytes_of(db);
   ::chmod(db.c_str(), 0444);
   ::chmod(run.c_str(), 0555);
-  const auto e = run_harness({"export", run, "--csv", dir.path() + "/csv"});
+  // As root the permissions above do not bind, and a store opened for writing would be read all the same: the
+  // commands then run as nobody (setpriv, util-linux), for whom they do. The export goes to a directory anyone
+  // may write.
+  std::vector<std::string> as_reader;
+  if (::geteuid() == 0) {
+    as_reader = {"/usr/bin/setpriv", "--reuid=65534", "--regid=65534", "--clear-groups"};
+    ::chmod(dir.path().c_str(), 0755);
+    fs::create_directories(dir.path() + "/out");
+    ::chmod((dir.path() + "/out").c_str(), 0777);
+  }
+  auto reader = [&](std::vector<std::string> args) {
+    std::vector<std::string> argv = as_reader;
+    argv.push_back(HARNESS_BIN_PATH);
+    argv.insert(argv.end(), args.begin(), args.end());
+    return run_process(argv);
+  };
+  const std::string csv = dir.path() + "/out/csv";
+  const auto e = reader({"export", run, "--csv", csv});
   INFO(e.err);
   CHECK(e.exit_code == 0);
-  CHECK(fs::exists(dir.path() + "/csv/samples.csv"));
+  CHECK(fs::exists(csv + "/samples.csv"));
+  const auto read_only_report = reader({"report", run});
+  INFO(read_only_report.err);
+  // The store is read; only the report cannot be written into the read-only directory.
+  CHECK_THAT(read_only_report.err, Contains("results.json.tmp: cannot write") && !Contains("run.sqlite"));
   ::chmod(run.c_str(), 0755);
   ::chmod(db.c_str(), 0644);
   // Read-only means not written at all (as root the permissions above do not bind; this does).
