@@ -14,13 +14,16 @@
 #   ID...   only these rows (default: every row)
 #   -k      keep the scratch worktree (default: removed at the end; it is reused when it exists)
 #   -o OUT  also write the results table to OUT (markdown rows)
-# Environment: WORKTREE (default /work/wt/demo-old-head), JOBS (2), CASE_TIMEOUT_S (600).
+# Environment: TABLE (default bench/safety/defects.tsv), WORKTREE (default /work/wt/demo-old-head), JOBS (2), CASE_TIMEOUT_S (600); TESTS_REV=COMMIT takes
+# tests/ from that commit instead of this checkout (to show that a test before its strengthening could not fail).
+# A case column starting with '[' is a Catch tag expression (the cases run in one process, as `test_x` alone
+# runs them), otherwise one case's exact name.
 # Exit status: 0 when every row failed before and passed after, 1 otherwise.
 set -uo pipefail
 
 here="$(cd "$(dirname "$0")" && pwd)"
 src="$(git -C "$here" rev-parse --show-toplevel)"
-table="$here/defects.tsv"
+table="${TABLE:-$here/defects.tsv}"
 worktree="${WORKTREE:-/work/wt/demo-old-head}"
 jobs="${JOBS:-2}"
 case_timeout="${CASE_TIMEOUT_S:-600}"
@@ -39,12 +42,13 @@ only=("$@")
 export CCACHE_BASEDIR="${CCACHE_BASEDIR:-/work}"  # objects shared with the other checkouts
 
 log() { printf '%s\n' "$*" >&2; }
+esc() { printf '%s' "$1" | sed 's/|/\\|/g'; }  # a markdown table cell
 
 # The scratch worktree at this checkout's commit, with this checkout's tests/.
 if [[ ! -d "$worktree/.git" && ! -f "$worktree/.git" ]]; then
   git -C "$src" worktree add --detach "$worktree" HEAD >/dev/null || { log "cannot create $worktree"; exit 1; }
 else
-  git -C "$worktree" checkout --detach -q "$(git -C "$src" rev-parse HEAD)" || exit 1
+  git -C "$worktree" reset -q --hard && git -C "$worktree" checkout --detach -q "$(git -C "$src" rev-parse HEAD)" || exit 1
 fi
 cleanup() {
   if [[ $keep == 0 ]]; then git -C "$src" worktree remove --force "$worktree"; fi
@@ -52,8 +56,15 @@ cleanup() {
 trap cleanup EXIT
 
 restore_tree() {
-  git -C "$worktree" checkout -q -- . && git -C "$worktree" clean -qfd -- . ':!build' >/dev/null
-  cp -a "$src/tests/." "$worktree/tests/"
+  git -C "$worktree" reset -q --hard && git -C "$worktree" clean -qfd -- . ':!build' >/dev/null
+  if [[ -n ${TESTS_REV:-} ]]; then
+    git -C "$worktree" checkout -q "$TESTS_REV" -- tests
+  else
+    # Only the files that differ, with a fresh time stamp: a copied file keeping an older one would not be rebuilt.
+    (cd "$src/tests" && find . -type f) | while IFS= read -r f; do
+      cmp -s "$src/tests/$f" "$worktree/tests/$f" || { mkdir -p "$(dirname "$worktree/tests/$f")" && cp "$src/tests/$f" "$worktree/tests/$f"; }
+    done
+  fi
 }
 
 build() {  # program
@@ -67,8 +78,10 @@ run_case() {  # program case
   [[ -x $bin ]] || { echo "FAIL no program $1"; return; }
   dir="$worktree/build/tests/${1#test_}"  # where ctest runs it
   [[ -d $dir ]] || dir="$worktree/build"
-  # Catch's test-spec syntax: ',' separates names, '[' opens a tag, '*' and '\' are special.
-  spec="$(printf '%s' "$2" | sed 's/[],[*\\]/\\&/g')"
+  # Catch's test-spec syntax: ',' separates names, '[' opens a tag, '*' and '\' are special. A case column
+  # that starts with '[' is a tag expression, taken as it is (several cases in one process).
+  spec="$2"
+  [[ $spec == \[* ]] || spec="$(printf '%s' "$2" | sed 's/[],[*\\]/\\&/g')"
   output="$(cd "$dir" && timeout -s KILL "$case_timeout" "$bin" -r compact "$spec" 2>&1)"
   rc=$?
   if [[ $rc == 0 ]]; then
@@ -125,7 +138,7 @@ for row in "${rows[@]}"; do
   log "   after:  $after"
   ok="yes"
   [[ $before == FAIL* && $before != "FAIL no "* && $after == PASS ]] || { ok="NO"; status=1; }
-  results+=("| $defect | $fix | $program \"$case\" | ${before#FAIL } | $after |")
+  results+=("| $(esc "$defect") | $fix | $program \"$(esc "$case")\" | $(esc "${before#FAIL }") | $after |")
   printf '%s\t%s\t%s\t%s\n' "$id" "$ok" "$before" "$after"
 done
 restore_tree
