@@ -21,11 +21,13 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 template <class Wait>
 double time_with_stop_after(double delay_s, Wait&& wait) {
   hh::stop_signal::reset();
+  // t0 before the thread starts: its delay then counts from after t0, so `took` is never shorter than it (t0
+  // taken after the thread started came up to 12 ms late on a loaded machine: took 0.0877 s for a 0.1 s delay).
+  const auto t0 = std::chrono::steady_clock::now();
   std::thread operator_([delay_s] {
     std::this_thread::sleep_for(std::chrono::duration<double>(delay_s));
     hh::stop_signal::request(SIGINT);
   });
-  const auto t0 = std::chrono::steady_clock::now();
   wait();
   const double took = seconds_since(t0);
   operator_.join();
