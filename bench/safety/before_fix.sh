@@ -3,7 +3,7 @@
 # Every defect's test run against the code before its fix (issue 15, "a test that failed before its fix").
 #
 # For each row of the table (bench/safety/defects.tsv: id, defect, fix commit, test program, Catch case, revert
-# patch) this takes a scratch git worktree of the current commit, copies in tests/ as they are in this checkout
+# patch, and optionally an address-space limit in KiB for a revert that would read until memory runs out) this takes a scratch git worktree of the current commit, copies in tests/ as they are in this checkout
 # (so a strengthened test is tried before it is committed), applies only the fix's revert
 # (bench/safety/reverts/ID.patch: the fix undone by hand in today's code, since the fix commits' parents
 # cannot build today's tests), builds only the test program (and with it `harness`, which every test program
@@ -72,7 +72,7 @@ build() {  # program
 }
 
 # Runs one Catch case; prints "PASS", or "FAIL <what it printed>" on one line.
-run_case() {  # program case
+run_case() {  # program case [address-space limit in KiB]
   local bin dir spec output rc first
   bin="$worktree/build/bin/$1"
   [[ -x $bin ]] || { echo "FAIL no program $1"; return; }
@@ -82,7 +82,7 @@ run_case() {  # program case
   # that starts with '[' is a tag expression, taken as it is (several cases in one process).
   spec="$2"
   [[ $spec == \[* ]] || spec="$(printf '%s' "$2" | sed 's/[],[*\\]/\\&/g')"
-  output="$(cd "$dir" && timeout -s KILL "$case_timeout" "$bin" -r compact "$spec" 2>&1)"
+  output="$(cd "$dir" && { [[ -z ${3:-} ]] || ulimit -v "$3"; } && timeout -s KILL "$case_timeout" "$bin" -r compact "$spec" 2>&1)"
   rc=$?
   if [[ $rc == 0 ]]; then
     if grep -q "No test cases matched" <<<"$output"; then echo "FAIL no case matched"; else echo "PASS"; fi
@@ -108,19 +108,19 @@ fi
 
 status=0
 rows=()
-while IFS=$'\t' read -r id defect fix program case patch; do
+while IFS=$'\t' read -r id defect fix program case patch limit; do
   [[ -z $id || $id == \#* || $id == id ]] && continue
   if ((${#only[@]})); then
     match=0
     for o in "${only[@]}"; do [[ $o == "$id" ]] && match=1; done
     ((match)) || continue
   fi
-  rows+=("$id"$'\t'"$defect"$'\t'"$fix"$'\t'"$program"$'\t'"$case"$'\t'"$patch")
+  rows+=("$id"$'\t'"$defect"$'\t'"$fix"$'\t'"$program"$'\t'"$case"$'\t'"$patch"$'\t'"${limit:-}")
 done <"$table"
 
 results=()
 for row in "${rows[@]}"; do
-  IFS=$'\t' read -r id defect fix program case patch <<<"$row"
+  IFS=$'\t' read -r id defect fix program case patch limit <<<"$row"
   log "== $id ($fix): $program \"$case\""
   # Before: the fix reverted.
   restore_tree
@@ -129,11 +129,11 @@ for row in "${rows[@]}"; do
   elif ! build "$program"; then
     before="BUILD FAILED: $(grep -m1 -E 'error' "$worktree/build/last_build.log" | cut -c1-200)"
   else
-    before="$(run_case "$program" "$case")"
+    before="$(run_case "$program" "$case" "$limit")"
   fi
   # After: today's code.
   restore_tree
-  if build "$program"; then after="$(run_case "$program" "$case")"; else after="BUILD FAILED"; fi
+  if build "$program"; then after="$(run_case "$program" "$case" "$limit")"; else after="BUILD FAILED"; fi
   log "   before: $before"
   log "   after:  $after"
   ok="yes"
