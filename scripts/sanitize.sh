@@ -4,15 +4,17 @@
 # left out and why, and what it costs):
 #   1. AddressSanitizer + UndefinedBehaviorSanitizer (float-cast-overflow added: GCC's `undefined` leaves it
 #      out) with clang -O1 -gline-tables-only: the harness binary the CLI tests start, the test programs of
-#      SANITIZE_TESTS (test_runner; all: every one) and the libFuzzer targets, all in one tree (every library
-#      instrumented once); then those programs' tests but the figure tests of SANITIZE_EXCLUDE;
+#      SANITIZE_TESTS (all, the default: every test program) and the libFuzzer targets, all in one tree (every
+#      library instrumented once); then those programs' tests but those of SANITIZE_EXCLUDE;
 #   2. every libFuzzer target for FUZZ_SECONDS (20) each, two at a time, 0 findings (fuzz/run.sh);
 #   3. ThreadSanitizer (GCC -O1) over the threaded parts only: test_threads (the CSV reader's two halves, the
-#      hull halves and calibrate's concurrent hull, the simulated cage's server thread against the driver).
+#      hull halves and calibrate's concurrent hull, the simulated cage's server thread against the driver, the
+#      stop request, the live view's feed, server and publisher).
 # Each stage prints its wall and CPU (user + sys) seconds; on an idle 2-core machine the wall time of a
 # parallel stage is about CPU / 2.
-#   scripts/sanitize.sh      SANITIZE_TESTS=all scripts/sanitize.sh      SANITIZE_TESTS="test_calib test_store" ...
-#   SANITIZE_TESTS=none: no test program under ASan, the fuzz targets only (what .ci/run does, docs/fault-matrix.md)
+#   scripts/sanitize.sh      SANITIZE_TESTS="test_calib test_store" scripts/sanitize.sh
+#   SANITIZE_TESTS=none: no test program under ASan, the fuzz targets only
+#   HARNESS_TIME_FACTOR=F: the tests' wall-time bounds x F (default 8 under ASan, 4 under TSan; see below)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 # `times` in this shell (not in a $(...) subshell, which has no children of its own): the children's user + sys.
@@ -34,18 +36,16 @@ export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD}
 # (CI) recompiles both sanitizer trees from nothing (measured: the ASan build 375 s of 14.6 min).
 export CCACHE_NOHASHDIR=${CCACHE_NOHASHDIR:-1}
 
-# The test programs built and run under ASan + UBSan. CI's budget (docs/fault-matrix.md, "CI") holds one:
-# test_runner, whose CLI tests drive the harness binary through every library a campaign touches (runner,
-# reports, analysis, metrology, store, cage and its simulator, sensors and theirs, scenarios, calib, common);
-# calib_io is fuzzed under the same sanitizers. SANITIZE_TESTS=all: every test program (about 3x the time).
-tests=${SANITIZE_TESTS:-test_runner}
+# The test programs built and run under ASan + UBSan: all of them (every harness_add_test of tests/), or a list.
+tests=${SANITIZE_TESTS:-all}
 [ "$tests" = none ] && tests=""
-[ "$tests" = all ] && tests="test_common test_calib test_scenarios test_cage test_sensors test_store test_analysis
-  test_reports test_runner test_doctor test_metrology test_docs"
-# Test names left out (ctest -E): the Monte-Carlo figures (hundreds of seeded fits or campaigns each, 20-50x
-# slower under ASan, through code the other tests run), the shell and packaging tests (install, .deb, docs
-# examples: no new code paths, a second build), and the programs not built here.
-exclude=${SANITIZE_EXCLUDE:-'_NOT_BUILT|^package_|^python_|^docs_examples$|^calib_matches_numpy|Monte-Carlo|Monte Carlo|over 150 seeded campaigns|over 200 draws|over 300 random references|over 20 seeds|in twelve campaigns|in most seeds'}
+[ "$tests" = all ] && tests=$(grep -ho 'harness_add_test(test_[A-Za-z0-9_]*' tests/CMakeLists.txt tests/*/CMakeLists.txt |
+  sed 's/.*(//' | tr '\n' ' ')
+# Test names left out (ctest -E), each named with its reason in docs/fault-matrix.md, "CI": the Monte-Carlo
+# figure tests (hundreds of seeded fits or campaigns each, 20-60x slower under ASan, through code the other tests
+# run), the packaging and Python tests (a second install or build, Python's own code), the browser tests
+# (chromium's time; the live server's code runs under ASan in test_live), and the programs not built here.
+exclude=${SANITIZE_EXCLUDE:-'_NOT_BUILT|^package_|^python_|^docs_examples$|^calib_matches_numpy|_browser|Monte-Carlo|Monte Carlo|over 150 seeded campaigns|over 200 draws|over 300 random references|over 20 seeds|in twelve campaigns|in most seeds|in at least 99 % of data sets'}
 fuzzers=$(grep -o 'harness_add_fuzzer(fuzz_[A-Za-z0-9_]*' fuzz/CMakeLists.txt | sed 's/.*(//')
 
 stage "ASan + UBSan build (clang -O1)"
@@ -55,11 +55,26 @@ cmake -S . -B "$asan" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDeb
   -DHARNESS_BUILD_BENCH=OFF -DHARNESS_BUILD_PYTHON=OFF -DHARNESS_MAN_PAGES=OFF >/dev/null
 # shellcheck disable=SC2086
 if [ -n "$tests" ]; then
-  cmake --build "$asan" -j2 --target harness $tests $fuzzers
+  if [ "${SANITIZE_TESTS:-all}" = all ]; then
+    cmake --build "$asan" -j2  # everything configured: the libraries, harness, the test programs, the fuzz targets
+  else
+    cmake --build "$asan" -j2 --target harness $tests $fuzzers
+  fi
   stage "ASan + UBSan tests"
   # halt_on_error: a report fails the test that caused it; detect_leaks: a leak is a finding too.
-  ASAN_OPTIONS=halt_on_error=1:detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
-    ctest --test-dir "$asan" -j2 --output-on-failure --timeout 900 -E "$exclude"
+  # HARNESS_TIME_FACTOR: the wall-time bounds of the tests (tests/run_process.hpp) x 8 here. Measured on this
+  # tree: the campaign loop runs about 2x slower than Release, the report's Monte-Carlo budget (Eigen at -O1,
+  # with libFuzzer's coverage instrumentation) about 60x; a bound must still catch a hang, not a slow machine.
+  # The slowest cases (real-time waits and whole campaigns, SANITIZE_SLOW) run first, two at a time, so that
+  # no long one is left alone at the end: ctest 3.25 keeps no cost data for names with spaces.
+  slow=${SANITIZE_SLOW:-'^a run killed with SIGKILL resumes'}
+  export ASAN_OPTIONS=halt_on_error=1:detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
+  export HARNESS_TIME_FACTOR=${HARNESS_TIME_FACTOR:-8}
+  status=0
+  ctest --test-dir "$asan" -j2 --output-on-failure --timeout 900 -R "$slow" -E "$exclude" || status=$?
+  ctest --test-dir "$asan" -j2 --output-on-failure --timeout 900 -E "$exclude|$slow" || status=$?
+  [ "$status" = 0 ] || { echo "== sanitize: ASan + UBSan tests failed" >&2; exit "$status"; }
+  unset ASAN_OPTIONS UBSAN_OPTIONS HARNESS_TIME_FACTOR
 else
   cmake --build "$asan" -j2 --target $fuzzers  # SANITIZE_TESTS=none: the fuzz targets only
 fi
@@ -72,5 +87,7 @@ tsan=build-tsan
 cmake -S . -B "$tsan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
   -DHARNESS_SANITIZE=thread -DHARNESS_BUILD_BENCH=OFF -DHARNESS_BUILD_PYTHON=OFF -DHARNESS_MAN_PAGES=OFF >/dev/null
 cmake --build "$tsan" -j2 --target test_threads
-TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 ctest --test-dir "$tsan" -j2 --output-on-failure --timeout 600
+# HARNESS_TIME_FACTOR 4: TSan's documented slowdown is 5-15x on the instrumented code, most of which here waits.
+TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 HARNESS_TIME_FACTOR=${HARNESS_TIME_FACTOR:-4} \
+  ctest --test-dir "$tsan" -j2 --output-on-failure --timeout 600
 stage "done"

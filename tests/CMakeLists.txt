@@ -23,13 +23,17 @@ endfunction()
 
 # ThreadSanitizer (.ci/run, HARNESS_SANITIZE=thread): only the threaded parts, in one program that does not
 # need the harness binary — the CSV reader's two halves, the hull halves and calibrate's concurrent hull, the
-# simulated cage's server thread against the driver.
+# simulated cage's server thread against the driver, the stop request from another thread and from a signal, and
+# the live view: its feed's readers, its cpp-httplib server against several streams and control requests, and the
+# publisher fed by in-process simulated campaigns while browsers read.
 if(HARNESS_SANITIZE STREQUAL "thread")
   add_executable(test_threads calib/csv_two_halves_test.cpp calib/coverage_test.cpp calib/synthetic.cpp
-                              cage/cage_sim_test.cpp $<TARGET_OBJECTS:hh_test_main>)
+                              cage/cage_sim_test.cpp common/stop_signal_test.cpp live/live_feed_test.cpp
+                              live/live_server_test.cpp live/live_run_test.cpp $<TARGET_OBJECTS:hh_test_main>)
   target_include_directories(test_threads PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests)
-  target_link_libraries(test_threads PRIVATE Catch2::Catch2 hh_calib_io hh_calib hh_cage hh_cage_sim hh_common
-                                             Qhull::qhullcpp fmt::fmt Threads::Threads)
+  target_link_libraries(test_threads PRIVATE Catch2::Catch2 hh_live hh_runner hh_store hh_calib_io hh_calib hh_cage
+                                             hh_cage_sim hh_common Qhull::qhullcpp fmt::fmt
+                                             nlohmann_json::nlohmann_json Threads::Threads)
   target_compile_definitions(test_threads PRIVATE HARNESS_BIN_PATH="$<TARGET_FILE:harness>"
                                                   HARNESS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   set_source_files_properties(calib/coverage_test.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17")

@@ -41,6 +41,19 @@ pid_t spawn(const std::vector<std::string>& argv, int in_fd, int out_fd, int err
 
 }  // namespace
 
+double time_factor() {
+  static const double factor = [] {
+    const char* text = std::getenv("HARNESS_TIME_FACTOR");
+    if (!text || !*text) return 1.0;
+    char* end = nullptr;
+    const double f = std::strtod(text, &end);
+    if (*end != '\0' || !(f >= 1 && f <= 1000))
+      throw std::runtime_error(std::string("HARNESS_TIME_FACTOR='") + text + "': give a number from 1 to 1000");
+    return f;
+  }();
+  return factor;
+}
+
 ProcessResult run_process(const std::vector<std::string>& argv, const std::string& input) {
   int in_pipe[2], out_pipe[2], err_pipe[2];
   if (pipe(in_pipe) || pipe(out_pipe) || pipe(err_pipe)) throw std::runtime_error("pipe failed");
@@ -153,7 +166,7 @@ bool BackgroundProcess::pump(double timeout_s) {
 }
 
 bool BackgroundProcess::wait_for_output(const std::string& text, double timeout_s) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s * time_factor());
   while (result_.out.find(text) == std::string::npos) {
     const double left = std::chrono::duration<double>(end - std::chrono::steady_clock::now()).count();
     if (left <= 0) return false;
@@ -165,7 +178,7 @@ bool BackgroundProcess::wait_for_output(const std::string& text, double timeout_
 void BackgroundProcess::signal(int signal_number) { kill(pid_, signal_number); }
 
 ProcessResult BackgroundProcess::finish(double timeout_s) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s * time_factor());
   int status = 0;
   for (;;) {
     while (pump(0.01)) {

@@ -12,6 +12,11 @@ struct ProcessResult {
   std::string err;
 };
 
+// How many times longer than in the Release build a test's wall-time bound may be: HARNESS_TIME_FACTOR, a number
+// >= 1 (scripts/sanitize.sh sets it for its sanitizer trees, whose code runs several times slower), 1 when
+// unset. The helpers below scale their timeouts by it; a test with a bound of its own multiplies it too.
+[[nodiscard]] double time_factor();
+
 // Runs argv[0] with the arguments (no shell). `input` is written to its standard input.
 [[nodiscard]] ProcessResult run_process(const std::vector<std::string>& argv, const std::string& input = "");
 
@@ -28,10 +33,10 @@ class BackgroundProcess {
   BackgroundProcess(const BackgroundProcess&) = delete;
   BackgroundProcess& operator=(const BackgroundProcess&) = delete;
 
-  // Reads stdout until it contains `text` (true) or timeout_s passes (false).
+  // Reads stdout until it contains `text` (true) or timeout_s (x time_factor()) passes (false).
   bool wait_for_output(const std::string& text, double timeout_s = 10);
   void signal(int signal_number);
-  // Waits for the exit (SIGKILL after timeout_s) and returns everything it printed.
+  // Waits for the exit (SIGKILL after timeout_s x time_factor()) and returns everything it printed.
   ProcessResult finish(double timeout_s = 30);
   [[nodiscard]] const std::string& out() const { return result_.out; }
 

@@ -60,8 +60,11 @@ TEST_CASE("The SSE stream sends the sticky events, then each event as id, event 
   for (int i = 0; i < 4; ++i)
     feed.publish("setpoint", "{\"index\":" + std::to_string(i) + "}");  // plan leaves the ring
   LiveServer server(feed, nullptr, loopback());
+  // The warning once the stream has written what the ring held (ids 3-5): published earlier, it would push id 3
+  // out of the ring of 3 (a fixed 100 ms was too short under ThreadSanitizer).
   std::thread later([&] {
-    std::this_thread::sleep_for(100ms);
+    for (int i = 0; i < 1000 && feed.readers() == 0; ++i) std::this_thread::sleep_for(10ms);
+    (void)feed.wait_delivered(10000ms);
     feed.publish("warning", R"({"message":"sensor rm3100: 2 of its samples flagged"})");
   });
   const std::string got =
