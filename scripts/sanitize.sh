@@ -67,7 +67,7 @@ if [ -n "$tests" ]; then
   # with libFuzzer's coverage instrumentation) about 60x; a bound must still catch a hang, not a slow machine.
   # The slowest cases (real-time waits and whole campaigns, SANITIZE_SLOW) run first, two at a time, so that
   # no long one is left alone at the end: ctest 3.25 keeps no cost data for names with spaces.
-  slow=${SANITIZE_SLOW:-'^a run killed with SIGKILL resumes'}
+  slow=${SANITIZE_SLOW:-'^a run killed with SIGKILL resumes|^SIGINT to harness run|^the smoke scenario in --sim|^a cage 0.5 % off'}
   export ASAN_OPTIONS=halt_on_error=1:detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
   export HARNESS_TIME_FACTOR=${HARNESS_TIME_FACTOR:-8}
   status=0
