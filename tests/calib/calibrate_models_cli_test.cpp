@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 // `harness calibrate` with the column options: named raw columns, the export's x_uT columns, per-sample
 // magnitudes, reference vectors (--model vector) and temperature terms.
+#include <algorithm>
+
 #include <Eigen/LU>
 #include <catch2/catch.hpp>
 #include <fmt/format.h>
@@ -101,7 +103,23 @@ TEST_CASE("calibrate --magnitude-column recovers the absolute scale from per-sam
   const auto bad = add_spikes(e.raw, 0.05, 20, 600, 212);
   const auto robust = run_harness({"calibrate", "-", "--json", "--magnitude-column", "B", "--robust"}, cage_csv(e));
   REQUIRE(robust.exit_code == 0);
-  CHECK(nlohmann::json::parse(robust.out)["outliers"].size() >= bad.size());
+  // Every spike that moves the calibrated magnitude by more than 1 µT (20 σ) is flagged, and few clean samples
+  // are (a spike nearly tangent to the sphere of its field's magnitude leaves |B| as it was: a magnitude fit
+  // cannot see it). This test's first form counted flags against spikes, which hid which spike was missed.
+  const auto flagged = nlohmann::json::parse(robust.out)["outliers"].get<std::vector<std::size_t>>();
+  const Eigen::Matrix3d K_inv = d.truth.K.inverse();
+  std::size_t visible = 0, found = 0;
+  for (const std::size_t i : bad) {
+    const auto c = static_cast<Eigen::Index>(i);
+    if (std::abs((K_inv * (e.raw.col(c) - d.truth.b)).norm() - d.field.col(c).norm()) < 1.0) continue;
+    ++visible;
+    if (std::find(flagged.begin(), flagged.end(), i) != flagged.end()) ++found;
+  }
+  INFO(visible << " of " << bad.size() << " spikes move |B| by 1 µT or more; " << found << " of them flagged, "
+               << flagged.size() << " samples flagged in all");
+  CHECK(visible >= bad.size() * 9 / 10);
+  CHECK(found == visible);
+  CHECK(flagged.size() <= bad.size() + 15);
   // A single magnitude cannot describe these data.
   const auto single = run_harness({"calibrate", "-", "--json", "--field-magnitude", "40"}, csv);
   REQUIRE(single.exit_code == 0);

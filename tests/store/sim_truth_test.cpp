@@ -96,7 +96,8 @@ TEST_CASE("the simulator's truth round-trips through run.sqlite with every field
 }
 
 TEST_CASE("the chip's ideal calibration inverts its reading model", "[store][truth]") {
-  const SensorTruth& rm = example().sensors[0];
+  const SimTruth truth = example();  // kept: a reference into the temporary dangled (ASan: heap-use-after-free)
+  const SensorTruth& rm = truth.sensors[0];
   const IdealCalibration c = ideal_calibration(rm.K, rm.b_uT);
   const Eigen::Vector3d B(12, -30, 41);
   CHECK((c.Kc * (rm.K * B + rm.b_uT) + c.bc - B).norm() < 1e-12);
