@@ -21,7 +21,7 @@ cd "$(dirname "$0")/.."
 times_file=$(mktemp)
 trap 'rm -f "$times_file"' EXIT
 cpu_s() { awk 'END { split($1, u, /[ms]/); split($2, s, /[ms]/); printf "%d", u[1]*60 + u[2] + s[1]*60 + s[2] }' "$times_file"; }
-stage_start=$SECONDS stage_cpu=0 stage_name=""
+stage_start=$SECONDS stage_cpu=0 stage_name="" failed=""
 stage() {
   local cpu
   times >"$times_file"
@@ -65,22 +65,21 @@ if [ -n "$tests" ]; then
   # HARNESS_TIME_FACTOR: the wall-time bounds of the tests (tests/run_process.hpp) x 8 here. Measured on this
   # tree: the campaign loop runs about 2x slower than Release, the report's Monte-Carlo budget (Eigen at -O1,
   # with libFuzzer's coverage instrumentation) about 60x; a bound must still catch a hang, not a slow machine.
-  # The slowest cases (real-time waits and whole campaigns, SANITIZE_SLOW) run first, two at a time, so that
-  # no long one is left alone at the end: ctest 3.25 keeps no cost data for names with spaces.
-  slow=${SANITIZE_SLOW:-'^a run killed with SIGKILL resumes|^SIGINT to harness run|^the smoke scenario in --sim|^a cage 0.5 % off'}
+  # The slowest cases (whole campaigns analysed and reported: 40-330 s each here, SANITIZE_SLOW) run first, two
+  # at a time, then the rest, so that no long one is left alone at the end: ctest 3.25 keeps no cost data for
+  # test names with spaces, and otherwise runs them in the order they are declared (test_runner's late).
+  slow=${SANITIZE_SLOW:-'^realistic: a check that passes where the truth fails|^harsh: the run completes|^a run killed with SIGKILL resumes|^realistic: temperature coefficients from interleaved|^read-backs that resolve finer|^verdicts follow the thresholds|^the smoke scenario in --sim|^a cage 0.5 % off|^results.json schema 2|^a stated cage uncertainty gives'}
   export ASAN_OPTIONS=halt_on_error=1:detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
   export HARNESS_TIME_FACTOR=${HARNESS_TIME_FACTOR:-8}
-  status=0
-  ctest --test-dir "$asan" -j2 --output-on-failure --timeout 900 -R "$slow" -E "$exclude" || status=$?
-  ctest --test-dir "$asan" -j2 --output-on-failure --timeout 900 -E "$exclude|$slow" || status=$?
-  [ "$status" = 0 ] || { echo "== sanitize: ASan + UBSan tests failed" >&2; exit "$status"; }
+  ctest --test-dir "$asan" -j2 --output-on-failure --timeout 900 -R "$slow" -E "$exclude" || failed+=" ASan-tests"
+  ctest --test-dir "$asan" -j2 --output-on-failure --timeout 900 -E "$exclude|$slow" || failed+=" ASan-tests"
   unset ASAN_OPTIONS UBSAN_OPTIONS HARNESS_TIME_FACTOR
 else
   cmake --build "$asan" -j2 --target $fuzzers  # SANITIZE_TESTS=none: the fuzz targets only
 fi
 
 stage "fuzzing"
-FUZZ_NO_BUILD=1 fuzz/run.sh "${FUZZ_SECONDS:-20}" "$asan"
+FUZZ_NO_BUILD=1 fuzz/run.sh "${FUZZ_SECONDS:-20}" "$asan" || failed+=" fuzzing"
 
 stage "ThreadSanitizer (threaded parts)"
 tsan=build-tsan
@@ -89,5 +88,7 @@ cmake -S . -B "$tsan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWIT
 cmake --build "$tsan" -j2 --target test_threads
 # HARNESS_TIME_FACTOR 4: TSan's documented slowdown is 5-15x on the instrumented code, most of which here waits.
 TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 HARNESS_TIME_FACTOR=${HARNESS_TIME_FACTOR:-4} \
-  ctest --test-dir "$tsan" -j2 --output-on-failure --timeout 600
+  ctest --test-dir "$tsan" -j2 --output-on-failure --timeout 600 || failed+=" TSan-tests"
 stage "done"
+# A failed stage does not stop the later ones; the script fails at the end when any failed.
+[ -z "$failed" ] || { echo "== sanitize: failed:$failed" >&2; exit 1; }
