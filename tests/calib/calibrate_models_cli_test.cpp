@@ -105,7 +105,9 @@ TEST_CASE("calibrate --magnitude-column recovers the absolute scale from per-sam
   REQUIRE(robust.exit_code == 0);
   // Every spike that moves the calibrated magnitude by more than 1 µT (20 σ) is flagged, and few clean samples
   // are (a spike nearly tangent to the sphere of its field's magnitude leaves |B| as it was: a magnitude fit
-  // cannot see it). This test's first form counted flags against spikes, which hid which spike was missed.
+  // cannot see it). The first form of this test counted flags against spikes: it held for GCC's draw of these
+  // data but not for clang's (the order of g(rng), g(rng), g(rng) in a constructor's arguments is unspecified),
+  // where one spike moves |B| by less than 1 µT and is not flagged (ASan build: 149 flags).
   const auto flagged = nlohmann::json::parse(robust.out)["outliers"].get<std::vector<std::size_t>>();
   const Eigen::Matrix3d K_inv = d.truth.K.inverse();
   std::size_t visible = 0, found = 0;
