@@ -87,7 +87,9 @@ cmake -S . -B "$tsan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWIT
   -DHARNESS_SANITIZE=thread -DHARNESS_BUILD_BENCH=OFF -DHARNESS_BUILD_PYTHON=OFF -DHARNESS_MAN_PAGES=OFF >/dev/null
 cmake --build "$tsan" -j2 --target test_threads
 # HARNESS_TIME_FACTOR 4: TSan's documented slowdown is 5-15x on the instrumented code, most of which here waits.
-TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 HARNESS_TIME_FACTOR=${HARNESS_TIME_FACTOR:-4} \
+# The suppressions: races inside Debian's uninstrumented cpp-httplib (the file says why).
+TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/scripts/tsan-suppressions.txt \
+  HARNESS_TIME_FACTOR=${HARNESS_TIME_FACTOR:-4} \
   ctest --test-dir "$tsan" -j2 --output-on-failure --timeout 600 || failed+=" TSan-tests"
 stage "done"
 # A failed stage does not stop the later ones; the script fails at the end when any failed.
