@@ -116,8 +116,22 @@ TEST_CASE("without a stated cage uncertainty the budget is statistical and relat
     CHECK(line(*m.budget, "cage_ambient")->covariance.isZero());
     CHECK(m.accuracy->basis.find("Relative to the configured cage (no stated uncertainty)") == 0);
     CHECK(m.accuracy->vector_U95_uT > 0);
-    // The statistical part agrees with the fit's own σ (dwell means against samples; Monte Carlo's 5–7 %).
-    if (m.kind == CalibrationKind::vector) CHECK(m.budget->sigma_total_bc.x() == Approx(m.sigma_bc.x()).epsilon(0.3));
+    // The noise line agrees with the fit's own σ (dwell means against samples; Monte Carlo's 5–7 %), and with
+    // no stated cage the total is noise and drift alone. The drift line is estimated from three ambient checks,
+    // so it may be large or nothing depending on the draw (clang and GCC draw this data in different orders).
+    if (m.kind == CalibrationKind::vector) {
+      REQUIRE(line(*m.budget, "drift"));
+      const Eigen::Vector3d noise = hh::metrology::sigma_bc_of(line(*m.budget, "noise")->covariance);
+      const Eigen::Vector3d drift = hh::metrology::sigma_bc_of(line(*m.budget, "drift")->covariance);
+      CHECK(noise.x() == Approx(m.sigma_bc.x()).epsilon(0.3));
+      Eigen::Vector3d others = Eigen::Vector3d::Zero();  // every other line: nothing stated, nothing there
+      for (const auto& l : m.budget->lines)
+        if (l.source != "noise" && l.source != "drift" && l.source != "total")
+          others += hh::metrology::sigma_bc_of(l.covariance).cwiseAbs2();
+      CHECK(others.maxCoeff() == 0);
+      for (int k = 0; k < 3; ++k)
+        CHECK(m.budget->sigma_total_bc(k) == Approx(std::hypot(noise(k), drift(k))).epsilon(1e-6));
+    }
   }
   CHECK(a.verdict_basis.find("Relative to the configured cage") == 0);
 }
