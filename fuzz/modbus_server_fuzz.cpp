@@ -2,21 +2,18 @@
 // libFuzzer target: the simulated cage's Modbus/TCP server (a network server: `harness sim` answers whoever
 // connects). Each input is sent as the byte stream of one client connection to a SimulatedCage serving on
 // loopback — libmodbus framing, the register maps of the Riden, HM310P and relay-board models, the physics
-// behind them — and the connection is read until the server closes it.
+// behind them — and the connection is read until the server closes it (fuzz/loopback_stream.hpp).
+#include <chrono>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <memory>
-
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <poll.h>
-#include <sys/socket.h>
-#include <unistd.h>
 
 #include "cage/sim/default_cage.hpp"
 #include "cage/sim/sim_parameters.hpp"
 #include "cage/sim/simulated_cage.hpp"
 #include "common/clock.hpp"
+#include "fuzz/loopback_stream.hpp"
 
 namespace {
 
@@ -29,36 +26,21 @@ struct Server {
   }
 };
 
-void send_all(int fd, const std::uint8_t* data, std::size_t size) {
-  while (size > 0) {
-    const ssize_t n = ::send(fd, data, size, MSG_NOSIGNAL);
-    if (n <= 0) return;
-    data += n;
-    size -= static_cast<std::size_t>(n);
-  }
-}
-
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static Server server;
-  const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
-  if (fd < 0) std::abort();
-  sockaddr_in address{};
-  address.sin_family = AF_INET;
-  address.sin_port = htons(static_cast<std::uint16_t>(server.cage->tcp_port()));
-  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::connect(fd, reinterpret_cast<const sockaddr*>(&address), sizeof address) != 0) std::abort();
-  send_all(fd, data, size);
-  ::shutdown(fd, SHUT_WR);
-  // Replies until the server closes the connection (it does at the end of the stream). A server that stops
-  // answering altogether is a finding: libFuzzer's -timeout reports it.
-  std::uint8_t buffer[512];
-  for (;;) {
-    pollfd p{fd, POLLIN, 0};
-    if (::poll(&p, 1, 5000) <= 0) std::abort();
-    if (::recv(fd, buffer, sizeof buffer, 0) <= 0) break;
+  // A server that neither answers nor closes for 5 s has stalled: a finding (abort, so libFuzzer keeps the input;
+  // the stall may depend on what earlier inputs left in the one long-lived simulator).
+  const auto result = hh::fuzz::exchange_stream(server.cage->tcp_port(), data, size, std::chrono::seconds(5));
+  if (result.end == hh::fuzz::StreamEnd::refused) {
+    std::fprintf(stderr, "fuzz_modbus_server: the simulated cage refused a connection\n");
+    std::abort();
   }
-  ::close(fd);
+  if (result.end == hh::fuzz::StreamEnd::quiet) {
+    std::fprintf(stderr, "fuzz_modbus_server: no reply and no close within 5 s (%zu bytes sent, %zu received)\n",
+                 size, result.replies.size());
+    std::abort();
+  }
   return 0;
 }

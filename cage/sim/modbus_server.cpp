@@ -214,11 +214,7 @@ void ModbusSimServer::process(modbus_t* ctx, const std::uint8_t* req, int length
   }
   if (plan.disconnect) {
     if (!rtu) {
-      auto it = std::find(clients_.begin(), clients_.end(), client_fd);
-      if (it != clients_.end()) {
-        ::close(*it);
-        *it = -1;
-      }
+      drop_client(client_fd);
     } else {
       std::lock_guard lock(pty_mutex_);
       close_pty();
@@ -245,8 +241,20 @@ void ModbusSimServer::process(modbus_t* ctx, const std::uint8_t* req, int length
       gap_open_ = true;
     }
   } else {
-    [[maybe_unused]] const auto n = send(client_fd, reply.data(), reply.size(), MSG_NOSIGNAL);
+    // Never blocks: a blocking send to a client that does not read its replies (a stream of requests sent
+    // without waiting for the answers, until the socket buffers fill) held the server's only thread for good,
+    // and every other client with it. Such a client is dropped; a Modbus client reads each reply (and the
+    // buffers hold hundreds of kB of them), so no real one ever is.
+    const ssize_t n = send(client_fd, reply.data(), reply.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
+    if (n != static_cast<ssize_t>(reply.size())) drop_client(client_fd);
   }
+}
+
+void ModbusSimServer::drop_client(int fd) {
+  auto it = std::find(clients_.begin(), clients_.end(), fd);
+  if (it == clients_.end()) return;
+  ::close(*it);
+  *it = -1;  // erased at the end of the serve loop's pass
 }
 
 void ModbusSimServer::serve() {
@@ -299,13 +307,10 @@ void ModbusSimServer::serve() {
       if (std::find(clients_.begin(), clients_.end(), fd) == clients_.end()) continue;
       modbus_set_socket(tcp_ctx_, fd);
       const int rc = modbus_receive(tcp_ctx_, req);
-      if (rc > 0) {
+      if (rc > 0)
         process(tcp_ctx_, req, rc, false, fd);
-      } else {
-        auto it = std::find(clients_.begin(), clients_.end(), fd);
-        ::close(*it);
-        *it = -1;
-      }
+      else
+        drop_client(fd);
     }
     clients_.erase(std::remove(clients_.begin(), clients_.end(), -1), clients_.end());
   }

@@ -77,6 +77,7 @@ class ModbusSimServer {
   void close_pty();
   void process(modbus_t* ctx, const std::uint8_t* req, int length, bool rtu, int client_fd);
   bool wait_or_stop(double seconds);
+  void drop_client(int fd);  // closes a TCP client's connection
 
   ServerOptions options_;
   RequestHandler handler_;

@@ -2,21 +2,27 @@
 // The driver against the simulated cage over real Modbus traffic (loopback TCP and a pty pair), in virtual time.
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include <arpa/inet.h>
 #include <catch2/catch.hpp>
+#include <fmt/format.h>
 #include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
+#include <sys/time.h>
 #include <unistd.h>
 
 #include "cage/modbus_bus.hpp"
 #include "common/errors.hpp"
 #include "common/stop_signal.hpp"
+#include "fuzz/loopback_stream.hpp"
 #include "tests/cage/sim_fixture.hpp"
 
 using namespace hh::cage;
@@ -446,6 +452,106 @@ TEST_CASE("requests the simulator refuses do not stall it: each exception reply 
   ::close(fd);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   CHECK(seconds < 2.0);  // 5 s and more before
+}
+
+TEST_CASE("the fuzz target's client takes a signal for a signal, not for a silent server", "[cage][sim][tcp][fuzz]") {
+  // The open finding of fuzz_modbus_server ("a connection neither answered nor closed within 5 s, after a few
+  // thousand inputs") was its client's: libFuzzer's -timeout is a SIGALRM every 6 s, and the client took poll's
+  // EINTR for a silent server. Here the alarm comes every millisecond; each exchange must still end with the
+  // server's reply and its close.
+  VirtualClock clock(1000.0);
+  const sim::SimulatedCage cage(test::example_config(), test::exact_parameters(), clock);
+  struct sigaction action {};
+  struct sigaction previous {};
+  action.sa_handler = [](int) {};
+  sigemptyset(&action.sa_mask);
+  REQUIRE(::sigaction(SIGALRM, &action, &previous) == 0);
+  const itimerval every_ms{{0, 1000}, {0, 1000}};
+  const itimerval off{};
+  REQUIRE(::setitimer(ITIMER_REAL, &every_ms, nullptr) == 0);
+  int answered = 0;
+  std::string first_failure;
+  for (int k = 0; k < 300; ++k) {
+    const auto id = static_cast<std::uint8_t>(k);
+    // MBAP (transaction id, protocol 0, length 6, unit 1), FC 03: two holding registers from address 0.
+    const std::uint8_t request[] = {0, id, 0, 0, 0, 6, 1, 3, 0, 0, 0, 2};
+    const auto r = hh::fuzz::exchange_stream(cage.tcp_port(), request, sizeof request, std::chrono::seconds(5));
+    const bool ok = r.end == hh::fuzz::StreamEnd::closed && r.replies.size() == 13 && r.replies[1] == id &&
+                    r.replies[7] == 3 && r.replies[8] == 4;
+    if (ok) ++answered;
+    if (!ok && first_failure.empty())
+      first_failure = fmt::format("exchange {}: end {}, {} bytes back", k, static_cast<int>(r.end), r.replies.size());
+  }
+  ::setitimer(ITIMER_REAL, &off, nullptr);
+  ::sigaction(SIGALRM, &previous, nullptr);
+  INFO(first_failure);
+  CHECK(answered == 300);
+}
+
+TEST_CASE("a client that does not read its replies is dropped; the other clients are still answered",
+          "[cage][sim][tcp][hostile][fuzz]") {
+  // A stream of requests sent without reading the answers: once the socket buffers were full, the server's
+  // blocking send held its only thread, and no other client was answered until that one went away.
+  VirtualClock clock(1000.0);
+  const CageConfig config = test::example_config();
+  sim::SimulatedCage sim(config, test::exact_parameters(), clock);
+  const int flood = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
+  REQUIRE(flood >= 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(static_cast<std::uint16_t>(sim.tcp_port()));
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  const int rc = ::connect(flood, reinterpret_cast<const sockaddr*>(&address), sizeof address);
+  REQUIRE((rc == 0 || errno == EINPROGRESS));
+  // 60 000 reads of 125 registers (720 kB out, 15.5 MB of replies): as much of it as the socket takes until it
+  // stops taking more for 0.2 s, or the server drops the connection.
+  std::vector<std::uint8_t> stream;
+  for (int k = 0; k < 60000; ++k) {
+    const std::uint8_t request[] = {
+        static_cast<std::uint8_t>(k >> 8), static_cast<std::uint8_t>(k), 0, 0, 0, 6, 1, 3, 0, 0, 0, 125};
+    stream.insert(stream.end(), std::begin(request), std::end(request));
+  }
+  std::size_t sent = 0;
+  while (sent < stream.size()) {
+    pollfd p{flood, POLLOUT, 0};
+    if (::poll(&p, 1, 200) <= 0) break;
+    const ssize_t n = ::send(flood, stream.data() + sent, stream.size() - sent, MSG_NOSIGNAL);
+    if (n < 0 && (errno == EAGAIN || errno == EINTR)) continue;
+    if (n <= 0) break;  // dropped
+    sent += static_cast<std::size_t>(n);
+  }
+  // The server works through them until it can send no more: wait until it stops (0.5 s without a request).
+  auto served = [&] {
+    const auto stats = sim.stats();
+    return stats.units.count(sim::unit_x) ? stats.units.at(sim::unit_x).requests : 0;
+  };
+  std::uint64_t before = served();
+  for (;;) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    const std::uint64_t now = served();
+    if (now == before) break;
+    before = now;
+  }
+  INFO(sent << " bytes of requests sent, " << before << " requests served");
+  REQUIRE(before < 60000);  // (all served: the buffers held every reply, and the test shows nothing)
+  // Another client is answered (the bus's 0.25 s timeout, three retries).
+  const CageConfig client = sim.client_config(config);
+  ModbusBus bus(client.axes[1].endpoint, client.bus, clock);
+  std::vector<std::uint16_t> regs;
+  CHECK_NOTHROW(regs = bus.read_registers(sim::unit_y, 3, 0, 2, "supply y"));
+  CHECK(regs.size() == 2);
+  // And the flooding client has been dropped: after the replies the buffers held, its stream ends.
+  bool ended = false;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  std::vector<std::uint8_t> buffer(65536);
+  while (!ended && std::chrono::steady_clock::now() < deadline) {
+    pollfd p{flood, POLLIN, 0};
+    if (::poll(&p, 1, 1000) <= 0) break;
+    const ssize_t n = ::recv(flood, buffer.data(), buffer.size(), 0);
+    ended = n == 0 || (n < 0 && errno != EAGAIN && errno != EINTR);
+  }
+  ::close(flood);  // (before the fix, also what let the server's thread go, so that the cage could stop)
+  CHECK(ended);
 }
 
 TEST_CASE("the simulated HM310P accepts FC 0x10 writes as the device does, the driver still writes with FC 0x06",
