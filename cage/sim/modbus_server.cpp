@@ -95,6 +95,10 @@ ModbusSimServer::ModbusSimServer(ServerOptions options, RequestHandler handler)
     tcp_port_ = ntohs(bound.sin_port);
     tcp_ctx_ = modbus_new_tcp("127.0.0.1", tcp_port_);  // context only: the socket is ours
     quick_refusals(tcp_ctx_);
+    // It parses whole frames from frame_pair_ (receive_tcp): a frame shorter than its function needs is a
+    // protocol error at once, not a wait for bytes that will not come.
+    if (tcp_ctx_) modbus_set_byte_timeout(tcp_ctx_, 0, 1000);
+    if (socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, frame_pair_) != 0) fail("socketpair");
   }
   if (options_.rtu) {
     if (socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, rtu_pair_) != 0) fail("socketpair");
@@ -116,7 +120,7 @@ ModbusSimServer::~ModbusSimServer() {
   close_fd(listen_fd_);
   close_pty();
   if (!options_.rtu_link.empty()) ::unlink(options_.rtu_link.c_str());
-  for (int* fds : {wake_, capture_, rtu_pair_}) {
+  for (int* fds : {wake_, capture_, rtu_pair_, frame_pair_}) {
     close_fd(fds[0]);
     close_fd(fds[1]);
   }
@@ -255,6 +259,40 @@ void ModbusSimServer::drop_client(int fd) {
   if (it == clients_.end()) return;
   ::close(*it);
   *it = -1;  // erased at the end of the serve loop's pass
+  pending_.erase(fd);
+}
+
+// A client's bytes are framed here, by the MBAP header's length, without waiting; libmodbus then parses each
+// whole frame from a socket pair. modbus_receive on the client's own socket waited up to libmodbus's byte
+// timeout (0.5 s) between two bytes of a frame, on the server's only thread: a client sending its frame a byte
+// every 0.4 s held every other client of `harness sim` for as long (measured: 30 bytes, 12 s).
+void ModbusSimServer::receive_tcp(int fd) {
+  std::uint8_t buf[1024];
+  const ssize_t n = recv(fd, buf, sizeof buf, MSG_DONTWAIT);
+  if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)) return;
+  if (n <= 0) return drop_client(fd);  // closed or reset
+  std::vector<std::uint8_t>& in = pending_[fd];
+  in.insert(in.end(), buf, buf + n);
+  std::uint8_t req[max_adu];
+  std::size_t used = 0;
+  while (in.size() - used >= 7) {
+    const std::uint8_t* frame = in.data() + used;
+    // MBAP: transaction id, protocol id, then the length of what follows (unit id + PDU).
+    const std::size_t length = 6 + static_cast<std::size_t>((frame[4] << 8) | frame[5]);
+    if (length < 8 || length > max_adu) return drop_client(fd);  // no Modbus/TCP frame: a gateway hangs up too
+    if (in.size() - used < length) break;                        // the rest comes in a later pass
+    if (write(frame_pair_[0], frame, length) != static_cast<ssize_t>(length)) return drop_client(fd);
+    used += length;
+    modbus_set_socket(tcp_ctx_, frame_pair_[1]);
+    const int rc = modbus_receive(tcp_ctx_, req);
+    // What libmodbus did not take (a PDU shorter than its MBAP length says) belongs to no frame.
+    for (std::uint8_t junk[max_adu]; recv(frame_pair_[1], junk, sizeof junk, MSG_DONTWAIT) > 0;) {
+    }
+    if (rc <= 0) return drop_client(fd);  // a PDU longer than the frame, or one libmodbus refuses
+    process(tcp_ctx_, req, rc, false, fd);
+    if (std::find(clients_.begin(), clients_.end(), fd) == clients_.end()) return;  // dropped while answering
+  }
+  in.erase(in.begin(), in.begin() + static_cast<std::ptrdiff_t>(used));
 }
 
 void ModbusSimServer::serve() {
@@ -305,12 +343,7 @@ void ModbusSimServer::serve() {
       if (!(fds[k].revents & (POLLIN | POLLHUP | POLLERR))) continue;
       const int fd = fds[k].fd;
       if (std::find(clients_.begin(), clients_.end(), fd) == clients_.end()) continue;
-      modbus_set_socket(tcp_ctx_, fd);
-      const int rc = modbus_receive(tcp_ctx_, req);
-      if (rc > 0)
-        process(tcp_ctx_, req, rc, false, fd);
-      else
-        drop_client(fd);
+      receive_tcp(fd);
     }
     clients_.erase(std::remove(clients_.begin(), clients_.end(), -1), clients_.end());
   }

@@ -2,7 +2,8 @@
 #pragma once
 // The network side of the simulated cage: real libmodbus servers. One Modbus TCP server answers as a
 // TCP-to-RS-485 gateway would (any unit id on one port), and/or the same bus is served as Modbus RTU on a
-// pseudo-terminal pair. Requests are received with modbus_receive and answered with modbus_reply into a
+// pseudo-terminal pair. Requests are received with modbus_receive (TCP: each whole frame, cut by its MBAP
+// length without waiting, so that a slow client holds nobody else) and answered with modbus_reply into a
 // capture socket, so that a fault can hold the reply back, delay it or corrupt it before it goes out.
 //
 // RTU detail: a libmodbus RTU server drops frames addressed to another slave, so the bytes from the pty go
@@ -11,6 +12,7 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <mutex>
 #include <set>
 #include <string>
@@ -78,15 +80,18 @@ class ModbusSimServer {
   void process(modbus_t* ctx, const std::uint8_t* req, int length, bool rtu, int client_fd);
   bool wait_or_stop(double seconds);
   void drop_client(int fd);  // closes a TCP client's connection
+  void receive_tcp(int fd);  // reads what a TCP client sent, answers each whole frame
 
   ServerOptions options_;
   RequestHandler handler_;
   int tcp_port_ = 0;
   int listen_fd_ = -1;
   std::vector<int> clients_;
+  std::map<int, std::vector<std::uint8_t>> pending_;  // each TCP client's bytes not yet a whole frame
   int wake_[2] = {-1, -1};
-  int capture_[2] = {-1, -1};   // [0] libmodbus writes replies here, [1] we read them back
-  int rtu_pair_[2] = {-1, -1};  // [0] the forwarder writes pty bytes here, [1] libmodbus reads them
+  int capture_[2] = {-1, -1};     // [0] libmodbus writes replies here, [1] we read them back
+  int rtu_pair_[2] = {-1, -1};    // [0] the forwarder writes pty bytes here, [1] libmodbus reads them
+  int frame_pair_[2] = {-1, -1};  // TCP: [0] receive_tcp writes one whole frame here, [1] libmodbus reads it
   std::atomic<int> pty_master_{-1};
   int pty_slave_keep_ = -1;  // held open so the master never sees a hang-up between client sessions
   mutable std::mutex pty_mutex_;

@@ -554,6 +554,65 @@ TEST_CASE("a client that does not read its replies is dropped; the other clients
   CHECK(ended);
 }
 
+TEST_CASE("a client sending its frame a byte at a time holds no other client; its frame is answered when whole",
+          "[cage][sim][tcp][hostile]") {
+  // modbus_receive on the client's socket waited libmodbus's byte timeout (0.5 s) between two bytes, on the
+  // server's only thread: 30 bytes 0.4 s apart kept another client of `harness sim` waiting 12 s.
+  VirtualClock clock(1000.0);
+  const CageConfig config = test::example_config();
+  sim::SimulatedCage sim(config, test::exact_parameters(), clock);
+  const int slow = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  REQUIRE(slow >= 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(static_cast<std::uint16_t>(sim.tcp_port()));
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  REQUIRE(::connect(slow, reinterpret_cast<const sockaddr*>(&address), sizeof address) == 0);
+  // FC 0x10 to supply X: two registers from 8 (V and I set) = 500, 0; 17 bytes, the last 6 sent 0.3 s apart.
+  const std::uint8_t frame[] = {0, 7, 0, 0, 0, 11, 1, 16, 0, 8, 0, 2, 4, 0x01, 0xF4, 0, 0};
+  std::atomic<bool> trickled{false};
+  std::thread trickle([&] {
+    ::send(slow, frame, 11, MSG_NOSIGNAL);
+    for (std::size_t k = 11; k < sizeof frame; ++k) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(300));
+      ::send(slow, frame + k, 1, MSG_NOSIGNAL);
+    }
+    trickled = true;
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  // Meanwhile another client reads (the bus: 0.25 s timeout, three retries), at once.
+  const CageConfig client = sim.client_config(config);
+  ModbusBus bus(client.axes[1].endpoint, client.bus, clock);
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<std::uint16_t> regs;
+  CHECK_NOTHROW(regs = bus.read_registers(sim::unit_y, 3, 0, 2, "supply y"));
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  CHECK(seconds < 1.0);  // the trickle takes 1.8 s
+  CHECK_FALSE(trickled.load());
+  trickle.join();
+  // The slow frame, once whole, is answered: FC 0x10's echo of address and count.
+  std::uint8_t reply[12] = {};
+  std::size_t got = 0;
+  while (got < sizeof reply) {
+    pollfd p{slow, POLLIN, 0};
+    if (::poll(&p, 1, 3000) != 1) break;
+    const ssize_t n = ::recv(slow, reply + got, sizeof reply - got, 0);
+    if (n <= 0) break;
+    got += static_cast<std::size_t>(n);
+  }
+  ::close(slow);
+  REQUIRE(got == sizeof reply);
+  CHECK(reply[1] == 7);
+  CHECK(reply[7] == 16);
+  CHECK(reply[9] == 8);
+  CHECK(reply[11] == 2);
+  const auto events = sim.events();
+  const auto last = std::find_if(events.rbegin(), events.rend(),
+                                 [](const sim::SimEvent& e) { return e.axis == 0 && e.what == "set_point"; });
+  REQUIRE(last != events.rend());
+  CHECK(last->voltage_set_V == Approx(5.0));
+}
+
 TEST_CASE("the simulated HM310P accepts FC 0x10 writes as the device does, the driver still writes with FC 0x06",
           "[cage][sim][hm310p]") {
   VirtualClock clock;
