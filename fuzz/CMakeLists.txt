@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: MIT
-# libFuzzer targets (docs/fault-matrix.md, "Fuzzing and sanitizers"). Built only with -DHARNESS_FUZZ=ON and clang++ (fuzz/run.sh does both, in
-# its own build directory): every library is then compiled with -fsanitize=fuzzer-no-link,address,undefined,
-# and each target links libFuzzer's main.
+# libFuzzer targets (docs/fault-matrix.md, "Fuzzing and sanitizers"). Built only with -DHARNESS_FUZZ=ON and
+# clang++ (fuzz/run.sh does both, in its own build directory): every library is then compiled with
+# -fsanitize=fuzzer-no-link,address,undefined, and each target links libFuzzer's main.
 function(harness_add_fuzzer name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
