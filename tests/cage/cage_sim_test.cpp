@@ -488,7 +488,7 @@ TEST_CASE("the fuzz target's client takes a signal for a signal, not for a silen
   CHECK(answered == 300);
 }
 
-TEST_CASE("a client that does not read its replies is dropped; the other clients are still answered",
+TEST_CASE("a client that does not read its replies is dropped, the other clients are still answered",
           "[cage][sim][tcp][hostile][fuzz]") {
   // A stream of requests sent without reading the answers: once the socket buffers were full, the server's
   // blocking send held its only thread, and no other client was answered until that one went away.
@@ -554,7 +554,7 @@ TEST_CASE("a client that does not read its replies is dropped; the other clients
   CHECK(ended);
 }
 
-TEST_CASE("a client sending its frame a byte at a time holds no other client; its frame is answered when whole",
+TEST_CASE("a client sending its frame a byte at a time holds no other client, its frame is answered when whole",
           "[cage][sim][tcp][hostile]") {
   // modbus_receive on the client's socket waited libmodbus's byte timeout (0.5 s) between two bytes, on the
   // server's only thread: 30 bytes 0.4 s apart kept another client of `harness sim` waiting 12 s.
