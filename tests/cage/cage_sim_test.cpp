@@ -292,7 +292,7 @@ TEST_CASE("a bipolar generic supply drives negative current without relays", "[c
 }
 
 TEST_CASE(
-    "the true field is readable from another thread while the cage works; the truth differs from the "
+    "the true field is readable from another thread while the cage works, and the truth differs from the "
     "configuration by the simulation parameters",
     "[cage][sim][truth]") {
   VirtualClock clock(50);
