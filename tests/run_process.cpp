@@ -127,6 +127,7 @@ ProcessResult run_process(const std::vector<std::string>& argv, const std::strin
   while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  result.term_signal = WIFSIGNALED(status) ? WTERMSIG(status) : 0;
   return result;
 }
 
@@ -205,6 +206,7 @@ ProcessResult BackgroundProcess::finish(double timeout_s) {
   while (pump(0.05)) {
   }
   result_.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  result_.term_signal = WIFSIGNALED(status) ? WTERMSIG(status) : 0;
   return result_;
 }
 

@@ -7,7 +7,8 @@
 namespace hh::test {
 
 struct ProcessResult {
-  int exit_code = -1;  // the exit status, or 128 + signal when killed by a signal
+  int exit_code = -1;   // the exit status, or 128 + signal when killed by a signal
+  int term_signal = 0;  // the signal that killed it; 0 when it exited (a handled signal's 128 + N is an exit)
   std::string out;
   std::string err;
 };

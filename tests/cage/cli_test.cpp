@@ -110,6 +110,7 @@ TEST_CASE("SIGINT during a hold de-energises and exits 130", "[cage][cli][signal
   const ProcessResult r = set.finish();
   INFO(r.out << r.err);
   CHECK(r.exit_code == 130);
+  CHECK(r.term_signal == 0);  // it exited 130 after its safe stop; SIGINT did not kill it
   CHECK(r.err.find("safe stop (hold interrupted): outputs off, relays open") != std::string::npos);
   CHECK(everything_off(status_json(sim.cage_file)));
   sim.stop();
@@ -123,6 +124,7 @@ TEST_CASE("SIGHUP (the terminal closed) during a hold de-energises and exits 129
   const ProcessResult r = set.finish();
   INFO(r.out << r.err);
   CHECK(r.exit_code == 128 + SIGHUP);
+  CHECK(r.term_signal == 0);  // handled: an exit with 129, not a death by SIGHUP
   CHECK(r.err.find("safe stop (hold interrupted): outputs off, relays open") != std::string::npos);
   CHECK(everything_off(status_json(sim.cage_file)));
   sim.stop();

@@ -169,7 +169,7 @@ TEST_CASE("a run killed with SIGKILL resumes: no sample lost or duplicated", "[r
     LongRun p(dir);
     REQUIRE(wait_committed(run, 200, 60));
     p.process.signal(SIGKILL);
-    CHECK(p.process.finish().exit_code == 128 + SIGKILL);
+    CHECK(p.process.finish().term_signal == SIGKILL);
   }
   const int before = committed(run);
   REQUIRE(before < 3000);
@@ -204,6 +204,7 @@ TEST_CASE("SIGINT to harness run: exit 130, run kept as interrupted, coils de-en
   p.process.signal(SIGINT);
   const auto r = p.process.finish();
   CHECK(r.exit_code == 130);
+  CHECK(r.term_signal == 0);
   CHECK_THAT(r.err, Contains("interrupted by signal 2") && Contains("the cage is de-energised") &&
                         Contains("harness run --resume " + run));
   const store::RunStore s = store::RunStore::open(run);

@@ -66,5 +66,7 @@ magnitude_uT = 50
   CHECK(second.exit_code == 2);
   CHECK_THAT(second.err, Contains("another harness process is running this campaign"));
   first.signal(SIGTERM);
-  CHECK(first.finish().exit_code == 128 + SIGTERM);
+  const auto ended = first.finish();
+  CHECK(ended.exit_code == 128 + SIGTERM);
+  CHECK(ended.term_signal == 0);  // handled: the safe stop ran, then the exit
 }
