@@ -5,6 +5,8 @@
 // the known-magnitude fit in its symmetric gauge. A Monte Carlo of 100 seeded draws per source, as the
 // analysis once ran, missed the latter's S_xx by 11 % in every run (docs/figures.md).
 #include <cmath>
+#include <cstdint>
+#include <functional>
 #include <random>
 
 #include <catch2/catch.hpp>
@@ -30,25 +32,34 @@ FitFunction known_magnitude_fit() {
   };
 }
 
-// The standard deviation per parameter of the fit over `draws` true cages drawn from the stated coil matrix
-// and ambient σ (per element, per axis), with the readings fixed.
-Vector12d spread_over_cages(const FitFunction& fit, const CampaignPoints& p, const CageUncertainty& u, int draws) {
-  std::mt19937_64 rng(20261222);
+// The standard deviation per parameter of the fit over `draws` draws of the true field (what `true_field`
+// makes of a normal generator), with the readings fixed.
+Vector12d spread_of_fit(
+    const FitFunction& fit, const CampaignPoints& p, int draws, std::uint64_t seed,
+    const std::function<Samples(std::mt19937_64&, std::normal_distribution<double>&)>& true_field) {
+  std::mt19937_64 rng(seed);
   std::normal_distribution<double> normal;
   Vector12d sum = Vector12d::Zero(), sum2 = Vector12d::Zero();
   for (int d = 0; d < draws; ++d) {
-    Eigen::Matrix3d C = p.coil_uT_per_A;
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) C(r, c) += std::sqrt(u.coil_matrix_covariance(3 * r + c, 3 * r + c)) * normal(rng);
-    Eigen::Vector3d A = p.ambient_uT;
-    for (int a = 0; a < 3; ++a) A[a] += u.ambient_sigma_uT[a] * normal(rng);
-    const Samples B = (C * p.current_A).colwise() + A;
+    const Samples B = true_field(rng, normal);
     const Vector12d x = pack(fit(p.raw_uT, B, B.colwise().norm().transpose()));
     sum += x;
     sum2 += x.cwiseAbs2();
   }
   const Vector12d mean = sum / draws;
   return ((sum2 / draws - mean.cwiseAbs2()) * draws / (draws - 1.0)).cwiseMax(0.0).cwiseSqrt();
+}
+
+// ... over true cages drawn from the stated coil matrix and ambient σ (per element, per axis).
+Vector12d spread_over_cages(const FitFunction& fit, const CampaignPoints& p, const CageUncertainty& u, int draws) {
+  return spread_of_fit(fit, p, draws, 20261222, [&](std::mt19937_64& rng, std::normal_distribution<double>& normal) {
+    Eigen::Matrix3d C = p.coil_uT_per_A;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) C(r, c) += std::sqrt(u.coil_matrix_covariance(3 * r + c, 3 * r + c)) * normal(rng);
+    Eigen::Vector3d A = p.ambient_uT;
+    for (int a = 0; a < 3; ++a) A[a] += u.ambient_sigma_uT[a] * normal(rng);
+    return Samples((C * p.current_A).colwise() + A);
+  });
 }
 
 void check_cage_lines(const FitFunction& fit, const char* name) {
@@ -109,27 +120,18 @@ TEST_CASE("the common inputs' lines carry no sampling error: independent of the 
 
 namespace {
 
-// The standard deviation per parameter of the fit over `draws` drawn offsets p of the negative polarity
-// (I_true = I + p where I < 0, p ~ N(0, σ) per axis), the readings fixed.
+// ... over drawn offsets p of the negative polarity (I_true = I + p where I < 0, p ~ N(0, σ) per axis).
 Vector12d spread_over_polarity_offsets(const FitFunction& fit, const CampaignPoints& p, const Eigen::Vector3d& sigma,
                                        int draws) {
-  std::mt19937_64 rng(20261223);
-  std::normal_distribution<double> normal;
-  Vector12d sum = Vector12d::Zero(), sum2 = Vector12d::Zero();
-  for (int d = 0; d < draws; ++d) {
+  return spread_of_fit(fit, p, draws, 20261223, [&](std::mt19937_64& rng, std::normal_distribution<double>& normal) {
     Samples I = p.current_A;
     for (int a = 0; a < 3; ++a) {
       const double offset = sigma[a] * normal(rng);
       for (Eigen::Index i = 0; i < I.cols(); ++i)
         if (p.current_A(a, i) < 0) I(a, i) += offset;
     }
-    const Samples B = (p.coil_uT_per_A * I).colwise() + p.ambient_uT;
-    const Vector12d x = pack(fit(p.raw_uT, B, B.colwise().norm().transpose()));
-    sum += x;
-    sum2 += x.cwiseAbs2();
-  }
-  const Vector12d mean = sum / draws;
-  return ((sum2 / draws - mean.cwiseAbs2()) * draws / (draws - 1.0)).cwiseMax(0.0).cwiseSqrt();
+    return Samples((p.coil_uT_per_A * I).colwise() + p.ambient_uT);
+  });
 }
 
 void check_polarity_line(const FitFunction& fit, Propagation method, const char* name) {
