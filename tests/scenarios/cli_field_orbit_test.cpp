@@ -327,6 +327,14 @@ TEST_CASE("orbit --json is streamed and is still one JSON document, sample by sa
   CHECK(r.out == j.dump(1) + "\n");
   // Streamed, memory does not grow with the points: 150 000 of them within 150 MB of address space (a DOM of
   // them needs over 200 MB and ends in std::bad_alloc, exit 1; the text goes to /dev/null, not to this test).
+  // Not under AddressSanitizer, whose shadow memory alone reserves terabytes of address space.
+#if defined(__SANITIZE_ADDRESS__)
+  return;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+  return;
+#endif
+#endif
   const auto big = hh::test::run_process(
       {"/bin/sh", "-c", "ulimit -v 150000; exec \"$0\" \"$@\" >/dev/null", HARNESS_BIN_PATH, "orbit", "--altitude-km",
        "500", "--inclination-deg", "97", "--epoch", "2025.5", "--duration-s", "150000", "--step-s", "1", "--json"});
