@@ -240,8 +240,11 @@ void ModbusSimServer::process(modbus_t* ctx, const std::uint8_t* req, int length
     std::lock_guard lock(pty_mutex_);
     const int master = pty_master_.load();
     if (master >= 0) {
-      [[maybe_unused]] const auto n = write(master, reply.data(), reply.size());
+      // Stamped before the write: once it is written the client may read it and count its silence from there
+      // before this thread runs again (a reply "ended" after the client's gap had begun, 15 µs short of 5 ms
+      // under ASan on a loaded machine). A pty takes the few bytes at once, so the stamp is the reply's end.
       last_reply_end_ = std::chrono::steady_clock::now();
+      [[maybe_unused]] const auto n = write(master, reply.data(), reply.size());
       gap_open_ = true;
     }
   } else {

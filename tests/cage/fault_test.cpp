@@ -110,6 +110,7 @@ TEST_CASE("a dropped link (TCP connection closed, serial port vanished and back)
   for (const bool rtu : {false, true}) {
     INFO((rtu ? "RTU" : "TCP"));
     const Outcome o = run_with(fault(sim::FaultKind::drop_connection, "relay"), rtu, 2);
+    INFO(o.error << "\n" << o.log.text());
     REQUIRE(o.result);
     CHECK(o.true_field_error_uT < 1e-6);
     CHECK(o.log.count(EventKind::reconnect) >= 1);

@@ -39,6 +39,12 @@ struct EventLog {
       if (e.message.find(text) != std::string::npos) return true;
     return false;
   }
+  // One line per event, for a failing test's message.
+  [[nodiscard]] std::string text() const {
+    std::string out;
+    for (const auto& e : events) out += e.source + ": " + e.message + "\n";
+    return out;
+  }
 };
 
 inline sim::SimParameters exact_parameters() { return sim::SimParameters::exact(); }
