@@ -36,11 +36,12 @@ export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD}
 # (CI) recompiles both sanitizer trees from nothing (measured: the ASan build 375 s of 14.6 min).
 export CCACHE_NOHASHDIR=${CCACHE_NOHASHDIR:-1}
 
-# The test programs built and run under ASan + UBSan: all of them (every harness_add_test of tests/), or a list.
+# The test programs built and run under ASan + UBSan: all of them (every harness_add_test and harness_add_cli_test
+# of tests/ but the TSan program test_threads), or a list.
 tests=${SANITIZE_TESTS:-all}
 [ "$tests" = none ] && tests=""
-[ "$tests" = all ] && tests=$(grep -ho 'harness_add_test(test_[A-Za-z0-9_]*' tests/CMakeLists.txt tests/*/CMakeLists.txt |
-  sed 's/.*(//' | tr '\n' ' ')
+[ "$tests" = all ] && tests=$(grep -hoE '^ *harness_add_(cli_)?test\(test_[A-Za-z0-9_]*' tests/CMakeLists.txt tests/*/CMakeLists.txt |
+  sed 's/.*(//' | grep -vx test_threads | tr '\n' ' ')
 # Test names left out (ctest -E), each named with its reason in docs/fault-matrix.md, "CI": the Monte-Carlo
 # figure tests (hundreds of seeded fits or campaigns each, 20-60x slower under ASan, through code the other tests
 # run), the packaging and Python tests (a second install or build, Python's own code), the browser tests

@@ -1,24 +1,46 @@
 # SPDX-License-Identifier: MIT
-# One Catch2 main and the process helpers for CLI tests (run_process.hpp), compiled once; each
-# tests/<library>/ folder builds one test program and registers its cases with catch_discover_tests.
+# Each tests/<folder>/ builds test_<folder>, the unit tests of its library (harness_add_test), and, when it has
+# tests that start the harness binary, test_<folder>_cli (harness_add_cli_test). Only the CLI programs depend on
+# the binary: a change in calib/ rebuilds hh_calib and test_calib, not the harness (HACKING.md). ctest labels:
+# FOLDER-unit, FOLDER-cli.
+
+# One Catch2 main and the process helpers (run_process.hpp), compiled once for every program.
 add_library(hh_test_main OBJECT catch_main.cpp run_process.cpp)
 target_link_libraries(hh_test_main PUBLIC Catch2::Catch2)
-# run_harness() starts the real binary.
-target_compile_definitions(hh_test_main PRIVATE HARNESS_BIN_PATH="$<TARGET_FILE:harness>")
 harness_warnings(hh_test_main)
+# run_harness() with the binary's path compiled in: the CLI programs only (a unit program calling it does not link).
+add_library(hh_test_cli OBJECT run_harness.cpp)
+target_link_libraries(hh_test_cli PUBLIC Catch2::Catch2)
+target_compile_definitions(hh_test_cli PRIVATE HARNESS_BIN_PATH="$<TARGET_FILE:harness>")
+harness_warnings(hh_test_cli)
 
-# A test program for one folder: harness_add_test(test_calib SOURCES ... LIBS ...)
+function(harness_test_program name kind sources libs)
+  add_executable(${name} ${sources} $<TARGET_OBJECTS:hh_test_main>)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests)
+  target_link_libraries(${name} PRIVATE Catch2::Catch2 ${libs})
+  target_compile_definitions(${name} PRIVATE HARNESS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  harness_warnings(${name})
+  string(REGEX REPLACE "^test_|_cli$" "" folder ${name})
+  # One label per test (catch_discover_tests passes no list): FOLDER-unit or FOLDER-cli; ctest -L takes a regex,
+  # so -L unit, -L calib and -L calib-unit all select.
+  catch_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} PROPERTIES LABELS ${folder}-${kind})
+endfunction()
+
+# Unit tests of a folder's library, linked with the libraries they test; they never start the harness binary:
+#   harness_add_test(test_calib SOURCES a_test.cpp ... LIBS hh_calib ...)
 function(harness_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
-  add_executable(${name} ${ARG_SOURCES} $<TARGET_OBJECTS:hh_test_main>)
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests)
-  target_link_libraries(${name} PRIVATE Catch2::Catch2 ${ARG_LIBS})
-  # CLI tests run the real binary; its path is compiled in.
-  target_compile_definitions(${name} PRIVATE HARNESS_BIN_PATH="$<TARGET_FILE:harness>"
-                                             HARNESS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  harness_test_program(${name} unit "${ARG_SOURCES}" "${ARG_LIBS}")
+endfunction()
+
+# Tests that run build/bin/harness (run_harness(), or HARNESS_BIN_PATH for a BackgroundProcess); the binary is
+# built before them:
+#   harness_add_cli_test(test_calib_cli SOURCES a_cli_test.cpp ... LIBS ...)
+function(harness_add_cli_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  harness_test_program(${name} cli "${ARG_SOURCES};$<TARGET_OBJECTS:hh_test_cli>" "${ARG_LIBS}")
+  target_compile_definitions(${name} PRIVATE HARNESS_BIN_PATH="$<TARGET_FILE:harness>")
   add_dependencies(${name} harness)
-  harness_warnings(${name})
-  catch_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endfunction()
 
 # ThreadSanitizer (.ci/run, HARNESS_SANITIZE=thread): only the threaded parts, in one program that does not
@@ -27,17 +49,12 @@ endfunction()
 # the live view: its feed's readers, its cpp-httplib server against several streams and control requests, and the
 # publisher fed by in-process simulated campaigns while browsers read.
 if(HARNESS_SANITIZE STREQUAL "thread")
-  add_executable(test_threads calib/csv_two_halves_test.cpp calib/coverage_test.cpp calib/synthetic.cpp
-                              cage/cage_sim_test.cpp common/stop_signal_test.cpp live/live_feed_test.cpp
-                              live/live_server_test.cpp live/live_run_test.cpp $<TARGET_OBJECTS:hh_test_main>)
-  target_include_directories(test_threads PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests)
-  target_link_libraries(test_threads PRIVATE Catch2::Catch2 hh_live hh_runner hh_store hh_calib_io hh_calib hh_cage
-                                             hh_cage_sim hh_common Qhull::qhullcpp fmt::fmt
-                                             nlohmann_json::nlohmann_json Threads::Threads)
-  target_compile_definitions(test_threads PRIVATE HARNESS_BIN_PATH="$<TARGET_FILE:harness>"
-                                                  HARNESS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  harness_add_test(test_threads
+    SOURCES calib/csv_two_halves_test.cpp calib/coverage_test.cpp calib/synthetic.cpp cage/cage_sim_test.cpp
+            common/stop_signal_test.cpp live/live_feed_test.cpp live/live_server_test.cpp live/live_run_test.cpp
+    LIBS hh_live hh_runner hh_store hh_calib_io hh_calib hh_cage hh_cage_sim hh_common Qhull::qhullcpp fmt::fmt
+         nlohmann_json::nlohmann_json Threads::Threads)
   set_source_files_properties(calib/coverage_test.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17")
-  catch_discover_tests(test_threads)
   return()
 endif()
 
@@ -47,6 +64,6 @@ endforeach()
 
 # Every example command of README.md and docs/*.md, run against this build so the documentation cannot go stale.
 add_test(NAME docs_examples COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-docs.sh ${CMAKE_BINARY_DIR})
-set_tests_properties(docs_examples PROPERTIES TIMEOUT 120)
+set_tests_properties(docs_examples PROPERTIES TIMEOUT 120 LABELS docs-cli)
 # The command line's help texts and --version.
-harness_add_test(test_docs SOURCES docs/help_text_test.cpp)
+harness_add_cli_test(test_docs SOURCES docs/help_text_test.cpp)

@@ -131,12 +131,6 @@ ProcessResult run_process(const std::vector<std::string>& argv, const std::strin
   return result;
 }
 
-ProcessResult run_harness(const std::vector<std::string>& args, const std::string& input) {
-  std::vector<std::string> argv{HARNESS_BIN_PATH};
-  argv.insert(argv.end(), args.begin(), args.end());
-  return run_process(argv, input);
-}
-
 BackgroundProcess::BackgroundProcess(const std::vector<std::string>& argv) {
   int out_pipe[2], err_pipe[2];
   if (pipe2(out_pipe, O_CLOEXEC) || pipe2(err_pipe, O_CLOEXEC)) throw std::runtime_error("pipe failed");

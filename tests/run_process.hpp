@@ -21,7 +21,8 @@ struct ProcessResult {
 // Runs argv[0] with the arguments (no shell). `input` is written to its standard input.
 [[nodiscard]] ProcessResult run_process(const std::vector<std::string>& argv, const std::string& input = "");
 
-// Runs build/bin/harness with the arguments.
+// Runs build/bin/harness with the arguments. Defined in run_harness.cpp, which only the CLI test programs
+// (harness_add_cli_test, tests/CMakeLists.txt) link: a unit test program that calls it does not link.
 [[nodiscard]] ProcessResult run_harness(const std::vector<std::string>& args, const std::string& input = "");
 
 // A program left running while the test talks to it (a simulator, a held set point): its output is read as it

@@ -6,8 +6,9 @@
 # patch, and optionally an address-space limit in KiB for a revert that would read until memory runs out) this takes a scratch git worktree of the current commit, copies in tests/ as they are in this checkout
 # (so a strengthened test is tried before it is committed), applies only the fix's revert
 # (bench/safety/reverts/ID.patch: the fix undone by hand in today's code, since the fix commits' parents
-# cannot build today's tests), builds only the test program (and with it `harness`, which every test program
-# depends on), runs only that case, and records its result; then the same case on the tree without the revert.
+# cannot build today's tests), builds only the test program (and with it `harness` when it is a CLI program,
+# test_<folder>_cli, which depends on the binary), runs only that case, and records its result; then the same
+# case on the tree without the revert.
 # A row passes when the case FAILS with the revert and PASSES without it.
 #
 # Usage: bench/safety/before_fix.sh [-k] [-o OUT] [ID...]
@@ -33,7 +34,7 @@ while getopts "ko:" opt; do
   case "$opt" in
     k) keep=1 ;;
     o) out="$OPTARG" ;;
-    *) sed -n '2,20p' "$0" >&2; exit 2 ;;
+    *) sed -n '2,22p' "$0" >&2; exit 2 ;;
   esac
 done
 shift $((OPTIND - 1))
@@ -67,8 +68,8 @@ restore_tree() {
   fi
 }
 
-build() {  # program
-  cmake --build "$worktree/build" -j"$jobs" --target harness "$1" >"$worktree/build/last_build.log" 2>&1
+build() {  # program (a CLI program builds the harness first: tests/CMakeLists.txt)
+  cmake --build "$worktree/build" -j"$jobs" --target "$1" >"$worktree/build/last_build.log" 2>&1
 }
 
 # Runs one Catch case; prints "PASS", or "FAIL <what it printed>" on one line.
@@ -76,7 +77,8 @@ run_case() {  # program case [address-space limit in KiB]
   local bin dir spec output rc first
   bin="$worktree/build/bin/$1"
   [[ -x $bin ]] || { echo "FAIL no program $1"; return; }
-  dir="$worktree/build/tests/${1#test_}"  # where ctest runs it
+  dir="${1#test_}"
+  dir="$worktree/build/tests/${dir%_cli}"  # where ctest runs it: test_calib and test_calib_cli in tests/calib
   [[ -d $dir ]] || dir="$worktree/build"
   # Catch's test-spec syntax: ',' separates names, '[' opens a tag, '*' and '\' are special. A case column
   # that starts with '[' is a tag expression, taken as it is (several cases in one process).

@@ -12,16 +12,23 @@ harness_add_test(test_calib
     sigma_coverage_test.cpp
     chi_square_test.cpp
     vector_fit_test.cpp
-    calibrate_cli_test.cpp
     samples_csv_test.cpp
-    calibrate_models_cli_test.cpp
-    apply_export_cli_test.cpp
-    hostile_input_cli_test.cpp
     csv_two_halves_test.cpp
   LIBS hh_calib hh_calib_io hh_common Qhull::qhullcpp)
 set_source_files_properties(coverage_test.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17")
+
+# harness calibrate, apply and calibration export, run as a user runs them.
+harness_add_cli_test(test_calib_cli
+  SOURCES
+    synthetic.cpp
+    calibrate_cli_test.cpp
+    calibrate_models_cli_test.cpp
+    apply_export_cli_test.cpp
+    hostile_input_cli_test.cpp
+  LIBS hh_calib hh_common fmt::fmt)
 
 # The independent implementations: the equations of Hu et al. 2019 in numpy, the coverage with scipy's ConvexHull.
 add_test(NAME calib_matches_numpy_and_scipy
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/independent_check.py $<TARGET_FILE:harness>
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(calib_matches_numpy_and_scipy PROPERTIES LABELS calib-cli)

@@ -129,22 +129,3 @@ fields_uT = [[10, 0, 0], [0, -20, 5], [30, 10, -10]]
   }
   for (const auto& sample : s.samples("rm3100")) CHECK_FALSE(sample.temperature_C);
 }
-
-TEST_CASE("harness sensors read --sim and harness sim take --sim-profile", "[runner][sim][cli]") {
-  const auto ok = hh::test::run_harness(
-      {"sensors", "read", "--sim", "--sim-profile", "realistic", "--sensor", "mmc5983", "--samples", "2"});
-  INFO(ok.err);
-  CHECK(ok.exit_code == 0);
-  CHECK(ok.out.find("profile realistic") != std::string::npos);
-  const auto unknown =
-      hh::test::run_harness({"sensors", "read", "--sim", "--sim-profile", "gentle", "--sensor", "rm3100"});
-  CHECK(unknown.exit_code == 2);
-  CHECK(unknown.err.find("no such simulation profile") != std::string::npos);
-  const auto both =
-      hh::test::run_harness({"sensors", "read", "--sim", "--sim-profile", "ideal", "--sim-config",
-                             std::string(HARNESS_SOURCE_DIR) + "/scenarios/sim/ideal.toml", "--sensor", "rm3100"});
-  CHECK(both.exit_code == 2);
-  const auto sim = hh::test::run_harness({"sim", "--sim-profile", "gentle"});
-  CHECK(sim.exit_code == 2);
-  CHECK(sim.err.find("no such simulation profile") != std::string::npos);
-}

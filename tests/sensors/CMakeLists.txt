@@ -8,8 +8,10 @@ harness_add_test(test_sensors
     mmc5983_test.cpp
     loaded_host_test.cpp
     sim_config_test.cpp
-    sensors_cli_test.cpp
     sample_reader_test.cpp
     scalar_reference_test.cpp
     sensor_physics_test.cpp
   LIBS hh_sensors hh_sensors_sim hh_common Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt util)
+
+# harness sensors list, read and selftest, and calibrate on what they read.
+harness_add_cli_test(test_sensors_cli SOURCES sensors_cli_test.cpp LIBS hh_common nlohmann_json::nlohmann_json)
