@@ -70,8 +70,10 @@ include(HarnessDependencies)
 set(HARNESS_SOURCE_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
 set(HARNESS_INSTALL_DATA_DIR ${CMAKE_INSTALL_FULL_DATADIR}/helmholtz-harness)
 
-# Dependencies point one way, down this list's reverse: harness -> live -> runner -> reports -> analysis ->
-# metrology, store, cage, sensors, scenarios -> calib -> common (docs/architecture.md).
+# Bottom up: each folder includes and links only folders before it in this list (cage/ adds cage/sim, sensors/
+# sensors/sim), e.g. analysis -> store, metrology, cage, calib; runner -> scenarios, cage, sensors, store,
+# calib_io; live, doctor -> runner; harness -> all. The graph: docs/architecture.md, checked by ctest
+# docs_architecture (scripts/check-architecture.py).
 foreach(folder common tools/wmm_convert calib calib_io metrology scenarios cage sensors store analysis reports runner
                live doctor harness)
   add_subdirectory(${folder})

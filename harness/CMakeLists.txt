@@ -35,7 +35,6 @@ target_link_libraries(harness PRIVATE
   hh_calib_io
   hh_scenarios
   hh_sensors
-  hh_sensors_sim
   CLI11::CLI11
   nlohmann_json::nlohmann_json
   fmt::fmt

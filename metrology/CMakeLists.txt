@@ -12,5 +12,5 @@ add_library(hh_metrology STATIC
   symmetric_gauge.cpp
   zero_field.cpp)
 target_include_directories(hh_metrology PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(hh_metrology PUBLIC hh_calib Eigen3::Eigen)
+target_link_libraries(hh_metrology PUBLIC Eigen3::Eigen)
 harness_warnings(hh_metrology)

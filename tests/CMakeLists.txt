@@ -65,5 +65,9 @@ endforeach()
 # Every example command of README.md and docs/*.md, run against this build so the documentation cannot go stale.
 add_test(NAME docs_examples COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-docs.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(docs_examples PROPERTIES TIMEOUT 120 LABELS docs-cli)
+# docs/architecture.md's include table against the code.
+add_test(NAME docs_architecture COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check-architecture.py
+                                        --root ${PROJECT_SOURCE_DIR})
+set_tests_properties(docs_architecture PROPERTIES LABELS docs-unit)
 # The command line's help texts and --version.
 harness_add_cli_test(test_docs SOURCES docs/help_text_test.cpp)
