@@ -69,5 +69,9 @@ set_tests_properties(docs_examples PROPERTIES TIMEOUT 120 LABELS docs-cli)
 add_test(NAME docs_architecture COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check-architecture.py
                                         --root ${PROJECT_SOURCE_DIR})
 set_tests_properties(docs_architecture PROPERTIES LABELS docs-unit)
+# docs/commands.md's option tables generated from --help, the synopses and docs/calibrate.md's table against it.
+add_test(NAME docs_cli_options COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/cli-doc-tables.py
+                                       --harness $<TARGET_FILE:harness> --root ${PROJECT_SOURCE_DIR} --check)
+set_tests_properties(docs_cli_options PROPERTIES LABELS docs-cli)
 # The command line's help texts and --version.
 harness_add_cli_test(test_docs SOURCES docs/help_text_test.cpp)

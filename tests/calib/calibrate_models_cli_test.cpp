@@ -2,6 +2,9 @@
 // `harness calibrate` with the column options: named raw columns, the export's x_uT columns, per-sample
 // magnitudes, reference vectors (--model vector) and temperature terms.
 #include <algorithm>
+#include <regex>
+#include <string>
+#include <vector>
 
 #include <Eigen/LU>
 #include <catch2/catch.hpp>
@@ -238,9 +241,16 @@ TEST_CASE("calibrate --help shows every option with an example", "[calib][cli]")
   const auto help = run_harness({"calibrate", "--help"});
   REQUIRE(help.exit_code == 0);
   const std::string docs = hh::read_text_file(std::string(HARNESS_SOURCE_DIR) + "/docs/calibrate.md");
-  for (const char* option :
-       {"--columns", "--model", "--field-magnitude", "--magnitude-column", "--reference-columns",
-        "--temperature-column", "--reference-temperature", "--robust", "--min-coverage", "--noise-sigma", "--json"}) {
+  // The options as --help lists them (its one source), -h,--help and --version aside.
+  std::vector<std::string> options;
+  const std::size_t from = help.out.find("\nOptions:");
+  REQUIRE(from != std::string::npos);
+  const std::string listed = help.out.substr(from, help.out.find("\n\n", from + 1) - from);
+  const std::regex option_line(R"(\n  (--[a-z][a-z0-9-]*))");
+  for (auto it = std::sregex_iterator(listed.begin(), listed.end(), option_line); it != std::sregex_iterator(); ++it)
+    if ((*it)[1] != "--version") options.push_back((*it)[1]);
+  CHECK(options.size() >= 12);
+  for (const std::string& option : options) {
     INFO(option);
     // Once in the option list and once in an example.
     const std::size_t first = help.out.find(option);
