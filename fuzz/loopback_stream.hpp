@@ -5,8 +5,8 @@
 // server closed the connection or went quiet. What a plain send-everything-then-poll loop got wrong:
 //  - libFuzzer's -timeout is a SIGALRM every timeout / 2 + 1 seconds, and poll() is never restarted after a
 //    signal handler (SA_RESTART or not, signal(7)): an EINTR is retried here, not taken for a silent server.
-//    Taken for one, it was the "stall after a few thousand inputs" of docs/fault-matrix.md: the first alarm,
-//    6 s into every run, whatever the input;
+//    Taken for one, it looks like a server that stalls at the first alarm, 6 s into every run, whatever the
+//    input (docs/fault-matrix.md, "Fuzzing and sanitizers");
 //  - a stream of many requests whose replies outgrow the socket buffers would deadlock a client that writes
 //    everything before it reads anything (each side blocked on a full buffer): it reads while it writes.
 #include <cerrno>

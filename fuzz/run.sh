@@ -19,7 +19,7 @@ build_dir=${2:-build-fuzz}
 jobs=${FUZZ_JOBS:-2}
 all_targets=$(grep -o 'harness_add_fuzzer(fuzz_[A-Za-z0-9_]*' fuzz/CMakeLists.txt | sed 's/.*(//')
 targets=${FUZZ_TARGETS:-$all_targets}
-# FUZZ_EXCLUDE="fuzz_a fuzz_b": targets not run (a known, open finding: docs/fault-matrix.md names it).
+# FUZZ_EXCLUDE="fuzz_a fuzz_b": targets not run (e.g. one with a known, open finding).
 for t in ${FUZZ_EXCLUDE:-}; do targets=$(echo "$targets" | tr ' ' '\n' | grep -vx "$t" || true); done
 
 # A build directory configured already (.ci/run's ASan build, which also holds the tests) is used as it is.
