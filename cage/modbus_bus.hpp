@@ -21,7 +21,8 @@
 #include "cage/modbus_endpoint.hpp"
 #include "common/clock.hpp"
 
-struct _modbus;
+// libmodbus's context (modbus_t), declared by its own name so that this header need not include <modbus.h>.
+struct _modbus;  // NOLINT(bugprone-reserved-identifier): the name is libmodbus's, not ours
 
 namespace hh::cage {
 

@@ -9,7 +9,8 @@ packages=(
   libeigen3-dev libmodbus-dev libhidapi-dev libqhull-dev catch2 libgeographiclib-dev
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfast-float-dev libsqlite3-dev libfmt-dev
   libbenchmark-dev libssl-dev
-  python3 python3-numpy python3-scipy mbpoll clang-format
+  python3 python3-numpy python3-scipy mbpoll
+  clang-format clang-tidy  # CI's formatting check and scripts/tidy.sh
   qhull-bin  # bench/calib: the bare `qhull FA` process that harness calibrate is timed against
   help2man pybind11-dev python3-dev python3-pandas dpkg-dev
   clang libclang-rt-14-dev

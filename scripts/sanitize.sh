@@ -50,10 +50,10 @@ exclude=${SANITIZE_EXCLUDE:-'_NOT_BUILT|^package_|^python_|^docs_examples$|^cali
 fuzzers=$(grep -o 'harness_add_fuzzer(fuzz_[A-Za-z0-9_]*' fuzz/CMakeLists.txt | sed 's/.*(//')
 
 stage "ASan + UBSan build (clang -O1)"
+# The trees are the presets of CMakePresets.json (the flags are written there once; the project's warnings are
+# errors in both).
 asan=build-asan
-cmake -S . -B "$asan" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" -DHARNESS_SANITIZE=address -DHARNESS_FUZZ=ON \
-  -DHARNESS_BUILD_BENCH=OFF -DHARNESS_BUILD_PYTHON=OFF -DHARNESS_MAN_PAGES=OFF >/dev/null
+cmake --preset asan >/dev/null
 # shellcheck disable=SC2086
 if [ -n "$tests" ]; then
   if [ "${SANITIZE_TESTS:-all}" = all ]; then
@@ -84,8 +84,7 @@ FUZZ_NO_BUILD=1 fuzz/run.sh "${FUZZ_SECONDS:-20}" "$asan" || failed+=" fuzzing"
 
 stage "ThreadSanitizer (threaded parts)"
 tsan=build-tsan
-cmake -S . -B "$tsan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
-  -DHARNESS_SANITIZE=thread -DHARNESS_BUILD_BENCH=OFF -DHARNESS_BUILD_PYTHON=OFF -DHARNESS_MAN_PAGES=OFF >/dev/null
+cmake --preset tsan >/dev/null
 cmake --build "$tsan" -j2 --target test_threads
 # HARNESS_TIME_FACTOR 4: TSan's documented slowdown is 5-15x on the instrumented code, most of which here waits.
 # The suppressions: races inside Debian's uninstrumented cpp-httplib (the file says why).
