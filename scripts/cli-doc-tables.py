@@ -51,7 +51,12 @@ def entries(c):
     return [e for e in out if not set(e[0].split(",")) <= SKIP]
 
 
+# --help names where this build looks for files; the doc must not depend on where it was built.
+MACHINE_PATH = re.compile(r" \((/[^()]*)\)")
+
+
 def cell(text):
+    text = MACHINE_PATH.sub("", text)
     return text.replace("|", "\\|").replace("<", "&lt;")
 
 
