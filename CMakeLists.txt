@@ -56,6 +56,7 @@ else()
 endif()
 option(HARNESS_CALIB_ONLY "Configure only the calibration library (HelmholtzHarness::calib)" ${calib_only_default})
 if(HARNESS_CALIB_ONLY)
+  add_subdirectory(vocabulary)
   add_subdirectory(calib)
   return()
 endif()
@@ -72,7 +73,7 @@ set(HARNESS_INSTALL_DATA_DIR ${CMAKE_INSTALL_FULL_DATADIR}/helmholtz-harness)
 
 # Dependencies point one way, down this list's reverse: harness -> live -> runner -> reports -> analysis ->
 # metrology, store, cage, sensors, scenarios -> calib -> common (docs/architecture.md).
-foreach(folder common tools/wmm_convert calib calib_io metrology scenarios cage sensors store analysis reports runner
+foreach(folder vocabulary common tools/wmm_convert calib calib_io metrology scenarios cage sensors store analysis reports runner
                live doctor harness)
   add_subdirectory(${folder})
 endforeach()

@@ -54,7 +54,7 @@ SensorAnalysis analyse_sensor(const std::string& name, const RunRecord& run,
   propagate_budgets(a, d, run, stated, warnings, SensorTemperature{temperature ? &*temperature : nullptr, &tempco});
 
   const auto t = thresholds.find(name);
-  const CalibrationKind verdict_model = t != thresholds.end() ? t->second.model : CalibrationKind::vector;
+  const Model verdict_model = t != thresholds.end() ? t->second.model : Model::vector;
   if (const ModelCalibration* m = a.model(verdict_model); m && m->ok) {
     score_steps(a, *m, d, run, stated, warnings);
     a.verdict_basis = m->accuracy ? m->accuracy->basis
@@ -82,7 +82,7 @@ SensorAnalysis analyse_sensor(const std::string& name, const RunRecord& run,
 
 }  // namespace
 
-const ModelCalibration* SensorAnalysis::model(CalibrationKind kind) const {
+const ModelCalibration* SensorAnalysis::model(Model kind) const {
   for (const auto& m : models)
     if (m.kind == kind) return &m;
   return nullptr;

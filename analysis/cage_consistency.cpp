@@ -116,9 +116,9 @@ std::optional<ReferenceAnalysis> analyse_reference(const RunRecord& run, const C
   return out;
 }
 
-Check cage_consistency_check(const ReferenceAnalysis& r, CalibrationKind model) {
+Check cage_consistency_check(const ReferenceAnalysis& r, Model model) {
   Check c;
-  c.name = "cage_consistency";
+  c.name = CheckName::cage_consistency;
   c.model = model;
   c.threshold = kCageConsistencyAlpha;
   c.lower_is_better = false;

@@ -25,7 +25,7 @@ inline constexpr double kCageConsistencyAlpha = 0.01;
 
 // The check `cage_consistency` (value: χ² p; passes at p >= alpha), judged for `model`; a check that could not
 // be made fails (value NaN), since the accuracy claim would rest on an unchecked cage.
-[[nodiscard]] Check cage_consistency_check(const ReferenceAnalysis& reference, CalibrationKind model);
+[[nodiscard]] Check cage_consistency_check(const ReferenceAnalysis& reference, Model model);
 
 // |h| − |B_reference| of the model's dwell means at the hold-out set points that have a reading (all measured
 // set points but the ambient checks when there are none); std::nullopt without readings.

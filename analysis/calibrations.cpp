@@ -29,14 +29,14 @@ calib::CalibrationResult full_per_sample(const calib::Samples& raw, const Eigen:
   return r;
 }
 
-ModelCalibration from_scalar(CalibrationKind kind, const calib::Samples& fit_raw, const calib::Samples& fit_cmd,
+ModelCalibration from_scalar(Model kind, const calib::Samples& fit_raw, const calib::Samples& fit_cmd,
                              const Eigen::VectorXd& mags, const calib::CalibrationOptions& options) {
   ModelCalibration m;
   m.kind = kind;
   try {
-    const calib::CalibrationResult r = kind == CalibrationKind::diagonal ? calib::calibrate(fit_raw, options)
-                                       : kind == CalibrationKind::full   ? full_per_sample(fit_raw, mags, options)
-                                                                         : calib::calibrate(fit_raw, mags, options);
+    const calib::CalibrationResult r = kind == Model::diagonal ? calib::calibrate(fit_raw, options)
+                                       : kind == Model::full   ? full_per_sample(fit_raw, mags, options)
+                                                               : calib::calibrate(fit_raw, mags, options);
     m.ok = true;
     m.Kc = r.Kc;
     m.bc = r.bc;
@@ -57,7 +57,7 @@ ModelCalibration from_scalar(CalibrationKind kind, const calib::Samples& fit_raw
 
 ModelCalibration from_vector(const calib::Samples& fit_raw, const calib::Samples& fit_cmd) {
   ModelCalibration m;
-  m.kind = CalibrationKind::vector;
+  m.kind = Model::vector;
   try {
     const calib::VectorCalibration v = calib::fit_vector(fit_raw, fit_cmd);
     m.ok = true;
@@ -101,9 +101,9 @@ std::vector<ModelCalibration> fit_models(const SensorSamples& d, const std::stri
   // reading where the run has one, else the commanded magnitude.
   const Eigen::VectorXd mags =
       d.fit_mag.size() == d.fit_cmd.cols() ? d.fit_mag : Eigen::VectorXd(d.fit_cmd.colwise().norm().transpose());
-  models.push_back(from_scalar(CalibrationKind::diagonal, d.fit_raw, d.fit_cmd, mags, diag));
-  models.push_back(from_scalar(CalibrationKind::full, d.fit_raw, d.fit_cmd, mags, full));
-  models.push_back(from_scalar(CalibrationKind::known_magnitude, d.fit_raw, d.fit_cmd, mags, known));
+  models.push_back(from_scalar(Model::diagonal, d.fit_raw, d.fit_cmd, mags, diag));
+  models.push_back(from_scalar(Model::full, d.fit_raw, d.fit_cmd, mags, full));
+  models.push_back(from_scalar(Model::known_magnitude, d.fit_raw, d.fit_cmd, mags, known));
   models.push_back(from_vector(d.fit_raw, d.fit_cmd));
   if (hull)
     for (auto& m : models)

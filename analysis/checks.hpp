@@ -13,15 +13,9 @@
 namespace hh::analysis {
 
 struct Thresholds {
-  CalibrationKind model = CalibrationKind::vector;  // the calibration the checks judge
-  std::map<std::string, double> limits;             // by check name (kCheckNames)
+  Model model = Model::vector;         // the calibration the checks judge
+  std::map<CheckName, double> limits;  // by threshold (kThresholdChecks)
 };
-
-// Every check the analysis knows, in the order they are reported.
-inline constexpr const char* kCheckNames[] = {
-    "magnitude_rms_uT",    "magnitude_p95_uT", "vector_rms_uT", "vector_p95_uT", "angle_rms_deg",
-    "coverage_min",        "drift_max_uT",     "orbit_rms_uT",  "vector_U95_uT", "linearity_max_deviation_uT",
-    "zero_field_offset_uT"};
 
 // By sensor name; empty when the run has none. hh::InputError naming the sensor and key when malformed.
 [[nodiscard]] std::map<std::string, Thresholds> parse_thresholds(const RunRecord& run);
@@ -33,7 +27,7 @@ inline constexpr double kMinCleanFitSamples = 24;  // two per parameter of the 1
 inline constexpr double kMinCleanHoldoutSamples = 6;
 inline constexpr double kMinCleanShare = 0.9;
 
-// One Check per limit, in kCheckNames order, then the three data checks above (clean_fit_samples,
+// One Check per limit, in kThresholdChecks order, then the three data checks above (clean_fit_samples,
 // clean_holdout_samples, clean_share). A value that cannot be computed (no model, no hold-out points)
 // is NaN and fails.
 [[nodiscard]] std::vector<Check> evaluate_checks(const SensorAnalysis& sensor, const Thresholds& thresholds);

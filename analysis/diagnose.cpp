@@ -52,7 +52,7 @@ void structure_warnings(const std::vector<ResidualStructure>& r, std::vector<Mod
 const SensorAnalysis* other_with_vector(const RunAnalysis& run, const std::string& name) {
   for (const auto& s : run.sensors)
     if (s.name != name)
-      if (const auto* m = s.model(CalibrationKind::vector); m && m->ok) return &s;
+      if (const auto* m = s.model(Model::vector); m && m->ok) return &s;
   return nullptr;
 }
 
@@ -104,12 +104,12 @@ void diagnose_run(RunAnalysis& run, const std::map<std::string, SensorSamples>& 
   const RunRecord& r = run.record;
   for (auto& s : run.sensors) {
     TemperatureCoefficients& c = s.diagnostics.temperature;
-    const ModelCalibration* m = s.model(CalibrationKind::vector);
+    const ModelCalibration* m = s.model(Model::vector);
     const SensorAnalysis* other = other_with_vector(run, s.name);
     if (c.estimated && m && m->ok && other && samples.count(s.name) && samples.count(other->name))
       if (const auto T = board_temperature(r.samples.at(s.name), r))
-        fit_temperature_offset(c, *T, *m, samples.at(s.name).ambient_raw, other->name,
-                               *other->model(CalibrationKind::vector), samples.at(other->name).ambient_raw, r);
+        fit_temperature_offset(c, *T, *m, samples.at(s.name).ambient_raw, other->name, *other->model(Model::vector),
+                               samples.at(other->name).ambient_raw, r);
     if (c.estimated)
       if (const store::SensorTruth* t = r.truth.sensor(s.name))
         temperature_truth(c, *t, other ? r.truth.sensor(other->name) : nullptr);
@@ -121,8 +121,8 @@ void diagnose_run(RunAnalysis& run, const std::map<std::string, SensorSamples>& 
   if (run.sensors.size() == 2) {
     const SensorAnalysis& a = run.sensors[0];
     const SensorAnalysis& b = run.sensors[1];
-    const auto* ma = a.model(CalibrationKind::vector);
-    const auto* mb = b.model(CalibrationKind::vector);
+    const auto* ma = a.model(Model::vector);
+    const auto* mb = b.model(Model::vector);
     if (ma && ma->ok && mb && mb->ok && samples.count(a.name) && samples.count(b.name)) {
       run.diagnostics.sensors_difference = sensors_difference(a.name, calibrated_holdout(*ma, samples.at(a.name), r),
                                                               b.name, calibrated_holdout(*mb, samples.at(b.name), r));
@@ -155,7 +155,8 @@ void diagnose_run(RunAnalysis& run, const std::map<std::string, SensorSamples>& 
                fmt::format("{} passes ({:.4g} against {:.4g}) where the simulation's true calibration fails it "
                            "({:.4g}): the fit absorbs part of what the linear model does not describe (at these "
                            "fields), so the pass says less than it seems",
-                           s.checks[i].name, s.checks[i].value, s.checks[i].threshold, s.truth_checks[i].value)});
+                           to_string(s.checks[i].name), s.checks[i].value, s.checks[i].threshold,
+                           s.truth_checks[i].value)});
         }
   for (const auto& s : run.sensors)
     for (const auto& w : s.diagnostics.warnings)

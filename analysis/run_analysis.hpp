@@ -23,11 +23,9 @@
 #include "metrology/linearity.hpp"
 #include "metrology/zero_field.hpp"
 #include "store/vocabulary.hpp"
+#include "vocabulary/check_name.hpp"
 
 namespace hh::analysis {
-
-using store::CalibrationKind;
-using store::Verdict;
 
 struct ModelScores {
   ErrorStats magnitude_uT;  // |h| − |B_cmd|
@@ -53,7 +51,7 @@ struct TruthErrors {
 
 // One calibration of one sensor.
 struct ModelCalibration {
-  CalibrationKind kind = CalibrationKind::vector;
+  Model kind = Model::vector;
   bool ok = false;
   std::string refusal;  // why it could not be computed (when !ok)
   Eigen::Matrix3d Kc = Eigen::Matrix3d::Identity();
@@ -82,9 +80,9 @@ struct ModelCalibration {
 
 // One threshold of the scenario against its value.
 struct Check {
-  std::string name;                                 // e.g. vector_rms_uT
-  CalibrationKind model = CalibrationKind::vector;  // the calibration it judges
-  double value = 0;                                 // NaN when it could not be computed (a failed check)
+  CheckName name = CheckName::vector_rms_uT;
+  Model model = Model::vector;  // the calibration it judges
+  double value = 0;             // NaN when it could not be computed (a failed check)
   double threshold = 0;
   bool lower_is_better = true;
   bool pass = false;
@@ -143,7 +141,7 @@ struct SensorAnalysis {
   std::vector<double> magnitude_residuals_uT;  // hold-out |h| − |B| samples of the verdict model
   // Scores of the verdict model beyond the sphere sweep: linearity from the magnitude steps, the zero-field
   // offset from the null steps, per-axis scale and orthogonality from the axis sweeps; absent without them.
-  CalibrationKind scores_model = CalibrationKind::vector;
+  Model scores_model = Model::vector;
   std::optional<metrology::Linearity> linearity;
   std::optional<metrology::ZeroField> zero_field;
   std::optional<metrology::AxisSweepScores> axis_sweeps;
@@ -155,7 +153,7 @@ struct SensorAnalysis {
   Verdict verdict = Verdict::no_thresholds;  // pass, fail or no_thresholds
   std::string verdict_basis;                 // what the verdict model's accuracy claim rests on
   SensorDiagnostics diagnostics;             // settle, ambient steps, temperature, model warnings
-  [[nodiscard]] const ModelCalibration* model(CalibrationKind kind) const;
+  [[nodiscard]] const ModelCalibration* model(Model kind) const;
 };
 
 // The configured cage against a scalar reference's |B| over the campaign's set points

@@ -11,8 +11,8 @@ std::optional<std::string> RunRecord::meta_value(std::string_view key) const {
 std::optional<store::RunStatus> RunRecord::status() const {
   const auto text = meta_value(store::meta_key::status);
   if (!text) return std::nullopt;
-  return store::required(store::parse_run_status(*text), (dir / "run.sqlite").string() + ": run_meta 'status'",
-                         "run status", *text);
+  return required(parse_run_status(*text), (dir / "run.sqlite").string() + ": run_meta 'status'", "run status",
+                  *text);
 }
 
 const store::SetpointRecord* RunRecord::setpoint(int index) const {

@@ -39,7 +39,7 @@ ModelScores score(const ModelCalibration& m, const calib::Samples& raw, const ca
 
 std::map<int, Eigen::Vector3d> score_setpoints(SensorAnalysis& a, const SensorSamples& d, const RunRecord& run) {
   std::map<int, Eigen::Vector3d> holdout_means;
-  const ModelCalibration* v = a.model(CalibrationKind::vector);
+  const ModelCalibration* v = a.model(Model::vector);
   if (!v || !v->ok) return holdout_means;
   for (const auto& [index, raw] : d.ambient_raw)
     a.drift.ambient_track.emplace_back(run.setpoint(index)->t_start_s, v->Kc * raw + v->bc);

@@ -19,8 +19,8 @@ Eigen::Vector3d vec(const store::Vec3& v) { return {v[0], v[1], v[2]}; }
 
 double scale_error_ppm(const ModelCalibration& m, const Eigen::Matrix3d& K) {
   const Eigen::Vector3d s = Eigen::JacobiSVD<Eigen::Matrix3d>(m.Kc * K).singularValues();
-  return 1e6 * (store::has_absolute_scale(m.kind) ? (s.array() - 1.0).abs().maxCoeff()
-                                                  : (s.maxCoeff() - s.minCoeff()) / s.mean());
+  return 1e6 *
+         (has_absolute_scale(m.kind) ? (s.array() - 1.0).abs().maxCoeff() : (s.maxCoeff() - s.minCoeff()) / s.mean());
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <set>
 #include <stdexcept>
 
@@ -28,6 +29,13 @@ constexpr int kScalarDraws = 100;
 constexpr int kVectorDraws = 200;
 
 Eigen::Vector3d vec(const store::Vec3& v) { return {v[0], v[1], v[2]}; }
+
+// Each model's own seeded stream of draws, by its place in kCampaignModels (1 diagonal, ..., 4 vector): the same
+// draws in every run of every build.
+std::uint64_t seed_of(Model kind) {
+  const auto* at = std::find(std::begin(kCampaignModels), std::end(kCampaignModels), kind);
+  return 1 + static_cast<std::uint64_t>(at - std::begin(kCampaignModels));
+}
 
 int axis_index(const std::string& axis) { return axis == "x" ? 0 : axis == "y" ? 1 : axis == "z" ? 2 : -1; }
 
@@ -77,23 +85,23 @@ metrology::FitParams aligned(const Eigen::Matrix3d& Kc, const Eigen::Vector3d& b
 }
 
 // The fit of one model as the analysis runs it, on dwell means; scalar models aligned as they are scored.
-metrology::FitFunction fit_function(CalibrationKind kind, double full_scale) {
+metrology::FitFunction fit_function(Model kind, double full_scale) {
   calib::CalibrationOptions o;
   o.compute_coverage = false;
-  o.model = kind == CalibrationKind::diagonal ? calib::Model::diagonal : calib::Model::full;
+  o.model = kind == Model::diagonal ? calib::Model::diagonal : calib::Model::full;
   switch (kind) {
-    case CalibrationKind::vector:
+    case Model::vector:
       return [](const metrology::Samples& raw, const metrology::Samples& cmd, const Eigen::VectorXd&) {
         const calib::VectorCalibration v = calib::fit_vector(raw, cmd);
         return metrology::FitParams{v.Kc, v.bc};
       };
-    case CalibrationKind::diagonal:
+    case Model::diagonal:
       return [o](const metrology::Samples& raw, const metrology::Samples& cmd, const Eigen::VectorXd&) {
         const calib::CalibrationResult r = calib::calibrate(raw, o);
         return aligned(r.Kc, r.bc, raw, cmd);
       };
-    case CalibrationKind::full:
-    case CalibrationKind::known_magnitude:
+    case Model::full:
+    case Model::known_magnitude:
       return [o, full_scale](const metrology::Samples& raw, const metrology::Samples& cmd, const Eigen::VectorXd& m) {
         const calib::CalibrationResult r = calib::calibrate(raw, m, o);
         return aligned(full_scale * r.Kc, full_scale * r.bc, raw, cmd);
@@ -311,7 +319,7 @@ void propagate_budgets(SensorAnalysis& a, const SensorSamples& d, const RunRecor
     if (!m.ok) continue;
     try {
       double full_scale = 1;
-      if (m.kind == CalibrationKind::full) {
+      if (m.kind == Model::full) {
         // The full model's scale is the free fit's (see calibrations.cpp), fixed at its nominal value.
         calib::CalibrationOptions o;
         o.compute_coverage = false;
@@ -320,17 +328,17 @@ void propagate_budgets(SensorAnalysis& a, const SensorSamples& d, const RunRecor
       }
       metrology::PropagationOptions o;
       o.method = metrology::Propagation::monte_carlo;
-      o.draws = m.kind == CalibrationKind::vector ? kVectorDraws : kScalarDraws;
-      o.random_seed = 1 + static_cast<std::uint64_t>(m.kind);
+      o.draws = m.kind == Model::vector ? kVectorDraws : kScalarDraws;
+      o.random_seed = seed_of(m.kind);
       m.budget = metrology::propagate_budget(fit_function(m.kind, full_scale), pts, u, o);
       const metrology::FitParams at{m.alignment * m.Kc, m.alignment * m.bc};
-      if (m.kind != CalibrationKind::vector) {
+      if (m.kind != Model::vector) {
         m.symmetric = metrology::symmetric_gauge(at);
         const metrology::Matrix12d cov = metrology::symmetric_gauge_covariance(at, m.budget->total_covariance);
         m.sigma_total_Kc_symmetric = metrology::sigma_Kc_of(cov);
         m.sigma_total_bc_symmetric = metrology::sigma_bc_of(cov);
       }
-      const bool scalar_magnitudes = m.kind == CalibrationKind::full || m.kind == CalibrationKind::known_magnitude;
+      const bool scalar_magnitudes = m.kind == Model::full || m.kind == Model::known_magnitude;
       const metrology::AccuracyBasis& b = scalar_magnitudes ? referenced_basis : basis;
       m.accuracy = hold.empty()
                        ? metrology::reading_accuracy_at_magnitude(at, m.budget->total_covariance, raw_sigma, m.H0, b)

@@ -1,8 +1,9 @@
 # SPDX-License-Identifier: MIT
 # hh_calib: ellipsoid (Hu et al. 2019 diagonal, full, auto), known-magnitude and robust fits, vector fit, coverage,
-# uncertainties. Depends on Eigen and Qhull only.
+# uncertainties. Depends on Eigen and Qhull only, and on vocabulary/ (the model names, the standard library only).
 # Another project may add this folder on its own (add_subdirectory(<harness>/calib)): it then finds its two
-# dependencies itself and builds with that project's flags; the target is HelmholtzHarness::calib either way.
+# dependencies itself, adds vocabulary/ beside it and builds with that project's flags; the target is
+# HelmholtzHarness::calib either way.
 if(NOT TARGET Eigen3::Eigen)
   find_package(Eigen3 3.3 CONFIG REQUIRED)
 endif()
@@ -15,6 +16,9 @@ endif()
 if(NOT COMMAND harness_warnings)
   include(GNUInstallDirs)
   include(${CMAKE_CURRENT_LIST_DIR}/../cmake/HarnessWarnings.cmake)
+endif()
+if(NOT TARGET hh_vocabulary)
+  add_subdirectory(${CMAKE_CURRENT_LIST_DIR}/../vocabulary ${CMAKE_CURRENT_BINARY_DIR}/vocabulary)
 endif()
 
 add_library(hh_calib STATIC
@@ -40,7 +44,7 @@ target_include_directories(hh_calib PUBLIC $<BUILD_INTERFACE:${hh_calib_include_
 # The library uses C++20 inside; its headers are C++17, so a C++17 project can use it.
 target_compile_features(hh_calib PRIVATE cxx_std_20 INTERFACE cxx_std_17)
 set_target_properties(hh_calib PROPERTIES EXPORT_NAME calib POSITION_INDEPENDENT_CODE ON CXX_EXTENSIONS OFF)
-target_link_libraries(hh_calib PUBLIC Eigen3::Eigen PRIVATE Qhull::qhullcpp Threads::Threads)
+target_link_libraries(hh_calib PUBLIC hh_vocabulary Eigen3::Eigen PRIVATE Qhull::qhullcpp Threads::Threads)
 harness_warnings(hh_calib)
 # Debian's Qhull 2020.2 C++ headers declare constructors with template-ids, which C++20 rejects; the one file
 # that includes them is compiled as C++17 (it uses nothing newer).

@@ -21,25 +21,6 @@
 
 namespace hh::calib {
 
-const char* to_string(Model model) {
-  switch (model) {
-    case Model::diagonal:
-      return "diagonal";
-    case Model::full:
-      return "full";
-    case Model::automatic:
-      return "auto";
-  }
-  return "?";
-}
-
-std::optional<Model> parse_model(const std::string& name) {
-  if (name == "diagonal") return Model::diagonal;
-  if (name == "full") return Model::full;
-  if (name == "auto") return Model::automatic;
-  return std::nullopt;
-}
-
 namespace {
 
 // What the residuals are measured against: a free H0 (the algebraic start's), a given one, or one per sample.
@@ -225,6 +206,8 @@ Screened robust_fit(const Samples& raw, Model model, const Magnitude& magnitude,
 }
 
 void check_options(const CalibrationOptions& o, Eigen::Index n) {
+  if (!is_ellipsoid_model(o.model))
+    throw std::invalid_argument(std::string("calibrate fits diagonal, full or auto, not ") + to_string(o.model));
   if (o.field_magnitude_uT && o.field_magnitudes_uT.size() > 0)
     throw std::invalid_argument("a field magnitude and per-sample magnitudes are mutually exclusive");
   if (o.field_magnitudes_uT.size() > 0) {

@@ -9,20 +9,17 @@
 
 #include <Eigen/Core>
 
+#include "vocabulary/model.hpp"
+
 namespace hh::calib {
 
 // Samples as columns: 3 x N, µT.
 using Samples = Eigen::Matrix3Xd;
 
-enum class Model {
-  diagonal,   // Hu et al. 2019: axis-aligned ellipsoid, plain algebraic least squares, no refinement
-  full,       // ellipsoid with cross terms, refined on the geometric residual
-  automatic,  // diagonal or full, chosen by BIC on refined geometric residuals
-};
-
-[[nodiscard]] const char* to_string(Model model);
-// "diagonal" | "full" | "auto"; std::nullopt otherwise.
-[[nodiscard]] std::optional<Model> parse_model(const std::string& name);
+// The model vocabulary (vocabulary/model.hpp). calibrate() fits the ellipsoid models: diagonal (Hu et al. 2019:
+// axis-aligned ellipsoid, plain algebraic least squares, no refinement), full (cross terms, refined on the
+// geometric residual) and automatic (either, chosen by BIC on refined geometric residuals).
+using hh::Model;
 
 struct CalibrationOptions {
   Model model = Model::full;

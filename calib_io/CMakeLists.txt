@@ -10,5 +10,5 @@ add_library(hh_calib_io STATIC
   row_selection.cpp
   samples_csv.cpp)
 target_include_directories(hh_calib_io PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(hh_calib_io PUBLIC hh_calib hh_common nlohmann_json::nlohmann_json PRIVATE FastFloat::fast_float fmt::fmt Threads::Threads)
+target_link_libraries(hh_calib_io PUBLIC hh_calib hh_vocabulary hh_common nlohmann_json::nlohmann_json PRIVATE FastFloat::fast_float fmt::fmt Threads::Threads)
 harness_warnings(hh_calib_io)

@@ -74,7 +74,7 @@ std::string c_header(const LoadedCalibration& c, const std::string& id, const st
       " */\n"
       "#ifndef {11}\n#define {11}\n\n",
       id, c.temperature ? "  with Kc = Kc + dT * Kc_per_C, bc = bc + dT * bc_per_C, dT = temperature_C - T0_C" : "",
-      c.temperature ? "; temperatures in °C" : "", c.model,
+      c.temperature ? "; temperatures in °C" : "", c.model_text(),
       p.contains("software_version") ? text_of(p, "software_version") : std::string(version_number()),
       p.contains("git_revision") ? text_of(p, "git_revision") : std::string(git_revision()), c.source, c.file_sha256,
       input, p.contains("created_utc") ? text_of(p, "created_utc") : text_of(p, "run_started_utc"), exported_utc,
@@ -97,7 +97,7 @@ nlohmann::json export_json(const LoadedCalibration& c, const std::string& export
   nlohmann::json j;
   j["schema"] = "helmholtz-harness-calibration";
   j["schema_version"] = kExportSchemaVersion;
-  j["model"] = c.model;
+  j["model"] = c.model_text();
   j["equation"] =
       c.temperature ? "h = (Kc + dT*Kc_per_C)*raw + bc + dT*bc_per_C, dT = T - reference_C" : "h = Kc*raw + bc";
   j["units"] = {{"raw", "uT"}, {"h", "uT"}, {"Kc", "1"}, {"bc", "uT"}};

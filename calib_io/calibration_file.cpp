@@ -57,6 +57,13 @@ const nlohmann::json& campaign_node(const nlohmann::json& j, const std::string& 
   return node;
 }
 
+// The "model" of one calibration: absent or "?" (a bare {"Kc", "bc"}, or an export of one) is none.
+std::optional<Model> model_of(const nlohmann::json& j, const std::string& path) {
+  const std::string text = j.value("model", std::string("?"));
+  if (text == "?") return std::nullopt;
+  return required(parse_model(text), fmt::format("{}: key 'model'", path), "model", text);
+}
+
 }  // namespace
 
 Eigen::Matrix3d LoadedCalibration::Kc_at(double temperature_C) const {
@@ -83,10 +90,10 @@ LoadedCalibration load_calibration(const std::string& path, const std::string& s
   const nlohmann::json* node = &j;
   try {
     if (j.contains("sensors")) {  // a campaign's results.json
-      const std::string m = model.empty() ? "vector" : model;
+      const std::string m = model.empty() ? to_string(Model::vector) : model;
       c.sensor = sensor;
       node = &campaign_node(j, path, c.sensor, m, where);
-      c.model = m;
+      c.model = parse_model(m);  // a key of results.json's calibration: one of kCampaignModels
       const nlohmann::json run = j.value("run", nlohmann::json::object());
       c.provenance = {{"software_version", run.value("software_version", nlohmann::json(nullptr))},
                       {"git_revision", run.value("git_revision", nlohmann::json(nullptr))},
@@ -99,7 +106,7 @@ LoadedCalibration load_calibration(const std::string& path, const std::string& s
                         "calibration",
                         path));
       if (single == SingleCalibration::belongs_to_sensor) c.sensor = sensor;
-      c.model = j.value("model", std::string("?"));
+      c.model = model_of(j, path);
       const nlohmann::json& from = j.contains("provenance") ? j.at("provenance") : j;  // an export, or calibrate
       for (const char* key : {"software_version", "git_revision", "created_utc", "input"})
         if (from.contains(key)) c.provenance[key] = from.at(key);

@@ -9,6 +9,8 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "vocabulary/model.hpp"
+
 namespace hh::calib_io {
 
 struct TemperatureTerms {
@@ -20,7 +22,7 @@ struct TemperatureTerms {
 };
 
 struct LoadedCalibration {
-  std::string model;  // "diagonal", "full", "auto", "vector", "known_magnitude", ...
+  std::optional<Model> model;  // absent for a bare {"Kc", "bc"} (or an export of one: "model": "?")
   Eigen::Matrix3d Kc = Eigen::Matrix3d::Identity();
   Eigen::Vector3d bc = Eigen::Vector3d::Zero();  // µT
   Eigen::Matrix3d sigma_Kc = Eigen::Matrix3d::Zero();
@@ -34,6 +36,8 @@ struct LoadedCalibration {
   // h = (Kc + ΔT·Kc_per_C)·raw + bc + ΔT·bc_per_C, ΔT = T − T0 (ΔT = 0 without temperature terms).
   [[nodiscard]] Eigen::Matrix3d Kc_at(double temperature_C) const;
   [[nodiscard]] Eigen::Vector3d bc_at(double temperature_C) const;
+  // The model's text, "?" when the file names none (as the exports write it).
+  [[nodiscard]] const char* model_text() const { return model ? to_string(*model) : "?"; }
 };
 
 // What a sensor or model named by the caller means for a file that holds one calibration: a user's --sensor

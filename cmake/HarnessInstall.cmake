@@ -28,6 +28,7 @@ endif()
 # The libraries, one export set each, so that a project asking for HelmholtzHarness::calib needs only Eigen and
 # Qhull. Every library names the one below it (hh_ prefix dropped): HelmholtzHarness::calib, ::runner, ...
 set(HARNESS_EXPORTED_LIBRARIES
+    hh_vocabulary
     hh_common
     hh_calib
     hh_calib_io
@@ -37,7 +38,6 @@ set(HARNESS_EXPORTED_LIBRARIES
     hh_cage_sim
     hh_sensors
     hh_sensors_sim
-    hh_vocabulary
     hh_store
     hh_analysis
     hh_reports

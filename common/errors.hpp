@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 // Error kinds shared by every layer. The CLI maps each kind to one documented exit code (README, "Exit codes").
+#include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace hh {
 
@@ -23,5 +25,13 @@ struct StopRequested : std::runtime_error {
       : std::runtime_error("stopped by signal " + std::to_string(signal_number)), signal(signal_number) {}
   int signal;
 };
+
+// A word parsed from input (a vocabulary parse_*), or hh::InputError "<where>: unknown <what> '<text>'".
+template <typename E>
+E required(std::optional<E> value, std::string_view where, std::string_view what, std::string_view text) {
+  if (!value)
+    throw InputError(std::string(where) + ": unknown " + std::string(what) + " '" + std::string(text) + "'");
+  return *value;
+}
 
 }  // namespace hh

@@ -4,6 +4,7 @@
 // and dotted key when a value is missing, of the wrong type or out of range, and reject_unknown() refuses keys
 // nobody read, so a typo never silently falls back to a default. All failures throw hh::InputError.
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -64,6 +65,16 @@ class TomlSection {
   [[nodiscard]] std::optional<std::string> optional_string(std::string_view key) const;
   // One of `choices`; the message lists them.
   [[nodiscard]] std::string choice(std::string_view key, const std::vector<std::string>& choices) const;
+  // One of `words` (a vocabulary's enumerators, vocabulary/), by its to_string text; the message lists them.
+  template <typename Word, std::size_t N>
+  [[nodiscard]] Word word(std::string_view key, const Word (&words)[N]) const {
+    std::vector<std::string> texts;
+    for (const Word w : words) texts.emplace_back(to_string(w));
+    const std::string text = choice(key, texts);
+    for (std::size_t i = 0; i < N; ++i)
+      if (texts[i] == text) return words[i];
+    return words[0];  // unreachable: choice() refused any other text
+  }
 
   [[nodiscard]] bool boolean(std::string_view key) const;
   [[nodiscard]] bool boolean_or(std::string_view key, bool fallback) const;

@@ -31,7 +31,7 @@ struct CalibrateArgs {
   std::string file;
   std::string columns;
   std::optional<std::string> sensor;
-  std::string model = "full";
+  std::string model = "full";  // CLI11 checks it is one of the models --model names
   std::optional<double> field_magnitude_uT;
   std::optional<std::string> magnitude_column;
   std::string reference_columns;
@@ -44,8 +44,8 @@ struct CalibrateArgs {
 };
 
 // Options that only make sense together, checked before the file is read.
-void check_combinations(const CalibrateArgs& a) {
-  const bool vector = a.model == "vector";
+void check_combinations(const CalibrateArgs& a, Model model) {
+  const bool vector = model == Model::vector;
   if (vector && a.reference_columns.empty())
     throw InputError("--model vector needs --reference-columns BX,BY,BZ (each row's reference field)");
   if (!vector && !a.reference_columns.empty())
@@ -62,9 +62,9 @@ void check_combinations(const CalibrateArgs& a) {
         "reference vectors hold the magnitude)");
 }
 
-calib::CalibrationResult fit_ellipsoid(const CalibrateArgs& a, const calib_io::SampleTable& table) {
+calib::CalibrationResult fit_ellipsoid(const CalibrateArgs& a, Model model, const calib_io::SampleTable& table) {
   calib::CalibrationOptions options;
-  options.model = *calib::parse_model(a.model);
+  options.model = model;
   options.field_magnitude_uT = a.field_magnitude_uT;
   options.field_magnitudes_uT = table.magnitude_uT;
   options.robust = a.robust;
@@ -74,7 +74,8 @@ calib::CalibrationResult fit_ellipsoid(const CalibrateArgs& a, const calib_io::S
 }
 
 int run_calibrate(const CalibrateArgs& a) {
-  check_combinations(a);
+  const Model model = required(parse_model(a.model), "--model", "model", a.model);
+  check_combinations(a, model);
   calib_io::ColumnSpec spec;
   if (!a.columns.empty()) spec.raw = calib_io::split_column_list(a.columns, 3, "--columns");
   if (!a.reference_columns.empty())
@@ -109,8 +110,8 @@ int run_calibrate(const CalibrateArgs& a) {
     return input;
   };
   try {
-    if (a.model != "vector") {
-      const calib::CalibrationResult r = fit_ellipsoid(a, table);
+    if (model != Model::vector) {
+      const calib::CalibrationResult r = fit_ellipsoid(a, model, table);
       fmt::print("{}", a.json ? calibration_json(r, with_hash()).dump(2) + "\n" : calibration_summary(r, described));
     } else if (a.temperature_column) {
       const auto t = a.robust ? calib::fit_vector_with_temperature_robust(

@@ -34,8 +34,8 @@ void add_provenance(nlohmann::json& j, const CalibrationInput& input) {
 
 nlohmann::json calibration_json(const calib::CalibrationResult& r, const CalibrationInput& input) {
   nlohmann::json j;
-  j["model"] = calib::to_string(r.model);
-  j["selected_model"] = calib::to_string(r.fitted_model);
+  j["model"] = to_string(r.model);
+  j["selected_model"] = to_string(r.fitted_model);
   j["known_magnitude"] = r.known_magnitude;
   j["n_samples"] = r.n_samples;
   j["n_used"] = r.n_used;
@@ -65,7 +65,7 @@ nlohmann::json calibration_json(const calib::CalibrationResult& r, const Calibra
 
 nlohmann::json vector_calibration_json(const calib::VectorCalibration& v, const CalibrationInput& input) {
   nlohmann::json j;
-  j["model"] = "vector";
+  j["model"] = to_string(Model::vector);
   j["n_samples"] = v.n_samples;
   j["n_used"] = v.n_used;
   j["outliers"] = v.outliers;
@@ -88,7 +88,7 @@ nlohmann::json vector_calibration_json(const calib::VectorCalibration& v, const 
 
 nlohmann::json temperature_calibration_json(const calib::TemperatureCalibration& t, const CalibrationInput& input) {
   nlohmann::json j;
-  j["model"] = "vector";
+  j["model"] = to_string(Model::vector);
   j["n_samples"] = t.n_samples;
   j["n_used"] = t.n_used;
   j["outliers"] = t.outliers;
@@ -151,12 +151,11 @@ std::string temperature_calibration_summary(const calib::TemperatureCalibration&
 std::string calibration_summary(const calib::CalibrationResult& r, const std::string& source) {
   std::string out;
   auto line = [&out](const std::string& s) { out += s + "\n"; };
-  const char* how = r.fitted_model == calib::Model::diagonal && r.iterations == 0
-                        ? "Hu et al. 2019 equations, unrefined"
-                        : "refined on |Kc·raw + bc| − H0";
-  line(fmt::format("Calibration of {} — model {}{} ({}; {} of {} samples used)", source, calib::to_string(r.model),
-                   r.model == calib::Model::automatic ? fmt::format(" → {}", calib::to_string(r.fitted_model)) : "",
-                   how, r.n_used, r.n_samples));
+  const char* how = r.fitted_model == Model::diagonal && r.iterations == 0 ? "Hu et al. 2019 equations, unrefined"
+                                                                           : "refined on |Kc·raw + bc| − H0";
+  line(fmt::format("Calibration of {} — model {}{} ({}; {} of {} samples used)", source, to_string(r.model),
+                   r.model == Model::automatic ? fmt::format(" → {}", to_string(r.fitted_model)) : "", how, r.n_used,
+                   r.n_samples));
   line("");
   line("         Kc                                   bc (µT)");
   for (int i = 0; i < 3; ++i)

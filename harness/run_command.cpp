@@ -72,8 +72,8 @@ int verdict_code(const analysis::RunAnalysis& a) {
 }
 
 void print_report(const reports::WrittenReports& w) {
-  fmt::print("verdict: {}\n", store::to_string(w.analysis.verdict));
-  for (const auto& s : w.analysis.sensors) fmt::print("  {}: {}\n", s.name, store::to_string(s.verdict));
+  fmt::print("verdict: {}\n", to_string(w.analysis.verdict));
+  for (const auto& s : w.analysis.sensors) fmt::print("  {}: {}\n", s.name, to_string(s.verdict));
   fmt::print("results: {}\nreport: {}\n", w.results_json.string(), w.report_html.string());
 }
 
@@ -132,7 +132,7 @@ int run(const RunArgs& a) {
   fmt::print(
       "run {}: {} of {} set points in {:.2f} s ({:.2f} s of campaign time for {:.1f} s of settle + dwell asked "
       "for) ({})\n",
-      store::to_string(o.status), o.setpoints_done, o.setpoints_planned, o.wall_s, o.campaign_s, o.requested_s,
+      to_string(o.status), o.setpoints_done, o.setpoints_planned, o.wall_s, o.campaign_s, o.requested_s,
       o.dir.string());
   // A run that ended early still gets its report when it can; when it cannot (the disk that stopped the run
   // is still full) the resume command below matters more.

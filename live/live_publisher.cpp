@@ -151,8 +151,8 @@ void LivePublisher::on_setpoint(const runner::CommittedSetpoint& c) {
                         {"output_on", r.output_on}});
   feed_.publish("setpoint", dump({{"index", rec.index},
                                   {"step_index", rec.step_index},
-                                  {"kind", store::to_string(rec.step_kind)},
-                                  {"role", store::to_string(rec.role)},
+                                  {"kind", to_string(rec.step_kind)},
+                                  {"role", to_string(rec.role)},
                                   {"coils_off", rec.coils_off},
                                   {"commanded_uT", vec(rec.commanded_uT)},
                                   {"current_A", vec(rec.current_A)},
@@ -213,7 +213,7 @@ void LivePublisher::on_teardown(runner::Rig& rig) {
 
 void LivePublisher::finished(const runner::RunOutcome& o) {
   feed_.publish("status",
-                dump({{"status", store::to_string(o.status)},
+                dump({{"status", to_string(o.status)},
                       {"done", o.setpoints_done},
                       {"planned", o.setpoints_planned},
                       {"signal", o.signal},

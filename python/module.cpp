@@ -36,7 +36,7 @@ using RowSamples = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
 hh::calib::Samples columns_of(const RowSamples& rows) { return rows.transpose(); }
 
 struct CalibrateRequest {
-  std::string model = "full";
+  hh::Model model = hh::Model::full;
   std::optional<double> field_magnitude_uT;
   std::optional<Eigen::VectorXd> field_magnitudes_uT;
   bool robust = false;
@@ -48,10 +48,16 @@ struct CalibrateRequest {
 };
 
 // The same combinations the CLI accepts (harness/calibrate_command.cpp), with the keyword names of Python.
+// model=: the models the CLI's --model takes (known_magnitude is a campaign's fit, not one of them).
+hh::Model model_of(const std::string& text) {
+  const std::optional<hh::Model> model = hh::parse_model(text);
+  if (!model || *model == hh::Model::known_magnitude)
+    throw hh::InputError("model '" + text + "': expected diagonal, full, auto or vector");
+  return *model;
+}
+
 void check_request(const CalibrateRequest& r, Eigen::Index n) {
-  const bool vector = r.model == "vector";
-  if (!vector && !hh::calib::parse_model(r.model))
-    throw hh::InputError("model '" + r.model + "': expected diagonal, full, auto or vector");
+  const bool vector = r.model == hh::Model::vector;
   if (vector && !r.reference_uT) throw hh::InputError("model='vector' needs reference= (N, 3), each row's field");
   if (!vector && r.reference_uT) throw hh::InputError("reference= is for model='vector'");
   if (r.temperature_C && !vector) throw hh::InputError("temperature= needs model='vector' and reference=");
@@ -83,9 +89,9 @@ void check_request(const CalibrateRequest& r, Eigen::Index n) {
 std::string calibrate_json(const RowSamples& samples, const CalibrateRequest& r, hh::cli::CalibrationInput input) {
   check_request(r, samples.rows());
   const hh::calib::Samples raw = columns_of(samples);
-  if (r.model != "vector") {
+  if (r.model != hh::Model::vector) {
     hh::calib::CalibrationOptions options;
-    options.model = *hh::calib::parse_model(r.model);
+    options.model = r.model;
     options.field_magnitude_uT = r.field_magnitude_uT;
     if (r.field_magnitudes_uT) options.field_magnitudes_uT = *r.field_magnitudes_uT;
     options.robust = r.robust;
@@ -214,14 +220,8 @@ PYBIND11_MODULE(_core, m) {
          std::optional<Eigen::VectorXd> temperature, std::optional<double> reference_temperature,
          const std::string& source, const std::string& path, const std::vector<std::string>& columns,
          std::optional<std::string> sensor, std::size_t other_sensor_rows, std::size_t flagged_rows) {
-        CalibrateRequest r{model,
-                           field_magnitude,
-                           std::move(field_magnitudes),
-                           robust,
-                           min_coverage,
-                           noise_sigma,
-                           std::move(reference),
-                           std::move(temperature),
+        CalibrateRequest r{model_of(model),      field_magnitude, std::move(field_magnitudes), robust,
+                           min_coverage,         noise_sigma,     std::move(reference),        std::move(temperature),
                            reference_temperature};
         hh::cli::CalibrationInput input;  // no precomputed hash: the file is hashed here, as the CLI's
         input.source = source;

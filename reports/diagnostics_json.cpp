@@ -64,7 +64,7 @@ nlohmann::json diagnostics_json(const SensorAnalysis& sensor) {
                  {"transient_sigma", or_null(s.transient_sigma)}};
   nlohmann::json r = nlohmann::json::array();
   for (const auto& x : d.residual_structure)
-    r.push_back({{"step_kind", store::to_string(x.step_kind)},
+    r.push_back({{"step_kind", to_string(x.step_kind)},
                  {"setpoints", x.setpoints},
                  {"rms_uT", x.rms_uT},
                  {"chi2", x.chi2},
@@ -74,7 +74,7 @@ nlohmann::json diagnostics_json(const SensorAnalysis& sensor) {
   o["warnings"] = warnings_json(d.warnings);
   nlohmann::json t = nlohmann::json::array();
   for (const auto& c : sensor.truth_checks)
-    t.push_back({{"name", c.name},
+    t.push_back({{"name", to_string(c.name)},
                  {"value", std::isfinite(c.value) ? nlohmann::json(c.value) : nlohmann::json(nullptr)},
                  {"threshold", c.threshold},
                  {"pass", c.pass}});

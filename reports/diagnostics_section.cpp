@@ -113,7 +113,7 @@ std::string truth_checks_part(const SensorAnalysis& a) {
     s += fmt::format(
         "<tr><td class=\"l\">{}</td><td>{:.4g}</td><td>{:.4g}</td><td>{:.4g}</td><td class=\"l\">"
         "<span class=\"{}\">{}</span> / <span class=\"{}\">{}</span></td></tr>",
-        escape(e.name), e.value, t.value, e.threshold, e.pass ? "pass" : "fail", e.pass ? "pass" : "fail",
+        escape(to_string(e.name)), e.value, t.value, e.threshold, e.pass ? "pass" : "fail", e.pass ? "pass" : "fail",
         t.pass ? "pass" : "fail", t.pass ? "pass" : "fail");
   }
   return s + "</table>";

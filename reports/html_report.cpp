@@ -63,7 +63,7 @@ std::string num(double v, int precision = 4) {
 const char* verdict_class(Verdict v) { return v == Verdict::pass ? "pass" : v == Verdict::fail ? "fail" : "muted"; }
 
 std::string label(Verdict v) { return to_string(v); }
-std::string label(CalibrationKind k) { return to_string(k); }
+std::string label(Model k) { return to_string(k); }
 
 // A matrix or vector with its 1σ, as a small borderless table so that the columns line up.
 std::string matrix_cell(const Eigen::Matrix3d& m, const Eigen::Matrix3d& s) {
@@ -157,7 +157,7 @@ std::string summary(const RunAnalysis& run) {
   s += "<table><tr><th class=\"l\">Sensor</th><th>Fit samples</th><th>Hold-out samples</th><th>Flagged</th>"
        "<th>Vector RMS (µT)</th><th>|B| RMS (µT)</th><th>Angle RMS (°)</th><th class=\"l\">Verdict</th></tr>";
   for (const auto& a : run.sensors) {
-    const ModelCalibration* v = a.model(CalibrationKind::vector);
+    const ModelCalibration* v = a.model(Model::vector);
     const bool ok = v && v->ok && v->scores.vector_uT.n;
     s += fmt::format(
         "<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>"
@@ -271,8 +271,8 @@ std::string model_tables(const SensorAnalysis& a) {
       s += fmt::format(
           "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td><td>{} {}</td><td class=\"l "
           "{}\">{}</td></tr>",
-          escape(c.name), escape(label(c.model)), num(c.value, 5), c.lower_is_better ? "≤" : "≥", num(c.threshold, 5),
-          c.pass ? "pass" : "fail", c.pass ? "pass" : "fail");
+          escape(to_string(c.name)), escape(label(c.model)), num(c.value, 5), c.lower_is_better ? "≤" : "≥",
+          num(c.threshold, 5), c.pass ? "pass" : "fail", c.pass ? "pass" : "fail");
     s += "</table>";
     for (const auto& c : a.checks)
       if (!c.pass && !c.detail.empty()) s += "<p class=\"fail\">" + escape(c.detail) + ".</p>";
@@ -333,18 +333,18 @@ std::string cage_consistency_section(const RunAnalysis& run) {
   return s + "</section>";
 }
 
-std::optional<double> threshold_of(const SensorAnalysis& a, std::string_view name) {
+std::optional<double> threshold_of(const SensorAnalysis& a, CheckName name) {
   for (const auto& c : a.checks)
     if (c.name == name) return c.threshold;
   return std::nullopt;
 }
 
 // The limit as a threshold line, labelled with the scenario's key.
-void add_limit(std::vector<HLine>& lines, const SensorAnalysis& a, std::string_view name, double scale = 1,
+void add_limit(std::vector<HLine>& lines, const SensorAnalysis& a, CheckName name, double scale = 1,
                bool both_signs = false) {
   if (const auto t = threshold_of(a, name)) {
-    lines.push_back({scale * *t, fmt::format("{} = {:g}", name, *t), palette::black});
-    if (both_signs) lines.push_back({-scale * *t, fmt::format("−{}", name), palette::black});
+    lines.push_back({scale * *t, fmt::format("{} = {:g}", to_string(name), *t), palette::black});
+    if (both_signs) lines.push_back({-scale * *t, fmt::format("−{}", to_string(name)), palette::black});
   }
 }
 
@@ -368,14 +368,14 @@ std::string zero_field_plot(const SensorAnalysis& a) {
   o.x_ticks = {{1, "x"}, {2, "y"}, {3, "z"}};
   o.y_label = "calibrated − commanded (nT)";
   o.height = 300;
-  add_limit(o.hlines, a, "zero_field_offset_uT", 1e3, true);
+  add_limit(o.hlines, a, CheckName::zero_field_offset_uT, 1e3, true);
   return "<div class=\"figure keep\">" + svg_plot(series, {}, o) + "</div>";
 }
 
 std::string plots(const SensorAnalysis& a, const RunRecord& record) {
   std::string s = "<div class=\"figure\"><h3>Plots</h3><div class=\"plots\">";
-  const ModelCalibration* full = a.model(CalibrationKind::full);
-  const ModelCalibration* vec = a.model(CalibrationKind::vector);
+  const ModelCalibration* full = a.model(Model::full);
+  const ModelCalibration* vec = a.model(Model::vector);
   const ModelCalibration* cal = vec && vec->ok ? vec : (full && full->ok ? full : nullptr);
   // Raw and calibrated sphere-sweep samples (fit and hold-out) in the three projections, with the circle of
   // radius H0; at most ~1500 points each so the file stays small.
@@ -408,7 +408,7 @@ std::string plots(const SensorAnalysis& a, const RunRecord& record) {
   }
   if (!a.magnitude_residuals_uT.empty()) {
     PlotOptions o{"|B| residual on hold-out samples", "|h| − |B_cmd| (µT)", "samples", 640, 300, false};
-    if (const auto t = threshold_of(a, "magnitude_p95_uT")) {
+    if (const auto t = threshold_of(a, CheckName::magnitude_p95_uT)) {
       o.vlines.push_back({*t, fmt::format("magnitude_p95_uT = {:g}", *t), palette::black});
       o.vlines.push_back({-*t, "", palette::black});
     }
@@ -424,8 +424,8 @@ std::string plots(const SensorAnalysis& a, const RunRecord& record) {
                   640,
                   300,
                   false};
-    add_limit(o.hlines, a, "vector_p95_uT");
-    add_limit(o.hlines, a, "vector_rms_uT");
+    add_limit(o.hlines, a, CheckName::vector_p95_uT);
+    add_limit(o.hlines, a, CheckName::vector_rms_uT);
     s += svg_plot({r}, {}, o);
   }
   if (!a.orbit.empty()) {
@@ -466,7 +466,7 @@ std::string plots(const SensorAnalysis& a, const RunRecord& record) {
     series.push_back(norm);
     PlotOptions o{
         "Drift at the ambient checks (coils off)", "run time (s)", "field − first check (µT)", 640, 300, false};
-    add_limit(o.hlines, a, "drift_max_uT");
+    add_limit(o.hlines, a, CheckName::drift_max_uT);
     s += svg_plot(series, {}, o);
   }
   return s + "</div></div>";

@@ -173,7 +173,7 @@ nlohmann::json results_json(const analysis::RunAnalysis& run) {
                                {"basis", m.accuracy->basis}};
       else
         o["accuracy"][name] = nullptr;
-      if (m.kind != CalibrationKind::vector) {
+      if (m.kind != Model::vector) {
         c["predicted_sigma_offset_nT"] = json_of(m.predicted_sigma_offset_nT);
         c["predicted_sigma_scale_ppm"] = json_of(m.predicted_sigma_scale_ppm);
         c["alignment_rotation"] = json_of(m.alignment);
@@ -245,7 +245,7 @@ nlohmann::json results_json(const analysis::RunAnalysis& run) {
     }
     o["checks"] = nlohmann::json::array();
     for (const auto& c : s.checks) {
-      nlohmann::json check = {{"name", c.name},
+      nlohmann::json check = {{"name", to_string(c.name)},
                               {"model", to_string(c.model)},
                               {"value", number_or_null(c.value)},
                               {"threshold", c.threshold},

@@ -14,12 +14,11 @@
 namespace hh::reports {
 namespace {
 
-using analysis::CalibrationKind;
 using analysis::ModelCalibration;
 
 // The calibration the views show: the verdict's model when it was fitted, else vector, else full.
 const ModelCalibration* shown_model(const analysis::SensorAnalysis& a) {
-  for (const CalibrationKind k : {a.scores_model, CalibrationKind::vector, CalibrationKind::full})
+  for (const Model k : {a.scores_model, Model::vector, Model::full})
     if (const auto* m = a.model(k); m && m->ok) return m;
   return nullptr;
 }
@@ -44,9 +43,9 @@ std::string scale_colour(double t) {
 // The scenario's limit on a per-set-point vector error, when it sets one (p95 first: closest to a per-point
 // limit).
 std::optional<std::pair<std::string, double>> vector_limit(const analysis::SensorAnalysis& a) {
-  for (const char* name : {"vector_p95_uT", "vector_rms_uT"})
+  for (const CheckName name : {CheckName::vector_p95_uT, CheckName::vector_rms_uT})
     for (const auto& c : a.checks)
-      if (c.name == name) return std::make_pair(std::string(name), c.threshold);
+      if (c.name == name) return std::make_pair(std::string(to_string(name)), c.threshold);
   return std::nullopt;
 }
 

@@ -68,7 +68,7 @@ std::string verdict_banner(const analysis::RunAnalysis& run) {
       if (c.pass) continue;
       const double m = check_margin(c), rel = check_margin_relative(c);
       failing += fmt::format(
-          "<li><span class=\"mono\">{}</span>: {} against {} {}{}</li>", escape(c.name), g(c.value),
+          "<li><span class=\"mono\">{}</span>: {} against {} {}{}</li>", escape(to_string(c.name)), g(c.value),
           c.lower_is_better ? "≤" : "≥", g(c.threshold),
           std::isfinite(m) ? fmt::format(", margin {}{}", g(m),
                                          std::isfinite(rel) ? fmt::format(" ({:+.1f} % of the threshold)", 100 * rel)

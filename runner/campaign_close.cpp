@@ -26,7 +26,7 @@ void close_campaign(CampaignSession& session, const RunOutcome& outcome) {
     stop_problem = e.what();
   }
   // The status first: on a full disk the few bytes it needs may still fit where the events do not.
-  store.set_meta("status", store::to_string(outcome.status));
+  store.set_meta("status", to_string(outcome.status));
   store.set_meta("ended_utc", now_utc());
   // A run that stopped early stopped inside set point `setpoints_done` (the next one): the events of that set
   // point, and the stop itself, carry its number.

@@ -117,8 +117,8 @@ RunOutcome run_campaign(const RunRequest& request) {
   if (request.observer.before_teardown) request.observer.before_teardown(rig);
   outcome.campaign_s = campaign_end_s - campaign_start_s;
   outcome.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  progress.finish(fmt::format("{}: {} of {} set points ({})", store::to_string(outcome.status), done, planned,
-                              outcome.dir.string()));
+  progress.finish(
+      fmt::format("{}: {} of {} set points ({})", to_string(outcome.status), done, planned, outcome.dir.string()));
   return outcome;
 }
 

@@ -105,8 +105,8 @@ double run_setpoint(CampaignSession& session, int i) {
   store::SetpointRecord rec;
   rec.index = i;
   rec.step_index = p.step_index;
-  rec.step_kind = store::required(store::parse_step_kind(p.step_kind), "set point", "step kind", p.step_kind);
-  rec.role = store::required(store::parse_setpoint_role(p.role), "set point", "role", p.role);
+  rec.step_kind = required(parse_step_kind(p.step_kind), "set point", "step kind", p.step_kind);
+  rec.role = required(parse_setpoint_role(p.role), "set point", "role", p.role);
   rec.coils_off = p.coils_off;
   rec.orbit_t_s = p.orbit_t_s;
   const double commanded_at = rig.clock().now_s();

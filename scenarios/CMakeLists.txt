@@ -15,7 +15,7 @@ add_library(hh_scenarios STATIC
   step_sphere_sweep.cpp
   sphere_sweep.cpp)
 target_include_directories(hh_scenarios PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(hh_scenarios PUBLIC hh_common Eigen3::Eigen PRIVATE PkgConfig::GEOGRAPHICLIB fmt::fmt nlohmann_json::nlohmann_json)
+target_link_libraries(hh_scenarios PUBLIC hh_vocabulary hh_common Eigen3::Eigen PRIVATE PkgConfig::GEOGRAPHICLIB fmt::fmt nlohmann_json::nlohmann_json)
 harness_warnings(hh_scenarios)
 
 # The bundled models: the source tree's data/magnetic for programs of this build tree, the installed copy

@@ -10,6 +10,9 @@
 
 #include <Eigen/Core>
 
+#include "vocabulary/check_name.hpp"
+#include "vocabulary/model.hpp"
+
 namespace hh::scenarios {
 
 // Bounds a scenario's timing is checked against (docs/file-formats.md): no chip in the harness samples faster
@@ -32,8 +35,8 @@ struct SensorPlan {
 
 // Pass/fail thresholds for one sensor; each optional.
 struct Thresholds {
-  std::string model = "vector";          // the calibration the checks judge
-  std::map<std::string, double> limits;  // magnitude_rms_uT, vector_rms_uT, angle_rms_deg, coverage_min, ...
+  Model model = Model::vector;         // the calibration the checks judge (one of kCampaignModels)
+  std::map<CheckName, double> limits;  // magnitude_rms_uT, vector_rms_uT, angle_rms_deg, coverage_min, ...
 };
 
 // A scalar (total-field) reference magnetometer in the cage ([campaign.reference]): its |B| is read at every set

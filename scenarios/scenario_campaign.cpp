@@ -9,11 +9,6 @@
 namespace hh::scenarios {
 namespace {
 
-const std::vector<std::string> kThresholdKeys = {
-    "magnitude_rms_uT",    "magnitude_p95_uT", "vector_rms_uT", "vector_p95_uT", "angle_rms_deg",
-    "coverage_min",        "drift_max_uT",     "orbit_rms_uT",  "vector_U95_uT", "linearity_max_deviation_uT",
-    "zero_field_offset_uT"};
-
 SensorPlan parse_sensor(const TomlSection& s, const std::string& name) {
   SensorPlan p;
   p.name = name;
@@ -46,13 +41,17 @@ void parse_thresholds(const TomlSection& t, Scenario& sc) {
     if (!configured) t.fail(name, "has thresholds but is not in [campaign.sensors]");
     const TomlSection s = t.section(name);
     Thresholds th;
-    th.model = s.has("model") ? s.choice("model", {"diagonal", "full", "known_magnitude", "vector"}) : "vector";
+    th.model = s.has("model") ? s.word("model", kCampaignModels) : Model::vector;
     for (const auto& key : s.keys()) {
       if (key == "model") continue;
-      if (std::find(kThresholdKeys.begin(), kThresholdKeys.end(), key) == kThresholdKeys.end())
-        s.fail(key, fmt::format("is not a threshold (known: {})", fmt::join(kThresholdKeys, ", ")));
+      const std::optional<CheckName> check = parse_threshold_check(key);
+      if (!check) {
+        std::vector<std::string> known;
+        for (const CheckName c : kThresholdChecks) known.emplace_back(to_string(c));
+        s.fail(key, fmt::format("is not a threshold (known: {})", fmt::join(known, ", ")));
+      }
       // A limit is a size (an RMS, a drift, a coverage share): a negative one could never pass.
-      th.limits[key] = key == "coverage_min" ? s.number_in(key, 0, 1) : s.number_in(key, 0, 1e9);
+      th.limits[*check] = *check == CheckName::coverage_min ? s.number_in(key, 0, 1) : s.number_in(key, 0, 1e9);
     }
     sc.thresholds[name] = th;
   }

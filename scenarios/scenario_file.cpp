@@ -120,8 +120,8 @@ Scenario load_scenario(const std::filesystem::path& file) {
 std::string thresholds_json(const Scenario& scenario) {
   nlohmann::json j = nlohmann::json::object();
   for (const auto& [sensor, t] : scenario.thresholds) {
-    j[sensor]["model"] = t.model;
-    for (const auto& [key, value] : t.limits) j[sensor][key] = value;
+    j[sensor]["model"] = to_string(t.model);
+    for (const auto& [check, value] : t.limits) j[sensor][to_string(check)] = value;
   }
   return j.dump();
 }

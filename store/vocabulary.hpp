@@ -1,77 +1,25 @@
 // SPDX-License-Identifier: MIT
 #pragma once
-// The words a run is recorded in: set-point roles, step kinds, run status, verdicts, calibration kinds and the
-// run_meta keys. run.sqlite and results.json keep the text forms (to_string); code compares the enums. Each
-// parse_* returns std::nullopt for a text it does not know; required() turns that into an hh::InputError that
-// names where the text came from.
-#include <optional>
+// The words a run is recorded in: the run_meta keys as constants, and the vocabulary the tables store (set-point
+// roles, step kinds, run status, verdicts, calibration models; vocabulary/). run.sqlite and results.json keep
+// the text forms (to_string); code compares the enums. Each parse_* returns std::nullopt for a text it does not
+// know; hh::required() (common/errors.hpp) turns that into an hh::InputError that names where the text came from.
 #include <string>
 #include <string_view>
 
 #include "common/errors.hpp"
+#include "vocabulary/model.hpp"
+#include "vocabulary/run_words.hpp"
+#include "vocabulary/verdict.hpp"
 
 namespace hh::store {
 
-// What a set point is for in the analysis.
-enum class SetpointRole {
-  fit,      // sphere-sweep point the calibrations are fitted on
-  holdout,  // sphere-sweep point kept out of every fit, for scoring
-  check,    // a commanded field that is scored but never fitted (setpoints, magnitude_steps, axis_sweeps)
-  ambient,  // coils off: the field is the ambient (drift checks)
-  orbit,    // one point of an orbit replay
-};
-[[nodiscard]] const char* to_string(SetpointRole role);
-[[nodiscard]] std::optional<SetpointRole> parse_setpoint_role(std::string_view text);
-
-// The scenario step a set point came from.
-enum class StepKind {
-  null_field,
-  setpoints,
-  sphere_sweep,
-  magnitude_steps,
-  axis_sweeps,
-  orbit_replay,
-  ambient_check
-};
-[[nodiscard]] const char* to_string(StepKind kind);  // null_field is "null"
-[[nodiscard]] std::optional<StepKind> parse_step_kind(std::string_view text);
-
-// run_meta "status".
-enum class RunStatus { running, complete, interrupted, failed };
-[[nodiscard]] const char* to_string(RunStatus status);
-[[nodiscard]] std::optional<RunStatus> parse_run_status(std::string_view text);
-
-// A sensor's or a run's verdict.
-enum class Verdict {
-  pass,
-  fail,
-  incomplete,     // the run did not complete: never a pass
-  no_thresholds,  // nothing to judge against ("no thresholds")
-};
-[[nodiscard]] const char* to_string(Verdict verdict);
-[[nodiscard]] std::optional<Verdict> parse_verdict(std::string_view text);
-
-// The calibrations the analysis fits per sensor (the names in results.json and in scenario thresholds).
-enum class CalibrationKind {
-  diagonal,         // the diagonal ellipsoid method of Hu et al. 2019
-  full,             // ellipsoid with cross terms
-  known_magnitude,  // ellipsoid with H0 held at the commanded |B|
-  vector,           // raw = K·B_cmd + b against the commanded vectors
-};
-inline constexpr CalibrationKind kCalibrationKinds[] = {CalibrationKind::diagonal, CalibrationKind::full,
-                                                        CalibrationKind::known_magnitude, CalibrationKind::vector};
-[[nodiscard]] const char* to_string(CalibrationKind kind);
-[[nodiscard]] std::optional<CalibrationKind> parse_calibration_kind(std::string_view text);
-// Models with an absolute scale (known_magnitude, vector); the others know only the shape.
-[[nodiscard]] bool has_absolute_scale(CalibrationKind kind);
-
-// The parsed value, or hh::InputError "<where>: unknown <what> '<text>'".
-template <typename E>
-E required(std::optional<E> value, std::string_view where, std::string_view what, std::string_view text) {
-  if (!value)
-    throw InputError(std::string(where) + ": unknown " + std::string(what) + " '" + std::string(text) + "'");
-  return *value;
-}
+// The words under the names the store has always given them (they are hh::'s, vocabulary/).
+using hh::RunStatus;
+using hh::SetpointRole;
+using hh::StepKind;
+using hh::Verdict;
+using CalibrationKind = hh::Model;
 
 // Keys of the run_meta table (schema in the README, "Run store").
 namespace meta_key {

@@ -41,7 +41,7 @@ if(HARNESS_SANITIZE STREQUAL "thread")
   return()
 endif()
 
-foreach(folder common calib metrology scenarios cage sensors store analysis reports runner live doctor package)
+foreach(folder vocabulary common calib metrology scenarios cage sensors store analysis reports runner live doctor package)
   add_subdirectory(${folder})
 endforeach()
 

@@ -12,11 +12,11 @@
 #include "synthetic_run.hpp"
 
 using namespace hh;
+using hh::Model;
 using hh::test::fill;
 using hh::test::sensor_truth;
 using hh::test::TempDir;
 using hh::test::Truth;
-using store::CalibrationKind;
 using store::SetpointRole;
 using store::StepKind;
 using store::Verdict;
@@ -36,7 +36,7 @@ TEST_CASE("analysis recovers the truth and scores the hold-out points at the noi
   const auto& a = run.sensors[0];
   CHECK(a.n_fit == 240 * 5);
   CHECK(a.n_holdout == 60 * 5);
-  const analysis::ModelCalibration* v = a.model(CalibrationKind::vector);
+  const analysis::ModelCalibration* v = a.model(Model::vector);
   REQUIRE(v);
   REQUIRE(v->ok);
   // 1200 fit samples, σ = 0.02 µT: K to ~σ/(50·√(N/3)) ≈ 2e-5; 6 sigmas.
@@ -49,12 +49,12 @@ TEST_CASE("analysis recovers the truth and scores the hold-out points at the noi
   REQUIRE(v->truth);
   CHECK(v->truth->scale_error_ppm < 200);
   // The published diagonal cannot represent the rotation and the cross terms: it scores far worse.
-  const analysis::ModelCalibration* d = a.model(CalibrationKind::diagonal);
+  const analysis::ModelCalibration* d = a.model(Model::diagonal);
   REQUIRE(d->ok);
   CHECK(d->scores.vector_uT.rms > 5 * v->scores.vector_uT.rms);
   // known magnitude recovers the absolute scale; full only the shape.
-  CHECK(a.model(CalibrationKind::known_magnitude)->scores.magnitude_uT.rms < 2 * t.sigma);
-  CHECK(a.model(CalibrationKind::full)->scores.magnitude_uT.rms > 10 * t.sigma);
+  CHECK(a.model(Model::known_magnitude)->scores.magnitude_uT.rms < 2 * t.sigma);
+  CHECK(a.model(Model::full)->scores.magnitude_uT.rms > 10 * t.sigma);
   // No drift in these data; the orbit replay is measured to the noise.
   REQUIRE(a.drift.max_uT);
   CHECK(*a.drift.max_uT < 6 * t.sigma);
@@ -64,13 +64,13 @@ TEST_CASE("analysis recovers the truth and scores the hold-out points at the noi
   // Checks and verdicts.
   // Thresholds |B| 0.03 µT (value ≈ σ = 0.02), vector 0.05 µT (≈ σ√3 = 0.035), angle 0.05° (≈ σ√2/50 rad = 0.032°).
   REQUIRE(a.checks.size() == 6);
-  CHECK(a.checks[0].name == "magnitude_rms_uT");
-  CHECK(a.checks[2].name == "angle_rms_deg");
+  CHECK(a.checks[0].name == hh::CheckName::magnitude_rms_uT);
+  CHECK(a.checks[2].name == hh::CheckName::angle_rms_deg);
   // Then what the data must hold for any threshold to pass (analysis/checks.hpp).
-  CHECK(a.checks[3].name == "clean_fit_samples");
+  CHECK(a.checks[3].name == hh::CheckName::clean_fit_samples);
   CHECK(a.checks[3].value == 1200);
-  CHECK(a.checks[4].name == "clean_holdout_samples");
-  CHECK(a.checks[5].name == "clean_share");
+  CHECK(a.checks[4].name == hh::CheckName::clean_holdout_samples);
+  CHECK(a.checks[5].name == hh::CheckName::clean_share);
   CHECK(a.checks[5].value == 1.0);
   CHECK(a.checks[2].value == Approx(t.sigma * std::sqrt(2.0) / 50 * 180 / M_PI).epsilon(0.15));
   for (const auto& c : a.checks) CHECK(c.pass);
@@ -145,7 +145,7 @@ TEST_CASE("frozen samples stored and read back are reported as frozen and left o
   REQUIRE(run.warnings.size() == 1 + a.diagnostics.warnings.size() + run.diagnostics.warnings.size());
   CHECK(run.warnings[0] == "rm3100: 4 flagged samples (1 saturated, 4 frozen) excluded from every fit and score");
   CHECK(run.warnings[0].find("late") == std::string::npos);
-  CHECK(a.model(CalibrationKind::vector)->scores.vector_uT.max < 10 * t.sigma);
+  CHECK(a.model(Model::vector)->scores.vector_uT.max < 10 * t.sigma);
 }
 
 TEST_CASE("a malformed thresholds record is refused with the sensor and key named", "[analysis]") {
@@ -197,7 +197,7 @@ TEST_CASE("a mostly saturated sensor does not pass on its few clean set points",
   const auto& a = run.sensors.at(0);
   REQUIRE(a.checks.size() == 4);
   CHECK(a.checks[0].pass);  // the clean points alone score well
-  CHECK(a.checks[3].name == "clean_share");
+  CHECK(a.checks[3].name == hh::CheckName::clean_share);
   CHECK(a.checks[3].value == Approx(static_cast<double>(a.n_samples - 1500) / static_cast<double>(a.n_samples)));
   CHECK(a.checks[3].value < 0.6);
   CHECK_FALSE(a.checks[3].pass);

@@ -17,12 +17,12 @@
 #include "synthetic_run.hpp"
 
 using namespace hh;
+using hh::Model;
 using hh::test::fill;
 using hh::test::sensor_truth;
 using hh::test::SyntheticOptions;
 using hh::test::TempDir;
 using hh::test::Truth;
-using store::CalibrationKind;
 
 namespace {
 
@@ -60,7 +60,7 @@ TEST_CASE("each fit point's own commanded |B| removes the bias a single H0 gives
   const Truth t = sensor_truth();
   const analysis::RunAnalysis run = analyse_synthetic(t, o);
   const analysis::SensorAnalysis& a = run.sensors.at(0);
-  const analysis::ModelCalibration* km = a.model(CalibrationKind::known_magnitude);
+  const analysis::ModelCalibration* km = a.model(Model::known_magnitude);
   REQUIRE(km);
   REQUIRE(km->ok);
   REQUIRE(km->truth);
@@ -119,7 +119,7 @@ TEST_CASE("without a stated cage uncertainty the budget is statistical and relat
     // The noise line agrees with the fit's own σ (dwell means against samples; Monte Carlo's 5–7 %), and with
     // no stated cage the total is noise and drift alone. The drift line is estimated from three ambient checks,
     // so it may be large or nothing depending on the draw (clang and GCC draw this data in different orders).
-    if (m.kind == CalibrationKind::vector) {
+    if (m.kind == Model::vector) {
       REQUIRE(line(*m.budget, "drift"));
       const Eigen::Vector3d noise = hh::metrology::sigma_bc_of(line(*m.budget, "noise")->covariance);
       const Eigen::Vector3d drift = hh::metrology::sigma_bc_of(line(*m.budget, "drift")->covariance);
@@ -144,7 +144,7 @@ TEST_CASE("a stated cage uncertainty gives non-zero cage lines and a basis that 
   const analysis::SensorAnalysis& a = run.sensors.at(0);
   REQUIRE(run.cage_uncertainty_source);
   CHECK(*run.cage_uncertainty_source == "characterisation run 2026-11-02");
-  const analysis::ModelCalibration* v = a.model(CalibrationKind::vector);
+  const analysis::ModelCalibration* v = a.model(Model::vector);
   REQUIRE(v);
   REQUIRE(v->budget);
   const auto* coil = line(*v->budget, "cage_coil_matrix");
@@ -192,7 +192,7 @@ TEST_CASE("linearity, zero field and axis sweeps are scored from their steps", "
   o.cage_text = test::cage_text();
   const analysis::RunAnalysis run = analyse_synthetic(sensor_truth(), o);
   const analysis::SensorAnalysis& a = run.sensors.at(0);
-  CHECK(a.scores_model == CalibrationKind::vector);
+  CHECK(a.scores_model == Model::vector);
   REQUIRE(a.linearity);
   CHECK(a.linearity->magnitudes_uT.size() == 8);
   CHECK(a.linearity->scale_error_ppm.size() == 8);
@@ -215,11 +215,11 @@ TEST_CASE("thresholds on the reading accuracy, linearity and zero field are chec
       R"({"rm3100": {"model": "vector", "vector_U95_uT": 1e-6, "linearity_max_deviation_uT": 1.0, "zero_field_offset_uT": 1.0}})");
   const auto& checks = run.sensors.at(0).checks;
   REQUIRE(checks.size() == 6);  // the three thresholds, then the three data checks (analysis/checks.hpp)
-  CHECK(checks[0].name == "vector_U95_uT");
+  CHECK(checks[0].name == hh::CheckName::vector_U95_uT);
   CHECK_FALSE(checks[0].pass);  // 1 pT is below any noise
-  CHECK(checks[1].name == "linearity_max_deviation_uT");
+  CHECK(checks[1].name == hh::CheckName::linearity_max_deviation_uT);
   CHECK(checks[1].pass);
-  CHECK(checks[2].name == "zero_field_offset_uT");
+  CHECK(checks[2].name == hh::CheckName::zero_field_offset_uT);
   CHECK(checks[2].pass);
   CHECK(run.sensors.at(0).verdict == store::Verdict::fail);
 }
@@ -246,8 +246,8 @@ TEST_CASE("read-backs that resolve finer than the set points are the commanded f
     CHECK(b.current_choice.find(std::string(axis) + "read-back current (step 0.1 mA, set point 1 mA)") !=
           std::string::npos);
 
-  const analysis::ModelCalibration* va = a.sensors.at(0).model(CalibrationKind::vector);
-  const analysis::ModelCalibration* vb = b.sensors.at(0).model(CalibrationKind::vector);
+  const analysis::ModelCalibration* va = a.sensors.at(0).model(Model::vector);
+  const analysis::ModelCalibration* vb = b.sensors.at(0).model(Model::vector);
   REQUIRE(va);
   REQUIRE(vb);
   REQUIRE(va->budget);

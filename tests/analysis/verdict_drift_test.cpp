@@ -8,6 +8,7 @@
 #include "analysis/verdict.hpp"
 
 using namespace hh::analysis;
+using hh::Verdict;
 using hh::store::RunStatus;
 
 namespace {

@@ -14,6 +14,7 @@ harness_add_test(test_calib
     vector_fit_test.cpp
     calibrate_cli_test.cpp
     samples_csv_test.cpp
+    calibration_file_test.cpp
     calibrate_models_cli_test.cpp
     apply_export_cli_test.cpp
     hostile_input_cli_test.cpp

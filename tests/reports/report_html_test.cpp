@@ -37,7 +37,7 @@ store::EventRecord event(std::string utc, std::string severity, std::string sour
 
 analysis::Check check(const char* name, double value, double threshold, bool lower_is_better = true) {
   analysis::Check c;
-  c.name = name;
+  c.name = *hh::parse_check_name(name);
   c.value = value;
   c.threshold = threshold;
   c.lower_is_better = lower_is_better;
@@ -115,9 +115,9 @@ TEST_CASE("the verdict banner names each failing check with value, threshold and
   a.checks = {check("vector_rms_uT", 0.08, 0.06), check("coverage_min", 0.95, 0.9, false),
               check("orbit_rms_uT", NAN, 1)};
   a.verdict = store::Verdict::fail;
-  a.scores_model = store::CalibrationKind::vector;
+  a.scores_model = Model::vector;
   analysis::ModelCalibration m;
-  m.kind = store::CalibrationKind::vector;
+  m.kind = Model::vector;
   m.ok = true;
   m.accuracy = metrology::ReadingAccuracy{};
   m.accuracy->vector_U95_uT = 0.123;

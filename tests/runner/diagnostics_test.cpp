@@ -183,7 +183,7 @@ TEST_CASE("realistic: a check that passes where the truth fails it is warned abo
       const std::set<std::string> found = passes_where_truth_fails(s);
       // The budget's temperature line: the MMC5983MA measures its board's warm-up (its coefficients not
       // determined here, so at the assumed 3e-4/°C); the RM3100 has no temperature channel.
-      const analysis::ModelCalibration* v = s.model(store::CalibrationKind::vector);
+      const analysis::ModelCalibration* v = s.model(Model::vector);
       REQUIRE(v);
       REQUIRE(v->budget);
       const auto& temperature = v->budget->line("temperature");

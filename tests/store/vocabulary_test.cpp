@@ -8,51 +8,16 @@
 
 using namespace hh::store;
 
-namespace {
-template <typename E, typename Parse>
-void round_trips(std::initializer_list<E> values, Parse parse) {
-  for (const E v : values) {
-    INFO(to_string(v));
-    CHECK(parse(to_string(v)) == v);
-  }
-  CHECK(parse("") == std::nullopt);
-  CHECK(parse("Fit") == std::nullopt);  // case matters: the stored text is exact
-}
-}  // namespace
-
-TEST_CASE("every word of the run vocabulary round-trips through its text", "[store][vocabulary]") {
-  round_trips(
-      {SetpointRole::fit, SetpointRole::holdout, SetpointRole::check, SetpointRole::ambient, SetpointRole::orbit},
-      parse_setpoint_role);
-  round_trips({StepKind::null_field, StepKind::setpoints, StepKind::sphere_sweep, StepKind::magnitude_steps,
-               StepKind::axis_sweeps, StepKind::orbit_replay, StepKind::ambient_check},
-              parse_step_kind);
-  round_trips({RunStatus::running, RunStatus::complete, RunStatus::interrupted, RunStatus::failed}, parse_run_status);
-  round_trips({Verdict::pass, Verdict::fail, Verdict::incomplete, Verdict::no_thresholds}, parse_verdict);
-  round_trips(
-      {CalibrationKind::diagonal, CalibrationKind::full, CalibrationKind::known_magnitude, CalibrationKind::vector},
-      parse_calibration_kind);
-}
-
-TEST_CASE("the stored texts are the documented ones", "[store][vocabulary]") {
-  CHECK(std::string(to_string(StepKind::null_field)) == "null");
-  CHECK(std::string(to_string(StepKind::orbit_replay)) == "orbit_replay");
-  CHECK(std::string(to_string(SetpointRole::ambient)) == "ambient");
-  CHECK(std::string(to_string(RunStatus::interrupted)) == "interrupted");
-  CHECK(std::string(to_string(Verdict::no_thresholds)) == "no thresholds");
-  CHECK(std::string(to_string(CalibrationKind::known_magnitude)) == "known_magnitude");
-  CHECK(has_absolute_scale(CalibrationKind::vector));
-  CHECK(has_absolute_scale(CalibrationKind::known_magnitude));
-  CHECK_FALSE(has_absolute_scale(CalibrationKind::diagonal));
-  CHECK_FALSE(has_absolute_scale(CalibrationKind::full));
+TEST_CASE("the run_meta keys of one sensor", "[store][vocabulary]") {
   CHECK(meta_key::sensor_settings("rm3100") == "sensor.rm3100.settings");
+  CHECK(meta_key::sensor_description("mmc5983") == "sensor.mmc5983.description");
 }
 
 TEST_CASE("an unknown word is refused with where it came from", "[store][vocabulary]") {
-  CHECK(required(parse_setpoint_role("orbit"), "here", "role", "orbit") == SetpointRole::orbit);
-  CHECK_THROWS_AS(required(parse_setpoint_role("late"), "run.sqlite: setpoints row 3", "role", "late"),
+  CHECK(hh::required(hh::parse_setpoint_role("orbit"), "here", "role", "orbit") == SetpointRole::orbit);
+  CHECK_THROWS_AS(hh::required(hh::parse_setpoint_role("late"), "run.sqlite: setpoints row 3", "role", "late"),
                   hh::InputError);
-  CHECK_THROWS_WITH(required(parse_setpoint_role("late"), "run.sqlite: setpoints row 3", "role", "late"),
+  CHECK_THROWS_WITH(hh::required(hh::parse_setpoint_role("late"), "run.sqlite: setpoints row 3", "role", "late"),
                     "run.sqlite: setpoints row 3: unknown role 'late'");
 }
 
