@@ -30,7 +30,7 @@ RunRecord load_run(const store::RunStore& store) {
   r.dir = store.dir();
   for (auto& [key, value] : store.all_meta()) r.meta.emplace(key, value);
   r.setpoints = store.setpoints();
-  for (const std::string& sensor : store.sensors()) r.samples.emplace(sensor, store.samples(sensor));
+  for (const SensorKind sensor : store.sensors()) r.samples.emplace(to_string(sensor), store.samples(sensor));
   r.readbacks = store.readbacks();
   r.events = store.events();
   r.true_fields = store.true_fields();

@@ -37,8 +37,6 @@ std::uint64_t seed_of(Model kind) {
   return 1 + static_cast<std::uint64_t>(at - std::begin(kCampaignModels));
 }
 
-int axis_index(const std::string& axis) { return axis == "x" ? 0 : axis == "y" ? 1 : axis == "z" ? 2 : -1; }
-
 struct DwellStats {
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   Eigen::Vector3d variance = Eigen::Vector3d::Zero();  // of one sample
@@ -131,8 +129,7 @@ CageContext cage_context(const RunRecord& run) {
   for (auto& a : axes) a.has_readback = a.has_readback && !run.readbacks.empty();
   // What the read-backs resolve, from their recorded values (the profile's register scale is the set point's).
   std::array<std::vector<double>, 3> recorded;
-  for (const auto& r : run.readbacks)
-    if (const int a = axis_index(r.axis); a >= 0) recorded[std::size_t(a)].push_back(r.current_A);
+  for (const auto& r : run.readbacks) recorded[std::size_t(index_of(r.axis))].push_back(r.current_A);
   for (std::size_t a = 0; a < 3; ++a)
     if (const double step = metrology::observed_step_A(recorded[a]); axes[a].has_readback && step > 0)
       axes[a].readback_step_A = step;
@@ -144,11 +141,10 @@ CageContext cage_context(const RunRecord& run) {
   }
   if (!c.cage) return c;
   std::map<int, Eigen::Vector3d> readback;
-  for (const auto& r : run.readbacks)
-    if (const int a = axis_index(r.axis); a >= 0) {
-      auto [it, fresh] = readback.try_emplace(r.setpoint, Eigen::Vector3d::Constant(std::nan("")));
-      it->second(a) = r.current_A;
-    }
+  for (const auto& r : run.readbacks) {
+    auto [it, fresh] = readback.try_emplace(r.setpoint, Eigen::Vector3d::Constant(std::nan("")));
+    it->second(index_of(r.axis)) = r.current_A;
+  }
   for (const auto& p : run.setpoints) {
     Eigen::Vector3d I = vec(p.current_A);
     const auto rb = readback.find(p.index);

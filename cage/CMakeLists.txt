@@ -17,7 +17,7 @@ add_library(hh_cage STATIC
   scalar_characterization.cpp
   supply_profile.cpp)
 target_include_directories(hh_cage PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(hh_cage PUBLIC hh_common Eigen3::Eigen PkgConfig::MODBUS PRIVATE hh_calib fmt::fmt)
+target_link_libraries(hh_cage PUBLIC hh_vocabulary hh_common Eigen3::Eigen PkgConfig::MODBUS PRIVATE hh_calib fmt::fmt)
 harness_warnings(hh_cage)
 
 add_subdirectory(sim)

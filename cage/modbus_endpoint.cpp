@@ -91,7 +91,7 @@ ModbusEndpoint parse_endpoint(std::string_view text) {
     } else if (rtu && key == "baud") {
       e.baud = to_int(key, value, 300, 4000000);
     } else if (rtu && key == "parity") {
-      if (value == "N" || value == "none")
+      if (value == "N" || value == "none")  // not-vocabulary: a parity
         e.parity = 'N';
       else if (value == "E" || value == "even")
         e.parity = 'E';

@@ -11,36 +11,6 @@
 
 namespace hh::cage {
 
-std::string_view to_string(Regulation r) {
-  switch (r) {
-    case Regulation::cv:
-      return "CV";
-    case Regulation::cc:
-      return "CC";
-    default:
-      return "unknown";
-  }
-}
-
-std::string_view to_string(Protection p) {
-  switch (p) {
-    case Protection::none:
-      return "none";
-    case Protection::ovp:
-      return "OVP";
-    case Protection::ocp:
-      return "OCP";
-    case Protection::opp:
-      return "OPP";
-    case Protection::otp:
-      return "OTP";
-    case Protection::scp:
-      return "SCP";
-    default:
-      return "other";
-  }
-}
-
 ModbusSupply::ModbusSupply(const AxisConfig& axis, std::shared_ptr<ModbusBus> bus, Clock& clock)
     : profile_(axis.profile),
       label_("supply " + axis.name),

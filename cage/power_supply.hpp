@@ -7,12 +7,13 @@
 #include <string>
 #include <string_view>
 
+#include "vocabulary/readback.hpp"
+
 namespace hh::cage {
 
-enum class Regulation { unknown, cv, cc };
-enum class Protection { none, ovp, ocp, opp, otp, scp, other };
-[[nodiscard]] std::string_view to_string(Regulation r);
-[[nodiscard]] std::string_view to_string(Protection p);
+// What a read-back says (vocabulary/readback.hpp): the regulation and the protection tripped, with their texts.
+using hh::Protection;
+using hh::Regulation;
 
 struct SupplyIdentity {
   std::string model;    // "Riden RD6006 (id 60062)"

@@ -49,8 +49,7 @@ Eigen::Vector3d parse_vector3(std::string_view text, std::string_view option) {
 std::string describe_readback(const cage::SupplyReadback& r) {
   return fmt::format("{:<3} set {:6.2f} V {:7.4f} A, out {:6.2f} V {:7.4f} A, {}{}, protection {}",
                      r.output_on ? "on" : "off", r.voltage_set_V, r.current_set_A, r.voltage_out_V, r.current_out_A,
-                     cage::to_string(r.regulation), r.regulation_inferred ? " (inferred)" : "",
-                     cage::to_string(r.protection));
+                     to_string(r.regulation), r.regulation_inferred ? " (inferred)" : "", to_string(r.protection));
 }
 
 }  // namespace hh::cli

@@ -65,9 +65,9 @@ int run_status(const StatusOptions& o) {
       s["current_set_A"] = r.current_set_A;
       s["voltage_out_V"] = r.voltage_out_V;
       s["current_out_A"] = r.current_out_A;
-      s["regulation"] = std::string(cage::to_string(r.regulation));
+      s["regulation"] = std::string(to_string(r.regulation));
       s["regulation_inferred"] = r.regulation_inferred;
-      s["protection"] = std::string(cage::to_string(r.protection));
+      s["protection"] = std::string(to_string(r.protection));
       if (!o.json)
         fmt::print("  {}  {:<28} {:<26} {}\n", axis.name, axis.endpoint.text(), id.model, describe_readback(r));
     } catch (const InputError& e) {

@@ -23,6 +23,10 @@
 namespace hh::cli {
 namespace {
 
+// The words of --reference and --reference-calibration besides a sensor, a spec and a file.
+constexpr std::string_view kIdealReference = "sim";      // the simulator's ideal reference
+constexpr std::string_view kTruthCalibration = "truth";  // the simulated chip's own K and b, inverted
+
 struct CharacterizeOptions {
   std::string cage_file;
   std::string reference;
@@ -92,8 +96,9 @@ int run_characterize(const CharacterizeOptions& o) {
         {o.cage_file, spec, o.out, o.sim_config, o.sim_profile, o.seed, o.samples, o.current_fraction});
   }
   const cage::CageConfig config = load_cage_with_ambient(o.cage_file);
-  const bool sensor = o.reference == "rm3100" || o.reference == "mmc5983";
-  if (o.reference != "sim" && !sensor)
+  const std::optional<SensorKind> reference_sensor = parse_sensor_kind(o.reference);
+  const bool sensor = reference_sensor.has_value();
+  if (o.reference != kIdealReference && !sensor)
     throw InputError(fmt::format("--reference '{}': choose sim, rm3100, mmc5983 or scalar:SPEC", o.reference));
   if (sensor && o.reference_calibration.empty())
     throw InputError(
@@ -112,8 +117,8 @@ int run_characterize(const CharacterizeOptions& o) {
 
   runner::CharacterizeRequest request;
   request.cage = config;
-  request.reference = o.reference;
-  request.reference_calibration = o.reference_calibration;
+  request.sensor = reference_sensor;
+  if (sensor && o.reference_calibration != kTruthCalibration) request.sensor_calibration = o.reference_calibration;
   request.sim = o.sim;
   request.bus = runner::bus_from_options(o.i2c_dev, o.bridge, 400);
   if (!o.sim_config.empty()) request.sim_config = o.sim_config;
@@ -134,7 +139,7 @@ int run_characterize(const CharacterizeOptions& o) {
   std::optional<cage::ReferenceUncertainty> reference_uncertainty;
   if (!o.reference_uncertainty.empty())
     reference_uncertainty = cage::parse_reference_uncertainty(o.reference_uncertainty);
-  else if (!sensor || o.reference_calibration == "truth")
+  else if (!sensor || o.reference_calibration == kTruthCalibration)
     reference_uncertainty = cage::ReferenceUncertainty{0, 0, Eigen::Vector3d::Zero(), "exact in simulation"};
   const cage::CageUncertainty uncertainty = cage::vector_characterization_uncertainty(
       fit, reference_uncertainty, config.uncertainty, reference_name, utc_iso8601(std::chrono::system_clock::now()));

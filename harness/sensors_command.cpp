@@ -56,7 +56,7 @@ struct ReadOptions {
 };
 
 s::SensorKind sensor_kind(const std::string& name) {
-  const auto kind = s::parse_sensor_kind(name);
+  const auto kind = parse_sensor_kind(name);
   if (!kind) throw InputError(fmt::format("--sensor '{}': choose rm3100 or mmc5983", name));
   return *kind;
 }
@@ -162,7 +162,7 @@ int run_read(const ReadOptions& o) {
   if (!o.transport.sim_truth.empty() && !o.transport.sim) throw InputError("--sim-truth needs --sim");
 
   const auto rig = make_rig(kind, o);
-  s::Magnetometer& driver = *rig->sensors().at(std::string(s::sensor_name(kind)));
+  s::Magnetometer& driver = *rig->sensors().at(std::string(to_string(kind)));
   if (o.rate_hz > driver.max_rate_hz())
     throw InputError(fmt::format("--rate {:g} Hz exceeds the {}'s maximum of {:.1f} Hz at {}", o.rate_hz,
                                  s::chip_name(kind), driver.max_rate_hz(), s::describe(driver.settings())));
@@ -192,9 +192,8 @@ int run_read(const ReadOptions& o) {
 
   std::ostream& info = o.csv.empty() ? std::cerr : std::cout;
   const double span = summary.span_s, rate = summary.achieved_rate_hz();
-  fmt::print(info, "{}: {} samples in {:.3f} s{}; chip maximum {:.1f} Hz at {}\n", s::sensor_name(kind), o.samples,
-             span, rate > 0 ? fmt::format(" ({:.1f} Hz)", rate) : "", driver.max_rate_hz(),
-             s::describe(driver.settings()));
+  fmt::print(info, "{}: {} samples in {:.3f} s{}; chip maximum {:.1f} Hz at {}\n", to_string(kind), o.samples, span,
+             rate > 0 ? fmt::format(" ({:.1f} Hz)", rate) : "", driver.max_rate_hz(), s::describe(driver.settings()));
   if (summary.good > 0) {
     const Eigen::Vector3d& mean = summary.mean_uT;
     const Eigen::Vector3d sigma_nT = 1e3 * summary.sigma_uT;
@@ -217,7 +216,7 @@ int run_read(const ReadOptions& o) {
 int run_selftest(const ReadOptions& o) {
   const s::SensorKind kind = sensor_kind(o.transport.sensor);
   const auto rig = make_rig(kind, o);
-  s::Magnetometer& driver = *rig->sensors().at(std::string(s::sensor_name(kind)));
+  s::Magnetometer& driver = *rig->sensors().at(std::string(to_string(kind)));
   fmt::print("{}\n", driver.description());
   const s::SelfTestResult result = driver.self_test();
   for (const auto& line : result.lines) fmt::print("  {}\n", line);

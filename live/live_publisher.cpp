@@ -104,9 +104,9 @@ void LivePublisher::on_setpoint(const runner::CommittedSetpoint& c) {
   };
   std::map<std::string, Sum> per_sensor;
   std::map<std::string, int> totals;
-  for (const auto& s : c.samples) ++totals[s.sensor];
+  for (const auto& s : c.samples) ++totals[to_string(s.sensor)];
   for (const auto& s : c.samples) {
-    Sum& m = per_sensor[s.sensor];
+    Sum& m = per_sensor[to_string(s.sensor)];
     const Eigen::Vector3d v(s.field_uT[0], s.field_uT[1], s.field_uT[2]);
     if (s.flags) {
       ++m.flagged;
@@ -116,7 +116,7 @@ void LivePublisher::on_setpoint(const runner::CommittedSetpoint& c) {
       ++m.n;
     }
     // Evenly spread raw samples for the sphere (flagged ones too: the view marks them).
-    const int total = totals[s.sensor];
+    const int total = totals[to_string(s.sensor)];
     const int every = std::max(1, total / sphere_samples_per_setpoint);
     if (m.seen++ % every == 0 && m.kept < sphere_samples_per_setpoint) {
       ++m.kept;
@@ -141,13 +141,13 @@ void LivePublisher::on_setpoint(const runner::CommittedSetpoint& c) {
   }
   json supplies = json::array();
   for (const auto& r : c.readbacks)
-    supplies.push_back({{"axis", r.axis},
+    supplies.push_back({{"axis", to_string(r.axis)},
                         {"set_current_A", r.set_current_A},
                         {"set_voltage_V", r.set_voltage_V},
                         {"current_A", r.current_A},
                         {"voltage_V", r.voltage_V},
-                        {"mode", r.mode},
-                        {"protection", r.protection},
+                        {"mode", to_string(r.mode)},
+                        {"protection", to_string(r.protection)},
                         {"output_on", r.output_on}});
   feed_.publish("setpoint", dump({{"index", rec.index},
                                   {"step_index", rec.step_index},

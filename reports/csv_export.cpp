@@ -65,10 +65,11 @@ std::vector<std::filesystem::path> export_csv(const analysis::RunRecord& run, co
     for (const auto& [sensor, samples] : run.samples)
       for (const auto& s : samples) {
         const auto* p = run.setpoint(s.setpoint);
-        f.out() << fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", s.setpoint, s.sensor, g(s.t_s),
-                               s.raw_counts[0], s.raw_counts[1], s.raw_counts[2], g(s.field_uT[0]), g(s.field_uT[1]),
-                               g(s.field_uT[2]), s.flags, p ? to_string(p->role) : "", p ? g(p->commanded_uT[0]) : "",
-                               p ? g(p->commanded_uT[1]) : "", p ? g(p->commanded_uT[2]) : "");
+        f.out() << fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", s.setpoint, to_string(s.sensor),
+                               g(s.t_s), s.raw_counts[0], s.raw_counts[1], s.raw_counts[2], g(s.field_uT[0]),
+                               g(s.field_uT[1]), g(s.field_uT[2]), s.flags, p ? to_string(p->role) : "",
+                               p ? g(p->commanded_uT[0]) : "", p ? g(p->commanded_uT[1]) : "",
+                               p ? g(p->commanded_uT[2]) : "");
       }
     written.push_back(f.path());
   }
@@ -76,16 +77,16 @@ std::vector<std::filesystem::path> export_csv(const analysis::RunRecord& run, co
     CsvFile f(out_dir / "readbacks.csv",
               "setpoint,axis,t_s,set_current_A,set_voltage_V,voltage_V,current_A,mode,protection,output_on");
     for (const auto& r : run.readbacks)
-      f.out() << fmt::format("{},{},{},{},{},{},{},{},{},{}\n", r.setpoint, r.axis, g(r.t_s), g(r.set_current_A),
-                             g(r.set_voltage_V), g(r.voltage_V), g(r.current_A), r.mode, r.protection,
-                             r.output_on ? 1 : 0);
+      f.out() << fmt::format("{},{},{},{},{},{},{},{},{},{}\n", r.setpoint, to_string(r.axis), g(r.t_s),
+                             g(r.set_current_A), g(r.set_voltage_V), g(r.voltage_V), g(r.current_A),
+                             to_string(r.mode), to_string(r.protection), r.output_on ? 1 : 0);
     written.push_back(f.path());
   }
   {
     CsvFile f(out_dir / "events.csv", "t_s,utc,setpoint,severity,source,message");
     for (const auto& e : run.events)
       f.out() << fmt::format("{},{},{},{},{},{}\n", g(e.t_s), e.utc, e.setpoint ? std::to_string(*e.setpoint) : "",
-                             e.severity, csv_field(e.source), csv_field(e.message));
+                             to_string(e.severity), csv_field(e.source), csv_field(e.message));
     written.push_back(f.path());
   }
   {

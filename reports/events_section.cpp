@@ -26,7 +26,7 @@ std::vector<EventKindCount> routine_event_counts(const std::vector<store::EventR
   std::vector<EventKindCount> out;
   std::map<std::pair<std::string, std::string>, std::size_t> at;
   for (const auto& e : events) {
-    if (e.severity != "info") continue;
+    if (e.severity != Severity::info) continue;
     const std::string kind = event_kind(e.message);
     const auto [it, inserted] = at.try_emplace({e.source, kind}, out.size());
     if (inserted) out.push_back({e.source, kind, 0, e.utc, e.utc});
@@ -41,7 +41,7 @@ std::vector<EventKindCount> routine_event_counts(const std::vector<store::EventR
 std::vector<store::EventRecord> notable_events(const std::vector<store::EventRecord>& events) {
   std::vector<store::EventRecord> out;
   std::copy_if(events.begin(), events.end(), std::back_inserter(out),
-               [](const store::EventRecord& e) { return e.severity != "info"; });
+               [](const store::EventRecord& e) { return e.severity != Severity::info; });
   std::stable_sort(out.begin(), out.end(),
                    [](const store::EventRecord& a, const store::EventRecord& b) { return a.utc < b.utc; });
   return out;
@@ -80,8 +80,9 @@ std::string events_section(const std::vector<store::EventRecord>& events) {
       s += fmt::format(
           "<tr class=\"{}\"><td class=\"l mono\">{}</td><td>{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td>"
           "<td class=\"l\">{}</td></tr>",
-          e.severity == "error" ? "sev-error" : "sev-warning", escape(e.utc),
-          e.setpoint ? std::to_string(*e.setpoint) : "—", escape(e.severity), escape(e.source), escape(e.message));
+          e.severity == Severity::error ? "sev-error" : "sev-warning", escape(e.utc),
+          e.setpoint ? std::to_string(*e.setpoint) : "—", escape(to_string(e.severity)), escape(e.source),
+          escape(e.message));
     }
     s += "</tbody></table></div>";
     if (notable.size() > kListed)

@@ -45,8 +45,11 @@ nlohmann::json sensor_identity_json(const analysis::RunRecord& record, const std
     if (settings.contains("address") && settings["address"].is_number_integer())
       j["address"] = fmt::format("0x{:02X}", settings["address"].get<int>());
   }
-  // The drivers describe themselves as "<CHIP> at <address> on <bus>", the bus naming the bridge and its serial.
-  if (description) {
+  if (const auto bridge = record.meta_value(store::meta_key::sensor_bridge(sensor))) {
+    j["bridge"] = *bridge;
+  } else if (description) {
+    // A store recorded before the bridge was kept apart: the drivers describe themselves as "<CHIP> at <address>
+    // on <bus>", the bus naming the bridge and its serial.
     if (const auto on = description->find(" on "); on != std::string::npos) j["bridge"] = description->substr(on + 4);
   }
   return j;

@@ -26,8 +26,8 @@ void close_campaign(CampaignSession& session, const RunOutcome& outcome) {
     stop_problem = e.what();
   }
   // The status first: on a full disk the few bytes it needs may still fit where the events do not.
-  store.set_meta("status", to_string(outcome.status));
-  store.set_meta("ended_utc", now_utc());
+  store.set_meta(store::meta_key::status, to_string(outcome.status));
+  store.set_meta(store::meta_key::ended_utc, now_utc());
   // A run that stopped early stopped inside set point `setpoints_done` (the next one): the events of that set
   // point, and the stop itself, carry its number.
   std::optional<int> stopped_in;
@@ -40,15 +40,16 @@ void close_campaign(CampaignSession& session, const RunOutcome& outcome) {
   session.pending_events.clear();
   const double t = rig.clock().now_s();
   if (outcome.status == store::RunStatus::interrupted)
-    store.add_event({t, now_utc(), stopped_in, "warning", "runner",
+    store.add_event({t, now_utc(), stopped_in, Severity::warning, "runner",
                      fmt::format("interrupted by {} after {} of {} set points; cage de-energised",
                                  outcome.stopped_by.empty() ? fmt::format("signal {}", outcome.signal)
                                                             : outcome.stopped_by + " (--stop-on-sensor-fault)",
                                  outcome.setpoints_done, outcome.setpoints_planned)});
   if (outcome.status == store::RunStatus::failed)
-    store.add_event({t, now_utc(), stopped_in, "error", "runner", "run failed: " + outcome.failure});
+    store.add_event({t, now_utc(), stopped_in, Severity::error, "runner", "run failed: " + outcome.failure});
   if (!stop_problem.empty())
-    store.add_event({t, now_utc(), std::nullopt, "error", "runner", "final de-energise failed: " + stop_problem});
+    store.add_event(
+        {t, now_utc(), std::nullopt, Severity::error, "runner", "final de-energise failed: " + stop_problem});
 }
 
 }  // namespace hh::runner

@@ -18,22 +18,26 @@
 namespace hh::runner {
 namespace {
 
-std::string severity_of(cage::EventKind k) {
+Severity severity_of(cage::EventKind k) {
   switch (k) {
     case cage::EventKind::info:
-      return "info";
+      return Severity::info;
     case cage::EventKind::fault:
-      return "error";
+      return Severity::error;
     default:
-      return "warning";
+      return Severity::warning;
   }
 }
 
-// What the rig identified itself as, by run_meta key: each sensor (chip, address, bridge and its serial) and
-// the supplies that drove the coils (model, serial, firmware). The report's provenance names them.
+// What the rig identified itself as, by run_meta key: each sensor (chip, address, bus) and the bus it is on (the
+// bridge and its serial), and the supplies that drove the coils (model, serial, firmware). The report's provenance
+// names them.
 std::vector<std::pair<std::string, std::string>> rig_identity(const CampaignSession& s) {
   std::vector<std::pair<std::string, std::string>> id;
-  for (const auto& [name, m] : s.rig->sensors()) id.emplace_back("sensor." + name + ".description", m->description());
+  for (const auto& [name, m] : s.rig->sensors()) {
+    id.emplace_back(store::meta_key::sensor_description(name), m->description());
+    id.emplace_back(store::meta_key::sensor_bridge(name), s.rig->bus_description());
+  }
   if (s.rig->has_cage()) {
     nlohmann::json supplies = nlohmann::json::array();
     const auto& ids = s.rig->cage().identities();
@@ -54,11 +58,18 @@ void record_identity_changes(CampaignSession& s, int session) {
   for (const auto& [key, now] : rig_identity(s)) {
     const std::optional<std::string> before = s.store->meta(key);
     if (before == now) continue;
+    // A run begun before the bridge was recorded apart names it in the sensor's description, compared above.
+    if (!before && key.ends_with(store::meta_key::sensor_bridge(""))) continue;
     s.pending_events.push_back(
-        {s.rig->clock().now_s(), now_utc(), std::nullopt, "warning", "runner",
+        {s.rig->clock().now_s(), now_utc(), std::nullopt, Severity::warning, "runner",
          fmt::format("session {} runs on other hardware than the run began with: {} is {} (recorded: {})", session,
                      key, now, before.value_or("nothing"))});
   }
+}
+
+// The sessions a resumed run has had (run_meta "sessions", 1 when absent).
+int stored_sessions(const store::RunStore& store) {
+  return std::stoi(store.meta(store::meta_key::sessions).value_or("1"));
 }
 
 // Everything a session records before its first set point: a new run's metadata (or a resumed run's status),
@@ -71,7 +82,7 @@ void record_start(CampaignSession& s, const std::filesystem::path& new_dir, int 
     write_run_metadata(*s.store, plan);
     for (const auto& [key, value] : rig_identity(s)) s.store->set_meta(key, value);
     for (const auto& [name, m] : s.rig->sensors())
-      s.store->set_meta("sensor." + name + ".settings", nlohmann::json(m->settings()).dump());
+      s.store->set_meta(store::meta_key::sensor_settings(name), nlohmann::json(m->settings()).dump());
     s.store->set_truth(s.rig->truth());
     if (s.reference) {
       namespace key = store::meta_key;
@@ -83,17 +94,17 @@ void record_start(CampaignSession& s, const std::filesystem::path& new_dir, int 
       s.store->set_meta(key::reference_readings, std::to_string(s.reference->plan.readings));
     }
   } else {
-    s.store->set_meta("status", "running");
+    s.store->set_meta(store::meta_key::status, to_string(RunStatus::running));
     record_identity_changes(s, sessions + 1);
   }
-  s.store->set_meta("sessions", std::to_string(sessions + 1));
+  s.store->set_meta(store::meta_key::sessions, std::to_string(sessions + 1));
   s.first = s.store->committed_setpoints();
   const std::size_t planned = plan.scenario.setpoints.size();
   // The rig's start-up events (the cage taken to a known state) happened before this one: stored first, so the
   // events table is in time order.
   for (const auto& e : s.pending_events) s.store->add_event(e);
   s.pending_events.clear();
-  s.store->add_event({s.rig->clock().now_s(), now_utc(), std::nullopt, "info", "runner",
+  s.store->add_event({s.rig->clock().now_s(), now_utc(), std::nullopt, Severity::info, "runner",
                       s.first == 0 ? fmt::format("run started: {} set points", planned)
                                    : fmt::format("run resumed at set point {} of {}", s.first, planned)});
 }
@@ -108,7 +119,7 @@ std::unique_ptr<CampaignSession> open_campaign(const RunRequest& request) {
     s.lock.acquire(*request.resume);
     s.store.emplace(store::RunStore::open(*request.resume));
     s.plan = plan_resumed_run(*s.store);
-    sessions = std::stoi(s.store->meta("sessions").value_or("1"));
+    sessions = stored_sessions(*s.store);
   } else {
     s.plan = plan_new_run(request);
     // `--out DIR` holding a run: this run's own (same scenario text, cage, mode, seed, simulation) is resumed,
@@ -123,17 +134,17 @@ std::unique_ptr<CampaignSession> open_campaign(const RunRequest& request) {
               fmt::format("{}: already holds a run, and {}; it is left as it is: choose another --out "
                           "(or continue that run with harness run --resume {})",
                           dir.string(), diff, dir.string()));
-        status = stored.meta("status").value_or("");
+        status = stored.meta(store::meta_key::status).value_or("");
       }
       s.lock.acquire(dir);
-      if (status == "complete") {
+      if (parse_run_status(status) == RunStatus::complete) {
         s.store.emplace(store::RunStore::open(dir, true));
         s.already_complete = true;
         return session;
       }
       s.store.emplace(store::RunStore::open(dir));
       s.plan = plan_resumed_run(*s.store);
-      sessions = std::stoi(s.store->meta("sessions").value_or("1"));
+      sessions = stored_sessions(*s.store);
       s.resumed_existing = true;
     }
   }
@@ -200,7 +211,8 @@ std::unique_ptr<CampaignSession> open_campaign(const RunRequest& request) {
   // half-written one could be neither resumed nor reported); a resumed run keeps what it had.
   const bool resumed = s.store.has_value();
   const bool dir_existed = std::filesystem::exists(new_dir);
-  const std::string status_before = resumed ? s.store->meta("status").value_or("interrupted") : "";
+  const std::string status_before =
+      resumed ? s.store->meta(store::meta_key::status).value_or(to_string(RunStatus::interrupted)) : "";
   try {
     record_start(s, new_dir, sessions);
   } catch (const store::StoreWriteFailed& e) {
@@ -208,7 +220,7 @@ std::unique_ptr<CampaignSession> open_campaign(const RunRequest& request) {
     if (resumed) {
       (void)s.store->make_room();
       try {
-        s.store->set_meta("status", status_before);  // "running" may have been written; it is not running
+        s.store->set_meta(store::meta_key::status, status_before);  // "running" may have been written; it is not
       } catch (const std::exception&) {
       }
     } else {

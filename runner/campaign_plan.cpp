@@ -23,6 +23,15 @@ std::string now_utc() { return utc_iso8601(std::chrono::system_clock::now()); }
 
 store::Vec3 v3(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
+namespace {
+
+// run_meta "realtime" ("true": paced by the wall clock, as every lab run is) and "mode".
+constexpr const char* kTrue = "true";
+std::string realtime_text(const RunPlan& plan) { return plan.realtime || !plan.sim ? kTrue : "false"; }
+std::string mode_text(const RunPlan& plan) { return to_string(plan.sim ? RunMode::sim : RunMode::lab); }
+
+}  // namespace
+
 void check_feasible(const RunPlan& plan) {
   for (std::size_t i = 0; i < plan.scenario.setpoints.size(); ++i) {
     const auto& p = plan.scenario.setpoints[i];
@@ -63,32 +72,38 @@ RunPlan plan_new_run(const RunRequest& r) {
 }
 
 RunPlan plan_resumed_run(const store::RunStore& store) {
+  namespace key = store::meta_key;
   const auto meta = store.all_meta();
-  auto get = [&](const char* key) {
-    const auto it = meta.find(key);
+  auto get = [&](std::string_view k) {
+    const auto it = meta.find(std::string(k));
     if (it == meta.end())
-      throw InputError(fmt::format("{}: run metadata lacks '{}': cannot resume", store.dir().string(), key));
+      throw InputError(fmt::format("{}: run metadata lacks '{}': cannot resume", store.dir().string(), k));
     return it->second;
   };
-  const std::string status = get("status");
-  if (status == "complete")
+  auto get_or = [&](std::string_view k, const char* fallback) {
+    const auto it = meta.find(std::string(k));
+    return it == meta.end() ? std::string(fallback) : it->second;
+  };
+  const std::string where = (store.dir() / "run.sqlite").string() + ": run_meta";
+  const std::string status = get(key::status);
+  if (required(parse_run_status(status), where + " 'status'", "run status", status) == RunStatus::complete)
     throw InputError(fmt::format("{}: the run is complete; nothing to resume (harness report regenerates its report)",
                                  store.dir().string()));
   RunPlan plan;
-  plan.scenario = scenarios::parse_scenario(get("scenario_text"), get("scenario_path"));
-  plan.cage_path = get("cage_path");
-  plan.cage_text = get("cage_text");
+  plan.scenario = scenarios::parse_scenario(get(key::scenario_text), get(key::scenario_path));
+  plan.cage_path = get(key::cage_path);
+  plan.cage_text = get(key::cage_text);
   plan.cage = cage::parse_cage_config(TomlDocument::parse(plan.cage_text, plan.cage_path));
   resolve_ambient(plan.cage);
-  plan.sim = get("mode") == "sim";
-  plan.realtime = meta.count("realtime") && meta.at("realtime") == "true";
-  plan.seed = std::stoull(get("seed"));
+  const std::string mode = get(key::mode);
+  plan.sim = required(parse_run_mode(mode), where + " 'mode'", "run mode", mode) == RunMode::sim;
+  plan.realtime = get_or(key::realtime, "false") == kTrue;
+  plan.seed = std::stoull(get(key::seed));
   if (plan.sim)
-    plan.sim_config = parse_campaign_sim_config(meta.count("sim_config_text") ? meta.at("sim_config_text") : "",
-                                                meta.count("sim_config_path") ? meta.at("sim_config_path") : "");
-  if (static_cast<int>(plan.scenario.setpoints.size()) != std::stoi(get("setpoints_planned")))
+    plan.sim_config = parse_campaign_sim_config(get_or(key::sim_config_text, ""), get_or(key::sim_config_path, ""));
+  if (static_cast<int>(plan.scenario.setpoints.size()) != std::stoi(get(key::setpoints_planned)))
     throw InputError(fmt::format("{}: the stored scenario now expands to {} set points, not {}: cannot resume",
-                                 store.dir().string(), plan.scenario.setpoints.size(), get("setpoints_planned")));
+                                 store.dir().string(), plan.scenario.setpoints.size(), get(key::setpoints_planned)));
   return plan;
 }
 
@@ -99,47 +114,52 @@ std::string difference_from_stored(const store::RunStore& stored, const RunPlan&
   } catch (const std::exception& e) {
     return fmt::format("its metadata cannot be read ({})", e.what());
   }
-  auto value = [&](const char* key) { return meta.count(key) ? meta.at(key) : std::string("(none)"); };
-  const std::string name = value("scenario_name");
-  if (value("scenario_sha256") != sha256_hex(plan.scenario.text))
+  namespace key = store::meta_key;
+  auto value = [&](std::string_view k) {
+    const auto it = meta.find(std::string(k));
+    return it == meta.end() ? std::string("(none)") : it->second;
+  };
+  const std::string name = value(key::scenario_name);
+  if (value(key::scenario_sha256) != sha256_hex(plan.scenario.text))
     return fmt::format("it is a run of another scenario ('{}', or the same file since changed)", name);
-  if (value("cage_sha256") != sha256_hex(plan.cage_text)) return "its cage configuration differs";
-  if (value("mode") != (plan.sim ? "sim" : "lab")) return fmt::format("it is a {} run", value("mode"));
-  if (value("seed") != std::to_string(plan.seed)) return fmt::format("its seed is {}", value("seed"));
-  if (value("realtime") != (plan.realtime || !plan.sim ? "true" : "false")) return "its --realtime differs";
-  if (plan.sim && value("sim_config_sha256") != sha256_hex(plan.sim_config.text))
+  if (value(key::cage_sha256) != sha256_hex(plan.cage_text)) return "its cage configuration differs";
+  if (value(key::mode) != mode_text(plan)) return fmt::format("it is a {} run", value(key::mode));
+  if (value(key::seed) != std::to_string(plan.seed)) return fmt::format("its seed is {}", value(key::seed));
+  if (value(key::realtime) != realtime_text(plan)) return "its --realtime differs";
+  if (plan.sim && value(key::sim_config_sha256) != sha256_hex(plan.sim_config.text))
     return "its simulation configuration differs";
   return "";
 }
 
 void write_run_metadata(store::RunStore& store, const RunPlan& plan) {
+  namespace key = store::meta_key;
   const auto& sc = plan.scenario;
-  store.set_meta("scenario_name", sc.name);
-  store.set_meta("scenario_description", sc.description);
-  store.set_meta("scenario_path", sc.file.string());
-  store.set_meta("scenario_text", sc.text);
-  store.set_meta("scenario_sha256", sha256_hex(sc.text));
-  store.set_meta("cage_path", plan.cage_path);
-  store.set_meta("cage_text", plan.cage_text);
-  store.set_meta("cage_sha256", sha256_hex(plan.cage_text));
-  store.set_meta("mode", plan.sim ? "sim" : "lab");
-  store.set_meta("realtime", plan.realtime || !plan.sim ? "true" : "false");
-  store.set_meta("seed", std::to_string(plan.seed));
+  store.set_meta(key::scenario_name, sc.name);
+  store.set_meta(key::scenario_description, sc.description);
+  store.set_meta(key::scenario_path, sc.file.string());
+  store.set_meta(key::scenario_text, sc.text);
+  store.set_meta(key::scenario_sha256, sha256_hex(sc.text));
+  store.set_meta(key::cage_path, plan.cage_path);
+  store.set_meta(key::cage_text, plan.cage_text);
+  store.set_meta(key::cage_sha256, sha256_hex(plan.cage_text));
+  store.set_meta(key::mode, mode_text(plan));
+  store.set_meta(key::realtime, realtime_text(plan));
+  store.set_meta(key::seed, std::to_string(plan.seed));
   if (plan.sim) {
-    store.set_meta("sim_config_path", plan.sim_config.file);
-    store.set_meta("sim_config_text", plan.sim_config.text);
-    store.set_meta("sim_config_sha256", sha256_hex(plan.sim_config.text));
-    store.set_meta(store::meta_key::sim_profile, plan.sim_config.profile);
-    store.set_meta(store::meta_key::sim_profile_sha256, sha256_hex(plan.sim_config.text));
+    store.set_meta(key::sim_config_path, plan.sim_config.file);
+    store.set_meta(key::sim_config_text, plan.sim_config.text);
+    store.set_meta(key::sim_config_sha256, sha256_hex(plan.sim_config.text));
+    store.set_meta(key::sim_profile, plan.sim_config.profile);
+    store.set_meta(key::sim_profile_sha256, sha256_hex(plan.sim_config.text));
   }
-  store.set_meta("software_version", std::string(version_number()));
-  store.set_meta("git_revision", std::string(git_revision()));
-  store.set_meta("magnetic_model", sc.magnetic_model);
-  store.set_meta("magnetic_model_epoch", sc.model_epoch ? fmt::format("{}", *sc.model_epoch) : "");
-  store.set_meta("setpoints_planned", std::to_string(sc.setpoints.size()));
-  store.set_meta("thresholds", scenarios::thresholds_json(sc));
-  store.set_meta("started_utc", now_utc());
-  store.set_meta("status", "running");
+  store.set_meta(key::software_version, std::string(version_number()));
+  store.set_meta(key::git_revision, std::string(git_revision()));
+  store.set_meta(key::magnetic_model, sc.magnetic_model);
+  store.set_meta(key::magnetic_model_epoch, sc.model_epoch ? fmt::format("{}", *sc.model_epoch) : "");
+  store.set_meta(key::setpoints_planned, std::to_string(sc.setpoints.size()));
+  store.set_meta(key::thresholds, scenarios::thresholds_json(sc));
+  store.set_meta(key::started_utc, now_utc());
+  store.set_meta(key::status, to_string(RunStatus::running));
 }
 
 }  // namespace hh::runner

@@ -35,7 +35,7 @@ std::vector<store::SampleRecord> sample_dwell(Rig& rig, int setpoint, int n, dou
           const sensors::Sample s = (*it)->read_result();
           store::SampleRecord r;
           r.setpoint = setpoint;
-          r.sensor = std::string(sensors::sensor_name(s.sensor));
+          r.sensor = s.sensor;
           r.t_s = s.t_s;
           for (int a = 0; a < 3; ++a)
             r.raw_counts[static_cast<std::size_t>(a)] = s.raw_counts[static_cast<std::size_t>(a)];
@@ -64,15 +64,15 @@ std::vector<store::SampleRecord> sample_dwell(Rig& rig, int setpoint, int n, dou
 // mean that moved more than 1 µT from the sensor's first ambient check. True when a sample was flagged.
 bool warn_live(CampaignSession& session, int setpoint, bool coils_off,
                const std::vector<store::SampleRecord>& samples) {
-  std::map<std::string, std::pair<std::uint32_t, int>> flagged;  // sensor -> (flags seen, count)
+  std::map<std::string, std::pair<std::uint32_t, int>> flagged;  // sensor name -> (flags seen, count)
   std::map<std::string, std::pair<Eigen::Vector3d, int>> sums;
   for (const auto& s : samples) {
     if (s.flags) {
-      auto& f = flagged[s.sensor];
+      auto& f = flagged[to_string(s.sensor)];
       f.first |= s.flags;
       ++f.second;
     } else {
-      auto& m = sums.try_emplace(s.sensor, Eigen::Vector3d::Zero(), 0).first->second;
+      auto& m = sums.try_emplace(to_string(s.sensor), Eigen::Vector3d::Zero(), 0).first->second;
       m.first += Eigen::Vector3d(s.field_uT[0], s.field_uT[1], s.field_uT[2]);
       ++m.second;
     }
@@ -105,8 +105,8 @@ double run_setpoint(CampaignSession& session, int i) {
   store::SetpointRecord rec;
   rec.index = i;
   rec.step_index = p.step_index;
-  rec.step_kind = required(parse_step_kind(p.step_kind), "set point", "step kind", p.step_kind);
-  rec.role = required(parse_setpoint_role(p.role), "set point", "role", p.role);
+  rec.step_kind = p.step_kind;
+  rec.role = p.role;
   rec.coils_off = p.coils_off;
   rec.orbit_t_s = p.orbit_t_s;
   const double commanded_at = rig.clock().now_s();
@@ -123,10 +123,9 @@ double run_setpoint(CampaignSession& session, int i) {
     rec.current_A = v3(f.currents_A);
     rec.settle_s = f.settle_time_s;
     for (const auto& a : f.axes)
-      readbacks.push_back({i, a.axis, a.readback.time_s, a.current_commanded_A, a.voltage_commanded_V,
-                           a.readback.voltage_out_V, a.current_readback_A,
-                           std::string(cage::to_string(a.readback.regulation)),
-                           std::string(cage::to_string(a.readback.protection)), a.readback.output_on});
+      readbacks.push_back({i, required(parse_axis(a.axis), "the cage", "axis", a.axis), a.readback.time_s,
+                           a.current_commanded_A, a.voltage_commanded_V, a.readback.voltage_out_V,
+                           a.current_readback_A, a.readback.regulation, a.readback.protection, a.readback.output_on});
   }
   const auto temperature_C = read_board_temperature_C(rig);  // while the cage settles
   // The scenario's settle time counts from the command; the cage's own settling is part of it.

@@ -5,6 +5,7 @@
 
 #include "common/errors.hpp"
 #include "common/toml_config.hpp"
+#include "vocabulary/sensor_kind.hpp"
 
 namespace hh::runner {
 
@@ -76,7 +77,7 @@ CampaignSimConfig load_bench_sim_config(const std::optional<std::filesystem::pat
   c.text = doc.text();
   c.sensors = sensors::sim::parse_sensor_sim_config(root);
   for (const auto& key : root.keys())
-    if (key != "rm3100" && key != "mmc5983" && key != "mcp2221" && key != "field" && key != "cage")
+    if (!parse_sensor_kind(key) && key != "mcp2221" && key != "field" && key != "cage")
       throw InputError(fmt::format("{}: unknown key '{}' (sections: [rm3100], [mmc5983], [mcp2221], [field])",
                                    root.where(key), key));
   return c;

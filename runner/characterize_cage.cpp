@@ -26,10 +26,12 @@ CharacterizeResult characterize_with_sensor(const CharacterizeRequest& o, cage::
   spec.cage = o.cage;
   spec.bus = o.bus;
   scenarios::SensorPlan plan;
-  plan.name = o.reference;
-  plan.address = o.reference == "rm3100" ? 0x20 : 0x30;
+  const SensorKind sensor = *o.sensor;
+  const std::string name = to_string(sensor);
+  plan.sensor = sensor;
+  plan.address = sensor == SensorKind::rm3100 ? 0x20 : 0x30;
   spec.sensors.push_back(sensor_settings(plan));
-  spec.requested_by = "--reference " + o.reference;
+  spec.requested_by = "--reference " + name;
   std::unique_ptr<Rig> rig;
   if (o.sim) {
     SimOptions sim;
@@ -37,26 +39,26 @@ CharacterizeResult characterize_with_sensor(const CharacterizeRequest& o, cage::
     if (o.seed) sim.seed = *o.seed;
     rig = Rig::simulated(spec, sim, std::move(sink));
   } else {
-    if (o.reference_calibration == "truth")
+    if (!o.sensor_calibration)
       throw InputError("--reference-calibration truth: only a simulated sensor (--sim) has a known truth");
     if (o.sim_config || o.sim_profile)
       throw InputError("--sim-config and --sim-profile describe a simulation: they need --sim");
     rig = Rig::lab(spec, std::move(sink));
   }
   ReferenceCalibration calibration;
-  if (o.reference_calibration == "truth") {
+  if (!o.sensor_calibration) {
     // What a certified reference with a known mounting gives: the chip's own K and b, inverted.
     const store::SimTruth sim_truth = rig->truth();
-    const store::SensorTruth* chip = sim_truth.sensor(o.reference);
-    if (!chip) throw InputError(fmt::format("--reference {}: the simulation has no such sensor", o.reference));
+    const store::SensorTruth* chip = sim_truth.sensor(name);
+    if (!chip) throw InputError(fmt::format("--reference {}: the simulation has no such sensor", name));
     const store::IdealCalibration ideal = store::ideal_calibration(chip->K, chip->b_uT);
     calibration.Kc = ideal.Kc;
     calibration.bc = ideal.bc;
     calibration.source = "the simulator's truth";
   } else {
-    calibration = load_reference_calibration(o.reference_calibration, o.reference);
+    calibration = load_reference_calibration(*o.sensor_calibration, name);
   }
-  MagnetometerReference reference(*rig->sensors().at(o.reference), calibration);
+  MagnetometerReference reference(*rig->sensors().at(name), calibration);
   CharacterizeResult result;
   result.reference_name = reference.name();
   result.points = cage::run_characterization(rig->cage(), reference, o.options, progress);
@@ -89,9 +91,8 @@ CharacterizeResult characterize_with_ideal_reference(const CharacterizeRequest& 
 
 CharacterizeResult characterize_cage(const CharacterizeRequest& request, cage::EventSink sink,
                                      const cage::CharacterizationProgress& progress) {
-  CharacterizeResult result = request.reference == "sim"
-                                  ? characterize_with_ideal_reference(request, std::move(sink), progress)
-                                  : characterize_with_sensor(request, std::move(sink), progress);
+  CharacterizeResult result = request.sensor ? characterize_with_sensor(request, std::move(sink), progress)
+                                             : characterize_with_ideal_reference(request, std::move(sink), progress);
   result.fit = cage::fit_coil_model(result.points);
   return result;
 }

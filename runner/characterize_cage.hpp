@@ -15,15 +15,19 @@
 #include "cage/characterization.hpp"
 #include "cage/sim/cage_physics.hpp"
 #include "runner/rig_spec.hpp"
+#include "vocabulary/sensor_kind.hpp"
 
 namespace hh::runner {
 
 struct CharacterizeRequest {
   cage::CageConfig cage;
-  std::string reference;              // "sim" (the ideal reference), or "rm3100" / "mmc5983"
-  std::string reference_calibration;  // a magnetometer's: FILE (load_reference_calibration), or "truth" (--sim)
-  bool sim = false;                   // a magnetometer: the simulated cage and chips instead of the lab's
-  BusSpec bus;                        // a magnetometer in the lab: its bus
+  // The reference: a magnetometer on the rig, read through its calibration in the cage frame; none: the simulator's
+  // ideal reference (--reference sim).
+  std::optional<SensorKind> sensor;
+  // The magnetometer's calibration: FILE (load_reference_calibration); none: the simulator's truth (--sim).
+  std::optional<std::filesystem::path> sensor_calibration;
+  bool sim = false;  // a magnetometer: the simulated cage and chips instead of the lab's
+  BusSpec bus;       // a magnetometer in the lab: its bus
   std::optional<std::filesystem::path> sim_config;
   std::optional<std::string> sim_profile;  // a compiled-in profile (ideal, realistic, harsh) instead of sim_config
   std::optional<std::uint64_t> seed;       // overrides the simulation config's

@@ -82,9 +82,10 @@ cage::Cage& Rig::cage() {
 }
 
 void Rig::add_sensors(sensors::I2cBus& bus, const RigSpec& spec, bool refuse_absent) {
+  bus_description_ = bus.description();
   for (const auto& settings : spec.sensors) {
     const sensors::SensorKind kind = sensors::kind_of(settings);
-    const std::string name(sensors::sensor_name(kind));
+    const std::string name(to_string(kind));
     if (sensors_.count(name)) throw std::logic_error("a rig spec names the " + name + " twice");
     std::unique_ptr<sensors::Magnetometer> driver;
     if (kind == sensors::SensorKind::rm3100) {
@@ -173,7 +174,7 @@ store::SimTruth Rig::truth() const {
                              {"inductance_H", s.inductance_H}});
   for (const auto& s : sim_bench_->truth()) {
     store::SensorTruth& r = out.sensors.emplace_back();
-    r.name = std::string(sensors::sensor_name(s.sensor));
+    r.name = std::string(to_string(s.sensor));
     r.address = s.address;
     r.seed = s.seed;
     r.sensor_from_cage = s.sensor_from_cage;

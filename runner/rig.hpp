@@ -61,6 +61,8 @@ class Rig {
   [[nodiscard]] const std::map<std::string, std::unique_ptr<sensors::Magnetometer>>& sensors() const {
     return sensors_;
   }
+  // The bus the sensors are on, as it describes itself: the MCP2221A and its serial number, or the i2c-dev device.
+  [[nodiscard]] const std::string& bus_description() const { return bus_description_; }
   // Checks each chip's identity and applies its settings (for a spec built with initialise_sensors = false).
   void initialise_sensors();
   [[nodiscard]] bool is_simulated() const { return sim_cage_ != nullptr; }
@@ -86,6 +88,7 @@ class Rig {
   std::unique_ptr<sensors::sim::SimBench> sim_bench_;
   std::unique_ptr<sensors::I2cBus> lab_bus_;
   std::map<std::string, std::unique_ptr<sensors::Magnetometer>> sensors_;
+  std::string bus_description_;
 };
 
 }  // namespace hh::runner

@@ -8,7 +8,7 @@
 namespace hh::runner {
 
 sensors::SensorSettings sensor_settings(const scenarios::SensorPlan& plan) {
-  if (plan.name == "rm3100") {
+  if (plan.sensor == SensorKind::rm3100) {
     sensors::Rm3100Settings s;
     s.address = static_cast<std::uint8_t>(plan.address);
     const auto cc = static_cast<std::uint16_t>(plan.cycle_count);

@@ -27,7 +27,7 @@ std::optional<double> read_board_temperature_C(Rig& rig) {
 void stamp_temperature(std::vector<store::SampleRecord>& samples, std::optional<double> temperature_C) {
   if (!temperature_C) return;
   for (auto& s : samples)
-    if (s.sensor == "mmc5983") s.temperature_C = temperature_C;
+    if (s.sensor == SensorKind::mmc5983) s.temperature_C = temperature_C;
 }
 
 }  // namespace hh::runner

@@ -12,6 +12,8 @@
 
 #include "vocabulary/check_name.hpp"
 #include "vocabulary/model.hpp"
+#include "vocabulary/run_words.hpp"
+#include "vocabulary/sensor_kind.hpp"
 
 namespace hh::scenarios {
 
@@ -26,7 +28,7 @@ inline constexpr double kMaxCampaign_s = 30 * 86400.0;
 
 // A magnetometer the campaign reads, with its settings.
 struct SensorPlan {
-  std::string name;        // rm3100 | mmc5983
+  SensorKind sensor = SensorKind::rm3100;
   int address = 0;         // 7-bit I2C address (RM3100 0x20–0x23, MMC5983MA 0x30)
   int cycle_count = 200;   // RM3100
   int bandwidth_Hz = 100;  // MMC5983MA: 100, 200, 400 or 800
@@ -58,8 +60,8 @@ struct ReferencePlan {
 // One commanded state of the cage.
 struct PlannedSetpoint {
   int step_index = 0;
-  std::string step_kind;  // null, setpoints, sphere_sweep, magnitude_steps, axis_sweeps, orbit_replay, ambient_check
-  std::string role;       // fit, holdout, check, ambient, orbit
+  StepKind step_kind = StepKind::null_field;
+  SetpointRole role = SetpointRole::check;
   Eigen::Vector3d field_uT = Eigen::Vector3d::Zero();  // cage frame
   bool coils_off = false;                              // ambient check: outputs off
   std::optional<double> orbit_t_s;

@@ -9,10 +9,10 @@
 namespace hh::scenarios {
 namespace {
 
-SensorPlan parse_sensor(const TomlSection& s, const std::string& name) {
+SensorPlan parse_sensor(const TomlSection& s, SensorKind sensor) {
   SensorPlan p;
-  p.name = name;
-  if (name == "rm3100") {
+  p.sensor = sensor;
+  if (sensor == SensorKind::rm3100) {
     // Checked as the 64-bit integers TOML gives, before any narrowing: 4294967328 is not 0x20.
     const std::int64_t address = s.integer_or("address", 0x20);
     if (address < 0x20 || address > 0x23) s.fail("address", "the RM3100 answers at 0x20 to 0x23 (32 to 35)");
@@ -36,8 +36,8 @@ SensorPlan parse_sensor(const TomlSection& s, const std::string& name) {
 
 void parse_thresholds(const TomlSection& t, Scenario& sc) {
   for (const auto& name : t.keys()) {
-    const bool configured =
-        std::any_of(sc.sensors.begin(), sc.sensors.end(), [&](const SensorPlan& s) { return s.name == name; });
+    const bool configured = std::any_of(sc.sensors.begin(), sc.sensors.end(),
+                                        [&](const SensorPlan& s) { return to_string(s.sensor) == name; });
     if (!configured) t.fail(name, "has thresholds but is not in [campaign.sensors]");
     const TomlSection s = t.section(name);
     Thresholds th;
@@ -111,9 +111,9 @@ CampaignTable parse_campaign_table(const TomlSection& c, const std::filesystem::
   }
   const TomlSection sensors = c.section("sensors");
   for (const auto& name : sensors.keys()) {
-    if (name != "rm3100" && name != "mmc5983")
-      sensors.fail(name, "is not a sensor this harness reads (rm3100, mmc5983)");
-    sc.sensors.push_back(parse_sensor(sensors.section(name), name));
+    const std::optional<SensorKind> sensor = parse_sensor_kind(name);
+    if (!sensor) sensors.fail(name, "is not a sensor this harness reads (rm3100, mmc5983)");
+    sc.sensors.push_back(parse_sensor(sensors.section(name), *sensor));
   }
   if (sc.sensors.empty())
     c.fail("sensors", "names no sensor ([campaign.sensors.rm3100] and/or [campaign.sensors.mmc5983])");

@@ -13,22 +13,25 @@
 namespace hh::scenarios {
 namespace {
 
-struct StepKind {
-  const char* name;
-  void (*expand)(const StepContext&);
-};
-const std::vector<StepKind> kStepKinds = {{"null", expand_null},
-                                          {"setpoints", expand_setpoints},
-                                          {"sphere_sweep", expand_sphere_sweep},
-                                          {"magnitude_steps", expand_magnitude_steps},
-                                          {"axis_sweeps", expand_axis_sweeps},
-                                          {"orbit_replay", expand_orbit_replay},
-                                          {"ambient_check", expand_ambient_check}};
-
-std::vector<std::string> step_kind_names() {
-  std::vector<std::string> names;
-  for (const auto& k : kStepKinds) names.emplace_back(k.name);
-  return names;
+// The expander of each step kind (every one of kStepKinds).
+void (*expander_of(StepKind kind))(const StepContext&) {
+  switch (kind) {
+    case StepKind::null_field:
+      return expand_null;
+    case StepKind::setpoints:
+      return expand_setpoints;
+    case StepKind::sphere_sweep:
+      return expand_sphere_sweep;
+    case StepKind::magnitude_steps:
+      return expand_magnitude_steps;
+    case StepKind::axis_sweeps:
+      return expand_axis_sweeps;
+    case StepKind::orbit_replay:
+      return expand_orbit_replay;
+    case StepKind::ambient_check:
+      return expand_ambient_check;
+  }
+  return expand_null;  // unreachable: the switch names every kind
 }
 
 }  // namespace
@@ -55,8 +58,7 @@ StepTiming step_timing(const TomlSection& step, const StepDefaults& d, double ra
   return t;
 }
 
-PlannedSetpoint StepContext::planned(const std::string& role, const Eigen::Vector3d& field_uT,
-                                     const StepTiming& t) const {
+PlannedSetpoint StepContext::planned(SetpointRole role, const Eigen::Vector3d& field_uT, const StepTiming& t) const {
   PlannedSetpoint p;
   p.step_index = index;
   p.step_kind = kind;
@@ -69,7 +71,7 @@ PlannedSetpoint StepContext::planned(const std::string& role, const Eigen::Vecto
   return p;
 }
 
-void StepContext::add(const std::string& role, const Eigen::Vector3d& field_uT) const {
+void StepContext::add(SetpointRole role, const Eigen::Vector3d& field_uT) const {
   out.push_back(planned(role, field_uT, timing));
 }
 
@@ -85,23 +87,20 @@ Scenario parse_scenario(const std::string& text, const std::filesystem::path& fi
   AmbientSchedule ambient;
   const auto steps = root.sections("step");
   if (steps.empty()) root.fail("step", "the scenario has no [[step]]");
-  static const std::vector<std::string> kind_names = step_kind_names();
   for (std::size_t i = 0; i < steps.size(); ++i) {
     const TomlSection& s = steps[i];
-    const std::string kind = s.choice("kind", kind_names);
+    const StepKind kind = s.word("kind", kStepKinds);
     const StepContext context{s,
                               static_cast<int>(i),
                               kind,
-                              fmt::format("{} (step {}, {})", s.where("kind"), i + 1, kind),
+                              fmt::format("{} (step {}, {})", s.where("kind"), i + 1, to_string(kind)),
                               step_timing(s, campaign.defaults, sc.sample_rate_Hz),
                               campaign,
                               sc.sample_rate_Hz,
                               models,
                               ambient,
                               sc.setpoints};
-    const auto expander =
-        std::find_if(kStepKinds.begin(), kStepKinds.end(), [&](const StepKind& k) { return kind == k.name; });
-    expander->expand(context);
+    expander_of(kind)(context);
     s.reject_unknown();
   }
   if (models.used()) sc.model_epoch = models.get().epoch_year();

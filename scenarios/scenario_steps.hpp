@@ -66,7 +66,7 @@ struct AmbientSchedule {
 struct StepContext {
   const TomlSection& step;
   int index = 0;       // 0-based, in file order
-  std::string kind;    // the step's kind
+  StepKind kind;       // the step's kind
   std::string origin;  // "FILE:LINE (step N, kind)"
   StepTiming timing;   // step_timing of the step
   const CampaignTable& campaign;
@@ -76,9 +76,9 @@ struct StepContext {
   std::vector<PlannedSetpoint>& out;
 
   // A set point of this step at `field_uT` with the step's timing.
-  [[nodiscard]] PlannedSetpoint planned(const std::string& role, const Eigen::Vector3d& field_uT,
+  [[nodiscard]] PlannedSetpoint planned(SetpointRole role, const Eigen::Vector3d& field_uT,
                                         const StepTiming& t) const;
-  void add(const std::string& role, const Eigen::Vector3d& field_uT) const;
+  void add(SetpointRole role, const Eigen::Vector3d& field_uT) const;
 };
 
 // The expanders, one per step kind (`kind = "..."`).

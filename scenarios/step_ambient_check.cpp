@@ -6,7 +6,7 @@
 namespace hh::scenarios {
 
 void expand_ambient_check(const StepContext& c) {
-  PlannedSetpoint off = c.planned("ambient", Eigen::Vector3d::Zero(), c.timing);
+  PlannedSetpoint off = c.planned(SetpointRole::ambient, Eigen::Vector3d::Zero(), c.timing);
   off.coils_off = true;
   if (c.step.has("every")) {
     if (c.ambient.every) c.step.fail("every", "only one ambient_check step may set 'every'");

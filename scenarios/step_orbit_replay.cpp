@@ -36,7 +36,7 @@ void expand_orbit_replay(const StepContext& c) {
   if (!s.has("samples") && !c.campaign.defaults.samples)
     ot.samples = std::max(1, static_cast<int>(std::floor(ot.dwell_s * c.sample_rate_Hz + 1e-9)));
   for (const auto& p : orbit) {
-    PlannedSetpoint sp = c.planned("orbit", p.field_body_uT, ot);
+    PlannedSetpoint sp = c.planned(SetpointRole::orbit, p.field_body_uT, ot);
     sp.orbit_t_s = p.t_s;
     c.out.push_back(sp);
   }

@@ -38,7 +38,8 @@ void expand_sphere_sweep(const StepContext& c) {
   const auto dirs = fibonacci_lattice(n);
   const auto held = holdout_mask(n, holdout);
   for (int k : low_slew_order(dirs))
-    c.add(held[static_cast<std::size_t>(k)] ? "holdout" : "fit", magnitude * dirs[static_cast<std::size_t>(k)]);
+    c.add(held[static_cast<std::size_t>(k)] ? SetpointRole::holdout : SetpointRole::fit,
+          magnitude * dirs[static_cast<std::size_t>(k)]);
 }
 
 }  // namespace hh::scenarios

@@ -20,7 +20,7 @@ add_library(hh_sensors STATIC
   scalar_reference.cpp)
 target_include_directories(hh_sensors PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hh_sensors
-  PUBLIC hh_common Eigen3::Eigen nlohmann_json::nlohmann_json
+  PUBLIC hh_vocabulary hh_common Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE PkgConfig::HIDAPI fmt::fmt)
 harness_warnings(hh_sensors)
 

@@ -7,14 +7,7 @@
 
 namespace hh::sensors {
 
-std::string_view sensor_name(SensorKind kind) { return kind == SensorKind::rm3100 ? "rm3100" : "mmc5983"; }
 std::string_view chip_name(SensorKind kind) { return kind == SensorKind::rm3100 ? "RM3100" : "MMC5983MA"; }
-
-std::optional<SensorKind> parse_sensor_kind(std::string_view name) {
-  if (name == "rm3100") return SensorKind::rm3100;
-  if (name == "mmc5983") return SensorKind::mmc5983;
-  return std::nullopt;
-}
 
 SensorKind kind_of(const SensorSettings& settings) {
   return std::holds_alternative<Rm3100Settings>(settings) ? SensorKind::rm3100 : SensorKind::mmc5983;

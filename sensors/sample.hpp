@@ -11,14 +11,15 @@
 
 #include <Eigen/Core>
 
+#include "vocabulary/sensor_kind.hpp"
+
 namespace hh::sensors {
 
-enum class SensorKind { rm3100, mmc5983 };
-// "rm3100" / "mmc5983": the names used on the command line and in files.
-[[nodiscard]] std::string_view sensor_name(SensorKind kind);
+// The chips, hh::SensorKind (vocabulary/sensor_kind.hpp): to_string gives "rm3100" / "mmc5983", the names used on
+// the command line and in files.
+using hh::SensorKind;
 // "RM3100" / "MMC5983MA": the part names, for messages.
 [[nodiscard]] std::string_view chip_name(SensorKind kind);
-[[nodiscard]] std::optional<SensorKind> parse_sensor_kind(std::string_view name);
 
 struct Rm3100Settings {
   std::uint8_t address = 0x20;                              // 0x20–0x23 (pins SA0, SA1)

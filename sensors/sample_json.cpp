@@ -30,7 +30,7 @@ void to_json(nlohmann::json& j, const SampleFlags& f) {
 }
 
 void to_json(nlohmann::json& j, const Sample& s) {
-  j = {{"sensor", std::string(sensor_name(s.sensor))},
+  j = {{"sensor", std::string(to_string(s.sensor))},
        {"t_s", s.t_s},
        {"field_uT", json_of(s.field_uT)},
        {"raw_counts", s.raw_counts},

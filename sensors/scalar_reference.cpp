@@ -68,7 +68,7 @@ ScalarReferenceSpec parse_scalar_reference_spec(const std::string& text) {
     head = text.substr(0, q);
     query = text.substr(q + 1);
   }
-  if (head == "sim") {
+  if (head == "sim") {  // not-vocabulary: the spec's head
     spec.kind = ScalarReferenceSpec::Kind::sim;
     spec.sigma_uT = 1e-5;
   } else if (head.starts_with("serial:") && head.size() > 7) {

@@ -8,6 +8,10 @@
 
 #include "common/sample_flags.hpp"
 #include "store/vocabulary.hpp"
+#include "vocabulary/axis.hpp"
+#include "vocabulary/readback.hpp"
+#include "vocabulary/sensor_kind.hpp"
+#include "vocabulary/severity.hpp"
 
 namespace hh::store {
 
@@ -31,8 +35,8 @@ struct SetpointRecord {
 
 struct SampleRecord {
   int setpoint = 0;
-  std::string sensor;  // rm3100, mmc5983
-  double t_s = 0;      // clock time of the conversion
+  SensorKind sensor = SensorKind::rm3100;
+  double t_s = 0;  // clock time of the conversion
   std::array<std::int64_t, 3> raw_counts{};
   Vec3 field_uT{};  // the driver's µT (nominal gain), before any calibration
   std::optional<double> temperature_C;
@@ -42,14 +46,14 @@ struct SampleRecord {
 // A supply's read-back at the end of settling.
 struct ReadbackRecord {
   int setpoint = 0;
-  std::string axis;  // x, y, z
+  Axis axis = Axis::x;
   double t_s = 0;
   double set_current_A = 0;
   double set_voltage_V = 0;
   double voltage_V = 0;
   double current_A = 0;
-  std::string mode;        // CV, CC
-  std::string protection;  // none, OVP, OCP, ...
+  Regulation mode = Regulation::unknown;  // CV, CC
+  Protection protection = Protection::none;
   bool output_on = false;
 };
 
@@ -68,8 +72,8 @@ struct EventRecord {
   double t_s = 0;
   std::string utc;
   std::optional<int> setpoint;
-  std::string severity;  // info, warning, error
-  std::string source;    // cage, sensors, runner, ...
+  Severity severity = Severity::info;
+  std::string source;  // cage, sensors, runner, ...
   std::string message;
 };
 

@@ -47,7 +47,13 @@ std::filesystem::path store_file(const std::filesystem::path& dir) { return dir 
 
 void insert_event(Database& db, const EventRecord& e) {
   Statement s(db.handle(), "INSERT INTO events (t_s, utc, setpoint, severity, source, message) VALUES (?,?,?,?,?,?)");
-  s.bind(1, e.t_s).bind(2, e.utc).bind(3, e.setpoint).bind(4, e.severity).bind(5, e.source).bind(6, e.message).run();
+  s.bind(1, e.t_s)
+      .bind(2, e.utc)
+      .bind(3, e.setpoint)
+      .bind(4, std::string_view(to_string(e.severity)))
+      .bind(5, e.source)
+      .bind(6, e.message)
+      .run();
 }
 
 }  // namespace
@@ -125,7 +131,7 @@ RunStore RunStore::open(const std::filesystem::path& dir, bool read_only) {
   RunStore store(dir, std::move(db), !read_only);
   std::optional<std::string> version;
   try {
-    version = store.meta("schema_version");
+    version = store.meta(meta_key::schema_version);
   } catch (const StoreDamaged& e) {
     // Truncated, or not SQLite at all: say so with SQLite's words, not "not a run store".
     throw StoreDamaged(fmt::format("{}: run.sqlite is malformed ({})", dir.string(), e.what()));
@@ -215,7 +221,7 @@ void RunStore::commit_setpoint(const SetpointRecord& p, const std::vector<Sample
       .run();
   Statement sample(db_->handle(), "INSERT INTO samples VALUES (?,?,?, ?,?,?, ?,?,?, ?,?)");
   for (const auto& s : samples) {
-    sample.bind(1, p.index).bind(2, s.sensor).bind(3, s.t_s);
+    sample.bind(1, p.index).bind(2, std::string_view(to_string(s.sensor))).bind(3, s.t_s);
     for (int k = 0; k < 3; ++k) sample.bind(4 + k, s.raw_counts[static_cast<std::size_t>(k)]);
     for (int k = 0; k < 3; ++k) sample.bind(7 + k, s.field_uT[static_cast<std::size_t>(k)]);
     sample.bind(10, s.temperature_C).bind(11, static_cast<std::int64_t>(s.flags)).run();
@@ -223,14 +229,14 @@ void RunStore::commit_setpoint(const SetpointRecord& p, const std::vector<Sample
   Statement readback(db_->handle(), "INSERT INTO readbacks VALUES (?,?,?, ?,?,?,?, ?,?,?)");
   for (const auto& r : readbacks)
     readback.bind(1, p.index)
-        .bind(2, r.axis)
+        .bind(2, std::string_view(to_string(r.axis)))
         .bind(3, r.t_s)
         .bind(4, r.set_current_A)
         .bind(5, r.set_voltage_V)
         .bind(6, r.voltage_V)
         .bind(7, r.current_A)
-        .bind(8, r.mode)
-        .bind(9, r.protection)
+        .bind(8, std::string_view(to_string(r.mode)))
+        .bind(9, std::string_view(to_string(r.protection)))
         .bind(10, r.output_on ? 1 : 0)
         .run();
   for (auto e : events) {
@@ -288,14 +294,14 @@ std::vector<SetpointRecord> RunStore::setpoints() const {
   return out;
 }
 
-std::vector<SampleRecord> RunStore::samples(std::string_view sensor) const {
+std::vector<SampleRecord> RunStore::samples(SensorKind sensor) const {
   std::vector<SampleRecord> out;
   Statement s(db_->handle(), "SELECT * FROM samples WHERE sensor = ? ORDER BY setpoint, t_s");
-  s.bind(1, sensor);
+  s.bind(1, std::string_view(to_string(sensor)));
   while (s.step()) {
     SampleRecord r;
     r.setpoint = static_cast<int>(s.column_int(0));
-    r.sensor = s.column_text(1);
+    r.sensor = sensor;
     r.t_s = s.column_double(2);
     r.raw_counts = {s.column_int(3), s.column_int(4), s.column_int(5)};
     r.field_uT = {s.column_double(6), s.column_double(7), s.column_double(8)};
@@ -306,10 +312,13 @@ std::vector<SampleRecord> RunStore::samples(std::string_view sensor) const {
   return out;
 }
 
-std::vector<std::string> RunStore::sensors() const {
-  std::vector<std::string> out;
+std::vector<SensorKind> RunStore::sensors() const {
+  std::vector<SensorKind> out;
   Statement s(db_->handle(), "SELECT DISTINCT sensor FROM samples ORDER BY sensor");
-  while (s.step()) out.push_back(s.column_text(0));
+  while (s.step()) {
+    const std::string name = s.column_text(0);
+    out.push_back(required(parse_sensor_kind(name), store_file(dir_).string() + ": samples", "sensor", name));
+  }
   return out;
 }
 
@@ -319,14 +328,16 @@ std::vector<ReadbackRecord> RunStore::readbacks() const {
   while (s.step()) {
     ReadbackRecord r;
     r.setpoint = static_cast<int>(s.column_int(0));
-    r.axis = s.column_text(1);
+    const std::string where = fmt::format("{}: readbacks of set point {}", store_file(dir_).string(), r.setpoint);
+    const std::string axis = s.column_text(1), mode = s.column_text(7), protection = s.column_text(8);
+    r.axis = required(parse_axis(axis), where, "axis", axis);
     r.t_s = s.column_double(2);
     r.set_current_A = s.column_double(3);
     r.set_voltage_V = s.column_double(4);
     r.voltage_V = s.column_double(5);
     r.current_A = s.column_double(6);
-    r.mode = s.column_text(7);
-    r.protection = s.column_text(8);
+    r.mode = required(parse_regulation(mode), where, "mode", mode);
+    r.protection = required(parse_protection(protection), where, "protection", protection);
     r.output_on = s.column_int(9) != 0;
     out.push_back(std::move(r));
   }
@@ -341,7 +352,8 @@ std::vector<EventRecord> RunStore::events() const {
     e.t_s = s.column_double(0);
     e.utc = s.column_text(1);
     if (!s.column_is_null(2)) e.setpoint = static_cast<int>(s.column_int(2));
-    e.severity = s.column_text(3);
+    const std::string severity = s.column_text(3);
+    e.severity = required(parse_severity(severity), store_file(dir_).string() + ": events", "severity", severity);
     e.source = s.column_text(4);
     e.message = s.column_text(5);
     out.push_back(std::move(e));

@@ -65,8 +65,8 @@ class RunStore {
   // Number of committed set points = index of the next one.
   [[nodiscard]] int committed_setpoints() const;
   [[nodiscard]] std::vector<SetpointRecord> setpoints() const;
-  [[nodiscard]] std::vector<SampleRecord> samples(std::string_view sensor) const;  // by set point, then time
-  [[nodiscard]] std::vector<std::string> sensors() const;
+  [[nodiscard]] std::vector<SampleRecord> samples(SensorKind sensor) const;  // by set point, then time
+  [[nodiscard]] std::vector<SensorKind> sensors() const;                     // in the order of their names
   [[nodiscard]] std::vector<ReadbackRecord> readbacks() const;
   [[nodiscard]] std::vector<EventRecord> events() const;
   // The scalar reference's |B| per set point (runs with [campaign.reference]; empty otherwise), by set point.

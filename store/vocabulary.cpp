@@ -5,5 +5,6 @@ namespace hh::store::meta_key {
 
 std::string sensor_description(std::string_view sensor) { return "sensor." + std::string(sensor) + ".description"; }
 std::string sensor_settings(std::string_view sensor) { return "sensor." + std::string(sensor) + ".settings"; }
+std::string sensor_bridge(std::string_view sensor) { return "sensor." + std::string(sensor) + ".bridge"; }
 
 }  // namespace hh::store::meta_key

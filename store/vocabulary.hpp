@@ -60,9 +60,12 @@ inline constexpr std::string_view reference_readings = "reference_readings";
 // Runs with a cage: the coil supplies as identified at run start, JSON [{axis, name (the profile), model, model_code,
 // detail}] (detail: serial number and firmware where the supply's profile reads them). Absent in older run stores.
 inline constexpr std::string_view supplies = "supplies";
-// "sensor.<name>.description" and "sensor.<name>.settings" (JSON).
+// "sensor.<name>.description" ("<CHIP> at <address> on <bus>"), "sensor.<name>.settings" (JSON) and
+// "sensor.<name>.bridge" (the bus it is on: the MCP2221A and its serial, or the i2c-dev device; absent in run stores
+// recorded before it, whose description names it).
 [[nodiscard]] std::string sensor_description(std::string_view sensor);
 [[nodiscard]] std::string sensor_settings(std::string_view sensor);
+[[nodiscard]] std::string sensor_bridge(std::string_view sensor);
 }  // namespace meta_key
 
 }  // namespace hh::store

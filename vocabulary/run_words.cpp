@@ -11,13 +11,13 @@ constexpr WordTable<SetpointRole, 5> kRoles{{{SetpointRole::fit, "fit"},
                                              {SetpointRole::check, "check"},
                                              {SetpointRole::ambient, "ambient"},
                                              {SetpointRole::orbit, "orbit"}}};
-constexpr WordTable<StepKind, 7> kStepKinds{{{StepKind::null_field, "null"},
-                                             {StepKind::setpoints, "setpoints"},
-                                             {StepKind::sphere_sweep, "sphere_sweep"},
-                                             {StepKind::magnitude_steps, "magnitude_steps"},
-                                             {StepKind::axis_sweeps, "axis_sweeps"},
-                                             {StepKind::orbit_replay, "orbit_replay"},
-                                             {StepKind::ambient_check, "ambient_check"}}};
+constexpr WordTable<StepKind, 7> kStepKindTexts{{{StepKind::null_field, "null"},
+                                                 {StepKind::setpoints, "setpoints"},
+                                                 {StepKind::sphere_sweep, "sphere_sweep"},
+                                                 {StepKind::magnitude_steps, "magnitude_steps"},
+                                                 {StepKind::axis_sweeps, "axis_sweeps"},
+                                                 {StepKind::orbit_replay, "orbit_replay"},
+                                                 {StepKind::ambient_check, "ambient_check"}}};
 constexpr WordTable<RunMode, 2> kModes{{{RunMode::sim, "sim"}, {RunMode::lab, "lab"}}};
 constexpr WordTable<RunStatus, 4> kStatuses{{{RunStatus::running, "running"},
                                              {RunStatus::complete, "complete"},
@@ -29,9 +29,9 @@ const char* to_string(SetpointRole role) { return vocabulary_detail::text_of(kRo
 std::optional<SetpointRole> parse_setpoint_role(std::string_view text) {
   return vocabulary_detail::word_of(kRoles, text);
 }
-const char* to_string(StepKind kind) { return vocabulary_detail::text_of(kStepKinds, kind); }
+const char* to_string(StepKind kind) { return vocabulary_detail::text_of(kStepKindTexts, kind); }
 std::optional<StepKind> parse_step_kind(std::string_view text) {
-  return vocabulary_detail::word_of(kStepKinds, text);
+  return vocabulary_detail::word_of(kStepKindTexts, text);
 }
 const char* to_string(RunMode mode) { return vocabulary_detail::text_of(kModes, mode); }
 std::optional<RunMode> parse_run_mode(std::string_view text) { return vocabulary_detail::word_of(kModes, text); }

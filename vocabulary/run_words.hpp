@@ -28,6 +28,9 @@ enum class StepKind {
   orbit_replay,
   ambient_check
 };
+inline constexpr StepKind kStepKinds[] = {StepKind::null_field,      StepKind::setpoints,   StepKind::sphere_sweep,
+                                          StepKind::magnitude_steps, StepKind::axis_sweeps, StepKind::orbit_replay,
+                                          StepKind::ambient_check};
 [[nodiscard]] const char* to_string(StepKind kind);
 [[nodiscard]] std::optional<StepKind> parse_step_kind(std::string_view text);
 

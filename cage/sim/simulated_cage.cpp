@@ -8,14 +8,13 @@
 #include <unistd.h>
 
 #include "common/errors.hpp"
+#include "vocabulary/axis.hpp"
 
 namespace hh::cage::sim {
 
 int SimulatedCage::unit_of(const std::string& target) {
-  if (target == "x") return unit_x;
-  if (target == "y") return unit_y;
-  if (target == "z") return unit_z;
-  return unit_relay_board;
+  const std::optional<Axis> axis = parse_axis(target);  // else the relay board
+  return axis ? unit_x + index_of(*axis) : unit_relay_board;
 }
 
 SimulatedCage::SimulatedCage(const CageConfig& cage, const SimParameters& params, Clock& clock, ServeOptions serve,

@@ -6,7 +6,7 @@
 namespace hh::sensors::sim {
 
 void to_json(nlohmann::json& j, const SensorTruth& t) {
-  j = {{"sensor", std::string(sensor_name(t.sensor))},
+  j = {{"sensor", std::string(to_string(t.sensor))},
        {"address", t.address},
        {"seed", t.seed},
        {"sensor_from_cage", json_of(t.sensor_from_cage)},

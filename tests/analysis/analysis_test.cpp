@@ -120,7 +120,7 @@ TEST_CASE("frozen samples stored and read back are reported as frozen and left o
     for (int k = 0; k < 4; ++k) {
       store::SampleRecord r;
       r.setpoint = p.index;
-      r.sensor = "rm3100";
+      r.sensor = hh::SensorKind::rm3100;
       r.t_s = p.t_start_s + 0.1 * k;
       r.field_uT = {123.0, 0, 0};  // far off the truth: scores would show it if it were used
       r.flags = kSampleFrozen | (k == 0 ? kSampleSaturated : 0u);
@@ -129,7 +129,7 @@ TEST_CASE("frozen samples stored and read back are reported as frozen and left o
     s.commit_setpoint(p, samples, {}, {});
   }
   const store::RunStore s = store::RunStore::open(dir.path());
-  const auto stored = s.samples("rm3100");
+  const auto stored = s.samples(hh::SensorKind::rm3100);
   REQUIRE(stored.back().flags == kSampleFrozen);
   CHECK(sample_flag_names(stored.back().flags) == "frozen");
   CHECK(sample_flag_names(stored[stored.size() - 4].flags) == "saturated,frozen");
@@ -184,7 +184,7 @@ TEST_CASE("a mostly saturated sensor does not pass on its few clean set points",
       for (int i = 0; i < 5; ++i) {
         store::SampleRecord r;
         r.setpoint = p.index;
-        r.sensor = "rm3100";
+        r.sensor = hh::SensorKind::rm3100;
         r.t_s = p.t_start_s + 0.1 * i;
         r.field_uT = {800, 800, 800};
         r.flags = kSampleSaturated;

@@ -77,12 +77,12 @@ void fill(store::RunStore& s, const Truth& t, const std::string& thresholds, con
         for (int a = 0; a < 3; ++a) {
           store::ReadbackRecord r;
           r.setpoint = index;
-          r.axis = std::string(1, "xyz"[a]);
+          r.axis = hh::kAxes[static_cast<std::size_t>(a)];
           r.t_s = 10.0 * index + 0.5;
           r.set_current_A = I(a);
           r.current_A = std::round(flowing(a) / options.readback_step_A) * options.readback_step_A;
-          r.mode = "CC";
-          r.protection = "none";
+          r.mode = hh::Regulation::cc;
+          r.protection = hh::Protection::none;
           r.output_on = true;
           readbacks.push_back(r);
         }
@@ -96,7 +96,7 @@ void fill(store::RunStore& s, const Truth& t, const std::string& thresholds, con
       const Eigen::Vector3d raw = t.K * B_true + t.b + hh::draw_vector3([&] { return g(rng); });
       store::SampleRecord r;
       r.setpoint = index;
-      r.sensor = "rm3100";
+      r.sensor = hh::SensorKind::rm3100;
       r.t_s = p.t_start_s + 0.1 * k;
       r.field_uT = {raw.x(), raw.y(), raw.z()};
       samples.push_back(r);

@@ -31,8 +31,8 @@ std::size_t count(const std::string& haystack, const std::string& needle) {
   return n;
 }
 
-store::EventRecord event(std::string utc, std::string severity, std::string source, std::string message) {
-  return {0, std::move(utc), std::nullopt, std::move(severity), std::move(source), std::move(message)};
+store::EventRecord event(std::string utc, const char* severity, std::string source, std::string message) {
+  return {0, std::move(utc), std::nullopt, *hh::parse_severity(severity), std::move(source), std::move(message)};
 }
 
 analysis::Check check(const char* name, double value, double threshold, bool lower_is_better = true) {
@@ -84,8 +84,8 @@ TEST_CASE("routine events are counted per source and kind, warnings and errors l
   CHECK(counts[2].kind == "coils off as requested");
   const auto notable = notable_events(events);
   REQUIRE(notable.size() == 2);
-  CHECK(notable[0].severity == "error");  // 00:00:02 before the warning at 00:00:05
-  CHECK(notable[1].severity == "warning");
+  CHECK(notable[0].severity == hh::Severity::error);  // 00:00:02 before the warning at 00:00:05
+  CHECK(notable[1].severity == hh::Severity::warning);
   const std::string html = events_section(events);
   CHECK(html.rfind("<section id=\"events\">", 0) == 0);
   CHECK(html.find("run failed: &lt;bus&gt; &amp; gone") != std::string::npos);
@@ -259,6 +259,16 @@ TEST_CASE("a run store from before identities were recorded still renders, sayin
   // A value that is not JSON is shown as the text it is, not refused.
   old.meta["sensor.rm3100.settings"] = "cycle count 200";
   CHECK(sensor_identity_table(old, "rm3100").find("cycle count 200") != std::string::npos);
+}
+
+TEST_CASE("the bridge is the run's record of it; a store from before that record, the description's bus",
+          "[reports]") {
+  analysis::RunRecord r;
+  r.meta[store::meta_key::sensor_description("rm3100")] = "RM3100 at 0x20 on MCP2221A SN 0042 (/dev/hidraw1)";
+  CHECK(sensor_identity_json(r, "rm3100")["bridge"] == "MCP2221A SN 0042 (/dev/hidraw1)");
+  r.meta[store::meta_key::sensor_bridge("rm3100")] = "MCP2221A SN 0099 (/dev/hidraw2)";
+  CHECK(sensor_identity_json(r, "rm3100")["bridge"] == "MCP2221A SN 0099 (/dev/hidraw2)");
+  CHECK(sensor_identity_json(r, "mmc5983")["bridge"].is_null());
 }
 
 TEST_CASE("the summary gives a recurring model warning one line per sensor, linked to the warnings in full",

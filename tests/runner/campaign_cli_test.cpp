@@ -182,7 +182,7 @@ TEST_CASE("a run killed with SIGKILL resumes: no sample lost or duplicated", "[r
   REQUIRE(points.size() == 3000);
   for (int i = 0; i < 3000; ++i) CHECK(points[static_cast<std::size_t>(i)].index == i);
   // Exactly 2 samples per sensor per set point.
-  for (const std::string sensor : {"rm3100", "mmc5983"}) {
+  for (const hh::SensorKind sensor : hh::kSensorKinds) {
     const auto samples = s.samples(sensor);
     REQUIRE(samples.size() == 6000);
     std::vector<int> per(3000, 0);

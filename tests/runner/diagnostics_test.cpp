@@ -76,7 +76,7 @@ std::set<std::string> passes_where_truth_fails(const analysis::SensorAnalysis& s
   for (std::size_t i = 0; i < s.checks.size(); ++i) {
     CHECK(s.checks[i].name == s.truth_checks[i].name);
     if (!s.truth_checks[i].pass && s.checks[i].pass) {
-      out.insert(s.checks[i].name);
+      out.insert(to_string(s.checks[i].name));
       // Its claim is narrowed to the set points it was scored on.
       CHECK_THAT(s.checks[i].detail, Catch::Matchers::Contains("passes at the set points it was scored on only"));
     }

@@ -58,7 +58,12 @@ magnitude_uT = 40
     const store::RunStore s = store::RunStore::open(*r.out_dir);
     CHECK(identity_warnings(s) == 0);
     supplies = s.meta(store::meta_key::supplies).value();
-    rm3100 = s.meta("sensor.rm3100.description").value();
+    rm3100 = s.meta(store::meta_key::sensor_description("rm3100")).value();
+    // The bus the sensors are on is recorded as it describes itself, the text the description ends with.
+    const std::string bridge = s.meta(store::meta_key::sensor_bridge("rm3100")).value();
+    CHECK_THAT(bridge, Contains("MCP2221A SN"));
+    CHECK(rm3100.ends_with(" on " + bridge));
+    CHECK(s.meta(store::meta_key::sensor_bridge("mmc5983")) == bridge);
   }
   runner::RunRequest resume;
   resume.resume = *r.out_dir;
@@ -74,19 +79,24 @@ magnitude_uT = 40
       std::string other = supplies;
       other.replace(other.rfind("serial 00123456"), 15, "serial 00999999");
       s.set_meta(store::meta_key::supplies, other);
-      s.set_meta("sensor.rm3100.description", "RM3100 at 0x20 on MCP2221A SN 0000000042 (/dev/hidraw3)");
+      s.set_meta(store::meta_key::sensor_description("rm3100"),
+                 "RM3100 at 0x20 on MCP2221A SN 0000000042 (/dev/hidraw3)");
+      s.set_meta(store::meta_key::sensor_bridge("rm3100"), "MCP2221A SN 0000000042 (/dev/hidraw3)");
     }
     REQUIRE(runner::run_campaign(resume).status == store::RunStatus::interrupted);
     const store::RunStore s = store::RunStore::open(*r.out_dir);
     std::string text;
-    CHECK(identity_warnings(s, &text) == 2);
+    CHECK(identity_warnings(s, &text) == 3);
     INFO(text);
     CHECK_THAT(text, Contains("session 2 runs on other hardware than the run began with: supplies is"));
     CHECK_THAT(text, Contains("serial 00999999"));
     CHECK_THAT(text, Contains("sensor.rm3100.description is " + rm3100 +
                               " (recorded: RM3100 at 0x20 on MCP2221A SN 0000000042 (/dev/hidraw3))"));
     // The record keeps what the run began with.
-    CHECK(s.meta("sensor.rm3100.description") == "RM3100 at 0x20 on MCP2221A SN 0000000042 (/dev/hidraw3)");
+    CHECK_THAT(text, Contains("sensor.rm3100.bridge is "));
+    CHECK(s.meta(store::meta_key::sensor_description("rm3100")) ==
+          "RM3100 at 0x20 on MCP2221A SN 0000000042 (/dev/hidraw3)");
+    CHECK(s.meta(store::meta_key::sensor_bridge("rm3100")) == "MCP2221A SN 0000000042 (/dev/hidraw3)");
   }
   stop_signal::reset();
 }

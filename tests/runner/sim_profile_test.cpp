@@ -121,13 +121,13 @@ fields_uT = [[10, 0, 0], [0, -20, 5], [30, 10, -10]]
   const store::RunStore s = store::RunStore::open(dir.path() + "/run");
   CHECK(s.meta("sim_profile") == "realistic");
   CHECK(s.meta("sim_profile_sha256") == sha256_hex(source_text("scenarios/sim/realistic.toml")));
-  const auto mmc = s.samples("mmc5983");
+  const auto mmc = s.samples(hh::SensorKind::mmc5983);
   REQUIRE_FALSE(mmc.empty());
   for (const auto& sample : mmc) {
     REQUIRE(sample.temperature_C);
     CHECK(*sample.temperature_C == Approx(23.5).margin(1.0));  // the profile's board, 0.78 °C steps
   }
-  for (const auto& sample : s.samples("rm3100")) CHECK_FALSE(sample.temperature_C);
+  for (const auto& sample : s.samples(hh::SensorKind::rm3100)) CHECK_FALSE(sample.temperature_C);
 }
 
 TEST_CASE("harness sensors read --sim and harness sim take --sim-profile", "[runner][sim][cli]") {

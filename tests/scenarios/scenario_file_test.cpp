@@ -83,7 +83,7 @@ magnitude_uT = 40
 )");
   CHECK(s.name == "t");
   CHECK(s.sensors.size() == 2);
-  CHECK(s.sensors[0].name == "rm3100");
+  CHECK(s.sensors[0].sensor == hh::SensorKind::rm3100);
   CHECK(s.sensors[1].bandwidth_Hz == 200);
   REQUIRE(s.setpoints.size() == 1 + 2 + 50 + 2 + 6);
   CHECK(s.setpoints[0].field_uT.norm() == 0);
@@ -91,10 +91,10 @@ magnitude_uT = 40
   CHECK(s.setpoints[2].field_uT == Eigen::Vector3d(0, -20, 5));
   int fit = 0, holdout = 0;
   for (const auto& p : s.setpoints)
-    if (p.step_kind == "sphere_sweep") {
+    if (p.step_kind == hh::StepKind::sphere_sweep) {
       CHECK(p.field_uT.norm() == Approx(45));
       CHECK(p.samples == 4);
-      (p.role == "fit" ? fit : holdout)++;
+      (p.role == hh::SetpointRole::fit ? fit : holdout)++;
     }
   CHECK(fit == 40);
   CHECK(holdout == 10);
@@ -133,7 +133,7 @@ attitude = "nadir"
   REQUIRE(s.setpoints.size() == 11);
   CHECK(s.setpoints[3].orbit_t_s == 180.0);
   CHECK(s.setpoints[3].dwell_s == Approx(0.4));  // the playback step less the settle time (0.1 s)
-  CHECK(s.setpoints[3].role == "orbit");
+  CHECK(s.setpoints[3].role == hh::SetpointRole::orbit);
   for (const auto& p : s.setpoints) CHECK((p.field_uT.norm() > 15 && p.field_uT.norm() < 55));
   REQUIRE(s.model_epoch);
   CHECK(*s.model_epoch == 2025.0);

@@ -35,7 +35,7 @@ std::vector<SampleRecord> samples(int i) {
   for (int k = 0; k < 3; ++k) {
     SampleRecord s;
     s.setpoint = i;
-    s.sensor = k == 2 ? "mmc5983" : "rm3100";
+    s.sensor = k == 2 ? hh::SensorKind::mmc5983 : hh::SensorKind::rm3100;
     s.t_s = i + 0.1 * k;
     s.raw_counts = {-8388608, 8388607, 131072 + k};
     s.field_uT = {1.5, -2.25, 1e-9};
@@ -58,11 +58,13 @@ TEST_CASE("a run store round-trips metadata, set points, samples, read-backs, ev
     truth.sensors.emplace_back().name = "rm3100";
     s.set_truth(truth);
     for (int i = 0; i < 4; ++i) {
-      ReadbackRecord r{i, "x", i + 0.05, 0.1, 1.2, 1.19, 0.0999, "CC", "none", true};
-      EventRecord e{i + 0.2, "2026-12-14T00:00:01.000Z", std::nullopt, "warning", "cage", "retry after timeout"};
+      ReadbackRecord r{i,   hh::Axis::x, i + 0.05, 0.1, 1.2, 1.19, 0.0999, hh::Regulation::cc, hh::Protection::none,
+                       true};
+      EventRecord e{i + 0.2, "2026-12-14T00:00:01.000Z", std::nullopt, hh::Severity::warning,
+                    "cage",  "retry after timeout"};
       s.commit_setpoint(setpoint(i), samples(i), {r}, {e}, Vec3{1, 2, 3});
     }
-    s.add_event({9, "2026-12-14T00:00:09.000Z", std::nullopt, "info", "runner", "done"});
+    s.add_event({9, "2026-12-14T00:00:09.000Z", std::nullopt, hh::Severity::info, "runner", "done"});
   }
   const RunStore s = RunStore::open(dir.path());
   CHECK(s.meta("status") == "complete");
@@ -74,14 +76,17 @@ TEST_CASE("a run store round-trips metadata, set points, samples, read-backs, ev
   CHECK(sp[2].orbit_t_s == 12.5);
   CHECK(!sp[1].orbit_t_s);
   CHECK(sp[0].role == SetpointRole::holdout);
-  const auto rm = s.samples("rm3100");
+  const auto rm = s.samples(hh::SensorKind::rm3100);
   REQUIRE(rm.size() == 8);
   CHECK(rm[0].raw_counts[0] == -8388608);
   CHECK(rm[1].flags == hh::kSampleSaturated);
   CHECK(rm[0].field_uT[2] == 1e-9);
-  CHECK(s.samples("mmc5983")[0].temperature_C == 24.5);
-  CHECK(s.sensors() == std::vector<std::string>{"mmc5983", "rm3100"});
+  CHECK(s.samples(hh::SensorKind::mmc5983)[0].temperature_C == 24.5);
+  CHECK(s.sensors() == std::vector<hh::SensorKind>{hh::SensorKind::mmc5983, hh::SensorKind::rm3100});
   CHECK(s.readbacks().size() == 4);
+  CHECK(s.readbacks()[1].axis == hh::Axis::x);
+  CHECK(s.readbacks()[1].mode == hh::Regulation::cc);
+  CHECK(s.events().back().severity == hh::Severity::info);
   const auto ev = s.events();
   REQUIRE(ev.size() == 5);
   CHECK(ev[0].setpoint == 0);
@@ -97,7 +102,7 @@ TEST_CASE("a set point is committed whole or not at all", "[store]") {
   // The same index again violates the primary key: nothing of the second attempt may remain.
   CHECK_THROWS(s.commit_setpoint(setpoint(0), samples(0), {}, {}));
   CHECK(s.committed_setpoints() == 1);
-  CHECK(s.samples("rm3100").size() == 2);
+  CHECK(s.samples(hh::SensorKind::rm3100).size() == 2);
 }
 
 TEST_CASE("committed set points survive a SIGKILL of the writer", "[store]") {
@@ -114,7 +119,7 @@ TEST_CASE("committed set points survive a SIGKILL of the writer", "[store]") {
   REQUIRE(WIFSIGNALED(status));
   const RunStore s = RunStore::open(dir.path());
   CHECK(s.committed_setpoints() == 3);
-  CHECK(s.samples("rm3100").size() == 6);
+  CHECK(s.samples(hh::SensorKind::rm3100).size() == 6);
 }
 
 TEST_CASE("opening something that is not a run store is refused with the directory named", "[store]") {
