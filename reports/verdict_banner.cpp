@@ -13,10 +13,20 @@ namespace {
 
 std::string g(double v) { return std::isfinite(v) ? fmt::format("{:.4g}", v) : "not computed"; }
 
-std::string css_class(const std::string& verdict) {
-  if (verdict == "pass") return "pass";
-  if (verdict == "fail") return "fail";
-  return "incomplete";
+// The style of a verdict: pass green, fail red, incomplete amber; no thresholds neutral (nothing was judged, and a
+// complete run is not an incomplete one).
+const char* css_class(Verdict verdict) {
+  switch (verdict) {
+    case Verdict::pass:
+      return "pass";
+    case Verdict::fail:
+      return "fail";
+    case Verdict::incomplete:
+      return "incomplete";
+    case Verdict::no_thresholds:
+      return "no-thresholds";
+  }
+  return "incomplete";  // unreachable: the switch names every verdict
 }
 
 }  // namespace
@@ -32,26 +42,14 @@ double check_margin_relative(const analysis::Check& c) {
   return m / std::abs(c.threshold);
 }
 
-std::string banner_verdict(const analysis::SensorAnalysis& a, std::optional<store::RunStatus> status) {
-  if (status != store::RunStatus::complete) return "incomplete";
-  switch (a.verdict) {
-    case store::Verdict::pass:
-      return "pass";
-    case store::Verdict::fail:
-      return "fail";
-    case store::Verdict::incomplete:
-      return "incomplete";
-    default:
-      return "no thresholds";
-  }
+Verdict banner_verdict(const analysis::SensorAnalysis& a, std::optional<store::RunStatus> status) {
+  return status == store::RunStatus::complete ? a.verdict : Verdict::incomplete;
 }
 
 std::string verdict_banner(const analysis::RunAnalysis& run) {
   const auto status = run.record.status();
-  const std::string run_verdict(to_string(run.verdict));
-  std::string s =
-      fmt::format("<section id=\"verdict\" class=\"banner {}\"><h2>Verdict: {}</h2>", css_class(run_verdict),
-                  escape(run_verdict == "no_thresholds" ? "no thresholds" : run_verdict));
+  std::string s = fmt::format("<section id=\"verdict\" class=\"banner {}\"><h2>Verdict: {}</h2>",
+                              css_class(run.verdict), escape(to_string(run.verdict)));
   if (status != store::RunStatus::complete)
     s += fmt::format(
         "<p>The run is {} ({} of {} set points committed): no sensor is passed on part of a "
@@ -62,7 +60,7 @@ std::string verdict_banner(const analysis::RunAnalysis& run) {
        "class=\"l\">Model judged</th><th class=\"l\">Failing checks: value, threshold, margin</th><th "
        "class=\"l\">Accuracy claim and its basis</th></tr></thead><tbody>";
   for (const auto& a : run.sensors) {
-    const std::string v = banner_verdict(a, status);
+    const Verdict v = banner_verdict(a, status);
     std::string failing;
     for (const auto& c : a.checks) {
       if (c.pass) continue;
@@ -96,8 +94,8 @@ std::string verdict_banner(const analysis::RunAnalysis& run) {
     s += fmt::format(
         "<tr><td class=\"l\"><a href=\"#{}\">{}</a></td><td class=\"l {}\">{}</td><td class=\"l\">{}</td><td "
         "class=\"l\">{}</td><td class=\"l\">{}</td></tr>",
-        section_id("sensor", a.name), escape(a.name), css_class(v), escape(v), escape(to_string(a.scores_model)),
-        failing, claim);
+        section_id("sensor", a.name), escape(a.name), css_class(v), escape(to_string(v)),
+        escape(to_string(a.scores_model)), failing, claim);
   }
   return s + "</tbody></table></div></section>";
 }

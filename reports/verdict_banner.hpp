@@ -16,9 +16,9 @@ namespace hh::reports {
 // The margin relative to the threshold (NaN for a zero threshold or a NaN margin).
 [[nodiscard]] double check_margin_relative(const analysis::Check& c);
 
-// What the banner says of one sensor: "pass", "fail", "incomplete" (the run did not complete: a verdict is
-// never given on part of a campaign) or "no thresholds".
-[[nodiscard]] std::string banner_verdict(const analysis::SensorAnalysis& a, std::optional<store::RunStatus> status);
+// What the banner says of one sensor: its verdict (pass, fail, no thresholds), or incomplete when the run did not
+// complete (a verdict is never given on part of a campaign).
+[[nodiscard]] Verdict banner_verdict(const analysis::SensorAnalysis& a, std::optional<store::RunStatus> status);
 
 [[nodiscard]] std::string verdict_banner(const analysis::RunAnalysis& run);
 

@@ -48,5 +48,7 @@ endforeach()
 # Every example command of README.md and docs/*.md, run against this build so the documentation cannot go stale.
 add_test(NAME docs_examples COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-docs.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(docs_examples PROPERTIES TIMEOUT 120)
+# No vocabulary word compared as a string outside vocabulary/, no run_meta key spelled by hand (docs/architecture.md).
+add_test(NAME vocabulary_strings COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-vocabulary.sh)
 # The command line's help texts and --version.
 harness_add_test(test_docs SOURCES docs/help_text_test.cpp)

@@ -140,11 +140,26 @@ TEST_CASE("the verdict banner names each failing check with value, threshold and
   run.sensors[0].checks = {check("vector_rms_uT", 0.05, 0.06)};
   run.sensors[0].verdict = store::Verdict::pass;
   run.verdict = store::Verdict::incomplete;
-  CHECK(banner_verdict(run.sensors[0], run.record.status()) == "incomplete");
+  CHECK(banner_verdict(run.sensors[0], run.record.status()) == hh::Verdict::incomplete);
   const std::string interrupted = verdict_banner(run);
   CHECK(interrupted.find("class=\"banner incomplete\"") != std::string::npos);
   CHECK(interrupted.find("<td class=\"l incomplete\">incomplete</td>") != std::string::npos);
   CHECK(interrupted.find("none of 1 checks") != std::string::npos);
+}
+
+TEST_CASE("a complete run without thresholds is shown as such, not styled as an incomplete one", "[reports]") {
+  analysis::RunAnalysis run;
+  run.record.meta["status"] = "complete";
+  run.verdict = hh::Verdict::no_thresholds;
+  analysis::SensorAnalysis a;
+  a.name = "rm3100";
+  a.verdict = hh::Verdict::no_thresholds;
+  run.sensors.push_back(a);
+  const std::string html = verdict_banner(run);
+  CHECK(html.rfind("<section id=\"verdict\" class=\"banner no-thresholds\"><h2>Verdict: no thresholds</h2>", 0) == 0);
+  CHECK(html.find("<td class=\"l no-thresholds\">no thresholds</td>") != std::string::npos);
+  CHECK(html.find("incomplete") == std::string::npos);
+  CHECK(html.find("no thresholds set") != std::string::npos);
 }
 
 TEST_CASE("tables are wrapped to scroll and given a thead, nested tables are left alone", "[reports]") {
