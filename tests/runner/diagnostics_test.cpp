@@ -76,7 +76,7 @@ std::set<std::string> passes_where_truth_fails(const analysis::SensorAnalysis& s
   for (std::size_t i = 0; i < s.checks.size(); ++i) {
     CHECK(s.checks[i].name == s.truth_checks[i].name);
     if (!s.truth_checks[i].pass && s.checks[i].pass) {
-      out.insert(s.checks[i].name);
+      out.insert(to_string(s.checks[i].name));
       // Its claim is narrowed to the set points it was scored on.
       CHECK_THAT(s.checks[i].detail, Catch::Matchers::Contains("passes at the set points it was scored on only"));
     }
@@ -183,7 +183,7 @@ TEST_CASE("realistic: a check that passes where the truth fails it is warned abo
       const std::set<std::string> found = passes_where_truth_fails(s);
       // The budget's temperature line: the MMC5983MA measures its board's warm-up (its coefficients not
       // determined here, so at the assumed 3e-4/°C); the RM3100 has no temperature channel.
-      const analysis::ModelCalibration* v = s.model(store::CalibrationKind::vector);
+      const analysis::ModelCalibration* v = s.model(Model::vector);
       REQUIRE(v);
       REQUIRE(v->budget);
       const auto& temperature = v->budget->line("temperature");
