@@ -1,6 +1,8 @@
 # SPDX-License-Identifier: MIT
 # All libraries come from Debian packages. A missing one stops configuration naming the package to install
-# (scripts/deps.sh installs them all).
+# (scripts/deps.sh installs them: `main` what the harness needs, `test` what the options below add). With
+# HARNESS_BUILD_TESTS, HARNESS_BUILD_BENCH, HARNESS_BUILD_PYTHON and HARNESS_MAN_PAGES off (as
+# scripts/main-job.sh configures a fresh tree), nothing of the test group is looked for.
 find_package(PkgConfig)
 
 macro(harness_missing what debian_package)
@@ -109,6 +111,10 @@ if(HARNESS_BUILD_PYTHON)
     harness_missing("Python 3 headers (the Python module; or configure with -DHARNESS_BUILD_PYTHON=OFF)" "python3-dev")
   endif()
   set(PYBIND11_FINDPYTHON ON)
-else()
-  find_package(Python3 COMPONENTS Interpreter REQUIRED)
+elseif(HARNESS_BUILD_TESTS OR HARNESS_MAN_PAGES)
+  # The Python tests and the man-page generator run under it; the harness itself does not need it.
+  find_package(Python3 COMPONENTS Interpreter QUIET)
+  if(NOT Python3_Interpreter_FOUND)
+    harness_missing("Python 3 (the tests and the man pages; or configure with -DHARNESS_BUILD_TESTS=OFF -DHARNESS_MAN_PAGES=OFF)" "python3")
+  endif()
 endif()

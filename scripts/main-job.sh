@@ -9,9 +9,16 @@
 #   scripts/main-job.sh [extra `harness run` options, e.g. --seed 7 or --sim-profile ideal]
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scripts/deps.sh
-cmake -S . -B build >/dev/null
-cmake --build build -j2 --target harness
+# ccache (when installed) keys objects on paths relative to the checkout, as scripts/test.sh does.
+export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD}
+scripts/deps.sh main  # the compiler, CMake and the libraries the harness links: no test tools
+# A first configure leaves out what the job does not run (tests, benchmarks, the Python module, the man pages),
+# so it needs none of their packages; a tree already configured (by scripts/test.sh, or by hand) is kept as it is.
+options=()
+[ -f build/CMakeCache.txt ] ||
+  options=(-DHARNESS_BUILD_TESTS=OFF -DHARNESS_BUILD_BENCH=OFF -DHARNESS_BUILD_PYTHON=OFF -DHARNESS_MAN_PAGES=OFF)
+cmake -S . -B build "${options[@]}" >/dev/null
+cmake --build build -j2 --target harness  # only the program the job runs
 out="runs/$(date -u +%Y%m%dT%H%M%SZ)-validation"
 status=0
 build/bin/harness run scenarios/validation.toml --sim --out "$out" "$@" || status=$?

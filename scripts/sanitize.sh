@@ -30,7 +30,7 @@ stage() {
   stage_start=$SECONDS stage_cpu=$cpu stage_name=$1
   [ "$1" = done ] || echo "== sanitize: $1 ($(( SECONDS / 60 )) min $(( SECONDS % 60 )) s so far)" >&2
 }
-[ -n "${SANITIZE_SKIP_DEPS:-}" ] || scripts/deps.sh
+[ -n "${SANITIZE_SKIP_DEPS:-}" ] || scripts/deps.sh sanitize
 export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD}
 # Debug line tables name the build directory; without this ccache keys every object on it, and a fresh clone
 # (CI) recompiles both sanitizer trees from nothing (measured: the ASan build 375 s of 14.6 min).

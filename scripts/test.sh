@@ -8,7 +8,9 @@ build_dir=${1:-build}
 # ccache (when installed) then keys objects on paths relative to the checkout: a fresh clone elsewhere reuses
 # what an earlier build of the same sources compiled.
 export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD}
-scripts/deps.sh
-cmake -S . -B "$build_dir"
+scripts/deps.sh test
+# Everything on, whatever an earlier configure (scripts/main-job.sh's leaves these off) chose.
+cmake -S . -B "$build_dir" -DHARNESS_BUILD_TESTS=ON -DHARNESS_BUILD_BENCH=ON -DHARNESS_BUILD_PYTHON=ON \
+  -DHARNESS_MAN_PAGES=ON
 cmake --build "$build_dir" -j2
 ctest --test-dir "$build_dir" -j2 --output-on-failure --timeout 600

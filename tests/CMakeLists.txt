@@ -50,3 +50,7 @@ add_test(NAME docs_examples COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-docs.sh 
 set_tests_properties(docs_examples PROPERTIES TIMEOUT 120)
 # The command line's help texts and --version.
 harness_add_test(test_docs SOURCES docs/help_text_test.cpp)
+# Every program a test, a script or a bench runs comes from a package of scripts/deps.sh's test group (or is on
+# every Debian system): a tool that only the developer's machine had fails here, not on a fresh one.
+add_test(NAME tools_in_deps COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check-test-tools.py)
+set_tests_properties(tools_in_deps PROPERTIES TIMEOUT 120)
