@@ -44,7 +44,7 @@ mirror=$(
   { grep -hs '^URIs:' /etc/apt/sources.list.d/*.sources | awk '{print $2}'
     grep -hsE '^deb ' /etc/apt/sources.list /etc/apt/sources.list.d/*.list | awk '{print $2}'; } |
     grep -v -- '-security' | head -1
-)
+) || true
 mirror=${mirror:-http://deb.debian.org/debian}
 
 [ -n "$root" ] || root=$(mktemp -d "${TMPDIR:-/tmp}/hh-fresh-root.XXXXXX")
