@@ -13,6 +13,7 @@
 
 #include "common/echo.hpp"
 #include "common/errors.hpp"
+#include "common/time_format.hpp"
 
 namespace hh::scenarios {
 namespace {
@@ -87,17 +88,20 @@ std::string_view to_string(AttitudeMode mode) {
       return "nadir";
     case AttitudeMode::tumble:
       return "tumble";
+    case AttitudeMode::file:
+      return "file";
   }
   return "?";
 }
 
 AttitudeMode attitude_mode_from_string(std::string_view text) {
-  for (AttitudeMode m : {AttitudeMode::inertial, AttitudeMode::nadir, AttitudeMode::tumble})
+  for (AttitudeMode m : {AttitudeMode::inertial, AttitudeMode::nadir, AttitudeMode::tumble, AttitudeMode::file})
     if (text == to_string(m)) return m;
-  throw InputError(fmt::format("attitude {} is not one of: inertial, nadir, tumble", echo(text)));
+  throw InputError(fmt::format("attitude {} is not one of: inertial, nadir, tumble, file", echo(text)));
 }
 
 void validate(const Attitude& a) {
+  if (a.mode == AttitudeMode::file && !a.history) throw InputError("attitude: file mode without an attitude file");
   if (a.mode != AttitudeMode::tumble) return;
   const double norm = a.initial_body_to_eci.norm();
   if (!(std::abs(norm - 1.0) <= 1e-3))
@@ -144,15 +148,22 @@ OrbitState propagate(const OrbitElements& o, double dt) {
   return {q * r_pf, q * v_pf};
 }
 
-double gmst_rad(std::chrono::system_clock::time_point utc) {
-  // Days of UT1 from J2000.0 (2000-01-01T12:00:00 = Unix time 946728000 s).
-  const double d = std::chrono::duration<double>(utc.time_since_epoch()).count() / 86400.0 - 10957.5;
-  const double t = d / 36525.0;
-  // IAU 1982 GMST in degrees (Meeus, Astronomical Algorithms, eq. 12.4).
-  const double gmst_deg = 280.46061837 + 360.98564736629 * d + t * t * (0.000387933 - t / 38710000.0);
-  double r = std::fmod(gmst_deg, 360.0) * deg;
-  if (r < 0) r += 2 * pi;
-  return r;
+OrbitPropagator::OrbitPropagator(const OrbitElements& elements) : source_(elements) { validate(elements); }
+OrbitPropagator::OrbitPropagator(const Tle& tle) : source_(Sgp4(tle)) {}
+
+ModelTime OrbitPropagator::epoch() const {
+  if (const auto* e = elements()) return e->epoch;
+  return time_from_utc(sgp4()->tle().epoch_utc);
+}
+
+OrbitState OrbitPropagator::state(double seconds_since_epoch) const {
+  if (const auto* e = elements()) return propagate(*e, seconds_since_epoch);
+  const double minutes = seconds_since_epoch / 60.0;
+  const Sgp4State s = sgp4()->at(minutes);
+  if (s.error != Sgp4Error::none)
+    throw InputError(fmt::format("SGP4 error {} at {} min from the TLE epoch: {}", static_cast<int>(s.error), minutes,
+                                 describe(s.error)));
+  return {s.position_teme_km * 1e3, s.velocity_teme_km_s * 1e3};
 }
 
 namespace {
@@ -177,15 +188,24 @@ void validate(const OrbitSampling& s) {
 std::vector<OrbitFieldSample> generate_orbit_field(const OrbitElements& elements, const Attitude& attitude,
                                                    const MagneticFieldModel& model, const ModelTime& start,
                                                    double duration_s, double step_s, Extrapolation extrapolation) {
-  validate(elements);
+  return generate_orbit_field(OrbitPropagator(elements), attitude, model, start, duration_s, step_s, extrapolation);
+}
+
+std::vector<OrbitFieldSample> generate_orbit_field(const OrbitPropagator& orbit, const Attitude& attitude,
+                                                   const MagneticFieldModel& model, const ModelTime& start,
+                                                   double duration_s, double step_s, Extrapolation extrapolation,
+                                                   const PolarMotion& polar_motion) {
   validate(attitude);
+  validate(polar_motion);
   const OrbitSampling sampling{duration_s, step_s, step_s};
   validate(sampling);
   const std::size_t count = sampling.point_count();
+  if (attitude.mode == AttitudeMode::file) attitude.history->check_covers(start.utc, duration_s, step_s);
 
   const GeographicLib::Geocentric& earth = GeographicLib::Geocentric::WGS84();
   const GeographicLib::MagneticModel& field = model.geographiclib_model();
-  const double start_after_epoch_s = std::chrono::duration<double>(start.utc - elements.epoch.utc).count();
+  // Whole nanoseconds first, then seconds: the offset from the epoch carries no rounding of its own.
+  const double start_after_epoch_s = std::chrono::duration<double>(start.utc - orbit.epoch().utc).count();
   const Eigen::Quaterniond q0 = attitude.initial_body_to_eci.normalized();
   const Eigen::Vector3d rate_rad_s = attitude.body_rate_deg_s * deg;
   std::vector<double> enu_to_ecef_row_major(9);
@@ -197,13 +217,16 @@ std::vector<OrbitFieldSample> generate_orbit_field(const OrbitElements& elements
     const ModelTime now = time_after(start, s.t_s);
     s.utc = now.utc;
     s.decimal_year = now.decimal_year;
-    const OrbitState state = propagate(elements, start_after_epoch_s + s.t_s);
+    OrbitState state;
+    try {
+      state = orbit.state(start_after_epoch_s + s.t_s);
+    } catch (const InputError& e) {
+      throw InputError(fmt::format("orbit at t = {} s ({}): {}", s.t_s, utc_iso8601(s.utc), e.what()));
+    }
     s.position_eci_m = state.position_eci_m;
     s.velocity_eci_m_s = state.velocity_eci_m_s;
 
-    // ECI -> ECEF: rotate by GMST about z.
-    const Eigen::Matrix3d eci_to_ecef =
-        Eigen::AngleAxisd(-gmst_rad(now.utc), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    const Eigen::Matrix3d eci_to_ecef = ecef_from_teme(now.utc, polar_motion);
     const Eigen::Vector3d r_ecef = eci_to_ecef * state.position_eci_m;
     earth.Reverse(r_ecef.x(), r_ecef.y(), r_ecef.z(), s.lat_deg, s.lon_deg, s.height_m, enu_to_ecef_row_major);
     model.check_query(s.lat_deg, s.lon_deg, s.height_m, s.decimal_year, extrapolation);
@@ -233,6 +256,9 @@ std::vector<OrbitFieldSample> generate_orbit_field(const OrbitElements& elements
         s.field_body_uT = q.conjugate() * b_eci_uT;
         break;
       }
+      case AttitudeMode::file:
+        s.field_body_uT = attitude.history->at(s.t_s, start.utc).conjugate() * b_eci_uT;
+        break;
     }
   }
   return out;

@@ -2,22 +2,31 @@
 #pragma once
 // The geomagnetic field seen by a satellite along its orbit, in its body frame: what the cage must reproduce.
 //
-// Model: two-body Keplerian motion with, optionally, the secular J2 drift of the right ascension of the
-// ascending node and of the argument of perigee (the mean anomaly advances at the Keplerian mean motion).
-// ECI here is the frame of the equator and equinox of date (z on the Earth's rotation axis); ECEF follows
-// from it by the Greenwich mean sidereal time (IAU 1982, UT1 = UTC); precession, nutation and polar motion
-// are neglected (arc-minutes, far below what a cage resolves). Geodetic latitude, longitude and height come
-// from GeographicLib's WGS84 Geocentric, the field from a MagneticFieldModel.
+// Two propagators:
+// - Kepler: two-body motion with, optionally, the secular J2 drift of the right ascension of the ascending
+//   node and of the argument of perigee (the mean anomaly advances at the Keplerian mean motion). Its ECI is the
+//   frame of the equator and equinox of date (z on the Earth's rotation axis).
+// - SGP4 (scenarios/sgp4.hpp) from a TLE, in TEME, the frame its element sets are made in.
+// Either frame goes to ECEF by the Greenwich mean sidereal time (IAU 1982, UT1 = UTC) and, when given, polar
+// motion (scenarios/earth_rotation.hpp); for the Kepler orbit precession and nutation are neglected
+// (arc-minutes, far below what a cage resolves). Geodetic latitude, longitude and height come from
+// GeographicLib's WGS84 Geocentric, the field from a MagneticFieldModel.
 #include <chrono>
+#include <memory>
 #include <string>
 #include <string_view>
+#include <variant>
 #include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "scenarios/attitude_file.hpp"
+#include "scenarios/earth_rotation.hpp"
 #include "scenarios/magnetic_field_model.hpp"
 #include "scenarios/model_time.hpp"
+#include "scenarios/sgp4.hpp"
+#include "scenarios/tle.hpp"
 
 namespace hh::scenarios {
 
@@ -54,13 +63,16 @@ struct OrbitElements {
 // equatorial radius, inclination outside [0, 180] deg, or a value that is not finite.
 void validate(const OrbitElements& elements);
 
+// The body frame. "ECI" below is the orbit's inertial frame: the equator and equinox of date of a Kepler orbit,
+// TEME of a TLE.
 enum class AttitudeMode {
   inertial,  // body axes = ECI axes
   nadir,     // LVLH: +z to nadir (-r), +y along the negative orbit normal (-r×v), +x = y×z (along velocity)
   tumble,    // constant body rate from an initial attitude
+  file,      // a body-to-ECI quaternion history read from a file, slerp between its rows (attitude_file.hpp)
 };
 [[nodiscard]] std::string_view to_string(AttitudeMode mode);
-// "inertial", "nadir" or "tumble"; throws hh::InputError listing them otherwise.
+// "inertial", "nadir", "tumble" or "file"; throws hh::InputError listing them otherwise.
 [[nodiscard]] AttitudeMode attitude_mode_from_string(std::string_view text);
 
 struct Attitude {
@@ -69,16 +81,22 @@ struct Attitude {
   // (v_eci = q·v_body), and the constant angular rate in body axes.
   Eigen::Quaterniond initial_body_to_eci = Eigen::Quaterniond::Identity();
   Eigen::Vector3d body_rate_deg_s = Eigen::Vector3d::Zero();
+  // file only: the history (same convention as initial_body_to_eci).
+  std::shared_ptr<const AttitudeHistory> history;
 
-  [[nodiscard]] static Attitude inertial() { return {AttitudeMode::inertial, {}, {}}; }
-  [[nodiscard]] static Attitude nadir() { return {AttitudeMode::nadir, {}, {}}; }
+  [[nodiscard]] static Attitude inertial() { return {AttitudeMode::inertial, {}, {}, {}}; }
+  [[nodiscard]] static Attitude nadir() { return {AttitudeMode::nadir, {}, {}, {}}; }
   [[nodiscard]] static Attitude tumble(const Eigen::Quaterniond& initial_body_to_eci,
                                        const Eigen::Vector3d& body_rate_deg_s) {
-    return {AttitudeMode::tumble, initial_body_to_eci, body_rate_deg_s};
+    return {AttitudeMode::tumble, initial_body_to_eci, body_rate_deg_s, {}};
+  }
+  [[nodiscard]] static Attitude from_file(std::shared_ptr<const AttitudeHistory> history) {
+    return {AttitudeMode::file, Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero(), std::move(history)};
   }
 };
 
-// Throws hh::InputError when the quaternion's norm is not within 1e-3 of 1 or a rate is not finite.
+// Throws hh::InputError when the quaternion's norm is not within 1e-3 of 1 or a rate is not finite, or a file
+// attitude has no history.
 void validate(const Attitude& attitude);
 
 struct OrbitState {
@@ -89,8 +107,24 @@ struct OrbitState {
 // Position and velocity `seconds_since_epoch` after the epoch (elements must be valid).
 [[nodiscard]] OrbitState propagate(const OrbitElements& elements, double seconds_since_epoch);
 
-// Greenwich mean sidereal time (IAU 1982), radians in [0, 2π), with UT1 = UTC.
-[[nodiscard]] double gmst_rad(std::chrono::system_clock::time_point utc);
+// What an orbit field is generated along: Keplerian elements, or a TLE propagated by SGP4.
+class OrbitPropagator {
+ public:
+  // Throws hh::InputError for invalid elements (validate()).
+  explicit OrbitPropagator(const OrbitElements& elements);
+  explicit OrbitPropagator(const Tle& tle);
+
+  [[nodiscard]] ModelTime epoch() const;
+  // The state in the orbit's inertial frame (ECI of date, or TEME) `seconds_since_epoch` after the epoch, in m
+  // and m/s. Throws hh::InputError naming the SGP4 error and the time from the epoch when SGP4 has no state.
+  [[nodiscard]] OrbitState state(double seconds_since_epoch) const;
+
+  [[nodiscard]] const OrbitElements* elements() const { return std::get_if<OrbitElements>(&source_); }
+  [[nodiscard]] const Sgp4* sgp4() const { return std::get_if<Sgp4>(&source_); }
+
+ private:
+  std::variant<OrbitElements, Sgp4> source_;
+};
 
 struct OrbitFieldSample {
   double t_s = 0;  // since the start of the run
@@ -120,9 +154,13 @@ struct OrbitSampling {
 void validate(const OrbitSampling& sampling);
 
 // Samples at t = 0, step_s, 2·step_s, ... up to and including duration_s, starting at `start` (which may
-// differ from the elements' epoch). Throws hh::InputError for invalid elements or attitude, step_s ≤ 0,
-// duration_s < 0, more than 10 million points, or (with Extrapolation::refuse) a point outside the model's
-// stated time or height range.
+// differ from the orbit's epoch). Throws hh::InputError for invalid elements or attitude, step_s ≤ 0,
+// duration_s < 0, more than 10 million points, an SGP4 error at a sample (naming its time), a sample outside a
+// file attitude's span, or (with Extrapolation::refuse) a point outside the model's stated time or height range.
+[[nodiscard]] std::vector<OrbitFieldSample> generate_orbit_field(
+    const OrbitPropagator& orbit, const Attitude& attitude, const MagneticFieldModel& model, const ModelTime& start,
+    double duration_s, double step_s, Extrapolation extrapolation = Extrapolation::refuse,
+    const PolarMotion& polar_motion = {});
 [[nodiscard]] std::vector<OrbitFieldSample> generate_orbit_field(
     const OrbitElements& elements, const Attitude& attitude, const MagneticFieldModel& model, const ModelTime& start,
     double duration_s, double step_s, Extrapolation extrapolation = Extrapolation::refuse);

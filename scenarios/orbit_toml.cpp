@@ -23,7 +23,7 @@ Attitude parse_attitude(const TomlSection& orbit) {
   }
   const TomlSection table = orbit.section("attitude");
   const std::string mode = table.choice("mode", {"inertial", "nadir", "tumble"});
-  Attitude attitude{attitude_mode_from_string(mode), Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero()};
+  Attitude attitude{attitude_mode_from_string(mode), Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero(), {}};
   if (attitude.mode == AttitudeMode::tumble) {
     const auto q = table.numbers("initial_quaternion");
     if (q.size() != 4)

@@ -14,3 +14,8 @@ target_compile_definitions(test_scenarios PRIVATE WMM_CONVERT_BIN_PATH="$<TARGET
                                                   HARNESS_CMAKE_COMMAND="${CMAKE_COMMAND}"
                                                   HARNESS_BUILD_DIR="${PROJECT_BINARY_DIR}")
 add_dependencies(test_scenarios wmm_convert)
+
+# This project's SGP4 over a verification file, for the comparison with python-sgp4 (independent/).
+add_executable(sgp4_verify sgp4_verify_main.cpp)
+target_link_libraries(sgp4_verify PRIVATE hh_scenarios fmt::fmt)
+harness_warnings(sgp4_verify)
