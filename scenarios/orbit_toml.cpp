@@ -2,6 +2,7 @@
 #include "scenarios/orbit_toml.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <string>
 
 #include <fmt/format.h>
@@ -11,9 +12,26 @@
 namespace hh::scenarios {
 namespace {
 
+// A path in a scenario, relative to the scenario file's directory.
+std::filesystem::path beside(const TomlSection& section, const std::string& path) {
+  const std::filesystem::path p(path);
+  return p.is_absolute() ? p : std::filesystem::path(section.file_name()).parent_path() / p;
+}
+
+Attitude attitude_file(const TomlSection& section, std::string_view key, const std::string& path) {
+  if (path.empty()) section.fail(key, "an attitude file needs its path: \"file:adcs.csv\"");
+  try {
+    return Attitude::from_file(std::make_shared<const AttitudeHistory>(AttitudeHistory::read(beside(section, path))));
+  } catch (const InputError& e) {
+    section.fail(key, e.what());
+  }
+}
+
 Attitude parse_attitude(const TomlSection& orbit) {
   if (!orbit.has("attitude")) return Attitude::nadir();
   if (orbit.type_of("attitude") == "string") {
+    const std::string text = orbit.string("attitude");
+    if (text.rfind("file:", 0) == 0) return attitude_file(orbit, "attitude", text.substr(5));
     const std::string mode = orbit.choice("attitude", {"inertial", "nadir", "tumble"});
     if (mode == "tumble")
       orbit.fail("attitude",
@@ -22,7 +40,12 @@ Attitude parse_attitude(const TomlSection& orbit) {
     return mode == "inertial" ? Attitude::inertial() : Attitude::nadir();
   }
   const TomlSection table = orbit.section("attitude");
-  const std::string mode = table.choice("mode", {"inertial", "nadir", "tumble"});
+  const std::string mode = table.choice("mode", {"inertial", "nadir", "tumble", "file"});
+  if (mode == "file") {
+    const std::string path = table.string("path");
+    table.reject_unknown();
+    return attitude_file(table, "path", path);
+  }
   Attitude attitude{attitude_mode_from_string(mode), Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero(), {}};
   if (attitude.mode == AttitudeMode::tumble) {
     const auto q = table.numbers("initial_quaternion");
@@ -61,8 +84,47 @@ ModelTime parse_time_key(const TomlSection& section, std::string_view key) {
   }
 }
 
+namespace {
+
+// The TLE of an orbit table, from `tle` (the text) or `tle_file`; the Kepler keys do not apply beside it.
+Tle parse_tle_key(const TomlSection& orbit) {
+  if (orbit.has("tle") && orbit.has("tle_file")) orbit.fail("tle_file", "give one of tle and tle_file");
+  for (const char* key : {"altitude_km", "semi_major_axis_km", "eccentricity", "inclination_deg", "raan_deg",
+                          "arg_perigee_deg", "mean_anomaly_deg", "epoch", "j2"})
+    if (orbit.has(key)) orbit.fail(key, "does not apply with a TLE: the TLE gives the orbit and its epoch");
+  const std::string key = orbit.has("tle") ? "tle" : "tle_file";
+  const std::string value = orbit.string(key);
+  try {
+    return key == "tle" ? parse_tle_text(value, "tle") : read_tle_file(beside(orbit, value));
+  } catch (const InputError& e) {
+    orbit.fail(key, e.what());
+  }
+}
+
+PolarMotion parse_polar_motion(const TomlSection& orbit) {
+  if (!orbit.has("polar_motion_arcsec")) return {};
+  const auto v = orbit.numbers("polar_motion_arcsec");
+  if (v.size() != 2) orbit.fail("polar_motion_arcsec", fmt::format("must be [xp, yp], got {} numbers", v.size()));
+  const PolarMotion p{v[0], v[1]};
+  try {
+    validate(p);
+  } catch (const InputError& e) {
+    orbit.fail("polar_motion_arcsec", e.what());
+  }
+  return p;
+}
+
+}  // namespace
+
 OrbitSpec parse_orbit_spec(const TomlSection& orbit) {
   OrbitSpec spec;
+  spec.polar_motion = parse_polar_motion(orbit);
+  if (orbit.has("tle") || orbit.has("tle_file")) {
+    spec.tle = parse_tle_key(orbit);
+    spec.attitude = parse_attitude(orbit);
+    orbit.reject_unknown();
+    return spec;
+  }
   OrbitElements& e = spec.elements;
   const bool has_altitude = orbit.has("altitude_km");
   const bool has_axis = orbit.has("semi_major_axis_km");

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// `kind = "orbit_replay"`: the main field along an orbit in the body frame, one set point per orbit step,
-// played back faster than real time.
+// `kind = "orbit_replay"`: the main field along an orbit (Kepler elements or a TLE through SGP4) in the body
+// frame, one set point per orbit step, played back faster than real time.
 #include <cmath>
 
 #include <fmt/format.h>
@@ -18,11 +18,12 @@ void expand_orbit_replay(const StepContext& c) {
   const StepTiming& t = c.timing;
   const OrbitSpec spec = parse_orbit_spec(s.section("orbit"));
   const OrbitSampling sampling = parse_orbit_sampling(s);
-  const ModelTime start = s.has("start") ? parse_time_key(s, "start") : spec.elements.epoch;
+  const OrbitPropagator propagator = spec.propagator();
+  const ModelTime start = s.has("start") ? parse_time_key(s, "start") : propagator.epoch();
   std::vector<OrbitFieldSample> orbit;
   try {
-    orbit = generate_orbit_field(spec.elements, spec.attitude, c.models.get(), start, sampling.duration_s,
-                                 sampling.step_s);
+    orbit = generate_orbit_field(propagator, spec.attitude, c.models.get(), start, sampling.duration_s,
+                                 sampling.step_s, Extrapolation::refuse, spec.polar_motion);
   } catch (const InputError& e) {
     s.fail("orbit", e.what());
   }

@@ -5,6 +5,7 @@
 
 #include "common/errors.hpp"
 #include "common/toml_config.hpp"
+#include "run_process.hpp"
 
 using namespace hh::scenarios;
 using Catch::Matchers::Contains;
@@ -102,4 +103,63 @@ TEST_CASE("orbit sampling reads duration, step and playback step from the caller
   CHECK(parse_orbit_sampling(real_time.root()).playback_step_s == 2);
   const auto bad = hh::TomlDocument::parse("duration_s = 60\nstep_s = 0\n", "s.toml");
   CHECK_THROWS_WITH(parse_orbit_sampling(bad.root()), Contains("s.toml:2: key 'step_s': must be > 0"));
+}
+
+namespace {
+const std::string kIss =
+    "1 99900U 98067ZZ  25213.50000000  .00016717  00000-0  30057-3 0  9995\n"
+    "2 99900  51.6400 120.5000 0005000  90.0000 270.0000 15.50000000512342";
+}  // namespace
+
+TEST_CASE("an orbit table takes a TLE, as text or a file beside the scenario, with polar motion",
+          "[orbit][toml][tle]") {
+  const OrbitSpec spec =
+      parse("[orbit]\ntle = \"\"\"\nISS-LIKE\n" + kIss + "\"\"\"\npolar_motion_arcsec = [0.1, 0.3]\n");
+  REQUIRE(spec.tle);
+  CHECK(spec.tle->name == "ISS-LIKE");
+  CHECK(spec.tle->satellite_number == 99900);
+  CHECK(spec.polar_motion.xp_arcsec == 0.1);
+  CHECK(spec.polar_motion.yp_arcsec == 0.3);
+  CHECK(spec.propagator().sgp4() != nullptr);
+  CHECK(spec.attitude.mode == AttitudeMode::nadir);
+
+  const hh::test::TempDir tmp;
+  tmp.write("iss.tle", kIss + "\n");
+  tmp.write("adcs.csv", "t_s,qw,qx,qy,qz\n0,1,0,0,0\n600,0,0,0,1\n");
+  const std::string scenario =
+      tmp.write("s.toml", "[orbit]\ntle_file = \"iss.tle\"\nattitude = { mode = \"file\", path = \"adcs.csv\" }\n");
+  const auto doc = hh::TomlDocument::load(scenario);
+  const OrbitSpec beside = parse_orbit_spec(doc.root().section("orbit"));
+  REQUIRE(beside.tle);
+  CHECK(beside.tle->line2 == kIss.substr(70));
+  CHECK(beside.attitude.mode == AttitudeMode::file);
+  CHECK(beside.attitude.history->rows() == 2);
+  const auto doc2 =
+      hh::TomlDocument::load(tmp.write("t.toml", "[orbit]\ntle_file = \"iss.tle\"\nattitude = \"file:adcs.csv\"\n"));
+  CHECK(parse_orbit_spec(doc2.root().section("orbit")).attitude.history->file_name() == tmp.path() + "/adcs.csv");
+}
+
+TEST_CASE("a bad TLE, a Kepler key beside a TLE, a bad attitude file: refused with file, line and key",
+          "[orbit][toml][tle][hostile]") {
+  std::string bad = kIss;
+  bad[68] = '0';  // line 1's checksum
+  CHECK_THROWS_WITH(parse("[orbit]\n\ntle = \"\"\"\n" + bad + "\"\"\"\n"),
+                    Contains("scenario.toml:3: key 'orbit.tle': tle:1: TLE line 1, column 69: checksum 0"));
+  CHECK_THROWS_WITH(parse("[orbit]\ntle = \"\"\"\n" + kIss + "\"\"\"\ninclination_deg = 97\n"),
+                    Contains("scenario.toml:5: key 'orbit.inclination_deg': does not apply with a TLE"));
+  CHECK_THROWS_WITH(parse("[orbit]\ntle = \"\"\"\n" + kIss + "\"\"\"\ntle_file = \"x.tle\"\n"),
+                    Contains("key 'orbit.tle_file': give one of tle and tle_file"));
+  CHECK_THROWS_WITH(parse("[orbit]\ntle = \"\"\"\n" + kIss + "\"\"\"\nmystery = 1\n"),
+                    Contains("unknown key 'orbit.mystery'"));
+  CHECK_THROWS_WITH(parse("[orbit]\ntle_file = \"/nonexistent.tle\"\n"), Contains("key 'orbit.tle_file'"));
+  CHECK_THROWS_WITH(parse("[orbit]\ntle = \"\"\"\n" + kIss + "\"\"\"\npolar_motion_arcsec = [2, 0]\n"),
+                    Contains("key 'orbit.polar_motion_arcsec': polar motion"));
+  CHECK_THROWS_WITH(parse("[orbit]\ntle = \"\"\"\n" + kIss + "\"\"\"\nattitude = \"file:\"\n"),
+                    Contains("key 'orbit.attitude': an attitude file needs its path"));
+  const hh::test::TempDir tmp;
+  tmp.write("bad.csv", "t_s,qw,qx,qy,qz\n0,1,0,0,0\n0,1,0,0,0\n");
+  const auto doc = hh::TomlDocument::load(
+      tmp.write("s.toml", "[orbit]\ntle = \"\"\"\n" + kIss + "\"\"\"\nattitude = \"file:bad.csv\"\n"));
+  CHECK_THROWS_WITH(parse_orbit_spec(doc.root().section("orbit")),
+                    Contains("s.toml:5: key 'orbit.attitude': " + tmp.path() + "/bad.csv:3: time 0 s is not after"));
 }

@@ -6,6 +6,7 @@
 #include <catch2/catch.hpp>
 
 #include "common/errors.hpp"
+#include "scenarios/orbit.hpp"
 #include "scenarios/scenario.hpp"
 #include "scenarios/sphere_sweep.hpp"
 
@@ -137,6 +138,33 @@ attitude = "nadir"
   for (const auto& p : s.setpoints) CHECK((p.field_uT.norm() > 15 && p.field_uT.norm() < 55));
   REQUIRE(s.model_epoch);
   CHECK(*s.model_epoch == 2025.0);
+}
+
+TEST_CASE("an orbit replay from a TLE starts at its epoch and follows SGP4", "[scenarios][tle]") {
+  const Scenario s = parse(R"(
+[[step]]
+kind = "orbit_replay"
+duration_s = 5580
+step_s = 60
+playback_step_s = 0.5
+[step.orbit]
+tle = """
+ISS-LIKE
+1 99900U 98067ZZ  25213.50000000  .00016717  00000-0  30057-3 0  9995
+2 99900  51.6400 120.5000 0005000  90.0000 270.0000 15.50000000512342"""
+attitude = "inertial"
+)");
+  REQUIRE(s.setpoints.size() == 94);
+  CHECK(s.setpoints.back().orbit_t_s == 5580.0);
+  for (const auto& p : s.setpoints) CHECK((p.field_uT.norm() > 18 && p.field_uT.norm() < 60));
+  // The same field as harness orbit gives along that TLE (OrbitPropagator over SGP4, inertial body = TEME).
+  const auto tle = parse_tle("1 99900U 98067ZZ  25213.50000000  .00016717  00000-0  30057-3 0  9995",
+                             "2 99900  51.6400 120.5000 0005000  90.0000 270.0000 15.50000000512342");
+  const OrbitPropagator orbit(tle);
+  const auto direct =
+      generate_orbit_field(orbit, Attitude::inertial(), MagneticFieldModel::open(), orbit.epoch(), 5580, 60);
+  REQUIRE(direct.size() == s.setpoints.size());
+  CHECK(s.setpoints[40].field_uT.isApprox(direct[40].field_body_uT, 1e-12));
 }
 
 TEST_CASE("a sweep at the model's magnitude uses the field at the lab", "[scenarios]") {

@@ -3,9 +3,10 @@
 // sgp4_against_python.py to compare with python-sgp4. Reads a file in the form of Vallado's SGP4-VER.TLE (line 2
 // carries the case's start, stop and step in minutes after column 69) and prints, for each case, the times Vallado's
 // verification program visits: 0, then start, start + step, ... while ≤ stop (0 not twice), then stop, ending the
-// case at the first error. One line per time:
-//   CATALOGUE_NUMBER MINUTES ERROR X_KM Y_KM Z_KM VX_KM_S VY_KM_S VZ_KM_S      (17 significant digits, TEME)
-// A case whose TLE this project refuses (a bad checksum, say) prints "CATALOGUE_NUMBER refused MESSAGE".
+// case at the first error. Each case starts with a line "case INDEX CATALOGUE_NUMBER" (INDEX from 1, in file
+// order), then one line per time:
+//   MINUTES ERROR X_KM Y_KM Z_KM VX_KM_S VY_KM_S VZ_KM_S      (17 significant digits, TEME)
+// A case whose TLE this project refuses (a bad checksum, say) prints "refused MESSAGE" as its only line.
 //   sgp4_verify FILE [--fix-checksums]
 #include <cmath>
 #include <cstdio>
@@ -21,11 +22,11 @@
 
 namespace {
 
-void print(int satnum, double t, const hh::scenarios::Sgp4State& s) {
+void print(double t, const hh::scenarios::Sgp4State& s) {
   const auto& r = s.position_teme_km;
   const auto& v = s.velocity_teme_km_s;
-  fmt::print("{} {:.17g} {} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\n", satnum, t, static_cast<int>(s.error),
-             r.x(), r.y(), r.z(), v.x(), v.y(), v.z());
+  fmt::print("{:.17g} {} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\n", t, static_cast<int>(s.error), r.x(),
+             r.y(), r.z(), v.x(), v.y(), v.z());
 }
 
 std::string with_checksum(std::string line) {
@@ -47,6 +48,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::string line, line1;
+  int index = 0;
   while (std::getline(in, line)) {
     if (line.empty() || line[0] == '#') continue;
     if (line[0] == '1') {
@@ -64,18 +66,18 @@ int main(int argc, char** argv) {
       l1 = with_checksum(l1);
       l2 = with_checksum(l2);
     }
+    fmt::print("case {} {}\n", ++index, l1.substr(2, 5));
     hh::scenarios::Tle tle;
     try {
       tle = hh::scenarios::parse_tle(l1, l2, "SGP4-VER");
     } catch (const hh::InputError& e) {
-      fmt::print("{} refused {}\n", l1.substr(2, 5), e.what());
+      fmt::print("refused {}\n", e.what());
       continue;
     }
     const hh::scenarios::Sgp4 sgp4(tle);
-    const int n = tle.satellite_number;
     auto visit = [&](double t) {
       const auto s = sgp4.at(t);
-      print(n, t, s);
+      print(t, s);
       return s.error == hh::scenarios::Sgp4Error::none;
     };
     if (!visit(0.0)) continue;
