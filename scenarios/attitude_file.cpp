@@ -135,9 +135,14 @@ Eigen::Quaterniond AttitudeHistory::at(double t_s, std::chrono::system_clock::ti
 void AttitudeHistory::check_covers(std::chrono::system_clock::time_point start_utc, double duration_s,
                                    double step_s) const {
   (void)at(0.0, start_utc);
-  // The last sample: t = k·step ≤ duration (as OrbitSampling counts them).
+  // The last sample: t = k·step ≤ duration (as OrbitSampling counts them). The span is one interval, so past its
+  // end the first sample outside is the one after the last that fits.
   const double last = std::floor(duration_s / step_s * (1 + 1e-12)) * step_s;
-  (void)at(last, start_utc);
+  const double offset =
+      base_ == TimeBase::since_start ? 0.0 : std::chrono::duration<double>(start_utc - *anchor_).count();
+  if (offset + last <= t_s_.back()) return;
+  const double first_outside = (std::floor((t_s_.back() - offset) / step_s) + 1) * step_s;
+  (void)at(std::min(first_outside, last), start_utc);
 }
 
 }  // namespace hh::scenarios

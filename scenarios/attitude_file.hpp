@@ -40,7 +40,7 @@ class AttitudeHistory {
   // the time and the file's span when it is outside it.
   [[nodiscard]] Eigen::Quaterniond at(double t_s, std::chrono::system_clock::time_point start_utc) const;
 
-  // Throws as at() does for the first of the times t = 0, step, ... ≤ duration outside the span.
+  // Throws as at() does, naming the first of the times t = 0, step, ... ≤ duration outside the span.
   void check_covers(std::chrono::system_clock::time_point start_utc, double duration_s, double step_s) const;
 
   [[nodiscard]] const std::string& file_name() const { return file_; }

@@ -135,7 +135,7 @@ TEST_CASE("--attitude file:PATH replays a quaternion history; outside it or malf
 
   const auto past = run_harness(orbit({"--attitude", "file:" + adcs}, "900"));
   CHECK(past.exit_code == 2);
-  CHECK_THAT(past.err, Contains("the orbit's sample at t = 900 s (2025-08-01T12:15:00.000Z) is outside the file's "
+  CHECK_THAT(past.err, Contains("the orbit's sample at t = 660 s (2025-08-01T12:11:00.000Z) is outside the file's "
                                 "span, t_s 0 to 600 s"));
   const std::string broken = tmp.write("broken.csv", "t_s,qw,qx,qy,qz\n0,1,0,0,0\n10,1,0,0\n");
   const auto bad = run_harness(orbit({"--attitude", "file:" + broken}));
