@@ -354,7 +354,7 @@ void add_orbit_command(CLI::App& app, CommandRegistry& registry) {
       ->type_name("FILE");
   cmd->add_option("--tle-lines", o->tle_lines, "The orbit from a TLE's two lines, each one argument (quoted)")
       ->expected(2)
-      ->type_name("L1 L2");
+      ->type_name("LINE");
   std::vector<CLI::Option*> elements;
   elements.push_back(cmd->add_option(
       "--altitude-km", o->altitude_km,
