@@ -69,6 +69,9 @@ std::string attitude_text(const scenarios::Attitude& a) {
 // A model limit the file does not state is written as null.
 nlohmann::ordered_json limit(double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nullptr; }
 
+// "sdp4" when the period (of Brouwer's mean motion) is 225 min or more: the deep-space terms apply.
+std::string sgp4_variant(const scenarios::Tle& t) { return scenarios::Sgp4(t).deep_space() ? "sdp4" : "sgp4"; }
+
 struct Run {
   scenarios::OrbitElements elements;  // the Kepler orbit, or
   std::optional<scenarios::Tle> tle;  // the TLE
@@ -86,7 +89,7 @@ std::string orbit_line(const Run& r) {
         "orbit: tle satellite={} name=\"{}\" epoch={} propagator={} frame=TEME inclination_deg={} raan_deg={} "
         "eccentricity={} arg_perigee_deg={} mean_anomaly_deg={} mean_motion_rev_day={} bstar={} period_s={:.3f} "
         "polar_motion_arcsec={},{}",
-        t.satellite_number, t.name, utc_iso8601(t.epoch_utc), scenarios::Sgp4(t).deep_space() ? "sdp4" : "sgp4",
+        t.satellite_number, t.name, utc_iso8601(t.epoch_utc), sgp4_variant(t),
         t.inclination_deg, t.raan_deg, t.eccentricity, t.arg_perigee_deg, t.mean_anomaly_deg, t.mean_motion_rev_day,
         t.bstar_per_earth_radius, 86400.0 / t.mean_motion_rev_day, r.polar_motion.xp_arcsec,
         r.polar_motion.yp_arcsec);
@@ -134,7 +137,7 @@ void write_csv(const std::string& path, const Run& r, const scenarios::MagneticF
 nlohmann::ordered_json orbit_json(const Run& r) {
   if (r.tle) {
     const scenarios::Tle& t = *r.tle;
-    return {{"propagator", scenarios::Sgp4(t).deep_space() ? "sdp4" : "sgp4"},
+    return {{"propagator", sgp4_variant(t)},
             {"frame", "TEME"},
             {"tle", {{"name", t.name}, {"line1", t.line1}, {"line2", t.line2}}},
             {"satellite_number", t.satellite_number},
