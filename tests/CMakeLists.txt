@@ -78,3 +78,7 @@ add_test(NAME vocabulary_strings COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-voc
 set_tests_properties(vocabulary_strings PROPERTIES LABELS docs-unit)
 # The command line's help texts and --version.
 harness_add_cli_test(test_docs SOURCES docs/help_text_test.cpp)
+# Every program a test, a script or a bench runs comes from a package of scripts/deps.sh's test group (or is on
+# every Debian system): a tool that only the developer's machine had fails here, not on a fresh one.
+add_test(NAME tools_in_deps COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check-test-tools.py)
+set_tests_properties(tools_in_deps PROPERTIES TIMEOUT 120 LABELS deps-unit)
