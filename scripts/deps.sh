@@ -38,6 +38,7 @@ test=(
   dpkg-dev file       # package_deb: cpack's DEB generator runs dpkg-shlibdeps and `file` on every file
   binutils            # package_deb: objdump; the C export test: nm
   time                # bench/calib/whole_process.py: /usr/bin/time -f %M (peak memory)
+  debootstrap         # scripts/fresh-root-check.sh (.ci/run): the README's commands in a fresh Debian 12 root
   chromium chromium-driver poppler-utils  # browser tests of the live view and the report (pdftotext, pdfinfo)
 )
 # What the sanitizer and fuzzing stages add.
