@@ -11,8 +11,8 @@ std::optional<std::string> RunRecord::meta_value(std::string_view key) const {
 std::optional<store::RunStatus> RunRecord::status() const {
   const auto text = meta_value(store::meta_key::status);
   if (!text) return std::nullopt;
-  return store::required(store::parse_run_status(*text), (dir / "run.sqlite").string() + ": run_meta 'status'",
-                         "run status", *text);
+  return required(parse_run_status(*text), (dir / "run.sqlite").string() + ": run_meta 'status'", "run status",
+                  *text);
 }
 
 const store::SetpointRecord* RunRecord::setpoint(int index) const {
@@ -30,7 +30,7 @@ RunRecord load_run(const store::RunStore& store) {
   r.dir = store.dir();
   for (auto& [key, value] : store.all_meta()) r.meta.emplace(key, value);
   r.setpoints = store.setpoints();
-  for (const std::string& sensor : store.sensors()) r.samples.emplace(sensor, store.samples(sensor));
+  for (const SensorKind sensor : store.sensors()) r.samples.emplace(to_string(sensor), store.samples(sensor));
   r.readbacks = store.readbacks();
   r.events = store.events();
   r.true_fields = store.true_fields();

@@ -58,7 +58,7 @@ if(HARNESS_SANITIZE STREQUAL "thread")
   return()
 endif()
 
-foreach(folder common calib metrology scenarios cage sensors store analysis reports runner live doctor package)
+foreach(folder vocabulary common calib metrology scenarios cage sensors store analysis reports runner live doctor package)
   add_subdirectory(${folder})
 endforeach()
 
@@ -73,5 +73,12 @@ set_tests_properties(docs_architecture PROPERTIES LABELS docs-unit)
 add_test(NAME docs_cli_options COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/cli-doc-tables.py
                                        --harness $<TARGET_FILE:harness> --root ${PROJECT_SOURCE_DIR} --check)
 set_tests_properties(docs_cli_options PROPERTIES LABELS docs-cli)
+# No vocabulary word compared as a string outside vocabulary/, no run_meta key spelled by hand (docs/architecture.md).
+add_test(NAME vocabulary_strings COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-vocabulary.sh)
+set_tests_properties(vocabulary_strings PROPERTIES LABELS docs-unit)
 # The command line's help texts and --version.
 harness_add_cli_test(test_docs SOURCES docs/help_text_test.cpp)
+# Every program a test, a script or a bench runs comes from a package of scripts/deps.sh's test group (or is on
+# every Debian system): a tool that only the developer's machine had fails here, not on a fresh one.
+add_test(NAME tools_in_deps COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check-test-tools.py)
+set_tests_properties(tools_in_deps PROPERTIES TIMEOUT 120 LABELS deps-unit)
