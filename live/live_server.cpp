@@ -21,7 +21,7 @@ LiveServer::LiveServer(LiveFeed& feed, runner::RunControl* control, LiveServerOp
   server_->new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<std::size_t>(threads)); };
   server_->set_write_timeout(std::chrono::duration_cast<std::chrono::microseconds>(options_.write_timeout));
   server_->set_keep_alive_max_count(20);
-  server_->set_payload_max_length(64 * 1024);  // the API takes no bodies worth more
+  server_->set_payload_max_length(std::size_t{64} * 1024);  // the API takes no bodies worth more
   // cpp-httplib's default sets SO_REUSEPORT, with which a second process binds the same port without error:
   // SO_REUSEADDR only, so a port in use is refused.
   const int send_buffer = options_.send_buffer_bytes;

@@ -50,8 +50,7 @@ exclude=${SANITIZE_EXCLUDE:-'_NOT_BUILT|^package_|^python_|^docs_examples$|^cali
 fuzzers=$(grep -o 'harness_add_fuzzer(fuzz_[A-Za-z0-9_]*' fuzz/CMakeLists.txt | sed 's/.*(//')
 
 stage "ASan + UBSan build (clang -O1)"
-# The trees are the presets of CMakePresets.json (the flags are written there once; the project's warnings are
-# errors in both).
+# The trees are the presets of CMakePresets.json (the flags are written there once).
 asan=build-asan
 cmake --preset asan >/dev/null
 # shellcheck disable=SC2086

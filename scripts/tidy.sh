@@ -8,6 +8,8 @@
 #   BUILD_DIR=DIR: the tree whose compile_commands.json is used (default build, scripts/test.sh's)
 #   TIDY_BASE=REV: compare against REV instead of the merge base with main
 #   TIDY_JOBS=N: files checked at a time (default 2, the CI machine's cores)
+#   TIDY_CHECKS=GLOBS: checks added to .clang-tidy's (e.g. 'clang-diagnostic-*': clang's own warnings for the
+#     project's flags, what the ASan tree's clang build would say)
 # Prints the files checked, the findings, and the wall and CPU seconds it took.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -76,8 +78,12 @@ times_file=$(mktemp)
 trap 'rm -f "$times_file"' EXIT
 status=0
 # clang-tidy counts the warnings it suppressed in system headers ("N warnings generated."): noise, dropped.
-one() { clang-tidy -p "$1" --quiet "$2" 2>&1 | grep -v '^[0-9]* warnings\? generated\.$'; return "${PIPESTATUS[0]}"; }
+one() {
+  clang-tidy -p "$1" --quiet ${TIDY_CHECKS:+--checks="$TIDY_CHECKS"} "$2" 2>&1 | grep -v '^[0-9]* warnings\? generated\.$'
+  return "${PIPESTATUS[0]}"
+}
 export -f one
+export TIDY_CHECKS
 printf '%s\n' "${!chosen[@]}" | sort | xargs -r -P "${TIDY_JOBS:-2}" -I{} bash -c 'one "$0" "$1"' "$build" {} ||
   status=$?
 times >"$times_file"

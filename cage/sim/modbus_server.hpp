@@ -19,7 +19,8 @@
 #include <thread>
 #include <vector>
 
-typedef struct _modbus modbus_t;
+// libmodbus's context, declared by its own names so that this header need not include <modbus.h>.
+typedef struct _modbus modbus_t;  // NOLINT(bugprone-reserved-identifier): libmodbus's name
 
 namespace hh::cage::sim {
 
