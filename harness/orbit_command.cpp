@@ -89,10 +89,9 @@ std::string orbit_line(const Run& r) {
         "orbit: tle satellite={} name=\"{}\" epoch={} propagator={} frame=TEME inclination_deg={} raan_deg={} "
         "eccentricity={} arg_perigee_deg={} mean_anomaly_deg={} mean_motion_rev_day={} bstar={} period_s={:.3f} "
         "polar_motion_arcsec={},{}",
-        t.satellite_number, t.name, utc_iso8601(t.epoch_utc), sgp4_variant(t),
-        t.inclination_deg, t.raan_deg, t.eccentricity, t.arg_perigee_deg, t.mean_anomaly_deg, t.mean_motion_rev_day,
-        t.bstar_per_earth_radius, 86400.0 / t.mean_motion_rev_day, r.polar_motion.xp_arcsec,
-        r.polar_motion.yp_arcsec);
+        t.satellite_number, t.name, utc_iso8601(t.epoch_utc), sgp4_variant(t), t.inclination_deg, t.raan_deg,
+        t.eccentricity, t.arg_perigee_deg, t.mean_anomaly_deg, t.mean_motion_rev_day, t.bstar_per_earth_radius,
+        86400.0 / t.mean_motion_rev_day, r.polar_motion.xp_arcsec, r.polar_motion.yp_arcsec);
   }
   const auto& e = r.elements;
   return fmt::format(

@@ -53,7 +53,7 @@ TEST_CASE("an attitude file outside its span is refused naming the time, never e
   CHECK_NOTHROW(h.check_covers(kStart, 600, 10));
   CHECK_THROWS_WITH(h.check_covers(kStart, 605, 5), Contains("t = 605 s"));
   CHECK_THROWS_WITH(h.check_covers(kStart, 6000, 7), Contains("t = 602 s"));  // the first outside, 86 × 7
-  CHECK_NOTHROW(h.check_covers(kStart, 609, 10));  // the last sample is at 600 s
+  CHECK_NOTHROW(h.check_covers(kStart, 609, 10));                             // the last sample is at 600 s
 }
 
 TEST_CASE("a utc attitude file is placed on the clock: the orbit's start may fall inside it", "[attitude-file]") {
