@@ -21,8 +21,7 @@
 #include "cage/modbus_endpoint.hpp"
 #include "common/clock.hpp"
 
-// libmodbus's context (modbus_t), declared by its own name so that this header need not include <modbus.h>.
-struct _modbus;  // NOLINT(bugprone-reserved-identifier): the name is libmodbus's, not ours
+struct _modbus;  // NOLINT(bugprone-reserved-identifier): libmodbus's modbus_t, not a name of ours
 
 namespace hh::cage {
 

@@ -19,8 +19,7 @@
 #include <thread>
 #include <vector>
 
-// libmodbus's context, declared by its own names so that this header need not include <modbus.h>.
-typedef struct _modbus modbus_t;  // NOLINT(bugprone-reserved-identifier): libmodbus's name
+typedef struct _modbus modbus_t;  // NOLINT(bugprone-reserved-identifier): libmodbus's name, not ours
 
 namespace hh::cage::sim {
 

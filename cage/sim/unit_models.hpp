@@ -13,8 +13,7 @@
 #include "cage/sim/cage_physics.hpp"
 #include "cage/supply_profile.hpp"
 
-// libmodbus's register map, declared by its own names so that this header need not include <modbus.h>.
-typedef struct _modbus_mapping_t modbus_mapping_t;  // NOLINT(bugprone-reserved-identifier): libmodbus's name
+typedef struct _modbus_mapping_t modbus_mapping_t;  // NOLINT(bugprone-reserved-identifier): libmodbus's
 
 namespace hh::cage::sim {
 
