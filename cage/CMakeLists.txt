@@ -4,6 +4,7 @@
 add_library(hh_cage STATIC
   cage.cpp
   cage_config.cpp
+  cage_lock.cpp
   cage_uncertainty.cpp
   cage_event.cpp
   characterization.cpp

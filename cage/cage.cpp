@@ -28,6 +28,7 @@ std::string vec_text(const Eigen::Vector3d& v, int digits = 3) {
 
 Cage::Cage(CageConfig config, Clock& clock, EventSink sink)
     : config_(std::move(config)),
+      lock_(config_),
       clock_(clock),
       sink_(std::move(sink)),
       pool_(config_.bus, clock, [this](const CageEvent& e) {

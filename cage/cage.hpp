@@ -24,6 +24,7 @@
 
 #include "cage/cage_config.hpp"
 #include "cage/cage_event.hpp"
+#include "cage/cage_lock.hpp"
 #include "cage/current_plan.hpp"
 #include "cage/modbus_bus.hpp"
 #include "cage/modbus_supply.hpp"
@@ -58,7 +59,8 @@ struct FieldResult {
 
 class Cage {
  public:
-  // Connects, identifies every supply (a model that does not match its profile is refused with
+  // Takes the cage's lock (cage/cage_lock.hpp: CageBusy, exit 2, when another process drives it), connects,
+  // identifies every supply (a model that does not match its profile is refused with
   // hh::InputError), ramps down anything found energised, programs each supply's OVP/OCP a little above the
   // configured limits as a hardware backstop, and leaves everything off with the relays open.
   Cage(CageConfig config, Clock& clock, EventSink sink = {});
@@ -129,6 +131,7 @@ class Cage {
   [[nodiscard]] double step_interval_s() const;
 
   CageConfig config_;
+  CageLock lock_;  // before the buses: nothing is sent until this process owns every line of the cage
   Clock& clock_;
   EventSink sink_;
   ModbusBusPool pool_;

@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "cage/cage_lock.hpp"
 #include "cage/modbus_bus.hpp"
 #include "cage/modbus_supply.hpp"
 #include "cage/ramp.hpp"
@@ -111,8 +112,18 @@ ForceOffItem supply_off(const CageConfig& config, const AxisConfig& axis, Modbus
 
 }  // namespace
 
-std::vector<ForceOffItem> force_off(const CageConfig& config, Clock& clock, EventSink sink) {
+std::vector<ForceOffItem> force_off(const CageConfig& config, Clock& clock, EventSink sink, ForceOffLock lock) {
   check_slew(config);
+  CageLock owned;
+  try {
+    owned = CageLock(config);
+  } catch (const CageBusy& e) {
+    if (lock == ForceOffLock::take) throw;
+    emit(sink, clock, EventKind::warning, "cage",
+         fmt::format("{} is held by PID {} (lock {}): switching it off all the same (--force); that process "
+                     "will stop with a fault",
+                     e.holder.line, e.holder.pid, e.holder.file.string()));
+  }
   ModbusBusPool pool(config.bus, clock, sink);
   std::vector<ForceOffItem> items;
   const double interval = ramp_interval_s(config);

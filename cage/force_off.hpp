@@ -22,7 +22,16 @@ struct ForceOffItem {
   std::string detail;  // what was found and done, or the error
 };
 
-// Never throws for a device failure (each is reported in its item); throws only for a configuration problem.
-[[nodiscard]] std::vector<ForceOffItem> force_off(const CageConfig& config, Clock& clock, EventSink sink = {});
+// The cage's lock (cage/cage_lock.hpp). A lock left by a dead process is simply taken: `cage off` after a crash
+// works as it is. A live holder — a campaign still running, or a harness hung with the coils on — is not
+// overridden by default: a CageBusy (exit 2) names it, since switching its supplies off under it would stop it
+// with a misleading "front panel" fault; `even_if_held` (`cage off --force`) switches everything off all the
+// same and says whose lock it ignored (a warning event).
+enum class ForceOffLock { take, even_if_held };
+
+// Never throws for a device failure (each is reported in its item); throws only for a configuration problem
+// and, with ForceOffLock::take, for a live holder of the cage (CageBusy).
+[[nodiscard]] std::vector<ForceOffItem> force_off(const CageConfig& config, Clock& clock, EventSink sink = {},
+                                                  ForceOffLock lock = ForceOffLock::take);
 
 }  // namespace hh::cage

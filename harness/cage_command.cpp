@@ -158,10 +158,16 @@ int run_set(const SetOptions& o) {
   return exit_code::ok;
 }
 
-int run_off(const std::string& cage_file) {
-  const cage::CageConfig config = cage::load_cage_config(cage_file);
+struct OffOptions {
+  std::string cage_file;
+  bool force = false;
+};
+
+int run_off(const OffOptions& o) {
+  const cage::CageConfig config = cage::load_cage_config(o.cage_file);
   SteadyClock clock;
-  const auto items = cage::force_off(config, clock, stderr_event_sink());
+  const auto items = cage::force_off(config, clock, stderr_event_sink(),
+                                     o.force ? cage::ForceOffLock::even_if_held : cage::ForceOffLock::take);
   bool all_ok = true;
   for (const auto& item : items) {
     fmt::print("  {:<20} {}  {}\n", item.device, item.ok ? "OFF   " : "FAILED", item.detail);
@@ -220,18 +226,24 @@ void add_cage_command(CLI::App& app, CommandRegistry& registry) {
       "  harness cage set --cage cage/examples/lab-rtu.toml --field 0,0,0");
   registry.add(e, [set] { return run_set(*set); });
 
-  auto off_file = std::make_shared<std::string>();
+  auto off = std::make_shared<OffOptions>();
   CLI::App* f = cage->add_subcommand(
       "off",
       "Force every supply output off (ramping down within the slew limit) and every polarity relay open, "
-      "device by device: for an operator after a crash. Exit 4 if any device could not be reached.");
-  f->add_option("--cage", *off_file, "Cage configuration (TOML)")->required();
+      "device by device: for an operator after a crash. Exit 4 if any device could not be reached. A cage "
+      "another harness process still drives is refused (exit 2, naming its PID) unless --force.");
+  f->add_option("--cage", off->cage_file, "Cage configuration (TOML)")->required();
+  f->add_flag("--force", off->force,
+              "Switch off even while another live process holds the cage's lock (a hung harness); that process "
+              "then stops with a fault. A lock left by a process that died needs no --force");
   f->footer(
-      "Exit codes: 0 every output off and every relay open; 1 other failure; 2 bad usage or configuration; 4 a "
-      "device could not be reached (the others were still switched off).\n\n"
-      "Example:\n"
-      "  harness cage off --cage cage/examples/sim.toml");
-  registry.add(f, [off_file] { return run_off(*off_file); });
+      "Exit codes: 0 every output off and every relay open; 1 other failure; 2 bad usage or configuration, or "
+      "another process drives the cage (without --force); 4 a device could not be reached (the others were "
+      "still switched off).\n\n"
+      "Examples:\n"
+      "  harness cage off --cage cage/examples/sim.toml\n"
+      "  harness cage off --cage cage/examples/sim.toml --force");
+  registry.add(f, [off] { return run_off(*off); });
 }
 
 }  // namespace hh::cli

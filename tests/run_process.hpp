@@ -40,6 +40,7 @@ class BackgroundProcess {
   // Waits for the exit (SIGKILL after timeout_s x time_factor()) and returns everything it printed.
   ProcessResult finish(double timeout_s = 30);
   [[nodiscard]] const std::string& out() const { return result_.out; }
+  [[nodiscard]] int pid() const { return pid_; }
 
  private:
   bool pump(double timeout_s);  // false when nothing arrived

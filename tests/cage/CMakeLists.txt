@@ -3,6 +3,7 @@ harness_add_test(test_cage
   SOURCES
     cage_config_test.cpp
     current_plan_test.cpp
+    cage_lock_test.cpp
     cage_sim_test.cpp
     fault_test.cpp
     force_off_test.cpp

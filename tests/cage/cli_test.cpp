@@ -339,3 +339,74 @@ TEST_CASE("every cage command documents its options in --help", "[cage][cli]") {
     for (const auto& option : options) CHECK(r.out.find(option) != std::string::npos);
   }
 }
+
+TEST_CASE("one process per cage: a second cage set or cage off is refused with the holder's PID",
+          "[cage][cli][lock]") {
+  SimProcess sim;
+  BackgroundProcess first({harness, "cage", "set", "--cage", sim.cage_file.string(), "--field", "10,20,30"});
+  REQUIRE(first.wait_for_output("holding until"));
+  const auto held = status_json(sim.cage_file);
+  REQUIRE(held["supplies"][2]["output_on"] == true);
+  const std::string pid = fmt::format("PID {}", first.pid());
+
+  // Over TCP nothing else stopped it: the second process identified the supplies, ramped down what it found
+  // (the first one's coils) and took them over; the first then failed, blaming the front panel.
+  const ProcessResult second =
+      run({harness, "cage", "set", "--cage", sim.cage_file.string(), "--field", "-10,0,0", "--hold", "0.2"});
+  INFO(second.out << second.err);
+  CHECK(second.exit_code == 2);
+  CHECK(second.err.find(pid) != std::string::npos);
+  CHECK(second.err.find("one process per cage") != std::string::npos);
+  // The holder's coils were not touched: the same currents, the same relays.
+  const auto after = status_json(sim.cage_file);
+  for (int i = 0; i < 3; ++i) {
+    CHECK(after["supplies"][i]["output_on"] == true);
+    CHECK(after["supplies"][i]["current_set_A"] == held["supplies"][i]["current_set_A"]);
+  }
+  CHECK(after["relay_boards"][0]["closed_relays"] == held["relay_boards"][0]["closed_relays"]);
+
+  // cage off leaves a live holder alone too, and says how to stop it.
+  const ProcessResult off = run({harness, "cage", "off", "--cage", sim.cage_file.string()});
+  CHECK(off.exit_code == 2);
+  CHECK(off.err.find(pid) != std::string::npos);
+  CHECK(off.err.find(fmt::format("kill -INT {}", first.pid())) != std::string::npos);
+  CHECK(status_json(sim.cage_file)["supplies"][2]["output_on"] == true);
+
+  first.signal(SIGINT);
+  const ProcessResult ended = first.finish();
+  INFO(ended.err);
+  CHECK(ended.exit_code == 130);  // its own safe stop, undisturbed
+  CHECK(everything_off(status_json(sim.cage_file)));
+  // Once it is gone the cage is free.
+  CHECK(run({harness, "cage", "set", "--cage", sim.cage_file.string(), "--field", "-10,0,0", "--hold", "0.1"})
+            .exit_code == 0);
+  sim.stop();
+}
+
+TEST_CASE("cage off after the holder was killed takes its stale lock; --force overrides a live one",
+          "[cage][cli][lock]") {
+  SimProcess sim;
+  {
+    BackgroundProcess killed({harness, "cage", "set", "--cage", sim.cage_file.string(), "--field", "10,20,30"});
+    REQUIRE(killed.wait_for_output("holding until"));
+    killed.signal(SIGKILL);  // the coils stay on, the lock file stays with its PID
+    CHECK(killed.finish().exit_code == 128 + SIGKILL);
+  }
+  REQUIRE(status_json(sim.cage_file)["supplies"][2]["output_on"] == true);
+  const ProcessResult off = run({harness, "cage", "off", "--cage", sim.cage_file.string()});
+  INFO(off.out << off.err);
+  CHECK(off.exit_code == 0);
+  CHECK(everything_off(status_json(sim.cage_file)));
+
+  BackgroundProcess hung({harness, "cage", "set", "--cage", sim.cage_file.string(), "--field", "10,20,30"});
+  REQUIRE(hung.wait_for_output("holding until"));
+  hung.signal(SIGSTOP);  // a harness that hangs with the coils on
+  const ProcessResult forced = run({harness, "cage", "off", "--cage", sim.cage_file.string(), "--force"});
+  INFO(forced.out << forced.err);
+  CHECK(forced.exit_code == 0);
+  CHECK(forced.err.find(fmt::format("held by PID {}", hung.pid())) != std::string::npos);
+  CHECK(everything_off(status_json(sim.cage_file)));
+  hung.signal(SIGCONT);
+  CHECK(hung.finish().exit_code == 4);  // it finds its outputs off and stops with a fault
+  sim.stop();
+}
