@@ -5,6 +5,9 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <mutex>
+#include <system_error>
+#include <thread>
 
 #include <fmt/format.h>
 
@@ -86,8 +89,9 @@ void Cage::emit(EventKind kind, std::string source, std::string message, bool th
 
 void Cage::deliver(const CageEvent& event) noexcept {
   // Events are information, never control flow: a sink that fails (a closed stderr, a full disk) must not
-  // interrupt a ramp or the safe stop half-way.
+  // interrupt a ramp or the safe stop half-way. One at a time: the safe stop's lines report from their threads.
   try {
+    const std::lock_guard lock(sink_mutex_);
     sink_(event);
   } catch (...) {
   }
@@ -418,58 +422,88 @@ void Cage::de_energise(const std::string& why) { safe_stop(why); }
 
 void Cage::safe_stop(const std::string& reason) {
   std::array<std::string, 3> axis_failure;  // empty: fine
+  std::array<std::string, 3> readback_failure;
+  std::array<bool, 3> off{};
   std::vector<std::string> relay_failures;
+  // After the first transaction on a line that got no reply at all, every other one on that line gets one
+  // attempt: a silent RS-485 line (or a lost gateway) costs one response timeout per device, not its retries.
+  pool_.set_one_try_when_silent(true);
+  std::array<std::shared_ptr<ModbusBus>, 3> supply_bus;  // looked up here: the pool is not shared by threads
+  for (std::size_t i = 0; i < 3; ++i) supply_bus[i] = pool_.bus(axes_[i].config->endpoint);
   // A unit that stays silent must not hold up the others: one attempt per transaction for it once it failed.
   auto give_up_on = [&](std::size_t i, const std::exception& e) {
     axis_failure[i] = e.what();
-    const auto bus = pool_.bus(axes_[i].config->endpoint);
-    bus->set_unit_retries(axes_[i].config->endpoint.unit, 0);
-    // A bus that cannot even be connected (the gateway or the serial adapter is gone) fails every unit on it
-    // alike: one attempt each from now on, so the stop ends promptly.
-    if (bus->unreachable()) bus->set_all_retries(0);
+    supply_bus[i]->set_unit_retries(axes_[i].config->endpoint.unit, 0);
   };
 
-  // 1. Ramp every axis to zero within the slew limit, all axes together. Its waits last their full time even
-  // after a stop request: this is what the stop request asked for.
-  for (;;) {
-    bool moved = false;
-    for (std::size_t i = 0; i < 3; ++i) {
-      if (!axis_failure[i].empty()) continue;
+  // Steps 1 to 3 for the axes of one line (or of all lines, taken in turn).
+  auto stop_axes = [&](const std::vector<std::size_t>& members) noexcept {
+    // 1. Ramp every axis to zero within the slew limit, all together. Its waits last their full time even after
+    // a stop request: this is what the stop request asked for.
+    for (;;) {
+      bool moved = false;
+      for (const std::size_t i : members) {
+        if (!axis_failure[i].empty()) continue;
+        try {
+          moved = ramp_axis(axes_[i], 0.0, true) || moved;
+        } catch (const std::exception& e) {
+          give_up_on(i, e);
+        }
+      }
+      if (!moved) break;
+    }
+    // 2. The coil current follows the set point with its L/R lag, and the decay wait below is the
+    // configuration's estimate: read back (output still on, so the supply measures it) that it has reached
+    // zero.
+    for (const std::size_t i : members)
+      if (axis_failure[i].empty() && axes_[i].output_on) readback_failure[i] = wait_for_zero_current(axes_[i]);
+    // 3. Outputs off (also for an axis whose ramp failed: it may still accept this).
+    for (const std::size_t i : members) {
+      Axis& a = axes_[i];
+      if (!a.output_on && a.current_A == 0) {
+        off[i] = true;
+        continue;
+      }
       try {
-        moved = ramp_axis(axes_[i], 0.0, true) || moved;
+        a.supply->set_output(false);
+        a.output_on = false;
+        a.current_A = 0;
+        off[i] = true;
       } catch (const std::exception& e) {
-        give_up_on(i, e);
+        if (axis_failure[i].empty()) give_up_on(i, e);
       }
     }
-    if (!moved) break;
-  }
-  // 2. The coil current follows the set point with its L/R lag, and the decay wait below is the
-  // configuration's estimate: read back (output still on, so the supply measures it) that it has reached zero.
-  std::vector<std::string> readback_failures;
-  for (std::size_t i = 0; i < 3; ++i)
-    if (axis_failure[i].empty() && axes_[i].output_on) {
-      std::string still = wait_for_zero_current(axes_[i]);
-      if (!still.empty()) readback_failures.push_back(std::move(still));
-    }
-  // 3. Outputs off (also for an axis whose ramp failed: it may still accept this).
-  double decay = 0;
-  std::array<bool, 3> off{};
+  };
+  // In real time the axes of different lines go down in parallel, each line on its own thread, so that a silent
+  // line's timeouts do not keep a healthy axis energised. In virtual time a timeout costs no simulated time, and
+  // the stop stays one thread (its events in a fixed order).
+  std::vector<std::vector<std::size_t>> lines;
   for (std::size_t i = 0; i < 3; ++i) {
-    Axis& a = axes_[i];
-    decay = std::max(decay, a.config->decay_wait_s());
-    if (!a.output_on && a.current_A == 0) {
-      off[i] = true;
-      continue;
-    }
-    try {
-      a.supply->set_output(false);
-      a.output_on = false;
-      a.current_A = 0;
-      off[i] = true;
-    } catch (const std::exception& e) {
-      if (axis_failure[i].empty()) give_up_on(i, e);
-    }
+    auto same = std::find_if(lines.begin(), lines.end(),
+                             [&](const auto& line) { return supply_bus[line.front()] == supply_bus[i]; });
+    if (same == lines.end())
+      lines.push_back({i});
+    else
+      same->push_back(i);
   }
+  if (lines.size() > 1 && !clock_.is_virtual()) {
+    std::vector<std::thread> threads;
+    std::size_t started = 0;
+    try {
+      for (; started < lines.size(); ++started) threads.emplace_back(stop_axes, std::cref(lines[started]));
+    } catch (const std::system_error&) {
+      // No thread to be had: the rest on this one.
+    }
+    for (std::size_t l = started; l < lines.size(); ++l) stop_axes(lines[l]);
+    for (auto& t : threads) t.join();
+  } else {
+    stop_axes({0, 1, 2});
+  }
+  std::vector<std::string> readback_failures;
+  for (auto& still : readback_failure)
+    if (!still.empty()) readback_failures.push_back(std::move(still));
+  double decay = 0;
+  for (const Axis& a : axes_) decay = std::max(decay, a.config->decay_wait_s());
   // 4. Relays open once the coils let go. Also for an axis whose supply is lost: breaking its current at the
   // relays (they may arc) is better than leaving the coil energised.
   const bool any_relays =
@@ -489,6 +523,7 @@ void Cage::safe_stop(const std::string& reason) {
     }
   }
   for (const auto& bus : pool_.buses()) bus->set_all_retries(-1);
+  pool_.set_one_try_when_silent(false);
 
   std::vector<std::string> failures;
   for (std::size_t i = 0; i < 3; ++i) {

@@ -13,9 +13,11 @@
 // before the exception leaves.
 //
 // All waiting goes through the Clock, so a campaign in hh::VirtualClock time runs the same code instantly.
-// Not thread-safe: one thread owns a Cage.
+// Not thread-safe: one thread owns a Cage (the safe stop runs the axes of different lines on threads of its own,
+// and joins them before it returns).
 #include <array>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -134,6 +136,7 @@ class Cage {
   CageLock lock_;  // before the buses: nothing is sent until this process owns every line of the cage
   Clock& clock_;
   EventSink sink_;
+  std::mutex sink_mutex_;  // deliver(): the safe stop's lines run on threads of their own
   ModbusBusPool pool_;
   std::vector<std::unique_ptr<ModbusRelayBoard>> boards_;
   std::array<Axis, 3> axes_;

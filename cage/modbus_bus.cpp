@@ -176,9 +176,11 @@ void ModbusBus::transact(int unit, std::string_view who, const std::string& what
   const std::string where = endpoint_.with_unit(unit).text();
   std::string last_error;
   const auto override = unit_retries_.find(unit);
-  const int attempts = 1 + (all_retries_                      ? *all_retries_
-                            : override != unit_retries_.end() ? override->second
-                                                              : settings_.retries);
+  const int attempts = one_try_when_silent_ && silent_ ? 1
+                                                       : 1 + (all_retries_                      ? *all_retries_
+                                                              : override != unit_retries_.end() ? override->second
+                                                                                                : settings_.retries);
+  bool replied = false;  // some attempt got bytes back: the line is alive, whatever they said
   for (int attempt = 0; attempt < attempts; ++attempt) {
     if (attempt > 0) {
       ++stats_.retries;
@@ -189,11 +191,9 @@ void ModbusBus::transact(int unit, std::string_view who, const std::string& what
     }
     pace(unit);
     if (!ensure_connected(last_error)) {
-      connect_failed_ = true;
       last_query_s_[unit] = clock_.now_s();
       continue;
     }
-    connect_failed_ = false;
     modbus_set_slave(ctx_, unit);
     keep_frame_gap();
     errno = 0;
@@ -202,14 +202,20 @@ void ModbusBus::transact(int unit, std::string_view who, const std::string& what
     last_frame_end_ = std::chrono::steady_clock::now();
     last_query_s_[unit] = clock_.now_s();
     ++stats_.transactions;
-    if (rc >= 0) return;
+    if (rc >= 0) {
+      silent_ = false;
+      return;
+    }
     ++stats_.failures;
     if (is_exception(err)) {
+      silent_ = false;
+      replied = true;
       const int code = err - MODBUS_ENOBASE;
       last_error = fmt::format("exception {:02X} ({})", code, modbus_exception_name(code));
       if (err == EMBXSBUSY) continue;
       throw HardwareError(fmt::format("{} ({}): {} in reply to {}", who, where, last_error, what));
     }
+    if (err != ETIMEDOUT && !is_link_error(err)) replied = true;  // a corrupted or malformed reply
     last_error =
         err == ETIMEDOUT ? std::string("no reply within the response timeout") : std::string(modbus_strerror(err));
     // Over TCP a late reply would answer the next request: drop the connection so it lands on a dead socket.
@@ -218,6 +224,7 @@ void ModbusBus::transact(int unit, std::string_view who, const std::string& what
     else
       modbus_flush(ctx_);
   }
+  silent_ = !replied;
   throw HardwareError(fmt::format("{} ({}): no valid reply to {} after {} attempt{} (last: {})", who, where, what,
                                   attempts, attempts == 1 ? "" : "s", last_error));
 }
@@ -285,9 +292,14 @@ void ModbusBus::set_all_retries(int retries) {
   }
 }
 
-bool ModbusBus::unreachable() const {
+bool ModbusBus::silent() const {
   std::lock_guard lock(mutex_);
-  return connect_failed_;
+  return silent_;
+}
+
+void ModbusBus::set_one_try_when_silent(bool on) {
+  std::lock_guard lock(mutex_);
+  one_try_when_silent_ = on;
 }
 
 BusStats ModbusBus::stats() const {
@@ -297,8 +309,16 @@ BusStats ModbusBus::stats() const {
 
 std::shared_ptr<ModbusBus> ModbusBusPool::bus(const ModbusEndpoint& endpoint) {
   auto& slot = buses_[endpoint.bus_key()];
-  if (!slot) slot = std::make_shared<ModbusBus>(endpoint, settings_, clock_, sink_);
+  if (!slot) {
+    slot = std::make_shared<ModbusBus>(endpoint, settings_, clock_, sink_);
+    slot->set_one_try_when_silent(one_try_when_silent_);
+  }
   return slot;
+}
+
+void ModbusBusPool::set_one_try_when_silent(bool on) {
+  one_try_when_silent_ = on;
+  for (const auto& [key, bus] : buses_) bus->set_one_try_when_silent(on);
 }
 
 std::vector<std::shared_ptr<ModbusBus>> ModbusBusPool::buses() const {

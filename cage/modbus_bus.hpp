@@ -56,8 +56,14 @@ class ModbusBus {
   void set_unit_retries(int unit, int retries);
   // The same for every unit on the bus (negative: each back to the bus's setting, unit overrides dropped).
   void set_all_retries(int retries);
-  // The last attempt could not even open the link (connection refused, serial port gone).
-  [[nodiscard]] bool unreachable() const;
+  // The last transaction got no reply at all: every attempt timed out or could not even open the link (a line
+  // gone quiet, a gateway or a serial adapter gone). A reply of any kind (data, an exception, a corrupted
+  // frame) clears it.
+  [[nodiscard]] bool silent() const;
+  // While on, a transaction on a silent bus gets one attempt: the safe stop and `cage off` turn it on, so that
+  // after the first unanswered transaction on a line every other device on it costs one response timeout, not
+  // its full retries. The first answer on the line brings the retries back.
+  void set_one_try_when_silent(bool on);
 
   [[nodiscard]] const std::string& name() const { return name_; }
   [[nodiscard]] BusStats stats() const;
@@ -85,7 +91,8 @@ class ModbusBus {
   _modbus* ctx_ = nullptr;
   bool connected_ = false;
   bool was_connected_ = false;
-  bool connect_failed_ = false;
+  bool silent_ = false;
+  bool one_try_when_silent_ = false;
   std::optional<int> all_retries_;
   std::map<int, double> min_interval_s_;
   std::map<int, double> last_query_s_;
@@ -103,9 +110,12 @@ class ModbusBusPool {
       : settings_(settings), clock_(clock), sink_(std::move(sink)) {}
   [[nodiscard]] std::shared_ptr<ModbusBus> bus(const ModbusEndpoint& endpoint);
   [[nodiscard]] std::vector<std::shared_ptr<ModbusBus>> buses() const;
+  // ModbusBus::set_one_try_when_silent for every bus, those made later included.
+  void set_one_try_when_silent(bool on);
 
  private:
   BusSettings settings_;
+  bool one_try_when_silent_ = false;
   Clock& clock_;
   EventSink sink_;
   std::map<std::string, std::shared_ptr<ModbusBus>> buses_;

@@ -15,6 +15,7 @@ harness_add_test(test_cage
     scalar_characterization_test.cpp
     characterize_uncertainty_cli_test.cpp
     safety_test.cpp
+    silent_line_test.cpp
     relay_board_test.cpp
     sim_physics_test.cpp
   LIBS hh_cage hh_cage_sim fmt::fmt Threads::Threads)
