@@ -404,8 +404,9 @@ TEST_CASE("the simulator checks the address it binds, not the name it was given"
   CHECK_THROWS_WITH(sim::SimulatedCage(config, test::exact_parameters(), clock, anywhere),
                     Contains("'0.0.0.0' resolves to 0.0.0.0, not a loopback address"));
   CHECK_THROWS_AS(sim::SimulatedCage(config, test::exact_parameters(), clock, anywhere), hh::InputError);
-  // 127.1 is a loopback address however it is spelt; "localhost" resolves to one.
-  for (const char* host : {"127.1", "localhost"}) {
+  // 127.1 is a loopback address however it is spelt. (Not "localhost": a fresh machine's /etc/hosts may lack it,
+  // and the tests must not depend on the resolver's files.)
+  for (const char* host : {"127.1", "127.0.0.1"}) {
     INFO(host);
     sim::ServeOptions loop;
     loop.tcp_host = host;
