@@ -3,7 +3,8 @@
 // port). Each input is the byte stream of one client connection, handed to cpp-httplib's request processing
 // with the live view's routes installed, in memory: request line, headers (Last-Event-ID, the control header),
 // bodies, keep-alive sequences of several requests. The feed holds a plan and a few set points and is closed,
-// so an /events stream ends; the control endpoints reach a RunControl and the stop flag, reset each time.
+// so an /events stream ends; the control endpoints reach a RunControl and the stop flag, reset each time. The
+// routes check Host, Origin and the run's token as LiveServer's do (a fixed token here, in the corpus).
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
@@ -64,6 +65,7 @@ class FuzzServer : public httplib::Server {
 };
 
 struct Fixture {
+  static constexpr const char* token = "0123456789abcdef0123456789abcdef";
   hh::live::LiveFeed feed{16};
   hh::runner::RunControl control;
   hh::live::LiveRoutes routes{feed, &control, false, 4};
@@ -74,6 +76,12 @@ struct Fixture {
     for (int i = 0; i < 20; ++i) feed.publish("setpoint", "{\"index\":" + std::to_string(i) + "}");
     feed.close();
     routes.poll = read_only_routes.poll = std::chrono::milliseconds(0);
+    // The access rules of a server on 127.0.0.1:8080; the corpus's requests carry this token (some do not).
+    for (auto* r : {&routes, &read_only_routes}) {
+      r->access.token = token;
+      r->access.hosts = {"127.0.0.1:8080", "localhost:8080"};
+      r->access.port = 8080;
+    }
     server.set_payload_max_length(64 * 1024);
     read_only.set_payload_max_length(64 * 1024);
     hh::live::install_routes(server, routes);

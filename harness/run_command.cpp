@@ -61,6 +61,13 @@ std::unique_ptr<LiveView> start_live_view(const RunArgs& a, runner::RunRequest& 
   v->server = std::make_unique<live::LiveServer>(v->feed, a.live_read_only ? nullptr : &v->control, options);
   fmt::print("harness run: live view at {}{}\n", v->server->url(), a.live_read_only ? " (read-only)" : "");
   std::fflush(stdout);
+  if (a.bind_any && !v->server->bound_ip().starts_with("127."))
+    std::fputs(
+        fmt::format("harness run: warning: --bind-any: the live view listens on {}:{}, reachable from the "
+                    "network in plain HTTP; whoever has its URL (with the token) sees the run{}\n",
+                    v->server->bound_ip(), v->server->port(), a.live_read_only ? "" : " and can pause and abort it")
+            .c_str(),
+        stderr);
   r.observer = v->publisher.observer(std::move(r.observer));
   if (!a.live_read_only) r.control = &v->control;
   return v;
@@ -211,12 +218,16 @@ void add_run_commands(CLI::App& app, CommandRegistry& registry) {
       "--live", a->live,
       "[HOST:]PORT: serve the live view (progress, ETA, commanded and measured field, the sphere filling, supplies "
       "with CV/CC, the running fit, warnings; Pause, Resume, Abort) on http://HOST:PORT/ (HOST default "
-      "127.0.0.1, loopback only without --bind-any; PORT 0: any free port; docs/live-view.md)");
+      "127.0.0.1, loopback only without --bind-any; PORT 0: any free port). The URL printed carries the run's "
+      "random token, which every request needs (docs/live-view.md)");
   run_cmd
       ->add_flag("--live-read-only", a->live_read_only,
                  "with --live: the page without the buttons; the control endpoints answer 403 (a second screen)")
       ->needs(live);
-  run_cmd->add_flag("--bind-any", a->bind_any, "with --live: allow a HOST that is not loopback")->needs(live);
+  run_cmd
+      ->add_flag("--bind-any", a->bind_any,
+                 "with --live: allow a HOST that is not loopback (a warning is printed; the token is still needed)")
+      ->needs(live);
   run_cmd->add_flag("--stop-on-sensor-fault", a->stop_on_sensor_fault,
                     "end the run (interrupted, resumable; exit 4) after the first set point with a saturated, stale "
                     "or frozen sample");

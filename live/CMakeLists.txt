@@ -6,6 +6,7 @@ file(READ ${CMAKE_CURRENT_SOURCE_DIR}/page.html HH_LIVE_PAGE)
 configure_file(live_page.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/live_page.cpp @ONLY)
 
 add_library(hh_live STATIC
+  http_front.cpp
   listen_address.cpp
   live_feed.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/live_page.cpp

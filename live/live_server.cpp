@@ -1,66 +1,90 @@
 // SPDX-License-Identifier: MIT
 #include "live/live_server.hpp"
 
-#include <cerrno>
-#include <cstring>
-
 #include <fmt/format.h>
-#include <sys/socket.h>
 
-#include "common/errors.hpp"
 #include "live/live_routes.hpp"
 
 namespace hh::live {
+
+// cpp-httplib's request processing and routing, without its sockets: process_request is protected, so it is
+// reached through a subclass. Its content-provider loop takes the server for stopped while svr_sock_ (never
+// used otherwise: this server is never bound) is INVALID_SOCKET, so it is given a value other than that while
+// it serves.
+class RouteServer final : public httplib::Server {
+ public:
+  RouteServer() { svr_sock_ = 0; }
+  ~RouteServer() override { svr_sock_ = INVALID_SOCKET; }
+  RouteServer(const RouteServer&) = delete;
+  RouteServer& operator=(const RouteServer&) = delete;
+  void handle(httplib::Stream& stream) {
+    bool closed = false;
+    (void)process_request(stream, /*close_connection=*/true, closed, [](httplib::Request&) {});
+  }
+  void stopping() { svr_sock_ = INVALID_SOCKET; }  // a stream's loop ends at its next turn
+};
 
 LiveServer::LiveServer(LiveFeed& feed, runner::RunControl* control, LiveServerOptions options)
     : feed_(feed), options_(std::move(options)) {
   resolve_listen_address(options_.address, options_.bind_any);
   routes_.reset(new LiveRoutes{feed, control, options_.read_only, options_.max_streams});  // atomics: no move
-  server_ = std::make_unique<httplib::Server>();
-  const int threads = options_.threads;
-  server_->new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<std::size_t>(threads)); };
-  server_->set_write_timeout(std::chrono::duration_cast<std::chrono::microseconds>(options_.write_timeout));
-  server_->set_keep_alive_max_count(20);
+  routes_->streams_need_thread = true;
+  routes_->access.token = random_token();
+  server_ = std::make_unique<RouteServer>();
   server_->set_payload_max_length(64 * 1024);  // the API takes no bodies worth more
-  // cpp-httplib's default sets SO_REUSEPORT, with which a second process binds the same port without error:
-  // SO_REUSEADDR only, so a port in use is refused.
-  const int send_buffer = options_.send_buffer_bytes;
-  server_->set_socket_options([send_buffer](int sock) {
-    const int yes = 1;
-    setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
-    if (send_buffer > 0) setsockopt(sock, SOL_SOCKET, SO_SNDBUF, &send_buffer, sizeof send_buffer);
-  });
   install_routes(*server_, *routes_);
-  const auto& a = options_.address;
-  errno = 0;
-  if (a.port == 0) {
-    port_ = server_->bind_to_any_port(a.resolved_ip);
-  } else {
-    port_ = server_->bind_to_port(a.resolved_ip, a.port) ? a.port : -1;
-  }
-  if (port_ <= 0) {
-    const int err = errno;
-    throw InputError(fmt::format("--live {}:{}: cannot listen there ({}); is another program using the port?", a.host,
-                                 a.port, err ? std::strerror(err) : "bind failed"));
-  }
-  thread_ = std::thread([this] { server_->listen_after_bind(); });
-  // cpp-httplib's stop() does nothing until the listening loop runs (it would then run for ever): wait for it.
-  for (int i = 0; i < 5000 && !server_->is_running(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  HttpFrontOptions front;
+  front.workers = options_.workers;
+  front.max_streams = options_.max_streams;
+  front.max_connections = options_.max_connections;
+  front.max_per_client = options_.max_per_client;
+  front.request_timeout = options_.request_timeout;
+  front.write_timeout = options_.write_timeout;
+  front.send_buffer_bytes = options_.send_buffer_bytes;
+  LiveRoutes& r = *routes_;
+  RouteServer& s = *server_;
+  front_ = std::make_unique<HttpFront>(
+      options_.address.resolved_ip, options_.address.port, front,
+      [&s](httplib::Stream& stream, bool as_stream) {
+        set_stream_thread(as_stream);
+        s.handle(stream);
+      },
+      // A stream gets a thread of its own only when the routes would serve it: an unauthorised /events request
+      // is answered (403) by a worker and holds nothing.
+      [&r](const RequestHead& head) {
+        if (head.method != "GET" || head.path != "/events") return false;
+        std::string token = head.header("x-harness-token");
+        if (token.empty()) token = query_value(head.query, "token");
+        return !access_refusal(r.access, head.header("host"), head.header("origin"), token);
+      });
+  const int port = front_->port();
+  const std::string& ip = options_.address.resolved_ip;
+  r.access.port = port;
+  r.access.hosts = {fmt::format("localhost:{}", port)};
+  if (ip == "0.0.0.0")
+    r.access.any_ipv4_host = true;  // reached by whichever address of this host the client used
+  else
+    r.access.hosts.push_back(fmt::format("{}:{}", ip, port));
 }
 
 LiveServer::~LiveServer() { stop(std::chrono::milliseconds(0)); }
 
-std::string LiveServer::url() const { return fmt::format("http://{}:{}/", options_.address.resolved_ip, port_); }
+std::string LiveServer::url() const {
+  const std::string& ip = options_.address.resolved_ip;
+  return fmt::format("http://{}:{}/?token={}", ip == "0.0.0.0" ? "127.0.0.1" : ip, port(), routes_->access.token);
+}
 
+const std::string& LiveServer::token() const { return routes_->access.token; }
 int LiveServer::streams() const { return routes_->streams.load(); }
 int LiveServer::streams_dropped() const { return routes_->streams_dropped.load(); }
 
 void LiveServer::stop(std::chrono::milliseconds flush) {
-  if (!thread_.joinable()) return;
+  if (stopped_) return;
+  stopped_ = true;
   feed_.close();
   if (flush.count() > 0) (void)feed_.wait_delivered(flush);
-  server_->stop();
-  thread_.join();
+  server_->stopping();
+  front_->stop();
 }
 
 }  // namespace hh::live

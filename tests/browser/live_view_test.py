@@ -1,12 +1,15 @@
 #!/usr/bin/env python3
 # SPDX-License-Identifier: MIT
 """The live view of `harness run --live` in headless Chromium (docs/live-view.md): the page loads without console
-errors and updates as set points commit; Pause holds the simulated coils at zero until Resume; Abort ends the run
-interrupted (exit 130) with the coils at zero, and the run then resumes to completion. A read-only view has no
-buttons. Exit 77 (skipped) only when chromium or chromedriver is not installed.
+errors and updates as set points commit; without the run's token, or under another name that resolves to
+127.0.0.1 (DNS rebinding, through Chromium's host resolver rules), it is refused, and that foreign page cannot
+pause the run; Pause holds the simulated coils at zero until Resume; Abort ends the run interrupted (exit 130)
+with the coils at zero, and the run then resumes to completion. A read-only view has no buttons. Exit 77
+(skipped) only when chromium or chromedriver is not installed.
 
   live_view_test.py --harness build/bin/harness --source . [--case control|read-only]"""
 import argparse
+import json
 import os
 import re
 import signal
@@ -16,12 +19,13 @@ import sys
 import tempfile
 import threading
 import time
+import urllib.request
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import webdriver  # noqa: E402
 
-# Paced by the wall clock (--realtime): about 1 s per set point with the ramps and the bus, 12 set points, so the
-# test can act mid-run and the resumed rest is short. One sensor: the simulated MMC5983MA misses its data-ready
+# Paced by the wall clock (--realtime): about 1 s per set point with the ramps and the bus (2 s on a loaded
+# machine), 20 set points, so the test can act mid-run and the resumed rest is short. One sensor: the simulated MMC5983MA misses its data-ready
 # deadline in real time on a loaded machine (a hardware failure, exit 4; seen without the live view too).
 SCENARIO = """
 [campaign]
@@ -35,7 +39,7 @@ dwell_s = 0.15
 [campaign.sensors.rm3100]
 [[step]]
 kind = "sphere_sweep"
-directions = 12
+directions = 20
 magnitude_uT = 20
 """
 
@@ -100,7 +104,8 @@ def main():
         with open(scenario, "w") as f:
             f.write(SCENARIO.format(cage=os.path.join(os.path.abspath(args.source), "cage/examples/sim.toml")))
         run_dir = os.path.join(tmp, "run")
-        b = webdriver.Browser(chromium, driver, tmp)
+        # A name of an attacker's page that (after a DNS rebinding) resolves to this machine.
+        b = webdriver.Browser(chromium, driver, tmp, ["--host-resolver-rules=MAP evil.example 127.0.0.1"])
         try:
             if args.case in ("control", "all"):
                 live_run(b, args.harness, scenario, run_dir)
@@ -123,7 +128,7 @@ def live_run(b, harness, scenario, run_dir):
     later = int(b.wait_for("more set points", lambda: int(body(b, "done")) >= first + 1 and body(b, "done")))
     assert later > first
     assert b.script("return document.getElementById('scenario').textContent;") == "live-browser"
-    assert re.match(r"\d+ / 12 set points", b.script("return document.getElementById('progress-text').textContent;"))
+    assert re.match(r"\d+ / 20 set points", b.script("return document.getElementById('progress-text').textContent;"))
     assert b.script("return document.getElementById('eta').textContent;") != "–"
     assert b.script("return document.querySelectorAll('#supplies tbody tr').length;") == 3
     modes = b.script("return [...document.querySelectorAll('#supplies tbody tr')].map(r => r.cells[4].textContent);")
@@ -135,6 +140,30 @@ def live_run(b, harness, scenario, run_dir):
     b.wait_for("the sphere drawn", lambda: b.script(painted, "sphere") > 200)
     b.wait_for("the plot drawn", lambda: b.script(painted, "plot-rm3100") > 200)
     check_console(b, "while running")
+
+    # Only with the run's token, only under this server's name.
+    token = re.search(r"[?&]token=([0-9a-f]{32})\b", url).group(1)
+    port = re.search(r"//127\.0\.0\.1:(\d+)/", url).group(1)
+    b.get(f"http://127.0.0.1:{port}/")
+    assert "carries this run's token" in b.script("return document.body.textContent;")
+    b.get(f"http://evil.example:{port}/?token={token}")
+    assert "is not this server" in b.script("return document.body.textContent;")
+    # The foreign page posts to the run, token and all (a form or a no-cors fetch can send that much): refused.
+    b.s("POST", "/execute/async", {"script": "const done = arguments[2]; fetch(`http://127.0.0.1:${arguments[0]}/"
+                                            "api/pause?token=${arguments[1]}`, {method: 'POST', mode: 'no-cors'})"
+                                            ".then(() => done(1), () => done(0));", "args": [port, token]})
+    time.sleep(0.5)
+    with urllib.request.urlopen(f"http://127.0.0.1:{port}/api/state?token={token}", timeout=10) as r:
+        state = json.load(r)
+    assert state["progress"]["state"] == "running", state["progress"]
+    assert "control" not in state, state.get("control")
+    # The console shows the three refusals, the foreign page's POST among them: it reached the server, which said
+    # no. (The log is read once: later checks see only what comes after.)
+    refused = [e["message"] for e in b.console() if e.get("level") == "SEVERE"]
+    assert len(refused) == 3 and all("403" in m for m in refused), refused
+    assert any("/api/pause?token=" in m for m in refused), refused
+    b.get(url)
+    b.wait_for("the page again", lambda: int(body(b, "done") or 0) >= later)
 
     # Pause: the set point finishes, then the coils are held at zero.
     b.click("#pause")
@@ -175,11 +204,13 @@ def read_only_view(b, harness, scenario, run_dir):
     for button in ("#pause", "#resume", "#abort"):
         assert b.find(button) is None, button
     b.wait_for("a set point", lambda: int(body(b, "done") or 0) >= 1)
-    # The buttons' endpoints are refused too, from the page's own origin.
-    status = b.s("POST", "/execute/async", {"script": "const done = arguments[0]; fetch('api/abort', {method: 'POST', "
-                                                     "headers: {'X-Harness-Live': 'control'}}).then(r => done(r.status));",
-                                            "args": []})
-    assert status == 403, status
+    # The buttons' endpoints are refused too, from the page's own origin and with the token.
+    token = re.search(r"[?&]token=([0-9a-f]{32})\b", url).group(1)
+    said = b.s("POST", "/execute/async", {"script": "const done = arguments[1]; fetch('api/abort', {method: 'POST', "
+                                                   "headers: {'X-Harness-Live': 'control', 'X-Harness-Token': "
+                                                   "arguments[0]}}).then(r => r.text().then(t => done([r.status, t])));",
+                                          "args": [token]})
+    assert said[0] == 403 and "read-only" in said[1], said
     h.proc.send_signal(signal.SIGINT)  # the second screen cannot stop it; Ctrl-C can
     code, out, err = h.finish()
     assert code == 130, (code, out, err)

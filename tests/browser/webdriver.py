@@ -33,7 +33,7 @@ class WebDriverError(RuntimeError):
 
 
 class Browser:
-    def __init__(self, chromium, driver, log_dir):
+    def __init__(self, chromium, driver, log_dir, extra_args=()):
         self.port = free_port()
         self.log = open(os.path.join(log_dir, "chromedriver.log"), "wb")
         self.proc = subprocess.Popen([driver, f"--port={self.port}"], stdout=self.log, stderr=subprocess.STDOUT)
@@ -53,7 +53,7 @@ class Browser:
             "browserName": "chrome",
             "goog:chromeOptions": {"binary": chromium,
                                    "args": ["--headless=new", "--no-sandbox", "--disable-gpu",
-                                            "--window-size=1400,1000"]},
+                                            "--window-size=1400,1000", *extra_args]},
             "goog:loggingPrefs": {"browser": "ALL"},
         }}}
         self.session = self._call("POST", "/session", caps)["value"]["sessionId"]

@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: MIT
 harness_add_test(test_live
-  SOURCES live_feed_test.cpp live_server_test.cpp live_run_test.cpp live_cli_test.cpp
+  SOURCES live_feed_test.cpp live_server_test.cpp live_run_test.cpp live_cli_test.cpp live_flood_test.cpp
   LIBS hh_live hh_runner hh_store hh_common nlohmann_json::nlohmann_json)
 
 # The live view in headless Chromium through chromedriver (W3C WebDriver, python3's standard library only);

@@ -3,6 +3,7 @@
 // no run directory), and a resumed run serves the view too.
 #include <csignal>
 #include <filesystem>
+#include <regex>
 
 #include <catch2/catch.hpp>
 #include <netinet/in.h>
@@ -10,6 +11,7 @@
 #include <unistd.h>
 
 #include "common/stop_signal.hpp"
+#include "live/httplib.hpp"
 #include "run_process.hpp"
 #include "runner/campaign_runner.hpp"
 
@@ -78,4 +80,28 @@ TEST_CASE("harness run --resume DIR --live serves the resumed session", "[live][
   INFO(resumed.out << resumed.err);
   CHECK((resumed.exit_code == 0 || resumed.exit_code == 5));
   CHECK_THAT(resumed.out, Contains("harness run: live view at http://127.0.0.1:") && Contains("run complete"));
+}
+
+TEST_CASE("harness run --live --bind-any warns, and its page still needs the token of the URL it prints",
+          "[live][cli][access]") {
+  TempDir dir;
+  hh::test::BackgroundProcess run({HARNESS_BIN_PATH, "run", smoke(), "--sim", "--realtime", "--quiet", "--out",
+                                   dir.path() + "/run", "--live", "0.0.0.0:0", "--bind-any"});
+  REQUIRE(run.wait_for_output("live view at"));
+  std::smatch m;
+  const std::string out = run.out();
+  REQUIRE(
+      std::regex_search(out, m, std::regex("live view at http://127\\.0\\.0\\.1:([0-9]+)/\\?token=([0-9a-f]{32})")));
+  const int port = std::stoi(m[1]);
+  const std::string token = m[2];
+  httplib::Client client("127.0.0.1", port);
+  CHECK(client.Get("/")->status == 403);
+  CHECK(client.Get("/api/state")->status == 403);
+  CHECK(client.Get("/?token=" + token)->status == 200);
+  run.signal(SIGINT);
+  const auto r = run.finish();
+  INFO(r.out << r.err);
+  CHECK(r.exit_code == 130);
+  CHECK_THAT(r.err, Contains("warning: --bind-any") && Contains("0.0.0.0:" + std::to_string(port)) &&
+                        Contains("can pause and abort it"));
 }

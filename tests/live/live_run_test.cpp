@@ -63,7 +63,8 @@ runner::RunRequest request(const TempDir& dir, const std::string& name, int dire
 }
 
 // A raw client of /events: a tiny receive window, so that the server's writes block once a few kB are unread.
-int open_stream(int port) {
+int open_stream(const live::LiveServer& server) {
+  const int port = server.port();
   const int fd = socket(AF_INET, SOCK_STREAM, 0);
   const int small = 2048;
   setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &small, sizeof small);
@@ -72,7 +73,9 @@ int open_stream(int port) {
   a.sin_port = htons(static_cast<std::uint16_t>(port));
   a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
   REQUIRE(connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0);
-  const std::string get = "GET /events HTTP/1.1\r\nHost: 127.0.0.1\r\nAccept: text/event-stream\r\n\r\n";
+  const std::string get = "GET /events?token=" + server.token() +
+                          " HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(port) +
+                          "\r\nAccept: text/event-stream\r\n\r\n";
   REQUIRE(write(fd, get.data(), get.size()) == static_cast<ssize_t>(get.size()));
   return fd;
 }
@@ -251,8 +254,8 @@ TEST_CASE("A browser that never reads, or dies mid-stream, costs the run nothing
     dropped_during_run = server.streams_dropped();
   };
   r.control = &control;
-  const int stalled = open_stream(server.port());
-  const int killed = open_stream(server.port());
+  const int stalled = open_stream(server);
+  const int killed = open_stream(server);
   r.observer.after_setpoint = [&, inner = r.observer.after_setpoint](int committed, runner::Rig& rig) {
     inner(committed, rig);
     if (committed == 10) {
