@@ -32,10 +32,13 @@ bool is_in_flight_state(std::uint8_t s) {
 Mcp2221Bridge::Mcp2221Bridge(std::unique_ptr<HidDevice> device, Clock& clock, Mcp2221Options options)
     : device_(std::move(device)), clock_(clock), options_(options) {
   timeout_s_ = options_.transfer_timeout_s;
-  const m::Status s = status();
-  if (s.engine_state != m::state_idle || !s.scl_high || !s.sda_high) recover();
-  if (!stuck_.empty()) throw I2cError(I2cError::Kind::bus_stuck, 0, stuck_);
+  // As Linux's hid-mcp2221 does at probe (mcp_set_i2c_speed): the speed first, and a cancel only when the chip
+  // refuses it (a transfer an earlier program left pending). The engine's state is not trusted before that: a
+  // cancel sent to an engine that was never used stalls it until the next reset (EasyMCP2221's documentation).
   set_speed_hz(options_.i2c_speed_hz);
+  const m::Status s = status();
+  if (!s.scl_high || !s.sda_high) recover();  // a line held low: a cancel may free it, else it is refused
+  if (!stuck_.empty()) throw I2cError(I2cError::Kind::bus_stuck, 0, stuck_);
 }
 
 std::string Mcp2221Bridge::description() const { return "MCP2221A " + device_->description(); }
@@ -68,7 +71,10 @@ void Mcp2221Bridge::set_speed_hz(int scl_hz) {
   const std::uint8_t divider = m::speed_divider(scl_hz);
   HidReport reply = exchange(m::encode_status(false, divider));
   if (reply[3] != m::speed_accepted) {
-    recover();  // the chip refuses a new speed while a transfer is pending
+    // The chip refuses a new speed while a transfer is pending: after about a millisecond (Linux waits 980 to
+    // 1000 us), cancel it (a busy engine only) and ask again, as EasyMCP2221's I2C_speed does.
+    clock_.sleep_s(1e-3);
+    recover();
     reply = exchange(m::encode_status(false, divider));
   }
   if (reply[3] != m::speed_accepted)

@@ -36,16 +36,48 @@ struct Fixture {
 
 }  // namespace
 
-TEST_CASE("Opening the bridge reads the status, never cancels an idle engine, sets 400 kHz", "[mcp2221][bridge]") {
+TEST_CASE("Opening the bridge sets 400 kHz first, as Linux does, then reads the lines; no cancel",
+          "[mcp2221][bridge]") {
   Fixture f;
   REQUIRE(f.recorder->sent.size() == 2);
+  // hid-mcp2221's probe (mcp_set_i2c_speed): the speed is the first command, before any look at the engine.
   CHECK(f.recorder->sent[0][0] == 0x10);
   CHECK(f.recorder->sent[0][2] == 0x00);  // no cancel: it would stall an engine never used
-  CHECK(f.recorder->sent[1][3] == 0x20);
-  CHECK(f.recorder->sent[1][4] == 27);
+  CHECK(f.recorder->sent[0][3] == 0x20);
+  CHECK(f.recorder->sent[0][4] == 27);
+  CHECK(f.recorder->sent[1][0] == 0x10);  // then the status: SCL and SDA high?
+  CHECK(f.recorder->sent[1][2] == 0x00);
+  CHECK(f.recorder->sent[1][3] == 0x00);
   CHECK(f.device.divider() == 27);
   CHECK(f.bridge->speed_hz() == Approx(400000));
   CHECK(f.device.engine_state() == m::state_idle);
+}
+
+TEST_CASE("Opening a bridge an earlier program left mid-transfer: the speed refused, then one cancel, then set",
+          "[mcp2221][bridge]") {
+  VirtualClock clock;
+  sim::SimMcp2221 device(clock, test::sim_params(1e-3, "T2"));
+  auto ram_target = std::make_unique<test::RamTarget>(0x50);
+  test::RamTarget* ram = ram_target.get();
+  device.attach(std::move(ram_target));
+  // The earlier program asked for 4 bytes and died before collecting them: a read pending in the engine.
+  HidReport reply{};
+  device.write_report(m::encode_i2c_read(m::cmd_i2c_read, 0x50, 4));
+  REQUIRE(device.read_report(reply, 0.1));
+  REQUIRE(reply[1] == m::result_ok);
+  clock.advance_s(0.01);
+  auto rec = std::make_unique<test::RecordingHid>(device);
+  test::RecordingHid* recorder = rec.get();
+  Mcp2221Bridge bridge(std::move(rec), clock);
+  REQUIRE(recorder->sent.size() >= 3);
+  CHECK(recorder->sent[0][3] == 0x20);  // the speed first: refused while the read is pending
+  CHECK(recorder->received[0][3] == m::speed_rejected);
+  int cancels = 0;
+  for (const auto& r : recorder->sent) cancels += r[0] == 0x10 && r[2] == 0x10 ? 1 : 0;
+  CHECK(cancels == 1);  // only once the chip said it is busy
+  CHECK(device.divider() == 27);
+  ram->memory[3] = 0x5A;
+  CHECK(read_register(bridge, 0x50, 3) == 0x5A);
 }
 
 TEST_CASE("A register read is 0x94 + 0x93 + 0x40, bytes as in the command tables", "[mcp2221][bridge]") {
