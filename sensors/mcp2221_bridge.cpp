@@ -43,8 +43,6 @@ Mcp2221Bridge::Mcp2221Bridge(std::unique_ptr<HidDevice> device, Clock& clock, Mc
 
 std::string Mcp2221Bridge::description() const { return "MCP2221A " + device_->description(); }
 
-double Mcp2221Bridge::deadline() const { return clock_.now_s() + timeout_s_; }
-
 HidReport Mcp2221Bridge::exchange(const HidReport& request) {
   device_->write_report(request);
   HidReport reply{};
@@ -139,12 +137,16 @@ void Mcp2221Bridge::fail_state(std::uint8_t address, std::uint8_t state, const c
                    format_address(address), m::engine_state_name(state)));
 }
 
-void Mcp2221Bridge::submit(const HidReport& request, std::uint8_t address, const char* what, double deadline_s) {
+double Mcp2221Bridge::submit(const HidReport& request, std::uint8_t address, const char* what) {
+  double deadline_s = -1;  // from the first refusal's reply: the engine was busy then
   for (;;) {
+    const double sent_s = clock_.now_s();
     const HidReport reply = exchange(request);
-    if (reply[1] == m::result_ok) return;
+    if (reply[1] == m::result_ok) return clock_.now_s();
     if (!is_in_flight_state(reply[2])) fail_state(address, reply[2], what);
-    if (clock_.now_s() > deadline_s)
+    if (deadline_s < 0)
+      deadline_s = clock_.now_s() + timeout_s_;
+    else if (sent_s > deadline_s)
       fail(I2cError::Kind::timeout, address,
            fmt::format("{}: I2C {} at {} not accepted within {:.0f} ms (engine {})", description(), what,
                        format_address(address), timeout_s_ * 1e3, m::engine_state_name(reply[2])));
@@ -152,26 +154,29 @@ void Mcp2221Bridge::submit(const HidReport& request, std::uint8_t address, const
   }
 }
 
-void Mcp2221Bridge::send_write(std::uint8_t command, std::uint8_t address, std::span<const std::uint8_t> data,
-                               double deadline_s) {
+double Mcp2221Bridge::send_write(std::uint8_t command, std::uint8_t address, std::span<const std::uint8_t> data) {
   if (data.empty()) throw std::invalid_argument("I2C write of zero bytes");
   if (data.size() > m::max_transfer_bytes) throw std::invalid_argument("I2C write longer than 65535 bytes");
   const auto total = static_cast<std::uint16_t>(data.size());
+  double accepted_s = clock_.now_s();
   for (std::size_t offset = 0; offset < data.size(); offset += m::max_chunk_bytes) {
     const auto chunk = data.subspan(offset, std::min(m::max_chunk_bytes, data.size() - offset));
     // Busy means the previous chunk is still going out and this one was ignored: it is sent again.
-    submit(m::encode_i2c_write(command, address, total, chunk), address, "write", deadline_s);
+    accepted_s = submit(m::encode_i2c_write(command, address, total, chunk), address, "write");
   }
+  return accepted_s;
 }
 
-void Mcp2221Bridge::wait_engine(std::uint8_t address, std::uint8_t wanted_state, double deadline_s) {
+void Mcp2221Bridge::wait_engine(std::uint8_t address, std::uint8_t wanted_state, double since_s) {
   // A write reply only says the data was taken; the ACKs are seen in the status (byte 20 bit 6, byte 8).
+  const double deadline_s = since_s + timeout_s_;
   for (;;) {
+    const double sent_s = clock_.now_s();
     const m::Status s = status();
     if (s.nack || is_nack_state(s.engine_state)) fail_state(address, m::state_address_nack, "write");
     if (s.engine_state == wanted_state) return;
     if (!is_in_flight_state(s.engine_state)) fail_state(address, s.engine_state, "write");
-    if (clock_.now_s() > deadline_s)
+    if (sent_s > deadline_s)
       fail(I2cError::Kind::timeout, address,
            fmt::format("{}: I2C write to {} did not complete within {:.0f} ms (engine {})", description(),
                        format_address(address), timeout_s_ * 1e3, m::engine_state_name(s.engine_state)));
@@ -179,15 +184,15 @@ void Mcp2221Bridge::wait_engine(std::uint8_t address, std::uint8_t wanted_state,
   }
 }
 
-void Mcp2221Bridge::receive(std::uint8_t command, std::uint8_t address, std::span<std::uint8_t> out,
-                            double deadline_s) {
+void Mcp2221Bridge::receive(std::uint8_t command, std::uint8_t address, std::span<std::uint8_t> out) {
   if (out.empty()) throw std::invalid_argument("I2C read of zero bytes");
   if (out.size() > m::max_transfer_bytes) throw std::invalid_argument("I2C read longer than 65535 bytes");
   const auto length = static_cast<std::uint16_t>(out.size());
-  submit(m::encode_i2c_read(command, address, length), address, "read", deadline_s);
+  const double deadline_s = submit(m::encode_i2c_read(command, address, length), address, "read") + timeout_s_;
   // The chip reads into its buffer; collect it 60 bytes at a time.
   std::size_t collected = 0;
   for (;;) {
+    const double sent_s = clock_.now_s();
     const HidReport reply = exchange(m::encode_get_i2c_data());
     const m::DataChunk chunk = m::decode_get_i2c_data(reply);
     const std::uint8_t s = chunk.engine_state;
@@ -202,7 +207,7 @@ void Mcp2221Bridge::receive(std::uint8_t command, std::uint8_t address, std::spa
       continue;
     }
     if (!is_in_flight_state(s)) fail_state(address, s, "read");
-    if (clock_.now_s() > deadline_s)
+    if (sent_s > deadline_s)
       fail(I2cError::Kind::timeout, address,
            fmt::format("{}: I2C read from {} gave {} of {} bytes within {:.0f} ms (engine {})", description(),
                        format_address(address), collected, out.size(), timeout_s_ * 1e3, m::engine_state_name(s)));
@@ -216,22 +221,19 @@ void Mcp2221Bridge::receive(std::uint8_t command, std::uint8_t address, std::spa
 
 void Mcp2221Bridge::write(std::uint8_t address, std::span<const std::uint8_t> data) {
   ensure_usable();
-  const double until = deadline();
-  send_write(m::cmd_i2c_write, address, data, until);
-  wait_engine(address, m::state_idle, until);
+  wait_engine(address, m::state_idle, send_write(m::cmd_i2c_write, address, data));
 }
 
 void Mcp2221Bridge::read(std::uint8_t address, std::span<std::uint8_t> data) {
   ensure_usable();
-  receive(m::cmd_i2c_read, address, data, deadline());
+  receive(m::cmd_i2c_read, address, data);
 }
 
 void Mcp2221Bridge::write_read(std::uint8_t address, std::span<const std::uint8_t> tx, std::span<std::uint8_t> rx) {
   ensure_usable();
-  const double until = deadline();
   // No status poll between the halves (as Linux does): a NACK of the write shows in the read's replies.
-  send_write(m::cmd_i2c_write_no_stop, address, tx, until);
-  receive(m::cmd_i2c_read_repeated_start, address, rx, until);
+  (void)send_write(m::cmd_i2c_write_no_stop, address, tx);
+  receive(m::cmd_i2c_read_repeated_start, address, rx);
 }
 
 }  // namespace hh::sensors

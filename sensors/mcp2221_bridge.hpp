@@ -42,16 +42,21 @@ class Mcp2221Bridge final : public I2cBus {
 
  private:
   [[nodiscard]] HidReport exchange(const HidReport& request);
-  // Sends a write chunk or a read request until the engine takes it (it ignores commands while busy).
-  void submit(const HidReport& request, std::uint8_t address, const char* what, double deadline_s);
-  void send_write(std::uint8_t command, std::uint8_t address, std::span<const std::uint8_t> data, double deadline_s);
-  void wait_engine(std::uint8_t address, std::uint8_t wanted_state, double deadline_s);
-  void receive(std::uint8_t command, std::uint8_t address, std::span<std::uint8_t> out, double deadline_s);
+  // Timeouts count from the completion of the request they wait on, and a wait fails only when a poll *sent*
+  // after its deadline still finds the engine busy: a host descheduled between two polls (a loaded machine, a
+  // real-time simulation) has not made the chip late, and the first poll after it says what the chip did.
+  //
+  // Sends a write chunk or a read request until the engine takes it (it ignores commands while busy); returns
+  // the Clock time the accepting reply came back.
+  double submit(const HidReport& request, std::uint8_t address, const char* what);
+  // Returns the time the last chunk was accepted.
+  double send_write(std::uint8_t command, std::uint8_t address, std::span<const std::uint8_t> data);
+  void wait_engine(std::uint8_t address, std::uint8_t wanted_state, double since_s);
+  void receive(std::uint8_t command, std::uint8_t address, std::span<std::uint8_t> out);
   [[noreturn]] void fail_state(std::uint8_t address, std::uint8_t state, const char* during);
   [[noreturn]] void fail(I2cError::Kind kind, std::uint8_t address, const std::string& message);
   void recover();
   void ensure_usable();
-  [[nodiscard]] double deadline() const;
 
   std::unique_ptr<HidDevice> device_;
   Clock& clock_;
