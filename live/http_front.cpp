@@ -294,6 +294,7 @@ void HttpFront::poll_loop() {
         ++stats_.timed_out;
       }
       close_connection(id);
+      connections_.erase(id);
     }
     const auto wait_ms = std::chrono::duration_cast<std::chrono::milliseconds>(next - now).count() + 1;
     const int rc = ::poll(fds.data(), fds.size(), static_cast<int>(std::max<long long>(wait_ms, 1)));

@@ -44,8 +44,8 @@ struct RequestHead {
 struct HttpFrontOptions {
   int workers = 4;
   int max_streams = 4;
-  int max_connections = 256;
-  int max_per_client = 32;
+  int max_connections = 512;
+  int max_per_client = 256;
   std::chrono::milliseconds request_timeout{2000};
   std::chrono::milliseconds write_timeout{5000};  // an answer, or one write of a stream
   std::size_t max_header_bytes = 8192;

@@ -24,8 +24,8 @@ struct LiveServerOptions {
   bool read_only = false;
   int workers = 4;      // threads answering whole requests (never held by a client)
   int max_streams = 4;  // /events streams at once, each on a thread of its own
-  int max_connections = 256;
-  int max_per_client = 32;
+  int max_connections = 512;
+  int max_per_client = 256;
   std::chrono::milliseconds request_timeout{2000};  // a request must arrive whole within this of the connection
   std::chrono::milliseconds write_timeout{5000};    // a browser that takes no data for this long is dropped
   int send_buffer_bytes = 0;                        // SO_SNDBUF of each connection; 0: the system's (tests: small)

@@ -130,12 +130,17 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 TEST_CASE("Under 200 idle connections and 20 slow clients the page loads, and Pause and Abort take effect",
           "[live][flood]") {
+  // The default caps hold the whole flood (each connection then lives its 2 s request timeout), and caps it
+  // exceeds, under which each new connection evicts an older one of the same client.
+  const int per_client = GENERATE(256, 32);
+  INFO("max_per_client " << per_client);
   stop_signal::reset();
   TempDir dir;
   live::LiveFeed feed;
   runner::RunControl control;
   live::LiveServerOptions options;
   options.address = live::parse_listen_address("127.0.0.1:0", false);
+  options.max_per_client = per_client;
   live::LiveServer server(feed, &control, options);
   const std::string host = "127.0.0.1:" + std::to_string(server.port());
   const std::string page_request = "GET /?token=" + server.token() + " HTTP/1.1\r\nHost: " + host + "\r\n\r\n";
@@ -225,7 +230,13 @@ magnitude_uT = 50
   CHECK(o.status == store::RunStatus::interrupted);
   CHECK(o.setpoints_done == 3);
   // The caps held and the flood was really there: dropped connections came back.
-  CHECK(stats.held <= options.max_per_client + 4);
-  CHECK(stats.evicted + stats.timed_out > 200);
-  CHECK(flood_reconnects > 200);
+  CHECK(stats.held <= options.max_per_client + 1);
+  if (per_client < 220) {
+    CHECK(stats.held >= per_client - 1);
+    CHECK(stats.evicted > 200);
+  } else {
+    CHECK(stats.held >= 200);
+    CHECK(stats.timed_out >= 10);  // the slow senders, after 2 s
+  }
+  CHECK(flood_reconnects > 220);
 }
