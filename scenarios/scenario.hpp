@@ -15,11 +15,13 @@ namespace hh::scenarios {
 // Bounds a scenario's timing is checked against (docs/file-formats.md): no chip in the harness samples faster
 // than 10 kHz, a sample more than 1000 s apart from the next is not a dwell, one settle or dwell is at most a
 // day, and a whole campaign at most 30 days (a longer one is a typo such as settle_s = 1e300, or an unattended
-// cage left energised for a month).
+// cage left energised for a month), and at most a million set points (30 days at 2.6 s per set point; each
+// planned set point is about half a kilobyte before a sample is taken).
 inline constexpr double kMinSampleRate_Hz = 1e-3;
 inline constexpr double kMaxSampleRate_Hz = 1e4;
 inline constexpr double kMaxStepTime_s = 86400;
 inline constexpr double kMaxCampaign_s = 30 * 86400.0;
+inline constexpr double kMaxSetpoints = 1e6;
 
 // A magnetometer the campaign reads, with its settings.
 struct SensorPlan {

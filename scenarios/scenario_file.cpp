@@ -69,6 +69,20 @@ PlannedSetpoint StepContext::planned(const std::string& role, const Eigen::Vecto
   return p;
 }
 
+void StepContext::reserve(std::string_view key, double count, double seconds_each) const {
+  const double setpoints = budget.setpoints + count;
+  const double seconds = budget.seconds + count * seconds_each;
+  if (setpoints > kMaxSetpoints)
+    step.fail(key, fmt::format("this step's {:g} set points take the campaign to {:g}, more than {:g}", count,
+                               setpoints, kMaxSetpoints));
+  if (seconds > kMaxCampaign_s)
+    step.fail(key, fmt::format("the campaign's settle and dwell add up to {:.1f} days with this step's {:g} set "
+                               "points, more than {:g} days",
+                               seconds / 86400, count, kMaxCampaign_s / 86400));
+  budget.setpoints = setpoints;
+  budget.seconds = seconds;
+}
+
 void StepContext::add(const std::string& role, const Eigen::Vector3d& field_uT) const {
   out.push_back(planned(role, field_uT, timing));
 }
@@ -83,8 +97,17 @@ Scenario parse_scenario(const std::string& text, const std::filesystem::path& fi
 
   ModelCache models(sc.magnetic_model, sc.magnetic_model_dir);
   AmbientSchedule ambient;
+  PlanBudget budget;
   const auto steps = root.sections("step");
   if (steps.empty()) root.fail("step", "the scenario has no [[step]]");
+  // Nothing but [campaign] and [[step]] at the top: a misspelt table ([[Step]], [[steps]]) or key would
+  // otherwise be ignored, and its set points silently missing from the campaign.
+  for (const auto& key : root.keys())
+    if (key != "campaign" && key != "step")
+      throw InputError(fmt::format(
+          "{}: unknown top-level key '{}': a scenario has a [campaign] table and [[step]] "
+          "tables only{}",
+          root.where(key), key, key == "Step" || key == "steps" || key == "STEP" ? " (did you mean [[step]]?)" : ""));
   static const std::vector<std::string> kind_names = step_kind_names();
   for (std::size_t i = 0; i < steps.size(); ++i) {
     const TomlSection& s = steps[i];
@@ -98,13 +121,22 @@ Scenario parse_scenario(const std::string& text, const std::filesystem::path& fi
                               sc.sample_rate_Hz,
                               models,
                               ambient,
-                              sc.setpoints};
+                              sc.setpoints,
+                              budget};
     const auto expander =
         std::find_if(kStepKinds.begin(), kStepKinds.end(), [&](const StepKind& k) { return kind == k.name; });
     expander->expand(context);
     s.reject_unknown();
   }
   if (models.used()) sc.model_epoch = models.get().epoch_year();
+  if (ambient.every) {
+    // The coils-off set points the schedule inserts, counted before they are.
+    const double extra = std::floor(budget.setpoints / *ambient.every) + 2;
+    if (budget.setpoints + extra > kMaxSetpoints)
+      root.fail("step", fmt::format("the ambient checks every {} set points take the campaign to {:g} set points, "
+                                    "more than {:g}",
+                                    *ambient.every, budget.setpoints + extra, kMaxSetpoints));
+  }
   apply_ambient_schedule(ambient, sc.setpoints);
   if (sc.setpoints.empty()) root.fail("step", "the steps expand to no set point");
   if (sc.planned_s() > kMaxCampaign_s)

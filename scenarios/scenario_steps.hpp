@@ -62,6 +62,12 @@ struct AmbientSchedule {
   std::optional<PlannedSetpoint> off;  // the coils-off set point inserted
 };
 
+// What the steps expanded so far plan.
+struct PlanBudget {
+  double setpoints = 0;
+  double seconds = 0;
+};
+
 // One [[step]] being expanded.
 struct StepContext {
   const TomlSection& step;
@@ -74,6 +80,12 @@ struct StepContext {
   ModelCache& models;
   AmbientSchedule& ambient;
   std::vector<PlannedSetpoint>& out;
+  PlanBudget& budget;
+
+  // Before a step builds its set points: `count` of them, of `seconds_each` of settle and dwell, must keep the
+  // campaign within kMaxSetpoints and kMaxCampaign_s, or the step is refused at `key` — counted, not built (an
+  // orbit replay of ten million points took 72 s and 4.8 GB before the 30-day check refused it).
+  void reserve(std::string_view key, double count, double seconds_each) const;
 
   // A set point of this step at `field_uT` with the step's timing.
   [[nodiscard]] PlannedSetpoint planned(const std::string& role, const Eigen::Vector3d& field_uT,

@@ -13,6 +13,7 @@ void expand_ambient_check(const StepContext& c) {
     c.ambient.every = static_cast<int>(c.step.integer_in("every", 1, 1000000));
     c.ambient.off = off;
   } else {
+    c.reserve("kind", 1, c.timing.settle_s + c.timing.dwell_s);
     c.out.push_back(off);
   }
 }

@@ -19,6 +19,8 @@ void expand_orbit_replay(const StepContext& c) {
   const OrbitSpec spec = parse_orbit_spec(s.section("orbit"));
   const OrbitSampling sampling = parse_orbit_sampling(s);
   const ModelTime start = s.has("start") ? parse_time_key(s, "start") : spec.elements.epoch;
+  // Each orbit point lasts the playback step (below): counted before the orbit is propagated.
+  c.reserve("duration_s", static_cast<double>(sampling.point_count()), sampling.playback_step_s);
   std::vector<OrbitFieldSample> orbit;
   try {
     orbit = generate_orbit_field(spec.elements, spec.attitude, c.models.get(), start, sampling.duration_s,

@@ -33,6 +33,7 @@ double sweep_magnitude(const TomlSection& step, ModelCache& models) {
 void expand_sphere_sweep(const StepContext& c) {
   const TomlSection& s = c.step;
   const int n = static_cast<int>(s.integer_in("directions", 12, 100000));
+  c.reserve("directions", n, c.timing.settle_s + c.timing.dwell_s);
   const double magnitude = sweep_magnitude(s, c.models);
   const double holdout = s.has("holdout") ? s.number_in("holdout", 0.0, 0.9) : c.campaign.default_holdout;
   const auto dirs = fibonacci_lattice(n);

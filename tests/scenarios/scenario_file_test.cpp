@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
 // Scenario files: parsing with file:line refusals, and the expansion into set points.
+#include <chrono>
 #include <cmath>
 #include <set>
 
@@ -221,4 +222,63 @@ TEST_CASE("numbers are range-checked before any narrowing, at the key's own line
   const Scenario ok =
       parse_scenario(sensors_at + "[campaign.defaults]\nsettle_s = 2\ndwell_s = 1\n" + step, "t.toml");
   CHECK(ok.planned_s() == Approx(3.0 * static_cast<double>(ok.setpoints.size())));
+}
+
+TEST_CASE("a misspelt top-level table or key is refused at its line, not ignored", "[scenarios][hostile]") {
+  // Issue 24: [[Step]], [[steps]] and bogus_top = 1 were ignored (exit 0), their set points silently missing.
+  const std::string campaign = "[campaign]\nname = \"t\"\nsample_rate_Hz = 20\n[campaign.sensors.rm3100]\n";
+  const std::string step = "[[step]]\nkind = \"null\"\n";
+  struct Case {
+    std::string text, message;
+  };
+  const std::vector<Case> cases = {
+      {campaign + step + "[[Step]]\nkind = \"null\"\n",
+       "t.toml:7: unknown top-level key 'Step': a scenario has a [campaign] table and [[step]] tables only (did you "
+       "mean [[step]]?)"},
+      {campaign + step + "\n[[steps]]\nkind = \"sphere_sweep\"\ndirections = 20\nmagnitude_uT = 40\n",
+       "t.toml:8: unknown top-level key 'steps'"},
+      {"bogus_top = 1\n" + campaign + step, "t.toml:1: unknown top-level key 'bogus_top'"},
+  };
+  for (const auto& c : cases) {
+    INFO(c.message);
+    CHECK_THROWS_WITH(parse_scenario(c.text, "t.toml"), Contains(c.message));
+    CHECK_THROWS_AS(parse_scenario(c.text, "t.toml"), hh::InputError);
+  }
+}
+
+TEST_CASE("a plan of millions of set points is refused from its count, before it is built", "[scenarios][hostile]") {
+  // Issue 24: an orbit replay of ten million points was propagated and planned (72 s, 4.8 GB) before the 30-day
+  // check refused it. Each step is now counted first, at its own line.
+  const std::string campaign = "[campaign]\nname = \"t\"\nsample_rate_Hz = 20\n[campaign.sensors.rm3100]\n";
+  const std::string orbit =
+      "[step.orbit]\naltitude_km = 500\ninclination_deg = 97.4\nepoch = "
+      "\"2025-08-01T00:00:00Z\"\nattitude = \"nadir\"\n";
+  struct Case {
+    std::string text, message;
+  };
+  const std::vector<Case> cases = {
+      {campaign + "[[step]]\nkind = \"orbit_replay\"\nduration_s = 9999999\nstep_s = 1\nplayback_step_s = 0.3\n" +
+           orbit,
+       "t.toml:7: key 'step[0].duration_s': this step's 1e+07 set points take the campaign to 1e+07, more than "
+       "1e+06"},
+      // 4e5 points of 10 s: 46 days.
+      {campaign + "[[step]]\nkind = \"orbit_replay\"\nduration_s = 399999\nstep_s = 1\nplayback_step_s = 10\n" +
+           orbit,
+       "t.toml:7: key 'step[0].duration_s': the campaign's settle and dwell add up to 46.3 days with this step's "
+       "400000 set points, more than 30 days"},
+      // Twelve directions of 1.46 days, then twelve more: the second step is refused at its own line.
+      {campaign +
+           "[[step]]\nkind = \"sphere_sweep\"\ndirections = 12\nmagnitude_uT = 40\nsettle_s = 86400\ndwell_s = "
+           "40000\n[[step]]\nkind = \"sphere_sweep\"\ndirections = 12\nmagnitude_uT = 40\nsettle_s = 86400\n"
+           "dwell_s = 40000\n",
+       "t.toml:13: key 'step[1].directions': the campaign's settle and dwell add up to 35.1 days with this step's 12 "
+       "set points"},
+  };
+  for (const auto& c : cases) {
+    INFO(c.message);
+    const auto t0 = std::chrono::steady_clock::now();
+    CHECK_THROWS_WITH(parse_scenario(c.text, "t.toml"), Contains(c.message));
+    // Counted, not built: the refusal takes well under a second (the orbit was 72 s before).
+    CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 5.0);
+  }
 }
