@@ -2,6 +2,7 @@
 #include "doctor/rig_checks.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include <Eigen/Core>
@@ -26,6 +27,26 @@ Eigen::Vector3d mean_field(sensors::Magnetometer& chip, bool& saturated, int n =
     sum += s.field_uT;
   }
   return sum / n;
+}
+
+// What to check when a supply does not answer: for a serial line the supply's own baud and address, for a TCP
+// gateway the gateway and its serial side (the harness's baud means nothing there); and the response timeout,
+// which a slow supply or gateway needs raised.
+std::string reach_fix(const cage::CageConfig& config, const cage::AxisConfig& axis) {
+  const auto& e = axis.endpoint;
+  const std::string timeout =
+      fmt::format("if it answers, but slowly, raise [bus] response_timeout_s (now {:g} s) in {}",
+                  config.bus.response_timeout_s, config.file.empty() ? std::string("the cage file") : config.file);
+  if (e.transport == cage::ModbusEndpoint::Transport::tcp)
+    return fmt::format(
+        "Check the gateway at {}:{} (power, network), that its serial side reaches the supply (wiring, "
+        "and the gateway's baud and parity set to the supply's), and that the supply answers as unit "
+        "{}; {}. Then run `harness cage status`.",
+        e.host, e.port, e.unit, timeout);
+  return fmt::format(
+      "Check its power, the wiring and that it answers as unit {} at {} baud (menu of the supply); {}. "
+      "Then run `harness cage status`.",
+      e.unit, e.baud, timeout);
 }
 
 }  // namespace
@@ -54,7 +75,17 @@ std::vector<Check> supply_checks(const cage::CageConfig& config, Clock& clock, b
           continue;
         }
       }
-      const cage::SupplyIdentity id = supply.identify();
+      // The reply time, on the wall clock (the response timeout is real time even in a simulation): the slowest
+      // of the identification and two status reads.
+      double slowest_s = 0;
+      auto timed = [&](auto&& f) {
+        const auto t0 = std::chrono::steady_clock::now();
+        auto result = f();
+        slowest_s = std::max(slowest_s, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+        return result;
+      };
+      const cage::SupplyIdentity id = timed([&] { return supply.identify(); });
+      for (int k = 0; k < 2; ++k) (void)timed([&] { return supply.read(); });
       std::string limits = "no OVP/OCP registers in the profile";
       Status status = Status::pass;
       std::string fix;
@@ -71,18 +102,31 @@ std::vector<Check> supply_checks(const cage::CageConfig& config, Clock& clock, b
               "them whenever it takes the cage, so run any cage command once (or raise them on the front panel).";
         }
       }
-      Check c{name, status,
-              fmt::format("{}{}; {}", id.model, id.detail.empty() ? std::string() : ", " + id.detail, limits), fix};
+      std::string timing;
+      // Half the timeout: a reply a little slower than these would be taken for silence, retried, and a campaign
+      // would stop with a fault mid-run.
+      if (slowest_s > 0.5 * config.bus.response_timeout_s) {
+        status = Status::warn;
+        timing = fmt::format("; its replies take up to {:.2f} s of the {:g} s response timeout", slowest_s,
+                             config.bus.response_timeout_s);
+        fix += fmt::format(
+            "{}A reply a little slower would be taken for silence: raise [bus] response_timeout_s in {} "
+            "to {:.2f} s or more (twice the slowest reply seen); a slow gateway, a low baud or a long "
+            "line is the usual cause.",
+            fix.empty() ? "" : " ", config.file.empty() ? std::string("the cage file") : config.file,
+            std::ceil(2 * slowest_s * 100) / 100);
+      }
+      Check c{
+          name, status,
+          fmt::format("{}{}; {}{}", id.model, id.detail.empty() ? std::string() : ", " + id.detail, limits, timing),
+          fix};
       out.push_back(std::move(c));
     } catch (const InputError& e) {
       ok = false;
       out.push_back(fail(name, e.what(), "Fix the profile or the connection named above."));
     } catch (const std::exception& e) {
       ok = false;
-      out.push_back(fail(name, e.what(),
-                         fmt::format("Check its power, the wiring and that it answers as unit {} at {} baud (menu of "
-                                     "the supply), then run `harness cage status`.",
-                                     axis.endpoint.unit, axis.endpoint.baud)));
+      out.push_back(fail(name, e.what(), reach_fix(config, axis)));
     }
   }
   return out;
@@ -183,9 +227,21 @@ std::vector<Check> energised_checks(const cage::CageConfig& config, Clock& clock
           fmt::format("+{:.3f} A: {:+.2f} µT along the coil's axis (expected {:+.2f})", i, along_p, expected);
       if (has_negative) detail_p += fmt::format("; −{:.3f} A: {:+.2f} µT (expected {:+.2f})", i, along_n, -expected);
       const bool p_ok = along_p > 0.5 * expected, n_ok = !has_negative || along_n < -0.5 * expected;
+      // Reversed means the field came, the wrong way round, for both pairs; a field that did not move at all (a
+      // frozen sensor reads 0 µT of change either way) is no response, and swapping relays would not mend it.
+      const bool p_reversed = along_p < -0.5 * expected, n_reversed = !has_negative || along_n > 0.5 * expected;
+      const bool p_none = std::abs(along_p) < 0.5 * expected,
+                 n_none = !has_negative || std::abs(along_n) < 0.5 * expected;
       if (p_ok && n_ok)
         out.push_back(pass("polarity " + axis.name, detail_p));
-      else if (!p_ok && !n_ok)
+      else if (p_none && n_none)
+        out.push_back(
+            fail("polarity " + axis.name, detail_p + ": no response",
+                 fmt::format("The sensor did not see the coil's field: check that it reads at all (`harness "
+                             "sensors read`: a frozen sensor repeats one value), that it sits inside the cage, "
+                             "and that coil {} carries the current (its resistance check above).",
+                             axis.name)));
+      else if (p_reversed && n_reversed)
         out.push_back(fail("polarity " + axis.name, detail_p + ": reversed",
                            fmt::format("Swap relay_positive and relay_negative of axis {} (or the coil's leads); if "
                                        "every axis reads reversed the sensor is mounted rotated from the cage frame.",

@@ -87,6 +87,16 @@ TEST_CASE("doctor --sim under each simulated fault names it, with the fix", "[do
        "polarity x",
        "fail",
        "reversed"},
+      {"a frozen sensor (0 µT of change for both polarities)",
+       {"--sim-config", sim_config("frozen.toml", "[rm3100]\nfault = \"frozen\"\n")},
+       "polarity x",
+       "fail",
+       "no response"},
+      {"a slow supply (0.24 s replies against the 0.25 s timeout)",
+       {"--fault", "kind=late_reply,target=y,delay_s=0.24,count=0"},
+       "supply y",
+       "warn",
+       "its replies take up to 0.2"},
       {"an ambient far from the configured one",
        {"--sim-config", sim_config("ambient.toml", "[cage]\nambient_offset_uT = [12.0, 0.0, -6.0]\n")},
        "ambient",
@@ -103,6 +113,37 @@ TEST_CASE("doctor --sim under each simulated fault names it, with the fix", "[do
     CHECK_THAT(line["detail"].get<std::string>(), Catch::Contains(c.detail));
     CHECK_FALSE(line["fix"].get<std::string>().empty());
   }
+}
+
+TEST_CASE("doctor's fixes fit the fault: no relay swap for a frozen sensor, the timeout for a slow or silent supply",
+          "[doctor][cli][fault]") {
+  TempDir dir;
+  // Issue 24: a frozen sensor (0 µT for both polarities) was called reversed and the operator told to swap the
+  // polarity relays; a slow supply passed silently; a silent supply behind a TCP gateway was told to check "at
+  // 115200 baud", and no fix named [bus] response_timeout_s.
+  const ProcessResult frozen = doctor({"--sim-config", dir.write("frozen.toml", "[rm3100]\nfault = \"frozen\"\n")});
+  INFO(frozen.out);
+  for (const std::string axis : {"x", "y", "z"}) {
+    const auto line = check(frozen, "polarity " + axis);
+    CHECK_THAT(line["detail"].get<std::string>(), Catch::Contains("no response"));
+    CHECK_THAT(line["fix"].get<std::string>(), !Catch::Contains("Swap") && Catch::Contains("frozen"));
+  }
+  const ProcessResult slow = doctor({"--fault", "kind=late_reply,target=y,delay_s=0.24,count=0"});
+  INFO(slow.out);
+  CHECK(slow.exit_code == 0);  // a warning: it works, barely
+  const auto y = check(slow, "supply y");
+  CHECK(y["status"] == "warn");
+  CHECK_THAT(y["detail"].get<std::string>(), Catch::Contains("of the 0.25 s response timeout"));
+  CHECK_THAT(y["fix"].get<std::string>(), Catch::Contains("raise [bus] response_timeout_s in") &&
+                                              Catch::Contains(cage_file) &&
+                                              Catch::Contains("twice the slowest reply"));
+  CHECK(check(slow, "supply x")["status"] == "pass");  // the others answer at once
+  const ProcessResult silent = doctor({"--fault", "kind=no_reply,target=y,count=0"});
+  const std::string fix = check(silent, "supply y")["fix"];
+  INFO(fix);
+  CHECK_THAT(fix, Catch::Contains("gateway at 127.0.0.1:") && Catch::Contains("unit 2") &&
+                      Catch::Contains("[bus] response_timeout_s (now 0.25 s)"));
+  CHECK_THAT(fix, !Catch::Contains("115200"));  // the harness's baud means nothing to a TCP gateway
 }
 
 TEST_CASE("doctor refuses bad input with exit 2", "[doctor][cli]") {
