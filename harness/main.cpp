@@ -13,6 +13,7 @@
 #include "common/version.hpp"
 #include "harness/command_registry.hpp"
 #include "harness/exit_codes.hpp"
+#include "harness/option_checks.hpp"
 
 namespace {
 
@@ -57,6 +58,7 @@ int main(int argc, char** argv) {
   hh::cli::add_sim_command(app, registry);
   hh::cli::add_run_commands(app, registry);
   add_version_flags(app);
+  hh::cli::refuse_empty_values(app);  // `--lat ''` is not the equator, `--live ''` not "no live view"
 
   try {
     app.parse(argc, argv);

@@ -41,4 +41,34 @@ CLI::Validator finite_number() {
   return number_check("FINITE", "a finite number", [](double) { return true; });
 }
 
+CLI::Validator integer_in(long lo, long hi, const char* note) {
+  return CLI::Validator(
+      [lo, hi, note](std::string& text) -> std::string {
+        long v = 0;
+        std::size_t used = 0;
+        try {
+          v = std::stol(text, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used == 0 || used != text.size()) return fmt::format("{} is not an integer", echo(text));
+        if (v < lo || v > hi) return fmt::format("{} must be in [{}, {}]{}", echo(text), lo, hi, note);
+        return {};
+      },
+      fmt::format("INT in [{}, {}]", lo, hi), "INTEGER_IN");
+}
+
+void refuse_empty_values(CLI::App& app) {
+  const CLI::Validator non_empty(
+      [](std::string& text) -> std::string {
+        if (text.find_first_not_of(" \t") == std::string::npos)
+          return "an empty value (give one, or leave the option out for its default)";
+        return {};
+      },
+      "", "NON_EMPTY");
+  for (CLI::Option* option : app.get_options())
+    if (option->get_type_size_max() > 0) option->check(non_empty);
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) refuse_empty_values(*sub);
+}
+
 }  // namespace hh::cli

@@ -19,6 +19,7 @@
 #include "common/stop_signal.hpp"
 #include "harness/command_registry.hpp"
 #include "harness/exit_codes.hpp"
+#include "harness/option_checks.hpp"
 #include "runner/campaign_sim_config.hpp"
 #include "runner/rig.hpp"
 #include "sensors/hidapi_device.hpp"
@@ -82,7 +83,7 @@ s::SensorSettings sensor_settings(s::SensorKind kind, const ReadOptions& o) {
     s::Rm3100Settings settings;
     if (address) settings.address = *address;
     if (o.cycle_count) {
-      const auto cc = static_cast<std::uint16_t>(std::clamp(o.cycle_count, 0, 65535));
+      const auto cc = static_cast<std::uint16_t>(o.cycle_count);  // checked in [1, 65535] at parsing
       settings.cycle_count = {cc, cc, cc};
     }
     return settings;
@@ -295,11 +296,14 @@ void add_sensors_command(CLI::App& app, CommandRegistry& registry) {
       "as '#' comment lines and make the command exit 4");
   add_transport_options(read, read_options->transport);
   read->add_option("--samples", read_options->samples, "Number of samples (default 100)");
-  read->add_option("--rate", read_options->rate_hz,
-                   "Samples per second (default: as fast as the chip and bus allow)");
-  read->add_option("--cycle-count", read_options->cycle_count, "RM3100 cycle count, 30-400 (default 200)");
+  // A value given is checked as given: 0 is not "the default" (which is leaving the option out).
+  read->add_option("--rate", read_options->rate_hz, "Samples per second (default: as fast as the chip and bus allow)")
+      ->check(finite_positive());
+  read->add_option("--cycle-count", read_options->cycle_count, "RM3100 cycle count, 30-400 (default 200)")
+      ->check(integer_in(1, 65535, " (PNI recommends 30 to 400)"));
   read->add_option("--bandwidth", read_options->bandwidth_hz,
-                   "MMC5983MA bandwidth, 100, 200, 400 or 800 Hz (default 100)");
+                   "MMC5983MA bandwidth, 100, 200, 400 or 800 Hz (default 100)")
+      ->check(integer_in(100, 800, " (100, 200, 400 or 800)"));
   read->add_flag("--set-reset", read_options->set_reset,
                  "MMC5983MA: each sample a SET/RESET pair, removing the bridge offset (raw = M_set - M_reset)");
   read->add_option("--csv", read_options->csv, "Write the CSV to this file (default: standard output)");

@@ -74,4 +74,4 @@ add_test(NAME docs_cli_options COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DI
                                        --harness $<TARGET_FILE:harness> --root ${PROJECT_SOURCE_DIR} --check)
 set_tests_properties(docs_cli_options PROPERTIES LABELS docs-cli)
 # The command line's help texts and --version.
-harness_add_cli_test(test_docs SOURCES docs/help_text_test.cpp)
+harness_add_cli_test(test_docs SOURCES docs/help_text_test.cpp docs/option_values_test.cpp)

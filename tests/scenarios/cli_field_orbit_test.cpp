@@ -287,7 +287,7 @@ TEST_CASE("values that gave NaN or garbage with exit 0 are refused with exit 2",
   CHECK(far.exit_code == 2);
   const auto empty_time = hh::test::run_harness({"field", "--lat", "0", "--lon", "0", "--time", ""});
   CHECK(empty_time.exit_code == 2);
-  CHECK_THAT(empty_time.err, Contains("--time '': give a time"));
+  CHECK_THAT(empty_time.err, Contains("--time: an empty value"));  // refused for every option (issue 24)
   const auto tumble = harness(
       "orbit --altitude-km 500 --inclination-deg 97 --epoch 2025.5 --duration-s 60 --step-s 10 --attitude tumble "
       "--rate-deg-s 1e300,0,0");
@@ -307,10 +307,10 @@ TEST_CASE("orbit refuses an empty --epoch or --start instead of meaning now", "[
   };
   const auto epoch = with({"--epoch", ""});
   CHECK(epoch.exit_code == 2);
-  CHECK_THAT(epoch.err, Contains("--epoch '': give a time"));
+  CHECK_THAT(epoch.err, Contains("--epoch: an empty value"));
   const auto start = with({"--epoch", "2025.5", "--start", ""});
   CHECK(start.exit_code == 2);
-  CHECK_THAT(start.err, Contains("--start '': give a time"));
+  CHECK_THAT(start.err, Contains("--start: an empty value"));
   CHECK(with({"--epoch", "2025.5"}).exit_code == 0);
   CHECK(with({}).exit_code == 0);
 }
