@@ -78,15 +78,27 @@ void RunStore::leave_wal() noexcept {
   }
 }
 
+void RunStore::refuse_non_file_store(const std::filesystem::path& dir) {
+  // SQLite says "disk I/O error" or "unable to open database file" for a directory (exit 1, as if the disk
+  // failed): this is input, and named as such.
+  std::error_code ec;
+  const auto status = std::filesystem::status(store_file(dir), ec);
+  if (!ec && !std::filesystem::is_regular_file(status))
+    throw InputError(fmt::format("{}: is {}, not a run store (an SQLite file)", store_file(dir).string(),
+                                 std::filesystem::is_directory(status) ? "a directory" : "not a regular file"));
+}
+
 void RunStore::check_new_run_dir(const std::filesystem::path& dir) {
   std::error_code ec;
   const auto status = std::filesystem::status(dir, ec);
   if (!std::filesystem::exists(status)) return;
   if (!std::filesystem::is_directory(status))
     throw InputError(fmt::format("{}: exists and is not a directory; choose another --out", dir.string()));
-  if (std::filesystem::exists(store_file(dir)))
+  if (std::filesystem::exists(store_file(dir))) {
+    refuse_non_file_store(dir);
     throw InputError(
         fmt::format("{}: already holds a run (run.sqlite); use --resume or another --out", dir.string()));
+  }
   if (!std::filesystem::is_empty(dir, ec) || ec)
     throw InputError(
         fmt::format("{}: not empty and not a run directory; choose an empty or new --out", dir.string()));
@@ -116,6 +128,7 @@ RunStore RunStore::create(const std::filesystem::path& dir, bool durable) {
 RunStore RunStore::open(const std::filesystem::path& dir, bool read_only) {
   if (!std::filesystem::exists(store_file(dir)))
     throw InputError(fmt::format("{}: not a run directory (no run.sqlite)", dir.string()));
+  refuse_non_file_store(dir);
   auto db = std::make_unique<Database>(store_file(dir).string(),
                                        read_only ? Database::Mode::read_only : Database::Mode::read_write);
   if (!read_only) {

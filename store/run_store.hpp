@@ -33,6 +33,8 @@ class RunStore {
   // InputError) when run.sqlite is truncated or its pages are damaged. `read_only`: for readers (report,
   // export), which then work on a run archived read-only or owned by another user.
   static RunStore open(const std::filesystem::path& dir, bool read_only = false);
+  // hh::InputError naming DIR/run.sqlite when it exists but is a directory or another non-regular file.
+  static void refuse_non_file_store(const std::filesystem::path& dir);
 
   RunStore(RunStore&&) noexcept;
   RunStore& operator=(RunStore&&) noexcept;

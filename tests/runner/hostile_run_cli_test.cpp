@@ -67,6 +67,26 @@ TEST_CASE("run --out refuses a non-empty directory that is not a run, before any
         0);
 }
 
+TEST_CASE("a run.sqlite that is a directory is refused (exit 2, naming it) by report, export, --resume and --out",
+          "[runner][cli][hostile]") {
+  // Issue 24: SQLite's "disk I/O error" for it was an exit 1, as if the disk had failed.
+  TempDir dir;
+  const std::string run = dir.path() + "/run";
+  fs::create_directories(run + "/run.sqlite");
+  const std::string scenario = dir.write("s.toml", short_scenario());
+  for (const std::vector<std::string>& args : {std::vector<std::string>{"report", run},
+                                               {"export", run, "--csv", dir.path() + "/csv"},
+                                               {"run", "--resume", run},
+                                               {"run", scenario, "--sim", "--out", run, "--quiet"}}) {
+    const auto r = run_harness(args);
+    INFO(args[0] << " " << args[1] << ": " << r.err);
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.err, Contains(run + "/run.sqlite: is a directory, not a run store"));
+  }
+  CHECK(fs::is_directory(run + "/run.sqlite"));  // left as it was
+  CHECK(!fs::exists(dir.path() + "/csv"));
+}
+
 TEST_CASE("run --out DIR holding a run of the same scenario resumes it; another scenario's run is left alone",
           "[runner][cli][hostile]") {
   // Issue 15: every non-empty DIR was refused, so the command that was interrupted could not simply be given
