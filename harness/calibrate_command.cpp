@@ -7,6 +7,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -73,6 +74,35 @@ calib::CalibrationResult fit_ellipsoid(const CalibrateArgs& a, const calib_io::S
   return calib::calibrate(table.raw, options);
 }
 
+// The number of samples the robust version of the requested fit leaves out, and of all samples, when it
+// succeeds by leaving some out; nothing otherwise.
+std::optional<std::pair<std::size_t, std::size_t>> outliers_a_robust_fit_drops(const CalibrateArgs& a,
+                                                                               const calib_io::SampleTable& table) {
+  try {
+    std::size_t used = 0, all = 0;
+    if (a.model != "vector") {
+      CalibrateArgs robust = a;
+      robust.robust = true;
+      const calib::CalibrationResult r = fit_ellipsoid(robust, table);
+      used = r.n_used;
+      all = r.n_samples;
+    } else if (a.temperature_column) {
+      const auto t = calib::fit_vector_with_temperature_robust(table.raw, table.reference_uT, table.temperature_C,
+                                                               a.reference_temperature_C);
+      used = t.n_used;
+      all = t.n_samples;
+    } else {
+      const calib::VectorCalibration v = calib::fit_vector_robust(table.raw, table.reference_uT);
+      used = v.n_used;
+      all = v.n_samples;
+    }
+    if (used < all) return std::pair{all - used, all};
+  } catch (const calib::CalibrationRefused&) {
+    // Not outliers, then: the original refusal stands.
+  }
+  return std::nullopt;
+}
+
 int run_calibrate(const CalibrateArgs& a) {
   check_combinations(a);
   calib_io::ColumnSpec spec;
@@ -126,6 +156,18 @@ int run_calibrate(const CalibrateArgs& a) {
                               : vector_calibration_summary(v, described));
     }
   } catch (const calib::CalibrationRefused& e) {
+    // Without --robust, a few gross outliers (a spike, a bad read, a magnet passing) can wreck the fit, and the
+    // refusal then gives advice for the wrong fault ("rotate the sensor through more orientations"). When the
+    // robust fit of the same data succeeds by leaving some samples out, say that instead.
+    if (!a.robust)
+      if (const auto outliers = outliers_a_robust_fit_drops(a, table))
+        throw calib::CalibrationRefused(fmt::format(
+            "{}: {} of {} samples ({:.1f} %) lie far from the calibration the other {} determine: gross outliers "
+            "(spikes, a bad read, a magnet passing), which the fit without --robust cannot leave out ({}); run "
+            "again with --robust, which does (docs/calibrate.md)",
+            table.source, outliers->first, outliers->second,
+            100.0 * static_cast<double>(outliers->first) / static_cast<double>(outliers->second),
+            outliers->second - outliers->first, e.what()));
     throw calib::CalibrationRefused(table.source + ": " + e.what());  // main maps it to exit 3
   }
   return exit_code::ok;

@@ -265,3 +265,37 @@ TEST_CASE("calibrate --help shows every option with an example", "[calib][cli]")
     CHECK(line.find(option, example) != std::string::npos);
   }
 }
+
+TEST_CASE("without --robust, gross outliers that wreck the fit are named and --robust is suggested",
+          "[calib][cli][robust]") {
+  // Issue 24: 2 % gross outliers got "rotate the sensor through more orientations" (or "not an ellipsoid"),
+  // advice for another fault; the robust fit of the same file succeeds.
+  auto csv_of = [](const hh::calib::Samples& raw) {
+    std::string s = "x,y,z\n";
+    for (Eigen::Index i = 0; i < raw.cols(); ++i) s += fmt::format("{},{},{}\n", raw(0, i), raw(1, i), raw(2, i));
+    return s;
+  };
+  int refused = 0;
+  for (const std::uint64_t seed : {301u, 302u, 303u}) {
+    hh::calib::Samples raw = make_raw(uniform_directions(600, seed), hu2019_slide_truth(), seed + 10);
+    const auto spiked = add_spikes(raw, 0.02, 1000, 3000, seed + 20);  // 12 samples, 1 to 3 mT off
+    const std::string csv = csv_of(raw);
+    const auto plain = run_harness({"calibrate", "-"}, csv);
+    INFO("seed " << seed << ": " << plain.err);
+    if (plain.exit_code == 0) continue;  // the fit survived them: nothing misleading said
+    ++refused;
+    CHECK(plain.exit_code == 3);
+    CHECK_THAT(plain.err, Contains(fmt::format("{} of 600 samples (2.0 %) lie far from the calibration the other "
+                                               "{} determine: gross outliers",
+                                               spiked.size(), 600 - spiked.size())) &&
+                              Contains("run again with --robust"));
+    CHECK(run_harness({"calibrate", "-", "--robust"}, csv).exit_code == 0);
+  }
+  CHECK(refused >= 2);  // 1-3 mT spikes wreck the plain fit in these draws
+  // A refusal that outliers do not explain keeps its own advice: samples on one circle.
+  const hh::calib::Samples circle = make_raw(rotation_about_z(600, 10.0), hu2019_slide_truth(), 7);
+  const auto flat = run_harness({"calibrate", "-"}, csv_of(circle));
+  INFO(flat.err);
+  CHECK(flat.exit_code == 3);
+  CHECK_THAT(flat.err, !Contains("--robust"));
+}
