@@ -284,6 +284,18 @@ void HttpFront::poll_loop() {
     }
     for (const auto id : expired) {
       Connection& c = connections_.at(id);
+      // First what the socket holds: this thread may itself have been descheduled past the deadline (a loaded
+      // host) while the request, or the client's reading of the answer, was done in time.
+      if (c.state == State::reading)
+        read_from(id, c);
+      else if (c.state == State::writing)
+        write_to(c);
+      if (c.fd < 0) {
+        connections_.erase(id);
+        continue;
+      }
+      // It moved on: dispatched, or answered (lingering, with a fresh deadline).
+      if (c.state == State::working || Clock::now() < c.deadline) continue;
       if (c.state == State::reading && !c.in.empty()) {
         // Part of a request, too slowly: say so (best effort) before closing.
         const std::string a = plain_answer(408, "the request did not arrive in time");

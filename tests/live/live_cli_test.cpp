@@ -105,3 +105,38 @@ TEST_CASE("harness run --live --bind-any warns, and its page still needs the tok
   CHECK_THAT(r.err, Contains("warning: --bind-any") && Contains("0.0.0.0:" + std::to_string(port)) &&
                         Contains("can pause and abort it"));
 }
+
+TEST_CASE("a request that arrived in time is answered even when the server was descheduled past its deadline",
+          "[live][cli][loaded-host]") {
+  // The server's poll thread closes a connection whose request has not arrived within 2 s; on a loaded host
+  // that thread can itself be stopped past the deadline while the request waits in the socket. It must look at
+  // what the socket holds before it expires the connection (a flood benchmark at a load of 19 lost a probe so).
+  TempDir dir;
+  hh::test::BackgroundProcess run({HARNESS_BIN_PATH, "run", smoke(), "--sim", "--realtime", "--quiet", "--out",
+                                   dir.path() + "/run", "--live", "127.0.0.1:0"});
+  REQUIRE(run.wait_for_output("live view at"));
+  std::smatch m;
+  const std::string out = run.out();
+  REQUIRE(std::regex_search(out, m, std::regex("http://127\\.0\\.0\\.1:([0-9]+)/\\?token=([0-9a-f]{32})")));
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(static_cast<std::uint16_t>(std::stoi(m[1])));
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  REQUIRE(connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0);
+  usleep(200000);       // accepted by now: its 2 s have begun
+  run.signal(SIGSTOP);  // the whole server descheduled...
+  const std::string get =
+      "GET /api/state?token=" + std::string(m[2]) + " HTTP/1.1\r\nHost: 127.0.0.1:" + std::string(m[1]) + "\r\n\r\n";
+  REQUIRE(write(fd, get.data(), get.size()) == static_cast<ssize_t>(get.size()));  // ...the request in time
+  usleep(2500000);
+  run.signal(SIGCONT);
+  std::string reply;
+  char buf[4096];
+  for (ssize_t n; (n = read(fd, buf, sizeof buf)) > 0;) reply.append(buf, static_cast<std::size_t>(n));
+  close(fd);
+  INFO(reply.substr(0, 200));
+  CHECK(reply.starts_with("HTTP/1.1 200"));
+  run.signal(SIGINT);
+  CHECK(run.finish().exit_code == 130);
+}
