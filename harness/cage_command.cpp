@@ -218,8 +218,9 @@ void add_cage_command(CLI::App& app, CommandRegistry& registry) {
   e->add_option("--hold", set->hold_s,
                 "Seconds to hold the field before de-energising (default: until SIGINT/SIGTERM)");
   e->footer(
-      "Exit codes: 0 held, then de-energised; 1 other failure; 2 bad usage or configuration, or a field beyond "
-      "a limit (nothing energised); 4 a device or bus failed, a trip or a settle timeout (de-energised first); "
+      "Exit codes: 0 held, then de-energised; 1 other failure; 2 bad usage or configuration, a field beyond "
+      "a limit, or another process drives the cage (its PID named; nothing energised); 4 a device or bus failed, "
+      "a trip or a settle timeout (de-energised first); "
       "128+N stopped by signal N (de-energised first).\n\n"
       "Examples:\n"
       "  harness cage set --cage cage/examples/sim.toml --field -20,30,40 --hold 2\n"
