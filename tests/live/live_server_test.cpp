@@ -222,6 +222,14 @@ TEST_CASE("Every route needs the run's token, this server's Host and no foreign 
 
   httplib::Client client("127.0.0.1", server.port());
   const httplib::Headers control_headers = {{control_header, control_header_value}};
+  // A request that got no answer (a stream the server let through, held open until the client's timeout) fails
+  // here, named, instead of a null result dereferenced.
+  auto get = [&](const std::string& path, const httplib::Headers& h = {}) {
+    const auto r = client.Get(path.c_str(), h);
+    INFO("GET " << path);
+    REQUIRE(r);
+    return *r;
+  };
   auto pause_with = [&](httplib::Headers h, const std::string& path = "/api/pause") {
     h.emplace(control_header, control_header_value);
     const auto r = client.Post(path.c_str(), h, "", "text/plain");
@@ -229,10 +237,10 @@ TEST_CASE("Every route needs the run's token, this server's Host and no foreign 
     return *r;
   };
   // No token, a wrong one, one of the right length but wrong: refused, for the page, the data and the buttons.
-  CHECK(client.Get("/")->status == 403);
-  CHECK_THAT(client.Get("/")->body, Contains("carries this run's token"));
-  CHECK(client.Get("/api/state")->status == 403);
-  CHECK(client.Get("/events")->status == 403);
+  CHECK(get("/").status == 403);
+  CHECK_THAT(get("/").body, Contains("carries this run's token"));
+  CHECK(get("/api/state").status == 403);
+  CHECK(get("/events").status == 403);
   CHECK(pause_with({}).status == 403);
   CHECK(pause_with({{"X-Harness-Token", "0123"}}).status == 403);
   std::string wrong = server.token();
@@ -244,8 +252,8 @@ TEST_CASE("Every route needs the run's token, this server's Host and no foreign 
   const auto rebound = pause_with({{"Host", "evil.example:" + port}, {"X-Harness-Token", server.token()}});
   CHECK(rebound.status == 403);
   CHECK_THAT(rebound.body, Contains("evil.example"));
-  CHECK(client.Get("/?token=" + server.token(), {{"Host", "evil.example:" + port}})->status == 403);
-  CHECK(client.Get("/?token=" + server.token(), {{"Host", "127.0.0.1:1"}})->status == 403);  // another port
+  CHECK(get("/?token=" + server.token(), {{"Host", "evil.example:" + port}}).status == 403);
+  CHECK(get("/?token=" + server.token(), {{"Host", "127.0.0.1:1"}}).status == 403);  // another port
   // A foreign Origin, even with the token (a page that learnt it must still be this page).
   CHECK(pause_with({{"Origin", "http://evil.example"}, {"X-Harness-Token", server.token()}}).status == 403);
   CHECK(pause_with({{"Origin", "null"}, {"X-Harness-Token", server.token()}}).status == 403);
@@ -259,8 +267,8 @@ TEST_CASE("Every route needs the run's token, this server's Host and no foreign 
                    "/api/resume?token=" + server.token())
             .status == 200);
   CHECK_FALSE(control.pause_requested());
-  CHECK(client.Get("/?token=" + server.token())->status == 200);
-  CHECK(client.Get("/api/state", {{"X-Harness-Token", server.token()}})->status == 200);
+  CHECK(get("/?token=" + server.token()).status == 200);
+  CHECK(get("/api/state", {{"X-Harness-Token", server.token()}}).status == 200);
 }
 
 TEST_CASE("Bound to every address (--bind-any): any IPv4 Host with the port, never a name; the token still",
