@@ -12,6 +12,7 @@ packages=(
   python3 python3-numpy python3-scipy mbpoll clang-format
   qhull-bin  # bench/calib: the bare `qhull FA` process that harness calibrate is timed against
   help2man pybind11-dev python3-dev python3-pandas dpkg-dev
+  file man-db  # cpack's DEB generator runs `file` (package_deb); package_man_pages_and_completion renders with `man -l`
   clang libclang-rt-14-dev
   libcpp-httplib-dev libjs-three  # the live view's server; the report's 3D view
   chromium chromium-driver poppler-utils  # browser tests of the live view and the report (pdftotext)
