@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <set>
 #include <stdexcept>
 
@@ -29,7 +30,12 @@ constexpr int kVectorDraws = 200;
 
 Eigen::Vector3d vec(const store::Vec3& v) { return {v[0], v[1], v[2]}; }
 
-int axis_index(const std::string& axis) { return axis == "x" ? 0 : axis == "y" ? 1 : axis == "z" ? 2 : -1; }
+// Each model's own seeded stream of draws, by its place in kCampaignModels (1 diagonal, ..., 4 vector): the same
+// draws in every run of every build.
+std::uint64_t seed_of(Model kind) {
+  const auto* at = std::find(std::begin(kCampaignModels), std::end(kCampaignModels), kind);
+  return 1 + static_cast<std::uint64_t>(at - std::begin(kCampaignModels));
+}
 
 struct DwellStats {
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
@@ -77,29 +83,31 @@ metrology::FitParams aligned(const Eigen::Matrix3d& Kc, const Eigen::Vector3d& b
 }
 
 // The fit of one model as the analysis runs it, on dwell means; scalar models aligned as they are scored.
-metrology::FitFunction fit_function(CalibrationKind kind, double full_scale) {
+metrology::FitFunction fit_function(Model kind, double full_scale) {
   calib::CalibrationOptions o;
   o.compute_coverage = false;
-  o.model = kind == CalibrationKind::diagonal ? calib::Model::diagonal : calib::Model::full;
+  o.model = kind == Model::diagonal ? calib::Model::diagonal : calib::Model::full;
   switch (kind) {
-    case CalibrationKind::vector:
+    case Model::vector:
       return [](const metrology::Samples& raw, const metrology::Samples& cmd, const Eigen::VectorXd&) {
         const calib::VectorCalibration v = calib::fit_vector(raw, cmd);
         return metrology::FitParams{v.Kc, v.bc};
       };
-    case CalibrationKind::diagonal:
+    case Model::diagonal:
       return [o](const metrology::Samples& raw, const metrology::Samples& cmd, const Eigen::VectorXd&) {
         const calib::CalibrationResult r = calib::calibrate(raw, o);
         return aligned(r.Kc, r.bc, raw, cmd);
       };
-    case CalibrationKind::full:
-    case CalibrationKind::known_magnitude:
+    case Model::full:
+    case Model::known_magnitude:
       return [o, full_scale](const metrology::Samples& raw, const metrology::Samples& cmd, const Eigen::VectorXd& m) {
         const calib::CalibrationResult r = calib::calibrate(raw, m, o);
         return aligned(full_scale * r.Kc, full_scale * r.bc, raw, cmd);
       };
+    case Model::automatic:  // resolved to diagonal or full before any budget is propagated
+      break;
   }
-  throw std::logic_error("unknown calibration kind");
+  throw std::logic_error("no budget for calibration model " + std::string(to_string(kind)));
 }
 
 }  // namespace
@@ -123,8 +131,7 @@ CageContext cage_context(const RunRecord& run) {
   for (auto& a : axes) a.has_readback = a.has_readback && !run.readbacks.empty();
   // What the read-backs resolve, from their recorded values (the profile's register scale is the set point's).
   std::array<std::vector<double>, 3> recorded;
-  for (const auto& r : run.readbacks)
-    if (const int a = axis_index(r.axis); a >= 0) recorded[std::size_t(a)].push_back(r.current_A);
+  for (const auto& r : run.readbacks) recorded[std::size_t(index_of(r.axis))].push_back(r.current_A);
   for (std::size_t a = 0; a < 3; ++a)
     if (const double step = metrology::observed_step_A(recorded[a]); axes[a].has_readback && step > 0)
       axes[a].readback_step_A = step;
@@ -136,11 +143,10 @@ CageContext cage_context(const RunRecord& run) {
   }
   if (!c.cage) return c;
   std::map<int, Eigen::Vector3d> readback;
-  for (const auto& r : run.readbacks)
-    if (const int a = axis_index(r.axis); a >= 0) {
-      auto [it, fresh] = readback.try_emplace(r.setpoint, Eigen::Vector3d::Constant(std::nan("")));
-      it->second(a) = r.current_A;
-    }
+  for (const auto& r : run.readbacks) {
+    auto [it, fresh] = readback.try_emplace(r.setpoint, Eigen::Vector3d::Constant(std::nan("")));
+    it->second(index_of(r.axis)) = r.current_A;
+  }
   for (const auto& p : run.setpoints) {
     Eigen::Vector3d I = vec(p.current_A);
     const auto rb = readback.find(p.index);
@@ -311,7 +317,7 @@ void propagate_budgets(SensorAnalysis& a, const SensorSamples& d, const RunRecor
     if (!m.ok) continue;
     try {
       double full_scale = 1;
-      if (m.kind == CalibrationKind::full) {
+      if (m.kind == Model::full) {
         // The full model's scale is the free fit's (see calibrations.cpp), fixed at its nominal value.
         calib::CalibrationOptions o;
         o.compute_coverage = false;
@@ -320,17 +326,17 @@ void propagate_budgets(SensorAnalysis& a, const SensorSamples& d, const RunRecor
       }
       metrology::PropagationOptions o;
       o.method = metrology::Propagation::monte_carlo;
-      o.draws = m.kind == CalibrationKind::vector ? kVectorDraws : kScalarDraws;
-      o.random_seed = 1 + static_cast<std::uint64_t>(m.kind);
+      o.draws = m.kind == Model::vector ? kVectorDraws : kScalarDraws;
+      o.random_seed = seed_of(m.kind);
       m.budget = metrology::propagate_budget(fit_function(m.kind, full_scale), pts, u, o);
       const metrology::FitParams at{m.alignment * m.Kc, m.alignment * m.bc};
-      if (m.kind != CalibrationKind::vector) {
+      if (m.kind != Model::vector) {
         m.symmetric = metrology::symmetric_gauge(at);
         const metrology::Matrix12d cov = metrology::symmetric_gauge_covariance(at, m.budget->total_covariance);
         m.sigma_total_Kc_symmetric = metrology::sigma_Kc_of(cov);
         m.sigma_total_bc_symmetric = metrology::sigma_bc_of(cov);
       }
-      const bool scalar_magnitudes = m.kind == CalibrationKind::full || m.kind == CalibrationKind::known_magnitude;
+      const bool scalar_magnitudes = m.kind == Model::full || m.kind == Model::known_magnitude;
       const metrology::AccuracyBasis& b = scalar_magnitudes ? referenced_basis : basis;
       m.accuracy = hold.empty()
                        ? metrology::reading_accuracy_at_magnitude(at, m.budget->total_covariance, raw_sigma, m.H0, b)

@@ -9,13 +9,13 @@ Eigen::Vector3d vec(const std::array<double, 3>& a) { return {a[0], a[1], a[2]};
 
 void expand_null(const StepContext& c) {
   c.reserve("kind", 1, c.timing.settle_s + c.timing.dwell_s);
-  c.add("check", Eigen::Vector3d::Zero());
+  c.add(SetpointRole::check, Eigen::Vector3d::Zero());
 }
 
 void expand_setpoints(const StepContext& c) {
   const auto fields = c.step.vec3_list("fields_uT");
   c.reserve("fields_uT", static_cast<double>(fields.size()), c.timing.settle_s + c.timing.dwell_s);
-  for (const auto& v : fields) c.add("check", vec(v));
+  for (const auto& v : fields) c.add(SetpointRole::check, vec(v));
 }
 
 void expand_magnitude_steps(const StepContext& c) {
@@ -24,7 +24,7 @@ void expand_magnitude_steps(const StepContext& c) {
   if (!(d.norm() > 0)) s.fail("direction", "must not be the zero vector");
   const std::vector<double> magnitudes = s.numbers("magnitudes_uT");
   c.reserve("magnitudes_uT", static_cast<double>(magnitudes.size()), c.timing.settle_s + c.timing.dwell_s);
-  for (double m : magnitudes) c.add("check", m * d.normalized());
+  for (double m : magnitudes) c.add(SetpointRole::check, m * d.normalized());
 }
 
 void expand_axis_sweeps(const StepContext& c) {
@@ -35,7 +35,7 @@ void expand_axis_sweeps(const StepContext& c) {
             c.timing.settle_s + c.timing.dwell_s);
   for (double m : magnitudes)
     for (int axis = 0; axis < 3; ++axis)
-      for (double sign : {1.0, -1.0}) c.add("check", sign * m * Eigen::Vector3d::Unit(axis));
+      for (double sign : {1.0, -1.0}) c.add(SetpointRole::check, sign * m * Eigen::Vector3d::Unit(axis));
 }
 
 }  // namespace hh::scenarios
