@@ -76,14 +76,14 @@ calib::CalibrationResult fit_ellipsoid(const CalibrateArgs& a, Model model, cons
 
 // The number of samples the robust version of the requested fit leaves out, and of all samples, when it
 // succeeds by leaving some out; nothing otherwise.
-std::optional<std::pair<std::size_t, std::size_t>> outliers_a_robust_fit_drops(const CalibrateArgs& a,
+std::optional<std::pair<std::size_t, std::size_t>> outliers_a_robust_fit_drops(const CalibrateArgs& a, Model model,
                                                                                const calib_io::SampleTable& table) {
   try {
     std::size_t used = 0, all = 0;
-    if (a.model != "vector") {
+    if (model != Model::vector) {
       CalibrateArgs robust = a;
       robust.robust = true;
-      const calib::CalibrationResult r = fit_ellipsoid(robust, table);
+      const calib::CalibrationResult r = fit_ellipsoid(robust, model, table);
       used = r.n_used;
       all = r.n_samples;
     } else if (a.temperature_column) {
@@ -161,7 +161,7 @@ int run_calibrate(const CalibrateArgs& a) {
     // refusal then gives advice for the wrong fault ("rotate the sensor through more orientations"). When the
     // robust fit of the same data succeeds by leaving some samples out, say that instead.
     if (!a.robust)
-      if (const auto outliers = outliers_a_robust_fit_drops(a, table))
+      if (const auto outliers = outliers_a_robust_fit_drops(a, model, table))
         throw calib::CalibrationRefused(fmt::format(
             "{}: {} of {} samples ({:.1f} %) lie far from the calibration the other {} determine: gross outliers "
             "(spikes, a bad read, a magnet passing), which the fit without --robust cannot leave out ({}); run "
