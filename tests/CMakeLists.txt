@@ -77,7 +77,7 @@ set_tests_properties(docs_cli_options PROPERTIES LABELS docs-cli)
 add_test(NAME vocabulary_strings COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-vocabulary.sh)
 set_tests_properties(vocabulary_strings PROPERTIES LABELS docs-unit)
 # The command line's help texts and --version.
-harness_add_cli_test(test_docs SOURCES docs/help_text_test.cpp)
+harness_add_cli_test(test_docs SOURCES docs/help_text_test.cpp docs/option_values_test.cpp)
 # Every program a test, a script or a bench runs comes from a package of scripts/deps.sh's test group (or is on
 # every Debian system): a tool that only the developer's machine had fails here, not on a fresh one.
 add_test(NAME tools_in_deps COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check-test-tools.py)
