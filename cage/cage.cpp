@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "cage/ramp.hpp"
+#include "common/diagnostic_output.hpp"
 #include "common/errors.hpp"
 #include "common/stop_signal.hpp"
 
@@ -76,7 +77,7 @@ Cage::~Cage() {
   if (!may_be_energised() || !failed_stop_.empty()) return;
   // Nobody may be listening (a destructor during unwinding): a failure is said on stderr too.
   const std::string failure = safe_stop_noexcept("cage closed");
-  if (!failure.empty()) std::fprintf(stderr, "harness: %s\n", failure.c_str());
+  if (!failure.empty()) diag::print(stderr, "harness: {}\n", failure);
 }
 
 void Cage::emit(EventKind kind, std::string source, std::string message, bool thrown) {

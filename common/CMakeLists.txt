@@ -14,6 +14,7 @@ add_library(hh_common STATIC
   clock.cpp
   eigen_json.cpp
   eigen_toml.cpp
+  diagnostic_output.cpp
   echo.cpp
   file_text.cpp
   ipv4_address.cpp
@@ -22,6 +23,6 @@ add_library(hh_common STATIC
   toml_config.cpp
   time_format.cpp)
 target_include_directories(hh_common PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(hh_common PUBLIC tomlplusplus::tomlplusplus Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE fmt::fmt PkgConfig::LIBCRYPTO)
+target_link_libraries(hh_common PUBLIC tomlplusplus::tomlplusplus Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt PRIVATE PkgConfig::LIBCRYPTO)
 add_dependencies(hh_common hh_version_file)
 harness_warnings(hh_common)

@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include "common/diagnostic_output.hpp"
 #include "common/echo.hpp"
 #include "common/errors.hpp"
 #include "runner/model_ambient.hpp"
@@ -15,11 +16,11 @@
 namespace hh::cli {
 
 cage::EventSink stderr_event_sink() {
-  // fputs, not fmt::print: a closed stderr (`2>&1 | head`) must not throw out of the cage's safe stop.
+  // Best-effort: a closed stderr (`2>&1 | head`) or a reader that stopped reading must neither throw out of the
+  // cage's safe stop nor hold it.
   return [](const cage::CageEvent& e) {
     if (e.thrown) return;  // the error that follows says it; once is enough
-    std::fputs(fmt::format("harness: [{}] {}: {}\n", cage::to_string(e.kind), e.source, e.message).c_str(), stderr);
-    std::fflush(stderr);
+    diag::print(stderr, "harness: [{}] {}: {}\n", cage::to_string(e.kind), e.source, e.message);
   };
 }
 

@@ -16,6 +16,7 @@
 #include "cage/modbus_supply.hpp"
 #include "cage/relay_board.hpp"
 #include "common/clock.hpp"
+#include "common/diagnostic_output.hpp"
 #include "common/errors.hpp"
 #include "common/stop_signal.hpp"
 #include "harness/cage_cli.hpp"
@@ -121,21 +122,22 @@ int run_status(const StatusOptions& o) {
   return exit_code::ok;
 }
 
+// `cage set` and `cage off` report what they did; what they do is the product: their output is best-effort.
 void print_result(const cage::FieldResult& r) {
-  fmt::print("set point [{:.3f}, {:.3f}, {:.3f}] µT (|B| = {:.3f} µT): settled {:.3f} s after the last write{}\n",
-             r.commanded_field_uT.x(), r.commanded_field_uT.y(), r.commanded_field_uT.z(),
-             r.commanded_field_uT.norm(), r.settle_time_s,
-             r.settle_retries ? fmt::format(" ({} settle retries)", r.settle_retries) : "");
-  fmt::print("predicted field for the currents set: [{:.3f}, {:.3f}, {:.3f}] µT\n", r.predicted_field_uT.x(),
-             r.predicted_field_uT.y(), r.predicted_field_uT.z());
+  std::string text = fmt::format(
+      "set point [{:.3f}, {:.3f}, {:.3f}] µT (|B| = {:.3f} µT): settled {:.3f} s after the last write{}\n",
+      r.commanded_field_uT.x(), r.commanded_field_uT.y(), r.commanded_field_uT.z(), r.commanded_field_uT.norm(),
+      r.settle_time_s, r.settle_retries ? fmt::format(" ({} settle retries)", r.settle_retries) : "");
+  text += fmt::format("predicted field for the currents set: [{:.3f}, {:.3f}, {:.3f}] µT\n", r.predicted_field_uT.x(),
+                      r.predicted_field_uT.y(), r.predicted_field_uT.z());
   for (const auto& a : r.axes)
-    fmt::print("  {}  current {:+.4f} A, polarity {}, read back {:+.4f} A; supply {}\n", a.axis,
-               a.current_commanded_A,
-               a.polarity_sign > 0   ? "+"
-               : a.polarity_sign < 0 ? "-"
-                                     : "open",
-               a.current_readback_A, describe_readback(a.readback));
-  std::fflush(stdout);
+    text += fmt::format("  {}  current {:+.4f} A, polarity {}, read back {:+.4f} A; supply {}\n", a.axis,
+                        a.current_commanded_A,
+                        a.polarity_sign > 0   ? "+"
+                        : a.polarity_sign < 0 ? "-"
+                                              : "open",
+                        a.current_readback_A, describe_readback(a.readback));
+  diag::write(stdout, text);
 }
 
 int run_set(const SetOptions& o) {
@@ -148,13 +150,12 @@ int run_set(const SetOptions& o) {
   cage::Cage cage(config, clock, stderr_event_sink());
   print_result(cage.apply_field(field));
   if (o.hold_s)
-    fmt::print("holding for {} s (Ctrl-C de-energises now)\n", *o.hold_s);
+    diag::print(stdout, "holding for {} s (Ctrl-C de-energises now)\n", *o.hold_s);
   else
-    fmt::print("holding until SIGINT/SIGTERM/SIGHUP (Ctrl-C de-energises)\n");
-  std::fflush(stdout);
+    diag::print(stdout, "holding until SIGINT/SIGTERM/SIGHUP (Ctrl-C de-energises)\n");
   cage.hold(o.hold_s.value_or(std::numeric_limits<double>::infinity()));
   cage.de_energise();
-  fmt::print("de-energised: outputs off, relays open\n");
+  diag::print(stdout, "de-energised: outputs off, relays open\n");
   return exit_code::ok;
 }
 
@@ -164,13 +165,12 @@ int run_off(const std::string& cage_file) {
   const auto items = cage::force_off(config, clock, stderr_event_sink());
   bool all_ok = true;
   for (const auto& item : items) {
-    fmt::print("  {:<20} {}  {}\n", item.device, item.ok ? "OFF   " : "FAILED", item.detail);
+    diag::print(stdout, "  {:<20} {}  {}\n", item.device, item.ok ? "OFF   " : "FAILED", item.detail);
     all_ok = all_ok && item.ok;
   }
-  std::fflush(stdout);
   if (!all_ok)
     throw HardwareError("not every device could be switched off (see above): check those supplies by hand");
-  fmt::print("every supply output off, every polarity relay open\n");
+  diag::print(stdout, "every supply output off, every polarity relay open\n");
   return exit_code::ok;
 }
 

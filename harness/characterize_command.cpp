@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "cage/characterization.hpp"
+#include "common/diagnostic_output.hpp"
 #include "common/errors.hpp"
 #include "common/file_text.hpp"
 #include "common/stop_signal.hpp"
@@ -41,42 +42,42 @@ struct CharacterizeOptions {
 
 void print_fit(const cage::CoilModelFit& fit, const cage::CageConfig& config, const std::string& reference,
                const cage::sim::SimTruth* truth, double now_s) {
-  fmt::print("characterised cage '{}' against '{}': {} points, residual RMS [{:.4f}, {:.4f}, {:.4f}] µT\n",
-             config.name, reference, fit.points, fit.residual_rms_uT.x(), fit.residual_rms_uT.y(),
-             fit.residual_rms_uT.z());
-  fmt::print("coil matrix (µT/A) ± 1σ:                             was:\n");
+  diag::print(stdout, "characterised cage '{}' against '{}': {} points, residual RMS [{:.4f}, {:.4f}, {:.4f}] µT\n",
+              config.name, reference, fit.points, fit.residual_rms_uT.x(), fit.residual_rms_uT.y(),
+              fit.residual_rms_uT.z());
+  diag::print(stdout, "coil matrix (µT/A) ± 1σ:                             was:\n");
   for (int r = 0; r < 3; ++r) {
-    fmt::print("  ");
+    diag::print(stdout, "  ");
     for (int c = 0; c < 3; ++c)
-      fmt::print("{:9.4f} ±{:7.4f} ", fit.matrix_uT_per_A(r, c), fit.matrix_sigma_uT_per_A(r, c));
-    fmt::print("   ");
-    for (int c = 0; c < 3; ++c) fmt::print("{:9.4f}", config.coil_matrix_uT_per_A(r, c));
-    fmt::print("\n");
+      diag::print(stdout, "{:9.4f} ±{:7.4f} ", fit.matrix_uT_per_A(r, c), fit.matrix_sigma_uT_per_A(r, c));
+    diag::print(stdout, "   ");
+    for (int c = 0; c < 3; ++c) diag::print(stdout, "{:9.4f}", config.coil_matrix_uT_per_A(r, c));
+    diag::print(stdout, "\n");
   }
-  fmt::print("ambient (µT): [{:.4f} ±{:.4f}, {:.4f} ±{:.4f}, {:.4f} ±{:.4f}]", fit.ambient_uT.x(),
-             fit.ambient_sigma_uT.x(), fit.ambient_uT.y(), fit.ambient_sigma_uT.y(), fit.ambient_uT.z(),
-             fit.ambient_sigma_uT.z());
+  diag::print(stdout, "ambient (µT): [{:.4f} ±{:.4f}, {:.4f} ±{:.4f}, {:.4f} ±{:.4f}]", fit.ambient_uT.x(),
+              fit.ambient_sigma_uT.x(), fit.ambient_uT.y(), fit.ambient_sigma_uT.y(), fit.ambient_uT.z(),
+              fit.ambient_sigma_uT.z());
   if (config.given_ambient_uT)
-    fmt::print("   was [{:.4f}, {:.4f}, {:.4f}]", config.given_ambient_uT->x(), config.given_ambient_uT->y(),
-               config.given_ambient_uT->z());
+    diag::print(stdout, "   was [{:.4f}, {:.4f}, {:.4f}]", config.given_ambient_uT->x(), config.given_ambient_uT->y(),
+                config.given_ambient_uT->z());
   else if (config.model_ambient_uT)
-    fmt::print("   model {} gives [{:.4f}, {:.4f}, {:.4f}]", config.ambient_model->model,
-               config.model_ambient_uT->x(), config.model_ambient_uT->y(), config.model_ambient_uT->z());
-  fmt::print("\n");
+    diag::print(stdout, "   model {} gives [{:.4f}, {:.4f}, {:.4f}]", config.ambient_model->model,
+                config.model_ambient_uT->x(), config.model_ambient_uT->y(), config.model_ambient_uT->z());
+  diag::print(stdout, "\n");
   if (truth) {
     const runner::FitErrors e = runner::fit_errors(fit, *truth, now_s);
-    fmt::print(
-        "simulator truth (matrix × supply gains; ambient now): largest matrix error {:.4f} µT/A, largest "
-        "ambient error {:.4f} µT\n",
-        e.matrix_uT_per_A, e.ambient_uT);
+    diag::print(stdout,
+                "simulator truth (matrix × supply gains; ambient now): largest matrix error {:.4f} µT/A, largest "
+                "ambient error {:.4f} µT\n",
+                e.matrix_uT_per_A, e.ambient_uT);
   }
 }
 
 void progress_line(std::size_t done, std::size_t total, const cage::CharacterizationPoint& pt) {
-  fmt::print(stderr,
-             "harness: characterize {}/{}: I = [{:+.3f}, {:+.3f}, {:+.3f}] A -> B = [{:.3f}, {:.3f}, {:.3f}] µT\n",
-             done, total, pt.currents_A.x(), pt.currents_A.y(), pt.currents_A.z(), pt.mean_field_uT.x(),
-             pt.mean_field_uT.y(), pt.mean_field_uT.z());
+  diag::print(stderr,
+              "harness: characterize {}/{}: I = [{:+.3f}, {:+.3f}, {:+.3f}] A -> B = [{:.3f}, {:.3f}, {:.3f}] µT\n",
+              done, total, pt.currents_A.x(), pt.currents_A.y(), pt.currents_A.z(), pt.mean_field_uT.x(),
+              pt.mean_field_uT.y(), pt.mean_field_uT.z());
 }
 
 int run_characterize(const CharacterizeOptions& o) {
@@ -141,13 +142,13 @@ int run_characterize(const CharacterizeOptions& o) {
   const std::string text =
       cage::updated_cage_config_text(original, o.out.empty() ? o.cage_file : o.out, fit, comment, uncertainty);
   if (o.out.empty()) {
-    fmt::print("(no --out: nothing written; the new [coil] table would be:)\n");
+    diag::print(stdout, "(no --out: nothing written; the new [coil] table would be:)\n");
     const auto begin = text.find("[coil]");
     const auto end = text.find("\n[", begin + 1);
-    fmt::print("{}\n", text.substr(begin, end == std::string::npos ? std::string::npos : end - begin));
+    diag::print(stdout, "{}\n", text.substr(begin, end == std::string::npos ? std::string::npos : end - begin));
   } else {
     write_text_file_atomically(o.out, text);
-    fmt::print("wrote {}\n", o.out);
+    diag::print(stdout, "wrote {}\n", o.out);
   }
   return exit_code::ok;
 }

@@ -5,6 +5,8 @@
 
 #include <fmt/core.h>
 
+#include "common/diagnostic_output.hpp"
+
 namespace hh::cli {
 
 void MagneticModelOptions::add_to(CLI::App& command) {
@@ -33,11 +35,11 @@ void warn_if_extrapolating(const scenarios::MagneticFieldModel& model, double mi
                   : fmt::format(fmt::runtime(format), a) + " to " + fmt::format(fmt::runtime(format), b);
   };
   if (!model.time_in_range(first_year) || !model.time_in_range(last_year))
-    fmt::print(stderr, "harness: warning: time {} is outside the validity of {} ({} to {}): extrapolating\n",
-               span(first_year, last_year, "{:.6f}"), model.name(), model.min_time_year(), model.max_time_year());
+    diag::print(stderr, "harness: warning: time {} is outside the validity of {} ({} to {}): extrapolating\n",
+                span(first_year, last_year, "{:.6f}"), model.name(), model.min_time_year(), model.max_time_year());
   if (!model.height_in_range(min_height_m) || !model.height_in_range(max_height_m))
-    fmt::print(stderr, "harness: warning: height {} m is outside the range of {} ({} to {} m): extrapolating\n",
-               span(min_height_m, max_height_m, "{:.0f}"), model.name(), model.min_height_m(), model.max_height_m());
+    diag::print(stderr, "harness: warning: height {} m is outside the range of {} ({} to {} m): extrapolating\n",
+                span(min_height_m, max_height_m, "{:.0f}"), model.name(), model.min_height_m(), model.max_height_m());
 }
 
 }  // namespace hh::cli

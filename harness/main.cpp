@@ -6,8 +6,10 @@
 
 #include <CLI/CLI.hpp>
 #include <fmt/core.h>
+#include <stdio_ext.h>
 
 #include "calib/errors.hpp"
+#include "common/diagnostic_output.hpp"
 #include "common/echo.hpp"
 #include "common/errors.hpp"
 #include "common/version.hpp"
@@ -24,9 +26,60 @@ void add_version_flags(CLI::App& app) {
   }
 }
 
+// The command's own exit code, unless what it produced on standard output could not be written whole (a full
+// disk, the reader gone): then 1. Diagnostics written with hh::diag are not products and never count here.
+int with_output_checked(int code) noexcept {
+  if (code != hh::exit_code::ok && code != hh::exit_code::verdict_failed) return code;
+  if (std::fflush(stdout) == 0 && !std::ferror(stdout)) return code;
+  hh::diag::print(stderr,
+                  "harness: standard output could not be written whole (disk full, or its reader went away)\n");
+  std::clearerr(stdout);
+  ::__fpurge(stdout);
+  return hh::exit_code::failure;
+}
+
+// The error handlers print with hh::diag, which never throws: a handler that threw while printing (stderr
+// closed) ended the process in std::terminate, SIGABRT, with the run record left `running`.
+int run_action(const hh::cli::Action& action) noexcept {
+  try {
+    return with_output_checked(action());
+  } catch (const hh::InputError& e) {
+    hh::diag::print(stderr, "harness: {}\n", hh::bounded_message(e.what()));
+    return hh::exit_code::bad_input;
+  } catch (const hh::calib::CalibrationRefused& e) {
+    hh::diag::print(stderr, "harness: cannot calibrate: {}\n", hh::bounded_message(e.what()));
+    return hh::exit_code::undetermined;
+  } catch (const hh::HardwareError& e) {
+    hh::diag::print(stderr, "harness: hardware failure: {}\n", hh::bounded_message(e.what()));
+    return hh::exit_code::hardware;
+  } catch (const hh::StopRequested& e) {
+    hh::diag::print(stderr, "harness: {}\n", hh::bounded_message(e.what()));
+    return hh::exit_code::signal_base + e.signal;
+  } catch (const std::logic_error& e) {
+    // A library's precondition (std::invalid_argument, std::logic_error) reaching here is a bug of the harness,
+    // not of the input: every input is checked and refused as hh::InputError before it gets that far.
+    hh::diag::print(stderr, "harness: internal error (a bug; please report it with the command line): {}\n",
+                    hh::bounded_message(e.what()));
+    return hh::exit_code::failure;
+  } catch (const std::exception& e) {
+    hh::diag::print(stderr, "harness: error: {}\n", hh::bounded_message(e.what()));
+    return hh::exit_code::failure;
+  } catch (...) {
+    hh::diag::print(stderr,
+                    "harness: internal error (a bug; please report it with the command line): an "
+                    "exception of unknown type\n");
+    return hh::exit_code::failure;
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  hh::diag::keep_standard_descriptors_open();
+  // A reader that goes away (`harness ... | head`) makes a write fail with EPIPE instead of killing the process
+  // (with the coils on, or half way through `cage off`): every command, not only those that install the stop
+  // signal's handlers.
+  std::signal(SIGPIPE, SIG_IGN);
   // Past a file-size limit (ulimit -f) a write must fail with EFBIG and be reported like a full disk, not kill
   // the process with the coils on: the store's error then ends the run through the safe stop.
   std::signal(SIGXFSZ, SIG_IGN);
@@ -65,8 +118,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForAllHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForVersion& e) {
-    fmt::print("{}\n", e.what());  // CLI11 2.1 prints it without the newline
-    return hh::exit_code::ok;
+    std::fputs((std::string(e.what()) + "\n").c_str(), stdout);  // CLI11 2.1 prints it without the newline
+    return with_output_checked(hh::exit_code::ok);
   } catch (const CLI::ParseError& e) {
     app.exit(e);  // prints the message and a hint to --help
     return hh::exit_code::bad_input;
@@ -74,31 +127,8 @@ int main(int argc, char** argv) {
 
   const hh::cli::Action* action = registry.chosen();
   if (!action) {
-    fmt::print(stderr, "harness: no command given (see harness --help)\n");
+    hh::diag::print(stderr, "harness: no command given (see harness --help)\n");
     return hh::exit_code::bad_input;
   }
-  try {
-    return (*action)();
-  } catch (const hh::InputError& e) {
-    fmt::print(stderr, "harness: {}\n", hh::bounded_message(e.what()));
-    return hh::exit_code::bad_input;
-  } catch (const hh::calib::CalibrationRefused& e) {
-    fmt::print(stderr, "harness: cannot calibrate: {}\n", hh::bounded_message(e.what()));
-    return hh::exit_code::undetermined;
-  } catch (const hh::HardwareError& e) {
-    fmt::print(stderr, "harness: hardware failure: {}\n", hh::bounded_message(e.what()));
-    return hh::exit_code::hardware;
-  } catch (const hh::StopRequested& e) {
-    fmt::print(stderr, "harness: {}\n", hh::bounded_message(e.what()));
-    return hh::exit_code::signal_base + e.signal;
-  } catch (const std::logic_error& e) {
-    // A library's precondition (std::invalid_argument, std::logic_error) reaching here is a bug of the harness,
-    // not of the input: every input is checked and refused as hh::InputError before it gets that far.
-    fmt::print(stderr, "harness: internal error (a bug; please report it with the command line): {}\n",
-               hh::bounded_message(e.what()));
-    return hh::exit_code::failure;
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "harness: error: {}\n", hh::bounded_message(e.what()));
-    return hh::exit_code::failure;
-  }
+  return run_action(*action);
 }

@@ -10,6 +10,7 @@
 #include <fmt/core.h>
 
 #include "analysis/run_record.hpp"
+#include "common/diagnostic_output.hpp"
 #include "common/echo.hpp"
 #include "common/errors.hpp"
 #include "harness/command_registry.hpp"
@@ -59,8 +60,7 @@ std::unique_ptr<LiveView> start_live_view(const RunArgs& a, runner::RunRequest& 
   options.bind_any = a.bind_any;
   options.read_only = a.live_read_only;
   v->server = std::make_unique<live::LiveServer>(v->feed, a.live_read_only ? nullptr : &v->control, options);
-  fmt::print("harness run: live view at {}{}\n", v->server->url(), a.live_read_only ? " (read-only)" : "");
-  std::fflush(stdout);
+  diag::print(stdout, "harness run: live view at {}{}\n", v->server->url(), a.live_read_only ? " (read-only)" : "");
   r.observer = v->publisher.observer(std::move(r.observer));
   if (!a.live_read_only) r.control = &v->control;
   return v;
@@ -71,10 +71,12 @@ int verdict_code(const analysis::RunAnalysis& a) {
   return a.verdict == store::Verdict::fail ? exit_code::verdict_failed : exit_code::ok;
 }
 
+// A summary, not the product (the files are): best-effort, as every diagnostic.
 void print_report(const reports::WrittenReports& w) {
-  fmt::print("verdict: {}\n", store::to_string(w.analysis.verdict));
-  for (const auto& s : w.analysis.sensors) fmt::print("  {}: {}\n", s.name, store::to_string(s.verdict));
-  fmt::print("results: {}\nreport: {}\n", w.results_json.string(), w.report_html.string());
+  std::string text = fmt::format("verdict: {}\n", store::to_string(w.analysis.verdict));
+  for (const auto& s : w.analysis.sensors) text += fmt::format("  {}: {}\n", s.name, store::to_string(s.verdict));
+  text += fmt::format("results: {}\nreport: {}\n", w.results_json.string(), w.report_html.string());
+  diag::write(stdout, text);
 }
 
 int run(const RunArgs& a) {
@@ -112,24 +114,25 @@ int run(const RunArgs& a) {
   if (!o.start_recorded) {
     // The store failed before the first set point (disk full): nothing was energised, nothing measured.
     if (o.resumed)
-      fmt::print(stderr,
-                 "harness run: cannot record the run: {}; the cage is de-energised; nothing new was recorded and "
-                 "every committed set point is kept: free space, then resume with: harness run --resume {}\n",
-                 bounded_message(o.failure), o.dir.string());
+      diag::notice(fmt::format(
+          "harness run: cannot record the run: {}; the cage is de-energised; nothing new was recorded and "
+          "every committed set point is kept: free space, then resume with: harness run --resume {}\n",
+          bounded_message(o.failure), o.dir.string()));
     else
-      fmt::print(stderr,
-                 "harness run: cannot record the run: {}; the cage is de-energised; nothing was recorded ({}): "
-                 "free space, then run it again\n",
-                 bounded_message(o.failure),
-                 o.dir_removed ? o.dir.string() + " removed again" : "run.sqlite removed from " + o.dir.string());
+      diag::notice(fmt::format(
+          "harness run: cannot record the run: {}; the cage is de-energised; nothing was recorded ({}): "
+          "free space, then run it again\n",
+          bounded_message(o.failure),
+          o.dir_removed ? o.dir.string() + " removed again" : "run.sqlite removed from " + o.dir.string()));
     return exit_code::failure;
   }
   if (o.resumed_existing)
-    fmt::print(stderr, "harness run: {} already holds this run (same scenario, cage, mode, seed): {}\n",
-               o.dir.string(),
-               o.nothing_to_run ? "complete, nothing run again; its report is written from the record"
-                                : "resumed after its last committed set point");
-  fmt::print(
+    diag::notice(fmt::format("harness run: {} already holds this run (same scenario, cage, mode, seed): {}\n",
+                             o.dir.string(),
+                             o.nothing_to_run ? "complete, nothing run again; its report is written from the record"
+                                              : "resumed after its last committed set point"));
+  diag::print(
+      stdout,
       "run {}: {} of {} set points in {:.2f} s ({:.2f} s of campaign time for {:.1f} s of settle + dwell asked "
       "for) ({})\n",
       store::to_string(o.status), o.setpoints_done, o.setpoints_planned, o.wall_s, o.campaign_s, o.requested_s,
@@ -142,34 +145,40 @@ int run(const RunArgs& a) {
     print_report(*w);
   } catch (const std::exception& e) {
     if (o.status == store::RunStatus::complete) throw;
-    fmt::print(stderr, "harness run: no report: {}\n", bounded_message(e.what()));
+    diag::notice(fmt::format("harness run: no report: {}\n", bounded_message(e.what())));
   }
   if (o.status == store::RunStatus::interrupted && !o.stopped_by.empty()) {
-    fmt::print(stderr,
-               "harness run: stopped at {} (--stop-on-sensor-fault); the cage is de-energised; resume with: "
-               "harness run --resume {}\n",
-               o.stopped_by, o.dir.string());
+    diag::notice(
+        fmt::format("harness run: stopped at {} (--stop-on-sensor-fault); the cage is de-energised; resume with: "
+                    "harness run --resume {}\n",
+                    o.stopped_by, o.dir.string()));
     return exit_code::hardware;
   }
   if (o.status == store::RunStatus::interrupted) {
-    fmt::print(
-        stderr,
+    diag::notice(fmt::format(
         "harness run: interrupted by signal {}; the cage is de-energised; resume with: harness run --resume {}\n",
-        o.signal, o.dir.string());
+        o.signal, o.dir.string()));
     return exit_code::signal_base + o.signal;
   }
   if (o.status == store::RunStatus::failed && o.store_failed) {
-    fmt::print(stderr,
-               "harness run: cannot record the run: {}; the cage is de-energised; {}; every committed set point "
-               "is kept: free space, then resume with: harness run --resume {}\n",
-               bounded_message(o.failure),
-               o.status_recorded ? "the run is marked failed" : "the run could not be marked failed", o.dir.string());
+    diag::notice(fmt::format(
+        "harness run: cannot record the run: {}; the cage is de-energised; {}; every committed set point "
+        "is kept: free space, then resume with: harness run --resume {}\n",
+        bounded_message(o.failure),
+        o.status_recorded ? "the run is marked failed" : "the run could not be marked failed", o.dir.string()));
+    return exit_code::failure;
+  }
+  if (o.status == store::RunStatus::failed && o.unexpected) {
+    diag::notice(fmt::format(
+        "harness run: error: {}; the cage is de-energised; the run is marked failed; resume with: harness run "
+        "--resume {}\n",
+        bounded_message(o.failure), o.dir.string()));
     return exit_code::failure;
   }
   if (o.status == store::RunStatus::failed) {
-    fmt::print(stderr,
-               "harness run: hardware failure: {}; the cage is de-energised; resume with: harness run --resume {}\n",
-               bounded_message(o.failure), o.dir.string());
+    diag::notice(fmt::format(
+        "harness run: hardware failure: {}; the cage is de-energised; resume with: harness run --resume {}\n",
+        bounded_message(o.failure), o.dir.string()));
     return exit_code::hardware;
   }
   return verdict_code(w->analysis);
@@ -266,7 +275,7 @@ void add_run_commands(CLI::App& app, CommandRegistry& registry) {
       "  harness export runs/smoke --csv runs/smoke/csv");
   registry.add(export_cmd, [export_dir, csv_dir] {
     for (const auto& f : reports::export_csv(analysis::load_run(*export_dir), *csv_dir))
-      fmt::print("{}\n", f.string());
+      diag::print(stdout, "{}\n", f.string());
     return exit_code::ok;
   });
 }

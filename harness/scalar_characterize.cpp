@@ -11,6 +11,7 @@
 
 #include "cage/characterization.hpp"
 #include "cage/scalar_characterization.hpp"
+#include "common/diagnostic_output.hpp"
 #include "common/errors.hpp"
 #include "common/file_text.hpp"
 #include "common/stop_signal.hpp"
@@ -25,41 +26,41 @@ namespace {
 constexpr double arcsec_per_rad = 180.0 * 3600.0 / 3.14159265358979323846;
 
 void progress_line(std::size_t done, std::size_t total, const cage::ScalarPoint& pt) {
-  fmt::print(stderr, "harness: characterize {}/{}: I = [{:+.3f}, {:+.3f}, {:+.3f}] A -> |B| = {:.5f} µT\n", done,
-             total, pt.currents_A.x(), pt.currents_A.y(), pt.currents_A.z(), pt.magnitude_uT);
+  diag::print(stderr, "harness: characterize {}/{}: I = [{:+.3f}, {:+.3f}, {:+.3f}] A -> |B| = {:.5f} µT\n", done,
+              total, pt.currents_A.x(), pt.currents_A.y(), pt.currents_A.z(), pt.magnitude_uT);
 }
 
 void print_result(const cage::ScalarCoilFit& fit, const cage::CageConfig& config, const std::string& name,
                   const cage::CageConsistency& consistency, const cage::sim::SimTruth* truth) {
   const cage::CoilGeometry configured = cage::coil_geometry(config.coil_matrix_uT_per_A);
-  fmt::print(
-      "scalar characterisation of cage '{}' against {}: {} points, |B| residual RMS {:.3f} nT, chi2 {:.1f} "
-      "for {} dof (p = {:.3g})\n",
-      config.name, name, fit.points, fit.residual_rms_nT, fit.chi2, fit.dof, fit.chi2_p);
+  diag::print(stdout,
+              "scalar characterisation of cage '{}' against {}: {} points, |B| residual RMS {:.3f} nT, chi2 {:.1f} "
+              "for {} dof (p = {:.3g})\n",
+              config.name, name, fit.points, fit.residual_rms_nT, fit.chi2, fit.dof, fit.chi2_p);
   const char* axes[] = {"x", "y", "z"};
   const char* pairs[] = {"x-y", "x-z", "y-z"};
   for (int j = 0; j < 3; ++j)
-    fmt::print("  coil constant {}: {:.5f} ± {:.5f} µT/A (configured {:.5f}: {:+.0f} ± {:.0f} ppm)\n", axes[j],
-               fit.geometry.coil_constant_uT_per_A(j), fit.coil_constant_sigma_uT_per_A(j),
-               configured.coil_constant_uT_per_A(j), consistency.coil_constant_error_ppm(j),
-               consistency.coil_constant_sigma_ppm(j));
+    diag::print(stdout, "  coil constant {}: {:.5f} ± {:.5f} µT/A (configured {:.5f}: {:+.0f} ± {:.0f} ppm)\n",
+                axes[j], fit.geometry.coil_constant_uT_per_A(j), fit.coil_constant_sigma_uT_per_A(j),
+                configured.coil_constant_uT_per_A(j), consistency.coil_constant_error_ppm(j),
+                consistency.coil_constant_sigma_ppm(j));
   for (int q = 0; q < 3; ++q)
-    fmt::print("  orthogonality {}: {:+.1f} ± {:.1f} arcsec (configured {:+.1f}: {:+.1f} ± {:.1f} arcsec)\n",
-               pairs[q], fit.geometry.orthogonality_rad(q) * arcsec_per_rad,
-               fit.orthogonality_sigma_rad(q) * arcsec_per_rad, configured.orthogonality_rad(q) * arcsec_per_rad,
-               consistency.orthogonality_error_arcsec(q), consistency.orthogonality_sigma_arcsec(q));
-  fmt::print("the configured cage is {} with it (chi2 {:.1f} for 6, p = {:.3g}): {}\n",
-             consistency.consistent ? "consistent" : "NOT consistent", consistency.chi2, consistency.chi2_p,
-             consistency.basis);
+    diag::print(stdout, "  orthogonality {}: {:+.1f} ± {:.1f} arcsec (configured {:+.1f}: {:+.1f} ± {:.1f} arcsec)\n",
+                pairs[q], fit.geometry.orthogonality_rad(q) * arcsec_per_rad,
+                fit.orthogonality_sigma_rad(q) * arcsec_per_rad, configured.orthogonality_rad(q) * arcsec_per_rad,
+                consistency.orthogonality_error_arcsec(q), consistency.orthogonality_sigma_arcsec(q));
+  diag::print(stdout, "the configured cage is {} with it (chi2 {:.1f} for 6, p = {:.3g}): {}\n",
+              consistency.consistent ? "consistent" : "NOT consistent", consistency.chi2, consistency.chi2_p,
+              consistency.basis);
   if (truth) {
     const cage::CoilGeometry t = cage::coil_geometry(truth->coil_matrix_uT_per_A);
-    fmt::print(
-        "simulator truth: coil constants [{:.5f}, {:.5f}, {:.5f}] µT/A, orthogonality [{:+.1f}, {:+.1f}, "
-        "{:+.1f}] arcsec (supply gains [{:.6f}, {:.6f}, {:.6f}] scale what the fit sees)\n",
-        t.coil_constant_uT_per_A(0), t.coil_constant_uT_per_A(1), t.coil_constant_uT_per_A(2),
-        t.orthogonality_rad(0) * arcsec_per_rad, t.orthogonality_rad(1) * arcsec_per_rad,
-        t.orthogonality_rad(2) * arcsec_per_rad, truth->supplies[0].gain, truth->supplies[1].gain,
-        truth->supplies[2].gain);
+    diag::print(stdout,
+                "simulator truth: coil constants [{:.5f}, {:.5f}, {:.5f}] µT/A, orthogonality [{:+.1f}, {:+.1f}, "
+                "{:+.1f}] arcsec (supply gains [{:.6f}, {:.6f}, {:.6f}] scale what the fit sees)\n",
+                t.coil_constant_uT_per_A(0), t.coil_constant_uT_per_A(1), t.coil_constant_uT_per_A(2),
+                t.orthogonality_rad(0) * arcsec_per_rad, t.orthogonality_rad(1) * arcsec_per_rad,
+                t.orthogonality_rad(2) * arcsec_per_rad, truth->supplies[0].gain, truth->supplies[1].gain,
+                truth->supplies[2].gain);
   }
 }
 
@@ -98,16 +99,16 @@ int run_scalar_characterize(const ScalarCharacterizeRequest& r) {
   const std::string text = cage::updated_cage_config_text(original, r.out.empty() ? r.cage_file : r.out,
                                                           fit.matrix_uT_per_A, fit.ambient_uT, uncertainty, comment);
   if (r.out.empty()) {
-    fmt::print("(no --out: nothing written; the new [coil] and [uncertainty] tables would be:)\n");
+    diag::print(stdout, "(no --out: nothing written; the new [coil] and [uncertainty] tables would be:)\n");
     for (const char* table : {"[coil]", "[uncertainty]"}) {
       const auto begin = text.find(std::string("\n") + table + "\n") + 1;  // the header, not a mention
       const auto end = text.find("\n[", begin + 1);
-      fmt::print("{}\n", text.substr(begin, end == std::string::npos ? std::string::npos : end - begin));
+      diag::print(stdout, "{}\n", text.substr(begin, end == std::string::npos ? std::string::npos : end - begin));
     }
     return exit_code::ok;
   }
   write_text_file_atomically(r.out, text);
-  fmt::print("wrote {}\n", r.out);
+  diag::print(stdout, "wrote {}\n", r.out);
   return exit_code::ok;
 }
 

@@ -15,6 +15,7 @@
 #include <fmt/ostream.h>
 #include <nlohmann/json.hpp>
 
+#include "common/diagnostic_output.hpp"
 #include "common/errors.hpp"
 #include "common/stop_signal.hpp"
 #include "harness/command_registry.hpp"
@@ -204,7 +205,7 @@ int run_read(const ReadOptions& o) {
   }
   if (!o.csv.empty()) fmt::print(info, "wrote {}\n", o.csv);
   if (o.rate_hz > 0 && rate > 0 && rate < 0.98 * o.rate_hz)
-    fmt::print(stderr, "harness: warning: asked for {:g} Hz, the bus sustained {:.1f} Hz\n", o.rate_hz, rate);
+    diag::print(stderr, "harness: warning: asked for {:g} Hz, the bus sustained {:.1f} Hz\n", o.rate_hz, rate);
   if (summary.flagged() > 0)
     throw HardwareError(fmt::format(
         "{} of {} samples flagged ({} saturated: an axis beyond ±{:g} µT; {} frozen: output repeating bit for bit) "

@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "common/diagnostic_output.hpp"
 #include "common/errors.hpp"
 #include "common/time_format.hpp"
 #include "runner/campaign_session.hpp"
@@ -185,7 +186,7 @@ std::unique_ptr<CampaignSession> open_campaign(const RunRequest& request) {
                                    plan.scenario.file.string(), plan.scenario.sample_rate_Hz, name,
                                    m->max_rate_hz()));
   if (request.progress)
-    fmt::print(
+    diag::print(
         stderr, "harness run: {} set points, planned {:.1f} min of settle and dwell (plus ramps and bus)\n",
         plan.scenario.setpoints.size() - static_cast<std::size_t>(s.store ? s.store->committed_setpoints() : 0),
         plan.scenario.planned_s() / 60);

@@ -103,6 +103,12 @@ RunOutcome run_campaign(const RunRequest& request) {
     outcome.status = store::RunStatus::failed;
     outcome.failure = e.what();
     outcome.store_failed = true;
+  } catch (const std::exception& e) {
+    // Anything else (a bug, memory exhausted): the run still ends here, through close_campaign's safe stop and
+    // its record, not by unwinding past them with the run left `running`.
+    outcome.status = store::RunStatus::failed;
+    outcome.failure = e.what();
+    outcome.unexpected = true;
   }
   outcome.setpoints_done = done;
   session->live_warning = nullptr;                              // the progress display ends with this function

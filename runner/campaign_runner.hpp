@@ -98,6 +98,9 @@ struct RunOutcome {
   // and the failure event are recorded only when the store still takes the few bytes they need.
   bool store_failed = false;
   bool status_recorded = true;
+  // failed on an error that is neither the hardware's, the input's nor the store's (a bug, memory exhausted):
+  // still through the safe stop and recorded, resumable; `failure` says what.
+  bool unexpected = false;
   // false: the store failed while the start of the session was being recorded. A new run then recorded
   // nothing (its run.sqlite is removed, and DIR too when this run created it); a resumed run keeps every set
   // point it had. Nothing was energised: the rig is torn down before the campaign's first command.

@@ -6,6 +6,8 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include "common/diagnostic_output.hpp"
+
 namespace hh::runner {
 
 std::string format_duration(double s) {
@@ -39,15 +41,13 @@ void Progress::update(int done) {
                        std::string(static_cast<std::size_t>(filled), '#'),
                        std::string(static_cast<std::size_t>(width - filled), '.'), done, total_,
                        format_duration(elapsed), format_duration(eta));
-    fmt::print(out_, "\r{}", bar_);
-    std::fflush(out_);
+    diag::print(out_, "\r{}", bar_);
     return;
   }
   const int decile = static_cast<int>(fraction * 10);
   if (decile != last_decile_ || now - last_line_ > std::chrono::seconds(10) || done == total_) {
-    fmt::print(out_, "set point {}/{} ({:.0f} %), elapsed {}, ETA {}\n", done, total_, 100 * fraction,
-               format_duration(elapsed), format_duration(eta));
-    std::fflush(out_);
+    diag::print(out_, "set point {}/{} ({:.0f} %), elapsed {}, ETA {}\n", done, total_, 100 * fraction,
+                format_duration(elapsed), format_duration(eta));
     last_decile_ = decile;
     last_line_ = now;
   }
@@ -56,17 +56,13 @@ void Progress::update(int done) {
 void Progress::warn(const std::string& message) {
   if (!warn_out_) return;
   // On a terminal: clear the bar's line, print the warning, draw the bar again below it.
-  if (tty_ && warn_out_ == out_ && !bar_.empty()) fmt::print(out_, "\r\033[K");
-  fmt::print(warn_out_, "warning: {}\n", message);
-  if (tty_ && warn_out_ == out_ && !bar_.empty()) fmt::print(out_, "{}", bar_);
-  std::fflush(warn_out_);
+  const bool redraw = tty_ && warn_out_ == out_ && !bar_.empty();
+  diag::print(warn_out_, "{}warning: {}\n{}", redraw ? "\r\033[K" : "", message, redraw ? bar_ : "");
 }
 
 void Progress::finish(const std::string& message) {
   if (!out_) return;
-  if (tty_) fmt::print(out_, "\n");
-  fmt::print(out_, "{}\n", message);
-  std::fflush(out_);
+  diag::print(out_, "{}{}\n", tty_ ? "\n" : "", message);
 }
 
 }  // namespace hh::runner

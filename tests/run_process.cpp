@@ -131,6 +131,35 @@ ProcessResult run_process(const std::vector<std::string>& argv, const std::strin
   return result;
 }
 
+ProcessResult run_with_dead_output(const std::vector<std::string>& argv, bool both) {
+  int dead[2], err_pipe[2];
+  if (pipe2(dead, O_CLOEXEC) || pipe2(err_pipe, O_CLOEXEC)) throw std::runtime_error("pipe failed");
+  close(dead[0]);  // the reader is gone before the first write
+  pid_t pid = -1;
+  try {
+    pid = spawn(argv, -1, dead[1], both ? dead[1] : err_pipe[1], {});
+  } catch (...) {
+    for (int fd : {dead[1], err_pipe[0], err_pipe[1]}) close(fd);
+    throw;
+  }
+  close(dead[1]);
+  close(err_pipe[1]);
+  ProcessResult result;
+  char buffer[4096];
+  for (ssize_t n; (n = read(err_pipe[0], buffer, sizeof buffer)) != 0;) {
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) break;
+    result.err.append(buffer, static_cast<std::size_t>(n));
+  }
+  close(err_pipe[0]);
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  result.term_signal = WIFSIGNALED(status) ? WTERMSIG(status) : 0;
+  return result;
+}
+
 ProcessResult run_harness(const std::vector<std::string>& args, const std::string& input) {
   std::vector<std::string> argv{HARNESS_BIN_PATH};
   argv.insert(argv.end(), args.begin(), args.end());
@@ -157,8 +186,8 @@ BackgroundProcess::~BackgroundProcess() {
     kill(pid_, SIGKILL);
     waitpid(pid_, nullptr, 0);
   }
-  close(out_fd_);
-  close(err_fd_);
+  if (out_fd_ >= 0) close(out_fd_);
+  if (err_fd_ >= 0) close(err_fd_);
 }
 
 bool BackgroundProcess::pump(double timeout_s) {
@@ -185,6 +214,23 @@ bool BackgroundProcess::wait_for_output(const std::string& text, double timeout_
     pump(left);
   }
   return true;
+}
+
+bool BackgroundProcess::wait_for_error(const std::string& text, double timeout_s) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s * time_factor());
+  while (result_.err.find(text) == std::string::npos) {
+    const double left = std::chrono::duration<double>(end - std::chrono::steady_clock::now()).count();
+    if (left <= 0) return false;
+    pump(left);
+  }
+  return true;
+}
+
+void BackgroundProcess::close_output() {
+  for (int* fd : {&out_fd_, &err_fd_}) {
+    if (*fd >= 0) close(*fd);
+    *fd = -1;  // poll() skips a negative descriptor
+  }
 }
 
 void BackgroundProcess::signal(int signal_number) { kill(pid_, signal_number); }

@@ -21,6 +21,10 @@ struct ProcessResult {
 // Runs argv[0] with the arguments (no shell). `input` is written to its standard input.
 [[nodiscard]] ProcessResult run_process(const std::vector<std::string>& argv, const std::string& input = "");
 
+// Runs argv with standard output (and standard error, `both`) on a pipe whose reader has gone: every write fails
+// with EPIPE from the start. The output so lost is not collected; with `both` false stderr is.
+[[nodiscard]] ProcessResult run_with_dead_output(const std::vector<std::string>& argv, bool both = false);
+
 // Runs build/bin/harness with the arguments.
 [[nodiscard]] ProcessResult run_harness(const std::vector<std::string>& args, const std::string& input = "");
 
@@ -36,6 +40,11 @@ class BackgroundProcess {
 
   // Reads stdout until it contains `text` (true) or timeout_s (x time_factor()) passes (false).
   bool wait_for_output(const std::string& text, double timeout_s = 10);
+  // The same on stderr.
+  bool wait_for_error(const std::string& text, double timeout_s = 10);
+  // The reader goes away: both pipes' read ends closed, so that the program's next write fails (EPIPE), as under
+  // `2>&1 | head -1` once head has exited. Nothing more is collected.
+  void close_output();
   void signal(int signal_number);
   // Waits for the exit (SIGKILL after timeout_s x time_factor()) and returns everything it printed.
   ProcessResult finish(double timeout_s = 30);

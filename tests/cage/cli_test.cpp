@@ -145,6 +145,63 @@ TEST_CASE("a reader that goes away (cage set | head -c 1) does not leave the coi
   sim.stop();
 }
 
+TEST_CASE("cage set, cage off, characterize and doctor whose reader has gone: coils off, the command's own exit",
+          "[cage][cli][signal][lost-output]") {
+  // Issue 24: a write to a pipe whose reader has gone threw (fmt::print), and main's handler threw again while
+  // printing it: SIGABRT. `cage off` and the others died of SIGPIPE (141) where it was not ignored.
+  SimProcess sim;
+  using hh::test::run_with_dead_output;
+  const std::string cage_file = sim.cage_file.string();
+  SECTION("cage set: held, de-energised, exit 0") {
+    const ProcessResult set = run_with_dead_output(
+        {harness, "cage", "set", "--cage", cage_file, "--field=-20,30,40", "--hold", "0.3"}, true);
+    CHECK(set.term_signal == 0);
+    CHECK(set.exit_code == 0);
+    CHECK(everything_off(status_json(sim.cage_file)));
+  }
+  SECTION("cage set stopped by SIGINT after its reader went away: 130, off") {
+    BackgroundProcess set({harness, "cage", "set", "--cage", cage_file, "--field", "10,20,30"});
+    REQUIRE(set.wait_for_output("holding until"));
+    set.close_output();
+    set.signal(SIGINT);
+    const ProcessResult r = set.finish();
+    CHECK(r.term_signal == 0);
+    CHECK(r.exit_code == 130);
+    CHECK(everything_off(status_json(sim.cage_file)));
+  }
+  SECTION("cage off after a crash: every device off, exit 0 (not 141)") {
+    BackgroundProcess set({harness, "cage", "set", "--cage", cage_file, "--field", "10,20,30"});
+    REQUIRE(set.wait_for_output("holding until"));
+    set.signal(SIGKILL);  // a crash: the coils stay on
+    (void)set.finish();
+    CHECK_FALSE(everything_off(status_json(sim.cage_file)));
+    const ProcessResult off = run_with_dead_output({harness, "cage", "off", "--cage", cage_file});
+    INFO(off.err);
+    CHECK(off.term_signal == 0);
+    CHECK(off.exit_code == 0);
+    CHECK(everything_off(status_json(sim.cage_file)));
+  }
+  SECTION("characterize: fitted and written, exit 0") {
+    TempDir dir;
+    const std::string out = dir.path() + "/characterized.toml";
+    const ProcessResult r =
+        run_with_dead_output({harness, "characterize", "--cage", hh::cage::test::example_path("sim.toml"),
+                              "--reference", "sim", "--samples", "3", "--out", out},
+                             true);
+    CHECK(r.term_signal == 0);
+    CHECK(r.exit_code == 0);
+    CHECK(hh::cage::load_cage_config(out).name == hh::cage::test::example_config().name);
+  }
+  SECTION("doctor: its checklist is its product, lost: exit 1, said on stderr") {
+    const ProcessResult r =
+        run_with_dead_output({harness, "doctor", "--sim", "--cage", hh::cage::test::example_path("sim.toml")});
+    CHECK(r.term_signal == 0);
+    CHECK(r.exit_code == 1);
+    CHECK(r.err.find("standard output could not be written whole") != std::string::npos);
+  }
+  sim.stop();
+}
+
 TEST_CASE("cage status as a table while relays are closed", "[cage][cli]") {
   SimProcess sim;
   BackgroundProcess set({harness, "cage", "set", "--cage", sim.cage_file.string(), "--field", "10,20,30"});

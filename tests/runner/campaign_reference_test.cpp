@@ -118,11 +118,13 @@ Campaign run(const TempDir& dir, const std::string& name, const std::string& cag
 // Reads the true |B| like the simulated instrument, and fails on its `fail_at`-th reading.
 class FailingReference final : public sensors::ScalarReference {
  public:
-  FailingReference(std::function<Eigen::Vector3d()> field, int fail_at)
-      : field_(std::move(field)), fail_at_(fail_at) {}
+  // `unexpected`: an error that is neither the hardware's nor the input's (a bug, memory exhausted).
+  FailingReference(std::function<Eigen::Vector3d()> field, int fail_at, bool unexpected = false)
+      : field_(std::move(field)), fail_at_(fail_at), unexpected_(unexpected) {}
   [[nodiscard]] std::string name() const override { return "failing reference"; }
   [[nodiscard]] double read_magnitude_uT() override {
-    if (++reads_ >= fail_at_) throw HardwareError("/dev/ttyUSB9: no complete line within 3 s");
+    if (++reads_ >= fail_at_ && unexpected_) throw std::length_error("vector::_M_realloc_insert");
+    if (reads_ >= fail_at_) throw HardwareError("/dev/ttyUSB9: no complete line within 3 s");
     return field_().norm();
   }
   [[nodiscard]] double stated_sigma_uT() const override { return 1e-4; }
@@ -130,6 +132,7 @@ class FailingReference final : public sensors::ScalarReference {
  private:
   std::function<Eigen::Vector3d()> field_;
   int fail_at_, reads_ = 0;
+  bool unexpected_;
 };
 
 }  // namespace
@@ -261,6 +264,41 @@ TEST_CASE("a reference that fails mid-run stops the run safely, keeps what was c
     strong += Eigen::Vector3d(p.commanded_uT[0], p.commanded_uT[1], p.commanded_uT[2]).norm() >= 10;
   CHECK(s.reference_readings().size() == strong);
   CHECK(s.meta("reference_connection") == "sim?noise_nT=0.05");
+}
+
+TEST_CASE("an unexpected error mid-run still ends the run through the safe stop, recorded failed with its event",
+          "[runner][lost-output]") {
+  // Issue 24: an exception of no kind the runner knew (there: fmt's system_error from a closed stderr) unwound
+  // past close_campaign: no safe-stop event, the run left `running`.
+  TempDir dir;
+  runner::RunRequest r;
+  r.scenario_file = dir.write("s.toml", scenario(dir.write("cage.toml", cage_stating(kStated005)), kReference));
+  r.sim = true;
+  r.out_dir = dir.path() + "/run";
+  r.progress = false;
+  r.make_reference = [](const sensors::ScalarReferenceSpec&, const std::function<Eigen::Vector3d()>& field) {
+    return std::make_unique<FailingReference>(field, 2 * 5 + 1, true);
+  };
+  double current_after = -1;
+  r.observer.before_teardown = [&](runner::Rig& rig) {
+    current_after = rig.simulated_coil_currents_A().cwiseAbs().maxCoeff();
+  };
+  const runner::RunOutcome o = runner::run_campaign(r);
+  CHECK(o.status == store::RunStatus::failed);
+  CHECK(o.unexpected);
+  CHECK_THAT(o.failure, Contains("_M_realloc_insert"));
+  CHECK(current_after < 1e-6);
+  const store::RunStore s = store::RunStore::open(*r.out_dir);
+  CHECK(s.meta("status") == "failed");
+  CHECK(s.committed_setpoints() == 6);
+  bool failed_event = false, safe_stop = false;
+  for (const auto& e : s.events()) {
+    failed_event = failed_event || (e.source == "runner" && e.message == "run failed: vector::_M_realloc_insert");
+    safe_stop = safe_stop || (e.source == "cage:cage" && e.message.find("safe stop (run failed): outputs off, "
+                                                                        "relays open") != std::string::npos);
+  }
+  CHECK(failed_event);
+  CHECK(safe_stop);
 }
 
 TEST_CASE("a malformed [campaign.reference] is refused before anything exists, naming file, line and key",
