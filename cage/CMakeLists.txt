@@ -7,6 +7,7 @@ add_library(hh_cage STATIC
   cage_uncertainty.cpp
   cage_event.cpp
   characterization.cpp
+  characterization_check.cpp
   current_plan.cpp
   force_off.cpp
   ramp.cpp

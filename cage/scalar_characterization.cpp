@@ -205,6 +205,7 @@ std::vector<ScalarPoint> run_scalar_characterization(Cage& cage, ScalarSampler& 
   for (const auto& currents : design) {
     const FieldResult r = cage.apply_currents(currents);
     if (reference.discard_pending) reference.discard_pending();
+    if (reference.expect_uT) reference.expect_uT(r.predicted_field_uT.norm());
     double sum = 0;
     double sum2 = 0;
     for (int s = 0; s < samples_per_point; ++s) {

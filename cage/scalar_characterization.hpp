@@ -71,7 +71,10 @@ struct ScalarSampler {
   std::string name;
   std::function<double()> read_uT;        // one reading of |B| (µT)
   std::function<void()> discard_pending;  // drop readings taken before now; may be empty
-  double sigma_uT = 0;                    // stated σ of one reading
+  // The |B| the configured cage predicts for the next readings, for the instrument's plausibility check
+  // (a wrong unit, a column that is not the field); may be empty.
+  std::function<void(double magnitude_uT)> expect_uT;
+  double sigma_uT = 0;  // stated σ of one reading
 };
 using ScalarProgress = std::function<void(std::size_t done, std::size_t total, const ScalarPoint&)>;
 // Drives the scalar design through the cage (the safety owner; everything checked before energising), averages

@@ -33,6 +33,13 @@ if(NOT LIBCRYPTO_FOUND)
   harness_missing("OpenSSL libcrypto (SHA-256 of input files)" "libssl-dev")
 endif()
 
+# RE2: the scalar reference's pattern= runs on an instrument's lines in time linear in their length, whatever the
+# pattern (std::regex backtracks: exponential time on a crafted pattern or line).
+pkg_check_modules(RE2 QUIET IMPORTED_TARGET re2)
+if(NOT RE2_FOUND)
+  harness_missing("RE2" "libre2-dev")
+endif()
+
 pkg_check_modules(HIDAPI QUIET IMPORTED_TARGET hidapi-hidraw)
 if(NOT HIDAPI_FOUND)
   harness_missing("hidapi (hidapi-hidraw)" "libhidapi-dev")

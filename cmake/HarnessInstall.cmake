@@ -48,7 +48,7 @@ set(HARNESS_EXPORTED_LIBRARIES
 # How the package config finds each external dependency, by the namespace of the target we link
 # (cmake/HelmholtzHarnessConfig.cmake.in has the matching find call for every key).
 set(harness_external_keys Eigen3 Qhull Threads tomlplusplus nlohmann_json FastFloat fmt SQLite MODBUS HIDAPI
-                          GEOGRAPHICLIB LIBCRYPTO CPPHTTPLIB)
+                          RE2 GEOGRAPHICLIB LIBCRYPTO CPPHTTPLIB)
 
 set(HARNESS_PACKAGE_COMPONENTS "")
 set(HARNESS_PACKAGE_DEPENDENCIES "")

@@ -1,12 +1,17 @@
 // SPDX-License-Identifier: MIT
 #include "harness/cage_cli.hpp"
 
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
 #include <vector>
 
 #include <fmt/format.h>
+#include <unistd.h>
 
 #include "common/diagnostic_output.hpp"
 #include "common/echo.hpp"
@@ -22,6 +27,37 @@ cage::EventSink stderr_event_sink() {
     if (e.thrown) return;  // the error that follows says it; once is enough
     diag::print(stderr, "harness: [{}] {}: {}\n", cage::to_string(e.kind), e.source, e.message);
   };
+}
+
+void check_cage_output_file(const std::string& file) {
+  namespace fs = std::filesystem;
+  const fs::path path(file);
+  std::error_code ec;
+  const fs::file_status status = fs::status(path, ec);
+  if (fs::exists(status)) {
+    if (fs::is_directory(status)) throw InputError(fmt::format("--out {}: is a directory", echo(file)));
+    if (!fs::is_regular_file(status))
+      throw InputError(
+          fmt::format("--out {}: not a regular file (a device or a pipe): refusing to write it", echo(file)));
+    try {
+      (void)cage::load_cage_config(file);
+    } catch (const InputError& e) {
+      throw InputError(fmt::format(
+          "--out {}: exists and is not a cage configuration ({}): refusing to overwrite it; give a new file or "
+          "the cage file itself",
+          echo(file), e.what()));
+    }
+  }
+  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  if (!fs::is_directory(dir, ec))
+    throw InputError(fmt::format("--out {}: no directory {}", echo(file), echo(dir.string())));
+  std::string probe = (dir / ".harness-write-check-XXXXXX").string();
+  const int fd = ::mkstemp(probe.data());
+  if (fd < 0)
+    throw InputError(
+        fmt::format("--out {}: cannot write in {}: {}", echo(file), echo(dir.string()), std::strerror(errno)));
+  ::close(fd);
+  ::unlink(probe.c_str());
 }
 
 cage::CageConfig load_cage_with_ambient(const std::string& file) { return runner::load_cage_with_ambient(file); }

@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: MIT
 // harness characterize: measure the coil matrix and the ambient field with a reference magnetometer.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "cage/characterization.hpp"
+#include "cage/characterization_check.hpp"
 #include "common/diagnostic_output.hpp"
 #include "common/errors.hpp"
 #include "common/file_text.hpp"
@@ -109,6 +112,7 @@ int run_characterize(const CharacterizeOptions& o) {
   if (!(o.current_fraction > 0 && o.current_fraction <= 1))
     throw InputError(fmt::format("--current-fraction {}: must be in (0, 1]", o.current_fraction));
   const std::string original = read_text_file(o.cage_file);
+  if (!o.out.empty()) check_cage_output_file(o.out);  // before anything is energised
   stop_signal::install();
 
   runner::CharacterizeRequest request;
@@ -126,6 +130,12 @@ int run_characterize(const CharacterizeOptions& o) {
   const cage::CoilModelFit& fit = result.fit;
   const std::string& reference_name = result.reference_name;
   print_fit(fit, config, reference_name, result.truth ? &*result.truth : nullptr, result.end_time_s);
+  double sum2 = 0;
+  for (const auto& p : result.points) sum2 += p.mean_field_uT.squaredNorm();
+  cage::refuse_absurd_characterization(
+      fit.matrix_uT_per_A, fit.ambient_uT, config.coil_matrix_uT_per_A, fit.residual_rms_uT.norm(),
+      std::sqrt(sum2 / static_cast<double>(std::max<std::size_t>(1, result.points.size()))),
+      "the characterisation against " + reference_name);
   const std::string comment = fmt::format(
       "Characterised {} with `harness characterize` against '{}': {} points x {} samples,\n"
       "residual RMS [{:.4f}, {:.4f}, {:.4f}] µT. Uncertainties are 1 sigma.",

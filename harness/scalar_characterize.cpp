@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: MIT
 #include "harness/scalar_characterize.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "cage/characterization.hpp"
+#include "cage/characterization_check.hpp"
 #include "cage/scalar_characterization.hpp"
 #include "common/diagnostic_output.hpp"
 #include "common/errors.hpp"
@@ -80,12 +83,19 @@ int run_scalar_characterize(const ScalarCharacterizeRequest& r) {
   request.current_fraction = r.current_fraction;
   const cage::CageConfig& config = request.cage;
   const std::string original = read_text_file(r.cage_file);
+  if (!r.out.empty()) check_cage_output_file(r.out);  // before anything is energised
   stop_signal::install();
   const runner::ScalarCharacterizeResult result =
       runner::scalar_characterize_cage(request, stderr_event_sink(), progress_line);
   const cage::ScalarCoilFit& fit = result.fit;
   const std::string& name = result.reference_name;
   print_result(fit, config, name, result.consistency, result.truth ? &*result.truth : nullptr);
+  double sum2 = 0;
+  for (const auto& p : result.points) sum2 += p.magnitude_uT * p.magnitude_uT;
+  cage::refuse_absurd_characterization(
+      fit.matrix_uT_per_A, fit.ambient_uT, config.coil_matrix_uT_per_A, fit.residual_rms_nT * 1e-3,
+      std::sqrt(sum2 / static_cast<double>(std::max<std::size_t>(1, result.points.size()))),
+      "the scalar characterisation against " + name);
 
   const std::string when = utc_iso8601(std::chrono::system_clock::now());
   const std::string source = fmt::format("scalar characterisation {} against {} ({} points x {} readings)", when,

@@ -150,8 +150,10 @@ double run_setpoint(CampaignSession& session, int i) {
   // stops safely and a resume repeats it.
   std::optional<store::ReferenceRecord> reference;
   const double commanded_uT = Eigen::Vector3d(rec.commanded_uT[0], rec.commanded_uT[1], rec.commanded_uT[2]).norm();
-  if (session.reference && commanded_uT >= session.reference->plan.min_field_uT)
+  if (session.reference && commanded_uT >= session.reference->plan.min_field_uT) {
+    session.reference->instrument->expect_magnitude_uT(commanded_uT);  // for its plausibility check
     reference = read_reference(*session.reference, i, rec.t_start_s, rec.t_end_s, rig.clock().now_s());
+  }
   std::vector<store::EventRecord> events;
   events.swap(session.pending_events);
   session.store->commit_setpoint(rec, samples, readbacks, events, truth, reference);

@@ -28,6 +28,7 @@ ScalarCharacterizeResult scalar_characterize_cage(const ScalarCharacterizeReques
     sampler.sigma_uT = reference.stated_sigma_uT();
     sampler.read_uT = [&] { return reference.read_magnitude_uT(); };
     sampler.discard_pending = [&] { reference.discard_pending(); };
+    sampler.expect_uT = [&](double magnitude_uT) { reference.expect_magnitude_uT(magnitude_uT); };
     result.points = cage::run_scalar_characterization(cage, sampler, r.samples, r.current_fraction, progress);
   };
   if (sim) {

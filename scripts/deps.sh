@@ -9,6 +9,7 @@ packages=(
   libeigen3-dev libmodbus-dev libhidapi-dev libqhull-dev catch2 libgeographiclib-dev
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfast-float-dev libsqlite3-dev libfmt-dev
   libbenchmark-dev libssl-dev
+  libre2-dev  # the scalar reference's pattern=: a linear-time matcher for an instrument's lines
   python3 python3-numpy python3-scipy mbpoll clang-format
   qhull-bin  # bench/calib: the bare `qhull FA` process that harness calibrate is timed against
   help2man pybind11-dev python3-dev python3-pandas dpkg-dev

@@ -17,11 +17,12 @@ add_library(hh_sensors STATIC
   mmc5983_registers.cpp
   mmc5983_driver.cpp
   serial_line_reader.cpp
+  scalar_line_format.cpp
   scalar_reference.cpp)
 target_include_directories(hh_sensors PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hh_sensors
   PUBLIC hh_common Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE PkgConfig::HIDAPI fmt::fmt)
+  PRIVATE PkgConfig::HIDAPI PkgConfig::RE2 fmt::fmt Threads::Threads)
 harness_warnings(hh_sensors)
 
 add_subdirectory(sim)

@@ -2,62 +2,45 @@
 #include "sensors/scalar_reference.hpp"
 
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include <fmt/format.h>
 
+#include "common/echo.hpp"
 #include "common/errors.hpp"
+#include "common/stop_signal.hpp"
 
 namespace hh::sensors {
 namespace {
 
-std::optional<double> whole_number(const std::string& text) {
-  if (text.empty()) return std::nullopt;
-  try {
-    std::size_t used = 0;
-    const double x = std::stod(text, &used);
-    if (used != text.size() || !std::isfinite(x)) return std::nullopt;
-    return x;
-  } catch (const std::exception&) {
-    return std::nullopt;
-  }
-}
+using Clock = std::chrono::steady_clock;
 
 [[noreturn]] void bad(const std::string& spec, const std::string& message) {
-  throw InputError(fmt::format("scalar reference '{}': {}", spec, message));
+  throw InputError(fmt::format("scalar reference {}: {}", echo(spec, 200), message));
 }
 
 double number_item(const std::string& spec, const std::string& key, const std::string& value, double lo, double hi) {
-  const auto x = whole_number(value);
-  if (!x || *x < lo || *x > hi) bad(spec, fmt::format("{}={}: must be a number in [{}, {}]", key, value, lo, hi));
+  const auto x = parse_decimal(value);
+  if (!x || *x < lo || *x > hi)
+    bad(spec, fmt::format("{}={}: must be a number in [{}, {}]", key, echo(value), lo, hi));
   return *x;
 }
 
-}  // namespace
-
-std::optional<double> parse_scalar_line(const ScalarLineFormat& format, const std::regex* pattern,
-                                        const std::string& line) {
-  std::optional<double> value;
-  if (pattern) {
-    std::smatch m;
-    if (std::regex_search(line, m, *pattern) && m.size() > 1) value = whole_number(m[1].str());
-  } else {
-    std::vector<std::string> fields;
-    std::string field;
-    for (const char c : line + " ") {
-      if (c == ' ' || c == '\t' || c == ',' || c == ';') {
-        if (!field.empty()) fields.push_back(field);
-        field.clear();
-      } else {
-        field += c;
-      }
-    }
-    if (format.column >= 1 && static_cast<std::size_t>(format.column) <= fields.size())
-      value = whole_number(fields[static_cast<std::size_t>(format.column - 1)]);
-  }
-  if (!value) return std::nullopt;
-  return *value * format.uT_per_unit;
+int whole_item(const std::string& spec, const std::string& key, const std::string& value, double lo, double hi) {
+  const double x = number_item(spec, key, value, lo, hi);
+  if (x != std::floor(x)) bad(spec, fmt::format("{}={}: a whole number from {}", key, echo(value), lo));
+  return static_cast<int>(x);
 }
+
+// How many lines in a row may hold no usable reading (headers, "no lock") before the instrument is refused.
+constexpr int kMaxUnusable = 5;
+// Received lines kept for the reader (at 5 Hz, over 3 minutes): the oldest go first.
+constexpr std::size_t kMaxQueued = 1024;
+
+double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+
+}  // namespace
 
 ScalarReferenceSpec parse_scalar_reference_spec(const std::string& text) {
   ScalarReferenceSpec spec;
@@ -76,7 +59,7 @@ ScalarReferenceSpec parse_scalar_reference_spec(const std::string& text) {
     spec.serial.device = head.substr(7);
   } else {
     bad(text,
-        "must be serial:DEVICE[?baud=9600&column=N&unit=nT&sigma_nT=0.1&timeout_s=3&pattern=REGEX] or "
+        "must be serial:DEVICE[?baud=9600&column=N&unit=nT&sigma_nT=0.1&timeout_s=3&...&pattern=REGEX] or "
         "sim[?noise_nT=0.01&seed=N]");
   }
   const bool sim = spec.kind == ScalarReferenceSpec::Kind::sim;
@@ -91,7 +74,7 @@ ScalarReferenceSpec parse_scalar_reference_spec(const std::string& text) {
       query = amp == std::string::npos ? "" : query.substr(amp + 1);
     }
     const auto eq = item.find('=');
-    if (eq == std::string::npos) bad(text, fmt::format("item '{}' must be KEY=VALUE", item));
+    if (eq == std::string::npos) bad(text, fmt::format("item {} must be KEY=VALUE", echo(item)));
     const std::string key = item.substr(0, eq);
     const std::string value = item.substr(eq + 1);
     if (sim && key == "noise_nT") {
@@ -99,68 +82,176 @@ ScalarReferenceSpec parse_scalar_reference_spec(const std::string& text) {
     } else if (sim && key == "seed") {
       spec.seed = static_cast<std::uint64_t>(number_item(text, key, value, 0, 9.0e15));
     } else if (!sim && key == "baud") {
-      const double baud = number_item(text, key, value, 1, 1e7);
+      const int baud = whole_item(text, key, value, 1, 1e7);
       try {
-        (void)serial_speed(static_cast<int>(baud));
+        (void)serial_speed(baud);
       } catch (const InputError& e) {
         bad(text, e.what());
       }
-      spec.serial.baud = static_cast<int>(baud);
+      spec.serial.baud = baud;
     } else if (!sim && key == "timeout_s") {
       spec.serial.timeout_s = number_item(text, key, value, 0.01, 3600);
+    } else if (!sim && key == "max_line_bytes") {
+      spec.serial.max_line_bytes = whole_item(text, key, value, 16, 65536);
     } else if (!sim && key == "sigma_nT") {
       spec.sigma_uT = number_item(text, key, value, 1e-6, 1e4) * 1e-3;
     } else if (!sim && key == "column") {
-      const double column = number_item(text, key, value, 1, 1000);
-      if (column != std::floor(column)) bad(text, fmt::format("column={}: a whole number from 1", value));
-      spec.format.column = static_cast<int>(column);
+      spec.format.column = whole_item(text, key, value, 1, 1000);
+    } else if (!sim && key == "quality_column") {
+      spec.format.quality_column = whole_item(text, key, value, 1, 1000);
+    } else if (!sim && key == "min_quality") {
+      spec.format.min_quality = number_item(text, key, value, -1e9, 1e9);
+    } else if (!sim && key == "window_s") {
+      spec.plausibility.window_s = number_item(text, key, value, 0, 3600);
+    } else if (!sim && key == "range_uT") {
+      const auto comma = value.find(',');
+      const double lo = number_item(text, key, value.substr(0, comma), 1e-6, 1e6);
+      const double hi = comma == std::string::npos ? -1 : number_item(text, key, value.substr(comma + 1), 1e-6, 1e6);
+      if (!(hi > lo)) bad(text, fmt::format("range_uT={}: LO,HI in µT with LO < HI", echo(value)));
+      spec.plausibility.min_uT = lo;
+      spec.plausibility.max_uT = hi;
     } else if (!sim && key == "unit") {
       if (value == "nT")
         spec.format.uT_per_unit = 1e-3;
       else if (value == "uT" || value == "µT")
         spec.format.uT_per_unit = 1.0;
       else
-        bad(text, fmt::format("unit={}: nT or uT", value));
+        bad(text, fmt::format("unit={}: nT or uT", echo(value)));
     } else if (!sim && key == "pattern") {
+      ScalarLineFormat probe;
+      probe.pattern = value;
       try {
-        const std::regex r(value);
-        if (r.mark_count() < 1) bad(text, fmt::format("pattern={}: needs a group ( ) around the number", value));
-      } catch (const std::regex_error& e) {
-        bad(text, fmt::format("pattern={}: not a regular expression ({})", value, e.what()));
+        (void)ScalarLineParser(probe);
+      } catch (const InputError& e) {
+        bad(text, e.what());
       }
       spec.format.pattern = value;
     } else {
-      bad(text, fmt::format("unknown item '{}' (keys: {})", key,
-                            sim ? "noise_nT, seed" : "baud, column, pattern, unit, sigma_nT, timeout_s"));
+      bad(text, fmt::format("unknown item {} (keys: {})", echo(key),
+                            sim ? "noise_nT, seed"
+                                : "baud, column, pattern, unit, sigma_nT, timeout_s, quality_column, min_quality, "
+                                  "window_s, range_uT, max_line_bytes"));
     }
   }
+  if (spec.format.pattern && spec.format.quality_column)
+    bad(text, "quality_column goes with column, not with pattern");
   return spec;
 }
 
 SerialScalarReference::SerialScalarReference(const ScalarReferenceSpec& spec)
-    : reader_(spec.serial), format_(spec.format), sigma_uT_(spec.sigma_uT), text_(spec.text) {
-  if (format_.pattern) pattern_.emplace(*format_.pattern);
+    : reader_(spec.serial),
+      parser_(spec.format),
+      plausibility_(spec.plausibility),
+      sigma_uT_(spec.sigma_uT),
+      text_(spec.text) {
+  thread_ = std::thread([this] { receive(); });
+}
+
+SerialScalarReference::~SerialScalarReference() {
+  quit_ = true;  // the thread looks at it every 50 ms at most
+  thread_.join();
 }
 
 std::string SerialScalarReference::name() const { return fmt::format("scalar reference {}", text_); }
 
-double SerialScalarReference::read_magnitude_uT() {
-  constexpr int max_skipped = 5;  // a header or status line now and then, not a stream of them
-  std::string line;
-  for (int skipped = 0; skipped <= max_skipped; ++skipped) {
-    line = reader_.read_line();
-    const auto value = parse_scalar_line(format_, pattern_ ? &*pattern_ : nullptr, line);
-    if (!value) continue;
-    if (!(*value > 0))
-      throw HardwareError(
-          fmt::format("{}: reading {} µT in line '{}' is not a field magnitude (no lock, or "
-                      "the wrong column?)",
-                      reader_.settings().device, *value, line));
-    return *value;
+void SerialScalarReference::receive() {
+  std::optional<Clock::time_point> previous_reading;
+  try {
+    while (!quit_) {
+      auto got = reader_.next_line(0.2, [this] { return quit_.load(); });
+      if (!got) continue;
+      Line line{{}, parser_.parse(got->text), got->end, previous_reading};
+      line.text = std::move(got->text);
+      if (line.parsed.value_uT) previous_reading = line.end;
+      const std::lock_guard lock(mutex_);
+      lines_.push_back(std::move(line));
+      if (lines_.size() > kMaxQueued) lines_.pop_front();
+      arrived_.notify_all();
+    }
+  } catch (const std::exception& e) {
+    const std::lock_guard lock(mutex_);
+    error_ = e.what();
+    arrived_.notify_all();
   }
-  throw HardwareError(
-      fmt::format("{}: {} lines without a reading in {} (last: '{}')", reader_.settings().device, max_skipped + 1,
-                  format_.pattern ? "pattern " + *format_.pattern : fmt::format("column {}", format_.column), line));
+}
+
+void SerialScalarReference::discard_pending() {
+  const std::lock_guard lock(mutex_);
+  since_ = Clock::now();
+  lines_.clear();
+}
+
+double SerialScalarReference::check(const Line& line, double v) const {
+  const std::string& device = reader_.settings().device;
+  const char* unit = parser_.format().uT_per_unit == 1.0 ? "uT" : "nT";
+  if (expected_uT_ && *expected_uT_ > 0) {
+    const double f = plausibility_.max_factor_from_expected, m = *expected_uT_;
+    if (v > f * m || v < m / f) {
+      const bool unit_off = (v * 1e3 <= f * m && v * 1e3 >= m / f) || (v * 1e-3 <= f * m && v * 1e-3 >= m / f);
+      throw HardwareError(fmt::format(
+          "{}: reading {:g} µT in line {} is more than a factor {:g} from the {:.3f} µT the configured cage "
+          "predicts: {}",
+          device, v, echo(line.text), f, m,
+          unit_off ? fmt::format("the instrument sends {} but the spec says unit={} (a factor 1000)",
+                                 std::string(unit) == "nT" ? "uT" : "nT", unit)
+                   : std::string("the wrong column, or not a field reading?")));
+    }
+  }
+  if (!(v >= plausibility_.min_uT && v <= plausibility_.max_uT))
+    throw HardwareError(fmt::format(
+        "{}: reading {:g} µT in line {} is outside range_uT={:g},{:g} (no lock, or the wrong column or unit?)",
+        device, v, echo(line.text), plausibility_.min_uT, plausibility_.max_uT));
+  return v;
+}
+
+double SerialScalarReference::read_magnitude_uT() {
+  const SerialLineSettings& settings = reader_.settings();
+  const ScalarLineFormat& format = parser_.format();
+  const auto timeout = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(settings.timeout_s));
+  int unusable = 0;
+  std::string last;
+  std::unique_lock lock(mutex_);
+  for (;;) {
+    const auto deadline = Clock::now() + timeout;
+    while (lines_.empty() && !error_) {
+      if (stop_signal::requested()) {
+        lock.unlock();
+        stop_signal::throw_if_requested();
+      }
+      const auto now = Clock::now();
+      if (now >= deadline)
+        throw HardwareError(
+            fmt::format("{}: no complete line within {} s at {} baud (instrument off, cable, or baud rate?)",
+                        settings.device, settings.timeout_s, settings.baud));
+      arrived_.wait_for(lock, std::min<Clock::duration>(deadline - now, std::chrono::milliseconds(50)));
+    }
+    if (lines_.empty()) throw HardwareError(*error_);
+    Line line = std::move(lines_.front());
+    lines_.pop_front();
+    if (since_ && line.end < *since_) continue;  // sent before the dwell began
+    last = line.text;
+    const bool quality_ok =
+        !format.quality_column || (line.parsed.quality && *line.parsed.quality >= format.min_quality);
+    if (!line.parsed.value_uT || !quality_ok) {
+      if (++unusable > kMaxUnusable)
+        throw HardwareError(fmt::format(
+            "{}: {} lines without a reading in {}{} (last: {})", settings.device, unusable, parser_.describe(),
+            format.quality_column ? fmt::format(" with quality (column {}) at least min_quality={:g}",
+                                                *format.quality_column, format.min_quality)
+                                  : "",
+            echo(last)));
+      continue;
+    }
+    if (since_) {
+      // Its count window ends at most when its line ends, and is window_s long, or as long as the time since
+      // the instrument's previous reading: it must have begun inside the dwell.
+      const double window_s = plausibility_.window_s      ? *plausibility_.window_s
+                              : line.previous_reading_end ? seconds(line.end - *line.previous_reading_end)
+                                                          : std::numeric_limits<double>::infinity();
+      if (seconds(line.end - *since_) < window_s) continue;
+    }
+    return check(line, *line.parsed.value_uT);
+  }
 }
 
 SimulatedScalarReference::SimulatedScalarReference(std::function<Eigen::Vector3d()> true_field_uT, double noise_uT,
@@ -176,7 +267,7 @@ double SimulatedScalarReference::read_magnitude_uT() { return true_field_uT_().n
 std::unique_ptr<ScalarReference> make_scalar_reference(const ScalarReferenceSpec& spec,
                                                        const std::function<Eigen::Vector3d()>& true_field_uT) {
   if (spec.kind == ScalarReferenceSpec::Kind::serial) return std::make_unique<SerialScalarReference>(spec);
-  if (!true_field_uT) throw InputError(fmt::format("scalar reference '{}': only in simulation", spec.text));
+  if (!true_field_uT) throw InputError(fmt::format("scalar reference {}: only in simulation", echo(spec.text, 200)));
   return std::make_unique<SimulatedScalarReference>(true_field_uT, spec.sigma_uT, spec.seed);
 }
 

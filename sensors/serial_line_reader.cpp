@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "sensors/serial_line_reader.hpp"
 
+#include <algorithm>
 #include <cerrno>
-#include <chrono>
 #include <cmath>
 #include <cstring>
 
@@ -15,9 +15,12 @@
 #include <unistd.h>
 
 #include "common/errors.hpp"
+#include "common/stop_signal.hpp"
 
 namespace hh::sensors {
 namespace {
+
+using Clock = std::chrono::steady_clock;
 
 std::string errno_text() { return std::strerror(errno); }
 
@@ -54,6 +57,8 @@ unsigned serial_speed(int baud) {
 SerialLineReader::SerialLineReader(SerialLineSettings settings) : settings_(std::move(settings)) {
   const speed_t speed = serial_speed(settings_.baud);
   if (!(settings_.timeout_s > 0)) throw InputError(fmt::format("timeout_s {}: must be > 0", settings_.timeout_s));
+  if (settings_.max_line_bytes < 16)
+    throw InputError(fmt::format("max_line_bytes {}: must be at least 16", settings_.max_line_bytes));
   fd_ = ::open(settings_.device.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
   if (fd_ < 0) throw HardwareError(fmt::format("{}: cannot open: {}", settings_.device, errno_text()));
   auto fail = [&](const std::string& what) {
@@ -81,63 +86,107 @@ SerialLineReader::SerialLineReader(SerialLineSettings settings) : settings_(std:
   tio.c_cc[VTIME] = 0;
   if (::cfsetispeed(&tio, speed) != 0 || ::cfsetospeed(&tio, speed) != 0) fail("cannot set the baud rate");
   if (::tcsetattr(fd_, TCSANOW, &tio) != 0) fail("cannot configure the port (tcsetattr)");
+  // Whatever waited in the driver was sent before we looked (at another baud rate, perhaps); what follows
+  // until the next line end may be the rest of a line already under way (drop_to_line_end_ starts true).
+  ::tcflush(fd_, TCIFLUSH);
 }
 
 SerialLineReader::~SerialLineReader() {
   if (fd_ >= 0) ::close(fd_);  // closing releases the lock and the exclusive mode
 }
 
-void SerialLineReader::discard_pending() {
-  ::tcflush(fd_, TCIFLUSH);
-  buffer_.clear();
-  // Bytes already in the pty/driver buffer beyond the line discipline: read them off without waiting.
-  char chunk[256];
-  while (::read(fd_, chunk, sizeof chunk) > 0) {
+void SerialLineReader::take(const char* bytes, std::size_t n, Clock::time_point when) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const char c = bytes[i];
+    if (c != '\n') {
+      if (partial_.size() >= static_cast<std::size_t>(settings_.max_line_bytes))
+        throw HardwareError(
+            fmt::format("{}: no line end within {} bytes (wrong baud rate, or not a line-oriented "
+                        "instrument?)",
+                        settings_.device, settings_.max_line_bytes));
+      partial_ += c;
+      continue;
+    }
+    if (drop_to_line_end_) {  // a tail (counted above against the bound too) ends here: the next byte begins a line
+      drop_to_line_end_ = false;
+      partial_.clear();
+      continue;
+    }
+    std::string line;
+    line.swap(partial_);
+    while (!line.empty() && (line.back() == '\r' || line.back() == ' ' || line.back() == '\t')) line.pop_back();
+    if (line.find_first_not_of(" \t\r") != std::string::npos) lines_.push_back({std::move(line), when});
   }
 }
 
-std::string SerialLineReader::read_line() {
-  using clock = std::chrono::steady_clock;
-  const auto deadline =
-      clock::now() + std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(settings_.timeout_s));
-  for (;;) {
-    for (auto end = buffer_.find('\n'); end != std::string::npos; end = buffer_.find('\n')) {
-      std::string line = buffer_.substr(0, end);
-      buffer_.erase(0, end + 1);
-      while (!line.empty() && (line.back() == '\r' || line.back() == ' ' || line.back() == '\t')) line.pop_back();
-      if (line.find_first_not_of(" \t\r") != std::string::npos) return line;
+bool SerialLineReader::read_available() {
+  char chunk[256];
+  const ssize_t got = ::read(fd_, chunk, sizeof chunk);
+  if (got > 0) {
+    take(chunk, static_cast<std::size_t>(got), Clock::now());
+    return true;
+  }
+  if (got == 0 || errno == EIO)
+    throw HardwareError(fmt::format("{}: the device hung up or failed (unplugged?)", settings_.device));
+  if (errno != EAGAIN && errno != EINTR)
+    throw HardwareError(fmt::format("{}: read: {}", settings_.device, errno_text()));
+  return false;
+}
+
+void SerialLineReader::discard_pending() {
+  // What the driver holds is read off (not flushed: a flush cuts the line under way in two, and its tail would
+  // come back as a line), then dropped; a line found half read is dropped up to its end.
+  try {
+    while (read_available()) {
     }
-    if (static_cast<int>(buffer_.size()) > settings_.max_line_bytes)
-      throw HardwareError(
-          fmt::format("{}: no line end within {} bytes (wrong baud rate, or not a line-oriented "
-                      "instrument?)",
-                      settings_.device, settings_.max_line_bytes));
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - clock::now()).count();
-    if (left <= 0)
-      throw HardwareError(
-          fmt::format("{}: no complete line within {} s at {} baud (instrument off, cable, or "
-                      "baud rate?)",
-                      settings_.device, settings_.timeout_s, settings_.baud));
+  } catch (const HardwareError&) {
+    // A hang-up is reported by the next read, which waits for a line.
+  }
+  lines_.clear();
+  if (!partial_.empty()) drop_to_line_end_ = true;
+  partial_.clear();
+}
+
+std::optional<TimedLine> SerialLineReader::next_line(double wait_s, const std::function<bool()>& cancelled) {
+  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                           std::chrono::duration<double>(std::max(0.0, wait_s)));
+  for (;;) {
+    if (!lines_.empty()) {
+      TimedLine line = std::move(lines_.front());
+      lines_.pop_front();
+      return line;
+    }
+    if (cancelled && cancelled()) return std::nullopt;
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
+    if (left <= 0 && wait_s > 0) return std::nullopt;
     pollfd p{fd_, POLLIN, 0};
-    const int ready = ::poll(&p, 1, static_cast<int>(left));
+    // In slices, so that `cancelled` is asked while an instrument stays silent.
+    long long slice_ms = std::max<long long>(left, 0);
+    if (cancelled) slice_ms = std::min<long long>(slice_ms, 50);
+    const int ready = ::poll(&p, 1, static_cast<int>(slice_ms));
     if (ready < 0) {
       if (errno == EINTR) continue;
       throw HardwareError(fmt::format("{}: poll: {}", settings_.device, errno_text()));
     }
-    if (ready == 0) continue;
+    if (ready == 0) {
+      if (wait_s <= 0) return std::nullopt;
+      continue;
+    }
     if ((p.revents & POLLNVAL) != 0) throw HardwareError(fmt::format("{}: not open", settings_.device));
     if ((p.revents & POLLIN) == 0 && (p.revents & (POLLERR | POLLHUP)) != 0)
       throw HardwareError(fmt::format("{}: the device hung up or failed (unplugged?)", settings_.device));
-    char chunk[256];
-    const ssize_t got = ::read(fd_, chunk, sizeof chunk);
-    if (got > 0) {
-      buffer_.append(chunk, static_cast<std::size_t>(got));
-    } else if (got == 0 || errno == EIO || (p.revents & POLLHUP) != 0) {
+    if (!read_available() && (p.revents & POLLHUP) != 0)
       throw HardwareError(fmt::format("{}: the device hung up or failed (unplugged?)", settings_.device));
-    } else if (errno != EAGAIN && errno != EINTR) {
-      throw HardwareError(fmt::format("{}: read: {}", settings_.device, errno_text()));
-    }
   }
+}
+
+std::string SerialLineReader::read_line() {
+  auto line = next_line(settings_.timeout_s, [] { return stop_signal::requested(); });
+  if (line) return std::move(line->text);
+  stop_signal::throw_if_requested();
+  throw HardwareError(
+      fmt::format("{}: no complete line within {} s at {} baud (instrument off, cable, or baud rate?)",
+                  settings_.device, settings_.timeout_s, settings_.baud));
 }
 
 }  // namespace hh::sensors

@@ -11,5 +11,6 @@ harness_add_test(test_sensors
     sensors_cli_test.cpp
     sample_reader_test.cpp
     scalar_reference_test.cpp
+    scalar_instrument_test.cpp
     sensor_physics_test.cpp
   LIBS hh_sensors hh_sensors_sim hh_common Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt util)

@@ -125,7 +125,8 @@ TEST_CASE("a serial scalar reference reads the configured column or pattern", "[
   }
   SECTION("a stream of lines without a reading, or a non-positive reading, is refused") {
     SerialScalarReference reference(parse_scalar_reference_spec(spec_for(instrument, "column=2&timeout_s=0.5")));
-    instrument.send("NO LOCK\nNO LOCK\nNO LOCK\nNO LOCK\nNO LOCK\nNO LOCK\n");
+    // The first line after the port opens may be a tail: it is dropped, the six after it are counted.
+    instrument.send("NO LOCK\nNO LOCK\nNO LOCK\nNO LOCK\nNO LOCK\nNO LOCK\nNO LOCK\n");
     CHECK_THROWS_WITH(reference.read_magnitude_uT(),
                       Contains("6 lines without a reading in column 2") && Contains("last: 'NO LOCK'"));
     instrument.send("120000 -0001.00 00\n");
@@ -151,9 +152,9 @@ TEST_CASE("scalar reference specs are checked", "[sensors][scalar]") {
   CHECK_THROWS_WITH(parse_scalar_reference_spec("tcp:1.2.3.4"), Contains("must be serial:DEVICE"));
   CHECK_THROWS_WITH(parse_scalar_reference_spec("serial:/dev/ttyUSB1?baud=9601"),
                     Contains("not a standard serial rate"));
-  CHECK_THROWS_WITH(parse_scalar_reference_spec("serial:/dev/ttyUSB1?column=0"), Contains("column=0"));
+  CHECK_THROWS_WITH(parse_scalar_reference_spec("serial:/dev/ttyUSB1?column=0"), Contains("column='0'"));
   CHECK_THROWS_WITH(parse_scalar_reference_spec("serial:/dev/ttyUSB1?column=1.5"), Contains("whole number"));
-  CHECK_THROWS_WITH(parse_scalar_reference_spec("serial:/dev/ttyUSB1?unit=mT"), Contains("unit=mT: nT or uT"));
+  CHECK_THROWS_WITH(parse_scalar_reference_spec("serial:/dev/ttyUSB1?unit=mT"), Contains("unit='mT': nT or uT"));
   CHECK_THROWS_WITH(parse_scalar_reference_spec("serial:/dev/ttyUSB1?pattern=([0-9]"),
                     Contains("not a regular expression"));
   CHECK_THROWS_WITH(parse_scalar_reference_spec("serial:/dev/ttyUSB1?pattern=[0-9]+"), Contains("needs a group"));
