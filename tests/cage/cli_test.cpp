@@ -20,6 +20,7 @@
 #include "common/file_text.hpp"
 #include "run_process.hpp"
 #include "tests/cage/sim_fixture.hpp"
+#include "tests/sensors/scalar_instrument.hpp"
 
 using hh::test::BackgroundProcess;
 using hh::test::ProcessResult;
@@ -292,6 +293,96 @@ TEST_CASE("a supply that stays silent: exit 4 after the safe stop", "[cage][cli]
   CHECK(r.err.find("supply y") != std::string::npos);
   CHECK(r.err.find("no valid reply") != std::string::npos);
   sim.stop();
+}
+
+namespace {
+
+// A total-field instrument in the cage served by `sim`: tests/sensors/scalar_instrument.py reading the supplies'
+// output currents and relays over Modbus, |B| of a cage whose coil constants are `scale` times the file's.
+std::unique_ptr<hh::test::ScalarInstrument> instrument_in(const SimProcess& sim, double rate_hz, double scale,
+                                                          double noise_nT = 0) {
+  return std::make_unique<hh::test::ScalarInstrument>(
+      std::vector<std::string>{"--rate", fmt::format("{}", rate_hz), "--cage", sim.cage_file.string(), "--modbus",
+                               fmt::format("127.0.0.1:{}", sim.port), "--scale", fmt::format("{}", scale),
+                               "--noise-nT", fmt::format("{}", noise_nT)});
+}
+
+std::string gem_reference(const hh::test::ScalarInstrument& instrument) {
+  return "scalar:serial:" + instrument.device() + "?column=2&quality_column=3&min_quality=50&sigma_nT=0.1";
+}
+
+}  // namespace
+
+TEST_CASE("characterize against a serial scalar instrument written independently recovers its cage",
+          "[cage][cli][characterize][scalar][instrument]") {
+  // Issue 24: at 5 Hz with column=2 the tail of a line cut by the flush was averaged (a quality 99 as 99 nT),
+  // and a reading whose window began while the coils ramped was used. The instrument here counts over its whole
+  // period, sends its lines in two pieces, and sees a cage whose coil constants are 0.2 % above the file's.
+  SimProcess sim;
+  const auto instrument = instrument_in(sim, 5, 1.002);
+  instrument->command("SPLIT 30");
+  TempDir dir;
+  const std::string out = dir.path() + "/characterized.toml";
+  const ProcessResult r = run({harness, "characterize", "--cage", sim.cage_file.string(), "--reference",
+                               gem_reference(*instrument), "--samples", "2", "--out", out});
+  INFO(r.out << r.err);
+  REQUIRE(r.exit_code == 0);
+  const hh::cage::CageConfig written = hh::cage::load_cage_config(out);
+  const hh::cage::CageConfig configured = hh::cage::load_cage_config(sim.cage_file);
+  for (int j = 0; j < 3; ++j) {
+    const double ratio = written.coil_matrix_uT_per_A.col(j).norm() / configured.coil_matrix_uT_per_A.col(j).norm();
+    CHECK(ratio == Approx(1.002).margin(0.0006));
+  }
+  CHECK(everything_off(status_json(sim.cage_file)));
+  sim.stop();
+}
+
+TEST_CASE("a characterisation that does not describe its readings is refused, exit 3, nothing written",
+          "[cage][cli][characterize][scalar][instrument]") {
+  // Issue 24: `characterize --out` wrote coil constants of 37 000 µT/A (chi2 2.9e18) with exit 0, a file that
+  // loads and drives the cage. Here the instrument's readings scatter by 3 µT about the cage's |B|; its output
+  // goes nowhere (a dead pipe: issue 24 too).
+  SimProcess sim;
+  const auto instrument = instrument_in(sim, 5, 1.0, 3000);
+  TempDir dir;
+  const std::string out = dir.path() + "/characterized.toml";
+  const ProcessResult r =
+      hh::test::run_with_dead_output({harness, "characterize", "--cage", sim.cage_file.string(), "--reference",
+                                      gem_reference(*instrument), "--samples", "2", "--out", out});
+  INFO(r.err);
+  CHECK(r.term_signal == 0);
+  CHECK(r.exit_code == 3);
+  CHECK_THAT(r.err,
+             Catch::Matchers::Contains("is refused, nothing written") && Catch::Matchers::Contains("residual RMS"));
+  CHECK_FALSE(std::filesystem::exists(out));
+  CHECK(everything_off(status_json(sim.cage_file)));
+  sim.stop();
+}
+
+TEST_CASE("characterize --out is checked before anything is energised", "[cage][cli][characterize]") {
+  // Nothing listens on this cage's port and no such serial device exists: a check made after connecting or
+  // after opening the reference would end in exit 4, not 2.
+  TempDir dir;
+  const std::string nowhere =
+      dir.write("nowhere.toml", std::regex_replace(hh::read_text_file(hh::cage::test::example_path("sim.toml")),
+                                                   std::regex("127\\.0\\.0\\.1:1502"), "127.0.0.1:9"));
+  const std::string samples = dir.write("samples.csv", "x,y,z\n1,2,3\n");
+  std::filesystem::create_directories(dir.path() + "/adir");
+  for (const auto& reference : {std::string("scalar:serial:/dev/no-such-tty?column=2"), std::string("sim")}) {
+    for (const auto& [out, says] :
+         std::vector<std::pair<std::string, std::string>>{{samples, "exists and is not a cage configuration"},
+                                                          {dir.path() + "/adir", "is a directory"},
+                                                          {dir.path() + "/missing/cage.toml", "no directory"},
+                                                          {"/proc/version", "exists and is not a cage configuration"}}) {
+      INFO(reference << " --out " << out);
+      const ProcessResult r = run({harness, "characterize", "--cage",
+                                   reference == "sim" ? hh::cage::test::example_path("sim.toml") : nowhere,
+                                   "--reference", reference, "--out", out});
+      CHECK(r.exit_code == 2);
+      CHECK(r.err.find("--out '" + out + "': " + says) != std::string::npos);
+    }
+  }
+  CHECK(hh::read_text_file(samples) == "x,y,z\n1,2,3\n");  // untouched
 }
 
 TEST_CASE("characterize against the simulator writes a configuration that loads", "[cage][cli][characterize]") {

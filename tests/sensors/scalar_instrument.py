@@ -25,6 +25,7 @@ import random
 import select
 import socket
 import struct
+import sys
 import time
 import tomllib
 import tty
@@ -200,3 +201,5 @@ if __name__ == "__main__":
         main()
     except (BrokenPipeError, KeyboardInterrupt):
         pass
+    except (OSError, RuntimeError) as e:  # the simulated cage went away at the end of a test
+        print(f"scalar_instrument.py: {e}", file=sys.stderr)
