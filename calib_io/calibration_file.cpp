@@ -1,18 +1,103 @@
 // SPDX-License-Identifier: MIT
 #include "calib_io/calibration_file.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <string_view>
+#include <vector>
 
 #include <Eigen/LU>
 #include <fmt/format.h>
 
 #include "calib_io/input_bytes.hpp"
+#include "common/echo.hpp"
 #include "common/eigen_json.hpp"
 #include "common/errors.hpp"
 #include "common/sha256.hpp"
 
 namespace hh::calib_io {
 namespace {
+
+// Where nlohmann's parser stopped, for the message: the key path of the value it was reading ("Kc[0][2]") and the
+// error. A number beyond a double (1e999) is no parse error to nlohmann but an out_of_range, whose message names
+// neither the file nor the key.
+class ErrorLocator final : public nlohmann::json_sax<nlohmann::json> {
+ public:
+  bool null() override { return value(); }
+  bool boolean(bool) override { return value(); }
+  bool number_integer(number_integer_t) override { return value(); }
+  bool number_unsigned(number_unsigned_t) override { return value(); }
+  bool number_float(number_float_t, const string_t&) override { return value(); }
+  bool string(string_t&) override { return value(); }
+  bool binary(binary_t&) override { return value(); }
+  bool start_object(std::size_t) override { return open(""); }
+  bool key(string_t& k) override {
+    frames_.back().name = k;
+    return true;
+  }
+  bool end_object() override { return close(); }
+  bool start_array(std::size_t) override { return open("0"); }
+  bool end_array() override { return close(); }
+  bool parse_error(std::size_t position, const std::string& token, const nlohmann::detail::exception& e) override {
+    position_ = position;
+    token_ = token;
+    out_of_range_ = e.id >= 400 && e.id < 500;
+    return false;
+  }
+  [[nodiscard]] std::string key_path() const {
+    std::string out;
+    for (const auto& f : frames_) {
+      if (f.array) {
+        out += fmt::format("[{}]", f.index);
+      } else if (!f.name.empty()) {
+        if (!out.empty()) out += '.';
+        out += f.name;
+      }
+    }
+    return out;
+  }
+  std::size_t position_ = 0;
+  std::string token_;
+  bool out_of_range_ = false;
+
+ private:
+  struct Frame {
+    bool array = false;
+    std::size_t index = 0;
+    std::string name;
+  };
+  bool open(const char* kind) {
+    frames_.push_back({kind[0] == '0', 0, {}});
+    return true;
+  }
+  bool close() {
+    frames_.pop_back();
+    return value();
+  }
+  bool value() {  // a value ended: the next one in an array has the next index
+    if (!frames_.empty() && frames_.back().array) ++frames_.back().index;
+    return true;
+  }
+  std::vector<Frame> frames_;
+};
+
+// The document, or hh::InputError naming the file, the line and, where the parser got that far, the key.
+nlohmann::json parse_json(std::string_view text, const std::string& path) {
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    ErrorLocator where;
+    (void)nlohmann::json::sax_parse(text, &where);
+    const auto before = text.substr(0, std::min(where.position_, text.size()));
+    const auto line = 1 + std::count(before.begin(), before.end(), '\n');
+    const std::string key = where.key_path();
+    if (where.out_of_range_)
+      throw InputError(fmt::format("{}:{}: key '{}': {} is beyond the range of a number (a double)", path, line, key,
+                                   echo(where.token_)));
+    throw InputError(
+        fmt::format("{}:{}: not JSON{}: {}", path, line, key.empty() ? "" : " (in key '" + key + "')", e.what()));
+  }
+}
 
 const nlohmann::json& key_at(const nlohmann::json& node, const char* key, const std::string& where) {
   if (!node.contains(key)) throw InputError(fmt::format("{}: missing key '{}'", where, key));
@@ -72,12 +157,7 @@ LoadedCalibration load_calibration(const std::string& path, const std::string& s
   const calib_io::InputBytes bytes(path);
   LoadedCalibration c;
   c.file_sha256 = sha256_hex(bytes.text());
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(bytes.text());
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(fmt::format("{}: not JSON: {}", path, e.what()));
-  }
+  const nlohmann::json j = parse_json(bytes.text(), path);
   if (!j.is_object()) throw InputError(fmt::format("{}: not a JSON object", path));
   std::string where = path;
   const nlohmann::json* node = &j;

@@ -18,3 +18,4 @@ harness_add_fuzzer(fuzz_sim_config SOURCES sim_config_fuzz.cpp LIBS hh_runner hh
 harness_add_fuzzer(fuzz_mcp2221_reports SOURCES mcp2221_reports_fuzz.cpp LIBS hh_sensors hh_sensors_sim hh_common)
 harness_add_fuzzer(fuzz_modbus_server SOURCES modbus_server_fuzz.cpp LIBS hh_cage_sim hh_cage hh_common)
 harness_add_fuzzer(fuzz_live_http SOURCES live_http_fuzz.cpp LIBS hh_live hh_runner hh_common)
+harness_add_fuzzer(fuzz_scalar_line SOURCES scalar_line_fuzz.cpp LIBS hh_sensors hh_common)

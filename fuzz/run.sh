@@ -39,6 +39,11 @@ declare -A seeds=(
   [fuzz_sim_config]="scenarios/sim"
 )
 
+# The time one input may take (-timeout, s): 10 s unless a target's work is linear in its input and small.
+declare -A timeouts=(
+  [fuzz_scalar_line]=2  # RE2 and the line grammar: any pattern, any line, linear time
+)
+
 # One target; its log in BUILD_DIR/TARGET.log, its findings in BUILD_DIR/findings/TARGET/.
 fuzz_one() {
   local t=$1 name=${1#fuzz_}
@@ -52,9 +57,9 @@ fuzz_one() {
   # shellcheck disable=SC2206
   [ -n "${seeds[$t]:-}" ] && corpora+=(${seeds[$t]})
   local start=$SECONDS
-  # -timeout: one input taking longer than 10 s is a hang. -rss_limit_mb: a reader that tries to hold the
+  # -timeout: one input taking longer than 10 s (the target's own limit above) is a hang. -rss_limit_mb: a reader that tries to hold the
   # whole of a hostile input many times over is a finding too.
-  if ! "$build_dir/bin/$t" "${limit[@]}" -timeout=10 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
+  if ! "$build_dir/bin/$t" "${limit[@]}" -timeout="${timeouts[$t]:-10}" -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
       -artifact_prefix="$findings/" "${corpora[@]}" >"$log" 2>&1; then
     echo "fuzz/run.sh: $t FAILED; input in $findings/, log $log" >&2
     tail -40 "$log" >&2

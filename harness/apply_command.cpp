@@ -63,22 +63,33 @@ int run_apply(const ApplyArgs& a) {
   spec.rows.skip_flagged = false;
   const calib_io::SampleTable table = calib_io::read_samples_csv(a.file, spec);
 
-  std::FILE* out = a.out == "-" ? stdout : std::fopen(a.out.c_str(), "w");
-  if (!out) throw InputError(fmt::format("{}: cannot write", a.out));
   std::string text = a.sigma ? "x,y,z,magnitude,sigma_x,sigma_y,sigma_z,sigma_magnitude\n" : "x,y,z,magnitude\n";
   for (Eigen::Index i = 0; i < table.raw.cols(); ++i) {
     const double T = c.temperature ? table.temperature_C[i] : 0.0;
     const Eigen::Vector3d raw = table.raw.col(i);
     const Eigen::Vector3d h = c.Kc_at(T) * raw + c.bc_at(T);
     const double m = h.norm();
+    // A raw value (or a calibration entry) so large that the product overflows: no field a magnetometer
+    // measures; refused rather than written as inf.
+    auto refuse_unless_finite = [&](double x, const char* what) {
+      if (!std::isfinite(x))
+        throw InputError(fmt::format(
+            "{}: row {} of the rows read: raw ({:g}, {:g}, {:g}) µT gives a calibrated {} that is not a finite "
+            "number: beyond any magnetometer's range",
+            table.source, i + 1, raw.x(), raw.y(), raw.z(), what));
+    };
+    refuse_unless_finite(m, "field");
     text += fmt::format("{:.17g},{:.17g},{:.17g},{:.17g}", h.x(), h.y(), h.z(), m);
     if (a.sigma) {
       const Eigen::Vector3d s = sigma_of(c, raw, T);
       const double sm = m > 0 ? std::sqrt((h.cwiseAbs2().cwiseProduct(s.cwiseAbs2())).sum()) / m : s.norm();
+      refuse_unless_finite(sm, "1 sigma");
       text += fmt::format(",{:.6g},{:.6g},{:.6g},{:.6g}", s.x(), s.y(), s.z(), sm);
     }
     text += '\n';
   }
+  std::FILE* out = a.out == "-" ? stdout : std::fopen(a.out.c_str(), "w");  // once every row is calibrated
+  if (!out) throw InputError(fmt::format("{}: cannot write", a.out));
   const bool ok = std::fwrite(text.data(), 1, text.size(), out) == text.size();
   if (out != stdout ? std::fclose(out) != 0 || !ok : std::fflush(out) != 0 || !ok)
     throw InputError(fmt::format("{}: write error", a.out));

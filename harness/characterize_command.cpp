@@ -178,7 +178,8 @@ void add_characterize_command(CLI::App& app, CommandRegistry& registry) {
                 "field plus noise, in virtual time), or 'rm3100' / 'mmc5983' on the bridge (with --sim: the "
                 "simulated cage and chips), read through --reference-calibration; or scalar:SPEC, a total-field "
                 "magnetometer (coil constants and axis angles from |B|): scalar:serial:/dev/ttyUSB1?baud=9600&"
-                "column=2&unit=nT&sigma_nT=0.1, or scalar:sim?noise_nT=0.01 (docs/cage-uncertainty.md)")
+                "column=2&unit=nT&sigma_nT=0.1[&quality_column=3&min_quality=50&window_s=S&range_uT=LO,HI], "
+                "or scalar:sim?noise_nT=0.01 (docs/cage-uncertainty.md)")
       ->required();
   c->add_option("--reference-calibration", o->reference_calibration,
                 "FILE|truth: the magnetometer's calibration into the cage frame, made independently of this cage: "
@@ -204,8 +205,10 @@ void add_characterize_command(CLI::App& app, CommandRegistry& registry) {
   c->add_option("--seed", o->seed, "Seed of the simulation (overrides the file's)");
   c->footer(
       "Exit codes: 0 fitted (and written with --out); 1 other failure; 2 bad usage, configuration or reference "
-      "calibration, or a design point beyond a limit (nothing energised); 4 a device or bus failed, or five "
-      "flagged reference samples in a row (de-energised first); 128+N stopped by signal N (de-energised "
+      "calibration, a design point beyond a limit, or an --out that is not a cage file or cannot be written "
+      "(nothing energised); 3 the fit is absurd: residual RMS above 1 % of |B|, or a coil constant a factor 2 "
+      "from the configured one (nothing written); 4 a device or bus failed, five flagged reference samples in a "
+      "row, or a reading refused as implausible (de-energised first); 128+N stopped by signal N (de-energised "
       "first).\n\n"
       "Examples:\n"
       "  harness characterize --cage cage/examples/sim.toml --reference sim --out characterized.toml\n"

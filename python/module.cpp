@@ -158,8 +158,11 @@ py::dict field(double lat_deg, double lon_deg, double height_m, const py::object
     t = hh::scenarios::time_now();
   else if (py::isinstance<py::str>(time))
     t = hh::scenarios::parse_time(time.cast<std::string>());
-  else
-    t = hh::scenarios::time_from_decimal_year(time.cast<double>());
+  else if (py::isinstance<py::float_>(time) || py::isinstance<py::int_>(time) || py::hasattr(time, "__float__"))
+    t = hh::scenarios::time_from_decimal_year(py::float_(time).cast<double>());
+  else  // pybind11's cast would raise RuntimeError ("Unable to cast") where bad input is a ValueError
+    throw hh::InputError("time=" + py::repr(time).cast<std::string>() +
+                         ": a decimal year, a UTC date or date-time text, or None for now");
   std::optional<std::filesystem::path> dir;
   if (model_dir) dir = *model_dir;
   const auto m = hh::scenarios::MagneticFieldModel::open(model, dir);

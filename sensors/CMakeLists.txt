@@ -16,6 +16,7 @@ add_library(hh_sensors STATIC
   rm3100_driver.cpp
   mmc5983_registers.cpp
   mmc5983_driver.cpp
+  line_splitter.cpp
   serial_line_reader.cpp
   scalar_line_format.cpp
   scalar_reference.cpp)

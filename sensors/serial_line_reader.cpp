@@ -54,7 +54,8 @@ unsigned serial_speed(int baud) {
   }
 }
 
-SerialLineReader::SerialLineReader(SerialLineSettings settings) : settings_(std::move(settings)) {
+SerialLineReader::SerialLineReader(SerialLineSettings settings)
+    : settings_(std::move(settings)), splitter_(static_cast<std::size_t>(std::max(0, settings_.max_line_bytes))) {
   const speed_t speed = serial_speed(settings_.baud);
   if (!(settings_.timeout_s > 0)) throw InputError(fmt::format("timeout_s {}: must be > 0", settings_.timeout_s));
   if (settings_.max_line_bytes < 16)
@@ -87,7 +88,7 @@ SerialLineReader::SerialLineReader(SerialLineSettings settings) : settings_(std:
   if (::cfsetispeed(&tio, speed) != 0 || ::cfsetospeed(&tio, speed) != 0) fail("cannot set the baud rate");
   if (::tcsetattr(fd_, TCSANOW, &tio) != 0) fail("cannot configure the port (tcsetattr)");
   // Whatever waited in the driver was sent before we looked (at another baud rate, perhaps); what follows
-  // until the next line end may be the rest of a line already under way (drop_to_line_end_ starts true).
+  // until the next line end may be the rest of a line already under way (the splitter starts dropping).
   ::tcflush(fd_, TCIFLUSH);
 }
 
@@ -95,35 +96,14 @@ SerialLineReader::~SerialLineReader() {
   if (fd_ >= 0) ::close(fd_);  // closing releases the lock and the exclusive mode
 }
 
-void SerialLineReader::take(const char* bytes, std::size_t n, Clock::time_point when) {
-  for (std::size_t i = 0; i < n; ++i) {
-    const char c = bytes[i];
-    if (c != '\n') {
-      if (partial_.size() >= static_cast<std::size_t>(settings_.max_line_bytes))
-        throw HardwareError(
-            fmt::format("{}: no line end within {} bytes (wrong baud rate, or not a line-oriented "
-                        "instrument?)",
-                        settings_.device, settings_.max_line_bytes));
-      partial_ += c;
-      continue;
-    }
-    if (drop_to_line_end_) {  // a tail (counted above against the bound too) ends here: the next byte begins a line
-      drop_to_line_end_ = false;
-      partial_.clear();
-      continue;
-    }
-    std::string line;
-    line.swap(partial_);
-    while (!line.empty() && (line.back() == '\r' || line.back() == ' ' || line.back() == '\t')) line.pop_back();
-    if (line.find_first_not_of(" \t\r") != std::string::npos) lines_.push_back({std::move(line), when});
-  }
-}
-
 bool SerialLineReader::read_available() {
   char chunk[256];
   const ssize_t got = ::read(fd_, chunk, sizeof chunk);
   if (got > 0) {
-    take(chunk, static_cast<std::size_t>(got), Clock::now());
+    if (!splitter_.take(std::string_view(chunk, static_cast<std::size_t>(got)), Clock::now(), lines_))
+      throw HardwareError(
+          fmt::format("{}: no line end within {} bytes (wrong baud rate, or not a line-oriented instrument?)",
+                      settings_.device, settings_.max_line_bytes));
     return true;
   }
   if (got == 0 || errno == EIO)
@@ -143,8 +123,7 @@ void SerialLineReader::discard_pending() {
     // A hang-up is reported by the next read, which waits for a line.
   }
   lines_.clear();
-  if (!partial_.empty()) drop_to_line_end_ = true;
-  partial_.clear();
+  if (splitter_.mid_line()) splitter_.drop_to_line_end();
 }
 
 std::optional<TimedLine> SerialLineReader::next_line(double wait_s, const std::function<bool()>& cancelled) {

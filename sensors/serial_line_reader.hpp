@@ -15,6 +15,8 @@
 #include <optional>
 #include <string>
 
+#include "sensors/line_splitter.hpp"
+
 namespace hh::sensors {
 
 struct SerialLineSettings {
@@ -22,11 +24,6 @@ struct SerialLineSettings {
   int baud = 9600;       // one of the standard rates 1200 .. 230400
   double timeout_s = 3;  // for one whole line
   int max_line_bytes = 512;
-};
-
-struct TimedLine {
-  std::string text;                           // without its "\r\n" (or "\n") and trailing blanks
-  std::chrono::steady_clock::time_point end;  // when its line end arrived
 };
 
 class SerialLineReader {
@@ -50,13 +47,11 @@ class SerialLineReader {
  private:
   // Reads what is there without waiting; false at once when nothing was.
   bool read_available();
-  void take(const char* bytes, std::size_t n, std::chrono::steady_clock::time_point when);
 
   SerialLineSettings settings_;
   int fd_ = -1;
-  std::string partial_;           // the line being received
-  bool drop_to_line_end_ = true;  // the bytes before the next line end may be a tail: drop them
-  std::deque<TimedLine> lines_;   // complete lines not yet returned
+  LineSplitter splitter_;        // starts dropping: what precedes the first line end may be a tail
+  std::deque<TimedLine> lines_;  // complete lines not yet returned
 };
 
 // The termios speed constant of a baud rate; hh::InputError for a rate that is not a standard one.

@@ -118,9 +118,12 @@ def coverage(samples, calibration=None, *, Kc=None, bc=None, H0=None):
     the mean calibrated |h|).
     """
     if calibration is not None:
-        Kc = calibration["Kc"] if Kc is None else Kc
-        bc = calibration["bc"] if bc is None else bc
-        H0 = calibration.get("H0") if H0 is None else H0
+        try:
+            Kc = calibration["Kc"] if Kc is None else Kc
+            bc = calibration["bc"] if bc is None else bc
+            H0 = calibration.get("H0") if H0 is None else H0
+        except (KeyError, TypeError, AttributeError) as e:
+            raise ValueError(f"calibration: not a calibration from calibrate() (no {e}); or give Kc=, bc=") from None
     Kc = np.eye(3) if Kc is None else np.asarray(Kc, dtype=float)
     bc = np.zeros(3) if bc is None else np.asarray(bc, dtype=float)
     return _core.coverage(_rows3(samples, "samples"), Kc, bc, H0)
@@ -167,16 +170,20 @@ def open_run(directory):
     store = os.path.join(directory, "run.sqlite")
     if not os.path.isfile(store):
         raise ValueError(f"{directory}: no run.sqlite (not a run directory)")
-    db = sqlite3.connect(f"file:{store}?mode=ro", uri=True)
     try:
-        row = db.execute("SELECT value FROM run_meta WHERE key = 'schema_version'").fetchone()
-        if row is None or row[0] != _SCHEMA_VERSION:
-            raise ValueError(f"{store}: run store schema_version {row[0] if row else 'missing'}, this module reads "
-                             f"{_SCHEMA_VERSION}")
-        tables = {name: pd.read_sql_query(f"SELECT {', '.join(cols)} FROM {name} ORDER BY rowid", db)
-                  for name, cols in RUN_TABLES.items()}
-    finally:
-        db.close()
+        db = sqlite3.connect(f"file:{store}?mode=ro", uri=True)
+        try:
+            row = db.execute("SELECT value FROM run_meta WHERE key = 'schema_version'").fetchone()
+            if row is None or row[0] != _SCHEMA_VERSION:
+                raise ValueError(f"{store}: run store schema_version {row[0] if row else 'missing'}, this module "
+                                 f"reads {_SCHEMA_VERSION}")
+            tables = {name: pd.read_sql_query(f"SELECT {', '.join(cols)} FROM {name} ORDER BY rowid", db)
+                      for name, cols in RUN_TABLES.items()}
+        finally:
+            db.close()
+    except (sqlite3.DatabaseError, pd.errors.DatabaseError) as e:
+        # Not SQLite, truncated, damaged, or a store without the tables: the file is not a run store.
+        raise ValueError(f"{store}: not a readable run store ({e})") from None
     results = None
     results_file = os.path.join(directory, "results.json")
     if os.path.isfile(results_file):

@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: MIT
 // `harness calibrate` against hostile input (issue 15): directories and devices, NaN options, a byte-order
 // mark, fields that are huge or hold terminal escapes, values that make Qhull talk.
+#include <filesystem>
+#include <vector>
+
 #include <catch2/catch.hpp>
 #include <fmt/format.h>
 
@@ -98,4 +101,39 @@ TEST_CASE("values scaled by 1e150 give a bounded message, never a raw Qhull dump
   INFO(r.err);
   CHECK(r.exit_code != 1);      // a fit, an input problem or a refusal; never an internal error
   CHECK(r.err.size() <= 2200);  // main bounds every message at 2000 bytes (common/echo.hpp)
+}
+
+TEST_CASE("a calibration JSON with 1e999 is exit 2 naming file, line and key; apply refuses an overflowing row",
+          "[calib][cli][hostile]") {
+  // Issue 24: 1e999 exited 1 with nlohmann's raw "number overflow"; apply on 1e308 printed inf with exit 0.
+  TempDir dir;
+  const std::string samples = dir.write("samples.csv", "x,y,z\n10,20,30\n1e308,1e308,0\n");
+  const std::string huge = dir.write("huge.json",
+                                     "{\n  \"model\": \"full\",\n  \"Kc\": [[1, 0, 0],\n         [0, 1e999, 0],\n"
+                                     "         [0, 0, 1]],\n  \"bc\": [0, 0, 0]\n}\n");
+  for (const auto& args : std::vector<std::vector<std::string>>{{"apply", huge, samples},
+                                                                {"calibration", "export", huge, "--format", "c"}}) {
+    const auto r = run_harness(args);
+    INFO(r.err);
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.err, Contains(huge + ":4: key 'Kc[1][1]': '1e999' is beyond the range of a number"));
+  }
+  const std::string broken = dir.write("broken.json", "{\n  \"Kc\": [[1, 0, 0],\n         [0, 1,, 0]]}\n");
+  const auto b = run_harness({"apply", broken, samples});
+  CHECK(b.exit_code == 2);
+  CHECK_THAT(b.err, Contains(broken + ":3: not JSON (in key 'Kc[1][2]')"));
+
+  const std::string cal = dir.write("cal.json",
+                                    "{\"model\": \"full\", \"Kc\": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "
+                                    "\"bc\": [0, 0, 0]}\n");
+  const std::string out = dir.path() + "/out.csv";
+  const auto a = run_harness({"apply", cal, samples, "--out", out});
+  INFO(a.err);
+  CHECK(a.exit_code == 2);
+  CHECK_THAT(a.err, Contains(samples + ": row 2 of the rows read: raw (1e+308, 1e+308, 0) µT gives a calibrated "
+                                       "field that is not a finite number"));
+  CHECK_FALSE(std::filesystem::exists(out));  // nothing written
+  const auto fine = run_harness({"apply", cal, dir.write("fine.csv", "x,y,z\n10,20,30\n")});
+  CHECK(fine.exit_code == 0);
+  CHECK_THAT(fine.out, Contains("10,20,30,37.416573867739416"));
 }

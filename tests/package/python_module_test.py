@@ -197,5 +197,34 @@ try:
 except ValueError as e:
     check("run.sqlite" in str(e), f"not a run directory ({e})")
 
+# Issue 24: bad input raised KeyError, RuntimeError or sqlite3.DatabaseError where docs/python.md promises
+# ValueError, naming what is wrong.
+garbage = os.path.join(work, "garbage-run")
+os.makedirs(garbage)
+with open(os.path.join(garbage, "run.sqlite"), "wb") as f:
+    f.write(b"not a database " * 100)
+tableless = os.path.join(work, "tableless-run")
+os.makedirs(tableless)
+sqlite3.connect(os.path.join(tableless, "run.sqlite")).execute("CREATE TABLE other (a)").connection.commit()
+truncated = os.path.join(work, "truncated-run")
+os.makedirs(truncated)
+with open(os.path.join(run_dir, "run.sqlite"), "rb") as f:
+    head = f.read(4096)
+with open(os.path.join(truncated, "run.sqlite"), "wb") as f:
+    f.write(head)
+for bad, call, says in [
+        ("coverage with a dict that is no calibration", lambda: hh.coverage(raw, {"bc": [0, 0, 0]}), "Kc"),
+        ("field with a list for time", lambda: hh.field(0, 0, 0, [1, 2]), "time=[1, 2]"),
+        ("open_run of a file that is not SQLite", lambda: hh.open_run(garbage), "not a readable run store"),
+        ("open_run of a store without run_meta", lambda: hh.open_run(tableless), "run_meta"),
+        ("open_run of a truncated store", lambda: hh.open_run(truncated), "run.sqlite")]:
+    try:
+        call()
+        check(False, f"{bad}: no error")
+    except ValueError as e:
+        check(says in str(e), f"{bad}: ValueError naming {says!r} ({e})")
+    except Exception as e:  # noqa: BLE001 - the defect: any other type
+        check(False, f"{bad}: {type(e).__module__}.{type(e).__name__} instead of ValueError ({e})")
+
 print(f"{checks} checks, {len(failures)} failure(s)")
 sys.exit(1 if failures else 0)
