@@ -25,7 +25,8 @@ struct ProcessResult {
 // with EPIPE from the start. The output so lost is not collected; with `both` false stderr is.
 [[nodiscard]] ProcessResult run_with_dead_output(const std::vector<std::string>& argv, bool both = false);
 
-// Runs build/bin/harness with the arguments.
+// Runs build/bin/harness with the arguments. Defined in run_harness.cpp, which only the CLI test programs
+// (harness_add_cli_test, tests/CMakeLists.txt) link: a unit test program that calls it does not link.
 [[nodiscard]] ProcessResult run_harness(const std::vector<std::string>& args, const std::string& input = "");
 
 // A program left running while the test talks to it (a simulator, a held set point): its output is read as it

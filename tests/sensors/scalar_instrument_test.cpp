@@ -4,6 +4,7 @@
 // 0.2, 1 and 5 Hz, and the line grammar on its own (issue 24): readings whose count window began before the
 // dwell are skipped, a line's tail never comes back as a line, quality, unit and range are checked, a pattern is
 // matched in linear time, and a stop request ends a wait for a reading at once.
+#include "run_process.hpp"
 #include "tests/sensors/scalar_instrument.hpp"
 
 #include <chrono>
@@ -28,8 +29,9 @@ using hh::test::ScalarInstrument;
 
 namespace {
 
+// Wall time since t0, divided by the tests' time factor (HARNESS_TIME_FACTOR under a sanitizer).
 double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / hh::test::time_factor();
 }
 
 // GEM-style lines: "SEQ FIELD QUALITY", the field in nT in column 2, the quality in column 3.
