@@ -4,6 +4,7 @@
 # Apart from calib so that calib keeps depending on Eigen and Qhull only.
 add_library(hh_calib_io STATIC
   c_header.cpp
+  c_text.cpp
   calibration_file.cpp
   csv_error.cpp
   input_bytes.cpp

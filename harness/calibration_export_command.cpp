@@ -4,13 +4,14 @@
 #include <chrono>
 #include <cstdio>
 #include <memory>
-#include <regex>
 #include <string>
 
 #include <fmt/core.h>
 
 #include "calib_io/c_header.hpp"
+#include "calib_io/c_text.hpp"
 #include "calib_io/calibration_file.hpp"
+#include "common/echo.hpp"
 #include "common/errors.hpp"
 #include "common/time_format.hpp"
 #include "harness/command_registry.hpp"
@@ -29,9 +30,11 @@ struct ExportArgs {
 };
 
 int run_export(const ExportArgs& a) {
-  if (!std::regex_match(a.name, std::regex("[A-Za-z_][A-Za-z0-9_]*")))
-    throw InputError(
-        fmt::format("--name '{}': must be a C identifier (letters, digits, _; not a digit first)", a.name));
+  if (!calib_io::is_c_identifier_prefix(a.name))
+    throw InputError(fmt::format(
+        "--name {}: must be a C identifier of at most 40 characters (letters, digits, _; not a digit first; not "
+        "reserved: no leading __ or _ and a capital)",
+        echo(a.name)));
   const calib_io::LoadedCalibration c = calib_io::load_calibration(a.calibration, a.sensor, a.model);
   const std::string now = utc_iso8601(std::chrono::system_clock::now());
   const std::string text = a.format == "c"      ? calib_io::c_header(c, a.name, now)

@@ -25,7 +25,8 @@ harness_add_cli_test(test_calib_cli
     calibrate_models_cli_test.cpp
     apply_export_cli_test.cpp
     hostile_input_cli_test.cpp
-  LIBS hh_calib hh_common fmt::fmt)
+    c_header_injection_cli_test.cpp
+  LIBS hh_calib hh_common fmt::fmt nlohmann_json::nlohmann_json)
 
 # The independent implementations: the equations of Hu et al. 2019 in numpy, the coverage with scipy's ConvexHull.
 add_test(NAME calib_matches_numpy_and_scipy
