@@ -66,7 +66,7 @@ std::string c_header(const LoadedCalibration& c, const std::string& id, const st
   // date strings): it goes into the comment escaped (c_comment_text) and into NAME_provenance() as a string
   // literal, never raw.
   const std::vector<std::pair<std::string, std::string>> provenance = {
-      {"model", c.model},
+      {"model", c.model_text()},
       {"software",
        fmt::format("harness {}, git revision {}",
                    p.contains("software_version") ? text_of(p, "software_version") : std::string(version_number()),
@@ -124,7 +124,7 @@ nlohmann::json export_json(const LoadedCalibration& c, const std::string& export
   nlohmann::json j;
   j["schema"] = "helmholtz-harness-calibration";
   j["schema_version"] = kExportSchemaVersion;
-  j["model"] = c.model;
+  j["model"] = c.model_text();
   j["equation"] =
       c.temperature ? "h = (Kc + dT*Kc_per_C)*raw + bc + dT*bc_per_C, dT = T - reference_C" : "h = Kc*raw + bc";
   j["units"] = {{"raw", "uT"}, {"h", "uT"}, {"Kc", "1"}, {"bc", "uT"}};

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 #pragma once
-// Text from outside (a samples path, a model, version or date string, a results.json sensor name) written into
+// Text from outside (a samples path, a version or date string, a results.json sensor name) written into
 // generated C so that it stays text: raw in a comment, "*/" and a newline ended the comment and whatever
 // followed was compiled into flight software (`data*/ int injected = 1; /* .csv`, `#include </etc/passwd>`).
 #include <string>

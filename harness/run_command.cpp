@@ -73,8 +73,8 @@ int verdict_code(const analysis::RunAnalysis& a) {
 
 // A summary, not the product (the files are): best-effort, as every diagnostic.
 void print_report(const reports::WrittenReports& w) {
-  std::string text = fmt::format("verdict: {}\n", store::to_string(w.analysis.verdict));
-  for (const auto& s : w.analysis.sensors) text += fmt::format("  {}: {}\n", s.name, store::to_string(s.verdict));
+  std::string text = fmt::format("verdict: {}\n", to_string(w.analysis.verdict));
+  for (const auto& s : w.analysis.sensors) text += fmt::format("  {}: {}\n", s.name, to_string(s.verdict));
   text += fmt::format("results: {}\nreport: {}\n", w.results_json.string(), w.report_html.string());
   diag::write(stdout, text);
 }
@@ -135,7 +135,7 @@ int run(const RunArgs& a) {
       stdout,
       "run {}: {} of {} set points in {:.2f} s ({:.2f} s of campaign time for {:.1f} s of settle + dwell asked "
       "for) ({})\n",
-      store::to_string(o.status), o.setpoints_done, o.setpoints_planned, o.wall_s, o.campaign_s, o.requested_s,
+      to_string(o.status), o.setpoints_done, o.setpoints_planned, o.wall_s, o.campaign_s, o.requested_s,
       o.dir.string());
   // A run that ended early still gets its report when it can; when it cannot (the disk that stopped the run
   // is still full) the resume command below matters more.

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// `harness calibration export --format c` against hostile text (issue 24): a samples path, a model, version and
+// `harness calibration export --format c` against hostile text (issue 24): a samples path, version and
 // date strings, a results.json sensor name and the calibration file's own path that hold "*/", newlines,
 // quotes, trigraphs, backslashes and control bytes. Each header is compiled by the system C compiler; the
 // preprocessor's macros (cc -dM) and the object's symbols (nm) must be the documented ones only, and
@@ -141,21 +141,30 @@ TEST_CASE("a C header made from hostile text defines only its documented names a
     const std::string json = dir.write("cal.json", cal.out);
     check_header(dir, json, {}, {"samples: " + path + ", SHA-256 "});
   }
-  SECTION("model, version, revision and date strings, and an input file with a quote") {
-    const std::string model = "full */\n#include </etc/passwd>\n/* ";
+  SECTION("version, revision and date strings, and an input file with a quote") {
     const std::string version = "1.0 */ int version_injected = 2; /*";
     const std::string revision = "abc\\\n#define double float\n?\?/";
     const std::string date = "2026-01-01 */ static int date_injected(void) { return 3; } /*";
     const std::string input = "x\"; int quoted = 4; const char* s = \"\x1b[31m\x7f\t\r";
     nlohmann::json j = nlohmann::json::parse(std::string("{") + kMatrix + "}");
-    j["model"] = model;
     j["software_version"] = version;
     j["git_revision"] = revision;
     j["created_utc"] = date;
     j["input"] = {{"file", input}, {"sha256", "?\?/ */ #define SHA 1"}};
     check_header(dir, dir.write("hostile.json", j.dump()), {},
-                 {"model: " + model + "\n", "software: harness " + version + ", git revision " + revision + "\n",
-                  "calibrated: " + date + "\n", "samples: " + input + ", SHA-256 ?\?/ */ #define SHA 1\n"});
+                 {"software: harness " + version + ", git revision " + revision + "\n", "calibrated: " + date + "\n",
+                  "samples: " + input + ", SHA-256 ?\?/ */ #define SHA 1\n"});
+  }
+  SECTION("a model that is no model name is refused, nothing written (the model is a word, never free text)") {
+    nlohmann::json j = nlohmann::json::parse(std::string("{") + kMatrix + "}");
+    j["model"] = "full */\n#include </etc/passwd>\n/* ";
+    const std::string header = dir.path() + "/refused.h";
+    const auto r = run_harness({"calibration", "export", dir.write("model.json", j.dump()), "--format", "c", "--name",
+                                "cal", "--out", header});
+    INFO(r.err);
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.err, Contains("model.json: key 'model'"));
+    CHECK_FALSE(fs::exists(header));
   }
   SECTION("a results.json sensor name and the calibration file's own path") {
     const std::string sensor = "rm*/\nint sensor_injected = 5;\n/*";
