@@ -16,6 +16,7 @@
 #include "cage/modbus_supply.hpp"
 #include "cage/relay_board.hpp"
 #include "common/clock.hpp"
+#include "common/diagnostic_output.hpp"
 #include "common/errors.hpp"
 #include "common/stop_signal.hpp"
 #include "harness/cage_cli.hpp"
@@ -121,21 +122,22 @@ int run_status(const StatusOptions& o) {
   return exit_code::ok;
 }
 
+// `cage set` and `cage off` report what they did; what they do is the product: their output is best-effort.
 void print_result(const cage::FieldResult& r) {
-  fmt::print("set point [{:.3f}, {:.3f}, {:.3f}] µT (|B| = {:.3f} µT): settled {:.3f} s after the last write{}\n",
-             r.commanded_field_uT.x(), r.commanded_field_uT.y(), r.commanded_field_uT.z(),
-             r.commanded_field_uT.norm(), r.settle_time_s,
-             r.settle_retries ? fmt::format(" ({} settle retries)", r.settle_retries) : "");
-  fmt::print("predicted field for the currents set: [{:.3f}, {:.3f}, {:.3f}] µT\n", r.predicted_field_uT.x(),
-             r.predicted_field_uT.y(), r.predicted_field_uT.z());
+  std::string text = fmt::format(
+      "set point [{:.3f}, {:.3f}, {:.3f}] µT (|B| = {:.3f} µT): settled {:.3f} s after the last write{}\n",
+      r.commanded_field_uT.x(), r.commanded_field_uT.y(), r.commanded_field_uT.z(), r.commanded_field_uT.norm(),
+      r.settle_time_s, r.settle_retries ? fmt::format(" ({} settle retries)", r.settle_retries) : "");
+  text += fmt::format("predicted field for the currents set: [{:.3f}, {:.3f}, {:.3f}] µT\n", r.predicted_field_uT.x(),
+                      r.predicted_field_uT.y(), r.predicted_field_uT.z());
   for (const auto& a : r.axes)
-    fmt::print("  {}  current {:+.4f} A, polarity {}, read back {:+.4f} A; supply {}\n", a.axis,
-               a.current_commanded_A,
-               a.polarity_sign > 0   ? "+"
-               : a.polarity_sign < 0 ? "-"
-                                     : "open",
-               a.current_readback_A, describe_readback(a.readback));
-  std::fflush(stdout);
+    text += fmt::format("  {}  current {:+.4f} A, polarity {}, read back {:+.4f} A; supply {}\n", a.axis,
+                        a.current_commanded_A,
+                        a.polarity_sign > 0   ? "+"
+                        : a.polarity_sign < 0 ? "-"
+                                              : "open",
+                        a.current_readback_A, describe_readback(a.readback));
+  diag::write(stdout, text);
 }
 
 int run_set(const SetOptions& o) {
@@ -148,29 +150,33 @@ int run_set(const SetOptions& o) {
   cage::Cage cage(config, clock, stderr_event_sink());
   print_result(cage.apply_field(field));
   if (o.hold_s)
-    fmt::print("holding for {} s (Ctrl-C de-energises now)\n", *o.hold_s);
+    diag::print(stdout, "holding for {} s (Ctrl-C de-energises now)\n", *o.hold_s);
   else
-    fmt::print("holding until SIGINT/SIGTERM/SIGHUP (Ctrl-C de-energises)\n");
-  std::fflush(stdout);
+    diag::print(stdout, "holding until SIGINT/SIGTERM/SIGHUP (Ctrl-C de-energises)\n");
   cage.hold(o.hold_s.value_or(std::numeric_limits<double>::infinity()));
   cage.de_energise();
-  fmt::print("de-energised: outputs off, relays open\n");
+  diag::print(stdout, "de-energised: outputs off, relays open\n");
   return exit_code::ok;
 }
 
-int run_off(const std::string& cage_file) {
-  const cage::CageConfig config = cage::load_cage_config(cage_file);
+struct OffOptions {
+  std::string cage_file;
+  bool force = false;
+};
+
+int run_off(const OffOptions& o) {
+  const cage::CageConfig config = cage::load_cage_config(o.cage_file);
   SteadyClock clock;
-  const auto items = cage::force_off(config, clock, stderr_event_sink());
+  const auto items = cage::force_off(config, clock, stderr_event_sink(),
+                                     o.force ? cage::ForceOffLock::even_if_held : cage::ForceOffLock::take);
   bool all_ok = true;
   for (const auto& item : items) {
-    fmt::print("  {:<20} {}  {}\n", item.device, item.ok ? "OFF   " : "FAILED", item.detail);
+    diag::print(stdout, "  {:<20} {}  {}\n", item.device, item.ok ? "OFF   " : "FAILED", item.detail);
     all_ok = all_ok && item.ok;
   }
-  std::fflush(stdout);
   if (!all_ok)
     throw HardwareError("not every device could be switched off (see above): check those supplies by hand");
-  fmt::print("every supply output off, every polarity relay open\n");
+  diag::print(stdout, "every supply output off, every polarity relay open\n");
   return exit_code::ok;
 }
 
@@ -212,26 +218,33 @@ void add_cage_command(CLI::App& app, CommandRegistry& registry) {
   e->add_option("--hold", set->hold_s,
                 "Seconds to hold the field before de-energising (default: until SIGINT/SIGTERM)");
   e->footer(
-      "Exit codes: 0 held, then de-energised; 1 other failure; 2 bad usage or configuration, or a field beyond "
-      "a limit (nothing energised); 4 a device or bus failed, a trip or a settle timeout (de-energised first); "
+      "Exit codes: 0 held, then de-energised; 1 other failure; 2 bad usage or configuration, a field beyond "
+      "a limit, or another process drives the cage (its PID named; nothing energised); 4 a device or bus failed, "
+      "a trip or a settle timeout (de-energised first); "
       "128+N stopped by signal N (de-energised first).\n\n"
       "Examples:\n"
       "  harness cage set --cage cage/examples/sim.toml --field -20,30,40 --hold 2\n"
       "  harness cage set --cage cage/examples/lab-rtu.toml --field 0,0,0");
   registry.add(e, [set] { return run_set(*set); });
 
-  auto off_file = std::make_shared<std::string>();
+  auto off = std::make_shared<OffOptions>();
   CLI::App* f = cage->add_subcommand(
       "off",
       "Force every supply output off (ramping down within the slew limit) and every polarity relay open, "
-      "device by device: for an operator after a crash. Exit 4 if any device could not be reached.");
-  f->add_option("--cage", *off_file, "Cage configuration (TOML)")->required();
+      "device by device: for an operator after a crash. Exit 4 if any device could not be reached. A cage "
+      "another harness process still drives is refused (exit 2, naming its PID) unless --force.");
+  f->add_option("--cage", off->cage_file, "Cage configuration (TOML)")->required();
+  f->add_flag("--force", off->force,
+              "Switch off even while another live process holds the cage's lock (a hung harness); that process "
+              "then stops with a fault. A lock left by a process that died needs no --force");
   f->footer(
-      "Exit codes: 0 every output off and every relay open; 1 other failure; 2 bad usage or configuration; 4 a "
-      "device could not be reached (the others were still switched off).\n\n"
-      "Example:\n"
-      "  harness cage off --cage cage/examples/sim.toml");
-  registry.add(f, [off_file] { return run_off(*off_file); });
+      "Exit codes: 0 every output off and every relay open; 1 other failure; 2 bad usage or configuration, or "
+      "another process drives the cage (without --force); 4 a device could not be reached (the others were "
+      "still switched off).\n\n"
+      "Examples:\n"
+      "  harness cage off --cage cage/examples/sim.toml\n"
+      "  harness cage off --cage cage/examples/sim.toml --force");
+  registry.add(f, [off] { return run_off(*off); });
 }
 
 }  // namespace hh::cli

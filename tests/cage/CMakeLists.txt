@@ -3,6 +3,7 @@ harness_add_test(test_cage
   SOURCES
     cage_config_test.cpp
     current_plan_test.cpp
+    cage_lock_test.cpp
     cage_sim_test.cpp
     fault_test.cpp
     force_off_test.cpp
@@ -21,4 +22,5 @@ harness_add_cli_test(test_cage_cli
   SOURCES
     cli_test.cpp
     characterize_uncertainty_cli_test.cpp
+    silent_line_test.cpp
   LIBS hh_cage hh_cage_sim fmt::fmt Threads::Threads)
