@@ -21,7 +21,7 @@
 #include "cage/modbus_endpoint.hpp"
 #include "common/clock.hpp"
 
-struct _modbus;
+struct _modbus;  // NOLINT(bugprone-reserved-identifier): libmodbus's modbus_t, not a name of ours
 
 namespace hh::cage {
 

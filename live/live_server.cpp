@@ -31,7 +31,7 @@ LiveServer::LiveServer(LiveFeed& feed, runner::RunControl* control, LiveServerOp
   routes_->streams_need_thread = true;
   routes_->access.token = random_token();
   server_ = std::make_unique<RouteServer>();
-  server_->set_payload_max_length(64 * 1024);  // the API takes no bodies worth more
+  server_->set_payload_max_length(std::size_t{64} * 1024);  // the API takes no bodies worth more
   install_routes(*server_, *routes_);
   HttpFrontOptions front;
   front.workers = options_.workers;

@@ -32,6 +32,7 @@ test=(
   python3-sgp4        # tests/scenarios/independent: SGP4 against python-sgp4 (Vallado's verification TLEs)
   mbpoll              # the simulated cage against an independent Modbus client
   clang-format        # the formatting check of .ci/run
+  clang-tidy          # scripts/tidy.sh (.ci/run's clang-tidy stage, .clang-tidy's checks)
   qhull-bin           # bench/calib: the bare `qhull FA` process that harness calibrate is timed against
   help2man            # man pages from --help
   man-db              # package_man_pages_and_completion renders every page with `man -l`

@@ -19,7 +19,7 @@
 #include <thread>
 #include <vector>
 
-typedef struct _modbus modbus_t;
+typedef struct _modbus modbus_t;  // NOLINT(bugprone-reserved-identifier): libmodbus's name, not ours
 
 namespace hh::cage::sim {
 
