@@ -1,5 +1,12 @@
 # SPDX-License-Identifier: MIT
 # hh_reports: renders a RunAnalysis: results.json, the self-contained report.html, and the CSV export.
+# The sphere viewer's script is reports/sphere_viewer.js, compiled in (as live/ embeds its page); its leading
+# comment block (licence, what it is) stays out of the report.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sphere_viewer.js)
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/sphere_viewer.js HH_SPHERE_VIEWER_JS)
+string(REGEX REPLACE "^(//[^\n]*\n)+" "" HH_SPHERE_VIEWER_JS "${HH_SPHERE_VIEWER_JS}")
+configure_file(sphere_viewer_script.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/sphere_viewer_script.cpp @ONLY)
+
 add_library(hh_reports STATIC
   csv_export.cpp
   diagnostics_json.cpp
@@ -11,6 +18,7 @@ add_library(hh_reports STATIC
   report_ids.cpp
   results_json.cpp
   sphere_view.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/sphere_viewer_script.cpp
   svg_plot.cpp
   uncertainty_section.cpp
   verdict_banner.cpp

@@ -32,7 +32,8 @@ struct EqualAreaPoint {
 [[nodiscard]] std::string direction_error_section(const analysis::SensorAnalysis& a,
                                                   const analysis::RunRecord& record);
 
-// The viewer: one <script> for the whole page, drawing every canvas.sphere3d from its JSON data block.
+// The viewer: one <script> for the whole page, drawing every canvas.sphere3d from its JSON data block
+// (reports/sphere_viewer.js, compiled in).
 [[nodiscard]] std::string sphere_viewer_script();
 
 }  // namespace hh::reports
