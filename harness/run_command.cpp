@@ -109,30 +109,31 @@ int run(const RunArgs& a) {
     live_view->publisher.finished(o);
     live_view->server->stop();  // the browsers get the final status (2 s at most), then the port closes
   }
-  if (!o.start_recorded) {
+  if (o.end == runner::RunEnd::start_not_recorded) {
     // The store failed before the first set point (disk full): nothing was energised, nothing measured.
     if (o.resumed)
       fmt::print(stderr,
                  "harness run: cannot record the run: {}; the cage is de-energised; nothing new was recorded and "
                  "every committed set point is kept: free space, then resume with: harness run --resume {}\n",
-                 bounded_message(o.failure), o.dir.string());
+                 bounded_message(o.reason), o.dir.string());
     else
       fmt::print(stderr,
                  "harness run: cannot record the run: {}; the cage is de-energised; nothing was recorded ({}): "
                  "free space, then run it again\n",
-                 bounded_message(o.failure),
+                 bounded_message(o.reason),
                  o.dir_removed ? o.dir.string() + " removed again" : "run.sqlite removed from " + o.dir.string());
     return exit_code::failure;
   }
   if (o.resumed_existing)
     fmt::print(stderr, "harness run: {} already holds this run (same scenario, cage, mode, seed): {}\n",
                o.dir.string(),
-               o.nothing_to_run ? "complete, nothing run again; its report is written from the record"
-                                : "resumed after its last committed set point");
+               o.end == runner::RunEnd::already_complete
+                   ? "complete, nothing run again; its report is written from the record"
+                   : "resumed after its last committed set point");
   fmt::print(
       "run {}: {} of {} set points in {:.2f} s ({:.2f} s of campaign time for {:.1f} s of settle + dwell asked "
       "for) ({})\n",
-      to_string(o.status), o.setpoints_done, o.setpoints_planned, o.wall_s, o.campaign_s, o.requested_s,
+      to_string(o.status()), o.setpoints_done, o.setpoints_planned, o.wall_s, o.campaign_s, o.requested_s,
       o.dir.string());
   // A run that ended early still gets its report when it can; when it cannot (the disk that stopped the run
   // is still full) the resume command below matters more.
@@ -141,38 +142,43 @@ int run(const RunArgs& a) {
     w = reports::write_reports(o.dir);
     print_report(*w);
   } catch (const std::exception& e) {
-    if (o.status == store::RunStatus::complete) throw;
+    if (o.status() == store::RunStatus::complete) throw;
     fmt::print(stderr, "harness run: no report: {}\n", bounded_message(e.what()));
   }
-  if (o.status == store::RunStatus::interrupted && !o.stopped_by.empty()) {
-    fmt::print(stderr,
-               "harness run: stopped at {} (--stop-on-sensor-fault); the cage is de-energised; resume with: "
-               "harness run --resume {}\n",
-               o.stopped_by, o.dir.string());
-    return exit_code::hardware;
+  switch (o.end) {
+    case runner::RunEnd::complete:
+    case runner::RunEnd::already_complete:
+      return verdict_code(w->analysis);
+    case runner::RunEnd::sensor_fault:
+      fmt::print(stderr,
+                 "harness run: stopped at {} (--stop-on-sensor-fault); the cage is de-energised; resume with: "
+                 "harness run --resume {}\n",
+                 o.reason, o.dir.string());
+      return exit_code::hardware;
+    case runner::RunEnd::signal:
+      fmt::print(
+          stderr,
+          "harness run: interrupted by signal {}; the cage is de-energised; resume with: harness run --resume {}\n",
+          o.signal, o.dir.string());
+      return exit_code::signal_base + o.signal;
+    case runner::RunEnd::store_failed:
+      fmt::print(stderr,
+                 "harness run: cannot record the run: {}; the cage is de-energised; {}; every committed set point "
+                 "is kept: free space, then resume with: harness run --resume {}\n",
+                 bounded_message(o.reason),
+                 o.status_recorded ? "the run is marked failed" : "the run could not be marked failed",
+                 o.dir.string());
+      return exit_code::failure;
+    case runner::RunEnd::hardware_failure:
+      fmt::print(
+          stderr,
+          "harness run: hardware failure: {}; the cage is de-energised; resume with: harness run --resume {}\n",
+          bounded_message(o.reason), o.dir.string());
+      return exit_code::hardware;
+    case runner::RunEnd::start_not_recorded:
+      break;  // returned above
   }
-  if (o.status == store::RunStatus::interrupted) {
-    fmt::print(
-        stderr,
-        "harness run: interrupted by signal {}; the cage is de-energised; resume with: harness run --resume {}\n",
-        o.signal, o.dir.string());
-    return exit_code::signal_base + o.signal;
-  }
-  if (o.status == store::RunStatus::failed && o.store_failed) {
-    fmt::print(stderr,
-               "harness run: cannot record the run: {}; the cage is de-energised; {}; every committed set point "
-               "is kept: free space, then resume with: harness run --resume {}\n",
-               bounded_message(o.failure),
-               o.status_recorded ? "the run is marked failed" : "the run could not be marked failed", o.dir.string());
-    return exit_code::failure;
-  }
-  if (o.status == store::RunStatus::failed) {
-    fmt::print(stderr,
-               "harness run: hardware failure: {}; the cage is de-energised; resume with: harness run --resume {}\n",
-               bounded_message(o.failure), o.dir.string());
-    return exit_code::hardware;
-  }
-  return verdict_code(w->analysis);
+  return exit_code::failure;
 }
 
 }  // namespace

@@ -213,12 +213,12 @@ void LivePublisher::on_teardown(runner::Rig& rig) {
 
 void LivePublisher::finished(const runner::RunOutcome& o) {
   feed_.publish("status",
-                dump({{"status", to_string(o.status)},
+                dump({{"status", to_string(o.status())},
                       {"done", o.setpoints_done},
                       {"planned", o.setpoints_planned},
                       {"signal", o.signal},
-                      {"stopped_by", o.stopped_by},
-                      {"failure", o.failure},
+                      {"stopped_by", o.end == runner::RunEnd::sensor_fault ? o.reason : std::string()},
+                      {"failure", o.status() == store::RunStatus::failed ? o.reason : std::string()},
                       {"dir", o.dir.string()},
                       {"elapsed_s", elapsed_s()}}),
                 true);

@@ -31,6 +31,22 @@ void hold_while_paused(const RunRequest& request, Rig& rig, int committed) {
 
 }  // namespace
 
+store::RunStatus status_of(RunEnd end) {
+  switch (end) {
+    case RunEnd::complete:
+    case RunEnd::already_complete:
+      return store::RunStatus::complete;
+    case RunEnd::signal:
+    case RunEnd::sensor_fault:
+      return store::RunStatus::interrupted;
+    case RunEnd::hardware_failure:
+    case RunEnd::store_failed:
+    case RunEnd::start_not_recorded:
+      return store::RunStatus::failed;
+  }
+  return store::RunStatus::failed;
+}
+
 RunOutcome run_campaign(const RunRequest& request) {
   const auto wall_start = std::chrono::steady_clock::now();
   RunOutcome outcome;
@@ -39,11 +55,9 @@ RunOutcome run_campaign(const RunRequest& request) {
     session = open_campaign(request);  // the rig, torn down (cage de-energised) when this throws
   } catch (const StartNotRecorded& e) {
     outcome.dir = e.dir;
-    outcome.status = store::RunStatus::failed;
-    outcome.failure = e.what();
-    outcome.store_failed = true;
+    outcome.end = RunEnd::start_not_recorded;
+    outcome.reason = e.what();
     outcome.status_recorded = false;
-    outcome.start_recorded = false;
     outcome.dir_removed = e.dir_removed;
     outcome.resumed = e.resumed;
     return outcome;
@@ -52,8 +66,7 @@ RunOutcome run_campaign(const RunRequest& request) {
   outcome.resumed_existing = session->resumed_existing || session->already_complete;
   outcome.resumed = request.resume || outcome.resumed_existing;
   if (session->already_complete) {  // `--out DIR` holding this run, complete: nothing to run
-    outcome.nothing_to_run = true;
-    outcome.status = store::RunStatus::complete;
+    outcome.end = RunEnd::already_complete;
     outcome.setpoints_done = outcome.setpoints_planned = session->store->committed_setpoints();
     return outcome;
   }
@@ -85,40 +98,40 @@ RunOutcome run_campaign(const RunRequest& request) {
       if (request.observer.after_setpoint) request.observer.after_setpoint(done, rig);
     }
     rig.cage().de_energise();
-    outcome.status = store::RunStatus::complete;
+    outcome.end = RunEnd::complete;
   } catch (const StopRequested& e) {
-    outcome.status = store::RunStatus::interrupted;
+    outcome.end = RunEnd::signal;
     outcome.signal = e.signal;
   } catch (const SensorFaultStop& e) {
-    outcome.status = store::RunStatus::interrupted;
-    outcome.stopped_by = e.what();
+    outcome.end = RunEnd::sensor_fault;
+    outcome.reason = e.what();
     done = e.setpoint + 1;  // committed
   } catch (const HardwareError& e) {
-    outcome.status = store::RunStatus::failed;
-    outcome.failure = e.what();
+    outcome.end = RunEnd::hardware_failure;
+    outcome.reason = e.what();
   } catch (const InputError& e) {  // e.g. a sensor refusing a setting mid-run
-    outcome.status = store::RunStatus::failed;
-    outcome.failure = e.what();
+    outcome.end = RunEnd::hardware_failure;
+    outcome.reason = e.what();
   } catch (const store::StoreWriteFailed& e) {  // the set point's transaction rolled back; the cage stops below
-    outcome.status = store::RunStatus::failed;
-    outcome.failure = e.what();
-    outcome.store_failed = true;
+    outcome.end = RunEnd::store_failed;
+    outcome.reason = e.what();
   }
   outcome.setpoints_done = done;
-  session->live_warning = nullptr;                              // the progress display ends with this function
-  if (outcome.store_failed) (void)session->store->make_room();  // for the status and the failure event
+  session->live_warning = nullptr;  // the progress display ends with this function
+  const bool store_failed = outcome.end == RunEnd::store_failed;
+  if (store_failed) (void)session->store->make_room();  // for the status and the failure event
   try {
     close_campaign(*session, outcome);
   } catch (const store::StoreWriteFailed&) {
     // The cage was de-energised first thing in close_campaign; only the record of the end is missing.
     outcome.status_recorded = false;
-    if (!outcome.store_failed) throw;
+    if (!store_failed) throw;
   }
   if (request.observer.before_teardown) request.observer.before_teardown(rig);
   outcome.campaign_s = campaign_end_s - campaign_start_s;
   outcome.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   progress.finish(
-      fmt::format("{}: {} of {} set points ({})", to_string(outcome.status), done, planned, outcome.dir.string()));
+      fmt::format("{}: {} of {} set points ({})", to_string(outcome.status()), done, planned, outcome.dir.string()));
   return outcome;
 }
 

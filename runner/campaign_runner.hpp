@@ -86,31 +86,45 @@ struct RunRequest {
   ReferenceFactory make_reference;  // tests only
 };
 
+// How a run ended. Each ending carries its own part of RunOutcome's payload (named beside it); the status
+// stored in run_meta follows from it (status_of).
+enum class RunEnd {
+  complete,            // every set point run
+  already_complete,    // a new run's --out DIR held this run, complete: nothing run again
+  signal,              // interrupted by a signal: `signal`
+  sensor_fault,        // interrupted at the first flagged sample (--stop-on-sensor-fault): `reason`
+  hardware_failure,    // failed: `reason`, the hardware error (or a setting a sensor refused mid-run)
+  store_failed,        // failed: run.sqlite could not be written mid-run (disk full, a file-size limit,
+                       // an I/O error): `reason`; `status_recorded`
+  start_not_recorded,  // failed: the store failed while the start of the session was being recorded:
+                       // `reason`; `dir_removed`
+};
+
+// complete for complete and already_complete, interrupted for signal and sensor_fault, failed for the rest.
+[[nodiscard]] store::RunStatus status_of(RunEnd end);
+
 struct RunOutcome {
   std::filesystem::path dir;
-  store::RunStatus status = store::RunStatus::running;  // complete, interrupted or failed at the end
+  RunEnd end = RunEnd::complete;
   int setpoints_done = 0;
   int setpoints_planned = 0;
-  int signal = 0;          // interrupted: the signal (0: stopped at a sensor fault, see stopped_by)
-  std::string stopped_by;  // interrupted without a signal: why
-  std::string failure;     // failed: why (the hardware error)
-  // failed because run.sqlite could not be written (disk full, a file-size limit, an I/O error); the status
-  // and the failure event are recorded only when the store still takes the few bytes they need.
-  bool store_failed = false;
+  int signal = 0;      // RunEnd::signal: the signal
+  std::string reason;  // sensor_fault: the flagged sample; hardware_failure, store_failed, start_not_recorded: why
+  // store_failed: false when even the status and the failure event did not fit (they need only a few bytes).
   bool status_recorded = true;
-  // false: the store failed while the start of the session was being recorded. A new run then recorded
-  // nothing (its run.sqlite is removed, and DIR too when this run created it); a resumed run keeps every set
-  // point it had. Nothing was energised: the rig is torn down before the campaign's first command.
-  bool start_recorded = true;
-  bool dir_removed = false;  // a new run whose start was not recorded: DIR was created by it and is gone again
-  // A new run's --out DIR held this run (same scenario text, cage, mode, seed and simulation): resumed, or,
-  // complete, nothing run again (nothing_to_run).
+  // start_not_recorded: a new run then recorded nothing (its run.sqlite is removed, and DIR too when this run
+  // created it: dir_removed); a resumed run keeps every set point it had. Nothing was energised: the rig is torn
+  // down before the campaign's first command.
+  bool dir_removed = false;
+  // A new run's --out DIR held this run (same scenario, cage, mode, seed and simulation): resumed, or, complete,
+  // nothing run again (RunEnd::already_complete).
   bool resumed_existing = false;
-  bool nothing_to_run = false;
   bool resumed = false;    // this session continued a run (--resume, or resumed_existing)
   double wall_s = 0;       // this session's wall-clock time, start-up and safe stop included
   double campaign_s = 0;   // Clock time from the first set point's command to the end of the last dwell
   double requested_s = 0;  // this session's Σ(settle + dwell) asked for by the scenario
+
+  [[nodiscard]] store::RunStatus status() const { return status_of(end); }
 };
 
 // Throws hh::InputError (nothing energised, no run directory created) for a bad scenario, cage or

@@ -73,7 +73,7 @@ TEST_CASE("harness run --resume DIR --live serves the resumed session", "[live][
   };
   const runner::RunOutcome o = runner::run_campaign(r);
   stop_signal::reset();
-  REQUIRE(o.status == store::RunStatus::interrupted);
+  REQUIRE(o.status() == store::RunStatus::interrupted);
   const auto resumed = run_harness({"run", "--resume", o.dir.string(), "--live", "127.0.0.1:0", "--quiet"});
   INFO(resumed.out << resumed.err);
   CHECK((resumed.exit_code == 0 || resumed.exit_code == 5));

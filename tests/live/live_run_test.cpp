@@ -132,7 +132,7 @@ TEST_CASE("Pause finishes the set point, holds the coils at zero until Resume, a
   CHECK(committed_during_hold == 5);  // the set point in progress when Pause came was finished
   CHECK(hold_current < 1e-6);
   CHECK_FALSE(hold_output);
-  CHECK(o.status == store::RunStatus::complete);
+  CHECK(o.status() == store::RunStatus::complete);
   CHECK(o.setpoints_done == o.setpoints_planned);
 }
 
@@ -165,7 +165,7 @@ TEST_CASE("Abort while paused and Abort mid-run both end the run interrupted by 
   if (aborter.joinable()) aborter.join();
   CHECK(stop_signal::signal_number() == SIGINT);
   stop_signal::reset();
-  CHECK(o.status == store::RunStatus::interrupted);
+  CHECK(o.status() == store::RunStatus::interrupted);
   CHECK(o.signal == SIGINT);
   CHECK(o.setpoints_done == 4);
   CHECK(current_after < 1e-6);
@@ -176,7 +176,7 @@ TEST_CASE("Abort while paused and Abort mid-run both end the run interrupted by 
   again.resume = o.dir;
   again.progress = false;
   const runner::RunOutcome done = runner::run_campaign(again);
-  CHECK(done.status == store::RunStatus::complete);
+  CHECK(done.status() == store::RunStatus::complete);
   CHECK(done.setpoints_done == done.setpoints_planned);
 }
 
@@ -265,8 +265,8 @@ TEST_CASE("A browser that never reads, or dies mid-stream, costs the run nothing
   };
   const Timed with = timed_run(r);
   publisher.finished(with.outcome);
-  CHECK(plain.outcome.status == store::RunStatus::complete);
-  CHECK(with.outcome.status == store::RunStatus::complete);
+  CHECK(plain.outcome.status() == store::RunStatus::complete);
+  CHECK(with.outcome.status() == store::RunStatus::complete);
   CHECK(with.outcome.setpoints_done == plain.outcome.setpoints_done);
   // The same campaign in the same virtual time; wall time within a generous bound of the plain run (the
   // machine is shared), far below what one blocked write (50 ms) per set point would add.

@@ -137,7 +137,7 @@ class FailingReference final : public sensors::ScalarReference {
 TEST_CASE("a cage 0.5 % off a configuration that states 0.05 % fails every sensor, naming the cage", "[runner]") {
   TempDir dir;
   const Campaign c = run(dir, "off", cage_stating(kStated005), 1.005, 1);
-  REQUIRE(c.outcome.status == store::RunStatus::complete);
+  REQUIRE(c.outcome.status() == store::RunStatus::complete);
   const nlohmann::json& k = c.results.at("cage").at("consistency");
   CHECK_FALSE(k.at("consistent").get<bool>());
   CHECK(k.at("chi2_p").get<double>() < 1e-6);
@@ -192,7 +192,7 @@ TEST_CASE("the same cage with its uncertainty stated honestly is consistent in m
   std::vector<double> p;
   for (std::uint64_t seed = 1; seed <= 6; ++seed) {
     const Campaign c = run(dir, fmt::format("honest{}", seed), cage_stating(kStated005), 1.0, seed);
-    REQUIRE(c.outcome.status == store::RunStatus::complete);
+    REQUIRE(c.outcome.status() == store::RunStatus::complete);
     const nlohmann::json& k = c.results.at("cage").at("consistency");
     p.push_back(k.at("chi2_p").get<double>());
     consistent += k.at("consistent").get<bool>();
@@ -207,7 +207,7 @@ TEST_CASE("without a reference the accuracy is relative to the configured cage a
   std::string text = source_file("cage/examples/sim.toml");
   text = text.substr(0, text.find("[uncertainty]")) + text.substr(text.find("[limits]"));
   const Campaign c = run(dir, "plain", text, 1.005, 2, "");
-  REQUIRE(c.outcome.status == store::RunStatus::complete);
+  REQUIRE(c.outcome.status() == store::RunStatus::complete);
   CHECK(c.results.at("cage").at("consistency").is_null());
   const nlohmann::json& rm = c.results.at("sensors").at("rm3100");
   CHECK_THAT(rm.at("accuracy").at("vector").at("basis").get<std::string>(),
@@ -235,8 +235,9 @@ TEST_CASE("a reference that fails mid-run stops the run safely, keeps what was c
     current_after = rig.simulated_coil_currents_A().cwiseAbs().maxCoeff();
   };
   const runner::RunOutcome o = runner::run_campaign(r);
-  CHECK(o.status == store::RunStatus::failed);
-  CHECK_THAT(o.failure, Contains("/dev/ttyUSB9: no complete line"));
+  CHECK(o.end == runner::RunEnd::hardware_failure);
+  CHECK(o.status() == store::RunStatus::failed);
+  CHECK_THAT(o.reason, Contains("/dev/ttyUSB9: no complete line"));
   CHECK(current_after < 1e-6);
   {
     const store::RunStore s = store::RunStore::open(*r.out_dir);
@@ -254,7 +255,7 @@ TEST_CASE("a reference that fails mid-run stops the run safely, keeps what was c
   resume.resume = *r.out_dir;
   resume.progress = false;
   const runner::RunOutcome done = runner::run_campaign(resume);
-  REQUIRE(done.status == store::RunStatus::complete);
+  REQUIRE(done.status() == store::RunStatus::complete);
   const store::RunStore s = store::RunStore::open(*r.out_dir);
   std::size_t strong = 0;  // set points at 10 µT or more: every one has its reading
   for (const auto& p : s.setpoints())

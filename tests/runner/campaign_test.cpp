@@ -58,7 +58,8 @@ TEST_CASE("SIGINT mid-campaign: the coils end at zero with outputs off, the run 
   const runner::RunOutcome o = runner::run_campaign(r);
   stop_signal::reset();
   CHECK(energised_before);
-  CHECK(o.status == hh::store::RunStatus::interrupted);
+  CHECK(o.end == runner::RunEnd::signal);
+  CHECK(o.status() == hh::store::RunStatus::interrupted);
   CHECK(o.signal == SIGINT);
   CHECK(o.setpoints_done == 7);
   CHECK(current_after < 1e-6);

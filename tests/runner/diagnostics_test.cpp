@@ -63,7 +63,7 @@ analysis::RunAnalysis run_and_analyse(const std::filesystem::path& scenario, con
   r.out_dir = out;
   r.progress = false;
   const runner::RunOutcome o = runner::run_campaign(r);
-  REQUIRE(o.status == store::RunStatus::complete);
+  REQUIRE(o.status() == store::RunStatus::complete);
   return analysis::analyse(analysis::load_run(std::filesystem::path(out)));
 }
 

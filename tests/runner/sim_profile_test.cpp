@@ -117,7 +117,7 @@ fields_uT = [[10, 0, 0], [0, -20, 5], [30, 10, -10]]
   r.out_dir = dir.path() + "/run";
   r.progress = false;
   const runner::RunOutcome o = runner::run_campaign(r);
-  REQUIRE(o.status == hh::store::RunStatus::complete);
+  REQUIRE(o.status() == hh::store::RunStatus::complete);
   const store::RunStore s = store::RunStore::open(dir.path() + "/run");
   CHECK(s.meta("sim_profile") == "realistic");
   CHECK(s.meta("sim_profile_sha256") == sha256_hex(source_text("scenarios/sim/realistic.toml")));
