@@ -1,10 +1,12 @@
 # SPDX-License-Identifier: MIT
 # hh_calib_io: samples for the calibration from CSV files, with errors that name file, line and column; calibration
-# files read back (calibrate JSON, a campaign's results.json) and exported (C header, JSON, CSV).
+# files written (calibration_json: calibrate's JSON and the export's, the keys the reader shares), read back
+# (calibrate JSON, a campaign's results.json) and exported (C header, JSON, CSV).
 # Apart from calib so that calib keeps depending on Eigen and Qhull only.
 add_library(hh_calib_io STATIC
   c_header.cpp
   calibration_file.cpp
+  calibration_json.cpp
   csv_error.cpp
   input_bytes.cpp
   row_selection.cpp

@@ -6,11 +6,13 @@
 
 #include <fmt/format.h>
 
-#include "common/eigen_json.hpp"
+#include "calib_io/calibration_json.hpp"
 #include "common/version.hpp"
 
 namespace hh::calib_io {
 namespace {
+
+namespace key = calibration_key;
 
 std::string num(double v) { return fmt::format("{:.17g}", v); }
 
@@ -56,10 +58,10 @@ std::string c_header(const LoadedCalibration& c, const std::string& id, const st
   std::string guard = id + "_CALIBRATION_H";
   std::transform(guard.begin(), guard.end(), guard.begin(), [](unsigned char ch) { return std::toupper(ch); });
   const nlohmann::json& p = c.provenance;
-  const std::string input =
-      p.contains("input") && p.at("input").is_object()
-          ? fmt::format("{}, SHA-256 {}", text_of(p.at("input"), "file"), text_of(p.at("input"), "sha256"))
-          : "see the calibration file";
+  const std::string input = p.contains(key::input) && p.at(key::input).is_object()
+                                ? fmt::format("{}, SHA-256 {}", text_of(p.at(key::input), key::input_file),
+                                              text_of(p.at(key::input), key::input_sha256))
+                                : "see the calibration file";
   std::string out = fmt::format(
       "/* {0}: magnetometer calibration (C99, no dependencies).\n"
       " *\n"
@@ -75,9 +77,10 @@ std::string c_header(const LoadedCalibration& c, const std::string& id, const st
       "#ifndef {11}\n#define {11}\n\n",
       id, c.temperature ? "  with Kc = Kc + dT * Kc_per_C, bc = bc + dT * bc_per_C, dT = temperature_C - T0_C" : "",
       c.temperature ? "; temperatures in °C" : "", c.model_text(),
-      p.contains("software_version") ? text_of(p, "software_version") : std::string(version_number()),
-      p.contains("git_revision") ? text_of(p, "git_revision") : std::string(git_revision()), c.source, c.file_sha256,
-      input, p.contains("created_utc") ? text_of(p, "created_utc") : text_of(p, "run_started_utc"), exported_utc,
+      p.contains(key::software_version) ? text_of(p, key::software_version) : std::string(version_number()),
+      p.contains(key::git_revision) ? text_of(p, key::git_revision) : std::string(git_revision()), c.source,
+      c.file_sha256, input,
+      p.contains(key::created_utc) ? text_of(p, key::created_utc) : text_of(p, key::run_started_utc), exported_utc,
       guard);
   out += matrix_c(id + "_Kc", c.Kc, c.sigma_Kc, "Kc, dimensionless, row-major");
   out += vector_c(id + "_bc", c.bc, c.sigma_bc, "bc, µT");
@@ -91,33 +94,6 @@ std::string c_header(const LoadedCalibration& c, const std::string& id, const st
   out += "\n/* The same in single precision (about 1e-7 relative), for processors without a double unit. */\n" +
          apply_c(id, c, "float", "_f");
   return out + "\n#endif\n";
-}
-
-nlohmann::json export_json(const LoadedCalibration& c, const std::string& exported_utc) {
-  nlohmann::json j;
-  j["schema"] = "helmholtz-harness-calibration";
-  j["schema_version"] = kExportSchemaVersion;
-  j["model"] = c.model_text();
-  j["equation"] =
-      c.temperature ? "h = (Kc + dT*Kc_per_C)*raw + bc + dT*bc_per_C, dT = T - reference_C" : "h = Kc*raw + bc";
-  j["units"] = {{"raw", "uT"}, {"h", "uT"}, {"Kc", "1"}, {"bc", "uT"}};
-  j["Kc"] = json_of(c.Kc);
-  j["bc"] = json_of(c.bc);
-  j["sigma_Kc"] = json_of(c.sigma_Kc);
-  j["sigma_bc"] = json_of(c.sigma_bc);
-  if (c.temperature) {
-    j["units"]["temperature"] = "degC";
-    j["temperature"] = {{"reference_C", c.temperature->reference_C},
-                        {"Kc_per_C", json_of(c.temperature->Kc_per_C)},
-                        {"bc_per_C", json_of(c.temperature->bc_per_C)},
-                        {"sigma_Kc_per_C", json_of(c.temperature->sigma_Kc_per_C)},
-                        {"sigma_bc_per_C", json_of(c.temperature->sigma_bc_per_C)}};
-  }
-  j["provenance"] = c.provenance.is_object() ? c.provenance : nlohmann::json::object();
-  j["provenance"]["calibration_file"] = c.source;
-  j["provenance"]["calibration_sha256"] = c.file_sha256;
-  j["provenance"]["exported_utc"] = exported_utc;
-  return j;
 }
 
 std::string export_csv(const LoadedCalibration& c) {

@@ -12,12 +12,7 @@ namespace hh::calib_io {
 [[nodiscard]] std::string c_header(const LoadedCalibration& c, const std::string& ident,
                                    const std::string& exported_utc);
 
-// The documented JSON of a calibration (schema "helmholtz-harness-calibration", schema_version).
-[[nodiscard]] nlohmann::json export_json(const LoadedCalibration& c, const std::string& exported_utc);
-
 // quantity,row,column,value,sigma,unit — one row per number, rows and columns 1-based.
 [[nodiscard]] std::string export_csv(const LoadedCalibration& c);
-
-inline constexpr int kExportSchemaVersion = 1;
 
 }  // namespace hh::calib_io

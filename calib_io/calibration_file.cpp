@@ -6,6 +6,7 @@
 #include <Eigen/LU>
 #include <fmt/format.h>
 
+#include "calib_io/calibration_json.hpp"
 #include "calib_io/input_bytes.hpp"
 #include "common/eigen_json.hpp"
 #include "common/errors.hpp"
@@ -13,6 +14,8 @@
 
 namespace hh::calib_io {
 namespace {
+
+namespace key = calibration_key;
 
 const nlohmann::json& key_at(const nlohmann::json& node, const char* key, const std::string& where) {
   if (!node.contains(key)) throw InputError(fmt::format("{}: missing key '{}'", where, key));
@@ -59,7 +62,7 @@ const nlohmann::json& campaign_node(const nlohmann::json& j, const std::string& 
 
 // The "model" of one calibration: absent or "?" (a bare {"Kc", "bc"}, or an export of one) is none.
 std::optional<Model> model_of(const nlohmann::json& j, const std::string& path) {
-  const std::string text = j.value("model", std::string("?"));
+  const std::string text = j.value(key::model, std::string("?"));
   if (text == "?") return std::nullopt;
   return required(parse_model(text), fmt::format("{}: key 'model'", path), "model", text);
 }
@@ -95,9 +98,9 @@ LoadedCalibration load_calibration(const std::string& path, const std::string& s
       node = &campaign_node(j, path, c.sensor, m, where);
       c.model = parse_model(m);  // a key of results.json's calibration: one of kCampaignModels
       const nlohmann::json run = j.value("run", nlohmann::json::object());
-      c.provenance = {{"software_version", run.value("software_version", nlohmann::json(nullptr))},
-                      {"git_revision", run.value("git_revision", nlohmann::json(nullptr))},
-                      {"run_started_utc", run.value("started_utc", nlohmann::json(nullptr))},
+      c.provenance = {{key::software_version, run.value(key::software_version, nlohmann::json(nullptr))},
+                      {key::git_revision, run.value(key::git_revision, nlohmann::json(nullptr))},
+                      {key::run_started_utc, run.value("started_utc", nlohmann::json(nullptr))},
                       {"scenario_sha256", run.value("scenario_sha256", nlohmann::json(nullptr))}};
     } else {
       if (single == SingleCalibration::refuse_selection && (!sensor.empty() || !model.empty()))
@@ -107,38 +110,39 @@ LoadedCalibration load_calibration(const std::string& path, const std::string& s
                         path));
       if (single == SingleCalibration::belongs_to_sensor) c.sensor = sensor;
       c.model = model_of(j, path);
-      const nlohmann::json& from = j.contains("provenance") ? j.at("provenance") : j;  // an export, or calibrate
-      for (const char* key : {"software_version", "git_revision", "created_utc", "input"})
-        if (from.contains(key)) c.provenance[key] = from.at(key);
+      const nlohmann::json& from =
+          j.contains(key::provenance) ? j.at(key::provenance) : j;  // an export, or calibrate
+      for (const char* k : {key::software_version, key::git_revision, key::created_utc, key::input})
+        if (from.contains(k)) c.provenance[k] = from.at(k);
     }
   } catch (const nlohmann::json::exception& e) {
     throw InputError(fmt::format("{}: unexpected layout: {}", path, e.what()));
   }
   c.source = where;
-  c.Kc = matrix_at(*node, "Kc", where);
-  c.bc = vector_at(*node, "bc", where);
-  if (node->contains("sigma_Kc")) c.sigma_Kc = matrix_at(*node, "sigma_Kc", where);
-  if (node->contains("sigma_bc")) c.sigma_bc = vector_at(*node, "sigma_bc", where);
-  if (node->contains("temperature") && node->at("temperature").is_object()) {  // harness calibration export
-    const nlohmann::json& t = node->at("temperature");
+  c.Kc = matrix_at(*node, key::Kc, where);
+  c.bc = vector_at(*node, key::bc, where);
+  if (node->contains(key::sigma_Kc)) c.sigma_Kc = matrix_at(*node, key::sigma_Kc, where);
+  if (node->contains(key::sigma_bc)) c.sigma_bc = vector_at(*node, key::sigma_bc, where);
+  if (node->contains(key::temperature) && node->at(key::temperature).is_object()) {  // harness calibration export
+    const nlohmann::json& t = node->at(key::temperature);
     TemperatureTerms terms;
-    if (!t.contains("reference_C") || !t.at("reference_C").is_number())
+    if (!t.contains(key::reference_C) || !t.at(key::reference_C).is_number())
       throw InputError(fmt::format("{}: key 'temperature.reference_C': must be a number (°C)", where));
-    terms.reference_C = t.at("reference_C").get<double>();
-    terms.Kc_per_C = matrix_at(t, "Kc_per_C", where);
-    terms.bc_per_C = vector_at(t, "bc_per_C", where);
-    if (t.contains("sigma_Kc_per_C")) terms.sigma_Kc_per_C = matrix_at(t, "sigma_Kc_per_C", where);
-    if (t.contains("sigma_bc_per_C")) terms.sigma_bc_per_C = vector_at(t, "sigma_bc_per_C", where);
+    terms.reference_C = t.at(key::reference_C).get<double>();
+    terms.Kc_per_C = matrix_at(t, key::Kc_per_C, where);
+    terms.bc_per_C = vector_at(t, key::bc_per_C, where);
+    if (t.contains(key::sigma_Kc_per_C)) terms.sigma_Kc_per_C = matrix_at(t, key::sigma_Kc_per_C, where);
+    if (t.contains(key::sigma_bc_per_C)) terms.sigma_bc_per_C = vector_at(t, key::sigma_bc_per_C, where);
     c.temperature = terms;
-  } else if (node->contains("Kc_per_C")) {
+  } else if (node->contains(key::Kc_per_C)) {
     TemperatureTerms t;
-    if (!node->contains("reference_temperature_C") || !node->at("reference_temperature_C").is_number())
+    if (!node->contains(key::reference_temperature_C) || !node->at(key::reference_temperature_C).is_number())
       throw InputError(fmt::format("{}: key 'reference_temperature_C': must be a number (°C)", where));
-    t.reference_C = node->at("reference_temperature_C").get<double>();
-    t.Kc_per_C = matrix_at(*node, "Kc_per_C", where);
-    t.bc_per_C = vector_at(*node, "bc_per_C", where);
-    if (node->contains("sigma_Kc_per_C")) t.sigma_Kc_per_C = matrix_at(*node, "sigma_Kc_per_C", where);
-    if (node->contains("sigma_bc_per_C")) t.sigma_bc_per_C = vector_at(*node, "sigma_bc_per_C", where);
+    t.reference_C = node->at(key::reference_temperature_C).get<double>();
+    t.Kc_per_C = matrix_at(*node, key::Kc_per_C, where);
+    t.bc_per_C = vector_at(*node, key::bc_per_C, where);
+    if (node->contains(key::sigma_Kc_per_C)) t.sigma_Kc_per_C = matrix_at(*node, key::sigma_Kc_per_C, where);
+    if (node->contains(key::sigma_bc_per_C)) t.sigma_bc_per_C = vector_at(*node, key::sigma_bc_per_C, where);
     c.temperature = t;
   }
   if (!c.Kc.allFinite() || !c.bc.allFinite()) throw InputError(fmt::format("{}: Kc or bc is not finite", where));

@@ -15,6 +15,7 @@
 #include "calib/robust_vector_fit.hpp"
 #include "calib/temperature_vector_fit.hpp"
 #include "calib/vector_fit.hpp"
+#include "calib_io/calibration_json.hpp"
 #include "calib_io/input_bytes.hpp"
 #include "calib_io/samples_csv.hpp"
 #include "common/errors.hpp"
@@ -84,13 +85,13 @@ int run_calibrate(const CalibrateArgs& a) {
   spec.temperature = a.temperature_column;
   spec.rows.sensor = a.sensor;
   const calib_io::SampleTable table = calib_io::read_samples_csv(a.file, spec);
-  CalibrationInput input{.source = table.source,
-                         .path = a.file == "-" ? std::string() : a.file,
-                         .raw_columns = table.raw_columns,
-                         .sha256 = std::nullopt,
-                         .sensor = table.sensor,
-                         .other_sensor_rows = table.other_sensor_rows,
-                         .flagged_rows = table.flagged_rows};
+  calib_io::CalibrationInput input{.source = table.source,
+                                   .path = a.file == "-" ? std::string() : a.file,
+                                   .raw_columns = table.raw_columns,
+                                   .sha256 = std::nullopt,
+                                   .sensor = table.sensor,
+                                   .other_sensor_rows = table.other_sensor_rows,
+                                   .flagged_rows = table.flagged_rows};
   // The summary names the rows read when some were left out or the file names the sensor.
   std::string described = table.source;
   if (table.sensor || table.flagged_rows) {
@@ -105,25 +106,26 @@ int run_calibrate(const CalibrateArgs& a) {
   std::future<std::string> hash;
   if (a.json && !input.path.empty())
     hash = std::async(std::launch::async, [&input] { return sha256_hex(calib_io::InputBytes(input.path).text()); });
-  auto with_hash = [&]() -> const CalibrationInput& {
+  auto with_hash = [&]() -> const calib_io::CalibrationInput& {
     if (hash.valid()) input.sha256 = hash.get();
     return input;
   };
   try {
     if (model != Model::vector) {
       const calib::CalibrationResult r = fit_ellipsoid(a, model, table);
-      fmt::print("{}", a.json ? calibration_json(r, with_hash()).dump(2) + "\n" : calibration_summary(r, described));
+      fmt::print("{}", a.json ? calib_io::calibration_json(r, with_hash()).dump(2) + "\n"
+                              : calibration_summary(r, described));
     } else if (a.temperature_column) {
       const auto t = a.robust ? calib::fit_vector_with_temperature_robust(
                                     table.raw, table.reference_uT, table.temperature_C, a.reference_temperature_C)
                               : calib::fit_vector_with_temperature(table.raw, table.reference_uT, table.temperature_C,
                                                                    a.reference_temperature_C);
-      fmt::print("{}", a.json ? temperature_calibration_json(t, with_hash()).dump(2) + "\n"
+      fmt::print("{}", a.json ? calib_io::temperature_calibration_json(t, with_hash()).dump(2) + "\n"
                               : temperature_calibration_summary(t, described));
     } else {
       const calib::VectorCalibration v = a.robust ? calib::fit_vector_robust(table.raw, table.reference_uT)
                                                   : calib::fit_vector(table.raw, table.reference_uT);
-      fmt::print("{}", a.json ? vector_calibration_json(v, with_hash()).dump(2) + "\n"
+      fmt::print("{}", a.json ? calib_io::vector_calibration_json(v, with_hash()).dump(2) + "\n"
                               : vector_calibration_summary(v, described));
     }
   } catch (const calib::CalibrationRefused& e) {

@@ -11,6 +11,7 @@
 
 #include "calib_io/c_header.hpp"
 #include "calib_io/calibration_file.hpp"
+#include "calib_io/calibration_json.hpp"
 #include "common/errors.hpp"
 #include "common/time_format.hpp"
 #include "harness/command_registry.hpp"

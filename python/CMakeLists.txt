@@ -9,11 +9,10 @@ if(NOT pybind11_FOUND)
 endif()
 
 set(package_dir ${CMAKE_CURRENT_BINARY_DIR}/helmholtz_harness)
-# The JSON of `harness calibrate --json` is shaped in one place, harness/calibration_output.cpp: compiled in
-# here too so that the module's dict and the CLI's JSON cannot differ (its SHA-256 comes with hh_common). NO_EXTRAS: no link-time optimisation (its link is
-# the slow part of the build, for nothing measurable in these calls).
-pybind11_add_module(hh_python MODULE NO_EXTRAS module.cpp ${PROJECT_SOURCE_DIR}/harness/calibration_output.cpp)
-target_include_directories(hh_python PRIVATE ${PROJECT_SOURCE_DIR})
+# The module links libraries only: the JSON of `harness calibrate --json` is shaped in one place,
+# calib_io/calibration_json.cpp (hh_calib_io), so the module's dict and the CLI's JSON cannot differ. NO_EXTRAS: no
+# link-time optimisation (its link is the slow part of the build, for nothing measurable in these calls).
+pybind11_add_module(hh_python MODULE NO_EXTRAS module.cpp)
 target_link_libraries(hh_python PRIVATE hh_calib hh_calib_io hh_scenarios hh_common fmt::fmt)
 # A shared object: the static libraries it links are compiled position-independent (the others need not be).
 set_target_properties(hh_calib hh_calib_io hh_scenarios hh_common PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // helmholtz_harness._core: the harness's own libraries for Python (docs/python.md). The calibration goes
 // through the same calib::calibrate and the same JSON shaping as `harness calibrate --json`
-// (harness/calibration_output), so the two agree to the last bit on the same samples; the Python layer
+// (calib_io/calibration_json), so the two agree to the last bit on the same samples; the Python layer
 // (helmholtz_harness/__init__.py) turns that JSON into a dict with numpy arrays.
 #include <cmath>
 #include <optional>
@@ -19,10 +19,10 @@
 #include "calib/errors.hpp"
 #include "calib/temperature_vector_fit.hpp"
 #include "calib/vector_fit.hpp"
+#include "calib_io/calibration_json.hpp"
 #include "calib_io/samples_csv.hpp"
 #include "common/errors.hpp"
 #include "common/version.hpp"
-#include "harness/calibration_output.hpp"
 #include "scenarios/magnetic_field_model.hpp"
 #include "scenarios/model_time.hpp"
 
@@ -86,7 +86,8 @@ void check_request(const CalibrateRequest& r, Eigen::Index n) {
 
 // `harness calibrate --json` of these samples, as JSON text. `path` non-empty: the file the samples were read
 // from, hashed into the provenance as the CLI does.
-std::string calibrate_json(const RowSamples& samples, const CalibrateRequest& r, hh::cli::CalibrationInput input) {
+std::string calibrate_json(const RowSamples& samples, const CalibrateRequest& r,
+                           hh::calib_io::CalibrationInput input) {
   check_request(r, samples.rows());
   const hh::calib::Samples raw = columns_of(samples);
   if (r.model != hh::Model::vector) {
@@ -97,15 +98,15 @@ std::string calibrate_json(const RowSamples& samples, const CalibrateRequest& r,
     options.robust = r.robust;
     options.min_coverage = r.min_coverage;
     options.noise_sigma_uT = r.noise_sigma_uT;
-    return hh::cli::calibration_json(hh::calib::calibrate(raw, options), input).dump();
+    return hh::calib_io::calibration_json(hh::calib::calibrate(raw, options), input).dump();
   }
   const hh::calib::Samples reference = columns_of(*r.reference_uT);
   if (r.temperature_C)
-    return hh::cli::temperature_calibration_json(
+    return hh::calib_io::temperature_calibration_json(
                hh::calib::fit_vector_with_temperature(raw, reference, *r.temperature_C, r.reference_temperature_C),
                input)
         .dump();
-  return hh::cli::vector_calibration_json(hh::calib::fit_vector(raw, reference), input).dump();
+  return hh::calib_io::vector_calibration_json(hh::calib::fit_vector(raw, reference), input).dump();
 }
 
 // The samples CSV as `harness calibrate` reads it (calib_io): a dict of numpy arrays and the names read.
@@ -223,7 +224,7 @@ PYBIND11_MODULE(_core, m) {
         CalibrateRequest r{model_of(model),      field_magnitude, std::move(field_magnitudes), robust,
                            min_coverage,         noise_sigma,     std::move(reference),        std::move(temperature),
                            reference_temperature};
-        hh::cli::CalibrationInput input;  // no precomputed hash: the file is hashed here, as the CLI's
+        hh::calib_io::CalibrationInput input;  // no precomputed hash: the file is hashed here, as the CLI's
         input.source = source;
         input.path = path;
         input.raw_columns = columns;

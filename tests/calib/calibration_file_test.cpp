@@ -6,6 +6,7 @@
 
 #include "calib/calibrate.hpp"
 #include "calib_io/c_header.hpp"
+#include "calib_io/calibration_json.hpp"
 #include "common/errors.hpp"
 #include "run_process.hpp"
 #include "synthetic.hpp"

@@ -1,0 +1,85 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// The calibration JSON, written in one place: `harness calibrate --json` (and the Python module's calibrate,
+// which returns the same document) and `harness calibration export --format json`. Its keys are the constants of
+// calibration_key, which the reader (calibration_file.hpp) and the C header's provenance use too.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "calib/temperature_vector_fit.hpp"
+#include "calib/types.hpp"
+#include "calib/vector_fit.hpp"
+#include "calib_io/calibration_file.hpp"
+
+namespace hh::calib_io {
+
+// The keys a reader of the calibration JSON relies on (docs/commands.md, "harness calibrate"; docs/calibrate.md).
+namespace calibration_key {
+inline constexpr const char* model = "model";
+inline constexpr const char* Kc = "Kc";
+inline constexpr const char* bc = "bc";
+inline constexpr const char* sigma_Kc = "sigma_Kc";
+inline constexpr const char* sigma_bc = "sigma_bc";
+inline constexpr const char* reference_temperature_C = "reference_temperature_C";
+inline constexpr const char* Kc_per_C = "Kc_per_C";
+inline constexpr const char* bc_per_C = "bc_per_C";
+inline constexpr const char* sigma_Kc_per_C = "sigma_Kc_per_C";
+inline constexpr const char* sigma_bc_per_C = "sigma_bc_per_C";
+// The export's temperature block ({reference_C, Kc_per_C, bc_per_C, sigma_*}) and its provenance block.
+inline constexpr const char* temperature = "temperature";
+inline constexpr const char* reference_C = "reference_C";
+inline constexpr const char* provenance = "provenance";
+// Provenance, at the top level of calibrate's JSON and inside the export's provenance block.
+inline constexpr const char* software_version = "software_version";
+inline constexpr const char* git_revision = "git_revision";
+inline constexpr const char* created_utc = "created_utc";
+inline constexpr const char* input = "input";
+inline constexpr const char* input_file = "file";
+inline constexpr const char* input_sha256 = "sha256";
+// Read from a campaign's results.json run block into the provenance.
+inline constexpr const char* run_started_utc = "run_started_utc";
+}  // namespace calibration_key
+
+// Where the samples came from, for the provenance block of the JSON.
+struct CalibrationInput {
+  std::string source;                    // file name, or "stdin"
+  std::string path;                      // the file to hash ("" for standard input)
+  std::vector<std::string> raw_columns;  // the columns read as x, y, z
+  // The file's SHA-256 when the caller has it (hashed while the fit runs); otherwise it is hashed here.
+  std::optional<std::string> sha256;
+  // The rows read, when the file names sensors or flags them (calib_io/row_selection.hpp): input.sensor and
+  // input.rows_left_out {other_sensors, flagged} in the JSON.
+  std::optional<std::string> sensor;
+  std::size_t other_sensor_rows = 0;
+  std::size_t flagged_rows = 0;
+};
+
+// Version of the calibration JSON layout (docs/calibrate.md); bumped when a key changes meaning.
+inline constexpr int kCalibrationSchemaVersion = 1;
+
+// Exactly the keys of the contract: model, n_samples, n_used, outliers, Kc, bc, H0, coverage,
+// residual_rms_uT, residual_max_uT, sigma_Kc, sigma_bc, predicted_sigma_offset_nT, predicted_sigma_scale_ppm,
+// chi2_p, selection, warnings — plus selected_model, known_magnitude, sigma_H0, centre_uT, semi_axes_uT,
+// predicted_noise_uT, iterations, per_sample_magnitude, and the provenance block (schema_version, software_version,
+// git_revision, input {file, sha256, columns}, created_utc).
+[[nodiscard]] nlohmann::json calibration_json(const calib::CalibrationResult& r, const CalibrationInput& input);
+// model "vector": Kc, bc, sigma_Kc, sigma_bc, K, b_uT, mounting_rotation, mounting_rotation_angle_deg,
+// sigma_rotation_vector_deg, residual_rms_uT (of |h − B|), residual_rms_per_axis_uT, n_samples, n_used, outliers,
+// provenance.
+[[nodiscard]] nlohmann::json vector_calibration_json(const calib::VectorCalibration& v,
+                                                     const CalibrationInput& input);
+// model "vector" with temperature terms: Kc, bc, Kc_per_C, bc_per_C and their sigma_*, reference_temperature_C,
+// temperature_spread_C, residual_rms_uT, n_samples, n_used, outliers, provenance.
+[[nodiscard]] nlohmann::json temperature_calibration_json(const calib::TemperatureCalibration& t,
+                                                          const CalibrationInput& input);
+
+// The documented JSON of a calibration read back (schema "helmholtz-harness-calibration", schema_version):
+// `harness calibration export --format json`.
+[[nodiscard]] nlohmann::json export_json(const LoadedCalibration& c, const std::string& exported_utc);
+
+inline constexpr int kExportSchemaVersion = 1;
+
+}  // namespace hh::calib_io
