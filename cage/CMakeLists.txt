@@ -6,6 +6,7 @@ add_library(hh_cage STATIC
   cage_config.cpp
   cage_uncertainty.cpp
   cage_event.cpp
+  cage_status.cpp
   characterization.cpp
   current_plan.cpp
   force_off.cpp

@@ -12,9 +12,8 @@
 #include <nlohmann/json.hpp>
 
 #include "cage/cage.hpp"
+#include "cage/cage_status.hpp"
 #include "cage/force_off.hpp"
-#include "cage/modbus_supply.hpp"
-#include "cage/relay_board.hpp"
 #include "common/clock.hpp"
 #include "common/errors.hpp"
 #include "common/stop_signal.hpp"
@@ -39,85 +38,73 @@ struct SetOptions {
 int run_status(const StatusOptions& o) {
   const cage::CageConfig config = cage::load_cage_config(o.cage_file);
   SteadyClock clock;
-  cage::ModbusBusPool pool(config.bus, clock, o.json ? cage::EventSink{} : stderr_event_sink());
+  const cage::CageStatus status = cage::read_status(config, clock, o.json ? cage::EventSink{} : stderr_event_sink());
   nlohmann::json out;
   out["cage"] = config.name;
   out["file"] = config.file;
   out["supplies"] = nlohmann::json::array();
-  std::optional<std::string> input_error;
-  std::optional<std::string> hardware_error;
   if (!o.json) fmt::print("cage '{}' ({})\n", config.name, config.file);
-  for (const auto& axis : config.axes) {
+  for (const auto& supply : status.supplies) {
+    const cage::AxisConfig& axis = *supply.axis;
     nlohmann::json s;
     s["axis"] = axis.name;
     s["connection"] = axis.endpoint.text();
     s["profile"] = axis.profile.name;
     s["polarity_method"] = std::string(cage::to_string(axis.polarity));
-    cage::ModbusSupply supply(axis, pool.bus(axis.endpoint), clock);
-    try {
-      const cage::SupplyIdentity id = supply.identify();
-      s["model"] = id.model;
-      if (id.model_code >= 0) s["model_code"] = id.model_code;
-      if (!id.detail.empty()) s["detail"] = id.detail;
-      const cage::SupplyReadback r = supply.read();
-      s["output_on"] = r.output_on;
-      s["voltage_set_V"] = r.voltage_set_V;
-      s["current_set_A"] = r.current_set_A;
-      s["voltage_out_V"] = r.voltage_out_V;
-      s["current_out_A"] = r.current_out_A;
-      s["regulation"] = std::string(to_string(r.regulation));
-      s["regulation_inferred"] = r.regulation_inferred;
-      s["protection"] = std::string(to_string(r.protection));
-      if (!o.json)
-        fmt::print("  {}  {:<28} {:<26} {}\n", axis.name, axis.endpoint.text(), id.model, describe_readback(r));
-    } catch (const InputError& e) {
-      s["error"] = e.what();
-      if (!input_error) input_error = e.what();
-      if (!o.json) fmt::print("  {}  {:<28} ERROR: {}\n", axis.name, axis.endpoint.text(), e.what());
-    } catch (const HardwareError& e) {
-      s["error"] = e.what();
-      if (!hardware_error) hardware_error = e.what();
-      if (!o.json) fmt::print("  {}  {:<28} ERROR: {}\n", axis.name, axis.endpoint.text(), e.what());
+    if (const auto& id = supply.identity) {
+      s["model"] = id->model;
+      if (id->model_code >= 0) s["model_code"] = id->model_code;
+      if (!id->detail.empty()) s["detail"] = id->detail;
+    }
+    if (const auto& r = supply.readback) {
+      s["output_on"] = r->output_on;
+      s["voltage_set_V"] = r->voltage_set_V;
+      s["current_set_A"] = r->current_set_A;
+      s["voltage_out_V"] = r->voltage_out_V;
+      s["current_out_A"] = r->current_out_A;
+      s["regulation"] = std::string(to_string(r->regulation));
+      s["regulation_inferred"] = r->regulation_inferred;
+      s["protection"] = std::string(to_string(r->protection));
+    }
+    if (supply.error_kind != cage::StatusError::none) {
+      s["error"] = supply.error;
+      if (!o.json) fmt::print("  {}  {:<28} ERROR: {}\n", axis.name, axis.endpoint.text(), supply.error);
+    } else if (!o.json) {
+      fmt::print("  {}  {:<28} {:<26} {}\n", axis.name, axis.endpoint.text(), supply.identity->model,
+                 describe_readback(*supply.readback));
     }
     out["supplies"].push_back(s);
   }
   out["relay_boards"] = nlohmann::json::array();
-  for (const auto& board_config : config.relay_boards) {
+  for (const auto& board : status.relay_boards) {
+    const cage::RelayBoardConfig& board_config = *board.board;
     nlohmann::json b;
     b["name"] = board_config.name;
     b["connection"] = board_config.endpoint.text();
-    try {
-      cage::ModbusRelayBoard board(board_config, pool.bus(board_config.endpoint));
-      const auto states = board.read(0, board_config.relay_count);
-      std::vector<std::size_t> closed;
-      for (std::size_t r = 0; r < states.size(); ++r)
-        if (states[r]) closed.push_back(r);
-      b["closed_relays"] = closed;
+    if (board.closed_relays) b["closed_relays"] = *board.closed_relays;
+    if (board.polarity) {
       nlohmann::json polarity;
       std::string text;
-      for (const auto& axis : config.axes) {
-        if (!axis.relays || axis.relays->board != board_config.name) continue;
-        cage::PolarityRelays relays(board, *axis.relays, axis.name);
-        const std::string state(cage::to_string(relays.read()));
-        polarity[axis.name] = state;
-        text += fmt::format("{}{} {}", text.empty() ? "" : ", ", axis.name, state);
+      for (const auto& [axis, state] : *board.polarity) {
+        polarity[axis] = std::string(cage::to_string(state));
+        text += fmt::format("{}{} {}", text.empty() ? "" : ", ", axis, cage::to_string(state));
       }
       b["polarity"] = polarity;
       if (!o.json)
         fmt::print("  relay board {} ({}): closed relays [{}]; polarity: {}\n", board_config.name,
-                   board_config.endpoint.text(), fmt::join(closed, ", "), text);
-    } catch (const HardwareError& e) {
-      b["error"] = e.what();
-      if (!hardware_error) hardware_error = e.what();
+                   board_config.endpoint.text(), fmt::join(*board.closed_relays, ", "), text);
+    }
+    if (!board.error.empty()) {
+      b["error"] = board.error;
       if (!o.json)
-        fmt::print("  relay board {} ({}): ERROR: {}\n", board_config.name, board_config.endpoint.text(), e.what());
+        fmt::print("  relay board {} ({}): ERROR: {}\n", board_config.name, board_config.endpoint.text(),
+                   board.error);
     }
     out["relay_boards"].push_back(b);
   }
   if (o.json) fmt::print("{}\n", out.dump(2));
   std::fflush(stdout);
-  if (input_error) throw InputError(*input_error);
-  if (hardware_error) throw HardwareError(*hardware_error);
+  status.throw_first_error();
   return exit_code::ok;
 }
 
