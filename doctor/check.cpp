@@ -14,13 +14,13 @@ std::string_view to_string(Status s) {
   }
 }
 
-Check pass(std::string name, std::string detail) { return {std::move(name), Status::pass, std::move(detail), {}}; }
+Finding pass(std::string name, std::string detail) { return {std::move(name), Status::pass, std::move(detail), {}}; }
 
-Check warn(std::string name, std::string detail, std::string fix) {
+Finding warn(std::string name, std::string detail, std::string fix) {
   return {std::move(name), Status::warn, std::move(detail), std::move(fix)};
 }
 
-Check fail(std::string name, std::string detail, std::string fix) {
+Finding fail(std::string name, std::string detail, std::string fix) {
   return {std::move(name), Status::fail, std::move(detail), std::move(fix)};
 }
 

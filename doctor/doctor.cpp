@@ -25,7 +25,7 @@
 namespace hh::doctor {
 
 bool DoctorReport::any(Status s) const {
-  return std::any_of(checks.begin(), checks.end(), [s](const Check& c) { return c.status == s; });
+  return std::any_of(checks.begin(), checks.end(), [s](const Finding& c) { return c.status == s; });
 }
 
 namespace {
@@ -45,7 +45,7 @@ void add_chips(sensors::I2cBus& bus, Clock& clock, const std::vector<sensors::Se
 
 // The chips each set up (initialised) and self-tested; returns the one to read fields with (the RM3100 when
 // it passed, else the MMC5983MA), or null.
-sensors::Magnetometer* test_chips(Chips& chips, std::vector<Check>& out) {
+sensors::Magnetometer* test_chips(Chips& chips, std::vector<Finding>& out) {
   std::map<std::string, sensors::Magnetometer*> usable;
   for (auto& [name, chip] : chips) {
     try {
@@ -62,14 +62,14 @@ sensors::Magnetometer* test_chips(Chips& chips, std::vector<Check>& out) {
     const auto it = usable.find(name);
     if (it == usable.end()) continue;
     const bool passed = std::any_of(checks.begin(), checks.end(),
-                                    [&](const Check& c) { return c.name == name && c.status != Status::fail; });
+                                    [&](const Finding& c) { return c.name == name && c.status != Status::fail; });
     if (passed) return it->second;
   }
   return nullptr;
 }
 
 void cage_part(const cage::CageConfig& client, Clock& clock, sensors::Magnetometer* field_sensor,
-               std::vector<Check>& out) {
+               std::vector<Finding>& out) {
   bool supplies_ok = false;
   const auto supplies = supply_checks(client, clock, supplies_ok);
   out.insert(out.end(), supplies.begin(), supplies.end());

@@ -21,7 +21,7 @@ struct DoctorOptions {
 };
 
 struct DoctorReport {
-  std::vector<Check> checks;
+  std::vector<Finding> checks;
   [[nodiscard]] bool any(Status s) const;
 };
 

@@ -80,8 +80,8 @@ bool udev_rule_installed(const HostPaths& paths, std::string& where) {
 
 }  // namespace
 
-std::vector<Check> bridge_checks(const HostPaths& paths) {
-  std::vector<Check> out;
+std::vector<Finding> bridge_checks(const HostPaths& paths) {
+  std::vector<Finding> out;
   const std::vector<Bridge> bridges = find_bridges(paths);
   if (bridges.empty()) {
     out.push_back(
@@ -141,7 +141,7 @@ std::vector<Check> bridge_checks(const HostPaths& paths) {
   return out;
 }
 
-std::vector<Check> i2c_dev_checks(const HostPaths& paths) {
+std::vector<Finding> i2c_dev_checks(const HostPaths& paths) {
   std::vector<fs::path> nodes;
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(paths.dev, ec))
@@ -168,8 +168,8 @@ std::vector<Check> i2c_dev_checks(const HostPaths& paths) {
                        group, group))};
 }
 
-std::vector<Check> serial_port_checks(const cage::CageConfig& config) {
-  std::vector<Check> out;
+std::vector<Finding> serial_port_checks(const cage::CageConfig& config) {
+  std::vector<Finding> out;
   std::set<std::string> seen;
   std::vector<const cage::ModbusEndpoint*> endpoints;
   for (const auto& a : config.axes) endpoints.push_back(&a.endpoint);

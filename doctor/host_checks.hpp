@@ -20,9 +20,9 @@ struct HostPaths {
                                                        "/usr/lib/udev/rules.d"};
 };
 
-[[nodiscard]] std::vector<Check> bridge_checks(const HostPaths& paths = {});
-[[nodiscard]] std::vector<Check> i2c_dev_checks(const HostPaths& paths = {});
+[[nodiscard]] std::vector<Finding> bridge_checks(const HostPaths& paths = {});
+[[nodiscard]] std::vector<Finding> i2c_dev_checks(const HostPaths& paths = {});
 // One check per RTU serial port of the cage file (none for a cage driven over TCP).
-[[nodiscard]] std::vector<Check> serial_port_checks(const cage::CageConfig& config);
+[[nodiscard]] std::vector<Finding> serial_port_checks(const cage::CageConfig& config);
 
 }  // namespace hh::doctor

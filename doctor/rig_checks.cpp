@@ -30,8 +30,8 @@ Eigen::Vector3d mean_field(sensors::Magnetometer& chip, bool& saturated, int n =
 
 }  // namespace
 
-std::vector<Check> supply_checks(const cage::CageConfig& config, Clock& clock, bool& ok) {
-  std::vector<Check> out;
+std::vector<Finding> supply_checks(const cage::CageConfig& config, Clock& clock, bool& ok) {
+  std::vector<Finding> out;
   ok = true;
   cage::ModbusBusPool pool(config.bus, clock);
   for (const auto& axis : config.axes) {
@@ -71,8 +71,8 @@ std::vector<Check> supply_checks(const cage::CageConfig& config, Clock& clock, b
               "them whenever it takes the cage, so run any cage command once (or raise them on the front panel).";
         }
       }
-      Check c{name, status,
-              fmt::format("{}{}; {}", id.model, id.detail.empty() ? std::string() : ", " + id.detail, limits), fix};
+      Finding c{name, status,
+                fmt::format("{}{}; {}", id.model, id.detail.empty() ? std::string() : ", " + id.detail, limits), fix};
       out.push_back(std::move(c));
     } catch (const InputError& e) {
       ok = false;
@@ -88,8 +88,8 @@ std::vector<Check> supply_checks(const cage::CageConfig& config, Clock& clock, b
   return out;
 }
 
-std::vector<Check> sensor_checks(const std::map<std::string, sensors::Magnetometer*>& chips) {
-  std::vector<Check> out;
+std::vector<Finding> sensor_checks(const std::map<std::string, sensors::Magnetometer*>& chips) {
+  std::vector<Finding> out;
   for (const auto& [name, chip] : chips) {
     try {
       const sensors::SelfTestResult r = chip->self_test();
@@ -122,9 +122,9 @@ double test_current_A(const cage::AxisConfig& axis) {
   return std::max(step, std::round(i / step) * step);
 }
 
-std::vector<Check> energised_checks(const cage::CageConfig& config, Clock& clock,
-                                    sensors::Magnetometer* field_sensor) {
-  std::vector<Check> out;
+std::vector<Finding> energised_checks(const cage::CageConfig& config, Clock& clock,
+                                      sensors::Magnetometer* field_sensor) {
+  std::vector<Finding> out;
   try {
     cage::Cage cage(config, clock);  // everything off, relays open
     Eigen::Vector3d b0 = Eigen::Vector3d::Zero();

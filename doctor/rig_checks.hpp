@@ -17,17 +17,17 @@ namespace hh::doctor {
 
 // Identity (model register against the profile), firmware, OVP/OCP against the configured limits. `ok` is
 // false when a supply failed, so that nothing gets energised.
-[[nodiscard]] std::vector<Check> supply_checks(const cage::CageConfig& config, Clock& clock, bool& ok);
+[[nodiscard]] std::vector<Finding> supply_checks(const cage::CageConfig& config, Clock& clock, bool& ok);
 
 // Identity and self-test of each chip.
-[[nodiscard]] std::vector<Check> sensor_checks(const std::map<std::string, sensors::Magnetometer*>& chips);
+[[nodiscard]] std::vector<Finding> sensor_checks(const std::map<std::string, sensors::Magnetometer*>& chips);
 
 // The test current of an axis: small and safe (a tenth of its limit, at most 0.3 A), a whole register step.
 [[nodiscard]] double test_current_A(const cage::AxisConfig& axis);
 
 // Ambient with coils off, coil resistance and polarity, through a Cage built here. `field_sensor` (may be null:
 // polarity and ambient are then skipped) is read with its axes taken as the cage's. Throws only InputError.
-[[nodiscard]] std::vector<Check> energised_checks(const cage::CageConfig& config, Clock& clock,
-                                                  sensors::Magnetometer* field_sensor);
+[[nodiscard]] std::vector<Finding> energised_checks(const cage::CageConfig& config, Clock& clock,
+                                                    sensors::Magnetometer* field_sensor);
 
 }  // namespace hh::doctor

@@ -6,7 +6,7 @@ add_executable(harness
   cage_command.cpp
   doctor_command.cpp
   characterize_command.cpp
-  scalar_characterize.cpp
+  characterize_scalar_command.cpp
   command_registry.cpp
   sim_command.cpp
   field_command.cpp

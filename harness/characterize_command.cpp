@@ -15,9 +15,9 @@
 #include "common/stop_signal.hpp"
 #include "common/time_format.hpp"
 #include "harness/cage_cli.hpp"
+#include "harness/characterize_scalar_command.hpp"
 #include "harness/command_registry.hpp"
 #include "harness/exit_codes.hpp"
-#include "harness/scalar_characterize.hpp"
 #include "runner/characterize_cage.hpp"
 
 namespace hh::cli {
@@ -92,7 +92,7 @@ int run_characterize(const CharacterizeOptions& o) {
           "--reference scalar:...: the instrument's spec holds its settings (sigma_nT, ...); it takes "
           "no --reference-calibration, --reference-uncertainty, --bridge or --i2c-dev, and --sim only "
           "with scalar:sim");
-    return run_scalar_characterize(
+    return run_characterize_scalar(
         {o.cage_file, spec, o.out, o.sim_config, o.sim_profile, o.seed, o.samples, o.current_fraction});
   }
   const cage::CageConfig config = load_cage_with_ambient(o.cage_file);

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "harness/scalar_characterize.hpp"
+#include "harness/characterize_scalar_command.hpp"
 
 #include <chrono>
 #include <cstdio>
@@ -17,7 +17,7 @@
 #include "common/time_format.hpp"
 #include "harness/cage_cli.hpp"
 #include "harness/exit_codes.hpp"
-#include "runner/scalar_characterize_cage.hpp"
+#include "runner/characterize_cage_scalar.hpp"
 
 namespace hh::cli {
 namespace {
@@ -65,7 +65,7 @@ void print_result(const cage::ScalarCoilFit& fit, const cage::CageConfig& config
 
 }  // namespace
 
-int run_scalar_characterize(const ScalarCharacterizeRequest& r) {
+int run_characterize_scalar(const ScalarCharacterizeArgs& r) {
   if (r.samples < 2) throw InputError(fmt::format("--samples {}: at least 2", r.samples));
   if (!(r.current_fraction > 0 && r.current_fraction <= 1))
     throw InputError(fmt::format("--current-fraction {}: must be in (0, 1]", r.current_fraction));
@@ -81,7 +81,7 @@ int run_scalar_characterize(const ScalarCharacterizeRequest& r) {
   const std::string original = read_text_file(r.cage_file);
   stop_signal::install();
   const runner::ScalarCharacterizeResult result =
-      runner::scalar_characterize_cage(request, stderr_event_sink(), progress_line);
+      runner::characterize_cage_scalar(request, stderr_event_sink(), progress_line);
   const cage::ScalarCoilFit& fit = result.fit;
   const std::string& name = result.reference_name;
   print_result(fit, config, name, result.consistency, result.truth ? &*result.truth : nullptr);

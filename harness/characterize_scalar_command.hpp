@@ -8,7 +8,7 @@
 
 namespace hh::cli {
 
-struct ScalarCharacterizeRequest {
+struct ScalarCharacterizeArgs {
   std::string cage_file;
   std::string spec;  // after "scalar:": serial:DEVICE?... or sim?...
   std::string out;   // empty: print only
@@ -20,6 +20,6 @@ struct ScalarCharacterizeRequest {
 };
 
 // Returns the exit code; hh::InputError / HardwareError propagate (the cage is de-energised by then).
-int run_scalar_characterize(const ScalarCharacterizeRequest& request);
+int run_characterize_scalar(const ScalarCharacterizeArgs& request);
 
 }  // namespace hh::cli

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "runner/scalar_characterize_cage.hpp"
+#include "runner/characterize_cage_scalar.hpp"
 
 #include "cage/cage.hpp"
 #include "cage/sim/simulated_cage.hpp"
@@ -11,7 +11,7 @@
 
 namespace hh::runner {
 
-ScalarCharacterizeResult scalar_characterize_cage(const ScalarCharacterizeRequest& r, cage::EventSink sink,
+ScalarCharacterizeResult characterize_cage_scalar(const ScalarCharacterizeRequest& r, cage::EventSink sink,
                                                   const cage::ScalarProgress& progress) {
   sensors::ScalarReferenceSpec spec = sensors::parse_scalar_reference_spec(r.spec);
   const bool sim = spec.kind == sensors::ScalarReferenceSpec::Kind::sim;

@@ -36,7 +36,7 @@ struct ScalarCharacterizeResult {
 
 // Runs the scalar design and fits it. hh::InputError for a bad spec or simulation options; hh::HardwareError
 // from the cage or the instrument; the stop signal propagates. The cage ends de-energised.
-[[nodiscard]] ScalarCharacterizeResult scalar_characterize_cage(const ScalarCharacterizeRequest& request,
+[[nodiscard]] ScalarCharacterizeResult characterize_cage_scalar(const ScalarCharacterizeRequest& request,
                                                                 cage::EventSink sink,
                                                                 const cage::ScalarProgress& progress);
 

@@ -17,7 +17,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const Check& named(const std::vector<Check>& checks, const std::string& name) {
+const Finding& named(const std::vector<Finding>& checks, const std::string& name) {
   for (const auto& c : checks)
     if (c.name == name) return c;
   FAIL("no check " << name);
@@ -54,7 +54,7 @@ struct FakeHost {
 TEST_CASE("no bridge plugged in is a fail with the fix", "[doctor][host]") {
   FakeHost host;
   const auto checks = bridge_checks(host.paths);
-  const Check& c = named(checks, "MCP2221A bridges");
+  const Finding& c = named(checks, "MCP2221A bridges");
   CHECK(c.status == Status::fail);
   CHECK_THAT(c.fix, Catch::Contains("lsusb"));
 }
@@ -83,7 +83,7 @@ TEST_CASE("hidraw without access, no rule, hid_mcp2221 bound: fail and warnings,
   CHECK(named(checks, "hidraw access").status == Status::fail);
   CHECK_THAT(named(checks, "hidraw access").fix, Catch::Contains("60-mcp2221a.rules"));
   CHECK(named(checks, "udev rule").status == Status::warn);
-  const Check& k = named(checks, "kernel driver");
+  const Finding& k = named(checks, "kernel driver");
   CHECK(k.status == Status::warn);
   CHECK_THAT(k.detail, Catch::Contains("i2c-7"));
   CHECK_THAT(k.fix, Catch::Contains("unbind"));
