@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 #pragma once
-// One line of `harness doctor`, a Finding: a check, its outcome (pass / warn / fail), what was found, and for every warn
-// and fail the fix in one sentence.
+// One line of `harness doctor`, a Finding: a check, its outcome (pass / warn / fail), what was found, and for
+// every warn and fail the fix in one sentence.
 #include <string>
 #include <string_view>
 #include <vector>
