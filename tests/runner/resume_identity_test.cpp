@@ -51,7 +51,7 @@ magnitude_uT = 40
   r.observer.after_setpoint = [](int committed, runner::Rig&) {
     if (committed == 3 || committed == 6) stop_signal::request(SIGINT);
   };
-  REQUIRE(runner::run_campaign(r).status == store::RunStatus::interrupted);
+  REQUIRE(runner::run_campaign(r).status() == store::RunStatus::interrupted);
   stop_signal::reset();
   std::string supplies, rm3100;
   {
@@ -70,7 +70,7 @@ magnitude_uT = 40
   resume.progress = false;
   resume.observer.after_setpoint = r.observer.after_setpoint;
   SECTION("the same hardware: nothing to say") {
-    REQUIRE(runner::run_campaign(resume).status == store::RunStatus::interrupted);
+    REQUIRE(runner::run_campaign(resume).status() == store::RunStatus::interrupted);
     CHECK(identity_warnings(store::RunStore::open(*r.out_dir)) == 0);
   }
   SECTION("the first session ran on another z supply and another bridge") {
@@ -83,7 +83,7 @@ magnitude_uT = 40
                  "RM3100 at 0x20 on MCP2221A SN 0000000042 (/dev/hidraw3)");
       s.set_meta(store::meta_key::sensor_bridge("rm3100"), "MCP2221A SN 0000000042 (/dev/hidraw3)");
     }
-    REQUIRE(runner::run_campaign(resume).status == store::RunStatus::interrupted);
+    REQUIRE(runner::run_campaign(resume).status() == store::RunStatus::interrupted);
     const store::RunStore s = store::RunStore::open(*r.out_dir);
     std::string text;
     CHECK(identity_warnings(s, &text) == 3);
