@@ -4,10 +4,12 @@
 add_library(hh_cage STATIC
   cage.cpp
   cage_config.cpp
+  cage_lock.cpp
   cage_uncertainty.cpp
   cage_event.cpp
   cage_status.cpp
   characterization.cpp
+  characterization_check.cpp
   current_plan.cpp
   force_off.cpp
   ramp.cpp

@@ -41,6 +41,7 @@ store::RunStatus status_of(RunEnd end) {
       return store::RunStatus::interrupted;
     case RunEnd::hardware_failure:
     case RunEnd::store_failed:
+    case RunEnd::unexpected_failure:
     case RunEnd::start_not_recorded:
       return store::RunStatus::failed;
   }
@@ -114,6 +115,11 @@ RunOutcome run_campaign(const RunRequest& request) {
     outcome.reason = e.what();
   } catch (const store::StoreWriteFailed& e) {  // the set point's transaction rolled back; the cage stops below
     outcome.end = RunEnd::store_failed;
+    outcome.reason = e.what();
+  } catch (const std::exception& e) {
+    // Anything else (a bug, memory exhausted): the run still ends here, through close_campaign's safe stop and
+    // its record, not by unwinding past them with the run left `running`.
+    outcome.end = RunEnd::unexpected_failure;
     outcome.reason = e.what();
   }
   outcome.setpoints_done = done;

@@ -96,6 +96,8 @@ enum class RunEnd {
   hardware_failure,    // failed: `reason`, the hardware error (or a setting a sensor refused mid-run)
   store_failed,        // failed: run.sqlite could not be written mid-run (disk full, a file-size limit,
                        // an I/O error): `reason`; `status_recorded`
+  unexpected_failure,  // failed on an error that is neither the hardware's, the input's nor the store's (a bug,
+                       // memory exhausted): still through the safe stop and recorded, resumable; `reason`
   start_not_recorded,  // failed: the store failed while the start of the session was being recorded:
                        // `reason`; `dir_removed`
 };
@@ -109,15 +111,15 @@ struct RunOutcome {
   int setpoints_done = 0;
   int setpoints_planned = 0;
   int signal = 0;      // RunEnd::signal: the signal
-  std::string reason;  // sensor_fault: the flagged sample; hardware_failure, store_failed, start_not_recorded: why
+  std::string reason;  // sensor_fault: the flagged sample; the failures: why
   // store_failed: false when even the status and the failure event did not fit (they need only a few bytes).
   bool status_recorded = true;
   // start_not_recorded: a new run then recorded nothing (its run.sqlite is removed, and DIR too when this run
   // created it: dir_removed); a resumed run keeps every set point it had. Nothing was energised: the rig is torn
   // down before the campaign's first command.
   bool dir_removed = false;
-  // A new run's --out DIR held this run (same scenario, cage, mode, seed and simulation): resumed, or, complete,
-  // nothing run again (RunEnd::already_complete).
+  // A new run's --out DIR held this run (same scenario text, cage, mode, seed and simulation): resumed, or,
+  // complete, nothing run again (RunEnd::already_complete).
   bool resumed_existing = false;
   bool resumed = false;    // this session continued a run (--resume, or resumed_existing)
   double wall_s = 0;       // this session's wall-clock time, start-up and safe stop included

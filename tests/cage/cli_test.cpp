@@ -20,6 +20,7 @@
 #include "common/file_text.hpp"
 #include "run_process.hpp"
 #include "tests/cage/sim_fixture.hpp"
+#include "tests/sensors/scalar_instrument.hpp"
 
 using hh::test::BackgroundProcess;
 using hh::test::ProcessResult;
@@ -145,6 +146,63 @@ TEST_CASE("a reader that goes away (cage set | head -c 1) does not leave the coi
   sim.stop();
 }
 
+TEST_CASE("cage set, cage off, characterize and doctor whose reader has gone: coils off, the command's own exit",
+          "[cage][cli][signal][lost-output]") {
+  // Issue 24: a write to a pipe whose reader has gone threw (fmt::print), and main's handler threw again while
+  // printing it: SIGABRT. `cage off` and the others died of SIGPIPE (141) where it was not ignored.
+  SimProcess sim;
+  using hh::test::run_with_dead_output;
+  const std::string cage_file = sim.cage_file.string();
+  SECTION("cage set: held, de-energised, exit 0") {
+    const ProcessResult set = run_with_dead_output(
+        {harness, "cage", "set", "--cage", cage_file, "--field=-20,30,40", "--hold", "0.3"}, true);
+    CHECK(set.term_signal == 0);
+    CHECK(set.exit_code == 0);
+    CHECK(everything_off(status_json(sim.cage_file)));
+  }
+  SECTION("cage set stopped by SIGINT after its reader went away: 130, off") {
+    BackgroundProcess set({harness, "cage", "set", "--cage", cage_file, "--field", "10,20,30"});
+    REQUIRE(set.wait_for_output("holding until"));
+    set.close_output();
+    set.signal(SIGINT);
+    const ProcessResult r = set.finish();
+    CHECK(r.term_signal == 0);
+    CHECK(r.exit_code == 130);
+    CHECK(everything_off(status_json(sim.cage_file)));
+  }
+  SECTION("cage off after a crash: every device off, exit 0 (not 141)") {
+    BackgroundProcess set({harness, "cage", "set", "--cage", cage_file, "--field", "10,20,30"});
+    REQUIRE(set.wait_for_output("holding until"));
+    set.signal(SIGKILL);  // a crash: the coils stay on
+    (void)set.finish();
+    CHECK_FALSE(everything_off(status_json(sim.cage_file)));
+    const ProcessResult off = run_with_dead_output({harness, "cage", "off", "--cage", cage_file});
+    INFO(off.err);
+    CHECK(off.term_signal == 0);
+    CHECK(off.exit_code == 0);
+    CHECK(everything_off(status_json(sim.cage_file)));
+  }
+  SECTION("characterize: fitted and written, exit 0") {
+    TempDir dir;
+    const std::string out = dir.path() + "/characterized.toml";
+    const ProcessResult r =
+        run_with_dead_output({harness, "characterize", "--cage", hh::cage::test::example_path("sim.toml"),
+                              "--reference", "sim", "--samples", "3", "--out", out},
+                             true);
+    CHECK(r.term_signal == 0);
+    CHECK(r.exit_code == 0);
+    CHECK(hh::cage::load_cage_config(out).name == hh::cage::test::example_config().name);
+  }
+  SECTION("doctor: its checklist is its product, lost: exit 1, said on stderr") {
+    const ProcessResult r =
+        run_with_dead_output({harness, "doctor", "--sim", "--cage", hh::cage::test::example_path("sim.toml")});
+    CHECK(r.term_signal == 0);
+    CHECK(r.exit_code == 1);
+    CHECK(r.err.find("standard output could not be written whole") != std::string::npos);
+  }
+  sim.stop();
+}
+
 TEST_CASE("cage status as a table while relays are closed", "[cage][cli]") {
   SimProcess sim;
   BackgroundProcess set({harness, "cage", "set", "--cage", sim.cage_file.string(), "--field", "10,20,30"});
@@ -235,6 +293,96 @@ TEST_CASE("a supply that stays silent: exit 4 after the safe stop", "[cage][cli]
   CHECK(r.err.find("supply y") != std::string::npos);
   CHECK(r.err.find("no valid reply") != std::string::npos);
   sim.stop();
+}
+
+namespace {
+
+// A total-field instrument in the cage served by `sim`: tests/sensors/scalar_instrument.py reading the supplies'
+// output currents and relays over Modbus, |B| of a cage whose coil constants are `scale` times the file's.
+std::unique_ptr<hh::test::ScalarInstrument> instrument_in(const SimProcess& sim, double rate_hz, double scale,
+                                                          double noise_nT = 0) {
+  return std::make_unique<hh::test::ScalarInstrument>(
+      std::vector<std::string>{"--rate", fmt::format("{}", rate_hz), "--cage", sim.cage_file.string(), "--modbus",
+                               fmt::format("127.0.0.1:{}", sim.port), "--scale", fmt::format("{}", scale),
+                               "--noise-nT", fmt::format("{}", noise_nT)});
+}
+
+std::string gem_reference(const hh::test::ScalarInstrument& instrument) {
+  return "scalar:serial:" + instrument.device() + "?column=2&quality_column=3&min_quality=50&sigma_nT=0.1";
+}
+
+}  // namespace
+
+TEST_CASE("characterize against a serial scalar instrument written independently recovers its cage",
+          "[cage][cli][characterize][scalar][instrument]") {
+  // Issue 24: at 5 Hz with column=2 the tail of a line cut by the flush was averaged (a quality 99 as 99 nT),
+  // and a reading whose window began while the coils ramped was used. The instrument here counts over its whole
+  // period, sends its lines in two pieces, and sees a cage whose coil constants are 0.2 % above the file's.
+  SimProcess sim;
+  const auto instrument = instrument_in(sim, 5, 1.002);
+  instrument->command("SPLIT 30");
+  TempDir dir;
+  const std::string out = dir.path() + "/characterized.toml";
+  const ProcessResult r = run({harness, "characterize", "--cage", sim.cage_file.string(), "--reference",
+                               gem_reference(*instrument), "--samples", "2", "--out", out});
+  INFO(r.out << r.err);
+  REQUIRE(r.exit_code == 0);
+  const hh::cage::CageConfig written = hh::cage::load_cage_config(out);
+  const hh::cage::CageConfig configured = hh::cage::load_cage_config(sim.cage_file);
+  for (int j = 0; j < 3; ++j) {
+    const double ratio = written.coil_matrix_uT_per_A.col(j).norm() / configured.coil_matrix_uT_per_A.col(j).norm();
+    CHECK(ratio == Approx(1.002).margin(0.0006));
+  }
+  CHECK(everything_off(status_json(sim.cage_file)));
+  sim.stop();
+}
+
+TEST_CASE("a characterisation that does not describe its readings is refused, exit 3, nothing written",
+          "[cage][cli][characterize][scalar][instrument]") {
+  // Issue 24: `characterize --out` wrote coil constants of 37 000 µT/A (chi2 2.9e18) with exit 0, a file that
+  // loads and drives the cage. Here the instrument's readings scatter by 3 µT about the cage's |B|; its output
+  // goes nowhere (a dead pipe: issue 24 too).
+  SimProcess sim;
+  const auto instrument = instrument_in(sim, 5, 1.0, 3000);
+  TempDir dir;
+  const std::string out = dir.path() + "/characterized.toml";
+  const ProcessResult r =
+      hh::test::run_with_dead_output({harness, "characterize", "--cage", sim.cage_file.string(), "--reference",
+                                      gem_reference(*instrument), "--samples", "2", "--out", out});
+  INFO(r.err);
+  CHECK(r.term_signal == 0);
+  CHECK(r.exit_code == 3);
+  CHECK_THAT(r.err,
+             Catch::Matchers::Contains("is refused, nothing written") && Catch::Matchers::Contains("residual RMS"));
+  CHECK_FALSE(std::filesystem::exists(out));
+  CHECK(everything_off(status_json(sim.cage_file)));
+  sim.stop();
+}
+
+TEST_CASE("characterize --out is checked before anything is energised", "[cage][cli][characterize]") {
+  // Nothing listens on this cage's port and no such serial device exists: a check made after connecting or
+  // after opening the reference would end in exit 4, not 2.
+  TempDir dir;
+  const std::string nowhere =
+      dir.write("nowhere.toml", std::regex_replace(hh::read_text_file(hh::cage::test::example_path("sim.toml")),
+                                                   std::regex("127\\.0\\.0\\.1:1502"), "127.0.0.1:9"));
+  const std::string samples = dir.write("samples.csv", "x,y,z\n1,2,3\n");
+  std::filesystem::create_directories(dir.path() + "/adir");
+  for (const auto& reference : {std::string("scalar:serial:/dev/no-such-tty?column=2"), std::string("sim")}) {
+    for (const auto& [out, says] :
+         std::vector<std::pair<std::string, std::string>>{{samples, "exists and is not a cage configuration"},
+                                                          {dir.path() + "/adir", "is a directory"},
+                                                          {dir.path() + "/missing/cage.toml", "no directory"},
+                                                          {"/proc/version", "exists and is not a cage configuration"}}) {
+      INFO(reference << " --out " << out);
+      const ProcessResult r = run({harness, "characterize", "--cage",
+                                   reference == "sim" ? hh::cage::test::example_path("sim.toml") : nowhere,
+                                   "--reference", reference, "--out", out});
+      CHECK(r.exit_code == 2);
+      CHECK(r.err.find("--out '" + out + "': " + says) != std::string::npos);
+    }
+  }
+  CHECK(hh::read_text_file(samples) == "x,y,z\n1,2,3\n");  // untouched
 }
 
 TEST_CASE("characterize against the simulator writes a configuration that loads", "[cage][cli][characterize]") {
@@ -338,4 +486,75 @@ TEST_CASE("every cage command documents its options in --help", "[cage][cli]") {
     CHECK(r.exit_code == 0);
     for (const auto& option : options) CHECK(r.out.find(option) != std::string::npos);
   }
+}
+
+TEST_CASE("one process per cage: a second cage set or cage off is refused with the holder's PID",
+          "[cage][cli][lock]") {
+  SimProcess sim;
+  BackgroundProcess first({harness, "cage", "set", "--cage", sim.cage_file.string(), "--field", "10,20,30"});
+  REQUIRE(first.wait_for_output("holding until"));
+  const auto held = status_json(sim.cage_file);
+  REQUIRE(held["supplies"][2]["output_on"] == true);
+  const std::string pid = fmt::format("PID {}", first.pid());
+
+  // Over TCP nothing else stopped it: the second process identified the supplies, ramped down what it found
+  // (the first one's coils) and took them over; the first then failed, blaming the front panel.
+  const ProcessResult second =
+      run({harness, "cage", "set", "--cage", sim.cage_file.string(), "--field", "-10,0,0", "--hold", "0.2"});
+  INFO(second.out << second.err);
+  CHECK(second.exit_code == 2);
+  CHECK(second.err.find(pid) != std::string::npos);
+  CHECK(second.err.find("one process per cage") != std::string::npos);
+  // The holder's coils were not touched: the same currents, the same relays.
+  const auto after = status_json(sim.cage_file);
+  for (int i = 0; i < 3; ++i) {
+    CHECK(after["supplies"][i]["output_on"] == true);
+    CHECK(after["supplies"][i]["current_set_A"] == held["supplies"][i]["current_set_A"]);
+  }
+  CHECK(after["relay_boards"][0]["closed_relays"] == held["relay_boards"][0]["closed_relays"]);
+
+  // cage off leaves a live holder alone too, and says how to stop it.
+  const ProcessResult off = run({harness, "cage", "off", "--cage", sim.cage_file.string()});
+  CHECK(off.exit_code == 2);
+  CHECK(off.err.find(pid) != std::string::npos);
+  CHECK(off.err.find(fmt::format("kill -INT {}", first.pid())) != std::string::npos);
+  CHECK(status_json(sim.cage_file)["supplies"][2]["output_on"] == true);
+
+  first.signal(SIGINT);
+  const ProcessResult ended = first.finish();
+  INFO(ended.err);
+  CHECK(ended.exit_code == 130);  // its own safe stop, undisturbed
+  CHECK(everything_off(status_json(sim.cage_file)));
+  // Once it is gone the cage is free.
+  CHECK(run({harness, "cage", "set", "--cage", sim.cage_file.string(), "--field", "-10,0,0", "--hold", "0.1"})
+            .exit_code == 0);
+  sim.stop();
+}
+
+TEST_CASE("cage off after the holder was killed takes its stale lock; --force overrides a live one",
+          "[cage][cli][lock]") {
+  SimProcess sim;
+  {
+    BackgroundProcess killed({harness, "cage", "set", "--cage", sim.cage_file.string(), "--field", "10,20,30"});
+    REQUIRE(killed.wait_for_output("holding until"));
+    killed.signal(SIGKILL);  // the coils stay on, the lock file stays with its PID
+    CHECK(killed.finish().exit_code == 128 + SIGKILL);
+  }
+  REQUIRE(status_json(sim.cage_file)["supplies"][2]["output_on"] == true);
+  const ProcessResult off = run({harness, "cage", "off", "--cage", sim.cage_file.string()});
+  INFO(off.out << off.err);
+  CHECK(off.exit_code == 0);
+  CHECK(everything_off(status_json(sim.cage_file)));
+
+  BackgroundProcess hung({harness, "cage", "set", "--cage", sim.cage_file.string(), "--field", "10,20,30"});
+  REQUIRE(hung.wait_for_output("holding until"));
+  hung.signal(SIGSTOP);  // a harness that hangs with the coils on
+  const ProcessResult forced = run({harness, "cage", "off", "--cage", sim.cage_file.string(), "--force"});
+  INFO(forced.out << forced.err);
+  CHECK(forced.exit_code == 0);
+  CHECK(forced.err.find(fmt::format("held by PID {}", hung.pid())) != std::string::npos);
+  CHECK(everything_off(status_json(sim.cage_file)));
+  hung.signal(SIGCONT);
+  CHECK(hung.finish().exit_code == 4);  // it finds its outputs off and stops with a fault
+  sim.stop();
 }
