@@ -7,6 +7,7 @@ add_library(hh_cage STATIC
   cage_lock.cpp
   cage_uncertainty.cpp
   cage_event.cpp
+  cage_status.cpp
   characterization.cpp
   characterization_check.cpp
   current_plan.cpp

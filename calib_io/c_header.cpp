@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "calib_io/c_text.hpp"
+#include "calib_io/calibration_json.hpp"
 #include "common/echo.hpp"
 #include "common/eigen_json.hpp"
 #include "common/errors.hpp"
@@ -118,33 +119,6 @@ std::string c_header(const LoadedCalibration& c, const std::string& id, const st
       "static inline const char* {}_provenance(void) {{\n    return{};\n}}\n",
       id, literal);
   return out + "\n#endif\n";
-}
-
-nlohmann::json export_json(const LoadedCalibration& c, const std::string& exported_utc) {
-  nlohmann::json j;
-  j["schema"] = "helmholtz-harness-calibration";
-  j["schema_version"] = kExportSchemaVersion;
-  j["model"] = c.model_text();
-  j["equation"] =
-      c.temperature ? "h = (Kc + dT*Kc_per_C)*raw + bc + dT*bc_per_C, dT = T - reference_C" : "h = Kc*raw + bc";
-  j["units"] = {{"raw", "uT"}, {"h", "uT"}, {"Kc", "1"}, {"bc", "uT"}};
-  j["Kc"] = json_of(c.Kc);
-  j["bc"] = json_of(c.bc);
-  j["sigma_Kc"] = json_of(c.sigma_Kc);
-  j["sigma_bc"] = json_of(c.sigma_bc);
-  if (c.temperature) {
-    j["units"]["temperature"] = "degC";
-    j["temperature"] = {{"reference_C", c.temperature->reference_C},
-                        {"Kc_per_C", json_of(c.temperature->Kc_per_C)},
-                        {"bc_per_C", json_of(c.temperature->bc_per_C)},
-                        {"sigma_Kc_per_C", json_of(c.temperature->sigma_Kc_per_C)},
-                        {"sigma_bc_per_C", json_of(c.temperature->sigma_bc_per_C)}};
-  }
-  j["provenance"] = c.provenance.is_object() ? c.provenance : nlohmann::json::object();
-  j["provenance"]["calibration_file"] = c.source;
-  j["provenance"]["calibration_sha256"] = c.file_sha256;
-  j["provenance"]["exported_utc"] = exported_utc;
-  return j;
 }
 
 std::string export_csv(const LoadedCalibration& c) {

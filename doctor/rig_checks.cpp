@@ -51,8 +51,8 @@ std::string reach_fix(const cage::CageConfig& config, const cage::AxisConfig& ax
 
 }  // namespace
 
-std::vector<Check> supply_checks(const cage::CageConfig& config, Clock& clock, bool& ok) {
-  std::vector<Check> out;
+std::vector<Finding> supply_checks(const cage::CageConfig& config, Clock& clock, bool& ok) {
+  std::vector<Finding> out;
   ok = true;
   cage::ModbusBusPool pool(config.bus, clock);
   for (const auto& axis : config.axes) {
@@ -116,7 +116,7 @@ std::vector<Check> supply_checks(const cage::CageConfig& config, Clock& clock, b
             fix.empty() ? "" : " ", config.file.empty() ? std::string("the cage file") : config.file,
             std::ceil(2 * slowest_s * 100) / 100);
       }
-      Check c{
+      Finding c{
           name, status,
           fmt::format("{}{}; {}{}", id.model, id.detail.empty() ? std::string() : ", " + id.detail, limits, timing),
           fix};
@@ -132,8 +132,8 @@ std::vector<Check> supply_checks(const cage::CageConfig& config, Clock& clock, b
   return out;
 }
 
-std::vector<Check> sensor_checks(const std::map<std::string, sensors::Magnetometer*>& chips) {
-  std::vector<Check> out;
+std::vector<Finding> sensor_checks(const std::map<std::string, sensors::Magnetometer*>& chips) {
+  std::vector<Finding> out;
   for (const auto& [name, chip] : chips) {
     try {
       const sensors::SelfTestResult r = chip->self_test();
@@ -166,9 +166,9 @@ double test_current_A(const cage::AxisConfig& axis) {
   return std::max(step, std::round(i / step) * step);
 }
 
-std::vector<Check> energised_checks(const cage::CageConfig& config, Clock& clock,
-                                    sensors::Magnetometer* field_sensor) {
-  std::vector<Check> out;
+std::vector<Finding> energised_checks(const cage::CageConfig& config, Clock& clock,
+                                      sensors::Magnetometer* field_sensor) {
+  std::vector<Finding> out;
   try {
     cage::Cage cage(config, clock);  // everything off, relays open
     Eigen::Vector3d b0 = Eigen::Vector3d::Zero();

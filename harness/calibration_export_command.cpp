@@ -11,6 +11,7 @@
 #include "calib_io/c_header.hpp"
 #include "calib_io/c_text.hpp"
 #include "calib_io/calibration_file.hpp"
+#include "calib_io/calibration_json.hpp"
 #include "common/echo.hpp"
 #include "common/errors.hpp"
 #include "common/time_format.hpp"

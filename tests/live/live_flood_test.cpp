@@ -227,7 +227,7 @@ magnitude_uT = 50
   CHECK(abort_status == 200);
   CHECK(abort_s < 1.0 * hh::test::time_factor());
   CHECK(signal == SIGINT);
-  CHECK(o.status == store::RunStatus::interrupted);
+  CHECK(o.status() == store::RunStatus::interrupted);
   CHECK(o.setpoints_done == 3);
   // The caps held and the flood was really there: dropped connections came back.
   CHECK(stats.held <= options.max_per_client + 1);
