@@ -10,6 +10,7 @@ add_library(hh_analysis STATIC
   diagnose.cpp
   diagnostics_math.cpp
   drift.cpp
+  design_prediction.cpp
   dwell_mean.cpp
   error_stats.cpp
   model_warnings.cpp

@@ -20,8 +20,11 @@ StatedUncertainty parse_stated_uncertainty(const TomlSection& s, const Eigen::Ma
 std::optional<StatedCage> stated_cage(const RunRecord& run) {
   const auto text = run.meta_value(store::meta_key::cage_text);
   if (!text) return std::nullopt;
-  const std::string file = run.meta_value(store::meta_key::cage_path).value_or("cage_text");
-  const TomlDocument doc = TomlDocument::parse(*text, file);
+  return stated_cage_of_text(*text, run.meta_value(store::meta_key::cage_path).value_or("cage_text"));
+}
+
+std::optional<StatedCage> stated_cage_of_text(const std::string& text, const std::string& file) {
+  const TomlDocument doc = TomlDocument::parse(text, file);
   const TomlSection root = doc.root();
   const auto coil = root.optional_section("coil");
   if (!coil || !coil->has("matrix_uT_per_A")) return std::nullopt;

@@ -41,6 +41,8 @@ struct StatedCage {
 
 // std::nullopt when the run recorded no cage text or its text has no coil matrix.
 [[nodiscard]] std::optional<StatedCage> stated_cage(const RunRecord& run);
+// The same from a cage file's text (`harness plan`, before any run exists); `file` names it in errors.
+[[nodiscard]] std::optional<StatedCage> stated_cage_of_text(const std::string& text, const std::string& file);
 // The `[uncertainty]` table against the coil matrix C (exposed for tests).
 [[nodiscard]] StatedUncertainty parse_stated_uncertainty(const TomlSection& table, const Eigen::Matrix3d& C);
 

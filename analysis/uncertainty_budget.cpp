@@ -162,6 +162,8 @@ CageContext cage_context(const RunRecord& run) {
   return c;
 }
 
+metrology::FitFunction budget_fit_function(Model kind, double full_scale) { return fit_function(kind, full_scale); }
+
 std::string propagation_description() {
   return "Through the fits the analysis runs, on the fit set points' dwell means: the common inputs (coil matrix, "
          "ambient, supply gain and offset, temperature) by refits at ±1σ of each, the inputs of each set point "

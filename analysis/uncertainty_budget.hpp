@@ -55,6 +55,10 @@ void propagate_budgets(SensorAnalysis& sensor, const SensorSamples& samples, con
                        const CageContext& cage, std::vector<std::string>& warnings,
                        const SensorTemperature& temperature = {});
 
+// The fit of one model exactly as the budgets run it (scalar models aligned to the commanded fields as they are
+// scored; `full_scale`: the full model's fixed scale, 1 otherwise), for `harness plan`'s predictions.
+[[nodiscard]] metrology::FitFunction budget_fit_function(Model kind, double full_scale = 1);
+
 // The accuracy basis sentence for a sensor's claims; `uses_reference`: the calibration's magnitudes are the
 // scalar reference's (full, known_magnitude in a run with one).
 [[nodiscard]] metrology::AccuracyBasis accuracy_basis(const CageContext& cage, bool uses_reference = false);

@@ -18,6 +18,7 @@ add_executable(harness
   calibration_output.cpp
   apply_command.cpp
   calibration_export_command.cpp
+  plan_command.cpp
   run_command.cpp
 )
 target_include_directories(harness PRIVATE ${PROJECT_SOURCE_DIR})

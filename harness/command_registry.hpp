@@ -35,6 +35,7 @@ void add_cage_command(CLI::App& app, CommandRegistry& registry);
 void add_doctor_command(CLI::App& app, CommandRegistry& registry);
 void add_characterize_command(CLI::App& app, CommandRegistry& registry);
 void add_sim_command(CLI::App& app, CommandRegistry& registry);
+void add_plan_command(CLI::App& app, CommandRegistry& registry);
 // run, report and export.
 void add_run_commands(CLI::App& app, CommandRegistry& registry);
 

@@ -55,6 +55,7 @@ int main(int argc, char** argv) {
   hh::cli::add_doctor_command(app, registry);
   hh::cli::add_characterize_command(app, registry);
   hh::cli::add_sim_command(app, registry);
+  hh::cli::add_plan_command(app, registry);
   hh::cli::add_run_commands(app, registry);
   add_version_flags(app);
 

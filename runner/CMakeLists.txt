@@ -27,6 +27,7 @@ add_library(hh_runner STATIC
   rig_spec.cpp
   run_lock.cpp
   scalar_characterize_cage.cpp
+  stated_sensor.cpp
   temperature_sampling.cpp)
 target_include_directories(hh_runner PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hh_runner PUBLIC hh_scenarios hh_cage hh_cage_sim hh_sensors hh_sensors_sim hh_store hh_calib_io
