@@ -7,5 +7,5 @@ harness_add_test(test_runner
 # harness run, report, export and characterize as a user runs them: campaigns, signals, hostile input.
 harness_add_cli_test(test_runner_cli
   SOURCES campaign_cli_test.cpp characterize_test.cpp characterize_profile_test.cpp hostile_run_cli_test.cpp
-          live_warnings_test.cpp run_lock_cli_test.cpp sim_profile_cli_test.cpp
+          live_warnings_test.cpp plan_cli_test.cpp run_lock_cli_test.cpp sim_profile_cli_test.cpp
   LIBS hh_store hh_common nlohmann_json::nlohmann_json)
