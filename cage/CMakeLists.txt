@@ -4,9 +4,11 @@
 add_library(hh_cage STATIC
   cage.cpp
   cage_config.cpp
+  cage_lock.cpp
   cage_uncertainty.cpp
   cage_event.cpp
   characterization.cpp
+  characterization_check.cpp
   current_plan.cpp
   force_off.cpp
   ramp.cpp

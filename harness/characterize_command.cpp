@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: MIT
 // harness characterize: measure the coil matrix and the ambient field with a reference magnetometer.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +12,8 @@
 #include <fmt/format.h>
 
 #include "cage/characterization.hpp"
+#include "cage/characterization_check.hpp"
+#include "common/diagnostic_output.hpp"
 #include "common/errors.hpp"
 #include "common/file_text.hpp"
 #include "common/stop_signal.hpp"
@@ -45,42 +49,42 @@ struct CharacterizeOptions {
 
 void print_fit(const cage::CoilModelFit& fit, const cage::CageConfig& config, const std::string& reference,
                const cage::sim::SimTruth* truth, double now_s) {
-  fmt::print("characterised cage '{}' against '{}': {} points, residual RMS [{:.4f}, {:.4f}, {:.4f}] µT\n",
-             config.name, reference, fit.points, fit.residual_rms_uT.x(), fit.residual_rms_uT.y(),
-             fit.residual_rms_uT.z());
-  fmt::print("coil matrix (µT/A) ± 1σ:                             was:\n");
+  diag::print(stdout, "characterised cage '{}' against '{}': {} points, residual RMS [{:.4f}, {:.4f}, {:.4f}] µT\n",
+              config.name, reference, fit.points, fit.residual_rms_uT.x(), fit.residual_rms_uT.y(),
+              fit.residual_rms_uT.z());
+  diag::print(stdout, "coil matrix (µT/A) ± 1σ:                             was:\n");
   for (int r = 0; r < 3; ++r) {
-    fmt::print("  ");
+    diag::print(stdout, "  ");
     for (int c = 0; c < 3; ++c)
-      fmt::print("{:9.4f} ±{:7.4f} ", fit.matrix_uT_per_A(r, c), fit.matrix_sigma_uT_per_A(r, c));
-    fmt::print("   ");
-    for (int c = 0; c < 3; ++c) fmt::print("{:9.4f}", config.coil_matrix_uT_per_A(r, c));
-    fmt::print("\n");
+      diag::print(stdout, "{:9.4f} ±{:7.4f} ", fit.matrix_uT_per_A(r, c), fit.matrix_sigma_uT_per_A(r, c));
+    diag::print(stdout, "   ");
+    for (int c = 0; c < 3; ++c) diag::print(stdout, "{:9.4f}", config.coil_matrix_uT_per_A(r, c));
+    diag::print(stdout, "\n");
   }
-  fmt::print("ambient (µT): [{:.4f} ±{:.4f}, {:.4f} ±{:.4f}, {:.4f} ±{:.4f}]", fit.ambient_uT.x(),
-             fit.ambient_sigma_uT.x(), fit.ambient_uT.y(), fit.ambient_sigma_uT.y(), fit.ambient_uT.z(),
-             fit.ambient_sigma_uT.z());
+  diag::print(stdout, "ambient (µT): [{:.4f} ±{:.4f}, {:.4f} ±{:.4f}, {:.4f} ±{:.4f}]", fit.ambient_uT.x(),
+              fit.ambient_sigma_uT.x(), fit.ambient_uT.y(), fit.ambient_sigma_uT.y(), fit.ambient_uT.z(),
+              fit.ambient_sigma_uT.z());
   if (config.given_ambient_uT)
-    fmt::print("   was [{:.4f}, {:.4f}, {:.4f}]", config.given_ambient_uT->x(), config.given_ambient_uT->y(),
-               config.given_ambient_uT->z());
+    diag::print(stdout, "   was [{:.4f}, {:.4f}, {:.4f}]", config.given_ambient_uT->x(), config.given_ambient_uT->y(),
+                config.given_ambient_uT->z());
   else if (config.model_ambient_uT)
-    fmt::print("   model {} gives [{:.4f}, {:.4f}, {:.4f}]", config.ambient_model->model,
-               config.model_ambient_uT->x(), config.model_ambient_uT->y(), config.model_ambient_uT->z());
-  fmt::print("\n");
+    diag::print(stdout, "   model {} gives [{:.4f}, {:.4f}, {:.4f}]", config.ambient_model->model,
+                config.model_ambient_uT->x(), config.model_ambient_uT->y(), config.model_ambient_uT->z());
+  diag::print(stdout, "\n");
   if (truth) {
     const runner::FitErrors e = runner::fit_errors(fit, *truth, now_s);
-    fmt::print(
-        "simulator truth (matrix × supply gains; ambient now): largest matrix error {:.4f} µT/A, largest "
-        "ambient error {:.4f} µT\n",
-        e.matrix_uT_per_A, e.ambient_uT);
+    diag::print(stdout,
+                "simulator truth (matrix × supply gains; ambient now): largest matrix error {:.4f} µT/A, largest "
+                "ambient error {:.4f} µT\n",
+                e.matrix_uT_per_A, e.ambient_uT);
   }
 }
 
 void progress_line(std::size_t done, std::size_t total, const cage::CharacterizationPoint& pt) {
-  fmt::print(stderr,
-             "harness: characterize {}/{}: I = [{:+.3f}, {:+.3f}, {:+.3f}] A -> B = [{:.3f}, {:.3f}, {:.3f}] µT\n",
-             done, total, pt.currents_A.x(), pt.currents_A.y(), pt.currents_A.z(), pt.mean_field_uT.x(),
-             pt.mean_field_uT.y(), pt.mean_field_uT.z());
+  diag::print(stderr,
+              "harness: characterize {}/{}: I = [{:+.3f}, {:+.3f}, {:+.3f}] A -> B = [{:.3f}, {:.3f}, {:.3f}] µT\n",
+              done, total, pt.currents_A.x(), pt.currents_A.y(), pt.currents_A.z(), pt.mean_field_uT.x(),
+              pt.mean_field_uT.y(), pt.mean_field_uT.z());
 }
 
 int run_characterize(const CharacterizeOptions& o) {
@@ -113,6 +117,7 @@ int run_characterize(const CharacterizeOptions& o) {
   if (!(o.current_fraction > 0 && o.current_fraction <= 1))
     throw InputError(fmt::format("--current-fraction {}: must be in (0, 1]", o.current_fraction));
   const std::string original = read_text_file(o.cage_file);
+  if (!o.out.empty()) check_cage_output_file(o.out);  // before anything is energised
   stop_signal::install();
 
   runner::CharacterizeRequest request;
@@ -130,6 +135,12 @@ int run_characterize(const CharacterizeOptions& o) {
   const cage::CoilModelFit& fit = result.fit;
   const std::string& reference_name = result.reference_name;
   print_fit(fit, config, reference_name, result.truth ? &*result.truth : nullptr, result.end_time_s);
+  double sum2 = 0;
+  for (const auto& p : result.points) sum2 += p.mean_field_uT.squaredNorm();
+  cage::refuse_absurd_characterization(
+      fit.matrix_uT_per_A, fit.ambient_uT, config.coil_matrix_uT_per_A, fit.residual_rms_uT.norm(),
+      std::sqrt(sum2 / static_cast<double>(std::max<std::size_t>(1, result.points.size()))),
+      "the characterisation against " + reference_name);
   const std::string comment = fmt::format(
       "Characterised {} with `harness characterize` against '{}': {} points x {} samples,\n"
       "residual RMS [{:.4f}, {:.4f}, {:.4f}] µT. Uncertainties are 1 sigma.",
@@ -146,13 +157,13 @@ int run_characterize(const CharacterizeOptions& o) {
   const std::string text =
       cage::updated_cage_config_text(original, o.out.empty() ? o.cage_file : o.out, fit, comment, uncertainty);
   if (o.out.empty()) {
-    fmt::print("(no --out: nothing written; the new [coil] table would be:)\n");
+    diag::print(stdout, "(no --out: nothing written; the new [coil] table would be:)\n");
     const auto begin = text.find("[coil]");
     const auto end = text.find("\n[", begin + 1);
-    fmt::print("{}\n", text.substr(begin, end == std::string::npos ? std::string::npos : end - begin));
+    diag::print(stdout, "{}\n", text.substr(begin, end == std::string::npos ? std::string::npos : end - begin));
   } else {
     write_text_file_atomically(o.out, text);
-    fmt::print("wrote {}\n", o.out);
+    diag::print(stdout, "wrote {}\n", o.out);
   }
   return exit_code::ok;
 }
@@ -172,7 +183,8 @@ void add_characterize_command(CLI::App& app, CommandRegistry& registry) {
                 "field plus noise, in virtual time), or 'rm3100' / 'mmc5983' on the bridge (with --sim: the "
                 "simulated cage and chips), read through --reference-calibration; or scalar:SPEC, a total-field "
                 "magnetometer (coil constants and axis angles from |B|): scalar:serial:/dev/ttyUSB1?baud=9600&"
-                "column=2&unit=nT&sigma_nT=0.1, or scalar:sim?noise_nT=0.01 (docs/cage-uncertainty.md)")
+                "column=2&unit=nT&sigma_nT=0.1[&quality_column=3&min_quality=50&window_s=S&range_uT=LO,HI], "
+                "or scalar:sim?noise_nT=0.01 (docs/cage-uncertainty.md)")
       ->required();
   c->add_option("--reference-calibration", o->reference_calibration,
                 "FILE|truth: the magnetometer's calibration into the cage frame, made independently of this cage: "
@@ -198,8 +210,10 @@ void add_characterize_command(CLI::App& app, CommandRegistry& registry) {
   c->add_option("--seed", o->seed, "Seed of the simulation (overrides the file's)");
   c->footer(
       "Exit codes: 0 fitted (and written with --out); 1 other failure; 2 bad usage, configuration or reference "
-      "calibration, or a design point beyond a limit (nothing energised); 4 a device or bus failed, or five "
-      "flagged reference samples in a row (de-energised first); 128+N stopped by signal N (de-energised "
+      "calibration, a design point beyond a limit, or an --out that is not a cage file or cannot be written "
+      "(nothing energised); 3 the fit is absurd: residual RMS above 1 % of |B|, or a coil constant a factor 2 "
+      "from the configured one (nothing written); 4 a device or bus failed, five flagged reference samples in a "
+      "row, or a reading refused as implausible (de-energised first); 128+N stopped by signal N (de-energised "
       "first).\n\n"
       "Examples:\n"
       "  harness characterize --cage cage/examples/sim.toml --reference sim --out characterized.toml\n"
