@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: MIT
 # hh_calib: ellipsoid (Hu et al. 2019 diagonal, full, auto), known-magnitude and robust fits, vector fit, coverage,
-# uncertainties. Depends on Eigen and Qhull only.
+# uncertainties, the joint fit of a cage and its sensors against a scalar reference and its noise model. Depends on Eigen and Qhull only.
 # Another project may add this folder on its own (add_subdirectory(<harness>/calib)): it then finds its two
 # dependencies itself and builds with that project's flags; the target is HelmholtzHarness::calib either way.
 if(NOT TARGET Eigen3::Eigen)
@@ -24,6 +24,11 @@ add_library(hh_calib STATIC
   coverage.cpp
   data_checks.cpp
   geometric_fit.cpp
+  joint_fit.cpp
+  joint_model.cpp
+  joint_outputs.cpp
+  joint_solver.cpp
+  noise_model.cpp
   numeric_format.cpp
   robust_scale.cpp
   robust_start.cpp

@@ -1,8 +1,11 @@
 # SPDX-License-Identifier: MIT
-# bench_calib: each model at 1e3…1e6 samples, the bare Qhull hull under the candidate options, and CSV reading.
+# bench_calib: each model at 1e3…1e6 samples, the bare Qhull hull under the candidate options, CSV reading, and the
+# joint fit of cage and sensors beside the vector and known-magnitude fits of the same dwell means.
 add_executable(bench_calib
   calibrate_bench.cpp
-  ${PROJECT_SOURCE_DIR}/tests/calib/synthetic.cpp)
+  joint_bench.cpp
+  ${PROJECT_SOURCE_DIR}/tests/calib/synthetic.cpp
+  ${PROJECT_SOURCE_DIR}/tests/calib/joint_synthetic.cpp)
 target_include_directories(bench_calib PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests/calib)
 target_link_libraries(bench_calib PRIVATE hh_calib hh_calib_io hh_common benchmark::benchmark
                                           Qhull::qhullcpp fmt::fmt)

@@ -2,6 +2,9 @@
 harness_add_test(test_calib
   SOURCES
     synthetic.cpp
+    joint_synthetic.cpp
+    joint_fit_test.cpp
+    noise_model_test.cpp
     algebraic_fit_test.cpp
     calibrate_test.cpp
     robust_test.cpp

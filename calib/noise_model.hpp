@@ -1,0 +1,55 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// The noise of a dwell mean, as variance components estimated from the data (docs/uncertainty-budget.md,
+// "The noise model"):
+//   white      σ²_w per sample, from the scatter within the dwells (pooled, after the dwell's mean and — where the
+//              mains frequency is given — its first two harmonics are removed: spread sample instants average
+//              pickup and ripple out of the mean, so they are not noise of it);
+//   per dwell  a constant per dwell (aliased pickup and ripple, settling), independent from dwell to dwell;
+//   drift      a slow part that follows from set point to set point (AR(1), coefficient ρ per set point).
+// Per dwell and drift together are the excess over σ²_w/n, by the method of moments on the fit's dwell-mean
+// residuals, E[r²] = (1 − h)·(σ²_w/n + excess), h the leverage; their lag-1 and lag-2 covariances split it. The
+// joint fit whitens its residuals with this model (calib/joint_solver.hpp): with ρ = 0 that is the weight
+// 1/(σ²_w/n + σ²_d) per dwell mean.
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace hh::calib {
+
+// Within-dwell scatter of one dwell: per axis the sum of squared residuals of the samples about the dwell's mean
+// and, when mains_hz > 0, sin/cos of the mains frequency and of twice it at the sample instants (those columns the
+// instants cannot separate from the mean are dropped), with its degrees of freedom.
+struct DwellScatter {
+  Eigen::Vector3d ss_uT2 = Eigen::Vector3d::Zero();
+  int dof = 0;
+};
+// times_s: n instants; values: 3 x n. mains_hz <= 0: about the mean only.
+[[nodiscard]] DwellScatter dwell_scatter(const Eigen::VectorXd& times_s, const Eigen::Matrix3Xd& values,
+                                         double mains_hz);
+
+// One channel's components (a sensor axis, or the reference), as standard deviations in µT.
+struct NoiseComponents {
+  double white_per_sample_uT = 0;  // σ_w
+  double white_mean_uT = 0;        // σ_w/√n̄: a typical dwell mean's white part
+  double per_dwell_uT = 0;         // the constant per dwell not shared with the neighbours
+  double drift_uT = 0;             // the part that follows from set point to set point (AR(1))
+  double drift_correlation = 0;    // its coefficient from one set point to the next
+  double chi2_white_per_dof = 0;   // the dwell-mean residuals against the white part alone
+  int dwells = 0;
+  [[nodiscard]] double excess_variance_uT2() const { return per_dwell_uT * per_dwell_uT + drift_uT * drift_uT; }
+  // "white", "per_dwell" or "drift": the largest share of a dwell mean's variance.
+  [[nodiscard]] std::string dominant() const;
+};
+
+// The method-of-moments estimate of the excess variance per dwell mean, from residuals r, their white variances
+// v_white and leverages h (all one channel, in any order): (Σ r² − Σ (1 − h)·v_white) / Σ (1 − h), at least 0.
+[[nodiscard]] double excess_variance(const Eigen::VectorXd& r, const Eigen::VectorXd& v_white,
+                                     const Eigen::VectorXd& h);
+
+// Newey–West (Bartlett weights over `lags` neighbours) of per-set-point score vectors g (P x M, columns in time
+// order): Σ_|l|≤L (1 − |l|/(L+1)) Σ_t g_t·g_(t+l)ᵀ.
+[[nodiscard]] Eigen::MatrixXd newey_west(const Eigen::MatrixXd& scores, int lags);
+
+}  // namespace hh::calib
