@@ -280,6 +280,20 @@ CageConsistency check_cage_consistency(const CageConfig& config, const std::vect
       const Eigen::Matrix<double, 6, 1> dg = (shifted(sigma) - shifted(-sigma)) / 2;
       cage += dg * dg.transpose();
     }
+    // The negative polarity's own offset p (I_true = I + p where I < 0): it does not follow the sign, so it does
+    // not cancel between the polarities; carried the same way, by refits with p shifted by ±σ.
+    for (int k = 0; k < 3; ++k) {
+      const double sigma = stated->current_polarity_offset_sigma_A(k);
+      if (!(sigma > 0)) continue;
+      auto shifted = [&](double d) {
+        std::vector<ScalarPoint> moved = points;
+        for (auto& q : moved)
+          if (q.currents_A(k) < 0) q.currents_A(k) += d;
+        return geometry_vector(fit_scalar_coil_model(moved, c).geometry);
+      };
+      const Eigen::Matrix<double, 6, 1> dg = (shifted(sigma) - shifted(-sigma)) / 2;
+      cage += dg * dg.transpose();
+    }
     cov += to_units * cage * to_units;
   }
   // The reference's scale error moves every implied coil constant by the same relative amount.

@@ -167,14 +167,18 @@ TEST_CASE("the cage-consistency check", "[cage][scalar][consistency]") {
                           radius * std::sqrt(1 - z * z) * std::sin(phi), radius * z);
     }
   const double ref_sigma_uT = 0.05e-3;
-  auto observe = [&](const CageConfig& config, const Eigen::Matrix3d& true_matrix, std::uint64_t seed) {
+  // `negative_offset_A`: what each supply adds to its negative polarity's current (the truth, not the plan).
+  auto observe = [&](const CageConfig& config, const Eigen::Matrix3d& true_matrix, std::uint64_t seed,
+                     const Eigen::Vector3d& negative_offset_A = Eigen::Vector3d::Zero()) {
     std::mt19937_64 rng(seed);
     std::normal_distribution<double> gauss(0.0, 1.0);
     std::vector<ScalarObservation> out;
     for (const auto& b : fields) {
       ScalarObservation o;
       o.commanded_field_uT = b;
-      const Eigen::Vector3d i = plan_field(config, b).quantised_currents_A;
+      Eigen::Vector3d i = plan_field(config, b).quantised_currents_A;
+      for (int k = 0; k < 3; ++k)
+        if (i(k) < 0) i(k) += negative_offset_A(k);
       o.reference_magnitude_uT = (true_matrix * i + config.ambient_uT()).norm() + ref_sigma_uT * gauss(rng);
       o.reference_sigma_uT = ref_sigma_uT;
       out.push_back(o);
@@ -189,6 +193,7 @@ TEST_CASE("the cage-consistency check", "[cage][scalar][consistency]") {
     stated.uncertainty->matrix_sigma_uT_per_A.col(j).setConstant(5e-4 *
                                                                  configured.coil_matrix_uT_per_A.col(j).norm());
   stated.uncertainty->current_gain_sigma_relative.setZero();
+  stated.uncertainty->current_polarity_offset_sigma_A.setZero();  // its own section below
 
   SECTION("a cage within its stated uncertainty is consistent") {
     int consistent = 0;
@@ -228,6 +233,26 @@ TEST_CASE("the cage-consistency check", "[cage][scalar][consistency]") {
     CHECK(std::abs(expected_yz) > 90);
     CHECK(result.orthogonality_error_arcsec(2) ==
           Approx(expected_yz).margin(3 * result.fit.orthogonality_sigma_rad(2) / arcsec));
+  }
+  SECTION("a negative polarity's offset within its statement is covered; left out of it, it is a false alarm") {
+    CageConfig with = stated;
+    with.uncertainty->matrix_sigma_uT_per_A *= 0.02;  // the polarity offset dominates
+    with.uncertainty->current_polarity_offset_sigma_A = Eigen::Vector3d::Constant(2e-3);
+    CageConfig without = with;
+    without.uncertainty->current_polarity_offset_sigma_A.setZero();
+    int consistent_with = 0, consistent_without = 0;
+    for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+      std::mt19937_64 rng(seed + 2000);
+      std::normal_distribution<double> gauss(0.0, 1.0);
+      const Eigen::Vector3d p(2e-3 * gauss(rng), 2e-3 * gauss(rng), 2e-3 * gauss(rng));
+      const auto points = observe(with, configured.coil_matrix_uT_per_A, seed, p);
+      const CageConsistency a = check_cage_consistency(with, points), b = check_cage_consistency(without, points);
+      consistent_with += a.consistent ? 1 : 0;
+      consistent_without += b.consistent ? 1 : 0;
+      for (int j = 0; j < 3; ++j) CHECK(a.coil_constant_sigma_ppm(j) > 1.5 * b.coil_constant_sigma_ppm(j));
+    }
+    CHECK(consistent_with >= 17);
+    CHECK(consistent_without <= 10);
   }
   SECTION("without a stated uncertainty the configuration is taken as exact, and the basis says so") {
     CageConfig none = configured;
