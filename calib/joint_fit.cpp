@@ -17,6 +17,7 @@
 #include "calib/joint_model.hpp"
 #include "calib/joint_outputs.hpp"
 #include "calib/joint_solver.hpp"
+#include "calib/temperature_vector_fit.hpp"
 #include "calib/vector_fit.hpp"
 
 namespace hh::calib {
@@ -45,11 +46,24 @@ std::vector<std::string> names_of(const std::vector<JointSensor>& sensors) {
   return n;
 }
 
+// Every dwell carries a board temperature, and it varies enough to tell a temperature coefficient from the
+// scale and offset themselves (kMinTemperatureSpreadC, the temperature vector fit's own limit).
 bool sensor_has_temperature(const JointSensor& s) {
   int with = 0, without = 0;
+  double sum = 0, sum2 = 0;
   for (const auto& d : s.dwells)
-    if (d) (std::isfinite(d->temperature_C) ? with : without)++;
-  return with > 0 && without == 0;
+    if (d) {
+      if (!std::isfinite(d->temperature_C)) {
+        ++without;
+        continue;
+      }
+      ++with;
+      sum += d->temperature_C;
+      sum2 += d->temperature_C * d->temperature_C;
+    }
+  if (with < 2 || without > 0) return false;
+  const double var = (sum2 - sum * sum / with) / (with - 1);
+  return std::sqrt(std::max(0.0, var)) >= kMinTemperatureSpreadC;
 }
 
 // The campaign as the model sees it; sensors' white variances pooled from their dwells' scatter.
@@ -376,8 +390,58 @@ LinedCovariance<N> lined(const std::array<Eigen::MatrixXd, kJointLines.size()>& 
   return l;
 }
 
+joint::OutputContext output_context(const Problem& p, const Layout& L, const Eigen::VectorXd& theta,
+                                    const JointOptions& o) {
+  joint::OutputContext ctx;
+  ctx.configured = o.configured_coil_matrix_uT_per_A;
+  ctx.legendre_middle = joint::legendre_at(0.5 * (p.t_first_s + p.t_last_s), p.t_first_s, p.t_last_s, L.degree);
+  const Eigen::Matrix3d Q = joint::orientation_of(joint::coil_matrix_of(theta), ctx.configured);
+  for (const auto& sl : L.sensors) {
+    Eigen::Matrix3d Kg;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) Kg(r, c) = theta(sl.base + 3 * r + c);
+    Eigen::Matrix3d R, S;
+    polar_decompose(Kg * Q.transpose(), R, S);
+    ctx.rotation_at.push_back(R);
+  }
+  return ctx;
+}
+
+// What a group of terms the test dropped may leave in the rest, in output space: its estimate in the larger model
+// and that estimate's covariance, T·(κ̂·κ̂ᵀ + Σ_κ)·Tᵀ with T = [−H_ψψ⁻¹·H_ψκ; I] (the bias of leaving out terms of
+// that size, which the test could not tell from zero). A real term the test missed (a cubic at 2σ) is then inside
+// the budget instead of a bias outside it.
+Eigen::MatrixXd dropped_group(const Problem& p, const Fit& f, const std::vector<int>& idx, const JointOptions& o) {
+  const Layout& L = f.layout;
+  const auto P = static_cast<Eigen::Index>(L.size);
+  std::vector<bool> in(std::size_t(P), false);
+  for (int i : idx) in[std::size_t(i)] = true;
+  std::vector<int> psi;
+  for (int i = 0; i < P; ++i)
+    if (!in[std::size_t(i)]) psi.push_back(i);
+  const auto np = static_cast<Eigen::Index>(psi.size()), nk = static_cast<Eigen::Index>(idx.size());
+  Eigen::MatrixXd Hpp(np, np), Hpk(np, nk), S(nk, nk);
+  Eigen::VectorXd k(nk);
+  for (Eigen::Index a = 0; a < np; ++a) {
+    for (Eigen::Index b = 0; b < np; ++b) Hpp(a, b) = f.solution.H(psi[std::size_t(a)], psi[std::size_t(b)]);
+    for (Eigen::Index b = 0; b < nk; ++b) Hpk(a, b) = f.solution.H(psi[std::size_t(a)], idx[std::size_t(b)]);
+  }
+  for (Eigen::Index a = 0; a < nk; ++a) {
+    k(a) = f.solution.theta(idx[std::size_t(a)]);
+    for (Eigen::Index b = 0; b < nk; ++b) S(a, b) = f.robust.covariance(idx[std::size_t(a)], idx[std::size_t(b)]);
+  }
+  S += k * k.transpose();
+  const Eigen::MatrixXd B = Hpp.ldlt().solve(Hpk);
+  Eigen::MatrixXd T = Eigen::MatrixXd::Zero(P, nk);
+  for (Eigen::Index a = 0; a < np; ++a) T.row(psi[std::size_t(a)]) = -B.row(a);
+  for (Eigen::Index b = 0; b < nk; ++b) T(idx[std::size_t(b)], b) = 1;
+  const Eigen::MatrixXd F = joint::outputs_jacobian(L, f.solution.theta, output_context(p, L, f.solution.theta, o));
+  const Eigen::MatrixXd FT = F * T;
+  return FT * S * FT.transpose();
+}
+
 JointResult assemble(const Problem& p, const Fit& f, const JointOptions& o, const std::vector<JointSensor>& sensors,
-                     const std::vector<SensorTerms>& available) {
+                     const std::vector<SensorTerms>& available, const std::array<Eigen::MatrixXd, 2>& dropped) {
   const Layout& L = f.layout;
   const Eigen::VectorXd& theta = f.solution.theta;
   JointResult res;
@@ -387,19 +451,9 @@ JointResult assemble(const Problem& p, const Fit& f, const JointOptions& o, cons
   res.chi2 = f.solution.cost;
   res.dof = res.observations - res.parameters;
 
-  joint::OutputContext ctx;
-  ctx.configured = o.configured_coil_matrix_uT_per_A;
-  ctx.legendre_middle = joint::legendre_at(0.5 * (p.t_first_s + p.t_last_s), p.t_first_s, p.t_last_s, L.degree);
+  const joint::OutputContext ctx = output_context(p, L, theta, o);
   const Eigen::Matrix3d Cg = joint::coil_matrix_of(theta);
   const Eigen::Matrix3d Q = joint::orientation_of(Cg, ctx.configured);
-  for (const auto& sl : L.sensors) {
-    Eigen::Matrix3d Kg;
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) Kg(r, c) = theta(sl.base + 3 * r + c);
-    Eigen::Matrix3d R, S;
-    polar_decompose(Kg * Q.transpose(), R, S);
-    ctx.rotation_at.push_back(R);
-  }
   const Eigen::VectorXd out = joint::outputs(L, theta, ctx);
   const Eigen::MatrixXd F = joint::outputs_jacobian(L, theta, ctx);
   const Eigen::MatrixXd Fc = joint::orientation_jacobian(L, theta, ctx);
@@ -407,6 +461,8 @@ JointResult assemble(const Problem& p, const Fit& f, const JointOptions& o, cons
   std::array<Eigen::MatrixXd, kJointLines.size()> lines_out;
   for (std::size_t k = 0; k + 1 < kJointLines.size(); ++k) lines_out[k] = F * lines_theta[k] * F.transpose();
   lines_out.back() = Fc * o.coil_matrix_covariance * Fc.transpose();
+  for (std::size_t k = 0; k < 2; ++k)
+    if (dropped[k].rows() == lines_out[4 + k].rows()) lines_out[4 + k] += dropped[k];
 
   // The cage.
   JointCageResult& cage = res.cage;
@@ -567,11 +623,13 @@ JointResult fit_joint(const std::vector<JointSetpoint>& setpoints, const std::ve
   }
 
   // The sensors' terms: cubic and temperature tested in the full model, then quadratic where the cubic went.
+  std::array<Eigen::MatrixXd, 2> dropped;  // output space: nonlinearity, temperature
   auto test_terms = [&](bool quadratic_pass) {
-    bool dropped = false;
+    bool any_dropped = false;
     for (std::size_t s = 0; s < pl.terms.size(); ++s) {
       const auto& sl = fit.layout.sensors[s];
-      auto test = [&](const char* what, TermChoice choice, std::vector<int> idx, bool& on) {
+      // `dropped_line`: 0 nonlinearity, 1 temperature (the budget lines a dropped group's bias joins).
+      auto test = [&](const char* what, std::size_t dropped_line, TermChoice choice, std::vector<int> idx, bool& on) {
         if (!on || idx.empty()) return;
         const joint::Wald w = joint::wald_test(fit.solution.theta, fit.robust.covariance, idx);
         const bool keep = choice == TermChoice::fitted || w.p < o.selection_alpha;
@@ -581,19 +639,22 @@ JointResult fit_joint(const std::vector<JointSetpoint>& setpoints, const std::ve
                                                           : " (dropped)"));
         if (!keep) {
           on = false;
-          dropped = true;
+          any_dropped = true;
+          const Eigen::MatrixXd d = dropped_group(p, fit, idx, o);
+          auto& into = dropped[dropped_line];
+          into = into.size() ? Eigen::MatrixXd(into + d) : d;
         }
       };
       if (quadratic_pass) {
-        if (!pl.terms[s].cubic) test("quadratic", o.quadratic, block(sl.quadratic, 3), pl.terms[s].quadratic);
+        if (!pl.terms[s].cubic) test("quadratic", 0, o.quadratic, block(sl.quadratic, 3), pl.terms[s].quadratic);
       } else {
-        test("cubic", o.cubic, block(sl.cubic, 3), pl.terms[s].cubic);
+        test("cubic", 0, o.cubic, block(sl.cubic, 3), pl.terms[s].cubic);
         auto t = block(sl.alpha, 3);
         for (int i : block(sl.beta, 3)) t.push_back(i);
-        test("temperature", o.temperature, t, pl.terms[s].temperature);
+        test("temperature", 1, o.temperature, t, pl.terms[s].temperature);
       }
     }
-    if (dropped) {
+    if (any_dropped) {
       const Layout next = joint::make_layout(fit.layout.degree, pl.offsets, pl.terms);
       fit = fit_with_noise(p, next, joint::relayout(fit.solution.theta, fit.layout, next), fit.noise, 2, o, pl.names,
                            iterations);
@@ -603,7 +664,7 @@ JointResult fit_joint(const std::vector<JointSetpoint>& setpoints, const std::ve
   test_terms(true);
   // The final fit, the noise model iterated to convergence.
   fit = fit_with_noise(p, fit.layout, fit.solution.theta, fit.noise, 6, o, pl.names, iterations);
-  JointResult res = assemble(p, fit, o, sensors, pl.available);
+  JointResult res = assemble(p, fit, o, sensors, pl.available, dropped);
   res.selection = std::move(selection);
   res.iterations = iterations;
   return res;
