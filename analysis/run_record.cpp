@@ -34,11 +34,21 @@ RunRecord load_run(const store::RunStore& store) {
   r.readbacks = store.readbacks();
   r.events = store.events();
   r.true_fields = store.true_fields();
+  r.sensor_true_fields = store.sensor_true_fields();
   r.reference = store.reference_readings();
   r.truth = store.sim_truth();
   return r;
 }
 
 RunRecord load_run(const std::filesystem::path& dir) { return load_run(store::RunStore::open(dir, true)); }
+
+const store::Vec3* RunRecord::true_field_seen_by(std::string_view sensor, int index) const {
+  if (const auto per = sensor_true_fields.find(std::string(sensor)); per != sensor_true_fields.end()) {
+    const auto it = per->second.find(index);
+    return it != per->second.end() ? &it->second : nullptr;
+  }
+  const auto it = true_fields.find(index);
+  return it != true_fields.end() ? &it->second : nullptr;
+}
 
 }  // namespace hh::analysis

@@ -138,6 +138,7 @@ void write_run_metadata(store::RunStore& store, const RunPlan& plan) {
   store.set_meta("magnetic_model_epoch", sc.model_epoch ? fmt::format("{}", *sc.model_epoch) : "");
   store.set_meta("setpoints_planned", std::to_string(sc.setpoints.size()));
   store.set_meta("thresholds", scenarios::thresholds_json(sc));
+  store.set_meta(store::meta_key::mains_hz, fmt::format("{}", sc.mains_Hz));
   store.set_meta("started_utc", now_utc());
   store.set_meta("status", "running");
 }

@@ -9,23 +9,33 @@
 #include "common/stop_signal.hpp"
 #include "runner/campaign_session.hpp"
 #include "runner/temperature_sampling.hpp"
+#include "scenarios/scenario.hpp"
 #include "store/vocabulary.hpp"
 
 namespace hh::runner {
 namespace {
 
-// Sample every sensor `n` times, evenly over `dwell_s` from now, interleaving the chips on their one bus:
-// all start together, each is read as soon as it is ready.
-std::vector<store::SampleRecord> sample_dwell(Rig& rig, int setpoint, int n, double dwell_s,
-                                              std::vector<Eigen::Vector3d>& true_fields) {
+// The true fields of a simulated dwell: at the cage centre over every chip's instants (true_fields), and per chip
+// at its own position and instants (sensor_true_fields).
+struct DwellTruth {
+  std::vector<Eigen::Vector3d> all;
+  std::map<std::string, std::vector<Eigen::Vector3d>> seen;
+};
+
+// Sample every sensor `n` times over `dwell_s` from now at the scenario's instants (spread over the mains phase:
+// scenarios::sample_instants_s), interleaving the chips on their one bus: all start together, each is read as
+// soon as it is ready.
+std::vector<store::SampleRecord> sample_dwell(Rig& rig, int setpoint, int n, double dwell_s, double mains_Hz,
+                                              DwellTruth& truth) {
   std::vector<store::SampleRecord> out;
   Clock& clock = rig.clock();
-  const double t0 = clock.now_s(), interval = dwell_s / n;
+  const double t0 = clock.now_s();
+  const std::vector<double> instants = scenarios::sample_instants_s(n, dwell_s, mains_Hz);
   std::vector<sensors::Magnetometer*> chips;
   for (const auto& [name, m] : rig.sensors()) chips.push_back(m.get());
   for (int k = 0; k < n; ++k) {
     stop_signal::throw_if_requested();
-    clock.sleep_s(t0 + k * interval - clock.now_s());
+    clock.sleep_s(t0 + instants[static_cast<std::size_t>(k)] - clock.now_s());
     for (auto* m : chips) m->start_measurement();
     std::vector<sensors::Magnetometer*> pending = chips;
     while (!pending.empty()) {
@@ -42,7 +52,10 @@ std::vector<store::SampleRecord> sample_dwell(Rig& rig, int setpoint, int n, dou
           r.field_uT = v3(s.field_uT);
           r.flags = s.flags.bits();
           out.push_back(r);
-          if (rig.is_simulated()) true_fields.push_back(rig.true_field_uT(s.t_s));
+          if (rig.is_simulated()) {
+            truth.all.push_back(rig.true_field_uT(s.t_s));
+            truth.seen[r.sensor].push_back(rig.true_field_uT(s.t_s, r.sensor));
+          }
           it = pending.erase(it);
         } else {
           next = std::min(next, (*it)->next_poll_time_s());
@@ -135,17 +148,20 @@ double run_setpoint(CampaignSession& session, int i) {
   rec.t_start_s = rig.clock().now_s();
   // The reference's readings are those of this dwell: whatever it sent while the field changed is dropped.
   if (session.reference) session.reference->instrument->discard_pending();
-  std::vector<Eigen::Vector3d> true_fields;
-  auto samples = sample_dwell(rig, i, p.samples, p.dwell_s, true_fields);
+  DwellTruth true_fields;
+  auto samples = sample_dwell(rig, i, p.samples, p.dwell_s, session.plan.scenario.mains_Hz, true_fields);
   stamp_temperature(samples, temperature_C);
   const bool sensor_fault = warn_live(session, i, p.coils_off, samples);
   rec.t_end_s = rig.clock().now_s();
-  std::optional<store::Vec3> truth;
-  if (!true_fields.empty()) {
+  auto mean_of = [](const std::vector<Eigen::Vector3d>& v) {
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (const auto& t : true_fields) mean += t / static_cast<double>(true_fields.size());
-    truth = v3(mean);
-  }
+    for (const auto& t : v) mean += t / static_cast<double>(v.size());
+    return v3(mean);
+  };
+  std::optional<store::Vec3> truth;
+  if (!true_fields.all.empty()) truth = mean_of(true_fields.all);
+  std::map<std::string, store::Vec3> seen;
+  for (const auto& [sensor, fields] : true_fields.seen) seen.emplace(sensor, mean_of(fields));
   // A reference that fails here fails the set point like a sensor would: nothing of it is committed, the run
   // stops safely and a resume repeats it.
   std::optional<store::ReferenceRecord> reference;
@@ -154,7 +170,7 @@ double run_setpoint(CampaignSession& session, int i) {
     reference = read_reference(*session.reference, i, rec.t_start_s, rec.t_end_s, rig.clock().now_s());
   std::vector<store::EventRecord> events;
   events.swap(session.pending_events);
-  session.store->commit_setpoint(rec, samples, readbacks, events, truth, reference);
+  session.store->commit_setpoint(rec, samples, readbacks, events, truth, reference, seen);
   if (session.observer && session.observer->setpoint_committed)
     session.observer->setpoint_committed(CommittedSetpoint{rec, samples, readbacks});
   // The set point is committed (the run resumes after it); the cage is de-energised on the way out.

@@ -57,6 +57,9 @@ std::unique_ptr<Rig> Rig::simulated(const RigSpec& spec, const SimOptions& optio
         sensors, *rig->clock_, sensors::sim::make_field_source(sensors.field), bridge);
   }
   rig->add_sensors(rig->sim_bench_->bus(), spec, options.refuse_absent_sensors);
+  if (rig->sim_cage_)
+    for (const auto& s : rig->sim_bench_->truth())
+      rig->sensor_field_.emplace(std::string(sensors::sensor_name(s.sensor)), rig->sim_cage_->field_at(s.position_m));
   return rig;
 }
 
@@ -118,6 +121,12 @@ std::vector<sensors::sim::SensorTruth> Rig::simulated_sensor_truth() const {
 
 Eigen::Vector3d Rig::true_field_uT(double t_s) const {
   return sim_cage_ ? sim_cage_->true_field_uT(t_s) : Eigen::Vector3d::Constant(std::nan(""));
+}
+
+Eigen::Vector3d Rig::true_field_uT(double t_s, std::string_view sensor) const {
+  const auto at = sensor_field_.find(sensor);
+  if (!sim_cage_ || at == sensor_field_.end()) return true_field_uT(t_s);
+  return at->second(t_s);
 }
 
 Eigen::Vector3d Rig::simulated_coil_currents_A() const {

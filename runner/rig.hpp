@@ -5,10 +5,12 @@
 // the cage's supplies are real Modbus servers on loopback TCP and the chips sit behind a simulated MCP2221A,
 // so the campaign drives the very driver code a lab runs. Members are destroyed in reverse order: the
 // sensors, then the Cage (which de-energises over Modbus), then the simulators it talks to, then the clock.
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -69,6 +71,8 @@ class Rig {
   // Simulation only: the true field in the cage at Clock time t (µT), and the simulator's truth (empty in the
   // lab).
   [[nodiscard]] Eigen::Vector3d true_field_uT(double t_s) const;
+  // ... and at a simulated sensor's own position (the field that chip sees; the centre's for an unknown name).
+  [[nodiscard]] Eigen::Vector3d true_field_uT(double t_s, std::string_view sensor) const;
   [[nodiscard]] store::SimTruth truth() const;
   // Simulation only: the coil currents flowing now (A) and whether any supply output is on.
   [[nodiscard]] Eigen::Vector3d simulated_coil_currents_A() const;
@@ -86,6 +90,8 @@ class Rig {
   std::unique_ptr<sensors::sim::SimBench> sim_bench_;
   std::unique_ptr<sensors::I2cBus> lab_bus_;
   std::map<std::string, std::unique_ptr<sensors::Magnetometer>> sensors_;
+  // Simulated chips: the true field at each one's position.
+  std::map<std::string, std::function<Eigen::Vector3d(double)>, std::less<>> sensor_field_;
 };
 
 }  // namespace hh::runner

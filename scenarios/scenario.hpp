@@ -34,6 +34,7 @@ struct SensorPlan {
 struct Thresholds {
   std::string model = "vector";          // the calibration the checks judge
   std::map<std::string, double> limits;  // magnitude_rms_uT, vector_rms_uT, angle_rms_deg, coverage_min, ...
+  std::string where;                     // FILE:LINE of `model`, for a refusal that needs the whole campaign
 };
 
 // A scalar (total-field) reference magnetometer in the cage ([campaign.reference]): its |B| is read at every set
@@ -78,6 +79,10 @@ struct Scenario {
   std::string text;                                // the file as read, for the run record
   std::optional<std::filesystem::path> cage_file;  // resolved against the scenario's directory
   double sample_rate_Hz = 0;
+  // The lab's mains frequency (50 or 60 Hz; 0: none to average). Each dwell's samples then span a whole number of
+  // its periods with their instants spread over its phase, so that pickup and ripple average out of the dwell mean
+  // instead of aliasing into it (sample_instants_s).
+  double mains_Hz = 50;
   std::vector<SensorPlan> sensors;
   std::map<std::string, Thresholds> thresholds;  // by sensor name
   std::string magnetic_model = "wmm2025";
@@ -88,6 +93,12 @@ struct Scenario {
   std::string bridge_serial;               // lab: the MCP2221A's serial number (empty: the only one)
   std::optional<ReferencePlan> reference;  // [campaign.reference]
 };
+
+// The sample instants of a dwell of `samples` samples over `dwell_s`, from its start (s). Without mains (0): evenly,
+// dwell/n apart. With mains f: n·Δ = N/f for the largest whole number of periods N ≤ dwell·f that shares no
+// factor with n, so that the instants fall at the n phases k/n of the mains (and its harmonics average too); a
+// dwell shorter than a period is sampled evenly.
+[[nodiscard]] std::vector<double> sample_instants_s(int samples, double dwell_s, double mains_Hz);
 
 // Parses and expands a scenario file. Every error is hh::InputError naming FILE:LINE and the key
 // (unknown keys, wrong types, impossible values, unknown sensors, an orbit or model outside its range).

@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "common/errors.hpp"
 #include "scenarios/scenario_steps.hpp"
 
 namespace hh::scenarios {
@@ -46,7 +47,9 @@ void parse_thresholds(const TomlSection& t, Scenario& sc) {
     if (!configured) t.fail(name, "has thresholds but is not in [campaign.sensors]");
     const TomlSection s = t.section(name);
     Thresholds th;
-    th.model = s.has("model") ? s.choice("model", {"diagonal", "full", "known_magnitude", "vector"}) : "vector";
+    th.model =
+        s.has("model") ? s.choice("model", {"diagonal", "full", "known_magnitude", "vector", "joint"}) : "vector";
+    if (th.model == "joint") th.where = s.where("model");
     for (const auto& key : s.keys()) {
       if (key == "model") continue;
       if (std::find(kThresholdKeys.begin(), kThresholdKeys.end(), key) == kThresholdKeys.end())
@@ -92,6 +95,12 @@ CampaignTable parse_campaign_table(const TomlSection& c, const std::filesystem::
   if (sc.sample_rate_Hz < kMinSampleRate_Hz || sc.sample_rate_Hz > kMaxSampleRate_Hz)
     c.fail("sample_rate_Hz", fmt::format("must be in [{:g}, {:g}] Hz, got {:g}", kMinSampleRate_Hz, kMaxSampleRate_Hz,
                                          sc.sample_rate_Hz));
+  if (c.has("mains_Hz")) {
+    sc.mains_Hz = c.number("mains_Hz");
+    if (sc.mains_Hz != 50 && sc.mains_Hz != 60 && sc.mains_Hz != 0)
+      c.fail("mains_Hz",
+             fmt::format("must be 50 or 60 (the lab's mains), or 0 (no mains to average), got {:g}", sc.mains_Hz));
+  }
   table.default_holdout = c.has("holdout") ? c.number_in("holdout", 0.0, 0.9) : 0.2;
   sc.magnetic_model = c.string_or("magnetic_model", std::string(MagneticFieldModel::default_name));
   if (c.has("magnetic_model_dir")) sc.magnetic_model_dir = c.string("magnetic_model_dir");
@@ -120,6 +129,12 @@ CampaignTable parse_campaign_table(const TomlSection& c, const std::filesystem::
     c.fail("sensors", "names no sensor ([campaign.sensors.rm3100] and/or [campaign.sensors.mmc5983])");
   if (const auto t = c.optional_section("thresholds")) parse_thresholds(*t, sc);
   if (const auto r = c.optional_section("reference")) sc.reference = parse_reference(*r);
+  for (const auto& [name, th] : sc.thresholds)
+    if (th.model == "joint" && !sc.reference)
+      throw InputError(
+          fmt::format("{}: key 'campaign.thresholds.{}.model': \"joint\" fits the cage and the sensors "
+                      "against a scalar reference: it needs [campaign.reference]",
+                      th.where, name));
   c.reject_unknown();
   return table;
 }

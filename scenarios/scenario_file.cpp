@@ -2,6 +2,7 @@
 // A scenario file: the [campaign] table, then each [[step]] expanded by the expander of its kind, in order.
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -124,6 +125,21 @@ std::string thresholds_json(const Scenario& scenario) {
     for (const auto& [key, value] : t.limits) j[sensor][key] = value;
   }
   return j.dump();
+}
+
+std::vector<double> sample_instants_s(int samples, double dwell_s, double mains_Hz) {
+  std::vector<double> t;
+  if (samples <= 0) return t;
+  double interval = dwell_s / samples;
+  if (mains_Hz > 0 && samples > 1) {
+    for (auto periods = static_cast<long>(std::floor(dwell_s * mains_Hz + 1e-9)); periods >= 1; --periods)
+      if (std::gcd(periods, static_cast<long>(samples)) == 1) {
+        interval = static_cast<double>(periods) / (mains_Hz * samples);
+        break;
+      }
+  }
+  for (int k = 0; k < samples; ++k) t.push_back(k * interval);
+  return t;
 }
 
 }  // namespace hh::scenarios

@@ -55,9 +55,27 @@ std::vector<int> greedy_tour(const std::vector<Eigen::Vector3d>& d, std::vector<
 
 }  // namespace
 
-std::vector<int> low_slew_order(const std::vector<Eigen::Vector3d>& d) {
+std::vector<int> low_slew_order(const std::vector<Eigen::Vector3d>& d, int passes) {
   const int n = static_cast<int>(d.size());
   if (n == 0) return {};
+  if (passes > 2) {
+    // Point i goes to pass i mod passes: every passes-th point along the spiral, itself spread over the sphere
+    // (the golden ratio, the lattice's own azimuth step, would cut it into wedges instead).
+    std::vector<std::vector<int>> subset(static_cast<std::size_t>(passes));
+    for (int i = 0; i < n; ++i) subset[static_cast<std::size_t>(i % passes)].push_back(i);
+    std::vector<int> order;
+    for (const auto& s : subset) {
+      if (s.empty()) continue;
+      // Each pass starts at its point nearest to where the last one ended (the north pole for the first).
+      const Eigen::Vector3d from = order.empty() ? Eigen::Vector3d::UnitZ() : d[std::size_t(order.back())];
+      int start = s.front();
+      for (const int i : s)
+        if ((d[std::size_t(i)] - from).squaredNorm() < (d[std::size_t(start)] - from).squaredNorm()) start = i;
+      const std::vector<int> tour = greedy_tour(d, s, start);
+      order.insert(order.end(), tour.begin(), tour.end());
+    }
+    return order;
+  }
   // Two interleaved halves of the lattice (even and odd indices, each itself spread over the sphere): down
   // from the north pole through one, back up through the other. A slow linear drift of the ambient then
   // meets every direction once early and once late and cancels out of the fitted scales and offsets,

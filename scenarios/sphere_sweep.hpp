@@ -19,6 +19,12 @@ namespace hh::scenarios {
 // the odd ones. Consecutive directions are close, so the coil currents change little between set points
 // (small slew, short settling), and each region of the sphere is visited once early and once late, so a slow
 // drift of the ambient does not line up with one axis.
-[[nodiscard]] std::vector<int> low_slew_order(const std::vector<Eigen::Vector3d>& directions);
+//
+// passes > 2: the lattice split into that many subsets, each itself spread over the sphere (point i goes to pass
+// i mod passes; a count that shares no factor with the hold-out spacing spreads the hold-outs over the passes),
+// visited one after the other, each by a greedy tour from where the last one ended: every region of the sphere is
+// then visited `passes` times over the sweep, so the direction is not a function of time (a warm-up that ties the
+// temperature to time then does not tie it to the direction: the temperature coefficients are determined).
+[[nodiscard]] std::vector<int> low_slew_order(const std::vector<Eigen::Vector3d>& directions, int passes = 2);
 
 }  // namespace hh::scenarios

@@ -35,9 +35,11 @@ void expand_sphere_sweep(const StepContext& c) {
   const int n = static_cast<int>(s.integer_in("directions", 12, 100000));
   const double magnitude = sweep_magnitude(s, c.models);
   const double holdout = s.has("holdout") ? s.number_in("holdout", 0.0, 0.9) : c.campaign.default_holdout;
+  // passes: how many times the sweep visits every region of the sphere (2: down through half, up through the other).
+  const int passes = s.has("passes") ? static_cast<int>(s.integer_in("passes", 1, std::max(1, n / 6))) : 2;
   const auto dirs = fibonacci_lattice(n);
   const auto held = holdout_mask(n, holdout);
-  for (int k : low_slew_order(dirs))
+  for (int k : low_slew_order(dirs, passes))
     c.add(held[static_cast<std::size_t>(k)] ? "holdout" : "fit", magnitude * dirs[static_cast<std::size_t>(k)]);
 }
 

@@ -43,6 +43,13 @@ CREATE TABLE IF NOT EXISTS reference_readings (
   magnitude_uT REAL NOT NULL, sigma_uT REAL NOT NULL, readings INTEGER NOT NULL, scatter_uT REAL);
 )sql";
 
+// The same for the true field per sensor (simulated runs).
+constexpr const char* kSensorTruthTable = R"sql(
+CREATE TABLE IF NOT EXISTS sensor_true_fields (
+  setpoint INTEGER NOT NULL REFERENCES setpoints(setpoint), sensor TEXT NOT NULL,
+  true_x_uT REAL NOT NULL, true_y_uT REAL NOT NULL, true_z_uT REAL NOT NULL, PRIMARY KEY (setpoint, sensor));
+)sql";
+
 std::filesystem::path store_file(const std::filesystem::path& dir) { return dir / "run.sqlite"; }
 
 void insert_event(Database& db, const EventRecord& e) {
@@ -105,6 +112,7 @@ RunStore RunStore::create(const std::filesystem::path& dir, bool durable) {
     Transaction t(*db);
     db->exec(kSchema);
     db->exec(kReferenceTable);
+    db->exec(kSensorTruthTable);
     Statement(db->handle(), "INSERT INTO run_meta VALUES ('schema_version', ?)")
         .bind(1, std::to_string(kSchemaVersion))
         .run();
@@ -136,6 +144,7 @@ RunStore RunStore::open(const std::filesystem::path& dir, bool read_only) {
                                  kSchemaVersion, version.value_or("none")));
   try {
     store.db_->exec(kReferenceTable);  // a run recorded before the table existed: resumable all the same
+    store.db_->exec(kSensorTruthTable);
   } catch (const std::runtime_error&) {
     // A read-only copy of such a run: it has no readings, which reference_readings() says.
   }
@@ -193,7 +202,8 @@ std::map<std::string, std::string> RunStore::truth() const {
 void RunStore::commit_setpoint(const SetpointRecord& p, const std::vector<SampleRecord>& samples,
                                const std::vector<ReadbackRecord>& readbacks, const std::vector<EventRecord>& events,
                                const std::optional<Vec3>& true_field_uT,
-                               const std::optional<ReferenceRecord>& reference) {
+                               const std::optional<ReferenceRecord>& reference,
+                               const std::map<std::string, Vec3>& sensor_true_fields_uT) {
   Transaction t(*db_);
   Statement(db_->handle(), "INSERT INTO setpoints VALUES (?,?,?,?, ?,?,?, ?,?, ?,?,?, ?,?,?,?)")
       .bind(1, p.index)
@@ -243,6 +253,14 @@ void RunStore::commit_setpoint(const SetpointRecord& p, const std::vector<Sample
         .bind(2, (*true_field_uT)[0])
         .bind(3, (*true_field_uT)[1])
         .bind(4, (*true_field_uT)[2])
+        .run();
+  for (const auto& [sensor, v] : sensor_true_fields_uT)
+    Statement(db_->handle(), "INSERT INTO sensor_true_fields VALUES (?,?,?,?,?)")
+        .bind(1, p.index)
+        .bind(2, sensor)
+        .bind(3, v[0])
+        .bind(4, v[1])
+        .bind(5, v[2])
         .run();
   if (reference)
     Statement(db_->handle(), "INSERT INTO reference_readings VALUES (?,?,?,?,?,?)")
@@ -373,6 +391,22 @@ std::map<int, Vec3> RunStore::true_fields() const {
   Statement s(db_->handle(), "SELECT * FROM true_fields ORDER BY setpoint");
   while (s.step())
     out.emplace(static_cast<int>(s.column_int(0)), Vec3{s.column_double(1), s.column_double(2), s.column_double(3)});
+  return out;
+}
+
+}  // namespace hh::store
+
+namespace hh::store {
+
+std::map<std::string, std::map<int, Vec3>> RunStore::sensor_true_fields() const {
+  std::map<std::string, std::map<int, Vec3>> out;
+  // A read-only copy of a run recorded before the table existed has none.
+  Statement exists(db_->handle(), "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'sensor_true_fields'");
+  if (!exists.step()) return out;
+  Statement s(db_->handle(), "SELECT * FROM sensor_true_fields ORDER BY sensor, setpoint");
+  while (s.step())
+    out[s.column_text(1)].emplace(static_cast<int>(s.column_int(0)),
+                                  Vec3{s.column_double(2), s.column_double(3), s.column_double(4)});
   return out;
 }
 

@@ -55,7 +55,8 @@ class RunStore {
   void commit_setpoint(const SetpointRecord& setpoint, const std::vector<SampleRecord>& samples,
                        const std::vector<ReadbackRecord>& readbacks, const std::vector<EventRecord>& events,
                        const std::optional<Vec3>& true_field_uT = std::nullopt,
-                       const std::optional<ReferenceRecord>& reference = std::nullopt);
+                       const std::optional<ReferenceRecord>& reference = std::nullopt,
+                       const std::map<std::string, Vec3>& sensor_true_fields_uT = {});
   // An event outside a set point (start, stop, interruption), committed at once.
   void add_event(const EventRecord& event);
   // After a write failed for want of space (StoreWriteFailed): moves the write-ahead log into the database and
@@ -71,8 +72,12 @@ class RunStore {
   [[nodiscard]] std::vector<EventRecord> events() const;
   // The scalar reference's |B| per set point (runs with [campaign.reference]; empty otherwise), by set point.
   [[nodiscard]] std::map<int, ReferenceRecord> reference_readings() const;
-  // Mean true field during each set point's dwell (simulated runs), by set point index.
+  // Mean true field during each set point's dwell (simulated runs), by set point index: at the cage centre, over
+  // every chip's sample instants.
   [[nodiscard]] std::map<int, Vec3> true_fields() const;
+  // The true field each chip saw: at its position, averaged over its own sample instants (simulated runs; empty
+  // for runs recorded before it). By sensor, then set point.
+  [[nodiscard]] std::map<std::string, std::map<int, Vec3>> sensor_true_fields() const;
 
  private:
   RunStore(std::filesystem::path dir, std::unique_ptr<Database> db, bool writer);

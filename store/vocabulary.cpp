@@ -41,11 +41,12 @@ constexpr std::array<std::pair<Verdict, const char*>, 4> kVerdicts{{{Verdict::pa
                                                                     {Verdict::fail, "fail"},
                                                                     {Verdict::incomplete, "incomplete"},
                                                                     {Verdict::no_thresholds, "no thresholds"}}};
-constexpr std::array<std::pair<CalibrationKind, const char*>, 4> kCalibrations{
+constexpr std::array<std::pair<CalibrationKind, const char*>, 5> kCalibrations{
     {{CalibrationKind::diagonal, "diagonal"},
      {CalibrationKind::full, "full"},
      {CalibrationKind::known_magnitude, "known_magnitude"},
-     {CalibrationKind::vector, "vector"}}};
+     {CalibrationKind::vector, "vector"},
+     {CalibrationKind::joint, "joint"}}};
 
 }  // namespace
 
@@ -64,7 +65,8 @@ std::optional<Verdict> parse_verdict(std::string_view text) { return value_of(kV
 const char* to_string(CalibrationKind kind) { return name_of(kCalibrations, kind); }
 std::optional<CalibrationKind> parse_calibration_kind(std::string_view text) { return value_of(kCalibrations, text); }
 bool has_absolute_scale(CalibrationKind kind) {
-  return kind == CalibrationKind::known_magnitude || kind == CalibrationKind::vector;
+  return kind == CalibrationKind::known_magnitude || kind == CalibrationKind::vector ||
+         kind == CalibrationKind::joint;
 }
 
 namespace meta_key {

@@ -57,9 +57,11 @@ enum class CalibrationKind {
   full,             // ellipsoid with cross terms
   known_magnitude,  // ellipsoid with H0 held at the commanded |B|
   vector,           // raw = K·B_cmd + b against the commanded vectors
+  joint,            // cage and sensors fitted together against a scalar reference (runs with one)
 };
 inline constexpr CalibrationKind kCalibrationKinds[] = {CalibrationKind::diagonal, CalibrationKind::full,
-                                                        CalibrationKind::known_magnitude, CalibrationKind::vector};
+                                                        CalibrationKind::known_magnitude, CalibrationKind::vector,
+                                                        CalibrationKind::joint};
 [[nodiscard]] const char* to_string(CalibrationKind kind);
 [[nodiscard]] std::optional<CalibrationKind> parse_calibration_kind(std::string_view text);
 // Models with an absolute scale (known_magnitude, vector); the others know only the shape.
@@ -99,6 +101,8 @@ inline constexpr std::string_view magnetic_model = "magnetic_model";
 inline constexpr std::string_view magnetic_model_epoch = "magnetic_model_epoch";
 inline constexpr std::string_view setpoints_planned = "setpoints_planned";
 inline constexpr std::string_view thresholds = "thresholds";  // JSON, per sensor
+// The scenario's mains frequency (Hz; "0": none), which set the sample instants; absent in older runs.
+inline constexpr std::string_view mains_hz = "mains_hz";
 inline constexpr std::string_view started_utc = "started_utc";
 inline constexpr std::string_view ended_utc = "ended_utc";
 inline constexpr std::string_view sessions = "sessions";

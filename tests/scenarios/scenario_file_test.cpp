@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Scenario files: parsing with file:line refusals, and the expansion into set points.
 #include <cmath>
+#include <numbers>
 #include <set>
 
 #include <catch2/catch.hpp>
@@ -221,4 +222,67 @@ TEST_CASE("numbers are range-checked before any narrowing, at the key's own line
   const Scenario ok =
       parse_scenario(sensors_at + "[campaign.defaults]\nsettle_s = 2\ndwell_s = 1\n" + step, "t.toml");
   CHECK(ok.planned_s() == Approx(3.0 * static_cast<double>(ok.setpoints.size())));
+}
+
+TEST_CASE("mains_Hz spreads a dwell's sample instants over whole mains periods", "[scenarios][mains]") {
+  // 10 samples over 1 s at 50 Hz: 49 periods (the largest count <= 50 sharing no factor with 10), so sample k
+  // falls at phase 49·k/10 mod 1 of the mains: every tenth of a period once.
+  const std::vector<double> t = sample_instants_s(10, 1.0, 50);
+  REQUIRE(t.size() == 10);
+  CHECK(t[0] == 0);
+  CHECK(t[1] == Approx(49.0 / 500));
+  std::set<int> phases;
+  for (const double s : t) phases.insert(static_cast<int>(std::lround(10 * std::fmod(s * 50, 1.0))) % 10);
+  CHECK(phases.size() == 10);
+  // A 50 Hz pickup and its 100 Hz harmonic average out of the dwell mean exactly.
+  double pickup = 0, ripple = 0;
+  for (const double s : t) {
+    pickup += std::sin(2 * std::numbers::pi * 50 * s + 0.3) / 10;
+    ripple += std::sin(2 * std::numbers::pi * 100 * s + 1.1) / 10;
+  }
+  CHECK(std::abs(pickup) < 1e-12);
+  CHECK(std::abs(ripple) < 1e-12);
+  // Evenly 1/10 s apart (the old design), the same pickup aliases into a constant of the dwell.
+  double aliased = 0;
+  for (int k = 0; k < 10; ++k) aliased += std::sin(2 * std::numbers::pi * 50 * (k * 0.1) + 0.3) / 10;
+  CHECK(std::abs(aliased) > 0.25);
+  // No mains, or a dwell shorter than one period: evenly over the dwell.
+  CHECK(sample_instants_s(4, 1.0, 0)[1] == Approx(0.25));
+  CHECK(sample_instants_s(4, 0.01, 50)[1] == Approx(0.0025));
+  CHECK(sample_instants_s(0, 1.0, 50).empty());
+}
+
+TEST_CASE("mains_Hz, sweep passes and the joint model's thresholds are checked", "[scenarios][mains]") {
+  const std::string head = "[campaign]\nname = \"t\"\nsample_rate_Hz = 10\n";
+  const std::string sensors = "[campaign.sensors.rm3100]\n";
+  const std::string step = "[[step]]\nkind = \"null\"\n";
+  CHECK(parse_scenario(head + sensors + step, "t.toml").mains_Hz == 50);
+  CHECK(parse_scenario(head + "mains_Hz = 60\n" + sensors + step, "t.toml").mains_Hz == 60);
+  CHECK(parse_scenario(head + "mains_Hz = 0\n" + sensors + step, "t.toml").mains_Hz == 0);
+  CHECK_THROWS_WITH(parse_scenario(head + "mains_Hz = 55\n" + sensors + step, "t.toml"),
+                    Contains("t.toml:4: key 'campaign.mains_Hz': must be 50 or 60"));
+  CHECK_THROWS_WITH(
+      parse_scenario(head + sensors + "[campaign.thresholds.rm3100]\nmodel = \"joint\"\n" + step, "t.toml"),
+      Contains("t.toml:6: key 'campaign.thresholds.rm3100.model': \"joint\" fits the cage and the sensors"));
+  CHECK_THROWS_AS(
+      parse_scenario(head + sensors + "[campaign.thresholds.rm3100]\nmodel = \"joint\"\n" + step, "t.toml"),
+      hh::InputError);
+  // passes = 4: the sweep meets every region of the sphere in each quarter of its set points.
+  const Scenario s = parse_scenario(head + sensors +
+                                        "[[step]]\nkind = \"sphere_sweep\"\ndirections = 200\nmagnitude_uT = 50\n"
+                                        "passes = 4\nholdout = 0\n",
+                                    "t.toml");
+  REQUIRE(s.setpoints.size() == 200);
+  for (int q = 0; q < 4; ++q) {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    int upper = 0;
+    for (int k = 50 * q; k < 50 * (q + 1); ++k) {
+      mean += s.setpoints[std::size_t(k)].field_uT / 50;
+      upper += s.setpoints[std::size_t(k)].field_uT.z() > 0;
+    }
+    INFO("quarter " << q);
+    CHECK(mean.norm() < 10);  // spread over the sphere, not a cap (a cap's mean is ~ 0.75·50 µT)
+    CHECK(upper > 15);
+    CHECK(upper < 35);
+  }
 }

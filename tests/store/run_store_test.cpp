@@ -60,7 +60,8 @@ TEST_CASE("a run store round-trips metadata, set points, samples, read-backs, ev
     for (int i = 0; i < 4; ++i) {
       ReadbackRecord r{i, "x", i + 0.05, 0.1, 1.2, 1.19, 0.0999, "CC", "none", true};
       EventRecord e{i + 0.2, "2026-12-14T00:00:01.000Z", std::nullopt, "warning", "cage", "retry after timeout"};
-      s.commit_setpoint(setpoint(i), samples(i), {r}, {e}, Vec3{1, 2, 3});
+      s.commit_setpoint(setpoint(i), samples(i), {r}, {e}, Vec3{1, 2, 3}, std::nullopt,
+                        {{"rm3100", Vec3{1.0 + i, 2, 3}}, {"mmc5983", Vec3{-1, -2, 0.5 * i}}});
     }
     s.add_event({9, "2026-12-14T00:00:09.000Z", std::nullopt, "info", "runner", "done"});
   }
@@ -87,6 +88,10 @@ TEST_CASE("a run store round-trips metadata, set points, samples, read-backs, ev
   CHECK(ev[0].setpoint == 0);
   CHECK(!ev[4].setpoint);
   CHECK(s.true_fields().at(3) == Vec3{1, 2, 3});
+  const auto seen = s.sensor_true_fields();  // each chip's own field
+  REQUIRE(seen.size() == 2);
+  CHECK(seen.at("rm3100").at(2) == Vec3{3, 2, 3});
+  CHECK(seen.at("mmc5983").at(3) == Vec3{-1, -2, 1.5});
   CHECK(s.truth().count("sensor.rm3100") == 1);
 }
 
