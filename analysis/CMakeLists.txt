@@ -12,6 +12,7 @@ add_library(hh_analysis STATIC
   drift.cpp
   dwell_mean.cpp
   error_stats.cpp
+  joint_calibration.cpp
   model_warnings.cpp
   run_record.cpp
   scoring.cpp
@@ -21,6 +22,7 @@ add_library(hh_analysis STATIC
   step_scores.cpp
   temperature_coefficients.cpp
   truth_checks.cpp
+  true_scores.cpp
   truth_comparison.cpp
   uncertainty_budget.cpp
   verdict.cpp)

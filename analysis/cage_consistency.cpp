@@ -4,13 +4,18 @@
 #include <cmath>
 #include <limits>
 
+#include <Eigen/Cholesky>
 #include <fmt/format.h>
 
 #include "analysis/calibrations.hpp"
 #include "cage/cage_config.hpp"
 #include "cage/scalar_characterization.hpp"
+#include "calib/central_difference.hpp"
+#include "calib/chi_square.hpp"
+#include "calib/joint_fit.hpp"
 #include "common/errors.hpp"
 #include "common/toml_config.hpp"
+#include "metrology/budget.hpp"
 
 namespace hh::analysis {
 namespace {
@@ -52,7 +57,109 @@ CageConsistencyResult result_of(const cage::CageConsistency& c, double alpha) {
   return r;
 }
 
+constexpr const char* kAxisName[] = {"x", "y", "z"};
+constexpr const char* kPairName[] = {"(x, y)", "(x, z)", "(y, z)"};
+
+// z of the Bonferroni-corrected two-sided limit for `tests` tests at `alpha` (bisection on the normal tail).
+double bonferroni_z(double alpha, int tests) {
+  const double target = alpha / tests;
+  double lo = 0, hi = 10;
+  for (int i = 0; i < 60; ++i) {
+    const double z = 0.5 * (lo + hi);
+    (std::erfc(z / std::sqrt(2.0)) > target ? lo : hi) = z;
+  }
+  return 0.5 * (lo + hi);
+}
+
 }  // namespace
+
+CageConsistencyResult joint_consistency(const JointCageAnalysis& j, const CageContext& ctx,
+                                        const std::string& cage_name, double reference_scale_sigma, double alpha) {
+  CageConsistencyResult r;
+  r.method = CageConsistencyResult::Method::joint;
+  r.alpha = alpha;
+  r.setpoints = j.setpoints;
+  r.fit_chi2_per_dof = j.chi2_per_dof;
+  r.fit_residual_rms_nT = 1e3 * std::sqrt(j.reference_noise.per_dwell_uT * j.reference_noise.per_dwell_uT +
+                                          j.reference_noise.drift_uT * j.reference_noise.drift_uT +
+                                          j.reference_noise.white_mean_uT * j.reference_noise.white_mean_uT);
+  r.measured_coil_constant_uT_per_A = j.coil_constant_uT_per_A;
+  r.measured_coil_constant_sigma_uT_per_A = j.coil_constant_sigma_uT_per_A;
+  r.measured_orthogonality_arcsec = j.orthogonality_arcsec;
+  r.measured_orthogonality_sigma_arcsec = j.orthogonality_sigma_arcsec;
+  Eigen::Matrix<double, 6, 1> delta;
+  delta << j.coil_constant_error_ppm, j.orthogonality_error_arcsec;
+  Eigen::Matrix<double, 6, 6> cov = j.shape_covariance;
+  const Eigen::Matrix3d& C = ctx.cage->coil_uT_per_A;
+  const calib::CoilShape configured = calib::coil_shape(C);
+  const auto& stated = ctx.cage->uncertainty;
+  r.uncertainty_stated = stated.has_value();
+  if (stated) {
+    // The statement's coil-matrix covariance carried to the constants (ppm) and angles (arcsec).
+    auto shape = [&](const Eigen::Matrix<double, 9, 1>& v) {
+      Eigen::Matrix3d m;
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) m(a, b) = v(3 * a + b);
+      const calib::CoilShape s = calib::coil_shape(m);
+      Eigen::Matrix<double, 6, 1> out;
+      out << 1e6 * s.coil_constant_uT_per_A.cwiseQuotient(configured.coil_constant_uT_per_A), s.orthogonality_arcsec;
+      return out;
+    };
+    Eigen::Matrix<double, 9, 1> vc;
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) vc(3 * a + b) = C(a, b);
+    const Eigen::MatrixXd J = calib::central_jacobian(shape, vc, 1e-7, 1.0);
+    cov += J * metrology::coil_covariance_per_element(stated->matrix_sigma_uT_per_A) * J.transpose();
+    for (int k = 0; k < 3; ++k) cov(k, k) += std::pow(1e6 * stated->current_gain_sigma(k), 2);
+  }
+  cov.topLeftCorner<3, 3>().array() += std::pow(1e6 * reference_scale_sigma, 2);
+  r.coil_constant_error_ppm = delta.head<3>();
+  r.orthogonality_error_arcsec = delta.tail<3>();
+  r.coil_constant_sigma_ppm = cov.diagonal().head<3>().cwiseSqrt();
+  r.orthogonality_sigma_arcsec = cov.diagonal().tail<3>().cwiseSqrt();
+  r.chi2 = delta.dot(cov.ldlt().solve(delta));
+  r.dof = 6;
+  r.chi2_p = calib::chi_square_upper_tail(r.chi2, r.dof);
+  r.consistent = r.chi2_p >= alpha;
+  const std::string who = cage_name.empty() ? "the cage" : "the cage '" + cage_name + "'";
+  r.basis = fmt::format(
+      "{}'s coil constants and axis angles as the joint fit of the cage and its sensors measured them against the "
+      "scalar reference at {} set points, compared with the configured ones against the fit's own σ{}; "
+      "chi-square test at p >= {}",
+      who, j.setpoints,
+      stated ? " and the cage's stated uncertainty (" + stated->source + ")"
+             : " alone (the cage states no uncertainty: its configured matrix taken as exact)",
+      alpha);
+  if (!r.consistent) {
+    const double limit = bonferroni_z(alpha, 6);
+    int largest = 0;
+    double largest_z = 0;
+    for (int k = 0; k < 6; ++k) {
+      const double z = delta(k) / std::sqrt(cov(k, k));
+      if (std::abs(z) > largest_z) {
+        largest_z = std::abs(z);
+        largest = k;
+      }
+    }
+    auto describe = [&](int k) {
+      const double z = delta(k) / std::sqrt(cov(k, k));
+      return k < 3 ? fmt::format(
+                         "the {} coil constant is {:+.0f} ppm off the configured one (σ {:.0f} ppm, {:+.1f}σ): "
+                         "measured {:.5f} ± {:.5f} µT/A, configured {:.5f}",
+                         kAxisName[k], delta(k), std::sqrt(cov(k, k)), z, j.coil_constant_uT_per_A(k),
+                         j.coil_constant_sigma_uT_per_A(k), configured.coil_constant_uT_per_A(k))
+                   : fmt::format(
+                         "the angle of the coil pair {} is {:+.1f} arcsec off the configured one (σ {:.1f}, "
+                         "{:+.1f}σ): measured {:+.1f} ± {:.1f} arcsec from 90°, configured {:+.1f}",
+                         kPairName[k - 3], delta(k), std::sqrt(cov(k, k)), z, j.orthogonality_arcsec(k - 3),
+                         j.orthogonality_sigma_arcsec(k - 3), configured.orthogonality_arcsec(k - 3));
+    };
+    for (int k = 0; k < 6; ++k)
+      if (std::abs(delta(k) / std::sqrt(cov(k, k))) > limit) r.findings.push_back(describe(k));
+    if (r.findings.empty()) r.findings.push_back(describe(largest) + " (the largest of several smaller departures)");
+  }
+  return r;
+}
 
 std::optional<ReferenceAnalysis> analyse_reference(const RunRecord& run, const CageContext& ctx,
                                                    std::vector<std::string>& warnings) {
@@ -133,6 +240,19 @@ Check cage_consistency_check(const ReferenceAnalysis& r, CalibrationKind model) 
   c.value = k.chi2_p;
   c.threshold = k.alpha;
   c.pass = k.consistent;
+  if (k.method == CageConsistencyResult::Method::joint) {
+    c.detail = fmt::format(
+        "{} is {} with the scalar reference (cage and sensors fitted together): coil constants "
+        "{:+.0f}, {:+.0f}, {:+.0f} ppm (σ {:.0f}, {:.0f}, {:.0f}), orthogonality {:+.1f}, {:+.1f}, "
+        "{:+.1f} arcsec (σ {:.1f}, {:.1f}, {:.1f}), chi-square {:.1f} for {} dof, p = {:.3g}",
+        cage, k.consistent ? "consistent" : "inconsistent", k.coil_constant_error_ppm(0),
+        k.coil_constant_error_ppm(1), k.coil_constant_error_ppm(2), k.coil_constant_sigma_ppm(0),
+        k.coil_constant_sigma_ppm(1), k.coil_constant_sigma_ppm(2), k.orthogonality_error_arcsec(0),
+        k.orthogonality_error_arcsec(1), k.orthogonality_error_arcsec(2), k.orthogonality_sigma_arcsec(0),
+        k.orthogonality_sigma_arcsec(1), k.orthogonality_sigma_arcsec(2), k.chi2, k.dof, k.chi2_p);
+    for (const auto& f : k.findings) c.detail += "; " + f;
+    return c;
+  }
   c.detail = fmt::format(
       "{} is {} with the scalar reference: coil constants {:+.0f}, {:+.0f}, {:+.0f} ppm (σ {:.0f}, {:.0f}, {:.0f}), "
       "orthogonality {:+.1f}, {:+.1f}, {:+.1f} arcsec (σ {:.1f}, {:.1f}, {:.1f}), chi-square {:.1f} for {} dof, "

@@ -23,6 +23,15 @@ inline constexpr double kCageConsistencyAlpha = 0.01;
 [[nodiscard]] std::optional<ReferenceAnalysis> analyse_reference(const RunRecord& run, const CageContext& cage,
                                                                  std::vector<std::string>& warnings);
 
+// The joint fit's cage against the configured one: the six differences of coil constants (ppm) and axis angles
+// (arcsec) against the joint fit's own covariance plus the statement's (the stated coil matrix carried to the
+// constants and angles, the supplies' stated gain on the constants, the reference's scale on all three; the
+// supplies' offsets are fitted). χ² with 6 dof at `alpha`; when it fails, the findings name each constant or pair
+// beyond the two-sided Bonferroni limit of the six (|z| > 3.2 at alpha = 0.01), or the largest.
+[[nodiscard]] CageConsistencyResult joint_consistency(const JointCageAnalysis& joint, const CageContext& cage,
+                                                      const std::string& cage_name, double reference_scale_sigma,
+                                                      double alpha = kCageConsistencyAlpha);
+
 // The check `cage_consistency` (value: χ² p; passes at p >= alpha), judged for `model`; a check that could not
 // be made fails (value NaN), since the accuracy claim would rest on an unchecked cage.
 [[nodiscard]] Check cage_consistency_check(const ReferenceAnalysis& reference, CalibrationKind model);

@@ -16,6 +16,7 @@
 #include "analysis/diagnostics.hpp"
 #include "analysis/error_stats.hpp"
 #include "analysis/run_record.hpp"
+#include "calib/joint_fit.hpp"
 #include "calib/vector_fit.hpp"
 #include "metrology/accuracy.hpp"
 #include "metrology/axis_sweeps.hpp"
@@ -51,6 +52,36 @@ struct TruthErrors {
   Eigen::Vector3d bc_error_uT = Eigen::Vector3d::Zero();
 };
 
+// Simulation only: a model's calibrated hold-out readings (every sample) against the true field the chip saw
+// (sensor_true_fields: at its position, over its own instants), and the share within the model's stated U95.
+struct TrueScores {
+  ErrorStats magnitude_uT, vector_uT, angle_deg;
+  std::optional<double> within_U95;  // share of readings whose vector error is at most accuracy's vector_U95_uT
+  std::size_t readings = 0;
+};
+
+// The joint model's own results for one sensor (calib/joint_fit.hpp): its intrinsic parameters (ppm, arcsec, nT,
+// the definitions of calib::SensorIntrinsics), the terms its tests kept, its noise, and — in simulation — the
+// chip's intrinsic parameters in the same terms at the temperature the estimate holds at.
+struct JointSensorTerms {
+  Eigen::Matrix<double, 9, 1> intrinsic = Eigen::Matrix<double, 9, 1>::Zero();
+  Eigen::Matrix<double, 9, 1> intrinsic_sigma = Eigen::Matrix<double, 9, 1>::Zero();
+  std::optional<Eigen::Matrix<double, 9, 1>> truth_intrinsic;
+  bool quadratic = false, cubic = false, temperature = false;
+  Eigen::Vector3d quadratic_per_uT = Eigen::Vector3d::Zero(), quadratic_sigma_per_uT = Eigen::Vector3d::Zero();
+  Eigen::Vector3d cubic_per_uT2 = Eigen::Vector3d::Zero(), cubic_sigma_per_uT2 = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sensitivity_tempco_per_C = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sensitivity_tempco_sigma_per_C = Eigen::Vector3d::Zero();
+  Eigen::Vector3d offset_tempco_uT_per_C = Eigen::Vector3d::Zero(),
+                  offset_tempco_sigma_uT_per_C = Eigen::Vector3d::Zero();
+  std::optional<Eigen::Vector3d> truth_sensitivity_tempco_per_C, truth_offset_tempco_uT_per_C;
+  std::optional<double> parameters_at_C;  // absent: the campaign's own (no temperature channel)
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d rotation_sigma_deg = Eigen::Vector3d::Zero();
+  std::array<calib::NoiseComponents, 3> noise;
+  std::vector<std::string> selection;  // the tests on this sensor's terms
+};
+
 // One calibration of one sensor.
 struct ModelCalibration {
   CalibrationKind kind = CalibrationKind::vector;
@@ -77,7 +108,9 @@ struct ModelCalibration {
   std::optional<metrology::FitParams> symmetric;
   Eigen::Matrix3d sigma_total_Kc_symmetric = Eigen::Matrix3d::Zero();
   Eigen::Vector3d sigma_total_bc_symmetric = Eigen::Vector3d::Zero();
-  std::optional<TruthErrors> truth;  // simulation only
+  std::optional<TruthErrors> truth;       // simulation only
+  std::optional<TrueScores> scores_true;  // simulation only
+  std::optional<JointSensorTerms> joint;  // the joint model only
 };
 
 // One threshold of the scenario against its value.
@@ -153,8 +186,10 @@ struct SensorAnalysis {
   std::vector<Check> checks;
   std::vector<Check> truth_checks;           // simulation: the truth's ideal calibration through the same thresholds
   Verdict verdict = Verdict::no_thresholds;  // pass, fail or no_thresholds
-  std::string verdict_basis;                 // what the verdict model's accuracy claim rests on
-  SensorDiagnostics diagnostics;             // settle, ambient steps, temperature, model warnings
+  std::string verdict_basis;                 // what the accuracy claim rests on
+  // The model whose accuracy is the sensor's claim: the joint model where the run has one, else the verdict model.
+  CalibrationKind claim_model = CalibrationKind::vector;
+  SensorDiagnostics diagnostics;  // settle, ambient steps, temperature, model warnings
   [[nodiscard]] const ModelCalibration* model(CalibrationKind kind) const;
 };
 
@@ -175,6 +210,49 @@ struct CageConsistencyResult {
   int setpoints = 0;               // in the fit
   double fit_residual_rms_nT = 0;  // of |B| about the fitted coil model
   double fit_chi2_per_dof = 0;     // > 1: the readings scatter beyond their σ (drift, pickup); σ widened by it
+  // How the cage was measured: the joint fit's cage against the configured one, the fit's σ and the statement
+  // combined; or the linear |B|² fit of the set points alone (no joint fit). results.json `method`.
+  enum class Method { scalar, joint };
+  Method method = Method::scalar;
+  // The coil constants and angles measured, with the measurement's own σ; each finding names an axis or pair the
+  // configuration misstates beyond what the reference resolves.
+  Eigen::Vector3d measured_coil_constant_uT_per_A = Eigen::Vector3d::Zero();
+  Eigen::Vector3d measured_coil_constant_sigma_uT_per_A = Eigen::Vector3d::Zero();
+  Eigen::Vector3d measured_orthogonality_arcsec = Eigen::Vector3d::Zero();
+  Eigen::Vector3d measured_orthogonality_sigma_arcsec = Eigen::Vector3d::Zero();
+  std::vector<std::string> findings;
+};
+
+// The cage as the joint fit measured it (calib/joint_fit.hpp): coil constants and axis angles against the
+// configured ones with the fit's own σ, the ambient, each supply's offset per polarity; in simulation the
+// simulator's true cage in the same terms.
+struct JointCageTruth {
+  Eigen::Vector3d coil_constant_uT_per_A = Eigen::Vector3d::Zero();
+  Eigen::Vector3d coil_constant_error_ppm = Eigen::Vector3d::Zero();  // true minus configured
+  Eigen::Vector3d orthogonality_arcsec = Eigen::Vector3d::Zero();     // angle − 90°, pairs (x,y), (x,z), (y,z)
+  Eigen::Vector3d orthogonality_error_arcsec = Eigen::Vector3d::Zero();
+  std::array<std::array<double, 2>, 3> supply_offset_A{};  // [axis][positive, negative]
+};
+struct JointCageAnalysis {
+  Eigen::Matrix3d coil_matrix_uT_per_A = Eigen::Matrix3d::Identity();  // configured orientation
+  Eigen::Vector3d coil_constant_uT_per_A = Eigen::Vector3d::Zero(),
+                  coil_constant_sigma_uT_per_A = Eigen::Vector3d::Zero();
+  Eigen::Vector3d coil_constant_error_ppm = Eigen::Vector3d::Zero(),
+                  coil_constant_sigma_ppm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d orthogonality_arcsec = Eigen::Vector3d::Zero(),
+                  orthogonality_error_arcsec = Eigen::Vector3d::Zero();
+  Eigen::Vector3d orthogonality_sigma_arcsec = Eigen::Vector3d::Zero();
+  Eigen::Matrix<double, 6, 6> shape_covariance = Eigen::Matrix<double, 6, 6>::Zero();  // ppm, arcsec
+  Eigen::Vector3d ambient_uT = Eigen::Vector3d::Zero(), ambient_sigma_uT = Eigen::Vector3d::Zero();
+  std::array<std::array<double, 2>, 3> supply_offset_A{}, supply_offset_sigma_A{};
+  std::array<std::array<bool, 2>, 3> supply_offset_fitted{};
+  double chi2_per_dof = 0;  // the reference's residuals against its own readings' σ
+  int drift_degree = 0;
+  double orientation_sigma_arcsec = 0;
+  calib::NoiseComponents reference_noise;
+  std::vector<std::string> selection;
+  int setpoints = 0, observations = 0, parameters = 0;
+  std::optional<JointCageTruth> truth;  // simulation only
 };
 
 // The scalar reference of the campaign.
@@ -188,7 +266,9 @@ struct ReferenceAnalysis {
   // |B_commanded| − |B_reference| per set point (the configured cage's magnitudes against the reference).
   ErrorStats commanded_minus_reference_uT;
   std::optional<CageConsistencyResult> consistency;
-  std::string consistency_refusal;  // why the check could not be made (too few set points, ...)
+  std::string consistency_refusal;         // why the check could not be made (too few set points, ...)
+  std::optional<JointCageAnalysis> joint;  // the joint fit's cage
+  std::string joint_refusal;               // why there is none
 };
 
 struct RunAnalysis {

@@ -31,7 +31,7 @@ void count_flags(FlaggedCounts& c, std::uint32_t flags) {
 }  // namespace
 
 SensorSamples sort_samples(const std::vector<store::SampleRecord>& samples, const RunRecord& run,
-                           const std::map<int, Eigen::Vector3d>& commanded) {
+                           const std::map<int, Eigen::Vector3d>& commanded, bool correct_drift) {
   SensorSamples d;
   // The ambient checks: mean reading per check, and whether they agree within their noise.
   std::map<int, std::vector<Eigen::Vector3d>> ambient;
@@ -46,7 +46,7 @@ SensorSamples sort_samples(const std::vector<store::SampleRecord>& samples, cons
   d.drift_p = drift_significance(ambient);
   // Corrected only when the checks show a drift beyond their noise: otherwise a correction adds noise.
   DriftModel drift;
-  if (d.drift_p && *d.drift_p < kDriftSignificance) {
+  if (correct_drift && d.drift_p && *d.drift_p < kDriftSignificance) {
     std::vector<std::pair<double, Eigen::Vector3d>> checks;
     for (const auto& [index, raw] : d.ambient_raw) {
       const auto* p = run.setpoint(index);

@@ -31,7 +31,9 @@ struct SensorSamples {
 
 // `commanded`: the commanded field per set point where it is not the recorded one (computed from the supplies'
 // read-back currents); the recorded commanded_uT elsewhere.
+// `correct_drift` false: the samples as recorded (a model of the ambient's own drift, the joint fit's, follows it).
 [[nodiscard]] SensorSamples sort_samples(const std::vector<store::SampleRecord>& samples, const RunRecord& run,
-                                         const std::map<int, Eigen::Vector3d>& commanded = {});
+                                         const std::map<int, Eigen::Vector3d>& commanded = {},
+                                         bool correct_drift = true);
 
 }  // namespace hh::analysis

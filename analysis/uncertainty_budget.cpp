@@ -98,8 +98,10 @@ metrology::FitFunction fit_function(CalibrationKind kind, double full_scale) {
         const calib::CalibrationResult r = calib::calibrate(raw, m, o);
         return aligned(full_scale * r.Kc, full_scale * r.bc, raw, cmd);
       };
+    case CalibrationKind::joint:
+      break;  // the joint fit propagates its own lines (analysis/joint_calibration.cpp)
   }
-  throw std::logic_error("unknown calibration kind");
+  throw std::logic_error("no refit for this calibration kind");
 }
 
 }  // namespace
@@ -308,7 +310,7 @@ void propagate_budgets(SensorAnalysis& a, const SensorSamples& d, const RunRecor
   const Eigen::VectorXd mags = metrology::commanded_magnitudes(pts);
 
   for (auto& m : a.models) {
-    if (!m.ok) continue;
+    if (!m.ok || m.kind == CalibrationKind::joint) continue;  // the joint fit propagates its own
     try {
       double full_scale = 1;
       if (m.kind == CalibrationKind::full) {

@@ -71,7 +71,13 @@ ReadingAccuracy accuracy_over(const FitParams& cal, const Matrix12d& cov, const 
 
 std::string basis_sentence(const AccuracyBasis& basis, const std::string& over) {
   std::string s;
-  if (basis.reference) {
+  if (basis.reference && basis.joint) {
+    s = "Traceable to scalar reference " + *basis.reference +
+        " (cage and sensors fitted together); the cage frame's "
+        "orientation rests on " +
+        (basis.cage_uncertainty_source ? "the stated cage uncertainty from " + *basis.cage_uncertainty_source
+                                       : std::string("the configured cage (no stated uncertainty)"));
+  } else if (basis.reference) {
     s = "Traceable to scalar reference " + *basis.reference;
     if (basis.cage_uncertainty_source)
       s += "; includes the stated cage uncertainty from " + *basis.cage_uncertainty_source;

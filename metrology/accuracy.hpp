@@ -21,6 +21,9 @@ namespace hh::metrology {
 struct AccuracyBasis {
   std::optional<std::string> reference;                // e.g. "Overhauser GSM-19 serial 1234"
   std::optional<std::string> cage_uncertainty_source;  // e.g. "characterisation run 2026-11-02"
+  // The joint model: the cage was measured against the reference with the sensor; only the orientation of the cage
+  // frame rests on the cage's statement (cage_uncertainty_source, when stated).
+  bool joint = false;
 };
 
 struct ReadingAccuracy {

@@ -423,6 +423,21 @@ Budget propagate_budget(const FitFunction& fit, const CampaignPoints& points, co
   return b;
 }
 
+Budget budget_of_lines(const FitParams& estimate, Propagation method,
+                       const std::vector<std::pair<std::string, Matrix12d>>& lines) {
+  Budget b;
+  b.method = method;
+  b.estimate = estimate;
+  for (const auto& [source, cov] : lines) {
+    b.lines.push_back(line_of(source, cov, estimate));
+    b.total_covariance += cov;
+  }
+  b.lines.push_back(line_of("total", b.total_covariance, estimate));
+  b.sigma_total_Kc = sigma_Kc_of(b.total_covariance);
+  b.sigma_total_bc = sigma_bc_of(b.total_covariance);
+  return b;
+}
+
 Budget restrict_budget(const Budget& budget, const std::vector<std::string>& sources) {
   Budget b = budget;
   for (BudgetLine& l : b.lines)

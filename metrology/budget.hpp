@@ -9,6 +9,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -126,5 +127,10 @@ struct Budget {
 
 // The same budget with some sources left out (their covariance zero), e.g. only the statistical part.
 [[nodiscard]] Budget restrict_budget(const Budget& budget, const std::vector<std::string>& sources);
+
+// A budget whose lines another estimator computed (the joint fit's own covariance per source: calib/joint_fit.hpp),
+// with their figures and a last line "total", their sum.
+[[nodiscard]] Budget budget_of_lines(const FitParams& estimate, Propagation method,
+                                     const std::vector<std::pair<std::string, Matrix12d>>& lines);
 
 }  // namespace hh::metrology

@@ -35,20 +35,115 @@ nlohmann::json meta_value(const RunRecord& run, std::string_view key) {
 
 nlohmann::json jv(const std::vector<double>& v) { return nlohmann::json(v); }
 
+nlohmann::json noise_json(const calib::NoiseComponents& n) {
+  return {{"white_per_sample_nT", 1e3 * n.white_per_sample_uT},
+          {"white_mean_nT", 1e3 * n.white_mean_uT},
+          {"per_dwell_nT", 1e3 * n.per_dwell_uT},
+          {"drift_nT", 1e3 * n.drift_uT},
+          {"drift_correlation", n.drift_correlation},
+          {"chi2_white_per_dof", n.chi2_white_per_dof},
+          {"dominant", n.dominant()},
+          {"dwells", n.dwells}};
+}
+
 nlohmann::json budget_json(const metrology::Budget& b) {
   nlohmann::json lines = nlohmann::json::array();
+  const metrology::SourceFigures& total = b.lines.back().figures;
+  auto share = [](const Eigen::Vector3d& part, const Eigen::Vector3d& whole) {
+    Eigen::Vector3d s = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 3; ++k)
+      if (whole(k) > 0) s(k) = part(k) * part(k) / (whole(k) * whole(k));
+    return s;
+  };
   for (const auto& l : b.lines) {
     if (l.source != "total" && l.covariance.isZero()) continue;  // a source this run does not state
-    lines.push_back({{"source", l.source},
-                     {"offset_nT", json_of(l.figures.offset_nT)},
-                     {"scale_ppm", json_of(l.figures.scale_ppm)},
-                     {"angle_arcsec", l.figures.angle_arcsec}});
+    const double a = total.angle_arcsec > 0
+                         ? l.figures.angle_arcsec * l.figures.angle_arcsec / (total.angle_arcsec * total.angle_arcsec)
+                         : 0.0;
+    nlohmann::json line = nlohmann::json::object();
+    line["source"] = l.source;
+    line["offset_nT"] = json_of(l.figures.offset_nT);
+    line["scale_ppm"] = json_of(l.figures.scale_ppm);
+    line["angle_arcsec"] = l.figures.angle_arcsec;
+    // Each line's share of each figure's variance: what dominates (the cage, the sensor) at a glance.
+    nlohmann::json s = nlohmann::json::object();
+    s["offset"] = json_of(share(l.figures.offset_nT, total.offset_nT));
+    s["scale"] = json_of(share(l.figures.scale_ppm, total.scale_ppm));
+    s["angle"] = a;
+    line["share"] = std::move(s);
+    lines.push_back(std::move(line));
   }
   return lines;
 }
 
+void put_true_scores(nlohmann::json& sc, const TrueScores& t) {
+  put_stats(sc, "magnitude", "uT", t.magnitude_uT);
+  put_stats(sc, "vector", "uT", t.vector_uT);
+  put_stats(sc, "angle", "deg", t.angle_deg);
+  sc["n"] = t.readings;
+  sc["within_U95"] = optional_json(t.within_U95);
+}
+
+nlohmann::json joint_terms_json(const JointSensorTerms& t) {
+  nlohmann::json j;
+  j["intrinsic"] = {{"scale_error_ppm", json_of(Eigen::Vector3d(t.intrinsic.head<3>()))},
+                    {"scale_sigma_ppm", json_of(Eigen::Vector3d(t.intrinsic_sigma.head<3>()))},
+                    {"nonorthogonality_arcsec", json_of(Eigen::Vector3d(t.intrinsic.segment<3>(3)))},
+                    {"nonorthogonality_sigma_arcsec", json_of(Eigen::Vector3d(t.intrinsic_sigma.segment<3>(3)))},
+                    {"offset_nT", json_of(Eigen::Vector3d(t.intrinsic.tail<3>()))},
+                    {"offset_sigma_nT", json_of(Eigen::Vector3d(t.intrinsic_sigma.tail<3>()))}};
+  auto term = [](bool fitted, const Eigen::Vector3d& v, const Eigen::Vector3d& s) {
+    return fitted ? nlohmann::json{{"value", json_of(v)}, {"sigma", json_of(s)}} : nlohmann::json(nullptr);
+  };
+  j["quadratic_per_uT"] = term(t.quadratic, t.quadratic_per_uT, t.quadratic_sigma_per_uT);
+  j["cubic_per_uT2"] = term(t.cubic, t.cubic_per_uT2, t.cubic_sigma_per_uT2);
+  j["sensitivity_tempco_per_C"] = term(t.temperature, t.sensitivity_tempco_per_C, t.sensitivity_tempco_sigma_per_C);
+  j["offset_tempco_uT_per_C"] = term(t.temperature, t.offset_tempco_uT_per_C, t.offset_tempco_sigma_uT_per_C);
+  j["parameters_at_C"] = optional_json(t.parameters_at_C);
+  j["rotation"] = json_of(t.rotation);
+  j["rotation_sigma_deg"] = json_of(t.rotation_sigma_deg);
+  nlohmann::json noise = nlohmann::json::array();
+  for (const auto& n : t.noise) noise.push_back(noise_json(n));
+  j["noise"] = noise;
+  j["selection"] = t.selection;
+  return j;
+}
+
+nlohmann::json pairs_json(const std::array<std::array<double, 2>, 3>& v) {
+  nlohmann::json j = nlohmann::json::array();
+  for (const auto& a : v) j.push_back({a[0], a[1]});
+  return j;
+}
+
+nlohmann::json joint_cage_json(const JointCageAnalysis& j) {
+  nlohmann::json o = {{"coil_constant_error_ppm", json_of(j.coil_constant_error_ppm)},
+                      {"coil_constant_sigma_ppm", json_of(j.coil_constant_sigma_ppm)},
+                      {"orthogonality_error_arcsec", json_of(j.orthogonality_error_arcsec)},
+                      {"orthogonality_sigma_arcsec", json_of(j.orthogonality_sigma_arcsec)},
+                      {"ambient_uT", json_of(j.ambient_uT)},
+                      {"ambient_sigma_uT", json_of(j.ambient_sigma_uT)},
+                      {"supply_offset_A", pairs_json(j.supply_offset_A)},
+                      {"supply_offset_sigma_A", pairs_json(j.supply_offset_sigma_A)},
+                      {"chi2_per_dof", j.chi2_per_dof},
+                      {"coil_matrix_uT_per_A", json_of(j.coil_matrix_uT_per_A)},
+                      {"coil_constant_uT_per_A", json_of(j.coil_constant_uT_per_A)},
+                      {"coil_constant_sigma_uT_per_A", json_of(j.coil_constant_sigma_uT_per_A)},
+                      {"orthogonality_arcsec", json_of(j.orthogonality_arcsec)},
+                      {"drift_degree", j.drift_degree},
+                      {"orientation_sigma_arcsec", j.orientation_sigma_arcsec},
+                      {"reference_noise", noise_json(j.reference_noise)},
+                      {"setpoints", j.setpoints},
+                      {"observations", j.observations},
+                      {"parameters", j.parameters},
+                      {"selection", j.selection}};
+  nlohmann::json fitted = nlohmann::json::array();
+  for (const auto& a : j.supply_offset_fitted) fitted.push_back({a[0], a[1]});
+  o["supply_offset_fitted"] = fitted;
+  return o;
+}
+
 nlohmann::json cage_json(const std::optional<ReferenceAnalysis>& reference) {
-  nlohmann::json c = {{"consistency", nullptr}, {"reference", nullptr}};
+  nlohmann::json c = {{"consistency", nullptr}, {"reference", nullptr}, {"joint", nullptr}, {"sim_truth", nullptr}};
   if (!reference) return c;
   const ReferenceAnalysis& r = *reference;
   c["name"] = r.cage_name;
@@ -74,9 +169,30 @@ nlohmann::json cage_json(const std::optional<ReferenceAnalysis>& reference) {
                         {"setpoints", k->setpoints},
                         {"fit_residual_rms_nT", k->fit_residual_rms_nT},
                         {"fit_chi2_per_dof", k->fit_chi2_per_dof},
-                        {"basis", k->basis}};
+                        {"basis", k->basis},
+                        {"method", k->method == analysis::CageConsistencyResult::Method::joint ? "joint" : "scalar"},
+                        {"measured_coil_constant_uT_per_A", json_of(k->measured_coil_constant_uT_per_A)},
+                        {"measured_coil_constant_sigma_uT_per_A", json_of(k->measured_coil_constant_sigma_uT_per_A)},
+                        {"measured_orthogonality_arcsec", json_of(k->measured_orthogonality_arcsec)},
+                        {"measured_orthogonality_sigma_arcsec", json_of(k->measured_orthogonality_sigma_arcsec)},
+                        {"findings", k->findings}};
   else
     c["consistency_refused"] = r.consistency_refusal;
+  if (r.joint) {
+    c["joint"] = joint_cage_json(*r.joint);
+    if (const auto& t = r.joint->truth)
+      c["sim_truth"] = {{"coil_constant_uT_per_A", json_of(t->coil_constant_uT_per_A)},
+                        {"coil_constant_error_ppm", json_of(t->coil_constant_error_ppm)},
+                        {"orthogonality_arcsec", json_of(t->orthogonality_arcsec)},
+                        {"orthogonality_error_arcsec", json_of(t->orthogonality_error_arcsec)},
+                        {"supply_offset_A", pairs_json(t->supply_offset_A)}};
+    else
+      c["sim_truth"] = nullptr;
+  } else {
+    c["joint"] = nullptr;
+    c["joint_refused"] = r.joint_refusal;
+    c["sim_truth"] = nullptr;
+  }
   return c;
 }
 
@@ -143,6 +259,7 @@ nlohmann::json results_json(const analysis::RunAnalysis& run) {
     o["budget"] = nlohmann::json::object();
     o["accuracy"] = nlohmann::json::object();
     o["scores"] = step_scores_json(s);
+    o["scores_true"] = run.record.truth.empty() ? nlohmann::json(nullptr) : nlohmann::json::object();
     for (const auto& m : s.models) {
       const std::string name = to_string(m.kind);
       nlohmann::json& c = o["calibration"][name];
@@ -173,7 +290,16 @@ nlohmann::json results_json(const analysis::RunAnalysis& run) {
                                {"basis", m.accuracy->basis}};
       else
         o["accuracy"][name] = nullptr;
-      if (m.kind != CalibrationKind::vector) {
+      if (m.joint) {
+        const nlohmann::json terms = joint_terms_json(*m.joint);
+        for (const auto& [k, v] : terms.items()) c[k] = v;
+        if (m.symmetric) {
+          c["symmetric_Kc"] = json_of(m.symmetric->Kc);
+          c["symmetric_bc"] = json_of(m.symmetric->bc);
+          c["sigma_total_Kc_symmetric"] = json_of(m.sigma_total_Kc_symmetric);
+          c["sigma_total_bc_symmetric"] = json_of(m.sigma_total_bc_symmetric);
+        }
+      } else if (m.kind != CalibrationKind::vector) {
         c["predicted_sigma_offset_nT"] = json_of(m.predicted_sigma_offset_nT);
         c["predicted_sigma_scale_ppm"] = json_of(m.predicted_sigma_scale_ppm);
         c["alignment_rotation"] = json_of(m.alignment);
@@ -196,6 +322,18 @@ nlohmann::json results_json(const analysis::RunAnalysis& run) {
       put_stats(sc, "vector", "uT", m.scores.vector_uT);
       put_stats(sc, "angle", "deg", m.scores.angle_deg);
       sc["n"] = m.scores.magnitude_uT.n;
+      if (m.scores_true) put_true_scores(o["scores_true"][name], *m.scores_true);
+      if (m.joint && m.joint->truth_intrinsic) {
+        const Eigen::Matrix<double, 9, 1>& ti = *m.joint->truth_intrinsic;
+        nlohmann::json& st = o["calibration"][name]["sim_truth"];
+        st["intrinsic"] = {{"scale_error_ppm", json_of(Eigen::Vector3d(ti.head<3>()))},
+                           {"nonorthogonality_arcsec", json_of(Eigen::Vector3d(ti.segment<3>(3)))},
+                           {"offset_nT", json_of(Eigen::Vector3d(ti.tail<3>()))}};
+        const auto& a = m.joint->truth_sensitivity_tempco_per_C;
+        const auto& b = m.joint->truth_offset_tempco_uT_per_C;
+        st["sensitivity_tempco_per_C"] = a ? json_of(*a) : nlohmann::json(nullptr);
+        st["offset_tempco_uT_per_C"] = b ? json_of(*b) : nlohmann::json(nullptr);
+      }
       if (m.truth) {
         nlohmann::json& t = o["truth_errors"][name];
         t["scale_error_ppm"] = m.truth->scale_error_ppm;
@@ -255,6 +393,7 @@ nlohmann::json results_json(const analysis::RunAnalysis& run) {
     }
     o["verdict"] = to_string(s.verdict);
     o["verdict_basis"] = s.verdict_basis;
+    o["accuracy_claim_model"] = to_string(s.claim_model);
     o["diagnostics"] = diagnostics_json(s);
   }
   if (run.sensors_compared_uT) {

@@ -7,7 +7,7 @@
 
 namespace hh::reports {
 
-inline constexpr const char* kResultsSchema = "helmholtz-harness-results/2";
+inline constexpr const char* kResultsSchema = "helmholtz-harness-results/3";
 
 [[nodiscard]] nlohmann::json results_json(const analysis::RunAnalysis& run);
 

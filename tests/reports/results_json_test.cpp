@@ -64,7 +64,7 @@ TEST_CASE("results.json schema 2: budgets, accuracy, step scores and chip truth 
   }
   const auto written = reports::write_reports(dir.path());
   const auto j = nlohmann::json::parse(std::ifstream(written.results_json));
-  CHECK(j["schema"] == "helmholtz-harness-results/2");
+  CHECK(j["schema"] == "helmholtz-harness-results/3");
   const auto& s = j["sensors"]["rm3100"];
   const std::set<std::string> sources = {"noise", "cage_coil_matrix", "cage_ambient", "supply_current",
                                          "drift", "reference",        "temperature"};
