@@ -9,6 +9,7 @@
 #include <Eigen/LU>
 
 #include "analysis/truth_comparison.hpp"
+#include "calib/coverage.hpp"
 #include "calib/errors.hpp"
 #include "calib/noise_model.hpp"
 #include "common/eigen_json.hpp"
@@ -252,6 +253,12 @@ std::optional<ModelCalibration> joint_calibration(const JointRun& joint, const s
     const calib::Samples h = (m.Kc * fit_raw).colwise() + m.bc;
     m.residual_rms_uT = std::sqrt((h - view.samples.fit_cmd).colwise().squaredNorm().mean());
     m.H0 = view.samples.fit_cmd.colwise().norm().mean();
+    // The coverage factor of its fit samples, as for the other models (calibrations.cpp).
+    try {
+      m.coverage = calib::coverage_factor(calib::hull_volume(fit_raw), m.Kc, m.H0);
+    } catch (const calib::CalibrationRefused&) {
+      m.coverage = 0;  // a flat set of fit samples: the other models' warning says so
+    }
   }
   const metrology::FitParams at{m.Kc, m.bc};
   std::vector<std::pair<std::string, metrology::Matrix12d>> lines;

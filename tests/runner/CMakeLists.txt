@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: MIT
 harness_add_test(test_runner
-  SOURCES campaign_test.cpp campaign_reference_test.cpp rig_spec_test.cpp run_lock_test.cpp sim_profile_test.cpp
+  SOURCES campaign_test.cpp campaign_reference_test.cpp campaign_joint_test.cpp rig_spec_test.cpp run_lock_test.cpp sim_profile_test.cpp
           magnetometer_reference_test.cpp diagnostics_test.cpp resume_identity_test.cpp
   LIBS hh_runner hh_reports hh_store hh_common nlohmann_json::nlohmann_json)
 
