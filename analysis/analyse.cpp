@@ -72,9 +72,9 @@ SensorAnalysis analyse_sensor(const std::string& name, const RunRecord& run,
       }
 
   const auto t = thresholds.find(name);
-  const CalibrationKind verdict_model = t != thresholds.end() ? t->second.model : CalibrationKind::vector;
+  const Model verdict_model = t != thresholds.end() ? t->second.model : Model::vector;
   // The joint model is judged on its own view; every other model on the samples against the commanded fields.
-  const bool joint_verdict = verdict_model == CalibrationKind::joint && view;
+  const bool joint_verdict = verdict_model == Model::joint && view;
   const SensorSamples& dv = joint_verdict ? view->samples : d;
   const CageContext& cv = joint_verdict ? view->context : stated;
   if (const ModelCalibration* m = a.model(verdict_model); m && m->ok) {
@@ -84,8 +84,8 @@ SensorAnalysis analyse_sensor(const std::string& name, const RunRecord& run,
   }
   // With a reference the accuracy claim is the joint model's, whatever the thresholds judge.
   a.claim_model = verdict_model;
-  if (const ModelCalibration* m = a.model(CalibrationKind::joint); m && m->ok && m->accuracy) {
-    a.claim_model = CalibrationKind::joint;
+  if (const ModelCalibration* m = a.model(Model::joint); m && m->ok && m->accuracy) {
+    a.claim_model = Model::joint;
     a.verdict_basis = m->accuracy->basis;
   }
   if (const ModelCalibration* m = a.model(verdict_model); m && m->ok && a.n_holdout > 0) {
@@ -110,7 +110,7 @@ SensorAnalysis analyse_sensor(const std::string& name, const RunRecord& run,
 
 }  // namespace
 
-const ModelCalibration* SensorAnalysis::model(CalibrationKind kind) const {
+const ModelCalibration* SensorAnalysis::model(Model kind) const {
   for (const auto& m : models)
     if (m.kind == kind) return &m;
   return nullptr;

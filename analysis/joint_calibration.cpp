@@ -240,7 +240,7 @@ std::optional<ModelCalibration> joint_calibration(const JointRun& joint, const s
   const calib::JointSensorResult* r = sensor_of(joint.fit, name);
   if (!r) return std::nullopt;
   ModelCalibration m;
-  m.kind = CalibrationKind::joint;
+  m.kind = Model::joint;
   m.ok = true;
   m.Kc = r->Kc;
   m.bc = r->bc_uT;

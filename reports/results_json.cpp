@@ -299,7 +299,7 @@ nlohmann::json results_json(const analysis::RunAnalysis& run) {
           c["sigma_total_Kc_symmetric"] = json_of(m.sigma_total_Kc_symmetric);
           c["sigma_total_bc_symmetric"] = json_of(m.sigma_total_bc_symmetric);
         }
-      } else if (m.kind != CalibrationKind::vector) {
+      } else if (m.kind != Model::vector) {
         c["predicted_sigma_offset_nT"] = json_of(m.predicted_sigma_offset_nT);
         c["predicted_sigma_scale_ppm"] = json_of(m.predicted_sigma_scale_ppm);
         c["alignment_rotation"] = json_of(m.alignment);
@@ -383,7 +383,7 @@ nlohmann::json results_json(const analysis::RunAnalysis& run) {
     }
     o["checks"] = nlohmann::json::array();
     for (const auto& c : s.checks) {
-      nlohmann::json check = {{"name", c.name},
+      nlohmann::json check = {{"name", to_string(c.name)},
                               {"model", to_string(c.model)},
                               {"value", number_or_null(c.value)},
                               {"threshold", c.threshold},

@@ -59,7 +59,7 @@ std::unique_ptr<Rig> Rig::simulated(const RigSpec& spec, const SimOptions& optio
   rig->add_sensors(rig->sim_bench_->bus(), spec, options.refuse_absent_sensors);
   if (rig->sim_cage_)
     for (const auto& s : rig->sim_bench_->truth())
-      rig->sensor_field_.emplace(std::string(sensors::sensor_name(s.sensor)), rig->sim_cage_->field_at(s.position_m));
+      rig->sensor_field_.emplace(s.sensor, rig->sim_cage_->field_at(s.position_m));
   return rig;
 }
 
@@ -85,9 +85,10 @@ cage::Cage& Rig::cage() {
 }
 
 void Rig::add_sensors(sensors::I2cBus& bus, const RigSpec& spec, bool refuse_absent) {
+  bus_description_ = bus.description();
   for (const auto& settings : spec.sensors) {
     const sensors::SensorKind kind = sensors::kind_of(settings);
-    const std::string name(sensors::sensor_name(kind));
+    const std::string name(to_string(kind));
     if (sensors_.count(name)) throw std::logic_error("a rig spec names the " + name + " twice");
     std::unique_ptr<sensors::Magnetometer> driver;
     if (kind == sensors::SensorKind::rm3100) {
@@ -123,7 +124,7 @@ Eigen::Vector3d Rig::true_field_uT(double t_s) const {
   return sim_cage_ ? sim_cage_->true_field_uT(t_s) : Eigen::Vector3d::Constant(std::nan(""));
 }
 
-Eigen::Vector3d Rig::true_field_uT(double t_s, std::string_view sensor) const {
+Eigen::Vector3d Rig::true_field_uT(double t_s, SensorKind sensor) const {
   const auto at = sensor_field_.find(sensor);
   if (!sim_cage_ || at == sensor_field_.end()) return true_field_uT(t_s);
   return at->second(t_s);
@@ -182,7 +183,7 @@ store::SimTruth Rig::truth() const {
                              {"inductance_H", s.inductance_H}});
   for (const auto& s : sim_bench_->truth()) {
     store::SensorTruth& r = out.sensors.emplace_back();
-    r.name = std::string(sensors::sensor_name(s.sensor));
+    r.name = std::string(to_string(s.sensor));
     r.address = s.address;
     r.seed = s.seed;
     r.sensor_from_cage = s.sensor_from_cage;

@@ -63,6 +63,8 @@ class Rig {
   [[nodiscard]] const std::map<std::string, std::unique_ptr<sensors::Magnetometer>>& sensors() const {
     return sensors_;
   }
+  // The bus the sensors are on, as it describes itself: the MCP2221A and its serial number, or the i2c-dev device.
+  [[nodiscard]] const std::string& bus_description() const { return bus_description_; }
   // Checks each chip's identity and applies its settings (for a spec built with initialise_sensors = false).
   void initialise_sensors();
   [[nodiscard]] bool is_simulated() const { return sim_cage_ != nullptr; }
@@ -72,7 +74,7 @@ class Rig {
   // lab).
   [[nodiscard]] Eigen::Vector3d true_field_uT(double t_s) const;
   // ... and at a simulated sensor's own position (the field that chip sees; the centre's for an unknown name).
-  [[nodiscard]] Eigen::Vector3d true_field_uT(double t_s, std::string_view sensor) const;
+  [[nodiscard]] Eigen::Vector3d true_field_uT(double t_s, SensorKind sensor) const;
   [[nodiscard]] store::SimTruth truth() const;
   // Simulation only: the coil currents flowing now (A) and whether any supply output is on.
   [[nodiscard]] Eigen::Vector3d simulated_coil_currents_A() const;
@@ -91,7 +93,8 @@ class Rig {
   std::unique_ptr<sensors::I2cBus> lab_bus_;
   std::map<std::string, std::unique_ptr<sensors::Magnetometer>> sensors_;
   // Simulated chips: the true field at each one's position.
-  std::map<std::string, std::function<Eigen::Vector3d(double)>, std::less<>> sensor_field_;
+  std::map<SensorKind, std::function<Eigen::Vector3d(double)>> sensor_field_;
+  std::string bus_description_;
 };
 
 }  // namespace hh::runner

@@ -56,7 +56,7 @@ class RunStore {
                        const std::vector<ReadbackRecord>& readbacks, const std::vector<EventRecord>& events,
                        const std::optional<Vec3>& true_field_uT = std::nullopt,
                        const std::optional<ReferenceRecord>& reference = std::nullopt,
-                       const std::map<std::string, Vec3>& sensor_true_fields_uT = {});
+                       const std::map<SensorKind, Vec3>& sensor_true_fields_uT = {});
   // An event outside a set point (start, stop, interruption), committed at once.
   void add_event(const EventRecord& event);
   // After a write failed for want of space (StoreWriteFailed): moves the write-ahead log into the database and
@@ -66,8 +66,8 @@ class RunStore {
   // Number of committed set points = index of the next one.
   [[nodiscard]] int committed_setpoints() const;
   [[nodiscard]] std::vector<SetpointRecord> setpoints() const;
-  [[nodiscard]] std::vector<SampleRecord> samples(std::string_view sensor) const;  // by set point, then time
-  [[nodiscard]] std::vector<std::string> sensors() const;
+  [[nodiscard]] std::vector<SampleRecord> samples(SensorKind sensor) const;  // by set point, then time
+  [[nodiscard]] std::vector<SensorKind> sensors() const;                     // in the order of their names
   [[nodiscard]] std::vector<ReadbackRecord> readbacks() const;
   [[nodiscard]] std::vector<EventRecord> events() const;
   // The scalar reference's |B| per set point (runs with [campaign.reference]; empty otherwise), by set point.
@@ -77,7 +77,7 @@ class RunStore {
   [[nodiscard]] std::map<int, Vec3> true_fields() const;
   // The true field each chip saw: at its position, averaged over its own sample instants (simulated runs; empty
   // for runs recorded before it). By sensor, then set point.
-  [[nodiscard]] std::map<std::string, std::map<int, Vec3>> sensor_true_fields() const;
+  [[nodiscard]] std::map<SensorKind, std::map<int, Vec3>> sensor_true_fields() const;
 
  private:
   RunStore(std::filesystem::path dir, std::unique_ptr<Database> db, bool writer);

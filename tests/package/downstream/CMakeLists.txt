@@ -1,17 +1,17 @@
 # SPDX-License-Identifier: MIT
 # A project of a user of the installed harness (tests/package/downstream_test.sh configures it against an
-# install prefix): HelmholtzHarness::calib alone needs only Eigen and Qhull; without components the rest comes too.
+# install prefix): HelmholtzHarness::calib alone needs only its words (vocabulary), Eigen and Qhull; without components the rest comes too.
 cmake_minimum_required(VERSION 3.21)
 project(harness_downstream LANGUAGES CXX)
 
 find_package(HelmholtzHarness 0.1 CONFIG REQUIRED COMPONENTS calib)
-if(TARGET HelmholtzHarness::common OR TARGET HelmholtzHarness::scenarios)
-  message(FATAL_ERROR "COMPONENTS calib loaded other components")
+if(TARGET HelmholtzHarness::common OR TARGET HelmholtzHarness::scenarios OR NOT TARGET HelmholtzHarness::vocabulary)
+  message(FATAL_ERROR "COMPONENTS calib loaded other components, or not its vocabulary")
 endif()
 get_target_property(calib_links HelmholtzHarness::calib INTERFACE_LINK_LIBRARIES)
 foreach(item IN LISTS calib_links)
-  if(NOT item MATCHES "^(\\$<LINK_ONLY:)?(Eigen3::Eigen|Qhull::qhullcpp|Threads::Threads)>?$")
-    message(FATAL_ERROR "HelmholtzHarness::calib links ${item}: only Eigen and Qhull (and threads) are allowed")
+  if(NOT item MATCHES "^(\\$<LINK_ONLY:)?(HelmholtzHarness::vocabulary|Eigen3::Eigen|Qhull::qhullcpp|Threads::Threads)>?$")
+    message(FATAL_ERROR "HelmholtzHarness::calib links ${item}: only vocabulary, Eigen and Qhull (and threads) are allowed")
   endif()
 endforeach()
 message(STATUS "HelmholtzHarness::calib links: ${calib_links}")
