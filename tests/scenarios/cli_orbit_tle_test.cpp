@@ -112,7 +112,7 @@ TEST_CASE("an SGP4 error inside the span exits 2 naming the sample's time and th
                              "epoch: the radius is below one Earth radius: the satellite has decayed"));
 }
 
-TEST_CASE("--attitude file:PATH replays a quaternion history; outside it or malformed, exit 2",
+TEST_CASE("harness orbit --attitude file:PATH replays a quaternion history; outside it or malformed, exit 2",
           "[cli][orbit][attitude]") {
   const TempDir tmp;
   // 90° about z, constant: body x = ECI y, body y = −ECI x.
@@ -146,7 +146,8 @@ TEST_CASE("--attitude file:PATH replays a quaternion history; outside it or malf
   CHECK(run_harness(orbit({"--attitude", "file:" + tmp.path() + "/none.csv"})).exit_code == 2);
 }
 
-TEST_CASE("--polar-motion-arcsec moves the ground track by metres, and is bounded", "[cli][orbit][tle]") {
+TEST_CASE("harness orbit --polar-motion-arcsec moves the ground track by metres, and is bounded",
+          "[cli][orbit][tle]") {
   const auto plain = json_of(run_harness(orbit({"--json"})));
   const auto moved = json_of(run_harness(orbit({"--polar-motion-arcsec", "0.3,0.4", "--json"})));
   CHECK(moved["orbit"]["polar_motion_arcsec"] == nlohmann::json::array({0.3, 0.4}));
