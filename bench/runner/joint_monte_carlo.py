@@ -11,7 +11,9 @@ then from every results.json
 - the hold-out coverage: scores_true.joint.within_U95 (every hold-out reading against the true field the chip
   saw, within the stated accuracy.joint.vector_U95_uT), pooled over the runs and the share of runs at >= 93 %;
 - the MMC5983MA temperature coefficients within 2 sigma of the truth (per axis and coefficient);
-- the cage check: the share of runs whose cage.consistency is consistent.
+- the cage check: the share of runs whose cage.consistency is consistent;
+- the noise model per sensor axis (calibration.joint.noise): the per-dwell constant and the drift (nT), median
+  and 10-90 % range over the runs, and the dwell means' chi2 against the white part alone.
 
 Usage: bench/runner/joint_monte_carlo.py BUILD_DIR [RUNS] [--first-seed N] [--keep DIR] [--reanalyse]
        [--scenario FILE] [--sim-config FILE] [--cage FILE] [--jobs J] [--json OUT]
@@ -41,15 +43,18 @@ def run_one(build, seed, out, args):
         return results
     harness = os.path.join(build, "bin", "harness")
     if os.path.exists(os.path.join(out, "run.sqlite")):
-        cmd = ["nice", "-n", "10", harness, "report", out]
+        cmd = [harness, "report", out]
     else:
-        cmd = ["nice", "-n", "10", harness, "run", args.scenario, "--sim", "--seed", str(seed), "--out", out,
+        cmd = [harness, "run", args.scenario, "--sim", "--seed", str(seed), "--out", out,
                "--quiet"]
         if args.sim_config:
             cmd += ["--sim-config", args.sim_config]
         if args.cage:
             cmd += ["--cage", args.cage]
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    # Exit 5 is a run whose verdict is fail: its results count like any other (dropping them would bias the figures).
+    done = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    if done.returncode not in (0, 5) or not os.path.exists(results):
+        raise subprocess.CalledProcessError(done.returncode, cmd, stderr=done.stderr)
     return results
 
 
@@ -110,6 +115,7 @@ def main():
     tempco = {"alpha": [0, 0], "beta": [0, 0]}
     consistent = [0, 0]
     refused = 0
+    noise = {}
     for s, path in sorted(files.items()):
         r = json.load(open(path))
         c = r["cage"]
@@ -135,6 +141,11 @@ def main():
             for g, (key, sig) in enumerate(keys):
                 for a in range(3):
                     st.add(3 * g + a, est[key][a] - tru[key][a], est[sig][a])
+            nz = noise.setdefault(name, {"per_dwell_nT": [[], [], []], "drift_nT": [[], [], []],
+                                         "chi2_white_per_dof": [[], [], []]})
+            for a, comp in enumerate(cal.get("noise", [])):
+                for key in nz:
+                    nz[key][a].append(comp[key])
             sc = sensor["scores_true"].get("joint")
             if sc and sc.get("within_U95") is not None:
                 cv = coverage.setdefault(name, {"within": 0.0, "n": 0, "runs_ok": 0, "runs": 0, "min": 1.0})
@@ -152,7 +163,17 @@ def main():
                         tempco[slot][1] += 1
 
     out = {"runs": len(files), "joint_refused": refused, "sensors": {}, "cage": cage.rows(CAGE_NAMES),
-           "coverage": coverage, "tempco_within_2sigma": tempco, "consistent": consistent}
+           "coverage": coverage, "tempco_within_2sigma": tempco, "consistent": consistent, "noise": {}}
+
+    def spread(v):
+        v = sorted(v)
+        if not v:
+            return None
+        at = lambda q: v[min(len(v) - 1, int(q * (len(v) - 1) + 0.5))]
+        return {"median": at(0.5), "p10": at(0.1), "p90": at(0.9)}
+
+    for name, nz in noise.items():
+        out["noise"][name] = {key: [spread(axis) for axis in per] for key, per in nz.items()}
     for name, st in sensors.items():
         out["sensors"][name] = st.rows(NAMES)
     print(f"{len(files)} runs (seeds {seeds[0]}-{seeds[-1]}), joint refused in {refused}; kept in {keep}")
@@ -167,6 +188,11 @@ def main():
         if n:
             print(f"tempco {slot}: within 2 sigma in {ok} of {n} ({100 * ok / n:.1f} %)")
     print(f"cage consistent in {consistent[0]} of {consistent[1]} runs")
+    for name, nz in out["noise"].items():
+        print(f"\n{name} noise model per axis: median [10 %, 90 %] over the runs")
+        for key, axes in nz.items():
+            text = "  ".join(f"{a['median']:.2f} [{a['p10']:.2f}, {a['p90']:.2f}]" for a in axes if a)
+            print(f"  {key:<19} {text}")
     if args.json:
         json.dump(out, open(args.json, "w"), indent=1)
 
