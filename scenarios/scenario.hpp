@@ -20,11 +20,13 @@ namespace hh::scenarios {
 // Bounds a scenario's timing is checked against (docs/file-formats.md): no chip in the harness samples faster
 // than 10 kHz, a sample more than 1000 s apart from the next is not a dwell, one settle or dwell is at most a
 // day, and a whole campaign at most 30 days (a longer one is a typo such as settle_s = 1e300, or an unattended
-// cage left energised for a month).
+// cage left energised for a month), and at most a million set points (30 days at 2.6 s per set point; each
+// planned set point is about half a kilobyte before a sample is taken).
 inline constexpr double kMinSampleRate_Hz = 1e-3;
 inline constexpr double kMaxSampleRate_Hz = 1e4;
 inline constexpr double kMaxStepTime_s = 86400;
 inline constexpr double kMaxCampaign_s = 30 * 86400.0;
+inline constexpr double kMaxSetpoints = 1e6;
 
 // A magnetometer the campaign reads, with its settings.
 struct SensorPlan {
@@ -86,8 +88,9 @@ struct Scenario {
   double sample_rate_Hz = 0;
   // The lab's mains frequency (50 or 60 Hz; 0: none to average). Each dwell's samples then span a whole number of
   // its periods with their instants spread over its phase, so that pickup and ripple average out of the dwell mean
-  // instead of aliasing into it (sample_instants_s).
-  double mains_Hz = 50;
+  // instead of aliasing into it (sample_instants_s). Default 0 (evenly spaced) until the settle check, which
+  // compares a dwell's first and last thirds, removes the mains within a dwell (docs/file-formats.md).
+  double mains_Hz = 0;
   std::vector<SensorPlan> sensors;
   std::map<std::string, Thresholds> thresholds;  // by sensor name
   std::string magnetic_model = "wmm2025";

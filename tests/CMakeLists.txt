@@ -45,15 +45,17 @@ endfunction()
 
 # ThreadSanitizer (.ci/run, HARNESS_SANITIZE=thread): only the threaded parts, in one program that does not
 # need the harness binary — the CSV reader's two halves, the hull halves and calibrate's concurrent hull, the
-# simulated cage's server thread against the driver, the stop request from another thread and from a signal, and
-# the live view: its feed's readers, its cpp-httplib server against several streams and control requests, and the
-# publisher fed by in-process simulated campaigns while browsers read.
+# simulated cage's server thread against the driver, the stop request from another thread and from a signal, the
+# serial scalar reference's reader thread against a Python instrument, and the live view: its feed's readers, its
+# cpp-httplib server against several streams and control requests, and the publisher fed by in-process simulated
+# campaigns while browsers read.
 if(HARNESS_SANITIZE STREQUAL "thread")
   harness_add_test(test_threads
     SOURCES calib/csv_two_halves_test.cpp calib/coverage_test.cpp calib/synthetic.cpp cage/cage_sim_test.cpp
             common/stop_signal_test.cpp live/live_feed_test.cpp live/live_server_test.cpp live/live_run_test.cpp
-    LIBS hh_live hh_runner hh_store hh_calib_io hh_calib hh_cage hh_cage_sim hh_common Qhull::qhullcpp fmt::fmt
-         nlohmann_json::nlohmann_json Threads::Threads)
+            sensors/scalar_instrument_test.cpp
+    LIBS hh_live hh_runner hh_store hh_calib_io hh_calib hh_cage hh_cage_sim hh_sensors hh_common Qhull::qhullcpp
+         fmt::fmt nlohmann_json::nlohmann_json Threads::Threads util)
   set_source_files_properties(calib/coverage_test.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17")
   return()
 endif()
@@ -77,7 +79,7 @@ set_tests_properties(docs_cli_options PROPERTIES LABELS docs-cli)
 add_test(NAME vocabulary_strings COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-vocabulary.sh)
 set_tests_properties(vocabulary_strings PROPERTIES LABELS docs-unit)
 # The command line's help texts and --version.
-harness_add_cli_test(test_docs SOURCES docs/help_text_test.cpp)
+harness_add_cli_test(test_docs SOURCES docs/help_text_test.cpp docs/option_values_test.cpp)
 # Every program a test, a script or a bench runs comes from a package of scripts/deps.sh's test group (or is on
 # every Debian system): a tool that only the developer's machine had fails here, not on a fresh one.
 add_test(NAME tools_in_deps COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check-test-tools.py)
