@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: MIT
 # hh_calib: ellipsoid (Hu et al. 2019 diagonal, full, auto), known-magnitude and robust fits, vector fit, coverage,
-# uncertainties. Depends on Eigen and Qhull only, and on vocabulary/ (the model names, the standard library only).
+# uncertainties, the joint fit of a cage and its sensors against a scalar reference and its noise model. Depends on
+# Eigen and Qhull only, and on vocabulary/ (the model names, the standard library only).
 # Another project may add this folder on its own (add_subdirectory(<harness>/calib)): it then finds its two
 # dependencies itself, adds vocabulary/ beside it and builds with that project's flags; the target is
 # HelmholtzHarness::calib either way.
@@ -28,6 +29,11 @@ add_library(hh_calib STATIC
   coverage.cpp
   data_checks.cpp
   geometric_fit.cpp
+  joint_fit.cpp
+  joint_model.cpp
+  joint_outputs.cpp
+  joint_solver.cpp
+  noise_model.cpp
   numeric_format.cpp
   robust_scale.cpp
   robust_start.cpp

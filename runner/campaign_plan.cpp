@@ -158,6 +158,7 @@ void write_run_metadata(store::RunStore& store, const RunPlan& plan) {
   store.set_meta(key::magnetic_model_epoch, sc.model_epoch ? fmt::format("{}", *sc.model_epoch) : "");
   store.set_meta(key::setpoints_planned, std::to_string(sc.setpoints.size()));
   store.set_meta(key::thresholds, scenarios::thresholds_json(sc));
+  store.set_meta(key::mains_hz, fmt::format("{}", sc.mains_Hz));
   store.set_meta(key::started_utc, now_utc());
   store.set_meta(key::status, to_string(RunStatus::running));
 }

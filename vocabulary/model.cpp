@@ -5,11 +5,12 @@
 
 namespace hh {
 namespace {
-constexpr vocabulary_detail::WordTable<Model, 5> kModels{{{Model::diagonal, "diagonal"},
+constexpr vocabulary_detail::WordTable<Model, 6> kModels{{{Model::diagonal, "diagonal"},
                                                           {Model::full, "full"},
                                                           {Model::automatic, "auto"},
                                                           {Model::known_magnitude, "known_magnitude"},
-                                                          {Model::vector, "vector"}}};
+                                                          {Model::vector, "vector"},
+                                                          {Model::joint, "joint"}}};
 }  // namespace
 
 const char* to_string(Model model) { return vocabulary_detail::text_of(kModels, model); }
@@ -19,6 +20,8 @@ bool is_campaign_model(Model model) { return model != Model::automatic; }
 bool is_ellipsoid_model(Model model) {
   return model == Model::diagonal || model == Model::full || model == Model::automatic;
 }
-bool has_absolute_scale(Model model) { return model == Model::known_magnitude || model == Model::vector; }
+bool has_absolute_scale(Model model) {
+  return model == Model::known_magnitude || model == Model::vector || model == Model::joint;
+}
 
 }  // namespace hh
