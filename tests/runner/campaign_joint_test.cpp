@@ -100,7 +100,7 @@ analysis::RunAnalysis run(const TempDir& dir, const std::string& name, const std
   r.out_dir = dir.path() + "/" + name;
   r.progress = false;
   const runner::RunOutcome outcome = runner::run_campaign(r);
-  REQUIRE(outcome.status == store::RunStatus::complete);
+  REQUIRE(outcome.status() == store::RunStatus::complete);
   return analysis::analyse(store::RunStore::open(*r.out_dir));
 }
 
