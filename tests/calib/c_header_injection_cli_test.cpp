@@ -192,7 +192,8 @@ TEST_CASE("calibration export --name must be a C identifier prefix, named when r
     const auto r = run_harness({"calibration", "export", cal, "--format", "c", "--name", name});
     INFO(name);
     CHECK(r.exit_code == 2);
-    CHECK_THAT(r.err, Contains("must be a C identifier"));
+    // An empty value is refused before the export sees it, as for every option.
+    CHECK_THAT(r.err, Contains(name.empty() ? "--name: an empty value" : "must be a C identifier"));
     CHECK(r.err.find('\x1b') == std::string::npos);  // the value echoed escaped
   }
   CHECK(run_harness({"calibration", "export", cal, "--format", "c", "--name", "_ok_1"}).exit_code == 0);
