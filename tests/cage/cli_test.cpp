@@ -369,11 +369,11 @@ TEST_CASE("characterize --out is checked before anything is energised", "[cage][
   const std::string samples = dir.write("samples.csv", "x,y,z\n1,2,3\n");
   std::filesystem::create_directories(dir.path() + "/adir");
   for (const auto& reference : {std::string("scalar:serial:/dev/no-such-tty?column=2"), std::string("sim")}) {
-    for (const auto& [out, says] :
-         std::vector<std::pair<std::string, std::string>>{{samples, "exists and is not a cage configuration"},
-                                                          {dir.path() + "/adir", "is a directory"},
-                                                          {dir.path() + "/missing/cage.toml", "no directory"},
-                                                          {"/proc/version", "exists and is not a cage configuration"}}) {
+    for (const auto& [out, says] : std::vector<std::pair<std::string, std::string>>{
+             {samples, "exists and is not a cage configuration"},
+             {dir.path() + "/adir", "is a directory"},
+             {dir.path() + "/missing/cage.toml", "no directory"},
+             {"/proc/version", "exists and is not a cage configuration"}}) {
       INFO(reference << " --out " << out);
       const ProcessResult r = run({harness, "characterize", "--cage",
                                    reference == "sim" ? hh::cage::test::example_path("sim.toml") : nowhere,

@@ -4,7 +4,6 @@
 // 0.2, 1 and 5 Hz, and the line grammar on its own (issue 24): readings whose count window began before the
 // dwell are skipped, a line's tail never comes back as a line, quality, unit and range are checked, a pattern is
 // matched in linear time, and a stop request ends a wait for a reading at once.
-#include "run_process.hpp"
 #include "tests/sensors/scalar_instrument.hpp"
 
 #include <chrono>
@@ -18,6 +17,7 @@
 
 #include "common/errors.hpp"
 #include "common/stop_signal.hpp"
+#include "run_process.hpp"
 #include "sensors/scalar_line_format.hpp"
 #include "sensors/scalar_reference.hpp"
 #include "sensors/serial_line_reader.hpp"
