@@ -164,8 +164,10 @@ TEST_CASE("joint fit: a rotated configuration leaves every invariant unchanged a
     CHECK((intrinsic_vector(a.sensors[s].intrinsics) - intrinsic_vector(b.sensors[s].intrinsics)).norm() < 1e-5);
     CHECK((a.sensors[s].intrinsic.total - b.sensors[s].intrinsic.total).norm() <
           1e-6 * a.sensors[s].intrinsic.total.norm());
-    CHECK((b.sensors[s].K - a.sensors[s].K * Q.transpose()).norm() < 1e-10);
-    CHECK((b.sensors[s].b_uT - a.sensors[s].b_uT).norm() < 1e-10);
+    // The two fits stop at their own iterates; 1e-8 is far below any σ and above the solver's stopping point,
+    // which moves by ~1e-10 between instrumented (ASan) and plain builds.
+    CHECK((b.sensors[s].K - a.sensors[s].K * Q.transpose()).norm() < 1e-8);
+    CHECK((b.sensors[s].b_uT - a.sensors[s].b_uT).norm() < 1e-8);
   }
 }
 
