@@ -30,6 +30,21 @@ void add_provenance(nlohmann::json& j, const CalibrationInput& input) {
     j[key::input]["rows_left_out"] = {{"other_sensors", input.other_sensor_rows}, {"flagged", input.flagged_rows}};
 }
 
+// What a vector fit and a temperature fit write alike (model vector): the counts, Kc, bc and their σ.
+template <class Fit>
+nlohmann::json vector_model_json(const Fit& f) {
+  nlohmann::json j;
+  j[key::model] = to_string(Model::vector);
+  j["n_samples"] = f.n_samples;
+  j["n_used"] = f.n_used;
+  j["outliers"] = f.outliers;
+  j[key::Kc] = json_of(f.Kc);
+  j[key::bc] = json_of(f.bc);
+  j[key::sigma_Kc] = json_of(f.sigma_Kc);
+  j[key::sigma_bc] = json_of(f.sigma_bc);
+  return j;
+}
+
 }  // namespace
 
 nlohmann::json calibration_json(const calib::CalibrationResult& r, const CalibrationInput& input) {
@@ -64,15 +79,7 @@ nlohmann::json calibration_json(const calib::CalibrationResult& r, const Calibra
 }
 
 nlohmann::json vector_calibration_json(const calib::VectorCalibration& v, const CalibrationInput& input) {
-  nlohmann::json j;
-  j[key::model] = to_string(Model::vector);
-  j["n_samples"] = v.n_samples;
-  j["n_used"] = v.n_used;
-  j["outliers"] = v.outliers;
-  j[key::Kc] = json_of(v.Kc);
-  j[key::bc] = json_of(v.bc);
-  j[key::sigma_Kc] = json_of(v.sigma_Kc);
-  j[key::sigma_bc] = json_of(v.sigma_bc);
+  nlohmann::json j = vector_model_json(v);
   j["K"] = json_of(v.K);
   j["b_uT"] = json_of(v.b);
   j["sigma_K"] = json_of(v.sigma_K);
@@ -87,15 +94,7 @@ nlohmann::json vector_calibration_json(const calib::VectorCalibration& v, const 
 }
 
 nlohmann::json temperature_calibration_json(const calib::TemperatureCalibration& t, const CalibrationInput& input) {
-  nlohmann::json j;
-  j[key::model] = to_string(Model::vector);
-  j["n_samples"] = t.n_samples;
-  j["n_used"] = t.n_used;
-  j["outliers"] = t.outliers;
-  j[key::Kc] = json_of(t.Kc);
-  j[key::bc] = json_of(t.bc);
-  j[key::sigma_Kc] = json_of(t.sigma_Kc);
-  j[key::sigma_bc] = json_of(t.sigma_bc);
+  nlohmann::json j = vector_model_json(t);
   j[key::reference_temperature_C] = t.reference_temperature_C;
   j["temperature_spread_C"] = t.temperature_spread_C;
   j[key::Kc_per_C] = json_of(t.Kc_per_C);

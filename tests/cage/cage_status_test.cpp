@@ -6,10 +6,6 @@
 
 #include <catch2/catch.hpp>
 
-#include "cage/modbus_bus.hpp"
-#include "cage/modbus_supply.hpp"
-#include "cage/relay_board.hpp"
-#include "cage/sim/faults.hpp"
 #include "common/errors.hpp"
 #include "tests/cage/sim_fixture.hpp"
 
@@ -23,17 +19,7 @@ TEST_CASE("read_status reads every supply and relay board and changes nothing", 
   truth.bus.response_timeout_s = 0.1;
   sim::SimulatedCage sim(truth, test::exact_parameters(), clock);
   const CageConfig client = sim.client_config(truth);
-  {  // supply x left on at 0.8 A through its positive relay pair
-    ModbusBusPool pool(client.bus, clock);
-    const AxisConfig& x = client.axes[0];
-    ModbusRelayBoard board(client.relay_boards[0], pool.bus(client.relay_boards[0].endpoint));
-    PolarityRelays relays(board, *x.relays, x.name);
-    relays.close_pair(+1);
-    ModbusSupply supply(x, pool.bus(x.endpoint), clock);
-    supply.set_point(12.0, 0.8);
-    supply.set_output(true);
-    clock.advance_s(0.5);
-  }
+  test::leave_x_on(client, clock, 0.8);  // through its positive relay pair
   const auto writes_before = sim.events().size();
 
   SECTION("every device answers") {
@@ -62,12 +48,7 @@ TEST_CASE("read_status reads every supply and relay board and changes nothing", 
     CHECK(sim.events().size() == writes_before);
   }
   SECTION("a silent supply is recorded as a device failure; the others are still read") {
-    sim::FaultSpec f;
-    f.kind = sim::FaultKind::no_reply;
-    f.target = "x";
-    f.count = 0;
-    f.after_requests = static_cast<int>(sim.stats().units[sim::unit_x].requests);
-    sim.add_fault(f);
+    test::silence_supply_x(sim);
     const CageStatus s = read_status(client, clock);
     CHECK(s.supplies[0].error_kind == StatusError::hardware);
     CHECK_FALSE(s.supplies[0].error.empty());
@@ -80,12 +61,7 @@ TEST_CASE("read_status reads every supply and relay board and changes nothing", 
   SECTION("a supply of another model is a configuration error, reported before a device failure") {
     CageConfig wrong = client;
     wrong.axes[1].profile = *builtin_profile("riden-rd6012");  // cage/examples/sim.toml's supplies are RD6006s
-    sim::FaultSpec f;
-    f.kind = sim::FaultKind::no_reply;
-    f.target = "x";
-    f.count = 0;
-    f.after_requests = static_cast<int>(sim.stats().units[sim::unit_x].requests);
-    sim.add_fault(f);
+    test::silence_supply_x(sim);
     const CageStatus s = read_status(wrong, clock);
     CHECK(s.supplies[0].error_kind == StatusError::hardware);
     INFO(s.supplies[1].error);

@@ -9,9 +9,6 @@
 
 #include <catch2/catch.hpp>
 
-#include "cage/modbus_bus.hpp"
-#include "cage/modbus_supply.hpp"
-#include "cage/relay_board.hpp"
 #include "cage/sim/faults.hpp"
 #include "tests/cage/sim_fixture.hpp"
 
@@ -24,20 +21,6 @@ namespace {
 CageConfig with_profile(CageConfig config, const std::string& profile) {
   for (auto& axis : config.axes) axis.profile = *builtin_profile(profile);
   return config;
-}
-
-// Leaves supply x on at `current_A` through its positive relay pair, as a crashed run would, using the true
-// configuration (the supply's real scale).
-void leave_x_on(const CageConfig& truth, VirtualClock& clock, double current_A) {
-  ModbusBusPool pool(truth.bus, clock);
-  const AxisConfig& x = truth.axes[0];
-  ModbusRelayBoard board(truth.relay_boards[0], pool.bus(truth.relay_boards[0].endpoint));
-  PolarityRelays relays(board, *x.relays, x.name);
-  relays.close_pair(+1);
-  ModbusSupply supply(x, pool.bus(x.endpoint), clock);
-  supply.set_point(12.0, current_A);
-  supply.set_output(true);
-  clock.advance_s(0.5);  // the coil current settles
 }
 
 // The largest |ΔI|/Δt between successive set-point writes the simulated supply x saw after t0 (its own amps).
@@ -61,7 +44,7 @@ TEST_CASE("cage off reads the model register: an RD6006 configured as an RD6012 
   VirtualClock clock;
   const CageConfig truth = test::example_config();  // RD6006s: 1000 counts per A
   sim::SimulatedCage sim(truth, test::exact_parameters(), clock);
-  leave_x_on(sim.client_config(truth), clock, 0.463);
+  test::leave_x_on(sim.client_config(truth), clock, 0.463);
   const double t0 = clock.now_s();
 
   test::EventLog log;
@@ -87,7 +70,7 @@ TEST_CASE("cage off with an RD6012 configured as an RD6006 does not drop its cur
   VirtualClock clock;
   const CageConfig truth = with_profile(test::example_config(), "riden-rd6012");
   sim::SimulatedCage sim(truth, test::exact_parameters(), clock);
-  leave_x_on(sim.client_config(truth), clock, 3.0);
+  test::leave_x_on(sim.client_config(truth), clock, 3.0);
   const double t0 = clock.now_s();
   const auto items = force_off(sim.client_config(test::example_config()), clock);
   INFO(items[0].detail);
@@ -104,7 +87,7 @@ TEST_CASE("cage off sends the output-off blind when a supply's status read fails
   CageConfig truth = test::example_config();
   truth.bus.response_timeout_s = 0.1;
   sim::SimulatedCage sim(truth, test::exact_parameters(), clock);
-  leave_x_on(sim.client_config(truth), clock, 0.8);
+  test::leave_x_on(sim.client_config(truth), clock, 0.8);
 
   SECTION("reads refused, the write accepted: the supply ends off, and the item still says what failed") {
     sim::FaultSpec f;
@@ -124,12 +107,7 @@ TEST_CASE("cage off sends the output-off blind when a supply's status read fails
     CHECK(items[3].ok);  // relays opened
   }
   SECTION("a supply silent for good: the blind write is tried, the others are still switched off") {
-    sim::FaultSpec f;
-    f.kind = sim::FaultKind::no_reply;
-    f.target = "x";
-    f.count = 0;
-    f.after_requests = static_cast<int>(sim.stats().units[sim::unit_x].requests);
-    sim.add_fault(f);
+    test::silence_supply_x(sim);
     const auto before = sim.stats().units[sim::unit_x].requests;
     const auto items = force_off(sim.client_config(truth), clock);
     INFO(items[0].detail);

@@ -1,12 +1,17 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 // Shared set-up for the cage tests: the example configuration (cage/examples/sim.toml) served by an in-process
-// simulated cage on an ephemeral loopback port, in virtual time.
+// simulated cage on an ephemeral loopback port, in virtual time; a supply left on as a crashed run leaves it, and
+// a supply that stops answering.
 #include <string>
 #include <vector>
 
 #include "cage/cage.hpp"
 #include "cage/cage_config.hpp"
+#include "cage/modbus_bus.hpp"
+#include "cage/modbus_supply.hpp"
+#include "cage/relay_board.hpp"
+#include "cage/sim/faults.hpp"
 #include "cage/sim/simulated_cage.hpp"
 #include "common/clock.hpp"
 #include "common/toml_config.hpp"
@@ -57,6 +62,30 @@ inline bool all_off(const sim::SimulatedCage& sim) {
     if (sim.circuit(axis) != sim::Circuit::open) return false;
   }
   return true;
+}
+
+// Leaves supply x on at `current_A` through its positive relay pair, as a crashed run would, using the true
+// configuration (the supply's real scale).
+inline void leave_x_on(const CageConfig& truth, VirtualClock& clock, double current_A) {
+  ModbusBusPool pool(truth.bus, clock);
+  const AxisConfig& x = truth.axes[0];
+  ModbusRelayBoard board(truth.relay_boards[0], pool.bus(truth.relay_boards[0].endpoint));
+  PolarityRelays relays(board, *x.relays, x.name);
+  relays.close_pair(+1);
+  ModbusSupply supply(x, pool.bus(x.endpoint), clock);
+  supply.set_point(12.0, current_A);
+  supply.set_output(true);
+  clock.advance_s(0.5);  // the coil current settles
+}
+
+// Supply x answers nothing from its next request on, for good.
+inline void silence_supply_x(sim::SimulatedCage& sim) {
+  sim::FaultSpec f;
+  f.kind = sim::FaultKind::no_reply;
+  f.target = "x";
+  f.count = 0;
+  f.after_requests = static_cast<int>(sim.stats().units[sim::unit_x].requests);
+  sim.add_fault(f);
 }
 
 }  // namespace hh::cage::test

@@ -4,14 +4,13 @@
 // is 0.1 % off in one coil constant, or 0.1° off in one axis angle, fails and names the axis or the pair; the
 // honest one passes. In-process, against the realistic simulation.
 #include <cmath>
-#include <fstream>
 #include <numbers>
-#include <sstream>
 
 #include <catch2/catch.hpp>
 #include <fmt/format.h>
 
 #include "analysis/analyse.hpp"
+#include "example_inputs.hpp"
 #include "reports/results_json.hpp"
 #include "run_process.hpp"
 #include "runner/campaign_runner.hpp"
@@ -20,25 +19,15 @@
 
 using namespace hh;
 using Catch::Matchers::Contains;
+using hh::test::example_cage_stating;
+using hh::test::realistic_with_truth_scale;
 using hh::test::TempDir;
 
 namespace {
 
-std::string source_file(const std::string& relative) {
-  std::ifstream in(std::string(HARNESS_SOURCE_DIR) + "/" + relative);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 // The example cage stating its matrix to 0.01 % (what a characterisation against a reference reaches).
 std::string tight_cage() {
-  std::string text = source_file("cage/examples/sim.toml");
-  const auto from = text.find("[uncertainty]");
-  const auto to = text.find("[limits]");
-  REQUIRE(from != std::string::npos);
-  REQUIRE(to != std::string::npos);
-  return text.substr(0, from) + R"([uncertainty]
+  return example_cage_stating(R"([uncertainty]
 matrix_relative_sigma = 1e-4
 ambient_sigma_uT = [0.3, 0.3, 0.3]
 current_gain_sigma_relative = 5e-5
@@ -46,14 +35,7 @@ current_offset_sigma_A = 0.0
 current_polarity_offset_sigma_A = 5e-4
 source = "test: characterised to 0.01 %"
 
-)" + text.substr(to);
-}
-
-std::string realistic_with(const std::string& truth_scale) {
-  std::string text = source_file("scenarios/sim/realistic.toml");
-  const auto at = text.find("[cage]\n");
-  REQUIRE(at != std::string::npos);
-  return text.insert(at + 7, "truth_scale = " + truth_scale + "\n");
+)");
 }
 
 std::string scenario(const std::string& cage) {
@@ -95,7 +77,7 @@ analysis::RunAnalysis run(const TempDir& dir, const std::string& name, const std
   runner::RunRequest r;
   r.scenario_file = dir.write(name + ".toml", scenario(dir.write(name + "-cage.toml", tight_cage())));
   r.sim = true;
-  r.sim_config = dir.write(name + "-sim.toml", realistic_with(truth_scale));
+  r.sim_config = dir.write(name + "-sim.toml", realistic_with_truth_scale(truth_scale));
   r.seed = seed;
   r.out_dir = dir.path() + "/" + name;
   r.progress = false;

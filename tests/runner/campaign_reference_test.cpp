@@ -3,8 +3,6 @@
 // judged against it, and a mis-characterised cage failing every sensor. In-process, against the realistic
 // simulation, whose true coil matrix is drawn from the cage file's own [uncertainty] statement.
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
 #include <catch2/catch.hpp>
 #include <fmt/format.h>
@@ -12,6 +10,7 @@
 #include "analysis/analyse.hpp"
 #include "cage/scalar_characterization.hpp"
 #include "common/errors.hpp"
+#include "example_inputs.hpp"
 #include "reports/html_report.hpp"
 #include "reports/results_json.hpp"
 #include "run_process.hpp"
@@ -21,41 +20,24 @@
 
 using namespace hh;
 using Catch::Matchers::Contains;
+using hh::test::example_cage_stating;
+using hh::test::realistic_with_truth_scale;
 using hh::test::TempDir;
 
 namespace {
 
-std::string source_file(const std::string& relative) {
-  std::ifstream in(std::string(HARNESS_SOURCE_DIR) + "/" + relative);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-// The example cage with its [uncertainty] replaced: the coil matrix stated to 0.05 % (relative, per element).
-std::string cage_stating(const std::string& uncertainty) {
-  std::string text = source_file("cage/examples/sim.toml");
-  const auto from = text.find("[uncertainty]");
-  const auto to = text.find("[limits]");
-  REQUIRE(from != std::string::npos);
-  REQUIRE(to != std::string::npos);
-  return text.substr(0, from) + uncertainty + "\n" + text.substr(to);
-}
+// The example cage's [uncertainty]: the coil matrix stated to 0.05 % (relative, per element).
 const std::string kStated005 = R"([uncertainty]
 matrix_relative_sigma = 0.0005
 ambient_sigma_uT = [0.3, 0.3, 0.3]
 current_gain_sigma_relative = 2e-4
 current_offset_sigma_A = 7e-4
 source = "test: 0.05 % per element"
+
 )";
 
 // The realistic profile, its true coil constants scaled by `scale` (1: the statement is honest).
-std::string realistic_scaled(double scale) {
-  std::string text = source_file("scenarios/sim/realistic.toml");
-  const auto at = text.find("[cage]\n");
-  REQUIRE(at != std::string::npos);
-  return text.insert(at + 7, fmt::format("truth_scale = {}\n", scale));
-}
+std::string realistic_scaled(double scale) { return realistic_with_truth_scale(fmt::format("{}", scale)); }
 
 std::string scenario(const std::string& cage, const std::string& reference) {
   return fmt::format(R"([campaign]
@@ -139,7 +121,7 @@ class FailingReference final : public sensors::ScalarReference {
 
 TEST_CASE("a cage 0.5 % off a configuration that states 0.05 % fails every sensor, naming the cage", "[runner]") {
   TempDir dir;
-  const Campaign c = run(dir, "off", cage_stating(kStated005), 1.005, 1);
+  const Campaign c = run(dir, "off", example_cage_stating(kStated005), 1.005, 1);
   REQUIRE(c.outcome.status() == store::RunStatus::complete);
   const nlohmann::json& k = c.results.at("cage").at("consistency");
   CHECK_FALSE(k.at("consistent").get<bool>());
@@ -194,7 +176,7 @@ TEST_CASE("the same cage with its uncertainty stated honestly is consistent in m
   int consistent = 0;
   std::vector<double> p;
   for (std::uint64_t seed = 1; seed <= 6; ++seed) {
-    const Campaign c = run(dir, fmt::format("honest{}", seed), cage_stating(kStated005), 1.0, seed);
+    const Campaign c = run(dir, fmt::format("honest{}", seed), example_cage_stating(kStated005), 1.0, seed);
     REQUIRE(c.outcome.status() == store::RunStatus::complete);
     const nlohmann::json& k = c.results.at("cage").at("consistency");
     p.push_back(k.at("chi2_p").get<double>());
@@ -207,9 +189,7 @@ TEST_CASE("the same cage with its uncertainty stated honestly is consistent in m
 TEST_CASE("without a reference the accuracy is relative to the configured cage and no cage check is made",
           "[runner]") {
   TempDir dir;
-  std::string text = source_file("cage/examples/sim.toml");
-  text = text.substr(0, text.find("[uncertainty]")) + text.substr(text.find("[limits]"));
-  const Campaign c = run(dir, "plain", text, 1.005, 2, "");
+  const Campaign c = run(dir, "plain", example_cage_stating(""), 1.005, 2, "");
   REQUIRE(c.outcome.status() == store::RunStatus::complete);
   CHECK(c.results.at("cage").at("consistency").is_null());
   const nlohmann::json& rm = c.results.at("sensors").at("rm3100");
@@ -224,7 +204,7 @@ TEST_CASE("without a reference the accuracy is relative to the configured cage a
 TEST_CASE("a reference that fails mid-run stops the run safely, keeps what was committed, and resumes", "[runner]") {
   TempDir dir;
   runner::RunRequest r;
-  const std::string cage = dir.write("cage.toml", cage_stating(kStated005));
+  const std::string cage = dir.write("cage.toml", example_cage_stating(kStated005));
   r.scenario_file = dir.write("s.toml", scenario(cage, kReference));
   r.sim = true;
   r.out_dir = dir.path() + "/run";
@@ -273,7 +253,8 @@ TEST_CASE("an unexpected error mid-run still ends the run through the safe stop,
   // past close_campaign: no safe-stop event, the run left `running`.
   TempDir dir;
   runner::RunRequest r;
-  r.scenario_file = dir.write("s.toml", scenario(dir.write("cage.toml", cage_stating(kStated005)), kReference));
+  r.scenario_file =
+      dir.write("s.toml", scenario(dir.write("cage.toml", example_cage_stating(kStated005)), kReference));
   r.sim = true;
   r.out_dir = dir.path() + "/run";
   r.progress = false;
@@ -309,7 +290,7 @@ TEST_CASE("a malformed [campaign.reference] is refused before anything exists, n
   r.sim = true;
   r.out_dir = dir.path() + "/run";
   r.progress = false;
-  const std::string cage = dir.write("cage.toml", cage_stating(kStated005));
+  const std::string cage = dir.write("cage.toml", example_cage_stating(kStated005));
   r.scenario_file =
       dir.write("a.toml", scenario(cage, "[campaign.reference]\nconnection = \"serial:/dev/ttyUSB1?baud=12345\"\n"));
   CHECK_THROWS_WITH(runner::run_campaign(r),

@@ -9,6 +9,7 @@
 #include "common/errors.hpp"
 #include "common/file_text.hpp"
 #include "common/sha256.hpp"
+#include "example_inputs.hpp"
 #include "run_process.hpp"
 #include "runner/campaign_runner.hpp"
 #include "runner/campaign_sim_config.hpp"
@@ -16,13 +17,8 @@
 
 using namespace hh;
 using Catch::Matchers::Contains;
+using hh::test::source_file;
 using hh::test::TempDir;
-
-namespace {
-std::string source_text(const std::string& relative) {
-  return hh::read_text_file(std::string(HARNESS_SOURCE_DIR) + "/" + relative);
-}
-}  // namespace
 
 TEST_CASE("the ideal profile is the built-in simulation, value for value", "[runner][sim]") {
   const runner::CampaignSimConfig ideal = runner::load_sim_profile("ideal");
@@ -66,7 +62,7 @@ TEST_CASE("every profile parses, the compiled-in text is the file's", "[runner][
   for (const auto& p : runner::sim_profiles()) {
     const runner::CampaignSimConfig c = runner::load_sim_profile(p.name);
     CHECK(c.profile == p.name);
-    CHECK(c.text == source_text("scenarios/sim/" + std::string(p.name) + ".toml"));
+    CHECK(c.text == source_file("scenarios/sim/" + std::string(p.name) + ".toml"));
   }
   CHECK(runner::choose_campaign_sim_config(std::nullopt, std::nullopt).profile == "realistic");
   CHECK_THROWS_WITH(runner::load_sim_profile("gentle"), Contains("no such simulation profile") && Contains("harsh"));
@@ -120,7 +116,7 @@ fields_uT = [[10, 0, 0], [0, -20, 5], [30, 10, -10]]
   REQUIRE(o.status() == hh::store::RunStatus::complete);
   const store::RunStore s = store::RunStore::open(dir.path() + "/run");
   CHECK(s.meta("sim_profile") == "realistic");
-  CHECK(s.meta("sim_profile_sha256") == sha256_hex(source_text("scenarios/sim/realistic.toml")));
+  CHECK(s.meta("sim_profile_sha256") == sha256_hex(source_file("scenarios/sim/realistic.toml")));
   const auto mmc = s.samples(hh::SensorKind::mmc5983);
   REQUIRE_FALSE(mmc.empty());
   for (const auto& sample : mmc) {
