@@ -90,7 +90,7 @@ AmbientSteps ambient_steps(const std::vector<CalibratedSensor>& sensors, const R
     const Eigen::Vector3d s = sigma.cwiseMax((checks[k].variance + checks[k + 1].variance).cwiseSqrt());
     const double multiple = (e[k].cwiseAbs().array() / s.array()).maxCoeff();
     if (!(multiple > kAmbientStepSigma)) continue;
-    AmbientStep step;
+    DetectedAmbientStep step;
     step.check_before = checks[k].index;
     step.check_after = checks[k + 1].index;
     step.t_before_s = checks[k].t;

@@ -59,7 +59,7 @@ struct SettleCheck {
 };
 
 // A jump of the ambient field between two consecutive ambient checks beyond their noise and the drift.
-struct AmbientStep {
+struct DetectedAmbientStep {
   int check_before = 0, check_after = 0;              // set-point indices of the two checks
   double t_before_s = 0, t_after_s = 0;               // their mid times
   Eigen::Vector3d jump_uT = Eigen::Vector3d::Zero();  // difference minus the typical difference
@@ -70,7 +70,7 @@ struct AmbientSteps {
   std::size_t n_checks = 0;
   double threshold_sigma = 0;
   Eigen::Vector3d sigma_uT = Eigen::Vector3d::Zero();  // σ of a difference of consecutive checks, per axis
-  std::vector<AmbientStep> steps;
+  std::vector<DetectedAmbientStep> steps;
   std::vector<int> affected_setpoints;  // set points between the two checks of a step (marked, not excluded)
 };
 

@@ -29,8 +29,8 @@ Eigen::Matrix3d gram_of(const Params& p) {
   return g;
 }
 
-CoilGeometry geometry_of_gram(const Eigen::Matrix3d& g) {
-  CoilGeometry out;
+CoilConstantsAndAngles geometry_of_gram(const Eigen::Matrix3d& g) {
+  CoilConstantsAndAngles out;
   for (int j = 0; j < 3; ++j) out.coil_constant_uT_per_A(j) = std::sqrt(g(j, j));
   for (std::size_t q = 0; q < 3; ++q) {
     const int a = pairs[q][0];
@@ -41,7 +41,7 @@ CoilGeometry geometry_of_gram(const Eigen::Matrix3d& g) {
   return out;
 }
 
-Eigen::Matrix<double, 6, 1> geometry_vector(const CoilGeometry& g) {
+Eigen::Matrix<double, 6, 1> geometry_vector(const CoilConstantsAndAngles& g) {
   Eigen::Matrix<double, 6, 1> v;
   v << g.coil_constant_uT_per_A, g.orthogonality_rad;
   return v;
@@ -96,7 +96,7 @@ Eigen::Matrix3d matrix_of(const Eigen::Matrix<double, 9, 1>& v) {
 
 }  // namespace
 
-CoilGeometry coil_geometry(const Eigen::Matrix3d& coil_matrix_uT_per_A) {
+CoilConstantsAndAngles coil_constants_and_angles(const Eigen::Matrix3d& coil_matrix_uT_per_A) {
   return geometry_of_gram(coil_matrix_uT_per_A.transpose() * coil_matrix_uT_per_A);
 }
 
@@ -249,7 +249,7 @@ CageConsistency check_cage_consistency(const CageConfig& config, const std::vect
   out.fit = fit_scalar_coil_model(points, c);
   out.uncertainty_stated = stated.has_value();
 
-  const CoilGeometry configured = coil_geometry(c);
+  const CoilConstantsAndAngles configured = coil_constants_and_angles(c);
   // Errors in ppm (coil constants, relative to the configured ones) and arcsec.
   Eigen::Matrix<double, 6, 6> to_units = Eigen::Matrix<double, 6, 6>::Zero();
   for (int j = 0; j < 3; ++j) to_units(j, j) = 1e6 / configured.coil_constant_uT_per_A(j);
@@ -259,7 +259,7 @@ CageConsistency check_cage_consistency(const CageConfig& config, const std::vect
   Eigen::Matrix<double, 6, 6> cov = to_units * out.fit.geometry_covariance * to_units;
   if (stated) {
     const std::function<Eigen::Matrix<double, 6, 1>(const Eigen::Matrix<double, 9, 1>&)> geometry =
-        [](const Eigen::Matrix<double, 9, 1>& v) { return geometry_vector(coil_geometry(matrix_of(v))); };
+        [](const Eigen::Matrix<double, 9, 1>& v) { return geometry_vector(coil_constants_and_angles(matrix_of(v))); };
     const Eigen::Matrix<double, 6, 9> j = numeric_jacobian<9, 6>(geometry, vec_of(c));
     Eigen::Matrix<double, 6, 6> cage = j * stated->coil_matrix_covariance() * j.transpose();
     // A supply's gain error scales its axis's coil constant as the field sees it.

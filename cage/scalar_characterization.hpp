@@ -26,16 +26,18 @@ struct ScalarPoint {
   double sigma_uT = 0;                                   // its standard uncertainty (1σ), > 0
 };
 
-// The coil geometry |B| determines. Angle pairs in the order (x, y), (x, z), (y, z); the orthogonality error of
-// a pair is its angle minus 90° (positive: the axes open wider than a right angle).
-struct CoilGeometry {
+// The coil geometry |B| determines: each pair's coil constant and the angles between the coil axes (the
+// simulator's physical layout of the pairs is cage::sim::CoilPairLayout). Angle pairs in the order (x, y), (x, z),
+// (y, z); the orthogonality error of a pair is its angle minus 90° (positive: the axes open wider than a right
+// angle).
+struct CoilConstantsAndAngles {
   Eigen::Vector3d coil_constant_uT_per_A = Eigen::Vector3d::Zero();  // |C(:, j)|
   Eigen::Vector3d orthogonality_rad = Eigen::Vector3d::Zero();
 };
-[[nodiscard]] CoilGeometry coil_geometry(const Eigen::Matrix3d& coil_matrix_uT_per_A);
+[[nodiscard]] CoilConstantsAndAngles coil_constants_and_angles(const Eigen::Matrix3d& coil_matrix_uT_per_A);
 
 struct ScalarCoilFit {
-  CoilGeometry geometry;
+  CoilConstantsAndAngles geometry;
   // Covariance of (coil constants (µT/A), orthogonality (rad)), 6x6.
   Eigen::Matrix<double, 6, 6> geometry_covariance = Eigen::Matrix<double, 6, 6>::Zero();
   Eigen::Vector3d coil_constant_sigma_uT_per_A = Eigen::Vector3d::Zero();

@@ -48,7 +48,7 @@ struct CharacterizeOptions {
 };
 
 void print_fit(const cage::CoilModelFit& fit, const cage::CageConfig& config, const std::string& reference,
-               const cage::sim::SimTruth* truth, double now_s) {
+               const cage::sim::SimulatedCageTruth* truth, double now_s) {
   diag::print(stdout, "characterised cage '{}' against '{}': {} points, residual RMS [{:.4f}, {:.4f}, {:.4f}] µT\n",
               config.name, reference, fit.points, fit.residual_rms_uT.x(), fit.residual_rms_uT.y(),
               fit.residual_rms_uT.z());

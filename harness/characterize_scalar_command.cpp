@@ -34,8 +34,8 @@ void progress_line(std::size_t done, std::size_t total, const cage::ScalarPoint&
 }
 
 void print_result(const cage::ScalarCoilFit& fit, const cage::CageConfig& config, const std::string& name,
-                  const cage::CageConsistency& consistency, const cage::sim::SimTruth* truth) {
-  const cage::CoilGeometry configured = cage::coil_geometry(config.coil_matrix_uT_per_A);
+                  const cage::CageConsistency& consistency, const cage::sim::SimulatedCageTruth* truth) {
+  const cage::CoilConstantsAndAngles configured = cage::coil_constants_and_angles(config.coil_matrix_uT_per_A);
   diag::print(stdout,
               "scalar characterisation of cage '{}' against {}: {} points, |B| residual RMS {:.3f} nT, chi2 {:.1f} "
               "for {} dof (p = {:.3g})\n",
@@ -56,7 +56,7 @@ void print_result(const cage::ScalarCoilFit& fit, const cage::CageConfig& config
               consistency.consistent ? "consistent" : "NOT consistent", consistency.chi2, consistency.chi2_p,
               consistency.basis);
   if (truth) {
-    const cage::CoilGeometry t = cage::coil_geometry(truth->coil_matrix_uT_per_A);
+    const cage::CoilConstantsAndAngles t = cage::coil_constants_and_angles(truth->coil_matrix_uT_per_A);
     diag::print(stdout,
                 "simulator truth: coil constants [{:.5f}, {:.5f}, {:.5f}] µT/A, orthogonality [{:+.1f}, {:+.1f}, "
                 "{:+.1f}] arcsec (supply gains [{:.6f}, {:.6f}, {:.6f}] scale what the fit sees)\n",

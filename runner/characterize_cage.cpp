@@ -97,7 +97,7 @@ CharacterizeResult characterize_cage(const CharacterizeRequest& request, cage::E
   return result;
 }
 
-FitErrors fit_errors(const cage::CoilModelFit& fit, const cage::sim::SimTruth& t, double t_s) {
+FitErrors fit_errors(const cage::CoilModelFit& fit, const cage::sim::SimulatedCageTruth& t, double t_s) {
   // What the fit can recover: the coil matrix as seen through each supply's gain error, and the ambient now.
   Eigen::Matrix3d seen = t.coil_matrix_uT_per_A;
   for (int j = 0; j < 3; ++j) seen.col(j) *= t.supplies[static_cast<std::size_t>(j)].gain;

@@ -38,8 +38,8 @@ struct CharacterizeResult {
   std::vector<cage::CharacterizationPoint> points;
   cage::CoilModelFit fit;
   std::string reference_name;
-  std::optional<cage::sim::SimTruth> truth;  // simulated cages: what the fit should recover
-  double end_time_s = 0;                     // Clock time at the end (the truth's ambient drifts)
+  std::optional<cage::sim::SimulatedCageTruth> truth;  // simulated cages: what the fit should recover
+  double end_time_s = 0;                               // Clock time at the end (the truth's ambient drifts)
 };
 
 // Runs the design and fits it. hh::InputError for a bad calibration or simulation config, or "truth" in the
@@ -53,6 +53,7 @@ struct FitErrors {
   double matrix_uT_per_A = 0;
   double ambient_uT = 0;
 };
-[[nodiscard]] FitErrors fit_errors(const cage::CoilModelFit& fit, const cage::sim::SimTruth& truth, double t_s);
+[[nodiscard]] FitErrors fit_errors(const cage::CoilModelFit& fit, const cage::sim::SimulatedCageTruth& truth,
+                                   double t_s);
 
 }  // namespace hh::runner

@@ -31,7 +31,7 @@ struct ScalarCharacterizeResult {
   cage::ScalarCoilFit fit;
   cage::CageConsistency consistency;  // the configured cage against the reference's |B|
   std::string reference_name;
-  std::optional<cage::sim::SimTruth> truth;  // simulated cages: what the fit should recover
+  std::optional<cage::sim::SimulatedCageTruth> truth;  // simulated cages: what the fit should recover
 };
 
 // Runs the scalar design and fits it. hh::InputError for a bad spec or simulation options; hh::HardwareError

@@ -15,7 +15,7 @@
 #include "sensors/mcp2221_bridge.hpp"
 #include "sensors/mmc5983_driver.hpp"
 #include "sensors/rm3100_driver.hpp"
-#include "sensors/sim/sensor_truth.hpp"
+#include "sensors/sim/chip_truth.hpp"
 #include "sensors/sim/sim_bench.hpp"
 
 namespace hh::runner {
@@ -116,8 +116,8 @@ void Rig::initialise_sensors() {
   for (auto& [name, driver] : sensors_) driver->initialise();
 }
 
-std::vector<sensors::sim::SensorTruth> Rig::simulated_sensor_truth() const {
-  return sim_bench_ ? sim_bench_->truth() : std::vector<sensors::sim::SensorTruth>{};
+std::vector<sensors::sim::ChipTruth> Rig::simulated_sensor_truth() const {
+  return sim_bench_ ? sim_bench_->truth() : std::vector<sensors::sim::ChipTruth>{};
 }
 
 Eigen::Vector3d Rig::true_field_uT(double t_s) const {

@@ -21,7 +21,7 @@
 #include "runner/campaign_sim_config.hpp"
 #include "runner/rig_spec.hpp"
 #include "sensors/magnetometer.hpp"
-#include "sensors/sim/sensor_truth.hpp"
+#include "sensors/sim/chip_truth.hpp"
 #include "store/sim_truth.hpp"
 
 namespace hh::cage::sim {
@@ -80,7 +80,7 @@ class Rig {
   [[nodiscard]] Eigen::Vector3d simulated_coil_currents_A() const;
   [[nodiscard]] bool simulated_output_on() const;
   // Simulation only: the true parameters of every chip on the simulated bus (empty in the lab).
-  [[nodiscard]] std::vector<sensors::sim::SensorTruth> simulated_sensor_truth() const;
+  [[nodiscard]] std::vector<sensors::sim::ChipTruth> simulated_sensor_truth() const;
 
  private:
   Rig() = default;

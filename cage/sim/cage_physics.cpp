@@ -15,7 +15,7 @@ constexpr std::size_t max_segments = 256;
 constexpr std::size_t max_events = 200000;
 }  // namespace
 
-Eigen::Vector3d SimTruth::ambient_uT(double t_s) const {
+Eigen::Vector3d SimulatedCageTruth::ambient_uT(double t_s) const {
   Eigen::Vector3d b = ambient_base_uT;
   const double w = 2 * std::numbers::pi / ambient_drift_period_s;
   for (int k = 0; k < 3; ++k)

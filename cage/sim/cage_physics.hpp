@@ -37,7 +37,8 @@ struct SupplyTruth {
   [[nodiscard]] double tau_s() const { return inductance_H / resistance_ohm; }
 };
 
-struct SimTruth {
+// The simulated cage's true parameters while it runs (the run's record of them is store::CageTruth).
+struct SimulatedCageTruth {
   std::uint64_t seed = 0;
   Eigen::Matrix3d coil_matrix_uT_per_A = Eigen::Matrix3d::Zero();
   Eigen::Vector3d ambient_base_uT = Eigen::Vector3d::Zero();  // configured (or lab) ambient + offset
@@ -48,14 +49,14 @@ struct SimTruth {
   double start_s = 0;  // Clock time the drift is measured from
   std::array<SupplyTruth, 3> supplies;
   Eigen::Vector3d ambient_error_uT = Eigen::Vector3d::Zero();  // the per-seed draw (part of ambient_offset_uT)
-  std::vector<AmbientStep> ambient_steps;
+  std::vector<SimulatedAmbientStep> ambient_steps;
   double ambient_random_walk_uT_per_sqrt_h = 0;
   double mains_pickup_uT = 0, mains_hz = 50;
   Eigen::Vector3d mains_phase_rad = Eigen::Vector3d::Zero();
   double eddy_fraction = 0, eddy_tau_s = 0;
   double supply_ripple_A = 0, supply_ripple_hz = 100, supply_noise_A = 0;
   Eigen::Vector3d truth_scale = Eigen::Vector3d::Ones();
-  std::optional<CoilGeometry> geometry;
+  std::optional<CoilPairLayout> geometry;
   // The true ambient at a time (µT, cage frame), without the random walk (CagePhysics::random_walk_uT).
   [[nodiscard]] Eigen::Vector3d ambient_uT(double t_s) const;
 };
@@ -110,7 +111,7 @@ class CagePhysics {
   [[nodiscard]] Eigen::Vector3d random_walk_uT(double t_s) const { return walk_.at(t_s); }
   // The currents' field-equivalent: the coil currents less the eddy currents' opposition to recent steps.
   [[nodiscard]] Eigen::Vector3d field_currents_A(double t_s) const;
-  [[nodiscard]] const SimTruth& truth() const { return truth_; }
+  [[nodiscard]] const SimulatedCageTruth& truth() const { return truth_; }
   [[nodiscard]] PhysicsStats stats() const;
   [[nodiscard]] std::vector<SimEvent> events() const;
   [[nodiscard]] Circuit circuit(int axis) const;
@@ -138,7 +139,7 @@ class CagePhysics {
   void log(SimEvent e);
 
   mutable std::mutex mutex_;
-  SimTruth truth_;
+  SimulatedCageTruth truth_;
   std::array<AxisState, 3> axes_;
   std::vector<bool> relays_;
   PhysicsStats stats_;

@@ -52,7 +52,7 @@ Eigen::Vector3d pair_field_T(CoilShape shape, double size_m, double spacing_m, c
   return loop_field_T(shape, size_m, spacing_m / 2, p) + loop_field_T(shape, size_m, -spacing_m / 2, p);
 }
 
-Eigen::Matrix3d relative_coil_field(const CoilGeometry& g, const Eigen::Vector3d& p) {
+Eigen::Matrix3d relative_coil_field(const CoilPairLayout& g, const Eigen::Vector3d& p) {
   Eigen::Matrix3d m;
   for (int j = 0; j < 3; ++j) {
     const double centre = pair_field_T(g.shape, g.size_m(j), g.spacing_m(j), Eigen::Vector3d::Zero()).z();
@@ -61,7 +61,7 @@ Eigen::Matrix3d relative_coil_field(const CoilGeometry& g, const Eigen::Vector3d
   return m;
 }
 
-Eigen::Matrix3d coil_matrix_at(const Eigen::Matrix3d& c, const CoilGeometry& g, const Eigen::Vector3d& p) {
+Eigen::Matrix3d coil_matrix_at(const Eigen::Matrix3d& c, const CoilPairLayout& g, const Eigen::Vector3d& p) {
   const Eigen::Matrix3d rel = relative_coil_field(g, p);
   Eigen::Matrix3d out;
   for (int j = 0; j < 3; ++j) {

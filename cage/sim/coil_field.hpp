@@ -9,7 +9,9 @@ namespace hh::cage::sim {
 
 enum class CoilShape { square, circular };
 
-struct CoilGeometry {
+// How the coil pairs are built, for the Biot–Savart field (what a scalar characterisation measures of them is
+// cage::CoilConstantsAndAngles).
+struct CoilPairLayout {
   CoilShape shape = CoilShape::square;
   Eigen::Vector3d size_m{1, 1, 1};                    // side (square) or diameter (circular) of the X, Y, Z pairs
   Eigen::Vector3d spacing_m{0.5445, 0.5445, 0.5445};  // distance between the two coils of each pair
@@ -25,11 +27,11 @@ struct CoilGeometry {
 
 // Column j: the field of pair j (axis along cage axis j) at position p (m, cage frame, from the centre),
 // divided by that pair's axial field at the centre. Identity at p = 0.
-[[nodiscard]] Eigen::Matrix3d relative_coil_field(const CoilGeometry& geometry, const Eigen::Vector3d& p);
+[[nodiscard]] Eigen::Matrix3d relative_coil_field(const CoilPairLayout& geometry, const Eigen::Vector3d& p);
 
 // The coil matrix a sensor at p sees: each column of the centre matrix C keeps its magnitude and direction
 // (a non-orthogonal pair stays tilted) and takes on the pair's relative field at p.
-[[nodiscard]] Eigen::Matrix3d coil_matrix_at(const Eigen::Matrix3d& centre_matrix, const CoilGeometry& geometry,
+[[nodiscard]] Eigen::Matrix3d coil_matrix_at(const Eigen::Matrix3d& centre_matrix, const CoilPairLayout& geometry,
                                              const Eigen::Vector3d& p);
 
 }  // namespace hh::cage::sim

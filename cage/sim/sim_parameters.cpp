@@ -60,7 +60,7 @@ SimParameters SimParameters::from_section(const TomlSection& s) {
     if (!s.has("coil_size_m") || !s.has("coil_spacing_m"))
       s.fail(s.has("coil_size_m") ? "coil_size_m" : "coil_spacing_m",
              "coil geometry needs coil_size_m and coil_spacing_m (and coil_shape, default \"square\")");
-    CoilGeometry g;
+    CoilPairLayout g;
     g.shape = s.has("coil_shape") && s.choice("coil_shape", {"square", "circular"}) == "circular"
                   ? CoilShape::circular
                   : CoilShape::square;

@@ -42,7 +42,7 @@ struct SimParameters {
   // The true matrix's columns scaled by these (a cage whose stated constants are wrong on purpose).
   Eigen::Vector3d truth_scale = Eigen::Vector3d::Ones();
   double coil_nonorthogonality_sigma_deg = 0;  // each pair's axis tilted by N(0, σ) in both directions
-  std::optional<CoilGeometry> geometry;        // none: a homogeneous field (every sensor sees the centre)
+  std::optional<CoilPairLayout> geometry;      // none: a homogeneous field (every sensor sees the centre)
   // A further offset, N(0, σ) per supply, that only the negative polarity carries (relay contacts, a bipolar
   // supply's zero crossing).
   double supply_polarity_offset_error_A = 0;

@@ -84,7 +84,7 @@ class SimulatedCage {
     return physics_.coil_matrix_at(position_m);
   }
   [[nodiscard]] Eigen::Vector3d true_coil_currents_A(double t_s) const { return physics_.coil_currents_A(t_s); }
-  [[nodiscard]] const SimTruth& truth() const { return physics_.truth(); }
+  [[nodiscard]] const SimulatedCageTruth& truth() const { return physics_.truth(); }
   [[nodiscard]] const SimParameters& parameters() const { return params_; }
   [[nodiscard]] SimStats stats() const;
   [[nodiscard]] std::vector<SimEvent> events() const { return physics_.events(); }

@@ -64,9 +64,9 @@ Eigen::Vector3d axis_angles_deg(const Eigen::Matrix3d& m) {
   return {angle(0, 1), angle(1, 2), angle(2, 0)};
 }
 
-std::vector<AmbientStep> draw_ambient_steps(double start_s, double horizon_s, double rate_per_h, double sigma_uT,
-                                            std::mt19937_64& rng) {
-  std::vector<AmbientStep> steps;
+std::vector<SimulatedAmbientStep> draw_ambient_steps(double start_s, double horizon_s, double rate_per_h,
+                                                     double sigma_uT, std::mt19937_64& rng) {
+  std::vector<SimulatedAmbientStep> steps;
   if (rate_per_h <= 0 || sigma_uT <= 0) return steps;
   std::exponential_distribution<double> wait(rate_per_h / 3600.0);
   for (double t = start_s + wait(rng); t < start_s + horizon_s; t += wait(rng))

@@ -26,14 +26,17 @@ namespace hh::cage::sim {
 // Angles (degrees) between the coil axes of a matrix: [XY, YZ, ZX]; 90 each for an orthogonal cage.
 [[nodiscard]] Eigen::Vector3d axis_angles_deg(const Eigen::Matrix3d& matrix);
 
-struct AmbientStep {
+// A step the simulator puts into the true ambient (what the analysis finds between ambient checks is
+// analysis::DetectedAmbientStep).
+struct SimulatedAmbientStep {
   double t_s = 0;  // Clock time
   Eigen::Vector3d delta_uT = Eigen::Vector3d::Zero();
 };
 // Steps of a Poisson process (rate per hour) from start_s to start_s + horizon_s, each N(0, sigma_uT) per
 // component: a car parked by the lab, a lift stopping at the floor.
-[[nodiscard]] std::vector<AmbientStep> draw_ambient_steps(double start_s, double horizon_s, double rate_per_h,
-                                                          double sigma_uT, std::mt19937_64& rng);
+[[nodiscard]] std::vector<SimulatedAmbientStep> draw_ambient_steps(double start_s, double horizon_s,
+                                                                   double rate_per_h, double sigma_uT,
+                                                                   std::mt19937_64& rng);
 
 // A three-axis random walk with diffusion sigma_uT_per_sqrt_h (the σ of the change over one hour), sampled
 // on a 1 s grid and interpolated linearly, extended on demand from its own generator (thread-safe).

@@ -6,7 +6,7 @@ add_library(hh_sensors_sim STATIC
   faults.cpp
   field_source.cpp
   sensor_physics.cpp
-  sensor_truth.cpp
+  chip_truth.cpp
   register_chip.cpp
   rm3100_model.cpp
   mmc5983_model.cpp

@@ -173,8 +173,8 @@ void Mmc5983Model::write_register(std::uint8_t reg, std::uint8_t value) {
   }
 }
 
-SensorTruth Mmc5983Model::truth() const {
-  SensorTruth t = physics_.truth(SensorKind::mmc5983, 0x30, params_.seed, fault(), now_s());
+ChipTruth Mmc5983Model::truth() const {
+  ChipTruth t = physics_.truth(SensorKind::mmc5983, 0x30, params_.seed, fault(), now_s());
   if (params_.hysteresis_threshold_uT > 0) {
     t.hysteresis_threshold_uT = params_.hysteresis_threshold_uT;
     t.hysteresis_offset_uT = params_.hysteresis_offset_uT;

@@ -11,9 +11,9 @@
 #include <optional>
 
 #include "sensors/mmc5983_registers.hpp"
+#include "sensors/sim/chip_truth.hpp"
 #include "sensors/sim/register_chip.hpp"
 #include "sensors/sim/sensor_physics.hpp"
-#include "sensors/sim/sensor_truth.hpp"
 
 namespace hh::sensors::sim {
 
@@ -40,7 +40,7 @@ class Mmc5983Model final : public RegisterChip {
  public:
   Mmc5983Model(const Clock& clock, FieldSource field, Mmc5983ModelParams params);
 
-  [[nodiscard]] SensorTruth truth() const;
+  [[nodiscard]] ChipTruth truth() const;
   [[nodiscard]] const Mmc5983ModelParams& params() const { return params_; }
   [[nodiscard]] std::uint64_t conversions() const { return conversions_; }
   [[nodiscard]] double temperature_at_C(double t_s) const;

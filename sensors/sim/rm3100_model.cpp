@@ -213,8 +213,8 @@ void Rm3100Model::write_register(std::uint8_t reg, std::uint8_t value) {
   }
 }
 
-SensorTruth Rm3100Model::truth() const {
-  SensorTruth t = physics_.truth(SensorKind::rm3100, params_.address, params_.seed, fault(), now_s());
+ChipTruth Rm3100Model::truth() const {
+  ChipTruth t = physics_.truth(SensorKind::rm3100, params_.address, params_.seed, fault(), now_s());
   t.noise_uT_rms = noise_uT_rms();
   for (int axis = 0; axis < 3; ++axis) t.lsb_uT[axis] = 1.0 / r::gain_counts_per_uT(cycle_count(axis));
   t.saturation_uT = params_.saturation_uT;

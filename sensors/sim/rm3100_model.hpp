@@ -9,9 +9,9 @@
 #include <optional>
 
 #include "sensors/rm3100_registers.hpp"
+#include "sensors/sim/chip_truth.hpp"
 #include "sensors/sim/register_chip.hpp"
 #include "sensors/sim/sensor_physics.hpp"
-#include "sensors/sim/sensor_truth.hpp"
 
 namespace hh::sensors::sim {
 
@@ -33,7 +33,7 @@ class Rm3100Model final : public RegisterChip {
  public:
   Rm3100Model(const Clock& clock, FieldSource field, Rm3100ModelParams params);
 
-  [[nodiscard]] SensorTruth truth() const;
+  [[nodiscard]] ChipTruth truth() const;
   [[nodiscard]] const Rm3100ModelParams& params() const { return params_; }
   [[nodiscard]] std::uint64_t conversions() const { return conversions_; }
   // Per-axis noise (µT RMS) at the cycle counts in the registers.

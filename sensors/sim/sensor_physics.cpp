@@ -140,9 +140,9 @@ double SensorPhysics::flicker(int axis, double t_s, double sigma_uT, double band
   return flicker_[static_cast<std::size_t>(axis)].at(t_s);
 }
 
-SensorTruth SensorPhysics::truth(SensorKind sensor, std::uint8_t address, std::uint64_t seed, const FaultPlan& fault,
-                                 double now_s) const {
-  SensorTruth t;
+ChipTruth SensorPhysics::truth(SensorKind sensor, std::uint8_t address, std::uint64_t seed, const FaultPlan& fault,
+                               double now_s) const {
+  ChipTruth t;
   t.sensor = sensor;
   t.address = address;
   t.seed = seed;

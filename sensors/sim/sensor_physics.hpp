@@ -14,9 +14,9 @@
 
 #include <Eigen/Core>
 
+#include "sensors/sim/chip_truth.hpp"
 #include "sensors/sim/faults.hpp"
 #include "sensors/sim/field_source.hpp"
-#include "sensors/sim/sensor_truth.hpp"
 
 namespace hh::sensors::sim {
 
@@ -105,8 +105,8 @@ class SensorPhysics {
   // The reading model in the cage frame: reading = K·B_cage + b with K = S·R, b = h (at 25 °C, linear part).
   [[nodiscard]] Eigen::Matrix3d K() const { return mounting_.soft_iron * mounting_.sensor_from_cage; }
   // The truth record's mounting part (R, S, h, K, b), the imperfections, the chip's identity and fault.
-  [[nodiscard]] SensorTruth truth(SensorKind sensor, std::uint8_t address, std::uint64_t seed, const FaultPlan& fault,
-                                  double now_s) const;
+  [[nodiscard]] ChipTruth truth(SensorKind sensor, std::uint8_t address, std::uint64_t seed, const FaultPlan& fault,
+                                double now_s) const;
 
  private:
   MountingParams mounting_;

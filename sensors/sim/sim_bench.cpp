@@ -19,8 +19,8 @@ SimBench::SimBench(const SensorSimConfig& config, Clock& clock, const FieldAtPos
   bridge_ = std::make_unique<Mcp2221Bridge>(std::move(device), clock, bridge_options);
 }
 
-std::vector<SensorTruth> SimBench::truth() const {
-  std::vector<SensorTruth> out;
+std::vector<ChipTruth> SimBench::truth() const {
+  std::vector<ChipTruth> out;
   if (rm3100_) out.push_back(rm3100_->truth());
   if (mmc5983_) out.push_back(mmc5983_->truth());
   return out;

@@ -26,7 +26,7 @@ class SimBench {
   [[nodiscard]] Rm3100Model* rm3100() { return rm3100_; }     // nullptr if not present
   [[nodiscard]] Mmc5983Model* mmc5983() { return mmc5983_; }  // nullptr if not present
   // The true parameters of every chip on the bus, for ground-truth scoring.
-  [[nodiscard]] std::vector<SensorTruth> truth() const;
+  [[nodiscard]] std::vector<ChipTruth> truth() const;
 
  private:
   SimMcp2221* device_ = nullptr;

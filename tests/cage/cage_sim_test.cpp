@@ -299,7 +299,7 @@ TEST_CASE(
   const CageConfig config = test::example_config();
   sim::SimParameters params;  // the default simulation
   sim::SimulatedCage sim(config, params, clock);
-  const sim::SimTruth& truth = sim.truth();
+  const sim::SimulatedCageTruth& truth = sim.truth();
   CHECK(truth.ambient_base_uT.isApprox(config.ambient_uT() + Eigen::Vector3d(0.35, -0.25, 0.15)));
   const double scale = config.coil_matrix_uT_per_A.diagonal().mean() * 0.003;
   const double deviation = (truth.coil_matrix_uT_per_A - config.coil_matrix_uT_per_A).cwiseAbs().maxCoeff();

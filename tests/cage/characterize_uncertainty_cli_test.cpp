@@ -85,8 +85,8 @@ TEST_CASE("characterize with a simulated scalar reference writes the |B| model a
     const hh::cage::CageConfig c = hh::cage::load_cage_config(out);
     REQUIRE(c.uncertainty);
     CHECK_THAT(c.uncertainty->source, Catch::Matchers::Contains("scalar characterisation"));
-    const auto found = hh::cage::coil_geometry(c.coil_matrix_uT_per_A);
-    const auto expected = hh::cage::coil_geometry(truth);
+    const auto found = hh::cage::coil_constants_and_angles(c.coil_matrix_uT_per_A);
+    const auto expected = hh::cage::coil_constants_and_angles(truth);
     for (int j = 0; j < 3; ++j)
       CHECK(std::abs(found.coil_constant_uT_per_A(j) / expected.coil_constant_uT_per_A(j) - 1) < 20e-6);
     CHECK(c.axes[2].endpoint.text() == "tcp:127.0.0.1:1502?unit=3");  // the rest of the file is untouched

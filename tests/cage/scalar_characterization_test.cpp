@@ -57,7 +57,7 @@ TEST_CASE("the scalar fit recovers coil constants and angles exactly from exact 
   const Eigen::Vector3d ambient(18.2, -2.7, -13.5);
   const ScalarCoilFit fit =
       fit_scalar_coil_model(readings(design, truth, ambient, 1e-5, nullptr), config.coil_matrix_uT_per_A);
-  const CoilGeometry expected = coil_geometry(truth);
+  const CoilConstantsAndAngles expected = coil_constants_and_angles(truth);
   CHECK((fit.geometry.coil_constant_uT_per_A - expected.coil_constant_uT_per_A).cwiseAbs().maxCoeff() < 1e-8);
   CHECK((fit.geometry.orthogonality_rad - expected.orthogonality_rad).cwiseAbs().maxCoeff() < 1e-9);
   // The matrix itself up to a rotation, which |B| cannot see: same CᵀC, same |B| everywhere.
@@ -83,7 +83,7 @@ TEST_CASE("the scalar fit's σ is honest over 200 draws", "[cage][scalar]") {
   const auto design = scalar_characterization_design(config);
   const Eigen::Matrix3d truth = distorted(config.coil_matrix_uT_per_A, Eigen::Vector3d(5e-3, -3e-3, 2e-3),
                                           Eigen::Vector3d(60 * arcsec, -40 * arcsec, 25 * arcsec));
-  const CoilGeometry expected = coil_geometry(truth);
+  const CoilConstantsAndAngles expected = coil_constants_and_angles(truth);
   const Eigen::Vector3d ambient(18.2, -2.7, -13.5);
   const double sigma_uT = 0.2e-3;  // 0.2 nT per point
   std::array<double, 6> sum_z2{};
@@ -139,7 +139,7 @@ TEST_CASE("a scalar characterisation through the simulated cage finds its true g
   }
   REQUIRE(points.size() == 29);
   const ScalarCoilFit fit = fit_scalar_coil_model(points, config.coil_matrix_uT_per_A);
-  const CoilGeometry truth = coil_geometry(sim.truth().coil_matrix_uT_per_A);
+  const CoilConstantsAndAngles truth = coil_constants_and_angles(sim.truth().coil_matrix_uT_per_A);
   for (int j = 0; j < 3; ++j) {
     INFO("axis " << j);
     CHECK(std::abs(fit.geometry.coil_constant_uT_per_A(j) - truth.coil_constant_uT_per_A(j)) <
@@ -227,8 +227,8 @@ TEST_CASE("the cage-consistency check", "[cage][scalar][consistency]") {
     const Eigen::Matrix3d truth =
         distorted(configured.coil_matrix_uT_per_A, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, 100 * arcsec));
     const CageConsistency result = check_cage_consistency(stated, observe(stated, truth, 4));
-    const CoilGeometry expected = coil_geometry(truth);
-    const CoilGeometry config_geometry = coil_geometry(configured.coil_matrix_uT_per_A);
+    const CoilConstantsAndAngles expected = coil_constants_and_angles(truth);
+    const CoilConstantsAndAngles config_geometry = coil_constants_and_angles(configured.coil_matrix_uT_per_A);
     const double expected_yz = (expected.orthogonality_rad(2) - config_geometry.orthogonality_rad(2)) / arcsec;
     CHECK(std::abs(expected_yz) > 90);
     CHECK(result.orthogonality_error_arcsec(2) ==

@@ -53,7 +53,7 @@ TEST_CASE("Biot–Savart: a square pair's centre field matches the design formul
 }
 
 TEST_CASE("Coil inhomogeneity: identity at the centre, the pair's own profile elsewhere", "[cage][sim][physics]") {
-  CoilGeometry g;
+  CoilPairLayout g;
   g.shape = CoilShape::circular;
   g.size_m = {1.0, 1.0, 1.0};
   g.spacing_m = {0.5, 0.5, 0.5};  // Helmholtz: spacing = radius
@@ -110,7 +110,7 @@ TEST_CASE("Ambient steps are a Poisson process, the random walk diffuses as σ�
 }
 
 TEST_CASE("Ambient: mains pickup and steps in the true ambient", "[cage][sim][physics]") {
-  SimTruth t;
+  SimulatedCageTruth t;
   t.ambient_drift_amplitude_uT = 0;
   t.mains_pickup_uT = 0.1;
   t.mains_hz = 50;

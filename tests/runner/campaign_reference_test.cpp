@@ -129,8 +129,9 @@ TEST_CASE("a cage 0.5 % off a configuration that states 0.05 % fails every senso
   // The implied coil constants and angles are the simulated cage's own (drawn 0.05 % about the configuration,
   // then scaled by 1.005), within the check's σ.
   const store::CageTruth& truth = *c.analysis.record.truth.cage;
-  const cage::CoilGeometry real = cage::coil_geometry(truth.coil_matrix_uT_per_A);
-  const cage::CoilGeometry configured = cage::coil_geometry(*truth.configured_coil_matrix_uT_per_A);
+  const cage::CoilConstantsAndAngles real = cage::coil_constants_and_angles(truth.coil_matrix_uT_per_A);
+  const cage::CoilConstantsAndAngles configured =
+      cage::coil_constants_and_angles(*truth.configured_coil_matrix_uT_per_A);
   for (int i = 0; i < 3; ++i) {
     const double true_ppm = 1e6 * (real.coil_constant_uT_per_A(i) / configured.coil_constant_uT_per_A(i) - 1);
     const double true_arcsec = (real.orthogonality_rad(i) - configured.orthogonality_rad(i)) * 180 / M_PI * 3600;

@@ -82,7 +82,7 @@ TEST_CASE("a simulated rig without a cage reads its sensors in the configured fi
   // The chip's reading is K·B + b of the fixed field (noise aside).
   const auto truth = rig->simulated_sensor_truth();
   REQUIRE(truth.size() == 2);
-  const sensors::sim::SensorTruth& t = truth[0].sensor == sensors::SensorKind::rm3100 ? truth[0] : truth[1];
+  const sensors::sim::ChipTruth& t = truth[0].sensor == sensors::SensorKind::rm3100 ? truth[0] : truth[1];
   const Eigen::Vector3d expected = t.K * sim.config.sensors.field.fixed_uT + t.b_uT;
   CHECK((driver.read().field_uT - expected).cwiseAbs().maxCoeff() < 0.5);
 }

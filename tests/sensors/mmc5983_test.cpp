@@ -204,7 +204,7 @@ TEST_CASE("MMC5983MA offset drifts with temperature, SET/RESET pairs cancel the 
   CHECK(after_pair.field_uT.x() == Approx(before_pair.field_uT.x()).margin(1 / 327.68));
   CHECK((*after_pair.bridge_offset_uT)[0] - (*before_pair.bridge_offset_uT)[0] ==
         Approx(100 / 163.84).margin(1 / 163.84));
-  const sim::SensorTruth truth = b.bench.mmc5983()->truth();
+  const sim::ChipTruth truth = b.bench.mmc5983()->truth();
   CHECK(*truth.temperature_C == Approx(30.0).margin(0.01));
   CHECK((*truth.bridge_offset_uT)[0] == Approx(200 / 163.84).margin(0.01));
 }
@@ -287,7 +287,7 @@ TEST_CASE("MMC5983MA noise by bandwidth", "[mmc5983][physics]") {
     const double sigma = 0.040 * std::sqrt(bw / 100.0);
     const double lsb = 1 / 163.84;
     const double expected = std::sqrt(sigma * sigma + lsb * lsb / 12);
-    const sim::SensorTruth truth = b.bench.mmc5983()->truth();
+    const sim::ChipTruth truth = b.bench.mmc5983()->truth();
     CHECK(truth.noise_uT_rms.x() == Approx(sigma));
     const Eigen::Vector3d truth_mean = truth.K * b.field + truth.b_uT + *truth.bridge_offset_uT;
     for (int a = 0; a < 3; ++a) {

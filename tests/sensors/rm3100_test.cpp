@@ -315,7 +315,7 @@ TEST_CASE("RM3100 physics: mounting, soft and hard iron, noise at the datasheet 
   config.rm3100 = sim::default_rm3100_params();  // 15 nT at CC 200, real-looking mounting
   const Eigen::Vector3d field(20.0, -5.0, 40.0);
   Bench b(field, config);
-  const sim::SensorTruth truth = b.bench.rm3100()->truth();
+  const sim::ChipTruth truth = b.bench.rm3100()->truth();
   CHECK(truth.noise_uT_rms.x() == Approx(0.015));
   CHECK(truth.K.isApprox(truth.soft_iron * truth.sensor_from_cage));
   CHECK((truth.sensor_from_cage * truth.sensor_from_cage.transpose()).isIdentity(1e-12));

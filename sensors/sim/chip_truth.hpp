@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 #pragma once
-// What the simulator really did to a sensor, recorded apart from the measurements so the harness itself can
-// be scored: the driver's µT reading follows reading = K·B_cage + b_uT plus noise and quantisation.
+// What the simulator really did to a chip, recorded apart from the measurements so the harness itself can be
+// scored: the driver's µT reading follows reading = K·B_cage + b_uT plus noise and quantisation. The run's
+// record of it is store::SensorTruth (runner/rig.cpp writes one from the other).
 #include <array>
 #include <cstdint>
 #include <optional>
@@ -14,7 +15,7 @@
 
 namespace hh::sensors::sim {
 
-struct SensorTruth {
+struct ChipTruth {
   SensorKind sensor = SensorKind::rm3100;
   std::uint8_t address = 0;
   std::uint64_t seed = 0;
@@ -47,6 +48,6 @@ struct SensorTruth {
   double fault_from_s = 0;
 };
 
-void to_json(nlohmann::json& j, const SensorTruth& t);
+void to_json(nlohmann::json& j, const ChipTruth& t);
 
 }  // namespace hh::sensors::sim

@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: MIT
-#include "sensors/sim/sensor_truth.hpp"
+#include "sensors/sim/chip_truth.hpp"
 
 #include "common/eigen_json.hpp"
 
 namespace hh::sensors::sim {
 
-void to_json(nlohmann::json& j, const SensorTruth& t) {
+void to_json(nlohmann::json& j, const ChipTruth& t) {
   j = {{"sensor", std::string(to_string(t.sensor))},
        {"address", t.address},
        {"seed", t.seed},
