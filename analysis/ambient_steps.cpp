@@ -22,7 +22,7 @@ std::map<int, std::pair<Eigen::Vector3d, Eigen::Vector3d>> sensor_checks(const C
   std::map<int, std::vector<Eigen::Vector3d>> by_check;
   for (const auto& x : *s.samples)
     if (const auto* p = run.setpoint(x.setpoint); x.flags == 0 && p && p->role == store::SetpointRole::ambient)
-      by_check[x.setpoint].push_back({x.field_uT[0], x.field_uT[1], x.field_uT[2]});
+      by_check[x.setpoint].push_back(x.field_uT);
   const Eigen::Matrix3d A = s.model->alignment * s.model->Kc;
   std::map<int, std::pair<Eigen::Vector3d, Eigen::Vector3d>> out;
   for (const auto& [index, v] : by_check) {

@@ -20,8 +20,6 @@
 namespace hh::analysis {
 namespace {
 
-Eigen::Vector3d vec(const store::Vec3& v) { return {v[0], v[1], v[2]}; }
-
 double meta_number(const RunRecord& run, std::string_view key) {
   const auto text = run.meta_value(key);
   if (!text || text->empty()) return 0;
@@ -35,7 +33,7 @@ double meta_number(const RunRecord& run, std::string_view key) {
 
 Eigen::Vector3d commanded_of(const store::SetpointRecord& p, const CageContext& ctx) {
   const auto over = ctx.commanded.find(p.index);
-  return over != ctx.commanded.end() ? over->second : vec(p.commanded_uT);
+  return over != ctx.commanded.end() ? over->second : p.commanded_uT;
 }
 
 CageConsistencyResult result_of(const cage::CageConsistency& c, double alpha) {
@@ -179,7 +177,7 @@ std::optional<ReferenceAnalysis> analyse_reference(const RunRecord& run, const C
     cage::ScalarObservation o;
     o.commanded_field_uT = commanded_of(*p, ctx);
     const auto current = ctx.current_A.find(index);
-    o.currents_A = current != ctx.current_A.end() ? current->second : vec(p->current_A);
+    o.currents_A = current != ctx.current_A.end() ? current->second : p->current_A;
     o.reference_magnitude_uT = r.magnitude_uT;
     o.reference_sigma_uT = r.sigma_uT;
     observations.push_back(o);
@@ -201,7 +199,7 @@ std::optional<ReferenceAnalysis> analyse_reference(const RunRecord& run, const C
         Eigen::Vector3d sum = Eigen::Vector3d::Zero();
         int n = 0;
         for (const auto& p : run.setpoints) {
-          sum += vec(p.commanded_uT) - config.coil_matrix_uT_per_A * vec(p.current_A);
+          sum += p.commanded_uT - config.coil_matrix_uT_per_A * p.current_A;
           ++n;
         }
         config.model_ambient_uT = n ? Eigen::Vector3d(sum / n) : Eigen::Vector3d::Zero();

@@ -22,18 +22,17 @@ namespace {
 
 using store::SetpointRole;
 
-Eigen::Vector3d vec(const store::Vec3& v) { return {v[0], v[1], v[2]}; }
 double mid(const store::SetpointRecord& p) { return 0.5 * (p.t_start_s + p.t_end_s); }
 
 Eigen::Vector3d currents_of(const store::SetpointRecord& p, const CageContext& ctx) {
   if (p.coils_off) return Eigen::Vector3d::Zero();
   const auto it = ctx.current_A.find(p.index);
-  return it != ctx.current_A.end() ? it->second : vec(p.current_A);
+  return it != ctx.current_A.end() ? it->second : p.current_A;
 }
 
 Eigen::Vector3d commanded_of(const store::SetpointRecord& p, const CageContext& ctx) {
   const auto over = ctx.commanded.find(p.index);
-  return over != ctx.commanded.end() ? over->second : vec(p.commanded_uT);
+  return over != ctx.commanded.end() ? over->second : p.commanded_uT;
 }
 
 // The simulated board's temperature (docs/simulation.md, "Chips"): start + warm-up·(1 − e^(−t/τ)) + drift·t +
@@ -118,7 +117,7 @@ std::optional<JointRun> fit_joint_run(const RunRecord& run, const CageContext& c
       if (s.flags != 0 || !p || p->role == SetpointRole::holdout) continue;
       auto& [t, v] = by_setpoint[s.setpoint];
       t.push_back(s.t_s);
-      v.push_back(vec(s.field_uT));
+      v.push_back(s.field_uT);
     }
     for (const auto& [index, tv] : by_setpoint) {
       const auto& [t, v] = tv;
@@ -221,12 +220,12 @@ JointView joint_view(const JointRun& joint, const calib::JointSensorResult& r, c
   for (auto& s : samples) {
     if (s.flags != 0) continue;
     for (int a = 0; a < 3; ++a) {
-      double u = s.field_uT[std::size_t(a)];
+      double u = s.field_uT[a];
       if (r.temperature_fitted && board) {
         const double dT = board->smoothed(s.t_s) - *r.parameters_at_C;
         u = (u - r.offset_tempco_uT_per_C(a) * dT) / (1 + r.sensitivity_tempco_per_C(a) * dT);
       }
-      s.field_uT[std::size_t(a)] = inverse_nonlinearity(u, r.quadratic_per_uT(a), r.cubic_per_uT2(a));
+      s.field_uT[a] = inverse_nonlinearity(u, r.quadratic_per_uT(a), r.cubic_per_uT2(a));
     }
   }
   v.samples = sort_samples(samples, run, v.context.commanded, false);

@@ -48,9 +48,7 @@ std::vector<ResidualStructure> residual_structure(const ModelCalibration& model,
     const auto [h, sigma] = calibrated(model, dwell_mean(samples));
     if ((sigma.array() <= 0).any()) continue;
     const auto over = commanded.find(index);
-    const Eigen::Vector3d B = over != commanded.end()
-                                  ? over->second
-                                  : Eigen::Vector3d(p->commanded_uT[0], p->commanded_uT[1], p->commanded_uT[2]);
+    const Eigen::Vector3d B = over != commanded.end() ? over->second : p->commanded_uT;
     ResidualStructure& r = by_kind[p->step_kind];
     r.step_kind = p->step_kind;
     ++r.setpoints;

@@ -43,7 +43,7 @@ RunRecord load_run(const store::RunStore& store) {
 
 RunRecord load_run(const std::filesystem::path& dir) { return load_run(store::RunStore::open(dir, true)); }
 
-const store::Vec3* RunRecord::true_field_seen_by(std::string_view sensor, int index) const {
+const Eigen::Vector3d* RunRecord::true_field_seen_by(std::string_view sensor, int index) const {
   if (const auto per = sensor_true_fields.find(std::string(sensor)); per != sensor_true_fields.end()) {
     const auto it = per->second.find(index);
     return it != per->second.end() ? &it->second : nullptr;

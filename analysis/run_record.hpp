@@ -23,10 +23,10 @@ struct RunRecord {
   std::map<std::string, std::vector<store::SampleRecord>> samples;  // by sensor; by set point, then time
   std::vector<store::ReadbackRecord> readbacks;
   std::vector<store::EventRecord> events;
-  std::map<int, store::Vec3> true_fields;  // simulated runs: mean true field of each dwell, by set point
+  std::map<int, Eigen::Vector3d> true_fields;  // simulated runs: mean true field of each dwell, by set point
   // Simulated runs: the true field each chip saw (its position, its own instants), by sensor and set point; empty
   // for runs recorded before it (true_field_seen_by falls back to true_fields).
-  std::map<std::string, std::map<int, store::Vec3>> sensor_true_fields;
+  std::map<std::string, std::map<int, Eigen::Vector3d>> sensor_true_fields;
   std::map<int, store::ReferenceRecord> reference;  // the scalar reference's |B|, by set point (when the run had one)
   store::SimTruth truth;                            // simulated runs; empty in the lab
 
@@ -35,7 +35,7 @@ struct RunRecord {
   [[nodiscard]] std::optional<store::RunStatus> status() const;
   [[nodiscard]] const store::SetpointRecord* setpoint(int index) const;  // nullptr when not committed
   // The true field `sensor` saw during a set point's dwell; nullptr without one.
-  [[nodiscard]] const store::Vec3* true_field_seen_by(std::string_view sensor, int setpoint) const;
+  [[nodiscard]] const Eigen::Vector3d* true_field_seen_by(std::string_view sensor, int setpoint) const;
 };
 
 [[nodiscard]] RunRecord load_run(const store::RunStore& store);

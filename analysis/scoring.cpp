@@ -14,8 +14,6 @@ namespace {
 
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
-Eigen::Vector3d vec(const store::Vec3& v) { return {v[0], v[1], v[2]}; }
-
 Eigen::Vector3d mean_of(const std::vector<Eigen::Vector3d>& v) {
   Eigen::Vector3d s = Eigen::Vector3d::Zero();
   for (const auto& x : v) s += x;
@@ -47,9 +45,9 @@ std::map<int, Eigen::Vector3d> score_setpoints(SensorAnalysis& a, const SensorSa
     const auto& p = *run.setpoint(index);
     const Eigen::Vector3d h = v->Kc * mean_of(raws) + v->bc;
     if (p.step_kind == store::StepKind::orbit_replay)
-      a.orbit.push_back({p.orbit_t_s.value_or(p.t_start_s), vec(p.commanded_uT), h});
+      a.orbit.push_back({p.orbit_t_s.value_or(p.t_start_s), p.commanded_uT, h});
     if (p.role == store::SetpointRole::holdout) {
-      a.residual_per_setpoint.emplace_back(index, (h - vec(p.commanded_uT)).norm());
+      a.residual_per_setpoint.emplace_back(index, (h - p.commanded_uT).norm());
       holdout_means[index] = h;
     }
   }

@@ -11,8 +11,6 @@ namespace {
 
 using store::SetpointRole;
 
-Eigen::Vector3d vec(const store::Vec3& v) { return {v[0], v[1], v[2]}; }
-
 calib::Samples to_matrix(const std::vector<Eigen::Vector3d>& v) {
   calib::Samples m(3, static_cast<Eigen::Index>(v.size()));
   for (std::size_t i = 0; i < v.size(); ++i) m.col(static_cast<Eigen::Index>(i)) = v[i];
@@ -37,7 +35,7 @@ SensorSamples sort_samples(const std::vector<store::SampleRecord>& samples, cons
   std::map<int, std::vector<Eigen::Vector3d>> ambient;
   for (const auto& s : samples)
     if (s.flags == 0 && has_role(run.setpoint(s.setpoint), SetpointRole::ambient))
-      ambient[s.setpoint].push_back(vec(s.field_uT));
+      ambient[s.setpoint].push_back(s.field_uT);
   for (const auto& [index, raws] : ambient) {
     Eigen::Vector3d m = Eigen::Vector3d::Zero();
     for (const auto& r : raws) m += r / static_cast<double>(raws.size());
@@ -76,9 +74,9 @@ SensorSamples sort_samples(const std::vector<store::SampleRecord>& samples, cons
     }
     const auto* p = run.setpoint(s.setpoint);
     if (!p) continue;
-    Eigen::Vector3d raw = vec(s.field_uT);
+    Eigen::Vector3d raw = s.field_uT;
     const auto override_cmd = commanded.find(s.setpoint);
-    const Eigen::Vector3d cmd = override_cmd != commanded.end() ? override_cmd->second : vec(p->commanded_uT);
+    const Eigen::Vector3d cmd = override_cmd != commanded.end() ? override_cmd->second : p->commanded_uT;
     if (p->role != SetpointRole::ambient && drift.active()) {
       const Eigen::Vector3d c = drift.at(s.t_s);
       d.drift_correction_max_uT = std::max(d.drift_correction_max_uT, c.norm());

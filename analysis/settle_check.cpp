@@ -55,9 +55,7 @@ SettleCheck settle_check(const SensorSamples& d, const RunRecord& run, const Mod
   const Eigen::Matrix3d A = model->alignment * model->Kc;
   std::map<int, Eigen::Vector3d> step;  // commanded step into each set point, execution order
   for (std::size_t i = 1; i < run.setpoints.size(); ++i) {
-    const auto& a = run.setpoints[i - 1].commanded_uT;
-    const auto& b = run.setpoints[i].commanded_uT;
-    step[run.setpoints[i].index] = Eigen::Vector3d(b[0] - a[0], b[1] - a[1], b[2] - a[2]);
+    step[run.setpoints[i].index] = run.setpoints[i].commanded_uT - run.setpoints[i - 1].commanded_uT;
   }
   double num = 0, den = 0, var_num = 0;
   const Eigen::Matrix3d noise_cov = A * c.noise_uT.cwiseAbs2().asDiagonal() * A.transpose();

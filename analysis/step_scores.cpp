@@ -31,8 +31,7 @@ Dwells dwells_of(const SensorSamples& d, const RunRecord& run, const CageContext
     w.raw.col(i) = m.mean;
     w.sigma.col(i) = m.sigma_of_mean();
     const auto over = ctx.commanded.find(index);
-    const auto& c = run.setpoint(index)->commanded_uT;
-    w.cmd.col(i) = over != ctx.commanded.end() ? over->second : Eigen::Vector3d(c[0], c[1], c[2]);
+    w.cmd.col(i) = over != ctx.commanded.end() ? over->second : run.setpoint(index)->commanded_uT;
   }
   return w;
 }
@@ -85,9 +84,8 @@ void score_steps(SensorAnalysis& a, const ModelCalibration& m, const SensorSampl
     // Each sweep point belongs to the axis of its largest commanded component.
     std::array<std::vector<int>, 3> by_axis;
     for (const int index : sweep) {
-      const auto& c = run.setpoint(index)->commanded_uT;
       Eigen::Index axis = 0;
-      Eigen::Vector3d(std::abs(c[0]), std::abs(c[1]), std::abs(c[2])).maxCoeff(&axis);
+      run.setpoint(index)->commanded_uT.cwiseAbs().maxCoeff(&axis);
       by_axis[std::size_t(axis)].push_back(index);
     }
     std::array<metrology::AxisSweep, 3> sweeps;

@@ -20,8 +20,7 @@ using store::SetpointRole;
 
 Eigen::Vector3d commanded_of(const store::SetpointRecord& p, const std::map<int, Eigen::Vector3d>& commanded) {
   const auto over = commanded.find(p.index);
-  return over != commanded.end() ? over->second
-                                 : Eigen::Vector3d(p.commanded_uT[0], p.commanded_uT[1], p.commanded_uT[2]);
+  return over != commanded.end() ? over->second : p.commanded_uT;
 }
 
 // Ordinary least squares y ≈ X·β: coefficients and their covariance from the residuals.

@@ -20,11 +20,11 @@ std::optional<TrueScores> true_scores(const ModelCalibration& m, const std::vect
   for (const auto& s : samples) {
     const store::SetpointRecord* p = run.setpoint(s.setpoint);
     if (s.flags != 0 || !p || p->role != store::SetpointRole::holdout) continue;
-    const store::Vec3* t = run.true_field_seen_by(sensor, s.setpoint);
+    const Eigen::Vector3d* t = run.true_field_seen_by(sensor, s.setpoint);
     if (!t) continue;
-    const Eigen::Vector3d B((*t)[0], (*t)[1], (*t)[2]);
+    const Eigen::Vector3d& B = *t;
     calib::Samples raw(3, 1);
-    raw.col(0) << s.field_uT[0], s.field_uT[1], s.field_uT[2];
+    raw.col(0) = s.field_uT;
     const Eigen::Vector3d h = apply(m, raw).col(0);
     const double e = (h - B).norm();
     magnitude.push_back(h.norm() - B.norm());

@@ -15,8 +15,6 @@ namespace {
 
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
-Eigen::Vector3d vec(const store::Vec3& v) { return {v[0], v[1], v[2]}; }
-
 double scale_error_ppm(const ModelCalibration& m, const Eigen::Matrix3d& K) {
   const Eigen::Vector3d s = Eigen::JacobiSVD<Eigen::Matrix3d>(m.Kc * K).singularValues();
   return 1e6 *
@@ -38,7 +36,7 @@ std::optional<CageDeparture> cage_departure(const RunRecord& run) {
   for (const auto& p : run.setpoints)
     if (const auto tf = run.true_fields.find(p.index);
         p.role == store::SetpointRole::fit && tf != run.true_fields.end()) {
-      sum += vec(tf->second) - c.M * vec(p.commanded_uT);
+      sum += tf->second - c.M * p.commanded_uT;
       ++count;
     }
   if (count) c.offset_uT = sum / count;

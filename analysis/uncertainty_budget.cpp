@@ -28,8 +28,6 @@ using store::SetpointRole;
 constexpr int kScalarDraws = 100;
 constexpr int kVectorDraws = 200;
 
-Eigen::Vector3d vec(const store::Vec3& v) { return {v[0], v[1], v[2]}; }
-
 // Each model's own seeded stream of draws, by its place in kCampaignModels (1 diagonal, ..., 4 vector): the same
 // draws in every run of every build.
 std::uint64_t seed_of(Model kind) {
@@ -149,7 +147,7 @@ CageContext cage_context(const RunRecord& run) {
     it->second(index_of(r.axis)) = r.current_A;
   }
   for (const auto& p : run.setpoints) {
-    Eigen::Vector3d I = vec(p.current_A);
+    Eigen::Vector3d I = p.current_A;
     const auto rb = readback.find(p.index);
     bool changed = false;
     for (int a = 0; a < 3; ++a)
@@ -157,7 +155,7 @@ CageContext cage_context(const RunRecord& run) {
         I(a) = rb->second(a);
         changed = true;
       }
-    if (changed) c.commanded[p.index] = vec(p.commanded_uT) + c.cage->coil_uT_per_A * (I - vec(p.current_A));
+    if (changed) c.commanded[p.index] = p.commanded_uT + c.cage->coil_uT_per_A * (I - p.current_A);
     c.current_A[p.index] = I;
   }
   return c;
@@ -201,7 +199,7 @@ void propagate_budgets(SensorAnalysis& a, const SensorSamples& d, const RunRecor
     const int index = fit_points[std::size_t(i)];
     stats.push_back(dwell_stats(d.raw_by_setpoint.at(index)));
     const auto over = ctx.commanded.find(index);
-    cmd.col(i) = over != ctx.commanded.end() ? over->second : vec(run.setpoint(index)->commanded_uT);
+    cmd.col(i) = over != ctx.commanded.end() ? over->second : run.setpoint(index)->commanded_uT;
     pts.raw_uT.col(i) = stats.back().mean;
     if (stats.back().n > 1) {
       pooled += stats.back().variance * static_cast<double>(stats.back().n - 1);
@@ -267,7 +265,7 @@ void propagate_budgets(SensorAnalysis& a, const SensorSamples& d, const RunRecor
   std::map<int, std::vector<Eigen::Vector3d>> ambient;
   for (const auto& s : run.samples.at(a.name))
     if (const auto* p = run.setpoint(s.setpoint); s.flags == 0 && p && p->role == SetpointRole::ambient)
-      ambient[s.setpoint].push_back(vec(s.field_uT));
+      ambient[s.setpoint].push_back(s.field_uT);
   std::vector<std::pair<double, DwellStats>> checks;
   for (const auto& [index, samples] : ambient) {
     const auto* p = run.setpoint(index);
@@ -309,7 +307,7 @@ void propagate_budgets(SensorAnalysis& a, const SensorSamples& d, const RunRecor
   Eigen::Index k = 0;
   for (const int index : hold) {
     const auto over = ctx.commanded.find(index);
-    fields.col(k++) = over != ctx.commanded.end() ? over->second : vec(run.setpoint(index)->commanded_uT);
+    fields.col(k++) = over != ctx.commanded.end() ? over->second : run.setpoint(index)->commanded_uT;
   }
   const metrology::AccuracyBasis basis = accuracy_basis(ctx);
   const metrology::AccuracyBasis referenced_basis = accuracy_basis(ctx, referenced);

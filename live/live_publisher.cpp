@@ -17,7 +17,6 @@ using nlohmann::json;
 
 std::string dump(const json& j) { return j.dump(-1, ' ', false, json::error_handler_t::replace); }
 
-json vec(const store::Vec3& v) { return json::array({v[0], v[1], v[2]}); }
 json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
 
 }  // namespace
@@ -107,7 +106,7 @@ void LivePublisher::on_setpoint(const runner::CommittedSetpoint& c) {
   for (const auto& s : c.samples) ++totals[to_string(s.sensor)];
   for (const auto& s : c.samples) {
     Sum& m = per_sensor[to_string(s.sensor)];
-    const Eigen::Vector3d v(s.field_uT[0], s.field_uT[1], s.field_uT[2]);
+    const Eigen::Vector3d& v = s.field_uT;
     if (s.flags) {
       ++m.flagged;
       m.flags |= s.flags;
@@ -124,7 +123,7 @@ void LivePublisher::on_setpoint(const runner::CommittedSetpoint& c) {
     }
   }
   json sensors = json::object();
-  const Eigen::Vector3d commanded(rec.commanded_uT[0], rec.commanded_uT[1], rec.commanded_uT[2]);
+  const Eigen::Vector3d& commanded = rec.commanded_uT;
   for (auto& [name, m] : per_sensor) {
     json mean = nullptr;
     if (m.n > 0) {

@@ -393,7 +393,7 @@ std::string plots(const SensorAnalysis& a, const RunRecord& record) {
     raw.marker_radius = calibrated.marker_radius = 1.5;
     for (std::size_t i = 0; i < samples.size(); i += stride) {
       if (samples[i]->flags) continue;
-      const Eigen::Vector3d r(samples[i]->field_uT[0], samples[i]->field_uT[1], samples[i]->field_uT[2]);
+      const Eigen::Vector3d& r = samples[i]->field_uT;
       raw.points.emplace_back(r[pr[0]], r[pr[1]]);
       if (cal) {
         const Eigen::Vector3d h = cal->Kc * r + cal->bc;

@@ -78,7 +78,7 @@ std::string sphere3d_section(const analysis::SensorAnalysis& a, const analysis::
   std::string raw = "[", cal = "[";
   std::size_t shown = 0;
   for (std::size_t i = 0; i < samples.size(); i += stride, ++shown) {
-    const Eigen::Vector3d r(samples[i]->field_uT[0], samples[i]->field_uT[1], samples[i]->field_uT[2]);
+    const Eigen::Vector3d& r = samples[i]->field_uT;
     append_xyz(raw, r);
     if (m) append_xyz(cal, m->Kc * r + m->bc);
   }
@@ -88,8 +88,7 @@ std::string sphere3d_section(const analysis::SensorAnalysis& a, const analysis::
     double h0 = m->H0;
     if (!(h0 > 0)) {  // a model without its own |B|: the mean calibrated magnitude
       h0 = 0;
-      for (const auto* x : samples)
-        h0 += (m->Kc * Eigen::Vector3d(x->field_uT[0], x->field_uT[1], x->field_uT[2]) + m->bc).norm();
+      for (const auto* x : samples) h0 += (m->Kc * x->field_uT + m->bc).norm();
       h0 /= static_cast<double>(samples.size());
     }
     const Eigen::Matrix3d k = m->Kc.inverse();
@@ -129,7 +128,7 @@ std::string direction_error_section(const analysis::SensorAnalysis& a, const ana
   std::vector<Point> points;
   for (const auto& [index, error] : a.residual_per_setpoint) {
     const auto* sp = record.setpoint(index);
-    const Eigen::Vector3d b(sp ? sp->commanded_uT[0] : 0, sp ? sp->commanded_uT[1] : 0, sp ? sp->commanded_uT[2] : 0);
+    const Eigen::Vector3d b = sp ? sp->commanded_uT : Eigen::Vector3d(Eigen::Vector3d::Zero());
     if (b.norm() > 0 && std::isfinite(error)) points.push_back({lambert_equal_area(b), error});
   }
   if (points.empty()) return s + "<p class=\"muted\">No hold-out set points scored (vector model).</p></div>";

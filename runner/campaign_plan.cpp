@@ -21,8 +21,6 @@ namespace hh::runner {
 
 std::string now_utc() { return utc_iso8601(std::chrono::system_clock::now()); }
 
-store::Vec3 v3(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-
 namespace {
 
 // run_meta "realtime" ("true": paced by the wall clock, as every lab run is) and "mode".

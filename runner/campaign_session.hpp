@@ -45,7 +45,6 @@ void check_feasible(const RunPlan& plan);
 void write_run_metadata(store::RunStore& store, const RunPlan& plan);
 
 [[nodiscard]] std::string now_utc();
-[[nodiscard]] store::Vec3 v3(const Eigen::Vector3d& v);
 
 // The store failed (disk full, a file-size limit) while the start of a session was recorded: run_campaign
 // turns it into a failed outcome with start_recorded false.

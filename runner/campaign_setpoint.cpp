@@ -49,7 +49,7 @@ std::vector<store::SampleRecord> sample_dwell(Rig& rig, int setpoint, int n, dou
           r.t_s = s.t_s;
           for (int a = 0; a < 3; ++a)
             r.raw_counts[static_cast<std::size_t>(a)] = s.raw_counts[static_cast<std::size_t>(a)];
-          r.field_uT = v3(s.field_uT);
+          r.field_uT = s.field_uT;
           r.flags = s.flags.bits();
           out.push_back(r);
           if (rig.is_simulated()) {
@@ -86,7 +86,7 @@ bool warn_live(CampaignSession& session, int setpoint, bool coils_off,
       ++f.second;
     } else {
       auto& m = sums.try_emplace(to_string(s.sensor), Eigen::Vector3d::Zero(), 0).first->second;
-      m.first += Eigen::Vector3d(s.field_uT[0], s.field_uT[1], s.field_uT[2]);
+      m.first += s.field_uT;
       ++m.second;
     }
   }
@@ -126,14 +126,14 @@ double run_setpoint(CampaignSession& session, int i) {
   std::vector<store::ReadbackRecord> readbacks;
   if (p.coils_off) {
     rig.cage().de_energise();
-    rec.commanded_uT = v3(session.plan.cage.ambient_uT());
+    rec.commanded_uT = session.plan.cage.ambient_uT();
     rec.settle_s = rig.clock().now_s() - commanded_at;
   } else {
     const cage::FieldResult f = rig.cage().apply_field(p.field_uT);
     // Scored against the field the coil model predicts for the currents actually set (the supplies'
     // set-point resolution is known, not an error of the sensor).
-    rec.commanded_uT = v3(f.predicted_field_uT);
-    rec.current_A = v3(f.currents_A);
+    rec.commanded_uT = f.predicted_field_uT;
+    rec.current_A = f.currents_A;
     rec.settle_s = f.settle_time_s;
     for (const auto& a : f.axes)
       readbacks.push_back({i, required(parse_axis(a.axis), "the cage", "axis", a.axis), a.readback.time_s,
@@ -155,16 +155,16 @@ double run_setpoint(CampaignSession& session, int i) {
   auto mean_of = [](const std::vector<Eigen::Vector3d>& v) {
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
     for (const auto& t : v) mean += t / static_cast<double>(v.size());
-    return v3(mean);
+    return mean;
   };
-  std::optional<store::Vec3> truth;
+  std::optional<Eigen::Vector3d> truth;
   if (!true_fields.all.empty()) truth = mean_of(true_fields.all);
-  std::map<SensorKind, store::Vec3> seen;
+  std::map<SensorKind, Eigen::Vector3d> seen;
   for (const auto& [sensor, fields] : true_fields.seen) seen.emplace(sensor, mean_of(fields));
   // A reference that fails here fails the set point like a sensor would: nothing of it is committed, the run
   // stops safely and a resume repeats it.
   std::optional<store::ReferenceRecord> reference;
-  const double commanded_uT = Eigen::Vector3d(rec.commanded_uT[0], rec.commanded_uT[1], rec.commanded_uT[2]).norm();
+  const double commanded_uT = rec.commanded_uT.norm();
   if (session.reference && commanded_uT >= session.reference->plan.min_field_uT) {
     session.reference->instrument->expect_magnitude_uT(commanded_uT);  // for its plausibility check
     reference = read_reference(*session.reference, i, rec.t_start_s, rec.t_end_s, rig.clock().now_s());

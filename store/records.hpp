@@ -6,6 +6,8 @@
 #include <optional>
 #include <string>
 
+#include <Eigen/Core>
+
 #include "common/sample_flags.hpp"
 #include "store/vocabulary.hpp"
 #include "vocabulary/axis.hpp"
@@ -15,22 +17,21 @@
 
 namespace hh::store {
 
-using Vec3 = std::array<double, 3>;
-
 // One commanded state of the cage, in execution order.
 struct SetpointRecord {
   int index = 0;       // 0-based execution order
   int step_index = 0;  // the scenario step it came from
   StepKind step_kind = StepKind::null_field;
   SetpointRole role = SetpointRole::check;
-  Vec3 commanded_uT{};              // cage frame; what the coils were asked to make together with the ambient
-  bool coils_off = false;           // ambient check: outputs off, field = ambient
-  std::optional<double> orbit_t_s;  // orbit time of an orbit-replay point
-  Vec3 current_A{};                 // commanded coil currents (signed)
-  double settle_s = 0;              // from command to settled
-  double t_start_s = 0;             // clock time of the first sample of the dwell
-  double t_end_s = 0;               // clock time after the last sample
-  std::string utc;                  // wall-clock UTC when the dwell started
+  // Cage frame; what the coils were asked to make together with the ambient.
+  Eigen::Vector3d commanded_uT = Eigen::Vector3d::Zero();
+  bool coils_off = false;                               // ambient check: outputs off, field = ambient
+  std::optional<double> orbit_t_s;                      // orbit time of an orbit-replay point
+  Eigen::Vector3d current_A = Eigen::Vector3d::Zero();  // commanded coil currents (signed)
+  double settle_s = 0;                                  // from command to settled
+  double t_start_s = 0;                                 // clock time of the first sample of the dwell
+  double t_end_s = 0;                                   // clock time after the last sample
+  std::string utc;                                      // wall-clock UTC when the dwell started
 };
 
 struct SampleRecord {
@@ -38,7 +39,7 @@ struct SampleRecord {
   SensorKind sensor = SensorKind::rm3100;
   double t_s = 0;  // clock time of the conversion
   std::array<std::int64_t, 3> raw_counts{};
-  Vec3 field_uT{};  // the driver's µT (nominal gain), before any calibration
+  Eigen::Vector3d field_uT = Eigen::Vector3d::Zero();  // the driver's µT (nominal gain), before any calibration
   std::optional<double> temperature_C;
   std::uint32_t flags = 0;  // SampleFlagBit bits (common/sample_flags.hpp); 0: good
 };

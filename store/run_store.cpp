@@ -220,9 +220,9 @@ std::map<std::string, std::string> RunStore::truth() const {
 
 void RunStore::commit_setpoint(const SetpointRecord& p, const std::vector<SampleRecord>& samples,
                                const std::vector<ReadbackRecord>& readbacks, const std::vector<EventRecord>& events,
-                               const std::optional<Vec3>& true_field_uT,
+                               const std::optional<Eigen::Vector3d>& true_field_uT,
                                const std::optional<ReferenceRecord>& reference,
-                               const std::map<SensorKind, Vec3>& sensor_true_fields_uT) {
+                               const std::map<SensorKind, Eigen::Vector3d>& sensor_true_fields_uT) {
   Transaction t(*db_);
   Statement(db_->handle(), "INSERT INTO setpoints VALUES (?,?,?,?, ?,?,?, ?,?, ?,?,?, ?,?,?,?)")
       .bind(1, p.index)
@@ -246,7 +246,7 @@ void RunStore::commit_setpoint(const SetpointRecord& p, const std::vector<Sample
   for (const auto& s : samples) {
     sample.bind(1, p.index).bind(2, std::string_view(to_string(s.sensor))).bind(3, s.t_s);
     for (int k = 0; k < 3; ++k) sample.bind(4 + k, s.raw_counts[static_cast<std::size_t>(k)]);
-    for (int k = 0; k < 3; ++k) sample.bind(7 + k, s.field_uT[static_cast<std::size_t>(k)]);
+    for (int k = 0; k < 3; ++k) sample.bind(7 + k, s.field_uT[k]);
     sample.bind(10, s.temperature_C).bind(11, static_cast<std::int64_t>(s.flags)).run();
   }
   Statement readback(db_->handle(), "INSERT INTO readbacks VALUES (?,?,?, ?,?,?,?, ?,?,?)");
@@ -312,10 +312,10 @@ std::vector<SetpointRecord> RunStore::setpoints() const {
     const std::string where = fmt::format("{}: setpoints row {}", store_file(dir_).string(), p.index);
     p.step_kind = required(parse_step_kind(kind), where, "step_kind", kind);
     p.role = required(parse_setpoint_role(role), where, "role", role);
-    p.commanded_uT = {s.column_double(4), s.column_double(5), s.column_double(6)};
+    p.commanded_uT = Eigen::Vector3d(s.column_double(4), s.column_double(5), s.column_double(6));
     p.coils_off = s.column_int(7) != 0;
     if (!s.column_is_null(8)) p.orbit_t_s = s.column_double(8);
-    p.current_A = {s.column_double(9), s.column_double(10), s.column_double(11)};
+    p.current_A = Eigen::Vector3d(s.column_double(9), s.column_double(10), s.column_double(11));
     p.settle_s = s.column_double(12);
     p.t_start_s = s.column_double(13);
     p.t_end_s = s.column_double(14);
@@ -335,7 +335,7 @@ std::vector<SampleRecord> RunStore::samples(SensorKind sensor) const {
     r.sensor = sensor;
     r.t_s = s.column_double(2);
     r.raw_counts = {s.column_int(3), s.column_int(4), s.column_int(5)};
-    r.field_uT = {s.column_double(6), s.column_double(7), s.column_double(8)};
+    r.field_uT = Eigen::Vector3d(s.column_double(6), s.column_double(7), s.column_double(8));
     if (!s.column_is_null(9)) r.temperature_C = s.column_double(9);
     r.flags = static_cast<std::uint32_t>(s.column_int(10));
     out.push_back(std::move(r));
@@ -411,11 +411,12 @@ std::map<int, ReferenceRecord> RunStore::reference_readings() const {
   return out;
 }
 
-std::map<int, Vec3> RunStore::true_fields() const {
-  std::map<int, Vec3> out;
+std::map<int, Eigen::Vector3d> RunStore::true_fields() const {
+  std::map<int, Eigen::Vector3d> out;
   Statement s(db_->handle(), "SELECT * FROM true_fields ORDER BY setpoint");
   while (s.step())
-    out.emplace(static_cast<int>(s.column_int(0)), Vec3{s.column_double(1), s.column_double(2), s.column_double(3)});
+    out.emplace(static_cast<int>(s.column_int(0)),
+                Eigen::Vector3d{s.column_double(1), s.column_double(2), s.column_double(3)});
   return out;
 }
 
@@ -423,8 +424,8 @@ std::map<int, Vec3> RunStore::true_fields() const {
 
 namespace hh::store {
 
-std::map<SensorKind, std::map<int, Vec3>> RunStore::sensor_true_fields() const {
-  std::map<SensorKind, std::map<int, Vec3>> out;
+std::map<SensorKind, std::map<int, Eigen::Vector3d>> RunStore::sensor_true_fields() const {
+  std::map<SensorKind, std::map<int, Eigen::Vector3d>> out;
   // A read-only copy of a run recorded before the table existed has none.
   Statement exists(db_->handle(), "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'sensor_true_fields'");
   if (!exists.step()) return out;
@@ -434,7 +435,7 @@ std::map<SensorKind, std::map<int, Vec3>> RunStore::sensor_true_fields() const {
     const SensorKind sensor =
         required(parse_sensor_kind(name), store_file(dir_).string() + ": sensor_true_fields", "sensor", name);
     out[sensor].emplace(static_cast<int>(s.column_int(0)),
-                        Vec3{s.column_double(2), s.column_double(3), s.column_double(4)});
+                        Eigen::Vector3d{s.column_double(2), s.column_double(3), s.column_double(4)});
   }
   return out;
 }

@@ -56,9 +56,9 @@ class RunStore {
   // One set point with everything measured for it, in one transaction.
   void commit_setpoint(const SetpointRecord& setpoint, const std::vector<SampleRecord>& samples,
                        const std::vector<ReadbackRecord>& readbacks, const std::vector<EventRecord>& events,
-                       const std::optional<Vec3>& true_field_uT = std::nullopt,
+                       const std::optional<Eigen::Vector3d>& true_field_uT = std::nullopt,
                        const std::optional<ReferenceRecord>& reference = std::nullopt,
-                       const std::map<SensorKind, Vec3>& sensor_true_fields_uT = {});
+                       const std::map<SensorKind, Eigen::Vector3d>& sensor_true_fields_uT = {});
   // An event outside a set point (start, stop, interruption), committed at once.
   void add_event(const EventRecord& event);
   // After a write failed for want of space (StoreWriteFailed): moves the write-ahead log into the database and
@@ -76,10 +76,10 @@ class RunStore {
   [[nodiscard]] std::map<int, ReferenceRecord> reference_readings() const;
   // Mean true field during each set point's dwell (simulated runs), by set point index: at the cage centre, over
   // every chip's sample instants.
-  [[nodiscard]] std::map<int, Vec3> true_fields() const;
+  [[nodiscard]] std::map<int, Eigen::Vector3d> true_fields() const;
   // The true field each chip saw: at its position, averaged over its own sample instants (simulated runs; empty
   // for runs recorded before it). By sensor, then set point.
-  [[nodiscard]] std::map<SensorKind, std::map<int, Vec3>> sensor_true_fields() const;
+  [[nodiscard]] std::map<SensorKind, std::map<int, Eigen::Vector3d>> sensor_true_fields() const;
 
  private:
   RunStore(std::filesystem::path dir, std::unique_ptr<Database> db, bool writer);

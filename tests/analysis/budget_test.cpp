@@ -80,8 +80,8 @@ TEST_CASE("each fit point's own commanded |B| removes the bias a single H0 gives
   std::vector<Eigen::Vector3d> r, c;
   for (const auto& smp : rec.samples.at("rm3100"))
     if (const auto* p = rec.setpoint(smp.setpoint); p && p->role == store::SetpointRole::fit) {
-      r.emplace_back(smp.field_uT[0], smp.field_uT[1], smp.field_uT[2]);
-      c.emplace_back(p->commanded_uT[0], p->commanded_uT[1], p->commanded_uT[2]);
+      r.push_back(smp.field_uT);
+      c.push_back(p->commanded_uT);
     }
   raw.resize(3, static_cast<Eigen::Index>(r.size()));
   cmd.resize(3, static_cast<Eigen::Index>(c.size()));

@@ -60,7 +60,7 @@ void fill(store::RunStore& s, const Truth& t, const std::string& thresholds, con
     p.index = index;
     p.step_kind = kind;
     p.role = role;
-    p.commanded_uT = {B.x(), B.y(), B.z()};
+    p.commanded_uT = B;
     p.coils_off = role == SetpointRole::ambient;
     p.orbit_t_s = orbit_t;
     Eigen::Vector3d B_true = B;
@@ -70,7 +70,7 @@ void fill(store::RunStore& s, const Truth& t, const std::string& thresholds, con
       if (options.readback_step_A > 0) {
         I = (I / 1e-3).array().round() * 1e-3;  // the set point's grid
         const Eigen::Vector3d B_set = coil_matrix() * I + ambient;
-        p.commanded_uT = {B_set.x(), B_set.y(), B_set.z()};
+        p.commanded_uT = B_set;
         Eigen::Vector3d flowing = I;
         for (int a = 0; a < 3; ++a) flowing(a) += 1e-3 * (u(rng) - 0.5);
         B_true = coil_matrix() * flowing + ambient;
@@ -87,7 +87,7 @@ void fill(store::RunStore& s, const Truth& t, const std::string& thresholds, con
           readbacks.push_back(r);
         }
       }
-      p.current_A = {I.x(), I.y(), I.z()};
+      p.current_A = I;
     }
     p.t_start_s = 10.0 * index;
     p.t_end_s = p.t_start_s + 1;
@@ -98,7 +98,7 @@ void fill(store::RunStore& s, const Truth& t, const std::string& thresholds, con
       r.setpoint = index;
       r.sensor = hh::SensorKind::rm3100;
       r.t_s = p.t_start_s + 0.1 * k;
-      r.field_uT = {raw.x(), raw.y(), raw.z()};
+      r.field_uT = raw;
       samples.push_back(r);
     }
     s.commit_setpoint(p, samples, readbacks, {});

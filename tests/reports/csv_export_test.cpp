@@ -26,7 +26,7 @@ TEST_CASE("the CSV export writes every table from the run record", "[reports][cs
     null_point.step_index = 9;
     null_point.step_kind = store::StepKind::null_field;
     null_point.role = store::SetpointRole::check;
-    s.commit_setpoint(null_point, {}, {}, {}, store::Vec3{1, 2, 3});
+    s.commit_setpoint(null_point, {}, {}, {}, Eigen::Vector3d(1, 2, 3));
   }
   const store::RunStore s = store::RunStore::open(dir.path() + "/run");
   const analysis::RunRecord record = analysis::load_run(s);

@@ -242,8 +242,7 @@ TEST_CASE("a reference that fails mid-run stops the run safely, keeps what was c
   REQUIRE(done.status() == store::RunStatus::complete);
   const store::RunStore s = store::RunStore::open(*r.out_dir);
   std::size_t strong = 0;  // set points at 10 µT or more: every one has its reading
-  for (const auto& p : s.setpoints())
-    strong += Eigen::Vector3d(p.commanded_uT[0], p.commanded_uT[1], p.commanded_uT[2]).norm() >= 10;
+  for (const auto& p : s.setpoints()) strong += p.commanded_uT.norm() >= 10;
   CHECK(s.reference_readings().size() == strong);
   CHECK(s.meta("reference_connection") == "sim?noise_nT=0.05");
 }

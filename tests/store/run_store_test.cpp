@@ -62,9 +62,9 @@ TEST_CASE("a run store round-trips metadata, set points, samples, read-backs, ev
                        true};
       EventRecord e{i + 0.2, "2026-12-14T00:00:01.000Z", std::nullopt, hh::Severity::warning,
                     "cage",  "retry after timeout"};
-      s.commit_setpoint(
-          setpoint(i), samples(i), {r}, {e}, Vec3{1, 2, 3}, std::nullopt,
-          {{hh::SensorKind::rm3100, Vec3{1.0 + i, 2, 3}}, {hh::SensorKind::mmc5983, Vec3{-1, -2, 0.5 * i}}});
+      s.commit_setpoint(setpoint(i), samples(i), {r}, {e}, Eigen::Vector3d(1, 2, 3), std::nullopt,
+                        {{hh::SensorKind::rm3100, Eigen::Vector3d(1.0 + i, 2, 3)},
+                         {hh::SensorKind::mmc5983, Eigen::Vector3d(-1, -2, 0.5 * i)}});
     }
     s.add_event({9, "2026-12-14T00:00:09.000Z", std::nullopt, hh::Severity::info, "runner", "done"});
   }
@@ -74,7 +74,7 @@ TEST_CASE("a run store round-trips metadata, set points, samples, read-backs, ev
   CHECK(s.committed_setpoints() == 4);
   const auto sp = s.setpoints();
   REQUIRE(sp.size() == 4);
-  CHECK(sp[3].commanded_uT == Vec3{30.0, -2.5, 3.25});
+  CHECK(sp[3].commanded_uT == Eigen::Vector3d(30.0, -2.5, 3.25));
   CHECK(sp[2].orbit_t_s == 12.5);
   CHECK(!sp[1].orbit_t_s);
   CHECK(sp[0].role == SetpointRole::holdout);
@@ -93,11 +93,11 @@ TEST_CASE("a run store round-trips metadata, set points, samples, read-backs, ev
   REQUIRE(ev.size() == 5);
   CHECK(ev[0].setpoint == 0);
   CHECK(!ev[4].setpoint);
-  CHECK(s.true_fields().at(3) == Vec3{1, 2, 3});
+  CHECK(s.true_fields().at(3) == Eigen::Vector3d(1, 2, 3));
   const auto seen = s.sensor_true_fields();  // each chip's own field
   REQUIRE(seen.size() == 2);
-  CHECK(seen.at(hh::SensorKind::rm3100).at(2) == Vec3{3, 2, 3});
-  CHECK(seen.at(hh::SensorKind::mmc5983).at(3) == Vec3{-1, -2, 1.5});
+  CHECK(seen.at(hh::SensorKind::rm3100).at(2) == Eigen::Vector3d(3, 2, 3));
+  CHECK(seen.at(hh::SensorKind::mmc5983).at(3) == Eigen::Vector3d(-1, -2, 1.5));
   CHECK(s.truth().count("sensor.rm3100") == 1);
 }
 
