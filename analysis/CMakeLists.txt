@@ -12,6 +12,7 @@ add_library(hh_analysis STATIC
   drift.cpp
   design_prediction.cpp
   dwell_mean.cpp
+  dwell_thirds.cpp
   error_stats.cpp
   joint_calibration.cpp
   model_warnings.cpp

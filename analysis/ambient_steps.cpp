@@ -6,7 +6,7 @@
 #include <map>
 
 #include "analysis/diagnostics_math.hpp"
-#include "analysis/dwell_mean.hpp"
+#include "analysis/dwell_thirds.hpp"
 
 namespace hh::analysis {
 namespace {
@@ -16,20 +16,26 @@ struct CheckMean {
   int sensors = 0;
 };
 
-// One sensor's calibrated check means (last third of each check), by set point.
+// One sensor's calibrated check levels (the last third of each check, the mains removed where the run spread
+// its instants over it: analysis/dwell_thirds.hpp), by set point.
 std::map<int, std::pair<Eigen::Vector3d, Eigen::Vector3d>> sensor_checks(const CalibratedSensor& s,
                                                                          const RunRecord& run) {
-  std::map<int, std::vector<Eigen::Vector3d>> by_check;
+  std::map<int, std::pair<std::vector<Eigen::Vector3d>, std::vector<double>>> by_check;
   for (const auto& x : *s.samples)
-    if (const auto* p = run.setpoint(x.setpoint); x.flags == 0 && p && p->role == store::SetpointRole::ambient)
-      by_check[x.setpoint].push_back({x.field_uT[0], x.field_uT[1], x.field_uT[2]});
+    if (const auto* p = run.setpoint(x.setpoint); x.flags == 0 && p && p->role == store::SetpointRole::ambient) {
+      auto& [v, t] = by_check[x.setpoint];
+      v.push_back({x.field_uT[0], x.field_uT[1], x.field_uT[2]});
+      t.push_back(x.t_s);
+    }
   const Eigen::Matrix3d A = s.model->alignment * s.model->Kc;
+  const double mains_hz = run.mains_hz();
   std::map<int, std::pair<Eigen::Vector3d, Eigen::Vector3d>> out;
-  for (const auto& [index, v] : by_check) {
-    if (v.size() < 6) continue;
-    const DwellMean m = dwell_mean(v, v.size() - v.size() / 3, v.size());
-    const Eigen::Matrix3d cov = A * m.sigma_of_mean().cwiseAbs2().asDiagonal() * A.transpose();
-    out[index] = {A * m.mean + s.model->alignment * s.model->bc, cov.diagonal()};
+  for (const auto& [index, vt] : by_check) {
+    const auto thirds = dwell_thirds(vt.first, vt.second, mains_hz);
+    if (!thirds) continue;
+    const Eigen::Vector3d var = thirds->sigma().cwiseAbs2() * thirds->factor(2, 2);
+    const Eigen::Matrix3d cov = A * var.asDiagonal() * A.transpose();
+    out[index] = {A * thirds->level.col(2) + s.model->alignment * s.model->bc, cov.diagonal()};
   }
   return out;
 }

@@ -87,7 +87,7 @@ std::optional<JointRun> fit_joint_run(const RunRecord& run, const CageContext& c
     return std::nullopt;
   }
   JointRun j;
-  if (const auto m = run.meta_value(store::meta_key::mains_hz); m && !m->empty()) j.mains_hz = std::stod(*m);
+  j.mains_hz = run.mains_hz();
   std::vector<calib::JointSetpoint> setpoints;
   std::map<int, std::size_t> position;
   Eigen::Vector3d ambient_sum = Eigen::Vector3d::Zero();

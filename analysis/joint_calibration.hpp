@@ -21,7 +21,7 @@ namespace hh::analysis {
 
 struct JointRun {
   calib::JointResult fit;
-  double mains_hz = 50;
+  double mains_hz = 0;
   std::map<std::string, std::optional<BoardTemperature>> temperature;  // per sensor, as the fit used it
 };
 

@@ -1,11 +1,22 @@
 // SPDX-License-Identifier: MIT
 #include "analysis/run_record.hpp"
 
+#include <fmt/format.h>
+
 namespace hh::analysis {
 
 std::optional<std::string> RunRecord::meta_value(std::string_view key) const {
   const auto it = meta.find(key);
   return it == meta.end() ? std::nullopt : std::optional<std::string>(it->second);
+}
+
+double RunRecord::mains_hz() const {
+  const auto text = meta_value(store::meta_key::mains_hz);
+  if (!text || text->empty()) return 0;
+  for (const double hz : {0.0, 50.0, 60.0})
+    if (*text == fmt::format("{}", hz)) return hz;
+  throw InputError((dir / "run.sqlite").string() + ": run_meta 'mains_hz': expected 0, 50 or 60, got '" + *text +
+                   "'");
 }
 
 std::optional<store::RunStatus> RunRecord::status() const {

@@ -31,6 +31,9 @@ struct RunRecord {
   store::SimTruth truth;                            // simulated runs; empty in the lab
 
   [[nodiscard]] std::optional<std::string> meta_value(std::string_view key) const;
+  // run_meta "mains_hz": the mains frequency the run spread its sample instants over; 0 when the run did not (or
+  // was recorded before the key). hh::InputError for text that is not 0, 50 or 60.
+  [[nodiscard]] double mains_hz() const;
   // run_meta "status"; std::nullopt when absent. hh::InputError for a status this build does not know.
   [[nodiscard]] std::optional<store::RunStatus> status() const;
   [[nodiscard]] const store::SetpointRecord* setpoint(int index) const;  // nullptr when not committed

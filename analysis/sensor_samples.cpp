@@ -85,6 +85,7 @@ SensorSamples sort_samples(const std::vector<store::SampleRecord>& samples, cons
       raw -= c;
     }
     d.raw_by_setpoint[s.setpoint].push_back(raw);
+    d.t_by_setpoint[s.setpoint].push_back(s.t_s);
     if (p->role == SetpointRole::fit) {
       fr.push_back(raw);
       fc.push_back(cmd);

@@ -21,6 +21,7 @@ struct SensorSamples {
   // there is one, else |commanded|.
   Eigen::VectorXd fit_mag;
   std::map<int, std::vector<Eigen::Vector3d>> raw_by_setpoint;  // every unflagged sample, drift removed
+  std::map<int, std::vector<double>> t_by_setpoint;             // the clock time of each of them (s)
   std::map<int, Eigen::Vector3d> ambient_raw;                   // ambient checks: mean reading
   std::size_t n = 0;
   FlaggedCounts flagged;

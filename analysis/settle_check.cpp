@@ -5,7 +5,7 @@
 
 #include "analysis/calibrations.hpp"
 #include "analysis/diagnostics_math.hpp"
-#include "analysis/dwell_mean.hpp"
+#include "analysis/dwell_thirds.hpp"
 
 namespace hh::analysis {
 
@@ -17,24 +17,26 @@ bool SettleCheck::transient_significant() const {
 SettleCheck settle_check(const SensorSamples& d, const RunRecord& run, const ModelCalibration* model) {
   SettleCheck c;
   c.false_alarm = kSettleFalseAlarm;
+  const double mains_hz = run.mains_hz();
   struct Thirds {
     int index;
     Eigen::Vector3d difference;  // first − last third, raw frame
-    double n3;
+    double variance_factor;
   };
   std::vector<Thirds> thirds;
-  // The noise within the thirds, pooled: a drift during the dwell does not inflate it, as the whole dwell's
-  // scatter would.
+  // The noise about the three thirds' levels (mains removed: analysis/dwell_thirds.hpp), pooled: a drift during
+  // the dwell does not inflate it, as the whole dwell's scatter would.
   Eigen::Vector3d ss = Eigen::Vector3d::Zero();
   double dof = 0;
   for (const auto& [index, samples] : d.raw_by_setpoint) {
     if (samples.size() < 6 || !run.setpoint(index)) continue;
-    const std::size_t n3 = samples.size() / 3;
-    const DwellMean first = dwell_mean(samples, 0, n3),
-                    last = dwell_mean(samples, samples.size() - n3, samples.size());
-    ss += first.sum_squares + last.sum_squares;
-    dof += 2.0 * double(n3 - 1);
-    thirds.push_back({index, first.mean - last.mean, double(n3)});
+    const auto times = d.t_by_setpoint.find(index);
+    const auto t =
+        dwell_thirds(samples, times != d.t_by_setpoint.end() ? times->second : std::vector<double>{}, mains_hz);
+    if (!t) continue;
+    ss += t->ss;
+    dof += t->dof;
+    thirds.push_back({index, t->difference(), t->difference_factor()});
   }
   c.n_checked = thirds.size();
   if (thirds.empty() || dof < 1) return c;
@@ -42,7 +44,7 @@ SettleCheck settle_check(const SensorSamples& d, const RunRecord& run, const Mod
   if ((c.noise_uT.array() <= 0).any()) return c;
   c.threshold_chi2 = chi_square_quantile_upper(kSettleFalseAlarm / double(thirds.size()), 3);
   for (const auto& t : thirds) {
-    const Eigen::Vector3d var = c.noise_uT.cwiseAbs2() * (2.0 / t.n3);
+    const Eigen::Vector3d var = c.noise_uT.cwiseAbs2() * t.variance_factor;
     const double chi2 = (t.difference.cwiseAbs2().array() / var.array()).sum();
     if (chi2 > c.threshold_chi2) c.failed.push_back(t.index);
     if (t.difference.norm() > c.worst_difference_uT) {
@@ -66,7 +68,7 @@ SettleCheck settle_check(const SensorSamples& d, const RunRecord& run, const Mod
     if (s == step.end() || s->second.squaredNorm() == 0) continue;
     num += -(A * t.difference).dot(s->second);
     den += s->second.squaredNorm();
-    var_num += (2.0 / t.n3) * s->second.dot(noise_cov * s->second);
+    var_num += t.variance_factor * s->second.dot(noise_cov * s->second);
   }
   if (den <= 0) return c;
   c.transient_fraction = num / den;

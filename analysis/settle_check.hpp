@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 #pragma once
-// The settle check: does the field still move during the dwell? Per set point the mean of the dwell's first
-// third against that of its last third, per axis, against the noise pooled over the run; and over the
+// The settle check: does the field still move during the dwell? Per set point the level of the dwell's first
+// third against that of its last third (analysis/dwell_thirds.hpp: the mains removed where the run spread its
+// instants over it), per axis, against the noise pooled over the run; and over the
 // campaign, that difference regressed on the commanded step into the set point (a settling transient follows
 // the step, an isolated disturbance does not).
 #include <optional>

@@ -9,22 +9,28 @@
 
 namespace hh::calib {
 
+Eigen::MatrixXd mains_columns(const Eigen::VectorXd& t, double mains_hz) {
+  Eigen::MatrixXd X(t.size(), 4);
+  const double t0 = t.size() ? t.mean() : 0.0;
+  for (int h = 1; h <= 2; ++h) {
+    const double w = 2 * std::numbers::pi * mains_hz * h;
+    for (Eigen::Index k = 0; k < t.size(); ++k) {
+      X(k, 2 * h - 2) = std::sin(w * (t(k) - t0));
+      X(k, 2 * h - 1) = std::cos(w * (t(k) - t0));
+    }
+  }
+  return X;
+}
+
 DwellScatter dwell_scatter(const Eigen::VectorXd& t, const Eigen::Matrix3Xd& values, double mains_hz) {
   DwellScatter out;
   const Eigen::Index n = t.size();
   if (n < 2 || values.cols() != n) return out;
-  const double t0 = t.mean();
   int columns = 1;
   Eigen::MatrixXd X(n, 5);
   X.col(0).setOnes();
   if (mains_hz > 0 && n >= 4) {
-    for (int h = 1; h <= 2; ++h) {
-      const double w = 2 * std::numbers::pi * mains_hz * h;
-      for (Eigen::Index k = 0; k < n; ++k) {
-        X(k, 2 * h - 1) = std::sin(w * (t(k) - t0));
-        X(k, 2 * h) = std::cos(w * (t(k) - t0));
-      }
-    }
+    X.rightCols(4) = mains_columns(t, mains_hz);
     columns = 5;
   }
   Eigen::MatrixXd A = X.leftCols(columns);

@@ -25,6 +25,9 @@ struct DwellScatter {
   Eigen::Vector3d ss_uT2 = Eigen::Vector3d::Zero();
   int dof = 0;
 };
+// The mains columns of a dwell's design: sin and cos of the mains frequency and of twice it (pickup and the
+// rectifiers' ripple) at each instant, about the instants' mean (n x 4).
+[[nodiscard]] Eigen::MatrixXd mains_columns(const Eigen::VectorXd& times_s, double mains_hz);
 // times_s: n instants; values: 3 x n. mains_hz <= 0: about the mean only.
 [[nodiscard]] DwellScatter dwell_scatter(const Eigen::VectorXd& times_s, const Eigen::Matrix3Xd& values,
                                          double mains_hz);

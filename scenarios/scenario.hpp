@@ -88,9 +88,9 @@ struct Scenario {
   double sample_rate_Hz = 0;
   // The lab's mains frequency (50 or 60 Hz; 0: none to average). Each dwell's samples then span a whole number of
   // its periods with their instants spread over its phase, so that pickup and ripple average out of the dwell mean
-  // instead of aliasing into it (sample_instants_s). Default 0 (evenly spaced) until the settle check, which
-  // compares a dwell's first and last thirds, removes the mains within a dwell (docs/file-formats.md).
-  double mains_Hz = 0;
+  // instead of aliasing into it (sample_instants_s); the settle check removes the mains within a dwell before it
+  // compares the dwell's thirds (docs/file-formats.md).
+  double mains_Hz = 50;
   std::vector<SensorPlan> sensors;
   std::map<std::string, Thresholds> thresholds;  // by sensor name
   std::string magnetic_model = "wmm2025";
@@ -102,10 +102,13 @@ struct Scenario {
   std::optional<ReferencePlan> reference;  // [campaign.reference]
 };
 
+// The shortest span of whole mains periods a dwell's instants may cover, as a fraction of the dwell.
+inline constexpr double kMainsSpanShortest = 0.85;
 // The sample instants of a dwell of `samples` samples over `dwell_s`, from its start (s). Without mains (0): evenly,
-// dwell/n apart. With mains f: n·Δ = N/f for the largest whole number of periods N ≤ dwell·f that shares no
-// factor with n, so that the instants fall at the n phases k/n of the mains (and its harmonics average too); a
-// dwell shorter than a period is sampled evenly.
+// dwell/n apart. With mains f: n·Δ = N/f for a whole number of periods N in [0.85·dwell·f, dwell·f] that shares no
+// factor with n, so that the instants fall at the n phases k/n of the mains (and its harmonics average too); of
+// those, the N whose steps N/n and 2N/n lie farthest from a whole number (ties: the largest N), so that each third
+// of the dwell is spread over the phase too. A dwell shorter than a period is sampled evenly.
 [[nodiscard]] std::vector<double> sample_instants_s(int samples, double dwell_s, double mains_Hz);
 
 // Parses and expands a scenario file. Every error is hh::InputError naming FILE:LINE and the key

@@ -163,11 +163,24 @@ std::vector<double> sample_instants_s(int samples, double dwell_s, double mains_
   if (samples <= 0) return t;
   double interval = dwell_s / samples;
   if (mains_Hz > 0 && samples > 1) {
-    for (auto periods = static_cast<long>(std::floor(dwell_s * mains_Hz + 1e-9)); periods >= 1; --periods)
-      if (std::gcd(periods, static_cast<long>(samples)) == 1) {
-        interval = static_cast<double>(periods) / (mains_Hz * samples);
-        break;
-      }
+    // N periods, N sharing no factor with n: the n instants fall once at each phase k/n. Among the counts within
+    // kMainsSpanShortest of the dwell, the one whose phase step N/n (and 2N/n, for the ripple) lies farthest from
+    // a whole number: consecutive samples then jump across the period instead of sweeping it slowly, so each
+    // part of the dwell sees the whole phase and a trend within the dwell is not confused with the pickup.
+    const auto n = static_cast<long>(samples);
+    const auto most = static_cast<long>(std::floor(dwell_s * mains_Hz + 1e-9));
+    const auto least = std::max(1L, static_cast<long>(std::ceil(kMainsSpanShortest * dwell_s * mains_Hz - 1e-9)));
+    const auto spread = [n](long periods) {
+      const auto off_whole = [n](long m) {
+        const long r = m % n;
+        return static_cast<double>(std::min(r, n - r)) / static_cast<double>(n);
+      };
+      return std::min(off_whole(periods), off_whole(2 * periods));
+    };
+    long best = 0;
+    for (long periods = most; periods >= least; --periods)
+      if (std::gcd(periods, n) == 1 && (best == 0 || spread(periods) > spread(best) + 1e-12)) best = periods;
+    if (best > 0) interval = static_cast<double>(best) / (mains_Hz * samples);
   }
   for (int k = 0; k < samples; ++k) t.push_back(k * interval);
   return t;

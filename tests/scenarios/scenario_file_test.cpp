@@ -254,12 +254,25 @@ TEST_CASE("numbers are range-checked before any narrowing, at the key's own line
 }
 
 TEST_CASE("mains_Hz spreads a dwell's sample instants over whole mains periods", "[scenarios][mains]") {
-  // 10 samples over 1 s at 50 Hz: 49 periods (the largest count <= 50 sharing no factor with 10), so sample k
-  // falls at phase 49·k/10 mod 1 of the mains: every tenth of a period once.
+  // 10 samples over 1 s at 50 Hz: 47 periods (of the counts in 43…50 sharing no factor with 10 — 43, 47, 49 — the
+  // ones whose steps 0.3 and 0.7 of a period, 0.4 for the ripple, lie farthest from whole; 49 steps by −0.1, a slow
+  // sweep), so sample k falls at phase 47·k/10 mod 1 of the mains: every tenth of a period once.
   const std::vector<double> t = sample_instants_s(10, 1.0, 50);
   REQUIRE(t.size() == 10);
   CHECK(t[0] == 0);
-  CHECK(t[1] == Approx(49.0 / 500));
+  CHECK(t[1] == Approx(47.0 / 500));
+  // The validation campaign's 30 samples over 3 s: 139 periods (steps 19/30 and 8/30), not 149 (step −1/30).
+  CHECK(sample_instants_s(30, 3.0, 50)[1] == Approx(139.0 / 1500));
+  // Each third of that dwell sees the pickup nearly averaged too (under 15 % of its amplitude; 149 leaves 83 %).
+  const std::vector<double> t30 = sample_instants_s(30, 3.0, 50);
+  for (int third = 0; third < 3; ++third) {
+    double s = 0, c = 0;
+    for (int k = 10 * third; k < 10 * third + 10; ++k) {
+      s += std::sin(2 * std::numbers::pi * 50 * t30[std::size_t(k)]) / 10;
+      c += std::cos(2 * std::numbers::pi * 50 * t30[std::size_t(k)]) / 10;
+    }
+    CHECK(std::hypot(s, c) < 0.15);
+  }
   std::set<int> phases;
   for (const double s : t) phases.insert(static_cast<int>(std::lround(10 * std::fmod(s * 50, 1.0))) % 10);
   CHECK(phases.size() == 10);
@@ -285,7 +298,7 @@ TEST_CASE("mains_Hz, sweep passes and the joint model's thresholds are checked",
   const std::string head = "[campaign]\nname = \"t\"\nsample_rate_Hz = 10\n";
   const std::string sensors = "[campaign.sensors.rm3100]\n";
   const std::string step = "[[step]]\nkind = \"null\"\n";
-  CHECK(parse_scenario(head + sensors + step, "t.toml").mains_Hz == 0);
+  CHECK(parse_scenario(head + sensors + step, "t.toml").mains_Hz == 50);  // the default
   CHECK(parse_scenario(head + "mains_Hz = 60\n" + sensors + step, "t.toml").mains_Hz == 60);
   CHECK(parse_scenario(head + "mains_Hz = 0\n" + sensors + step, "t.toml").mains_Hz == 0);
   CHECK_THROWS_WITH(parse_scenario(head + "mains_Hz = 55\n" + sensors + step, "t.toml"),
