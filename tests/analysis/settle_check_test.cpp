@@ -30,7 +30,7 @@ Dwells make_dwells(std::uint64_t seed, const char* mains_meta, double pickup_uT,
   std::normal_distribution<double> gauss;
   std::uniform_real_distribution<double> phase(0, 2 * std::numbers::pi);
   Dwells d;
-  d.run.meta[std::string(store::meta_key::mains_hz)] = mains_meta;
+  d.run.meta.emplace(store::meta_key::mains_hz, mains_meta);
   const double sigma_w = 0.01;
   double t0 = 0;
   for (int i = 0; i < kSetpoints; ++i) {
