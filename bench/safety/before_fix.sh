@@ -18,7 +18,9 @@
 # Environment: TABLE (default bench/safety/defects.tsv), WORKTREE (default /work/wt/demo-old-head), JOBS (2), CASE_TIMEOUT_S (600); TESTS_REV=COMMIT takes
 # tests/ from that commit instead of this checkout (to show that a test before its strengthening could not fail).
 # A case column starting with '[' is a Catch tag expression (the cases run in one process, as `test_x` alone
-# runs them), otherwise one case's exact name.
+# runs them), otherwise one case's exact name. A program column `ctest:NAME` is a ctest test that is no Catch
+# program (a Python script): its case column then lists the targets it needs built, and the row runs
+# `ctest -R ^NAME$`, quoting the first line its output starts with FAIL.
 # Exit status: 0 when every row failed before and passed after, 1 otherwise.
 set -uo pipefail
 
@@ -34,7 +36,7 @@ while getopts "ko:" opt; do
   case "$opt" in
     k) keep=1 ;;
     o) out="$OPTARG" ;;
-    *) sed -n '2,22p' "$0" >&2; exit 2 ;;
+    *) sed -n '2,25p' "$0" >&2; exit 2 ;;
   esac
 done
 shift $((OPTIND - 1))
@@ -68,8 +70,26 @@ restore_tree() {
   fi
 }
 
-build() {  # program (a CLI program builds the harness first: tests/CMakeLists.txt)
-  cmake --build "$worktree/build" -j"$jobs" --target "$1" >"$worktree/build/last_build.log" 2>&1
+build() {  # program... (a CLI program builds the harness first: tests/CMakeLists.txt)
+  cmake --build "$worktree/build" -j"$jobs" --target "$@" >"$worktree/build/last_build.log" 2>&1
+}
+
+# The targets a row builds: its program, or for a ctest row the targets its case column lists.
+targets_of() {  # program case
+  if [[ $1 == ctest:* ]]; then printf '%s\n' $2; else printf '%s\n' "$1"; fi
+}
+
+# Runs one ctest test; prints "PASS", or "FAIL <its first FAIL line>" on one line.
+run_ctest() {  # name
+  local output rc first
+  output="$(timeout -s KILL "$case_timeout" ctest --test-dir "$worktree/build" -R "^$1\$" --output-on-failure 2>&1)"
+  rc=$?
+  if [[ $rc == 0 ]]; then
+    if grep -q "No tests were found" <<<"$output"; then echo "FAIL no test $1"; else echo "PASS"; fi
+    return
+  fi
+  first="$(grep -m1 -E '^FAIL' <<<"$output" | sed "s|$worktree/||g" | cut -c1-400)"
+  echo "FAIL exit $rc: ${first:-$(grep -m1 -E 'Failed|Error' <<<"$output" | cut -c1-200)}"
 }
 
 # Runs one Catch case; prints "PASS", or "FAIL <what it printed>" on one line.
@@ -128,14 +148,23 @@ for row in "${rows[@]}"; do
   restore_tree
   if ! git -C "$worktree" apply "$here/reverts/$patch.patch"; then
     before="REVERT DOES NOT APPLY"
-  elif ! build "$program"; then
+  elif ! mapfile -t targets < <(targets_of "$program" "$case") || ! build "${targets[@]}"; then
     before="BUILD FAILED: $(grep -m1 -E 'error' "$worktree/build/last_build.log" | cut -c1-200)"
+  elif [[ $program == ctest:* ]]; then
+    before="$(run_ctest "${program#ctest:}")"
   else
     before="$(run_case "$program" "$case" "$limit")"
   fi
   # After: today's code.
   restore_tree
-  if build "$program"; then after="$(run_case "$program" "$case" "$limit")"; else after="BUILD FAILED"; fi
+  mapfile -t targets < <(targets_of "$program" "$case")
+  if ! build "${targets[@]}"; then
+    after="BUILD FAILED"
+  elif [[ $program == ctest:* ]]; then
+    after="$(run_ctest "${program#ctest:}")"
+  else
+    after="$(run_case "$program" "$case" "$limit")"
+  fi
   log "   before: $before"
   log "   after:  $after"
   ok="yes"
