@@ -76,6 +76,7 @@ build() {  # program... (a CLI program builds the harness first: tests/CMakeList
 
 # The targets a row builds: its program, or for a ctest row the targets its case column lists.
 targets_of() {  # program case
+  # shellcheck disable=SC2086  # the case column's target names, split at blanks
   if [[ $1 == ctest:* ]]; then printf '%s\n' $2; else printf '%s\n' "$1"; fi
 }
 
