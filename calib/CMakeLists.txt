@@ -23,6 +23,8 @@ add_library(hh_calib STATIC
   chi_square.cpp
   coverage.cpp
   data_checks.cpp
+  dipole_fit.cpp
+  disturbance_fit.cpp
   geometric_fit.cpp
   numeric_format.cpp
   robust_scale.cpp

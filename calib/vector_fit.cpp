@@ -48,6 +48,47 @@ Eigen::Vector3d rotation_vector_of(const Eigen::Matrix3d& R) {
 
 }  // namespace
 
+void complete_vector_calibration(VectorCalibration& v, const Eigen::Matrix<double, 12, 12>& cov) {
+  const Eigen::Matrix<double, 12, 1> sd = cov.diagonal().cwiseSqrt();
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) v.sigma_K(r, c) = sd[3 * r + c];
+  v.sigma_b = sd.tail<3>();
+  const Eigen::FullPivLU<Eigen::Matrix3d> lu(v.K);
+  if (!lu.isInvertible())
+    throw CalibrationRefused("the fitted K is singular: the sensor does not respond on an axis");
+  v.Kc = lu.inverse();
+  v.bc = -v.Kc * v.b;
+  polar_decompose(v.K, v.rotation, v.scale);
+  v.rotation_vector = rotation_vector_of(v.rotation);
+  v.rotation_angle_deg = v.rotation_vector.norm() * 180.0 / std::numbers::pi;
+  // First-order propagation to Kc, bc and the rotation vector (central differences of the exact maps).
+  auto outputs = [](const Eigen::Matrix<double, 12, 1>& theta) {
+    Eigen::Matrix3d K;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) K(r, c) = theta[3 * r + c];
+    const Eigen::Vector3d b = theta.tail<3>();
+    const Eigen::Matrix3d Kc = K.inverse();
+    Eigen::Matrix3d R, S;
+    polar_decompose(K, R, S);
+    Eigen::Matrix<double, 15, 1> o;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) o[3 * r + c] = Kc(r, c);
+    o.segment<3>(9) = -Kc * b;
+    o.segment<3>(12) = rotation_vector_of(R);
+    return o;
+  };
+  Eigen::Matrix<double, 12, 1> theta;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) theta[3 * r + c] = v.K(r, c);
+  theta.tail<3>() = v.b;
+  const Eigen::MatrixXd G = central_jacobian(outputs, theta, 1e-7, 1e-2);
+  const Eigen::VectorXd so = (G * cov * G.transpose()).diagonal().cwiseMax(0.0).cwiseSqrt();
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) v.sigma_Kc(r, c) = so[3 * r + c];
+  v.sigma_bc = so.segment<3>(9);
+  v.sigma_rotation_vector_deg = so.segment<3>(12) * 180.0 / std::numbers::pi;
+}
+
 VectorCalibration fit_vector(const Samples& raw, const Samples& commanded) {
   if (raw.cols() != commanded.cols()) throw std::invalid_argument("raw and commanded sample counts differ");
   const Eigen::Index n = raw.cols();
@@ -99,46 +140,7 @@ VectorCalibration fit_vector(const Samples& raw, const Samples& commanded) {
     cov.block<1, 3>(9 + j, 3 * j) = c.block<1, 3>(3, 0);
     cov(9 + j, 9 + j) = c(3, 3);
   }
-  const Eigen::Matrix<double, 12, 1> sd = cov.diagonal().cwiseSqrt();
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) v.sigma_K(r, c) = sd[3 * r + c];
-  v.sigma_b = sd.tail<3>();
-
-  const Eigen::FullPivLU<Eigen::Matrix3d> lu(v.K);
-  if (!lu.isInvertible())
-    throw CalibrationRefused("the fitted K is singular: the sensor does not respond on an axis");
-  v.Kc = lu.inverse();
-  v.bc = -v.Kc * v.b;
-  polar_decompose(v.K, v.rotation, v.scale);
-  v.rotation_vector = rotation_vector_of(v.rotation);
-  v.rotation_angle_deg = v.rotation_vector.norm() * 180.0 / std::numbers::pi;
-
-  // First-order propagation to Kc, bc and the rotation vector (central differences of the exact maps).
-  auto outputs = [](const Eigen::Matrix<double, 12, 1>& theta) {
-    Eigen::Matrix3d K;
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) K(r, c) = theta[3 * r + c];
-    const Eigen::Vector3d b = theta.tail<3>();
-    const Eigen::Matrix3d Kc = K.inverse();
-    Eigen::Matrix3d R, S;
-    polar_decompose(K, R, S);
-    Eigen::Matrix<double, 15, 1> o;
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) o[3 * r + c] = Kc(r, c);
-    o.segment<3>(9) = -Kc * b;
-    o.segment<3>(12) = rotation_vector_of(R);
-    return o;
-  };
-  Eigen::Matrix<double, 12, 1> theta;
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) theta[3 * r + c] = v.K(r, c);
-  theta.tail<3>() = v.b;
-  const Eigen::MatrixXd G = central_jacobian(outputs, theta, 1e-7, 1e-2);
-  const Eigen::VectorXd so = (G * cov * G.transpose()).diagonal().cwiseMax(0.0).cwiseSqrt();
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) v.sigma_Kc(r, c) = so[3 * r + c];
-  v.sigma_bc = so.segment<3>(9);
-  v.sigma_rotation_vector_deg = so.segment<3>(12) * 180.0 / std::numbers::pi;
+  complete_vector_calibration(v, cov);
 
   double sum = 0;
   for (Eigen::Index i = 0; i < n; ++i) sum += (v.Kc * raw.col(i) + v.bc - commanded.col(i)).squaredNorm();

@@ -37,6 +37,11 @@ struct VectorCalibration {
 // commanded fields do not span three dimensions (or N < 5), or a value is not finite.
 [[nodiscard]] VectorCalibration fit_vector(const Samples& raw, const Samples& commanded);
 
+// Given K and b, and the covariance of θ = (K row-major 9, b 3): σ of K and b, Kc, bc, the mounting rotation,
+// and the σ of Kc, bc and the rotation vector by first-order propagation. Throws CalibrationRefused for a
+// singular K. (fit_vector and the fit with disturbances share it.)
+void complete_vector_calibration(VectorCalibration& v, const Eigen::Matrix<double, 12, 12>& cov);
+
 // The rotation R minimising Σ|R·aᵢ − bᵢ|² (Kabsch / orthogonal Procrustes, det R = +1): aligns the output
 // of a magnitude-only calibration with the commanded fields before vector errors are scored.
 [[nodiscard]] Eigen::Matrix3d best_rotation(const Samples& a, const Samples& b);

@@ -12,6 +12,8 @@ harness_add_test(test_calib
     sigma_coverage_test.cpp
     chi_square_test.cpp
     vector_fit_test.cpp
+    disturbance_fit_test.cpp
+    dipole_fit_test.cpp
     samples_csv_test.cpp
     csv_two_halves_test.cpp
   LIBS hh_calib hh_calib_io hh_common Qhull::qhullcpp)
