@@ -169,6 +169,7 @@ DisturbanceFit fit_common(const Eigen::MatrixXd& target, Design d, const Disturb
     ch.covariance_coupling = block(p0 + j);
     ch.sigma_coupling_uT_per_A = ch.covariance_coupling.diagonal().cwiseSqrt();
     ch.max_current_A = input.current_A.row(j).cwiseAbs().maxCoeff();
+    ch.zero_tolerance_A = tol[j];
     ch.field_at_max_uT = ch.coupling_uT_per_A * ch.max_current_A;
     const auto it = std::find(d.remanence.begin(), d.remanence.end(), j);
     if (it != d.remanence.end()) {
@@ -220,6 +221,16 @@ DisturbanceFit fit_common(const Eigen::MatrixXd& target, Design d, const Disturb
   return fit;
 }
 
+// RMS of |Kc·(raw − disturbances) + bc − B|.
+void set_vector_residual(DisturbanceFit& fit, const Samples& raw, const Samples& reference,
+                         const DisturbanceInput& input) {
+  const Samples off =
+      remove_disturbances(raw, fit, input.current_A, remanence_state(input.current_A, zero_tolerances(input)));
+  const Samples h = (fit.calibration.Kc * off).colwise() + fit.calibration.bc;
+  fit.calibration.vector_residual_rms_uT =
+      std::sqrt((h - reference).colwise().squaredNorm().sum() / static_cast<double>(raw.cols()));
+}
+
 }  // namespace
 
 Eigen::VectorXd zero_tolerances(const DisturbanceInput& input) {
@@ -254,7 +265,9 @@ DisturbanceFit fit_vector_with_disturbances(const Samples& raw, const Samples& r
   d.base.leftCols(3) = (reference.colwise() - B_mean).transpose();
   d.base.col(3).setOnes();
   d.reference_mean = B_mean;
-  return fit_common(raw.transpose(), std::move(d), input, DisturbanceFit{});
+  DisturbanceFit fit = fit_common(raw.transpose(), std::move(d), input, DisturbanceFit{});
+  set_vector_residual(fit, raw, reference, input);
+  return fit;
 }
 
 DisturbanceFit fit_disturbances_given(const Samples& raw, const Samples& reference, const Eigen::Matrix3d& K,
@@ -271,7 +284,9 @@ DisturbanceFit fit_disturbances_given(const Samples& raw, const Samples& referen
   Design d;
   d.base.resize(raw.cols(), 0);
   const Eigen::MatrixXd target = ((raw - K * reference).colwise() - b).transpose();
-  return fit_common(target, std::move(d), input, std::move(fit));
+  fit = fit_common(target, std::move(d), input, std::move(fit));
+  set_vector_residual(fit, raw, reference, input);
+  return fit;
 }
 
 Samples remove_disturbances(const Samples& raw, const DisturbanceFit& fit, const Eigen::MatrixXd& current_A,

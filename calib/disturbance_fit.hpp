@@ -45,6 +45,7 @@ struct DisturbanceChannel {
   std::optional<Eigen::Vector3d> remanence_uT;                    // rⱼ: after a positive current, µT
   Eigen::Vector3d sigma_remanence_uT = Eigen::Vector3d::Zero();
   Eigen::Matrix3d covariance_remanence = Eigen::Matrix3d::Zero();
+  double zero_tolerance_A = 0;                                // |i| at most this counted as off
   double max_current_A = 0;                                   // largest |i| seen
   Eigen::Vector3d field_at_max_uT = Eigen::Vector3d::Zero();  // mⱼ·max|i|, raw frame
   // The linearity test: χ² of adding iⱼ², iⱼ³ (dof 6), and P(χ² ≥ observed). Empty when the channel has

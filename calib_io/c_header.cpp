@@ -35,18 +35,37 @@ std::string vector_c(const std::string& name, const Eigen::Vector3d& v, const Ei
 // The body of the apply function in one precision ("double" or "float").
 std::string apply_c(const std::string& id, const LoadedCalibration& c, const char* type, const char* suffix) {
   const bool t = c.temperature.has_value();
+  const std::size_t n = c.disturbances.size();
   const std::string cast = std::string("(") + type + ")";
-  std::string out = fmt::format("static inline void {}_apply{}(const {} raw[3], {}{} h[3]) {{\n", id, suffix, type,
-                                t ? std::string(type) + " temperature_C, " : "", type);
+  std::string out =
+      fmt::format("static inline void {}_apply{}(const {} raw[3], {}{}{} h[3]) {{\n", id, suffix, type,
+                  t ? std::string(type) + " temperature_C, " : "",
+                  n ? fmt::format("const {} current_A[{}], {}_state* state, ", type, n, id) : std::string(), type);
   if (t) out += fmt::format("    const {0} dT = temperature_C - {1}{2}_T0_C;\n", type, cast, id);
-  out += "    int i;\n    for (i = 0; i < 3; ++i) {\n";
+  if (n) {
+    // The undisturbed reading u = raw − Σ m·i − Σ r·s, s updated from this sample's currents first.
+    out += fmt::format(
+        "    {0} u[3];\n    int i, j;\n    for (i = 0; i < 3; ++i) u[i] = raw[i];\n"
+        "    for (j = 0; j < {1}; ++j) {{\n"
+        "        const int on = current_A[j] > {2}{3}_zero_A[j] || current_A[j] < -{2}{3}_zero_A[j];\n"
+        "        if (state && on) state->last[j] = (signed char)(current_A[j] > 0 ? 1 : -1);\n"
+        "        for (i = 0; i < 3; ++i) {{\n"
+        "            u[i] -= {2}{3}_m[j][i] * current_A[j];\n"
+        "            if (state && !on) u[i] -= {2}{3}_r[j][i] * ({0})state->last[j];\n"
+        "        }}\n    }}\n",
+        type, n, cast, id);
+    out += "    for (i = 0; i < 3; ++i) {\n";
+  } else {
+    out += "    int i;\n    for (i = 0; i < 3; ++i) {\n";
+  }
   for (int j = 0; j < 3; ++j)
     out += t ? fmt::format("        const {0} k{1} = {2}{3}_Kc[i][{1}] + dT * {2}{3}_Kc_per_C[i][{1}];\n", type, j,
                            cast, id)
              : fmt::format("        const {0} k{1} = {2}{3}_Kc[i][{1}];\n", type, j, cast, id);
   out += t ? fmt::format("        const {0} b = {1}{2}_bc[i] + dT * {1}{2}_bc_per_C[i];\n", type, cast, id)
            : fmt::format("        const {0} b = {1}{2}_bc[i];\n", type, cast, id);
-  out += "        h[i] = k0 * raw[0] + k1 * raw[1] + k2 * raw[2] + b;\n    }\n}\n";
+  out += n ? "        h[i] = k0 * u[0] + k1 * u[1] + k2 * u[2] + b;\n    }\n}\n"
+           : "        h[i] = k0 * raw[0] + k1 * raw[1] + k2 * raw[2] + b;\n    }\n}\n";
   return out;
 }
 
@@ -87,7 +106,41 @@ std::string c_header(const LoadedCalibration& c, const std::string& id, const st
     out += matrix_c(id + "_Kc_per_C", c.temperature->Kc_per_C, c.temperature->sigma_Kc_per_C, "Kc_per_C, 1/°C");
     out += vector_c(id + "_bc_per_C", c.temperature->bc_per_C, c.temperature->sigma_bc_per_C, "bc_per_C, µT/°C");
   }
-  out += "\n/* The calibrated field h (µT) of one raw sample (µT). */\n" + apply_c(id, c, "double", "");
+  if (!c.disturbances.empty()) {
+    const std::size_t n = c.disturbances.size();
+    std::string names, m, r, zero;
+    for (std::size_t j = 0; j < n; ++j) {
+      const auto& d = c.disturbances[j];
+      const Eigen::Vector3d rem = d.remanence_uT.value_or(Eigen::Vector3d::Zero());
+      names += j ? ", " : "";
+      names += d.name;
+      m += fmt::format("    {{{}, {}, {}}}, /* {}; 1σ {:.3g} {:.3g} {:.3g} */\n", num(d.coupling_uT_per_A.x()),
+                       num(d.coupling_uT_per_A.y()), num(d.coupling_uT_per_A.z()), d.name, d.sigma_uT_per_A.x(),
+                       d.sigma_uT_per_A.y(), d.sigma_uT_per_A.z());
+      r += fmt::format("    {{{}, {}, {}}}, /* {}{} */\n", num(rem.x()), num(rem.y()), num(rem.z()), d.name,
+                       d.remanence_uT ? fmt::format("; 1σ {:.3g} {:.3g} {:.3g}", d.sigma_remanence_uT.x(),
+                                                    d.sigma_remanence_uT.y(), d.sigma_remanence_uT.z())
+                                      : std::string(": not fitted"));
+      zero += j ? ", " : "";
+      zero += num(d.zero_tolerance_A);
+    }
+    out += fmt::format(
+        "\n/* On-board disturbances, raw frame: raw = K*B + b + sum m[j]*current_A[j] + sum r[j]*s[j], s[j] the\n"
+        " * sign of channel j's last current that was on while it is off (|current_A[j]| <= zero_A[j]), else 0.\n"
+        " * Channels, in the order of current_A: {1}. */\n"
+        "#define {0}_DISTURBANCE_CHANNELS {2}\n"
+        "/* m, µT/A, one row per channel. */\nstatic const double {3}_m[{2}][3] = {{\n{4}}};\n"
+        "/* r, µT after a positive current (the core's remanence), one row per channel. */\n"
+        "static const double {3}_r[{2}][3] = {{\n{5}}};\n"
+        "static const double {3}_zero_A[{2}] = {{{6}}}; /* A */\n"
+        "/* The remanence state the apply functions keep: zero it ({{0}}) when the currents start from zero;\n"
+        " * NULL leaves the remanence in h. */\n"
+        "typedef struct {{\n    signed char last[{2}];\n}} {3}_state;\n",
+        guard.substr(0, guard.size() - 14), names, n, id, m, r, zero);
+  }
+  out += fmt::format("\n/* The calibrated field h (µT) of one raw sample (µT){}. */\n",
+                     c.disturbances.empty() ? "" : ", with the channels' currents (A)") +
+         apply_c(id, c, "double", "");
   out += "\n/* The same in single precision (about 1e-7 relative), for processors without a double unit. */\n" +
          apply_c(id, c, "float", "_f");
   return out + "\n#endif\n";
@@ -113,6 +166,22 @@ nlohmann::json export_json(const LoadedCalibration& c, const std::string& export
                         {"sigma_Kc_per_C", json_of(c.temperature->sigma_Kc_per_C)},
                         {"sigma_bc_per_C", json_of(c.temperature->sigma_bc_per_C)}};
   }
+  if (!c.disturbances.empty()) {
+    j["equation"] = j["equation"].get<std::string>() +
+                    ", raw less sum m*i + sum r*s (disturbances, raw frame; docs/calibrate.md)";
+    j["units"]["current"] = "A";
+    nlohmann::json names = nlohmann::json::array(), terms = nlohmann::json::object();
+    for (const auto& d : c.disturbances) {
+      names.push_back(d.name);
+      terms[d.name] = {{"coupling_uT_per_A", json_of(d.coupling_uT_per_A)},
+                       {"sigma", json_of(d.sigma_uT_per_A)},
+                       {"remanence_uT", d.remanence_uT ? json_of(*d.remanence_uT) : nlohmann::json(nullptr)},
+                       {"sigma_remanence_uT", json_of(d.sigma_remanence_uT)},
+                       {"zero_tolerance_A", d.zero_tolerance_A}};
+    }
+    j["disturbance_columns"] = names;
+    j["disturbances"] = terms;
+  }
   j["provenance"] = c.provenance.is_object() ? c.provenance : nlohmann::json::object();
   j["provenance"]["calibration_file"] = c.source;
   j["provenance"]["calibration_sha256"] = c.file_sha256;
@@ -136,6 +205,16 @@ std::string export_csv(const LoadedCalibration& c) {
     out += fmt::format("T0,,,{},,degC\n", num(c.temperature->reference_C));
     matrix("Kc_per_C", c.temperature->Kc_per_C, c.temperature->sigma_Kc_per_C, "1/degC");
     vector("bc_per_C", c.temperature->bc_per_C, c.temperature->sigma_bc_per_C, "uT/degC");
+  }
+  for (const auto& d : c.disturbances) {  // the column is the channel's name
+    for (int r = 0; r < 3; ++r)
+      out +=
+          fmt::format("m,{},{},{},{},uT/A\n", r + 1, d.name, num(d.coupling_uT_per_A[r]), num(d.sigma_uT_per_A[r]));
+    if (d.remanence_uT)
+      for (int r = 0; r < 3; ++r)
+        out +=
+            fmt::format("r,{},{},{},{},uT\n", r + 1, d.name, num((*d.remanence_uT)[r]), num(d.sigma_remanence_uT[r]));
+    out += fmt::format("zero_A,,{},{},,A\n", d.name, num(d.zero_tolerance_A));
   }
   return out;
 }

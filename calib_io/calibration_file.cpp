@@ -57,7 +57,60 @@ const nlohmann::json& campaign_node(const nlohmann::json& j, const std::string& 
   return node;
 }
 
+// "disturbance_columns": [names] and "disturbances": {name: {coupling_uT_per_A, sigma, remanence_uT|null,
+// sigma_remanence_uT, zero_tolerance_A}}, as harness calibrate --json writes them.
+std::vector<DisturbanceTerm> disturbances_at(const nlohmann::json& node, const std::string& where) {
+  std::vector<DisturbanceTerm> out;
+  if (!node.contains("disturbance_columns")) return out;
+  const auto& names = node.at("disturbance_columns");
+  if (!names.is_array() || names.empty() || names.size() > 16)
+    throw InputError(fmt::format("{}: key 'disturbance_columns': must be a list of 1 to 16 column names", where));
+  const nlohmann::json& all = key_at(node, "disturbances", where);
+  if (!all.is_object()) throw InputError(fmt::format("{}: key 'disturbances': must be an object", where));
+  for (const auto& n : names) {
+    if (!n.is_string()) throw InputError(fmt::format("{}: key 'disturbance_columns': names must be strings", where));
+    DisturbanceTerm t;
+    t.name = n.get<std::string>();
+    const std::string at = fmt::format("{}: key 'disturbances.{}'", where, t.name);
+    if (!all.contains(t.name) || !all.at(t.name).is_object())
+      throw InputError(fmt::format("{}: missing (disturbance_columns names it)", at));
+    const nlohmann::json& d = all.at(t.name);
+    const std::string inner = fmt::format("{} (disturbances.{})", where, t.name);
+    t.coupling_uT_per_A = vector_at(d, "coupling_uT_per_A", inner);
+    if (d.contains("sigma")) t.sigma_uT_per_A = vector_at(d, "sigma", inner);
+    if (d.contains("remanence_uT") && !d.at("remanence_uT").is_null()) {
+      t.remanence_uT = vector_at(d, "remanence_uT", inner);
+      if (d.contains("sigma_remanence_uT")) t.sigma_remanence_uT = vector_at(d, "sigma_remanence_uT", inner);
+    }
+    if (!d.contains("zero_tolerance_A") || !d.at("zero_tolerance_A").is_number() ||
+        !(d.at("zero_tolerance_A").get<double>() >= 0) || !std::isfinite(d.at("zero_tolerance_A").get<double>()))
+      throw InputError(fmt::format("{}.zero_tolerance_A: must be a number of amperes, 0 or more", at));
+    t.zero_tolerance_A = d.at("zero_tolerance_A").get<double>();
+    if (!t.coupling_uT_per_A.allFinite() || (t.remanence_uT && !t.remanence_uT->allFinite()))
+      throw InputError(fmt::format("{}: not finite", at));
+    out.push_back(t);
+  }
+  return out;
+}
+
 }  // namespace
+
+std::vector<std::string> LoadedCalibration::disturbance_names() const {
+  std::vector<std::string> out;
+  for (const auto& d : disturbances) out.push_back(d.name);
+  return out;
+}
+
+Eigen::Vector3d LoadedCalibration::undisturbed(const Eigen::Vector3d& raw, const Eigen::VectorXd& current_A,
+                                               const Eigen::VectorXd& state) const {
+  Eigen::Vector3d out = raw;
+  for (std::size_t j = 0; j < disturbances.size(); ++j) {
+    const auto k = static_cast<Eigen::Index>(j);
+    out -= disturbances[j].coupling_uT_per_A * current_A[k];
+    if (disturbances[j].remanence_uT) out -= *disturbances[j].remanence_uT * state[k];
+  }
+  return out;
+}
 
 Eigen::Matrix3d LoadedCalibration::Kc_at(double temperature_C) const {
   return temperature ? Eigen::Matrix3d(Kc + (temperature_C - temperature->reference_C) * temperature->Kc_per_C) : Kc;
@@ -134,6 +187,7 @@ LoadedCalibration load_calibration(const std::string& path, const std::string& s
     if (node->contains("sigma_bc_per_C")) t.sigma_bc_per_C = vector_at(*node, "sigma_bc_per_C", where);
     c.temperature = t;
   }
+  c.disturbances = disturbances_at(*node, where);
   if (!c.Kc.allFinite() || !c.bc.allFinite()) throw InputError(fmt::format("{}: Kc or bc is not finite", where));
   // Kc maps µT to µT (|det| near 1): one this close to singular cannot be a magnetometer's calibration.
   if (std::abs(c.Kc.determinant()) < 1e-6) throw InputError(fmt::format("{}: Kc is singular", where));

@@ -5,6 +5,7 @@
 // --format json`, or a bare {"Kc", "bc"}), or one model of one sensor in a campaign's results.json.
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
@@ -19,6 +20,17 @@ struct TemperatureTerms {
   Eigen::Vector3d sigma_bc_per_C = Eigen::Vector3d::Zero();
 };
 
+// One on-board disturbance channel of a calibration fitted with --disturbance-columns (calib/disturbance_fit.hpp):
+// raw − mⱼ·iⱼ − rⱼ·sⱼ is what the sensor reads with the channel off, in its raw frame.
+struct DisturbanceTerm {
+  std::string name;  // the column of the currents (A)
+  Eigen::Vector3d coupling_uT_per_A = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sigma_uT_per_A = Eigen::Vector3d::Zero();
+  std::optional<Eigen::Vector3d> remanence_uT;  // after a positive current, while off
+  Eigen::Vector3d sigma_remanence_uT = Eigen::Vector3d::Zero();
+  double zero_tolerance_A = 0;  // |i| at most this is off
+};
+
 struct LoadedCalibration {
   std::string model;  // "diagonal", "full", "auto", "vector", "known_magnitude", ...
   Eigen::Matrix3d Kc = Eigen::Matrix3d::Identity();
@@ -26,6 +38,7 @@ struct LoadedCalibration {
   Eigen::Matrix3d sigma_Kc = Eigen::Matrix3d::Zero();
   Eigen::Vector3d sigma_bc = Eigen::Vector3d::Zero();
   std::optional<TemperatureTerms> temperature;
+  std::vector<DisturbanceTerm> disturbances;  // in the order of the calibration's disturbance_columns
   std::string sensor;         // the sensor it is of: results.json's, or the caller's for one calibration ("": none)
   std::string source;         // "cal.json", or "results.json (sensors.rm3100.calibration.vector)"
   std::string file_sha256;    // of the calibration file itself
@@ -34,6 +47,10 @@ struct LoadedCalibration {
   // h = (Kc + ΔT·Kc_per_C)·raw + bc + ΔT·bc_per_C, ΔT = T − T0 (ΔT = 0 without temperature terms).
   [[nodiscard]] Eigen::Matrix3d Kc_at(double temperature_C) const;
   [[nodiscard]] Eigen::Vector3d bc_at(double temperature_C) const;
+  [[nodiscard]] std::vector<std::string> disturbance_names() const;
+  // raw less the disturbances: current_A one per term, state the remanence state sⱼ (±1 or 0) one per term.
+  [[nodiscard]] Eigen::Vector3d undisturbed(const Eigen::Vector3d& raw, const Eigen::VectorXd& current_A,
+                                            const Eigen::VectorXd& state) const;
 };
 
 // What a sensor or model named by the caller means for a file that holds one calibration: a user's --sensor

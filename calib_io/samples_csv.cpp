@@ -20,8 +20,8 @@
 namespace hh::calib_io {
 namespace {
 
-// Numbers a row may need: x, y, z, |B|, three reference components, temperature.
-constexpr std::size_t kMaxValues = 8;
+// Numbers a row may need: x, y, z, |B|, three reference components, temperature, the disturbance currents.
+constexpr std::size_t kMaxValues = 8 + kMaxDisturbanceColumns;
 
 std::string lower(std::string_view s) {
   std::string out(s);
@@ -193,10 +193,26 @@ std::vector<std::string> split_column_list(const std::string& list, std::size_t 
   return names;
 }
 
+std::vector<std::string> split_column_names(const std::string& list, std::size_t max_count,
+                                            const std::string& option) {
+  const auto count = static_cast<std::size_t>(std::count(list.begin(), list.end(), ',')) + 1;
+  if (count > max_count)
+    throw InputError(
+        fmt::format("{} '{}': {} column names, at most {} are read", option, echo(list, 80), count, max_count));
+  std::vector<std::string> names = split_column_list(list, count, option);
+  for (std::size_t k = 0; k < names.size(); ++k)
+    if (std::find(names.begin(), names.begin() + static_cast<std::ptrdiff_t>(k), names[k]) !=
+        names.begin() + static_cast<std::ptrdiff_t>(k))
+      throw InputError(fmt::format("{} '{}': column '{}' is named twice", option, echo(list, 80), names[k]));
+  return names;
+}
+
 SampleTable read_samples_csv(const std::string& path, const ColumnSpec& spec) {
   if (!spec.reference.empty() && spec.reference.size() != 3)
     throw InputError("the reference columns must be three names (BX,BY,BZ)");
   if (!spec.raw.empty() && spec.raw.size() != 3) throw InputError("the raw columns must be three names (X,Y,Z)");
+  if (spec.disturbance.size() > kMaxDisturbanceColumns)
+    throw InputError(fmt::format("at most {} disturbance columns are read", kMaxDisturbanceColumns));
   SampleTable table;
   table.source = path == "-" ? "stdin" : path;
   const InputBytes input(path);
@@ -238,6 +254,7 @@ SampleTable read_samples_csv(const std::string& path, const ColumnSpec& spec) {
   if (spec.magnitude) columns.push_back(*spec.magnitude);
   columns.insert(columns.end(), spec.reference.begin(), spec.reference.end());
   if (spec.temperature) columns.push_back(*spec.temperature);
+  columns.insert(columns.end(), spec.disturbance.begin(), spec.disturbance.end());
 
   std::vector<std::size_t> index;
   for (const auto& wanted : columns) {
@@ -277,6 +294,7 @@ SampleTable read_samples_csv(const std::string& path, const ColumnSpec& spec) {
     if (spec.magnitude) table.magnitude_uT.resize(0);
     if (!spec.reference.empty()) table.reference_uT.resize(3, 0);
     if (spec.temperature) table.temperature_C.resize(0);
+    table.current_A.resize(static_cast<Eigen::Index>(spec.disturbance.size()), 0);
     return table;
   }
   table.raw = values.topRows<3>();
@@ -287,6 +305,8 @@ SampleTable read_samples_csv(const std::string& path, const ColumnSpec& spec) {
     row += 3;
   }
   if (spec.temperature) table.temperature_C = values.row(row++).transpose();
+  table.current_A = values.bottomRows(static_cast<Eigen::Index>(spec.disturbance.size()));
+  table.disturbance_columns = spec.disturbance;
   return table;
 }
 

@@ -2,6 +2,7 @@
 // harness calibrate FILE [--columns X,Y,Z] [--sensor NAME] [--model diagonal|full|auto|vector]
 //   [--field-magnitude UT | --magnitude-column NAME] [--reference-columns BX,BY,BZ]
 //   [--temperature-column T [--reference-temperature C]]
+//   [--disturbance-columns I1,I2,... [--zero-current A]]
 //   [--robust] [--min-coverage C] [--noise-sigma UT] [--json]
 #include <future>
 #include <memory>
@@ -11,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "calib/calibrate.hpp"
+#include "calib/disturbance_fit.hpp"
 #include "calib/errors.hpp"
 #include "calib/robust_vector_fit.hpp"
 #include "calib/temperature_vector_fit.hpp"
@@ -37,6 +39,8 @@ struct CalibrateArgs {
   std::string reference_columns;
   std::optional<std::string> temperature_column;
   std::optional<double> reference_temperature_C;
+  std::string disturbance_columns;
+  std::optional<double> zero_current_A;
   bool robust = false;
   std::optional<double> min_coverage;
   std::optional<double> noise_sigma_uT;
@@ -56,10 +60,18 @@ void check_combinations(const CalibrateArgs& a) {
         "are fitted against the reference field)");
   if (a.reference_temperature_C && !a.temperature_column)
     throw InputError("--reference-temperature needs --temperature-column");
-  if (vector && (a.field_magnitude_uT || a.magnitude_column || a.min_coverage || a.noise_sigma_uT))
+  const bool disturbed = !a.disturbance_columns.empty();
+  if (disturbed && !vector)
+    throw InputError(
+        "--disturbance-columns needs --model vector and --reference-columns (the couplings are fitted with K and b "
+        "against the reference field)");
+  if (disturbed && (a.temperature_column || a.robust))
+    throw InputError("--disturbance-columns does not go with --temperature-column or --robust (not implemented)");
+  if (a.zero_current_A && !disturbed) throw InputError("--zero-current needs --disturbance-columns");
+  if (vector && (a.field_magnitude_uT || a.magnitude_column || a.min_coverage || (a.noise_sigma_uT && !disturbed)))
     throw InputError(
         "--model vector takes none of --field-magnitude, --magnitude-column, --min-coverage, --noise-sigma (the "
-        "reference vectors hold the magnitude)");
+        "reference vectors hold the magnitude; --noise-sigma goes with --disturbance-columns)");
 }
 
 calib::CalibrationResult fit_ellipsoid(const CalibrateArgs& a, const calib_io::SampleTable& table) {
@@ -81,6 +93,9 @@ int run_calibrate(const CalibrateArgs& a) {
     spec.reference = calib_io::split_column_list(a.reference_columns, 3, "--reference-columns");
   spec.magnitude = a.magnitude_column;
   spec.temperature = a.temperature_column;
+  if (!a.disturbance_columns.empty())
+    spec.disturbance = calib_io::split_column_names(a.disturbance_columns, calib_io::kMaxDisturbanceColumns,
+                                                    "--disturbance-columns");
   spec.rows.sensor = a.sensor;
   const calib_io::SampleTable table = calib_io::read_samples_csv(a.file, spec);
   CalibrationInput input{.source = table.source,
@@ -112,6 +127,15 @@ int run_calibrate(const CalibrateArgs& a) {
     if (a.model != "vector") {
       const calib::CalibrationResult r = fit_ellipsoid(a, table);
       fmt::print("{}", a.json ? calibration_json(r, with_hash()).dump(2) + "\n" : calibration_summary(r, described));
+    } else if (!spec.disturbance.empty()) {
+      calib::DisturbanceInput in;
+      in.names = table.disturbance_columns;
+      in.current_A = table.current_A;
+      in.zero_tolerance_A = a.zero_current_A;
+      in.noise_sigma_uT = a.noise_sigma_uT;
+      const calib::DisturbanceFit f = calib::fit_vector_with_disturbances(table.raw, table.reference_uT, in);
+      fmt::print("{}", a.json ? disturbance_calibration_json(f, with_hash()).dump(2) + "\n"
+                              : disturbance_calibration_summary(f, described));
     } else if (a.temperature_column) {
       const auto t = a.robust ? calib::fit_vector_with_temperature_robust(
                                     table.raw, table.reference_uT, table.temperature_C, a.reference_temperature_C)
@@ -172,6 +196,14 @@ void add_calibrate_command(CLI::App& app, CommandRegistry& registry) {
                   "(exit 3) when the spread is under 0.1 °C");
   cmd->add_option("--reference-temperature", args->reference_temperature_C,
                   "C: T0 of the temperature terms in °C (default: the mean temperature)");
+  cmd->add_option("--disturbance-columns", args->disturbance_columns,
+                  "I1,I2,...: each row's on-board currents in A (magnetorquers, heaters; up to 16 columns, rows in "
+                  "time order), for --model vector: raw = K·B + b + Σ m·i + Σ r·s fitted together, with each "
+                  "channel's coupling m (µT/A, raw frame), remanence r after the channel returns to zero, and a χ² "
+                  "test of linearity in the current (docs/calibrate.md)");
+  cmd->add_option("--zero-current", args->zero_current_A,
+                  "A: a channel is off when |i| is at most this (default 1 % of its largest |i|)")
+      ->check(finite_non_negative());
   cmd->add_flag("--robust", args->robust,
                 "flag and exclude outliers of any size (up to half the samples): a least-median-of-squares start "
                 "over random minimal subsets, then trimming beyond 4-6 robust sigmas (docs/calibrate.md); their "
@@ -182,7 +214,8 @@ void add_calibrate_command(CLI::App& app, CommandRegistry& registry) {
       ->check(finite_non_negative());
   cmd->add_option("--noise-sigma", args->noise_sigma_uT,
                   "UT: the raw samples' per-axis noise in µT: enables the chi-square adequacy test (chi2_p) and "
-                  "sets the noise of the predicted sigmas")
+                  "sets the noise of the predicted sigmas (ellipsoid models; with --disturbance-columns the noise of "
+                  "the couplings' σ and of the linearity χ², otherwise estimated from the residual)")
       ->check(finite_positive());
   cmd->add_flag("--json", args->json,
                 "print exactly one JSON object (keys in docs/calibrate.md) instead of a summary; harness apply "
@@ -198,7 +231,9 @@ void add_calibrate_command(CLI::App& app, CommandRegistry& registry) {
       "  harness calibrate export/samples.csv --sensor rm3100 --model vector --robust \\\n"
       "      --reference-columns commanded_x_uT,commanded_y_uT,commanded_z_uT\n"
       "  harness calibrate flatsat.csv --model vector --reference-columns bx,by,bz --temperature-column T \\\n"
-      "      --reference-temperature 20");
+      "      --reference-temperature 20\n"
+      "  harness calibrate mtq.csv --model vector --reference-columns bx,by,bz \\\n"
+      "      --disturbance-columns i_mtq_x,i_mtq_y,i_mtq_z --zero-current 0.005 --noise-sigma 0.05 --json > cal.json");
   registry.add(cmd, [args] { return run_calibrate(*args); });
 }
 

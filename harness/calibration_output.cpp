@@ -107,6 +107,34 @@ nlohmann::json temperature_calibration_json(const calib::TemperatureCalibration&
   return j;
 }
 
+nlohmann::json disturbance_calibration_json(const calib::DisturbanceFit& f, const CalibrationInput& input) {
+  nlohmann::json j = vector_calibration_json(f.calibration, input);
+  auto optional = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
+  nlohmann::json names = nlohmann::json::array(), channels = nlohmann::json::object();
+  for (const auto& ch : f.channels) {
+    names.push_back(ch.name);
+    channels[ch.name] = {
+        {"coupling_uT_per_A", json_of(ch.coupling_uT_per_A)},
+        {"sigma", json_of(ch.sigma_coupling_uT_per_A)},
+        {"covariance", json_of(ch.covariance_coupling)},
+        {"remanence_uT", ch.remanence_uT ? json_of(*ch.remanence_uT) : nlohmann::json(nullptr)},
+        {"sigma_remanence_uT", ch.remanence_uT ? json_of(ch.sigma_remanence_uT) : nlohmann::json(nullptr)},
+        {"linearity_chi2", optional(ch.linearity_chi2)},
+        {"linearity_dof", ch.linearity_dof},
+        {"linearity_chi2_p", optional(ch.linearity_chi2_p)},
+        {"max_current_A", ch.max_current_A},
+        {"field_at_max_uT", json_of(ch.field_at_max_uT)},
+        {"zero_tolerance_A", ch.zero_tolerance_A}};
+  }
+  j["disturbance_columns"] = names;
+  j["disturbances"] = channels;
+  j["noise_sigma_uT"] = f.noise_sigma_uT;
+  j["noise_given"] = f.noise_given;
+  j["chi2_p"] = optional(f.chi2_p);
+  j["warnings"] = f.warnings;
+  return j;
+}
+
 namespace {
 
 void matrix_lines(std::string& out, const char* title, const Eigen::Matrix3d& K, const Eigen::Vector3d& b,
@@ -131,6 +159,31 @@ std::string vector_calibration_summary(const calib::VectorCalibration& v, const 
   out += fmt::format("  residual |Kc·raw + bc − B|: RMS {:.5f} µT; per raw axis ({:.5f}, {:.5f}, {:.5f}) µT\n",
                      v.vector_residual_rms_uT, v.residual_rms_uT.x(), v.residual_rms_uT.y(), v.residual_rms_uT.z());
   if (!v.outliers.empty()) out += fmt::format("  outliers excluded: {}\n", v.outliers.size());
+  return out;
+}
+
+std::string disturbance_calibration_summary(const calib::DisturbanceFit& f, const std::string& source) {
+  std::string out = vector_calibration_summary(f.calibration, source);
+  out += fmt::format(
+      "\n  On-board disturbances — raw = K·B + b + Σ m·i + Σ r·s, raw frame; σ from noise {:.4f} µT ({})\n",
+      f.noise_sigma_uT, f.noise_given ? "given" : "the residual");
+  out +=
+      "  channel            m (µT/A)                        σ                      remanence r (µT)          "
+      "linearity p  field at max (µT)\n";
+  for (const auto& ch : f.channels) {
+    const std::string rem =
+        ch.remanence_uT ? fmt::format("({:>6.3f} {:>6.3f} {:>6.3f}) ±{:.3f}", ch.remanence_uT->x(),
+                                      ch.remanence_uT->y(), ch.remanence_uT->z(), ch.sigma_remanence_uT.maxCoeff())
+                        : std::string("not fitted");
+    out += fmt::format(
+        "  {:<12} ({:>8.3f} {:>8.3f} {:>8.3f})  ({:.2e} {:.2e} {:.2e})  {:<26} {:<11} {:.3f} at {:.4g} A\n", ch.name,
+        ch.coupling_uT_per_A.x(), ch.coupling_uT_per_A.y(), ch.coupling_uT_per_A.z(), ch.sigma_coupling_uT_per_A.x(),
+        ch.sigma_coupling_uT_per_A.y(), ch.sigma_coupling_uT_per_A.z(), rem,
+        ch.linearity_chi2_p ? fmt::format("{:.3g}", *ch.linearity_chi2_p) : std::string("—"),
+        ch.field_at_max_uT.norm(), ch.max_current_A);
+  }
+  if (f.chi2_p) out += fmt::format("  χ² of the whole model with the given noise: p = {:.3g}\n", *f.chi2_p);
+  for (const auto& w : f.warnings) out += "  warning: " + w + "\n";
   return out;
 }
 

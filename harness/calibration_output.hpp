@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "calib/disturbance_fit.hpp"
 #include "calib/temperature_vector_fit.hpp"
 #include "calib/types.hpp"
 #include "calib/vector_fit.hpp"
@@ -47,9 +48,17 @@ inline constexpr int kCalibrationSchemaVersion = 1;
 [[nodiscard]] nlohmann::json temperature_calibration_json(const calib::TemperatureCalibration& t,
                                                           const CalibrationInput& input);
 
+// model "vector" with on-board disturbances (--disturbance-columns): the vector keys, plus disturbance_columns
+// (the channels in order), disturbances {CHANNEL: {coupling_uT_per_A, sigma, covariance, remanence_uT (or
+// null), sigma_remanence_uT, linearity_chi2, linearity_dof, linearity_chi2_p, max_current_A, field_at_max_uT,
+// zero_tolerance_A}}, noise_sigma_uT, noise_given, chi2_p, warnings.
+[[nodiscard]] nlohmann::json disturbance_calibration_json(const calib::DisturbanceFit& f,
+                                                          const CalibrationInput& input);
+
 [[nodiscard]] std::string calibration_summary(const calib::CalibrationResult& r, const std::string& source);
 [[nodiscard]] std::string vector_calibration_summary(const calib::VectorCalibration& v, const std::string& source);
 [[nodiscard]] std::string temperature_calibration_summary(const calib::TemperatureCalibration& t,
                                                           const std::string& source);
+[[nodiscard]] std::string disturbance_calibration_summary(const calib::DisturbanceFit& f, const std::string& source);
 
 }  // namespace hh::cli

@@ -26,6 +26,7 @@ harness_add_cli_test(test_calib_cli
     calibrate_cli_test.cpp
     calibrate_models_cli_test.cpp
     apply_export_cli_test.cpp
+    disturbance_cli_test.cpp
     hostile_input_cli_test.cpp
   LIBS hh_calib hh_common fmt::fmt)
 
