@@ -233,7 +233,8 @@ void add_calibrate_command(CLI::App& app, CommandRegistry& registry) {
       "  harness calibrate flatsat.csv --model vector --reference-columns bx,by,bz --temperature-column T \\\n"
       "      --reference-temperature 20\n"
       "  harness calibrate mtq.csv --model vector --reference-columns bx,by,bz \\\n"
-      "      --disturbance-columns i_mtq_x,i_mtq_y,i_mtq_z --zero-current 0.005 --noise-sigma 0.05 --json > cal.json");
+      "      --disturbance-columns i_mtq_x,i_mtq_y,i_mtq_z --zero-current 0.005 --noise-sigma 0.05 --json > "
+      "cal.json");
   registry.add(cmd, [args] { return run_calibrate(*args); });
 }
 
