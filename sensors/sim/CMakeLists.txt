@@ -3,6 +3,7 @@
 # RM3100 and MMC5983MA models with their physics and faults, the simulation-config parser, and SimBench
 # (both chips on one simulated bridge, driven by the real Mcp2221Bridge).
 add_library(hh_sensors_sim STATIC
+  disturbance_sources.cpp
   faults.cpp
   field_source.cpp
   sensor_physics.cpp

@@ -8,6 +8,7 @@ harness_add_test(test_sensors
     mmc5983_test.cpp
     loaded_host_test.cpp
     sim_config_test.cpp
+    disturbance_sources_test.cpp
     sample_reader_test.cpp
     scalar_reference_test.cpp
     sensor_physics_test.cpp
