@@ -10,6 +10,8 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "vocabulary/model.hpp"
+
 namespace hh::calib_io {
 
 struct TemperatureTerms {
@@ -32,7 +34,7 @@ struct DisturbanceTerm {
 };
 
 struct LoadedCalibration {
-  std::string model;  // "diagonal", "full", "auto", "vector", "known_magnitude", ...
+  std::optional<Model> model;  // absent for a bare {"Kc", "bc"} (or an export of one: "model": "?")
   Eigen::Matrix3d Kc = Eigen::Matrix3d::Identity();
   Eigen::Vector3d bc = Eigen::Vector3d::Zero();  // µT
   Eigen::Matrix3d sigma_Kc = Eigen::Matrix3d::Zero();
@@ -51,6 +53,8 @@ struct LoadedCalibration {
   // raw less the disturbances: current_A one per term, state the remanence state sⱼ (±1 or 0) one per term.
   [[nodiscard]] Eigen::Vector3d undisturbed(const Eigen::Vector3d& raw, const Eigen::VectorXd& current_A,
                                             const Eigen::VectorXd& state) const;
+  // The model's text, "?" when the file names none (as the exports write it).
+  [[nodiscard]] const char* model_text() const { return model ? to_string(*model) : "?"; }
 };
 
 // What a sensor or model named by the caller means for a file that holds one calibration: a user's --sensor

@@ -31,13 +31,13 @@ std::size_t count(const std::string& haystack, const std::string& needle) {
   return n;
 }
 
-store::EventRecord event(std::string utc, std::string severity, std::string source, std::string message) {
-  return {0, std::move(utc), std::nullopt, std::move(severity), std::move(source), std::move(message)};
+store::EventRecord event(std::string utc, const char* severity, std::string source, std::string message) {
+  return {0, std::move(utc), std::nullopt, *hh::parse_severity(severity), std::move(source), std::move(message)};
 }
 
 analysis::Check check(const char* name, double value, double threshold, bool lower_is_better = true) {
   analysis::Check c;
-  c.name = name;
+  c.name = *hh::parse_check_name(name);
   c.value = value;
   c.threshold = threshold;
   c.lower_is_better = lower_is_better;
@@ -84,8 +84,8 @@ TEST_CASE("routine events are counted per source and kind, warnings and errors l
   CHECK(counts[2].kind == "coils off as requested");
   const auto notable = notable_events(events);
   REQUIRE(notable.size() == 2);
-  CHECK(notable[0].severity == "error");  // 00:00:02 before the warning at 00:00:05
-  CHECK(notable[1].severity == "warning");
+  CHECK(notable[0].severity == hh::Severity::error);  // 00:00:02 before the warning at 00:00:05
+  CHECK(notable[1].severity == hh::Severity::warning);
   const std::string html = events_section(events);
   CHECK(html.rfind("<section id=\"events\">", 0) == 0);
   CHECK(html.find("run failed: &lt;bus&gt; &amp; gone") != std::string::npos);
@@ -115,9 +115,9 @@ TEST_CASE("the verdict banner names each failing check with value, threshold and
   a.checks = {check("vector_rms_uT", 0.08, 0.06), check("coverage_min", 0.95, 0.9, false),
               check("orbit_rms_uT", NAN, 1)};
   a.verdict = store::Verdict::fail;
-  a.scores_model = store::CalibrationKind::vector;
+  a.scores_model = Model::vector;
   analysis::ModelCalibration m;
-  m.kind = store::CalibrationKind::vector;
+  m.kind = Model::vector;
   m.ok = true;
   m.accuracy = metrology::ReadingAccuracy{};
   m.accuracy->vector_U95_uT = 0.123;
@@ -140,11 +140,26 @@ TEST_CASE("the verdict banner names each failing check with value, threshold and
   run.sensors[0].checks = {check("vector_rms_uT", 0.05, 0.06)};
   run.sensors[0].verdict = store::Verdict::pass;
   run.verdict = store::Verdict::incomplete;
-  CHECK(banner_verdict(run.sensors[0], run.record.status()) == "incomplete");
+  CHECK(banner_verdict(run.sensors[0], run.record.status()) == hh::Verdict::incomplete);
   const std::string interrupted = verdict_banner(run);
   CHECK(interrupted.find("class=\"banner incomplete\"") != std::string::npos);
   CHECK(interrupted.find("<td class=\"l incomplete\">incomplete</td>") != std::string::npos);
   CHECK(interrupted.find("none of 1 checks") != std::string::npos);
+}
+
+TEST_CASE("a complete run without thresholds is shown as such, not styled as an incomplete one", "[reports]") {
+  analysis::RunAnalysis run;
+  run.record.meta["status"] = "complete";
+  run.verdict = hh::Verdict::no_thresholds;
+  analysis::SensorAnalysis a;
+  a.name = "rm3100";
+  a.verdict = hh::Verdict::no_thresholds;
+  run.sensors.push_back(a);
+  const std::string html = verdict_banner(run);
+  CHECK(html.rfind("<section id=\"verdict\" class=\"banner no-thresholds\"><h2>Verdict: no thresholds</h2>", 0) == 0);
+  CHECK(html.find("<td class=\"l no-thresholds\">no thresholds</td>") != std::string::npos);
+  CHECK(html.find("incomplete") == std::string::npos);
+  CHECK(html.find("no thresholds set") != std::string::npos);
 }
 
 TEST_CASE("tables are wrapped to scroll and given a thead, nested tables are left alone", "[reports]") {
@@ -259,6 +274,16 @@ TEST_CASE("a run store from before identities were recorded still renders, sayin
   // A value that is not JSON is shown as the text it is, not refused.
   old.meta["sensor.rm3100.settings"] = "cycle count 200";
   CHECK(sensor_identity_table(old, "rm3100").find("cycle count 200") != std::string::npos);
+}
+
+TEST_CASE("the bridge is the run's record of it; a store from before that record, the description's bus",
+          "[reports]") {
+  analysis::RunRecord r;
+  r.meta[store::meta_key::sensor_description("rm3100")] = "RM3100 at 0x20 on MCP2221A SN 0042 (/dev/hidraw1)";
+  CHECK(sensor_identity_json(r, "rm3100")["bridge"] == "MCP2221A SN 0042 (/dev/hidraw1)");
+  r.meta[store::meta_key::sensor_bridge("rm3100")] = "MCP2221A SN 0099 (/dev/hidraw2)";
+  CHECK(sensor_identity_json(r, "rm3100")["bridge"] == "MCP2221A SN 0099 (/dev/hidraw2)");
+  CHECK(sensor_identity_json(r, "mmc5983")["bridge"].is_null());
 }
 
 TEST_CASE("the summary gives a recurring model warning one line per sensor, linked to the warnings in full",
