@@ -6,6 +6,9 @@
 
 #include <Eigen/Geometry>
 
+#include "common/eigen_toml.hpp"
+#include "common/errors.hpp"
+
 namespace hh::sensors::sim {
 namespace {
 
@@ -73,6 +76,64 @@ Eigen::Vector3d source_remanence_uT(const DisturbanceSource& source, const Eigen
 void DisturbanceChannelState::set(double current_A) {
   current_A_ = current_A;
   if (!off()) last_ = current_A > 0 ? 1.0 : -1.0;
+}
+
+DisturbanceBoard::DisturbanceBoard(std::vector<DisturbanceSource> sources) : shared_(std::make_shared<Shared>()) {
+  shared_->states.assign(sources.size(), DisturbanceChannelState());
+  shared_->sources = std::move(sources);
+}
+
+DisturbanceBoard::FieldAtPosition DisturbanceBoard::wrap(FieldAtPosition cage_field_at) const {
+  return [cage_field_at = std::move(cage_field_at), board = *this](const Eigen::Vector3d& position_m) -> FieldSource {
+    FieldSource cage = cage_field_at(position_m);
+    return [cage, board, position_m](double t_s) { return Eigen::Vector3d(cage(t_s) + board.field_uT(position_m)); };
+  };
+}
+
+Eigen::Vector3d DisturbanceBoard::field_uT(const Eigen::Vector3d& position_m) const {
+  const std::lock_guard lock(shared_->mutex);
+  Eigen::Vector3d B = Eigen::Vector3d::Zero();
+  for (std::size_t k = 0; k < shared_->sources.size(); ++k)
+    B += source_field_uT(shared_->sources[k], position_m, shared_->states[k].current_A(), shared_->states[k].state());
+  return B;
+}
+
+void DisturbanceBoard::set_current(const std::string& channel, double current_A) {
+  const std::lock_guard lock(shared_->mutex);
+  bool found = false;
+  for (std::size_t k = 0; k < shared_->sources.size(); ++k)
+    if (shared_->sources[k].channel == channel) {
+      shared_->states[k].set(current_A);
+      found = true;
+    }
+  if (!found) throw InputError("the simulated satellite has no disturbance channel '" + channel + "'");
+}
+
+std::vector<DisturbanceSource> parse_disturbance_sections(const TomlSection& disturbance) {
+  std::vector<DisturbanceSource> out;
+  for (const std::string& channel : disturbance.keys()) {
+    const TomlSection s = disturbance.section(channel);
+    DisturbanceSource d;
+    d.channel = channel;
+    d.kind = s.choice("kind", {"torquer_rod", "current_loop"}) == "torquer_rod" ? DisturbanceKind::torquer_rod
+                                                                                : DisturbanceKind::current_loop;
+    d.position_m = vector3_at(s, "position_m");
+    if (d.position_m.cwiseAbs().maxCoeff() > 5) s.fail("position_m", "must be within ±5 m of the cage centre");
+    d.axis = vector3_at(s, "axis");
+    if (!(d.axis.norm() > 1e-9)) s.fail("axis", "must be a non-zero direction");
+    d.turns = s.number_in("turns", 1e-6, 1e6);
+    if (d.kind == DisturbanceKind::torquer_rod) {
+      d.core_area_m2 = s.number_in("core_area_m2", 1e-9, 0.01);
+      d.effective_permeability = s.number_in("effective_permeability", 1.0, 1e6);
+      if (s.has("saturation_moment_Am2")) d.saturation_moment_Am2 = s.number_in("saturation_moment_Am2", 0.0, 1e4);
+      if (s.has("remanence_moment_Am2")) d.remanence_moment_Am2 = s.number_in("remanence_moment_Am2", 0.0, 1e4);
+    } else {
+      d.radius_m = s.number_in("radius_m", 1e-4, 2.0);
+    }
+    s.reject_unknown();
+    out.push_back(d);
+  }
+  return out;
 }
 
 }  // namespace hh::sensors::sim

@@ -15,10 +15,15 @@
 //
 // Current loop: N turns of radius a carrying i, the field summed by Biot–Savart over 360 straight segments
 // (exact for the polygon; 2.5e-5 relative to the circle), linear in i.
+#include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
+
+#include "common/toml_config.hpp"
+#include "sensors/sim/field_source.hpp"
 
 namespace hh::sensors::sim {
 
@@ -69,5 +74,33 @@ class DisturbanceChannelState {
   double current_A_ = 0;
   double last_ = 0;
 };
+
+// The satellite's sources and their channels' states, shared with the chips' field sources: wrap() a
+// position → field map (SimBench::FieldAtPosition) so that each chip sees the cage's field plus the sources'
+// at its own position; set_current() drives a channel (every source on it). Thread-safe.
+class DisturbanceBoard {
+ public:
+  explicit DisturbanceBoard(std::vector<DisturbanceSource> sources);
+  using FieldAtPosition = std::function<FieldSource(const Eigen::Vector3d& position_m)>;
+  [[nodiscard]] FieldAtPosition wrap(FieldAtPosition cage_field_at) const;
+  // Throws hh::InputError for a channel no source is on.
+  void set_current(const std::string& channel, double current_A);
+  [[nodiscard]] Eigen::Vector3d field_uT(const Eigen::Vector3d& position_m) const;
+  [[nodiscard]] const std::vector<DisturbanceSource>& sources() const { return shared_->sources; }
+
+ private:
+  struct Shared {
+    std::vector<DisturbanceSource> sources;
+    std::vector<DisturbanceChannelState> states;  // one per source
+    mutable std::mutex mutex;
+  };
+  std::shared_ptr<Shared> shared_;
+};
+
+// The [disturbance.CHANNEL] tables of a simulation config, in file order: kind ("torquer_rod" |
+// "current_loop"), position_m, axis, turns; a rod's core_area_m2, effective_permeability,
+// saturation_moment_Am2, remanence_moment_Am2; a loop's radius_m. Unknown keys and bad values are refused with
+// file:line (hh::InputError).
+[[nodiscard]] std::vector<DisturbanceSource> parse_disturbance_sections(const TomlSection& disturbance);
 
 }  // namespace hh::sensors::sim

@@ -7,6 +7,14 @@
 #include <Eigen/Geometry>
 #include <catch2/catch.hpp>
 
+#include "common/errors.hpp"
+#include "common/toml_config.hpp"
+#include "sensors/mmc5983_driver.hpp"
+#include "sensors/rm3100_driver.hpp"
+#include "sensors/sim/sim_bench.hpp"
+#include "sensors/sim/sim_config.hpp"
+#include "test_support.hpp"
+
 using namespace hh::sensors::sim;
 
 namespace {
@@ -78,4 +86,93 @@ TEST_CASE("channel state: the sign of the last current that was on, while off", 
   s.set(0);
   CHECK(s.state() == -1);
   CHECK(s.off());
+}
+
+namespace {
+
+// A rod of 2 A·m²/A 9 cm from the MMC5983MA and 14 cm from the RM3100, as scenarios/sim/realistic.toml places
+// the chips; a loop by the MMC5983MA.
+constexpr const char* kSatellite = R"([disturbance.i_mtq_x]
+kind = "torquer_rod"
+position_m = [0.06, 0.10, 0.0]
+axis = [1, 0, 0]
+turns = 500
+core_area_m2 = 7.854e-5
+effective_permeability = 50.93
+remanence_moment_Am2 = 0.002
+
+[disturbance.i_heater]
+kind = "current_loop"
+position_m = [0.03, 0.05, 0.02]
+axis = [1, 0, 1]
+turns = 1
+radius_m = 0.02
+)";
+
+std::vector<DisturbanceSource> parse(const std::string& text) {
+  const auto doc = hh::TomlDocument::parse(text, "sim.toml");
+  return parse_disturbance_sections(doc.root().section("disturbance"));
+}
+
+}  // namespace
+
+TEST_CASE("[disturbance.CHANNEL] in a simulation config: the sources, and bad keys refused with file:line",
+          "[sensors][sim][disturbance]") {
+  const std::vector<DisturbanceSource> d = parse(kSatellite);
+  REQUIRE(d.size() == 2);
+  CHECK(d[0].channel == "i_mtq_x");
+  CHECK(d[0].kind == DisturbanceKind::torquer_rod);
+  CHECK(rod_moment_per_A(d[0]) == Approx(2.0).epsilon(1e-3));
+  CHECK(d[1].kind == DisturbanceKind::current_loop);
+  CHECK(d[1].radius_m == 0.02);
+  CHECK_THROWS_WITH(parse("[disturbance.a]\nkind = \"rod\"\n"),
+                    Catch::Contains("sim.toml:2") && Catch::Contains("kind"));
+  CHECK_THROWS_WITH(parse("[disturbance.a]\nkind = \"current_loop\"\nposition_m = [0, 0, 0]\naxis = [0, 0, 1]\n"
+                          "turns = 1\nradius_m = 0.01\ncore_area_m2 = 1e-5\n"),
+                    Catch::Contains("sim.toml:7") && Catch::Contains("core_area_m2"));
+  CHECK_THROWS_WITH(parse("[disturbance.a]\nkind = \"torquer_rod\"\nposition_m = [0, 0, 0]\naxis = [0, 0, 0]\n"),
+                    Catch::Contains("sim.toml:4") && Catch::Contains("axis"));
+  CHECK_THROWS_AS(parse("[disturbance.a]\nkind = \"torquer_rod\"\nposition_m = [0, 0, 0]\naxis = [0, 0, 1]\n"
+                        "turns = 100\n"),
+                  hh::InputError);  // no core_area_m2
+}
+
+TEST_CASE(
+    "a SimBench through the board: each chip reads the channels' field at its own position, by the real drivers",
+    "[sensors][sim][disturbance]") {
+  SensorSimConfig config = hh::test::ideal_config();
+  config.rm3100->imperfections.position_m = {0, -0.03, 0};
+  config.mmc5983->imperfections.position_m = {0, 0.03, 0};
+  DisturbanceBoard board(parse(kSatellite));
+  hh::VirtualClock clock;
+  const Eigen::Vector3d earth(18, -4, -42);
+  SimBench bench(config, clock, board.wrap([&](const Eigen::Vector3d&) { return fixed_field(earth); }));
+  hh::sensors::Rm3100Driver rm(bench.bus(), clock);
+  hh::sensors::Mmc5983Driver mmc(bench.bus(), clock);
+  rm.initialise();
+  mmc.initialise();
+  const auto& rod = board.sources()[0];
+  const Eigen::Vector3d rm_pos(0, -0.03, 0), mmc_pos(0, 0.03, 0);
+  // Off: the cage's field alone.
+  CHECK((hh::test::field_stats(rm, 4).mean - earth).norm() < 0.05);
+  // 0.1 A: tens of µT at the MMC5983MA, a few at the RM3100.
+  board.set_current("i_mtq_x", 0.1);
+  const Eigen::Vector3d d_mmc = 0.1 * source_field_per_A_uT(rod, mmc_pos);
+  const Eigen::Vector3d d_rm = 0.1 * source_field_per_A_uT(rod, rm_pos);
+  CHECK(d_mmc.norm() > 20);
+  CHECK(d_rm.norm() < d_mmc.norm() / 2);
+  CHECK((hh::test::field_stats(mmc, 4).mean - (earth + d_mmc)).norm() < 0.1);
+  CHECK((hh::test::field_stats(rm, 4).mean - (earth + d_rm)).norm() < 0.05);
+  // Back to zero: the core's remanence is left, with the sign of the last current.
+  board.set_current("i_mtq_x", 0.0);
+  CHECK((hh::test::field_stats(mmc, 4).mean - (earth + source_remanence_uT(rod, mmc_pos))).norm() < 0.1);
+  board.set_current("i_mtq_x", -0.1);
+  board.set_current("i_mtq_x", 0.0);
+  CHECK((hh::test::field_stats(mmc, 4).mean - (earth - source_remanence_uT(rod, mmc_pos))).norm() < 0.1);
+  // The loop adds its own field; an unknown channel is refused.
+  board.set_current("i_heater", 0.5);
+  const Eigen::Vector3d loop = 0.5 * source_field_per_A_uT(board.sources()[1], mmc_pos);
+  CHECK(loop.norm() > 0.5);
+  CHECK((hh::test::field_stats(mmc, 4).mean - (earth - source_remanence_uT(rod, mmc_pos) + loop)).norm() < 0.1);
+  CHECK_THROWS_WITH(board.set_current("i_mtq_q", 1), Catch::Contains("i_mtq_q"));
 }
