@@ -2,13 +2,14 @@
 // harness calibrate FILE [--columns X,Y,Z] [--sensor NAME] [--model diagonal|full|auto|vector]
 //   [--field-magnitude UT | --magnitude-column NAME] [--reference-columns BX,BY,BZ]
 //   [--temperature-column T [--reference-temperature C]]
-//   [--disturbance-columns I1,I2,... [--zero-current A]]
+//   [--disturbance-columns I1,I2,... [--zero-current A] [--given-calibration CAL]]
 //   [--robust] [--min-coverage C] [--noise-sigma UT] [--json]
 #include <future>
 #include <memory>
 #include <optional>
 #include <string>
 
+#include <Eigen/LU>
 #include <fmt/format.h>
 
 #include "calib/calibrate.hpp"
@@ -17,6 +18,7 @@
 #include "calib/robust_vector_fit.hpp"
 #include "calib/temperature_vector_fit.hpp"
 #include "calib/vector_fit.hpp"
+#include "calib_io/calibration_file.hpp"
 #include "calib_io/input_bytes.hpp"
 #include "calib_io/samples_csv.hpp"
 #include "common/errors.hpp"
@@ -41,6 +43,7 @@ struct CalibrateArgs {
   std::optional<double> reference_temperature_C;
   std::string disturbance_columns;
   std::optional<double> zero_current_A;
+  std::optional<std::string> given_calibration;
   bool robust = false;
   std::optional<double> min_coverage;
   std::optional<double> noise_sigma_uT;
@@ -68,6 +71,7 @@ void check_combinations(const CalibrateArgs& a, Model model) {
   if (disturbed && (a.temperature_column || a.robust))
     throw InputError("--disturbance-columns does not go with --temperature-column or --robust (not implemented)");
   if (a.zero_current_A && !disturbed) throw InputError("--zero-current needs --disturbance-columns");
+  if (a.given_calibration && !disturbed) throw InputError("--given-calibration needs --disturbance-columns");
   if (vector && (a.field_magnitude_uT || a.magnitude_column || a.min_coverage || (a.noise_sigma_uT && !disturbed)))
     throw InputError(
         "--model vector takes none of --field-magnitude, --magnitude-column, --min-coverage, --noise-sigma (the "
@@ -134,7 +138,20 @@ int run_calibrate(const CalibrateArgs& a) {
       in.current_A = table.current_A;
       in.zero_tolerance_A = a.zero_current_A;
       in.noise_sigma_uT = a.noise_sigma_uT;
-      const calib::DisturbanceFit f = calib::fit_vector_with_disturbances(table.raw, table.reference_uT, in);
+      calib::DisturbanceFit f;
+      if (a.given_calibration) {
+        // K and b of a calibration made with the channels off: raw = K·B + b with K = Kc⁻¹, b = −K·bc.
+        const calib_io::LoadedCalibration c = calib_io::load_calibration(*a.given_calibration, "", "");
+        if (c.temperature || !c.disturbances.empty())
+          throw InputError(
+              fmt::format("{}: --given-calibration takes a calibration without temperature or "
+                          "disturbance terms",
+                          c.source));
+        const Eigen::Matrix3d K = c.Kc.inverse();
+        f = calib::fit_disturbances_given(table.raw, table.reference_uT, K, -K * c.bc, in);
+      } else {
+        f = calib::fit_vector_with_disturbances(table.raw, table.reference_uT, in);
+      }
       fmt::print("{}", a.json ? disturbance_calibration_json(f, with_hash()).dump(2) + "\n"
                               : disturbance_calibration_summary(f, described));
     } else if (a.temperature_column) {
@@ -202,6 +219,10 @@ void add_calibrate_command(CLI::App& app, CommandRegistry& registry) {
                   "time order), for --model vector: raw = K·B + b + Σ m·i + Σ r·s fitted together, with each "
                   "channel's coupling m (µT/A, raw frame), remanence r after the channel returns to zero, and a χ² "
                   "test of linearity in the current (docs/calibrate.md)");
+  cmd->add_option("--given-calibration", args->given_calibration,
+                  "CAL: with --disturbance-columns, fit only the couplings and remanence, K and b taken from CAL (a "
+                  "calibration made with the channels off: the JSON of harness calibrate, an export, a bare Kc, bc); "
+                  "their σ then leave out CAL's own");
   cmd->add_option("--zero-current", args->zero_current_A,
                   "A: a channel is off when |i| is at most this (default 1 % of its largest |i|)")
       ->check(finite_non_negative());
@@ -235,7 +256,9 @@ void add_calibrate_command(CLI::App& app, CommandRegistry& registry) {
       "      --reference-temperature 20\n"
       "  harness calibrate mtq.csv --model vector --reference-columns bx,by,bz \\\n"
       "      --disturbance-columns i_mtq_x,i_mtq_y,i_mtq_z --zero-current 0.005 --noise-sigma 0.05 --json > "
-      "cal.json");
+      "cal.json\n"
+      "  harness calibrate mtq.csv --model vector --reference-columns bx,by,bz \\\n"
+      "      --disturbance-columns i_mtq_x,i_mtq_y,i_mtq_z --given-calibration off.json");
   registry.add(cmd, [args] { return run_calibrate(*args); });
 }
 

@@ -126,6 +126,7 @@ nlohmann::json disturbance_calibration_json(const calib::DisturbanceFit& f, cons
         {"field_at_max_uT", json_of(ch.field_at_max_uT)},
         {"zero_tolerance_A", ch.zero_tolerance_A}};
   }
+  j["calibration_given"] = f.calibration_given;
   j["disturbance_columns"] = names;
   j["disturbances"] = channels;
   j["noise_sigma_uT"] = f.noise_sigma_uT;

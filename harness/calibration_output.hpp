@@ -51,7 +51,7 @@ inline constexpr int kCalibrationSchemaVersion = 1;
 // model "vector" with on-board disturbances (--disturbance-columns): the vector keys, plus disturbance_columns
 // (the channels in order), disturbances {CHANNEL: {coupling_uT_per_A, sigma, covariance, remanence_uT (or
 // null), sigma_remanence_uT, linearity_chi2, linearity_dof, linearity_chi2_p, max_current_A, field_at_max_uT,
-// zero_tolerance_A}}, noise_sigma_uT, noise_given, chi2_p, warnings.
+// zero_tolerance_A}}, calibration_given, noise_sigma_uT, noise_given, chi2_p, warnings.
 [[nodiscard]] nlohmann::json disturbance_calibration_json(const calib::DisturbanceFit& f,
                                                           const CalibrationInput& input);
 

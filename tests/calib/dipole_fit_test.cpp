@@ -28,7 +28,8 @@ std::vector<DipoleObservation> observe(const std::vector<Eigen::Vector3d>& senso
   int k = 0;
   for (const auto& s : sensors) {
     DipoleObservation o;
-    o.sensor = "s" + std::to_string(k++);
+    o.sensor = "s";
+    o.sensor += std::to_string(k++);
     o.position_m = s;
     const Eigen::Vector3d B = dipole_field_uT(kMoment, s - kRod);
     o.covariance = B.squaredNorm() * cov_rel;  // relative noise: the same z for near and far sensors

@@ -247,6 +247,44 @@ int main(void) {
              Contains("cal_state* state") && Contains("i_mtq_x, i_mtq_y, i_mtq_z"));
 }
 
+TEST_CASE("calibrate --given-calibration: the couplings alone, K and b from a channels-off calibration",
+          "[calib][cli][disturbance]") {
+  TempDir dir;
+  const Data d = make_data(15);
+  // The sphere's 60 rows come first, before any channel was on: a channels-off calibration.
+  Data off = d;
+  off.B = d.B.leftCols(60);
+  off.raw = d.raw.leftCols(60);
+  off.current_A = d.current_A.leftCols(60);
+  const auto plain = run_harness({"calibrate", "-", "--model", "vector", "--reference-columns", "bx,by,bz", "--json"},
+                                 csv_of(off, true));
+  REQUIRE(plain.exit_code == 0);
+  const std::string off_file = dir.write("off.json", plain.out);
+  const auto r =
+      run_harness(with(kFit, {"--given-calibration", off_file, "--noise-sigma", "0.05", "--json"}), csv_of(d, true));
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(j["calibration_given"] == true);
+  const auto given_Kc = nlohmann::json::parse(plain.out)["Kc"];
+  for (int row = 0; row < 3; ++row)
+    for (int c = 0; c < 3; ++c)  // Kc → K = Kc⁻¹ → Kc again: to rounding
+      CHECK(j["Kc"][row][c].get<double>() == Approx(given_Kc[row][c].get<double>()).margin(1e-14));
+  for (int c = 0; c < 3; ++c) {
+    const auto& ch = j["disturbances"][kChannels[c]];
+    for (int a = 0; a < 3; ++a)  // the σ leave out the given calibration's: its errors add, hence 8σ here
+      CHECK(std::abs(ch["coupling_uT_per_A"][a].get<double>() - kCoupling[c][a]) < 8 * ch["sigma"][a].get<double>());
+  }
+  const auto lone = run_harness(
+      {"calibrate", "-", "--model", "vector", "--reference-columns", "bx,by,bz", "--given-calibration", off_file},
+      csv_of(d, true));
+  CHECK(lone.exit_code == 2);
+  CHECK_THAT(lone.err, Contains("--given-calibration needs --disturbance-columns"));
+  const auto missing = run_harness(with(kFit, {"--given-calibration", dir.path() + "/none.json"}), csv_of(d, true));
+  CHECK(missing.exit_code == 2);
+  CHECK_THAT(missing.err, Contains("none.json"));
+}
+
 TEST_CASE("calibrate --disturbance-columns: bad columns and options are refused, naming them",
           "[calib][cli][disturbance]") {
   const Data d = make_data(14);
