@@ -7,7 +7,10 @@
 // calib::fit_vector_with_disturbances (noise given), the equivalent dipole of each channel from the two
 // sensors; then a hold-out at 6 other fields with every channel at its maximum.
 //
-//   build/bin/bench_disturbance_figures [SEEDS=100] [ideal|realistic]
+//   build/bin/bench_disturbance_figures [SEEDS=100] [ideal|realistic|weak]
+//
+// weak: the ideal rods at 1 % of their moment (0.002 A·m² at 0.1 A, a few tenths of a µT at the sensors), where
+// the couplings are tens of σ instead of thousands.
 //
 // Prints, per quantity, the fraction of estimates within 2σ of the truth and the RMS z over all seeds and
 // components, and the hold-out vector errors (median and 10–90 % range over seeds). What the sensors read
@@ -50,7 +53,7 @@ const Sensor kSensors[] = {{"rm3100", {0.0, -0.03, 0.0}, 0.015}, {"mmc5983", {0.
 // Rods of 2 A·m²/A (500 turns on a 10 mm core, μ_eff 51): 0.2 A·m² at 0.1 A, the class of CubeSat torquer
 // rods; 8–10 cm from the MMC5983MA (tens of µT), 13–15 cm from the RM3100. A one-turn loop of 2 cm radius
 // 4 cm from the MMC5983MA at 0.5 A (a heater's return path).
-std::vector<DisturbanceSource> satellite(bool realistic) {
+std::vector<DisturbanceSource> satellite(bool realistic, double scale) {
   std::vector<DisturbanceSource> s;
   const Eigen::Vector3d positions[] = {{0.06, 0.10, 0.0}, {-0.05, 0.11, 0.02}, {0.0, 0.09, -0.06}};
   for (int k = 0; k < 3; ++k) {
@@ -61,10 +64,10 @@ std::vector<DisturbanceSource> satellite(bool realistic) {
     rod.axis = Eigen::Vector3d::Unit(k);
     rod.turns = 500;
     rod.core_area_m2 = 7.854e-5;
-    rod.effective_permeability = 2.0 / (500 * 7.854e-5);
+    rod.effective_permeability = scale * 2.0 / (500 * 7.854e-5);
     // Remanence 1 % of the moment at 0.1 A. Realistic: the core saturates at M_s·V, permalloy M_s ≈ 6e5 A/m
     // on a 10 mm × 70 mm core (5.5e-6 m³): 3.3 A·m², so 0.2 A·m² is 0.1 % short of linear.
-    rod.remanence_moment_Am2 = 0.002;
+    rod.remanence_moment_Am2 = scale * 0.002;
     rod.saturation_moment_Am2 = realistic ? 3.3 : 0.0;
     s.push_back(rod);
   }
@@ -73,7 +76,7 @@ std::vector<DisturbanceSource> satellite(bool realistic) {
   loop.kind = DisturbanceKind::current_loop;
   loop.position_m = Eigen::Vector3d(0.03, 0.05, 0.02);
   loop.axis = Eigen::Vector3d(1, 0, 1);
-  loop.turns = 1;
+  loop.turns = scale;
   loop.radius_m = 0.02;
   s.push_back(loop);
   return s;
@@ -114,8 +117,10 @@ double percentile(std::vector<double> v, double p) {
 
 int main(int argc, char** argv) {
   const int seeds = argc > 1 ? std::atoi(argv[1]) : 100;
-  const bool realistic = argc > 2 && std::string(argv[2]) == "realistic";
-  const std::vector<DisturbanceSource> sources = satellite(realistic);
+  const std::string profile = argc > 2 ? argv[2] : "ideal";
+  const bool realistic = profile == "realistic";
+  const double scale = profile == "weak" ? 0.01 : 1.0;
+  const std::vector<DisturbanceSource> sources = satellite(realistic, scale);
   const auto J = static_cast<Eigen::Index>(sources.size());
   const int per_point = 10;
 
@@ -253,8 +258,8 @@ int main(int argc, char** argv) {
       }
     }
   }
-  std::printf("On-board disturbances, %d seeds, profile %s (rods %s, remanence 1 %% of the moment at max):\n", seeds,
-              realistic ? "realistic" : "ideal", realistic ? "saturating at 3.3 A·m²" : "linear");
+  std::printf("On-board disturbances, %d seeds, profile %s (rods %s, %.3g A·m² at 0.1 A, remanence 1 %% of it):\n",
+              seeds, profile.c_str(), realistic ? "saturating at 3.3 A·m²" : "linear", 0.2 * scale);
   coupling.print("coupling m (3 rods + loop, 2 sensors)");
   remanence.print("remanence r (3 rods, 2 sensors)");
   moment.print("dipole moment (3 rods)");
