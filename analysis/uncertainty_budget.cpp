@@ -105,6 +105,7 @@ metrology::FitFunction fit_function(Model kind, double full_scale) {
         return aligned(full_scale * r.Kc, full_scale * r.bc, raw, cmd);
       };
     case Model::automatic:  // resolved to diagonal or full before any budget is propagated
+    case Model::joint:      // the joint fit propagates its own lines (analysis/joint_calibration.cpp)
       break;
   }
   throw std::logic_error("no budget for calibration model " + std::string(to_string(kind)));
@@ -161,6 +162,8 @@ CageContext cage_context(const RunRecord& run) {
   }
   return c;
 }
+
+metrology::FitFunction budget_fit_function(Model kind, double full_scale) { return fit_function(kind, full_scale); }
 
 std::string propagation_description() {
   return "Through the fits the analysis runs, on the fit set points' dwell means: the common inputs (coil matrix, "
@@ -314,7 +317,7 @@ void propagate_budgets(SensorAnalysis& a, const SensorSamples& d, const RunRecor
   const Eigen::VectorXd mags = metrology::commanded_magnitudes(pts);
 
   for (auto& m : a.models) {
-    if (!m.ok) continue;
+    if (!m.ok || m.kind == Model::joint) continue;  // the joint fit propagates its own
     try {
       double full_scale = 1;
       if (m.kind == Model::full) {

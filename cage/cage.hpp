@@ -13,9 +13,11 @@
 // before the exception leaves.
 //
 // All waiting goes through the Clock, so a campaign in hh::VirtualClock time runs the same code instantly.
-// Not thread-safe: one thread owns a Cage.
+// Not thread-safe: one thread owns a Cage (the safe stop runs the axes of different lines on threads of its own,
+// and joins them before it returns).
 #include <array>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -24,6 +26,7 @@
 
 #include "cage/cage_config.hpp"
 #include "cage/cage_event.hpp"
+#include "cage/cage_lock.hpp"
 #include "cage/current_plan.hpp"
 #include "cage/modbus_bus.hpp"
 #include "cage/modbus_supply.hpp"
@@ -58,7 +61,8 @@ struct FieldResult {
 
 class Cage {
  public:
-  // Connects, identifies every supply (a model that does not match its profile is refused with
+  // Takes the cage's lock (cage/cage_lock.hpp: CageBusy, exit 2, when another process drives it), connects,
+  // identifies every supply (a model that does not match its profile is refused with
   // hh::InputError), ramps down anything found energised, programs each supply's OVP/OCP a little above the
   // configured limits as a hardware backstop, and leaves everything off with the relays open.
   Cage(CageConfig config, Clock& clock, EventSink sink = {});
@@ -129,8 +133,10 @@ class Cage {
   [[nodiscard]] double step_interval_s() const;
 
   CageConfig config_;
+  CageLock lock_;  // before the buses: nothing is sent until this process owns every line of the cage
   Clock& clock_;
   EventSink sink_;
+  std::mutex sink_mutex_;  // deliver(): the safe stop's lines run on threads of their own
   ModbusBusPool pool_;
   std::vector<std::unique_ptr<ModbusRelayBoard>> boards_;
   std::array<Axis, 3> axes_;

@@ -205,6 +205,7 @@ std::vector<ScalarPoint> run_scalar_characterization(Cage& cage, ScalarSampler& 
   for (const auto& currents : design) {
     const FieldResult r = cage.apply_currents(currents);
     if (reference.discard_pending) reference.discard_pending();
+    if (reference.expect_uT) reference.expect_uT(r.predicted_field_uT.norm());
     double sum = 0;
     double sum2 = 0;
     for (int s = 0; s < samples_per_point; ++s) {
@@ -275,6 +276,20 @@ CageConsistency check_cage_consistency(const CageConfig& config, const std::vect
         std::vector<ScalarPoint> moved = points;
         for (auto& q : moved)
           q.currents_A(k) += d * (relays ? (q.currents_A(k) < 0 ? -1.0 : q.currents_A(k) > 0) : 1.0);
+        return geometry_vector(fit_scalar_coil_model(moved, c).geometry);
+      };
+      const Eigen::Matrix<double, 6, 1> dg = (shifted(sigma) - shifted(-sigma)) / 2;
+      cage += dg * dg.transpose();
+    }
+    // The negative polarity's own offset p (I_true = I + p where I < 0): it does not follow the sign, so it does
+    // not cancel between the polarities; carried the same way, by refits with p shifted by ±σ.
+    for (int k = 0; k < 3; ++k) {
+      const double sigma = stated->current_polarity_offset_sigma_A(k);
+      if (!(sigma > 0)) continue;
+      auto shifted = [&](double d) {
+        std::vector<ScalarPoint> moved = points;
+        for (auto& q : moved)
+          if (q.currents_A(k) < 0) q.currents_A(k) += d;
         return geometry_vector(fit_scalar_coil_model(moved, c).geometry);
       };
       const Eigen::Matrix<double, 6, 1> dg = (shifted(sigma) - shifted(-sigma)) / 2;

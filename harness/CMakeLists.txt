@@ -6,7 +6,7 @@ add_executable(harness
   cage_command.cpp
   doctor_command.cpp
   characterize_command.cpp
-  scalar_characterize.cpp
+  characterize_scalar_command.cpp
   command_registry.cpp
   sim_command.cpp
   field_command.cpp
@@ -18,6 +18,7 @@ add_executable(harness
   calibration_output.cpp
   apply_command.cpp
   calibration_export_command.cpp
+  plan_command.cpp
   run_command.cpp
 )
 target_include_directories(harness PRIVATE ${PROJECT_SOURCE_DIR})

@@ -8,6 +8,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 
 #include <Eigen/LU>
 #include <fmt/format.h>
@@ -19,6 +20,7 @@
 #include "calib/temperature_vector_fit.hpp"
 #include "calib/vector_fit.hpp"
 #include "calib_io/calibration_file.hpp"
+#include "calib_io/calibration_json.hpp"
 #include "calib_io/input_bytes.hpp"
 #include "calib_io/samples_csv.hpp"
 #include "common/errors.hpp"
@@ -89,6 +91,35 @@ calib::CalibrationResult fit_ellipsoid(const CalibrateArgs& a, Model model, cons
   return calib::calibrate(table.raw, options);
 }
 
+// The number of samples the robust version of the requested fit leaves out, and of all samples, when it
+// succeeds by leaving some out; nothing otherwise.
+std::optional<std::pair<std::size_t, std::size_t>> outliers_a_robust_fit_drops(const CalibrateArgs& a, Model model,
+                                                                               const calib_io::SampleTable& table) {
+  try {
+    std::size_t used = 0, all = 0;
+    if (model != Model::vector) {
+      CalibrateArgs robust = a;
+      robust.robust = true;
+      const calib::CalibrationResult r = fit_ellipsoid(robust, model, table);
+      used = r.n_used;
+      all = r.n_samples;
+    } else if (a.temperature_column) {
+      const auto t = calib::fit_vector_with_temperature_robust(table.raw, table.reference_uT, table.temperature_C,
+                                                               a.reference_temperature_C);
+      used = t.n_used;
+      all = t.n_samples;
+    } else {
+      const calib::VectorCalibration v = calib::fit_vector_robust(table.raw, table.reference_uT);
+      used = v.n_used;
+      all = v.n_samples;
+    }
+    if (used < all) return std::pair{all - used, all};
+  } catch (const calib::CalibrationRefused&) {
+    // Not outliers, then: the original refusal stands.
+  }
+  return std::nullopt;
+}
+
 int run_calibrate(const CalibrateArgs& a) {
   const Model model = required(parse_model(a.model), "--model", "model", a.model);
   check_combinations(a, model);
@@ -103,13 +134,13 @@ int run_calibrate(const CalibrateArgs& a) {
                                                     "--disturbance-columns");
   spec.rows.sensor = a.sensor;
   const calib_io::SampleTable table = calib_io::read_samples_csv(a.file, spec);
-  CalibrationInput input{.source = table.source,
-                         .path = a.file == "-" ? std::string() : a.file,
-                         .raw_columns = table.raw_columns,
-                         .sha256 = std::nullopt,
-                         .sensor = table.sensor,
-                         .other_sensor_rows = table.other_sensor_rows,
-                         .flagged_rows = table.flagged_rows};
+  calib_io::CalibrationInput input{.source = table.source,
+                                   .path = a.file == "-" ? std::string() : a.file,
+                                   .raw_columns = table.raw_columns,
+                                   .sha256 = std::nullopt,
+                                   .sensor = table.sensor,
+                                   .other_sensor_rows = table.other_sensor_rows,
+                                   .flagged_rows = table.flagged_rows};
   // The summary names the rows read when some were left out or the file names the sensor.
   std::string described = table.source;
   if (table.sensor || table.flagged_rows) {
@@ -124,14 +155,15 @@ int run_calibrate(const CalibrateArgs& a) {
   std::future<std::string> hash;
   if (a.json && !input.path.empty())
     hash = std::async(std::launch::async, [&input] { return sha256_hex(calib_io::InputBytes(input.path).text()); });
-  auto with_hash = [&]() -> const CalibrationInput& {
+  auto with_hash = [&]() -> const calib_io::CalibrationInput& {
     if (hash.valid()) input.sha256 = hash.get();
     return input;
   };
   try {
     if (model != Model::vector) {
       const calib::CalibrationResult r = fit_ellipsoid(a, model, table);
-      fmt::print("{}", a.json ? calibration_json(r, with_hash()).dump(2) + "\n" : calibration_summary(r, described));
+      fmt::print("{}", a.json ? calib_io::calibration_json(r, with_hash()).dump(2) + "\n"
+                              : calibration_summary(r, described));
     } else if (!spec.disturbance.empty()) {
       calib::DisturbanceInput in;
       in.names = table.disturbance_columns;
@@ -152,22 +184,34 @@ int run_calibrate(const CalibrateArgs& a) {
       } else {
         f = calib::fit_vector_with_disturbances(table.raw, table.reference_uT, in);
       }
-      fmt::print("{}", a.json ? disturbance_calibration_json(f, with_hash()).dump(2) + "\n"
+      fmt::print("{}", a.json ? calib_io::disturbance_calibration_json(f, with_hash()).dump(2) + "\n"
                               : disturbance_calibration_summary(f, described));
     } else if (a.temperature_column) {
       const auto t = a.robust ? calib::fit_vector_with_temperature_robust(
                                     table.raw, table.reference_uT, table.temperature_C, a.reference_temperature_C)
                               : calib::fit_vector_with_temperature(table.raw, table.reference_uT, table.temperature_C,
                                                                    a.reference_temperature_C);
-      fmt::print("{}", a.json ? temperature_calibration_json(t, with_hash()).dump(2) + "\n"
+      fmt::print("{}", a.json ? calib_io::temperature_calibration_json(t, with_hash()).dump(2) + "\n"
                               : temperature_calibration_summary(t, described));
     } else {
       const calib::VectorCalibration v = a.robust ? calib::fit_vector_robust(table.raw, table.reference_uT)
                                                   : calib::fit_vector(table.raw, table.reference_uT);
-      fmt::print("{}", a.json ? vector_calibration_json(v, with_hash()).dump(2) + "\n"
+      fmt::print("{}", a.json ? calib_io::vector_calibration_json(v, with_hash()).dump(2) + "\n"
                               : vector_calibration_summary(v, described));
     }
   } catch (const calib::CalibrationRefused& e) {
+    // Without --robust, a few gross outliers (a spike, a bad read, a magnet passing) can wreck the fit, and the
+    // refusal then gives advice for the wrong fault ("rotate the sensor through more orientations"). When the
+    // robust fit of the same data succeeds by leaving some samples out, say that instead.
+    if (!a.robust)
+      if (const auto outliers = outliers_a_robust_fit_drops(a, model, table))
+        throw calib::CalibrationRefused(fmt::format(
+            "{}: {} of {} samples ({:.1f} %) lie far from the calibration the other {} determine: gross outliers "
+            "(spikes, a bad read, a magnet passing), which the fit without --robust cannot leave out ({}); run "
+            "again with --robust, which does (docs/calibrate.md)",
+            table.source, outliers->first, outliers->second,
+            100.0 * static_cast<double>(outliers->first) / static_cast<double>(outliers->second),
+            outliers->second - outliers->first, e.what()));
     throw calib::CalibrationRefused(table.source + ": " + e.what());  // main maps it to exit 3
   }
   return exit_code::ok;

@@ -20,11 +20,13 @@ namespace hh::scenarios {
 // Bounds a scenario's timing is checked against (docs/file-formats.md): no chip in the harness samples faster
 // than 10 kHz, a sample more than 1000 s apart from the next is not a dwell, one settle or dwell is at most a
 // day, and a whole campaign at most 30 days (a longer one is a typo such as settle_s = 1e300, or an unattended
-// cage left energised for a month).
+// cage left energised for a month), and at most a million set points (30 days at 2.6 s per set point; each
+// planned set point is about half a kilobyte before a sample is taken).
 inline constexpr double kMinSampleRate_Hz = 1e-3;
 inline constexpr double kMaxSampleRate_Hz = 1e4;
 inline constexpr double kMaxStepTime_s = 86400;
 inline constexpr double kMaxCampaign_s = 30 * 86400.0;
+inline constexpr double kMaxSetpoints = 1e6;
 
 // A magnetometer the campaign reads, with its settings.
 struct SensorPlan {
@@ -39,6 +41,7 @@ struct SensorPlan {
 struct Thresholds {
   Model model = Model::vector;         // the calibration the checks judge (one of kCampaignModels)
   std::map<CheckName, double> limits;  // magnitude_rms_uT, vector_rms_uT, angle_rms_deg, coverage_min, ...
+  std::string where;                   // FILE:LINE of `model`, for a refusal that needs the whole campaign
 };
 
 // A scalar (total-field) reference magnetometer in the cage ([campaign.reference]): its |B| is read at every set
@@ -83,6 +86,11 @@ struct Scenario {
   std::string text;                                // the file as read, for the run record
   std::optional<std::filesystem::path> cage_file;  // resolved against the scenario's directory
   double sample_rate_Hz = 0;
+  // The lab's mains frequency (50 or 60 Hz; 0: none to average). Each dwell's samples then span a whole number of
+  // its periods with their instants spread over its phase, so that pickup and ripple average out of the dwell mean
+  // instead of aliasing into it (sample_instants_s). Default 0 (evenly spaced) until the settle check, which
+  // compares a dwell's first and last thirds, removes the mains within a dwell (docs/file-formats.md).
+  double mains_Hz = 0;
   std::vector<SensorPlan> sensors;
   std::map<std::string, Thresholds> thresholds;  // by sensor name
   std::string magnetic_model = "wmm2025";
@@ -93,6 +101,12 @@ struct Scenario {
   std::string bridge_serial;               // lab: the MCP2221A's serial number (empty: the only one)
   std::optional<ReferencePlan> reference;  // [campaign.reference]
 };
+
+// The sample instants of a dwell of `samples` samples over `dwell_s`, from its start (s). Without mains (0): evenly,
+// dwell/n apart. With mains f: n·Δ = N/f for the largest whole number of periods N ≤ dwell·f that shares no
+// factor with n, so that the instants fall at the n phases k/n of the mains (and its harmonics average too); a
+// dwell shorter than a period is sampled evenly.
+[[nodiscard]] std::vector<double> sample_instants_s(int samples, double dwell_s, double mains_Hz);
 
 // Parses and expands a scenario file. Every error is hh::InputError naming FILE:LINE and the key
 // (unknown keys, wrong types, impossible values, unknown sensors, an orbit or model outside its range).

@@ -33,6 +33,8 @@ class RunStore {
   // InputError) when run.sqlite is truncated or its pages are damaged. `read_only`: for readers (report,
   // export), which then work on a run archived read-only or owned by another user.
   static RunStore open(const std::filesystem::path& dir, bool read_only = false);
+  // hh::InputError naming DIR/run.sqlite when it exists but is a directory or another non-regular file.
+  static void refuse_non_file_store(const std::filesystem::path& dir);
 
   RunStore(RunStore&&) noexcept;
   RunStore& operator=(RunStore&&) noexcept;
@@ -55,7 +57,8 @@ class RunStore {
   void commit_setpoint(const SetpointRecord& setpoint, const std::vector<SampleRecord>& samples,
                        const std::vector<ReadbackRecord>& readbacks, const std::vector<EventRecord>& events,
                        const std::optional<Vec3>& true_field_uT = std::nullopt,
-                       const std::optional<ReferenceRecord>& reference = std::nullopt);
+                       const std::optional<ReferenceRecord>& reference = std::nullopt,
+                       const std::map<SensorKind, Vec3>& sensor_true_fields_uT = {});
   // An event outside a set point (start, stop, interruption), committed at once.
   void add_event(const EventRecord& event);
   // After a write failed for want of space (StoreWriteFailed): moves the write-ahead log into the database and
@@ -71,8 +74,12 @@ class RunStore {
   [[nodiscard]] std::vector<EventRecord> events() const;
   // The scalar reference's |B| per set point (runs with [campaign.reference]; empty otherwise), by set point.
   [[nodiscard]] std::map<int, ReferenceRecord> reference_readings() const;
-  // Mean true field during each set point's dwell (simulated runs), by set point index.
+  // Mean true field during each set point's dwell (simulated runs), by set point index: at the cage centre, over
+  // every chip's sample instants.
   [[nodiscard]] std::map<int, Vec3> true_fields() const;
+  // The true field each chip saw: at its position, averaged over its own sample instants (simulated runs; empty
+  // for runs recorded before it). By sensor, then set point.
+  [[nodiscard]] std::map<SensorKind, std::map<int, Vec3>> sensor_true_fields() const;
 
  private:
   RunStore(std::filesystem::path dir, std::unique_ptr<Database> db, bool writer);

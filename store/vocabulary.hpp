@@ -47,6 +47,8 @@ inline constexpr std::string_view magnetic_model = "magnetic_model";
 inline constexpr std::string_view magnetic_model_epoch = "magnetic_model_epoch";
 inline constexpr std::string_view setpoints_planned = "setpoints_planned";
 inline constexpr std::string_view thresholds = "thresholds";  // JSON, per sensor
+// The scenario's mains frequency (Hz; "0": none), which set the sample instants; absent in older runs.
+inline constexpr std::string_view mains_hz = "mains_hz";
 inline constexpr std::string_view started_utc = "started_utc";
 inline constexpr std::string_view ended_utc = "ended_utc";
 inline constexpr std::string_view sessions = "sessions";

@@ -13,16 +13,19 @@ enum class Model {
   automatic,        // "auto": diagonal or full, chosen by BIC (harness calibrate)
   known_magnitude,  // "known_magnitude": an ellipsoid with H0 held at the known |B| (a campaign's fit)
   vector,           // "vector": raw = K·B + b against known field vectors
+  joint,            // "joint": the cage and every sensor fitted together against a scalar reference (runs with one)
 };
 [[nodiscard]] const char* to_string(Model model);
 [[nodiscard]] std::optional<Model> parse_model(std::string_view text);
 
-// The models a campaign fits per sensor, in the order results.json lists them; a scenario's thresholds judge one.
-inline constexpr Model kCampaignModels[] = {Model::diagonal, Model::full, Model::known_magnitude, Model::vector};
+// The models a campaign fits per sensor, in the order results.json lists them (joint only in a run with a scalar
+// reference); a scenario's thresholds judge one.
+inline constexpr Model kCampaignModels[] = {Model::diagonal, Model::full, Model::known_magnitude, Model::vector,
+                                            Model::joint};
 [[nodiscard]] bool is_campaign_model(Model model);
 // The ellipsoid fits of calib::calibrate (diagonal, full, auto); the others are fitted by other means.
 [[nodiscard]] bool is_ellipsoid_model(Model model);
-// Models with an absolute scale (known_magnitude, vector); the others know only the shape.
+// Models with an absolute scale (known_magnitude, vector, joint); the others know only the shape.
 [[nodiscard]] bool has_absolute_scale(Model model);
 
 }  // namespace hh

@@ -13,7 +13,7 @@
 #include "cage/sim/cage_physics.hpp"
 #include "cage/supply_profile.hpp"
 
-typedef struct _modbus_mapping_t modbus_mapping_t;
+typedef struct _modbus_mapping_t modbus_mapping_t;  // NOLINT(bugprone-reserved-identifier): libmodbus's
 
 namespace hh::cage::sim {
 

@@ -2,6 +2,9 @@
 harness_add_test(test_calib
   SOURCES
     synthetic.cpp
+    joint_synthetic.cpp
+    joint_fit_test.cpp
+    noise_model_test.cpp
     algebraic_fit_test.cpp
     calibrate_test.cpp
     robust_test.cpp
@@ -29,7 +32,8 @@ harness_add_cli_test(test_calib_cli
     apply_export_cli_test.cpp
     disturbance_cli_test.cpp
     hostile_input_cli_test.cpp
-  LIBS hh_calib hh_common fmt::fmt)
+    c_header_injection_cli_test.cpp
+  LIBS hh_calib hh_common fmt::fmt nlohmann_json::nlohmann_json)
 
 # The independent implementations: the equations of Hu et al. 2019 in numpy, the coverage with scipy's ConvexHull.
 add_test(NAME calib_matches_numpy_and_scipy

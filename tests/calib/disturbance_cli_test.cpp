@@ -328,3 +328,60 @@ TEST_CASE("calibrate --disturbance-columns: bad columns and options are refused,
   zero.current_A.row(1).setZero();
   refused(kFit, csv_of(zero, true), 3, "i_mtq_y is zero in every sample");
 }
+
+TEST_CASE("calibration export: channel names from the calibration file stay text in the C header",
+          "[calib][cli][disturbance]") {
+  TempDir dir;
+  const Data d = make_data(16);
+  const auto cal = run_harness(with(kFit, {"--json"}), csv_of(d, true));
+  REQUIRE(cal.exit_code == 0);
+  // A channel name is a column name: it may hold "*/", which raw in a comment would end it and compile the rest.
+  const std::string hostile =
+      "x*/ int injected = 1; /* ?"
+      "?/";  // "??/" a trigraph in C
+  auto renamed = [&](const std::string& name) {
+    nlohmann::json j = nlohmann::json::parse(cal.out);
+    j["disturbance_columns"][0] = name;
+    j["disturbances"][name] = j["disturbances"]["i_mtq_x"];
+    if (name != "i_mtq_x") j["disturbances"].erase("i_mtq_x");
+    return j.dump();
+  };
+  const std::string file = dir.write("hostile.json", renamed(hostile));
+  const std::string header = dir.path() + "/cal.h";
+  const auto r = run_harness({"calibration", "export", file, "--format", "c", "--name", "cal", "--out", header});
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const std::string text = run_process({"/bin/cat", header}).out;
+  CHECK_THAT(text, Contains("x*\\/ int injected = 1; /\\* \\?\\?/"));
+  const std::string program = dir.write("use.c", R"(#include "cal.h"
+int use(void);
+int use(void) {
+  const double r[3] = {1, 2, 3}, i[CAL_DISTURBANCE_CHANNELS] = {0.1, 0, 0};
+  double h[3];
+  cal_state s = {{0}};
+  cal_apply(r, i, &s, h);
+  return (int)h[0];
+}
+)");
+  const std::string object = dir.path() + "/use.o";
+  const auto cc = run_process(
+      {"/usr/bin/cc", "-std=c99", "-pedantic", "-Wall", "-Wextra", "-Werror", "-O0", "-c", "-o", object, program});
+  INFO(cc.err);
+  REQUIRE(cc.exit_code == 0);
+  const auto nm = run_process({"/usr/bin/nm", object});
+  REQUIRE(nm.exit_code == 0);
+  CHECK_THAT(nm.out, !Contains("injected"));
+  // The CSV export writes the name as a field: the reader refuses a name no CSV column can have.
+  for (const std::string bad : {"a,b", "line\nbreak", "quote\"d", "", " padded"}) {
+    const auto refused =
+        run_harness({"calibration", "export", dir.write("bad.json", renamed(bad)), "--format", "csv"});
+    INFO(bad);
+    CHECK(refused.exit_code == 2);
+    CHECK_THAT(refused.err, Contains("disturbance_columns") && Contains("not a column name"));
+  }
+  nlohmann::json twice = nlohmann::json::parse(cal.out);
+  twice["disturbance_columns"][1] = "i_mtq_x";
+  const auto dup = run_harness({"calibration", "export", dir.write("twice.json", twice.dump()), "--format", "c"});
+  CHECK(dup.exit_code == 2);
+  CHECK_THAT(dup.err, Contains("named twice"));
+}

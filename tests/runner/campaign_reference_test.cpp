@@ -118,11 +118,13 @@ Campaign run(const TempDir& dir, const std::string& name, const std::string& cag
 // Reads the true |B| like the simulated instrument, and fails on its `fail_at`-th reading.
 class FailingReference final : public sensors::ScalarReference {
  public:
-  FailingReference(std::function<Eigen::Vector3d()> field, int fail_at)
-      : field_(std::move(field)), fail_at_(fail_at) {}
+  // `unexpected`: an error that is neither the hardware's nor the input's (a bug, memory exhausted).
+  FailingReference(std::function<Eigen::Vector3d()> field, int fail_at, bool unexpected = false)
+      : field_(std::move(field)), fail_at_(fail_at), unexpected_(unexpected) {}
   [[nodiscard]] std::string name() const override { return "failing reference"; }
   [[nodiscard]] double read_magnitude_uT() override {
-    if (++reads_ >= fail_at_) throw HardwareError("/dev/ttyUSB9: no complete line within 3 s");
+    if (++reads_ >= fail_at_ && unexpected_) throw std::length_error("vector::_M_realloc_insert");
+    if (reads_ >= fail_at_) throw HardwareError("/dev/ttyUSB9: no complete line within 3 s");
     return field_().norm();
   }
   [[nodiscard]] double stated_sigma_uT() const override { return 1e-4; }
@@ -130,6 +132,7 @@ class FailingReference final : public sensors::ScalarReference {
  private:
   std::function<Eigen::Vector3d()> field_;
   int fail_at_, reads_ = 0;
+  bool unexpected_;
 };
 
 }  // namespace
@@ -137,7 +140,7 @@ class FailingReference final : public sensors::ScalarReference {
 TEST_CASE("a cage 0.5 % off a configuration that states 0.05 % fails every sensor, naming the cage", "[runner]") {
   TempDir dir;
   const Campaign c = run(dir, "off", cage_stating(kStated005), 1.005, 1);
-  REQUIRE(c.outcome.status == store::RunStatus::complete);
+  REQUIRE(c.outcome.status() == store::RunStatus::complete);
   const nlohmann::json& k = c.results.at("cage").at("consistency");
   CHECK_FALSE(k.at("consistent").get<bool>());
   CHECK(k.at("chi2_p").get<double>() < 1e-6);
@@ -192,7 +195,7 @@ TEST_CASE("the same cage with its uncertainty stated honestly is consistent in m
   std::vector<double> p;
   for (std::uint64_t seed = 1; seed <= 6; ++seed) {
     const Campaign c = run(dir, fmt::format("honest{}", seed), cage_stating(kStated005), 1.0, seed);
-    REQUIRE(c.outcome.status == store::RunStatus::complete);
+    REQUIRE(c.outcome.status() == store::RunStatus::complete);
     const nlohmann::json& k = c.results.at("cage").at("consistency");
     p.push_back(k.at("chi2_p").get<double>());
     consistent += k.at("consistent").get<bool>();
@@ -207,7 +210,7 @@ TEST_CASE("without a reference the accuracy is relative to the configured cage a
   std::string text = source_file("cage/examples/sim.toml");
   text = text.substr(0, text.find("[uncertainty]")) + text.substr(text.find("[limits]"));
   const Campaign c = run(dir, "plain", text, 1.005, 2, "");
-  REQUIRE(c.outcome.status == store::RunStatus::complete);
+  REQUIRE(c.outcome.status() == store::RunStatus::complete);
   CHECK(c.results.at("cage").at("consistency").is_null());
   const nlohmann::json& rm = c.results.at("sensors").at("rm3100");
   CHECK_THAT(rm.at("accuracy").at("vector").at("basis").get<std::string>(),
@@ -235,8 +238,9 @@ TEST_CASE("a reference that fails mid-run stops the run safely, keeps what was c
     current_after = rig.simulated_coil_currents_A().cwiseAbs().maxCoeff();
   };
   const runner::RunOutcome o = runner::run_campaign(r);
-  CHECK(o.status == store::RunStatus::failed);
-  CHECK_THAT(o.failure, Contains("/dev/ttyUSB9: no complete line"));
+  CHECK(o.end == runner::RunEnd::hardware_failure);
+  CHECK(o.status() == store::RunStatus::failed);
+  CHECK_THAT(o.reason, Contains("/dev/ttyUSB9: no complete line"));
   CHECK(current_after < 1e-6);
   {
     const store::RunStore s = store::RunStore::open(*r.out_dir);
@@ -254,13 +258,48 @@ TEST_CASE("a reference that fails mid-run stops the run safely, keeps what was c
   resume.resume = *r.out_dir;
   resume.progress = false;
   const runner::RunOutcome done = runner::run_campaign(resume);
-  REQUIRE(done.status == store::RunStatus::complete);
+  REQUIRE(done.status() == store::RunStatus::complete);
   const store::RunStore s = store::RunStore::open(*r.out_dir);
   std::size_t strong = 0;  // set points at 10 µT or more: every one has its reading
   for (const auto& p : s.setpoints())
     strong += Eigen::Vector3d(p.commanded_uT[0], p.commanded_uT[1], p.commanded_uT[2]).norm() >= 10;
   CHECK(s.reference_readings().size() == strong);
   CHECK(s.meta("reference_connection") == "sim?noise_nT=0.05");
+}
+
+TEST_CASE("an unexpected error mid-run still ends the run through the safe stop, recorded failed with its event",
+          "[runner][lost-output]") {
+  // Issue 24: an exception of no kind the runner knew (there: fmt's system_error from a closed stderr) unwound
+  // past close_campaign: no safe-stop event, the run left `running`.
+  TempDir dir;
+  runner::RunRequest r;
+  r.scenario_file = dir.write("s.toml", scenario(dir.write("cage.toml", cage_stating(kStated005)), kReference));
+  r.sim = true;
+  r.out_dir = dir.path() + "/run";
+  r.progress = false;
+  r.make_reference = [](const sensors::ScalarReferenceSpec&, const std::function<Eigen::Vector3d()>& field) {
+    return std::make_unique<FailingReference>(field, 2 * 5 + 1, true);
+  };
+  double current_after = -1;
+  r.observer.before_teardown = [&](runner::Rig& rig) {
+    current_after = rig.simulated_coil_currents_A().cwiseAbs().maxCoeff();
+  };
+  const runner::RunOutcome o = runner::run_campaign(r);
+  CHECK(o.status() == store::RunStatus::failed);
+  CHECK(o.end == runner::RunEnd::unexpected_failure);
+  CHECK_THAT(o.reason, Contains("_M_realloc_insert"));
+  CHECK(current_after < 1e-6);
+  const store::RunStore s = store::RunStore::open(*r.out_dir);
+  CHECK(s.meta("status") == "failed");
+  CHECK(s.committed_setpoints() == 6);
+  bool failed_event = false, safe_stop = false;
+  for (const auto& e : s.events()) {
+    failed_event = failed_event || (e.source == "runner" && e.message == "run failed: vector::_M_realloc_insert");
+    safe_stop = safe_stop || (e.source == "cage:cage" && e.message.find("safe stop (run failed): outputs off, "
+                                                                        "relays open") != std::string::npos);
+  }
+  CHECK(failed_event);
+  CHECK(safe_stop);
 }
 
 TEST_CASE("a malformed [campaign.reference] is refused before anything exists, naming file, line and key",
