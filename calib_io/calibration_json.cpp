@@ -107,6 +107,35 @@ nlohmann::json temperature_calibration_json(const calib::TemperatureCalibration&
   return j;
 }
 
+nlohmann::json disturbance_calibration_json(const calib::DisturbanceFit& f, const CalibrationInput& input) {
+  nlohmann::json j = vector_calibration_json(f.calibration, input);
+  auto optional = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
+  nlohmann::json names = nlohmann::json::array(), channels = nlohmann::json::object();
+  for (const auto& ch : f.channels) {
+    names.push_back(ch.name);
+    channels[ch.name] = {
+        {key::coupling_uT_per_A, json_of(ch.coupling_uT_per_A)},
+        {key::sigma, json_of(ch.sigma_coupling_uT_per_A)},
+        {key::covariance, json_of(ch.covariance_coupling)},
+        {key::remanence_uT, ch.remanence_uT ? json_of(*ch.remanence_uT) : nlohmann::json(nullptr)},
+        {key::sigma_remanence_uT, ch.remanence_uT ? json_of(ch.sigma_remanence_uT) : nlohmann::json(nullptr)},
+        {key::linearity_chi2, optional(ch.linearity_chi2)},
+        {key::linearity_dof, ch.linearity_dof},
+        {key::linearity_chi2_p, optional(ch.linearity_chi2_p)},
+        {key::max_current_A, ch.max_current_A},
+        {key::field_at_max_uT, json_of(ch.field_at_max_uT)},
+        {key::zero_tolerance_A, ch.zero_tolerance_A}};
+  }
+  j[key::calibration_given] = f.calibration_given;
+  j[key::disturbance_columns] = names;
+  j[key::disturbances] = channels;
+  j[key::noise_sigma_uT] = f.noise_sigma_uT;
+  j[key::noise_given] = f.noise_given;
+  j["chi2_p"] = optional(f.chi2_p);
+  j["warnings"] = f.warnings;
+  return j;
+}
+
 nlohmann::json export_json(const LoadedCalibration& c, const std::string& exported_utc) {
   nlohmann::json j;
   j["schema"] = "helmholtz-harness-calibration";
@@ -126,6 +155,22 @@ nlohmann::json export_json(const LoadedCalibration& c, const std::string& export
                            {key::bc_per_C, json_of(c.temperature->bc_per_C)},
                            {key::sigma_Kc_per_C, json_of(c.temperature->sigma_Kc_per_C)},
                            {key::sigma_bc_per_C, json_of(c.temperature->sigma_bc_per_C)}};
+  }
+  if (!c.disturbances.empty()) {
+    j["equation"] = j["equation"].get<std::string>() +
+                    ", raw less sum m*i + sum r*s (disturbances, raw frame; docs/calibrate.md)";
+    j["units"]["current"] = "A";
+    nlohmann::json names = nlohmann::json::array(), terms = nlohmann::json::object();
+    for (const auto& d : c.disturbances) {
+      names.push_back(d.name);
+      terms[d.name] = {{key::coupling_uT_per_A, json_of(d.coupling_uT_per_A)},
+                       {key::sigma, json_of(d.sigma_uT_per_A)},
+                       {key::remanence_uT, d.remanence_uT ? json_of(*d.remanence_uT) : nlohmann::json(nullptr)},
+                       {key::sigma_remanence_uT, json_of(d.sigma_remanence_uT)},
+                       {key::zero_tolerance_A, d.zero_tolerance_A}};
+    }
+    j[key::disturbance_columns] = names;
+    j[key::disturbances] = terms;
   }
   j[key::provenance] = c.provenance.is_object() ? c.provenance : nlohmann::json::object();
   j[key::provenance]["calibration_file"] = c.source;

@@ -15,6 +15,8 @@ harness_add_test(test_calib
     sigma_coverage_test.cpp
     chi_square_test.cpp
     vector_fit_test.cpp
+    disturbance_fit_test.cpp
+    dipole_fit_test.cpp
     samples_csv_test.cpp
     calibration_file_test.cpp
     csv_two_halves_test.cpp
@@ -28,6 +30,7 @@ harness_add_cli_test(test_calib_cli
     calibrate_cli_test.cpp
     calibrate_models_cli_test.cpp
     apply_export_cli_test.cpp
+    disturbance_cli_test.cpp
     hostile_input_cli_test.cpp
     c_header_injection_cli_test.cpp
   LIBS hh_calib hh_common fmt::fmt nlohmann_json::nlohmann_json)
