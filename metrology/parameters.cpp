@@ -48,6 +48,19 @@ SourceFigures figures_of(const Matrix12d& covariance, const FitParams& at) {
   return f;
 }
 
+FigureVariances figure_variances(const SourceFigures& f) {
+  FigureVariances v;
+  v << f.offset_nT.cwiseAbs2(), f.scale_ppm.cwiseAbs2(), f.angle_arcsec * f.angle_arcsec;
+  return v;
+}
+
+FigureVariances variance_shares(const SourceFigures& line, const SourceFigures& total) {
+  const FigureVariances l = figure_variances(line), t = figure_variances(total);
+  FigureVariances s;
+  for (Eigen::Index k = 0; k < s.size(); ++k) s(k) = t(k) > 0 ? l(k) / t(k) : 0.0;
+  return s;
+}
+
 Eigen::Matrix3d sigma_Kc_of(const Matrix12d& covariance) {
   Eigen::Matrix3d s;
   for (int r = 0; r < 3; ++r)

@@ -34,6 +34,14 @@ struct SourceFigures {
 };
 [[nodiscard]] SourceFigures figures_of(const Matrix12d& covariance, const FitParams& at);
 
+// The variances the figures stand for, in the order offset x, y, z, scale x, y, z, angle (nT², ppm², arcsec²).
+// Each is linear in the covariance, so over a budget's independent lines they add up to the total's.
+using FigureVariances = Eigen::Matrix<double, 7, 1>;
+[[nodiscard]] FigureVariances figure_variances(const SourceFigures& figures);
+// A line's share of each of the total's variances (0 … 1; 0 where the total's is 0): the shares of a budget's
+// sources sum to 1 for every figure the budget determines.
+[[nodiscard]] FigureVariances variance_shares(const SourceFigures& line, const SourceFigures& total);
+
 // 1σ per entry of Kc and bc from a covariance.
 [[nodiscard]] Eigen::Matrix3d sigma_Kc_of(const Matrix12d& covariance);
 [[nodiscard]] Eigen::Vector3d sigma_bc_of(const Matrix12d& covariance);

@@ -1,6 +1,10 @@
 // SPDX-License-Identifier: MIT
 #include "reports/uncertainty_section.hpp"
 
+#include <algorithm>
+#include <array>
+#include <utility>
+
 #include <fmt/format.h>
 
 #include "reports/report_ids.hpp"
@@ -17,19 +21,66 @@ std::string v3(const Eigen::Vector3d& v, int precision = 3) {
   return g(v.x(), precision) + ", " + g(v.y(), precision) + ", " + g(v.z(), precision);
 }
 
+std::string percent(double share) { return fmt::format("{:.0f}", 100 * share); }
+std::string percent3(const metrology::FigureVariances& s, Eigen::Index from) {
+  return percent(s(from)) + ", " + percent(s(from + 1)) + ", " + percent(s(from + 2)) + " %";
+}
+
+// The line with the largest share of each figure's variance, as one sentence: a reader sees at once whether the
+// cage's statement or the sensor's own noise sets the σ.
+std::string largest_shares(const metrology::Budget& b) {
+  const metrology::SourceFigures& total = b.line("total").figures;
+  std::array<std::pair<const metrology::BudgetLine*, double>, 7> top{};
+  for (const auto& l : b.lines) {
+    if (l.source == "total") continue;
+    const metrology::FigureVariances s = metrology::variance_shares(l.figures, total);
+    for (std::size_t k = 0; k < top.size(); ++k)
+      if (s(Eigen::Index(k)) > top[k].second) top[k] = {&l, s(Eigen::Index(k))};
+  }
+  const auto group = [&](const char* what, std::size_t from, std::size_t n) -> std::string {
+    const auto* first = top[from].first;
+    bool same = first != nullptr;
+    double lo = 1, hi = 0;
+    for (std::size_t k = from; k < from + n; ++k) {
+      same = same && top[k].first == first;
+      lo = std::min(lo, top[k].second);
+      hi = std::max(hi, top[k].second);
+    }
+    if (same)
+      return fmt::format("{}: {} ({}{} %)", what, escape(first->source), lo == hi ? "" : percent(lo) + "–",
+                         percent(hi));
+    std::string parts;
+    const char* axis[] = {"x", "y", "z"};
+    for (std::size_t k = from; k < from + n; ++k)
+      if (top[k].first)
+        parts += fmt::format("{}{} {} ({} %)", parts.empty() ? "" : ", ", axis[k - from],
+                             escape(top[k].first->source), percent(top[k].second));
+    return fmt::format("{}: {}", what, parts.empty() ? "none" : parts);
+  };
+  return "<p>Largest share of the variance: " + group("offset", 0, 3) + "; " + group("scale", 3, 3) + "; " +
+         group("angle", 6, 1) + ".</p>";
+}
+
 std::string budget_table(const ModelCalibration& m) {
   std::string s = fmt::format(
       "<h4>{}</h4><table><tr><th class=\"l\">Source</th><th>Offset x, y, z (nT)</th><th>Scale x, y, z "
       "(ppm)</th><th>Angle (arcsec)</th></tr>",
       escape(to_string(m.kind)));
+  const metrology::SourceFigures& total = m.budget->line("total").figures;
   for (const auto& l : m.budget->lines) {
     if (l.source != "total" && l.covariance.isZero()) continue;
-    const bool total = l.source == "total";
-    s += fmt::format("<tr><td class=\"l\">{}{}{}</td><td>{}</td><td>{}</td><td>{}</td></tr>", total ? "<b>" : "",
-                     escape(l.source), total ? "</b>" : "", v3(l.figures.offset_nT), v3(l.figures.scale_ppm),
-                     g(l.figures.angle_arcsec));
+    const bool is_total = l.source == "total";
+    // Each line's share of each figure's variance under its σ (the lines are independent: they sum to 100 %).
+    const metrology::FigureVariances share = metrology::variance_shares(l.figures, total);
+    const auto cell = [&](const std::string& value, const std::string& shares) {
+      return value + "<br><span class=\"muted\">" + shares + "</span>";
+    };
+    s += fmt::format("<tr><td class=\"l\">{}{}{}</td><td>{}</td><td>{}</td><td>{}</td></tr>", is_total ? "<b>" : "",
+                     escape(l.source), is_total ? "</b>" : "", cell(v3(l.figures.offset_nT), percent3(share, 0)),
+                     cell(v3(l.figures.scale_ppm), percent3(share, 3)),
+                     cell(g(l.figures.angle_arcsec), percent(share(6)) + " %"));
   }
-  s += "</table>";
+  s += "</table>" + largest_shares(*m.budget);
   if (m.accuracy)
     s += fmt::format(
         "<p>Calibrated reading ({}): vector U<sub>95</sub> = {} µT, magnitude U<sub>95</sub> = {} µT, angle "
@@ -60,7 +111,8 @@ std::string linearity_plot(const SensorAnalysis& a) {
 std::string uncertainty_section(const SensorAnalysis& a, const analysis::RunAnalysis& run) {
   std::string s = "<div id=\"" + section_id("budget", a.name) + "\"><h3>Uncertainty budget</h3>";
   s += "<p class=\"muted\">1σ per source of the calibration as it is scored (R·Kc, R·bc), propagated by " +
-       escape(run.propagation) + ". Commanded fields: " + escape(run.current_choice) + "</p>";
+       escape(run.propagation) + "; under each figure, the source's share of its variance (the sources are " +
+       "independent: their shares sum to 100 %). Commanded fields: " + escape(run.current_choice) + "</p>";
   bool any = false;
   for (const auto& m : a.models)
     if (m.ok && m.budget) {

@@ -7,6 +7,7 @@
 #include <catch2/catch.hpp>
 
 #include "analysis/analyse.hpp"
+#include "metrology/parameters.hpp"
 #include "reports/events_section.hpp"
 #include "reports/html_report.hpp"
 #include "reports/html_tables.hpp"
@@ -15,6 +16,7 @@
 #include "reports/results_json.hpp"
 #include "reports/sphere_view.hpp"
 #include "reports/svg_plot.hpp"
+#include "reports/uncertainty_section.hpp"
 #include "reports/verdict_banner.hpp"
 #include "run_process.hpp"
 #include "store/run_store.hpp"
@@ -316,4 +318,72 @@ TEST_CASE("the summary gives a recurring model warning one line per sensor, link
   REQUIRE(under != std::string::npos);
   for (const auto& w : a.diagnostics.warnings)
     CHECK(html.find(hh::reports::escape(w.message), under) != std::string::npos);
+}
+
+TEST_CASE("the budget table shows each line's share of each figure's variance; a cage-dominated run, the cage's",
+          "[reports][budget]") {
+  const auto analysed = [](const std::string& uncertainty) {
+    hh::test::TempDir dir;
+    {
+      store::RunStore s = store::RunStore::create(dir.path(), false);
+      hh::test::SyntheticOptions options;
+      options.cage_text = hh::test::cage_text(uncertainty);
+      hh::test::fill(s, hh::test::sensor_truth(), R"({"rm3100": {"vector_rms_uT": 0.06}})", options);
+    }
+    return analysis::analyse(analysis::load_run(dir.path()));
+  };
+  // A cage stated to 0.3 % (what a cage known from its drawings is): its coil matrix sets every scale σ.
+  const analysis::RunAnalysis cage_run = analysed(R"([uncertainty]
+matrix_relative_sigma = 0.003
+ambient_sigma_uT = [0.05, 0.05, 0.05]
+source = "drawings"
+)");
+  // A cage stated to 1 ppm: its coil matrix sets none of them (the supplies' resolution and the noise do).
+  const analysis::RunAnalysis noise_run = analysed(R"([uncertainty]
+matrix_relative_sigma = 1e-6
+ambient_sigma_uT = [1e-5, 1e-5, 1e-5]
+source = "near perfect"
+)");
+  for (const analysis::RunAnalysis* run : {&cage_run, &noise_run}) {
+    const analysis::SensorAnalysis& a = run->sensors.at(0);
+    int budgets = 0;
+    for (const auto& m : a.models) {
+      if (!m.ok || !m.budget) continue;
+      ++budgets;
+      INFO(hh::to_string(m.kind));
+      const metrology::SourceFigures& total = m.budget->line("total").figures;
+      metrology::FigureVariances sum = metrology::FigureVariances::Zero();
+      for (const auto& l : m.budget->lines)
+        if (l.source != "total") sum += metrology::variance_shares(l.figures, total);
+      const metrology::FigureVariances t = metrology::figure_variances(total);
+      for (Eigen::Index k = 0; k < sum.size(); ++k)
+        if (t(k) > 0) CHECK(sum(k) == Approx(1.0).margin(1e-9));
+      CHECK(metrology::variance_shares(total, total).isOnes());
+    }
+    CHECK(budgets >= 2);
+  }
+  const auto scale_share = [](const analysis::RunAnalysis& run, const char* source) {
+    const analysis::ModelCalibration* m = run.sensors.at(0).model(hh::Model::vector);
+    REQUIRE(m);
+    REQUIRE(m->budget);
+    return metrology::variance_shares(m->budget->line(source).figures, m->budget->line("total").figures);
+  };
+  for (Eigen::Index k = 3; k < 6; ++k) {
+    CHECK(scale_share(cage_run, "cage_coil_matrix")(k) > 0.9);
+    CHECK(scale_share(noise_run, "cage_coil_matrix")(k) < 0.01);
+  }
+  // The page: a share under every figure, and the largest named at once.
+  const std::string html = uncertainty_section(cage_run.sensors.at(0), cage_run);
+  const std::size_t vector = html.find("<h4>vector</h4>");
+  REQUIRE(vector != std::string::npos);
+  const std::size_t largest = html.find("Largest share of the variance", vector);
+  REQUIRE(largest != std::string::npos);
+  const std::string sentence = html.substr(largest, html.find("</p>", largest) - largest);
+  CHECK_THAT(sentence, Catch::Matchers::Contains("scale: cage_coil_matrix ("));
+  CHECK_THAT(sentence, Catch::Matchers::Contains("angle: cage_coil_matrix ("));
+  CHECK(html.find("100, 100, 100 %", vector) != std::string::npos);  // the total line's
+  const std::string quiet = uncertainty_section(noise_run.sensors.at(0), noise_run);
+  const std::size_t q = quiet.find("Largest share", quiet.find("<h4>vector</h4>"));
+  REQUIRE(q != std::string::npos);
+  CHECK(quiet.substr(q, quiet.find("</p>", q) - q).find("cage_coil_matrix") == std::string::npos);
 }
