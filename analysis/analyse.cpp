@@ -143,6 +143,14 @@ RunAnalysis analyse(RunRecord record) {
   // the linear |B|² fit in the consistency check.
   std::string joint_refusal;
   const std::optional<JointRun> joint = fit_joint_run(r, stated, run.warnings, joint_refusal);
+  if (joint) {
+    // The noise component that dominates each channel's dwell means, where it is not the white noise.
+    if (auto w =
+            noise_warning("the scalar reference", std::span(&joint->fit.cage.reference_noise, 1), joint->mains_hz))
+      run.warnings.push_back(std::move(*w));
+    for (const auto& s : joint->fit.sensors)
+      if (auto w = noise_warning(s.name, s.noise, joint->mains_hz)) run.warnings.push_back(std::move(*w));
+  }
   if (run.reference) {
     run.reference->joint_refusal = joint_refusal;
     if (joint) {

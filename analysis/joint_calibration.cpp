@@ -3,10 +3,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <numbers>
 #include <set>
 
 #include <Eigen/LU>
+#include <fmt/format.h>
 
 #include "analysis/truth_comparison.hpp"
 #include "calib/coverage.hpp"
@@ -66,6 +68,60 @@ const calib::JointSensorResult* sensor_of(const calib::JointResult& fit, const s
 }
 
 }  // namespace
+
+std::optional<std::string> noise_warning(const std::string& channel, std::span<const calib::NoiseComponents> axes,
+                                         double mains_hz) {
+  const char* const names[] = {"x", "y", "z"};
+  std::map<std::string, std::vector<std::size_t>> by_component;  // the axes each component dominates
+  for (std::size_t a = 0; a < axes.size(); ++a) by_component[axes[a].dominant()].push_back(a);
+  if (by_component.size() == 1 && by_component.begin()->first == "white") return std::nullopt;
+  const auto list = [&](const std::vector<std::size_t>& which, auto value) {
+    std::string s;
+    for (const std::size_t a : which) s += fmt::format("{}{:.3g}", s.empty() ? "" : ", ", value(axes[a]));
+    return s;
+  };
+  const auto axis_names = [&](const std::vector<std::size_t>& which) {
+    if (axes.size() == 1) return std::string("|B|");
+    std::string s;
+    for (const std::size_t a : which) s += fmt::format("{}{}", s.empty() ? "" : ", ", names[a]);
+    return s;
+  };
+  std::string parts;
+  for (const char* component : {"per_dwell", "drift"}) {
+    const auto it = by_component.find(component);
+    if (it == by_component.end()) continue;
+    const std::vector<std::size_t>& w = it->second;
+    const bool per_dwell = it->first == "per_dwell";
+    parts += fmt::format(
+        "{}{} on {}: {} nT per dwell mean against the white noise's {} nT ({} nT per sample; per dwell {} nT, "
+        "drift {} nT with correlation {} from one set point to the next)",
+        parts.empty() ? "" : "; ",
+        per_dwell ? "a constant per dwell (component per_dwell)"
+                  : "a slow drift from set point to set point "
+                    "(component drift)",
+        axis_names(w),
+        list(w, [&](const calib::NoiseComponents& n) { return 1e3 * (per_dwell ? n.per_dwell_uT : n.drift_uT); }),
+        list(w, [](const calib::NoiseComponents& n) { return 1e3 * n.white_mean_uT; }),
+        list(w, [](const calib::NoiseComponents& n) { return 1e3 * n.white_per_sample_uT; }),
+        list(w, [](const calib::NoiseComponents& n) { return 1e3 * n.per_dwell_uT; }),
+        list(w, [](const calib::NoiseComponents& n) { return 1e3 * n.drift_uT; }),
+        list(w, [](const calib::NoiseComponents& n) { return n.drift_correlation; }));
+  }
+  const bool drift = by_component.contains("drift");
+  std::string cause =
+      mains_hz > 0
+          ? fmt::format(
+                "its samples were spread over whole {:g} Hz periods, so look for pickup or ripple at another "
+                "frequency, settling (settle_s){}",
+                mains_hz, drift ? ", or a slow change of the ambient or the board temperature" : "")
+          : std::string(
+                "its samples were evenly spaced (mains_Hz = 0), so mains pickup and supply ripple alias into "
+                "the dwell means: set mains_Hz to the lab's mains");
+  return fmt::format(
+      "{}: noise: the largest component of its dwell means' noise is {}. The joint fit weights with it and carries "
+      "it in the budget lines per_dwell and drift; {}",
+      channel, parts, cause);
+}
 
 Eigen::Vector3d joint_field_uT(const calib::JointCageResult& cage, const store::SetpointRecord& p,
                                const Eigen::Vector3d& currents_A) {

@@ -8,6 +8,7 @@
 // fields (the fitted cage) and readings with the fitted nonlinearity and temperature terms removed (joint_view).
 #include <map>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,14 @@ struct JointView {
 [[nodiscard]] std::optional<ModelCalibration> joint_calibration(const JointRun& joint, const std::string& sensor,
                                                                 const JointView& view, const RunRecord& run,
                                                                 const CageContext& cage);
+
+// A warning naming the noise component that dominates a channel's dwell means (per sensor axis, or the
+// reference's |B|: one component), where it is not the white noise the weights would assume without the noise
+// model: a constant per dwell (aliased pickup and ripple, settling) or a slow drift from set point to set point,
+// with the figures and what may remove it. std::nullopt where the white noise dominates every axis.
+// `mains_hz`: the run's mains_Hz (0: its samples were evenly spaced).
+[[nodiscard]] std::optional<std::string> noise_warning(const std::string& channel,
+                                                       std::span<const calib::NoiseComponents> axes, double mains_hz);
 
 // The field the fitted cage makes at a set point (configured frame).
 [[nodiscard]] Eigen::Vector3d joint_field_uT(const calib::JointCageResult& cage, const store::SetpointRecord& p,
