@@ -33,29 +33,37 @@ void progress_line(std::size_t done, std::size_t total, const cage::ScalarPoint&
               total, pt.currents_A.x(), pt.currents_A.y(), pt.currents_A.z(), pt.magnitude_uT);
 }
 
-void print_result(const cage::ScalarCoilFit& fit, const cage::CageConfig& config, const std::string& name,
-                  const cage::CageConsistency& consistency, const cage::sim::SimTruth* truth) {
+void print_result(const runner::ScalarCharacterizeResult& result, const cage::CageConfig& config) {
+  const cage::ScalarCoilFit& fit = result.fit;
+  const cage::CageConsistency& consistency = result.consistency;
   const cage::CoilGeometry configured = cage::coil_geometry(config.coil_matrix_uT_per_A);
   diag::print(stdout,
-              "scalar characterisation of cage '{}' against {}: {} points, |B| residual RMS {:.3f} nT, chi2 {:.1f} "
-              "for {} dof (p = {:.3g})\n",
-              config.name, name, fit.points, fit.residual_rms_nT, fit.chi2, fit.dof, fit.chi2_p);
+              "scalar characterisation of cage '{}' against {} (the joint estimator, cage alone; ambient drift "
+              "degree {}): {} points, |B| residual RMS {:.3f} nT, chi2 {:.1f} for {} dof (p = {:.3g})\n",
+              config.name, result.reference_name, result.drift_degree, fit.points, fit.residual_rms_nT, fit.chi2,
+              fit.dof, fit.chi2_p);
   const char* axes[] = {"x", "y", "z"};
   const char* pairs[] = {"x-y", "x-z", "y-z"};
-  for (int j = 0; j < 3; ++j)
-    diag::print(stdout, "  coil constant {}: {:.5f} ± {:.5f} µT/A (configured {:.5f}: {:+.0f} ± {:.0f} ppm)\n",
-                axes[j], fit.geometry.coil_constant_uT_per_A(j), fit.coil_constant_sigma_uT_per_A(j),
-                configured.coil_constant_uT_per_A(j), consistency.coil_constant_error_ppm(j),
-                consistency.coil_constant_sigma_ppm(j));
+  // The fit against the configuration, in the fit's own σ (the statement's judgement follows); a σ below 1 ppm
+  // (an ideal reference) keeps two digits.
+  const auto ppm = [](double v) { return v >= 1 ? fmt::format("{:.0f}", v) : fmt::format("{:.2g}", v); };
+  for (int j = 0; j < 3; ++j) {
+    const double c = configured.coil_constant_uT_per_A(j);
+    diag::print(stdout, "  coil constant {}: {:.5f} ± {:.5f} µT/A (configured {:.5f}: {:+.1f} ± {} ppm)\n", axes[j],
+                fit.geometry.coil_constant_uT_per_A(j), fit.coil_constant_sigma_uT_per_A(j), c,
+                1e6 * (fit.geometry.coil_constant_uT_per_A(j) - c) / c,
+                ppm(1e6 * fit.coil_constant_sigma_uT_per_A(j) / c));
+  }
   for (int q = 0; q < 3; ++q)
     diag::print(stdout, "  orthogonality {}: {:+.1f} ± {:.1f} arcsec (configured {:+.1f}: {:+.1f} ± {:.1f} arcsec)\n",
                 pairs[q], fit.geometry.orthogonality_rad(q) * arcsec_per_rad,
                 fit.orthogonality_sigma_rad(q) * arcsec_per_rad, configured.orthogonality_rad(q) * arcsec_per_rad,
-                consistency.orthogonality_error_arcsec(q), consistency.orthogonality_sigma_arcsec(q));
+                (fit.geometry.orthogonality_rad(q) - configured.orthogonality_rad(q)) * arcsec_per_rad,
+                fit.orthogonality_sigma_rad(q) * arcsec_per_rad);
   diag::print(stdout, "the configured cage is {} with it (chi2 {:.1f} for 6, p = {:.3g}): {}\n",
               consistency.consistent ? "consistent" : "NOT consistent", consistency.chi2, consistency.chi2_p,
               consistency.basis);
-  if (truth) {
+  if (const auto& truth = result.truth) {
     const cage::CoilGeometry t = cage::coil_geometry(truth->coil_matrix_uT_per_A);
     diag::print(stdout,
                 "simulator truth: coil constants [{:.5f}, {:.5f}, {:.5f}] µT/A, orthogonality [{:+.1f}, {:+.1f}, "
@@ -89,7 +97,7 @@ int run_characterize_scalar(const ScalarCharacterizeArgs& r) {
       runner::characterize_cage_scalar(request, stderr_event_sink(), progress_line);
   const cage::ScalarCoilFit& fit = result.fit;
   const std::string& name = result.reference_name;
-  print_result(fit, config, name, result.consistency, result.truth ? &*result.truth : nullptr);
+  print_result(result, config);
   double sum2 = 0;
   for (const auto& p : result.points) sum2 += p.magnitude_uT * p.magnitude_uT;
   cage::refuse_absurd_characterization(
@@ -98,11 +106,12 @@ int run_characterize_scalar(const ScalarCharacterizeArgs& r) {
       "the scalar characterisation against " + name);
 
   const std::string when = utc_iso8601(std::chrono::system_clock::now());
-  const std::string source = fmt::format("scalar characterisation {} against {} ({} points x {} readings)", when,
-                                         name, fit.points, r.samples);
+  const std::string source =
+      fmt::format("scalar characterisation {} against {} ({} points x {} readings, joint estimator)", when, name,
+                  fit.points, r.samples);
   const cage::CageUncertainty uncertainty = cage::scalar_characterized_uncertainty(fit, config.uncertainty, source);
   const std::string comment = fmt::format(
-      "Characterised {} with `harness characterize` against {} from |B| alone:\n"
+      "Characterised {} with `harness characterize` against {} from |B| alone (the joint estimator, cage alone):\n"
       "coil constants and axis angles measured; the orientation of the whole is the configured one's.\n"
       "|B| residual RMS {:.3f} nT. Uncertainties are 1 sigma ([uncertainty] below).",
       when, name, fit.residual_rms_nT);

@@ -30,6 +30,6 @@ add_library(hh_runner STATIC
   stated_sensor.cpp
   temperature_sampling.cpp)
 target_include_directories(hh_runner PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(hh_runner PUBLIC hh_scenarios hh_cage hh_cage_sim hh_sensors hh_sensors_sim hh_store hh_calib_io
+target_link_libraries(hh_runner PUBLIC hh_scenarios hh_cage hh_cage_sim hh_sensors hh_sensors_sim hh_store hh_calib hh_calib_io
                                 hh_common PRIVATE nlohmann_json::nlohmann_json fmt::fmt Threads::Threads)
 harness_warnings(hh_runner)
