@@ -72,9 +72,10 @@ const calib::JointSensorResult* sensor_of(const calib::JointResult& fit, const s
 std::optional<std::string> noise_warning(const std::string& channel, std::span<const calib::NoiseComponents> axes,
                                          double mains_hz) {
   const char* const names[] = {"x", "y", "z"};
-  std::map<std::string, std::vector<std::size_t>> by_component;  // the axes each component dominates
-  for (std::size_t a = 0; a < axes.size(); ++a) by_component[axes[a].dominant()].push_back(a);
-  if (by_component.size() == 1 && by_component.begin()->first == "white") return std::nullopt;
+  using calib::NoiseComponent;
+  std::map<NoiseComponent, std::vector<std::size_t>> by_component;  // the axes each component dominates
+  for (std::size_t a = 0; a < axes.size(); ++a) by_component[axes[a].dominant_component()].push_back(a);
+  if (by_component.size() == 1 && by_component.begin()->first == NoiseComponent::white) return std::nullopt;
   const auto list = [&](const std::vector<std::size_t>& which, auto value) {
     std::string s;
     for (const std::size_t a : which) s += fmt::format("{}{:.3g}", s.empty() ? "" : ", ", value(axes[a]));
@@ -87,11 +88,11 @@ std::optional<std::string> noise_warning(const std::string& channel, std::span<c
     return s;
   };
   std::string parts;
-  for (const char* component : {"per_dwell", "drift"}) {
+  for (const NoiseComponent component : {NoiseComponent::per_dwell, NoiseComponent::drift}) {
     const auto it = by_component.find(component);
     if (it == by_component.end()) continue;
     const std::vector<std::size_t>& w = it->second;
-    const bool per_dwell = it->first == "per_dwell";
+    const bool per_dwell = component == NoiseComponent::per_dwell;
     parts += fmt::format(
         "{}{} on {}: {} nT per dwell mean against the white noise's {} nT ({} nT per sample; per dwell {} nT, "
         "drift {} nT with correlation {} from one set point to the next)",
@@ -107,7 +108,7 @@ std::optional<std::string> noise_warning(const std::string& channel, std::span<c
         list(w, [](const calib::NoiseComponents& n) { return 1e3 * n.drift_uT; }),
         list(w, [](const calib::NoiseComponents& n) { return n.drift_correlation; }));
   }
-  const bool drift = by_component.contains("drift");
+  const bool drift = by_component.contains(NoiseComponent::drift);
   std::string cause =
       mains_hz > 0
           ? fmt::format(

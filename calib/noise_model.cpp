@@ -49,11 +49,23 @@ DwellScatter dwell_scatter(const Eigen::VectorXd& t, const Eigen::Matrix3Xd& val
   return out;
 }
 
-std::string NoiseComponents::dominant() const {
-  const double w = white_mean_uT * white_mean_uT, d = per_dwell_uT * per_dwell_uT, s = drift_uT * drift_uT;
-  if (d >= w && d >= s) return "per_dwell";
-  if (s >= w && s >= d) return "drift";
+const char* to_string(NoiseComponent c) {
+  switch (c) {
+    case NoiseComponent::per_dwell:
+      return "per_dwell";
+    case NoiseComponent::drift:
+      return "drift";
+    case NoiseComponent::white:
+      break;
+  }
   return "white";
+}
+
+NoiseComponent NoiseComponents::dominant_component() const {
+  const double w = white_mean_uT * white_mean_uT, d = per_dwell_uT * per_dwell_uT, s = drift_uT * drift_uT;
+  if (d >= w && d >= s) return NoiseComponent::per_dwell;
+  if (s >= w && s >= d) return NoiseComponent::drift;
+  return NoiseComponent::white;
 }
 
 double excess_variance(const Eigen::VectorXd& r, const Eigen::VectorXd& v_white, const Eigen::VectorXd& h) {

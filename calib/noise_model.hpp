@@ -29,6 +29,10 @@ struct DwellScatter {
 [[nodiscard]] DwellScatter dwell_scatter(const Eigen::VectorXd& times_s, const Eigen::Matrix3Xd& values,
                                          double mains_hz);
 
+// The components, for code that acts on which one dominates.
+enum class NoiseComponent { white, per_dwell, drift };
+[[nodiscard]] const char* to_string(NoiseComponent c);  // "white", "per_dwell", "drift"
+
 // One channel's components (a sensor axis, or the reference), as standard deviations in µT.
 struct NoiseComponents {
   double white_per_sample_uT = 0;  // σ_w
@@ -39,8 +43,10 @@ struct NoiseComponents {
   double chi2_white_per_dof = 0;   // the dwell-mean residuals against the white part alone
   int dwells = 0;
   [[nodiscard]] double excess_variance_uT2() const { return per_dwell_uT * per_dwell_uT + drift_uT * drift_uT; }
-  // "white", "per_dwell" or "drift": the largest share of a dwell mean's variance.
-  [[nodiscard]] std::string dominant() const;
+  // The largest share of a dwell mean's variance (ties: per_dwell, then drift, then white).
+  [[nodiscard]] NoiseComponent dominant_component() const;
+  // Its name: "white", "per_dwell" or "drift".
+  [[nodiscard]] std::string dominant() const { return to_string(dominant_component()); }
 };
 
 // The method-of-moments estimate of the excess variance per dwell mean, from residuals r, their white variances
