@@ -3,6 +3,7 @@
 // and the configured cage judged against the fit's own σ. A cage file whose statement is tight and whose matrix
 // is 0.1 % off in one coil constant, or 0.1° off in one axis angle, fails and names the axis or the pair; the
 // honest one passes. In-process, against the realistic simulation.
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <numbers>
@@ -13,6 +14,7 @@
 
 #include "analysis/analyse.hpp"
 #include "reports/results_json.hpp"
+#include "reports/uncertainty_section.hpp"
 #include "run_process.hpp"
 #include "runner/campaign_runner.hpp"
 #include "store/run_store.hpp"
@@ -113,7 +115,8 @@ TEST_CASE("the joint model: an honest cage passes, one 0.1 % off in one coil con
   TempDir dir;
   for (std::uint64_t seed = 1; seed <= 2; ++seed) {
     INFO("seed " << seed);
-    const nlohmann::json honest = reports::results_json(run(dir, fmt::format("honest{}", seed), "1.0", seed));
+    const analysis::RunAnalysis analysed = run(dir, fmt::format("honest{}", seed), "1.0", seed);
+    const nlohmann::json honest = reports::results_json(analysed);
     CHECK(consistency(honest).at("method") == "joint");
     CHECK(consistency(honest).at("consistent").get<bool>());
     // The claim is the joint model's, traceable to the reference, and the thresholds judge it.
@@ -145,6 +148,29 @@ TEST_CASE("the joint model: an honest cage passes, one 0.1 % off in one coil con
               5 * cal.at("intrinsic").at(sigma)[k].get<double>());
     // Most hold-out readings within the claim of the true field (the figure over many seeds: docs/figures.md).
     CHECK(rm.at("scores_true").at("joint").at("within_U95").get<double>() > 0.85);
+    // A sensor whose dwell means' noise is not white on some axis is warned of, naming the component; the
+    // others are not (this scenario's samples are evenly spaced: the aliased pickup is a drift, docs/figures.md).
+    for (const char* sensor : {"rm3100", "mmc5983"}) {
+      INFO(sensor);
+      std::string dominant;
+      for (const auto& n : honest.at("sensors").at(sensor).at("calibration").at("joint").at("noise"))
+        if (n.at("dominant") != "white") dominant = n.at("dominant").get<std::string>();
+      std::string warning;
+      for (const auto& w : honest.at("warnings"))
+        if (w.get<std::string>().rfind(std::string(sensor) + ": noise:", 0) == 0) warning = w.get<std::string>();
+      if (dominant.empty())
+        CHECK(warning.empty());
+      else
+        CHECK_THAT(warning, Contains("(component " + dominant + ")"));
+    }
+    // The budget table of the joint model shows the shares of each line and the largest.
+    const std::string html =
+        reports::uncertainty_section(*std::find_if(analysed.sensors.begin(), analysed.sensors.end(),
+                                                   [](const auto& s) { return s.name == "rm3100"; }),
+                                     analysed);
+    const std::size_t table = html.find("<h4>joint</h4>");
+    REQUIRE(table != std::string::npos);
+    CHECK(html.find("Largest share of the variance", table) != std::string::npos);
   }
   const nlohmann::json off = reports::results_json(run(dir, "off", "[1.001, 1.0, 1.0]", 3));
   const nlohmann::json& k = consistency(off);
