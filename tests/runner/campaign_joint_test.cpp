@@ -149,7 +149,7 @@ TEST_CASE("the joint model: an honest cage passes, one 0.1 % off in one coil con
     // Most hold-out readings within the claim of the true field (the figure over many seeds: docs/figures.md).
     CHECK(rm.at("scores_true").at("joint").at("within_U95").get<double>() > 0.85);
     // A sensor whose dwell means' noise is not white on some axis is warned of, naming the component; the
-    // others are not (this scenario's samples are evenly spaced: the aliased pickup is a drift, docs/figures.md).
+    // others are not.
     for (const char* sensor : {"rm3100", "mmc5983"}) {
       INFO(sensor);
       std::string dominant;
