@@ -11,6 +11,7 @@
 
 #include "calib_io/calibration_json.hpp"
 #include "calib_io/input_bytes.hpp"
+#include "calib_io/samples_csv.hpp"
 #include "common/echo.hpp"
 #include "common/eigen_json.hpp"
 #include "common/errors.hpp"
@@ -145,6 +146,63 @@ const nlohmann::json& campaign_node(const nlohmann::json& j, const std::string& 
   return node;
 }
 
+// Whether a channel name can be what it is, a column of a samples CSV: not empty, no blank at either end, no comma,
+// double quote or control byte (the CSV export writes it as a field; the C header escapes it in its comments).
+bool is_channel_name(const std::string& name) {
+  if (name.empty() || name.size() > 200 || name.front() == ' ' || name.back() == ' ') return false;
+  return std::none_of(name.begin(), name.end(), [](char ch) {
+    const auto u = static_cast<unsigned char>(ch);
+    return u < 0x20 || u == 0x7F || ch == ',' || ch == '"';
+  });
+}
+
+// "disturbance_columns": [names] and "disturbances": {name: {coupling_uT_per_A, sigma, remanence_uT|null,
+// sigma_remanence_uT, zero_tolerance_A}}, as calibration_json writes them.
+std::vector<DisturbanceTerm> disturbances_at(const nlohmann::json& node, const std::string& where) {
+  std::vector<DisturbanceTerm> out;
+  if (!node.contains(key::disturbance_columns)) return out;
+  const auto& names = node.at(key::disturbance_columns);
+  if (!names.is_array() || names.empty() || names.size() > kMaxDisturbanceColumns)
+    throw InputError(fmt::format("{}: key '{}': must be a list of 1 to {} column names", where,
+                                 key::disturbance_columns, kMaxDisturbanceColumns));
+  const nlohmann::json& all = key_at(node, key::disturbances, where);
+  if (!all.is_object()) throw InputError(fmt::format("{}: key '{}': must be an object", where, key::disturbances));
+  for (const auto& n : names) {
+    if (!n.is_string() || !is_channel_name(n.get<std::string>()))
+      throw InputError(
+          fmt::format("{}: key '{}': {} is not a column name (a string, not empty, without a comma, "
+                      "double quote, control byte or blank at either end)",
+                      where, key::disturbance_columns, echo(n.dump(), 80)));
+    DisturbanceTerm t;
+    t.name = n.get<std::string>();
+    for (const auto& before : out)
+      if (before.name == t.name)
+        throw InputError(fmt::format("{}: key '{}': '{}' is named twice", where, key::disturbance_columns, t.name));
+    const std::string at = fmt::format("{}: key '{}.{}'", where, key::disturbances, t.name);
+    if (!all.contains(t.name) || !all.at(t.name).is_object())
+      throw InputError(fmt::format("{}: missing ({} names it)", at, key::disturbance_columns));
+    const nlohmann::json& d = all.at(t.name);
+    const std::string inner = fmt::format("{} ({}.{})", where, key::disturbances, t.name);
+    t.coupling_uT_per_A = vector_at(d, key::coupling_uT_per_A, inner);
+    if (d.contains(key::sigma)) t.sigma_uT_per_A = vector_at(d, key::sigma, inner);
+    if (d.contains(key::remanence_uT) && !d.at(key::remanence_uT).is_null()) {
+      t.remanence_uT = vector_at(d, key::remanence_uT, inner);
+      if (d.contains(key::sigma_remanence_uT) && !d.at(key::sigma_remanence_uT).is_null())
+        t.sigma_remanence_uT = vector_at(d, key::sigma_remanence_uT, inner);
+    }
+    if (!d.contains(key::zero_tolerance_A) || !d.at(key::zero_tolerance_A).is_number() ||
+        !(d.at(key::zero_tolerance_A).get<double>() >= 0) ||
+        !std::isfinite(d.at(key::zero_tolerance_A).get<double>()))
+      throw InputError(fmt::format("{}.{}: must be a number of amperes, 0 or more", at, key::zero_tolerance_A));
+    t.zero_tolerance_A = d.at(key::zero_tolerance_A).get<double>();
+    if (!t.coupling_uT_per_A.allFinite() || !t.sigma_uT_per_A.allFinite() ||
+        (t.remanence_uT && !t.remanence_uT->allFinite()) || !t.sigma_remanence_uT.allFinite())
+      throw InputError(fmt::format("{}: not finite", at));
+    out.push_back(t);
+  }
+  return out;
+}
+
 // The "model" of one calibration: absent or "?" (a bare {"Kc", "bc"}, or an export of one) is none.
 std::optional<Model> model_of(const nlohmann::json& j, const std::string& path) {
   const std::string text = j.value(key::model, std::string("?"));
@@ -153,6 +211,23 @@ std::optional<Model> model_of(const nlohmann::json& j, const std::string& path) 
 }
 
 }  // namespace
+
+std::vector<std::string> LoadedCalibration::disturbance_names() const {
+  std::vector<std::string> out;
+  for (const auto& d : disturbances) out.push_back(d.name);
+  return out;
+}
+
+Eigen::Vector3d LoadedCalibration::undisturbed(const Eigen::Vector3d& raw, const Eigen::VectorXd& current_A,
+                                               const Eigen::VectorXd& state) const {
+  Eigen::Vector3d out = raw;
+  for (std::size_t j = 0; j < disturbances.size(); ++j) {
+    const auto k = static_cast<Eigen::Index>(j);
+    out -= disturbances[j].coupling_uT_per_A * current_A[k];
+    if (disturbances[j].remanence_uT) out -= *disturbances[j].remanence_uT * state[k];
+  }
+  return out;
+}
 
 Eigen::Matrix3d LoadedCalibration::Kc_at(double temperature_C) const {
   return temperature ? Eigen::Matrix3d(Kc + (temperature_C - temperature->reference_C) * temperature->Kc_per_C) : Kc;
@@ -225,6 +300,7 @@ LoadedCalibration load_calibration(const std::string& path, const std::string& s
     if (node->contains(key::sigma_bc_per_C)) t.sigma_bc_per_C = vector_at(*node, key::sigma_bc_per_C, where);
     c.temperature = t;
   }
+  c.disturbances = disturbances_at(*node, where);
   if (!c.Kc.allFinite() || !c.bc.allFinite()) throw InputError(fmt::format("{}: Kc or bc is not finite", where));
   // Kc maps µT to µT (|det| near 1): one this close to singular cannot be a magnetometer's calibration.
   if (std::abs(c.Kc.determinant()) < 1e-6) throw InputError(fmt::format("{}: Kc is singular", where));

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "calib/disturbance_fit.hpp"
 #include "calib/temperature_vector_fit.hpp"
 #include "calib/types.hpp"
 #include "calib/vector_fit.hpp"
@@ -41,6 +42,23 @@ inline constexpr const char* input_file = "file";
 inline constexpr const char* input_sha256 = "sha256";
 // Read from a campaign's results.json run block into the provenance.
 inline constexpr const char* run_started_utc = "run_started_utc";
+// On-board disturbances (--disturbance-columns): the channels in order, and per channel its terms.
+inline constexpr const char* disturbance_columns = "disturbance_columns";
+inline constexpr const char* disturbances = "disturbances";
+inline constexpr const char* coupling_uT_per_A = "coupling_uT_per_A";
+inline constexpr const char* sigma = "sigma";  // of the coupling, µT/A
+inline constexpr const char* covariance = "covariance";
+inline constexpr const char* remanence_uT = "remanence_uT";  // null when not fitted
+inline constexpr const char* sigma_remanence_uT = "sigma_remanence_uT";
+inline constexpr const char* linearity_chi2 = "linearity_chi2";
+inline constexpr const char* linearity_dof = "linearity_dof";
+inline constexpr const char* linearity_chi2_p = "linearity_chi2_p";
+inline constexpr const char* max_current_A = "max_current_A";
+inline constexpr const char* field_at_max_uT = "field_at_max_uT";
+inline constexpr const char* zero_tolerance_A = "zero_tolerance_A";
+inline constexpr const char* calibration_given = "calibration_given";
+inline constexpr const char* noise_sigma_uT = "noise_sigma_uT";
+inline constexpr const char* noise_given = "noise_given";
 }  // namespace calibration_key
 
 // Where the samples came from, for the provenance block of the JSON.
@@ -74,6 +92,13 @@ inline constexpr int kCalibrationSchemaVersion = 1;
 // model "vector" with temperature terms: Kc, bc, Kc_per_C, bc_per_C and their sigma_*, reference_temperature_C,
 // temperature_spread_C, residual_rms_uT, n_samples, n_used, outliers, provenance.
 [[nodiscard]] nlohmann::json temperature_calibration_json(const calib::TemperatureCalibration& t,
+                                                          const CalibrationInput& input);
+
+// model "vector" with on-board disturbances (--disturbance-columns): the vector keys, plus disturbance_columns
+// (the channels in order), disturbances {CHANNEL: {coupling_uT_per_A, sigma, covariance, remanence_uT (or
+// null), sigma_remanence_uT, linearity_chi2, linearity_dof, linearity_chi2_p, max_current_A, field_at_max_uT,
+// zero_tolerance_A}}, calibration_given, noise_sigma_uT, noise_given, chi2_p, warnings.
+[[nodiscard]] nlohmann::json disturbance_calibration_json(const calib::DisturbanceFit& f,
                                                           const CalibrationInput& input);
 
 // The documented JSON of a calibration read back (schema "helmholtz-harness-calibration", schema_version):

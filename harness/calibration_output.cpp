@@ -31,6 +31,31 @@ std::string vector_calibration_summary(const calib::VectorCalibration& v, const 
   return out;
 }
 
+std::string disturbance_calibration_summary(const calib::DisturbanceFit& f, const std::string& source) {
+  std::string out = vector_calibration_summary(f.calibration, source);
+  out += fmt::format(
+      "\n  On-board disturbances — raw = K·B + b + Σ m·i + Σ r·s, raw frame; σ from noise {:.4f} µT ({})\n",
+      f.noise_sigma_uT, f.noise_given ? "given" : "the residual");
+  out +=
+      "  channel            m (µT/A)                        σ                      remanence r (µT)          "
+      "linearity p  field at max (µT)\n";
+  for (const auto& ch : f.channels) {
+    const std::string rem =
+        ch.remanence_uT ? fmt::format("({:>6.3f} {:>6.3f} {:>6.3f}) ±{:.3f}", ch.remanence_uT->x(),
+                                      ch.remanence_uT->y(), ch.remanence_uT->z(), ch.sigma_remanence_uT.maxCoeff())
+                        : std::string("not fitted");
+    out += fmt::format(
+        "  {:<12} ({:>8.3f} {:>8.3f} {:>8.3f})  ({:.2e} {:.2e} {:.2e})  {:<26} {:<11} {:.3f} at {:.4g} A\n", ch.name,
+        ch.coupling_uT_per_A.x(), ch.coupling_uT_per_A.y(), ch.coupling_uT_per_A.z(), ch.sigma_coupling_uT_per_A.x(),
+        ch.sigma_coupling_uT_per_A.y(), ch.sigma_coupling_uT_per_A.z(), rem,
+        ch.linearity_chi2_p ? fmt::format("{:.3g}", *ch.linearity_chi2_p) : std::string("—"),
+        ch.field_at_max_uT.norm(), ch.max_current_A);
+  }
+  if (f.chi2_p) out += fmt::format("  χ² of the whole model with the given noise: p = {:.3g}\n", *f.chi2_p);
+  for (const auto& w : f.warnings) out += "  warning: " + w + "\n";
+  return out;
+}
+
 std::string temperature_calibration_summary(const calib::TemperatureCalibration& t, const std::string& source) {
   std::string out = fmt::format(
       "Vector calibration of {} with temperature terms — h = (Kc + ΔT·Kc_per_C)·raw + bc + ΔT·bc_per_C, "
