@@ -160,7 +160,12 @@ CageUncertainty characterized_uncertainty(const Eigen::Matrix<double, 12, 12>& c
     for (int c = 0; c < 3; ++c)
       u.matrix_sigma_uT_per_A(r, c) = std::sqrt(std::max(0.0, covariance(3 * r + c, 3 * r + c)));
   for (int k = 0; k < 3; ++k) u.ambient_sigma_uT(k) = std::sqrt(std::max(0.0, covariance(9 + k, 9 + k)));
-  if (previous) u.current_offset_sigma_A = previous->current_offset_sigma_A;
+  // What a characterisation cannot see is carried over: the supplies' offsets (common to every point, inside
+  // the fitted ambient only as far as a sweep is asymmetric) and the offset only the negative polarity carries.
+  if (previous) {
+    u.current_offset_sigma_A = previous->current_offset_sigma_A;
+    u.current_polarity_offset_sigma_A = previous->current_polarity_offset_sigma_A;
+  }
   u.source = std::move(source);
   return u;
 }
