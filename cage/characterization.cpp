@@ -76,7 +76,7 @@ CoilModelFit fit_coil_model(const std::vector<CharacterizationPoint>& points) {
   const Eigen::MatrixXd ata_inv = (a.transpose() * a).inverse();
   CoilModelFit fit;
   fit.points = static_cast<int>(n);
-  for (int k = 0; k < 3; ++k) {
+  for (Eigen::Index k = 0; k < 3; ++k) {
     const double rss = residual.col(k).squaredNorm();
     const double s2 = rss / static_cast<double>(n - p);
     fit.residual_rms_uT(k) = std::sqrt(rss / static_cast<double>(n));
@@ -160,7 +160,12 @@ CageUncertainty characterized_uncertainty(const Eigen::Matrix<double, 12, 12>& c
     for (int c = 0; c < 3; ++c)
       u.matrix_sigma_uT_per_A(r, c) = std::sqrt(std::max(0.0, covariance(3 * r + c, 3 * r + c)));
   for (int k = 0; k < 3; ++k) u.ambient_sigma_uT(k) = std::sqrt(std::max(0.0, covariance(9 + k, 9 + k)));
-  if (previous) u.current_offset_sigma_A = previous->current_offset_sigma_A;
+  // What a characterisation cannot see is carried over: the supplies' offsets (common to every point, inside
+  // the fitted ambient only as far as a sweep is asymmetric) and the offset only the negative polarity carries.
+  if (previous) {
+    u.current_offset_sigma_A = previous->current_offset_sigma_A;
+    u.current_polarity_offset_sigma_A = previous->current_polarity_offset_sigma_A;
+  }
   u.source = std::move(source);
   return u;
 }

@@ -98,6 +98,17 @@ TEST_CASE("the written configuration carries the characterisation's uncertainty"
   const CageUncertainty u = characterized_uncertainty(cov, old.uncertainty, "characterisation 1");
   CHECK(u.matrix_sigma_uT_per_A(1, 1) == Approx(std::sqrt(cov(4, 4))));
   CHECK(u.current_gain_sigma_relative == Eigen::Vector3d::Zero());  // inside the fitted matrix
+  // What the characterisation cannot see is carried over from the previous statement.
+  CageUncertainty stated = *old.uncertainty;
+  stated.current_offset_sigma_A = Eigen::Vector3d(0.001, 0.002, 0.003);
+  stated.current_polarity_offset_sigma_A = Eigen::Vector3d(0.0005, 0.0006, 0.0007);
+  const CageUncertainty carried = characterized_uncertainty(cov, stated, "characterisation 2");
+  CHECK(carried.current_offset_sigma_A == stated.current_offset_sigma_A);
+  CHECK(carried.current_polarity_offset_sigma_A == stated.current_polarity_offset_sigma_A);
+  const CageConfig rewritten =
+      test::config_from(updated_cage_config_text(text, "new.toml", fit, "c", carried), "new.toml");
+  REQUIRE(rewritten.uncertainty);
+  CHECK(rewritten.uncertainty->current_polarity_offset_sigma_A.isApprox(stated.current_polarity_offset_sigma_A));
   const std::string updated = updated_cage_config_text(text, "new.toml", fit, "c", u);
   const CageConfig c = test::config_from(updated, "new.toml");
   REQUIRE(c.uncertainty);
