@@ -102,7 +102,8 @@ TEST_CASE("plan: a stated coil matrix and ambient add in quadrature as the budge
   const double sc = 0.2, sa = 0.3;  // µT/A per element on 100 µT/A (0.2 %), µT
   d.cage = cage(sc, sa);
   const double N = 120, sd = kNoise_uT / std::sqrt(double(kSamples));
-  const ModelPrediction& m = predict_design(d, false).sensors[0].models[0];
+  const DesignPrediction p = predict_design(d, false);  // kept: a reference into the temporary dangled (ASan)
+  const ModelPrediction& m = p.sensors[0].models[0];
   const double noise_K = sd / (kField_uT * std::sqrt(N / 3)), noise_b = sd / std::sqrt(N);
   for (int a = 0; a < 3; ++a) {
     CHECK_THAT(m.budget.sigma_total_bc(a), WithinRel(std::hypot(noise_b, sa), 1e-4));
@@ -156,7 +157,8 @@ TEST_CASE("plan: a sensor's offset correlates bc with Kc: the nominal chip matte
   const double N = 120, sd = kNoise_uT / std::sqrt(double(kSamples));
   const Eigen::Vector3d b(0, 0, 30);  // bc = −Kc·b: σ(bc_z)² = σ(b)² + Σ b_c²·σ(Kc_zc)²
   d.sensors[0].b_uT = b;
-  const ModelPrediction& m = predict_design(d, false).sensors[0].models[0];
+  const DesignPrediction p = predict_design(d, false);  // kept: a reference into the temporary dangled (ASan)
+  const ModelPrediction& m = p.sensors[0].models[0];
   const double sK = sd / (kField_uT * std::sqrt(N / 3)), sb = sd / std::sqrt(N);
   CHECK_THAT(m.budget.sigma_total_bc(2), WithinRel(std::sqrt(sb * sb + 900 * sK * sK), 1e-5));
 }
