@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/ordered_draws.hpp"
+#include "csv_rows.hpp"
 #include "run_process.hpp"
 #include "synthetic.hpp"
 
@@ -22,21 +23,6 @@ using hh::test::run_process;
 using hh::test::TempDir;
 
 namespace {
-
-std::vector<std::vector<double>> rows_of(const std::string& csv, bool skip_header = true) {
-  std::vector<std::vector<double>> rows;
-  std::istringstream in(csv);
-  std::string line;
-  if (skip_header) std::getline(in, line);
-  while (std::getline(in, line)) {
-    std::vector<double> row;
-    std::istringstream fields(line);
-    std::string f;
-    while (std::getline(fields, f, ',')) row.push_back(std::stod(f));
-    rows.push_back(row);
-  }
-  return rows;
-}
 
 std::string raw_csv(const hh::calib::Samples& raw, const std::vector<double>& T = {}) {
   std::string s = T.empty() ? "x,y,z\n" : "x,y,z,T\n";
@@ -100,7 +86,7 @@ void check_header(const TempDir& dir, const std::string& calibration, const std:
   if (temperature) args.insert(args.end(), {"--temperature-column", "T"});
   const auto apply = run_harness(args, samples);
   REQUIRE(apply.exit_code == 0);
-  const auto c_rows = rows_of(c.out, false), apply_rows = rows_of(apply.out);
+  const auto c_rows = hh::test::csv_rows(c.out, false), apply_rows = hh::test::csv_rows(apply.out);
   check_agree(c_rows, apply_rows, 0, 1e-12);
   check_agree(c_rows, apply_rows, 3, 1e-6);
 }
@@ -119,7 +105,7 @@ TEST_CASE("apply writes Kc·raw + bc and |B|, with the propagated σ on request"
   const auto r = run_harness({"apply", cal_file, "-", "--sigma"}, raw_csv(fresh));
   REQUIRE(r.exit_code == 0);
   CHECK(r.out.rfind("x,y,z,magnitude,sigma_x,sigma_y,sigma_z,sigma_magnitude\n", 0) == 0);
-  const auto rows = rows_of(r.out);
+  const auto rows = hh::test::csv_rows(r.out);
   REQUIRE(rows.size() == 200);
   for (std::size_t i = 0; i < rows.size(); ++i) {
     Eigen::Vector3d h = Eigen::Vector3d::Zero();
@@ -213,7 +199,7 @@ TEST_CASE("apply and export read one sensor's model from a campaign's results.js
   const std::string samples = "x,y,z\n10,20,30\n";
   const auto r = run_harness({"apply", file, "-", "--sensor", "rm3100"}, samples);
   REQUIRE(r.exit_code == 0);
-  const auto rows = rows_of(r.out);
+  const auto rows = hh::test::csv_rows(r.out);
   CHECK(rows[0][0] == Approx(1.01 * 10 + 1.0));
   CHECK(rows[0][1] == Approx(0.99 * 20 - 2.0));
   const auto several = run_harness({"apply", file, "-"}, samples);
@@ -291,7 +277,7 @@ TEST_CASE("calibrate and apply read one sensor's rows of harness export's sample
   const auto applied = run_harness({"apply", cal, samples, "--sensor", "rm3100"});
   INFO(applied.err);
   REQUIRE(applied.exit_code == 0);
-  CHECK(rows_of(applied.out).size() == 120);
+  CHECK(hh::test::csv_rows(applied.out).size() == 120);
   CHECK(run_harness({"apply", cal, samples}).exit_code == 2);  // whose rows?
   CHECK(run_harness({"apply", cal, samples, "--sensor", "rm3100", "--model", "vector"}).exit_code == 2);
 }

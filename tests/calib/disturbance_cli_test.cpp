@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "calib/disturbance_fit.hpp"
+#include "csv_rows.hpp"
 #include "run_process.hpp"
 #include "synthetic.hpp"
 
@@ -83,21 +84,6 @@ std::string csv_of(const Data& d, bool reference, const std::string& names = "i_
   return s;
 }
 
-std::vector<std::vector<double>> rows_of(const std::string& csv, bool skip_header) {
-  std::vector<std::vector<double>> rows;
-  std::istringstream in(csv);
-  std::string line;
-  if (skip_header) std::getline(in, line);
-  while (std::getline(in, line)) {
-    std::vector<double> row;
-    std::istringstream fields(line);
-    std::string f;
-    while (std::getline(fields, f, ',')) row.push_back(std::stod(f));
-    rows.push_back(row);
-  }
-  return rows;
-}
-
 const std::vector<std::string> kFit = {"calibrate",
                                        "-",
                                        "--model",
@@ -114,7 +100,7 @@ std::vector<std::string> with(std::vector<std::string> a, const std::vector<std:
 
 // RMS of |h − B| over the rows of an apply output.
 double vector_error_rms(const std::string& applied, const hh::calib::Samples& B) {
-  const auto rows = rows_of(applied, true);
+  const auto rows = hh::test::csv_rows(applied, true);
   REQUIRE(rows.size() == static_cast<std::size_t>(B.cols()));
   double sum = 0;
   for (std::size_t i = 0; i < rows.size(); ++i)
@@ -232,8 +218,8 @@ int main(void) {
   REQUIRE(cc.exit_code == 0);
   const auto c = run_process({dir.path() + "/apply_c"}, log.substr(log.find('\n') + 1));
   REQUIRE(c.exit_code == 0);
-  const auto c_rows = rows_of(c.out, false);
-  const auto apply_rows = rows_of(run_harness({"apply", cal_file, "-"}, log).out, true);
+  const auto c_rows = hh::test::csv_rows(c.out, false);
+  const auto apply_rows = hh::test::csv_rows(run_harness({"apply", cal_file, "-"}, log).out, true);
   REQUIRE(c_rows.size() == apply_rows.size());
   double worst_d = 0, worst_f = 0;
   for (std::size_t k = 0; k < c_rows.size(); ++k)
