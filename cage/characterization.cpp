@@ -76,7 +76,7 @@ CoilModelFit fit_coil_model(const std::vector<CharacterizationPoint>& points) {
   const Eigen::MatrixXd ata_inv = (a.transpose() * a).inverse();
   CoilModelFit fit;
   fit.points = static_cast<int>(n);
-  for (int k = 0; k < 3; ++k) {
+  for (Eigen::Index k = 0; k < 3; ++k) {
     const double rss = residual.col(k).squaredNorm();
     const double s2 = rss / static_cast<double>(n - p);
     fit.residual_rms_uT(k) = std::sqrt(rss / static_cast<double>(n));
