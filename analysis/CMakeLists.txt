@@ -29,5 +29,5 @@ add_library(hh_analysis STATIC
   uncertainty_budget.cpp
   verdict.cpp)
 target_include_directories(hh_analysis PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(hh_analysis PUBLIC hh_store hh_calib hh_metrology hh_vocabulary Eigen3::Eigen PRIVATE hh_cage PRIVATE nlohmann_json::nlohmann_json fmt::fmt)
+target_link_libraries(hh_analysis PUBLIC hh_store hh_calib hh_metrology hh_vocabulary hh_cage Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json fmt::fmt)
 harness_warnings(hh_analysis)

@@ -108,7 +108,7 @@ CageConsistencyResult joint_consistency(const JointCageAnalysis& j, const CageCo
       for (int b = 0; b < 3; ++b) vc(3 * a + b) = C(a, b);
     const Eigen::MatrixXd J = calib::central_jacobian(shape, vc, 1e-7, 1.0);
     cov += J * metrology::coil_covariance_per_element(stated->matrix_sigma_uT_per_A) * J.transpose();
-    for (int k = 0; k < 3; ++k) cov(k, k) += std::pow(1e6 * stated->current_gain_sigma(k), 2);
+    for (int k = 0; k < 3; ++k) cov(k, k) += std::pow(1e6 * stated->current_gain_sigma_relative(k), 2);
   }
   cov.topLeftCorner<3, 3>().array() += std::pow(1e6 * reference_scale_sigma, 2);
   r.coil_constant_error_ppm = delta.head<3>();

@@ -26,11 +26,11 @@ metrology::CageUncertainty stated_uncertainty(const StatedCage& cage) {
   metrology::CageUncertainty u;
   u.offset_follows_polarity = cage.offset_follows_polarity;
   if (!cage.uncertainty) return u;
-  const StatedUncertainty& s = *cage.uncertainty;
+  const cage::CageUncertainty& s = *cage.uncertainty;
   std::array<metrology::SupplyAxis, 3> axes = cage.supplies;
   for (std::size_t a = 0; a < 3; ++a) {
     const auto i = static_cast<Eigen::Index>(a);
-    axes[a].setpoint_gain_sigma = axes[a].readback_gain_sigma = s.current_gain_sigma(i);
+    axes[a].setpoint_gain_sigma = axes[a].readback_gain_sigma = s.current_gain_sigma_relative(i);
     axes[a].setpoint_offset_sigma_A = axes[a].readback_offset_sigma_A = s.current_offset_sigma_A(i);
     axes[a].setpoint_polarity_offset_sigma_A = s.current_polarity_offset_sigma_A(i);
   }

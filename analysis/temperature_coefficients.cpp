@@ -120,7 +120,7 @@ void fit_temperature_scale(TemperatureCoefficients& c, const std::optional<Board
     points.push_back({dwell_mean(samples).mean, commanded_of(*p, commanded),
                       temperature->smoothed(0.5 * (p->t_start_s + p->t_end_s))});
   }
-  constexpr int kParameters = 13;
+  constexpr std::size_t kParameters = 13;
   if (points.size() < 4 * kParameters) {
     c.reason = fmt::format("{} sphere-sweep set points, too few for the temperature terms", points.size());
     return;

@@ -120,7 +120,7 @@ CageContext cage_context(const RunRecord& run) {
     if (c.cage->uncertainty)
       for (int a = 0; a < 3; ++a) {
         axes[std::size_t(a)].setpoint_gain_sigma = axes[std::size_t(a)].readback_gain_sigma =
-            c.cage->uncertainty->current_gain_sigma(a);
+            c.cage->uncertainty->current_gain_sigma_relative(a);
         axes[std::size_t(a)].setpoint_offset_sigma_A = axes[std::size_t(a)].readback_offset_sigma_A =
             c.cage->uncertainty->current_offset_sigma_A(a);
         axes[std::size_t(a)].setpoint_polarity_offset_sigma_A =

@@ -166,9 +166,9 @@ TEST_CASE("a stated cage uncertainty gives non-zero cage lines and a basis that 
 }
 
 TEST_CASE("a malformed [uncertainty] table is refused with its key", "[analysis][budget]") {
+  // The recorded cage text goes through cage/'s parser: the [uncertainty] table with it.
   const auto parse = [](const std::string& table) {
-    const TomlDocument doc = TomlDocument::parse(table, "cage.toml");
-    return analysis::parse_stated_uncertainty(doc.root().section("uncertainty"), test::coil_matrix());
+    return *analysis::stated_cage_of_text(test::cage_text(table), "cage.toml")->uncertainty;
   };
   CHECK_THROWS_WITH(parse("[uncertainty]\nambient_sigma_uT = [0.05, 0.05, 0.05]\nsource = \"x\"\n"),
                     Catch::Contains("matrix_sigma_uT_per_A"));

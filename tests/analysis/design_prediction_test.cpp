@@ -63,10 +63,10 @@ Design sphere_design(int n, int steps = 1) {
   return d;
 }
 
-StatedCage cage(double sigma_element, double sigma_ambient) {
+StatedCage stated_cage_with(double sigma_element, double sigma_ambient) {
   StatedCage c;
   c.coil_uT_per_A = 100 * Eigen::Matrix3d::Identity();
-  StatedUncertainty s;
+  cage::CageUncertainty s;
   s.matrix_sigma_uT_per_A = Eigen::Matrix3d::Constant(sigma_element);
   s.ambient_sigma_uT = Eigen::Vector3d::Constant(sigma_ambient);
   s.source = "test";
@@ -100,7 +100,7 @@ TEST_CASE("plan: a stated coil matrix and ambient add in quadrature as the budge
           "[analysis][plan]") {
   Design d = axis_design(20);
   const double sc = 0.2, sa = 0.3;  // µT/A per element on 100 µT/A (0.2 %), µT
-  d.cage = cage(sc, sa);
+  d.cage = stated_cage_with(sc, sa);
   const double N = 120, sd = kNoise_uT / std::sqrt(double(kSamples));
   const DesignPrediction p = predict_design(d, false);  // kept: a reference into the temporary dangled (ASan)
   const ModelPrediction& m = p.sensors[0].models[0];

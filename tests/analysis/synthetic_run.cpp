@@ -5,6 +5,7 @@
 #include <random>
 
 #include <Eigen/LU>
+#include <fmt/format.h>
 
 #include "common/ordered_draws.hpp"
 #include "synthetic.hpp"
@@ -28,10 +29,18 @@ Eigen::Matrix3d coil_matrix() {
 }
 
 std::string cage_text(const std::string& extra) {
+  // A whole cage file, as a run records it (the analysis reads it with cage/'s parser): three Riden RD6006
+  // with polarity relays behind one gateway, and the coil matrix of coil_matrix().
   std::string axes;
-  for (const char* a : {"x", "y", "z"})
-    axes += std::string("[axes.") + a + "]\nprofile = \"riden-rd6006\"\npolarity = \"relay\"\n";
+  for (int a = 0; a < 3; ++a)
+    axes += fmt::format(
+        "[axes.{}]\nconnection = \"tcp:127.0.0.1:1502?unit={}\"\nprofile = \"riden-rd6006\"\npolarity = \"relay\"\n"
+        "relay_board = \"bridge\"\nrelay_positive = [{}, {}]\nrelay_negative = [{}, {}]\ncoil_resistance_ohm = 3.2\n",
+        "xyz"[a], a + 1, 4 * a, 4 * a + 1, 4 * a + 2, 4 * a + 3);
   return axes +
+         "[relay_boards.bridge]\nconnection = \"tcp:127.0.0.1:1502?unit=10\"\n"
+         "[limits]\nmax_current_A = 4.0\nmax_voltage_V = 18.0\nmax_slew_A_per_s = 4.0\nmax_field_uT = 150.0\n"
+         "compliance_margin_V = 2.0\nsettle_tolerance_A = 0.004\nsettle_hold_s = 0.3\nsettle_timeout_s = 3.0\n"
          "[coil]\nmatrix_uT_per_A = [[47.6, 0.35, -0.22], [0.28, 48.9, 0.41], [-0.31, 0.19, 50.3]]\n"
          "ambient_uT = [20, 3, -40]\n" +
          extra;
