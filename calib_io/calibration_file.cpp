@@ -120,7 +120,7 @@ Eigen::Vector3d vector_at(const nlohmann::json& node, const char* key, const std
 // `sensor` in: the caller's choice ("" for the only one); out: the sensor read.
 const nlohmann::json& campaign_node(const nlohmann::json& j, const std::string& path, std::string& sensor,
                                     const std::string& model, std::string& where) {
-  const auto& sensors = j.at("sensors");
+  const auto& sensors = j.at(key::results_sensors);
   if (!sensors.is_object() || sensors.empty()) throw InputError(fmt::format("{}: 'sensors' holds no sensor", path));
   std::vector<std::string> names;
   for (const auto& [name, _] : sensors.items()) names.push_back(name);
@@ -131,7 +131,7 @@ const nlohmann::json& campaign_node(const nlohmann::json& j, const std::string& 
   }
   if (!sensors.contains(sensor))
     throw InputError(fmt::format("{}: no sensor '{}' (has: {})", path, sensor, fmt::join(names, ", ")));
-  const auto& calibrations = sensors.at(sensor).at("calibration");
+  const auto& calibrations = sensors.at(sensor).at(key::results_calibration);
   where = fmt::format("{} (sensors.{}.calibration.{})", path, sensor, model);
   if (!calibrations.contains(model)) {
     std::vector<std::string> models;
@@ -140,9 +140,9 @@ const nlohmann::json& campaign_node(const nlohmann::json& j, const std::string& 
         fmt::format("{}: no model '{}' for sensor '{}' (has: {})", path, model, sensor, fmt::join(models, ", ")));
   }
   const auto& node = calibrations.at(model);
-  if (node.contains("refused"))
-    throw InputError(
-        fmt::format("{}: the campaign refused this calibration: {}", where, node.at("refused").get<std::string>()));
+  if (node.contains(key::refused))
+    throw InputError(fmt::format("{}: the campaign refused this calibration: {}", where,
+                                 node.at(key::refused).get<std::string>()));
   return node;
 }
 
@@ -247,7 +247,7 @@ LoadedCalibration load_calibration(const std::string& path, const std::string& s
   std::string where = path;
   const nlohmann::json* node = &j;
   try {
-    if (j.contains("sensors")) {  // a campaign's results.json
+    if (j.contains(key::results_sensors)) {  // a campaign's results.json
       const std::string m = model.empty() ? to_string(Model::vector) : model;
       c.sensor = sensor;
       node = &campaign_node(j, path, c.sensor, m, where);

@@ -59,6 +59,11 @@ inline constexpr const char* zero_tolerance_A = "zero_tolerance_A";
 inline constexpr const char* calibration_given = "calibration_given";
 inline constexpr const char* noise_sigma_uT = "noise_sigma_uT";
 inline constexpr const char* noise_given = "noise_given";
+// A campaign's results.json holds one calibration per sensor and model at sensors.NAME.calibration.MODEL, with
+// the keys above; a model the campaign could not fit holds only `refused` (why).
+inline constexpr const char* results_sensors = "sensors";
+inline constexpr const char* results_calibration = "calibration";
+inline constexpr const char* refused = "refused";
 }  // namespace calibration_key
 
 // Where the samples came from, for the provenance block of the JSON.

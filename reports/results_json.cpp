@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string_view>
 
+#include "calib_io/calibration_json.hpp"
 #include "common/eigen_json.hpp"
 #include "reports/diagnostics_json.hpp"
 #include "reports/identity_section.hpp"
@@ -14,6 +15,7 @@ namespace {
 
 using namespace analysis;
 namespace key = store::meta_key;
+namespace ck = calib_io::calibration_key;  // the calibration JSON's keys, shared with its reader
 
 nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
@@ -246,7 +248,7 @@ nlohmann::json results_json(const analysis::RunAnalysis& run) {
   r["verdict"] = to_string(run.verdict);
   r["supplies"] = supplies_json(record);
 
-  nlohmann::json& sensors = j["sensors"];
+  nlohmann::json& sensors = j[ck::results_sensors];
   sensors = nlohmann::json::object();
   for (const auto& s : run.sensors) {
     nlohmann::json& o = sensors[s.name];
@@ -255,24 +257,24 @@ nlohmann::json results_json(const analysis::RunAnalysis& run) {
     o["n_flagged"] = s.flagged.total;
     o["n_fit"] = s.n_fit;
     o["n_holdout"] = s.n_holdout;
-    o["calibration"] = nlohmann::json::object();
+    o[ck::results_calibration] = nlohmann::json::object();
     o["budget"] = nlohmann::json::object();
     o["accuracy"] = nlohmann::json::object();
     o["scores"] = step_scores_json(s);
     o["scores_true"] = run.record.truth.empty() ? nlohmann::json(nullptr) : nlohmann::json::object();
     for (const auto& m : s.models) {
       const std::string name = to_string(m.kind);
-      nlohmann::json& c = o["calibration"][name];
+      nlohmann::json& c = o[ck::results_calibration][name];
       if (!m.ok) {
-        c["refused"] = m.refusal;
+        c[ck::refused] = m.refusal;
         continue;
       }
-      c["Kc"] = json_of(m.Kc);
-      c["bc"] = json_of(m.bc);
+      c[ck::Kc] = json_of(m.Kc);
+      c[ck::bc] = json_of(m.bc);
       c["H0"] = m.H0;
       c["coverage"] = m.coverage;
-      c["sigma_Kc"] = json_of(m.sigma_Kc);
-      c["sigma_bc"] = json_of(m.sigma_bc);
+      c[ck::sigma_Kc] = json_of(m.sigma_Kc);
+      c[ck::sigma_bc] = json_of(m.sigma_bc);
       c["residual_rms_uT"] = m.residual_rms_uT;
       if (m.budget) {
         c["sigma_total_Kc"] = json_of(m.budget->sigma_total_Kc);

@@ -131,12 +131,12 @@ CagePhysics::CagePhysics(const CageConfig& cage, const SimParameters& params, do
     s.readback_offset_A = params.readback_offset_error_A * gauss(more);
     s.ripple_phase_rad = phase(more);
   }
-  int max_relay = -1;
+  std::size_t relay_count = 0;  // the highest relay number any axis uses, plus one
   for (const auto& a : axes_)
     if (a.relays)
       for (const int r : {a.relays->positive[0], a.relays->positive[1], a.relays->negative[0], a.relays->negative[1]})
-        max_relay = std::max(max_relay, r);
-  relays_.assign(static_cast<std::size_t>(max_relay + 1), false);
+        relay_count = std::max(relay_count, static_cast<std::size_t>(r) + 1);
+  relays_.assign(relay_count, false);
 }
 
 double CagePhysics::current_at(const AxisState& a, double t_s) const {

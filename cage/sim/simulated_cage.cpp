@@ -18,7 +18,7 @@ int SimulatedCage::unit_of(const std::string& target) {
 }
 
 SimulatedCage::SimulatedCage(const CageConfig& cage, const SimParameters& params, Clock& clock, ServeOptions serve,
-                             std::vector<FaultSpec> faults)
+                             const std::vector<FaultSpec>& faults)
     : params_(params), clock_(clock), physics_(cage, params, clock.now_s()) {
   if (cage.relay_boards.size() > 1)
     throw InputError(fmt::format("{}: the simulated cage serves one relay board (unit {}), the configuration has {}",

@@ -60,7 +60,7 @@ class SimulatedCage {
   // Throws hh::InputError when the configuration cannot be simulated (more than one relay board; an ambient
   // from the model without lab_field_uT in the parameters).
   SimulatedCage(const CageConfig& cage, const SimParameters& params, Clock& clock, ServeOptions serve = {},
-                std::vector<FaultSpec> faults = {});
+                const std::vector<FaultSpec>& faults = {});
   ~SimulatedCage();
   SimulatedCage(const SimulatedCage&) = delete;
   SimulatedCage& operator=(const SimulatedCage&) = delete;
