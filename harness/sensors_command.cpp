@@ -135,16 +135,6 @@ std::string transport_line(const TransportOptions& o) {
   return "MCP2221A";
 }
 
-std::string gain_text(const s::SensorSettings& settings) {
-  if (const auto* r = std::get_if<s::Rm3100Settings>(&settings)) {
-    const double g = s::rm3100::gain_counts_per_uT(r->cycle_count[0]);
-    return fmt::format("x,y,z = raw / {:g} counts/µT (gain at cycle count {})", g, r->cycle_count[0]);
-  }
-  const auto& m = std::get<s::Mmc5983Settings>(settings);
-  return m.set_reset ? "raw = M_set - M_reset (18-bit codes); x,y,z = raw / 327.68 (bridge offset removed)"
-                     : "raw = 18-bit code; x,y,z = (raw - 131072) / 163.84 (bridge offset included)";
-}
-
 std::string row(const s::Sample& sample, double t_s) {
   return fmt::format("{:.6f},{:.4f},{:.4f},{:.4f},{},{},{}", t_s, sample.field_uT.x(), sample.field_uT.y(),
                      sample.field_uT.z(), sample.raw_counts[0], sample.raw_counts[1], sample.raw_counts[2]);
@@ -178,7 +168,7 @@ int run_read(const ReadOptions& o) {
   }
   std::ostream& out = o.csv.empty() ? std::cout : file;
   fmt::print(out, "# harness sensors read: {}\n", driver.description());
-  fmt::print(out, "# settings: {}; {}\n", s::describe(driver.settings()), gain_text(driver.settings()));
+  fmt::print(out, "# settings: {}; {}\n", s::describe(driver.settings()), s::conversion_text(driver.settings()));
   fmt::print(out, "# source: {}; t_s in s from the start of the read; x,y,z in µT in the sensor frame\n",
              transport_line(o.transport));
   fmt::print(out, "t_s,x,y,z,raw_x,raw_y,raw_z\n");

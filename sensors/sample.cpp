@@ -4,6 +4,8 @@
 #include <fmt/format.h>
 
 #include "common/sample_flags.hpp"
+#include "sensors/mmc5983_registers.hpp"
+#include "sensors/rm3100_registers.hpp"
 
 namespace hh::sensors {
 
@@ -25,6 +27,18 @@ std::string describe(const SensorSettings& settings) {
   std::string mode = m.set_reset ? "SET/RESET pairs" : "one-shot";
   if (m.continuous_frequency_hz) mode = fmt::format("continuous {} Hz", m.continuous_frequency_hz);
   return fmt::format("bandwidth {} Hz, {}", m.bandwidth_hz, mode);
+}
+
+std::string conversion_text(const SensorSettings& settings) {
+  if (const auto* r = std::get_if<Rm3100Settings>(&settings)) {
+    const double g = rm3100::gain_counts_per_uT(r->cycle_count[0]);
+    return fmt::format("x,y,z = raw / {:g} counts/µT (gain at cycle count {})", g, r->cycle_count[0]);
+  }
+  const auto& m = std::get<Mmc5983Settings>(settings);
+  return m.set_reset ? fmt::format("raw = M_set - M_reset (18-bit codes); x,y,z = raw / {:g} (bridge offset removed)",
+                                   2 * mmc5983::counts_per_uT)
+                     : fmt::format("raw = 18-bit code; x,y,z = (raw - {}) / {:g} (bridge offset included)",
+                                   mmc5983::null_code, mmc5983::counts_per_uT);
 }
 
 std::uint32_t SampleFlags::bits() const {

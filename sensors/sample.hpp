@@ -39,6 +39,9 @@ using SensorSettings = std::variant<Rm3100Settings, Mmc5983Settings>;
 [[nodiscard]] SensorKind kind_of(const SensorSettings& settings);
 // e.g. "cycle count 200/200/200, single" or "bandwidth 100 Hz, SET/RESET pairs".
 [[nodiscard]] std::string describe(const SensorSettings& settings);
+// How the raw counts become µT with these settings, e.g. "x,y,z = raw / 75 counts/µT (gain at cycle count 200)":
+// the chips' own figures (rm3100_registers.hpp, mmc5983_registers.hpp), for a CSV's header.
+[[nodiscard]] std::string conversion_text(const SensorSettings& settings);
 
 struct SampleFlags {
   bool saturated = false;  // an axis at or beyond full scale: the value is a rail, not a measurement

@@ -391,3 +391,14 @@ TEST_CASE("Samples serialise with counts, µT, time, flags and the settings in f
   CHECK(r["cycle_count"] == nlohmann::json({100, 200, 400}));
   CHECK(r["mode"] == "single");
 }
+
+TEST_CASE("the conversion text states each chip's own gain and null code", "[sensors]") {
+  // RM3100 at cycle count 200: 75 counts/µT (the datasheet's table); MMC5983MA: 16384 counts/G, null 2^17.
+  CHECK(conversion_text(SensorSettings{Rm3100Settings{}}) == "x,y,z = raw / 75 counts/µT (gain at cycle count 200)");
+  Mmc5983Settings m;
+  CHECK(conversion_text(SensorSettings{m}) ==
+        "raw = 18-bit code; x,y,z = (raw - 131072) / 163.84 (bridge offset included)");
+  m.set_reset = true;
+  CHECK(conversion_text(SensorSettings{m}) ==
+        "raw = M_set - M_reset (18-bit codes); x,y,z = raw / 327.68 (bridge offset removed)");
+}
