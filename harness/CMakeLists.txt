@@ -7,6 +7,7 @@ add_executable(harness
   doctor_command.cpp
   characterize_command.cpp
   characterize_scalar_command.cpp
+  characterization_output.cpp
   command_registry.cpp
   sim_command.cpp
   field_command.cpp

@@ -19,6 +19,7 @@
 #include "common/stop_signal.hpp"
 #include "common/time_format.hpp"
 #include "harness/cage_cli.hpp"
+#include "harness/characterization_output.hpp"
 #include "harness/characterize_scalar_command.hpp"
 #include "harness/command_registry.hpp"
 #include "harness/exit_codes.hpp"
@@ -156,16 +157,7 @@ int run_characterize(const CharacterizeOptions& o) {
       fit, reference_uncertainty, config.uncertainty, reference_name, utc_iso8601(std::chrono::system_clock::now()));
   const std::string text =
       cage::updated_cage_config_text(original, o.out.empty() ? o.cage_file : o.out, fit, comment, uncertainty);
-  if (o.out.empty()) {
-    diag::print(stdout, "(no --out: nothing written; the new [coil] table would be:)\n");
-    const auto begin = text.find("[coil]");
-    const auto end = text.find("\n[", begin + 1);
-    diag::print(stdout, "{}\n", text.substr(begin, end == std::string::npos ? std::string::npos : end - begin));
-  } else {
-    write_text_file_atomically(o.out, text);
-    diag::print(stdout, "wrote {}\n", o.out);
-  }
-  return exit_code::ok;
+  return emit_characterized_config(text, o.out);
 }
 
 }  // namespace
@@ -196,7 +188,8 @@ void add_characterize_command(CLI::App& app, CommandRegistry& registry) {
   c->add_flag("--sim", o->sim, "with a magnetometer reference: the simulated cage and chips instead of the hardware");
   c->add_option("--bridge", o->bridge, "SERIAL: the MCP2221A to use when several are attached (lab)");
   c->add_option("--i2c-dev", o->i2c_dev, "/dev/i2c-N: read the magnetometer through Linux i2c-dev instead (lab)");
-  c->add_option("--out", o->out, "Write the updated configuration here (default: print the new [coil] table only)");
+  c->add_option("--out", o->out,
+                "Write the updated configuration here (default: print the new [coil] and [uncertainty] tables only)");
   c->add_option("--samples", o->samples, "Reference samples averaged per design point (default 20)");
   c->add_option("--current-fraction", o->current_fraction,
                 "Design amplitude as a fraction of each axis's max_current_A (default 0.5; also kept within 60 % of "

@@ -20,6 +20,7 @@
 #include "common/stop_signal.hpp"
 #include "common/time_format.hpp"
 #include "harness/cage_cli.hpp"
+#include "harness/characterization_output.hpp"
 #include "harness/exit_codes.hpp"
 #include "runner/characterize_cage_scalar.hpp"
 
@@ -117,18 +118,7 @@ int run_characterize_scalar(const ScalarCharacterizeArgs& r) {
       when, name, fit.residual_rms_nT);
   const std::string text = cage::updated_cage_config_text(original, r.out.empty() ? r.cage_file : r.out,
                                                           fit.matrix_uT_per_A, fit.ambient_uT, uncertainty, comment);
-  if (r.out.empty()) {
-    diag::print(stdout, "(no --out: nothing written; the new [coil] and [uncertainty] tables would be:)\n");
-    for (const char* table : {"[coil]", "[uncertainty]"}) {
-      const auto begin = text.find(std::string("\n") + table + "\n") + 1;  // the header, not a mention
-      const auto end = text.find("\n[", begin + 1);
-      diag::print(stdout, "{}\n", text.substr(begin, end == std::string::npos ? std::string::npos : end - begin));
-    }
-    return exit_code::ok;
-  }
-  write_text_file_atomically(r.out, text);
-  diag::print(stdout, "wrote {}\n", r.out);
-  return exit_code::ok;
+  return emit_characterized_config(text, r.out);
 }
 
 }  // namespace hh::cli
