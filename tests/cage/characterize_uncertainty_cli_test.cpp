@@ -103,6 +103,7 @@ TEST_CASE("characterize with a simulated scalar reference writes the |B| model a
     REQUIRE(r.exit_code == 0);
     CHECK_THAT(r.out, Catch::Matchers::Contains("NOT consistent"));
     CHECK_THAT(r.out, Catch::Matchers::Contains("no --out: nothing written"));
+    CHECK_THAT(r.out, Catch::Matchers::Contains("\n[coil]\n") && Catch::Matchers::Contains("\n[uncertainty]\n"));
   }
 }
 

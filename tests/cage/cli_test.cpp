@@ -418,6 +418,8 @@ TEST_CASE("ambient = \"model\" is evaluated with the bundled WMM2025 and simulat
   INFO(r.out << r.err);
   REQUIRE(r.exit_code == 0);
   CHECK(r.out.find("model wmm2025 gives [") != std::string::npos);
+  // Without --out, the new [coil] and [uncertainty] tables are printed, each from its header line.
+  CHECK_THAT(r.out, Catch::Matchers::Contains("\n[coil]\n") && Catch::Matchers::Contains("\n[uncertainty]\n"));
   // X north, Z down (the defaults): the ambient is the model's (north, east, down), plus the simulated offset.
   std::smatch m;
   REQUIRE(std::regex_search(
