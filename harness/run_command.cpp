@@ -66,7 +66,7 @@ std::unique_ptr<LiveView> start_live_view(const RunArgs& a, runner::RunRequest& 
                 "harness run: warning: --bind-any: the live view listens on {}:{}, reachable from the network in "
                 "plain HTTP; whoever has its URL (with the token) sees the run{}\n",
                 v->server->bound_ip(), v->server->port(), a.live_read_only ? "" : " and can pause and abort it");
-  r.observer = v->publisher.observer(std::move(r.observer));
+  r.observer = v->publisher.observer(r.observer);
   if (!a.live_read_only) r.control = &v->control;
   return v;
 }

@@ -21,7 +21,7 @@ json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); 
 
 }  // namespace
 
-runner::RunObserver LivePublisher::observer(runner::RunObserver inner) {
+runner::RunObserver LivePublisher::observer(const runner::RunObserver& inner) {
   runner::RunObserver o;
   o.started = [this, f = inner.started](const scenarios::Scenario& s, int first, runner::Rig& rig) {
     on_started(s, first, rig);

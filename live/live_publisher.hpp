@@ -27,7 +27,7 @@ class LivePublisher {
   explicit LivePublisher(LiveFeed& feed) : feed_(feed) {}
   // The observer callbacks to put in runner::RunRequest::observer (they keep a reference to this object);
   // `inner` callbacks, when given, are called too.
-  [[nodiscard]] runner::RunObserver observer(runner::RunObserver inner = {});
+  [[nodiscard]] runner::RunObserver observer(const runner::RunObserver& inner = {});
   // After run_campaign returned: the final status (sticky) and the end of the feed.
   void finished(const runner::RunOutcome& outcome);
   // A failure that left run_campaign by an exception (the coils are de-energised by the rig's teardown).

@@ -167,16 +167,13 @@ TEST_CASE("report and export open the store read-only: a run archived read-only 
   const std::string before = bytes_of(db);
   ::chmod(db.c_str(), 0444);
   ::chmod(run.c_str(), 0555);
-  // As root the permissions above do not bind, and a store opened for writing would be read all the same: the
-  // commands then run as nobody (setpriv, util-linux), for whom they do. The export goes to a directory anyone
-  // may write.
+  // As root the permissions above do not bind (CAP_DAC_OVERRIDE), and a store opened for writing would be read all
+  // the same: the commands then run without that capability (setpriv, util-linux), still as root, so a checkout
+  // under a 0700 /root stays reachable, but the modes bind.
   std::vector<std::string> as_reader;
-  if (::geteuid() == 0) {
-    as_reader = {"/usr/bin/setpriv", "--reuid=65534", "--regid=65534", "--clear-groups"};
-    ::chmod(dir.path().c_str(), 0755);
-    fs::create_directories(dir.path() + "/out");
-    ::chmod((dir.path() + "/out").c_str(), 0777);
-  }
+  if (::geteuid() == 0)
+    as_reader = {"/usr/bin/setpriv", "--inh-caps=-dac_override,-dac_read_search",
+                 "--bounding-set=-dac_override,-dac_read_search", "--"};
   auto reader = [&](std::vector<std::string> args) {
     std::vector<std::string> argv = as_reader;
     argv.push_back(HARNESS_BIN_PATH);
