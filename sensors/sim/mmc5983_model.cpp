@@ -35,7 +35,7 @@ Mmc5983Model::Mmc5983Model(const Clock& clock, FieldSource field, Mmc5983ModelPa
   set_fault(params_.fault.fault, params_.fault.from_s);
   status_ = m::status_otp_read_done;
   for (int a = 0; a < 3; ++a) {  // power-on output: the null code
-    data_[static_cast<std::size_t>(2 * a)] = static_cast<std::uint8_t>(m::null_code >> 10);
+    data_[2 * static_cast<std::size_t>(a)] = static_cast<std::uint8_t>(m::null_code >> 10);
   }
 }
 
@@ -80,8 +80,8 @@ void Mmc5983Model::latch_field(double start_s) {
       const double code =
           std::round(m::null_code + offset[a] + polarity_ * m::counts_per_uT * (b[a] + residual_uT_[a] + noise));
       const auto v = static_cast<std::uint32_t>(std::clamp(code, 0.0, static_cast<double>(m::max_code)));
-      data_[static_cast<std::size_t>(2 * a)] = static_cast<std::uint8_t>(v >> 10);
-      data_[static_cast<std::size_t>(2 * a + 1)] = static_cast<std::uint8_t>((v >> 2) & 0xFF);
+      data_[2 * static_cast<std::size_t>(a)] = static_cast<std::uint8_t>(v >> 10);
+      data_[2 * static_cast<std::size_t>(a) + 1] = static_cast<std::uint8_t>((v >> 2) & 0xFF);
       const int shift = 6 - 2 * a;
       low_bits = static_cast<std::uint8_t>((low_bits & ~(0x3 << shift)) | ((v & 0x3) << shift));
     }
