@@ -49,11 +49,30 @@ class Browser:
                 self.quit()
                 raise WebDriverError("chromedriver did not become ready")
             time.sleep(0.1)
+        # Chromium is started here and chromedriver attaches to its DevTools port at 127.0.0.1: chromedriver's own
+        # launch connects to "localhost", which a machine without a localhost line in /etc/hosts (a debootstrapped
+        # root) cannot resolve ("unable to connect to renderer").
+        self.devtools_port = free_port()
+        self.browser_log = open(os.path.join(log_dir, "chromium.log"), "wb")
+        self.browser = subprocess.Popen(
+            [chromium, "--headless=new", "--no-sandbox", "--disable-gpu", "--window-size=1400,1000",
+             "--remote-debugging-address=127.0.0.1", f"--remote-debugging-port={self.devtools_port}",
+             "--user-data-dir=" + os.path.join(log_dir, "chromium-profile"), "--no-first-run",
+             *extra_args, "about:blank"],
+            stdout=self.browser_log, stderr=subprocess.STDOUT)
+        while True:
+            try:
+                with urllib.request.urlopen(f"http://127.0.0.1:{self.devtools_port}/json/version", timeout=2):
+                    break
+            except OSError:
+                pass
+            if time.monotonic() > deadline + 20 or self.browser.poll() is not None:
+                self.quit()
+                raise WebDriverError("chromium's DevTools port did not open")
+            time.sleep(0.1)
         caps = {"capabilities": {"alwaysMatch": {
             "browserName": "chrome",
-            "goog:chromeOptions": {"binary": chromium,
-                                   "args": ["--headless=new", "--no-sandbox", "--disable-gpu",
-                                            "--window-size=1400,1000", *extra_args]},
+            "goog:chromeOptions": {"debuggerAddress": f"127.0.0.1:{self.devtools_port}"},
             "goog:loggingPrefs": {"browser": "ALL"},
         }}}
         self.session = self._call("POST", "/session", caps)["value"]["sessionId"]
@@ -113,9 +132,14 @@ class Browser:
                 self._call("DELETE", f"/session/{self.session}")
         except (OSError, WebDriverError):
             pass
-        self.proc.terminate()
-        try:
-            self.proc.wait(10)
-        except subprocess.TimeoutExpired:
-            self.proc.kill()
+        for proc in (getattr(self, "browser", None), self.proc):
+            if proc is None:
+                continue
+            proc.terminate()
+            try:
+                proc.wait(10)
+            except subprocess.TimeoutExpired:
+                proc.kill()
         self.log.close()
+        if getattr(self, "browser_log", None):
+            self.browser_log.close()
