@@ -370,7 +370,7 @@ std::vector<ReadbackRecord> RunStore::readbacks() const {
     r.mode = required(parse_regulation(mode), where, "mode", mode);
     r.protection = required(parse_protection(protection), where, "protection", protection);
     r.output_on = s.column_int(9) != 0;
-    out.push_back(std::move(r));
+    out.push_back(r);
   }
   return out;
 }
