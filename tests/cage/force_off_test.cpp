@@ -114,7 +114,8 @@ TEST_CASE("cage off sends the output-off blind when a supply's status read fails
     CHECK_FALSE(items[0].ok);
     CHECK_THAT(items[0].detail, Contains("not acknowledged either"));
     // The model read, the status read and the blind write, each with its retries.
-    CHECK(sim.stats().units[sim::unit_x].requests - before >= 3 * (1 + static_cast<unsigned>(truth.bus.retries)));
+    CHECK(sim.stats().units[sim::unit_x].requests - before >=
+          3 * (1 + static_cast<std::uint64_t>(truth.bus.retries)));
     CHECK(items[1].ok);
     CHECK(items[2].ok);
     CHECK(items[3].ok);

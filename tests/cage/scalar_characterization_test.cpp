@@ -99,9 +99,9 @@ TEST_CASE("the scalar fit's σ is honest over 200 draws", "[cage][scalar]") {
       const double za =
           (fit.geometry.orthogonality_rad(j) - expected.orthogonality_rad(j)) / fit.orthogonality_sigma_rad(j);
       sum_z2[static_cast<std::size_t>(j)] += zs * zs;
-      sum_z2[static_cast<std::size_t>(3 + j)] += za * za;
+      sum_z2[3 + static_cast<std::size_t>(j)] += za * za;
       sum_z[static_cast<std::size_t>(j)] += zs;
-      sum_z[static_cast<std::size_t>(3 + j)] += za;
+      sum_z[3 + static_cast<std::size_t>(j)] += za;
     }
   }
   for (std::size_t q = 0; q < 6; ++q) {

@@ -24,7 +24,8 @@ double circular_pair_axial(double r, double d, double z) {
 
 // The default simulated cage with X driven at `amps` in positive polarity from t = 0 (relays 0, 1 closed).
 struct DrivenX {
-  explicit DrivenX(SimParameters p, double amps) : cage(hh::cage::sim::default_cage_config()), physics(cage, p, 0.0) {
+  explicit DrivenX(const SimParameters& p, double amps)
+      : cage(hh::cage::sim::default_cage_config()), physics(cage, p, 0.0) {
     std::vector<bool> relays(16, false);
     relays[0] = relays[1] = true;
     physics.set_relays(0.0, relays);
