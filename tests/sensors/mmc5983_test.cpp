@@ -20,8 +20,9 @@ namespace m = hh::sensors::mmc5983;
 namespace {
 
 struct Bench : test::FieldBench {
-  explicit Bench(Eigen::Vector3d field_uT = {30, -12.5, 0.7}, sim::SensorSimConfig config = test::ideal_config())
-      : FieldBench(field_uT, std::move(config)) {}
+  explicit Bench(const Eigen::Vector3d& field_uT = {30, -12.5, 0.7},
+                 const sim::SensorSimConfig& config = test::ideal_config())
+      : FieldBench(field_uT, config) {}
 };
 
 Mmc5983Settings with_bw(int bw, bool set_reset = false) {

@@ -17,8 +17,9 @@ namespace r = hh::sensors::rm3100;
 namespace {
 
 struct Bench : test::FieldBench {
-  explicit Bench(Eigen::Vector3d field_uT = {10, -20, 30}, sim::SensorSimConfig config = test::ideal_config())
-      : FieldBench(field_uT, std::move(config)) {}
+  explicit Bench(const Eigen::Vector3d& field_uT = {10, -20, 30},
+                 const sim::SensorSimConfig& config = test::ideal_config())
+      : FieldBench(field_uT, config) {}
 };
 
 Rm3100Settings cc(std::uint16_t c) {

@@ -119,7 +119,7 @@ inline sensors::sim::SensorSimConfig ideal_config(double round_trip_s = 0.0) {
 
 // A simulated bench in a field the test sets, in virtual time.
 struct FieldBench {
-  explicit FieldBench(Eigen::Vector3d field_uT, sensors::sim::SensorSimConfig config = ideal_config())
+  explicit FieldBench(const Eigen::Vector3d& field_uT, const sensors::sim::SensorSimConfig& config = ideal_config())
       : field(field_uT), bench(config, clock, [this](double) { return field; }) {}
   VirtualClock clock;
   Eigen::Vector3d field;
