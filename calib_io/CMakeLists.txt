@@ -11,6 +11,8 @@ add_library(hh_calib_io STATIC
   csv_error.cpp
   input_bytes.cpp
   row_selection.cpp
+  run_comparison.cpp
+  run_listing.cpp
   samples_csv.cpp)
 target_include_directories(hh_calib_io PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hh_calib_io PUBLIC hh_calib hh_vocabulary hh_common nlohmann_json::nlohmann_json PRIVATE FastFloat::fast_float fmt::fmt Threads::Threads)

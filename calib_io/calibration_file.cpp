@@ -146,6 +146,44 @@ const nlohmann::json& campaign_node(const nlohmann::json& j, const std::string& 
   return node;
 }
 
+// The model as the campaign scored it, from its calibration node and its budget list (null: no budget).
+std::optional<CampaignParameters> campaign_parameters(const nlohmann::json& sensor_node, const nlohmann::json& node,
+                                                      const std::string& model, const std::string& where) {
+  CampaignParameters p;
+  p.symmetric_gauge = node.contains("symmetric_Kc");
+  const char* Kc = p.symmetric_gauge ? "symmetric_Kc" : key::Kc;
+  const char* bc = p.symmetric_gauge ? "symmetric_bc" : key::bc;
+  const char* sKc = p.symmetric_gauge ? "sigma_total_Kc_symmetric" : "sigma_total_Kc";
+  const char* sbc = p.symmetric_gauge ? "sigma_total_bc_symmetric" : "sigma_total_bc";
+  if (!node.contains(sKc) || node.at(sKc).is_null()) return std::nullopt;
+  p.Kc = matrix_at(node, Kc, where);
+  p.bc = vector_at(node, bc, where);
+  p.sigma_total_Kc = matrix_at(node, sKc, where);
+  p.sigma_total_bc = vector_at(node, sbc, where);
+  const nlohmann::json budget = sensor_node.value("budget", nlohmann::json::object()).value(model, nlohmann::json());
+  if (budget.is_array()) {
+    const std::string at = fmt::format("{} (budget.{})", where, model);
+    const char* lKc = p.symmetric_gauge ? "sigma_Kc_symmetric" : "sigma_Kc";
+    const char* lbc = p.symmetric_gauge ? "sigma_bc_symmetric" : "sigma_bc";
+    for (const auto& l : budget) {
+      if (!l.is_object() || !l.contains("source") || !l.at("source").is_string())
+        throw InputError(fmt::format("{}: a line without a 'source'", at));
+      CampaignParameters::Line line;
+      line.source = l.at("source").get<std::string>();
+      if (line.source == "total") continue;
+      line.stated = l.contains(lKc) && l.contains(lbc);
+      if (line.stated) {
+        line.sigma_Kc = matrix_at(l, lKc, at + "." + line.source);
+        line.sigma_bc = vector_at(l, lbc, at + "." + line.source);
+      }
+      p.lines.push_back(std::move(line));
+    }
+  }
+  if (!p.Kc.allFinite() || !p.bc.allFinite() || !p.sigma_total_Kc.allFinite() || !p.sigma_total_bc.allFinite())
+    throw InputError(fmt::format("{}: a parameter or its σ is not finite", where));
+  return p;
+}
+
 // Whether a channel name can be what it is, a column of a samples CSV: not empty, no blank at either end, no comma,
 // double quote or control byte (the CSV export writes it as a field; the C header escapes it in its comments).
 bool is_channel_name(const std::string& name) {
@@ -252,7 +290,9 @@ LoadedCalibration load_calibration(const std::string& path, const std::string& s
       c.sensor = sensor;
       node = &campaign_node(j, path, c.sensor, m, where);
       c.model = parse_model(m);  // a key of results.json's calibration: one of kCampaignModels
+      c.campaign = campaign_parameters(j.at("sensors").at(c.sensor), *node, m, where);
       const nlohmann::json run = j.value("run", nlohmann::json::object());
+      c.run = run;
       c.provenance = {{key::software_version, run.value(key::software_version, nlohmann::json(nullptr))},
                       {key::git_revision, run.value(key::git_revision, nlohmann::json(nullptr))},
                       {key::run_started_utc, run.value("started_utc", nlohmann::json(nullptr))},
@@ -305,6 +345,21 @@ LoadedCalibration load_calibration(const std::string& path, const std::string& s
   // Kc maps µT to µT (|det| near 1): one this close to singular cannot be a magnetometer's calibration.
   if (std::abs(c.Kc.determinant()) < 1e-6) throw InputError(fmt::format("{}: Kc is singular", where));
   return c;
+}
+
+nlohmann::json campaign_document(const std::string& path) {
+  const calib_io::InputBytes bytes(path);
+  nlohmann::json j = parse_json(bytes.text(), path);
+  if (!j.is_object() || !j.contains("sensors") || !j.at("sensors").is_object())
+    throw InputError(fmt::format("{}: missing key 'sensors' (not a campaign's results.json)", path));
+  return j;
+}
+
+std::vector<std::string> campaign_sensors(const std::string& path) {
+  const nlohmann::json j = campaign_document(path);
+  std::vector<std::string> names;
+  for (const auto& [name, _] : j.at("sensors").items()) names.push_back(name);
+  return names;
 }
 
 }  // namespace hh::calib_io

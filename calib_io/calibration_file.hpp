@@ -33,6 +33,25 @@ struct DisturbanceTerm {
   double zero_tolerance_A = 0;  // |i| at most this is off
 };
 
+// One model of one sensor in a campaign's results.json as the campaign scored it, with its total σ and the σ of
+// each line of its uncertainty budget (budget.MODEL[].sigma_Kc, sigma_bc): what `harness compare` needs to count
+// two runs' common lines once. The scalar models' parameters are their symmetric gauge (free of the alignment
+// rotation a magnitude fit cannot determine), the vector and joint models' R·Kc = Kc, R·bc = bc.
+struct CampaignParameters {
+  bool symmetric_gauge = false;
+  Eigen::Matrix3d Kc = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d bc = Eigen::Vector3d::Zero();  // µT
+  Eigen::Matrix3d sigma_total_Kc = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d sigma_total_bc = Eigen::Vector3d::Zero();  // µT
+  struct Line {
+    std::string source;  // a budget line's source (metrology's kSources); "total" is not kept
+    Eigen::Matrix3d sigma_Kc = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d sigma_bc = Eigen::Vector3d::Zero();
+    bool stated = true;  // false: a results.json from before the lines' σ were written (none known)
+  };
+  std::vector<Line> lines;
+};
+
 struct LoadedCalibration {
   std::optional<Model> model;  // absent for a bare {"Kc", "bc"} (or an export of one: "model": "?")
   Eigen::Matrix3d Kc = Eigen::Matrix3d::Identity();
@@ -45,6 +64,10 @@ struct LoadedCalibration {
   std::string source;         // "cal.json", or "results.json (sensors.rm3100.calibration.vector)"
   std::string file_sha256;    // of the calibration file itself
   nlohmann::json provenance;  // software_version, git_revision, input, created_utc when the file has them
+  // A campaign's results.json only: the model as scored (null σ: the campaign has no budget for it) and the
+  // file's run block (scenario, cage_sha256, started_utc, ...).
+  std::optional<CampaignParameters> campaign;
+  nlohmann::json run;
 
   // h = (Kc + ΔT·Kc_per_C)·raw + bc + ΔT·bc_per_C, ΔT = T − T0 (ΔT = 0 without temperature terms).
   [[nodiscard]] Eigen::Matrix3d Kc_at(double temperature_C) const;
@@ -68,5 +91,11 @@ enum class SingleCalibration { refuse_selection, belongs_to_sensor };
 [[nodiscard]] LoadedCalibration load_calibration(const std::string& path, const std::string& sensor,
                                                  const std::string& model,
                                                  SingleCalibration single = SingleCalibration::refuse_selection);
+
+// The sensors a campaign's results.json holds, in its order; InputError naming the file (and line) for a file
+// that is not JSON or not a campaign's.
+[[nodiscard]] std::vector<std::string> campaign_sensors(const std::string& path);
+// A campaign's results.json as a document (its run block, verdicts, accuracy), the same errors.
+[[nodiscard]] nlohmann::json campaign_document(const std::string& path);
 
 }  // namespace hh::calib_io

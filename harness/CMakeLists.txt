@@ -20,6 +20,8 @@ add_executable(harness
   calibration_export_command.cpp
   plan_command.cpp
   run_command.cpp
+  compare_command.cpp
+  runs_command.cpp
 )
 target_include_directories(harness PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(harness PRIVATE

@@ -36,6 +36,8 @@ void add_doctor_command(CLI::App& app, CommandRegistry& registry);
 void add_characterize_command(CLI::App& app, CommandRegistry& registry);
 void add_sim_command(CLI::App& app, CommandRegistry& registry);
 void add_plan_command(CLI::App& app, CommandRegistry& registry);
+void add_compare_command(CLI::App& app, CommandRegistry& registry);
+void add_runs_command(CLI::App& app, CommandRegistry& registry);
 // run, report and export.
 void add_run_commands(CLI::App& app, CommandRegistry& registry);
 

@@ -111,6 +111,8 @@ int main(int argc, char** argv) {
   hh::cli::add_sim_command(app, registry);
   hh::cli::add_plan_command(app, registry);
   hh::cli::add_run_commands(app, registry);
+  hh::cli::add_compare_command(app, registry);
+  hh::cli::add_runs_command(app, registry);
   add_version_flags(app);
   hh::cli::refuse_empty_values(app);  // `--lat ''` is not the equator, `--live ''` not "no live view"
 

@@ -5,6 +5,8 @@
 #include <string_view>
 
 #include "common/eigen_json.hpp"
+#include "metrology/parameters.hpp"
+#include "metrology/symmetric_gauge.hpp"
 #include "reports/diagnostics_json.hpp"
 #include "reports/identity_section.hpp"
 #include "store/sim_truth.hpp"
@@ -46,7 +48,8 @@ nlohmann::json noise_json(const calib::NoiseComponents& n) {
           {"dwells", n.dwells}};
 }
 
-nlohmann::json budget_json(const metrology::Budget& b) {
+// `scored`: the calibration as it is scored (R·Kc, R·bc), for the lines' σ in the symmetric gauge; null: none.
+nlohmann::json budget_json(const metrology::Budget& b, const metrology::FitParams* scored) {
   nlohmann::json lines = nlohmann::json::array();
   const metrology::SourceFigures& total = b.lines.back().figures;
   auto share = [](const Eigen::Vector3d& part, const Eigen::Vector3d& whole) {
@@ -65,6 +68,15 @@ nlohmann::json budget_json(const metrology::Budget& b) {
     line["offset_nT"] = json_of(l.figures.offset_nT);
     line["scale_ppm"] = json_of(l.figures.scale_ppm);
     line["angle_arcsec"] = l.figures.angle_arcsec;
+    // Each line's σ of every parameter (the gauge of sigma_total_Kc): what `harness compare` needs to know which
+    // part of the total two runs on the same cage share.
+    line["sigma_Kc"] = json_of(metrology::sigma_Kc_of(l.covariance));
+    line["sigma_bc"] = json_of(metrology::sigma_bc_of(l.covariance));
+    if (scored) {
+      const metrology::Matrix12d sym = metrology::symmetric_gauge_covariance(*scored, l.covariance);
+      line["sigma_Kc_symmetric"] = json_of(metrology::sigma_Kc_of(sym));
+      line["sigma_bc_symmetric"] = json_of(metrology::sigma_bc_of(sym));
+    }
     // Each line's share of each figure's variance: what dominates (the cage, the sensor) at a glance.
     nlohmann::json s = nlohmann::json::object();
     s["offset"] = json_of(share(l.figures.offset_nT, total.offset_nT));
@@ -277,7 +289,9 @@ nlohmann::json results_json(const analysis::RunAnalysis& run) {
       if (m.budget) {
         c["sigma_total_Kc"] = json_of(m.budget->sigma_total_Kc);
         c["sigma_total_bc"] = json_of(m.budget->sigma_total_bc);
-        o["budget"][name] = budget_json(*m.budget);
+        const metrology::FitParams scored{m.alignment * m.Kc, m.alignment * m.bc};
+        const bool symmetric = m.symmetric && m.kind != Model::vector && !m.joint;
+        o["budget"][name] = budget_json(*m.budget, symmetric ? &scored : nullptr);
       } else {
         c["sigma_total_Kc"] = nullptr;
         c["sigma_total_bc"] = nullptr;

@@ -30,7 +30,8 @@ Eigen::Vector3d SimulatedCageTruth::ambient_uT(double t_s) const {
 
 CagePhysics::CagePhysics(const CageConfig& cage, const SimParameters& params, double start_s)
     : walk_(params.ambient_random_walk_uT_per_sqrt_h, start_s, params.seed * 0x9E3779B97F4A7C15ull + 17) {
-  std::mt19937_64 rng(params.seed);
+  const std::uint64_t truth_seed = params.truth_seed.value_or(params.seed);
+  std::mt19937_64 rng(truth_seed);
   std::normal_distribution<double> gauss(0.0, 1.0);
   std::uniform_real_distribution<double> phase(0.0, 2 * std::numbers::pi);
   truth_.seed = params.seed;
@@ -79,7 +80,7 @@ CagePhysics::CagePhysics(const CageConfig& cage, const SimParameters& params, do
   // The cage's own statement, when it makes one and the profile asks for it, replaces the profile's figures
   // for the matrix, the ambient and the supplies (from a generator of its own: the draws above stay as they are).
   const bool stated = params.draw_from_stated_uncertainty && cage.uncertainty && !params.true_coil_matrix_uT_per_A;
-  std::mt19937_64 statement(params.seed ^ 0x57A7EDull);
+  std::mt19937_64 statement(truth_seed ^ 0x57A7EDull);
   if (stated) {
     const CageUncertainty& u = *cage.uncertainty;
     Eigen::Matrix3d m = cage.coil_matrix_uT_per_A;

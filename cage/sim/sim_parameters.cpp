@@ -19,6 +19,7 @@ SimParameters SimParameters::exact() {
 SimParameters SimParameters::from_section(const TomlSection& s) {
   SimParameters p;
   p.seed = static_cast<std::uint64_t>(s.has("seed") ? s.integer_in("seed", 0, INT64_MAX) : 1);
+  if (s.has("truth_seed")) p.truth_seed = static_cast<std::uint64_t>(s.integer_in("truth_seed", 0, INT64_MAX));
   if (s.has("coil_matrix_error_relative"))
     p.coil_matrix_error_relative = s.number_in("coil_matrix_error_relative", 0, 0.5);
   if (s.has("true_coil_matrix_uT_per_A")) {

@@ -15,6 +15,11 @@ namespace hh::cage::sim {
 
 struct SimParameters {
   std::uint64_t seed = 1;
+  // The cage's drawn static truth (coil matrix, supplies' gain, offset and resistance, drift phases, and the
+  // draws from a stated [uncertainty]) from this seed instead of `seed` (--seed): one cage in runs of different
+  // --seed, as the same cage calibrates a sensor before and after a test. The run's events (ambient steps,
+  // mains phase, read-back errors, a tilt drawn without a statement) still follow `seed`.
+  std::optional<std::uint64_t> truth_seed;
   // True coil matrix = configured + N(0, σ) per element, σ = this × the mean |diagonal| (cross-coupling and
   // gain errors the configuration does not know). Or give the true matrix outright.
   double coil_matrix_error_relative = 0.003;

@@ -109,7 +109,11 @@ SensorPhysics::SensorPhysics(MountingParams mounting, FieldSource field, std::ui
       imperfections_(std::move(imperfections)),
       rng_(seed),
       jitter_rng_(seed * 0x9E3779B97F4A7C15ull + 5),
-      seed_(seed) {}
+      seed_(seed) {
+  mounting_.soft_iron =
+      (Eigen::Vector3d::Ones() + 1e-6 * imperfections_.shift_scale_ppm).asDiagonal() * mounting_.soft_iron;
+  mounting_.hard_iron_uT += imperfections_.shift_offset_uT;
+}
 
 Eigen::Vector3d SensorPhysics::sensed_field_uT(double t_s) const {
   Eigen::Vector3d x = mounting_.soft_iron * (mounting_.sensor_from_cage * field_(t_s)) + mounting_.hard_iron_uT;

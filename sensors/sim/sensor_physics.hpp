@@ -9,6 +9,7 @@
 // the others' draws as they were.
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -47,6 +48,10 @@ struct ChipImperfections {
   TemperatureProfile temperature;
   double flicker_corner_hz = 0;  // 0: white noise only
   double sample_jitter_s = 0;    // σ of the true sampling instant about the nominal one
+  // A change of the chip itself after its draw ([<chip>.shift]: a simulated vibration test): S's rows scaled by
+  // 1 + scale_ppm·10⁻⁶ (each sensing axis's gain) and h moved by offset_uT. The truth records the changed chip.
+  Eigen::Vector3d shift_scale_ppm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d shift_offset_uT = Eigen::Vector3d::Zero();
 };
 
 // The spread of a chip population (one chip drawn per seed: draw_chip). All σ, all off by default.
@@ -61,6 +66,9 @@ struct PopulationSpread {
   double linearity_range_uT = 200;
   double sensitivity_tempco_sigma_per_C = 0;
   double offset_tempco_sigma_uT_per_C = 0;
+  // The draw's own seed ([<chip>.population] seed): the same chip in runs of different --seed (its noise still
+  // follows --seed), as one flight unit calibrated before and after a test. Absent: drawn from --seed.
+  std::optional<std::uint64_t> seed;
   [[nodiscard]] bool any() const;
 };
 

@@ -60,7 +60,19 @@ void parse_imperfections(const TomlSection& s, ChipImperfections& i, PopulationS
       pop.sensitivity_tempco_sigma_per_C = p->number_in("sensitivity_tempco_sigma_per_C", 0.0, 0.01);
     if (p->has("board_offset_tempco_sigma_uT_per_C"))
       pop.offset_tempco_sigma_uT_per_C = p->number_in("board_offset_tempco_sigma_uT_per_C", 0.0, 10.0);
+    if (p->has("seed")) pop.seed = static_cast<std::uint64_t>(p->integer_in("seed", 0, std::int64_t{1} << 62));
     p->reject_unknown();
+  }
+  if (const auto shift = s.optional_section("shift")) {
+    if (shift->has("scale_ppm")) {
+      i.shift_scale_ppm = vector3_at(*shift, "scale_ppm");
+      if (i.shift_scale_ppm.cwiseAbs().maxCoeff() > 1e5) shift->fail("scale_ppm", "must be within ±100000 ppm");
+    }
+    if (shift->has("offset_uT")) {
+      i.shift_offset_uT = vector3_at(*shift, "offset_uT");
+      if (i.shift_offset_uT.cwiseAbs().maxCoeff() > 1000) shift->fail("offset_uT", "must be within ±1000 µT");
+    }
+    shift->reject_unknown();
   }
 }
 
@@ -160,14 +172,18 @@ void apply_seed(SensorSimConfig& config, std::uint64_t seed) {
   if (config.rm3100) {
     config.rm3100->seed = 2 * seed + 1;
     if (config.rm3100->population.any()) {
-      std::mt19937_64 rng(config.rm3100->seed ^ 0xC41B5EEDull);
+      const std::uint64_t draw =
+          config.rm3100->population.seed ? 2 * *config.rm3100->population.seed + 1 : config.rm3100->seed;
+      std::mt19937_64 rng(draw ^ 0xC41B5EEDull);
       draw_chip(config.rm3100->population, rng, config.rm3100->mounting, config.rm3100->imperfections);
     }
   }
   if (config.mmc5983) {
     config.mmc5983->seed = 2 * seed + 2;
     if (config.mmc5983->population.any()) {
-      std::mt19937_64 rng(config.mmc5983->seed ^ 0xC41B5EEDull);
+      const std::uint64_t draw =
+          config.mmc5983->population.seed ? 2 * *config.mmc5983->population.seed + 2 : config.mmc5983->seed;
+      std::mt19937_64 rng(draw ^ 0xC41B5EEDull);
       draw_chip(config.mmc5983->population, rng, config.mmc5983->mounting, config.mmc5983->imperfections);
     }
   }
