@@ -20,6 +20,7 @@ harness_add_test(test_calib
     samples_csv_test.cpp
     calibration_file_test.cpp
     csv_two_halves_test.cpp
+    run_comparison_test.cpp
   LIBS hh_calib hh_calib_io hh_common Qhull::qhullcpp)
 set_source_files_properties(coverage_test.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17")
 
