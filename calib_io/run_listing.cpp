@@ -130,22 +130,28 @@ nlohmann::json runs_json(const std::vector<ListedRun>& runs) {
   return {{"runs", std::move(list)}};
 }
 
-nlohmann::json runs_records(const std::vector<ListedRun>& runs) {
-  nlohmann::json rows = nlohmann::json::array();
+nlohmann::ordered_json runs_records(const std::vector<ListedRun>& runs) {
+  nlohmann::ordered_json rows = nlohmann::ordered_json::array();
   for (const auto& r : runs) {
     auto row = [&](const ListedSensor* s) {
-      nlohmann::json o = {{"dir", r.dir},       {"scenario", r.scenario}, {"started_utc", r.started_utc},
-                          {"status", r.status}, {"verdict", r.verdict},   {"mode", r.mode}};
+      nlohmann::ordered_json o;
+      o["dir"] = r.dir;
+      o["scenario"] = r.scenario;
+      o["started_utc"] = r.started_utc;
+      o["status"] = r.status;
+      o["verdict"] = r.verdict;
+      o["mode"] = r.mode;
       o["sensor"] = s ? s->name : "";
       o["sensor_verdict"] = s ? s->verdict : "";
       o["model"] = s ? s->model : "";
       const char* kc[] = {"Kc_xx", "Kc_yy", "Kc_zz"};
       const char* bc[] = {"bc_x_uT", "bc_y_uT", "bc_z_uT"};
-      for (int k = 0; k < 3; ++k) {
-        o[kc[k]] = s && s->Kc_diagonal ? nlohmann::json((*s->Kc_diagonal)(k)) : nlohmann::json();
-        o[bc[k]] = s && s->bc_uT ? nlohmann::json((*s->bc_uT)(k)) : nlohmann::json();
-      }
-      o["vector_U95_uT"] = s ? optional_number(s->vector_U95_uT) : nlohmann::json();
+      for (int k = 0; k < 3; ++k)
+        o[kc[k]] = s && s->Kc_diagonal ? nlohmann::ordered_json((*s->Kc_diagonal)(k)) : nlohmann::ordered_json();
+      for (int k = 0; k < 3; ++k)
+        o[bc[k]] = s && s->bc_uT ? nlohmann::ordered_json((*s->bc_uT)(k)) : nlohmann::ordered_json();
+      o["vector_U95_uT"] =
+          s && s->vector_U95_uT ? nlohmann::ordered_json(*s->vector_U95_uT) : nlohmann::ordered_json();
       rows.push_back(std::move(o));
     };
     if (r.sensors.empty()) row(nullptr);

@@ -39,7 +39,7 @@ struct ListedRun {
 // One record per run and sensor (a run without sensors: one with sensor ""), flat, for pandas and CSV: dir,
 // scenario, started_utc, status, verdict, mode, sensor, sensor_verdict, model, Kc_xx, Kc_yy, Kc_zz, bc_x_uT,
 // bc_y_uT, bc_z_uT, vector_U95_uT (null where absent).
-[[nodiscard]] nlohmann::json runs_records(const std::vector<ListedRun>& runs);
+[[nodiscard]] nlohmann::ordered_json runs_records(const std::vector<ListedRun>& runs);
 inline constexpr const char* kRunsColumns[] = {
     "dir",   "scenario", "started_utc", "status", "verdict", "mode",    "sensor",  "sensor_verdict",
     "model", "Kc_xx",    "Kc_yy",       "Kc_zz",  "bc_x_uT", "bc_y_uT", "bc_z_uT", "vector_U95_uT"};

@@ -21,7 +21,7 @@ struct RunsOptions {
   bool json = false, csv = false;
 };
 
-std::string cell(const nlohmann::json& v) {
+std::string cell(const nlohmann::ordered_json& v) {
   if (v.is_null()) return "";
   if (v.is_string()) return v.get<std::string>();
   if (v.is_number_integer()) return std::to_string(v.get<long long>());
@@ -29,7 +29,7 @@ std::string cell(const nlohmann::json& v) {
   return v.dump();
 }
 
-std::string fixed(const nlohmann::json& v, int digits) {
+std::string fixed(const nlohmann::ordered_json& v, int digits) {
   return v.is_number() ? fmt::format("{:.{}f}", v.get<double>(), digits) : std::string("-");
 }
 
@@ -40,7 +40,7 @@ int run(const RunsOptions& o) {
     fmt::print("{}\n", calib_io::runs_json(runs).dump(2));
     return exit_code::ok;
   }
-  const nlohmann::json rows = calib_io::runs_records(runs);
+  const nlohmann::ordered_json rows = calib_io::runs_records(runs);
   if (o.csv) {
     fmt::print("{}\n", fmt::join(calib_io::kRunsColumns, ","));
     for (const auto& r : rows) {

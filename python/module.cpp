@@ -20,6 +20,8 @@
 #include "calib/temperature_vector_fit.hpp"
 #include "calib/vector_fit.hpp"
 #include "calib_io/calibration_json.hpp"
+#include "calib_io/run_comparison.hpp"
+#include "calib_io/run_listing.hpp"
 #include "calib_io/samples_csv.hpp"
 #include "common/errors.hpp"
 #include "common/version.hpp"
@@ -255,4 +257,21 @@ PYBIND11_MODULE(_core, m) {
         py::arg("model") = std::string(hh::scenarios::MagneticFieldModel::default_name),
         py::arg("model_dir") = py::none(), py::arg("allow_extrapolation") = false,
         "harness field --json at one place and time, as a dict");
+  m.def(
+      "compare_json",
+      [](const std::string& run_a, const std::string& run_b, const std::string& model, double fail_p) {
+        py::gil_scoped_release release;
+        return hh::calib_io::comparison_json(hh::calib_io::compare_runs(run_a, run_b, {model, fail_p})).dump();
+      },
+      py::arg("run_a"), py::arg("run_b"), py::arg("model") = "vector", py::arg("fail_p") = 0.01,
+      "harness compare RUN_A RUN_B --json, as JSON text");
+  m.def(
+      "runs_json",
+      [](const std::vector<std::string>& dirs, bool records) {
+        py::gil_scoped_release release;
+        const auto runs = hh::calib_io::list_runs(dirs);
+        return records ? hh::calib_io::runs_records(runs).dump() : hh::calib_io::runs_json(runs).dump();
+      },
+      py::arg("dirs"), py::arg("records") = true,
+      "harness runs DIR... (records: one per run and sensor, the CSV's rows; else --json), as JSON text");
 }

@@ -6,6 +6,8 @@
     hh.coverage(samples, cal)              # Hu et al. 2019's coverage factor of the calibrated samples
     hh.field(-34.92, -57.95, 0, "2025-08-01")   # the keys of `harness field --json`
     run = hh.open_run("runs/smoke")        # the run store's tables as pandas DataFrames, results.json parsed
+    hh.compare("runs/before", "runs/after")   # the dict of `harness compare --json`
+    pd.DataFrame(hh.runs(["runs"]))        # one record per run and sensor, newest first (`harness runs --csv`)
 
 calibrate, coverage and field run the harness's own C++ libraries (the module _core); open_run reads the
 documented run.sqlite tables (docs/file-formats.md) with sqlite3 and pandas.
@@ -20,7 +22,7 @@ from . import _core
 from ._core import CalibrationRefused
 
 __version__ = _core.__version__
-__all__ = ["calibrate", "coverage", "field", "open_run", "Run", "CalibrationRefused", "RUN_TABLES"]
+__all__ = ["calibrate", "coverage", "field", "open_run", "compare", "runs", "Run", "CalibrationRefused", "RUN_TABLES"]
 
 # The keys of the calibration JSON that are vectors or matrices: numpy arrays here, lists in the JSON.
 _ARRAY_KEYS = {"Kc", "bc", "sigma_Kc", "sigma_bc", "predicted_sigma_offset_nT", "predicted_sigma_scale_ppm",
@@ -159,6 +161,23 @@ class Run:
     def __repr__(self):
         counts = ", ".join(f"{name} {len(frame)}" for name, frame in self.tables.items())
         return f"Run({self.directory!r}: {counts})"
+
+
+def compare(run_a, run_b, model="vector", fail_p=0.01):
+    """Two runs' calibrations compared, exactly as `harness compare RUN_A RUN_B --json` (docs/compare.md): a dict
+    {"sensors": {NAME: {"model", "verdict", "chi2", "dof", "chi2_p", "largest", "parameters": [...]}}, ...}.
+    A sensor's verdict is "changed" when its chi2 p-value is below fail_p. Raises ValueError naming the path or
+    key for a missing run, results.json or model, or no sensor in both."""
+    return json.loads(_core.compare_json(os.fspath(run_a), os.fspath(run_b), model, float(fail_p)))
+
+
+def runs(dirs=".", records=True):
+    """The runs under the directories, newest first, as `harness runs`: with records=True a list of flat dicts,
+    one per run and sensor (the columns of `harness runs --csv`; pandas.DataFrame(hh.runs(...)) makes a table),
+    else the dict of `harness runs --json`. Raises ValueError naming a directory that does not exist."""
+    if isinstance(dirs, (str, os.PathLike)):
+        dirs = [dirs]
+    return json.loads(_core.runs_json([os.fspath(d) for d in dirs], bool(records)))
 
 
 def open_run(directory):

@@ -2,6 +2,8 @@
 // calib_io's run comparison and run listing on results.json documents written here: the σ of each change from
 // the two totals with the common cage lines counted once (same cage hash) or not, the χ² and verdict, the
 // largest change named, the listing's order and fields, and bad inputs naming the path or key.
+#include "calib_io/run_comparison.hpp"
+
 #include <cmath>
 #include <filesystem>
 #include <string>
@@ -9,7 +11,6 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "calib_io/run_comparison.hpp"
 #include "calib_io/run_listing.hpp"
 #include "common/errors.hpp"
 #include "run_process.hpp"
@@ -20,9 +21,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-nlohmann::json matrix(double diag, double off) {
-  return {{diag, off, off}, {off, diag, off}, {off, off, diag}};
-}
+nlohmann::json matrix(double diag, double off) { return {{diag, off, off}, {off, diag, off}, {off, off, diag}}; }
 
 struct RunSpec {
   double Kc_xx = 1.01;
@@ -56,25 +55,24 @@ std::string run_dir(const TempDir& tmp, const std::string& name, const RunSpec& 
     }
     return l;
   };
-  nlohmann::json j = {
-      {"schema", "helmholtz-harness-results/3"},
-      {"run",
-       {{"status", "complete"},
-        {"verdict", s.verdict},
-        {"scenario", "smoke"},
-        {"started_utc", s.started},
-        {"mode", "sim"},
-        {"cage_sha256", s.cage_sha256}}},
-      {"sensors",
-       {{"rm3100",
-         {{"verdict", s.verdict},
-          {"accuracy_claim_model", "vector"},
-          {"calibration", {{"vector", vector}, {"diagonal", {{"refused", "too few points"}}}}},
-          {"accuracy", {{"vector", {{"vector_U95_uT", 0.12}}}}},
-          {"budget",
-           {{"vector",
-             {line("noise", s.noise_Kc, s.noise_bc), line("cage_coil_matrix", s.cage_Kc, s.cage_bc),
-              line("total", tKc, tbc)}}}}}}}}};
+  nlohmann::json j = {{"schema", "helmholtz-harness-results/3"},
+                      {"run",
+                       {{"status", "complete"},
+                        {"verdict", s.verdict},
+                        {"scenario", "smoke"},
+                        {"started_utc", s.started},
+                        {"mode", "sim"},
+                        {"cage_sha256", s.cage_sha256}}},
+                      {"sensors",
+                       {{"rm3100",
+                         {{"verdict", s.verdict},
+                          {"accuracy_claim_model", "vector"},
+                          {"calibration", {{"vector", vector}, {"diagonal", {{"refused", "too few points"}}}}},
+                          {"accuracy", {{"vector", {{"vector_U95_uT", 0.12}}}}},
+                          {"budget",
+                           {{"vector",
+                             {line("noise", s.noise_Kc, s.noise_bc), line("cage_coil_matrix", s.cage_Kc, s.cage_bc),
+                              line("total", tKc, tbc)}}}}}}}}};
   tmp.write(name + "/results.json", j.dump());
   return dir.string();
 }
@@ -162,7 +160,8 @@ TEST_CASE("compare: bad inputs name the path or key", "[calib_io][compare]") {
   TempDir tmp;
   const std::string a = run_dir(tmp, "a", {});
   using hh::calib_io::compare_runs;
-  CHECK_THROWS_WITH(compare_runs(a, tmp.path() + "/missing", {}), Contains("missing") && Contains("no such directory"));
+  CHECK_THROWS_WITH(compare_runs(a, tmp.path() + "/missing", {}),
+                    Contains("missing") && Contains("no such directory"));
   fs::create_directories(tmp.path() + "/empty");
   CHECK_THROWS_WITH(compare_runs(a, tmp.path() + "/empty", {}), Contains("empty/results.json"));
   hh::calib_io::CompareOptions o;

@@ -8,7 +8,9 @@ PYTHONPATH=build/python):
   CalibrationRefused;
 - coverage reproduces the calibration's coverage factor; field agrees with `harness field --json`;
 - open_run reads a simulated smoke run: each frame has the documented columns (those of run.sqlite) and the
-  row counts of the store and of results.json.
+  row counts of the store and of results.json;
+- compare and runs return the dicts of `harness compare --json` and `harness runs --json` / the rows of
+  `harness runs --csv`, and raise ValueError naming the path or key.
 
     python_module_test.py HARNESS SOURCE_DIR WORK_DIR
 """
@@ -225,6 +227,43 @@ for bad, call, says in [
         check(says in str(e), f"{bad}: ValueError naming {says!r} ({e})")
     except Exception as e:  # noqa: BLE001 - the defect: any other type
         check(False, f"{bad}: {type(e).__module__}.{type(e).__name__} instead of ValueError ({e})")
+
+# compare and runs: the dicts of `harness compare --json` and `harness runs --json`/`--csv`, on two simulated
+# runs of one chip in one cage (the ideal profile with its cage's truth fixed by [cage] truth_seed).
+ideal = open(os.path.join(source_dir, "scenarios", "sim", "ideal.toml"), encoding="utf-8").read()
+same_cage = os.path.join(work, "same-cage.toml")
+with open(same_cage, "w", encoding="utf-8") as f:
+    f.write(ideal.replace("[cage]\n", "[cage]\ntruth_seed = 7\n", 1))
+programme = os.path.join(work, "programme")
+for name, seed in (("before", "1"), ("after", "2")):
+    subprocess.run([harness, "run", os.path.join(source_dir, "scenarios", "smoke.toml"), "--sim", "--sim-config",
+                    same_cage, "--seed", seed, "--out", os.path.join(programme, name), "--quiet"], check=True,
+                   stdout=subprocess.DEVNULL)
+before, after = os.path.join(programme, "before"), os.path.join(programme, "after")
+cli = subprocess.run([harness, "compare", before, after, "--json"], capture_output=True, text=True)
+check(cli.returncode == 0, f"harness compare of one chip twice: exit 0 ({cli.returncode}: {cli.stderr})")
+py_compare = hh.compare(before, after)
+check(py_compare == json.loads(cli.stdout), "compare() is the dict of harness compare --json")
+check(set(py_compare["sensors"]) == {"rm3100", "mmc5983"}, "compare(): both sensors")
+check(all(s["verdict"] == "unchanged" for s in py_compare["sensors"].values()), "compare(): unchanged")
+records = hh.runs([programme])
+csv_text = subprocess.run([harness, "runs", programme, "--csv"], capture_output=True, text=True, check=True).stdout
+header = csv_text.splitlines()[0].split(",")
+check(len(records) == 4 and all(list(r) == header for r in records),
+      f"runs(): one record per run and sensor with the CSV's columns ({len(records)} records)")
+check(records[0]["started_utc"] >= records[-1]["started_utc"], "runs(): newest first")
+check(hh.runs(programme, records=False) == json.loads(
+    subprocess.run([harness, "runs", programme, "--json"], capture_output=True, text=True, check=True).stdout),
+    "runs(records=False) is the dict of harness runs --json")
+for bad, call, says in [
+        ("compare with a missing run", lambda: hh.compare(before, os.path.join(work, "nowhere")), "nowhere"),
+        ("compare with an absent model", lambda: hh.compare(before, after, model="joint"), "joint"),
+        ("runs of a missing directory", lambda: hh.runs(os.path.join(work, "nowhere")), "nowhere")]:
+    try:
+        call()
+        check(False, f"{bad}: no error")
+    except ValueError as e:
+        check(says in str(e), f"{bad}: ValueError naming {says!r} ({e})")
 
 print(f"{checks} checks, {len(failures)} failure(s)")
 sys.exit(1 if failures else 0)
