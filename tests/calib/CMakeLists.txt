@@ -34,6 +34,7 @@ harness_add_cli_test(test_calib_cli
     disturbance_cli_test.cpp
     hostile_input_cli_test.cpp
     c_header_injection_cli_test.cpp
+    compare_cli_test.cpp
   LIBS hh_calib hh_common fmt::fmt nlohmann_json::nlohmann_json)
 
 # The independent implementations: the equations of Hu et al. 2019 in numpy, the coverage with scipy's ConvexHull.

@@ -12,10 +12,24 @@
 namespace {
 
 const std::vector<std::vector<std::string>> kLeafCommands = {
-    {"run"},         {"report"},          {"export"},          {"calibrate"},           {"field"},
-    {"orbit"},       {"sensors", "list"}, {"sensors", "read"}, {"sensors", "selftest"}, {"cage", "status"},
-    {"cage", "set"}, {"cage", "off"},     {"doctor"},          {"characterize"},        {"sim"},
+    {"run"},
+    {"report"},
+    {"export"},
+    {"calibrate"},
+    {"field"},
+    {"orbit"},
+    {"sensors", "list"},
+    {"sensors", "read"},
+    {"sensors", "selftest"},
+    {"cage", "status"},
+    {"cage", "set"},
+    {"cage", "off"},
+    {"doctor"},
+    {"characterize"},
+    {"sim"},
     {"plan"},
+    {"compare"},
+    {"runs"},
 };
 
 hh::test::ProcessResult harness(const std::vector<std::string>& args) { return hh::test::run_harness(args); }
