@@ -52,6 +52,14 @@ def compare(harness, a, b, fail_p):
     return json.loads(p.stdout)
 
 
+def z_without_common(j_a, j_b, sensor, name="Kc_xx"):
+    """z of one parameter with each run's total sigma counted whole (no common lines)."""
+    ra = json.load(open(os.path.join(j_a, "results.json")))["sensors"][sensor]["calibration"]["vector"]
+    rb = json.load(open(os.path.join(j_b, "results.json")))["sensors"][sensor]["calibration"]["vector"]
+    r, c = "xyz".index(name[3]), "xyz".index(name[4])
+    return (rb["Kc"][r][c] - ra["Kc"][r][c]) / math.hypot(ra["sigma_total_Kc"][r][c], rb["sigma_total_Kc"][r][c])
+
+
 def chi2_without_common(j_a, j_b, sensor):
     """The unchanged pair's chi2 with each run's total sigma counted whole (no common lines)."""
     ra = json.load(open(os.path.join(j_a, "results.json")))["sensors"][sensor]["calibration"]["vector"]
@@ -87,6 +95,7 @@ def main():
     harness = os.path.join(a.build, "bin", "harness")
     unchanged = {"rm3100": [], "mmc5983": []}
     shifted = []
+    shifted_whole = []
     whole = {"rm3100": [], "mmc5983": []}
     with tempfile.TemporaryDirectory() as tmp:
         same, shift = configs(tmp, a.shift_ppm)
@@ -101,6 +110,7 @@ def main():
                 unchanged[name].append(u["sensors"][name])
                 whole[name].append(chi2_without_common(d[0], d[1], name))
             shifted.append(compare(harness, d[0], d[2], a.fail_p)["sensors"]["rm3100"])
+            shifted_whole.append(z_without_common(d[0], d[2], "rm3100"))
             for k in d:
                 subprocess.run(["rm", "-rf", k], check=True)
     n = a.pairs
@@ -109,10 +119,12 @@ def main():
     for name, s in unchanged.items():
         passed = sum(1 for x in s if x["verdict"] == "unchanged")
         m, sd = mean_sd([x["chi2"] for x in s])
-        zs = [p["z"] for x in s for p in x["parameters"]]
+        zk = [p["z"] for x in s for p in x["parameters"] if p["name"].startswith("Kc")]
+        zb = [p["z"] for x in s for p in x["parameters"] if p["name"].startswith("bc")]
         wm, wsd = mean_sd(whole[name])
         print(f"  {name} unchanged: passes {rate(passed, n)}; chi2 (dof {s[0]['dof']}) mean {m:.2f} sd {sd:.2f}; "
-              f"RMS z {math.sqrt(sum(z * z for z in zs) / len(zs)):.3f}; without the common lines chi2 mean "
+              f"RMS z Kc {math.sqrt(sum(z * z for z in zk) / len(zk)):.3f}, bc "
+              f"{math.sqrt(sum(z * z for z in zb) / len(zb)):.3f}; without the common lines chi2 mean "
               f"{wm:.3f} sd {wsd:.3f}")
     found = sum(1 for x in shifted if x["verdict"] == "changed")
     largest = sum(1 for x in shifted if x["largest"][0] == "Kc_xx")
@@ -122,7 +134,7 @@ def main():
                        for x in shifted])
     print(f"  rm3100 shifted {a.shift_ppm:g} ppm (x): found {rate(found, n)}; Kc_xx named largest "
           f"{rate(largest, n)}; z(Kc_xx) mean {zm:.2f} sd {zsd:.2f}; measured shift -dKc_xx/Kc_xx "
-          f"{pm:.0f} ± {psd:.0f} ppm (sd)")
+          f"{pm:.0f} ± {psd:.0f} ppm (sd); without the common lines z(Kc_xx) mean {mean_sd(shifted_whole)[0]:.3f}")
 
 
 if __name__ == "__main__":

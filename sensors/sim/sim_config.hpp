@@ -16,8 +16,8 @@
 //              temperature_swing_period_s, flicker_corner_hz, sample_jitter_s, and a [<chip>.population]
 //              table: sensitivity_sigma_relative, cross_axis_sigma, nonorthogonality_sigma_deg,
 //              mounting_sigma_deg, hard_iron_mean_uT, hard_iron_sigma_uT, linearity_fraction,
-//              linearity_range_uT, sensitivity_tempco_sigma_per_C, board_offset_tempco_sigma_uT_per_C
-//              (docs/simulation.md gives each one's unit and meaning)
+//              linearity_range_uT, sensitivity_tempco_sigma_per_C, board_offset_tempco_sigma_uT_per_C, seed;
+//              a [<chip>.shift] table: scale_ppm, offset_uT (docs/simulation.md gives each one's unit and meaning)
 //   [field]    mode ("fixed" | "rotating"), fixed_uT, magnitude_uT, period_s, turns
 // fault is one of none, nack, bus_stuck, drdy_never, frozen, saturation (and bist_fail for the RM3100,
 // temperature_stuck for the MMC5983MA).
