@@ -228,3 +228,33 @@ TEST_CASE("New effects leave the default simulation's draws as they were", "[cag
   CHECK(a.truth().ambient_steps.empty());
   CHECK_FALSE(b.truth().ambient_steps.empty());
 }
+
+TEST_CASE("truth_seed: one cage's truth whatever --seed; the run's events still follow --seed",
+          "[cage][sim][physics]") {
+  const hh::cage::CageConfig cage = hh::cage::sim::default_cage_config();
+  SimParameters p;
+  p.ambient_step_rate_per_h = 5;
+  p.ambient_step_uT = 0.05;
+  p.truth_seed = 7;
+  SimParameters q = p;
+  p.seed = 1;
+  q.seed = 2;
+  const CagePhysics a(cage, p, 0.0), b(cage, q, 0.0);
+  CHECK(a.truth().coil_matrix_uT_per_A == b.truth().coil_matrix_uT_per_A);
+  for (std::size_t i = 0; i < 3; ++i) CHECK(a.truth().supplies[i].gain == b.truth().supplies[i].gain);
+  CHECK(a.truth().ambient_steps.size() + b.truth().ambient_steps.size() > 0);
+  const bool same_steps =
+      a.truth().ambient_steps.size() == b.truth().ambient_steps.size() &&
+      (a.truth().ambient_steps.empty() || a.truth().ambient_steps.front().t_s == b.truth().ambient_steps.front().t_s);
+  CHECK_FALSE(same_steps);
+  // Without it, each seed draws its own cage; with truth_seed = seed, exactly the seed's cage.
+  SimParameters r = p, s = q;
+  r.truth_seed.reset();
+  s.truth_seed.reset();
+  CHECK(CagePhysics(cage, r, 0.0).truth().coil_matrix_uT_per_A !=
+        CagePhysics(cage, s, 0.0).truth().coil_matrix_uT_per_A);
+  SimParameters t = r;
+  t.truth_seed = r.seed;
+  CHECK(CagePhysics(cage, t, 0.0).truth().coil_matrix_uT_per_A ==
+        CagePhysics(cage, r, 0.0).truth().coil_matrix_uT_per_A);
+}

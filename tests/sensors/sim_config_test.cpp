@@ -166,3 +166,38 @@ TEST_CASE("Truth records serialise", "[sim-config][truth]") {
   CHECK(k["bridge_offset_uT"][0].get<double>() == Approx(420 / 163.84));
   CHECK(k.contains("temperature_C"));
 }
+
+TEST_CASE("Sim config: [<chip>.shift] changes the chip's gains and hard iron; out of range refused",
+          "[sim-config][shift]") {
+  const SensorSimConfig c = parse("[rm3100.shift]\nscale_ppm = [200, 0, -50]\noffset_uT = [0.1, 0, 0]\n");
+  CHECK(c.rm3100->imperfections.shift_scale_ppm.isApprox(Eigen::Vector3d(200, 0, -50)));
+  CHECK(c.rm3100->imperfections.shift_offset_uT.isApprox(Eigen::Vector3d(0.1, 0, 0)));
+  CHECK(c.mmc5983->imperfections.shift_scale_ppm.isZero());
+  // The physics applies it to the configured chip: S's rows scaled, h moved; the truth records the changed chip.
+  const auto& m = c.rm3100->mounting;
+  const SensorPhysics shifted(m, fixed_field({10, 20, 30}), 1, c.rm3100->imperfections);
+  const SensorPhysics plain(m, fixed_field({10, 20, 30}), 1, {});
+  const ChipTruth ts = shifted.truth(SensorKind::rm3100, 0x20, 1, {}, {});
+  const ChipTruth tp = plain.truth(SensorKind::rm3100, 0x20, 1, {}, {});
+  CHECK(ts.soft_iron.row(0).isApprox(tp.soft_iron.row(0) * (1 + 200e-6), 1e-15));
+  CHECK(ts.soft_iron.row(1).isApprox(tp.soft_iron.row(1), 1e-15));
+  CHECK(ts.soft_iron.row(2).isApprox(tp.soft_iron.row(2) * (1 - 50e-6), 1e-15));
+  CHECK((ts.hard_iron_uT - tp.hard_iron_uT).isApprox(Eigen::Vector3d(0.1, 0, 0)));
+  CHECK_THROWS_WITH(parse("[rm3100.shift]\nscale_ppm = [2e5, 0, 0]\n"), Catch::Contains("scale_ppm"));
+  CHECK_THROWS_WITH(parse("[mmc5983.shift]\noffset_uT = [0, 0, 5000]\n"), Catch::Contains("offset_uT"));
+  CHECK_THROWS_WITH(parse("[rm3100.shift]\nscale = [1, 0, 0]\n"), Catch::Contains("scale"));
+}
+
+TEST_CASE("Sim config: a population's own seed draws the same chip whatever --seed", "[sim-config][shift]") {
+  SensorSimConfig base = parse("[rm3100.population]\nsensitivity_sigma_relative = 0.02\nseed = 5\n");
+  REQUIRE(base.rm3100->population.seed);
+  SensorSimConfig a = base, b = base, unseeded = parse("[rm3100.population]\nsensitivity_sigma_relative = 0.02\n");
+  SensorSimConfig unseeded_b = unseeded;
+  apply_seed(a, 1);
+  apply_seed(b, 2);
+  apply_seed(unseeded, 1);
+  apply_seed(unseeded_b, 2);
+  CHECK(a.rm3100->mounting.soft_iron == b.rm3100->mounting.soft_iron);
+  CHECK(a.rm3100->seed != b.rm3100->seed);  // the noise still follows --seed
+  CHECK(unseeded.rm3100->mounting.soft_iron != unseeded_b.rm3100->mounting.soft_iron);
+}
