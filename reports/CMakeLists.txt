@@ -24,5 +24,5 @@ add_library(hh_reports STATIC
   verdict_banner.cpp
   write_reports.cpp)
 target_include_directories(hh_reports PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(hh_reports PUBLIC hh_analysis nlohmann_json::nlohmann_json PRIVATE fmt::fmt)
+target_link_libraries(hh_reports PUBLIC hh_analysis hh_metrology nlohmann_json::nlohmann_json PRIVATE fmt::fmt)
 harness_warnings(hh_reports)
