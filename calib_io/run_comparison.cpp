@@ -87,6 +87,8 @@ SensorComparison compare_sensor(LoadedCalibration a, LoadedCalibration b, const 
   if (share)
     for (const char* l : kCommonCageLines) s.common_lines.emplace_back(l);
   for (int i = 0; i < 12; ++i) {
+    // The symmetric gauge's Kc is symmetric: its lower triangle repeats the upper one and is no parameter.
+    if (s.symmetric_gauge && i < 9 && i / 3 > i % 3) continue;
     ParameterChange c;
     if (i < 9) {
       c.name = fmt::format("Kc_{}{}", kAxes[i / 3], kAxes[i % 3]);

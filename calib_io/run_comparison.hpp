@@ -29,7 +29,7 @@ struct SensorComparison {
   std::string sensor;
   std::string model;
   bool symmetric_gauge = false;
-  std::vector<ParameterChange> parameters;  // 9 Kc (row-major), then 3 bc
+  std::vector<ParameterChange> parameters;  // 9 Kc (row-major; the symmetric gauge's upper triangle: 6), then 3 bc
   double chi2 = 0;
   int dof = 0;
   double chi2_p = 1;

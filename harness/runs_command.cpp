@@ -50,10 +50,10 @@ int run(const RunsOptions& o) {
     }
     return exit_code::ok;
   }
-  fmt::print("{:<20} {:<12} {:<10} {:<13} {:<8} {:<10} {:<8} {:>27} {:>24} {:>7}  {}\n", "started_utc", "scenario",
+  fmt::print("{:<24} {:<12} {:<10} {:<13} {:<8} {:<10} {:<8} {:>27} {:>24} {:>7}  {}\n", "started_utc", "scenario",
              "status", "verdict", "sensor", "s.verdict", "model", "Kc diagonal", "bc (uT)", "U95 uT", "dir");
   for (const auto& r : rows)
-    fmt::print("{:<20} {:<12} {:<10} {:<13} {:<8} {:<10} {:<8} {:>27} {:>24} {:>7}  {}\n", cell(r["started_utc"]),
+    fmt::print("{:<24} {:<12} {:<10} {:<13} {:<8} {:<10} {:<8} {:>27} {:>24} {:>7}  {}\n", cell(r["started_utc"]),
                cell(r["scenario"]), cell(r["status"]), cell(r["verdict"]), cell(r["sensor"]),
                cell(r["sensor_verdict"]), cell(r["model"]),
                fmt::format("{} {} {}", fixed(r["Kc_xx"], 6), fixed(r["Kc_yy"], 6), fixed(r["Kc_zz"], 6)),

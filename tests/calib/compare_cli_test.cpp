@@ -210,3 +210,19 @@ TEST_CASE("harness runs: every run under a directory, newest first, as a table, 
   CHECK(bad.exit_code == 2);
   CHECK_THAT(bad.err, Contains("nowhere"));
 }
+
+TEST_CASE("harness compare --model known_magnitude: the symmetric gauge's six Kc entries and bc",
+          "[calib][compare][cli]") {
+  const auto& p = programme();
+  const auto r = run_harness({"compare", p.a, p.c, "--model", "known_magnitude", "--json"});
+  INFO(r.err);
+  REQUIRE(r.exit_code == 5);
+  const auto j = nlohmann::json::parse(r.out);
+  const auto& rm = j.at("sensors").at("rm3100");
+  CHECK(rm.at("symmetric_gauge") == true);
+  CHECK(rm.at("dof") == 9);
+  CHECK(rm.at("parameters").size() == 9);
+  CHECK(rm.at("largest")[0] == "Kc_xx");
+  CHECK(rm.at("verdict") == "changed");
+  CHECK(j.at("sensors").at("mmc5983").at("verdict") == "unchanged");
+}
