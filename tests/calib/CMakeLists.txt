@@ -20,6 +20,7 @@ harness_add_test(test_calib
     samples_csv_test.cpp
     calibration_file_test.cpp
     csv_two_halves_test.cpp
+    run_comparison_test.cpp
   LIBS hh_calib hh_calib_io hh_common Qhull::qhullcpp)
 set_source_files_properties(coverage_test.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17")
 
@@ -33,6 +34,7 @@ harness_add_cli_test(test_calib_cli
     disturbance_cli_test.cpp
     hostile_input_cli_test.cpp
     c_header_injection_cli_test.cpp
+    compare_cli_test.cpp
   LIBS hh_calib hh_common fmt::fmt nlohmann_json::nlohmann_json)
 
 # The independent implementations: the equations of Hu et al. 2019 in numpy, the coverage with scipy's ConvexHull.
