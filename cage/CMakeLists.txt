@@ -10,6 +10,7 @@ add_library(hh_cage STATIC
   cage_status.cpp
   characterization.cpp
   characterization_check.cpp
+  command_channel.cpp
   current_plan.cpp
   force_off.cpp
   ramp.cpp

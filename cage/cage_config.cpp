@@ -2,6 +2,7 @@
 #include "cage/cage_config.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <set>
 #include <stdexcept>
@@ -12,6 +13,7 @@
 #include <fmt/format.h>
 
 #include "cage/ramp.hpp"
+#include "common/echo.hpp"
 #include "common/eigen_toml.hpp"
 #include "common/errors.hpp"
 
@@ -95,9 +97,17 @@ std::array<int, 2> relay_pair(const TomlSection& s, std::string_view key) {
   return out;
 }
 
-AxisConfig parse_axis(const TomlSection& axes, int index, const CageLimits& limits) {
-  const char* name = axis_names[static_cast<std::size_t>(index)];
-  const TomlSection s = axes.section(name);
+// What tells a coil axis from an auxiliary channel's supply when its table is read.
+struct SupplyKeys {
+  std::string label;       // "axis x", "auxiliary channel mtq_x": in messages
+  const char* resistance;  // the load's resistance key
+  const char* inductance;
+  bool own_current_limit;  // max_current_A required (an auxiliary load's rating), not [limits]'
+};
+
+// The keys an axis and an auxiliary channel share; the caller reads its own and rejects unknown ones.
+AxisConfig parse_supply(const TomlSection& s, const std::string& name, int index, const CageLimits& limits,
+                        const SupplyKeys& k) {
   AxisConfig a;
   a.index = index;
   a.name = name;
@@ -139,14 +149,19 @@ AxisConfig parse_axis(const TomlSection& axes, int index, const CageLimits& limi
       if (s.has(key)) s.fail(key, "only for polarity = \"relay\"");
   }
 
-  a.coil_resistance_ohm = s.positive_number("coil_resistance_ohm");
-  if (s.has("coil_inductance_H")) a.coil_inductance_H = s.positive_number("coil_inductance_H");
+  a.coil_resistance_ohm = s.positive_number(k.resistance);
+  if (s.has(k.inductance)) a.coil_inductance_H = s.positive_number(k.inductance);
 
-  a.max_current_A = limits.max_current_A;
-  a.where_max_current = limits.where.at("max_current_A");
-  if (s.has("max_current_A")) {
+  if (k.own_current_limit) {
     a.max_current_A = s.positive_number("max_current_A");
     a.where_max_current = s.where("max_current_A");
+  } else {
+    a.max_current_A = limits.max_current_A;
+    a.where_max_current = limits.where.at("max_current_A");
+    if (s.has("max_current_A")) {
+      a.max_current_A = s.positive_number("max_current_A");
+      a.where_max_current = s.where("max_current_A");
+    }
   }
   a.max_voltage_V = limits.max_voltage_V;
   a.where_max_voltage = limits.where.at("max_voltage_V");
@@ -155,20 +170,102 @@ AxisConfig parse_axis(const TomlSection& axes, int index, const CageLimits& limi
     a.where_max_voltage = s.where("max_voltage_V");
   }
   if (a.max_current_A > a.profile.max_current_A)
-    throw InputError(fmt::format("{}: max_current_A = {} A for axis {} exceeds the {} rating of {} A",
-                                 a.where_max_current, a.max_current_A, name, a.profile.name,
-                                 a.profile.max_current_A));
+    throw InputError(fmt::format("{}: max_current_A = {} A for {} exceeds the {} rating of {} A", a.where_max_current,
+                                 a.max_current_A, k.label, a.profile.name, a.profile.max_current_A));
   if (a.max_voltage_V > a.profile.max_voltage_V)
-    throw InputError(fmt::format("{}: max_voltage_V = {} V for axis {} exceeds the {} rating of {} V",
-                                 a.where_max_voltage, a.max_voltage_V, name, a.profile.name,
-                                 a.profile.max_voltage_V));
+    throw InputError(fmt::format("{}: max_voltage_V = {} V for {} exceeds the {} rating of {} V", a.where_max_voltage,
+                                 a.max_voltage_V, k.label, a.profile.name, a.profile.max_voltage_V));
   if (a.max_current_A < 10 * a.profile.current_step_A())
-    throw InputError(fmt::format("{}: max_current_A = {} A for axis {} is below 10 steps of the supply ({} A)",
-                                 a.where_max_current, a.max_current_A, name, a.profile.current_step_A()));
+    throw InputError(fmt::format("{}: max_current_A = {} A for {} is below 10 steps of the supply ({} A)",
+                                 a.where_max_current, a.max_current_A, k.label, a.profile.current_step_A()));
   a.min_query_interval_s = a.profile.min_query_interval_s;
   if (s.has("min_query_interval_s")) a.min_query_interval_s = s.number_in("min_query_interval_s", 0, 10);
+  return a;
+}
+
+AxisConfig parse_axis(const TomlSection& axes, int index, const CageLimits& limits) {
+  const char* name = axis_names[static_cast<std::size_t>(index)];
+  const TomlSection s = axes.section(name);
+  AxisConfig a = parse_supply(s, name, index, limits,
+                              {fmt::format("axis {}", name), "coil_resistance_ohm", "coil_inductance_H", false});
   s.reject_unknown();
   return a;
+}
+
+bool is_channel_name(std::string_view name) {
+  if (name.empty() || name.size() > 32 || !std::isalpha(static_cast<unsigned char>(name.front()))) return false;
+  return std::all_of(name.begin(), name.end(),
+                     [](char ch) { return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_'; });
+}
+
+// `command`, `safe_command`, `timeout_s`, `max_current_A`: a channel the ground-support equipment drives.
+CommandChannelConfig parse_command_channel(const TomlSection& s) {
+  for (const char* key : {"connection", "profile", "polarity", "load_resistance_ohm", "max_slew_A_per_s"})
+    if (s.has(key))
+      s.fail(key,
+             "not for a channel driven by a command (a channel has a supply's connection or a command, not both)");
+  CommandChannelConfig c;
+  c.command = s.string("command");
+  c.where_command = s.where("command");
+  if (c.command.find("{level}") == std::string::npos)
+    s.fail("command", "must hold {level}, where the current in A is substituted");
+  c.safe_command = s.string("safe_command");
+  c.where_safe_command = s.where("safe_command");
+  if (c.safe_command.find_first_not_of(" \t") == std::string::npos) s.fail("safe_command", "is empty");
+  if (c.safe_command.find("{level}") != std::string::npos)
+    s.fail("safe_command", "takes no {level}: it switches the load off");
+  if (s.has("timeout_s")) c.timeout_s = s.number_in("timeout_s", 0.1, 600);
+  c.max_current_A = s.positive_number("max_current_A");
+  c.where_max_current = s.where("max_current_A");
+  return c;
+}
+
+AuxiliaryConfig parse_auxiliary(const TomlSection& table, const std::string& name, const CageLimits& limits) {
+  const TomlSection s = table.section(name);
+  AuxiliaryConfig x;
+  x.name = name;
+  x.driver = s.has("command") ? AuxiliaryDriver::command : AuxiliaryDriver::modbus_supply;
+  x.where = s.where(x.driver == AuxiliaryDriver::command ? "command" : "connection");
+  if (!is_channel_name(name))
+    throw InputError(
+        fmt::format("{}: auxiliary channel {}: a channel name is a letter, then letters, digits or '_', at "
+                    "most 32 characters (it names the samples' current columns)",
+                    x.where, echo(name)));
+  if (x.driver == AuxiliaryDriver::command) {
+    x.command = parse_command_channel(s);
+    s.reject_unknown();
+    return x;
+  }
+  for (const char* key : {"safe_command", "timeout_s"})
+    if (s.has(key)) s.fail(key, "only for a channel driven by a command");
+  x.supply =
+      parse_supply(s, name, -1, limits,
+                   {fmt::format("auxiliary channel {}", name), "load_resistance_ohm", "load_inductance_H", true});
+  x.max_slew_A_per_s = limits.max_slew_A_per_s;
+  x.where_slew = limits.where.at("max_slew_A_per_s");
+  if (s.has("max_slew_A_per_s")) {
+    x.max_slew_A_per_s = s.positive_number("max_slew_A_per_s");
+    x.where_slew = s.where("max_slew_A_per_s");
+    if (x.max_slew_A_per_s > limits.max_slew_A_per_s)
+      s.fail("max_slew_A_per_s",
+             fmt::format("must be at most [limits]' max_slew_A_per_s ({} A/s)", limits.max_slew_A_per_s));
+  }
+  // The ramp's stride (cage/ramp.hpp) must move at least one register step within the slew limit.
+  const double interval = std::max(0.05, x.supply.min_query_interval_s);
+  const double step = x.supply.profile.current_step_A();
+  if (x.max_slew_A_per_s * interval < step * (1 - 1e-9))
+    throw InputError(
+        fmt::format("{}: max_slew_A_per_s = {} A/s for auxiliary channel {} moves {:.3g} A per ramp step "
+                    "of {} s, less than one current step of its supply {} ({} A); give at least {:.4g} A/s",
+                    x.where_slew, x.max_slew_A_per_s, name, x.max_slew_A_per_s * interval, interval,
+                    x.supply.profile.name, step, step / interval));
+  if (limits.settle_tolerance_A < 2 * step)
+    throw InputError(
+        fmt::format("{}: settle_tolerance_A = {} A is below 2 read-back steps of auxiliary channel {} "
+                    "({} A)",
+                    limits.where.at("settle_tolerance_A"), limits.settle_tolerance_A, name, step));
+  s.reject_unknown();
+  return x;
 }
 
 CageLimits parse_limits(const TomlSection& s) {
@@ -276,6 +373,13 @@ void resolve_model_ambient(CageConfig& config, const NedFieldSource& source) {
   }
 }
 
+const AuxiliaryConfig& CageConfig::auxiliary_channel(std::string_view channel) const {
+  for (const auto& x : auxiliary)
+    if (x.name == channel) return x;
+  throw InputError(
+      fmt::format("{}: no auxiliary channel {} (no [auxiliary.NAME] table of that name)", file, echo(channel)));
+}
+
 const RelayBoardConfig& CageConfig::relay_board(std::string_view board) const {
   for (const auto& b : relay_boards)
     if (b.name == board) return b;
@@ -311,11 +415,25 @@ CageConfig parse_cage_config(const TomlDocument& document) {
     }
   }
 
-  // Relays: every board named exists, every relay is on the board, no relay serves two axes.
+  if (const auto table = root.optional_section("auxiliary")) {
+    const auto names = table->keys();
+    if (names.size() > kMaxAuxiliaryChannels)
+      throw InputError(fmt::format("{}: [auxiliary]: {} channels, at most {}",
+                                   table->section(names.back()).where("connection"), names.size(),
+                                   kMaxAuxiliaryChannels));
+    for (const auto& name : names) c.auxiliary.push_back(parse_auxiliary(*table, name, c.limits));
+  }
+
+  // Relays: every board named exists, every relay is on the board, no relay serves two axes or channels.
+  std::vector<std::pair<const AxisConfig*, TomlSection>> relayed;
+  for (const auto& a : c.axes)
+    if (a.relays) relayed.emplace_back(&a, axes.section(a.name));
+  for (const auto& x : c.auxiliary)
+    if (x.driver == AuxiliaryDriver::modbus_supply && x.supply.relays)
+      relayed.emplace_back(&x.supply, root.section("auxiliary").section(x.name));
   std::set<std::pair<std::string, int>> used;
-  for (const auto& a : c.axes) {
-    if (!a.relays) continue;
-    const TomlSection s = axes.section(a.name);
+  for (const auto& [axis, s] : relayed) {
+    const AxisConfig& a = *axis;
     const auto board = std::find_if(c.relay_boards.begin(), c.relay_boards.end(),
                                     [&](const RelayBoardConfig& b) { return b.name == a.relays->board; });
     if (board == c.relay_boards.end())
@@ -327,7 +445,7 @@ CageConfig parse_cage_config(const TomlDocument& document) {
           s.fail(key, fmt::format("relay {} is not on board '{}' (relays 0..{})", relay, board->name,
                                   board->relay_count - 1));
         if (!used.emplace(board->name, relay).second)
-          s.fail(key, fmt::format("relay {} is already used by another axis", relay));
+          s.fail(key, fmt::format("relay {} is already used by another axis or auxiliary channel", relay));
       }
     }
   }
@@ -336,6 +454,11 @@ CageConfig parse_cage_config(const TomlDocument& document) {
   for (const auto& a : c.axes)
     if (!addresses.insert(a.endpoint.text()).second)
       axes.section(a.name).fail("connection", fmt::format("'{}' is already used by another axis", a.endpoint.text()));
+  for (const auto& x : c.auxiliary)
+    if (x.driver == AuxiliaryDriver::modbus_supply && !addresses.insert(x.supply.endpoint.text()).second)
+      root.section("auxiliary")
+          .section(x.name)
+          .fail("connection", fmt::format("'{}' is already used by another device", x.supply.endpoint.text()));
   for (const auto& b : c.relay_boards)
     if (!addresses.insert(b.endpoint.text()).second)
       throw InputError(fmt::format("{}: relay board '{}' uses the address of another device ({})", b.where, b.name,

@@ -17,6 +17,7 @@
 #include <Eigen/Core>
 
 #include "cage/cage_uncertainty.hpp"
+#include "cage/command_channel.hpp"
 #include "cage/modbus_endpoint.hpp"
 #include "cage/supply_profile.hpp"
 #include "common/toml_config.hpp"
@@ -54,6 +55,32 @@ struct AxisConfig {
   // Time the coil current needs to decay to < 1 % (5 time constants) when the supply lets go.
   [[nodiscard]] double decay_wait_s() const;
 };
+
+// An auxiliary channel, `[auxiliary.NAME]`: one of the satellite's own loads (a magnetorquer rod, a heater)
+// driven for the on-board disturbance campaign (docs/file-formats.md), either by a supply on the cage's buses or
+// by an external command (the satellite's ground-support equipment, cage/command_channel.hpp).
+// A supply is described as an axis's is — connection, profile, polarity and relays, limits — and its load's
+// resistance sets the compliance voltage. Unlike an axis it makes no cage field, so it has its own max_current_A
+// (the load's rating, no default) and may have its own slew limit.
+enum class AuxiliaryDriver { modbus_supply, command };
+
+struct AuxiliaryConfig {
+  std::string name;  // the NAME of the table: [A-Za-z][A-Za-z0-9_]*, at most 32 characters
+  AuxiliaryDriver driver = AuxiliaryDriver::modbus_supply;
+  // modbus_supply: index -1, name the channel's; coil_resistance_ohm / coil_inductance_H are the load's.
+  AxisConfig supply;
+  double max_slew_A_per_s = 0;   // the table's own, else [limits]
+  CommandChannelConfig command;  // driver command
+  std::string where;             // of the table ("cage.toml:40"), for messages
+  std::string where_slew;
+  // The load's rating, whichever drives it.
+  [[nodiscard]] double max_current_A() const {
+    return driver == AuxiliaryDriver::command ? command.max_current_A : supply.max_current_A;
+  }
+};
+
+// At most this many auxiliary channels (a calibration takes as many disturbance columns).
+inline constexpr std::size_t kMaxAuxiliaryChannels = 16;
 
 struct RelayBoardConfig {
   std::string name;
@@ -107,6 +134,7 @@ struct CageConfig {
   std::string name;
   std::array<AxisConfig, 3> axes;
   std::vector<RelayBoardConfig> relay_boards;
+  std::vector<AuxiliaryConfig> auxiliary;                          // in file order
   Eigen::Matrix3d coil_matrix_uT_per_A = Eigen::Matrix3d::Zero();  // B = C·I + ambient (cage frame)
   std::optional<Eigen::Matrix3d> coil_matrix_sigma_uT_per_A;
   std::optional<Eigen::Vector3d> given_ambient_uT;
@@ -124,6 +152,8 @@ struct CageConfig {
   // InputError for a model ambient that nobody evaluated.
   [[nodiscard]] Eigen::Vector3d ambient_uT() const;
   [[nodiscard]] const RelayBoardConfig& relay_board(std::string_view name) const;
+  // The auxiliary channel of that name; InputError naming the file when there is none.
+  [[nodiscard]] const AuxiliaryConfig& auxiliary_channel(std::string_view name) const;
 };
 
 [[nodiscard]] CageConfig load_cage_config(const std::filesystem::path& file);

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "cage/cage_lock.hpp"
+#include "cage/command_channel.hpp"
 #include "cage/modbus_bus.hpp"
 #include "cage/modbus_supply.hpp"
 #include "cage/ramp.hpp"
@@ -26,13 +27,13 @@ void emit(const EventSink& sink, Clock& clock, EventKind kind, const std::string
 // The axis as the supply really is: the configured profile unless the model register names another model of
 // the same family, whose scales are then the ones that turn registers into amps. A read failure here is left to
 // the status read that follows, which reports it.
-AxisConfig as_detected(const AxisConfig& axis, ModbusBus& bus, Clock& clock, const EventSink& sink,
-                       std::string& note) {
+AxisConfig as_detected(const AxisConfig& axis, const std::string& device, ModbusBus& bus, Clock& clock,
+                       const EventSink& sink, std::string& note) {
   AxisConfig used = axis;
   if (!axis.profile.id_register) return used;
   int code = -1;
   try {
-    code = bus.read_registers(axis.endpoint.unit, 3, *axis.profile.id_register, 1, "supply " + axis.name)[0];
+    code = bus.read_registers(axis.endpoint.unit, 3, *axis.profile.id_register, 1, device)[0];
   } catch (const std::exception&) {
     return used;
   }
@@ -40,20 +41,33 @@ AxisConfig as_detected(const AxisConfig& axis, ModbusBus& bus, Clock& clock, con
   if (!detected) {
     note = fmt::format("model register reads {}, which no profile knows: the configured {} scale used; ",
                        describe_model_code(axis.profile, code), axis.profile.name);
-    emit(sink, clock, EventKind::warning, axis.name, "supply " + axis.name + ": " + note.substr(0, note.size() - 2));
+    emit(sink, clock, EventKind::warning, axis.name, device + ": " + note.substr(0, note.size() - 2));
     return used;
   }
   if (detected->name == axis.profile.name) return used;
   note = fmt::format("the supply is a {}, not the {} of {}: its scale used (fix the profile); ",
                      describe_model_code(axis.profile, code), axis.profile.name, axis.where_profile);
-  emit(sink, clock, EventKind::warning, axis.name, "supply " + axis.name + ": " + note.substr(0, note.size() - 2));
+  emit(sink, clock, EventKind::warning, axis.name, device + ": " + note.substr(0, note.size() - 2));
   used.profile = *detected;
   return used;
 }
 
-ForceOffItem supply_off(const CageConfig& config, const AxisConfig& axis, ModbusBusPool& pool, Clock& clock,
-                        const EventSink& sink, double interval) {
-  ForceOffItem item{"supply " + axis.name, false, {}};
+ForceOffItem command_off(const AuxiliaryConfig& x) {
+  ForceOffItem item{"auxiliary " + x.name, false, {}};
+  try {
+    const ShellResult r = CommandChannel(x.name, x.command).make_safe();
+    item.ok = r.ok();
+    item.detail = r.ok() ? "safe_command ran" : "safe_command failed: " + r.describe(x.command.timeout_s);
+  } catch (const std::exception& e) {
+    item.detail = e.what();
+  }
+  return item;
+}
+
+// `device` names it ("supply x", "auxiliary mtq_x"); `slew_A_per_s` is its limit.
+ForceOffItem supply_off(const AxisConfig& axis, const std::string& device, double slew_A_per_s, ModbusBusPool& pool,
+                        Clock& clock, const EventSink& sink, double interval) {
+  ForceOffItem item{device, false, {}};
   std::shared_ptr<ModbusBus> bus;
   try {
     bus = pool.bus(axis.endpoint);
@@ -62,7 +76,7 @@ ForceOffItem supply_off(const CageConfig& config, const AxisConfig& axis, Modbus
     return item;
   }
   std::string note;
-  const AxisConfig used = as_detected(axis, *bus, clock, sink, note);
+  const AxisConfig used = as_detected(axis, device, *bus, clock, sink, note);
   ModbusSupply supply(used, bus, clock);
   SupplyReadback r;
   try {
@@ -86,7 +100,7 @@ ForceOffItem supply_off(const CageConfig& config, const AxisConfig& axis, Modbus
       // detected scale every step stays within the slew limit whatever the file said.
       double current = r.current_set_A;
       while (current != 0) {
-        const RampStep step = ramp_step(used.profile, config.limits.max_slew_A_per_s, interval, current, 0.0);
+        const RampStep step = ramp_step(used.profile, slew_A_per_s, interval, current, 0.0);
         clock.sleep_through_s(step.min_wait_s);
         supply.set_point(r.voltage_set_V, step.next_A);
         current = step.next_A;
@@ -130,7 +144,19 @@ std::vector<ForceOffItem> force_off(const CageConfig& config, Clock& clock, Even
   double decay = 0;
   for (const auto& axis : config.axes) {
     decay = std::max(decay, axis.decay_wait_s());
-    items.push_back(supply_off(config, axis, pool, clock, sink, interval));
+    items.push_back(
+        supply_off(axis, "supply " + axis.name, config.limits.max_slew_A_per_s, pool, clock, sink, interval));
+  }
+  // The satellite's own loads driven for the disturbance campaign: the same ramp down and output off.
+  // A channel the ground-support equipment drives gets its safe_command.
+  for (const auto& x : config.auxiliary) {
+    if (x.driver == AuxiliaryDriver::command) {
+      items.push_back(command_off(x));
+      continue;
+    }
+    decay = std::max(decay, x.supply.decay_wait_s());
+    items.push_back(supply_off(x.supply, "auxiliary " + x.name, x.max_slew_A_per_s, pool, clock, sink,
+                               std::max(interval, x.supply.min_query_interval_s)));
   }
   clock.sleep_through_s(decay);
   for (const auto& board_config : config.relay_boards) {
@@ -138,7 +164,12 @@ std::vector<ForceOffItem> force_off(const CageConfig& config, Clock& clock, Even
     try {
       ModbusRelayBoard board(board_config, pool.bus(board_config.endpoint));
       std::vector<int> opened;
-      for (const auto& axis : config.axes) {
+      std::vector<const AxisConfig*> relayed;
+      for (const auto& axis : config.axes) relayed.push_back(&axis);
+      for (const auto& x : config.auxiliary)
+        if (x.driver == AuxiliaryDriver::modbus_supply) relayed.push_back(&x.supply);
+      for (const AxisConfig* a : relayed) {
+        const AxisConfig& axis = *a;
         if (!axis.relays || axis.relays->board != board_config.name) continue;
         PolarityRelays relays(board, *axis.relays, axis.name);
         relays.open_all();

@@ -7,6 +7,8 @@
 // read, though, and a model other than the configured one (an RD6012 under riden-rd6006) is warned about and
 // its own scale used, so the current printed is the real one and the ramp keeps to the slew limit. When the
 // status read fails, the output-off is written anyway (blind) before the failure is reported.
+// The cage file's auxiliary channels ([auxiliary.NAME]) are switched off with the coils: a supply channel ramped
+// within its own slew limit, a command channel by its safe_command.
 #include <string>
 #include <vector>
 

@@ -19,6 +19,7 @@ add_library(hh_common STATIC
   file_text.cpp
   ipv4_address.cpp
   sha256.cpp
+  shell_command.cpp
   stop_signal.cpp
   toml_config.cpp
   time_format.cpp)

@@ -92,6 +92,10 @@ int run_sim(const SimOptions& o) {
     fmt::print("harness sim: Modbus RTU on {} (stable link {}; slaves {}, {}, {}, {}; any baud, 8N1)\n",
                sim.rtu_device(), sim.rtu_link(), cage::sim::unit_x, cage::sim::unit_y, cage::sim::unit_z,
                cage::sim::unit_relay_board);
+  for (std::size_t k = 0; k < config.auxiliary.size(); ++k)
+    fmt::print("harness sim: unit {} = auxiliary channel {} ({})\n",
+               cage::sim::unit_first_auxiliary + static_cast<int>(k), config.auxiliary[k].name,
+               config.auxiliary[k].supply.profile.name);
   for (const auto& f : faults)
     fmt::print("harness sim: fault {} on {} after {} requests\n", cage::sim::to_string(f.kind), f.target,
                f.after_requests);

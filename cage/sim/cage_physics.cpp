@@ -66,12 +66,13 @@ CagePhysics::CagePhysics(const CageConfig& cage, const SimParameters& params, do
     s.offset_A = params.supply_offset_error_A * gauss(rng);
     s.resistance_ohm = ac.coil_resistance_ohm * (1 + params.coil_resistance_error_relative * gauss(rng));
     s.inductance_H = ac.coil_inductance_H.value_or(params.coil_inductance_H);
-    AxisState& a = axes_[i];
+    AxisState a;
     a.polarity = ac.polarity;
     a.relays = ac.relays;
     a.bipolar = ac.profile.signed_current;
     a.circuit = ac.polarity == PolarityMethod::relay ? Circuit::open : Circuit::positive;
     a.history.push_back({start_s, 0, 0, s.tau_s(), false});
+    axes_.push_back(std::move(a));
   }
   // The effects the ideal simulation lacks draw from their own generator, so the draws above (and with them
   // the ideal simulation) stay as they are whatever is switched on.
@@ -131,6 +132,30 @@ CagePhysics::CagePhysics(const CageConfig& cage, const SimParameters& params, do
     s.readback_offset_A = params.readback_offset_error_A * gauss(more);
     s.ripple_phase_rad = phase(more);
   }
+  // The auxiliary supplies draw from a generator of their own: the coils' draws stay as they were without them.
+  std::mt19937_64 auxiliary(params.seed ^ 0xA0C5EEDull);
+  for (std::size_t k = 0; k < cage.auxiliary.size(); ++k) {
+    const AuxiliaryConfig& x = cage.auxiliary[k];
+    if (x.driver != AuxiliaryDriver::modbus_supply) continue;
+    SupplyTruth s;
+    s.gain = 1 + params.supply_gain_error_relative * gauss(auxiliary);
+    s.offset_A = params.supply_offset_error_A * gauss(auxiliary);
+    s.resistance_ohm = x.supply.coil_resistance_ohm * (1 + params.coil_resistance_error_relative * gauss(auxiliary));
+    s.inductance_H = x.supply.coil_inductance_H.value_or(1e-3);  // a CubeSat torquer rod's order
+    s.polarity_offset_A = params.supply_polarity_offset_error_A * gauss(auxiliary);
+    s.readback_gain = 1 + params.readback_gain_error_relative * gauss(auxiliary);
+    s.readback_offset_A = params.readback_offset_error_A * gauss(auxiliary);
+    s.ripple_phase_rad = phase(auxiliary);
+    truth_.auxiliary_supplies.push_back(s);
+    AxisState a;
+    a.polarity = x.supply.polarity;
+    a.relays = x.supply.relays;
+    a.bipolar = x.supply.profile.signed_current;
+    a.circuit = x.supply.polarity == PolarityMethod::relay ? Circuit::open : Circuit::positive;
+    a.history.push_back({start_s, 0, 0, s.tau_s(), false});
+    axes_.push_back(std::move(a));
+    auxiliary_of_supply_.push_back(static_cast<int>(k));
+  }
   int max_relay = -1;
   for (const auto& a : axes_)
     if (a.relays)
@@ -160,7 +185,7 @@ double CagePhysics::supply_disturbance_A(int axis, double t_s) const {
       break;
     }
   if (!seg->driven) return 0;
-  const SupplyTruth& s = truth_.supplies[static_cast<std::size_t>(axis)];
+  const SupplyTruth& s = supply_truth(axis);
   double d =
       truth_.supply_ripple_A * std::sin(2 * std::numbers::pi * truth_.supply_ripple_hz * t_s + s.ripple_phase_rad);
   if (truth_.supply_noise_A > 0)
@@ -192,7 +217,7 @@ void CagePhysics::log(SimEvent e) {
 
 void CagePhysics::recompute(int axis, double t_s) {
   AxisState& a = axes_[static_cast<std::size_t>(axis)];
-  const SupplyTruth& s = truth_.supplies[static_cast<std::size_t>(axis)];
+  const SupplyTruth& s = supply_truth(axis);
   const double i_now = current_at(a, t_s);
   double tau = s.tau_s();
   double target = 0;
@@ -226,6 +251,28 @@ void CagePhysics::recompute(int axis, double t_s) {
   if (a.circuit == Circuit::open) tau /= 50;  // an interrupted inductor current dies in an arc, fast
   a.history.push_back({t_s, i_now, target, tau, driven});
   while (a.history.size() > max_segments) a.history.pop_front();
+  if (axis >= first_auxiliary_supply && listener_)
+    listener_(auxiliary_of_supply_[static_cast<std::size_t>(axis - first_auxiliary_supply)], target);
+}
+
+const SupplyTruth& CagePhysics::supply_truth(int index) const {
+  if (index < first_auxiliary_supply) return truth_.supplies[static_cast<std::size_t>(index)];
+  return truth_.auxiliary_supplies[static_cast<std::size_t>(index - first_auxiliary_supply)];
+}
+
+void CagePhysics::set_auxiliary_listener(AuxiliaryListener listener) {
+  std::lock_guard lock(mutex_);
+  listener_ = std::move(listener);
+}
+
+double CagePhysics::auxiliary_current_A(int k, double t_s) const {
+  std::lock_guard lock(mutex_);
+  for (std::size_t j = 0; j < auxiliary_of_supply_.size(); ++j)
+    if (auxiliary_of_supply_[j] == k) {
+      const int index = first_auxiliary_supply + static_cast<int>(j);
+      return current_at(axes_[static_cast<std::size_t>(index)], t_s) + supply_disturbance_A(index, t_s);
+    }
+  return 0;  // a command channel's: not the simulator's
 }
 
 void CagePhysics::set_supply(int axis, double t_s, double voltage_set_V, double current_set_A, bool output) {
@@ -264,7 +311,7 @@ void CagePhysics::trip(int axis, double t_s, Protection why) {
 void CagePhysics::set_relays(double t_s, const std::vector<bool>& closed) {
   std::lock_guard lock(mutex_);
   auto at = [&](int r) { return r < static_cast<int>(closed.size()) && closed[static_cast<std::size_t>(r)]; };
-  for (std::size_t i = 0; i < 3; ++i) {
+  for (std::size_t i = 0; i < axes_.size(); ++i) {
     AxisState& a = axes_[i];
     if (!a.relays) continue;
     const bool pos = at(a.relays->positive[0]) && at(a.relays->positive[1]);
@@ -293,7 +340,7 @@ void CagePhysics::set_relays(double t_s, const std::vector<bool>& closed) {
 SupplyMeasurement CagePhysics::measure(int axis, double t_s) const {
   std::lock_guard lock(mutex_);
   const AxisState& a = axes_[static_cast<std::size_t>(axis)];
-  const SupplyTruth& s = truth_.supplies[static_cast<std::size_t>(axis)];
+  const SupplyTruth& s = supply_truth(axis);
   SupplyMeasurement m;
   m.output = a.output;
   m.protection = a.protection;

@@ -10,6 +10,7 @@
 // Modbus server thread changes the state while the sensor simulator and the campaign's truth record read the field.
 #include <array>
 #include <deque>
+#include <functional>
 #include <mutex>
 #include <optional>
 #include <random>
@@ -48,6 +49,7 @@ struct SimulatedCageTruth {
   Eigen::Vector3d ambient_drift_phase_rad = Eigen::Vector3d::Zero();
   double start_s = 0;  // Clock time the drift is measured from
   std::array<SupplyTruth, 3> supplies;
+  std::vector<SupplyTruth> auxiliary_supplies;  // the cage file's [auxiliary.NAME] supplies, in file order
   Eigen::Vector3d ambient_error_uT = Eigen::Vector3d::Zero();  // the per-seed draw (part of ambient_offset_uT)
   std::vector<SimulatedAmbientStep> ambient_steps;
   double ambient_random_walk_uT_per_sqrt_h = 0;
@@ -66,7 +68,7 @@ enum class Circuit { positive, negative, open, shorted };
 // One line of the simulator's log: set-point writes, outputs, relays, trips.
 struct SimEvent {
   double time_s = 0;
-  int axis = -1;     // 0..2, or -1 for the relay board
+  int axis = -1;     // 0..2, 3 + k for auxiliary supply k, or -1 for the relay board
   std::string what;  // "set_point", "output", "relays", "trip", "hot_switch", "short"
   double current_set_A = 0;
   double voltage_set_V = 0;
@@ -90,9 +92,25 @@ struct SupplyMeasurement {
   Protection protection = Protection::none;
 };
 
+// Supply indices: the axes 0, 1, 2, then the cage file's auxiliary supplies (3 + k for [auxiliary.NAME] k, a
+// command channel's index unused). An auxiliary supply drives its load's L/R circuit as a coil's supply does but
+// makes no cage field: its current goes to the listener (set_auxiliary_listener), the simulated satellite's
+// torquer rods and loops, whose field each sensor sees at its own position.
+inline constexpr int first_auxiliary_supply = 3;
+
 class CagePhysics {
  public:
   CagePhysics(const CageConfig& cage, const SimParameters& params, double start_s);
+  // Told (auxiliary index k, its true current's target in A) at every change of an auxiliary supply's circuit:
+  // a torquer's L/R time constant (tens of µs) is far below any sample interval, so the target stands for the
+  // current. Called under the physics' lock: it must not call back into it.
+  using AuxiliaryListener = std::function<void(int k, double current_A)>;
+  void set_auxiliary_listener(AuxiliaryListener listener);
+  [[nodiscard]] int supply_count() const { return static_cast<int>(axes_.size()); }
+  // Auxiliary supply k's true current (A, signed by its relays or a bipolar set point).
+  [[nodiscard]] double auxiliary_current_A(int k, double t_s) const;
+  // A supply's true parameters by supply index (an axis, or 3 + j for auxiliary supply j).
+  [[nodiscard]] const SupplyTruth& supply_truth(int index) const;
 
   // A supply's state after a register write (current signed only for a bipolar supply).
   void set_supply(int axis, double t_s, double voltage_set_V, double current_set_A, bool output);
@@ -140,7 +158,9 @@ class CagePhysics {
 
   mutable std::mutex mutex_;
   SimulatedCageTruth truth_;
-  std::array<AxisState, 3> axes_;
+  std::vector<AxisState> axes_;           // the axes, then the auxiliary supplies
+  std::vector<int> auxiliary_of_supply_;  // supply index - 3 -> the [auxiliary] index k
+  AuxiliaryListener listener_;
   std::vector<bool> relays_;
   PhysicsStats stats_;
   std::vector<SimEvent> events_;

@@ -27,6 +27,20 @@ SimulatedCage::SimulatedCage(const CageConfig& cage, const SimParameters& params
     units_[static_cast<int>(i) + 1] =
         std::make_unique<SupplyModel>(cage.axes[i].profile, static_cast<int>(i), physics_,
                                       params.readback_noise_counts, params.seed * 7919 + i + 1, clock.now_s());
+  // The auxiliary supplies, on the gateway's units 20, 21, ... in file order: the same supply model as the coils'.
+  int supply = first_auxiliary_supply;
+  for (std::size_t k = 0; k < cage.auxiliary.size(); ++k) {
+    const AuxiliaryConfig& x = cage.auxiliary[k];
+    if (x.driver == AuxiliaryDriver::command)
+      throw InputError(
+          fmt::format("{}: auxiliary channel {} is driven by a command, which a simulation would run "
+                      "for real: simulate it as a supply on the cage's bus (connection, profile, ...)",
+                      x.where, x.name));
+    units_[unit_first_auxiliary + static_cast<int>(k)] =
+        std::make_unique<SupplyModel>(x.supply.profile, supply, physics_, params.readback_noise_counts,
+                                      params.seed * 7919 + 101 + k, clock.now_s());
+    ++supply;
+  }
   if (!cage.relay_boards.empty())
     units_[unit_relay_board] = std::make_unique<RelayBoardModel>(cage.relay_boards[0].relay_count, physics_);
   for (const auto& f : faults) add_fault(f);
@@ -72,6 +86,10 @@ CageConfig SimulatedCage::client_config(const CageConfig& cage, bool rtu) const 
   }
   for (std::size_t i = 0; i < 3; ++i) c.axes[i].endpoint = e.with_unit(static_cast<int>(i) + 1);
   for (auto& b : c.relay_boards) b.endpoint = e.with_unit(unit_relay_board);
+  // Auxiliary supplies point here too, at the units that serve them: nothing built from a simulation's
+  // configuration reaches the lab's devices.
+  for (std::size_t k = 0; k < c.auxiliary.size(); ++k)
+    c.auxiliary[k].supply.endpoint = e.with_unit(unit_first_auxiliary + static_cast<int>(k));
   return c;
 }
 

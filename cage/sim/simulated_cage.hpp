@@ -3,7 +3,8 @@
 // The simulated cage: the supplies and the relay board of a cage configuration as real Modbus servers
 // (cage/sim/modbus_server.hpp) over the physics of cage/sim/cage_physics.hpp, with fault injection. Serves,
 // on a background thread, the units a TCP-to-RS-485 gateway would: X, Y, Z supplies = unit ids 1, 2, 3 and
-// the relay board = unit id 10, on loopback TCP (an ephemeral port by default) and/or a pty pair (RTU).
+// the relay board = unit id 10, the cage file's auxiliary supplies ([auxiliary.NAME]) = unit ids 20, 21, ... in
+// file order, on loopback TCP (an ephemeral port by default) and/or a pty pair (RTU).
 //
 // In-process use (tests, `harness run --sim`, `harness characterize --reference sim`): build it from the
 // cage config and the shared Clock, then drive a Cage built from client_config(), which points the
@@ -33,6 +34,7 @@ inline constexpr int unit_x = 1;
 inline constexpr int unit_y = 2;
 inline constexpr int unit_z = 3;
 inline constexpr int unit_relay_board = 10;
+inline constexpr int unit_first_auxiliary = 20;  // [auxiliary.NAME] channels, in file order
 
 struct ServeOptions {
   bool tcp = true;
@@ -90,6 +92,16 @@ class SimulatedCage {
   [[nodiscard]] std::vector<SimEvent> events() const { return physics_.events(); }
   [[nodiscard]] Circuit circuit(int axis) const { return physics_.circuit(axis); }
   [[nodiscard]] SupplyMeasurement supply_state(int axis) const { return physics_.measure(axis, clock_.now_s()); }
+  // Auxiliary supply k ([auxiliary.NAME] k, unit 20 + k): its state and its true current.
+  [[nodiscard]] SupplyMeasurement auxiliary_state(int k) const {
+    return physics_.measure(first_auxiliary_supply + k, clock_.now_s());
+  }
+  [[nodiscard]] double auxiliary_current_A(int k, double t_s) const { return physics_.auxiliary_current_A(k, t_s); }
+  // Told every change of an auxiliary supply's current (CagePhysics::AuxiliaryListener): the simulated
+  // satellite's sources (sensors/sim/disturbance_sources.hpp) follow it.
+  void set_auxiliary_listener(CagePhysics::AuxiliaryListener listener) {
+    physics_.set_auxiliary_listener(std::move(listener));
+  }
 
   // Adds a fault while serving (thread-safe).
   void add_fault(const FaultSpec& fault);

@@ -117,7 +117,7 @@ void SupplyModel::refresh(double t_s) {
   // A supply that is off reads exactly zero; an energised one shows its ADC's noise.
   measured(profile_.voltage_out) = on ? noisy(m.voltage_out_V, profile_.voltage_scale, false) : 0;
   // The read-back is a measurement of its own: its gain and offset errors are not the output's.
-  const SupplyTruth& truth = physics_.truth().supplies[static_cast<std::size_t>(axis_)];
+  const SupplyTruth& truth = physics_.supply_truth(axis_);
   const double read_A =
       m.current_out_A * truth.readback_gain + (m.current_out_A != 0 ? truth.readback_offset_A : 0.0);
   measured(profile_.current_out) = on ? noisy(read_A, profile_.current_scale, profile_.signed_current) : 0;

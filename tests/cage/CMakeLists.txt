@@ -7,6 +7,8 @@ harness_add_test(test_cage
     cage_sim_test.cpp
     fault_test.cpp
     force_off_test.cpp
+    auxiliary_config_test.cpp
+    command_channel_test.cpp
     cage_status_test.cpp
     rtu_gap_test.cpp
     characterization_test.cpp
