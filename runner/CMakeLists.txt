@@ -26,6 +26,7 @@ add_library(hh_runner STATIC
   rig.cpp
   rig_spec.cpp
   run_lock.cpp
+  sim_disturbances.cpp
   characterize_cage_scalar.cpp
   stated_sensor.cpp
   temperature_sampling.cpp)

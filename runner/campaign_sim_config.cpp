@@ -21,6 +21,8 @@ CampaignSimConfig parse_campaign_sim_config(const std::string& text, const std::
               "a campaign's field comes from the simulated cage; [field] is for `harness sensors read --sim`");
   if (const auto cage = root.optional_section("cage")) c.cage = cage::sim::SimParameters::from_section(*cage);
   c.sensors = sensors::sim::parse_sensor_sim_config(root);
+  if (const auto disturbance = root.optional_section("disturbance"))
+    c.disturbances = sensors::sim::parse_disturbance_sections(*disturbance);
   root.reject_unknown();
   return c;
 }

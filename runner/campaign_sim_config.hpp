@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "cage/sim/sim_parameters.hpp"
+#include "sensors/sim/disturbance_sources.hpp"
 #include "sensors/sim/sim_config.hpp"
 
 namespace hh::runner {
@@ -21,6 +22,8 @@ inline constexpr std::string_view default_sim_profile = "realistic";
 struct CampaignSimConfig {
   cage::sim::SimParameters cage;
   sensors::sim::SensorSimConfig sensors;
+  // The satellite's own sources, [disturbance.CHANNEL]: driven by the cage file's [auxiliary.CHANNEL] supplies.
+  std::vector<sensors::sim::DisturbanceSource> disturbances;
   std::string profile;  // the profile's name, "file" for --sim-config, "" for the built-in defaults
   std::string file;     // "" when defaults; scenarios/sim/NAME.toml for a profile
   std::string text;     // the file as read ("" when defaults)

@@ -10,6 +10,7 @@
 #include "cage/sim/true_cage.hpp"
 #include "common/eigen_json.hpp"
 #include "common/errors.hpp"
+#include "runner/sim_disturbances.hpp"
 #include "sensors/hidapi_device.hpp"
 #include "sensors/i2c_dev_bus.hpp"
 #include "sensors/mcp2221_bridge.hpp"
@@ -47,12 +48,17 @@ std::unique_ptr<Rig> Rig::simulated(const RigSpec& spec, const SimOptions& optio
     // The chips sense the simulated cage's true field. Both are on the bus unless the simulation config leaves
     // one out; a sensor the spec reads but the bus lacks is refused below, as it would be in the lab.
     const cage::sim::SimulatedCage* sim = rig->sim_cage_.get();
-    rig->sim_bench_ = std::make_unique<sensors::sim::SimBench>(
-        sensors, *rig->clock_, sensors::sim::SimBench::FieldAtPosition([sim](const Eigen::Vector3d& position_m) {
-          return sensors::sim::FieldSource(sim->field_at(position_m));
-        }),
-        bridge);
+    sensors::sim::SimBench::FieldAtPosition field_at(
+        [sim](const Eigen::Vector3d& position_m) { return sensors::sim::FieldSource(sim->field_at(position_m)); });
+    // The satellite's own sources, driven by the cage's auxiliary supplies, add their field at each chip.
+    rig->disturbance_board_ =
+        couple_disturbances(*spec.cage, options.config.disturbances, options.config.file, *rig->sim_cage_);
+    if (rig->disturbance_board_) field_at = rig->disturbance_board_->wrap(std::move(field_at));
+    rig->sim_bench_ = std::make_unique<sensors::sim::SimBench>(sensors, *rig->clock_, field_at, bridge);
   } else {
+    if (!options.config.disturbances.empty())
+      throw InputError(fmt::format("{}: [disturbance] needs a cage whose [auxiliary] supplies drive it",
+                                   options.config.file.empty() ? "the simulation config" : options.config.file));
     rig->sim_bench_ = std::make_unique<sensors::sim::SimBench>(
         sensors, *rig->clock_, sensors::sim::make_field_source(sensors.field), bridge);
   }

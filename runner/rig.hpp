@@ -87,6 +87,8 @@ class Rig {
   void add_sensors(sensors::I2cBus& bus, const RigSpec& spec, bool refuse_absent);
 
   std::unique_ptr<Clock> clock_;
+  // Before sim_cage_: the simulator's listener drives it until the simulator is gone.
+  std::optional<sensors::sim::DisturbanceBoard> disturbance_board_;
   std::unique_ptr<cage::sim::SimulatedCage> sim_cage_;
   std::unique_ptr<cage::Cage> cage_;
   std::unique_ptr<sensors::sim::SimBench> sim_bench_;

@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: MIT
 harness_add_test(test_runner
   SOURCES campaign_test.cpp campaign_reference_test.cpp campaign_joint_test.cpp rig_spec_test.cpp run_lock_test.cpp sim_profile_test.cpp
-          magnetometer_reference_test.cpp diagnostics_test.cpp resume_identity_test.cpp
+          magnetometer_reference_test.cpp diagnostics_test.cpp resume_identity_test.cpp sim_disturbances_test.cpp
   LIBS hh_runner hh_reports hh_store hh_common nlohmann_json::nlohmann_json)
 
 # harness run, report, export and characterize as a user runs them: campaigns, signals, hostile input, output
