@@ -41,9 +41,7 @@ Cage::Cage(CageConfig config, Clock& clock, EventSink sink)
   check_slew(config_);  // also for a configuration built in code: every ramp must be able to move
   for (const auto& board : config_.relay_boards)
     boards_.push_back(std::make_unique<ModbusRelayBoard>(board, pool_.bus(board.endpoint)));
-  for (std::size_t i = 0; i < 3; ++i) {
-    Axis& a = axes_[i];
-    a.config = &config_.axes[i];
+  auto connect = [&](Axis& a) {
     a.supply = std::make_unique<ModbusSupply>(*a.config, pool_.bus(a.config->endpoint), clock_);
     if (a.config->relays) {
       const auto board = std::find_if(boards_.begin(), boards_.end(), [&](const auto& b) {
@@ -53,16 +51,39 @@ Cage::Cage(CageConfig config, Clock& clock, EventSink sink)
     } else {
       a.sign = 1;
     }
+  };
+  for (std::size_t i = 0; i < 3; ++i) {
+    Axis& a = axes_[i];
+    a.config = &config_.axes[i];
+    a.label = "axis " + a.config->name;
+    a.slew_A_per_s = config_.limits.max_slew_A_per_s;
+    connect(a);
+  }
+  for (const auto& x : config_.auxiliary) {
+    if (x.driver == AuxiliaryDriver::command) {
+      commands_.emplace_back(x.name, x.command);
+      command_maybe_on_.push_back(true);  // unknown until its safe_command ran: the start-up's safe stop runs it
+      continue;
+    }
+    Axis a;
+    a.config = &x.supply;
+    a.label = "auxiliary channel " + x.name;
+    a.slew_A_per_s = x.max_slew_A_per_s;
+    connect(a);
+    auxiliary_.push_back(std::move(a));
+    auxiliary_names_.push_back(x.name);
   }
   // Identify before anything is written: a device that is not what the configuration says is left untouched.
   for (std::size_t i = 0; i < 3; ++i) identities_[i] = axes_[i].supply->identify();
-  for (auto& a : axes_) {
-    a.output_on = true;  // unknown until read: assume the worst
-    a.relays_maybe_closed = a.relays != nullptr;
+  for (auto& a : auxiliary_) (void)a.supply->identify();
+  for (Axis* a : supplies()) {
+    a->output_on = true;  // unknown until read: assume the worst
+    a->relays_maybe_closed = a->relays != nullptr;
   }
   guarded("start-up failed", [&] {
     adopt_present_state();
-    for (auto& a : axes_) {
+    for (Axis* axis : supplies()) {
+      Axis& a = *axis;
       // The supply's own protection a little above our limits: it trips if our software ever fails.
       const double ovp = std::min(a.config->max_voltage_V * 1.1 + 0.5, a.config->profile.max_voltage_V * 1.02);
       const double ocp = std::min(a.config->max_current_A * 1.1 + 0.05, a.config->profile.max_current_A * 1.02);
@@ -110,8 +131,16 @@ auto Cage::guarded(const std::string& reason, F&& f) -> decltype(f()) {
 }
 
 bool Cage::may_be_energised() const {
-  return std::any_of(axes_.begin(), axes_.end(),
-                     [](const Axis& a) { return a.output_on || a.current_A != 0 || a.relays_maybe_closed; });
+  const auto on = [](const Axis& a) { return a.output_on || a.current_A != 0 || a.relays_maybe_closed; };
+  return std::any_of(axes_.begin(), axes_.end(), on) || std::any_of(auxiliary_.begin(), auxiliary_.end(), on) ||
+         std::find(command_maybe_on_.begin(), command_maybe_on_.end(), true) != command_maybe_on_.end();
+}
+
+std::vector<Cage::Axis*> Cage::supplies() {
+  std::vector<Axis*> all;
+  for (auto& a : axes_) all.push_back(&a);
+  for (auto& a : auxiliary_) all.push_back(&a);
+  return all;
 }
 
 BusStats Cage::bus_stats() const {
@@ -130,8 +159,7 @@ double Cage::step_interval_s() const { return ramp_interval_s(config_); }
 
 bool Cage::ramp_axis(Axis& a, double goal_A, bool safe_stop) {
   if (a.current_A == goal_A) return false;
-  const RampStep step =
-      ramp_step(a.config->profile, config_.limits.max_slew_A_per_s, step_interval_s(), a.current_A, goal_A);
+  const RampStep step = ramp_step(a.config->profile, a.slew_A_per_s, step_interval_s(), a.current_A, goal_A);
   const double wait = a.last_write_s + step.min_wait_s - clock_.now_s();
   if (safe_stop) {
     clock_.sleep_through_s(wait);
@@ -144,7 +172,8 @@ bool Cage::ramp_axis(Axis& a, double goal_A, bool safe_stop) {
 }
 
 void Cage::adopt_present_state() {
-  for (auto& a : axes_) {
+  for (Axis* axis : supplies()) {
+    Axis& a = *axis;
     const SupplyReadback r = a.supply->read();
     int sign = 1;
     if (a.relays) {
@@ -257,14 +286,14 @@ void Cage::switch_polarity(Axis& a, int sign) {
     stop_signal::throw_if_requested();
     const SupplyReadback r = a.supply->read();
     if (r.protection != Protection::none)
-      throw HardwareError(fmt::format("{} tripped ({}) during the polarity switch of axis {}", a.supply->label(),
-                                      to_string(r.protection), a.config->name));
+      throw HardwareError(fmt::format("{} tripped ({}) during the polarity switch of {}", a.supply->label(),
+                                      to_string(r.protection), a.label));
     if (std::abs(r.current_out_A) <= config_.limits.settle_tolerance_A) break;
     if (clock_.now_s() > deadline)
       throw HardwareError(
-          fmt::format("axis {}: the current did not decay before the polarity switch ({:.4f} A read "
+          fmt::format("{}: the current did not decay before the polarity switch ({:.4f} A read "
                       "back {:.1f} s after output off)",
-                      a.config->name, r.current_out_A, config_.limits.settle_timeout_s));
+                      a.label, r.current_out_A, config_.limits.settle_timeout_s));
     clock_.sleep_s(step_interval_s());
   }
   a.relays_maybe_closed = true;
@@ -422,19 +451,21 @@ void Cage::de_energise() { safe_stop(routine_reason); }
 void Cage::de_energise(const std::string& why) { safe_stop(why); }
 
 void Cage::safe_stop(const std::string& reason) {
-  std::array<std::string, 3> axis_failure;  // empty: fine
-  std::array<std::string, 3> readback_failure;
-  std::array<bool, 3> off{};
+  const std::vector<Axis*> all = supplies();  // the axes, then the auxiliary supply channels
+  const std::size_t n = all.size();
+  std::vector<std::string> axis_failure(n);  // empty: fine
+  std::vector<std::string> readback_failure(n);
+  std::vector<char> off(n, 0);
   std::vector<std::string> relay_failures;
   // After the first transaction on a line that got no reply at all, every other one on that line gets one
   // attempt: a silent RS-485 line (or a lost gateway) costs one response timeout per device, not its retries.
   pool_.set_one_try_when_silent(true);
-  std::array<std::shared_ptr<ModbusBus>, 3> supply_bus;  // looked up here: the pool is not shared by threads
-  for (std::size_t i = 0; i < 3; ++i) supply_bus[i] = pool_.bus(axes_[i].config->endpoint);
+  std::vector<std::shared_ptr<ModbusBus>> supply_bus(n);  // looked up here: the pool is not shared by threads
+  for (std::size_t i = 0; i < n; ++i) supply_bus[i] = pool_.bus(all[i]->config->endpoint);
   // A unit that stays silent must not hold up the others: one attempt per transaction for it once it failed.
   auto give_up_on = [&](std::size_t i, const std::exception& e) {
     axis_failure[i] = e.what();
-    supply_bus[i]->set_unit_retries(axes_[i].config->endpoint.unit, 0);
+    supply_bus[i]->set_unit_retries(all[i]->config->endpoint.unit, 0);
   };
 
   // Steps 1 to 3 for the axes of one line (or of all lines, taken in turn).
@@ -446,7 +477,7 @@ void Cage::safe_stop(const std::string& reason) {
       for (const std::size_t i : members) {
         if (!axis_failure[i].empty()) continue;
         try {
-          moved = ramp_axis(axes_[i], 0.0, true) || moved;
+          moved = ramp_axis(*all[i], 0.0, true) || moved;
         } catch (const std::exception& e) {
           give_up_on(i, e);
         }
@@ -457,19 +488,19 @@ void Cage::safe_stop(const std::string& reason) {
     // configuration's estimate: read back (output still on, so the supply measures it) that it has reached
     // zero.
     for (const std::size_t i : members)
-      if (axis_failure[i].empty() && axes_[i].output_on) readback_failure[i] = wait_for_zero_current(axes_[i]);
+      if (axis_failure[i].empty() && all[i]->output_on) readback_failure[i] = wait_for_zero_current(*all[i]);
     // 3. Outputs off (also for an axis whose ramp failed: it may still accept this).
     for (const std::size_t i : members) {
-      Axis& a = axes_[i];
+      Axis& a = *all[i];
       if (!a.output_on && a.current_A == 0) {
-        off[i] = true;
+        off[i] = 1;
         continue;
       }
       try {
         a.supply->set_output(false);
         a.output_on = false;
         a.current_A = 0;
-        off[i] = true;
+        off[i] = 1;
       } catch (const std::exception& e) {
         if (axis_failure[i].empty()) give_up_on(i, e);
       }
@@ -479,7 +510,7 @@ void Cage::safe_stop(const std::string& reason) {
   // line's timeouts do not keep a healthy axis energised. In virtual time a timeout costs no simulated time, and
   // the stop stays one thread (its events in a fixed order).
   std::vector<std::vector<std::size_t>> lines;
-  for (std::size_t i = 0; i < 3; ++i) {
+  for (std::size_t i = 0; i < n; ++i) {
     auto same = std::find_if(lines.begin(), lines.end(),
                              [&](const auto& line) { return supply_bus[line.front()] == supply_bus[i]; });
     if (same == lines.end())
@@ -498,27 +529,28 @@ void Cage::safe_stop(const std::string& reason) {
     for (std::size_t l = started; l < lines.size(); ++l) stop_axes(lines[l]);
     for (auto& t : threads) t.join();
   } else {
-    stop_axes({0, 1, 2});
+    std::vector<std::size_t> every(n);
+    for (std::size_t i = 0; i < n; ++i) every[i] = i;
+    stop_axes(every);
   }
   std::vector<std::string> readback_failures;
   for (auto& still : readback_failure)
     if (!still.empty()) readback_failures.push_back(std::move(still));
   double decay = 0;
-  for (const Axis& a : axes_) decay = std::max(decay, a.config->decay_wait_s());
+  for (const Axis* a : all) decay = std::max(decay, a->config->decay_wait_s());
   // 4. Relays open once the coils let go. Also for an axis whose supply is lost: breaking its current at the
   // relays (they may arc) is better than leaving the coil energised.
-  const bool any_relays =
-      std::any_of(axes_.begin(), axes_.end(), [](const Axis& a) { return a.relays_maybe_closed; });
+  const bool any_relays = std::any_of(all.begin(), all.end(), [](const Axis* a) { return a->relays_maybe_closed; });
   if (any_relays) clock_.sleep_through_s(decay);
-  for (std::size_t i = 0; i < 3; ++i) {
-    Axis& a = axes_[i];
+  for (std::size_t i = 0; i < n; ++i) {
+    Axis& a = *all[i];
     if (!a.relays || !a.relays_maybe_closed) continue;
     try {
       a.relays->open_all();
       a.relays_maybe_closed = false;
       a.sign = 0;
     } catch (const std::exception& e) {
-      relay_failures.push_back(fmt::format("axis {} relays: {}", a.config->name, e.what()));
+      relay_failures.push_back(fmt::format("{} relays: {}", a.label, e.what()));
       const auto& board = config_.relay_board(a.config->relays->board);
       pool_.bus(board.endpoint)->set_unit_retries(board.endpoint.unit, 0);  // the next axis's relays: one try
     }
@@ -526,26 +558,44 @@ void Cage::safe_stop(const std::string& reason) {
   for (const auto& bus : pool_.buses()) bus->set_all_retries(-1);
   pool_.set_one_try_when_silent(false);
 
+  // 5. The channels the ground-support equipment drives: their safe_command (each has its own deadline).
+  std::vector<std::string> command_failures;
+  for (std::size_t k = 0; k < commands_.size(); ++k) {
+    if (!command_maybe_on_[k]) continue;
+    try {
+      const ShellResult r = commands_[k].make_safe();
+      if (r.ok())
+        command_maybe_on_[k] = false;
+      else
+        command_failures.push_back(
+            fmt::format("auxiliary channel {}: safe_command failed ({}) — switch it off by hand", commands_[k].name(),
+                        r.describe(commands_[k].config().timeout_s)));
+    } catch (const std::exception& e) {
+      command_failures.push_back(fmt::format("auxiliary channel {}: safe_command: {} — switch it off by hand",
+                                             commands_[k].name(), e.what()));
+    }
+  }
+
   std::vector<std::string> failures;
-  for (std::size_t i = 0; i < 3; ++i) {
+  for (std::size_t i = 0; i < n; ++i) {
     if (axis_failure[i].empty()) continue;
-    const Axis& a = axes_[i];
-    if (off[i])
-      failures.push_back(
-          fmt::format("axis {}: {} (its output-off command was then accepted)", a.config->name, axis_failure[i]));
+    const Axis& a = *all[i];
+    if (off[i] != 0)
+      failures.push_back(fmt::format("{}: {} (its output-off command was then accepted)", a.label, axis_failure[i]));
     else if (a.relays && !a.relays_maybe_closed)
       failures.push_back(
-          fmt::format("axis {}: {} — {} could not be switched off; its relays are open, so the coil "
+          fmt::format("{}: {} — {} could not be switched off; its relays are open, so the coil "
                       "carries no current, but switch the supply off by hand",
-                      a.config->name, axis_failure[i], a.supply->label()));
+                      a.label, axis_failure[i], a.supply->label()));
     else
       failures.push_back(
-          fmt::format("axis {}: {} — COULD NOT SWITCH IT OFF: the coil of axis {} may still carry "
+          fmt::format("{}: {} — COULD NOT SWITCH IT OFF: the coil of {} may still carry "
                       "current; switch {} off by hand",
-                      a.config->name, axis_failure[i], a.config->name, a.supply->label()));
+                      a.label, axis_failure[i], a.label, a.supply->label()));
   }
   failures.insert(failures.end(), readback_failures.begin(), readback_failures.end());
   failures.insert(failures.end(), relay_failures.begin(), relay_failures.end());
+  failures.insert(failures.end(), command_failures.begin(), command_failures.end());
   if (failures.empty()) {
     failed_stop_.clear();
     // A requested de-energise (every ambient check of a campaign does one) is routine, not a safe stop.
@@ -558,6 +608,97 @@ void Cage::safe_stop(const std::string& reason) {
   failed_stop_ = message;
   emit(EventKind::fault, "cage", message, /*thrown=*/true);
   throw HardwareError(message);
+}
+
+AuxiliaryOutcome Cage::set_auxiliary(std::string_view channel, double level_A) {
+  const AuxiliaryConfig& x = config_.auxiliary_channel(channel);
+  const std::string& where =
+      x.driver == AuxiliaryDriver::command ? x.command.where_max_current : x.supply.where_max_current;
+  if (!std::isfinite(level_A) || std::abs(level_A) > x.max_current_A())
+    throw InputError(fmt::format("auxiliary channel {}: {} A is beyond its max_current_A = {} A ({})", x.name,
+                                 level_A, x.max_current_A(), where));
+  return guarded("auxiliary channel set point refused or failed", [&] {
+    stop_signal::throw_if_requested();
+    if (x.driver == AuxiliaryDriver::command) {
+      std::size_t k = 0;
+      while (commands_[k].name() != x.name) ++k;
+      command_maybe_on_[k] = true;  // from the first byte: a failure leaves it for the safe stop's safe_command
+      AuxiliaryOutcome out;
+      out.channel = x.name;
+      out.readback_A = commands_[k].set_level(level_A);
+      out.level_set_A = level_A;
+      out.settled_s = clock_.now_s();
+      emit(EventKind::info, x.name, fmt::format("auxiliary channel {}: {:+.6f} A by its command", x.name, level_A));
+      return out;
+    }
+    std::size_t k = 0;
+    while (auxiliary_names_[k] != x.name) ++k;
+    return set_auxiliary_supply(auxiliary_[k], level_A);
+  });
+}
+
+AuxiliaryOutcome Cage::set_auxiliary_supply(Axis& a, double level_A) {
+  AuxiliaryOutcome out;
+  out.channel = a.config->name;
+  const double step = a.config->profile.current_step_A();
+  const double target = std::round(level_A / step) * step + 0.0;  // + 0.0: never -0
+  const auto ramp_to_level = [&](double goal_A) {
+    for (;;) {
+      stop_signal::throw_if_requested();
+      if (!ramp_axis(a, goal_A, false)) break;
+    }
+  };
+  if (target == 0) {  // off: ramped down, the current seen at zero, output off (the relays stay as they are)
+    ramp_to_level(0);
+    if (a.output_on) {
+      const std::string still = wait_for_zero_current(a);
+      if (!still.empty()) throw HardwareError(still);
+      a.supply->set_output(false);
+      a.output_on = false;
+    }
+    out.readback_A = 0.0;
+    out.settled_s = clock_.now_s();
+    return out;
+  }
+  const int want = sign_of(target);
+  if (a.relays && want != a.sign) {
+    ramp_to_level(0);
+    switch_polarity(a, want);
+  }
+  if (!a.output_on) {
+    write_current(a, 0);  // output on at zero current, then ramp
+    a.supply->set_output(true);
+    a.output_on = true;
+  }
+  ramp_to_level(target);
+  settle_one(a, out);
+  return out;
+}
+
+void Cage::settle_one(Axis& a, AuxiliaryOutcome& out) {
+  const auto& limits = config_.limits;
+  const double start = clock_.now_s();
+  std::optional<double> within_since;
+  SupplyReadback r;
+  for (;;) {
+    stop_signal::throw_if_requested();
+    r = a.supply->read();
+    check_readback(a, r);
+    if (std::abs(signed_readback(a, r) - a.current_A) <= limits.settle_tolerance_A) {
+      if (!within_since) within_since = r.time_s;
+      if (clock_.now_s() - *within_since >= limits.settle_hold_s) break;
+    } else {
+      within_since.reset();
+    }
+    if (clock_.now_s() - start > limits.settle_timeout_s)
+      throw HardwareError(fmt::format("{}: reads back {:+.4f} A for {:+.4f} A set, not within {} A after {} s",
+                                      a.label, signed_readback(a, r), a.current_A, limits.settle_tolerance_A,
+                                      limits.settle_timeout_s));
+    clock_.sleep_s(step_interval_s());
+  }
+  out.level_set_A = a.current_A;
+  out.readback_A = signed_readback(a, r);
+  out.settled_s = clock_.now_s();
 }
 
 std::string Cage::wait_for_zero_current(const Axis& a) {
@@ -574,9 +715,9 @@ std::string Cage::wait_for_zero_current(const Axis& a) {
     return {};  // a supply that cannot be read now: it is switched off and its relays opened all the same
   }
   const std::string message = fmt::format(
-      "axis {}: {} still reads back {:.4f} A {} s after its set point reached zero (a frozen read-back, or a "
+      "{}: {} still reads back {:.4f} A {} s after its set point reached zero (a frozen read-back, or a "
       "supply that does not follow its set point); output switched off and relays opened all the same",
-      a.config->name, a.supply->label(), current, config_.limits.settle_timeout_s);
+      a.label, a.supply->label(), current, config_.limits.settle_timeout_s);
   emit(EventKind::fault, a.config->name, message);
   return message;
 }

@@ -12,6 +12,11 @@
 // limit, reads back that the coil current has followed to zero, switches the outputs off and opens the relays
 // before the exception leaves.
 //
+// The cage file's auxiliary channels ([auxiliary.NAME], the satellite's own loads) are driven through the same
+// owner (set_auxiliary): a supply channel with the axes' ramp (within its own slew limit), polarity switch at zero
+// current and read-back checks, a command channel by its command; every way out above switches them off too (a
+// supply channel ramped down, output off, relays opened; a command channel's safe_command run).
+//
 // All waiting goes through the Clock, so a campaign in hh::VirtualClock time runs the same code instantly.
 // Not thread-safe: one thread owns a Cage (the safe stop runs the axes of different lines on threads of its own,
 // and joins them before it returns).
@@ -20,6 +25,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -27,6 +33,7 @@
 #include "cage/cage_config.hpp"
 #include "cage/cage_event.hpp"
 #include "cage/cage_lock.hpp"
+#include "cage/command_channel.hpp"
 #include "cage/current_plan.hpp"
 #include "cage/modbus_bus.hpp"
 #include "cage/modbus_supply.hpp"
@@ -59,6 +66,13 @@ struct FieldResult {
   std::uint64_t bus_retries = 0;  // Modbus retries during this set point
 };
 
+struct AuxiliaryOutcome {
+  std::string channel;
+  double level_set_A = 0;            // signed, as written (quantised to the supply's step); 0: off
+  std::optional<double> readback_A;  // a supply's signed read-back, or what a command printed
+  double settled_s = 0;              // Clock time the level was reached (held within tolerance)
+};
+
 class Cage {
  public:
   // Takes the cage's lock (cage/cage_lock.hpp: CageBusy, exit 2, when another process drives it), connects,
@@ -89,6 +103,13 @@ class Cage {
   void de_energise(const std::string& why);
   [[nodiscard]] bool may_be_energised() const;
 
+  // Drives auxiliary channel `channel` to level_A (signed; 0 switches it off: ramped to zero, output off). A
+  // supply channel ramps within its slew limit (through zero and a polarity switch when the sign changes) and
+  // returns once its read-back has stayed within settle_tolerance_A for settle_hold_s. hh::InputError for an
+  // unknown channel or a level beyond its max_current_A (nothing written); any failure or stop request runs the
+  // safe stop (coils and channels) first, as apply_field does.
+  AuxiliaryOutcome set_auxiliary(std::string_view channel, double level_A);
+
   [[nodiscard]] const CageConfig& config() const { return config_; }
   [[nodiscard]] const std::array<SupplyIdentity, 3>& identities() const { return identities_; }
   [[nodiscard]] BusStats bus_stats() const;
@@ -96,6 +117,8 @@ class Cage {
  private:
   struct Axis {
     const AxisConfig* config = nullptr;
+    std::string label;  // "axis x", "auxiliary channel mtq_x": in messages
+    double slew_A_per_s = 0;
     std::unique_ptr<ModbusSupply> supply;
     std::unique_ptr<PolarityRelays> relays;
     int sign = 0;          // polarity in force: +1/-1; 0 = relays open
@@ -121,6 +144,10 @@ class Cage {
   void check_readback(const Axis& axis, const SupplyReadback& r) const;
   [[nodiscard]] double signed_readback(const Axis& axis, const SupplyReadback& r) const;
   void adopt_present_state();
+  // The axes, then the auxiliary supply channels: what the start-up and the safe stop go through.
+  [[nodiscard]] std::vector<Axis*> supplies();
+  [[nodiscard]] AuxiliaryOutcome set_auxiliary_supply(Axis& a, double level_A);
+  void settle_one(Axis& a, AuxiliaryOutcome& out);
   void safe_stop(const std::string& reason);  // throws HardwareError listing the failures
   // Runs the safe stop; returns its failure message ("" when everything is off). Never throws.
   std::string safe_stop_noexcept(const std::string& reason) noexcept;
@@ -141,6 +168,10 @@ class Cage {
   std::vector<std::unique_ptr<ModbusRelayBoard>> boards_;
   std::array<Axis, 3> axes_;
   std::array<SupplyIdentity, 3> identities_;
+  std::vector<Axis> auxiliary_;  // the supply channels, in file order (commands_ holds the others)
+  std::vector<std::string> auxiliary_names_;
+  std::vector<CommandChannel> commands_;
+  std::vector<bool> command_maybe_on_;  // until its safe_command succeeded
   // Non-empty: the last safe stop could not switch everything off, and said so (event and exception). Nothing
   // has been energised since, so the destructor does not run the same stop again.
   std::string failed_stop_;

@@ -9,6 +9,7 @@ harness_add_test(test_cage
     force_off_test.cpp
     auxiliary_config_test.cpp
     command_channel_test.cpp
+    cage_auxiliary_test.cpp
     cage_status_test.cpp
     rtu_gap_test.cpp
     characterization_test.cpp
