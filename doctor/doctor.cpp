@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <map>
 #include <memory>
+#include <optional>
 
 #include <fmt/format.h>
 
@@ -14,6 +15,7 @@
 #include "runner/campaign_sim_config.hpp"
 #include "runner/model_ambient.hpp"
 #include "runner/rig_spec.hpp"
+#include "runner/sim_disturbances.hpp"
 #include "scenarios/scenario.hpp"
 #include "sensors/hidapi_device.hpp"
 #include "sensors/i2c_dev_bus.hpp"
@@ -105,6 +107,7 @@ DoctorReport run_doctor(const DoctorOptions& o) {
     const runner::CampaignSimConfig sim_config = runner::load_campaign_sim_config(o.sim_config);
     VirtualClock clock;
     out.push_back(pass("host", "simulated cage and sensor bench (--sim): USB, permission and port checks skipped"));
+    std::optional<sensors::sim::DisturbanceBoard> disturbances;  // before sim_cage: its listener drives it
     std::unique_ptr<cage::sim::SimulatedCage> sim_cage;
     std::unique_ptr<sensors::sim::SimBench> bench;
     sensors::Mcp2221Options bridge;
@@ -114,11 +117,12 @@ DoctorReport run_doctor(const DoctorOptions& o) {
         sim_cage = std::make_unique<cage::sim::SimulatedCage>(*config, sim_config.cage, clock,
                                                               cage::sim::ServeOptions{}, o.faults);
         const cage::sim::SimulatedCage* sim = sim_cage.get();
-        bench = std::make_unique<sensors::sim::SimBench>(
-            sim_config.sensors, clock, sensors::sim::SimBench::FieldAtPosition([sim](const Eigen::Vector3d& p) {
-              return sensors::sim::FieldSource(sim->field_at(p));
-            }),
-            bridge);
+        sensors::sim::SimBench::FieldAtPosition field_at(
+            [sim](const Eigen::Vector3d& p) { return sensors::sim::FieldSource(sim->field_at(p)); });
+        // The satellite's own sources, driven by the auxiliary supplies (runner/sim_disturbances.hpp).
+        disturbances = runner::couple_disturbances(*config, sim_config.disturbances, sim_config.file, *sim_cage);
+        if (disturbances) field_at = disturbances->wrap(std::move(field_at));
+        bench = std::make_unique<sensors::sim::SimBench>(sim_config.sensors, clock, field_at, bridge);
       } else {
         bench = std::make_unique<sensors::sim::SimBench>(
             sim_config.sensors, clock, sensors::sim::make_field_source(sim_config.sensors.field), bridge);

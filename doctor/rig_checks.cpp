@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 #include <Eigen/Core>
 #include <fmt/format.h>
@@ -55,14 +57,26 @@ std::vector<Finding> supply_checks(const cage::CageConfig& config, Clock& clock,
   std::vector<Finding> out;
   ok = true;
   cage::ModbusBusPool pool(config.bus, clock);
-  for (const auto& axis : config.axes) {
-    const std::string name = "supply " + axis.name;
+  // The coils' supplies, then the auxiliary channels' (the same identity, firmware and limit checks).
+  std::vector<std::pair<const cage::AxisConfig*, std::string>> checked;
+  for (const auto& axis : config.axes) checked.emplace_back(&axis, "supply " + axis.name);
+  for (const auto& x : config.auxiliary) {
+    if (x.driver == cage::AuxiliaryDriver::modbus_supply) {
+      checked.emplace_back(&x.supply, "auxiliary " + x.name);
+      continue;
+    }
+    out.push_back(pass("auxiliary " + x.name,
+                       fmt::format("driven by a command ({}), at most {:g} A: tried when energised, below",
+                                   x.command.where_command, x.command.max_current_A)));
+  }
+  for (const auto& [supply_config, label] : checked) {
+    const cage::AxisConfig& axis = *supply_config;
+    const std::string& name = label;
     try {
       auto bus = pool.bus(axis.endpoint);
       cage::ModbusSupply supply(axis, bus, clock);
       if (axis.profile.id_register) {
-        const int code =
-            bus->read_registers(axis.endpoint.unit, 3, *axis.profile.id_register, 1, "supply " + axis.name)[0];
+        const int code = bus->read_registers(axis.endpoint.unit, 3, *axis.profile.id_register, 1, name)[0];
         const cage::SupplyProfile* detected = cage::detect_builtin_profile(axis.profile, code);
         if (code < axis.profile.id_min || code > axis.profile.id_max) {
           ok = false;
@@ -70,8 +84,8 @@ std::vector<Finding> supply_checks(const cage::CageConfig& config, Clock& clock,
                              fmt::format("reports {}, not the configured {}",
                                          cage::describe_model_code(axis.profile, code), axis.profile.name),
                              detected ? fmt::format("Set profile = \"{}\" at {}.", detected->name, axis.where_profile)
-                                      : fmt::format("Check that unit {} at {} is the supply of axis {}.",
-                                                    axis.endpoint.unit, axis.endpoint.text(), axis.name)));
+                                      : fmt::format("Check that unit {} at {} is the {}.", axis.endpoint.unit,
+                                                    axis.endpoint.text(), name)));
           continue;
         }
       }
@@ -159,6 +173,43 @@ std::vector<Finding> sensor_checks(const std::map<std::string, sensors::Magnetom
   }
   return out;
 }
+
+double auxiliary_test_level_A(const cage::AuxiliaryConfig& channel) {
+  if (channel.driver == cage::AuxiliaryDriver::modbus_supply) return test_current_A(channel.supply);
+  return std::min(0.3, 0.1 * channel.command.max_current_A);
+}
+
+namespace {
+
+// One auxiliary channel at its small test level and back to zero: the level reached (the read-back, a supply's
+// or what the command printed) and the field change the sensor saw. A channel the sensor does not see is a
+// warning, not a failure: a heater's field may be too small to see at a tenth of its current.
+Finding auxiliary_check(cage::Cage& cage, const cage::AuxiliaryConfig& x, sensors::Magnetometer* field_sensor) {
+  const std::string name = "auxiliary " + x.name;
+  const double level = auxiliary_test_level_A(x);
+  bool saturated = false;
+  const Eigen::Vector3d b_off = field_sensor ? mean_field(*field_sensor, saturated) : Eigen::Vector3d::Zero();
+  const cage::AuxiliaryOutcome on = cage.set_auxiliary(x.name, level);
+  const Eigen::Vector3d b_on = field_sensor ? mean_field(*field_sensor, saturated) : Eigen::Vector3d::Zero();
+  (void)cage.set_auxiliary(x.name, 0);
+  std::string detail =
+      fmt::format("{:+.3f} A set, {}", on.level_set_A,
+                  on.readback_A ? fmt::format("{:+.3f} A read back", *on.readback_A) : std::string("no read-back"));
+  if (!field_sensor) return pass(name, detail + " (no sensor to see its field)");
+  const double seen_uT = (b_on - b_off).norm();
+  detail += fmt::format("; the sensor sees {:.2f} µT {}", seen_uT, vec(b_on - b_off));
+  if (saturated)
+    return fail(name, detail + ", saturated",
+                "The load is too close to the sensor at this current: move it, or lower its max_current_A.");
+  if (seen_uT < 0.1)
+    return warn(name, detail + ": not seen",
+                fmt::format("Check that {} is connected to the load (and the load to the satellite), or accept it "
+                            "for a load whose field is small at {:.3f} A.",
+                            x.driver == cage::AuxiliaryDriver::command ? "its command" : "its supply", level));
+  return pass(name, detail);
+}
+
+}  // namespace
 
 double test_current_A(const cage::AxisConfig& axis) {
   const double step = axis.profile.current_step_A();
@@ -252,6 +303,7 @@ std::vector<Finding> energised_checks(const cage::CageConfig& config, Clock& clo
                  detail_p + (p_ok ? ": the negative pair" : ": the positive pair") + " does not give its field",
                  "Check that relay pair's wiring and contacts (both pairs must reverse the coil)."));
     }
+    for (const auto& x : config.auxiliary) out.push_back(auxiliary_check(cage, x, field_sensor));
     cage.de_energise();
   } catch (const InputError&) {
     throw;

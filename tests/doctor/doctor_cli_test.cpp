@@ -151,3 +151,43 @@ TEST_CASE("doctor refuses bad input with exit 2", "[doctor][cli]") {
   CHECK(hh::test::run_harness({"doctor", "--fault", "kind=no_reply,target=y"}).exit_code == 2);  // needs --sim
   CHECK(hh::test::run_harness({"doctor", "--sim", "--fault", "kind=nonsense"}).exit_code == 2);
 }
+
+TEST_CASE("doctor --sim tries each auxiliary channel at a small level and says what the sensor sees",
+          "[doctor][cli][auxiliary]") {
+  const std::string torquers = std::string(HARNESS_SOURCE_DIR) + "/cage/examples/disturbance.toml";
+  const std::string satellite = std::string(HARNESS_SOURCE_DIR) + "/scenarios/disturbance-sim.toml";
+  const ProcessResult r =
+      hh::test::run_harness({"doctor", "--sim", "--cage", torquers, "--sim-config", satellite, "--json"});
+  INFO(r.out << r.err);
+  CHECK(r.exit_code == 0);
+  for (const std::string channel : {"mtq_x", "mtq_y", "mtq_z"}) {
+    // Listed twice: the supply's identity, then the energised try.
+    const auto j = nlohmann::json::parse(r.out);
+    std::vector<nlohmann::json> found;
+    for (const auto& c : j["checks"])
+      if (c["name"] == "auxiliary " + channel) found.push_back(c);
+    REQUIRE(found.size() == 2);
+    CHECK(found[0]["status"] == "pass");
+    CHECK_THAT(found[0]["detail"].get<std::string>(), Catch::Contains("Riden RD6006"));
+    CHECK(found[1]["status"] == "pass");
+    // A tenth of 0.1 A: 0.01 A, 0.02 A·m² of moment, some µT at the sensor 8-14 cm away.
+    const std::string detail = found[1]["detail"].get<std::string>();
+    CHECK_THAT(detail, Catch::Contains("+0.010 A set, +0.010 A read back; the sensor sees"));
+    std::smatch m;
+    REQUIRE(std::regex_search(detail, m, std::regex("sees ([0-9.]+) µT")));
+    CHECK(std::stod(m[1]) > 0.3);
+  }
+  // Without the satellite's sources the channels drive nothing the sensor sees: a warning naming the fix.
+  const ProcessResult bare = hh::test::run_harness({"doctor", "--sim", "--cage", torquers, "--json"});
+  INFO(bare.out << bare.err);
+  CHECK(bare.exit_code == 0);  // warnings allowed
+  const auto j = nlohmann::json::parse(bare.out);
+  int warned = 0;
+  for (const auto& c : j["checks"])
+    if (c["name"] == "auxiliary mtq_y" && c["status"] == "warn") {
+      ++warned;
+      CHECK_THAT(c["detail"].get<std::string>(), Catch::Contains(": not seen"));
+      CHECK_THAT(c["fix"].get<std::string>(), Catch::Contains("its supply is connected to the load"));
+    }
+  CHECK(warned == 1);
+}
