@@ -14,6 +14,9 @@ namespace hh::cage {
 double ramp_interval_s(const CageConfig& config) {
   double dt = 0.05;
   for (const auto& a : config.axes) dt = std::max(dt, a.min_query_interval_s);
+  // The auxiliary supplies ramp with the same stride (the safe stop takes them down together with the coils).
+  for (const auto& x : config.auxiliary)
+    if (x.driver == AuxiliaryDriver::modbus_supply) dt = std::max(dt, x.supply.min_query_interval_s);
   return dt;
 }
 

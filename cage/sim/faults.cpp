@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include "common/echo.hpp"
 #include "common/errors.hpp"
 
 namespace hh::cage::sim {
@@ -34,7 +35,11 @@ FaultSpec parse_fault(const TomlSection& t) {
   for (const FaultKind k : {FaultKind::no_reply, FaultKind::late_reply, FaultKind::bad_crc, FaultKind::exception,
                             FaultKind::drop_connection, FaultKind::trip, FaultKind::frozen_readback})
     if (to_string(k) == kind) f.kind = k;
-  f.target = t.has("target") ? t.choice("target", {"x", "y", "z", "relay"}) : "x";
+  f.target = t.has("target") ? t.string("target") : "x";
+  // An auxiliary supply by its channel's name (which the simulated cage resolves against the cage file).
+  const bool auxiliary = f.target.rfind("auxiliary.", 0) == 0 && f.target.size() > 10;
+  if (f.target != "x" && f.target != "y" && f.target != "z" && f.target != "relay" && !auxiliary)
+    t.fail("target", fmt::format("{}: one of x, y, z, relay or auxiliary.NAME", echo(f.target)));
   if (t.has("after_requests")) f.after_requests = static_cast<int>(t.integer_in("after_requests", 0, 100000000));
   const bool counted = f.kind != FaultKind::drop_connection && f.kind != FaultKind::trip;
   if (t.has("count")) {

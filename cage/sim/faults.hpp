@@ -24,7 +24,7 @@ enum class FaultKind {
 
 struct FaultSpec {
   FaultKind kind = FaultKind::no_reply;
-  std::string target = "x";        // "x", "y", "z" (the supplies) or "relay" (the relay board)
+  std::string target = "x";        // "x", "y", "z" (the supplies), "relay" (the relay board) or "auxiliary.NAME"
   int after_requests = 0;          // fires on the request after this many to the target
   int count = 1;                   // requests affected (0: all from then on) — for no_reply, late_reply, bad_crc,
                                    // exception, frozen_readback

@@ -7,14 +7,26 @@
 #include <modbus/modbus.h>
 #include <unistd.h>
 
+#include "common/echo.hpp"
 #include "common/errors.hpp"
 #include "vocabulary/axis.hpp"
 
 namespace hh::cage::sim {
 
-int SimulatedCage::unit_of(const std::string& target) {
+int SimulatedCage::unit_of(const std::string& target) const {
+  if (target.rfind("auxiliary.", 0) == 0) {
+    const std::string name = target.substr(10);
+    for (std::size_t k = 0; k < auxiliary_names_.size(); ++k)
+      if (auxiliary_names_[k] == name) return unit_first_auxiliary + static_cast<int>(k);
+    throw InputError(
+        fmt::format("fault target {}: the cage file has no [auxiliary.NAME] of that name", echo(target)));
+  }
   const std::optional<Axis> axis = parse_axis(target);  // else the relay board
   return axis ? unit_x + index_of(*axis) : unit_relay_board;
+}
+
+int SimulatedCage::supply_of_unit(int unit) {
+  return unit >= unit_first_auxiliary ? first_auxiliary_supply + (unit - unit_first_auxiliary) : unit - unit_x;
 }
 
 SimulatedCage::SimulatedCage(const CageConfig& cage, const SimParameters& params, Clock& clock, ServeOptions serve,
@@ -40,6 +52,7 @@ SimulatedCage::SimulatedCage(const CageConfig& cage, const SimParameters& params
         std::make_unique<SupplyModel>(x.supply.profile, supply, physics_, params.readback_noise_counts,
                                       params.seed * 7919 + 101 + k, clock.now_s());
     ++supply;
+    auxiliary_names_.push_back(x.name);
   }
   if (!cage.relay_boards.empty())
     units_[unit_relay_board] = std::make_unique<RelayBoardModel>(cage.relay_boards[0].relay_count, physics_);
@@ -151,7 +164,7 @@ ReplyPlan SimulatedCage::handle(modbus_t* ctx, const Request& r) {
           frozen = true;
           break;
         case FaultKind::trip:
-          physics_.trip(unit - 1, t, f.spec.protection == "ovp" ? Protection::ovp : Protection::ocp);
+          physics_.trip(supply_of_unit(unit), t, f.spec.protection == "ovp" ? Protection::ovp : Protection::ocp);
           break;
         case FaultKind::exception:
           if (plan.send && !plan.disconnect) {

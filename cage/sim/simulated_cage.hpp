@@ -114,13 +114,17 @@ class SimulatedCage {
     bool done = false;
   };
   ReplyPlan handle(modbus_t* ctx, const Request& request);
-  static int unit_of(const std::string& target);
+  // The unit a fault's target names; hh::InputError for an auxiliary channel the cage file does not have.
+  [[nodiscard]] int unit_of(const std::string& target) const;
+  // The physics' supply index of a supply's unit (an axis, or an auxiliary supply).
+  [[nodiscard]] static int supply_of_unit(int unit);
 
   SimParameters params_;
   Clock& clock_;
   CagePhysics physics_;
   std::map<int, std::unique_ptr<UnitModel>> units_;
-  mutable std::mutex mutex_;  // faults_ and stats_
+  std::vector<std::string> auxiliary_names_;  // unit 20 + k serves auxiliary_names_[k]
+  mutable std::mutex mutex_;                  // faults_ and stats_
   std::vector<ActiveFault> faults_;
   SimStats stats_;
   std::filesystem::path temp_dir_;

@@ -194,3 +194,40 @@ TEST_CASE("a coil supply lost during a hold: the auxiliary channels are switched
   for (const int axis : {0, 2}) CHECK_FALSE(sim.supply_state(axis).output);
   CHECK(sim.circuit(1) == sim::Circuit::open);  // the lost supply's coil broken at its relays
 }
+
+TEST_CASE("an auxiliary supply lost with the coils and another channel on: they are off, it is named",
+          "[cage][sim][auxiliary][fault]") {
+  VirtualClock clock;
+  const CageConfig config = test::config_from(example_text(), "disturbance.toml");
+  sim::SimulatedCage sim(config, test::exact_parameters(), clock);
+  Cage cage(sim.client_config(config), clock);
+  cage.apply_field(Eigen::Vector3d(0, 0, 40));
+  cage.set_auxiliary("mtq_x", 0.1);
+  cage.set_auxiliary("mtq_y", -0.1);
+  sim::FaultSpec silent;
+  silent.kind = sim::FaultKind::no_reply;
+  silent.target = "auxiliary.mtq_y";
+  silent.count = 0;
+  sim.add_fault(silent);
+  CHECK_THROWS_WITH(cage.de_energise(), Contains("auxiliary channel mtq_y:") && Contains("its relays are open"));
+  CHECK(test::all_off(sim));
+  CHECK_FALSE(sim.auxiliary_state(0).output);
+  CHECK(sim.circuit(sim::first_auxiliary_supply) == sim::Circuit::open);
+  CHECK(sim.circuit(sim::first_auxiliary_supply + 1) == sim::Circuit::open);  // broken at its relays
+  CHECK(sim.auxiliary_current_A(1, clock.now_s()) == 0);
+  // A fault for a channel the cage file does not have is refused.
+  silent.target = "auxiliary.mtq_q";
+  CHECK_THROWS_WITH(sim.add_fault(silent), Contains("fault target 'auxiliary.mtq_q': the cage file has no"));
+}
+
+TEST_CASE("a fault's target: an axis, the relay board or an auxiliary channel", "[cage][sim][fault][auxiliary]") {
+  const auto parsed = [](const std::string& target) {
+    return sim::parse_fault(
+        hh::TomlDocument::parse("kind = \"no_reply\"\ntarget = \"" + target + "\"\n", "faults.toml").root());
+  };
+  CHECK(parsed("auxiliary.mtq_x").target == "auxiliary.mtq_x");
+  CHECK(parsed("relay").target == "relay");
+  CHECK_THROWS_WITH(parsed("w"),
+                    Contains("faults.toml:2: key 'target': 'w': one of x, y, z, relay or auxiliary.NAME"));
+  CHECK_THROWS_WITH(parsed("auxiliary."), Contains("one of x, y, z, relay or auxiliary.NAME"));
+}
