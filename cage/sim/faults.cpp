@@ -5,6 +5,7 @@
 
 #include "common/echo.hpp"
 #include "common/errors.hpp"
+#include "vocabulary/axis.hpp"
 
 namespace hh::cage::sim {
 
@@ -38,7 +39,7 @@ FaultSpec parse_fault(const TomlSection& t) {
   f.target = t.has("target") ? t.string("target") : "x";
   // An auxiliary supply by its channel's name (which the simulated cage resolves against the cage file).
   const bool auxiliary = f.target.rfind("auxiliary.", 0) == 0 && f.target.size() > 10;
-  if (f.target != "x" && f.target != "y" && f.target != "z" && f.target != "relay" && !auxiliary)
+  if (!parse_axis(f.target) && f.target != "relay" && !auxiliary)
     t.fail("target", fmt::format("{}: one of x, y, z, relay or auxiliary.NAME", echo(f.target)));
   if (t.has("after_requests")) f.after_requests = static_cast<int>(t.integer_in("after_requests", 0, 100000000));
   const bool counted = f.kind != FaultKind::drop_connection && f.kind != FaultKind::trip;
