@@ -468,7 +468,7 @@ CageConfig parse_cage_config(const TomlDocument& document) {
   c.coil_matrix_uT_per_A = matrix3_at(coil, "matrix_uT_per_A");
   {
     const Eigen::JacobiSVD<Eigen::Matrix3d> svd(c.coil_matrix_uT_per_A);
-    const auto sv = svd.singularValues();
+    const auto& sv = svd.singularValues();
     if (!(sv(2) > 0) || sv(0) / sv(2) > 1e4)
       coil.fail("matrix_uT_per_A",
                 fmt::format("is singular or nearly so (singular values {:.4g}, {:.4g}, {:.4g} µT/A): "

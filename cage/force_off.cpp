@@ -126,7 +126,8 @@ ForceOffItem supply_off(const AxisConfig& axis, const std::string& device, doubl
 
 }  // namespace
 
-std::vector<ForceOffItem> force_off(const CageConfig& config, Clock& clock, EventSink sink, ForceOffLock lock) {
+std::vector<ForceOffItem> force_off(const CageConfig& config, Clock& clock, const EventSink& sink,
+                                    ForceOffLock lock) {
   check_slew(config);
   CageLock owned;
   try {

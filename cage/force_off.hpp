@@ -33,7 +33,7 @@ enum class ForceOffLock { take, even_if_held };
 
 // Never throws for a device failure (each is reported in its item); throws only for a configuration problem
 // and, with ForceOffLock::take, for a live holder of the cage (CageBusy).
-[[nodiscard]] std::vector<ForceOffItem> force_off(const CageConfig& config, Clock& clock, EventSink sink = {},
+[[nodiscard]] std::vector<ForceOffItem> force_off(const CageConfig& config, Clock& clock, const EventSink& sink = {},
                                                   ForceOffLock lock = ForceOffLock::take);
 
 }  // namespace hh::cage

@@ -21,7 +21,7 @@ namespace hh {
 
 namespace {
 
-constexpr std::size_t kKeptBytes = 64 * 1024;
+constexpr std::size_t kKeptBytes = std::size_t{64} * 1024;
 
 void close_fd(int& fd) {
   if (fd >= 0) ::close(fd);

@@ -161,7 +161,7 @@ CagePhysics::CagePhysics(const CageConfig& cage, const SimParameters& params, do
     if (a.relays)
       for (const int r : {a.relays->positive[0], a.relays->positive[1], a.relays->negative[0], a.relays->negative[1]})
         max_relay = std::max(max_relay, r);
-  relays_.assign(static_cast<std::size_t>(max_relay + 1), false);
+  relays_.assign(static_cast<std::size_t>(max_relay) + 1, false);
 }
 
 double CagePhysics::current_at(const AxisState& a, double t_s) const {
