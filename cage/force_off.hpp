@@ -7,6 +7,8 @@
 // read, though, and a model other than the configured one (an RD6012 under riden-rd6006) is warned about and
 // its own scale used, so the current printed is the real one and the ramp keeps to the slew limit. When the
 // status read fails, the output-off is written anyway (blind) before the failure is reported.
+// The cage file's auxiliary channels ([auxiliary.NAME]) are switched off with the coils: a supply channel ramped
+// within its own slew limit, a command channel by its safe_command.
 #include <string>
 #include <vector>
 
@@ -31,7 +33,7 @@ enum class ForceOffLock { take, even_if_held };
 
 // Never throws for a device failure (each is reported in its item); throws only for a configuration problem
 // and, with ForceOffLock::take, for a live holder of the cage (CageBusy).
-[[nodiscard]] std::vector<ForceOffItem> force_off(const CageConfig& config, Clock& clock, EventSink sink = {},
+[[nodiscard]] std::vector<ForceOffItem> force_off(const CageConfig& config, Clock& clock, const EventSink& sink = {},
                                                   ForceOffLock lock = ForceOffLock::take);
 
 }  // namespace hh::cage

@@ -7,14 +7,26 @@
 #include <modbus/modbus.h>
 #include <unistd.h>
 
+#include "common/echo.hpp"
 #include "common/errors.hpp"
 #include "vocabulary/axis.hpp"
 
 namespace hh::cage::sim {
 
-int SimulatedCage::unit_of(const std::string& target) {
+int SimulatedCage::unit_of(const std::string& target) const {
+  if (target.rfind("auxiliary.", 0) == 0) {
+    const std::string name = target.substr(10);
+    for (std::size_t k = 0; k < auxiliary_names_.size(); ++k)
+      if (auxiliary_names_[k] == name) return unit_first_auxiliary + static_cast<int>(k);
+    throw InputError(
+        fmt::format("fault target {}: the cage file has no [auxiliary.NAME] of that name", echo(target)));
+  }
   const std::optional<Axis> axis = parse_axis(target);  // else the relay board
   return axis ? unit_x + index_of(*axis) : unit_relay_board;
+}
+
+int SimulatedCage::supply_of_unit(int unit) {
+  return unit >= unit_first_auxiliary ? first_auxiliary_supply + (unit - unit_first_auxiliary) : unit - unit_x;
 }
 
 SimulatedCage::SimulatedCage(const CageConfig& cage, const SimParameters& params, Clock& clock, ServeOptions serve,
@@ -27,6 +39,21 @@ SimulatedCage::SimulatedCage(const CageConfig& cage, const SimParameters& params
     units_[static_cast<int>(i) + 1] =
         std::make_unique<SupplyModel>(cage.axes[i].profile, static_cast<int>(i), physics_,
                                       params.readback_noise_counts, params.seed * 7919 + i + 1, clock.now_s());
+  // The auxiliary supplies, on the gateway's units 20, 21, ... in file order: the same supply model as the coils'.
+  int supply = first_auxiliary_supply;
+  for (std::size_t k = 0; k < cage.auxiliary.size(); ++k) {
+    const AuxiliaryConfig& x = cage.auxiliary[k];
+    if (x.driver == AuxiliaryDriver::command)
+      throw InputError(
+          fmt::format("{}: auxiliary channel {} is driven by a command, which a simulation would run "
+                      "for real: simulate it as a supply on the cage's bus (connection, profile, ...)",
+                      x.where, x.name));
+    units_[unit_first_auxiliary + static_cast<int>(k)] =
+        std::make_unique<SupplyModel>(x.supply.profile, supply, physics_, params.readback_noise_counts,
+                                      params.seed * 7919 + 101 + k, clock.now_s());
+    ++supply;
+    auxiliary_names_.push_back(x.name);
+  }
   if (!cage.relay_boards.empty())
     units_[unit_relay_board] = std::make_unique<RelayBoardModel>(cage.relay_boards[0].relay_count, physics_);
   for (const auto& f : faults) add_fault(f);
@@ -72,6 +99,10 @@ CageConfig SimulatedCage::client_config(const CageConfig& cage, bool rtu) const 
   }
   for (std::size_t i = 0; i < 3; ++i) c.axes[i].endpoint = e.with_unit(static_cast<int>(i) + 1);
   for (auto& b : c.relay_boards) b.endpoint = e.with_unit(unit_relay_board);
+  // Auxiliary supplies point here too, at the units that serve them: nothing built from a simulation's
+  // configuration reaches the lab's devices.
+  for (std::size_t k = 0; k < c.auxiliary.size(); ++k)
+    c.auxiliary[k].supply.endpoint = e.with_unit(unit_first_auxiliary + static_cast<int>(k));
   return c;
 }
 
@@ -133,7 +164,7 @@ ReplyPlan SimulatedCage::handle(modbus_t* ctx, const Request& r) {
           frozen = true;
           break;
         case FaultKind::trip:
-          physics_.trip(unit - 1, t, f.spec.protection == "ovp" ? Protection::ovp : Protection::ocp);
+          physics_.trip(supply_of_unit(unit), t, f.spec.protection == "ovp" ? Protection::ovp : Protection::ocp);
           break;
         case FaultKind::exception:
           if (plan.send && !plan.disconnect) {
