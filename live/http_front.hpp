@@ -49,7 +49,7 @@ struct HttpFrontOptions {
   std::chrono::milliseconds request_timeout{2000};
   std::chrono::milliseconds write_timeout{5000};  // an answer, or one write of a stream
   std::size_t max_header_bytes = 8192;
-  std::size_t max_body_bytes = 64 * 1024;
+  std::size_t max_body_bytes = std::size_t{64} * 1024;
   int send_buffer_bytes = 0;  // SO_SNDBUF of each connection; 0: the system's (tests: small)
 };
 
