@@ -265,8 +265,59 @@ std::vector<int> block(int first, int n) {
   return v;
 }
 
+// A sensor channel's 1/f noise: its observations in time order, their instants, the level measured from the
+// residuals (noise_model.hpp, flicker_level) and the band it is carried over, 1/horizon … the frequency where
+// the short-range model's AR(1) part takes over.
+struct FlickerChannel {
+  std::vector<Eigen::Index> index;
+  Eigen::VectorXd t_s;
+  double level_uT2 = 0, low_hz = 0, high_hz = 0;
+};
+
+std::vector<FlickerChannel> flicker_channels(const Problem& p, const Fit& f, const JointOptions& o) {
+  std::vector<FlickerChannel> out(std::size_t(p.channels()));
+  if (!(o.flicker_horizon_s > 0) || f.noise.empty()) return out;
+  std::vector<int> rank(p.setpoints.size(), 0);
+  for (std::size_t k = 0; k < p.time_order.size(); ++k) rank[std::size_t(p.time_order[k])] = int(k);
+  for (std::size_t k = 0; k < p.observations.size(); ++k)
+    out[std::size_t(p.observations[k].channel)].index.push_back(static_cast<Eigen::Index>(k));
+  for (std::size_t c = 1; c < out.size(); ++c) {  // the sensors' channels; the reference's is its statement
+    auto& fc = out[c];
+    std::stable_sort(fc.index.begin(), fc.index.end(), [&](Eigen::Index a, Eigen::Index b) {
+      return rank[std::size_t(p.observations[std::size_t(a)].setpoint)] <
+             rank[std::size_t(p.observations[std::size_t(b)].setpoint)];
+    });
+    const auto n = static_cast<Eigen::Index>(fc.index.size());
+    if (n < 16) continue;
+    fc.t_s.resize(n);
+    Eigen::VectorXd r(n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const auto& ob = p.observations[std::size_t(fc.index[std::size_t(i)])];
+      fc.t_s(i) = p.setpoints[std::size_t(ob.setpoint)].t_s;
+      r(i) = f.solution.residual(fc.index[std::size_t(i)]);
+    }
+    const double span = fc.t_s(n - 1) - fc.t_s(0);
+    if (!(span > 0)) continue;
+    const double spacing = span / double(n - 1);
+    const double nugget = f.noise.nugget[c], ar = f.noise.ar[c], rho = f.noise.rho[c];
+    // The level from the Allan variance above what the independent parts (white, per dwell) explain: the drift
+    // the AR(1) part describes over a few set points is, at longer times, the same slow noise (a 1/f spectrum
+    // looks like an AR(1) over a short window), and only its level over many octaves says how it goes on.
+    Eigen::MatrixXd V = Eigen::MatrixXd::Zero(n, n);
+    for (Eigen::Index i = 0; i < n; ++i)
+      V(i, i) = p.observations[std::size_t(fc.index[std::size_t(i)])].v_white + nugget + (rho > 0 ? 0.0 : ar);
+    const double tau_s = rho > 0 ? spacing / -std::log(rho) : spacing;
+    fc.level_uT2 = flicker_level(fc.t_s, r, V, 4 * spacing).level_uT2;
+    (void)ar;
+    fc.low_hz = 1.0 / o.flicker_horizon_s;
+    fc.high_hz = 1.0 / (2 * std::numbers::pi * tau_s);
+  }
+  return out;
+}
+
 // The budget lines in θ-space (P x P each, kJointLines order; cage_coil_matrix is added in output space).
-std::array<Eigen::MatrixXd, kJointLines.size()> theta_lines(const Problem& p, const Fit& f, const JointOptions& o) {
+std::array<Eigen::MatrixXd, kJointLines.size()> theta_lines(const Problem& p, const Fit& f, const JointOptions& o,
+                                                            const std::vector<FlickerChannel>& flicker) {
   const Layout& L = f.layout;
   const auto P = static_cast<Eigen::Index>(L.size);
   std::array<Eigen::MatrixXd, kJointLines.size()> lines;
@@ -355,10 +406,22 @@ std::array<Eigen::MatrixXd, kJointLines.size()> theta_lines(const Problem& p, co
   };
   lines[4] = group(nonlinear);
   lines[5] = group(thermal);
+  // 1/f noise, not in the weights: carried through the whole estimator, δθ = H⁻¹·Xᵀ·δy over every parameter (a
+  // slow part of it moves the offsets and whatever follows time: temperature coefficients, a sweep's order).
+  Eigen::MatrixXd X = f.solution.J;
+  joint::Whitener(p, f.used).adjoint(X);
+  for (const auto& fc : flicker) {
+    if (!(fc.level_uT2 > 0) || !(fc.high_hz > fc.low_hz)) continue;
+    const auto n = static_cast<Eigen::Index>(fc.index.size());
+    Eigen::MatrixXd G(P, n);
+    for (Eigen::Index i = 0; i < n; ++i) G.col(i) = f.robust.H_inverse * X.row(fc.index[std::size_t(i)]).transpose();
+    lines[6] += G * flicker_covariance(fc.t_s, fc.level_uT2, fc.low_hz, fc.high_hz) * G.transpose();
+  }
   return lines;
 }
 
-NoiseComponents components(const Problem& p, const Fit& f, const Eigen::VectorXd& h, int channel, double white_var) {
+NoiseComponents components(const Problem& p, const Fit& f, const Eigen::VectorXd& h, int channel, double white_var,
+                           const std::vector<FlickerChannel>& flicker) {
   NoiseComponents n;
   double chi2 = 0, keep = 0, v_sum = 0;
   for (std::size_t k = 0; k < p.observations.size(); ++k) {
@@ -376,6 +439,7 @@ NoiseComponents components(const Problem& p, const Fit& f, const Eigen::VectorXd
   n.drift_uT = std::sqrt(f.noise.ar[std::size_t(channel)]);
   n.drift_correlation = f.noise.rho[std::size_t(channel)];
   n.per_dwell_uT = std::sqrt(f.noise.nugget[std::size_t(channel)]);
+  n.flicker_uT = std::sqrt(flicker[std::size_t(channel)].level_uT2);
   n.chi2_white_per_dof = keep > 0 ? chi2 / keep : 0;
   return n;
 }
@@ -457,7 +521,8 @@ JointResult assemble(const Problem& p, const Fit& f, const JointOptions& o, cons
   const Eigen::VectorXd out = joint::outputs(L, theta, ctx);
   const Eigen::MatrixXd F = joint::outputs_jacobian(L, theta, ctx);
   const Eigen::MatrixXd Fc = joint::orientation_jacobian(L, theta, ctx);
-  const auto lines_theta = theta_lines(p, f, o);
+  const std::vector<FlickerChannel> flicker = flicker_channels(p, f, o);
+  const auto lines_theta = theta_lines(p, f, o, flicker);
   std::array<Eigen::MatrixXd, kJointLines.size()> lines_out;
   for (std::size_t k = 0; k + 1 < kJointLines.size(); ++k) lines_out[k] = F * lines_theta[k] * F.transpose();
   lines_out.back() = Fc * o.coil_matrix_covariance * Fc.transpose();
@@ -493,7 +558,7 @@ JointResult assemble(const Problem& p, const Fit& f, const JointOptions& o, cons
       cage.offset_sigma_A[a][s] = std::sqrt(std::max(0.0, total(at, at)));
     }
   const Eigen::VectorXd h = joint::leverages(f.solution);
-  cage.reference_noise = components(p, f, h, 0, 0);
+  cage.reference_noise = components(p, f, h, 0, 0, flicker);
   // The reference's white part is its readings' own σ, per dwell.
   cage.reference_noise.white_per_sample_uT = cage.reference_noise.white_mean_uT;
   cage.reference_chi2_per_dof = cage.reference_noise.chi2_white_per_dof;
@@ -519,7 +584,8 @@ JointResult assemble(const Problem& p, const Fit& f, const JointOptions& o, cons
     r.rotation = ctx.rotation_at[s];
     r.rotation_sigma_deg =
         total.block<3, 3>(at + joint::kRotationAt, at + joint::kRotationAt).diagonal().cwiseMax(0.0).cwiseSqrt();
-    const Eigen::MatrixXd& cov = f.robust.covariance;
+    // The terms' own σ: their robust covariance and what 1/f noise moves them by.
+    const Eigen::MatrixXd cov = f.robust.covariance + lines_theta[6];
     auto take = [&](int first, Eigen::Vector3d& value, Eigen::Vector3d& sigma) {
       if (first < 0) return false;
       value = theta.segment<3>(first);
@@ -551,7 +617,7 @@ JointResult assemble(const Problem& p, const Fit& f, const JointOptions& o, cons
           ss += d->scatter_ss_uT2(a);
           dof += d->scatter_dof;
         }
-      r.noise[std::size_t(a)] = components(p, f, h, c, dof > 0 ? ss / dof : 0.0);
+      r.noise[std::size_t(a)] = components(p, f, h, c, dof > 0 ? ss / dof : 0.0, flicker);
     }
     r.dwells = r.noise[0].dwells;
     res.sensors.push_back(std::move(r));

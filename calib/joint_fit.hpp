@@ -73,12 +73,16 @@ struct JointOptions {
   double reference_temperature_C = 25;             // ΔT = T − this (the chip's datasheet reference)
   double reference_scale_sigma = 0;                // the reference's own relative calibration σ (line `reference`)
   double mains_hz = 0;                             // informative only (the scatter is computed by the caller)
+  // The sensors' 1/f noise (line `flicker`): its level is measured from the residuals and carried down to
+  // 1/flicker_horizon_s, so the offsets and trends are stated as the chip's mean over that long about the
+  // campaign (a 1/f spectrum has no mean over an unbounded time). 0: no flicker line.
+  double flicker_horizon_s = 86400;
   int max_iterations = 60;
 };
 
 // The budget lines of the joint fit, in order; "total" is their sum.
-inline constexpr std::array<const char*, 7> kJointLines = {
-    "noise", "per_dwell", "drift", "reference", "nonlinearity", "temperature", "cage_coil_matrix"};
+inline constexpr std::array<const char*, 8> kJointLines = {
+    "noise", "per_dwell", "drift", "reference", "nonlinearity", "temperature", "flicker", "cage_coil_matrix"};
 inline constexpr int kJointLineCount = static_cast<int>(kJointLines.size());
 
 // A covariance per line (kJointLines order) and their sum.

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <utility>
+#include <vector>
 
 #include <Eigen/QR>
 
@@ -82,6 +84,65 @@ double excess_variance(const Eigen::VectorXd& r, const Eigen::VectorXd& v_white,
     den += keep;
   }
   return den > 0 ? std::max(0.0, num / den) : 0.0;
+}
+
+FlickerEstimate flicker_level(const Eigen::VectorXd& t, const Eigen::VectorXd& r, const Eigen::MatrixXd& V,
+                              double min_block_s) {
+  FlickerEstimate out;
+  const Eigen::Index n = t.size();
+  if (n < 16 || r.size() != n || V.rows() != n || V.cols() != n || !(min_block_s > 0)) return out;
+  const double first = t.minCoeff(), span = t.maxCoeff() - first;
+  double excess = 0, pairs = 0;
+  for (double tau = min_block_s; tau <= span / 8; tau *= 2) {
+    // Blocks of duration tau; each pair of neighbouring blocks that both hold readings gives one difference.
+    const auto blocks = static_cast<std::size_t>(std::floor(span / tau)) + 1;
+    std::vector<std::vector<Eigen::Index>> members(blocks);
+    for (Eigen::Index k = 0; k < n; ++k)
+      members[std::min(blocks - 1, static_cast<std::size_t>(std::floor((t(k) - first) / tau)))].push_back(k);
+    double observed = 0, predicted = 0;
+    int used = 0;
+    for (std::size_t b = 0; b + 1 < blocks; ++b) {
+      const auto& a = members[b];
+      const auto& c = members[b + 1];
+      if (a.empty() || c.empty()) continue;
+      // d: the difference of the two blocks' means as weights on the readings.
+      std::vector<std::pair<Eigen::Index, double>> d;
+      for (Eigen::Index k : a) d.emplace_back(k, -1.0 / static_cast<double>(a.size()));
+      for (Eigen::Index k : c) d.emplace_back(k, 1.0 / static_cast<double>(c.size()));
+      double diff = 0, var = 0;
+      for (const auto& [i, wi] : d) {
+        diff += wi * r(i);
+        for (const auto& [j, wj] : d) var += wi * wj * V(i, j);
+      }
+      observed += 0.5 * diff * diff;
+      predicted += 0.5 * var;
+      ++used;
+    }
+    if (used < 4) break;
+    excess += observed - predicted;
+    pairs += used;
+    ++out.octaves;
+  }
+  if (pairs > 0) out.level_uT2 = std::max(0.0, excess / pairs / (2 * std::numbers::ln2));
+  return out;
+}
+
+Eigen::MatrixXd flicker_covariance(const Eigen::VectorXd& t, double level, double low_hz, double high_hz) {
+  const Eigen::Index n = t.size();
+  Eigen::MatrixXd V = Eigen::MatrixXd::Zero(n, n);
+  if (!(level > 0) || !(low_hz > 0) || !(high_hz > low_hz)) return V;
+  // Corners at the geometric middle of each decade-wide band, so that the sum's spectrum follows h/f across it.
+  const double width = std::log10(high_hz / low_hz);
+  const int decades = std::max(1, static_cast<int>(std::ceil(width - 1e-9)));
+  const double step = width / decades;
+  const double variance = level * std::log(high_hz / low_hz) / decades;
+  for (int k = 0; k < decades; ++k) {
+    const double corner_hz = low_hz * std::pow(10.0, step * (k + 0.5));
+    const double tau_s = 1.0 / (2 * std::numbers::pi * corner_hz);
+    for (Eigen::Index i = 0; i < n; ++i)
+      for (Eigen::Index j = 0; j < n; ++j) V(i, j) += variance * std::exp(-std::abs(t(i) - t(j)) / tau_s);
+  }
+  return V;
 }
 
 Eigen::MatrixXd newey_west(const Eigen::MatrixXd& g, int lags) {

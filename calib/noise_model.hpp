@@ -43,6 +43,7 @@ struct NoiseComponents {
   double per_dwell_uT = 0;         // the constant per dwell not shared with the neighbours
   double drift_uT = 0;             // the part that follows from set point to set point (AR(1))
   double drift_correlation = 0;    // its coefficient from one set point to the next
+  double flicker_uT = 0;           // √h of the 1/f part slower than the drift (flicker_level)
   double chi2_white_per_dof = 0;   // the dwell-mean residuals against the white part alone
   int dwells = 0;
   [[nodiscard]] double excess_variance_uT2() const { return per_dwell_uT * per_dwell_uT + drift_uT * drift_uT; }
@@ -56,6 +57,26 @@ struct NoiseComponents {
 // v_white and leverages h (all one channel, in any order): (Σ r² − Σ (1 − h)·v_white) / Σ (1 − h), at least 0.
 [[nodiscard]] double excess_variance(const Eigen::VectorXd& r, const Eigen::VectorXd& v_white,
                                      const Eigen::VectorXd& h);
+
+// The 1/f ("flicker") part of a channel's noise, slower than the short-range model (white, per dwell, AR(1))
+// resolves, as the level h of its one-sided spectrum S(f) = h/f (µT²). A sensor's 1/f noise has variance h·ln 10
+// in every decade, so its part slower than the campaign is a constant and a trend that no fit can tell from the
+// offset and a temperature coefficient; h is what the campaign can measure of it.
+// Estimated from the Allan variance of the residuals r (time order, instants t_s) at averaging times from
+// min_block_s up to an eighth of the span in octaves: the Allan variance of 1/f noise is 2 ln 2·h at every
+// averaging time, so h = (observed − what the short-range covariance V predicts) / (2 ln 2), pooled over the
+// octaves (weighted by their pairs of blocks), at least 0.
+struct FlickerEstimate {
+  double level_uT2 = 0;  // h
+  int octaves = 0;       // averaging times used (0: the span is too short to tell)
+};
+[[nodiscard]] FlickerEstimate flicker_level(const Eigen::VectorXd& t_s, const Eigen::VectorXd& r,
+                                            const Eigen::MatrixXd& V, double min_block_s);
+// The covariance at the instants t_s of 1/f noise of level h over the band low_hz … high_hz: a sum of Lorentzians
+// (Ornstein–Uhlenbeck processes) one decade apart, the standard approximation of a 1/f spectrum, each of
+// variance h·ln(high/low)/decades so that the band's variance is h·ln(high/low).
+[[nodiscard]] Eigen::MatrixXd flicker_covariance(const Eigen::VectorXd& t_s, double level_uT2, double low_hz,
+                                                 double high_hz);
 
 // Newey–West (Bartlett weights over `lags` neighbours) of per-set-point score vectors g (P x M, columns in time
 // order): Σ_|l|≤L (1 − |l|/(L+1)) Σ_t g_t·g_(t+l)ᵀ.

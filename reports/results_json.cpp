@@ -41,6 +41,7 @@ nlohmann::json noise_json(const calib::NoiseComponents& n) {
           {"per_dwell_nT", 1e3 * n.per_dwell_uT},
           {"drift_nT", 1e3 * n.drift_uT},
           {"drift_correlation", n.drift_correlation},
+          {"flicker_nT", 1e3 * n.flicker_uT},
           {"chi2_white_per_dof", n.chi2_white_per_dof},
           {"dominant", n.dominant()},
           {"dwells", n.dwells}};
