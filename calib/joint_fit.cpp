@@ -301,14 +301,12 @@ std::vector<FlickerChannel> flicker_channels(const Problem& p, const Fit& f, con
     const double spacing = span / double(n - 1);
     const double nugget = f.noise.nugget[c], ar = f.noise.ar[c], rho = f.noise.rho[c];
     // The level from the Allan variance above what the independent parts (white, per dwell) explain: the drift
-    // the AR(1) part describes over a few set points is, at longer times, the same slow noise (a 1/f spectrum
-    // looks like an AR(1) over a short window), and only its level over many octaves says how it goes on.
+    // the AR(1) part describes over a few set points is, at longer times, that same slow noise.
     Eigen::MatrixXd V = Eigen::MatrixXd::Zero(n, n);
     for (Eigen::Index i = 0; i < n; ++i)
       V(i, i) = p.observations[std::size_t(fc.index[std::size_t(i)])].v_white + nugget + (rho > 0 ? 0.0 : ar);
     const double tau_s = rho > 0 ? spacing / -std::log(rho) : spacing;
-    fc.level_uT2 = flicker_level(fc.t_s, r, V, 4 * spacing).level_uT2;
-    (void)ar;
+    fc.level_uT2 = flicker_level(fc.t_s, r, V, 2 * spacing).level_uT2;
     fc.low_hz = 1.0 / o.flicker_horizon_s;
     fc.high_hz = 1.0 / (2 * std::numbers::pi * tau_s);
   }

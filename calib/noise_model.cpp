@@ -92,21 +92,19 @@ FlickerEstimate flicker_level(const Eigen::VectorXd& t, const Eigen::VectorXd& r
   const Eigen::Index n = t.size();
   if (n < 16 || r.size() != n || V.rows() != n || V.cols() != n || !(min_block_s > 0)) return out;
   const double first = t.minCoeff(), span = t.maxCoeff() - first;
-  double excess = 0, pairs = 0;
+  // One value per pair of neighbouring blocks: half the squared difference of their means less what V predicts.
+  std::vector<double> x;
   for (double tau = min_block_s; tau <= span / 8; tau *= 2) {
-    // Blocks of duration tau; each pair of neighbouring blocks that both hold readings gives one difference.
     const auto blocks = static_cast<std::size_t>(std::floor(span / tau)) + 1;
     std::vector<std::vector<Eigen::Index>> members(blocks);
     for (Eigen::Index k = 0; k < n; ++k)
       members[std::min(blocks - 1, static_cast<std::size_t>(std::floor((t(k) - first) / tau)))].push_back(k);
-    double observed = 0, predicted = 0;
-    int used = 0;
+    std::vector<double> here;
     for (std::size_t b = 0; b + 1 < blocks; ++b) {
       const auto& a = members[b];
       const auto& c = members[b + 1];
       if (a.empty() || c.empty()) continue;
-      // d: the difference of the two blocks' means as weights on the readings.
-      std::vector<std::pair<Eigen::Index, double>> d;
+      std::vector<std::pair<Eigen::Index, double>> d;  // the difference of the two means as weights
       for (Eigen::Index k : a) d.emplace_back(k, -1.0 / static_cast<double>(a.size()));
       for (Eigen::Index k : c) d.emplace_back(k, 1.0 / static_cast<double>(c.size()));
       double diff = 0, var = 0;
@@ -114,16 +112,21 @@ FlickerEstimate flicker_level(const Eigen::VectorXd& t, const Eigen::VectorXd& r
         diff += wi * r(i);
         for (const auto& [j, wj] : d) var += wi * wj * V(i, j);
       }
-      observed += 0.5 * diff * diff;
-      predicted += 0.5 * var;
-      ++used;
+      here.push_back(0.5 * (diff * diff - var));
     }
-    if (used < 4) break;
-    excess += observed - predicted;
-    pairs += used;
+    if (here.size() < 4) break;
+    x.insert(x.end(), here.begin(), here.end());
     ++out.octaves;
   }
-  if (pairs > 0) out.level_uT2 = std::max(0.0, excess / pairs / (2 * std::numbers::ln2));
+  if (x.size() < 8) return out;
+  const double N = static_cast<double>(x.size());
+  double mean = 0, ss = 0;
+  for (double v : x) mean += v / N;
+  for (double v : x) ss += (v - mean) * (v - mean);
+  out.excess_se_uT2 = std::sqrt(ss / (N * (N - 1)));
+  out.excess_uT2 = mean;
+  // Only an excess that stands out of its own scatter (2 standard errors): noise of the estimate is no level.
+  if (mean > 2 * out.excess_se_uT2) out.level_uT2 = mean / (2 * std::numbers::ln2);
   return out;
 }
 

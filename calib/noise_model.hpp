@@ -63,12 +63,15 @@ struct NoiseComponents {
 // in every decade, so its part slower than the campaign is a constant and a trend that no fit can tell from the
 // offset and a temperature coefficient; h is what the campaign can measure of it.
 // Estimated from the Allan variance of the residuals r (time order, instants t_s) at averaging times from
-// min_block_s up to an eighth of the span in octaves: the Allan variance of 1/f noise is 2 ln 2·h at every
-// averaging time, so h = (observed − what the short-range covariance V predicts) / (2 ln 2), pooled over the
-// octaves (weighted by their pairs of blocks), at least 0.
+// min_block_s up to an eighth of the span in octaves, less what the covariance V of the independent parts (white,
+// per dwell) predicts, pooled over every pair of neighbouring blocks: the Allan variance of 1/f noise is 2 ln 2·h
+// at every averaging time. Zero unless that excess is above twice its standard error. Slow noise the noise model
+// calls AR(1) over a few set points counts here too: a campaign of minutes cannot tell it from 1/f noise, and
+// taking it for 1/f noise is the side that does not understate the offsets (docs/uncertainty-budget.md).
 struct FlickerEstimate {
-  double level_uT2 = 0;  // h
-  int octaves = 0;       // averaging times used (0: the span is too short to tell)
+  double level_uT2 = 0;  // h (0: not significant)
+  double excess_uT2 = 0, excess_se_uT2 = 0;  // the pooled Allan excess and its standard error
+  int octaves = 0;                           // averaging times used (0: the span is too short to tell)
 };
 [[nodiscard]] FlickerEstimate flicker_level(const Eigen::VectorXd& t_s, const Eigen::VectorXd& r,
                                             const Eigen::MatrixXd& V, double min_block_s);

@@ -331,6 +331,29 @@ TEST_CASE("joint fit: per-dwell noise correlated over neighbouring set points is
   CHECK(drift_dominant >= 3 * kDraws * 9 / 10);
 }
 
+TEST_CASE("joint fit: a sensor's 1/f noise is measured and the flicker line keeps its offsets honest", "[joint]") {
+  // 1/f noise of level 16 nT² (an MMC5983MA's) on 4.7 nT of white noise per dwell mean: its part slower than the
+  // campaign moves the offsets by several nT, which the white and AR(1) parts alone do not carry.
+  JointTruth t = default_joint_truth(9, 1);
+  t.sensors[0].flicker_uT2 = 1.6e-5;
+  ZStats with, without;
+  double level = 0;
+  constexpr int kDraws = 200;
+  for (int k = 0; k < kDraws; ++k) {
+    const JointCampaign c = make_joint_campaign(t, small_design(), 4000 + std::uint64_t(k));
+    JointOptions o = fixed_options(t);
+    const JointResult r = fit_joint(c.setpoints, c.sensors, o);
+    with.add(z_of(r, t));
+    for (const auto& n : r.sensors[0].noise) level += n.flicker_uT * n.flicker_uT / (3 * kDraws);
+    o.flicker_horizon_s = 0;
+    without.add(z_of(fit_joint(c.setpoints, c.sensors, o), t));
+  }
+  CHECK(level == Approx(1.6e-5).epsilon(0.25));
+  check_honest(with, 0.8, 1.25, 3.0);
+  // Without the line the offsets' σ are a fraction of their errors.
+  CHECK(without.rms().segment<3>(6).minCoeff() > 1.5);
+}
+
 TEST_CASE("joint fit: the predicted covariance of a design is the spread of its fits", "[joint]") {
   const JointTruth t = default_joint_truth(9, 1);
   const JointOptions o = fixed_options(t);

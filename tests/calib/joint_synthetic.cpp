@@ -5,8 +5,11 @@
 #include <numbers>
 #include <random>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 #include <Eigen/LU>
+
+#include "calib/noise_model.hpp"
 
 namespace hh::calib::test {
 namespace {
@@ -99,6 +102,24 @@ JointCampaign make_joint_campaign(const JointTruth& t, const JointDesign& design
     c.sensors.back().dwells.resize(M);
   }
   std::vector<Eigen::Vector3d> dwell_noise(t.sensors.size(), Eigen::Vector3d::Zero());
+  // 1/f noise per sensor axis over the set points' instants, from its own random stream (the others' draws stay).
+  std::vector<Eigen::Matrix3Xd> flicker(t.sensors.size(), Eigen::Matrix3Xd::Zero(3, static_cast<Eigen::Index>(M)));
+  for (std::size_t s = 0; s < t.sensors.size(); ++s) {
+    const JointSensorTruth& st = t.sensors[s];
+    if (!(st.flicker_uT2 > 0)) continue;
+    const auto m = static_cast<Eigen::Index>(M);
+    Eigen::VectorXd times(m);
+    for (std::size_t k = 0; k < M; ++k) times(Eigen::Index(k)) = 2.0 + design.dt_s * double(k);
+    const Eigen::MatrixXd L =
+        Eigen::MatrixXd(flicker_covariance(times, st.flicker_uT2, 1.0 / st.flicker_horizon_s, 0.1).llt().matrixL());
+    std::mt19937_64 frng(seed * 7919 + 13 + s);
+    std::normal_distribution<double> fg(0, 1);
+    for (int a = 0; a < 3; ++a) {
+      Eigen::VectorXd z(m);
+      for (auto& v : z) v = fg(frng);
+      flicker[s].row(a) = (L * z).transpose();
+    }
+  }
   for (std::size_t k = 0; k < M; ++k) {
     JointSetpoint sp;
     sp.t_s = 2.0 + design.dt_s * double(k);
@@ -141,7 +162,7 @@ JointCampaign make_joint_campaign(const JointTruth& t, const JointDesign& design
         sum2 += e.cwiseProduct(e);
       }
       const Eigen::Vector3d mean_e = sum / st.samples;
-      d.mean_uT = y + dwell_noise[s] + mean_e;
+      d.mean_uT = y + dwell_noise[s] + mean_e + flicker[s].col(Eigen::Index(k));
       d.scatter_ss_uT2 = sum2 - st.samples * mean_e.cwiseProduct(mean_e);
       d.scatter_dof = st.samples - 1;
       if (st.temperature) d.temperature_C = T;

@@ -7,6 +7,7 @@
 #include <numbers>
 #include <random>
 
+#include <Eigen/Cholesky>
 #include <catch2/catch.hpp>
 
 using namespace hh::calib;
@@ -102,4 +103,74 @@ TEST_CASE("noise model: Newey–West over zero lags is the sum of the scores' ou
   for (int t = 1; t < 4; ++t)
     expected += 0.5 * (g.col(t) * g.col(t - 1).transpose() + g.col(t - 1) * g.col(t).transpose());
   CHECK((newey_west(g, 1) - expected).norm() < 1e-12);
+}
+
+namespace {
+
+// Instants every dt_s over span_s.
+Eigen::VectorXd instants(double span_s, double dt_s) {
+  const auto n = static_cast<Eigen::Index>(span_s / dt_s) + 1;
+  Eigen::VectorXd t(n);
+  for (Eigen::Index k = 0; k < n; ++k) t(k) = dt_s * double(k);
+  return t;
+}
+
+}  // namespace
+
+TEST_CASE("noise model: the flicker covariance follows the 1/f law in the campaign's mean and trend", "[noise]") {
+  // The mean of h/f noise over T, down to f_l: h·(ln(1/(π·f_l·T)) + 3/2 − γ − ln 2) (∫ sin²ω/ω³ from π·f_l·T);
+  // its Legendre P1 coefficient: h·9/4, whatever T (1/f noise has no scale).
+  const double h = 1.6e-5, T = 2000, low = 1.0 / 86400;
+  const Eigen::VectorXd t = instants(T, 2.0);
+  const Eigen::MatrixXd V = flicker_covariance(t, h, low, 0.1);
+  const auto n = t.size();
+  const Eigen::VectorXd mean_w = Eigen::VectorXd::Constant(n, 1.0 / double(n));
+  const double expected_mean =
+      h * (std::log(1 / (std::numbers::pi * low * T)) + 1.5 - std::numbers::egamma - std::numbers::ln2);
+  CHECK(mean_w.dot(V * mean_w) == Approx(expected_mean).epsilon(0.1));
+  Eigen::VectorXd p1(n);
+  for (Eigen::Index k = 0; k < n; ++k) p1(k) = 3.0 * (2 * t(k) / T - 1) / double(n);  // (3/2)∫P1·x dτ as a sum
+  CHECK(p1.dot(V * p1) == Approx(2.25 * h).epsilon(0.1));
+  // The band's variance, and nothing without a level or a band.
+  CHECK(V(0, 0) == Approx(h * std::log(0.1 / low)).epsilon(1e-9));
+  CHECK(flicker_covariance(t, 0, low, 0.1).norm() == 0);
+  CHECK(flicker_covariance(t, h, 0.1, low).norm() == 0);
+}
+
+TEST_CASE("noise model: the flicker level is recovered from residuals; white and per-dwell noise give none",
+          "[noise]") {
+  // 600 dwell means over 20 minutes: white 9 nT each, plus 1/f noise of level 16 nT² (an MMC5983MA's).
+  const double h = 1.6e-5, white = 8.1e-5;
+  const Eigen::VectorXd t = instants(1200, 2.0);
+  const auto n = t.size();
+  const Eigen::MatrixXd V = Eigen::MatrixXd::Identity(n, n) * white;
+  const Eigen::MatrixXd L = Eigen::MatrixXd(flicker_covariance(t, h, 1.0 / 86400, 0.25).llt().matrixL());
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> g(0, 1);
+  auto draw = [&](double level) {
+    Eigen::VectorXd z(n), w(n);
+    for (Eigen::Index k = 0; k < n; ++k) {
+      z(k) = g(rng);
+      w(k) = std::sqrt(white) * g(rng);
+    }
+    return Eigen::VectorXd(w + (level > 0 ? Eigen::VectorXd(L * z) : Eigen::VectorXd::Zero(n)));
+  };
+  constexpr int kDraws = 200;
+  double with = 0, without = 0;
+  int found = 0, spurious = 0;
+  for (int k = 0; k < kDraws; ++k) {
+    const FlickerEstimate a = flicker_level(t, draw(h), V, 4.0);
+    const FlickerEstimate b = flicker_level(t, draw(0), V, 4.0);
+    CHECK(a.octaves >= 4);
+    with += a.level_uT2 / kDraws;
+    without += b.level_uT2 / kDraws;
+    found += a.level_uT2 > 0;
+    spurious += b.level_uT2 > 0;
+  }
+  CHECK(with == Approx(h).epsilon(0.15));
+  CHECK(found >= kDraws * 95 / 100);
+  CHECK(spurious <= kDraws / 10);  // the 2-standard-error rule: a few per cent
+  CHECK(without < 0.1 * h);
+  // Too short a span to tell: no octave, no level.
+  CHECK(flicker_level(t.head(10), draw(h).head(10), V.topLeftCorner(10, 10), 4.0).octaves == 0);
 }
