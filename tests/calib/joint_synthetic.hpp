@@ -25,9 +25,10 @@ struct JointSensorTruth {
   double noise_uT = 0.015;           // white, per sample and axis
   double per_dwell_uT = 0;           // a constant per dwell and axis
   double per_dwell_correlation = 0;  // AR(1) coefficient of that constant over consecutive set points
-  // 1/f noise of level h (spectrum h/f, µT²) per axis over 1/flicker_horizon_s … 0.1 Hz (calib/noise_model.hpp).
+  // 1/f noise of level h (spectrum h/f, µT²) per axis over 1/flicker_horizon_s … flicker_high_hz
+  // (calib/noise_model.hpp), sampled at the set points' instants.
   double flicker_uT2 = 0;
-  double flicker_horizon_s = 86400;
+  double flicker_horizon_s = 86400, flicker_high_hz = 1.0;
   int samples = 10;
 };
 
