@@ -69,7 +69,7 @@ struct NoiseComponents {
 // calls AR(1) over a few set points counts here too: a campaign of minutes cannot tell it from 1/f noise, and
 // taking it for 1/f noise is the side that does not understate the offsets (docs/uncertainty-budget.md).
 struct FlickerEstimate {
-  double level_uT2 = 0;  // h (0: not significant)
+  double level_uT2 = 0;                      // h (0: not significant)
   double excess_uT2 = 0, excess_se_uT2 = 0;  // the pooled Allan excess and its standard error
   int octaves = 0;                           // averaging times used (0: the span is too short to tell)
 };

@@ -12,7 +12,7 @@ then from every results.json
   saw, within the stated accuracy.joint.vector_U95_uT), pooled over the runs and the share of runs at >= 93 %;
 - the MMC5983MA temperature coefficients within 2 sigma of the truth (per axis and coefficient);
 - the cage check: the share of runs whose cage.consistency is consistent;
-- the noise model per sensor axis (calibration.joint.noise): the per-dwell constant and the drift (nT), median
+- the noise model per sensor axis (calibration.joint.noise): the per-dwell constant, the drift and the 1/f level (nT), median
   and 10-90 % range over the runs, and the dwell means' chi2 against the white part alone.
 
 Usage: bench/runner/joint_monte_carlo.py BUILD_DIR [RUNS] [--first-seed N] [--keep DIR] [--reanalyse]
@@ -142,10 +142,11 @@ def main():
                 for a in range(3):
                     st.add(3 * g + a, est[key][a] - tru[key][a], est[sig][a])
             nz = noise.setdefault(name, {"per_dwell_nT": [[], [], []], "drift_nT": [[], [], []],
-                                         "chi2_white_per_dof": [[], [], []]})
+                                         "flicker_nT": [[], [], []], "chi2_white_per_dof": [[], [], []]})
             for a, comp in enumerate(cal.get("noise", [])):
                 for key in nz:
-                    nz[key][a].append(comp[key])
+                    if key in comp:  # flicker_nT: builds before the flicker line have none
+                        nz[key][a].append(comp[key])
             sc = sensor["scores_true"].get("joint")
             if sc and sc.get("within_U95") is not None:
                 cv = coverage.setdefault(name, {"within": 0.0, "n": 0, "runs_ok": 0, "runs": 0, "min": 1.0})

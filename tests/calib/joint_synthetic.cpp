@@ -110,8 +110,8 @@ JointCampaign make_joint_campaign(const JointTruth& t, const JointDesign& design
     const auto m = static_cast<Eigen::Index>(M);
     Eigen::VectorXd times(m);
     for (std::size_t k = 0; k < M; ++k) times(Eigen::Index(k)) = 2.0 + design.dt_s * double(k);
-    const Eigen::MatrixXd L =
-        Eigen::MatrixXd(flicker_covariance(times, st.flicker_uT2, 1.0 / st.flicker_horizon_s, st.flicker_high_hz).llt().matrixL());
+    const Eigen::MatrixXd L = Eigen::MatrixXd(
+        flicker_covariance(times, st.flicker_uT2, 1.0 / st.flicker_horizon_s, st.flicker_high_hz).llt().matrixL());
     std::mt19937_64 frng(seed * 7919 + 13 + s);
     std::normal_distribution<double> fg(0, 1);
     for (int a = 0; a < 3; ++a) {
