@@ -569,7 +569,7 @@ JointResult assemble(const Problem& p, const Fit& f, const JointOptions& o, cons
     r.name = sensors[s].name;
     const Eigen::Index at = joint::kCageOutputs + joint::kSensorOutputs * static_cast<Eigen::Index>(s);
     for (int i = 0; i < 3; ++i)
-      for (int c = 0; c < 3; ++c) r.Kc(i, c) = out(at + 3 * i + c);
+      for (int c = 0; c < 3; ++c) r.Kc(i, c) = out(at + 3 * Eigen::Index(i) + c);
     r.bc_uT = out.segment<3>(at + 9);
     r.K = r.Kc.inverse();
     r.b_uT = theta.segment<3>(sl.base + 9);
@@ -693,7 +693,8 @@ JointResult fit_joint(const std::vector<JointSetpoint>& setpoints, const std::ve
     for (std::size_t s = 0; s < pl.terms.size(); ++s) {
       const auto& sl = fit.layout.sensors[s];
       // `dropped_line`: 0 nonlinearity, 1 temperature (the budget lines a dropped group's bias joins).
-      auto test = [&](const char* what, std::size_t dropped_line, TermChoice choice, std::vector<int> idx, bool& on) {
+      auto test = [&](const char* what, std::size_t dropped_line, TermChoice choice, const std::vector<int>& idx,
+                      bool& on) {
         if (!on || idx.empty()) return;
         const joint::Wald w = joint::wald_test(fit.solution.theta, fit.robust.covariance, idx);
         const bool keep = choice == TermChoice::fitted || w.p < o.selection_alpha;
