@@ -73,9 +73,7 @@ int run_action(const hh::cli::Action& action) noexcept {
   }
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int harness_main(int argc, char** argv) {
   hh::diag::keep_standard_descriptors_open();
   // A reader that goes away (`harness ... | head`) makes a write fail with EPIPE instead of killing the process
   // (with the coils on, or half way through `cage off`): every command, not only those that install the stop
@@ -136,4 +134,19 @@ int main(int argc, char** argv) {
     return hh::exit_code::bad_input;
   }
   return run_action(*action);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // Setting up the command line (the options, their texts) can throw too (memory): reported like any other failure.
+  try {
+    return harness_main(argc, argv);
+  } catch (...) {
+    std::fputs(
+        "harness: internal error (a bug; please report it with the command line): setting up the command "
+        "line failed\n",
+        stderr);
+    return hh::exit_code::failure;
+  }
 }
