@@ -480,7 +480,7 @@ void HttpFront::dispatch(std::uint64_t id, Connection& c, const RequestHead& hea
     c.fd = -1;  // erased by the caller
     const std::uint64_t serial = next_stream_++;
     stream_threads_.emplace(serial, std::thread([this, serial, fd, request = std::move(request)]() mutable {
-                              run_stream(serial, fd, std::move(request));
+                              run_stream(serial, fd, request);
                             }));
     return;
   }
@@ -547,7 +547,7 @@ void HttpFront::worker_loop() {
   }
 }
 
-void HttpFront::run_stream(std::uint64_t serial, int fd, std::string request) {
+void HttpFront::run_stream(std::uint64_t serial, int fd, const std::string& request) {
   std::string client;
   {
     std::lock_guard lock(mutex_);

@@ -109,7 +109,7 @@ class HttpFront {
   void write_to(Connection& c);
   void close_connection(std::uint64_t id);
   void worker_loop();
-  void run_stream(std::uint64_t serial, int fd, std::string request);
+  void run_stream(std::uint64_t serial, int fd, const std::string& request);
   void wake();
 
   HttpFrontOptions options_;

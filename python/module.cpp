@@ -89,7 +89,7 @@ void check_request(const CalibrateRequest& r, Eigen::Index n) {
 // `harness calibrate --json` of these samples, as JSON text. `path` non-empty: the file the samples were read
 // from, hashed into the provenance as the CLI does.
 std::string calibrate_json(const RowSamples& samples, const CalibrateRequest& r,
-                           hh::calib_io::CalibrationInput input) {
+                           const hh::calib_io::CalibrationInput& input) {
   check_request(r, samples.rows());
   const hh::calib::Samples raw = columns_of(samples);
   if (r.model != hh::Model::vector) {
@@ -206,6 +206,7 @@ PYBIND11_MODULE(_core, m) {
   // Bad input is a ValueError naming the value (the CLI's exit 2); data that do not determine a calibration
   // are CalibrationRefused (exit 3), also a ValueError so that one except clause catches both.
   static py::exception<hh::calib::CalibrationRefused> refused(m, "CalibrationRefused", PyExc_ValueError);
+  // NOLINTNEXTLINE(performance-unnecessary-value-param): pybind11's translator type is void (*)(std::exception_ptr)
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
@@ -237,7 +238,7 @@ PYBIND11_MODULE(_core, m) {
         input.other_sensor_rows = other_sensor_rows;
         input.flagged_rows = flagged_rows;
         py::gil_scoped_release release;
-        return calibrate_json(samples, r, std::move(input));
+        return calibrate_json(samples, r, input);
       },
       py::arg("samples"), py::arg("model") = "full", py::arg("field_magnitude") = py::none(),
       py::arg("field_magnitudes") = py::none(), py::arg("robust") = false, py::arg("min_coverage") = py::none(),
