@@ -22,16 +22,30 @@
 namespace hh::analysis {
 namespace {
 
-// One sensor: fits, scores, truth, drift and orbit, checks and verdict. Hold-out dwell means go to `holdout`.
-SensorAnalysis analyse_sensor(const std::string& name, const RunRecord& run,
-                              const std::map<std::string, Thresholds>& thresholds,
-                              const std::optional<CageDeparture>& cage, const CageContext& stated,
-                              const std::optional<ReferenceAnalysis>& reference, const JointRun* joint,
-                              std::vector<std::string>& warnings, std::map<int, Eigen::Vector3d>& holdout,
-                              SensorSamples& d) {
+// What every sensor's analysis reads from the run: the record, the thresholds, the cage as simulated and as
+// stated, the reference's analysis and the joint fit (null without a reference).
+struct RunInputs {
+  const RunRecord& run;
+  const std::map<std::string, Thresholds>& thresholds;
+  const std::optional<CageDeparture>& cage;
+  const CageContext& stated;
+  const std::optional<ReferenceAnalysis>& reference;
+  const JointRun* joint;
+};
+
+// What one sensor's analysis gives the run: its analysis, its warnings, its hold-out dwell means (for the
+// sensor comparison) and its sorted samples (for the run's diagnostics).
+struct SensorOutputs {
+  SensorAnalysis analysis;
+  std::vector<std::string> warnings;
+  std::map<int, Eigen::Vector3d> holdout;
+  SensorSamples samples;
+};
+
+// The sensor's samples sorted into fit and hold-out, with the counts and the drift correction they carry.
+SensorAnalysis counted(const std::string& name, const SensorSamples& d, std::vector<std::string>& warnings) {
   SensorAnalysis a;
   a.name = name;
-  d = sort_samples(run.samples.at(name), run, stated.commanded);
   a.n_samples = d.n;
   a.flagged = d.flagged;
   a.n_fit = static_cast<std::size_t>(d.fit_raw.cols());
@@ -41,46 +55,66 @@ SensorAnalysis analyse_sensor(const std::string& name, const RunRecord& run,
   a.drift.correction_max_uT = d.drift_correction_max_uT;
   if (d.flagged.total > 0)
     warnings.push_back(name + ": " + describe_flagged(d.flagged) + " excluded from every fit and score");
+  return a;
+}
 
-  a.models = fit_models(d, name, warnings);
-  a.truth = sensor_truth_view(run, name, cage);
+// The models fitted against the commanded fields, scored on the hold-out, against the truth where simulated,
+// with their budgets. Returns the scale temperature coefficients the diagnostics report.
+TemperatureCoefficients fit_commanded_models(SensorOutputs& out, const RunInputs& in) {
+  SensorAnalysis& a = out.analysis;
+  const SensorSamples& d = out.samples;
+  a.models = fit_models(d, a.name, out.warnings);
+  a.truth = sensor_truth_view(in.run, a.name, in.cage);
   for (auto& m : a.models) {
     if (!m.ok) continue;
     if (a.n_holdout > 0) m.scores = score(m, d.hold_raw, d.hold_cmd);
     if (a.truth) compare_with_truth(m, *a.truth);
   }
-  holdout = score_setpoints(a, d, run);
+  out.holdout = score_setpoints(a, d, in.run);
   // The board temperature and the scale coefficients first: the budgets' temperature line uses them.
-  const std::optional<BoardTemperature> temperature = board_temperature(run.samples.at(name), run);
+  const auto& records = in.run.samples.at(a.name);
+  const std::optional<BoardTemperature> temperature = board_temperature(records, in.run);
   TemperatureCoefficients tempco;
-  fit_temperature_scale(tempco, temperature, d, run, stated.commanded);
-  propagate_budgets(a, d, run, stated, warnings, SensorTemperature{temperature ? &*temperature : nullptr, &tempco});
+  fit_temperature_scale(tempco, temperature, d, in.run, in.stated.commanded);
+  propagate_budgets(a, d, in.run, in.stated, out.warnings,
+                    SensorTemperature{temperature ? &*temperature : nullptr, &tempco});
   for (auto& m : a.models)
-    if (!run.truth.empty()) m.scores_true = true_scores(m, run.samples.at(name), run, name);
+    if (!in.run.truth.empty()) m.scores_true = true_scores(m, records, in.run, a.name);
+  return tempco;
+}
 
-  // The joint model: scored on its own view (the fitted cage's fields, the readings with its terms removed).
-  std::optional<JointView> view;
-  if (joint)
-    for (const auto& r : joint->fit.sensors)
-      if (r.name == name) {
-        view = joint_view(*joint, r, run, stated);
-        if (auto m = joint_calibration(*joint, name, *view, run, stated)) {
-          if (a.n_holdout > 0) m->scores = score(*m, view->samples.hold_raw, view->samples.hold_cmd);
-          if (!run.truth.empty()) m->scores_true = true_scores(*m, view->records, run, name);
-          a.models.push_back(std::move(*m));
-        }
-      }
+// The joint model, scored on its own view (the fitted cage's fields, the readings with its terms removed).
+// Returns that view; none without a joint fit of this sensor.
+std::optional<JointView> add_joint_model(SensorAnalysis& a, const RunInputs& in) {
+  if (!in.joint) return std::nullopt;
+  for (const auto& r : in.joint->fit.sensors) {
+    if (r.name != a.name) continue;
+    JointView view = joint_view(*in.joint, r, in.run, in.stated);
+    if (auto m = joint_calibration(*in.joint, a.name, view, in.run, in.stated)) {
+      if (a.n_holdout > 0) m->scores = score(*m, view.samples.hold_raw, view.samples.hold_cmd);
+      if (!in.run.truth.empty()) m->scores_true = true_scores(*m, view.records, in.run, a.name);
+      a.models.push_back(std::move(*m));
+    }
+    return view;
+  }
+  return std::nullopt;
+}
 
-  const auto t = thresholds.find(name);
-  const Model verdict_model = t != thresholds.end() ? t->second.model : Model::vector;
-  // The joint model is judged on its own view; every other model on the samples against the commanded fields.
+// The verdict model's step scores, the accuracy claim, the checks (the cage's included) and the verdict. The
+// joint model is judged on its own view; every other model on the samples against the commanded fields.
+void judge(SensorOutputs& out, const RunInputs& in, const std::optional<JointView>& view,
+           TemperatureCoefficients tempco) {
+  SensorAnalysis& a = out.analysis;
+  const auto t = in.thresholds.find(a.name);
+  const Model verdict_model = t != in.thresholds.end() ? t->second.model : Model::vector;
   const bool joint_verdict = verdict_model == Model::joint && view;
-  const SensorSamples& dv = joint_verdict ? view->samples : d;
-  const CageContext& cv = joint_verdict ? view->context : stated;
+  const SensorSamples& dv = joint_verdict ? view->samples : out.samples;
+  const CageContext& cv = joint_verdict ? view->context : in.stated;
   if (const ModelCalibration* m = a.model(verdict_model); m && m->ok) {
-    score_steps(a, *m, dv, run, cv, warnings);
-    a.verdict_basis = m->accuracy ? m->accuracy->basis
-                                  : metrology::basis_sentence(accuracy_basis(stated), "the calibration's fit points");
+    score_steps(a, *m, dv, in.run, cv, out.warnings);
+    a.verdict_basis = m->accuracy
+                          ? m->accuracy->basis
+                          : metrology::basis_sentence(accuracy_basis(in.stated), "the calibration's fit points");
   }
   // With a reference the accuracy claim is the joint model's, whatever the thresholds judge.
   a.claim_model = verdict_model;
@@ -93,19 +127,30 @@ SensorAnalysis analyse_sensor(const std::string& name, const RunRecord& run,
     for (Eigen::Index i = 0; i < h.cols(); ++i)
       a.magnitude_residuals_uT.push_back(h.col(i).norm() - dv.hold_cmd.col(i).norm());
   }
-  a.diagnostics = diagnose_sensor(a, d, run, stated.commanded, std::move(tempco));
-  if (t != thresholds.end()) a.checks = evaluate_checks(a, t->second);
-  if (reference) {
+  a.diagnostics = diagnose_sensor(a, out.samples, in.run, in.stated.commanded, std::move(tempco));
+  if (t != in.thresholds.end()) a.checks = evaluate_checks(a, t->second);
+  if (in.reference) {
     // Every sensor's claims rest on the cage: a cage the reference contradicts fails them all, naming it.
     if (const ModelCalibration* m = a.model(verdict_model))
-      a.reference_magnitude_uT = score_against_reference(*m, dv, run);
-    const Check c = cage_consistency_check(*reference, verdict_model);
+      a.reference_magnitude_uT = score_against_reference(*m, dv, in.run);
+    const Check c = cage_consistency_check(*in.reference, verdict_model);
     if (!c.pass) a.verdict_basis = "Fails on the cage: " + c.detail + ". " + a.verdict_basis;
     a.checks.push_back(c);
   }
-  if (t != thresholds.end()) a.truth_checks = truth_checks(a, d, run, t->second);
+  if (t != in.thresholds.end()) a.truth_checks = truth_checks(a, out.samples, in.run, t->second);
   a.verdict = sensor_verdict(a.checks);
-  return a;
+}
+
+// One sensor: fits, scores, truth, drift and orbit, checks and verdict, in that order (each phase reads what
+// the one before it produced).
+SensorOutputs analyse_sensor(const std::string& name, const RunInputs& in) {
+  SensorOutputs out;
+  out.samples = sort_samples(in.run.samples.at(name), in.run, in.stated.commanded);
+  out.analysis = counted(name, out.samples, out.warnings);
+  TemperatureCoefficients tempco = fit_commanded_models(out, in);
+  const std::optional<JointView> view = add_joint_model(out.analysis, in);
+  judge(out, in, view, std::move(tempco));
+  return out;
 }
 
 }  // namespace
@@ -162,11 +207,13 @@ RunAnalysis analyse(RunRecord record) {
   }
   std::map<std::string, std::map<int, Eigen::Vector3d>> holdout_means;  // for the sensor comparison
   std::map<std::string, SensorSamples> sorted;                          // for the run's diagnostics
+  const RunInputs in{r, thresholds, cage, stated, run.reference, joint ? &*joint : nullptr};
   for (const auto& [name, samples] : r.samples) {
-    std::map<int, Eigen::Vector3d> holdout;
-    run.sensors.push_back(analyse_sensor(name, r, thresholds, cage, stated, run.reference, joint ? &*joint : nullptr,
-                                         run.warnings, holdout, sorted[name]));
-    if (!holdout.empty()) holdout_means.emplace(name, std::move(holdout));
+    SensorOutputs out = analyse_sensor(name, in);
+    run.sensors.push_back(std::move(out.analysis));
+    run.warnings.insert(run.warnings.end(), out.warnings.begin(), out.warnings.end());
+    if (!out.holdout.empty()) holdout_means.emplace(name, std::move(out.holdout));
+    sorted.emplace(name, std::move(out.samples));
   }
   run.sensors_compared_uT = compare_sensors(holdout_means);
   diagnose_run(run, sorted);

@@ -178,92 +178,109 @@ metrology::AccuracyBasis accuracy_basis(const CageContext& cage, bool uses_refer
   return b;
 }
 
-void propagate_budgets(SensorAnalysis& a, const SensorSamples& d, const RunRecord& run, const CageContext& ctx,
-                       std::vector<std::string>& warnings, const SensorTemperature& temperature) {
-  // The fit set points' dwell means, standard errors, currents and commanded fields.
+namespace {
+
+// The campaign a sensor's budgets propagate through: its fit set points' dwell means and the inputs stated for
+// them, gathered phase by phase (points, cage, reference, drift, temperature).
+struct BudgetCampaign {
   std::vector<int> fit_points;
-  for (const auto& [index, samples] : d.raw_by_setpoint)
-    if (const auto* p = run.setpoint(index); p && p->role == SetpointRole::fit && samples.size() > 0)
-      fit_points.push_back(index);
-  const auto N = static_cast<Eigen::Index>(fit_points.size());
-  if (N == 0) return;
   metrology::CampaignPoints pts;
-  pts.raw_uT.resize(3, N);
-  pts.raw_sigma_uT.resize(3, N);
-  pts.current_A.resize(3, N);
-  metrology::Samples cmd(3, N);
+  metrology::Samples cmd;  // the commanded fields of the fit set points
+  metrology::CageUncertainty u;
+  Eigen::Vector3d raw_sigma;  // the pooled within-dwell σ of one reading
+  bool referenced = false;    // a reference |B| at every fit point
+};
+
+// The fit set points' dwell means, standard errors and commanded fields. Returns false (with a warning) when no
+// dwell has two samples.
+bool gather_points(BudgetCampaign& c, const SensorSamples& d, const RunRecord& run, const CageContext& ctx,
+                   const std::string& name, std::vector<std::string>& warnings) {
+  const auto N = static_cast<Eigen::Index>(c.fit_points.size());
+  c.pts.raw_uT.resize(3, N);
+  c.pts.raw_sigma_uT.resize(3, N);
+  c.pts.current_A.resize(3, N);
+  c.cmd.resize(3, N);
   Eigen::Vector3d pooled = Eigen::Vector3d::Zero();
   double dof = 0;
   std::vector<DwellStats> stats;
   for (Eigen::Index i = 0; i < N; ++i) {
-    const int index = fit_points[std::size_t(i)];
+    const int index = c.fit_points[std::size_t(i)];
     stats.push_back(dwell_stats(d.raw_by_setpoint.at(index)));
     const auto over = ctx.commanded.find(index);
-    cmd.col(i) = over != ctx.commanded.end() ? over->second : run.setpoint(index)->commanded_uT;
-    pts.raw_uT.col(i) = stats.back().mean;
+    c.cmd.col(i) = over != ctx.commanded.end() ? over->second : run.setpoint(index)->commanded_uT;
+    c.pts.raw_uT.col(i) = stats.back().mean;
     if (stats.back().n > 1) {
       pooled += stats.back().variance * static_cast<double>(stats.back().n - 1);
       dof += static_cast<double>(stats.back().n - 1);
     }
   }
   if (dof == 0) {
-    warnings.push_back(a.name + ": no dwell with two samples: no uncertainty budget");
-    return;
+    warnings.push_back(name + ": no dwell with two samples: no uncertainty budget");
+    return false;
   }
-  const Eigen::Vector3d raw_sigma = (pooled / dof).cwiseSqrt();
+  c.raw_sigma = (pooled / dof).cwiseSqrt();
   for (Eigen::Index i = 0; i < N; ++i)
-    pts.raw_sigma_uT.col(i) = raw_sigma / std::sqrt(static_cast<double>(stats[std::size_t(i)].n));
+    c.pts.raw_sigma_uT.col(i) = c.raw_sigma / std::sqrt(static_cast<double>(stats[std::size_t(i)].n));
+  return true;
+}
 
-  metrology::CageUncertainty u;
-  if (ctx.cage) {
-    pts.coil_uT_per_A = ctx.cage->coil_uT_per_A;
-    for (Eigen::Index i = 0; i < N; ++i) pts.current_A.col(i) = ctx.current_A.at(fit_points[std::size_t(i)]);
-    pts.ambient_uT = (cmd - pts.coil_uT_per_A * pts.current_A).rowwise().mean();
-    // The recorded currents must make the recorded fields through the configured cage; otherwise the budget
-    // would be of a different campaign.
-    const double mismatch = (metrology::commanded_fields(pts) - cmd).colwise().norm().maxCoeff();
-    if (mismatch > 1e-2 * cmd.colwise().norm().maxCoeff()) {
-      warnings.push_back(a.name +
-                         ": the recorded currents do not make the recorded commanded fields through the "
-                         "configured coil matrix (up to " +
-                         std::to_string(mismatch) + " µT apart): no uncertainty budget");
-      return;
-    }
-    u.offset_follows_polarity = ctx.cage->offset_follows_polarity;
-    if (const auto& s = ctx.cage->uncertainty) {
-      u.coil_matrix_covariance = metrology::coil_covariance_per_element(s->matrix_sigma_uT_per_A);
-      u.ambient_sigma_uT = s->ambient_sigma_uT;
-      u.current_gain_sigma = ctx.currents.gain_sigma;
-      u.current_offset_sigma_A = ctx.currents.offset_sigma_A;
-      u.current_polarity_offset_sigma_A = ctx.currents.polarity_offset_sigma_A;
-      u.current_resolution_sigma_A = ctx.currents.resolution_sigma_A;
-    }
-  } else {
+// The cage's coil matrix, currents and stated uncertainty. Returns false (with a warning) when the recorded
+// currents do not make the recorded fields through the configured cage: the budget would be of a different
+// campaign.
+bool gather_cage(BudgetCampaign& c, const CageContext& ctx, const std::string& name,
+                 std::vector<std::string>& warnings) {
+  if (!ctx.cage) {
     // No cage configuration: the commanded fields stand for themselves (B = I·"current" + 0).
-    pts.current_A = cmd;
+    c.pts.current_A = c.cmd;
+    return true;
   }
+  const auto N = static_cast<Eigen::Index>(c.fit_points.size());
+  c.pts.coil_uT_per_A = ctx.cage->coil_uT_per_A;
+  for (Eigen::Index i = 0; i < N; ++i) c.pts.current_A.col(i) = ctx.current_A.at(c.fit_points[std::size_t(i)]);
+  c.pts.ambient_uT = (c.cmd - c.pts.coil_uT_per_A * c.pts.current_A).rowwise().mean();
+  const double mismatch = (metrology::commanded_fields(c.pts) - c.cmd).colwise().norm().maxCoeff();
+  if (mismatch > 1e-2 * c.cmd.colwise().norm().maxCoeff()) {
+    warnings.push_back(name +
+                       ": the recorded currents do not make the recorded commanded fields through the "
+                       "configured coil matrix (up to " +
+                       std::to_string(mismatch) + " µT apart): no uncertainty budget");
+    return false;
+  }
+  c.u.offset_follows_polarity = ctx.cage->offset_follows_polarity;
+  if (const auto& s = ctx.cage->uncertainty) {
+    c.u.coil_matrix_covariance = metrology::coil_covariance_per_element(s->matrix_sigma_uT_per_A);
+    c.u.ambient_sigma_uT = s->ambient_sigma_uT;
+    c.u.current_gain_sigma = ctx.currents.gain_sigma;
+    c.u.current_offset_sigma_A = ctx.currents.offset_sigma_A;
+    c.u.current_polarity_offset_sigma_A = ctx.currents.polarity_offset_sigma_A;
+    c.u.current_resolution_sigma_A = ctx.currents.resolution_sigma_A;
+  }
+  return true;
+}
 
-  // A scalar reference's |B| at every fit point: the scalar fits' magnitudes, with its own σ (the `reference`
-  // line); the cage's errors then reach those fits through the directions only.
-  bool referenced = !run.reference.empty();
+// A scalar reference's |B| at every fit point: the scalar fits' magnitudes, with its own σ (the `reference`
+// line); the cage's errors then reach those fits through the directions only.
+void gather_reference(BudgetCampaign& c, const RunRecord& run, const CageContext& ctx) {
+  const auto N = static_cast<Eigen::Index>(c.fit_points.size());
   Eigen::VectorXd reference(N);
   double reference_var = 0;
-  for (Eigen::Index i = 0; i < N && referenced; ++i) {
-    const auto r = run.reference.find(fit_points[std::size_t(i)]);
-    referenced = r != run.reference.end();
-    if (!referenced) break;
+  for (Eigen::Index i = 0; i < N; ++i) {
+    const auto r = run.reference.find(c.fit_points[std::size_t(i)]);
+    if (r == run.reference.end()) return;
     reference(i) = r->second.magnitude_uT;
     reference_var += r->second.sigma_uT * r->second.sigma_uT / static_cast<double>(N);
   }
-  if (referenced) {
-    pts.reference_magnitude_uT = reference;
-    u.reference_sigma_uT = std::sqrt(reference_var);
-    u.reference_scale_sigma = ctx.reference_scale_sigma;
-  }
+  if (N == 0 || run.reference.empty()) return;
+  c.referenced = true;
+  c.pts.reference_magnitude_uT = reference;
+  c.u.reference_sigma_uT = std::sqrt(reference_var);
+  c.u.reference_scale_sigma = ctx.reference_scale_sigma;
+}
 
-  // The drift correction's residual, per interval between ambient checks.
+// The drift correction's residual, per interval between ambient checks.
+void gather_drift(BudgetCampaign& c, const SensorSamples& d, const RunRecord& run, const std::string& name) {
   std::map<int, std::vector<Eigen::Vector3d>> ambient;
-  for (const auto& s : run.samples.at(a.name))
+  for (const auto& s : run.samples.at(name))
     if (const auto* p = run.setpoint(s.setpoint); s.flags == 0 && p && p->role == SetpointRole::ambient)
       ambient[s.setpoint].push_back(s.field_uT);
   std::vector<std::pair<double, DwellStats>> checks;
@@ -272,77 +289,101 @@ void propagate_budgets(SensorAnalysis& a, const SensorSamples& d, const RunRecor
     checks.emplace_back(0.5 * (p->t_start_s + p->t_end_s), dwell_stats(samples));
   }
   std::sort(checks.begin(), checks.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
-  u.drift_sigma_uT = drift_residual_sigma(checks, d.drift_degree);
-  if (!u.drift_sigma_uT.isZero()) {
-    for (const int index : fit_points) {
-      const double t = run.setpoint(index)->t_start_s;
-      const auto later = std::lower_bound(checks.begin(), checks.end(), t,
-                                          [](const auto& c, double time) { return c.first < time; });
-      pts.drift_interval.push_back(static_cast<int>(std::max<std::ptrdiff_t>(0, later - checks.begin() - 1)));
-    }
+  c.u.drift_sigma_uT = drift_residual_sigma(checks, d.drift_degree);
+  if (c.u.drift_sigma_uT.isZero()) return;
+  for (const int index : c.fit_points) {
+    const double t = run.setpoint(index)->t_start_s;
+    const auto later = std::lower_bound(checks.begin(), checks.end(), t,
+                                        [](const auto& check, double time) { return check.first < time; });
+    c.pts.drift_interval.push_back(static_cast<int>(std::max<std::ptrdiff_t>(0, later - checks.begin() - 1)));
   }
+}
 
-  // The board's temperature change over the fit set points, where it is measured.
-  if (temperature.board) {
-    Eigen::VectorXd dT(N);
-    for (Eigen::Index i = 0; i < N; ++i) {
-      const auto* p = run.setpoint(fit_points[std::size_t(i)]);
-      dT(i) = temperature.board->smoothed(0.5 * (p->t_start_s + p->t_end_s));
-    }
-    dT.array() -= dT.mean();
-    pts.temperature_change_C = dT;
-    Eigen::Vector3d zero = Eigen::Vector3d::Zero();
-    for (const auto& [index, raw] : d.ambient_raw) zero += raw / static_cast<double>(d.ambient_raw.size());
-    pts.zero_field_raw_uT = zero;
-    const TemperatureCoefficients* c = temperature.coefficients;
-    u.sensor_scale_tempco_sigma_per_C =
-        c && c->estimated
-            ? Eigen::Vector3d((c->scale_per_C.cwiseAbs2() + c->scale_sigma_per_C.cwiseAbs2()).cwiseSqrt())
-            : Eigen::Vector3d::Constant(kUnmodelledScaleTempcoPerC);
+// The board's temperature change over the fit set points, where it is measured.
+void gather_temperature(BudgetCampaign& c, const SensorSamples& d, const RunRecord& run,
+                        const SensorTemperature& temperature) {
+  if (!temperature.board) return;
+  const auto N = static_cast<Eigen::Index>(c.fit_points.size());
+  Eigen::VectorXd dT(N);
+  for (Eigen::Index i = 0; i < N; ++i) {
+    const auto* p = run.setpoint(c.fit_points[std::size_t(i)]);
+    dT(i) = temperature.board->smoothed(0.5 * (p->t_start_s + p->t_end_s));
   }
+  dT.array() -= dT.mean();
+  c.pts.temperature_change_C = dT;
+  Eigen::Vector3d zero = Eigen::Vector3d::Zero();
+  for (const auto& [index, raw] : d.ambient_raw) zero += raw / static_cast<double>(d.ambient_raw.size());
+  c.pts.zero_field_raw_uT = zero;
+  const TemperatureCoefficients* tc = temperature.coefficients;
+  c.u.sensor_scale_tempco_sigma_per_C =
+      tc && tc->estimated
+          ? Eigen::Vector3d((tc->scale_per_C.cwiseAbs2() + tc->scale_sigma_per_C.cwiseAbs2()).cwiseSqrt())
+          : Eigen::Vector3d::Constant(kUnmodelledScaleTempcoPerC);
+}
 
-  // The hold-out set points' commanded fields: where the reading accuracy is stated.
-  std::set<int> hold(d.hold_setpoint.begin(), d.hold_setpoint.end());
+// The hold-out set points' commanded fields: where the reading accuracy is stated.
+metrology::Samples holdout_fields(const SensorSamples& d, const RunRecord& run, const CageContext& ctx) {
+  const std::set<int> hold(d.hold_setpoint.begin(), d.hold_setpoint.end());
   metrology::Samples fields(3, static_cast<Eigen::Index>(hold.size()));
   Eigen::Index k = 0;
   for (const int index : hold) {
     const auto over = ctx.commanded.find(index);
     fields.col(k++) = over != ctx.commanded.end() ? over->second : run.setpoint(index)->commanded_uT;
   }
-  const metrology::AccuracyBasis basis = accuracy_basis(ctx);
-  const metrology::AccuracyBasis referenced_basis = accuracy_basis(ctx, referenced);
-  const metrology::Samples fit_cmd = metrology::commanded_fields(pts);
-  const Eigen::VectorXd mags = metrology::commanded_magnitudes(pts);
+  return fields;
+}
 
+// One model's budget, symmetric-gauge σ and reading accuracy through the gathered campaign.
+void budget_model(ModelCalibration& m, const BudgetCampaign& c, const CageContext& ctx,
+                  const metrology::Samples& hold_fields) {
+  double full_scale = 1;
+  if (m.kind == Model::full) {
+    // The full model's scale is the free fit's (see calibrations.cpp), fixed at its nominal value.
+    calib::CalibrationOptions o;
+    o.compute_coverage = false;
+    const Eigen::VectorXd mags = metrology::commanded_magnitudes(c.pts);
+    const double free_det = calib::calibrate(c.pts.raw_uT, o).Kc.determinant();
+    full_scale = std::cbrt(free_det / calib::calibrate(c.pts.raw_uT, mags, o).Kc.determinant());
+  }
+  metrology::PropagationOptions o;
+  o.method = metrology::Propagation::monte_carlo;
+  o.draws = m.kind == Model::vector ? kVectorDraws : kScalarDraws;
+  o.random_seed = seed_of(m.kind);
+  m.budget = metrology::propagate_budget(fit_function(m.kind, full_scale), c.pts, c.u, o);
+  const metrology::FitParams at{m.alignment * m.Kc, m.alignment * m.bc};
+  if (m.kind != Model::vector) {
+    m.symmetric = metrology::symmetric_gauge(at);
+    const metrology::Matrix12d cov = metrology::symmetric_gauge_covariance(at, m.budget->total_covariance);
+    m.sigma_total_Kc_symmetric = metrology::sigma_Kc_of(cov);
+    m.sigma_total_bc_symmetric = metrology::sigma_bc_of(cov);
+  }
+  // The scalar fits' magnitudes come from the reference where there is one.
+  const bool scalar_magnitudes = m.kind == Model::full || m.kind == Model::known_magnitude;
+  const metrology::AccuracyBasis b = accuracy_basis(ctx, scalar_magnitudes && c.referenced);
+  m.accuracy = hold_fields.cols() == 0
+                   ? metrology::reading_accuracy_at_magnitude(at, m.budget->total_covariance, c.raw_sigma, m.H0, b)
+                   : metrology::reading_accuracy(at, m.budget->total_covariance, c.raw_sigma, hold_fields, b,
+                                                 "hold-out set points");
+}
+
+}  // namespace
+
+void propagate_budgets(SensorAnalysis& a, const SensorSamples& d, const RunRecord& run, const CageContext& ctx,
+                       std::vector<std::string>& warnings, const SensorTemperature& temperature) {
+  BudgetCampaign c;
+  for (const auto& [index, samples] : d.raw_by_setpoint)
+    if (const auto* p = run.setpoint(index); p && p->role == SetpointRole::fit && samples.size() > 0)
+      c.fit_points.push_back(index);
+  if (c.fit_points.empty()) return;
+  if (!gather_points(c, d, run, ctx, a.name, warnings) || !gather_cage(c, ctx, a.name, warnings)) return;
+  gather_reference(c, run, ctx);
+  gather_drift(c, d, run, a.name);
+  gather_temperature(c, d, run, temperature);
+  const metrology::Samples hold_fields = holdout_fields(d, run, ctx);
   for (auto& m : a.models) {
     if (!m.ok || m.kind == Model::joint) continue;  // the joint fit propagates its own
     try {
-      double full_scale = 1;
-      if (m.kind == Model::full) {
-        // The full model's scale is the free fit's (see calibrations.cpp), fixed at its nominal value.
-        calib::CalibrationOptions o;
-        o.compute_coverage = false;
-        const double free_det = calib::calibrate(pts.raw_uT, o).Kc.determinant();
-        full_scale = std::cbrt(free_det / calib::calibrate(pts.raw_uT, mags, o).Kc.determinant());
-      }
-      metrology::PropagationOptions o;
-      o.method = metrology::Propagation::monte_carlo;
-      o.draws = m.kind == Model::vector ? kVectorDraws : kScalarDraws;
-      o.random_seed = seed_of(m.kind);
-      m.budget = metrology::propagate_budget(fit_function(m.kind, full_scale), pts, u, o);
-      const metrology::FitParams at{m.alignment * m.Kc, m.alignment * m.bc};
-      if (m.kind != Model::vector) {
-        m.symmetric = metrology::symmetric_gauge(at);
-        const metrology::Matrix12d cov = metrology::symmetric_gauge_covariance(at, m.budget->total_covariance);
-        m.sigma_total_Kc_symmetric = metrology::sigma_Kc_of(cov);
-        m.sigma_total_bc_symmetric = metrology::sigma_bc_of(cov);
-      }
-      const bool scalar_magnitudes = m.kind == Model::full || m.kind == Model::known_magnitude;
-      const metrology::AccuracyBasis& b = scalar_magnitudes ? referenced_basis : basis;
-      m.accuracy = hold.empty()
-                       ? metrology::reading_accuracy_at_magnitude(at, m.budget->total_covariance, raw_sigma, m.H0, b)
-                       : metrology::reading_accuracy(at, m.budget->total_covariance, raw_sigma, fields, b,
-                                                     "hold-out set points");
+      budget_model(m, c, ctx, hold_fields);
     } catch (const std::exception& e) {
       m.budget.reset();
       m.accuracy.reset();

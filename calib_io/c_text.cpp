@@ -76,7 +76,13 @@ std::string escaped(std::string_view text, bool in_comment) {
 
 }  // namespace
 
-std::string c_string_literal(std::string_view text) { return "\"" + escaped(text, false) + "\""; }
+std::string c_string_literal(std::string_view text) {
+  // Built by appending: GCC 12's -Wrestrict misfires on `"\"" + std::string` (GCC bug 105329).
+  std::string out(1, '"');
+  out += escaped(text, false);
+  out += '"';
+  return out;
+}
 
 std::string c_comment_text(std::string_view text) { return escaped(text, true); }
 

@@ -11,6 +11,7 @@
 
 #include "calib/chi_square.hpp"
 #include "common/errors.hpp"
+#include "common/html_escape.hpp"
 
 namespace hh::calib_io {
 namespace {
@@ -128,29 +129,6 @@ SensorComparison compare_sensor(LoadedCalibration a, LoadedCalibration b, const 
   return s;
 }
 
-std::string escaped(const std::string& text) {
-  std::string out;
-  for (const char ch : text) {
-    switch (ch) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += ch;
-    }
-  }
-  return out;
-}
-
 // z = NaN never occurs (σ = 0 with a difference is refused); JSON numbers stay finite.
 nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
@@ -234,26 +212,26 @@ std::string comparison_html(const RunComparison& c) {
   h += fmt::format(
       "<h1>Calibrations compared</h1>\n<p>A: <code>{}</code> (started {})<br>B: <code>{}</code> "
       "(started {})</p>\n",
-      escaped(c.run_a), escaped(c.sensors.empty() ? "" : run_text(c.sensors[0].a.run, "started_utc")),
-      escaped(c.run_b), escaped(c.sensors.empty() ? "" : run_text(c.sensors[0].b.run, "started_utc")));
+      html_escape(c.run_a), html_escape(c.sensors.empty() ? "" : run_text(c.sensors[0].a.run, "started_utc")),
+      html_escape(c.run_b), html_escape(c.sensors.empty() ? "" : run_text(c.sensors[0].b.run, "started_utc")));
   h += c.same_cage ? fmt::format(
                          "<p>Same cage file (SHA-256 {}): its coil-matrix and supply lines are counted "
                          "once.</p>\n",
-                         escaped(c.cage_sha256_a))
+                         html_escape(c.cage_sha256_a))
                    : "<p>Different cage files (or none recorded): each run's total σ counts whole.</p>\n";
   for (const auto& s : c.sensors) {
     h += fmt::format(
         "<h2>{} ({})</h2>\n<p class=\"{}\">{}: χ² = {:.2f} over {} parameters, p = {:.3g} (threshold "
         "{:g}); largest: {}</p>\n",
-        escaped(s.sensor), escaped(s.model), s.changed ? "changed" : "unchanged",
+        html_escape(s.sensor), html_escape(s.model), s.changed ? "changed" : "unchanged",
         s.changed ? "Changed beyond its uncertainty" : "Unchanged", s.chi2, s.dof, s.chi2_p, c.fail_p,
-        escaped(fmt::format("{}", fmt::join(s.largest, ", "))));
+        html_escape(fmt::format("{}", fmt::join(s.largest, ", "))));
     h += "<table><tr><th>parameter</th><th>A</th><th>B</th><th>B − A</th><th>σ</th><th>z</th></tr>\n";
     for (const auto& p : s.parameters)
       h += fmt::format(
           "<tr{}><td style=\"text-align:left\">{}{}</td><td>{:.7f}</td><td>{:.7f}</td><td>{:+.3e}</td>"
           "<td>{:.3e}</td><td>{:+.2f}</td></tr>\n",
-          std::abs(p.z) > 3 ? " class=\"big\"" : "", escaped(p.name), p.unit.empty() ? "" : " (µT)", p.a, p.b,
+          std::abs(p.z) > 3 ? " class=\"big\"" : "", html_escape(p.name), p.unit.empty() ? "" : " (µT)", p.a, p.b,
           p.difference, p.sigma, p.z);
     h += "</table>\n";
   }

@@ -17,6 +17,7 @@ add_library(hh_common STATIC
   diagnostic_output.cpp
   echo.cpp
   file_text.cpp
+  html_escape.cpp
   ipv4_address.cpp
   sha256.cpp
   shell_command.cpp

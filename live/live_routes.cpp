@@ -11,6 +11,7 @@
 #include <sys/random.h>
 
 #include "common/echo.hpp"
+#include "common/html_escape.hpp"
 
 namespace hh::live {
 
@@ -33,29 +34,6 @@ struct Stream {
   std::chrono::steady_clock::time_point last_write = std::chrono::steady_clock::now();
 };
 
-std::string html_text(const std::string& text) {
-  std::string out;
-  for (const char c : text) {
-    switch (c) {
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '&':
-        out += "&amp;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
-
 // The token a request carries: the header, else the URL's query parameter.
 std::string token_of(const httplib::Request& req) {
   const std::string header = req.get_header_value("X-Harness-Token");
@@ -70,10 +48,10 @@ bool refused(const LiveRoutes& r, const httplib::Request& req, httplib::Response
   res.status = 403;
   res.set_header("Cache-Control", "no-store");
   if (html)
-    res.set_content(
-        "<!doctype html><meta charset=\"utf-8\"><title>harness run: live view</title><p>Refused: " + html_text(*why) +
-            ".</p><p>Open the URL <code>harness run</code> printed: it carries this run's token.</p>",
-        "text/html; charset=utf-8");
+    res.set_content("<!doctype html><meta charset=\"utf-8\"><title>harness run: live view</title><p>Refused: " +
+                        html_escape(*why) +
+                        ".</p><p>Open the URL <code>harness run</code> printed: it carries this run's token.</p>",
+                    "text/html; charset=utf-8");
   else
     res.set_content(nlohmann::json({{"error", *why}}).dump(), "application/json");
   return true;

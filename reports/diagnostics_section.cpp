@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "common/html_escape.hpp"
 #include "reports/report_ids.hpp"
 #include "reports/svg_plot.hpp"
 
@@ -22,7 +23,7 @@ std::string temperature_part(const TemperatureCoefficients& c) {
   std::string s = "<h3>Temperature coefficients</h3>";
   if (!c.estimated) {
     if (c.reason == "the samples carry no board temperature") return "";
-    return s + "<p>Not estimated: " + escape(c.reason) + ".</p>";
+    return s + "<p>Not estimated: " + html_escape(c.reason) + ".</p>";
   }
   s += fmt::format(
       "<p>The board temperature spans {:.2f} °C over the campaign (the channel's readings smoothed by a degree-{} "
@@ -38,8 +39,8 @@ std::string temperature_part(const TemperatureCoefficients& c) {
     s += fmt::format(
         "<tr><td class=\"l\">offset (nT/°C), {} ambient checks, against {}</td><td>{}</td><td>{}</td><td>{}{}</td>"
         "</tr>",
-        c.n_checks, escape(c.offset_reference), v3(*c.offset_uT_per_C, 1e3, 1), v3(*c.offset_sigma_uT_per_C, 1e3, 1),
-        c.truth_offset_uT_per_C ? v3(*c.truth_offset_uT_per_C, 1e3, 1) : "—",
+        c.n_checks, html_escape(c.offset_reference), v3(*c.offset_uT_per_C, 1e3, 1),
+        v3(*c.offset_sigma_uT_per_C, 1e3, 1), c.truth_offset_uT_per_C ? v3(*c.truth_offset_uT_per_C, 1e3, 1) : "—",
         c.truth_chip_offset_uT_per_C ? " (chip alone " + v3(*c.truth_chip_offset_uT_per_C, 1e3, 1) + ")" : "");
   s += "</table>";
   if (c.offset_uT_per_C)
@@ -113,8 +114,8 @@ std::string truth_checks_part(const SensorAnalysis& a) {
     s += fmt::format(
         "<tr><td class=\"l\">{}</td><td>{:.4g}</td><td>{:.4g}</td><td>{:.4g}</td><td class=\"l\">"
         "<span class=\"{}\">{}</span> / <span class=\"{}\">{}</span></td></tr>",
-        escape(to_string(e.name)), e.value, t.value, e.threshold, e.pass ? "pass" : "fail", e.pass ? "pass" : "fail",
-        t.pass ? "pass" : "fail", t.pass ? "pass" : "fail");
+        html_escape(to_string(e.name)), e.value, t.value, e.threshold, e.pass ? "pass" : "fail",
+        e.pass ? "pass" : "fail", t.pass ? "pass" : "fail", t.pass ? "pass" : "fail");
   }
   return s + "</table>";
 }
@@ -129,7 +130,7 @@ std::string diagnostics_section(const SensorAnalysis& a) {
   if (!d.warnings.empty()) {
     s += "<h3>What the model cannot describe</h3><ul>";
     for (const auto& w : d.warnings)
-      s += "<li><b>" + std::string(to_string(w.kind)) + "</b>: " + escape(w.message) + "</li>";
+      s += "<li><b>" + std::string(to_string(w.kind)) + "</b>: " + html_escape(w.message) + "</li>";
     s += "</ul>";
   }
   return s + "</div>";
@@ -142,7 +143,7 @@ std::string run_diagnostics_section(const RunAnalysis& run) {
   s += fmt::format(
       "<p>The two sensors' calibrated fields on {} hold-out set points: {} − {} RMS {:.4f} µT, mean {} µT, "
       "χ²/dof {:.2f} (p = {:.1e}) against their noise{}.</p>",
-      d->setpoints, escape(d->sensor_a), escape(d->sensor_b), d->rms_uT, v3(d->mean_difference_uT, 1, 4),
+      d->setpoints, html_escape(d->sensor_a), html_escape(d->sensor_b), d->rms_uT, v3(d->mean_difference_uT, 1, 4),
       d->chi2 / d->dof, d->p, run.diagnostics.warnings.empty() ? "" : ": beyond it (see the warnings)");
   return s;
 }

@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "common/html_escape.hpp"
 #include "reports/svg_plot.hpp"
 
 namespace hh::reports {
@@ -64,7 +65,7 @@ std::string events_section(const std::vector<store::EventRecord>& events) {
       s += fmt::format(
           "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td><td class=\"l mono\">{}</td><td class=\"l "
           "mono\">{}</td></tr>",
-          escape(c.source), escape(c.kind), c.count, escape(c.first_utc), escape(c.last_utc));
+          html_escape(c.source), html_escape(c.kind), c.count, html_escape(c.first_utc), html_escape(c.last_utc));
     s += "</tbody></table></div>";
   }
   // A storm of retries is still listed in full: each one is a warning someone may need to read.
@@ -80,9 +81,9 @@ std::string events_section(const std::vector<store::EventRecord>& events) {
       s += fmt::format(
           "<tr class=\"{}\"><td class=\"l mono\">{}</td><td>{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td>"
           "<td class=\"l\">{}</td></tr>",
-          e.severity == Severity::error ? "sev-error" : "sev-warning", escape(e.utc),
-          e.setpoint ? std::to_string(*e.setpoint) : "—", escape(to_string(e.severity)), escape(e.source),
-          escape(e.message));
+          e.severity == Severity::error ? "sev-error" : "sev-warning", html_escape(e.utc),
+          e.setpoint ? std::to_string(*e.setpoint) : "—", html_escape(to_string(e.severity)), html_escape(e.source),
+          html_escape(e.message));
     }
     s += "</tbody></table></div>";
     if (notable.size() > kListed)

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "analysis/analyse.hpp"
+#include "common/html_escape.hpp"
 #include "reports/diagnostics_section.hpp"
 #include "reports/events_section.hpp"
 #include "reports/html_tables.hpp"
@@ -108,7 +109,7 @@ std::string provenance(const RunAnalysis& run) {
   for (const auto& [k, label] : rows) {
     const auto value = record.meta_value(k);
     s += fmt::format("<tr><th class=\"l\">{}</th><td class=\"l mono\">{}</td></tr>", label,
-                     value ? escape(*value) : "—");
+                     value ? html_escape(*value) : "—");
   }
   s += fmt::format("<tr><th class=\"l\">Set points committed</th><td class=\"l\">{}</td></tr></table>",
                    record.setpoints.size());
@@ -116,8 +117,8 @@ std::string provenance(const RunAnalysis& run) {
   // Collapsed on screen, printed in full: a closed <details> prints as its summary alone, so print shows a
   // copy instead.
   const auto collapsed = [&s](const std::string& title, const std::string& text) {
-    s += "<details><summary>" + title + "</summary><pre>" + escape(text) + "</pre></details>";
-    s += "<div class=\"print-only\"><h3>" + title + "</h3><pre>" + escape(text) + "</pre></div>";
+    s += "<details><summary>" + title + "</summary><pre>" + html_escape(text) + "</pre></details>";
+    s += "<div class=\"print-only\"><h3>" + title + "</h3><pre>" + html_escape(text) + "</pre></div>";
   };
   if (const auto text = record.meta_value(key::scenario_text)) collapsed("Scenario file as run", *text);
   if (const auto text = record.meta_value(key::cage_text)) collapsed("Cage configuration as run", *text);
@@ -140,20 +141,20 @@ std::string summary_warnings(const RunAnalysis& run) {
         collapsed.insert(a.name + ": " + to_string(w.kind) + ": " + w.message);
   std::string s = "<h3>Warnings</h3><ul>";
   for (const auto& w : run.warnings)
-    if (!collapsed.count(w)) s += "<li>" + escape(w) + "</li>";
+    if (!collapsed.count(w)) s += "<li>" + html_escape(w) + "</li>";
   for (const auto& [key, count] : per_kind)
     if (count > 1)
       s += fmt::format(
           "<li>{}: {} in {} parts of the campaign: what the calibration model does not describe, each in full <a "
           "href=\"#{}\">under the sensor</a></li>",
-          escape(key.first), escape(key.second), count, section_id("diagnostics", key.first));
+          html_escape(key.first), html_escape(key.second), count, section_id("diagnostics", key.first));
   return s + "</ul>";
 }
 
 std::string summary(const RunAnalysis& run) {
   std::string s =
       fmt::format("<section id=\"summary\"><h2>Summary</h2><p>Run verdict: <span class=\"{}\">{}</span></p>",
-                  verdict_class(run.verdict), escape(label(run.verdict)));
+                  verdict_class(run.verdict), html_escape(label(run.verdict)));
   s += "<table><tr><th class=\"l\">Sensor</th><th>Fit samples</th><th>Hold-out samples</th><th>Flagged</th>"
        "<th>Vector RMS (µT)</th><th>|B| RMS (µT)</th><th>Angle RMS (°)</th><th class=\"l\">Verdict</th></tr>";
   for (const auto& a : run.sensors) {
@@ -162,16 +163,17 @@ std::string summary(const RunAnalysis& run) {
     s += fmt::format(
         "<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>"
         "<td class=\"l {}\">{}</td></tr>",
-        escape(a.name), a.n_fit, a.n_holdout, a.flagged.total, ok ? num(v->scores.vector_uT.rms) : "—",
+        html_escape(a.name), a.n_fit, a.n_holdout, a.flagged.total, ok ? num(v->scores.vector_uT.rms) : "—",
         ok ? num(v->scores.magnitude_uT.rms) : "—", ok ? num(v->scores.angle_deg.rms) : "—", verdict_class(a.verdict),
-        escape(label(a.verdict)));
+        html_escape(label(a.verdict)));
   }
   s += "</table>";
   for (const auto& a : run.sensors) {
     const ModelCalibration* m = a.model(a.scores_model);
     if (m && m->accuracy)
-      s += fmt::format("<p>{} ({}): a calibrated reading is good to {} µT (vector, k = 2). {}</p>", escape(a.name),
-                       escape(label(m->kind)), num(m->accuracy->vector_U95_uT, 3), escape(a.verdict_basis));
+      s += fmt::format("<p>{} ({}): a calibrated reading is good to {} µT (vector, k = 2). {}</p>",
+                       html_escape(a.name), html_escape(label(m->kind)), num(m->accuracy->vector_U95_uT, 3),
+                       html_escape(a.verdict_basis));
   }
   if (run.sensors_compared_uT)
     s += fmt::format(
@@ -195,7 +197,7 @@ std::string model_tables(const SensorAnalysis& a) {
   for (const auto& m : a.models) {
     if (!m.ok) {
       s += fmt::format("<tr><td class=\"l\">{}</td><td class=\"l\" colspan=\"6\">refused: {}</td></tr>",
-                       escape(label(m.kind)), escape(m.refusal));
+                       html_escape(label(m.kind)), html_escape(m.refusal));
       continue;
     }
     std::string notes;
@@ -210,8 +212,8 @@ std::string model_tables(const SensorAnalysis& a) {
     s += fmt::format(
         "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td>"
         "<td>{}</td><td class=\"l\">{}</td></tr>",
-        escape(label(m.kind)), matrix_cell(m.Kc, m.sigma_Kc), vector_cell(m.bc, m.sigma_bc), num(m.H0),
-        num(m.coverage), num(m.residual_rms_uT, 5), escape(notes));
+        html_escape(label(m.kind)), matrix_cell(m.Kc, m.sigma_Kc), vector_cell(m.bc, m.sigma_bc), num(m.H0),
+        num(m.coverage), num(m.residual_rms_uT, 5), html_escape(notes));
   }
   s += "</table>";
 
@@ -224,7 +226,7 @@ std::string model_tables(const SensorAnalysis& a) {
     s += fmt::format(
         "<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>"
         "<td>{}</td><td>{}</td><td>{}</td></tr>",
-        escape(label(m.kind)), num(c.magnitude_uT.rms), num(c.magnitude_uT.p95), num(c.magnitude_uT.max),
+        html_escape(label(m.kind)), num(c.magnitude_uT.rms), num(c.magnitude_uT.p95), num(c.magnitude_uT.max),
         num(c.vector_uT.rms), num(c.vector_uT.p95), num(c.vector_uT.max), num(c.angle_deg.rms, 3),
         num(c.angle_deg.p95, 3), num(c.angle_deg.max, 3));
   }
@@ -252,7 +254,7 @@ std::string model_tables(const SensorAnalysis& a) {
       s += fmt::format(
           "<tr><td "
           "class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-          escape(label(m.kind)), num(e.scale_error_ppm, 0), num(e.offset_error_nT, 1),
+          html_escape(label(m.kind)), num(e.scale_error_ppm, 0), num(e.offset_error_nT, 1),
           e.rotation_error_deg ? num(*e.rotation_error_deg, 4) : "—", num(e.chip_scale_error_ppm, 0),
           num(e.chip_offset_error_nT, 1), num(m.scores.magnitude_uT.rms / noise, 3),
           num(m.scores.vector_uT.rms / (std::sqrt(3.0) * noise), 3));
@@ -271,14 +273,14 @@ std::string model_tables(const SensorAnalysis& a) {
       s += fmt::format(
           "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td><td>{} {}</td><td class=\"l "
           "{}\">{}</td></tr>",
-          escape(to_string(c.name)), escape(label(c.model)), num(c.value, 5), c.lower_is_better ? "≤" : "≥",
+          html_escape(to_string(c.name)), html_escape(label(c.model)), num(c.value, 5), c.lower_is_better ? "≤" : "≥",
           num(c.threshold, 5), c.pass ? "pass" : "fail", c.pass ? "pass" : "fail");
     s += "</table>";
     for (const auto& c : a.checks)
-      if (!c.pass && !c.detail.empty()) s += "<p class=\"fail\">" + escape(c.detail) + ".</p>";
+      if (!c.pass && !c.detail.empty()) s += "<p class=\"fail\">" + html_escape(c.detail) + ".</p>";
   }
-  s += fmt::format("<p>Verdict for {}: <span class=\"{}\">{}</span></p>", escape(a.name), verdict_class(a.verdict),
-                   escape(label(a.verdict)));
+  s += fmt::format("<p>Verdict for {}: <span class=\"{}\">{}</span></p>", html_escape(a.name),
+                   verdict_class(a.verdict), html_escape(label(a.verdict)));
   return s;
 }
 
@@ -290,7 +292,7 @@ std::string cage_consistency_section(const RunAnalysis& run) {
       "<section id=\"cage-consistency\"><h2>Cage against the scalar reference</h2><p>{} ({}): {} set points, "
       "stated σ {} nT per reading{}. Commanded |B| of the configured cage minus the reference: RMS {} nT, mean {} "
       "nT, max {} nT.</p>",
-      escape(r.instrument), escape(r.connection), r.setpoints, num(1e3 * r.stated_sigma_uT, 3),
+      html_escape(r.instrument), html_escape(r.connection), r.setpoints, num(1e3 * r.stated_sigma_uT, 3),
       r.scale_sigma > 0 ? fmt::format(", own calibration {} ppm", num(1e6 * r.scale_sigma, 1)) : std::string(),
       num(1e3 * r.commanded_minus_reference_uT.rms, 1), num(1e3 * r.commanded_minus_reference_uT.mean, 1),
       num(1e3 * r.commanded_minus_reference_uT.max, 1));
@@ -298,7 +300,7 @@ std::string cage_consistency_section(const RunAnalysis& run) {
     s += fmt::format(
         "<p>Cage {}: <span class=\"{}\">{}</span> (χ² = {} for {} degrees of freedom, p = {:.3g}; "
         "consistent when p ≥ {}).</p>",
-        escape(r.cage_name), k->consistent ? "pass" : "fail", k->consistent ? "consistent" : "inconsistent",
+        html_escape(r.cage_name), k->consistent ? "pass" : "fail", k->consistent ? "consistent" : "inconsistent",
         num(k->chi2, 2), k->dof, k->chi2_p, num(k->alpha, 3));
     s += "<table><tr><th class=\"l\"></th><th>x</th><th>y</th><th>z</th></tr><tr><td class=\"l\">coil constant "
          "error (ppm)</td>";
@@ -314,16 +316,16 @@ std::string cage_consistency_section(const RunAnalysis& run) {
         "</tr></table><p class=\"muted\">Implied by the reference's |B| (coil model |B|² = IᵀCᵀCI + 2IᵀCᵀA + |A|², "
         "weighted least squares over {} set points; |B| residual {} nT RMS, χ²/dof {}) minus the configured cage; "
         "± the combined 1σ of the fit and the cage's stated uncertainty. Basis: {}.</p>",
-        k->setpoints, num(k->fit_residual_rms_nT, 2), num(k->fit_chi2_per_dof, 2), escape(k->basis));
+        k->setpoints, num(k->fit_residual_rms_nT, 2), num(k->fit_chi2_per_dof, 2), html_escape(k->basis));
   } else {
-    s += "<p class=\"fail\">The cage could not be checked: " + escape(r.consistency_refusal) + "</p>";
+    s += "<p class=\"fail\">The cage could not be checked: " + html_escape(r.consistency_refusal) + "</p>";
   }
   std::string rows;
   for (const auto& a : run.sensors)
     if (a.reference_magnitude_uT)
       rows += fmt::format(
           "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-          escape(a.name), escape(label(a.scores_model)), a.reference_magnitude_uT->n,
+          html_escape(a.name), html_escape(label(a.scores_model)), a.reference_magnitude_uT->n,
           num(1e3 * a.reference_magnitude_uT->rms, 1), num(1e3 * a.reference_magnitude_uT->mean, 1),
           num(1e3 * a.reference_magnitude_uT->max, 1));
   if (!rows.empty())
@@ -478,16 +480,16 @@ std::string html_report(const analysis::RunAnalysis& run) {
   std::string s =
       "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><meta name=\"viewport\" "
       "content=\"width=device-width, initial-scale=1\"><title>Validation report: " +
-      escape(name) + "</title><style>" + kStyle + "</style></head><body>";
-  s += "<h1>Magnetometer validation report: " + escape(name) + "</h1>";
+      html_escape(name) + "</title><style>" + kStyle + "</style></head><body>";
+  s += "<h1>Magnetometer validation report: " + html_escape(name) + "</h1>";
   s += fmt::format("<p class=\"muted\">Helmholtz-cage validation harness. Run directory {}.</p>",
-                   escape(run.record.dir.string()));
+                   html_escape(run.record.dir.string()));
   s += verdict_banner(run);
   s += provenance(run);
   s += summary(run);
   s += cage_consistency_section(run);
   for (const auto& a : run.sensors) {
-    s += "<section id=\"" + section_id("sensor", a.name) + "\" class=\"sensor\"><h2>Sensor " + escape(a.name) +
+    s += "<section id=\"" + section_id("sensor", a.name) + "\" class=\"sensor\"><h2>Sensor " + html_escape(a.name) +
          "</h2>";
     s += "<h3>Identity and settings</h3>" + sensor_identity_table(run.record, a.name);
     s += fmt::format("<p>{} samples ({} flagged and excluded{}); {} fit samples, {} hold-out samples.</p>",

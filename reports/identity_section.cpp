@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "common/html_escape.hpp"
 #include "reports/svg_plot.hpp"
 #include "store/vocabulary.hpp"
 
@@ -64,7 +65,7 @@ std::string sensor_identity_table(const analysis::RunRecord& record, const std::
   const nlohmann::json id = sensor_identity_json(record, sensor);
   std::string s = "<div class=\"wide\"><table class=\"identity\"><tbody>";
   const auto row = [&s](const char* label, const std::string& value) {
-    s += fmt::format("<tr><th class=\"l\">{}</th><td class=\"l mono\">{}</td></tr>", label, escape(value));
+    s += fmt::format("<tr><th class=\"l\">{}</th><td class=\"l mono\">{}</td></tr>", label, html_escape(value));
   };
   row("Device", text_of(id["description"]));
   row("Chip", text_of(id["chip"]));
@@ -84,8 +85,8 @@ std::string sensor_identity_table(const analysis::RunRecord& record, const std::
           {"tmrc", "TMRC (continuous-mode rate code)"}};
       const auto named = labels.find(k);
       const std::string label = named != labels.end() ? named->second : k;
-      s += fmt::format("<tr><th class=\"l\">{}</th><td class=\"l mono\">{}</td></tr>", escape(label),
-                       escape(text_of(v)));
+      s += fmt::format("<tr><th class=\"l\">{}</th><td class=\"l mono\">{}</td></tr>", html_escape(label),
+                       html_escape(text_of(v)));
     }
   } else {
     row("Settings", settings.is_null() ? "not recorded" : text_of(settings));
@@ -107,8 +108,8 @@ std::string supplies_table(const analysis::RunRecord& record) {
     s += fmt::format(
         "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td><td "
         "class=\"l mono\">{}</td></tr>",
-        escape(field("axis")), escape(field("name")), escape(field("model")), escape(field("model_code")),
-        escape(field("detail")));
+        html_escape(field("axis")), html_escape(field("name")), html_escape(field("model")),
+        html_escape(field("model_code")), html_escape(field("detail")));
   }
   return s + "</tbody></table></div>";
 }

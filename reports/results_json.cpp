@@ -242,12 +242,9 @@ nlohmann::json step_scores_json(const SensorAnalysis& s) {
   return o;
 }
 
-}  // namespace
-
-nlohmann::json results_json(const analysis::RunAnalysis& run) {
-  nlohmann::json j;
-  j["schema"] = kResultsSchema;
-  auto& r = j["run"];
+// The run's identity and progress: its metadata, set points and supplies.
+nlohmann::json run_json(const analysis::RunAnalysis& run) {
+  nlohmann::json r;
   const RunRecord& record = run.record;
   for (const std::string_view k :
        {key::status, key::scenario_name, key::scenario_path, key::scenario_sha256, key::cage_path, key::cage_sha256,
@@ -260,159 +257,185 @@ nlohmann::json results_json(const analysis::RunAnalysis& run) {
   r["setpoints_planned"] = planned ? nlohmann::json(std::stoi(*planned)) : nlohmann::json(nullptr);
   r["verdict"] = to_string(run.verdict);
   r["supplies"] = supplies_json(record);
+  return r;
+}
 
+void put_symmetric(nlohmann::json& c, const ModelCalibration& m) {
+  if (!m.symmetric) return;
+  c["symmetric_Kc"] = json_of(m.symmetric->Kc);
+  c["symmetric_bc"] = json_of(m.symmetric->bc);
+  c["sigma_total_Kc_symmetric"] = json_of(m.sigma_total_Kc_symmetric);
+  c["sigma_total_bc_symmetric"] = json_of(m.sigma_total_bc_symmetric);
+}
+
+// The joint model's simulated truth: its intrinsic parameters and temperature coefficients.
+nlohmann::json joint_truth_json(const JointSensorTerms& t) {
+  const Eigen::Matrix<double, 9, 1>& ti = *t.truth_intrinsic;
+  nlohmann::json st;
+  st["intrinsic"] = {{"scale_error_ppm", json_of(Eigen::Vector3d(ti.head<3>()))},
+                     {"nonorthogonality_arcsec", json_of(Eigen::Vector3d(ti.segment<3>(3)))},
+                     {"offset_nT", json_of(Eigen::Vector3d(ti.tail<3>()))}};
+  const auto& a = t.truth_sensitivity_tempco_per_C;
+  const auto& b = t.truth_offset_tempco_uT_per_C;
+  st["sensitivity_tempco_per_C"] = a ? json_of(*a) : nlohmann::json(nullptr);
+  st["offset_tempco_uT_per_C"] = b ? json_of(*b) : nlohmann::json(nullptr);
+  return st;
+}
+
+nlohmann::json truth_errors_json(const TruthErrors& e) {
+  return {{"scale_error_ppm", e.scale_error_ppm},
+          {"offset_error_nT", e.offset_error_nT},
+          {"rotation_error_deg", optional_json(e.rotation_error_deg)},
+          {"chip_scale_error_ppm", e.chip_scale_error_ppm},
+          {"chip_offset_error_nT", e.chip_offset_error_nT},
+          {"Kc_error", json_of(e.Kc_error)},
+          {"bc_error_uT", json_of(e.bc_error_uT)}};
+}
+
+// One model of one sensor: its calibration block, and its lines in the sensor's budget, accuracy, scores and
+// truth blocks (`o` is the sensor's object).
+void put_model(nlohmann::json& o, const ModelCalibration& m) {
+  const std::string name = to_string(m.kind);
+  nlohmann::json& c = o[ck::results_calibration][name];
+  if (!m.ok) {
+    c[ck::refused] = m.refusal;
+    return;
+  }
+  c[ck::Kc] = json_of(m.Kc);
+  c[ck::bc] = json_of(m.bc);
+  c["H0"] = m.H0;
+  c["coverage"] = m.coverage;
+  c[ck::sigma_Kc] = json_of(m.sigma_Kc);
+  c[ck::sigma_bc] = json_of(m.sigma_bc);
+  c["residual_rms_uT"] = m.residual_rms_uT;
+  if (m.budget) {
+    c["sigma_total_Kc"] = json_of(m.budget->sigma_total_Kc);
+    c["sigma_total_bc"] = json_of(m.budget->sigma_total_bc);
+    const metrology::FitParams scored{m.alignment * m.Kc, m.alignment * m.bc};
+    const bool symmetric = m.symmetric && m.kind != Model::vector && !m.joint;
+    o["budget"][name] = budget_json(*m.budget, symmetric ? &scored : nullptr);
+  } else {
+    c["sigma_total_Kc"] = nullptr;
+    c["sigma_total_bc"] = nullptr;
+    o["budget"][name] = nullptr;
+  }
+  if (m.accuracy)
+    o["accuracy"][name] = {{"vector_U95_uT", m.accuracy->vector_U95_uT},
+                           {"magnitude_U95_uT", m.accuracy->magnitude_U95_uT},
+                           {"angle_U95_deg", m.accuracy->angle_U95_deg},
+                           {"basis", m.accuracy->basis}};
+  else
+    o["accuracy"][name] = nullptr;
+  if (m.joint) {
+    const nlohmann::json terms = joint_terms_json(*m.joint);
+    for (const auto& [k, v] : terms.items()) c[k] = v;
+    put_symmetric(c, m);
+    if (m.joint->truth_intrinsic) c["sim_truth"] = joint_truth_json(*m.joint);
+  } else if (m.kind != Model::vector) {
+    c["predicted_sigma_offset_nT"] = json_of(m.predicted_sigma_offset_nT);
+    c["predicted_sigma_scale_ppm"] = json_of(m.predicted_sigma_scale_ppm);
+    c["alignment_rotation"] = json_of(m.alignment);
+    put_symmetric(c, m);
+  }
+  if (m.vector) {
+    c["K"] = json_of(m.vector->K);
+    c["b_uT"] = json_of(m.vector->b);
+    c["mounting_rotation"] = json_of(m.vector->rotation);
+    c["mounting_rotation_angle_deg"] = m.vector->rotation_angle_deg;
+    c["sigma_rotation_vector_deg"] = json_of(m.vector->sigma_rotation_vector_deg);
+  }
+  nlohmann::json& sc = o["scores"][name];
+  put_stats(sc, "magnitude", "uT", m.scores.magnitude_uT);
+  put_stats(sc, "vector", "uT", m.scores.vector_uT);
+  put_stats(sc, "angle", "deg", m.scores.angle_deg);
+  sc["n"] = m.scores.magnitude_uT.n;
+  if (m.scores_true) put_true_scores(o["scores_true"][name], *m.scores_true);
+  if (m.truth) o["truth_errors"][name] = truth_errors_json(*m.truth);
+}
+
+// A simulated sensor's truth: through the cage, and the chip alone (null keys for a real run).
+void put_sensor_truth(nlohmann::json& o, const std::optional<SensorTruthView>& truth) {
+  if (!truth) {
+    o["sim_noise_uT"] = nullptr;
+    o["sim_truth"] = nullptr;
+    o["sim_cage_scale_error_ppm"] = nullptr;
+    o["sim_cage_offset_error_nT"] = nullptr;
+    return;
+  }
+  o["sim_noise_uT"] = optional_json(truth->noise_uT);
+  // The ideal calibration of this run: Kc = K⁻¹, bc = −K⁻¹·b of the sensor seen through the cage.
+  const store::IdealCalibration ideal = store::ideal_calibration(truth->K, truth->b_uT);
+  o["sim_truth"] = {
+      {"K", json_of(truth->K)}, {"b_uT", json_of(truth->b_uT)}, {"Kc", json_of(ideal.Kc)}, {"bc", json_of(ideal.bc)}};
+  // The chip itself against the true field: what a perfect cage would give.
+  const store::IdealCalibration chip = store::ideal_calibration(truth->chip_K, truth->chip_b_uT);
+  o["sim_truth"]["chip"] = {{"K", json_of(truth->chip_K)},
+                            {"b_uT", json_of(truth->chip_b_uT)},
+                            {"Kc", json_of(chip.Kc)},
+                            {"bc", json_of(chip.bc)}};
+  o["sim_cage_scale_error_ppm"] = optional_json(truth->cage_scale_error_ppm);
+  o["sim_cage_offset_error_nT"] = optional_json(truth->cage_offset_error_nT);
+}
+
+nlohmann::json checks_json(const std::vector<Check>& checks) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const auto& c : checks) {
+    nlohmann::json check = {{"name", to_string(c.name)},
+                            {"model", to_string(c.model)},
+                            {"value", number_or_null(c.value)},
+                            {"threshold", c.threshold},
+                            {"pass", c.pass}};
+    if (!c.detail.empty()) check["detail"] = c.detail;
+    a.push_back(std::move(check));
+  }
+  return a;
+}
+
+nlohmann::json sensor_json(const SensorAnalysis& s, const RunRecord& record) {
+  nlohmann::json o;
+  o["identity"] = sensor_identity_json(record, s.name);
+  o["n_samples"] = s.n_samples;
+  o["n_flagged"] = s.flagged.total;
+  o["n_fit"] = s.n_fit;
+  o["n_holdout"] = s.n_holdout;
+  o[ck::results_calibration] = nlohmann::json::object();
+  o["budget"] = nlohmann::json::object();
+  o["accuracy"] = nlohmann::json::object();
+  o["scores"] = step_scores_json(s);
+  o["scores_true"] = record.truth.empty() ? nlohmann::json(nullptr) : nlohmann::json::object();
+  for (const auto& m : s.models) put_model(o, m);
+  put_sensor_truth(o, s.truth);
+  const DriftAnalysis& d = s.drift;
+  o["drift"] = {{"max_uT", optional_json(d.max_uT)},
+                {"rate_uT_per_h", d.rate_uT_per_h ? json_of(*d.rate_uT_per_h) : nlohmann::json(nullptr)},
+                {"ambient_checks", d.ambient_track.size()},
+                {"checks_agree_p", optional_json(d.checks_agree_p)},
+                {"correction_degree", d.correction_degree},
+                {"correction_max_uT", d.correction_max_uT}};
+  if (s.orbit_error_uT) {
+    o["orbit"] = nlohmann::json::object();
+    put_stats(o["orbit"], "vector", "uT", *s.orbit_error_uT);
+    o["orbit"]["setpoints"] = s.orbit.size();
+  } else {
+    o["orbit"] = nullptr;
+  }
+  o["checks"] = checks_json(s.checks);
+  o["verdict"] = to_string(s.verdict);
+  o["verdict_basis"] = s.verdict_basis;
+  o["accuracy_claim_model"] = to_string(s.claim_model);
+  o["diagnostics"] = diagnostics_json(s);
+  return o;
+}
+
+}  // namespace
+
+nlohmann::json results_json(const analysis::RunAnalysis& run) {
+  nlohmann::json j;
+  j["schema"] = kResultsSchema;
+  j["run"] = run_json(run);
   nlohmann::json& sensors = j[ck::results_sensors];
   sensors = nlohmann::json::object();
-  for (const auto& s : run.sensors) {
-    nlohmann::json& o = sensors[s.name];
-    o["identity"] = sensor_identity_json(record, s.name);
-    o["n_samples"] = s.n_samples;
-    o["n_flagged"] = s.flagged.total;
-    o["n_fit"] = s.n_fit;
-    o["n_holdout"] = s.n_holdout;
-    o[ck::results_calibration] = nlohmann::json::object();
-    o["budget"] = nlohmann::json::object();
-    o["accuracy"] = nlohmann::json::object();
-    o["scores"] = step_scores_json(s);
-    o["scores_true"] = run.record.truth.empty() ? nlohmann::json(nullptr) : nlohmann::json::object();
-    for (const auto& m : s.models) {
-      const std::string name = to_string(m.kind);
-      nlohmann::json& c = o[ck::results_calibration][name];
-      if (!m.ok) {
-        c[ck::refused] = m.refusal;
-        continue;
-      }
-      c[ck::Kc] = json_of(m.Kc);
-      c[ck::bc] = json_of(m.bc);
-      c["H0"] = m.H0;
-      c["coverage"] = m.coverage;
-      c[ck::sigma_Kc] = json_of(m.sigma_Kc);
-      c[ck::sigma_bc] = json_of(m.sigma_bc);
-      c["residual_rms_uT"] = m.residual_rms_uT;
-      if (m.budget) {
-        c["sigma_total_Kc"] = json_of(m.budget->sigma_total_Kc);
-        c["sigma_total_bc"] = json_of(m.budget->sigma_total_bc);
-        const metrology::FitParams scored{m.alignment * m.Kc, m.alignment * m.bc};
-        const bool symmetric = m.symmetric && m.kind != Model::vector && !m.joint;
-        o["budget"][name] = budget_json(*m.budget, symmetric ? &scored : nullptr);
-      } else {
-        c["sigma_total_Kc"] = nullptr;
-        c["sigma_total_bc"] = nullptr;
-        o["budget"][name] = nullptr;
-      }
-      if (m.accuracy)
-        o["accuracy"][name] = {{"vector_U95_uT", m.accuracy->vector_U95_uT},
-                               {"magnitude_U95_uT", m.accuracy->magnitude_U95_uT},
-                               {"angle_U95_deg", m.accuracy->angle_U95_deg},
-                               {"basis", m.accuracy->basis}};
-      else
-        o["accuracy"][name] = nullptr;
-      if (m.joint) {
-        const nlohmann::json terms = joint_terms_json(*m.joint);
-        for (const auto& [k, v] : terms.items()) c[k] = v;
-        if (m.symmetric) {
-          c["symmetric_Kc"] = json_of(m.symmetric->Kc);
-          c["symmetric_bc"] = json_of(m.symmetric->bc);
-          c["sigma_total_Kc_symmetric"] = json_of(m.sigma_total_Kc_symmetric);
-          c["sigma_total_bc_symmetric"] = json_of(m.sigma_total_bc_symmetric);
-        }
-      } else if (m.kind != Model::vector) {
-        c["predicted_sigma_offset_nT"] = json_of(m.predicted_sigma_offset_nT);
-        c["predicted_sigma_scale_ppm"] = json_of(m.predicted_sigma_scale_ppm);
-        c["alignment_rotation"] = json_of(m.alignment);
-        if (m.symmetric) {
-          c["symmetric_Kc"] = json_of(m.symmetric->Kc);
-          c["symmetric_bc"] = json_of(m.symmetric->bc);
-          c["sigma_total_Kc_symmetric"] = json_of(m.sigma_total_Kc_symmetric);
-          c["sigma_total_bc_symmetric"] = json_of(m.sigma_total_bc_symmetric);
-        }
-      }
-      if (m.vector) {
-        c["K"] = json_of(m.vector->K);
-        c["b_uT"] = json_of(m.vector->b);
-        c["mounting_rotation"] = json_of(m.vector->rotation);
-        c["mounting_rotation_angle_deg"] = m.vector->rotation_angle_deg;
-        c["sigma_rotation_vector_deg"] = json_of(m.vector->sigma_rotation_vector_deg);
-      }
-      nlohmann::json& sc = o["scores"][name];
-      put_stats(sc, "magnitude", "uT", m.scores.magnitude_uT);
-      put_stats(sc, "vector", "uT", m.scores.vector_uT);
-      put_stats(sc, "angle", "deg", m.scores.angle_deg);
-      sc["n"] = m.scores.magnitude_uT.n;
-      if (m.scores_true) put_true_scores(o["scores_true"][name], *m.scores_true);
-      if (m.joint && m.joint->truth_intrinsic) {
-        const Eigen::Matrix<double, 9, 1>& ti = *m.joint->truth_intrinsic;
-        nlohmann::json& st = o["calibration"][name]["sim_truth"];
-        st["intrinsic"] = {{"scale_error_ppm", json_of(Eigen::Vector3d(ti.head<3>()))},
-                           {"nonorthogonality_arcsec", json_of(Eigen::Vector3d(ti.segment<3>(3)))},
-                           {"offset_nT", json_of(Eigen::Vector3d(ti.tail<3>()))}};
-        const auto& a = m.joint->truth_sensitivity_tempco_per_C;
-        const auto& b = m.joint->truth_offset_tempco_uT_per_C;
-        st["sensitivity_tempco_per_C"] = a ? json_of(*a) : nlohmann::json(nullptr);
-        st["offset_tempco_uT_per_C"] = b ? json_of(*b) : nlohmann::json(nullptr);
-      }
-      if (m.truth) {
-        nlohmann::json& t = o["truth_errors"][name];
-        t["scale_error_ppm"] = m.truth->scale_error_ppm;
-        t["offset_error_nT"] = m.truth->offset_error_nT;
-        t["rotation_error_deg"] = optional_json(m.truth->rotation_error_deg);
-        t["chip_scale_error_ppm"] = m.truth->chip_scale_error_ppm;
-        t["chip_offset_error_nT"] = m.truth->chip_offset_error_nT;
-        t["Kc_error"] = json_of(m.truth->Kc_error);
-        t["bc_error_uT"] = json_of(m.truth->bc_error_uT);
-      }
-    }
-    if (s.truth) {
-      o["sim_noise_uT"] = optional_json(s.truth->noise_uT);
-      // The ideal calibration of this run: Kc = K⁻¹, bc = −K⁻¹·b of the sensor seen through the cage.
-      const store::IdealCalibration ideal = store::ideal_calibration(s.truth->K, s.truth->b_uT);
-      o["sim_truth"] = {{"K", json_of(s.truth->K)},
-                        {"b_uT", json_of(s.truth->b_uT)},
-                        {"Kc", json_of(ideal.Kc)},
-                        {"bc", json_of(ideal.bc)}};
-      // The chip itself against the true field: what a perfect cage would give.
-      const store::IdealCalibration chip = store::ideal_calibration(s.truth->chip_K, s.truth->chip_b_uT);
-      o["sim_truth"]["chip"] = {{"K", json_of(s.truth->chip_K)},
-                                {"b_uT", json_of(s.truth->chip_b_uT)},
-                                {"Kc", json_of(chip.Kc)},
-                                {"bc", json_of(chip.bc)}};
-      o["sim_cage_scale_error_ppm"] = optional_json(s.truth->cage_scale_error_ppm);
-      o["sim_cage_offset_error_nT"] = optional_json(s.truth->cage_offset_error_nT);
-    } else {
-      o["sim_noise_uT"] = nullptr;
-      o["sim_truth"] = nullptr;
-      o["sim_cage_scale_error_ppm"] = nullptr;
-      o["sim_cage_offset_error_nT"] = nullptr;
-    }
-    const DriftAnalysis& d = s.drift;
-    o["drift"] = {{"max_uT", optional_json(d.max_uT)},
-                  {"rate_uT_per_h", d.rate_uT_per_h ? json_of(*d.rate_uT_per_h) : nlohmann::json(nullptr)},
-                  {"ambient_checks", d.ambient_track.size()},
-                  {"checks_agree_p", optional_json(d.checks_agree_p)},
-                  {"correction_degree", d.correction_degree},
-                  {"correction_max_uT", d.correction_max_uT}};
-    if (s.orbit_error_uT) {
-      o["orbit"] = nlohmann::json::object();
-      put_stats(o["orbit"], "vector", "uT", *s.orbit_error_uT);
-      o["orbit"]["setpoints"] = s.orbit.size();
-    } else {
-      o["orbit"] = nullptr;
-    }
-    o["checks"] = nlohmann::json::array();
-    for (const auto& c : s.checks) {
-      nlohmann::json check = {{"name", to_string(c.name)},
-                              {"model", to_string(c.model)},
-                              {"value", number_or_null(c.value)},
-                              {"threshold", c.threshold},
-                              {"pass", c.pass}};
-      if (!c.detail.empty()) check["detail"] = c.detail;
-      o["checks"].push_back(std::move(check));
-    }
-    o["verdict"] = to_string(s.verdict);
-    o["verdict_basis"] = s.verdict_basis;
-    o["accuracy_claim_model"] = to_string(s.claim_model);
-    o["diagnostics"] = diagnostics_json(s);
-  }
+  for (const auto& s : run.sensors) sensors[s.name] = sensor_json(s, run.record);
   if (run.sensors_compared_uT) {
     j["sensors_compared"] = nlohmann::json::object();
     put_stats(j["sensors_compared"], "vector", "uT", *run.sensors_compared_uT);

@@ -8,6 +8,7 @@
 #include <Eigen/LU>
 #include <fmt/format.h>
 
+#include "common/html_escape.hpp"
 #include "reports/report_ids.hpp"
 #include "reports/svg_plot.hpp"
 
@@ -103,7 +104,7 @@ std::string sphere3d_section(const analysis::SensorAnalysis& a, const analysis::
       "calibrated by the {} model, with the fitted ellipsoid (raw) and its sphere (calibrated). Drag to rotate, "
       "wheel or +/− to zoom; the checkboxes show or hide each layer. Axes in µT, cage frame.</p>",
       shown, samples.size(), stride, stride == 1 ? "" : fmt::format(": decimated to at most {}", kSphereViewPoints),
-      m ? escape(to_string(m->kind)) : std::string("(none fitted)"));
+      m ? html_escape(to_string(m->kind)) : std::string("(none fitted)"));
   s += fmt::format(
       "<div class=\"viewer\"><canvas class=\"sphere3d\" width=\"640\" height=\"480\" data-src=\"{0}-data\" "
       "aria-label=\"3D view of the samples of {1}\"></canvas><div class=\"viewer-legend\">"
@@ -112,7 +113,7 @@ std::string sphere3d_section(const analysis::SensorAnalysis& a, const analysis::
       "class=\"key\" style=\"background:{3}\"></span> calibrated samples</label><label><input type=\"checkbox\" "
       "data-layer=\"fit\" checked{5}> <span class=\"key line\" style=\"border-color:{4}\"></span> fitted "
       "ellipsoid / sphere</label><button type=\"button\" data-action=\"reset\">reset view</button></div></div>",
-      id, escape(a.name), palette::vermillion, palette::blue, "#555555", m ? "" : " disabled");
+      id, html_escape(a.name), palette::vermillion, palette::blue, "#555555", m ? "" : " disabled");
   s += "<script type=\"application/json\" id=\"" + id + "-data\">{\"raw\":" + raw + ",\"cal\":" + cal +
        ",\"fit\":" + fit + "}</script>";
   return s + "</div>";
@@ -143,7 +144,7 @@ std::string direction_error_section(const analysis::SensorAnalysis& a, const ana
       "areas of the sphere are equal areas here, so a cluster is a cluster). Left: the upper hemisphere (z ≥ 0) "
       "seen from +z; right: the lower one seen from −z, so the two discs are the halves of a globe laid open. "
       "Rings at 30° and 60° from each pole, the rim is the equator.{}</p>",
-      limit ? fmt::format(" Markers ringed in black exceed the scenario's {} = {} µT.", escape(limit->first),
+      limit ? fmt::format(" Markers ringed in black exceed the scenario's {} = {} µT.", html_escape(limit->first),
                           fmt::format("{:.4g}", limit->second))
             : std::string());
   constexpr double R = 120, pad = 34, disc = 2 * R + 2 * pad;

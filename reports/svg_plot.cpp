@@ -7,6 +7,8 @@
 
 #include <fmt/format.h>
 
+#include "common/html_escape.hpp"
+
 namespace hh::reports {
 namespace {
 
@@ -51,7 +53,7 @@ std::string axes(const Frame& f, const PlotOptions& o) {
   for (const auto& [x, label] : o.x_ticks)
     s += fmt::format(
         R"svg(<line x1="{0:.1f}" x2="{0:.1f}" y1="{1:.1f}" y2="{2:.1f}" stroke="#ddd"/><text x="{0:.1f}" y="{3:.1f}" font-size="10" text-anchor="middle">{4}</text>)svg",
-        f.sx(x), f.top, f.h - f.bottom, f.h - f.bottom + 13, escape(label));
+        f.sx(x), f.top, f.h - f.bottom, f.h - f.bottom + 13, html_escape(label));
   for (double x = std::ceil(f.x0 / xs) * xs; x <= f.x1 && o.x_ticks.empty(); x += xs)
     s += fmt::format(
         R"svg(<line x1="{0:.1f}" x2="{0:.1f}" y1="{1:.1f}" y2="{2:.1f}" stroke="#ddd"/><text x="{0:.1f}" y="{3:.1f}" font-size="10" text-anchor="middle">{4:g}</text>)svg",
@@ -62,43 +64,16 @@ std::string axes(const Frame& f, const PlotOptions& o) {
         f.left, f.w - f.right, f.sy(y), f.left - 4, f.sy(y) + 3, std::abs(y) < ys * 1e-9 ? 0.0 : y);
   s +=
       fmt::format(R"svg(<text x="{:.1f}" y="15" font-size="12" text-anchor="middle" font-weight="bold">{}</text>)svg",
-                  f.w / 2.0, escape(o.title));
+                  f.w / 2.0, html_escape(o.title));
   s += fmt::format(R"svg(<text x="{:.1f}" y="{:.1f}" font-size="11" text-anchor="middle">{}</text>)svg",
-                   (f.left + f.w - f.right) / 2, f.h - 6.0, escape(o.x_label));
+                   (f.left + f.w - f.right) / 2, f.h - 6.0, html_escape(o.x_label));
   s += fmt::format(
       R"svg(<text x="12" y="{0:.1f}" font-size="11" text-anchor="middle" transform="rotate(-90 12 {0:.1f})">{1}</text>)svg",
-      (f.top + f.h - f.bottom) / 2, escape(o.y_label));
+      (f.top + f.h - f.bottom) / 2, html_escape(o.y_label));
   return s;
 }
 
 }  // namespace
-
-std::string escape(const std::string& text) {
-  std::string out;
-  out.reserve(text.size());
-  for (char c : text) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      case '\'':
-        out += "&#39;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
 
 double legend_width(const std::vector<Series>& series) {
   std::size_t longest = 0;
@@ -113,9 +88,9 @@ std::string legend_key(const Series& sr, double x, double y) {
   if (sr.line)
     return fmt::format(
         R"svg(<line x1="{:.1f}" x2="{:.1f}" y1="{:.1f}" y2="{:.1f}" stroke="{}" stroke-width="1.6"{}/>)svg", x,
-        x + 18, y - 3, y - 3, escape(sr.colour), sr.dashed ? R"( stroke-dasharray="5 3")" : "");
+        x + 18, y - 3, y - 3, html_escape(sr.colour), sr.dashed ? R"( stroke-dasharray="5 3")" : "");
   return fmt::format(R"svg(<circle cx="{:.1f}" cy="{:.1f}" r="{:.1f}" fill="{}"/>)svg", x + 9, y - 3,
-                     std::max(2.5, sr.marker_radius), escape(sr.colour));
+                     std::max(2.5, sr.marker_radius), html_escape(sr.colour));
 }
 
 std::string threshold_lines(const Frame& f, const PlotOptions& o) {
@@ -124,14 +99,14 @@ std::string threshold_lines(const Frame& f, const PlotOptions& o) {
     if (!(h.y >= f.y0 && h.y <= f.y1)) continue;
     s += fmt::format(
         R"svg(<line x1="{:.1f}" x2="{:.1f}" y1="{:.1f}" y2="{:.1f}" stroke="{}" stroke-width="1.2" stroke-dasharray="2 3"/><text x="{:.1f}" y="{:.1f}" font-size="10" text-anchor="end" fill="{}">{}</text>)svg",
-        f.left, f.w - f.right, f.sy(h.y), f.sy(h.y), escape(h.colour), f.w - f.right - 3, f.sy(h.y) - 3,
-        escape(h.colour), escape(h.label));
+        f.left, f.w - f.right, f.sy(h.y), f.sy(h.y), html_escape(h.colour), f.w - f.right - 3, f.sy(h.y) - 3,
+        html_escape(h.colour), html_escape(h.label));
   }
   for (const auto& v : o.vlines) {
     if (!(v.y >= f.x0 && v.y <= f.x1)) continue;
     s += fmt::format(
         R"svg(<line x1="{0:.1f}" x2="{0:.1f}" y1="{1:.1f}" y2="{2:.1f}" stroke="{3}" stroke-width="1.2" stroke-dasharray="2 3"/><text x="{4:.1f}" y="{5:.1f}" font-size="10" fill="{3}">{6}</text>)svg",
-        f.sx(v.y), f.top, f.h - f.bottom, escape(v.colour), f.sx(v.y) + 3, f.top + 11, escape(v.label));
+        f.sx(v.y), f.top, f.h - f.bottom, html_escape(v.colour), f.sx(v.y) + 3, f.top + 11, html_escape(v.label));
   }
   return s;
 }
@@ -169,7 +144,7 @@ std::string svg_plot(const std::vector<Series>& series, const std::vector<Circle
     const double rx = std::abs(f.sx(c.cx + c.r) - f.sx(c.cx)), ry = std::abs(f.sy(c.cy + c.r) - f.sy(c.cy));
     s += fmt::format(
         R"svg(<ellipse cx="{:.1f}" cy="{:.1f}" rx="{:.1f}" ry="{:.1f}" fill="none" stroke="{}" stroke-width="1.5"/>)svg",
-        f.sx(c.cx), f.sy(c.cy), rx, ry, escape(c.colour));
+        f.sx(c.cx), f.sy(c.cy), rx, ry, html_escape(c.colour));
   }
   s += threshold_lines(f, o);
   double legend_y = f.top + 12;
@@ -186,15 +161,15 @@ std::string svg_plot(const std::vector<Series>& series, const std::vector<Circle
             "L{4:.1f},{2:.1f} ",
             px, f.sy(y - e), f.sy(y + e), px - 3, px + 3);
       }
-      s += fmt::format(R"svg(<path d="{}" fill="none" stroke="{}" stroke-width="1"/>)svg", d, escape(sr.colour));
+      s += fmt::format(R"svg(<path d="{}" fill="none" stroke="{}" stroke-width="1"/>)svg", d, html_escape(sr.colour));
     }
     if (sr.line && sr.points.size() > 1) {
       std::string d;
       for (const auto& [x, y] : sr.points)
         if (std::isfinite(x) && std::isfinite(y))
           d += fmt::format("{}{:.1f},{:.1f}", d.empty() ? "M" : " L", f.sx(x), f.sy(y));
-      s += fmt::format(R"svg(<path d="{}" fill="none" stroke="{}" stroke-width="1.4"{}/>)svg", d, escape(sr.colour),
-                       sr.dashed ? R"( stroke-dasharray="5 3")" : "");
+      s += fmt::format(R"svg(<path d="{}" fill="none" stroke="{}" stroke-width="1.4"{}/>)svg", d,
+                       html_escape(sr.colour), sr.dashed ? R"( stroke-dasharray="5 3")" : "");
     } else {
       // Markers as zero-length subpaths with round caps: a dot of diameter stroke-width each, about a third of
       // the bytes of a <circle> per point (the sample clouds are most of a report's size).
@@ -205,13 +180,13 @@ std::string svg_plot(const std::vector<Series>& series, const std::vector<Circle
       if (!d.empty())
         s += fmt::format(
             R"svg(<path class="markers" d="{}" fill="none" stroke="{}" stroke-opacity="0.75" stroke-width="{:.1f}" stroke-linecap="round"/>)svg",
-            d, escape(sr.colour), 2 * sr.marker_radius);
+            d, html_escape(sr.colour), 2 * sr.marker_radius);
     }
     if (!sr.label.empty()) {
       const double x = f.w - legend + 4;
       s += legend_key(sr, x, legend_y);
       s += fmt::format(R"svg(<text x="{:.1f}" y="{:.1f}" font-size="10">{}</text>)svg", x + 24, legend_y,
-                       escape(sr.label));
+                       html_escape(sr.label));
       legend_y += 14;
     }
   }
@@ -237,7 +212,7 @@ std::string svg_histogram(const std::vector<double>& values, int bins, const Plo
       o.width, o.height);
   s += axes(f, o);
   const double bw = (r.hi - r.lo) / bins;
-  s += fmt::format(R"svg(<g fill="{}">)svg", escape(colour));
+  s += fmt::format(R"svg(<g fill="{}">)svg", html_escape(colour));
   for (int b = 0; b < bins; ++b) {
     const double x0 = f.sx(r.lo + b * bw), x1 = f.sx(r.lo + (b + 1) * bw);
     const double y = f.sy(counts[static_cast<std::size_t>(b)]);

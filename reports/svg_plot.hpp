@@ -67,7 +67,4 @@ struct PlotOptions {
 [[nodiscard]] std::string svg_histogram(const std::vector<double>& values, int bins, const PlotOptions& options,
                                         const std::string& colour = "#3568a8");
 
-// HTML/XML escaping of &, <, >, " and '.
-[[nodiscard]] std::string escape(const std::string& text);
-
 }  // namespace hh::reports

@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "common/html_escape.hpp"
 #include "reports/report_ids.hpp"
 #include "reports/svg_plot.hpp"
 
@@ -47,14 +48,14 @@ std::string largest_shares(const metrology::Budget& b) {
       hi = std::max(hi, top[k].second);
     }
     if (same)
-      return fmt::format("{}: {} ({}{} %)", what, escape(first->source), lo == hi ? "" : percent(lo) + "–",
+      return fmt::format("{}: {} ({}{} %)", what, html_escape(first->source), lo == hi ? "" : percent(lo) + "–",
                          percent(hi));
     std::string parts;
     const char* axis[] = {"x", "y", "z"};
     for (std::size_t k = from; k < from + n; ++k)
       if (top[k].first)
         parts += fmt::format("{}{} {} ({} %)", parts.empty() ? "" : ", ", axis[k - from],
-                             escape(top[k].first->source), percent(top[k].second));
+                             html_escape(top[k].first->source), percent(top[k].second));
     return fmt::format("{}: {}", what, parts.empty() ? "none" : parts);
   };
   return "<p>Largest share of the variance: " + group("offset", 0, 3) + "; " + group("scale", 3, 3) + "; " +
@@ -65,7 +66,7 @@ std::string budget_table(const ModelCalibration& m) {
   std::string s = fmt::format(
       "<h4>{}</h4><table><tr><th class=\"l\">Source</th><th>Offset x, y, z (nT)</th><th>Scale x, y, z "
       "(ppm)</th><th>Angle (arcsec)</th></tr>",
-      escape(to_string(m.kind)));
+      html_escape(to_string(m.kind)));
   const metrology::SourceFigures& total = m.budget->line("total").figures;
   for (const auto& l : m.budget->lines) {
     if (l.source != "total" && l.covariance.isZero()) continue;
@@ -76,7 +77,7 @@ std::string budget_table(const ModelCalibration& m) {
       return value + "<br><span class=\"muted\">" + shares + "</span>";
     };
     s += fmt::format("<tr><td class=\"l\">{}{}{}</td><td>{}</td><td>{}</td><td>{}</td></tr>", is_total ? "<b>" : "",
-                     escape(l.source), is_total ? "</b>" : "", cell(v3(l.figures.offset_nT), percent3(share, 0)),
+                     html_escape(l.source), is_total ? "</b>" : "", cell(v3(l.figures.offset_nT), percent3(share, 0)),
                      cell(v3(l.figures.scale_ppm), percent3(share, 3)),
                      cell(g(l.figures.angle_arcsec), percent(share(6)) + " %"));
   }
@@ -85,8 +86,8 @@ std::string budget_table(const ModelCalibration& m) {
     s += fmt::format(
         "<p>Calibrated reading ({}): vector U<sub>95</sub> = {} µT, magnitude U<sub>95</sub> = {} µT, angle "
         "U<sub>95</sub> = {}°. {}</p>",
-        escape(to_string(m.kind)), g(m.accuracy->vector_U95_uT), g(m.accuracy->magnitude_U95_uT),
-        g(m.accuracy->angle_U95_deg), escape(m.accuracy->basis));
+        html_escape(to_string(m.kind)), g(m.accuracy->vector_U95_uT), g(m.accuracy->magnitude_U95_uT),
+        g(m.accuracy->angle_U95_deg), html_escape(m.accuracy->basis));
   return s;
 }
 
@@ -111,8 +112,8 @@ std::string linearity_plot(const SensorAnalysis& a) {
 std::string uncertainty_section(const SensorAnalysis& a, const analysis::RunAnalysis& run) {
   std::string s = "<div id=\"" + section_id("budget", a.name) + "\"><h3>Uncertainty budget</h3>";
   s += "<p class=\"muted\">1σ per source of the calibration as it is scored (R·Kc, R·bc), propagated by " +
-       escape(run.propagation) + "; under each figure, the source's share of its variance (the sources are " +
-       "independent: their shares sum to 100 %). Commanded fields: " + escape(run.current_choice) + "</p>";
+       html_escape(run.propagation) + "; under each figure, the source's share of its variance (the sources are " +
+       "independent: their shares sum to 100 %). Commanded fields: " + html_escape(run.current_choice) + "</p>";
   bool any = false;
   for (const auto& m : a.models)
     if (m.ok && m.budget) {
@@ -120,11 +121,11 @@ std::string uncertainty_section(const SensorAnalysis& a, const analysis::RunAnal
       any = true;
     }
   if (!any) s += "<p>No budget could be propagated (see the warnings).</p>";
-  if (!a.verdict_basis.empty()) s += "<p>Basis of the accuracy claim: " + escape(a.verdict_basis) + "</p>";
+  if (!a.verdict_basis.empty()) s += "<p>Basis of the accuracy claim: " + html_escape(a.verdict_basis) + "</p>";
   s += "</div>";
 
   s += "<div id=\"" + section_id("linearity", a.name) + "\"><h3>Linearity, zero field, axis sweeps (" +
-       escape(to_string(a.scores_model)) + ")</h3>";
+       html_escape(to_string(a.scores_model)) + ")</h3>";
   if (a.linearity) {
     s += fmt::format(
         "<p>Magnitude steps: slope {} ± {} ppm per 10 µT; largest deviation from the best straight line {} "

@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "common/html_escape.hpp"
 #include "reports/report_ids.hpp"
 #include "reports/svg_plot.hpp"
 
@@ -49,13 +50,14 @@ Verdict banner_verdict(const analysis::SensorAnalysis& a, std::optional<store::R
 std::string verdict_banner(const analysis::RunAnalysis& run) {
   const auto status = run.record.status();
   std::string s = fmt::format("<section id=\"verdict\" class=\"banner {}\"><h2>Verdict: {}</h2>",
-                              css_class(run.verdict), escape(to_string(run.verdict)));
+                              css_class(run.verdict), html_escape(to_string(run.verdict)));
   if (status != store::RunStatus::complete)
     s += fmt::format(
         "<p>The run is {} ({} of {} set points committed): no sensor is passed on part of a "
         "campaign. Resume it with <span class=\"mono\">harness run --resume</span>.</p>",
-        escape(run.record.meta_value(store::meta_key::status).value_or("without a status")),
-        run.record.setpoints.size(), escape(run.record.meta_value(store::meta_key::setpoints_planned).value_or("?")));
+        html_escape(run.record.meta_value(store::meta_key::status).value_or("without a status")),
+        run.record.setpoints.size(),
+        html_escape(run.record.meta_value(store::meta_key::setpoints_planned).value_or("?")));
   s += "<div class=\"wide\"><table><thead><tr><th class=\"l\">Sensor</th><th class=\"l\">Verdict</th><th "
        "class=\"l\">Model judged</th><th class=\"l\">Failing checks: value, threshold, margin</th><th "
        "class=\"l\">Accuracy claim and its basis</th></tr></thead><tbody>";
@@ -66,13 +68,13 @@ std::string verdict_banner(const analysis::RunAnalysis& run) {
       if (c.pass) continue;
       const double m = check_margin(c), rel = check_margin_relative(c);
       failing += fmt::format(
-          "<li><span class=\"mono\">{}</span>: {} against {} {}{}</li>", escape(to_string(c.name)), g(c.value),
+          "<li><span class=\"mono\">{}</span>: {} against {} {}{}</li>", html_escape(to_string(c.name)), g(c.value),
           c.lower_is_better ? "≤" : "≥", g(c.threshold),
           std::isfinite(m) ? fmt::format(", margin {}{}", g(m),
                                          std::isfinite(rel) ? fmt::format(" ({:+.1f} % of the threshold)", 100 * rel)
                                                             : std::string())
                            : std::string(" (the value could not be computed)"));
-      if (!c.detail.empty()) failing += "<li class=\"muted\">" + escape(c.detail) + "</li>";
+      if (!c.detail.empty()) failing += "<li class=\"muted\">" + html_escape(c.detail) + "</li>";
     }
     if (failing.empty())
       failing = a.checks.empty() ? "<span class=\"muted\">no thresholds set</span>"
@@ -86,16 +88,16 @@ std::string verdict_banner(const analysis::RunAnalysis& run) {
           "vector U<sub>95</sub> = {} µT, |B| U<sub>95</sub> = {} µT, angle U<sub>95</sub> = {}°. "
           "Basis: {}",
           g(m->accuracy->vector_U95_uT), g(m->accuracy->magnitude_U95_uT), g(m->accuracy->angle_U95_deg),
-          escape(m->accuracy->basis));
+          html_escape(m->accuracy->basis));
     else
       claim = "<span class=\"muted\">no accuracy claim: the budget could not be propagated</span>";
     if (!a.verdict_basis.empty() && !(m && m->accuracy && m->accuracy->basis == a.verdict_basis))
-      claim += " <span class=\"muted\">" + escape(a.verdict_basis) + "</span>";
+      claim += " <span class=\"muted\">" + html_escape(a.verdict_basis) + "</span>";
     s += fmt::format(
         "<tr><td class=\"l\"><a href=\"#{}\">{}</a></td><td class=\"l {}\">{}</td><td class=\"l\">{}</td><td "
         "class=\"l\">{}</td><td class=\"l\">{}</td></tr>",
-        section_id("sensor", a.name), escape(a.name), css_class(v), escape(to_string(v)),
-        escape(to_string(a.scores_model)), failing, claim);
+        section_id("sensor", a.name), html_escape(a.name), css_class(v), html_escape(to_string(v)),
+        html_escape(to_string(a.scores_model)), failing, claim);
   }
   return s + "</tbody></table></div></section>";
 }

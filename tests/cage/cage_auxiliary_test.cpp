@@ -1,23 +1,21 @@
 // SPDX-License-Identifier: MIT
 // The Cage drives the cage file's auxiliary channels (issue 25) with the coils' safety: a supply channel ramped
 // within its own slew limit, its polarity switched at zero current, its read-back checked; a command channel by
-// its command; every way out — de_energise, the destructor, a stop request (SIGINT), a failed command — leaves
-// every channel off (supplies off with their relays open, safe_command run).
-#include <chrono>
+// its command; every way out — de_energise, the destructor, a stop signal (SIGINT, SIGTERM, SIGHUP), a failed command
+// — leaves every channel off (supplies off with their relays open, safe_command run).
 #include <cmath>
 #include <csignal>
 #include <filesystem>
 #include <string>
-#include <thread>
 
 #include <catch2/catch.hpp>
 #include <fmt/format.h>
-#include <unistd.h>
 
 #include "cage/cage.hpp"
 #include "common/errors.hpp"
 #include "common/file_text.hpp"
 #include "common/stop_signal.hpp"
+#include "tests/cage/scratch_log.hpp"
 #include "tests/cage/sim_fixture.hpp"
 
 using namespace hh::cage;
@@ -36,23 +34,6 @@ bool auxiliaries_off(const sim::SimulatedCage& sim, int count, double now_s) {
   }
   return true;
 }
-
-struct Scratch {
-  std::filesystem::path dir;
-  Scratch() {
-    char pattern[] = "/tmp/hh-cage-auxiliary-XXXXXX";
-    REQUIRE(mkdtemp(pattern) != nullptr);
-    dir = pattern;
-  }
-  ~Scratch() {
-    std::error_code ec;
-    std::filesystem::remove_all(dir, ec);
-  }
-  [[nodiscard]] std::string log() const { return (dir / "log").string(); }
-  [[nodiscard]] std::string logged() const {
-    return std::filesystem::exists(log()) ? hh::read_text_file(log()) : std::string();
-  }
-};
 
 }  // namespace
 
@@ -109,8 +90,10 @@ TEST_CASE("the cage drives an auxiliary supply both ways within its slew limit, 
   CHECK(sim.stats().physics.hot_switches == 0);
 }
 
-TEST_CASE("a stop request while an auxiliary channel is on: every channel and coil off before StopRequested",
+TEST_CASE("a stop signal while an auxiliary channel is on: every channel and coil off before StopRequested",
           "[cage][sim][auxiliary][signal]") {
+  const int sig = GENERATE(SIGINT, SIGTERM, SIGHUP);
+  CAPTURE(sig);
   VirtualClock clock;
   const CageConfig config = test::config_from(example_text(), "disturbance.toml");
   sim::SimulatedCage sim(config, test::exact_parameters(), clock);
@@ -119,18 +102,7 @@ TEST_CASE("a stop request while an auxiliary channel is on: every channel and co
   cage.apply_field(Eigen::Vector3d(0, 30, 0));
   cage.set_auxiliary("mtq_x", 0.1);
   cage.set_auxiliary("mtq_z", -0.07);
-  std::thread operator_([] {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    hh::stop_signal::request(SIGTERM);
-  });
-  int signal = 0;
-  try {
-    cage.hold(std::numeric_limits<double>::infinity());
-  } catch (const hh::StopRequested& e) {
-    signal = e.signal;
-  }
-  operator_.join();
-  CHECK(signal == SIGTERM);
+  CHECK(test::hold_until_signal(cage, sig) == sig);
   CHECK(test::all_off(sim));
   CHECK(auxiliaries_off(sim, 3, clock.now_s()));
   // Requested before a channel's level: nothing is energised.
@@ -142,7 +114,7 @@ TEST_CASE("a stop request while an auxiliary channel is on: every channel and co
 TEST_CASE("a command channel's failure runs the whole safe stop, and every way out its safe_command",
           "[cage][sim][auxiliary][command]") {
   VirtualClock clock;
-  Scratch s;
+  test::ScratchLog s;
   const CageConfig served = test::config_from(example_text(), "disturbance.toml");
   sim::SimulatedCage sim(served, test::exact_parameters(), clock);
   CageConfig client = sim.client_config(served);

@@ -233,18 +233,7 @@ TEST_CASE("SIGINT during a hold: StopRequested after the safe stop", "[cage][sim
   hh::stop_signal::reset();
   Cage cage(sim.client_config(config), clock);
   cage.apply_field(Eigen::Vector3d(10, 40, -30));
-  std::thread operator_([] {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    hh::stop_signal::request(SIGINT);
-  });
-  int signal = 0;
-  try {
-    cage.hold(std::numeric_limits<double>::infinity());
-  } catch (const hh::StopRequested& e) {
-    signal = e.signal;
-  }
-  operator_.join();
-  CHECK(signal == SIGINT);
+  CHECK(test::hold_until_signal(cage, SIGINT) == SIGINT);
   CHECK(test::all_off(sim));
   // A stop requested before a set point: nothing is energised.
   CHECK_THROWS_AS(cage.apply_field(Eigen::Vector3d(10, 0, 0)), hh::StopRequested);

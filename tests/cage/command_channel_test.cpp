@@ -11,12 +11,12 @@
 
 #include <catch2/catch.hpp>
 #include <fmt/format.h>
-#include <unistd.h>
 
 #include "cage/force_off.hpp"
 #include "common/errors.hpp"
 #include "common/file_text.hpp"
 #include "common/shell_command.hpp"
+#include "tests/cage/scratch_log.hpp"
 #include "tests/cage/sim_fixture.hpp"
 
 using namespace hh::cage;
@@ -24,25 +24,7 @@ using Catch::Matchers::Contains;
 
 namespace {
 
-// A directory whose `log` file the commands append to: what ran, in order.
-struct Scratch {
-  std::filesystem::path dir;
-  Scratch() {
-    char pattern[] = "/tmp/hh-command-channel-XXXXXX";
-    REQUIRE(mkdtemp(pattern) != nullptr);
-    dir = pattern;
-  }
-  ~Scratch() {
-    std::error_code ec;
-    std::filesystem::remove_all(dir, ec);
-  }
-  [[nodiscard]] std::string log() const { return (dir / "log").string(); }
-  [[nodiscard]] std::string logged() const {
-    return std::filesystem::exists(log()) ? hh::read_text_file(log()) : std::string();
-  }
-};
-
-CommandChannelConfig channel(const Scratch& s, const std::string& command, double timeout_s = 5) {
+CommandChannelConfig channel(const test::ScratchLog& s, const std::string& command, double timeout_s = 5) {
   CommandChannelConfig c;
   c.command = command;
   c.safe_command = fmt::format("echo safe >> {}", s.log());
@@ -75,7 +57,7 @@ TEST_CASE("the level is substituted in fixed point and the printed current read 
 
 TEST_CASE("a command channel runs its command with the level and returns what it printed",
           "[cage][auxiliary][command]") {
-  Scratch s;
+  test::ScratchLog s;
   CommandChannel ch("mtq_x",
                     channel(s, fmt::format("echo set {{level}} >> {0}; echo current_A = {{level}}", s.log())));
   CHECK(ch.set_level(0.1) == Approx(0.1));
@@ -92,7 +74,7 @@ TEST_CASE("a command channel runs its command with the level and returns what it
 
 TEST_CASE("a command that fails, prints garbage or hangs is followed by safe_command and a hardware error",
           "[cage][auxiliary][command]") {
-  Scratch s;
+  test::ScratchLog s;
   SECTION("a non-zero exit, with its stderr") {
     CommandChannel ch("mtq_x", channel(s, "echo 'gse: no link' >&2; exit 3 # {level}"));
     CHECK_THROWS_MATCHES(
@@ -138,7 +120,7 @@ TEST_CASE("a command that fails, prints garbage or hangs is followed by safe_com
 
 TEST_CASE("[auxiliary.NAME] with a command: its keys, and cage off runs its safe_command",
           "[cage][config][auxiliary][command][force-off]") {
-  Scratch s;
+  test::ScratchLog s;
   const std::string table = fmt::format(R"(
 [auxiliary.mtq_z]
 command = "echo set {{level}} >> {0}"

@@ -92,7 +92,7 @@ TEST_CASE("cage off sends the output-off blind when a supply's status read fails
   SECTION("reads refused, the write accepted: the supply ends off, and the item still says what failed") {
     sim::FaultSpec f;
     f.kind = sim::FaultKind::exception;
-    f.target = "x";
+    f.target = std::string(1, 'x');  // not = "x": GCC 12 -Wrestrict false positive (bug 105329)
     f.code = 4;
     f.count = 2;  // the model register and the status block
     f.after_requests = static_cast<int>(sim.stats().units[sim::unit_x].requests);

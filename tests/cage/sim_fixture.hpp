@@ -3,8 +3,14 @@
 // Shared set-up for the cage tests: the example configuration (cage/examples/sim.toml) served by an in-process
 // simulated cage on an ephemeral loopback port, in virtual time; a supply left on as a crashed run leaves it, and
 // a supply that stops answering.
+#include <chrono>
+#include <csignal>
+#include <limits>
 #include <string>
+#include <thread>
 #include <vector>
+
+#include <unistd.h>
 
 #include "cage/cage.hpp"
 #include "cage/cage_config.hpp"
@@ -14,6 +20,8 @@
 #include "cage/sim/faults.hpp"
 #include "cage/sim/simulated_cage.hpp"
 #include "common/clock.hpp"
+#include "common/errors.hpp"
+#include "common/stop_signal.hpp"
 #include "common/toml_config.hpp"
 
 namespace hh::cage::test {
@@ -82,10 +90,29 @@ inline void leave_x_on(const CageConfig& truth, VirtualClock& clock, double curr
 inline void silence_supply_x(sim::SimulatedCage& sim) {
   sim::FaultSpec f;
   f.kind = sim::FaultKind::no_reply;
-  f.target = "x";
+  f.target = std::string(1, 'x');  // not = "x": GCC 12 -Wrestrict false positive (bug 105329)
   f.count = 0;
   f.after_requests = static_cast<int>(sim.stats().units[sim::unit_x].requests);
   sim.add_fault(f);
+}
+
+// Holds the cage until `signal` reaches this process, sent 100 ms in by another thread as an operator's Ctrl-C,
+// `kill` or a closed terminal would send it (through stop_signal's real handlers). Returns the signal the
+// StopRequested carried, 0 when the hold ended without one.
+inline int hold_until_signal(Cage& cage, int signal) {
+  hh::stop_signal::install();
+  std::thread operator_([signal] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    ::kill(::getpid(), signal);
+  });
+  int got = 0;
+  try {
+    cage.hold(std::numeric_limits<double>::infinity());
+  } catch (const hh::StopRequested& e) {
+    got = e.signal;
+  }
+  operator_.join();
+  return got;
 }
 
 }  // namespace hh::cage::test

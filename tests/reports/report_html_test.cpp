@@ -7,6 +7,7 @@
 #include <catch2/catch.hpp>
 
 #include "analysis/analyse.hpp"
+#include "common/html_escape.hpp"
 #include "metrology/parameters.hpp"
 #include "reports/events_section.hpp"
 #include "reports/html_report.hpp"
@@ -317,7 +318,7 @@ TEST_CASE("the summary gives a recurring model warning one line per sensor, link
   const std::size_t under = html.find("id=\"diagnostics-rm3100\"");
   REQUIRE(under != std::string::npos);
   for (const auto& w : a.diagnostics.warnings)
-    CHECK(html.find(hh::reports::escape(w.message), under) != std::string::npos);
+    CHECK(html.find(hh::html_escape(w.message), under) != std::string::npos);
 }
 
 TEST_CASE("the budget table shows each line's share of each figure's variance; a cage-dominated run, the cage's",

@@ -15,11 +15,6 @@ std::string fmt_one(double v) {
 }
 }  // namespace
 
-TEST_CASE("escape makes scenario text safe inside HTML and SVG", "[reports]") {
-  CHECK(escape(R"(<script>alert("x & y")</script> it's)") ==
-        "&lt;script&gt;alert(&quot;x &amp; y&quot;)&lt;/script&gt; it&#39;s");
-}
-
 TEST_CASE("plots are standalone SVG elements with escaped labels", "[reports]") {
   const std::string s =
       svg_plot({{"a<b", "#123", {{0, 0}, {1, 2}}, true}}, {{0, 0, 1, "#000"}}, {"t&", "x", "y", 200, 150, true});
