@@ -431,6 +431,10 @@ void Cage::hold(double duration_s, double poll_interval_s) {
                              a.supply->label(), r.current_out_A, r.voltage_out_V, frozen_polls + 1,
                              frozen_polls * poll_interval_s));
         }
+        // An auxiliary supply that trips or switches off while held fails the hold like a coil's supply: the
+        // safe stop then ends every channel and coil, and the set point is not recorded as if it had held.
+        for (Axis& a : auxiliary_)
+          if (a.output_on) check_readback(a, a.supply->read());
         next_poll = clock_.now_s() + poll_interval_s;
       }
       clock_.sleep_s(std::min(end, next_poll) - clock_.now_s());  // a stop request ends the wait

@@ -46,7 +46,7 @@ tests=${SANITIZE_TESTS:-all}
 # figure tests (hundreds of seeded fits or campaigns each, 20-60x slower under ASan, through code the other tests
 # run), the packaging and Python tests (a second install or build, Python's own code), the browser tests
 # (chromium's time; the live server's code runs under ASan in test_live), and the programs not built here.
-exclude=${SANITIZE_EXCLUDE:-'_NOT_BUILT|^package_|^python_|^docs_examples$|^calib_matches_numpy|_browser|Monte-Carlo|Monte Carlo|over 150 seeded campaigns|over 200 draws|over 300 random references|over 20 seeds|in twelve campaigns|in most seeds|in at least 99 % of data sets'}
+exclude=${SANITIZE_EXCLUDE:-'_NOT_BUILT|^package_|^python_|^docs_examples$|^calib_matches_numpy|_browser|Monte-Carlo|Monte Carlo|over [0-9]+ (draws|seeds|seeded campaigns|random references)|in twelve campaigns|in most seeds|in at least 99 % of data sets'}
 fuzzers=$(grep -o 'harness_add_fuzzer(fuzz_[A-Za-z0-9_]*' fuzz/CMakeLists.txt | sed 's/.*(//')
 
 stage "ASan + UBSan build (clang -O1)"

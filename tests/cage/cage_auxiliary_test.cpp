@@ -111,6 +111,27 @@ TEST_CASE("a stop signal while an auxiliary channel is on: every channel and coi
   hh::stop_signal::reset();
 }
 
+TEST_CASE("an auxiliary supply that trips while the cage holds: the hold fails naming it, every channel and coil off",
+          "[cage][sim][auxiliary][trip]") {
+  VirtualClock clock;
+  const CageConfig config = test::config_from(example_text(), "disturbance.toml");
+  sim::SimulatedCage sim(config, test::exact_parameters(), clock);
+  Cage cage(sim.client_config(config), clock);
+  cage.apply_field(Eigen::Vector3d(0, 30, 0));
+  cage.set_auxiliary("mtq_x", 0.1);
+  cage.set_auxiliary("mtq_y", -0.05);
+  cage.hold(3);  // held without a fault: nothing said
+  sim::FaultSpec trip;
+  trip.kind = sim::FaultKind::trip;
+  trip.target = "auxiliary.mtq_y";
+  trip.protection = "ovp";
+  sim.add_fault(trip);
+  CHECK_THROWS_WITH(cage.hold(5), Contains("supply mtq_y tripped: OVP"));
+  CHECK(test::all_off(sim));
+  CHECK(auxiliaries_off(sim, 3, clock.now_s()));
+  CHECK_FALSE(cage.may_be_energised());
+}
+
 TEST_CASE("a command channel's failure runs the whole safe stop, and every way out its safe_command",
           "[cage][sim][auxiliary][command]") {
   VirtualClock clock;

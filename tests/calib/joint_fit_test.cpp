@@ -227,7 +227,8 @@ TEST_CASE("joint fit: designs that cannot determine the model are refused, namin
 }
 
 TEST_CASE(
-    "joint fit: the nested-model tests keep the nonlinearity and temperature terms the data carry, and only them",
+    "joint fit: the nested-model tests keep the nonlinearity and temperature terms the data carry, and only them, "
+    "over 20 seeds",
     "[joint]") {
   int cubic_kept = 0, cubic_false = 0, quadratic_false = 0, tempco_kept = 0, tempco_false = 0;
   constexpr int kSeeds = 20;
@@ -308,8 +309,10 @@ TEST_CASE("joint fit: the variance components are recovered: white per sample an
   CHECK(dominant >= 3 * kSeeds - 3);
 }
 
-TEST_CASE("joint fit: per-dwell noise correlated over neighbouring set points is found and its σ stay honest",
-          "[joint]") {
+TEST_CASE(
+    "joint fit: per-dwell noise correlated over neighbouring set points is found and its σ stay honest, over 200 "
+    "draws",
+    "[joint]") {
   JointTruth t = default_joint_truth(8, 1);
   t.sensors[0].per_dwell_uT = 0.010;
   t.sensors[0].per_dwell_correlation = 0.8;
@@ -335,7 +338,8 @@ TEST_CASE("joint fit: per-dwell noise correlated over neighbouring set points is
   CHECK(drift_dominant >= 3 * kDraws * 9 / 10);
 }
 
-TEST_CASE("joint fit: a sensor's 1/f noise is measured and the flicker line keeps its offsets honest", "[joint]") {
+TEST_CASE("joint fit: a sensor's 1/f noise is measured and the flicker line keeps its offsets honest, over 200 draws",
+          "[joint]") {
   // 1/f noise of level 16 nT² (an MMC5983MA's) on 4.7 nT of white noise per dwell mean: its part slower than the
   // campaign moves the offsets by several nT, which the white and AR(1) parts alone do not carry.
   JointTruth t = default_joint_truth(9, 1);
@@ -368,7 +372,7 @@ TEST_CASE("joint fit: a sensor's 1/f noise is measured and the flicker line keep
   CHECK(without.rms().segment<3>(6).minCoeff() > 2.0);
 }
 
-TEST_CASE("joint fit: the predicted covariance of a design is the spread of its fits", "[joint]") {
+TEST_CASE("joint fit: the predicted covariance of a design is the spread of its fits over 300 draws", "[joint]") {
   const JointTruth t = default_joint_truth(9, 1);
   const JointOptions o = fixed_options(t);
   JointCampaign design = make_joint_campaign(t, small_design(), 1);

@@ -78,7 +78,7 @@ TEST_CASE("full-fit sigmas match the scatter over 400 seeds, hand rotation and u
   }
 }
 
-TEST_CASE("the fit's scale has no second-order bias: free, known and per-sample magnitudes",
+TEST_CASE("the fit's scale has no second-order bias: free, known and per-sample magnitudes, over 300 seeds",
           "[calib][uncertainty][sigma_coverage]") {
   // At 4 × the noise (0.2 µT on 50 µT) the bias removed is 1.6 nT of H0 against σ_H0 ≈ 3.3 nT, and 32 ppm of the
   // gains with a known magnitude: 300 seeds measure each to about a ninth of that, so an uncorrected fit fails
