@@ -237,6 +237,8 @@ JointCageAnalysis joint_cage_analysis(const JointRun& joint, const CageContext& 
   a.supply_offset_sigma_A = c.offset_sigma_A;
   a.supply_offset_fitted = c.offset_fitted;
   a.chi2_per_dof = c.reference_chi2_per_dof;
+  a.common_drift_uT = c.common_drift_uT;
+  a.common_drift_correlation = c.common_drift_correlation;
   a.drift_degree = c.drift_degree;
   a.orientation_sigma_arcsec = c.orientation_sigma_arcsec;
   a.reference_noise = c.reference_noise;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <numbers>
 #include <numeric>
 #include <set>
@@ -244,12 +245,22 @@ Fit fit_with_noise(const Problem& p, const Layout& layout, Eigen::VectorXd theta
     f.solution = joint::solve(p, layout, theta, joint::Whitener(p, noise), o.max_iterations, names);
     iterations += f.solution.iterations;
     theta = f.solution.theta;
-    joint::NoiseState next = joint::estimate_noise(p, f.solution);
+    joint::NoiseState next =
+        o.common_drift ? joint::estimate_noise(p, f.solution, joint::ambient_gains(p, layout, theta), o.hac_lags)
+                       : joint::estimate_noise(p, f.solution);
     double change = 0;
+    {
+      const double a = std::sqrt(next.common), b = std::sqrt(noise.common);
+      change = std::abs(a - b) / std::max({a, b, 1e-6});
+    }
     for (int c = 0; c < p.channels(); ++c) {
       const double a = std::sqrt(next.excess(c)), b = std::sqrt(noise.excess(c));
       change = std::max(change, std::abs(a - b) / std::max({a, b, 1e-6}));
     }
+    if (std::getenv("HH_DEBUG_COMMON"))
+      std::fprintf(stderr, "degree %d round %d cost %.1f N %zu common %.5f rho %.3f ar0 %.2e nug0 %.2e ar1 %.2e\n",
+                   layout.degree, r, f.solution.cost, p.observations.size(), std::sqrt(next.common), next.common_rho,
+                   next.ar[0], next.nugget[0], next.ar[1]);
     noise = std::move(next);
     if (change < 0.02 && r > 0) break;
   }
@@ -372,7 +383,25 @@ std::array<Eigen::MatrixXd, kJointLines.size()> theta_lines(const Problem& p, co
   const double N = static_cast<double>(p.observations.size());
   const Eigen::MatrixXd total_c =
       correlated ? Eigen::MatrixXd((N / std::max(1.0, N - double(P))) * Hc * Spp * Hc) : Hc;
-  Eigen::MatrixXd drift = total_c - noise - reference - dwell;
+  // The common residual ambient as modelled: Hc·Xᵀ·U·Q·Uᵀ·X·Hc, U the gains per set point, Q = level·ρ^|k−k'|.
+  Eigen::MatrixXd common = Eigen::MatrixXd::Zero(np, np);
+  if (nm.has_common()) {
+    const auto M = static_cast<Eigen::Index>(p.time_order.size());
+    std::vector<int> rank(p.setpoints.size(), 0);
+    for (std::size_t k = 0; k < p.time_order.size(); ++k) rank[std::size_t(p.time_order[k])] = int(k);
+    Eigen::MatrixXd T(M, M);
+    for (Eigen::Index i = 0; i < M; ++i)
+      for (Eigen::Index j = 0; j < M; ++j) T(i, j) = std::pow(nm.common_rho, std::abs(i - j));
+    for (int a = 0; a < 3; ++a) {
+      Eigen::MatrixXd G = Eigen::MatrixXd::Zero(np, M);
+      for (std::size_t k = 0; k < p.observations.size(); ++k)
+        G.col(rank[std::size_t(p.observations[k].setpoint)]) +=
+            nm.gain[k](a) * Xp.row(static_cast<Eigen::Index>(k)).transpose();
+      common += nm.common * G * T * G.transpose();
+    }
+    common = Hc * common * Hc;
+  }
+  Eigen::MatrixXd drift = total_c - noise - reference - dwell - common;
   drift = 0.5 * (drift + drift.transpose());
   if (o.reference_scale_sigma > 0) {
     Eigen::VectorXd dm = Eigen::VectorXd::Zero(Xp.rows());
@@ -402,6 +431,7 @@ std::array<Eigen::MatrixXd, kJointLines.size()> theta_lines(const Problem& p, co
     out = T * Skk * T.transpose();
     return out;
   };
+  lines[7] = embed(common);
   lines[4] = group(nonlinear);
   lines[5] = group(thermal);
   // 1/f noise, not in the weights: carried through the whole estimator, δθ = H⁻¹·Xᵀ·δy over every parameter (a
@@ -561,6 +591,10 @@ JointResult assemble(const Problem& p, const Fit& f, const JointOptions& o, cons
   cage.reference_noise.white_per_sample_uT = cage.reference_noise.white_mean_uT;
   cage.reference_chi2_per_dof = cage.reference_noise.chi2_white_per_dof;
   cage.reference_points = cage.reference_noise.dwells;
+  if (f.noise.has_common()) {
+    cage.common_drift_uT = std::sqrt(f.noise.common);
+    cage.common_drift_correlation = f.noise.common_rho;
+  }
 
   // The sensors.
   for (std::size_t s = 0; s < L.sensors.size(); ++s) {

@@ -77,12 +77,16 @@ struct JointOptions {
   // 1/flicker_horizon_s, so the offsets and trends are stated as the chip's mean over that long about the
   // campaign (a 1/f spectrum has no mean over an unbounded time). 0: no flicker line.
   double flicker_horizon_s = 86400;
+  // The residual ambient common to every instrument at one instant (noise_model.hpp, common_drift_level): in the
+  // weights and the budget (line `common_drift`) where the data show it. false: each channel on its own.
+  bool common_drift = true;
   int max_iterations = 60;
 };
 
 // The budget lines of the joint fit, in order; "total" is their sum.
-inline constexpr std::array<const char*, 8> kJointLines = {
-    "noise", "per_dwell", "drift", "reference", "nonlinearity", "temperature", "flicker", "cage_coil_matrix"};
+inline constexpr std::array<const char*, 9> kJointLines = {
+    "noise",       "per_dwell", "drift",        "reference",       "nonlinearity",
+    "temperature", "flicker",   "common_drift", "cage_coil_matrix"};
 inline constexpr int kJointLineCount = static_cast<int>(kJointLines.size());
 
 // A covariance per line (kJointLines order) and their sum.
@@ -161,6 +165,9 @@ struct JointCageResult {
   // statement (harness characterize).
   Eigen::Matrix<double, 12, 12> model_covariance = Eigen::Matrix<double, 12, 12>::Zero();
   NoiseComponents reference_noise;
+  // The residual ambient common to every instrument (σ per component, µT, and its correlation from one set point to
+  // the next); 0 where the data show none.
+  double common_drift_uT = 0, common_drift_correlation = 0;
   double reference_chi2_per_dof = 0;  // the reference's residuals against its readings' own σ
   int reference_points = 0;
   [[nodiscard]] Eigen::Vector3d ambient_at(double t_s) const;  // configured frame

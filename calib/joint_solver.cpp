@@ -47,6 +47,15 @@ Series series_of(const Problem& p) {
 
 double NoiseState::excess(int c) const { return empty() ? 0.0 : nugget[std::size_t(c)] + ar[std::size_t(c)]; }
 
+std::vector<Eigen::Vector3d> ambient_gains(const Problem& p, const Layout& layout, const Eigen::VectorXd& theta) {
+  Eigen::VectorXd model;
+  Eigen::MatrixXd J;
+  evaluate(p, layout, theta, model, &J);
+  std::vector<Eigen::Vector3d> g(p.observations.size());
+  for (std::size_t o = 0; o < g.size(); ++o) g[o] = J.block<1, 3>(Eigen::Index(o), layout.ambient).transpose();
+  return g;
+}
+
 Whitener::Whitener(const Problem& p, const NoiseState& noise) {
   const Series s = series_of(p);
   series_ = s.index;
@@ -54,6 +63,50 @@ Whitener::Whitener(const Problem& p, const NoiseState& noise) {
   f_.assign(n, 0);
   k_.assign(n, 0);
   step_.assign(n, 0);
+  if (noise.has_common() && noise.gain.size() == n && !noise.empty()) {
+    // The joint state: the common residual ambient (3), then each channel's AR part. Each set point moves every
+    // part by its coefficient; its observations are taken one by one (their remaining noise is independent).
+    joint_ = true;
+    const auto C = static_cast<Eigen::Index>(p.channels());
+    const Eigen::Index D = 3 + C;
+    transition_.resize(D);
+    Eigen::VectorXd stationary(D);
+    transition_.head<3>().setConstant(noise.common_rho);
+    stationary.head<3>().setConstant(noise.common);
+    for (Eigen::Index c = 0; c < C; ++c) {
+      transition_(3 + c) = noise.rho[std::size_t(c)];
+      stationary(3 + c) = noise.ar[std::size_t(c)];
+    }
+    by_rank_.assign(p.time_order.size(), {});
+    for (std::size_t o = 0; o < n; ++o) by_rank_[std::size_t(s.rank[o])].push_back(static_cast<Eigen::Index>(o));
+    channel_.resize(n);
+    for (std::size_t o = 0; o < n; ++o) channel_[o] = p.observations[o].channel;
+    gain_ = noise.gain;
+    kalman_.assign(n, Eigen::VectorXd());
+    Eigen::MatrixXd P = stationary.asDiagonal();
+    const Eigen::VectorXd innovation =
+        (stationary.array() * (1 - transition_.array().square())).matrix();  // per step, stationary
+    for (std::size_t k = 0; k < by_rank_.size(); ++k) {
+      if (k > 0) {
+        P = transition_.asDiagonal() * P * transition_.asDiagonal();
+        P.diagonal() += innovation;
+      }
+      for (const Eigen::Index o : by_rank_[k]) {
+        const auto oi = std::size_t(o);
+        const int c = channel_[oi];
+        // P·Hᵀ with H = [gainᵀ, e_c].
+        const Eigen::VectorXd PH = P.leftCols<3>() * gain_[oi] + P.col(3 + c);
+        const double F =
+            std::max(gain_[oi].dot(PH.head<3>()) + PH(3 + c) + p.observations[oi].v_white + noise.nugget[std::size_t(c)],
+                     1e-12);
+        kalman_[oi] = PH / F;
+        f_[oi] = 1 / std::sqrt(F);
+        P -= kalman_[oi] * PH.transpose();
+        P = 0.5 * (P + P.transpose());
+      }
+    }
+    return;
+  }
   for (std::size_t c = 0; c < series_.size(); ++c) {
     const double nugget = noise.empty() ? 0.0 : noise.nugget[c];
     const double ar = noise.empty() ? 0.0 : noise.ar[c];
@@ -94,15 +147,57 @@ void Whitener::forward_rows(Rows& m) const {
   }
 }
 
-void Whitener::forward(Eigen::VectorXd& e) const {
-  Eigen::Map<Eigen::MatrixXd> m(e.data(), e.size(), 1);
-  forward_rows(m);
+// The joint filter: a (state x columns) is the filtered state; ε_o = f_o·(e_o − H_o·a), a ← a + K_o·(e_o − H_o·a).
+template <typename Rows>
+void Whitener::forward_joint(Rows& m) const {
+  const auto D = transition_.size();
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(D, m.cols());
+  Eigen::RowVectorXd innovation(m.cols());
+  for (std::size_t k = 0; k < by_rank_.size(); ++k) {
+    if (k > 0) a = transition_.asDiagonal() * a;
+    for (const Eigen::Index o : by_rank_[k]) {
+      const auto oi = std::size_t(o);
+      innovation = m.row(o) - gain_[oi].transpose() * a.topRows<3>() - a.row(3 + channel_[oi]);
+      m.row(o) = f_[oi] * innovation;
+      a += kalman_[oi] * innovation;
+    }
+  }
 }
 
-void Whitener::forward(Eigen::MatrixXd& J) const { forward_rows(J); }
+void Whitener::forward(Eigen::VectorXd& e) const {
+  Eigen::Map<Eigen::MatrixXd> m(e.data(), e.size(), 1);
+  if (joint_)
+    forward_joint(m);
+  else
+    forward_rows(m);
+}
+
+void Whitener::forward(Eigen::MatrixXd& J) const {
+  if (joint_)
+    forward_joint(J);
+  else
+    forward_rows(J);
+}
 
 // The transpose, by reverse accumulation: x_t = f_t·z_t + K_t·λ_t,  λ_(t−1) = ρ_t·(1 − K_t)·λ_t − ρ_t·f_t·z_t.
 void Whitener::adjoint(Eigen::MatrixXd& Z) const {
+  if (joint_) {
+    // Reverse of forward_joint: μ = f_o·z_o + K_oᵀ·λ is the adjoint of e_o; λ ← λ − H_oᵀ·μ, then Φ·λ per step.
+    Eigen::MatrixXd lambda = Eigen::MatrixXd::Zero(transition_.size(), Z.cols());
+    Eigen::RowVectorXd mu(Z.cols());
+    for (std::size_t k = by_rank_.size(); k-- > 0;) {
+      const auto& obs = by_rank_[k];
+      for (auto it = obs.rbegin(); it != obs.rend(); ++it) {
+        const auto oi = std::size_t(*it);
+        mu = f_[oi] * Z.row(*it) + kalman_[oi].transpose() * lambda;
+        Z.row(*it) = mu;
+        lambda.topRows<3>() -= gain_[oi] * mu;
+        lambda.row(3 + channel_[oi]) -= mu;
+      }
+      if (k > 0) lambda = transition_.asDiagonal() * lambda;
+    }
+    return;
+  }
   Eigen::RowVectorXd lambda(Z.cols()), z(Z.cols());
   for (const auto& chain : series_) {
     lambda.setZero();
@@ -203,7 +298,8 @@ Eigen::VectorXd leverages(const Solution& s) {
   return X.colwise().squaredNorm().transpose();
 }
 
-NoiseState estimate_noise(const Problem& problem, const Solution& s) {
+NoiseState estimate_noise(const Problem& problem, const Solution& s, const std::vector<Eigen::Vector3d>& gains,
+                          int lags) {
   const auto channels = std::size_t(problem.channels());
   const Eigen::VectorXd h = leverages(s);
   const Series series = series_of(problem);
@@ -211,6 +307,24 @@ NoiseState estimate_noise(const Problem& problem, const Solution& s) {
   out.nugget.assign(channels, 0.0);
   out.ar.assign(channels, 0.0);
   out.rho.assign(channels, 0.0);
+  if (gains.size() == problem.observations.size() && problem.sensors > 0) {
+    std::vector<int> instrument(gains.size());
+    for (std::size_t o = 0; o < gains.size(); ++o) {
+      const int c = problem.observations[o].channel;
+      instrument[o] = c == 0 ? 0 : 1 + (c - 1) / 3;
+    }
+    const CommonDriftEstimate common = common_drift_level(series.rank, instrument, gains, s.residual, lags);
+    if (common.level_uT2 > 0) {
+      out.common = common.level_uT2;
+      out.common_rho = common.correlation;
+      out.gain = gains;
+    }
+  }
+  // The common part's share of a product of two of one channel's residuals `gap` set points apart.
+  auto common_part = [&](Eigen::Index a, Eigen::Index b, int gap) {
+    if (!out.has_common()) return 0.0;
+    return out.common * std::pow(out.common_rho, gap) * out.gain[std::size_t(a)].dot(out.gain[std::size_t(b)]);
+  };
   for (std::size_t c = 0; c < channels; ++c) {
     const auto& idx = series.index[c];
     if (idx.size() < 8) continue;
@@ -218,7 +332,8 @@ NoiseState estimate_noise(const Problem& problem, const Solution& s) {
     Eigen::VectorXd r(n), v(n), hh(n);
     for (Eigen::Index k = 0; k < n; ++k) {
       r(k) = s.residual(idx[std::size_t(k)]);
-      v(k) = problem.observations[std::size_t(idx[std::size_t(k)])].v_white;
+      v(k) = problem.observations[std::size_t(idx[std::size_t(k)])].v_white +
+             common_part(idx[std::size_t(k)], idx[std::size_t(k)], 0);
       hh(k) = std::min(h(idx[std::size_t(k)]), 1.0);
     }
     const double excess = excess_variance(r, v, hh);
@@ -228,7 +343,8 @@ NoiseState estimate_noise(const Problem& problem, const Solution& s) {
     for (std::size_t k = 1; k < idx.size(); ++k)
       for (std::size_t back = 1; back <= 2 && back <= k; ++back) {
         const int gap = series.rank[std::size_t(idx[k])] - series.rank[std::size_t(idx[k - back])];
-        const double prod = r(Eigen::Index(k)) * r(Eigen::Index(k - back));
+        const double prod =
+            r(Eigen::Index(k)) * r(Eigen::Index(k - back)) - common_part(idx[k], idx[k - back], std::max(gap, 0));
         if (gap == 1) {
           g1 += prod;
           ++n1;

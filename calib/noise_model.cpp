@@ -148,6 +148,59 @@ Eigen::MatrixXd flicker_covariance(const Eigen::VectorXd& t, double level, doubl
   return V;
 }
 
+CommonDriftEstimate common_drift_level(const std::vector<int>& rank, const std::vector<int>& instrument,
+                                       const std::vector<Eigen::Vector3d>& gain, const Eigen::VectorXd& r, int lags) {
+  CommonDriftEstimate out;
+  const std::size_t n = rank.size();
+  if (n == 0 || instrument.size() != n || gain.size() != n || static_cast<std::size_t>(r.size()) != n) return out;
+  const int ranks = *std::max_element(rank.begin(), rank.end()) + 1;
+  std::vector<std::vector<std::size_t>> at(static_cast<std::size_t>(std::max(0, ranks)));
+  for (std::size_t i = 0; i < n; ++i)
+    if (rank[i] >= 0) at[std::size_t(rank[i])].push_back(i);
+  // Products of different instruments' residuals one set point apart (lag 0 or 1), against gain·gain.
+  auto each_pair = [&](std::size_t k, int lag, auto&& use) {
+    if (k + std::size_t(lag) >= at.size()) return;
+    for (std::size_t i : at[k])
+      for (std::size_t j : at[k + std::size_t(lag)]) {
+        if (instrument[i] == instrument[j] || (lag == 0 && j <= i)) continue;
+        use(gain[i].dot(gain[j]), r(Eigen::Index(i)) * r(Eigen::Index(j)));
+      }
+  };
+  double sxx0 = 0, sxy0 = 0, sxx1 = 0, sxy1 = 0;
+  for (std::size_t k = 0; k < at.size(); ++k) {
+    each_pair(k, 0, [&](double x, double y) {
+      sxx0 += x * x;
+      sxy0 += x * y;
+      ++out.pairs;
+    });
+    each_pair(k, 1, [&](double x, double y) {
+      sxx1 += x * x;
+      sxy1 += x * y;
+    });
+  }
+  if (!(sxx0 > 0) || out.pairs < 16) return out;
+  out.raw_uT2 = sxy0 / sxx0;
+  Eigen::MatrixXd g = Eigen::MatrixXd::Zero(1, Eigen::Index(at.size()));
+  for (std::size_t k = 0; k < at.size(); ++k)
+    each_pair(k, 0, [&](double x, double y) { g(0, Eigen::Index(k)) += x * (y - out.raw_uT2 * x) / sxx0; });
+  out.se_uT2 = std::sqrt(std::max(0.0, newey_west(g, lags)(0, 0)));
+  if (!(out.raw_uT2 > 2 * out.se_uT2)) return out;
+  out.level_uT2 = out.raw_uT2;
+  out.correlation = sxx1 > 0 ? std::clamp(sxy1 / sxx1 / out.raw_uT2, 0.0, 0.98) : 0.0;
+  return out;
+}
+
+Eigen::MatrixXd common_drift_covariance(const std::vector<int>& rank, const std::vector<Eigen::Vector3d>& gain,
+                                        double level, double rho) {
+  const auto n = static_cast<Eigen::Index>(rank.size());
+  Eigen::MatrixXd V(n, n);
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index j = 0; j < n; ++j)
+      V(i, j) = level * std::pow(rho, std::abs(rank[std::size_t(i)] - rank[std::size_t(j)])) *
+                gain[std::size_t(i)].dot(gain[std::size_t(j)]);
+  return V;
+}
+
 Eigen::MatrixXd newey_west(const Eigen::MatrixXd& g, int lags) {
   const Eigen::Index m = g.cols();
   // h_t = Σ_l w_l·g_(t+l): the Bartlett-weighted neighbourhood of each score, then S = Σ_t g_t·h_tᵀ.

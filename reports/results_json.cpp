@@ -140,6 +140,8 @@ nlohmann::json joint_cage_json(const JointCageAnalysis& j) {
                       {"supply_offset_A", pairs_json(j.supply_offset_A)},
                       {"supply_offset_sigma_A", pairs_json(j.supply_offset_sigma_A)},
                       {"chi2_per_dof", j.chi2_per_dof},
+                      {"common_drift_uT", j.common_drift_uT},
+                      {"common_drift_correlation", j.common_drift_correlation},
                       {"coil_matrix_uT_per_A", json_of(j.coil_matrix_uT_per_A)},
                       {"coil_constant_uT_per_A", json_of(j.coil_constant_uT_per_A)},
                       {"coil_constant_sigma_uT_per_A", json_of(j.coil_constant_sigma_uT_per_A)},

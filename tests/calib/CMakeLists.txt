@@ -5,6 +5,7 @@ harness_add_test(test_calib
     joint_synthetic.cpp
     joint_fit_test.cpp
     noise_model_test.cpp
+    common_drift_test.cpp
     algebraic_fit_test.cpp
     calibrate_test.cpp
     robust_test.cpp
