@@ -239,6 +239,7 @@ JointCageAnalysis joint_cage_analysis(const JointRun& joint, const CageContext& 
   a.chi2_per_dof = c.reference_chi2_per_dof;
   a.common_drift_uT = c.common_drift_uT;
   a.common_drift_correlation = c.common_drift_correlation;
+  a.common_per_dwell_uT = c.common_per_dwell_uT;
   a.drift_degree = c.drift_degree;
   a.orientation_sigma_arcsec = c.orientation_sigma_arcsec;
   a.reference_noise = c.reference_noise;

@@ -246,7 +246,7 @@ struct JointCageAnalysis {
   std::array<std::array<bool, 2>, 3> supply_offset_fitted{};
   double chi2_per_dof = 0;  // the reference's residuals against its own readings' σ
   // The residual ambient common to every instrument (σ per component, µT; correlation per set point); 0: none shown.
-  double common_drift_uT = 0, common_drift_correlation = 0;
+  double common_drift_uT = 0, common_drift_correlation = 0, common_per_dwell_uT = 0;
   int drift_degree = 0;
   double orientation_sigma_arcsec = 0;
   calib::NoiseComponents reference_noise;

@@ -250,7 +250,7 @@ Fit fit_with_noise(const Problem& p, const Layout& layout, Eigen::VectorXd theta
                        : joint::estimate_noise(p, f.solution);
     double change = 0;
     {
-      const double a = std::sqrt(next.common), b = std::sqrt(noise.common);
+      const double a = std::sqrt(next.common + next.common_nugget), b = std::sqrt(noise.common + noise.common_nugget);
       change = std::abs(a - b) / std::max({a, b, 1e-6});
     }
     for (int c = 0; c < p.channels(); ++c) {
@@ -391,13 +391,14 @@ std::array<Eigen::MatrixXd, kJointLines.size()> theta_lines(const Problem& p, co
     for (std::size_t k = 0; k < p.time_order.size(); ++k) rank[std::size_t(p.time_order[k])] = int(k);
     Eigen::MatrixXd T(M, M);
     for (Eigen::Index i = 0; i < M; ++i)
-      for (Eigen::Index j = 0; j < M; ++j) T(i, j) = std::pow(nm.common_rho, std::abs(i - j));
+      for (Eigen::Index j = 0; j < M; ++j)
+        T(i, j) = nm.common * std::pow(nm.common_rho, std::abs(i - j)) + (i == j ? nm.common_nugget : 0.0);
     for (int a = 0; a < 3; ++a) {
       Eigen::MatrixXd G = Eigen::MatrixXd::Zero(np, M);
       for (std::size_t k = 0; k < p.observations.size(); ++k)
         G.col(rank[std::size_t(p.observations[k].setpoint)]) +=
             nm.gain[k](a) * Xp.row(static_cast<Eigen::Index>(k)).transpose();
-      common += nm.common * G * T * G.transpose();
+      common += G * T * G.transpose();
     }
     common = Hc * common * Hc;
   }
@@ -594,6 +595,7 @@ JointResult assemble(const Problem& p, const Fit& f, const JointOptions& o, cons
   if (f.noise.has_common()) {
     cage.common_drift_uT = std::sqrt(f.noise.common);
     cage.common_drift_correlation = f.noise.common_rho;
+    cage.common_per_dwell_uT = std::sqrt(f.noise.common_nugget);
   }
 
   // The sensors.

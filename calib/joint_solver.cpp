@@ -16,6 +16,8 @@
 namespace hh::calib::joint {
 namespace {
 
+constexpr Eigen::Index kChannelState = 6;  // the joint filter's state: x's AR part, its independent part, channels
+
 Eigen::VectorXd observed(const Problem& p) {
   Eigen::VectorXd y(static_cast<Eigen::Index>(p.observations.size()));
   for (std::size_t o = 0; o < p.observations.size(); ++o) y(static_cast<Eigen::Index>(o)) = p.observations[o].value;
@@ -68,14 +70,16 @@ Whitener::Whitener(const Problem& p, const NoiseState& noise) {
     // part by its coefficient; its observations are taken one by one (their remaining noise is independent).
     joint_ = true;
     const auto C = static_cast<Eigen::Index>(p.channels());
-    const Eigen::Index D = 3 + C;
+    const Eigen::Index D = kChannelState + C;
     transition_.resize(D);
     Eigen::VectorXd stationary(D);
     transition_.head<3>().setConstant(noise.common_rho);
     stationary.head<3>().setConstant(noise.common);
+    transition_.segment<3>(3).setZero();  // the independent part: a new draw at every set point
+    stationary.segment<3>(3).setConstant(noise.common_nugget);
     for (Eigen::Index c = 0; c < C; ++c) {
-      transition_(3 + c) = noise.rho[std::size_t(c)];
-      stationary(3 + c) = noise.ar[std::size_t(c)];
+      transition_(kChannelState + c) = noise.rho[std::size_t(c)];
+      stationary(kChannelState + c) = noise.ar[std::size_t(c)];
     }
     by_rank_.assign(p.time_order.size(), {});
     for (std::size_t o = 0; o < n; ++o) by_rank_[std::size_t(s.rank[o])].push_back(static_cast<Eigen::Index>(o));
@@ -94,11 +98,11 @@ Whitener::Whitener(const Problem& p, const NoiseState& noise) {
       for (const Eigen::Index o : by_rank_[k]) {
         const auto oi = std::size_t(o);
         const int c = channel_[oi];
-        // P·Hᵀ with H = [gainᵀ, e_c].
-        const Eigen::VectorXd PH = P.leftCols<3>() * gain_[oi] + P.col(3 + c);
-        const double F =
-            std::max(gain_[oi].dot(PH.head<3>()) + PH(3 + c) + p.observations[oi].v_white + noise.nugget[std::size_t(c)],
-                     1e-12);
+        // P·Hᵀ with H = [gainᵀ, gainᵀ, e_c].
+        const Eigen::VectorXd PH = P.leftCols<3>() * gain_[oi] + P.middleCols<3>(3) * gain_[oi] + P.col(kChannelState + c);
+        const double F = std::max(gain_[oi].dot(PH.head<3>() + PH.segment<3>(3)) + PH(kChannelState + c) +
+                                      p.observations[oi].v_white + noise.nugget[std::size_t(c)],
+                                  1e-12);
         kalman_[oi] = PH / F;
         f_[oi] = 1 / std::sqrt(F);
         P -= kalman_[oi] * PH.transpose();
@@ -157,7 +161,8 @@ void Whitener::forward_joint(Rows& m) const {
     if (k > 0) a = transition_.asDiagonal() * a;
     for (const Eigen::Index o : by_rank_[k]) {
       const auto oi = std::size_t(o);
-      innovation = m.row(o) - gain_[oi].transpose() * a.topRows<3>() - a.row(3 + channel_[oi]);
+      innovation = m.row(o) - gain_[oi].transpose() * (a.topRows<3>() + a.middleRows<3>(3)) -
+                   a.row(kChannelState + channel_[oi]);
       m.row(o) = f_[oi] * innovation;
       a += kalman_[oi] * innovation;
     }
@@ -192,7 +197,8 @@ void Whitener::adjoint(Eigen::MatrixXd& Z) const {
         mu = f_[oi] * Z.row(*it) + kalman_[oi].transpose() * lambda;
         Z.row(*it) = mu;
         lambda.topRows<3>() -= gain_[oi] * mu;
-        lambda.row(3 + channel_[oi]) -= mu;
+        lambda.middleRows<3>(3) -= gain_[oi] * mu;
+        lambda.row(kChannelState + channel_[oi]) -= mu;
       }
       if (k > 0) lambda = transition_.asDiagonal() * lambda;
     }
@@ -314,16 +320,18 @@ NoiseState estimate_noise(const Problem& problem, const Solution& s, const std::
       instrument[o] = c == 0 ? 0 : 1 + (c - 1) / 3;
     }
     const CommonDriftEstimate common = common_drift_level(series.rank, instrument, gains, s.residual, lags);
-    if (common.level_uT2 > 0) {
+    if (common.raw_uT2 > 2 * common.se_uT2 && common.raw_uT2 > 0) {
       out.common = common.level_uT2;
       out.common_rho = common.correlation;
+      out.common_nugget = common.per_dwell_uT2;
       out.gain = gains;
     }
   }
   // The common part's share of a product of two of one channel's residuals `gap` set points apart.
   auto common_part = [&](Eigen::Index a, Eigen::Index b, int gap) {
     if (!out.has_common()) return 0.0;
-    return out.common * std::pow(out.common_rho, gap) * out.gain[std::size_t(a)].dot(out.gain[std::size_t(b)]);
+    return (out.common * std::pow(out.common_rho, gap) + (gap == 0 ? out.common_nugget : 0.0)) *
+           out.gain[std::size_t(a)].dot(out.gain[std::size_t(b)]);
   };
   for (std::size_t c = 0; c < channels; ++c) {
     const auto& idx = series.index[c];

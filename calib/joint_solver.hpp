@@ -15,15 +15,16 @@ namespace hh::calib::joint {
 // Per channel, a dwell mean's error in time order: white (v_t, known per dwell) + a constant per dwell (nugget,
 // independent) + an AR(1) over consecutive set points (variance ar, coefficient rho per set point; a gap of k set
 // points correlates by rhoᵏ). Shared by every channel: a residual ambient field x (3-vector, cage gauge frame,
-// each component an AR(1) of variance `common` and coefficient `common_rho` per set point) that enters observation
+// each component an AR(1) of variance `common` and coefficient `common_rho` per set point, plus a part
+// `common_nugget` independent from set point to set point) that enters observation
 // o as gain[o]·x (its derivative by the ambient: the field's direction for the reference, the sensing axis for a
 // sensor), so that it correlates the instruments at one instant (noise_model.hpp, common_drift_level).
 struct NoiseState {
   std::vector<double> nugget, ar, rho;
-  double common = 0, common_rho = 0;
-  std::vector<Eigen::Vector3d> gain;  // per observation (empty unless common > 0)
+  double common = 0, common_rho = 0, common_nugget = 0;
+  std::vector<Eigen::Vector3d> gain;  // per observation (empty unless common + common_nugget > 0)
   [[nodiscard]] bool empty() const { return nugget.empty(); }
-  [[nodiscard]] bool has_common() const { return common > 0 && !gain.empty(); }
+  [[nodiscard]] bool has_common() const { return common + common_nugget > 0 && !gain.empty(); }
   [[nodiscard]] double excess(int channel) const;
 };
 
@@ -50,7 +51,8 @@ class Whitener {
   std::vector<std::vector<Eigen::Index>> series_;  // per channel: observation indices in time order
   std::vector<double> f_, k_, step_;               // per observation: 1/√F, the gain, rhoᵏ to its predecessor
   // The joint filter (common part present): observations per set point in time order, each one's channel and
-  // ambient gain, the Kalman gain over the state (x 3, then one AR part per channel), and the state's transition.
+  // ambient gain, the Kalman gain over the state (x's AR part 3, its independent part 3, then one AR part per
+  // channel), and the state's transition.
   bool joint_ = false;
   std::vector<std::vector<Eigen::Index>> by_rank_;
   std::vector<int> channel_;

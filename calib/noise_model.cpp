@@ -166,7 +166,7 @@ CommonDriftEstimate common_drift_level(const std::vector<int>& rank, const std::
         use(gain[i].dot(gain[j]), r(Eigen::Index(i)) * r(Eigen::Index(j)));
       }
   };
-  double sxx0 = 0, sxy0 = 0, sxx1 = 0, sxy1 = 0;
+  double sxx0 = 0, sxy0 = 0, sxx1 = 0, sxy1 = 0, sxx2 = 0, sxy2 = 0;
   for (std::size_t k = 0; k < at.size(); ++k) {
     each_pair(k, 0, [&](double x, double y) {
       sxx0 += x * x;
@@ -177,6 +177,10 @@ CommonDriftEstimate common_drift_level(const std::vector<int>& rank, const std::
       sxx1 += x * x;
       sxy1 += x * y;
     });
+    each_pair(k, 2, [&](double x, double y) {
+      sxx2 += x * x;
+      sxy2 += x * y;
+    });
   }
   if (!(sxx0 > 0) || out.pairs < 16) return out;
   out.raw_uT2 = sxy0 / sxx0;
@@ -185,18 +189,27 @@ CommonDriftEstimate common_drift_level(const std::vector<int>& rank, const std::
     each_pair(k, 0, [&](double x, double y) { g(0, Eigen::Index(k)) += x * (y - out.raw_uT2 * x) / sxx0; });
   out.se_uT2 = std::sqrt(std::max(0.0, newey_west(g, lags)(0, 0)));
   if (!(out.raw_uT2 > 2 * out.se_uT2)) return out;
-  out.level_uT2 = out.raw_uT2;
-  out.correlation = sxx1 > 0 ? std::clamp(sxy1 / sxx1 / out.raw_uT2, 0.0, 0.98) : 0.0;
+  const double c1 = sxx1 > 0 ? sxy1 / sxx1 : 0.0, c2 = sxx2 > 0 ? sxy2 / sxx2 : 0.0;
+  if (c1 > 0) {
+    // ρ no lower than the lag-1 ratio itself (all of it AR(1)), and an AR part only where it is more than a trace.
+    const double rho = std::clamp(c2 > 0 ? c2 / c1 : 0.0, std::min(c1 / out.raw_uT2, 0.98), 0.98);
+    if (rho >= 0.2) {
+      out.correlation = rho;
+      out.level_uT2 = std::min(out.raw_uT2, c1 / rho);
+    }
+  }
+  out.per_dwell_uT2 = out.raw_uT2 - out.level_uT2;
   return out;
 }
 
 Eigen::MatrixXd common_drift_covariance(const std::vector<int>& rank, const std::vector<Eigen::Vector3d>& gain,
-                                        double level, double rho) {
+                                        double level, double rho, double per_dwell) {
   const auto n = static_cast<Eigen::Index>(rank.size());
   Eigen::MatrixXd V(n, n);
   for (Eigen::Index i = 0; i < n; ++i)
     for (Eigen::Index j = 0; j < n; ++j)
-      V(i, j) = level * std::pow(rho, std::abs(rank[std::size_t(i)] - rank[std::size_t(j)])) *
+      V(i, j) = (level * std::pow(rho, std::abs(rank[std::size_t(i)] - rank[std::size_t(j)])) +
+                 (rank[std::size_t(i)] == rank[std::size_t(j)] ? per_dwell : 0.0)) *
                 gain[std::size_t(i)].dot(gain[std::size_t(j)]);
   return V;
 }

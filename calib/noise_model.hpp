@@ -87,23 +87,27 @@ struct FlickerEstimate {
 // gain_o·x_k (gain: the observation's derivative by the ambient). Two instruments share nothing else, so the
 // products of residuals of DIFFERENT instruments measure it alone: E[r_o·r_o'] = level·ρ^|k−k'|·gain_o·gain_o'.
 // The level is the regression of those products at one set point on gain_o·gain_o' (through the origin), its
-// standard error Newey–West over `lags` neighbouring set points (the products follow the drift); ρ is the ratio of
-// the same regression one set point apart to it. Zero unless the level is above twice its standard error.
+// standard error Newey–West over `lags` neighbouring set points (the products follow the drift). The same
+// regressions one and two set points apart (c1, c2) split it as the channels' own excess is split: ρ = c2/c1, the
+// AR(1) part c1/ρ, and the rest of it a part common to the instruments but independent from set point to set point
+// (the cage's own field at a dwell: ripple, eddy currents after the step). Zero unless the level is above twice
+// its standard error.
 struct CommonDriftEstimate {
-  double level_uT2 = 0;               // the variance per component (0: not significant)
-  double correlation = 0;             // ρ per set point, within 0 … 0.98
-  double raw_uT2 = 0, se_uT2 = 0;     // the regression's estimate and its standard error
-  int pairs = 0;                      // products at one set point used
+  double level_uT2 = 0;            // the AR(1) part's variance per component (0: not significant)
+  double correlation = 0;          // its ρ per set point, within 0 … 0.98
+  double per_dwell_uT2 = 0;        // the part independent from set point to set point
+  double raw_uT2 = 0, se_uT2 = 0;  // the regression at one set point (both parts) and its standard error
+  int pairs = 0;                   // products at one set point used
 };
 // rank: per observation its set point's rank in time order; instrument: which instrument made it (the same number
 // for one chip's axes); gain and r: its ambient gain and residual.
 [[nodiscard]] CommonDriftEstimate common_drift_level(const std::vector<int>& rank, const std::vector<int>& instrument,
                                                      const std::vector<Eigen::Vector3d>& gain,
                                                      const Eigen::VectorXd& r, int lags);
-// Its covariance between the observations: level·ρ^|rank_i − rank_j|·gain_i·gain_j.
+// Its covariance between the observations: (level·ρ^|rank_i − rank_j| + per_dwell·[rank_i = rank_j])·gain_i·gain_j.
 [[nodiscard]] Eigen::MatrixXd common_drift_covariance(const std::vector<int>& rank,
                                                       const std::vector<Eigen::Vector3d>& gain, double level_uT2,
-                                                      double correlation);
+                                                      double correlation, double per_dwell_uT2 = 0);
 
 // Newey–West (Bartlett weights over `lags` neighbours) of per-set-point score vectors g (P x M, columns in time
 // order): Σ_|l|≤L (1 − |l|/(L+1)) Σ_t g_t·g_(t+l)ᵀ.

@@ -142,6 +142,7 @@ nlohmann::json joint_cage_json(const JointCageAnalysis& j) {
                       {"chi2_per_dof", j.chi2_per_dof},
                       {"common_drift_uT", j.common_drift_uT},
                       {"common_drift_correlation", j.common_drift_correlation},
+                      {"common_per_dwell_uT", j.common_per_dwell_uT},
                       {"coil_matrix_uT_per_A", json_of(j.coil_matrix_uT_per_A)},
                       {"coil_constant_uT_per_A", json_of(j.coil_constant_uT_per_A)},
                       {"coil_constant_sigma_uT_per_A", json_of(j.coil_constant_sigma_uT_per_A)},

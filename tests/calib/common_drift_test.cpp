@@ -67,9 +67,10 @@ TEST_CASE("common drift: the joint whitening is the inverse square root of the d
   }
   ns.common = 5e-5;
   ns.common_rho = 0.9;
+  ns.common_nugget = 1e-5;
   ns.gain = l.gain;
   // Σ: white + nugget on the diagonal, each channel's AR(1) over its set points, the common part across them all.
-  Eigen::MatrixXd S = common_drift_covariance(l.rank, l.gain, ns.common, ns.common_rho);
+  Eigen::MatrixXd S = common_drift_covariance(l.rank, l.gain, ns.common, ns.common_rho, ns.common_nugget);
   for (Eigen::Index i = 0; i < n; ++i)
     for (Eigen::Index j = 0; j < n; ++j) {
       const auto& a = p.observations[std::size_t(i)];
@@ -94,19 +95,20 @@ TEST_CASE("common drift: the joint whitening is the inverse square root of the d
   CHECK((e - we).cwiseAbs().maxCoeff() < 1e-10);
   // Without the common part the channel-by-channel filter: the cross-channel terms are gone.
   ns.common = 0;
+  ns.common_nugget = 0;
   const joint::Whitener w0(p, ns);
   Eigen::MatrixXd W0 = Eigen::MatrixXd::Identity(n, n);
   w0.forward(W0);
-  const Eigen::MatrixXd S0 = S - common_drift_covariance(l.rank, l.gain, 5e-5, 0.9);
+  const Eigen::MatrixXd S0 = S - common_drift_covariance(l.rank, l.gain, 5e-5, 0.9, 1e-5);
   CHECK((W0 * S0 * W0.transpose() - Eigen::MatrixXd::Identity(n, n)).cwiseAbs().maxCoeff() < 1e-8);
 }
 
 namespace {
 
 // Residuals of a truth that is not the model: the common field a random walk less its straight line over the
-// campaign (what a drift polynomial leaves) with steps of its own now and then, and per channel white noise and an
-// AR(1) of its own; `walk` 0 leaves the channels' own noise only.
-Eigen::VectorXd residuals(const Layout& l, double walk_uT, std::mt19937_64& rng) {
+// campaign (what a drift polynomial leaves) with steps of its own now and then, plus a part new at every set point
+// (σ `fresh_uT`), and per channel white noise and an AR(1) of its own; both 0 leave the channels' own noise only.
+Eigen::VectorXd residuals(const Layout& l, double walk_uT, double fresh_uT, std::mt19937_64& rng) {
   std::normal_distribution<double> g(0, 1);
   const int M = static_cast<int>(l.problem.setpoints.size());
   std::vector<Eigen::Vector3d> x(std::size_t(M), Eigen::Vector3d::Zero());
@@ -124,6 +126,7 @@ Eigen::VectorXd residuals(const Layout& l, double walk_uT, std::mt19937_64& rng)
     for (int k = 0; k < M; ++k) slope += (k - tm) * x[std::size_t(k)](a) / stt;
     for (int k = 0; k < M; ++k) x[std::size_t(k)](a) -= mean + slope * (k - tm);
   }
+  for (auto& v : x) v += fresh_uT * Eigen::Vector3d(g(rng), g(rng), g(rng));
   const auto n = static_cast<Eigen::Index>(l.rank.size());
   Eigen::VectorXd r(n);
   std::vector<double> own(std::size_t(l.problem.channels()), 0.0);
@@ -142,24 +145,26 @@ TEST_CASE("common drift: its level is recovered from residuals; independent chan
   std::mt19937_64 rng(12);
   const Layout l = campaign(400, 2, rng);
   constexpr int kDraws = 200;
-  double level = 0, rho = 0;
+  double level = 0, fresh = 0, rho = 0;
   int found = 0, found_absent = 0;
   for (int d = 0; d < kDraws; ++d) {
-    const Eigen::VectorXd r = residuals(l, 0.0006, rng);
+    const Eigen::VectorXd r = residuals(l, 0.0006, 0.002, rng);
     const CommonDriftEstimate e = common_drift_level(l.rank, l.instrument, l.gain, r, 20);
     level += e.level_uT2 / kDraws;
+    fresh += e.per_dwell_uT2 / kDraws;
     rho += e.correlation / kDraws;
     found += e.level_uT2 > 0;
-    const CommonDriftEstimate none = common_drift_level(l.rank, l.instrument, l.gain, residuals(l, 0.0, rng), 20);
-    found_absent += none.level_uT2 > 0;
+    const CommonDriftEstimate none = common_drift_level(l.rank, l.instrument, l.gain, residuals(l, 0.0, 0.0, rng), 20);
+    found_absent += none.level_uT2 + none.per_dwell_uT2 > 0;
   }
   // A random walk of step s over M set points, less its least-squares line, has mean variance s²·(M² − 4)/(15·M)
   // per component (averaged over the campaign).
   const double s = 0.0006, M = 400;
   const double truth = s * s * (M * M - 4) / (15 * M);
   CHECK(found >= kDraws * 95 / 100);
-  // The steps (one or two per campaign, 3 s each) add a little above the walk's own variance.
+  // The steps (four per campaign, 3 s each) add a little to the walk's own variance.
   CHECK(level == Approx(truth).epsilon(0.25));
+  CHECK(fresh == Approx(4e-6).epsilon(0.3));
   CHECK(rho > 0.9);
   CHECK(found_absent <= kDraws / 10);
 }
