@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <numbers>
 #include <numeric>
 #include <set>
@@ -257,10 +256,6 @@ Fit fit_with_noise(const Problem& p, const Layout& layout, Eigen::VectorXd theta
       const double a = std::sqrt(next.excess(c)), b = std::sqrt(noise.excess(c));
       change = std::max(change, std::abs(a - b) / std::max({a, b, 1e-6}));
     }
-    if (std::getenv("HH_DEBUG_COMMON"))
-      std::fprintf(stderr, "degree %d round %d cost %.1f N %zu common %.5f rho %.3f ar0 %.2e nug0 %.2e ar1 %.2e\n",
-                   layout.degree, r, f.solution.cost, p.observations.size(), std::sqrt(next.common), next.common_rho,
-                   next.ar[0], next.nugget[0], next.ar[1]);
     noise = std::move(next);
     if (change < 0.02 && r > 0) break;
   }

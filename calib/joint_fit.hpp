@@ -84,9 +84,9 @@ struct JointOptions {
 };
 
 // The budget lines of the joint fit, in order; "total" is their sum.
-inline constexpr std::array<const char*, 9> kJointLines = {
-    "noise",       "per_dwell", "drift",        "reference",       "nonlinearity",
-    "temperature", "flicker",   "common_drift", "cage_coil_matrix"};
+inline constexpr std::array<const char*, 9> kJointLines = {"noise",     "per_dwell",    "drift",
+                                                           "reference", "nonlinearity", "temperature",
+                                                           "flicker",   "common_drift", "cage_coil_matrix"};
 inline constexpr int kJointLineCount = static_cast<int>(kJointLines.size());
 
 // A covariance per line (kJointLines order) and their sum.
@@ -168,7 +168,7 @@ struct JointCageResult {
   // The residual ambient common to every instrument (σ per component, µT, and its correlation from one set point to
   // the next); 0 where the data show none.
   double common_drift_uT = 0, common_drift_correlation = 0;
-  double common_per_dwell_uT = 0;  // its part independent from set point to set point (σ per component, µT)
+  double common_per_dwell_uT = 0;     // its part independent from set point to set point (σ per component, µT)
   double reference_chi2_per_dof = 0;  // the reference's residuals against its readings' own σ
   int reference_points = 0;
   [[nodiscard]] Eigen::Vector3d ambient_at(double t_s) const;  // configured frame

@@ -99,7 +99,8 @@ Whitener::Whitener(const Problem& p, const NoiseState& noise) {
         const auto oi = std::size_t(o);
         const int c = channel_[oi];
         // P·Hᵀ with H = [gainᵀ, gainᵀ, e_c].
-        const Eigen::VectorXd PH = P.leftCols<3>() * gain_[oi] + P.middleCols<3>(3) * gain_[oi] + P.col(kChannelState + c);
+        const Eigen::VectorXd PH =
+            P.leftCols<3>() * gain_[oi] + P.middleCols<3>(3) * gain_[oi] + P.col(kChannelState + c);
         const double F = std::max(gain_[oi].dot(PH.head<3>() + PH.segment<3>(3)) + PH(kChannelState + c) +
                                       p.observations[oi].v_white + noise.nugget[std::size_t(c)],
                                   1e-12);

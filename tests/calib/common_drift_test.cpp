@@ -154,7 +154,8 @@ TEST_CASE("common drift: its level is recovered from residuals; independent chan
     fresh += e.per_dwell_uT2 / kDraws;
     rho += e.correlation / kDraws;
     found += e.level_uT2 > 0;
-    const CommonDriftEstimate none = common_drift_level(l.rank, l.instrument, l.gain, residuals(l, 0.0, 0.0, rng), 20);
+    const CommonDriftEstimate none =
+        common_drift_level(l.rank, l.instrument, l.gain, residuals(l, 0.0, 0.0, rng), 20);
     found_absent += none.level_uT2 + none.per_dwell_uT2 > 0;
   }
   // A random walk of step s over M set points, less its least-squares line, has mean variance s²·(M² − 4)/(15·M)

@@ -413,3 +413,54 @@ TEST_CASE("joint fit: the cage alone against the reference", "[joint]") {
   }
   check_honest(zs, 0.8, 1.25, 3.0);
 }
+
+TEST_CASE("joint fit: an ambient wandering alike for every instrument is found and its line keeps the σ honest",
+          "[joint]") {
+  // A random walk of the lab's field (2 nT per √s: about 30 nT over the campaign) seen by the reference and both
+  // sensors alike; the model's common part is an AR(1) with a part independent per set point, not a random walk.
+  JointTruth t = default_joint_truth(10, 2);
+  t.ambient_walk_uT_per_sqrt_s = 0.002;
+  ZStats with, without;
+  double level = 0;
+  int found = 0;
+  constexpr int kDraws = 60;
+  for (int k = 0; k < kDraws; ++k) {
+    const JointCampaign c = make_joint_campaign(t, small_design(), 7000 + std::uint64_t(k));
+    JointOptions o = fixed_options(t);
+    o.flicker_horizon_s = 0;
+    const JointResult r = fit_joint(c.setpoints, c.sensors, o);
+    with.add(z_of(r, t));
+    level += r.cage.common_drift_uT / kDraws;
+    found += r.cage.common_drift_uT > 0;
+    o.common_drift = false;
+    without.add(z_of(fit_joint(c.setpoints, c.sensors, o), t));
+  }
+  CHECK(found >= kDraws * 9 / 10);
+  INFO("common level " << level);
+  for (Eigen::Index k = 0; k < with.rms().size(); ++k) {
+    INFO("parameter " << k << ": RMS z " << with.rms()(k) << " (without the common part " << without.rms()(k)
+                      << "), mean z / se " << with.mean_in_se()(k));
+    CHECK(with.rms()(k) < 1.3);
+    CHECK(std::abs(with.mean_in_se()(k)) < 3.0);
+  }
+  CHECK(with.rms().maxCoeff() < without.rms().maxCoeff());
+}
+
+TEST_CASE("joint fit: without a common ambient the fit finds none and is the channel-by-channel one", "[joint]") {
+  const JointTruth t = default_joint_truth(11, 2);
+  int found = 0;
+  constexpr int kDraws = 20;
+  for (int k = 0; k < kDraws; ++k) {
+    const JointCampaign c = make_joint_campaign(t, small_design(), 7500 + std::uint64_t(k));
+    JointOptions o = fixed_options(t);
+    const JointResult r = fit_joint(c.setpoints, c.sensors, o);
+    found += r.cage.common_drift_uT > 0 || r.cage.common_per_dwell_uT > 0;
+    if (r.cage.common_drift_uT == 0 && r.cage.common_per_dwell_uT == 0) {
+      o.common_drift = false;
+      const JointResult off = fit_joint(c.setpoints, c.sensors, o);
+      CHECK(off.cage.shape.coil_constant_uT_per_A.isApprox(r.cage.shape.coil_constant_uT_per_A, 1e-12));
+      CHECK(off.sensors[0].intrinsic.total.isApprox(r.sensors[0].intrinsic.total, 1e-9));
+    }
+  }
+  CHECK(found <= kDraws / 5);
+}

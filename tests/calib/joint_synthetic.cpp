@@ -120,6 +120,8 @@ JointCampaign make_joint_campaign(const JointTruth& t, const JointDesign& design
       flicker[s].row(a) = (L * z).transpose();
     }
   }
+  std::mt19937_64 wrng(seed * 7919 + 29);  // its own generator: the other draws stay as they were
+  Eigen::Vector3d walk = Eigen::Vector3d::Zero();
   for (std::size_t k = 0; k < M; ++k) {
     JointSetpoint sp;
     sp.t_s = 2.0 + design.dt_s * double(k);
@@ -134,7 +136,9 @@ JointCampaign make_joint_campaign(const JointTruth& t, const JointDesign& design
     for (int a = 0; a < 3; ++a)
       if (I(a) != 0) It(a) += t.offsets_A[std::size_t(a)][I(a) > 0 ? 0 : 1];
     const double ts = sp.t_s;
-    const Eigen::Vector3d B = t.C * It + t.A0_uT + t.drift_uT_per_s * ts + t.drift_uT_per_s2 * ts * ts;
+    if (t.ambient_walk_uT_per_sqrt_s > 0 && k > 0)
+      for (int a = 0; a < 3; ++a) walk(a) += t.ambient_walk_uT_per_sqrt_s * std::sqrt(design.dt_s) * g(wrng);
+    const Eigen::Vector3d B = t.C * It + t.A0_uT + t.drift_uT_per_s * ts + t.drift_uT_per_s2 * ts * ts + walk;
     c.true_field_uT.push_back(B);
     if (B.norm() >= 10) {
       sp.reference_uT = B.norm() + t.reference_sigma_uT * g(rng) + t.reference_per_dwell_uT * g(rng);

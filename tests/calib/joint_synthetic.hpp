@@ -42,6 +42,9 @@ struct JointTruth {
   std::array<std::array<double, 2>, 3> offsets_A{};           // [axis][positive, negative]
   double reference_sigma_uT = 2e-4;
   double reference_per_dwell_uT = 0;
+  // A random walk of the ambient (σ of the change over one second, per component), seen alike by the reference
+  // and every sensor: the lab's field wandering, which no drift polynomial follows.
+  double ambient_walk_uT_per_sqrt_s = 0;
   std::vector<JointSensorTruth> sensors;
 };
 
