@@ -66,8 +66,9 @@ Whitener::Whitener(const Problem& p, const NoiseState& noise) {
   k_.assign(n, 0);
   step_.assign(n, 0);
   if (noise.has_common() && noise.gain.size() == n && !noise.empty()) {
-    // The joint state: the common residual ambient (3), then each channel's AR part. Each set point moves every
-    // part by its coefficient; its observations are taken one by one (their remaining noise is independent).
+    // The joint state: the common residual ambient's AR part (3) and its independent part (3), then each channel's
+    // AR part. Each set point moves every part by its coefficient; its observations are taken one by one (their
+    // remaining noise is independent).
     joint_ = true;
     const auto C = static_cast<Eigen::Index>(p.channels());
     const Eigen::Index D = kChannelState + C;

@@ -18,15 +18,15 @@ namespace {
 // A campaign's observations without a model: M set points, the reference (channel 0) and `sensors` three-axis
 // sensors at each (every fifth set point without the second sensor: gaps in a channel's series), each with its
 // ambient gain (the field's direction for the reference, a sensing axis a little off the cage's for a sensor).
-struct Layout {
+struct Observations {
   joint::Problem problem;
   std::vector<int> rank, instrument;
   std::vector<Eigen::Vector3d> gain;
 };
 
-Layout campaign(int M, int sensors, std::mt19937_64& rng) {
+Observations campaign(int M, int sensors, std::mt19937_64& rng) {
   std::normal_distribution<double> g(0, 1);
-  Layout l;
+  Observations l;
   l.problem.sensors = sensors;
   l.problem.setpoints.resize(std::size_t(M));
   for (int k = 0; k < M; ++k) {
@@ -55,7 +55,7 @@ Layout campaign(int M, int sensors, std::mt19937_64& rng) {
 
 TEST_CASE("common drift: the joint whitening is the inverse square root of the dense covariance", "[noise][joint]") {
   std::mt19937_64 rng(11);
-  Layout l = campaign(30, 2, rng);
+  Observations l = campaign(30, 2, rng);
   const auto& p = l.problem;
   const auto n = static_cast<Eigen::Index>(p.observations.size());
   joint::NoiseState ns;
@@ -108,7 +108,7 @@ namespace {
 // Residuals of a truth that is not the model: the common field a random walk less its straight line over the
 // campaign (what a drift polynomial leaves) with steps of its own now and then, plus a part new at every set point
 // (σ `fresh_uT`), and per channel white noise and an AR(1) of its own; both 0 leave the channels' own noise only.
-Eigen::VectorXd residuals(const Layout& l, double walk_uT, double fresh_uT, std::mt19937_64& rng) {
+Eigen::VectorXd residuals(const Observations& l, double walk_uT, double fresh_uT, std::mt19937_64& rng) {
   std::normal_distribution<double> g(0, 1);
   const int M = static_cast<int>(l.problem.setpoints.size());
   std::vector<Eigen::Vector3d> x(std::size_t(M), Eigen::Vector3d::Zero());
@@ -143,7 +143,7 @@ Eigen::VectorXd residuals(const Layout& l, double walk_uT, double fresh_uT, std:
 
 TEST_CASE("common drift: its level is recovered from residuals; independent channels show none", "[noise]") {
   std::mt19937_64 rng(12);
-  const Layout l = campaign(400, 2, rng);
+  const Observations l = campaign(400, 2, rng);
   constexpr int kDraws = 200;
   double level = 0, fresh = 0, rho = 0;
   int found = 0, found_absent = 0;
