@@ -244,8 +244,14 @@ Fit fit_with_noise(const Problem& p, const Layout& layout, Eigen::VectorXd theta
     f.solution = joint::solve(p, layout, theta, joint::Whitener(p, noise), o.max_iterations, names);
     iterations += f.solution.iterations;
     theta = f.solution.theta;
-    joint::NoiseState next = joint::estimate_noise(p, f.solution);
+    joint::NoiseState next =
+        o.common_drift ? joint::estimate_noise(p, f.solution, joint::ambient_gains(p, layout, theta), o.hac_lags)
+                       : joint::estimate_noise(p, f.solution);
     double change = 0;
+    {
+      const double a = std::sqrt(next.common + next.common_nugget), b = std::sqrt(noise.common + noise.common_nugget);
+      change = std::abs(a - b) / std::max({a, b, 1e-6});
+    }
     for (int c = 0; c < p.channels(); ++c) {
       const double a = std::sqrt(next.excess(c)), b = std::sqrt(noise.excess(c));
       change = std::max(change, std::abs(a - b) / std::max({a, b, 1e-6}));
@@ -372,7 +378,26 @@ std::array<Eigen::MatrixXd, kJointLines.size()> theta_lines(const Problem& p, co
   const double N = static_cast<double>(p.observations.size());
   const Eigen::MatrixXd total_c =
       correlated ? Eigen::MatrixXd((N / std::max(1.0, N - double(P))) * Hc * Spp * Hc) : Hc;
-  Eigen::MatrixXd drift = total_c - noise - reference - dwell;
+  // The common residual ambient as modelled: Hc·Xᵀ·U·Q·Uᵀ·X·Hc, U the gains per set point, Q = level·ρ^|k−k'|.
+  Eigen::MatrixXd common = Eigen::MatrixXd::Zero(np, np);
+  if (nm.has_common()) {
+    const auto M = static_cast<Eigen::Index>(p.time_order.size());
+    std::vector<int> rank(p.setpoints.size(), 0);
+    for (std::size_t k = 0; k < p.time_order.size(); ++k) rank[std::size_t(p.time_order[k])] = int(k);
+    Eigen::MatrixXd T(M, M);
+    for (Eigen::Index i = 0; i < M; ++i)
+      for (Eigen::Index j = 0; j < M; ++j)
+        T(i, j) = nm.common * std::pow(nm.common_rho, std::abs(i - j)) + (i == j ? nm.common_nugget : 0.0);
+    for (int a = 0; a < 3; ++a) {
+      Eigen::MatrixXd G = Eigen::MatrixXd::Zero(np, M);
+      for (std::size_t k = 0; k < p.observations.size(); ++k)
+        G.col(rank[std::size_t(p.observations[k].setpoint)]) +=
+            nm.gain[k](a) * Xp.row(static_cast<Eigen::Index>(k)).transpose();
+      common += G * T * G.transpose();
+    }
+    common = Hc * common * Hc;
+  }
+  Eigen::MatrixXd drift = total_c - noise - reference - dwell - common;
   drift = 0.5 * (drift + drift.transpose());
   if (o.reference_scale_sigma > 0) {
     Eigen::VectorXd dm = Eigen::VectorXd::Zero(Xp.rows());
@@ -402,6 +427,7 @@ std::array<Eigen::MatrixXd, kJointLines.size()> theta_lines(const Problem& p, co
     out = T * Skk * T.transpose();
     return out;
   };
+  lines[7] = embed(common);
   lines[4] = group(nonlinear);
   lines[5] = group(thermal);
   // 1/f noise, not in the weights: carried through the whole estimator, δθ = H⁻¹·Xᵀ·δy over every parameter (a
@@ -561,6 +587,11 @@ JointResult assemble(const Problem& p, const Fit& f, const JointOptions& o, cons
   cage.reference_noise.white_per_sample_uT = cage.reference_noise.white_mean_uT;
   cage.reference_chi2_per_dof = cage.reference_noise.chi2_white_per_dof;
   cage.reference_points = cage.reference_noise.dwells;
+  if (f.noise.has_common()) {
+    cage.common_drift_uT = std::sqrt(f.noise.common);
+    cage.common_drift_correlation = f.noise.common_rho;
+    cage.common_per_dwell_uT = std::sqrt(f.noise.common_nugget);
+  }
 
   // The sensors.
   for (std::size_t s = 0; s < L.sensors.size(); ++s) {
