@@ -141,7 +141,8 @@ Eigen::VectorXd residuals(const Observations& l, double walk_uT, double fresh_uT
 
 }  // namespace
 
-TEST_CASE("common drift: its level is recovered from residuals; independent channels show none", "[noise]") {
+TEST_CASE("common drift: its level is recovered from residuals; independent channels show none, over 200 draws",
+          "[noise]") {
   std::mt19937_64 rng(12);
   const Observations l = campaign(400, 2, rng);
   constexpr int kDraws = 200;

@@ -418,8 +418,10 @@ TEST_CASE("joint fit: the cage alone against the reference", "[joint]") {
   check_honest(zs, 0.8, 1.25, 3.0);
 }
 
-TEST_CASE("joint fit: an ambient wandering alike for every instrument is found and its line keeps the σ honest",
-          "[joint]") {
+TEST_CASE(
+    "joint fit: an ambient wandering alike for every instrument is found and its line keeps the σ honest, over 60 "
+    "draws",
+    "[joint]") {
   // A random walk of the lab's field (2 nT per √s: about 30 nT over the campaign) seen by the reference and both
   // sensors alike; the model's common part is an AR(1) with a part independent per set point, not a random walk.
   JointTruth t = default_joint_truth(10, 2);
