@@ -26,6 +26,15 @@ namespace {
 
 std::string example_text() { return hh::read_text_file(test::example_path("disturbance.toml")); }
 
+// The example cage with its auxiliary channels, served by the simulator in virtual time, and the Cage that
+// drives it.
+struct AuxiliaryRig {
+  VirtualClock clock;
+  const CageConfig config = test::config_from(example_text(), "disturbance.toml");
+  sim::SimulatedCage sim{config, test::exact_parameters(), clock};
+  Cage cage{sim.client_config(config), clock};
+};
+
 // Every auxiliary supply of the simulator off: output off, no current, its relays open.
 bool auxiliaries_off(const sim::SimulatedCage& sim, int count, double now_s) {
   for (int k = 0; k < count; ++k) {
@@ -94,11 +103,9 @@ TEST_CASE("a stop signal while an auxiliary channel is on: every channel and coi
           "[cage][sim][auxiliary][signal]") {
   const int sig = GENERATE(SIGINT, SIGTERM, SIGHUP);
   CAPTURE(sig);
-  VirtualClock clock;
-  const CageConfig config = test::config_from(example_text(), "disturbance.toml");
-  sim::SimulatedCage sim(config, test::exact_parameters(), clock);
   hh::stop_signal::reset();
-  Cage cage(sim.client_config(config), clock);
+  AuxiliaryRig rig;
+  auto& [clock, config, sim, cage] = rig;
   cage.apply_field(Eigen::Vector3d(0, 30, 0));
   cage.set_auxiliary("mtq_x", 0.1);
   cage.set_auxiliary("mtq_z", -0.07);
@@ -113,10 +120,8 @@ TEST_CASE("a stop signal while an auxiliary channel is on: every channel and coi
 
 TEST_CASE("an auxiliary supply that trips while the cage holds: the hold fails naming it, every channel and coil off",
           "[cage][sim][auxiliary][trip]") {
-  VirtualClock clock;
-  const CageConfig config = test::config_from(example_text(), "disturbance.toml");
-  sim::SimulatedCage sim(config, test::exact_parameters(), clock);
-  Cage cage(sim.client_config(config), clock);
+  AuxiliaryRig rig;
+  auto& [clock, config, sim, cage] = rig;
   cage.apply_field(Eigen::Vector3d(0, 30, 0));
   cage.set_auxiliary("mtq_x", 0.1);
   cage.set_auxiliary("mtq_y", -0.05);
@@ -170,10 +175,8 @@ max_current_A = 0.5
 
 TEST_CASE("a coil supply lost during a hold: the auxiliary channels are switched off all the same",
           "[cage][sim][auxiliary][fault]") {
-  VirtualClock clock;
-  const CageConfig config = test::config_from(example_text(), "disturbance.toml");
-  sim::SimulatedCage sim(config, test::exact_parameters(), clock);
-  Cage cage(sim.client_config(config), clock);
+  AuxiliaryRig rig;
+  auto& [clock, config, sim, cage] = rig;
   cage.apply_field(Eigen::Vector3d(20, 0, 10));
   cage.set_auxiliary("mtq_x", 0.1);
   cage.set_auxiliary("mtq_y", -0.1);
@@ -190,10 +193,8 @@ TEST_CASE("a coil supply lost during a hold: the auxiliary channels are switched
 
 TEST_CASE("an auxiliary supply lost with the coils and another channel on: they are off, it is named",
           "[cage][sim][auxiliary][fault]") {
-  VirtualClock clock;
-  const CageConfig config = test::config_from(example_text(), "disturbance.toml");
-  sim::SimulatedCage sim(config, test::exact_parameters(), clock);
-  Cage cage(sim.client_config(config), clock);
+  AuxiliaryRig rig;
+  auto& [clock, config, sim, cage] = rig;
   cage.apply_field(Eigen::Vector3d(0, 0, 40));
   cage.set_auxiliary("mtq_x", 0.1);
   cage.set_auxiliary("mtq_y", -0.1);
