@@ -283,16 +283,10 @@ struct FlickerChannel {
 std::vector<FlickerChannel> flicker_channels(const Problem& p, const Fit& f, const JointOptions& o) {
   std::vector<FlickerChannel> out(std::size_t(p.channels()));
   if (!(o.flicker_horizon_s > 0) || f.noise.empty()) return out;
-  std::vector<int> rank(p.setpoints.size(), 0);
-  for (std::size_t k = 0; k < p.time_order.size(); ++k) rank[std::size_t(p.time_order[k])] = int(k);
-  for (std::size_t k = 0; k < p.observations.size(); ++k)
-    out[std::size_t(p.observations[k].channel)].index.push_back(static_cast<Eigen::Index>(k));
+  const joint::Series series = joint::series_of(p);
   for (std::size_t c = 1; c < out.size(); ++c) {  // the sensors' channels; the reference's is its statement
     auto& fc = out[c];
-    std::stable_sort(fc.index.begin(), fc.index.end(), [&](Eigen::Index a, Eigen::Index b) {
-      return rank[std::size_t(p.observations[std::size_t(a)].setpoint)] <
-             rank[std::size_t(p.observations[std::size_t(b)].setpoint)];
-    });
+    fc.index = series.index[c];
     const auto n = static_cast<Eigen::Index>(fc.index.size());
     if (n < 16) continue;
     fc.t_s.resize(n);
@@ -382,17 +376,15 @@ std::array<Eigen::MatrixXd, kJointLines.size()> theta_lines(const Problem& p, co
   Eigen::MatrixXd common = Eigen::MatrixXd::Zero(np, np);
   if (nm.has_common()) {
     const auto M = static_cast<Eigen::Index>(p.time_order.size());
-    std::vector<int> rank(p.setpoints.size(), 0);
-    for (std::size_t k = 0; k < p.time_order.size(); ++k) rank[std::size_t(p.time_order[k])] = int(k);
+    const std::vector<int> rank = joint::series_of(p).rank;  // per observation
     Eigen::MatrixXd T(M, M);
     for (Eigen::Index i = 0; i < M; ++i)
       for (Eigen::Index j = 0; j < M; ++j)
-        T(i, j) = nm.common * std::pow(nm.common_rho, std::abs(i - j)) + (i == j ? nm.common_nugget : 0.0);
+        T(i, j) = common_drift_at(nm.common, nm.common_rho, nm.common_nugget, static_cast<int>(std::abs(i - j)));
     for (int a = 0; a < 3; ++a) {
       Eigen::MatrixXd G = Eigen::MatrixXd::Zero(np, M);
       for (std::size_t k = 0; k < p.observations.size(); ++k)
-        G.col(rank[std::size_t(p.observations[k].setpoint)]) +=
-            nm.gain[k](a) * Xp.row(static_cast<Eigen::Index>(k)).transpose();
+        G.col(rank[k]) += nm.gain[k](a) * Xp.row(static_cast<Eigen::Index>(k)).transpose();
       common += G * T * G.transpose();
     }
     common = Hc * common * Hc;

@@ -24,11 +24,8 @@ Eigen::VectorXd observed(const Problem& p) {
   return y;
 }
 
-// Each channel's observations in time order, with the set-point rank of each.
-struct Series {
-  std::vector<std::vector<Eigen::Index>> index;
-  std::vector<int> rank;  // per observation
-};
+}  // namespace
+
 Series series_of(const Problem& p) {
   Series s;
   std::vector<int> rank_of(p.setpoints.size(), 0);
@@ -44,8 +41,6 @@ Series series_of(const Problem& p) {
                      [&](Eigen::Index a, Eigen::Index b) { return s.rank[std::size_t(a)] < s.rank[std::size_t(b)]; });
   return s;
 }
-
-}  // namespace
 
 double NoiseState::excess(int c) const { return empty() ? 0.0 : nugget[std::size_t(c)] + ar[std::size_t(c)]; }
 
@@ -332,7 +327,7 @@ NoiseState estimate_noise(const Problem& problem, const Solution& s, const std::
   // The common part's share of a product of two of one channel's residuals `gap` set points apart.
   auto common_part = [&](Eigen::Index a, Eigen::Index b, int gap) {
     if (!out.has_common()) return 0.0;
-    return (out.common * std::pow(out.common_rho, gap) + (gap == 0 ? out.common_nugget : 0.0)) *
+    return common_drift_at(out.common, out.common_rho, out.common_nugget, gap) *
            out.gain[std::size_t(a)].dot(out.gain[std::size_t(b)]);
   };
   for (std::size_t c = 0; c < channels; ++c) {

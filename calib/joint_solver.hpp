@@ -12,6 +12,13 @@
 
 namespace hh::calib::joint {
 
+// Each channel's observations in time order (index[channel]), and each observation's set point's rank in time.
+struct Series {
+  std::vector<std::vector<Eigen::Index>> index;
+  std::vector<int> rank;  // per observation
+};
+[[nodiscard]] Series series_of(const Problem& p);
+
 // Per channel, a dwell mean's error in time order: white (v_t, known per dwell) + a constant per dwell (nugget,
 // independent) + an AR(1) over consecutive set points (variance ar, coefficient rho per set point; a gap of k set
 // points correlates by rhoᵏ). Shared by every channel: a residual ambient field x (3-vector, cage gauge frame,

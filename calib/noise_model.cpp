@@ -202,14 +202,17 @@ CommonDriftEstimate common_drift_level(const std::vector<int>& rank, const std::
   return out;
 }
 
+double common_drift_at(double level, double rho, double per_dwell, int gap) {
+  return level * std::pow(rho, gap) + (gap == 0 ? per_dwell : 0.0);
+}
+
 Eigen::MatrixXd common_drift_covariance(const std::vector<int>& rank, const std::vector<Eigen::Vector3d>& gain,
                                         double level, double rho, double per_dwell) {
   const auto n = static_cast<Eigen::Index>(rank.size());
   Eigen::MatrixXd V(n, n);
   for (Eigen::Index i = 0; i < n; ++i)
     for (Eigen::Index j = 0; j < n; ++j)
-      V(i, j) = (level * std::pow(rho, std::abs(rank[std::size_t(i)] - rank[std::size_t(j)])) +
-                 (rank[std::size_t(i)] == rank[std::size_t(j)] ? per_dwell : 0.0)) *
+      V(i, j) = common_drift_at(level, rho, per_dwell, std::abs(rank[std::size_t(i)] - rank[std::size_t(j)])) *
                 gain[std::size_t(i)].dot(gain[std::size_t(j)]);
   return V;
 }

@@ -104,6 +104,9 @@ struct CommonDriftEstimate {
 [[nodiscard]] CommonDriftEstimate common_drift_level(const std::vector<int>& rank, const std::vector<int>& instrument,
                                                      const std::vector<Eigen::Vector3d>& gain,
                                                      const Eigen::VectorXd& r, int lags);
+// The common part's covariance per component between two set points `gap` apart in time order:
+// level·ρ^gap + per_dwell·[gap = 0].
+[[nodiscard]] double common_drift_at(double level_uT2, double correlation, double per_dwell_uT2, int gap);
 // Its covariance between the observations: (level·ρ^|rank_i − rank_j| + per_dwell·[rank_i = rank_j])·gain_i·gain_j.
 [[nodiscard]] Eigen::MatrixXd common_drift_covariance(const std::vector<int>& rank,
                                                       const std::vector<Eigen::Vector3d>& gain, double level_uT2,
